@@ -1,0 +1,1 @@
+"""The subcommands of `pictoon`: the only layer that composes the modules."""

@@ -1,0 +1,349 @@
+"""The cartoon document: the one format every module reads and writes (`*.toon.json`).
+
+A cartoon lives in the pixel frame of its source photo (x right, y down). It is a set of parts,
+each a set of named lines; a line is an on/off switch, control points and stroke attributes.
+The mouth keeps the canonical 20 lip control points (iBUG 48-67) and its lines index into
+them, so a lip frame from the daemon moves every mouth line at once.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .atomic import write_atomic
+from .errors import CartoonError
+
+SCHEMA = "pictoon.cartoon"
+SCHEMA_VERSION = 1
+CORE_PARTS = ("face", "mouth", "nose", "eye_left", "eye_right", "brow_left", "brow_right")
+"""The paper's seven parts; `hair` and any extra part a style draws may join them."""
+LIP_COUNT = 20
+
+
+@dataclass
+class Line:
+    """One line of a part: drawn when `on`, a Catmull-Rom curve through `points`.
+
+    `splits` are control-point indices where the line is cut into separate strokes (each
+    tapers on its own); `taper` is the fraction of a stroke's length that thins at its start
+    and end. A mouth line sets `lip_indices`, and its points then come from the mouth's lip.
+    """
+
+    name: str
+    points: np.ndarray
+    on: bool = True
+    width: float = 3.0
+    taper: tuple[float, float] = (0.3, 0.3)
+    closed: bool = False
+    splits: tuple[int, ...] = ()
+    lip_indices: tuple[int, ...] | None = None
+
+    def __post_init__(self) -> None:
+        self.points = np.asarray(self.points, dtype=np.float64).reshape(-1, 2)
+        self.taper = (float(self.taper[0]), float(self.taper[1]))
+        self.splits = tuple(int(i) for i in self.splits)
+        if self.lip_indices is not None:
+            self.lip_indices = tuple(int(i) for i in self.lip_indices)
+
+    def strokes(self) -> list[np.ndarray]:
+        """Control points of each stroke: the line cut at its split indices."""
+        pts = self.points
+        if self.closed or not self.splits:
+            return [pts]
+        bounds = [0, *sorted(i for i in self.splits if 0 < i < len(pts) - 1), len(pts) - 1]
+        return [pts[a:b + 1] for a, b in zip(bounds, bounds[1:])]
+
+    def copy(self) -> "Line":
+        return replace(self, points=self.points.copy())
+
+
+@dataclass
+class Part:
+    """A named group of lines; `lip` (20 x 2) is set on the mouth alone."""
+
+    name: str
+    lines: list[Line] = field(default_factory=list)
+    lip: np.ndarray | None = None
+    fill: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.lip is not None:
+            self.lip = np.asarray(self.lip, dtype=np.float64).reshape(LIP_COUNT, 2)
+            self._sync_lip_lines()
+
+    def _sync_lip_lines(self) -> None:
+        for line in self.lines:
+            if line.lip_indices is not None:
+                line.points = self.lip[list(line.lip_indices)].copy()
+
+    def with_lip(self, lip: np.ndarray) -> "Part":
+        """A copy of this mouth with new lip control points, its lines following them."""
+        return Part(self.name, [ln.copy() for ln in self.lines], lip, self.fill)
+
+    def line(self, name: str) -> Line:
+        for ln in self.lines:
+            if ln.name == name:
+                return ln
+        raise KeyError(f"part {self.name!r} has no line {name!r}")
+
+    def control_points(self) -> np.ndarray:
+        """Every control point of the part's drawn lines, stacked (for centres and sizes)."""
+        pts = [ln.points for ln in self.lines if ln.on and len(ln.points)]
+        return np.vstack(pts) if pts else np.zeros((0, 2))
+
+    def copy(self) -> "Part":
+        return Part(self.name, [ln.copy() for ln in self.lines],
+                    None if self.lip is None else self.lip.copy(), self.fill)
+
+
+@dataclass
+class Cartoon:
+    """A vector cartoon: canvas size, parts, and the 68 source landmarks when from a photo."""
+
+    width: int
+    height: int
+    parts: dict[str, Part]
+    landmarks: np.ndarray | None = None
+    style: str = "default"
+    generator: str = ""
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.landmarks is not None:
+            self.landmarks = np.asarray(self.landmarks, dtype=np.float64).reshape(68, 2)
+
+    @property
+    def mouth(self) -> Part | None:
+        return self.parts.get("mouth")
+
+    def with_lip(self, lip: np.ndarray) -> "Cartoon":
+        """A copy whose mouth takes the given 20 lip control points (cartoon frame)."""
+        parts = dict(self.parts)
+        parts["mouth"] = self.parts["mouth"].with_lip(lip)
+        return replace(self, parts=parts)
+
+    def copy(self) -> "Cartoon":
+        return replace(self, parts={k: p.copy() for k, p in self.parts.items()},
+                       landmarks=None if self.landmarks is None else self.landmarks.copy(),
+                       meta=json.loads(json.dumps(self.meta)))
+
+    def lines(self):
+        """Yield (part, line) for every line, drawn or not, in drawing order."""
+        for part in self.parts.values():
+            for line in part.lines:
+                yield part, line
+
+    # -- JSON -------------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "schema": SCHEMA,
+            "version": SCHEMA_VERSION,
+            "canvas": {"width": self.width, "height": self.height},
+            "style": self.style,
+            "generator": self.generator,
+            "landmarks": None if self.landmarks is None else _round(self.landmarks),
+            "parts": [_part_to_dict(p) for p in self.parts.values()],
+            "meta": self.meta,
+        }
+
+    @classmethod
+    def from_dict(cls, doc: Any) -> "Cartoon":
+        return _cartoon_from_dict(doc)
+
+    def dumps(self) -> str:
+        return json.dumps(self.to_dict(), indent=1)
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Write the cartoon atomically as JSON."""
+        write_atomic(path, self.dumps() + "\n")
+
+
+def load(path: str | os.PathLike) -> Cartoon:
+    """Read and validate a `*.toon.json`; a bad file raises `CartoonError` naming the field."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise CartoonError("", f"{p}: no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CartoonError("", f"{p}: cannot read ({exc})") from None
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise CartoonError("", f"{p}: not JSON ({exc.msg} at line {exc.lineno})") from None
+    try:
+        return _cartoon_from_dict(doc)
+    except CartoonError as exc:
+        raise CartoonError(exc.field, f"{p}: {exc}") from None
+
+
+def loads(text: str) -> Cartoon:
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise CartoonError("", f"not JSON ({exc.msg} at line {exc.lineno})") from None
+    return _cartoon_from_dict(doc)
+
+
+# -- serialisation helpers -----------------------------------------------------------------
+def _round(a: np.ndarray) -> list:
+    return np.round(np.asarray(a, dtype=np.float64), 3).tolist()
+
+
+def _part_to_dict(part: Part) -> dict[str, Any]:
+    d: dict[str, Any] = {"name": part.name}
+    if part.fill is not None:
+        d["fill"] = part.fill
+    if part.lip is not None:
+        d["lip"] = _round(part.lip)
+    d["lines"] = [_line_to_dict(ln) for ln in part.lines]
+    return d
+
+
+def _line_to_dict(line: Line) -> dict[str, Any]:
+    d: dict[str, Any] = {"name": line.name, "on": line.on}
+    if line.lip_indices is not None:
+        d["lip_indices"] = list(line.lip_indices)
+    else:
+        d["points"] = _round(line.points)
+    d.update(width=round(line.width, 3), taper=list(line.taper), closed=line.closed,
+             splits=list(line.splits))
+    return d
+
+
+def _req(d: dict, key: str, where: str, kinds: type | tuple[type, ...]) -> Any:
+    if key not in d:
+        raise CartoonError(f"{where}.{key}" if where else key, "missing")
+    value = d[key]
+    if isinstance(value, bool) and bool not in (kinds if isinstance(kinds, tuple) else (kinds,)):
+        raise CartoonError(f"{where}.{key}" if where else key, f"expected {_kind(kinds)}, got a boolean")
+    if not isinstance(value, kinds):
+        raise CartoonError(f"{where}.{key}" if where else key,
+                           f"expected {_kind(kinds)}, got {type(value).__name__}")
+    return value
+
+
+def _kind(kinds) -> str:
+    kinds = kinds if isinstance(kinds, tuple) else (kinds,)
+    names = {int: "a number", float: "a number", str: "a string", bool: "true or false",
+             list: "a list", dict: "an object", type(None): "null"}
+    return " or ".join(dict.fromkeys(names.get(k, k.__name__) for k in kinds))
+
+
+def _points(value: Any, where: str, count: int | None = None) -> np.ndarray:
+    if not isinstance(value, list):
+        raise CartoonError(where, "expected a list of [x, y] pairs")
+    for i, pt in enumerate(value):
+        if (not isinstance(pt, list) or len(pt) != 2
+                or not all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in pt)
+                or not all(math.isfinite(c) for c in pt)):
+            raise CartoonError(f"{where}[{i}]", "expected an [x, y] pair of finite numbers")
+    if count is not None and len(value) != count:
+        raise CartoonError(where, f"expected {count} points, got {len(value)}")
+    return np.array(value, dtype=np.float64).reshape(-1, 2)
+
+
+def _number(d: dict, key: str, where: str, default: float, lo: float, hi: float) -> float:
+    if key not in d:
+        return default
+    v = _req(d, key, where, (int, float))
+    if not (math.isfinite(v) and lo <= v <= hi):
+        raise CartoonError(f"{where}.{key}", f"expected a number in [{lo}, {hi}], got {v}")
+    return float(v)
+
+
+def _line_from_dict(d: Any, where: str, lip: np.ndarray | None) -> Line:
+    if not isinstance(d, dict):
+        raise CartoonError(where, "expected an object")
+    name = _req(d, "name", where, str)
+    lip_indices = None
+    if "lip_indices" in d:
+        if lip is None:
+            raise CartoonError(f"{where}.lip_indices", "only a part with a 'lip' may index it")
+        idx = _req(d, "lip_indices", where, list)
+        if len(idx) < 2 or not all(isinstance(i, int) and not isinstance(i, bool)
+                                   and 0 <= i < LIP_COUNT for i in idx):
+            raise CartoonError(f"{where}.lip_indices",
+                               f"expected at least two indices in 0..{LIP_COUNT - 1}")
+        lip_indices = tuple(idx)
+        points = lip[list(idx)]
+    else:
+        points = _points(_req(d, "points", where, list), f"{where}.points")
+    taper = d.get("taper", [0.3, 0.3])
+    if (not isinstance(taper, list) or len(taper) != 2
+            or not all(isinstance(t, (int, float)) and not isinstance(t, bool) and 0 <= t <= 1
+                       for t in taper)):
+        raise CartoonError(f"{where}.taper", "expected two numbers in [0, 1]")
+    splits = d.get("splits", [])
+    if not isinstance(splits, list) or not all(
+            isinstance(i, int) and not isinstance(i, bool) and 0 <= i < len(points) for i in splits):
+        raise CartoonError(f"{where}.splits", f"expected control-point indices in 0..{len(points) - 1}")
+    on = d.get("on", True)
+    if not isinstance(on, bool):
+        raise CartoonError(f"{where}.on", "expected true or false")
+    closed = d.get("closed", False)
+    if not isinstance(closed, bool):
+        raise CartoonError(f"{where}.closed", "expected true or false")
+    return Line(name=name, points=points, on=on, width=_number(d, "width", where, 3.0, 0.0, 1e4),
+                taper=(taper[0], taper[1]), closed=closed, splits=tuple(splits),
+                lip_indices=lip_indices)
+
+
+def _part_from_dict(d: Any, where: str) -> Part:
+    if not isinstance(d, dict):
+        raise CartoonError(where, "expected an object")
+    name = _req(d, "name", where, str)
+    if not name:
+        raise CartoonError(f"{where}.name", "must not be empty")
+    lip = _points(d["lip"], f"{where}.lip", LIP_COUNT) if d.get("lip") is not None else None
+    fill = d.get("fill")
+    if fill is not None and not isinstance(fill, str):
+        raise CartoonError(f"{where}.fill", "expected a string or null")
+    lines = _req(d, "lines", where, list)
+    return Part(name, [_line_from_dict(ln, f"{where}.lines[{i}]", lip) for i, ln in enumerate(lines)],
+                lip, fill)
+
+
+def _cartoon_from_dict(doc: Any) -> Cartoon:
+    if not isinstance(doc, dict):
+        raise CartoonError("", "expected a JSON object")
+    if doc.get("schema") != SCHEMA:
+        raise CartoonError("schema", f"expected {SCHEMA!r}, got {doc.get('schema')!r}")
+    version = _req(doc, "version", "", int)
+    if version != SCHEMA_VERSION:
+        raise CartoonError("version", f"unknown version {version} (this pictoon reads {SCHEMA_VERSION})")
+    canvas = _req(doc, "canvas", "", dict)
+    width = _req(canvas, "width", "canvas", int)
+    height = _req(canvas, "height", "canvas", int)
+    for key, v in (("width", width), ("height", height)):
+        if not 1 <= v <= 16384:
+            raise CartoonError(f"canvas.{key}", f"expected 1..16384, got {v}")
+    landmarks = doc.get("landmarks")
+    if landmarks is not None:
+        landmarks = _points(landmarks, "landmarks", 68)
+    parts_list = _req(doc, "parts", "", list)
+    parts: dict[str, Part] = {}
+    for i, pd in enumerate(parts_list):
+        part = _part_from_dict(pd, f"parts[{i}]")
+        if part.name in parts:
+            raise CartoonError(f"parts[{i}].name", f"duplicate part {part.name!r}")
+        parts[part.name] = part
+    if "mouth" in parts and parts["mouth"].lip is None:
+        raise CartoonError("parts.mouth.lip", "the mouth must keep its 20 lip control points")
+    meta = doc.get("meta", {})
+    if not isinstance(meta, dict):
+        raise CartoonError("meta", "expected an object")
+    style = doc.get("style", "default")
+    generator = doc.get("generator", "")
+    if not isinstance(style, str):
+        raise CartoonError("style", "expected a string")
+    if not isinstance(generator, str):
+        raise CartoonError("generator", "expected a string")
+    return Cartoon(width, height, parts, landmarks, style, generator, meta)

@@ -1,0 +1,132 @@
+"""Small ZeroMQ endpoints for the lip stream: a publisher and a self-healing subscriber.
+
+PUB/SUB over any ZeroMQ transport (tcp://, ipc://, inproc://). A PUB socket never blocks:
+when a subscriber is slow its queue fills to the high-water mark and further frames for it are
+dropped, so one bad client cannot stall the daemon. SUB sockets reconnect by themselves when
+the publisher restarts; a restart shows as a new `stream_id`.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+
+import zmq
+
+from .errors import ProtocolError
+from .wire import TOPIC_LIP, TOPIC_STATUS, LipFrame, Status, decode, encode_lip, encode_status
+
+DEFAULT_ENDPOINT = "tcp://127.0.0.1:5556"
+log = logging.getLogger("pictoon.protocol")
+
+
+class LipPublisher:
+    """Bind a PUB socket and send lip frames and status messages on it."""
+
+    def __init__(self, endpoint: str = DEFAULT_ENDPOINT, hwm: int = 50,
+                 context: zmq.Context | None = None):
+        self._ctx = context or zmq.Context.instance()
+        self.socket = self._ctx.socket(zmq.PUB)
+        self.socket.setsockopt(zmq.SNDHWM, hwm)
+        self.socket.setsockopt(zmq.LINGER, 0)
+        self.endpoint = endpoint
+        try:
+            self.socket.bind(endpoint)
+        except zmq.ZMQError as exc:
+            self.socket.close()
+            raise ProtocolError(f"cannot bind {endpoint}: {exc}") from None
+        self.sent = 0
+
+    @property
+    def bound_endpoint(self) -> str:
+        """The endpoint actually bound (resolves `tcp://127.0.0.1:*`)."""
+        return self.socket.getsockopt_string(zmq.LAST_ENDPOINT)
+
+    def send(self, message: LipFrame | Status) -> None:
+        data = encode_lip(message) if isinstance(message, LipFrame) else encode_status(message)
+        try:
+            self.socket.send(data, zmq.NOBLOCK)
+            self.sent += 1
+        except zmq.Again:  # PUB drops rather than blocks; kept for transports that push back
+            pass
+
+    def close(self) -> None:
+        self.socket.close(linger=0)
+
+    def __enter__(self) -> "LipPublisher":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+class LipSubscriber:
+    """Connect to a lip stream; `recv` returns decoded messages, skipping malformed ones.
+
+    With `conflate=True` only the newest lip frame is kept (what a renderer wants: the latest
+    pose, never a backlog); otherwise up to `hwm` messages queue (what a recorder wants).
+    """
+
+    def __init__(self, endpoint: str = DEFAULT_ENDPOINT, conflate: bool = False,
+                 status: bool = True, hwm: int = 1000, context: zmq.Context | None = None):
+        self._ctx = context or zmq.Context.instance()
+        self.socket = self._ctx.socket(zmq.SUB)
+        self.socket.setsockopt(zmq.LINGER, 0)
+        self.socket.setsockopt(zmq.RECONNECT_IVL, 100)
+        self.socket.setsockopt(zmq.RECONNECT_IVL_MAX, 1000)
+        if conflate:
+            self.socket.setsockopt(zmq.CONFLATE, 1)  # keeps one message of any topic
+            status = False
+        else:
+            self.socket.setsockopt(zmq.RCVHWM, hwm)
+        self.socket.setsockopt(zmq.SUBSCRIBE, TOPIC_LIP)
+        if status:
+            self.socket.setsockopt(zmq.SUBSCRIBE, TOPIC_STATUS)
+        try:
+            self.socket.connect(endpoint)
+        except zmq.ZMQError as exc:
+            self.socket.close()
+            raise ProtocolError(f"cannot connect to {endpoint}: {exc}") from None
+        self.endpoint = endpoint
+        self.bad_messages = 0
+        self.restarts = 0
+        self._stream_id: int | None = None
+
+    def recv(self, timeout: float | None = None) -> LipFrame | Status | None:
+        """The next valid message, or None once `timeout` seconds pass without one."""
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while True:
+            wait = None if deadline is None else max(0.0, deadline - time.monotonic())
+            if not self.socket.poll(None if wait is None else int(wait * 1000)):
+                return None
+            data = self.socket.recv()
+            try:
+                msg = decode(data)
+            except ProtocolError as exc:
+                self.bad_messages += 1
+                log.warning("dropped a malformed message: %s", exc)
+                continue
+            if self._stream_id is not None and msg.stream_id != self._stream_id:
+                self.restarts += 1
+                log.info("publisher restarted (stream %08x)", msg.stream_id)
+            self._stream_id = msg.stream_id
+            return msg
+
+    def latest(self) -> LipFrame | None:
+        """Drain what is queued without waiting and return the newest lip frame, if any."""
+        newest = None
+        while True:
+            msg = self.recv(timeout=0)
+            if msg is None:
+                return newest
+            if isinstance(msg, LipFrame):
+                newest = msg
+
+    def close(self) -> None:
+        self.socket.close(linger=0)
+
+    def __enter__(self) -> "LipSubscriber":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

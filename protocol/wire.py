@@ -1,0 +1,181 @@
+"""The lip-stream wire format: one ZeroMQ frame per message, little-endian, self-describing.
+
+The byte layout is specified in `protocol/README.md` so that clients in any language can
+decode it; this module is the reference encoder and decoder. Every message starts with a
+4-byte topic (`plip` or `psta`), so SUB sockets filter by prefix and CONFLATE works (it needs
+single-frame messages).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import struct
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ProtocolError
+
+TOPIC_LIP = b"plip"
+TOPIC_STATUS = b"psta"
+VERSION = 1
+MAX_MESSAGE = 65536
+FRAME_SECONDS = 0.04
+SCALAR_NAMES = ("open", "width", "round", "voice")
+
+# topic, version, flags, reserved, stream id, sequence, audio time, wall time, duration
+_HEADER = struct.Struct("<4sBBHIQddf")
+# status: topic, version, flags, reserved, stream id, sequence, wall time, JSON length
+_STATUS = struct.Struct("<4sBBHIQdI")
+
+
+@dataclass
+class LipFrame:
+    """One 40 ms frame of lip motion: canonical lip points, named scalars, class posteriors."""
+
+    seq: int
+    t: float
+    points: np.ndarray
+    scalars: dict[str, float]
+    weights: np.ndarray
+    t_wall: float = 0.0
+    duration: float = FRAME_SECONDS
+    model_id: str = ""
+    stream_id: int = 0
+
+    def __post_init__(self) -> None:
+        self.points = np.asarray(self.points, dtype=np.float32).reshape(-1, 2)
+        self.weights = np.asarray(self.weights, dtype=np.float32).reshape(-1)
+
+    def to_json(self) -> dict:
+        """The JSON fields shared by `pictoon lipsync --jsonl` and `pictoon listen --jsonl`."""
+        d = {"t": round(self.t, 6), **{k: float(v) for k, v in self.scalars.items()},
+             "points": self.points.astype(float).round(5).tolist(),
+             "weights": self.weights.astype(float).round(5).tolist()}
+        return d
+
+
+@dataclass
+class Status:
+    """The daemon's heartbeat: sequence of the last frame and a JSON body of counters."""
+
+    seq: int
+    t_wall: float
+    stream_id: int = 0
+    info: dict = field(default_factory=dict)
+
+
+def encode_lip(frame: LipFrame) -> bytes:
+    model = frame.model_id.encode("utf-8")
+    if len(model) > 255:
+        raise ProtocolError("model id longer than 255 bytes")
+    names = [n.encode("utf-8") for n in frame.scalars]
+    if len(frame.points) > 255 or len(names) > 255 or len(frame.weights) > 255:
+        raise ProtocolError("too many points, scalars or weights (255 at most)")
+    out = [
+        _HEADER.pack(TOPIC_LIP, VERSION, 0, 0, frame.stream_id & 0xFFFFFFFF, frame.seq,
+                     frame.t, frame.t_wall, frame.duration),
+        bytes([len(model)]), model,
+        bytes([len(frame.points), len(names), len(frame.weights), 0]),
+        frame.points.astype("<f4").tobytes(),
+    ]
+    for n in names:
+        if len(n) > 255:
+            raise ProtocolError("scalar name longer than 255 bytes")
+        out += [bytes([len(n)]), n]
+    out.append(np.asarray(list(frame.scalars.values()), dtype="<f4").tobytes())
+    out.append(frame.weights.astype("<f4").tobytes())
+    msg = b"".join(out)
+    if len(msg) > MAX_MESSAGE:
+        raise ProtocolError(f"message of {len(msg)} bytes exceeds {MAX_MESSAGE}")
+    return msg
+
+
+def encode_status(status: Status) -> bytes:
+    body = json.dumps(status.info, separators=(",", ":")).encode("utf-8")
+    msg = _STATUS.pack(TOPIC_STATUS, VERSION, 0, 0, status.stream_id & 0xFFFFFFFF, status.seq,
+                       status.t_wall, len(body)) + body
+    if len(msg) > MAX_MESSAGE:
+        raise ProtocolError(f"status of {len(msg)} bytes exceeds {MAX_MESSAGE}")
+    return msg
+
+
+class _Reader:
+    def __init__(self, data: bytes, what: str):
+        self.data, self.pos, self.what = data, 0, what
+
+    def take(self, n: int) -> bytes:
+        if self.pos + n > len(self.data):
+            raise ProtocolError(f"truncated {self.what}: needs {self.pos + n} bytes, "
+                                f"has {len(self.data)}")
+        chunk = self.data[self.pos:self.pos + n]
+        self.pos += n
+        return chunk
+
+    def byte(self) -> int:
+        return self.take(1)[0]
+
+    def floats(self, n: int) -> np.ndarray:
+        return np.frombuffer(self.take(4 * n), dtype="<f4").astype(np.float32)
+
+    def text(self) -> str:
+        raw = self.take(self.byte())
+        try:
+            return raw.decode("utf-8")
+        except UnicodeDecodeError:
+            raise ProtocolError(f"{self.what}: text field is not UTF-8") from None
+
+    def end(self) -> None:
+        if self.pos != len(self.data):
+            raise ProtocolError(f"{self.what}: {len(self.data) - self.pos} trailing bytes")
+
+
+def decode(msg: bytes) -> LipFrame | Status:
+    """Decode one message; anything malformed raises `ProtocolError` and nothing else."""
+    if not isinstance(msg, (bytes, bytearray, memoryview)):
+        raise ProtocolError(f"expected bytes, got {type(msg).__name__}")
+    msg = bytes(msg)
+    if len(msg) > MAX_MESSAGE:
+        raise ProtocolError(f"oversized message: {len(msg)} bytes (limit {MAX_MESSAGE})")
+    if len(msg) < 5:
+        raise ProtocolError(f"truncated message: {len(msg)} bytes")
+    topic, version = msg[:4], msg[4]
+    if topic not in (TOPIC_LIP, TOPIC_STATUS):
+        raise ProtocolError(f"unknown topic {topic!r}")
+    if version != VERSION:
+        raise ProtocolError(f"unknown protocol version {version} (this pictoon speaks {VERSION})")
+    return _decode_lip(msg) if topic == TOPIC_LIP else _decode_status(msg)
+
+
+def _decode_lip(msg: bytes) -> LipFrame:
+    r = _Reader(msg, "lip frame")
+    _, _, _, _, stream_id, seq, t, t_wall, duration = _HEADER.unpack(r.take(_HEADER.size))
+    if not all(math.isfinite(v) for v in (t, t_wall, duration)):
+        raise ProtocolError("lip frame: non-finite time field")
+    model_id = r.text()
+    n_points, n_scalars, n_weights, _ = r.take(4)
+    points = r.floats(2 * n_points).reshape(-1, 2)
+    names = [r.text() for _ in range(n_scalars)]
+    values = r.floats(n_scalars)
+    weights = r.floats(n_weights)
+    r.end()
+    if len(set(names)) != len(names):
+        raise ProtocolError("lip frame: repeated scalar name")
+    return LipFrame(seq=seq, t=t, points=points, scalars=dict(zip(names, map(float, values))),
+                    weights=weights, t_wall=t_wall, duration=duration, model_id=model_id,
+                    stream_id=stream_id)
+
+
+def _decode_status(msg: bytes) -> Status:
+    r = _Reader(msg, "status")
+    _, _, _, _, stream_id, seq, t_wall, length = _STATUS.unpack(r.take(_STATUS.size))
+    body = r.take(length)
+    r.end()
+    try:
+        info = json.loads(body.decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
+        raise ProtocolError("status: body is not UTF-8 JSON") from None
+    if not isinstance(info, dict):
+        raise ProtocolError("status: body is not a JSON object")
+    return Status(seq=seq, t_wall=t_wall, stream_id=stream_id, info=info)

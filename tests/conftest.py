@@ -1,0 +1,24 @@
+"""Shared fixtures: the sample cartoon, the shared data folder, a scratch directory."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+SHARED = ROOT.parent / "shared"
+
+
+@pytest.fixture(scope="session")
+def shared() -> Path:
+    """`../shared`, the data sets laid beside the checkout (read-only)."""
+    if not (SHARED / "data").is_dir():
+        pytest.fail(f"{SHARED}/data is missing: the tests need the shared data sets")
+    return SHARED
+
+
+@pytest.fixture
+def sample():
+    from pictoon.protocol.sample import sample_cartoon
+    return sample_cartoon()

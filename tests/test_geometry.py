@@ -1,0 +1,69 @@
+"""Stroke geometry: the curve passes its control points, tapers, and covers sharp turns."""
+
+from __future__ import annotations
+
+import numpy as np
+from skimage.draw import polygon as fill_polygon
+
+from pictoon.protocol.geometry import catmull_rom, line_ribbons, polygons, signed_area, taper_widths
+
+
+def test_catmull_rom_interpolates_control_points():
+    pts = np.array([[0, 0], [10, 5], [20, -5], [40, 0]], float)
+    curve = catmull_rom(pts, samples=8)
+    assert len(curve) == 3 * 8 + 1
+    np.testing.assert_allclose(curve[::8], pts, atol=1e-9)
+
+
+def test_centripetal_has_no_loop_on_uneven_spacing():
+    # uniform Catmull-Rom makes a loop here; the centripetal one must not
+    pts = np.array([[0, 0], [1, 1], [1.2, 1], [10, 0]], float)
+    curve = catmull_rom(pts, samples=32)
+    seg = np.diff(curve, axis=0)
+    cross = seg[:-1, 0] * seg[1:, 1] - seg[:-1, 1] * seg[1:, 0]
+    dots = np.einsum("ij,ij->i", seg[:-1], seg[1:])
+    assert (dots > -1e-12).all(), "the curve reverses direction (a cusp or loop)"
+    assert np.isfinite(cross).all()
+
+
+def test_closed_curve_returns_to_start():
+    ang = np.linspace(0, 2 * np.pi, 6, endpoint=False)
+    pts = np.stack([np.cos(ang), np.sin(ang)], 1) * 10
+    curve = catmull_rom(pts, closed=True, samples=10)
+    np.testing.assert_allclose(curve[0], curve[-1])
+    np.testing.assert_allclose(curve[::10][:6], pts, atol=1e-9)
+
+
+def test_taper_thins_both_ends_only():
+    path = np.stack([np.linspace(0, 100, 101), np.zeros(101)], 1)
+    w = taper_widths(path, 10.0, (0.3, 0.2))
+    assert w[0] < 2 and w[-1] < 2
+    assert np.allclose(w[35:75], 10.0)
+    assert (np.diff(w[:31]) >= 0).all() and (np.diff(w[80:]) <= 0).all()
+    assert np.allclose(taper_widths(path, 4.0, (0, 0)), 4.0)
+
+
+def _raster(polys, size=120):
+    img = np.zeros((size, size), bool)
+    for p in polys:
+        rr, cc = fill_polygon(p[:, 1], p[:, 0], (size, size))
+        img[rr, cc] = True
+    return img
+
+
+def test_sharp_turn_is_fully_covered():
+    # a hairpin: every point within width/2 of the centre line must be covered
+    pts = np.array([[20, 20], [60, 60], [100, 20]], float)
+    width = 12.0
+    ribs = line_ribbons(pts, width, (0, 0), samples=40)
+    polys = [p for r in ribs for p in polygons(r)]
+    assert all(signed_area(p) >= 0 for p in polys)
+    img = _raster(polys)
+    centre = catmull_rom(pts, samples=40)
+    yy, xx = np.mgrid[0:120, 0:120]
+    grid = np.stack([xx.ravel(), yy.ravel()], 1).astype(float)
+    d = np.min(np.linalg.norm(grid[:, None, :] - centre[None, ::2, :], axis=2), axis=1)
+    inside = (d < width / 2 - 1.5).reshape(120, 120)
+    assert img[inside].mean() > 0.99
+    outside = (d > width / 2 + 2).reshape(120, 120)
+    assert img[outside].mean() < 0.01
