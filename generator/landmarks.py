@@ -1,0 +1,139 @@
+"""Face detection and the 68 iBUG landmarks, with dlib's trained models.
+
+dlib's HOG frontal-face detector finds the face; its 68-point shape predictor (shipped by the
+`face-recognition-models` package, trained on iBUG 300-W — non-commercial terms) places the
+landmarks. Loading the 99 MB predictor takes a while, so a `LandmarkDetector` is made once and
+reused (per photo, per video frame); `find_landmarks` keeps one for the process.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from pictoon.protocol.errors import PictoonError
+
+DETECT_SIDE = 640
+"""The detector sees the photo scaled to at most this long side (HOG time grows with area)."""
+MIN_INTEROCULAR = 12.0
+"""Eye centres closer than this many pixels: too few pixels to draw a face from."""
+
+
+class FaceError(PictoonError):
+    """No usable face in the photo (none found, too small, cut by the border...)."""
+
+
+class NoFaceError(FaceError):
+    """The detector found no frontal face."""
+
+
+@dataclass(frozen=True)
+class Face:
+    """One detected face: 68 landmarks (x, y pixels, iBUG order), its box, faces in the photo."""
+
+    points: np.ndarray
+    box: tuple[float, float, float, float]  # left, top, right, bottom
+    n_faces: int = 1
+
+    @property
+    def eye_centres(self) -> tuple[np.ndarray, np.ndarray]:
+        """Centres of the image-left (36-41) and image-right (42-47) eyes."""
+        return self.points[36:42].mean(axis=0), self.points[42:48].mean(axis=0)
+
+    @property
+    def interocular(self) -> float:
+        a, b = self.eye_centres
+        return float(np.hypot(*(b - a)))
+
+
+def model_path(name: str = "shape_predictor_68_face_landmarks.dat") -> Path:
+    """Path of a model file inside `face_recognition_models`, found without importing it
+    (its `__init__` needs `pkg_resources`, which new setuptools no longer ships)."""
+    spec = importlib.util.find_spec("face_recognition_models")
+    if spec is None or not spec.submodule_search_locations:
+        raise PictoonError("the face-recognition-models package is not installed "
+                           "(pip install face-recognition-models)")
+    for root in spec.submodule_search_locations:
+        path = Path(root) / "models" / name
+        if path.is_file():
+            return path
+    raise PictoonError(f"face-recognition-models has no models/{name}")
+
+
+class LandmarkDetector:
+    """dlib's face detector and 68-point predictor, loaded once; `find` per image."""
+
+    def __init__(self, detect_side: int = DETECT_SIDE):
+        import dlib
+
+        self._dlib = dlib
+        self.detect_side = detect_side
+        self._detector = dlib.get_frontal_face_detector()
+        self._predictor = dlib.shape_predictor(str(model_path()))
+
+    def find_all(self, image: np.ndarray) -> list[Face]:
+        """Every face in an RGB (or gray) uint8 image, largest first."""
+        gray = _gray(image)
+        boxes = self._detect(gray)
+        faces = [Face(self._predict(gray, box), box, len(boxes)) for box in boxes]
+        return sorted(faces, key=lambda f: -(f.box[2] - f.box[0]) * (f.box[3] - f.box[1]))
+
+    def find(self, image: np.ndarray) -> Face:
+        """The largest face (its `n_faces` says how many there were); `NoFaceError` if none."""
+        faces = self.find_all(image)
+        if not faces:
+            raise NoFaceError("no face found in the photo (a frontal face, eyes visible, is needed)")
+        face = faces[0]
+        if face.interocular < MIN_INTEROCULAR:
+            raise FaceError(f"the face is too small ({face.interocular:.0f} pixels between the eyes;"
+                            f" at least {MIN_INTEROCULAR:.0f} are needed)")
+        return face
+
+    def _detect(self, gray: np.ndarray) -> list[tuple[float, float, float, float]]:
+        """Boxes in image pixels: the detector runs on a copy scaled to `detect_side`, and
+        looks again with 2x upsampling when it finds nothing (faces under ~80 px)."""
+        h, w = gray.shape
+        scale = min(1.0, self.detect_side / max(h, w))
+        small = gray if scale == 1.0 else _resize(gray, scale)
+        rects = self._detector(small, 0)
+        if len(rects) == 0:
+            rects = self._detector(small, 1)
+        return [(r.left() / scale, r.top() / scale, r.right() / scale, r.bottom() / scale)
+                for r in rects]
+
+    def _predict(self, gray: np.ndarray, box: tuple[float, float, float, float]) -> np.ndarray:
+        rect = self._dlib.rectangle(*(int(round(v)) for v in box))
+        shape = self._predictor(gray, rect)
+        return np.array([(p.x, p.y) for p in shape.parts()], dtype=np.float64)
+
+
+@lru_cache(maxsize=1)
+def default_detector() -> LandmarkDetector:
+    """The process's shared detector (loaded on first use)."""
+    return LandmarkDetector()
+
+
+def find_landmarks(image: np.ndarray) -> Face:
+    """The largest face in `image` with the shared detector; see `LandmarkDetector.find`."""
+    return default_detector().find(image)
+
+
+def _gray(image: np.ndarray) -> np.ndarray:
+    a = np.asarray(image)
+    if a.ndim == 3:
+        a = (a[..., :3].astype(np.float32) @ np.array([0.299, 0.587, 0.114], np.float32))
+    if a.dtype != np.uint8:
+        a = np.clip(np.round(a), 0, 255).astype(np.uint8)
+    return np.ascontiguousarray(a)
+
+
+def _resize(gray: np.ndarray, scale: float) -> np.ndarray:
+    import cv2
+
+    h, w = gray.shape
+    return cv2.resize(gray, (max(1, round(w * scale)), max(1, round(h * scale))),
+                      interpolation=cv2.INTER_AREA)
