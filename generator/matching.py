@@ -1,0 +1,241 @@
+"""Template matching: the expected sketch T' becomes vector lines (paper, section 1).
+
+Each line's solution lies in a small region of the aligned frame and has few control points,
+so, per line: sample candidates from its Gaussian prior p(theta_i), keep the one that best
+matches T', refine it by a local pattern search, and switch it on or off by comparing
+p(c_i = 1) p(score | drawn) with p(c_i = 0) p(score | not drawn).
+
+A candidate's fit is J = BETA * s - 0.5 * Mahalanobis^2, where s is the mean of T' along the
+curve; all candidates of a line are scored at once (curves are a fixed basis times control
+points), so matching a whole template takes a few tens of milliseconds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Mapping, Sequence
+
+import cv2
+import numpy as np
+
+from pictoon.protocol.cartoon import Part
+
+from .draw import ink
+from .template import LinePrior, TemplatePriors
+
+BETA = 40.0
+"""Weight of the sketch against the prior: a mean-T' gain of 0.05 pays for one unit of
+squared Mahalanobis distance."""
+CANDIDATES = 192
+STEPS = (2.0, 1.0, 0.5)  # local-search step sizes, aligned-frame pixels
+SAMPLES = 8  # curve samples per control-point segment
+MIN_SCORE_SD = 0.03
+
+
+@dataclass(frozen=True)
+class LineFit:
+    """A matched line: control points, mean T' along it, fit J, and the switch decided."""
+
+    points: np.ndarray
+    score: float
+    fit: float
+    on: bool
+    log_odds: float
+
+
+# -- curves as a fixed linear basis -----------------------------------------------------------
+@lru_cache(maxsize=64)
+def curve_basis(n: int, closed: bool = False, samples: int = SAMPLES) -> np.ndarray:
+    """(M, n) matrix taking n control points to M samples of their uniform Catmull-Rom curve
+    (the drawn curve is the centripetal kind; for scoring the two agree within a pixel)."""
+    if n < 2:
+        return np.ones((1, max(n, 1)))
+    u = np.linspace(0.0, 1.0, samples, endpoint=False)
+    w = 0.5 * np.stack([-u ** 3 + 2 * u ** 2 - u, 3 * u ** 3 - 5 * u ** 2 + 2,
+                        -3 * u ** 3 + 4 * u ** 2 + u, u ** 3 - u ** 2], axis=1)  # (s, 4)
+    segments = n if closed else n - 1
+    rows = []
+    for seg in range(segments):
+        idx = [seg - 1, seg, seg + 1, seg + 2]
+        for k in range(samples):
+            row = np.zeros(n)
+            for j, i in enumerate(idx):
+                if closed:
+                    row[i % n] += w[k, j]
+                elif i < 0:  # phantom end points mirror the first/last segment
+                    row[0] += 2 * w[k, j]
+                    row[1] -= w[k, j]
+                elif i >= n:
+                    row[n - 1] += 2 * w[k, j]
+                    row[n - 2] -= w[k, j]
+                else:
+                    row[i] += w[k, j]
+            rows.append(row)
+    end = np.zeros(n)
+    end[0 if closed else n - 1] = 1.0
+    rows.append(end)
+    return np.array(rows)
+
+
+def sample_image(img: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Bilinear values of `img` at `pts` (..., 2), zero outside."""
+    h, w = img.shape
+    x, y = pts[..., 0], pts[..., 1]
+    x0, y0 = np.floor(x).astype(np.int64), np.floor(y).astype(np.int64)
+    fx, fy = x - x0, y - y0
+    out = np.zeros(x.shape, np.float64)
+    for dx, dy, wt in ((0, 0, (1 - fx) * (1 - fy)), (1, 0, fx * (1 - fy)),
+                       (0, 1, (1 - fx) * fy), (1, 1, fx * fy)):
+        xi, yi = x0 + dx, y0 + dy
+        ok = (xi >= 0) & (xi < w) & (yi >= 0) & (yi < h)
+        out += np.where(ok, img[np.clip(yi, 0, h - 1), np.clip(xi, 0, w - 1)], 0.0) * wt
+    return out
+
+
+def curve_scores(img: np.ndarray, thetas: np.ndarray, closed: bool = False,
+                 claimed: np.ndarray | None = None) -> np.ndarray:
+    """Mean of `img` along each candidate's curve; `thetas` is (K, n, 2).
+
+    Samples on `claimed` pixels (ink of lines already matched) do not count: the mean is over
+    the free samples, but over at least half of the curve, so a line lying on another's ink
+    gains nothing from it."""
+    basis = curve_basis(thetas.shape[1], closed)
+    curves = np.einsum("mn,knd->kmd", basis, thetas)
+    values = sample_image(img, curves)
+    if claimed is None:
+        return values.mean(axis=1)
+    free = 1.0 - sample_image(claimed, curves)
+    return (values * free).sum(axis=1) / np.maximum(free.sum(axis=1), 0.5 * curves.shape[1])
+
+
+# -- one line ----------------------------------------------------------------------------------
+def fit_line(img: np.ndarray, mean: np.ndarray, cov: np.ndarray, closed: bool = False,
+             claimed: np.ndarray | None = None, rng: np.random.Generator | None = None,
+             candidates: int = CANDIDATES, beta: float = BETA, steps: Sequence[float] = STEPS) -> tuple[np.ndarray, float, float]:
+    """The control points best matching `img` under the Gaussian (mean, cov): sampled
+    candidates, then pattern search. Returns (points, mean img along the curve, fit J)."""
+    rng = rng or np.random.default_rng(0)
+    mean = np.asarray(mean, np.float64)
+    n = len(mean)
+    chol = np.linalg.cholesky(cov + 1e-9 * np.eye(len(cov)))
+    prec = np.linalg.inv(cov + 1e-9 * np.eye(len(cov)))
+
+    def fit(thetas: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        d = thetas.reshape(len(thetas), -1) - mean.ravel()
+        maha = np.einsum("ki,ij,kj->k", d, prec, d)
+        s = curve_scores(img, thetas, closed, claimed)
+        return beta * s - 0.5 * maha, s
+
+    z = rng.standard_normal((candidates, 2 * n))
+    thetas = np.concatenate([mean[None], (mean.ravel() + z @ chol.T).reshape(-1, n, 2)])
+    j, s = fit(thetas)
+    best = int(np.argmax(j))
+    theta, jb, sb = thetas[best].copy(), j[best], s[best]
+    # pattern search: every coordinate +-step, and the whole line shifted +-step
+    moves = np.concatenate([np.eye(2 * n), -np.eye(2 * n)]).reshape(-1, n, 2)
+    shifts = np.array([[1, 0], [-1, 0], [0, 1], [0, -1]], np.float64)[:, None, :].repeat(n, 1)
+    moves = np.concatenate([moves, shifts])
+    for step in steps:
+        for _ in range(8):
+            trial = theta[None] + step * moves
+            jt, st = fit(trial)
+            k = int(np.argmax(jt))
+            if jt[k] <= jb + 1e-9:
+                break
+            theta, jb, sb = trial[k], jt[k], st[k]
+    return theta, float(sb), float(jb)
+
+
+def _log_normal(x: float, mu: float, sd: float) -> float:
+    sd = max(sd, MIN_SCORE_SD)
+    return -0.5 * ((x - mu) / sd) ** 2 - np.log(sd)
+
+
+def decide(lp: LinePrior, score: float) -> tuple[bool, float]:
+    """c_i from likelihood x prior: (on, log-odds of on against off)."""
+    p = float(np.clip(lp.p_on, 1e-3, 1 - 1e-3))
+    lo = (np.log(p) - np.log(1 - p) + _log_normal(score, *lp.score_on)
+          - _log_normal(score, *lp.score_off))
+    return bool(lo > 0), float(lo)
+
+
+def match_line(img: np.ndarray, lp: LinePrior, rng: np.random.Generator | None = None,
+               claimed: np.ndarray | None = None) -> LineFit:
+    """One line matched to `img`; mouth lines keep the lip and are only switched."""
+    if lp.lip_indices is not None:
+        s = float(curve_scores(img, lp.mean[None], lp.closed)[0])
+        on, lo = decide(lp, s)
+        return LineFit(lp.mean.copy(), s, BETA * s, on, lo)
+    pts, s, j = fit_line(img, lp.mean, lp.cov, lp.closed, claimed, rng)
+    on, lo = decide(lp, s)
+    return LineFit(pts, s, j, on, lo)
+
+
+def prepare(t_prime: np.ndarray) -> np.ndarray:
+    """T' as matched: float64, lightly blurred so the local search sees a slope."""
+    t = np.asarray(t_prime, np.float64)
+    return cv2.GaussianBlur(t, (0, 0), 1.0)
+
+
+def match_template(t_prime: np.ndarray, priors: TemplatePriors, seed: int = 0
+                   ) -> dict[str, Part]:
+    """Vector lines of every template part from the expected sketch T' (aligned frame).
+
+    Returns protocol `Part`s in the aligned frame; the mouth keeps the style's neutral lip and
+    its lines index it. Hair is not matched here (see `hair.py`).
+    """
+    fits = match_lines(prepare(t_prime), priors, np.random.default_rng(seed))
+    return priors.parts({k: f.points for k, f in fits.items()},
+                        {k: f.on for k, f in fits.items()})
+
+
+def match_lines(img: np.ndarray, priors: TemplatePriors, rng: np.random.Generator
+                ) -> dict[str, LineFit]:
+    """Every line's fit, strongest prior first; each line drawn claims its ink."""
+    claimed = np.zeros_like(img)
+    fits: dict[str, LineFit] = {}
+    for lp in sorted(priors.lines, key=lambda lp: -lp.p_on):
+        fits[lp.key] = f = match_line(img, lp, rng, claimed)
+        if f.on and lp.lip_indices is None:
+            claimed = np.maximum(claimed, claim(lp, f.points, img.shape))
+    return fits
+
+
+def claim(lp: LinePrior, points: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """The pixels a matched line explains: its stroke, widened to T's blur. Strong lines are
+    matched first, so a weaker neighbour (a double eyelid above its lid) cannot take their
+    evidence."""
+    ln = lp.line(points, True)
+    ln.width, ln.taper = max(lp.width, 2.0) * 1.5 + 1.0, (0.0, 0.0)
+    return ink([ln], shape)
+
+
+fit_to_raster = match_template
+"""A style trained from aligned raster line drawings fits its template to each raster the
+same way it fits T' (a drawing is a sharp T')."""
+
+
+def calibrate(priors: TemplatePriors,
+              pairs: Sequence[tuple[np.ndarray, Mapping[str, Part]]]) -> TemplatePriors:
+    """Fit each line's score distributions (drawn / not drawn) from training faces.
+
+    `pairs` holds, per training face, T' computed without that face (leave-one-out) and the
+    artist's drawing of it in the aligned frame. Groups with fewer than 3 examples keep the
+    defaults. Changes and returns `priors`.
+    """
+    rng = np.random.default_rng(0)
+    scores: dict[str, tuple[list[float], list[float]]] = {lp.key: ([], []) for lp in priors.lines}
+    for t_prime, drawing in pairs:
+        fits = match_lines(prepare(t_prime), priors, rng)
+        for lp in priors.lines:
+            part = drawing.get(lp.part)
+            drawn = part is not None and any(ln.name == lp.name and ln.on for ln in part.lines)
+            scores[lp.key][0 if drawn else 1].append(fits[lp.key].score)
+    for lp in priors.lines:
+        on, off = scores[lp.key]
+        if len(on) >= 3:
+            lp.score_on = (float(np.mean(on)), float(max(np.std(on), MIN_SCORE_SD)))
+        if len(off) >= 3:
+            lp.score_off = (float(np.mean(off)), float(max(np.std(off), MIN_SCORE_SD)))
+    return priors
