@@ -26,7 +26,7 @@ class LipPublisher:
     def __init__(self, endpoint: str = DEFAULT_ENDPOINT, hwm: int = 50,
                  context: zmq.Context | None = None):
         self._ctx = context or zmq.Context.instance()
-        self.socket = self._ctx.socket(zmq.PUB)
+        self.socket = self._ctx.socket(zmq.XPUB)  # a PUB that also hears subscriptions
         self.socket.setsockopt(zmq.SNDHWM, hwm)
         self.socket.setsockopt(zmq.LINGER, 0)
         self.endpoint = endpoint
@@ -36,6 +36,7 @@ class LipPublisher:
             self.socket.close()
             raise ProtocolError(f"cannot bind {endpoint}: {exc}") from None
         self.sent = 0
+        self.subscribed = False
 
     @property
     def bound_endpoint(self) -> str:
@@ -50,8 +51,25 @@ class LipPublisher:
         except zmq.Again:  # PUB drops rather than blocks; kept for transports that push back
             pass
 
-    def close(self) -> None:
-        self.socket.close(linger=0)
+    def wait_for_subscriber(self, timeout: float | None = None) -> bool:
+        """Wait until some subscriber has subscribed to lip frames; False on timeout.
+
+        PUB/SUB drops what is sent before a subscriber's subscription arrives, so a publisher
+        of a bounded stream (a file sent as fast as possible) waits here first.
+        """
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while not self.subscribed:
+            wait = None if deadline is None else deadline - time.monotonic()
+            if wait is not None and wait <= 0:
+                return False
+            if self.socket.poll(None if wait is None else max(1, int(wait * 1000))):
+                if self.socket.recv().startswith(b"\x01" + TOPIC_LIP):
+                    self.subscribed = True
+        return True
+
+    def close(self, linger: float = 0.0) -> None:
+        """Close; `linger` seconds let frames still queued reach their subscribers."""
+        self.socket.close(linger=int(linger * 1000))
 
     def __enter__(self) -> "LipPublisher":
         return self
