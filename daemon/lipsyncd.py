@@ -1,14 +1,247 @@
-"""`lipsyncd`: the real-time lip-sync daemon (issue #4)."""
+"""lipsyncd: the real-time lip-sync daemon. Audio in (microphone, sound file or raw PCM on
+stdin), one lip frame per 40 ms out over ZeroMQ, plus VMC blendshapes over OSC if asked.
+
+Examples:
+  lipsyncd --mic                          # default microphone → tcp://127.0.0.1:5556
+  lipsyncd --mic --device pulse --stats   # a named input, with a live status line
+  lipsyncd --wav talk.wav --loop          # a file, paced in real time, over and over
+  ffmpeg -re -i talk.mp4 -f s16le -ac 1 -ar 16000 - | lipsyncd --stdin --rate 16000
+  lipsyncd --mic --osc 127.0.0.1:39539    # also drive VSeeFace / VNyan / Warudo (VMC)
+  pictoon listen --connect tcp://127.0.0.1:5556   # watch the stream as JSON lines
+
+Subscribers get the wire format of protocol/README.md: a `plip` message per frame and a
+`psta` heartbeat each second (input level, frames, dropped samples, latency percentiles).
+SIGINT or SIGTERM stops it within a second; a lost microphone is reopened with backoff.
+"""
+
+from __future__ import annotations
 
 import argparse
+import logging
+import signal
 import sys
+import threading
+import time
+
+from pictoon.protocol.client import DEFAULT_ENDPOINT
+from pictoon.protocol.errors import PictoonError
+from pictoon.protocol.wire import FRAME_SECONDS
+
+from . import logs
+from .logs import event
+
+RING_SECONDS = 10.0  # how far the worker may fall behind the microphone before input is lost
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="lipsyncd", description=__doc__)
-    parser.parse_args(argv)
-    print("lipsyncd: error: not built yet (issue #4)", file=sys.stderr)
-    return 2
+class Worker:
+    """The one thread that does the work: take samples from the ring, run the lip model,
+    stamp and publish each frame, send OSC, and beat once a second."""
+
+    def __init__(self, source, ring, lipsync, publisher, osc=None, stats=None,
+                 stop: threading.Event | None = None):
+        from .publishers import LevelMeter, Percentiles
+
+        self.source, self.ring, self.lipsync = source, ring, lipsync
+        self.publisher, self.osc, self.stats = publisher, osc, stats
+        self.stop = stop or threading.Event()
+        self.rate = source.rate
+        self.lookahead = lipsync.lookahead * FRAME_SECONDS  # a look-ahead model's extra delay
+        self.latency = Percentiles()
+        self.started = time.monotonic()
+        self.errors = 0
+        self.level = LevelMeter()
+        self._open = 0.0
+
+    def run(self) -> None:
+        beat = time.monotonic() + 1.0
+        while not self.stop.is_set():
+            if self.ring.wait(timeout=min(0.1, max(0.0, beat - time.monotonic()))):
+                if self.ring.available():
+                    self._guarded(self.process, self.ring.read())
+                if self.ring.exhausted:
+                    self._guarded(self.finish)
+                    break
+            if time.monotonic() >= beat:
+                self.heartbeat()
+                beat = max(beat + 1.0, time.monotonic() + 0.5)
+
+    def _guarded(self, step, *args) -> None:
+        try:
+            step(*args)
+        except Exception as exc:  # bad data must not kill the daemon: log it and go on
+            self.errors += 1
+            if self.errors <= 3 or self.errors % 100 == 0:
+                logs.log.exception("processing step failed", extra={"fields": {
+                    "error": repr(exc), "errors": self.errors}})
+
+    def process(self, chunk) -> None:
+        self.level.add(chunk.samples)
+        for frame in self.lipsync.push(chunk.samples):
+            self.publish(frame, chunk)
+
+    def finish(self) -> None:
+        """End of input: the model's last frames, then a final heartbeat."""
+        end = self.ring.read()
+        for frame in self.lipsync.flush():
+            self.publish(frame, end)
+        self.heartbeat()
+
+    def publish(self, frame, chunk) -> None:
+        # The frame's audio ended `behind` seconds before the newest sample we hold, whose
+        # capture time the ring gave us: that is when its audio was complete.
+        end_sample = (frame.t + frame.duration) * self.rate
+        frame.t_wall = chunk.t_wall - max(0.0, chunk.end - end_sample) / self.rate
+        sent = self.publisher.send(frame)
+        ready = min(chunk.t_wall, frame.t_wall + self.lookahead)
+        self.latency.add(sent - ready)
+        self._open = float(frame.scalars.get("open", 0.0))
+        if self.osc:
+            self.osc.send(frame.scalars)
+
+    def info(self) -> dict:
+        return {"state": self.source.state, "source": self.source.name, "rate": self.rate,
+                "frames": self.publisher.seq, "dropped": self.ring.dropped,
+                "overflows": self.source.overflows, "errors": self.errors,
+                "level_dbfs": self.level.take(), "latency_ms": self.latency.summary(),
+                "lookahead_ms": round(self.lookahead * 1000, 1),
+                "uptime_s": round(time.monotonic() - self.started, 1),
+                "osc_sent": self.osc.sent if self.osc else 0}
+
+    def heartbeat(self) -> None:
+        info = self.info()
+        self.publisher.heartbeat(info)
+        if self.stats:
+            self.stats.show(info, self._open)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="lipsyncd", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    src = p.add_argument_group("input (choose one)").add_mutually_exclusive_group()
+    src.add_argument("--mic", action="store_true", help="capture from a microphone (PortAudio)")
+    src.add_argument("--wav", metavar="FILE", help="read a sound file (WAV, or anything ffmpeg "
+                     "reads), paced in real time")
+    src.add_argument("--stdin", action="store_true", help="read raw interleaved PCM from stdin")
+    src.add_argument("--list-devices", action="store_true",
+                     help="list the audio input devices (* marks the default) and exit")
+    opt = p.add_argument_group("input options")
+    opt.add_argument("--device", metavar="NAME|INDEX",
+                     help="--mic: the input device (a name, part of one, or an index; "
+                          "default: the system's default input)")
+    opt.add_argument("--rate", type=int, metavar="HZ",
+                     help="--stdin: the sample rate (default 16000); --mic: capture at this "
+                          "rate instead of the device's own")
+    opt.add_argument("--format", choices=("s16le", "f32le"), default="s16le",
+                     help="--stdin: sample format (default s16le)")
+    opt.add_argument("--channels", type=int, default=1, metavar="N",
+                     help="--stdin: interleaved channels, mixed down to mono (default 1)")
+    opt.add_argument("--fast", action="store_true",
+                     help="--wav: as fast as possible instead of in real time")
+    opt.add_argument("--loop", action="store_true", help="--wav: start again at the end, forever")
+    opt.add_argument("--model", metavar="FILE", help="lip model file (default: the shipped one)")
+    out = p.add_argument_group("output")
+    out.add_argument("--bind", default=DEFAULT_ENDPOINT, metavar="ENDPOINT",
+                     help=f"ZeroMQ endpoint to publish on: tcp://HOST:PORT, ipc://PATH, … "
+                          f"(default {DEFAULT_ENDPOINT})")
+    out.add_argument("--hwm", type=int, default=50, metavar="N",
+                     help="frames queued per subscriber before a slow one misses frames "
+                          "(default 50 = 2 s; 0 = unbounded, only sensible with --fast)")
+    out.add_argument("--wait-subscriber", action="store_true",
+                     help="start reading input only once a subscriber is listening (so a "
+                          "--fast file reaches it from its first frame)")
+    out.add_argument("--osc", metavar="HOST:PORT",
+                     help="also send VMC blendshapes A, I, U, E, O over OSC (VSeeFace listens "
+                          "on 39539 by default)")
+    out.add_argument("--stats", action="store_true", help="print a live status line on stderr")
+    out.add_argument("--log-json", action="store_true", help="log JSON lines instead of text")
+    out.add_argument("-q", "--quiet", action="store_true", help="log warnings and errors only")
+    return p
+
+
+def make_source(args):
+    from . import sources
+
+    if args.mic:
+        return sources.MicSource(args.device, args.rate)
+    if args.wav:
+        return sources.WavSource(args.wav, fast=args.fast, loop=args.loop)
+    return sources.StdinSource(args.rate or 16000, args.format, args.channels,
+                               fd=sys.stdin.fileno())
+
+
+def check_args(parser: argparse.ArgumentParser, args) -> None:
+    if not (args.mic or args.wav or args.stdin or args.list_devices):
+        parser.error("choose an input: --mic, --wav FILE or --stdin (or --list-devices)")
+    if (args.fast or args.loop) and not args.wav:
+        parser.error("--fast and --loop apply to --wav only")
+    if args.device is not None and not args.mic:
+        parser.error("--device applies to --mic only")
+    if args.hwm < 0:
+        parser.error("--hwm must be 0 or more")
+
+
+def serve(args) -> int:
+    from .model import LipModel
+    from .osc import VmcSender
+    from .publishers import StatsLine, StreamPublisher
+    from .ring import SampleRing
+    from .stream import LipSync
+
+    source = make_source(args)
+    model = LipModel.load(args.model) if args.model else LipModel.load()
+    lipsync = LipSync(model, source.rate)
+    osc = VmcSender(args.osc) if args.osc else None
+    publisher = StreamPublisher(args.bind, hwm=args.hwm, model_id=lipsync.model_id)
+    ring = SampleRing(int(source.rate * RING_SECONDS))
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    stats = StatsLine() if args.stats else None
+    worker = Worker(source, ring, lipsync, publisher, osc, stats, stop)
+    event(logging.INFO, "lipsyncd started", endpoint=publisher.endpoint, source=source.name,
+          rate=source.rate, model=publisher.model_id, stream=f"{publisher.stream_id:08x}",
+          osc=args.osc or "off")
+    try:
+        if args.wait_subscriber:
+            event(logging.INFO, "waiting for a subscriber")
+            while not stop.is_set() and not publisher.pub.wait_for_subscriber(0.1):
+                pass
+        thread = threading.Thread(target=worker.run, name="worker")
+        if not stop.is_set():
+            source.start(ring)
+            thread.start()
+            while thread.is_alive():
+                thread.join(0.05)
+    finally:
+        if hasattr(source, "_thread"):
+            source.stop()
+        if stats:
+            stats.close()
+        ended = ring.exhausted
+        publisher.close(linger=1.0 if ended else 0.0)
+        if osc:
+            osc.close()
+    event(logging.INFO, "lipsyncd stopped", reason="end of input" if ended else "signal",
+          frames=publisher.seq, dropped=ring.dropped, errors=worker.errors)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    check_args(parser, args)
+    logs.setup(args.log_json, logging.WARNING if args.quiet else logging.INFO)
+    try:
+        if args.list_devices:
+            from .sources import list_devices
+            print(list_devices())
+            return 0
+        return serve(args)
+    except PictoonError as exc:
+        print(f"lipsyncd: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
 
 
 if __name__ == "__main__":

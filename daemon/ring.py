@@ -1,0 +1,102 @@
+"""A single-producer, single-consumer ring of mono float32 samples with capture stamps.
+
+The audio callback must never wait for the worker: it copies its block in and returns. Only
+the producer moves the write position and only the consumer moves the read position, and each
+position is published by one attribute assignment (atomic under the interpreter), so the two
+sides need no lock. The write position travels together with the wall-clock time of its last
+sample, which is how the worker stamps each lip frame with the moment its audio was captured.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """Samples taken from the ring: `end` counts every sample ever written up to the last of
+    them, and `t_wall` is when that last one was captured."""
+
+    samples: np.ndarray
+    end: int
+    t_wall: float
+
+
+class SampleRing:
+    def __init__(self, capacity: int):
+        if capacity <= 0:
+            raise ValueError("ring capacity must be positive")
+        self.capacity = capacity
+        self._buf = np.zeros(capacity, np.float32)
+        self._head: tuple[int, float] = (0, 0.0)  # (samples written in total, time of the last)
+        self._read = 0
+        self._ready = threading.Event()
+        self.dropped = 0  # samples the producer found no room for (consumer far behind)
+        self.closed = False
+
+    # -- producer side ------------------------------------------------------------------
+    def free(self) -> int:
+        return self.capacity - (self._head[0] - self._read)
+
+    def write(self, samples: np.ndarray, t_wall: float) -> bool:
+        """Copy a block in, never waiting; a block that does not fit is dropped and counted."""
+        n = len(samples)
+        if n > self.free():
+            self.dropped += n
+            self._ready.set()
+            return False
+        w = self._head[0]
+        i = w % self.capacity
+        first = min(n, self.capacity - i)
+        self._buf[i:i + first] = samples[:first]
+        self._buf[:n - first] = samples[first:]
+        self._head = (w + n, t_wall)  # publish data and stamp in one step
+        self._ready.set()
+        return True
+
+    def write_wait(self, samples: np.ndarray, t_wall: float, stop: threading.Event) -> bool:
+        """Copy a block in, waiting for room (file and pipe sources lose nothing); False if
+        `stop` was set first."""
+        for start in range(0, len(samples), self.capacity):
+            part = samples[start:start + self.capacity]
+            while len(part) > self.free():
+                if stop.wait(0.002):
+                    return False
+            self.write(part, t_wall)
+        return True
+
+    def close(self) -> None:
+        """The producer has no more samples (end of file or pipe)."""
+        self.closed = True
+        self._ready.set()
+
+    # -- consumer side ------------------------------------------------------------------
+    def available(self) -> int:
+        return self._head[0] - self._read
+
+    @property
+    def exhausted(self) -> bool:
+        return self.closed and self.available() == 0
+
+    def wait(self, timeout: float) -> bool:
+        """Wait until samples (or the end) may be there; True when they are."""
+        self._ready.clear()
+        if self.available() or self.closed:
+            return True
+        self._ready.wait(timeout)
+        return self.available() > 0 or self.closed
+
+    def read(self) -> Chunk:
+        """Take everything written so far (a copy)."""
+        end, t_wall = self._head
+        n = end - self._read
+        i = self._read % self.capacity
+        first = min(n, self.capacity - i)
+        out = np.empty(n, np.float32)
+        out[:first] = self._buf[i:i + first]
+        out[first:] = self._buf[:n - first]
+        self._read = end
+        return Chunk(out, end, t_wall)
