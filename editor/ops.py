@@ -59,14 +59,19 @@ def part_centre(part: Part) -> np.ndarray:
 
 
 def face_angle(cartoon: Cartoon) -> float:
-    """The tilt of the eye line (radians), so part frames turn with a tilted head."""
-    le, re = cartoon.parts.get("eye_left"), cartoon.parts.get("eye_right")
-    if le is not None and re is not None and len(part_points(le)) and len(part_points(re)):
-        v = part_centre(re) - part_centre(le)
-    elif cartoon.landmarks is not None:
+    """The tilt of the eye line (radians), so part frames turn with a tilted head.
+
+    From the source landmarks when the cartoon has them (edits never move those, so an
+    expression on the eyes does not turn the frame of the next template); else from the eye
+    parts' centroids (centroids turn with the face, bounding boxes do not).
+    """
+    if cartoon.landmarks is not None:
         v = cartoon.landmarks[42:48].mean(axis=0) - cartoon.landmarks[36:42].mean(axis=0)
     else:
-        return 0.0
+        le, re = cartoon.parts.get("eye_left"), cartoon.parts.get("eye_right")
+        if le is None or re is None or not len(part_points(le)) or not len(part_points(re)):
+            return 0.0
+        v = part_points(re).mean(axis=0) - part_points(le).mean(axis=0)
     return float(np.arctan2(v[1], v[0]))
 
 
