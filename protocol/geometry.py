@@ -1,80 +1,83 @@
-"""Stroke geometry shared by every drawing path (OpenGL, SVG): curve, taper, ribbon.
+"""Stroke geometry shared by every drawing path (OpenGL, SVG, raster ink): curve, taper, ribbon.
 
 A line's control points become a centripetal Catmull-Rom curve (no cusps or self-loops between
 control points), which is cut into strokes at the line's split points; each stroke is a ribbon
 whose width tapers towards both ends. The ribbon is returned as fold-free pieces plus round
 discs (caps and the joins at sharp turns), all wound the same way, so that filling their union
 (SVG's nonzero rule, or plain overdraw in OpenGL) covers exactly the swept stroke.
+
+Everything is computed for many strokes at once (`strokes`): a whole cartoon is one batch of
+flat numpy arrays, which is what keeps tessellating a cartoon for every video frame cheap.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
 MIN_TIP = 0.12  # relative width kept at a tapered tip so the tip stays visible
+MAX_SAMPLES = 64  # per curve segment, when sampling by spacing
 
 
-def catmull_rom(points: np.ndarray, closed: bool = False, samples: int = 12,
-                alpha: float = 0.5) -> np.ndarray:
-    """Sample a Catmull-Rom curve through `points`; alpha 0.5 is the centripetal kind.
+@dataclass(frozen=True)
+class Strokes:
+    """Many strokes, flattened: one row per centre-line sample; stroke k is rows
+    `start[k]:start[k + 1]`. A closed stroke does not repeat its first sample."""
 
-    Returns `samples` points per segment plus the final point (for a closed curve the
-    first point is repeated at the end).
-    """
-    p = np.asarray(points, dtype=np.float64)
-    n = len(p)
-    if n < 2:
-        return p.copy()
-    if closed:
-        ext = np.vstack([p[-1], p, p[0], p[1]])
-    else:
-        ext = np.vstack([2 * p[0] - p[1], p, 2 * p[-1] - p[-2]])
-    p0, p1, p2, p3 = ext[:-3], ext[1:-2], ext[2:-1], ext[3:]
+    path: np.ndarray    # (N, 2) centre line
+    half: np.ndarray    # (N,) half width
+    left: np.ndarray    # (N, 2) the two offset edges
+    right: np.ndarray
+    arc: np.ndarray     # (N,) arc length from the stroke's start
+    fold: np.ndarray    # (N,) bool: the inner edge folds here; the ribbon is cut, a disc covers it
+    start: np.ndarray   # (S + 1,)
+    closed: np.ndarray  # (S,) bool
+    length: np.ndarray  # (S,) arc length of each stroke (a closed one includes its closing arc)
 
-    def knot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return np.maximum(np.linalg.norm(b - a, axis=1), 1e-9) ** alpha
+    @property
+    def count(self) -> int:
+        return len(self.closed)
 
-    t0 = np.zeros(len(p1))
-    t1 = t0 + knot(p0, p1)
-    t2 = t1 + knot(p1, p2)
-    t3 = t2 + knot(p2, p3)
-    u = np.linspace(0.0, 1.0, samples, endpoint=False)
-    t = (t1[:, None] + (t2 - t1)[:, None] * u[None, :])[..., None]  # (segments, samples, 1)
+    def stroke_index(self) -> np.ndarray:
+        """(N,) the stroke each sample belongs to."""
+        return np.repeat(np.arange(self.count), np.diff(self.start))
 
-    def lerp(a, b, ta, tb):
-        w = (t - ta[:, None, None]) / (tb - ta)[:, None, None]
-        a = a[:, None, :] if a.ndim == 2 else a
-        b = b[:, None, :] if b.ndim == 2 else b
-        return a * (1 - w) + b * w
+    def next_index(self) -> np.ndarray:
+        """(N,) the following sample of the same stroke (a closed stroke wraps; an open one
+        points its last sample at itself)."""
+        return _neighbours(self.start, self.closed)[1]
 
-    a1 = lerp(p0, p1, t0, t1)
-    a2 = lerp(p1, p2, t1, t2)
-    a3 = lerp(p2, p3, t2, t3)
-    b1 = lerp(a1, a2, t0, t2)
-    b2 = lerp(a2, a3, t1, t3)
-    c = lerp(b1, b2, t1, t2)
-    curve = c.reshape(-1, 2)
-    last = p[0] if closed else p[-1]
-    return np.vstack([curve, last])
+    def disc_index(self) -> np.ndarray:
+        """Samples that get a round disc: both ends of an open stroke and every fold."""
+        ends = np.zeros(len(self.path), bool)
+        open_ = ~self.closed
+        ends[self.start[:-1][open_]] = True
+        ends[self.start[1:][open_] - 1] = True
+        return np.flatnonzero(ends | self.fold)
 
-
-def taper_widths(path: np.ndarray, width: float, taper: tuple[float, float]) -> np.ndarray:
-    """Width at each sample of `path`: full in the middle, easing towards each tapered end.
-
-    `taper` gives, for the start and the end, the fraction of the stroke's length over which
-    it thins; 0 leaves that end blunt (it still gets a round cap).
-    """
-    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    length = max(s[-1], 1e-9)
-    profile = np.ones_like(s)
-    for frac, dist in ((taper[0], s), (taper[1], length - s)):
-        if frac > 0:
-            u = np.clip(dist / (frac * length), 0.0, 1.0)
-            profile = np.minimum(profile, MIN_TIP + (1 - MIN_TIP) * np.sin(u * np.pi / 2) ** 0.7)
-    return width * profile
+    def ribbon(self, k: int) -> "Ribbon":
+        """Stroke k as fold-free pieces and discs (the outline form SVG needs)."""
+        a, b = self.start[k], self.start[k + 1]
+        left, right, n = self.left[a:b], self.right[a:b], b - a
+        cuts = list(np.flatnonzero(self.fold[a:b]))
+        if self.closed[k]:
+            discs = cuts
+            if not cuts:  # a closed ribbon is an annulus: it needs two pieces to have no hole
+                cuts = [0, n // 2]
+            elif len(cuts) == 1:
+                cuts.append((cuts[0] + n // 2) % n)
+            pieces = []
+            for s, e in zip(cuts, cuts[1:] + [cuts[0] + n]):
+                sel = np.arange(s, e + 1) % n
+                pieces.append((left[sel], right[sel]))
+        else:
+            bounds = [0, *cuts, n - 1]
+            pieces = [(left[s:e + 1], right[s:e + 1]) for s, e in zip(bounds, bounds[1:]) if e > s]
+            discs = [0, *cuts, n - 1]
+        idx = np.asarray(discs, dtype=int) + a
+        return Ribbon(pieces, np.column_stack([self.path[idx], self.half[idx]]).reshape(-1, 3))
 
 
 @dataclass(frozen=True)
@@ -85,49 +88,107 @@ class Ribbon:
     discs: np.ndarray
 
 
+def catmull_rom(points: np.ndarray, closed: bool = False, samples: int = 12,
+                alpha: float = 0.5) -> np.ndarray:
+    """Sample a Catmull-Rom curve through `points`; alpha 0.5 is the centripetal kind.
+
+    Returns `samples` points per segment plus the final point (for a closed curve the
+    first point is repeated at the end).
+    """
+    p = np.asarray(points, dtype=np.float64)
+    if len(p) < 2:
+        return p.copy()
+    path, _, _ = _sample([p], np.array([closed and len(p) > 2]), samples=samples, alpha=alpha)
+    return np.vstack([path, path[:1]]) if closed and len(p) > 2 else path
+
+
+def split_strokes(points: np.ndarray, closed: bool, splits: Sequence[int]) -> list[np.ndarray]:
+    """Control points of each stroke of a line cut at its `splits` (a closed line is never cut)."""
+    pts = np.asarray(points, dtype=np.float64)
+    if closed or not splits:
+        return [pts]
+    cut = [0, *sorted(i for i in set(splits) if 0 < i < len(pts) - 1), len(pts) - 1]
+    return [pts[a:b + 1] for a, b in zip(cut, cut[1:])]
+
+
+def strokes(controls: Sequence[np.ndarray], width: Sequence[float] | np.ndarray,
+            taper: Sequence[tuple[float, float]] | np.ndarray, closed: Sequence[bool] | np.ndarray,
+            samples: int | None = 12, spacing: float = 2.0,
+            wobble: np.ndarray | float = 0.0, seed: Sequence[int] | np.ndarray | None = None,
+            period: float = 90.0, alpha: float = 0.5) -> Strokes:
+    """Tessellate many strokes at once.
+
+    Each stroke has control points (at least two), a full width, taper fractions (start, end)
+    and a closed flag. Segments get `samples` points each, or, with `samples=None`, one per
+    `spacing` units of chord (so a picture drawn bigger gets proportionally more). `wobble` (an
+    amplitude per stroke, in the same units) moves the centre line sideways along a smooth
+    wave of about `period` units seeded by `seed`: the slight unsteadiness of a hand-drawn
+    pencil line, identical on every frame.
+    """
+    ctrl = [np.asarray(c, dtype=np.float64).reshape(-1, 2) for c in controls]
+    cls = np.array([bool(c) and len(p) > 2 for c, p in zip(closed, ctrl)], dtype=bool)
+    path, start, counts = _sample(ctrl, cls, samples, spacing, alpha)
+    width = np.broadcast_to(np.asarray(width, dtype=np.float64), cls.shape)
+    taper = np.broadcast_to(np.asarray(taper, dtype=np.float64).reshape(-1, 2), (len(cls), 2))
+    taper = np.where(cls[:, None], 0.0, taper)
+    prv, nxt = _neighbours(start, cls)
+    d_in, d_out = _directions(path, prv, nxt)
+    arc, length = _arc(path, start, prv, cls)
+    amp = np.broadcast_to(np.asarray(wobble, dtype=np.float64), cls.shape)
+    if np.any(amp > 0):
+        path = path + _normals(d_in, d_out) * _wave(arc, start, amp, seed, period)[:, None]
+        d_in, d_out = _directions(path, prv, nxt)
+        arc, length = _arc(path, start, prv, cls)
+    sid = np.repeat(np.arange(len(cls)), np.diff(start))
+    half = 0.5 * width[sid] * _profile(arc, length[sid], taper[sid])
+    left, right, fold = _offset(path, half, d_in, d_out, nxt)
+    fold[start[:-1][~cls]] = False
+    fold[start[1:][~cls] - 1] = False
+    return Strokes(path, half, left, right, arc, fold, start, cls, length)
+
+
+def taper_widths(path: np.ndarray, width: float, taper: tuple[float, float]) -> np.ndarray:
+    """Width at each sample of `path`: full in the middle, easing towards each tapered end.
+
+    `taper` gives, for the start and the end, the fraction of the stroke's length over which
+    it thins; 0 leaves that end blunt (it still gets a round cap).
+    """
+    path = np.asarray(path, dtype=np.float64)
+    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    length = np.full_like(s, max(s[-1], 1e-9))
+    return width * _profile(s, length, np.broadcast_to(np.asarray(taper, float), (len(s), 2)))
+
+
 def ribbon(path: np.ndarray, widths: np.ndarray, closed: bool = False) -> Ribbon:
     """Offset `path` by half of `widths` on both sides, cutting it where the inner edge folds."""
     path = np.asarray(path, dtype=np.float64)
-    if closed and len(path) > 2 and np.allclose(path[0], path[-1]):
-        path, widths = path[:-1], widths[:-1]
-    n = len(path)
     half = np.asarray(widths, dtype=np.float64) / 2
+    if closed and len(path) > 2 and np.allclose(path[0], path[-1]):
+        path, half = path[:-1], half[:-1]
+    n = len(path)
     if n < 2:
         return Ribbon([], np.array([[*path[0], half[0]]]) if n else np.zeros((0, 3)))
-    nxt = np.roll(path, -1, axis=0) if closed else np.vstack([path[1:], 2 * path[-1] - path[-2]])
-    prv = np.roll(path, 1, axis=0) if closed else np.vstack([2 * path[0] - path[1], path[:-1]])
-    d_in = _unit(path - prv)
-    d_out = _unit(nxt - path)
-    tangent = _unit(d_in + d_out)
-    normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
-    cos_half = np.clip(np.einsum("ij,ij->i", tangent, d_out), 0.5, 1.0)  # miter limit 2
-    offset = normal * (half / cos_half)[:, None]
-    left, right = path + offset, path - offset
-
-    # A sample is a fold where the turn is so sharp against the width that an edge would run
-    # backwards; the ribbon is cut there and the joint covered by a disc.
-    turn = np.einsum("ij,ij->i", d_in, d_out)
-    seg_len = np.linalg.norm(nxt - path, axis=1)
-    fold = (turn < 0.5) | (half > 0.9 * seg_len) & (turn < 0.95)
+    closed = bool(closed and n > 2)
+    start, cls = np.array([0, n]), np.array([closed])
+    prv, nxt = _neighbours(start, cls)
+    d_in, d_out = _directions(path, prv, nxt)
+    left, right, fold = _offset(path, half, d_in, d_out, nxt)
     if not closed:
         fold[0] = fold[-1] = False
-    idx = np.arange(n)
-    cuts = list(idx[fold])
-    if closed:
-        if not cuts:
-            cuts = [0, n // 2]
-        elif len(cuts) == 1:
-            cuts.append((cuts[0] + n // 2) % n)
-        pieces = []
-        for a, b in zip(cuts, cuts[1:] + [cuts[0] + n]):
-            sel = np.arange(a, b + 1) % n
-            pieces.append((left[sel], right[sel]))
-    else:
-        bounds = [0] + cuts + [n - 1]
-        pieces = [(left[a:b + 1], right[a:b + 1]) for a, b in zip(bounds, bounds[1:]) if b > a]
-    disc_idx = cuts if closed else [0, *cuts, n - 1]
-    discs = np.array([[*path[i], half[i]] for i in disc_idx]).reshape(-1, 3)
-    return Ribbon(pieces, discs)
+    arc, length = _arc(path, start, prv, cls)
+    return Strokes(path, half, left, right, arc, fold, start, cls, length).ribbon(0)
+
+
+def line_ribbons(points: np.ndarray, width: float, taper: tuple[float, float],
+                 closed: bool = False, splits: tuple[int, ...] = (),
+                 samples: int = 12) -> list[Ribbon]:
+    """Every stroke of a line as a ribbon: cut at `splits`, curved, tapered, offset."""
+    parts = [s for s in split_strokes(points, closed, splits) if len(s) >= 2]
+    if not parts:
+        return []
+    st = strokes(parts, width, [taper] * len(parts), [closed] * len(parts), samples=samples)
+    return [st.ribbon(k) for k in range(st.count)]
 
 
 def polygons(rib: Ribbon, disc_sides: int = 16) -> list[np.ndarray]:
@@ -135,11 +196,16 @@ def polygons(rib: Ribbon, disc_sides: int = 16) -> list[np.ndarray]:
     out = []
     for left, right in rib.pieces:
         out.append(_positive(np.vstack([left, right[::-1]])))
-    ang = np.linspace(0, 2 * np.pi, disc_sides, endpoint=False)
-    ring = np.stack([np.cos(ang), np.sin(ang)], axis=1)
+    ring = disc_ring(disc_sides)
     for x, y, r in rib.discs:
         out.append(_positive(np.array([x, y]) + r * ring))
     return out
+
+
+def disc_ring(sides: int) -> np.ndarray:
+    """Unit circle as `sides` points, counter-clockwise in a y-down frame's mirror."""
+    ang = np.linspace(0, 2 * np.pi, sides, endpoint=False)
+    return np.stack([np.cos(ang), np.sin(ang)], axis=1)
 
 
 def signed_area(poly: np.ndarray) -> float:
@@ -147,30 +213,135 @@ def signed_area(poly: np.ndarray) -> float:
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
 
+# -- the batched steps ---------------------------------------------------------------------
+def _sample(ctrl: list[np.ndarray], closed: np.ndarray, samples: int | None = 12,
+            spacing: float = 2.0, alpha: float = 0.5) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Sample every stroke's curve; returns the flat path, stroke starts and per-segment counts.
+
+    Each segment p1→p2 is the cubic Hermite form of the centripetal Catmull-Rom curve (the
+    same curve as Barry and Goldman's pyramid, with tangents from the knot spacing), so all
+    segments of all strokes are evaluated in one vectorised step.
+    """
+    ext, seg_first, last_open = [], [], []
+    offset = 0
+    for pts, cl in zip(ctrl, closed):
+        if cl:
+            e = np.vstack([pts[-1:], pts, pts[:2]])
+        else:
+            e = np.vstack([2 * pts[:1] - pts[1:2], pts, 2 * pts[-1:] - pts[-2:-1]])
+        n_seg = len(e) - 3
+        seg_first.append(np.arange(n_seg) + offset)
+        flag = np.zeros(n_seg, bool)
+        flag[-1] = not cl
+        last_open.append(flag)
+        ext.append(e)
+        offset += len(e)
+    e = np.vstack(ext)
+    i = np.concatenate(seg_first)
+    last_open = np.concatenate(last_open)
+    p0, p1, p2, p3 = e[i], e[i + 1], e[i + 2], e[i + 3]
+    k01 = np.maximum(np.hypot(*(p1 - p0).T), 1e-9) ** alpha
+    k12 = np.maximum(np.hypot(*(p2 - p1).T), 1e-9) ** alpha
+    k23 = np.maximum(np.hypot(*(p3 - p2).T), 1e-9) ** alpha
+    m1 = ((p1 - p0) / k01[:, None] - (p2 - p0) / (k01 + k12)[:, None]
+          + (p2 - p1) / k12[:, None]) * k12[:, None]
+    m2 = ((p2 - p1) / k12[:, None] - (p3 - p1) / (k12 + k23)[:, None]
+          + (p3 - p2) / k23[:, None]) * k12[:, None]
+    if samples is None:
+        chord = np.hypot(*(p2 - p1).T)
+        counts = np.clip(np.ceil(chord / max(spacing, 1e-6)), 2, MAX_SAMPLES).astype(int)
+    else:
+        counts = np.full(len(i), int(samples))
+    rows = counts + last_open  # an open stroke's last segment also takes its end point
+    seg = np.repeat(np.arange(len(i)), rows)
+    first = np.cumsum(rows) - rows
+    u = ((np.arange(len(seg)) - first[seg]) / counts[seg])[:, None]
+    u2, u3 = u * u, u * u * u
+    path = ((2 * u3 - 3 * u2 + 1) * p1[seg] + (u3 - 2 * u2 + u) * m1[seg]
+            + (3 * u2 - 2 * u3) * p2[seg] + (u3 - u2) * m2[seg])
+    seg_start = np.cumsum([0] + [len(s) for s in seg_first[:-1]])
+    start = np.concatenate([[0], np.cumsum(np.add.reduceat(rows, seg_start))])
+    return path, start, counts
+
+
+def _neighbours(start: np.ndarray, closed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Previous and next sample of each sample within its stroke (ends: wrap, or itself)."""
+    n = start[-1]
+    idx = np.arange(n)
+    prv, nxt = idx - 1, idx + 1
+    first, last = start[:-1], start[1:] - 1
+    prv[first] = np.where(closed, last, first)
+    nxt[last] = np.where(closed, first, last)
+    return prv, nxt
+
+
+def _directions(path: np.ndarray, prv: np.ndarray, nxt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit directions into and out of each sample; an open end borrows its one neighbour's."""
+    raw_in = path - path[prv]
+    raw_out = path[nxt] - path
+    own_in = prv == np.arange(len(path))
+    own_out = nxt == np.arange(len(path))
+    raw_in[own_in] = raw_out[own_in]
+    raw_out[own_out] = raw_in[own_out]
+    return _unit(raw_in), _unit(raw_out)
+
+
+def _normals(d_in: np.ndarray, d_out: np.ndarray) -> np.ndarray:
+    t = _unit(d_in + d_out)
+    return np.stack([-t[:, 1], t[:, 0]], axis=1)
+
+
+def _arc(path: np.ndarray, start: np.ndarray, prv: np.ndarray,
+         closed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    step = np.hypot(*(path - path[prv]).T)
+    first = start[:-1]
+    closing = step[first].copy()  # a closed stroke's first step is its closing arc
+    step[first] = 0.0
+    cum = np.cumsum(step)
+    arc = cum - np.repeat(cum[first], np.diff(start))
+    length = arc[start[1:] - 1] + np.where(closed, closing, 0.0)
+    return arc, length
+
+
+def _profile(arc: np.ndarray, length: np.ndarray, taper: np.ndarray) -> np.ndarray:
+    """Relative width along each stroke: 1, easing down to MIN_TIP over each tapered end."""
+    length = np.maximum(length, 1e-9)
+    profile = np.ones_like(arc)
+    for frac, dist in ((taper[:, 0], arc), (taper[:, 1], length - arc)):
+        u = np.where(frac > 0, np.clip(dist / np.maximum(frac * length, 1e-12), 0.0, 1.0), 1.0)
+        profile = np.minimum(profile, MIN_TIP + (1 - MIN_TIP) * np.sin(u * np.pi / 2) ** 0.7)
+    return profile
+
+
+def _offset(path, half, d_in, d_out, nxt):
+    tangent = _unit(d_in + d_out)
+    normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+    cos_half = np.clip(np.einsum("ij,ij->i", tangent, d_out), 0.5, 1.0)  # miter limit 2
+    offset = normal * (half / cos_half)[:, None]
+    # A sample is a fold where the turn is so sharp against the width that an edge would run
+    # backwards; the ribbon is cut there and the joint covered by a disc.
+    turn = np.einsum("ij,ij->i", d_in, d_out)
+    seg_len = np.hypot(*(path[nxt] - path).T)
+    fold = (turn < 0.5) | (half > 0.9 * seg_len) & (turn < 0.95)
+    return path + offset, path - offset, fold
+
+
+def _wave(arc: np.ndarray, start: np.ndarray, amp: np.ndarray, seed, period: float) -> np.ndarray:
+    """A smooth sideways wander per stroke: two incommensurate sines with seeded phases."""
+    n = len(amp)
+    seeds = np.arange(n) if seed is None else np.asarray(seed, dtype=np.int64)
+    phase = (np.outer(seeds, [0.618034, 0.414214]) % 1.0) * 2 * np.pi
+    sid = np.repeat(np.arange(n), np.diff(start))
+    ph = phase[sid]
+    k = 2 * np.pi / period
+    w = 0.75 * np.sin(arc * k + ph[:, 0]) + 0.25 * np.sin(arc * (2.3 * k) + ph[:, 1])
+    return amp[sid] * w
+
+
 def _positive(poly: np.ndarray) -> np.ndarray:
     return poly if signed_area(poly) >= 0 else poly[::-1]
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
-    norm = np.linalg.norm(v, axis=1, keepdims=True)
+    norm = np.hypot(v[:, 0], v[:, 1])[:, None]
     return v / np.maximum(norm, 1e-12)
-
-
-def line_ribbons(points: np.ndarray, width: float, taper: tuple[float, float],
-                 closed: bool = False, splits: tuple[int, ...] = (),
-                 samples: int = 12) -> list[Ribbon]:
-    """Every stroke of a line as a ribbon: cut at `splits`, curved, tapered, offset."""
-    pts = np.asarray(points, dtype=np.float64)
-    if closed or not splits:
-        strokes = [pts]
-    else:
-        cut = [0, *sorted(i for i in set(splits) if 0 < i < len(pts) - 1), len(pts) - 1]
-        strokes = [pts[a:b + 1] for a, b in zip(cut, cut[1:])]
-    out = []
-    for stroke in strokes:
-        if len(stroke) < 2:
-            continue
-        path = catmull_rom(stroke, closed=closed and len(stroke) > 2, samples=samples)
-        widths = taper_widths(path, width, (0.0, 0.0) if closed else taper)
-        out.append(ribbon(path, widths, closed=closed and len(stroke) > 2))
-    return out

@@ -1,4 +1,9 @@
-"""SVG export: every stroke as a filled outline, so browsers and Inkscape show what we draw."""
+"""SVG export: every stroke as a filled outline, so browsers and Inkscape show what we draw.
+
+It paints what the OpenGL renderer paints (`look.resolve`: the same fills, curves, tapers and
+style geometry, in the same order); grain and brush textures show as solid ink of the style's
+mean opacity.
+"""
 
 from __future__ import annotations
 
@@ -9,7 +14,9 @@ import numpy as np
 
 from .atomic import write_atomic
 from .cartoon import Cartoon
-from .geometry import line_ribbons, polygons
+from .geometry import polygons
+from . import look
+from .look import Style, Theme
 
 
 def _path_data(polys: list[np.ndarray]) -> str:
@@ -20,25 +27,46 @@ def _path_data(polys: list[np.ndarray]) -> str:
     return "".join(parts)
 
 
-def to_svg(cartoon: Cartoon, ink: str = "#1a1a1a", background: str | None = "#ffffff") -> str:
-    """The cartoon as an SVG document: one `<path>` per line, grouped by part."""
+def to_svg(cartoon: Cartoon, theme: str | Theme = "paper", style: str | Style = "ink",
+           fills: bool = True, ink: str | None = None,
+           background: str | None | bool = True) -> str:
+    """The cartoon as an SVG document: fills, then one `<path>` per line, grouped by part.
+
+    `ink` overrides the theme's ink; `background` is the theme's paper (True), none
+    (None/False) or a colour.
+    """
+    th, st = look.theme(theme), look.style(style)
+    ink = ink or th.ink
+    paper = th.paper if background is True else (background or None)
+    drawing = look.resolve(cartoon, st, fills=fills and bool(th.fills))
     out = [
         '<?xml version="1.0" encoding="UTF-8"?>',
         f'<svg xmlns="http://www.w3.org/2000/svg" width="{cartoon.width}" height="{cartoon.height}"'
         f' viewBox="0 0 {cartoon.width} {cartoon.height}">',
         f"<title>{escape(cartoon.meta.get('title', 'pictoon cartoon'))}</title>",
     ]
-    if background:
-        out.append(f'<rect width="100%" height="100%" fill="{background}"/>')
-    for part in cartoon.parts.values():
-        out.append(f'<g id="{escape(part.name)}" fill="{ink}" fill-rule="nonzero">')
-        for line in part.lines:
-            if not line.on or len(line.points) < 2:
-                continue
-            polys = [p for rib in line_ribbons(line.points, line.width, line.taper, line.closed,
-                                               line.splits) for p in polygons(rib)]
-            if polys:
-                out.append(f'<path data-line="{escape(line.name)}" d="{_path_data(polys)}"/>')
+    if paper:
+        out.append(f'<rect width="100%" height="100%" fill="{paper}"/>')
+    if drawing.fills:
+        out.append('<g id="fills">')
+        for part, kind, poly in drawing.fills:
+            colour = th.fills.get(kind)
+            if colour:
+                out.append(f'<path data-part="{escape(part)}" data-fill="{kind}" fill="{colour}"'
+                           f' d="{_path_data([poly])}"/>')
+        out.append("</g>")
+    opacity = f' fill-opacity="{st.opacity:g}"' if st.opacity < 1 else ""
+    group = None
+    for index, (part, line) in enumerate(drawing.lines):
+        if part != group:
+            if group is not None:
+                out.append("</g>")
+            out.append(f'<g id="{escape(part)}" fill="{ink}" fill-rule="nonzero"{opacity}>')
+            group = part
+        polys = [p for k in np.flatnonzero(drawing.stroke_line == index)
+                 for p in polygons(drawing.strokes.ribbon(int(k)))]
+        out.append(f'<path data-line="{escape(line.name)}" d="{_path_data(polys)}"/>')
+    if group is not None:
         out.append("</g>")
     out.append("</svg>")
     return "\n".join(out) + "\n"

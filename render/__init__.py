@@ -1,1 +1,14 @@
-"""pictoon.render"""
+"""pictoon.render: cartoon (+ lip frames, + expressions) → pixels.
+
+`render_image` for one picture, `Renderer` for many frames of one size, `Pose` for the per-frame
+pipeline (base cartoon → expressions → lip frame on the resulting mouth), `LipMotion` for turning
+25 fps lip frames into a smooth mouth at any display rate. Styles and themes are named in
+`pictoon.protocol.look` (shared with the SVG export).
+"""
+
+from pictoon.protocol.look import STYLES, THEMES
+
+from .gl import Renderer, headless_context, output_size, parse_size, render_image
+
+__all__ = ["STYLES", "THEMES", "Renderer", "headless_context", "output_size", "parse_size",
+           "render_image"]

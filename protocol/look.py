@@ -1,0 +1,214 @@
+"""How a cartoon looks: named stroke styles, colour themes, and the cartoon resolved into the
+fills and strokes every drawing path paints (OpenGL and SVG alike, so both show one picture).
+
+A style's geometry (width, taper, wobble) is shared by every path; its shading (pencil grain,
+the brush texture) is the renderer's, and SVG shows such strokes as solid ink. Fills come from
+parts that name a fill kind (`hair`, `skin`, `lips`) and are painted under all strokes.
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass, field
+from typing import Mapping
+
+import numpy as np
+
+from .cartoon import Cartoon, Line
+from .errors import PictoonError
+from .geometry import Strokes, catmull_rom, signed_area, split_strokes, strokes
+
+FILL_ORDER = ("skin", "hair", "lips", "mouth")
+"""Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part)."""
+REFERENCE_EYES = 120.0
+"""Inter-ocular distance (canvas units) at which style lengths (wobble, grain) are given."""
+
+
+@dataclass(frozen=True)
+class Style:
+    """A named stroke style: geometry every path shares, and a shading only GL shows."""
+
+    name: str
+    about: str
+    width: float = 1.0       # scales every line's width
+    taper: float = 1.0       # scales every line's taper fractions (at most 1)
+    wobble: float = 0.0      # sideways wander, as a fraction of each line's width (not
+                             # on lines that follow the lip stream: the mouth must read clearly)
+    shading: str = "solid"   # solid | grain | brush
+    opacity: float = 1.0     # how SVG approximates the shading's mean ink
+
+
+@dataclass(frozen=True)
+class Theme:
+    """Ink, paper and fill colours (`#rrggbb`); a theme without fills draws lines only."""
+
+    name: str
+    about: str
+    ink: str
+    paper: str
+    fills: Mapping[str, str] = field(default_factory=dict)
+
+
+STYLES: dict[str, Style] = {s.name: s for s in (
+    Style("ink", "clean ink: solid strokes with the cartoon's own widths and tapers"),
+    Style("pen", "fine pen: thin, nearly even lines", width=0.45, taper=0.35),
+    Style("pencil", "soft graphite: paper grain and a slight hand wobble", width=0.85,
+          taper=0.7, wobble=0.35, shading="grain", opacity=0.7),
+    Style("brush", "ink brush: a bristle texture bent along each stroke (skeletal strokes)",
+          width=1.8, taper=1.4, shading="brush", opacity=0.9),
+)}
+
+THEMES: dict[str, Theme] = {t.name: t for t in (
+    Theme("paper", "dark ink on white paper, lines only", "#1a1a1a", "#ffffff"),
+    Theme("colour", "warm ink and paper with skin, hair and lip fills", "#2b1d16", "#fbf6ee",
+          {"skin": "#f5d6bb", "hair": "#6b4630", "lips": "#d77f7c", "mouth": "#6a2a2e"}),
+    Theme("sepia", "brown ink on cream, soft fills", "#4a3426", "#f3e7d0",
+          {"skin": "#ecd5b2", "hair": "#8a6446", "lips": "#c98f76", "mouth": "#5b3a2b"}),
+    Theme("night", "pale lines on midnight blue, muted fills", "#e9e6f2", "#1d2233",
+          {"skin": "#353c5a", "hair": "#13151f", "lips": "#8b4c66", "mouth": "#0b0c12"}),
+)}
+
+
+def style(name: str | Style) -> Style:
+    if isinstance(name, Style):
+        return name
+    try:
+        return STYLES[name]
+    except KeyError:
+        raise PictoonError(f"unknown style {name!r} (choose from {', '.join(STYLES)})") from None
+
+
+def theme(name: str | Theme) -> Theme:
+    if isinstance(name, Theme):
+        return name
+    try:
+        return THEMES[name]
+    except KeyError:
+        raise PictoonError(f"unknown theme {name!r} (choose from {', '.join(THEMES)})") from None
+
+
+def rgb(colour: str) -> tuple[float, float, float]:
+    """`#rrggbb` → floats in [0, 1]."""
+    c = colour.lstrip("#")
+    return tuple(int(c[i:i + 2], 16) / 255.0 for i in (0, 2, 4))
+
+
+def face_unit(cartoon: Cartoon) -> float:
+    """Canvas units per REFERENCE_EYES, so style lengths scale with the face, not the canvas."""
+    if cartoon.landmarks is not None:
+        eyes = np.linalg.norm(cartoon.landmarks[42:48].mean(0) - cartoon.landmarks[36:42].mean(0))
+        if eyes > 1e-6:
+            return float(eyes / REFERENCE_EYES)
+    return max(cartoon.width, cartoon.height) / 512.0
+
+
+@dataclass(frozen=True)
+class Drawing:
+    """A cartoon resolved for painting: fills first (in FILL_ORDER), then every drawn line's
+    strokes in the cartoon's order."""
+
+    strokes: Strokes
+    stroke_line: np.ndarray                  # (S,) index into `lines` of each stroke
+    lines: list[tuple[str, Line]]            # (part name, line) of every drawn line
+    fills: list[tuple[str, str, np.ndarray]]  # (part name, kind, closed polygon)
+
+    def stroke_path(self, k: int) -> np.ndarray:
+        return self.strokes.path[self.strokes.start[k]:self.strokes.start[k + 1]]
+
+
+def resolve(cartoon: Cartoon, look: str | Style = "ink", spacing: float = 1.5,
+            fills: bool = True) -> Drawing:
+    """Tessellate every drawn line of `cartoon` in a style, and find the fill regions.
+
+    `spacing` is the curve sampling step in canvas units (smaller for a bigger picture).
+    """
+    st = style(look)
+    unit = face_unit(cartoon)
+    lines, ctrl, width, wobble, taper, closed, seed, owner = [], [], [], [], [], [], [], []
+    for part, line in cartoon.lines():
+        if not line.on or len(line.points) < 2:
+            continue
+        pieces = [s for s in split_strokes(line.points, line.closed, line.splits) if len(s) >= 2]
+        if not pieces:
+            continue
+        lines.append((part.name, line))
+        tp = tuple(min(1.0, t * st.taper) for t in line.taper)
+        wander = 0.0 if line.lip_indices is not None else st.wobble * line.width * st.width
+        h = zlib.crc32(f"{part.name}/{line.name}".encode())
+        for i, s in enumerate(pieces):
+            ctrl.append(s)
+            width.append(line.width * st.width)
+            wobble.append(wander)
+            taper.append(tp)
+            closed.append(line.closed)
+            seed.append(h + i)
+            owner.append(len(lines) - 1)
+    if not ctrl:
+        empty = strokes([np.zeros((2, 2))], [0.0], [(0.0, 0.0)], [False])
+        return Drawing(empty, np.zeros(0, int), [], [])
+    sk = strokes(ctrl, width, taper, closed, samples=None, spacing=spacing,
+                 wobble=np.asarray(wobble), seed=seed, period=90.0 * unit)
+    drawing = Drawing(sk, np.asarray(owner), lines, [])
+    if fills:
+        drawing.fills.extend(_fills(cartoon, drawing))
+    return drawing
+
+
+# -- fill regions ---------------------------------------------------------------------------
+def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarray]]:
+    by_part: dict[str, list[tuple[Line, np.ndarray, bool]]] = {}
+    for k in range(drawing.strokes.count):
+        name, line = drawing.lines[drawing.stroke_line[k]]
+        by_part.setdefault(name, []).append((line, drawing.stroke_path(k),
+                                             bool(drawing.strokes.closed[k])))
+    out = []
+    for part in cartoon.parts.values():
+        if part.fill not in FILL_ORDER:
+            continue
+        paths = by_part.get(part.name, [])
+        if part.fill == "lips" and part.lip is not None:
+            outer = [(p, c) for ln, p, c in paths if ln.lip_indices and max(ln.lip_indices) < 12]
+            inner = [(p, c) for ln, p, c in paths if ln.lip_indices and max(ln.lip_indices) >= 12]
+            out.append((part.name, "lips", _chain(outer) if outer
+                        else catmull_rom(part.lip[:12], closed=True, samples=8)))
+            out.append((part.name, "mouth", _chain(inner) if inner
+                        else catmull_rom(part.lip[12:], closed=True, samples=8)))
+        elif paths:
+            poly = _chain([(p, c) for _, p, c in paths])
+            if part.fill == "skin":
+                poly = _dome(poly)
+            out.append((part.name, part.fill, poly))
+    rank = {k: i for i, k in enumerate(FILL_ORDER)}
+    return sorted((f for f in out if len(f[2]) >= 3), key=lambda f: rank[f[1]])
+
+
+def _chain(paths: list[tuple[np.ndarray, bool]]) -> np.ndarray:
+    """Join open paths end to end into one outline (nearest end next, reversed as needed);
+    with no open path, the largest closed one."""
+    open_ = [p for p, c in paths if not c]
+    if not open_:
+        return max((p for p, _ in paths), key=lambda p: abs(signed_area(p)))
+    chain = [open_.pop(0)]
+    while open_:
+        end = chain[-1][-1]
+        dist = [min(np.hypot(*(p[0] - end)), np.hypot(*(p[-1] - end))) for p in open_]
+        p = open_.pop(int(np.argmin(dist)))
+        chain.append(p if np.hypot(*(p[0] - end)) <= np.hypot(*(p[-1] - end)) else p[::-1])
+    return np.vstack(chain)
+
+
+def _dome(poly: np.ndarray, samples: int = 24) -> np.ndarray:
+    """Close an open, U-shaped outline (a jaw) with the cranium it implies: a half ellipse over
+    the gap, bulging away from the outline, so a skin fill covers the forehead too."""
+    a, b = poly[0], poly[-1]
+    seg = np.hypot(*np.diff(poly, axis=0).T).sum()
+    gap = np.hypot(*(b - a))
+    if gap < 0.3 * seg or gap < 1e-6:
+        return poly
+    m = (a + b) / 2
+    n = np.array([-(b - a)[1], (b - a)[0]]) / gap
+    if np.dot(n, poly.mean(0) - m) > 0:
+        n = -n
+    th = np.linspace(0, np.pi, samples)[1:-1, None]
+    arc = m + (b - m) * np.cos(th) + n * (0.9 * gap / 2) * np.sin(th)
+    return np.vstack([poly, arc])

@@ -1,0 +1,196 @@
+"""The OpenGL renderer: a cartoon in, anti-aliased pixels out, for as many frames as you like.
+
+One `Renderer` holds a program, a multisampled framebuffer of one size and the style's
+textures; each frame is one tessellation, one buffer upload, one draw call, one resolve and
+(for capture) one read. Headless it runs on EGL (Mesa's llvmpipe where there is no GPU); in a
+window it draws into a context the window made.
+"""
+
+from __future__ import annotations
+
+import threading
+from importlib import resources
+
+import moderngl
+import numpy as np
+
+from pictoon.protocol.cartoon import Cartoon
+from pictoon.protocol.errors import PictoonError
+from pictoon.protocol import look
+from pictoon.protocol.look import Drawing, Style, Theme, face_unit, rgb
+
+from .brush import brush_picture
+from .tessellate import ATTRIBUTES, FLOATS, FORMAT, vertices
+
+SHADING = {"solid": 0, "grain": 1, "brush": 2}
+SAMPLE_SPACING = 2.0  # curve sampling step, output pixels
+FILL_TOLERANCE = 0.5  # how far a fill's simplified outline may stray, output pixels
+_local = threading.local()
+
+
+def headless_context() -> moderngl.Context:
+    """A standalone EGL context, made once per thread (making one takes a good fraction of a
+    second on llvmpipe)."""
+    ctx = getattr(_local, "ctx", None)
+    if ctx is None:
+        try:
+            ctx = moderngl.create_standalone_context(backend="egl", require=330)
+        except Exception as exc:  # moderngl raises plain Exceptions for missing EGL/drivers
+            raise PictoonError(f"cannot open a headless OpenGL context through EGL: {exc}") from None
+        _local.ctx = ctx
+    return ctx
+
+
+def parse_size(text: str) -> tuple[int, int] | int:
+    """`WxH` → (W, H); a single number `N` → N (the longer side, keeping the aspect)."""
+    try:
+        if "x" in text.lower():
+            w, h = (int(v) for v in text.lower().split("x"))
+            if 1 <= w <= 8192 and 1 <= h <= 8192:
+                return w, h
+        elif 1 <= int(text) <= 8192:
+            return int(text)
+    except ValueError:
+        pass
+    raise PictoonError(f"--size: expected WxH or N in 1..8192, got {text!r}")
+
+
+def output_size(cartoon: Cartoon, size: tuple[int, int] | int | None) -> tuple[int, int]:
+    """The picture size for `size` (None: the canvas; N: longer side N, keeping the aspect)."""
+    if size is None:
+        return cartoon.width, cartoon.height
+    if isinstance(size, (int, np.integer)):
+        k = int(size) / max(cartoon.width, cartoon.height)
+        return max(1, round(cartoon.width * k)), max(1, round(cartoon.height * k))
+    return int(size[0]), int(size[1])
+
+
+class Renderer:
+    """Offscreen renderer of one size: `render(cartoon)` returns an (H, W, 3) uint8 RGB image.
+
+    The cartoon's canvas is fitted into the picture, centred, keeping its aspect; paper fills
+    the rest. Make one and call it for every frame (the editor, the animator, the demo do).
+    """
+
+    def __init__(self, size: tuple[int, int], style: str | Style = "ink",
+                 theme: str | Theme = "paper", fills: bool = True, samples: int = 4,
+                 ctx: moderngl.Context | None = None):
+        self.ctx = ctx or headless_context()
+        self.style, self.theme, self.fills = look.style(style), look.theme(theme), fills
+        source = resources.files("pictoon.render").joinpath("shaders")
+        self.program = self.ctx.program(vertex_shader=source.joinpath("stroke.vert").read_text(),
+                                         fragment_shader=source.joinpath("stroke.frag").read_text())
+        self.samples = min(samples, self.ctx.max_samples)
+        pic = brush_picture()
+        self._brush = self.ctx.texture((pic.shape[1], pic.shape[0]), 1,
+                                       (pic * 255).astype(np.uint8).tobytes())
+        self._brush.repeat_x = self._brush.repeat_y = False
+        self._brush.build_mipmaps()  # a stroke shows the picture squeezed across its width
+        self._brush.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+        self._brush.anisotropy = min(8.0, self.ctx.max_anisotropy)
+        self._vbo = self.ctx.buffer(reserve=FLOATS * 4 * 4096, dynamic=True)
+        self._vao = self.ctx.vertex_array(self.program, [(self._vbo, FORMAT, *ATTRIBUTES)])
+        self.program["shading"].value = SHADING[self.style.shading]
+        if "brush" in self.program:
+            self.program["brush"].value = 0
+        self.size = (0, 0)
+        self.resize(size)
+        self.last_vertices = 0
+
+    def resize(self, size: tuple[int, int]) -> None:
+        size = (max(1, int(size[0])), max(1, int(size[1])))
+        if size == self.size:
+            return
+        self._release_targets()
+        self.size = size
+        self._msaa = self.ctx.framebuffer(
+            color_attachments=[self.ctx.renderbuffer(size, 4, samples=self.samples)],
+            depth_attachment=self.ctx.depth_renderbuffer(size, samples=self.samples))
+        self._resolved = self.ctx.framebuffer(color_attachments=[self.ctx.renderbuffer(size, 4)])
+
+    @property
+    def framebuffer(self) -> moderngl.Framebuffer:
+        """The single-sample framebuffer the last frame was resolved into."""
+        return self._resolved
+
+    def drawing(self, cartoon: Cartoon) -> Drawing:
+        """The cartoon tessellated for this renderer's size and style."""
+        scale = self._fit(cartoon)[0]
+        return look.resolve(cartoon, self.style, spacing=SAMPLE_SPACING / scale,
+                       fills=self.fills and bool(self.theme.fills))
+
+    def draw(self, cartoon: Cartoon, top_down: bool = True) -> None:
+        """Draw a frame into `framebuffer`; `top_down` puts the picture's top row first in
+        memory (what a capture wants; a window wants it False)."""
+        scale, ox, oy = self._fit(cartoon)
+        data, n_fill = vertices(self.drawing(cartoon), self.theme, FILL_TOLERANCE / scale)
+        self.last_vertices = len(data)
+        if data.nbytes > self._vbo.size:
+            self._vbo.orphan(int(data.nbytes * 1.5))
+        if len(data):
+            self._vbo.write(data.tobytes())
+        w, h = self.size
+        flip = 1 if top_down else -1
+        self.program["view"].value = (2 * scale / w, 2 * scale / h * flip,
+                                      2 * ox / w - 1, (2 * oy / h - 1) * flip)
+        self.program["unit"].value = face_unit(cartoon)
+        self._msaa.use()
+        self._msaa.clear(*rgb(self.theme.paper), 1.0, depth=1.0)
+        self._brush.use(0)
+        # Fills and solid strokes are opaque: painting order alone is right, and a software
+        # rasteriser is much quicker without blending or depth. Textured strokes blend, and
+        # their per-line depth keeps each sample from being inked twice by one line.
+        self.ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST)
+        if n_fill:
+            self._vao.render(moderngl.TRIANGLES, vertices=n_fill)
+        if self.style.shading != "solid":
+            self.ctx.enable(moderngl.BLEND | moderngl.DEPTH_TEST)
+            self.ctx.depth_func = "<"
+            self.ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
+        if len(data) > n_fill:
+            self._vao.render(moderngl.TRIANGLES, vertices=len(data) - n_fill, first=n_fill)
+        self.ctx.copy_framebuffer(self._resolved, self._msaa)
+
+    def read(self) -> np.ndarray:
+        """The last frame as (H, W, 3) uint8."""
+        w, h = self.size
+        return np.frombuffer(self._resolved.read(components=3, alignment=1),
+                             np.uint8).reshape(h, w, 3)
+
+    def render(self, cartoon: Cartoon) -> np.ndarray:
+        self.draw(cartoon)
+        return self.read()
+
+    def _fit(self, cartoon: Cartoon) -> tuple[float, float, float]:
+        """Scale and offset (output pixels) that fit the canvas into the picture."""
+        w, h = self.size
+        scale = min(w / cartoon.width, h / cartoon.height)
+        return scale, (w - cartoon.width * scale) / 2, (h - cartoon.height * scale) / 2
+
+    def _release_targets(self) -> None:
+        for name in ("_msaa", "_resolved"):
+            fbo = getattr(self, name, None)
+            if fbo is not None:
+                for att in (*fbo.color_attachments, fbo.depth_attachment):
+                    if att is not None:
+                        att.release()
+                fbo.release()
+
+    def close(self) -> None:
+        self._release_targets()
+        for obj in (self._vao, self._vbo, self._brush, self.program):
+            obj.release()
+
+    def __enter__(self) -> "Renderer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def render_image(cartoon: Cartoon, size: tuple[int, int] | int | None = None,
+                 style: str | Style = "ink", theme: str | Theme = "paper",
+                 fills: bool = True) -> np.ndarray:
+    """One picture of a cartoon as (H, W, 3) uint8 RGB (for many, keep a `Renderer`)."""
+    with Renderer(output_size(cartoon, size), style, theme, fills) as r:
+        return r.render(cartoon)
