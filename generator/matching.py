@@ -192,12 +192,13 @@ def match_template(t_prime: np.ndarray, priors: TemplatePriors, seed: int = 0
 
 def match_lines(img: np.ndarray, priors: TemplatePriors, rng: np.random.Generator
                 ) -> dict[str, LineFit]:
-    """Every line's fit, strongest prior first; each line drawn claims its ink."""
+    """Every line's fit, strongest prior first; each line drawn claims its ink (mouth lines
+    too: they are switched on their own score, but a fold must not settle on the lips)."""
     claimed = np.zeros_like(img)
     fits: dict[str, LineFit] = {}
     for lp in sorted(priors.lines, key=lambda lp: -lp.p_on):
         fits[lp.key] = f = match_line(img, lp, rng, claimed)
-        if f.on and lp.lip_indices is None:
+        if f.on:
             claimed = np.maximum(claimed, claim(lp, f.points, img.shape))
     return fits
 

@@ -173,8 +173,8 @@ def _face() -> list[LineSpec]:
 
     def ear(side: int) -> Builder:
         top, mid, low = (0, 1, 3) if side < 0 else (16, 15, 13)
-        return lambda f: np.array([f.at(top, 0.0, -0.12, side), f.at(top, 0.13, -0.04, side),
-                                   f.at(mid, 0.15, 0.14, side), f.at(low, 0.02, -0.04, side)])
+        return lambda f: np.array([f.at(top, 0.02, -0.12, side), f.at(top, 0.19, 0.0, side),
+                                   f.at(mid, 0.22, 0.12, side), f.at(low, 0.05, 0.0, side)])
 
     def fold(side: int) -> Builder:
         wing, corner = (31, 48) if side < 0 else (35, 54)
