@@ -1,0 +1,133 @@
+"""Audio in: read any file to mono float32, and resample a stream chunk by chunk.
+
+WAV files are read directly (any width, rate and channel count); everything else goes through
+ffmpeg. The resampler keeps its filter state between chunks, so a stream cut into 40 ms blocks
+gives exactly the samples the whole file gives, which keeps `pictoon lipsync` and the daemon equal.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import subprocess
+import warnings
+from pathlib import Path
+
+import numpy as np
+from scipy import signal
+from scipy.io import wavfile
+
+from pictoon.protocol.errors import PictoonError
+
+
+def to_mono_float(samples: np.ndarray) -> np.ndarray:
+    """Any PCM array (int or float, 1-D or frames × channels) → mono float32, NaN/Inf → 0."""
+    a = np.asarray(samples)
+    if a.dtype.kind == "u":
+        bits = 8 * a.dtype.itemsize
+        a = (a.astype(np.float64) - 2 ** (bits - 1)) / 2 ** (bits - 1)
+    elif a.dtype.kind == "i":
+        a = a.astype(np.float64) / 2 ** (8 * a.dtype.itemsize - 1)
+    elif a.dtype.kind not in "f":
+        raise PictoonError(f"audio samples of type {a.dtype} are not numbers")
+    if a.ndim == 2:
+        a = a.mean(axis=1)
+    elif a.ndim != 1:
+        raise PictoonError(f"audio must be 1-D or frames × channels, not shape {a.shape}")
+    return np.nan_to_num(a.astype(np.float32), nan=0.0, posinf=0.0, neginf=0.0)
+
+
+def read_audio(path: str | Path) -> tuple[np.ndarray, int]:
+    """The file's audio as (mono float32 samples, sample rate); PictoonError if it has none."""
+    path = Path(path)
+    if not path.is_file():
+        raise PictoonError(f"{path}: no such file")
+    if path.stat().st_size == 0:
+        raise PictoonError(f"{path}: empty file")
+    with open(path, "rb") as f:
+        head = f.read(12)
+    if head[:4] == b"RIFF" and head[8:12] == b"WAVE":
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", wavfile.WavFileWarning)
+                rate, data = wavfile.read(path)
+            samples = to_mono_float(data)
+        except (ValueError, EOFError, OSError) as exc:
+            samples, rate = _read_ffmpeg(path, str(exc))
+    else:
+        samples, rate = _read_ffmpeg(path)
+    if samples.size == 0:
+        raise PictoonError(f"{path}: the audio stream has no samples")
+    return samples, int(rate)
+
+
+def _read_ffmpeg(path: Path, why: str = "") -> tuple[np.ndarray, int]:
+    if not shutil.which("ffmpeg") or not shutil.which("ffprobe"):
+        raise PictoonError(f"{path}: not a WAV file ({why or 'other format'}) and ffmpeg is not "
+                           "installed to read it")
+    probe = subprocess.run(
+        ["ffprobe", "-v", "error", "-select_streams", "a:0", "-show_entries",
+         "stream=sample_rate", "-of", "json", str(path)], capture_output=True, text=True)
+    try:
+        rate = int(json.loads(probe.stdout)["streams"][0]["sample_rate"])
+    except (ValueError, KeyError, IndexError, TypeError):
+        last = (probe.stderr.strip().splitlines() or [why or "no audio stream"])[-1]
+        raise PictoonError(f"{path}: not readable audio ({last})") from None
+    run = subprocess.run(["ffmpeg", "-v", "error", "-nostdin", "-i", str(path), "-map", "0:a:0",
+                          "-ac", "1", "-f", "f32le", "-"], capture_output=True)
+    if run.returncode != 0:
+        last = (run.stderr.decode(errors="replace").strip().splitlines() or ["ffmpeg failed"])[-1]
+        raise PictoonError(f"{path}: cannot decode audio ({last})")
+    return to_mono_float(np.frombuffer(run.stdout, dtype="<f4")), rate
+
+
+class Resampler:
+    """Streaming resampler to `rate_out`: an anti-alias low-pass that keeps its state, then
+    linear interpolation at the output instants. Chunking never changes the output.
+
+    The low-pass (8th-order Butterworth at 45% of the lower rate) runs at the higher rate:
+    before interpolating when going down, after when going up.
+    """
+
+    def __init__(self, rate_in: int, rate_out: int):
+        if rate_in <= 0 or rate_out <= 0:
+            raise PictoonError(f"sample rates must be positive, got {rate_in} → {rate_out}")
+        self.rate_in, self.rate_out = int(rate_in), int(rate_out)
+        g = math.gcd(self.rate_in, self.rate_out)
+        self.up, self.down = self.rate_out // g, self.rate_in // g  # out step = down/up inputs
+        self.same = self.rate_in == self.rate_out
+        high = max(self.rate_in, self.rate_out)
+        self.sos = signal.butter(8, 0.45 * min(self.rate_in, self.rate_out), fs=high,
+                                 output="sos")
+        self.zi: np.ndarray | None = None
+        self.filter_first = self.rate_in > self.rate_out
+        self.prev = 0.0  # last input sample of the previous chunk
+        self.pos = self.up  # next output instant in 1/up input samples; 0 = the sample before
+
+    def _lowpass(self, x: np.ndarray) -> np.ndarray:
+        if self.zi is None:
+            self.zi = signal.sosfilt_zi(self.sos) * (x[0] if x.size else 0.0)
+        y, self.zi = signal.sosfilt(self.sos, x, zi=self.zi)
+        return y
+
+    def push(self, x: np.ndarray) -> np.ndarray:
+        x = np.asarray(x, dtype=np.float64)
+        if self.same or x.size == 0:
+            return x.astype(np.float32)
+        if self.filter_first:
+            x = self._lowpass(x)
+        # Output instant k sits at input position (pos + k*down)/up, counted from the sample
+        # before this chunk (index 0 = self.prev), so interpolation never needs future input.
+        ext = np.concatenate(([self.prev], x))
+        last = (ext.size - 1) * self.up
+        k = np.arange(0, (last - self.pos) // self.down + 1) if last >= self.pos else np.arange(0)
+        where = self.pos + k * self.down
+        i, frac = np.divmod(where, self.up)
+        i1 = np.minimum(i + 1, ext.size - 1)
+        y = ext[i] + (ext[i1] - ext[i]) * (frac / self.up)
+        self.pos = int(self.pos + k.size * self.down - x.size * self.up)
+        self.prev = float(ext[-1])
+        if not self.filter_first:
+            y = self._lowpass(y)
+        return y.astype(np.float32)

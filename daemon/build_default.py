@@ -1,0 +1,128 @@
+"""Build the shipped default lip model, reproducibly: `python -m pictoon.daemon.build_default`.
+
+Inputs: the real mouth tracks in `../shared/data/mouth_tracks/` (lip shapes and the basic-shape
+mixture) and espeak-ng (speech). Fixed seeds make the same file every time on the same
+versions of espeak-ng, NumPy and SciPy. `pictoon train-lips` runs the same function with
+other choices (languages, renditions, a fixed number of classes).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from pictoon.protocol.errors import PictoonError
+
+from .articulation import ShapeBank
+from .corpus import DEFAULT_LANGUAGES, Clip, make_clip, sentences
+from .features import FeatureConfig
+from .lipspace import load_tracks
+from .model import DEFAULT_FILE, LipModel, Smoothing
+from .train import Pair, fit_audio, lip_mixture, lip_model
+
+REPO = Path(__file__).resolve().parent.parent
+TRACKS = REPO.parent / "shared" / "data" / "mouth_tracks" / "weekly_address_68pt_25fps.npz"
+OUT = Path(__file__).resolve().parent / "data" / DEFAULT_FILE
+
+
+@dataclass
+class CorpusRecipe:
+    """What the espeak corpus is made of; recorded in the model file."""
+
+    languages: tuple[str, ...] = DEFAULT_LANGUAGES
+    renditions: int = 6
+    seed: int = 1
+    sentences: slice = field(default_factory=lambda: slice(None))
+
+    def describe(self) -> dict:
+        return {"kind": "espeak-ng", "languages": list(self.languages),
+                "renditions": self.renditions, "seed": self.seed}
+
+
+def build_corpus(recipe: CorpusRecipe, bank: ShapeBank, cfg: FeatureConfig,
+                 progress=None) -> list[Clip]:
+    texts = sentences()
+    missing = [lang for lang in recipe.languages if lang not in texts]
+    if missing:
+        raise PictoonError(f"no training sentences for languages {missing} "
+                           f"(have: {', '.join(sorted(texts))})")
+    jobs = [(lang, text, r) for lang in recipe.languages
+            for text in texts[lang][recipe.sentences] for r in range(recipe.renditions)]
+    rng = np.random.default_rng(recipe.seed)
+    seeds = rng.integers(0, 2 ** 32, size=len(jobs))
+    work = list(zip(jobs, seeds))
+    return [make_clip(text, lang, bank, cfg, np.random.default_rng(s))
+            for (lang, text, _), s in (progress(work, "corpus") if progress else work)]
+
+
+def train_default(tracks: Path = TRACKS, recipe: CorpusRecipe | None = None,
+                  n_classes: int | None = None, cfg: FeatureConfig | None = None,
+                  smoothing: Smoothing | None = None, progress=None,
+                  name: str = "pictoon-default") -> LipModel:
+    """The whole recipe: real-track lip mixture, espeak corpus, audio Gaussians."""
+    recipe = recipe or CorpusRecipe()
+    cfg = cfg or FeatureConfig()
+    if not Path(tracks).is_file():
+        raise PictoonError(f"{tracks}: mouth tracks not found (the shared data set)")
+    real = np.vstack(load_tracks(tracks))
+    bar = progress(None, "lip mixture (MDL)") if progress is not None else None
+    mean, basis, mix, table = lip_mixture(real, n_classes=n_classes,
+                                          progress=bar.update_to if bar is not None else None)
+    if bar is not None:
+        bar.close()
+    meta = {"name": name, "created": time.strftime("%Y-%m-%d"),
+            "corpus": recipe.describe(), "lip_shapes": {
+                "source": "shared/data/mouth_tracks (dlib 68-point tracks, 25 fps)",
+                "frames": int(len(real)), "order_selection": "MDL" if not n_classes else "fixed",
+                "mdl": [[k, round(s, 1)] for k, s in table], "n": mix.k}}
+    model = lip_model(cfg, mean, basis, mix, meta, smoothing)
+    clips = build_corpus(recipe, ShapeBank(real), cfg, progress)
+    return fit_audio(model, [Pair(c.features, c.lips) for c in clips])
+
+
+def tqdm_progress(items, desc: str):
+    """tqdm over `items`, or a bar counting down mixture orders when `items` is None."""
+    from tqdm import tqdm
+
+    if items is not None:
+        return tqdm(items, desc=desc, unit="clip", file=sys.stderr)
+    bar = tqdm(desc=desc, unit="order", file=sys.stderr)
+
+    def update_to(k: int) -> None:
+        bar.set_postfix(k=k)
+        bar.update(1)
+
+    bar.update_to = update_to
+    return bar
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m pictoon.daemon.build_default",
+                                description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--tracks", type=Path, default=TRACKS, help="mouth-track archive (.npz)")
+    p.add_argument("--out", type=Path, default=OUT, help=f"model file (default: {OUT})")
+    p.add_argument("-n", "--classes", type=int, default=None,
+                   help="fix the number of basic lip shapes instead of choosing it by MDL")
+    p.add_argument("--renditions", type=int, default=CorpusRecipe.renditions,
+                   help="spoken versions of each sentence")
+    args = p.parse_args(argv)
+    try:
+        model = train_default(args.tracks, CorpusRecipe(renditions=args.renditions),
+                              args.classes, progress=tqdm_progress)
+    except PictoonError as exc:
+        print(f"build_default: error: {exc}", file=sys.stderr)
+        return 2
+    model.save(args.out)
+    print(f"{args.out}: {model.model_id}, {model.n_classes} basic lip shapes, "
+          f"{args.out.stat().st_size // 1024} KiB")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

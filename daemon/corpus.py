@@ -1,0 +1,105 @@
+"""The default model's paired training corpus: espeak-ng speech with articulated real lips.
+
+For each sentence and rendition a seeded random draw picks a voice variant, rate, pitch and
+pitch range, an articulation style, and an acoustic condition: level, silence around the
+sentence, band-limiting or EQ (telephone, muffled, thin, tilted), a little room reverberation
+and background noise. The same seed always gives the same corpus.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from importlib import resources
+
+import numpy as np
+from scipy import signal
+
+from . import espeak
+from .articulation import Articulator, ShapeBank
+from .features import FeatureBatch, FeatureConfig, FeatureStream
+
+VARIANTS = ("", "+m1", "+m2", "+m3", "+m4", "+m5", "+m6", "+m7", "+f1", "+f2", "+f3", "+f4",
+            "+f5", "+klatt", "+klatt2", "+croak", "+whisper")
+DEFAULT_LANGUAGES = ("en", "de", "fr", "es", "pt", "nl", "sv", "ru")
+HELD_OUT_LANGUAGES = ("it", "pl", "fi", "tr")
+
+
+def sentences() -> dict[str, list[str]]:
+    text = resources.files("pictoon.daemon").joinpath("data", "sentences.json").read_text("utf-8")
+    return {k: v for k, v in json.loads(text).items() if k != "note"}
+
+
+@dataclass
+class Clip:
+    """One training utterance: audio, its raw features and the canonical lips of each frame."""
+
+    audio: np.ndarray
+    rate: int
+    features: FeatureBatch
+    lips: np.ndarray  # (frames, 20, 2)
+    language: str
+    voice: str
+
+
+def frame_times(n_frames: int, cfg: FeatureConfig) -> np.ndarray:
+    """The instant each frame's features describe: the mean centre of its analysis windows."""
+    hop, win = cfg.winstep, cfg.winlen
+    per = round(cfg.frame / hop)
+    centre = np.mean([(j + 1) * hop - win / 2 for j in range(per)])
+    return np.arange(n_frames) * cfg.frame + centre
+
+
+def augment(x: np.ndarray, rate: int, rng: np.random.Generator) -> np.ndarray:
+    """A random microphone and room for clean speech `x` (level set by the caller)."""
+    kind = rng.choice(["none", "telephone", "muffled", "thin", "tilt"], p=[.3, .15, .2, .15, .2])
+    if kind == "telephone":
+        x = signal.sosfilt(signal.butter(4, [300, 3400], "bandpass", fs=rate, output="sos"), x)
+    elif kind == "muffled":
+        x = signal.sosfilt(signal.butter(2, rng.uniform(1500, 4000), fs=rate, output="sos"), x)
+    elif kind == "thin":
+        x = signal.sosfilt(signal.butter(2, rng.uniform(200, 600), "highpass", fs=rate,
+                                         output="sos"), x)
+    elif kind == "tilt":
+        x = x + rng.uniform(-0.8, 0.8) * np.diff(x, prepend=0.0)
+    if rng.random() < 0.3:  # a small room: exponentially decaying noise as impulse response
+        t = np.arange(int(rate * 0.3)) / rate
+        ir = rng.standard_normal(t.size) * np.exp(-6.9 * t / rng.uniform(0.1, 0.4))
+        ir[0] = 1.0 / 0.15
+        x = signal.fftconvolve(x, ir * 0.15)[:x.size]
+    return x
+
+
+def noise(n: int, rng: np.random.Generator) -> np.ndarray:
+    """Unit-RMS white, pink or brown noise."""
+    white = rng.standard_normal(n)
+    colour = rng.choice(["white", "pink", "brown"])
+    if colour == "pink":
+        white = signal.lfilter([0.049922, -0.095993, 0.050612, -0.004408],
+                               [1, -2.494956, 2.017265, -0.522189], white)
+    elif colour == "brown":
+        white = signal.lfilter([1.0], [1.0, -0.98], white)
+    return white / max(float(np.sqrt(np.mean(white ** 2))), 1e-12)
+
+
+def make_clip(text: str, language: str, bank: ShapeBank, cfg: FeatureConfig,
+              rng: np.random.Generator) -> Clip:
+    voice = language + str(rng.choice(VARIANTS))
+    utt = espeak.speak(text, voice, rate=int(rng.uniform(120, 280)),
+                       pitch=int(rng.uniform(15, 85)), range_=int(rng.uniform(20, 90)))
+    rate = utt.rate
+    pad = [int(rng.uniform(0.2, 0.8) * rate), int(rng.uniform(0.2, 0.8) * rate)]
+    speech = augment(utt.audio.astype(np.float64), rate, rng)
+    speech *= 10 ** (rng.uniform(-32, -8) / 20) / max(float(np.sqrt(np.mean(speech ** 2))), 1e-9)
+    x = np.concatenate((np.zeros(pad[0]), speech, np.zeros(pad[1])))
+    if rng.random() < 0.7:
+        level = 10 ** (rng.uniform(-75, -40) / 20)
+        x = x + level * noise(x.size, rng)
+    x = np.clip(x, -1, 1).astype(np.float32)
+    phonemes = [(name, (pad[0] + s) / rate) for name, s in utt.phonemes]
+    phonemes.insert(0, ("_", 0.0))
+    feats = FeatureStream(cfg, rate).push(x)
+    art = Articulator(tau=rng.uniform(0.03, 0.07), effort=rng.uniform(0.7, 1.3),
+                      spread=rng.uniform(0.6, 1.4))
+    targets = art.track(phonemes, x.size / rate, frame_times(len(feats), cfg))
+    return Clip(x, rate, feats, bank.shapes(targets), language, voice)

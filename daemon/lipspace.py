@@ -1,0 +1,58 @@
+"""Real mouths → canonical lip frames: from tracked 68-point faces to the model's lip vectors.
+
+Each frame's face is brought onto `MEAN_FACE` by the similarity that best fits its stable points
+(eye corners and nose), which removes head motion and scale; the lips are then measured from the
+speaker's own rest mouth (the median of the track's most closed frames) and laid on
+`NEUTRAL_LIP`, so a track from any face gives deformations that any cartoon can wear.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from pictoon.protocol.errors import PictoonError
+from pictoon.protocol.mouth import INNER_LOWER, INNER_UPPER, MEAN_FACE, NEUTRAL_LIP, MouthFrame
+
+STABLE = np.r_[27:31, 31:36, 36:48]  # nose bridge, nostrils, eye corners
+LIPS = slice(48, 68)
+
+
+def align_faces(faces: np.ndarray) -> np.ndarray:
+    """(N, 68, 2) faces → the same faces in MEAN_FACE's frame (least-squares similarity on the
+    stable points, solved in complex numbers: z ↦ a·z + b)."""
+    faces = np.asarray(faces, dtype=np.float64)
+    if faces.ndim != 3 or faces.shape[1:] != (68, 2):
+        raise PictoonError(f"face tracks must be (frames, 68, 2), got {faces.shape}")
+    z = faces[..., 0] + 1j * faces[..., 1]
+    w = MEAN_FACE[:, 0] + 1j * MEAN_FACE[:, 1]
+    zs, ws = z[:, STABLE], w[STABLE]
+    zc, wc = zs - zs.mean(axis=1, keepdims=True), ws - ws.mean()
+    a = (np.conj(zc) * wc).sum(axis=1) / np.maximum((np.abs(zc) ** 2).sum(axis=1), 1e-12)
+    out = a[:, None] * (z - zs.mean(axis=1, keepdims=True)) + ws.mean()
+    return np.stack((out.real, out.imag), axis=-1)
+
+
+def inner_gap(lips: np.ndarray) -> np.ndarray:
+    """Mean inner-lip gap per frame (N, 20, 2) → (N,), in the lips' units."""
+    lips = np.asarray(lips)
+    return (lips[:, list(INNER_LOWER), 1] - lips[:, list(INNER_UPPER), 1]).mean(axis=1)
+
+
+def canonical_track(faces: np.ndarray, rest_fraction: float = 0.1) -> np.ndarray:
+    """One speaker's (N, 68, 2) track → canonical lips (N, 20, 2) around NEUTRAL_LIP."""
+    lips = align_faces(faces)[:, LIPS]
+    gap = inner_gap(lips)
+    closed = gap <= np.quantile(gap, rest_fraction)
+    rest = np.median(lips[closed], axis=0)
+    frame = MouthFrame.of(rest)
+    return NEUTRAL_LIP + frame.to_canonical(lips) - frame.to_canonical(rest)
+
+
+def load_tracks(path: str | Path) -> list[np.ndarray]:
+    """The shared mouth-track archive (`points`, `clip_lengths`) → canonical lips per clip."""
+    with np.load(path, allow_pickle=False) as z:
+        points, lengths = z["points"].astype(np.float64), z["clip_lengths"]
+    bounds = np.r_[0, np.cumsum(lengths)]
+    return [canonical_track(points[a:b]) for a, b in zip(bounds[:-1], bounds[1:])]
