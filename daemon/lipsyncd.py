@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import math
 import signal
 import sys
 import threading
@@ -46,7 +47,9 @@ class Worker:
         self.stop = stop or threading.Event()
         self.rate = source.rate
         self.lookahead = lipsync.lookahead * FRAME_SECONDS  # a look-ahead model's extra delay
-        self.latency = Percentiles()
+        self.lookahead_samples = round(self.lookahead * self.rate)
+        self.latency = Percentiles()  # capture → sent, per frame
+        self.model_time = Percentiles()  # inside the lip model, per block that made frames
         self.started = time.monotonic()
         self.errors = 0
         self.level = LevelMeter()
@@ -76,23 +79,26 @@ class Worker:
 
     def process(self, chunk) -> None:
         self.level.add(chunk.samples)
-        for frame in self.lipsync.push(chunk.samples):
-            self.publish(frame, chunk)
+        start = time.perf_counter()
+        frames = self.lipsync.push(chunk.samples)
+        if frames:
+            self.model_time.add(time.perf_counter() - start)
+        for frame in frames:
+            self.publish(frame)
 
     def finish(self) -> None:
         """End of input: the model's last frames, then a final heartbeat."""
-        end = self.ring.read()
         for frame in self.lipsync.flush():
-            self.publish(frame, end)
+            self.publish(frame)
         self.heartbeat()
 
-    def publish(self, frame, chunk) -> None:
-        # The frame's audio ended `behind` seconds before the newest sample we hold, whose
-        # capture time the ring gave us: that is when its audio was complete.
-        end_sample = (frame.t + frame.duration) * self.rate
-        frame.t_wall = chunk.t_wall - max(0.0, chunk.end - end_sample) / self.rate
+    def publish(self, frame) -> None:
+        # t_wall: when the frame's last sample was captured. Latency: from the capture of the
+        # sample that let the model emit it (the look-ahead's last) to the send.
+        end = math.ceil((frame.t + frame.duration) * self.rate - 1e-6)
+        frame.t_wall = self.ring.capture_time(end)
+        ready = self.ring.capture_time(end + self.lookahead_samples)
         sent = self.publisher.send(frame)
-        ready = min(chunk.t_wall, frame.t_wall + self.lookahead)
         self.latency.add(sent - ready)
         self._open = float(frame.scalars.get("open", 0.0))
         if self.osc:
@@ -103,6 +109,7 @@ class Worker:
                 "frames": self.publisher.seq, "dropped": self.ring.dropped,
                 "overflows": self.source.overflows, "errors": self.errors,
                 "level_dbfs": self.level.take(), "latency_ms": self.latency.summary(),
+                "model_ms": self.model_time.summary(),
                 "lookahead_ms": round(self.lookahead * 1000, 1),
                 "uptime_s": round(time.monotonic() - self.started, 1),
                 "osc_sent": self.osc.sent if self.osc else 0}
@@ -143,9 +150,10 @@ def build_parser() -> argparse.ArgumentParser:
     out.add_argument("--bind", default=DEFAULT_ENDPOINT, metavar="ENDPOINT",
                      help=f"ZeroMQ endpoint to publish on: tcp://HOST:PORT, ipc://PATH, … "
                           f"(default {DEFAULT_ENDPOINT})")
-    out.add_argument("--hwm", type=int, default=50, metavar="N",
+    out.add_argument("--hwm", type=int, metavar="N",
                      help="frames queued per subscriber before a slow one misses frames "
-                          "(default 50 = 2 s; 0 = unbounded, only sensible with --fast)")
+                          "(default 50 = 2 s; 0 = unbounded, the default for --fast "
+                          "without --loop, whose stream is bounded by the file)")
     out.add_argument("--wait-subscriber", action="store_true",
                      help="start reading input only once a subscriber is listening (so a "
                           "--fast file reaches it from its first frame)")
@@ -176,6 +184,8 @@ def check_args(parser: argparse.ArgumentParser, args) -> None:
         parser.error("--fast and --loop apply to --wav only")
     if args.device is not None and not args.mic:
         parser.error("--device applies to --mic only")
+    if args.hwm is None:
+        args.hwm = 0 if args.fast and not args.loop else 50
     if args.hwm < 0:
         parser.error("--hwm must be 0 or more")
 

@@ -3,8 +3,9 @@
 The audio callback must never wait for the worker: it copies its block in and returns. Only
 the producer moves the write position and only the consumer moves the read position, and each
 position is published by one attribute assignment (atomic under the interpreter), so the two
-sides need no lock. The write position travels together with the wall-clock time of its last
-sample, which is how the worker stamps each lip frame with the moment its audio was captured.
+sides need no lock. Each write also leaves a stamp (its end position and wall-clock time) in a
+small ring of its own, so the worker can tell when any recent sample was captured: that is how
+a lip frame gets the moment its audio was complete, whatever pace the source keeps.
 """
 
 from __future__ import annotations
@@ -17,21 +18,23 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Chunk:
-    """Samples taken from the ring: `end` counts every sample ever written up to the last of
-    them, and `t_wall` is when that last one was captured."""
+    """Samples taken from the ring; `end` counts every sample ever written up to their last."""
 
     samples: np.ndarray
     end: int
-    t_wall: float
 
 
 class SampleRing:
+    STAMPS = 1024  # writes remembered for `capture_time` (40 s of 40 ms blocks)
+
     def __init__(self, capacity: int):
         if capacity <= 0:
             raise ValueError("ring capacity must be positive")
         self.capacity = capacity
         self._buf = np.zeros(capacity, np.float32)
-        self._head: tuple[int, float] = (0, 0.0)  # (samples written in total, time of the last)
+        self._ends = np.zeros(self.STAMPS, np.int64)
+        self._times = np.zeros(self.STAMPS, np.float64)
+        self._head: tuple[int, int] = (0, 0)  # (samples written in total, writes in total)
         self._read = 0
         self._ready = threading.Event()
         self.dropped = 0  # samples the producer found no room for (consumer far behind)
@@ -48,12 +51,14 @@ class SampleRing:
             self.dropped += n
             self._ready.set()
             return False
-        w = self._head[0]
+        w, writes = self._head
         i = w % self.capacity
         first = min(n, self.capacity - i)
         self._buf[i:i + first] = samples[:first]
         self._buf[:n - first] = samples[first:]
-        self._head = (w + n, t_wall)  # publish data and stamp in one step
+        self._ends[writes % self.STAMPS] = w + n
+        self._times[writes % self.STAMPS] = t_wall
+        self._head = (w + n, writes + 1)  # publish data and stamp in one step
         self._ready.set()
         return True
 
@@ -91,7 +96,7 @@ class SampleRing:
 
     def read(self) -> Chunk:
         """Take everything written so far (a copy)."""
-        end, t_wall = self._head
+        end = self._head[0]
         n = end - self._read
         i = self._read % self.capacity
         first = min(n, self.capacity - i)
@@ -99,4 +104,17 @@ class SampleRing:
         out[:first] = self._buf[i:i + first]
         out[first:] = self._buf[:n - first]
         self._read = end
-        return Chunk(out, end, t_wall)
+        return Chunk(out, end)
+
+    def capture_time(self, sample: int) -> float:
+        """Wall-clock time at which the `sample`-th sample (counting from 1) was written; for
+        one not written yet, the newest write's time; 0.0 before any write."""
+        writes = self._head[1]
+        if not writes:
+            return 0.0
+        found = self._times[(writes - 1) % self.STAMPS]
+        for j in range(writes - 2, max(writes - self.STAMPS, 0) - 1, -1):
+            if self._ends[j % self.STAMPS] < sample:
+                break
+            found = self._times[j % self.STAMPS]
+        return float(found)

@@ -125,6 +125,8 @@ class MicSource(Source):
 
     def _open(self):
         sd = _sounddevice()
+        if not any(d["max_input_channels"] > 0 for d in sd.query_devices()):
+            raise RuntimeError("no input device")
         stream = sd.InputStream(device=self.device, samplerate=self.rate, channels=1,
                                 dtype="float32", blocksize=self.block, callback=self._callback)
         stream.start()

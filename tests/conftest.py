@@ -22,3 +22,13 @@ def shared() -> Path:
 def sample():
     from pictoon.protocol.sample import sample_cartoon
     return sample_cartoon()
+
+
+@pytest.fixture(scope="session")
+def pulse():
+    """A private PulseAudio server whose default source is a virtual microphone that hears
+    whatever is played into its null sink (see tests/virtual_mic.py)."""
+    from virtual_mic import PulseServer
+    server = PulseServer().start()
+    yield server
+    server.cleanup()
