@@ -19,7 +19,7 @@ SIZE = 256
 """Side of the aligned canvas, as the paper's 256 x 256 faces."""
 IOD = 72.0
 """Inter-ocular distance (eye centres) in the aligned frame, pixels."""
-EYE_MID = np.array([SIZE / 2, 112.0])
+EYE_MID = np.array([SIZE / 2, 84.0])
 """Where the midpoint of the eye centres lies in the aligned frame."""
 WARP_LANDMARKS = np.arange(60)
 """Landmarks that pin the warp: all but the inner lips, whose gap (open or closed mouth) must
@@ -80,6 +80,18 @@ def mean_shape(shapes: np.ndarray, iterations: int = 10) -> np.ndarray:
             break
         mean = new
     return new
+
+
+def face_box(mean: np.ndarray) -> tuple[int, int, int, int]:
+    """(y0, y1, x0, x1) of the aligned canvas where a face's lines can be: brows to chin,
+    ear to ear, with room for the template's spread."""
+    m = np.asarray(mean, dtype=np.float64)
+    y0 = m[17:27, 1].min() - 0.4 * IOD
+    y1 = m[0:17, 1].max() + 0.25 * IOD
+    x0 = m[0:17, 0].min() - 0.35 * IOD
+    x1 = m[0:17, 0].max() + 0.35 * IOD
+    return (max(0, int(y0)), min(SIZE, int(np.ceil(y1))), max(0, int(x0)),
+            min(SIZE, int(np.ceil(x1))))
 
 
 def _anchors(mean: np.ndarray) -> np.ndarray:

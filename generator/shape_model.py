@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
+from functools import lru_cache
 from importlib import resources
+from pathlib import Path
 
 import numpy as np
 
@@ -47,7 +49,7 @@ class ShapeModel:
     max_distance: float  # largest training `distance`, the plausibility scale
 
     @classmethod
-    def fit(cls, shapes: np.ndarray, variance: float = 0.98) -> "ShapeModel":
+    def fit(cls, shapes: np.ndarray, variance: float = 0.90) -> "ShapeModel":
         """Fit on (N, 68, 2) shapes (any frame): keep the modes holding `variance` of it."""
         shapes = np.asarray(shapes, dtype=np.float64)
         mean = align.mean_shape(shapes)
@@ -78,7 +80,7 @@ class ShapeModel:
         back = np.linalg.inv(np.vstack([m, [0, 0, 1]]))[:2]
         return ShapeFit(align.apply(back, shape), z, distance, yaw(pts))
 
-    def check(self, points: np.ndarray, max_yaw: float = 0.75, slack: float = 1.5) -> ShapeFit:
+    def check(self, points: np.ndarray, max_yaw: float = 0.6, slack: float = 1.5) -> ShapeFit:
         """`analyse`, raising `ImplausibleFaceError` for side views and non-faces."""
         fit = self.analyse(points)
         if abs(fit.yaw) > max_yaw:
@@ -125,7 +127,36 @@ def yaw(points: np.ndarray) -> float:
     return float((dl - dr) / max(dl + dr, 1e-9))
 
 
+@lru_cache(maxsize=1)
 def default_shape_model() -> ShapeModel:
     """The shipped model (fitted on the training portraits, see `docs/generator.md`)."""
     text = resources.files("pictoon.generator").joinpath("data/shape_model.json").read_text()
     return ShapeModel.from_dict(json.loads(text))
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Fit the shipped model: `python -m pictoon.generator.shape_model PHOTO... -o FILE`."""
+    import argparse
+
+    from .landmarks import LandmarkDetector
+    from .photo import load_photo
+
+    ap = argparse.ArgumentParser(description=main.__doc__)
+    ap.add_argument("photos", nargs="+")
+    ap.add_argument("-o", "--output", required=True)
+    args = ap.parse_args(argv)
+    det = LandmarkDetector()
+    shapes = [det.find(load_photo(p)[0]).points for p in args.photos]
+    model = ShapeModel.fit(np.stack(shapes))
+    doc = model.to_dict()
+    doc["about"] = (f"Point-distribution model of {len(shapes)} frontal portraits "
+                    "(dlib 68-point landmarks): " + ", ".join(sorted(
+                        Path(p).stem for p in args.photos)))
+    from pictoon.protocol.atomic import write_atomic
+    write_atomic(args.output, json.dumps(doc) + "\n")
+    print(f"{args.output}: {len(model.sigma)} modes, max training distance {model.max_distance:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,131 @@
+"""Photo → vector cartoon, the paper's six steps (section 1).
+
+1. landmarks (dlib), judged by the shape model; 2. warp to the style's mean shape;
+3. non-parametric sampling gives the expected sketch T'; 4. template matching on T' gives the
+vector lines; 5. the lines are warped back to the photo; 6. the hair contour is added.
+The cartoon lives in the photo's pixel frame and keeps the 68 landmarks.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+from functools import cached_property
+
+import numpy as np
+
+from pictoon.protocol.cartoon import Cartoon, Part
+
+from . import align, sampling, template
+from .landmarks import Face, FaceError, LandmarkDetector, default_detector
+from .shape_model import ShapeModel, default_shape_model
+from .style import Style
+
+FEATURES = np.r_[17:68]
+"""Brows, eyes, nose and mouth: these must be inside the photo to be drawn."""
+
+
+@dataclass
+class Result:
+    """A cartoon and what it was made from, for reports and contact sheets."""
+
+    cartoon: Cartoon
+    face: Face
+    aligned: np.ndarray  # aligned RGB photo
+    t_prime: np.ndarray  # expected sketch, aligned frame
+    notes: list[str] = field(default_factory=list)  # things the user should be told
+    timings: dict[str, float] = field(default_factory=dict)
+
+
+class Cartoonizer:
+    """One style, one detector, one shape model, loaded once; call it per photo."""
+
+    def __init__(self, style: Style, detector: LandmarkDetector | None = None,
+                 shape_model: ShapeModel | None = None):
+        self.style = style
+        self.detector = detector or default_detector()
+        self.shape_model = shape_model or default_shape_model()
+
+    @cached_property
+    def _ready(self) -> bool:  # the style's per-load precomputations, done once
+        self.style.aligner, self.style.sampler, self.style.template_priors
+        return True
+
+    def __call__(self, photo: np.ndarray, scale: float = 1.0) -> Result:
+        """Cartoonize an upright RGB photo. `scale` is how much it was shrunk on reading
+        (`photo.load_photo`): the cartoon is written in the original photo's pixel frame."""
+        from . import matching
+
+        self._ready
+        t = {"start": time.perf_counter()}
+        face = self.detector.find(photo)
+        notes = []
+        if face.n_faces > 1:
+            notes.append(f"{face.n_faces} faces found; cartoonized the largest")
+        check_inside(face.points, photo.shape)
+        self.shape_model.check(face.points)
+        t["landmarks"] = time.perf_counter()
+        style, aligner = self.style, self.style.aligner
+        aligned = aligner.to_aligned(photo, face.points)
+        query = sampling.normalise(sampling.to_gray(aligned), style.face_mask)
+        t["warp"] = time.perf_counter()
+        t_prime = style.sampler.expected_sketch(query)
+        t["sampling"] = time.perf_counter()
+        parts_aligned = matching.match_template(t_prime, style.template_priors)
+        t["matching"] = time.perf_counter()
+        iod = align.interocular(face.points)
+        parts = template.warp_parts(parts_aligned,
+                                    lambda q: aligner.points_to_photo(q, face.points),
+                                    iod / align.IOD)
+        hair = self._hair(photo, face.points)
+        if hair is not None:
+            parts = {"hair": hair, **parts}
+        t["hair"] = time.perf_counter()
+        h, w = photo.shape[:2]
+        cartoon = Cartoon(w, h, parts, landmarks=face.points, style=style.name,
+                          generator="pictoon.generator",
+                          meta={"title": "pictoon cartoon", "faces_found": face.n_faces})
+        if scale != 1.0:
+            cartoon = rescale(cartoon, 1.0 / scale, (round(w / scale), round(h / scale)))
+        names = list(t)
+        timings = {n: t[n] - t[p] for p, n in zip(names, names[1:])}
+        return Result(cartoon, face, aligned, t_prime, notes, timings)
+
+    def _hair(self, photo: np.ndarray, landmarks: np.ndarray) -> Part | None:
+        model = self.style.hair_model
+        if model is None:
+            return None
+        from . import hair
+        return hair.hair_part(photo, landmarks, model)
+
+
+def check_inside(points: np.ndarray, shape: tuple[int, ...]) -> None:
+    """Refuse a face whose brows, eyes, nose or mouth fall outside the photo."""
+    h, w = shape[:2]
+    p = np.asarray(points)[FEATURES]
+    out = (p[:, 0] < 0) | (p[:, 1] < 0) | (p[:, 0] > w - 1) | (p[:, 1] > h - 1)
+    if out.any():
+        raise FaceError("the face is cut by the image border (part of the eyes, brows, nose or "
+                        "mouth is outside the photo); use a photo showing the whole face")
+
+
+def rescale(cartoon: Cartoon, k: float, size: tuple[int, int]) -> Cartoon:
+    """The same cartoon in a frame `k` times larger (canvas `size`)."""
+    parts = template.warp_parts(cartoon.parts, lambda q: q * k, k)
+    return replace(cartoon, width=size[0], height=size[1], parts=parts,
+                   landmarks=cartoon.landmarks * k)
+
+
+def apply_strokes(cartoon: Cartoon, strokes: dict[str, dict]) -> Cartoon:
+    """The cartoon drawn with another style's stroke look (width, taper, splits per line)."""
+    iod = align.interocular(cartoon.landmarks) if cartoon.landmarks is not None else 1.0
+    out = cartoon.copy()
+    for part, line in out.lines():
+        look = strokes.get(f"{part.name}.{line.name}")
+        if not look:
+            continue
+        line.width = float(look["width"]) * iod
+        line.taper = tuple(look["taper"])
+        splits = tuple(i for i in look.get("splits", ()) if 0 < i < len(line.points) - 1)
+        line.splits = splits
+    return out

@@ -1,0 +1,164 @@
+"""Learning a style from photo/drawing pairs (`pictoon train-style`).
+
+A pair is a photo `NAME.jpg|jpeg|png` and its drawing: `NAME.toon.json` (vector, preferred:
+a cartoon in the photo's pixel frame) or `NAME.drawing.png` (a raster line drawing, dark lines
+on white, in the photo's pixel frame; the line template is fitted to it). Training finds the
+landmarks, the mean shape, warps photos and drawings to it, learns the template priors and
+the hair model, calibrates the on/off decisions on leave-one-out expected sketches, and
+writes a style file and a report image.
+"""
+
+from __future__ import annotations
+
+import datetime
+import logging
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Iterable
+
+import numpy as np
+
+from pictoon.protocol.cartoon import Cartoon, Part, load as load_cartoon
+from pictoon.protocol.errors import PictoonError
+
+from . import align, draw, sampling, template
+from .landmarks import LandmarkDetector
+from .photo import load_photo
+from .style import Style
+
+log = logging.getLogger(__name__)
+PHOTO_SUFFIXES = (".jpg", ".jpeg", ".png")
+RASTER_SUFFIX = ".drawing.png"
+MIN_PAIRS = 3
+
+
+class TrainingError(PictoonError):
+    """Training pairs that cannot make a style."""
+
+
+@dataclass
+class Pair:
+    """One training pair as found on disk, then read."""
+
+    name: str
+    photo_path: Path
+    drawing_path: Path
+    photo: np.ndarray | None = None  # RGB
+    landmarks: np.ndarray | None = None  # photo frame
+    parts: dict[str, Part] | None = None  # photo frame (vector drawings)
+    raster: np.ndarray | None = None  # photo frame ink in [0, 1] (raster drawings)
+
+
+def find_pairs(pairs_dir: str | os.PathLike, photos_dir: str | os.PathLike | None = None
+               ) -> list[Pair]:
+    """Every drawing in `pairs_dir` with its photo (same name, in `photos_dir` or beside it)."""
+    pdir = Path(pairs_dir)
+    if not pdir.is_dir():
+        raise TrainingError(f"{pdir}: no such directory")
+    look = [Path(photos_dir)] if photos_dir else []
+    look.append(pdir)
+    pairs = []
+    for drawing in sorted(pdir.iterdir()):
+        name = drawing.name
+        if name.endswith(".toon.json"):
+            stem = name[: -len(".toon.json")]
+        elif name.endswith(RASTER_SUFFIX):
+            stem = name[: -len(RASTER_SUFFIX)]
+        else:
+            continue
+        photo = next((d / f"{stem}{s}" for d in look for s in PHOTO_SUFFIXES
+                      if (d / f"{stem}{s}").is_file()), None)
+        if photo is None:
+            raise TrainingError(f"{drawing}: no photo {stem}.jpg/.png beside it"
+                                + (f" or in {photos_dir}" if photos_dir else ""))
+        pairs.append(Pair(stem, photo, drawing))
+    if len(pairs) < MIN_PAIRS:
+        raise TrainingError(f"{pdir}: found {len(pairs)} photo/drawing pairs, need at least "
+                            f"{MIN_PAIRS} (drawings: NAME.toon.json or NAME{RASTER_SUFFIX})")
+    return pairs
+
+
+def read_pair(pair: Pair, detector: LandmarkDetector) -> Pair:
+    """Load the photo and drawing; landmarks from the drawing's file if it keeps them."""
+    pair.photo, scale = load_photo(pair.photo_path, max_side=None)
+    h, w = pair.photo.shape[:2]
+    if pair.drawing_path.name.endswith(".toon.json"):
+        toon: Cartoon = load_cartoon(pair.drawing_path)
+        if (toon.width, toon.height) != (w, h):
+            raise TrainingError(f"{pair.drawing_path}: canvas {toon.width}x{toon.height} is not "
+                                f"the photo's {w}x{h}")
+        pair.parts = toon.parts
+        pair.landmarks = toon.landmarks
+    else:
+        raster, _ = load_photo(pair.drawing_path, max_side=None)
+        if raster.shape[:2] != (h, w):
+            raise TrainingError(f"{pair.drawing_path}: {raster.shape[1]}x{raster.shape[0]} is not"
+                                f" the photo's {w}x{h}")
+        pair.raster = 1.0 - raster.mean(axis=2).astype(np.float32) / 255.0
+    if pair.landmarks is None:
+        try:
+            pair.landmarks = detector.find(pair.photo).points
+        except PictoonError as exc:
+            raise TrainingError(f"{pair.photo_path}: {exc}") from None
+    return pair
+
+
+def train_style(pairs: list[Pair], name: str, detector: LandmarkDetector | None = None,
+                progress: Callable[[Iterable, str, int], Iterable] | None = None,
+                calibrate: bool = True) -> Style:
+    """Learn a style from pairs (see the module docstring)."""
+    from . import matching
+
+    bar = progress or (lambda it, desc, total: it)
+    detector = detector or LandmarkDetector()
+    pairs = [read_pair(p, detector) for p in bar(pairs, "reading pairs", len(pairs))]
+    mean = align.mean_shape(np.stack([p.landmarks for p in pairs]))
+    aligner = align.Aligner(mean)
+    photos, inks, drawings = [], [], []
+    default = template.default_priors(mean)
+    for p in bar(pairs, "aligning", len(pairs)):
+        photos.append(sampling.to_gray(aligner.to_aligned(p.photo, p.landmarks)))
+        if p.parts is not None:
+            scale = align.IOD / align.interocular(p.landmarks)
+            face = {k: v for k, v in p.parts.items() if k != "hair"}
+            aligned = template.warp_parts(face, lambda q, lm=p.landmarks:
+                                          aligner.points_to_aligned(q, lm), scale)
+            ink = draw.ink(aligned, (align.SIZE, align.SIZE))
+        else:
+            ink = np.clip(aligner.to_aligned(p.raster, p.landmarks), 0.0, 1.0)
+            aligned = matching.fit_to_raster(ink, default)
+        inks.append(np.round(ink * 255).astype(np.uint8))
+        drawings.append(aligned)
+    priors = template.fit_priors(drawings, mean)
+    style = Style(name, mean, np.stack(photos), np.stack(inks), priors.to_dict(), None,
+                  {}, {"pairs": [p.name for p in pairs],
+                       "drawings": sorted({"vector" if p.parts is not None else "raster"
+                                           for p in pairs}),
+                       "trained": datetime.date.today().isoformat()})
+    if calibrate and len(pairs) >= 2 * MIN_PAIRS:
+        sampler = style.sampler
+        queries = [sampling.normalise(ph, style.face_mask) for ph in style.photos]
+        loo = [(sampler.without(i).expected_sketch(queries[i]), drawings[i])
+               for i in bar(range(len(pairs)), "calibrating", len(pairs))]
+        priors = matching.calibrate(priors, loo)
+    style.priors = priors.to_dict()
+    style.hair = _hair_model(pairs)
+    style.strokes = stroke_look(priors)
+    return style
+
+
+def _hair_model(pairs: list[Pair]) -> dict | None:
+    from . import hair
+
+    photos = [p.photo for p in pairs]
+    lms = [p.landmarks for p in pairs]
+    parts = [None if p.parts is None else p.parts.get("hair") for p in pairs]
+    return hair.fit_hair_model(photos, lms, parts).to_dict()
+
+
+def stroke_look(priors: template.TemplatePriors) -> dict[str, dict]:
+    """Each line's stroke in inter-ocular units, so `--strokes` can carry it to any face."""
+    iod = priors.iod
+    return {lp.key: {"width": round(lp.width / iod, 5), "taper": list(lp.taper),
+                     "splits": list(lp.splits)} for lp in priors.lines}
