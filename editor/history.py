@@ -67,6 +67,15 @@ class Document:
         if self._open is not None:
             self.cartoon, self._open = self._open, None
 
+    @property
+    def base(self) -> Cartoon:
+        """The cartoon the open step started from (the current one when none is open)."""
+        return self._open if self._open is not None else self.cartoon
+
+    @property
+    def stepping(self) -> bool:
+        return self._open is not None
+
     # -- undo / redo --------------------------------------------------------------------------
     @property
     def can_undo(self) -> bool:

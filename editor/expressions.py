@@ -1,0 +1,154 @@
+"""Expressions over time: key frames with smooth ramps, for the animator and the live renderer.
+
+Both are the renderer's *expressions hook*, a callable `(cartoon, t) -> cartoon` it runs on the
+base cartoon each frame before the lip frame is laid onto the resulting mouth — so the lips
+move within a smiling mouth instead of fighting it.
+
+- `Timeline`: fixed key frames, `smile:0.8@0-2.5` = smile at saliency 0.8 from 0 s to 2.5 s,
+  easing in and out over `ramp` seconds.
+- `LiveExpressions`: a palette the live renderer switches between (keys 1-9, or a control
+  message); each switch ramps the old expression out and the new one in.
+
+A key frame may also be a saved cartoon (an edit of the same face): it acts as a change
+template of every part it changed, so edited cartoons serve as animation key frames.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pictoon.protocol.cartoon import Cartoon
+
+from .templates import Template, TemplateError, apply_all, check_saliency, find_template, \
+    template_from_edit
+
+DEFAULT_RAMP = 0.35  # seconds
+
+
+def smoothstep(x: float) -> float:
+    x = min(max(x, 0.0), 1.0)
+    return x * x * (3.0 - 2.0 * x)
+
+
+@dataclass
+class Key:
+    """One expression key frame: a template at a saliency from `start` to `end` seconds."""
+
+    template: Template
+    saliency: float
+    start: float
+    end: float
+    ramp: float = DEFAULT_RAMP
+
+    def weight(self, t: float) -> float:
+        """0 outside the key, 1 inside, easing over `ramp` at each end (shorter keys ramp
+        over half their length)."""
+        ramp = min(self.ramp, (self.end - self.start) / 2)
+        if ramp <= 0:
+            return float(self.start <= t < self.end)
+        return smoothstep((t - self.start) / ramp) * smoothstep((self.end - t) / ramp)
+
+
+def key_template(spec: str, base: Cartoon, lib: dict[str, Template] | None = None) -> Template:
+    """A template by name or file; a `*.toon.json` key frame becomes the change it made."""
+    if spec.endswith(".toon.json"):
+        from pictoon.protocol.cartoon import load
+        return template_from_edit(base, load(spec), Path(spec).name.split(".")[0] or "key",
+                                  "change")
+    return find_template(spec, lib)
+
+
+def parse_key(text: str, base: Cartoon, lib: dict[str, Template] | None = None,
+              ramp: float = DEFAULT_RAMP) -> Key:
+    """`NAME[:SALIENCY]@START-END` (seconds) -> a Key; NAME may be a template or key frame."""
+    head, at, span = text.rpartition("@")
+    if not at:
+        raise TemplateError(f"--expr {text!r}: expected NAME[:SALIENCY]@START-END")
+    try:
+        start, end = (float(v) for v in span.split("-", 1))
+    except ValueError:
+        raise TemplateError(f"--expr {text!r}: times must read START-END in seconds") from None
+    if not (math.isfinite(start) and math.isfinite(end) and 0 <= start < end):
+        raise TemplateError(f"--expr {text!r}: need 0 <= START < END")
+    name, colon, value = head.rpartition(":") if ":" in head else (head, "", "1")
+    try:
+        saliency = check_saliency(float(value))
+    except ValueError:
+        raise TemplateError(f"--expr {text!r}: saliency {value!r} is not a number") from None
+    return Key(key_template(name, base, lib), saliency, start, end, ramp)
+
+
+@dataclass
+class Timeline:
+    """Expression key frames over time: the animator's expressions hook."""
+
+    keys: list[Key] = field(default_factory=list)
+
+    def uses(self, t: float) -> list[tuple[Template, float]]:
+        out = []
+        for k in self.keys:
+            w = k.weight(t)
+            if w > 0:
+                out.append((k.template, k.saliency * w))
+        return out
+
+    def __call__(self, cartoon: Cartoon, t: float) -> Cartoon:
+        return apply_all(cartoon, self.uses(t))
+
+
+class LiveExpressions:
+    """A palette of expressions switched live, each switch a ramp (thread-safe).
+
+    `select(i)` ramps to palette entry i (0 = neutral, 1..9 = the templates) while whatever
+    was showing ramps out, so a switch in the middle of a ramp stays smooth; `select_name`
+    does the same by template name at any saliency (what a control message asks for). As a
+    hook it runs on its own clock (`time.monotonic` unless given), not the frame time.
+    """
+
+    def __init__(self, palette: list[Template], ramp: float = DEFAULT_RAMP,
+                 clock=time.monotonic):
+        self.palette = list(palette)
+        self.ramp = ramp
+        self.clock = clock
+        self._lock = threading.Lock()
+        self._target: tuple[Template, float] | None = None
+        self._leaving: list[tuple[Template, float]] = []
+        self._since = -math.inf
+
+    def select(self, index: int, saliency: float = 1.0) -> None:
+        if index == 0:
+            self._switch(None)
+        elif 1 <= index <= len(self.palette):
+            self._switch((self.palette[index - 1], check_saliency(saliency)))
+
+    def select_name(self, name: str, saliency: float = 1.0) -> None:
+        """Ramp to a template by name (neutral for '' or 'neutral')."""
+        if name in ("", "neutral", "none"):
+            self._switch(None)
+            return
+        mine = {p.name: p for p in self.palette}
+        self._switch((mine.get(name) or find_template(name), check_saliency(saliency)))
+
+    def _switch(self, target: tuple[Template, float] | None) -> None:
+        with self._lock:
+            t = self.clock()
+            self._leaving = self._uses_locked(t)
+            self._target, self._since = target, t
+
+    def _uses_locked(self, t: float) -> list[tuple[Template, float]]:
+        w = smoothstep((t - self._since) / self.ramp) if self.ramp > 0 else 1.0
+        out = [(tp, s * (1.0 - w)) for tp, s in self._leaving if w < 1.0]
+        if self._target is not None:
+            out.append((self._target[0], self._target[1] * w))
+        return [(tp, s) for tp, s in out if s > 0]
+
+    def uses(self) -> list[tuple[Template, float]]:
+        with self._lock:
+            return self._uses_locked(self.clock())
+
+    def __call__(self, cartoon: Cartoon, t: float | None = None) -> Cartoon:
+        return apply_all(cartoon, self.uses())
