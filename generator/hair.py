@@ -27,10 +27,10 @@ ANGLES = np.deg2rad(np.linspace(-25, 205, 47))
 """Directions of the back contour's radii, image right (0) over the crown (90) to the left."""
 CENTRE = np.array([0.0, 0.35])
 """The radii's origin in the face frame: a little below the eyes, near the head's middle."""
-DEFAULT_RADII = (1.28, 1.62)  # untrained model: an ellipse, half-width and height
+DEFAULT_RADII = (1.4, 2.3)  # untrained model: an ellipse, half-width and height
 WIDTH = 0.045  # hair stroke width, inter-ocular distances
-SPUR = 0.12  # outline spikes with an edge shorter than this (iods) are spurs
-TOLERANCE = 0.025  # Douglas-Peucker tolerance (iods)
+SPUR = 0.15  # outline spikes with an edge shorter than this (iods) are spurs
+TOLERANCE = 0.045  # Douglas-Peucker tolerance (iods)
 CORNER = np.deg2rad(55)  # turns sharper than this split the outline into strokes
 
 
@@ -120,96 +120,209 @@ def fit_hair_model(photos_rgb: Sequence[np.ndarray] | None, landmarks_list: Sequ
 
 
 # -- segmentation ----------------------------------------------------------------------------
+@dataclass
+class Segmentation:
+    """What the hair step found: the head against the backdrop, the hair within it, the
+    rough back contour (face frame) and whether the head reads as bald."""
+
+    head: np.ndarray
+    hair: np.ndarray
+    back: np.ndarray
+    bald: bool
+
+
 def _poly_mask(shape: tuple[int, int], pts: np.ndarray) -> np.ndarray:
     mask = np.zeros(shape, np.uint8)
     cv2.fillPoly(mask, [np.round(pts).astype(np.int32)], 1)
     return mask.astype(bool)
 
 
-def _skin_region(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
+def _face_region(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
     """The face below the brows (from the landmarks): surely not hair."""
     lm = frame.lm
     brows = lm[17:27] + 0.05 * frame.iod * frame.ey
     return _poly_mask(shape, np.vstack([lm[0:17], brows[::-1]]))
 
 
-def _sample_bands(frame: FaceFrame, shape: tuple[int, int], back: np.ndarray
-                  ) -> tuple[np.ndarray, np.ndarray]:
-    """Where to sample hair (a band just inside the upper back contour) and skin (the
-    cheeks and the middle of the forehead just above the brows)."""
-    inner = radii_to_points(points_to_radii(back) - 0.28)
-    up = (ANGLES > np.deg2rad(20)) & (ANGLES < np.deg2rad(160))
-    band = np.vstack([back[up], inner[up][::-1]])
-    hair = _poly_mask(shape, to_photo(frame, band))
+def _skin_sample(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
+    """Cheeks and the middle of the forehead just above the brows."""
     lm = frame.lm
-    cheeks = np.zeros(shape, bool)
+    mask = np.zeros(shape, bool)
     for idx in ([1, 41, 31, 48, 4], [15, 46, 35, 54, 12]):
-        cheeks |= _poly_mask(shape, lm[idx])
-    return hair, cheeks
+        mask |= _poly_mask(shape, lm[idx])
+    brow = lm[[19, 24]]
+    forehead = np.vstack([brow - 0.12 * frame.iod * frame.ey, (brow - 0.3 * frame.iod * frame.ey)[::-1]])
+    return mask | _poly_mask(shape, forehead)
 
 
-def _gauss_loglik(pix: np.ndarray, sample: np.ndarray) -> np.ndarray:
-    mu = sample.mean(axis=0)
-    cov = np.cov(sample, rowvar=False) + np.eye(3) * 4.0
-    d = pix - mu
-    inv = np.linalg.inv(cov)
-    return -0.5 * np.einsum("...i,ij,...j->...", d, inv, d) - 0.5 * np.log(np.linalg.det(cov))
+class _Gauss:
+    """A Gaussian colour model (CIE Lab) of a pixel sample."""
+
+    def __init__(self, sample: np.ndarray, floor: float = 9.0):
+        self.mu = sample.mean(axis=0)
+        cov = np.cov(sample, rowvar=False) if len(sample) > 3 else np.eye(3)
+        self.cov = cov + np.eye(3) * floor
+        self.inv = np.linalg.inv(self.cov)
+        self.logdet = float(np.log(np.linalg.det(self.cov)))
+
+    def maha2(self, pix: np.ndarray) -> np.ndarray:
+        d = pix - self.mu
+        return np.einsum("...i,ij,...j->...", d, self.inv, d)
+
+    def loglik(self, pix: np.ndarray) -> np.ndarray:
+        return -0.5 * (self.maha2(pix) + self.logdet)
 
 
-def segment_hair(rgb: np.ndarray, landmarks: np.ndarray, back: np.ndarray | None = None
-                 ) -> np.ndarray:
-    """Boolean hair mask of the photo; `back` is the rough back contour (face frame; default
-    the untrained model's)."""
+def _backdrop(lab: np.ndarray, frame: FaceFrame, rough: np.ndarray) -> _Gauss:
+    """The studio backdrop's colour: the photo's top rows and upper side columns, away from
+    the head's rough outline."""
+    h, w = lab.shape[:2]
+    band = np.zeros((h, w), bool)
+    m = max(2, int(0.05 * min(h, w)))
+    eye_y = int(np.clip(frame.lm[36:48, 1].mean(), m, h))
+    band[:m] = True
+    band[:eye_y, :m] = True
+    band[:eye_y, w - m:] = True
+    grown = to_photo(frame, radii_to_points(points_to_radii(rough) + 0.25))
+    band &= ~_poly_mask((h, w), np.vstack([grown, to_photo(frame, np.array([[-2, 3], [2, 3.0]]))]))
+    pix = lab[band] if band.sum() >= 20 else lab[:m].reshape(-1, 3)
+    return _Gauss(pix, floor=16.0)
+
+
+def _ray_radii(not_bg: np.ndarray, frame: FaceFrame, prior: np.ndarray) -> np.ndarray:
+    """Per angle, where the head ends: the first radius past 60% of the prior's beyond which
+    0.15 iods run mostly over backdrop (NaN where no such place is found)."""
+    h, w = not_bg.shape
+    r = np.arange(0.4, 3.2, 0.02)
+    pts = to_photo(frame, CENTRE + r[None, :, None] * np.stack(
+        [np.cos(ANGLES), -np.sin(ANGLES)], axis=1)[:, None, :])
+    x, y = np.round(pts[..., 0]).astype(int), np.round(pts[..., 1]).astype(int)
+    inside = (x >= 0) & (x < w) & (y >= 0) & (y < h)
+    head = np.where(inside, not_bg[np.clip(y, 0, h - 1), np.clip(x, 0, w - 1)], False)
+    k = 8  # 0.16 iod
+    ahead = np.stack([np.convolve(row.astype(float), np.ones(k) / k, "full")[k - 1:]
+                      for row in head])  # share of head in the next k samples
+    out = np.full(len(ANGLES), np.nan)
+    for i in range(len(ANGLES)):
+        ok = np.flatnonzero((r > 0.6 * prior[i]) & (ahead[i] < 0.2))
+        if len(ok):
+            out[i] = r[ok[0]]
+    return out
+
+
+def fit_back(model: "HairModel", radii: np.ndarray, iod_tol: float = 0.25) -> np.ndarray:
+    """The model's back contour nearest the measured radii (the ASM step): ridge-regularised
+    mode coefficients, refitted twice without the rays that disagree by more than
+    `iod_tol`."""
+    ok = np.isfinite(radii)
+    if ok.sum() < 5:
+        return model.mean.copy()
+    if not len(model.modes):  # untrained: the measurement itself, gaps and outliers bridged
+        r = np.where(ok, radii, model.mean)
+        from scipy.ndimage import median_filter
+        return median_filter(r, size=5, mode="nearest")
+    b = np.zeros(len(model.modes))
+    for _ in range(3):
+        a = model.modes[:, ok].T
+        rhs = radii[ok] - model.mean[ok]
+        reg = np.diag(0.05 ** 2 / np.maximum(model.variances, 1e-6))
+        b = np.linalg.solve(a.T @ a + reg, a.T @ rhs)
+        lim = 2.5 * np.sqrt(model.variances)
+        b = np.clip(b, -lim, lim)
+        fit = model.mean + b @ model.modes
+        ok = np.isfinite(radii) & (np.abs(np.nan_to_num(radii) - fit) < iod_tol)
+        if ok.sum() < 5:
+            break
+    return model.mean + b @ model.modes
+
+
+def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = None
+            ) -> Segmentation:
+    """Head and hair masks of a photo, the back contour placed by the shape model."""
+    model = model or HairModel.untrained()
     frame = FaceFrame.of(landmarks)
-    back = HairModel.untrained().contour() if back is None else back
     h, w = rgb.shape[:2]
     lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).astype(np.float64)
-    hair_s, skin_s = _sample_bands(frame, (h, w), back)
-    grown = to_photo(frame, radii_to_points(points_to_radii(back) + 0.3))
-    region = _poly_mask((h, w), np.vstack([grown, to_photo(frame, np.array([[-1.6, 1.6],
-                                                                             [1.6, 1.6]]))]))
-    skin = _skin_region(frame, (h, w))
-    outside = ~region
-    backdrop = outside.copy()
-    backdrop[int(h * 0.75):] = False  # clothes are not the backdrop
-    gc = np.full((h, w), cv2.GC_PR_BGD, np.uint8)
-    if hair_s.sum() >= 20 and skin_s.sum() >= 20:
-        ll_hair = _gauss_loglik(lab, lab[hair_s])
-        ll_other = np.maximum(_gauss_loglik(lab, lab[skin_s]),
-                              _gauss_loglik(lab, lab[backdrop]) if backdrop.sum() > 50
-                              else -np.inf)
-        gc[ll_hair > ll_other] = cv2.GC_PR_FGD
-    gc[skin] = cv2.GC_BGD
-    gc[outside] = cv2.GC_BGD
+    rough = model.contour()
+    bg = _backdrop(lab, frame, rough)
+    not_bg = bg.maha2(lab) > 16.0
+    face = _face_region(frame, (h, w))
+    not_bg |= face
+    measured = _ray_radii(not_bg, frame, model.mean)
+    radii = fit_back(model, measured)
+    back = radii_to_points(np.maximum(radii, 0.3))
+    head = _grabcut_head(rgb, frame, radii, face, not_bg)
+    hair, bald = _hair_in_head(lab, frame, head, radii)
+    return Segmentation(head, hair, back, bald)
+
+
+def _cut_y(frame: FaceFrame) -> float:
+    """Hair and head are outlined down to the jaw's middle; below come neck and clothes."""
+    return float(frame.lm[[4, 12], 1].mean())
+
+
+def _grabcut_head(rgb: np.ndarray, frame: FaceFrame, radii: np.ndarray, face: np.ndarray,
+                  not_bg: np.ndarray) -> np.ndarray:
+    h, w = rgb.shape[:2]
+    outline = lambda dr: np.vstack([to_photo(frame, radii_to_points(np.maximum(radii + dr, 0.3))),
+                                    to_photo(frame, np.array([[-1.2, 3.0], [1.2, 3.0]]))])
+    gc = np.full((h, w), cv2.GC_BGD, np.uint8)
+    gc[_poly_mask((h, w), outline(0.3))] = cv2.GC_PR_BGD
+    inner = _poly_mask((h, w), outline(0.0))
+    gc[inner & not_bg] = cv2.GC_PR_FGD
+    gc[_poly_mask((h, w), outline(-0.25)) & not_bg] = cv2.GC_FGD
+    gc[face] = cv2.GC_FGD
+    cut = int(np.clip(_cut_y(frame), 0, h))
+    gc[cut:] = cv2.GC_BGD
     bgd, fgd = np.zeros((1, 65)), np.zeros((1, 65))
-    if (gc == cv2.GC_PR_FGD).sum() > 30:
-        try:
-            cv2.grabCut(rgb[..., ::-1].copy(), gc, None, bgd, fgd, 4, cv2.GC_INIT_WITH_MASK)
-        except cv2.error:
-            pass
-    mask = (gc == cv2.GC_FGD) | (gc == cv2.GC_PR_FGD)
-    # the outline: hair above the jaw's middle, spurs and specks opened away, holes filled
-    cut = frame.lm[[3, 13], 1].max() if frame.ey[1] > 0 else h
-    mask[int(cut):] = False
+    try:
+        cv2.grabCut(np.ascontiguousarray(rgb[..., ::-1]), gc, None, bgd, fgd, 3,
+                    cv2.GC_INIT_WITH_MASK)
+    except cv2.error:
+        pass
+    head = (gc == cv2.GC_FGD) | (gc == cv2.GC_PR_FGD)
+    head = _open(head, frame)
+    return _fill_holes(_keep_component(head, frame))
+
+
+def _hair_in_head(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np.ndarray
+                  ) -> tuple[np.ndarray, bool]:
+    """Hair pixels of the head: nearer the crown band's colour than the skin's. A crown
+    band coloured like the skin means a bald head (no hair mask)."""
+    h, w = head.shape
+    up = (ANGLES > np.deg2rad(40)) & (ANGLES < np.deg2rad(140))
+    outer = to_photo(frame, radii_to_points(np.maximum(radii - 0.06, 0.3)))
+    inner = to_photo(frame, radii_to_points(np.maximum(radii - 0.3, 0.2)))
+    band = _poly_mask((h, w), np.vstack([outer[up], inner[up][::-1]])) & head
+    skin_s = _skin_sample(frame, (h, w)) & head
+    if band.sum() < 10 or skin_s.sum() < 10:
+        return np.zeros_like(head), True
+    hair_g, skin_g = _Gauss(lab[band]), _Gauss(lab[skin_s])
+    if skin_g.maha2(hair_g.mu) < 2.5 ** 2:
+        return np.zeros_like(head), True
+    hair = head & (hair_g.loglik(lab) > skin_g.loglik(lab)) & ~_face_region(frame, (h, w))
+    hair = _fill_holes(_keep_component(_open(hair, frame), frame))
+    if hair.sum() < (0.25 * frame.iod) ** 2:
+        return np.zeros_like(head), True
+    return hair, False
+
+
+def _open(mask: np.ndarray, frame: FaceFrame) -> np.ndarray:
+    """Morphological opening: specks and hair-thin spurs go before the outline is traced."""
     r = max(1, int(round(0.04 * frame.iod)))
     k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
-    mask = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, k).astype(bool)
-    mask = _keep_top_component(mask, frame)
-    return _fill_holes(mask)
+    return cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, k).astype(bool)
 
 
-def _keep_top_component(mask: np.ndarray, frame: FaceFrame) -> np.ndarray:
+def _keep_component(mask: np.ndarray, frame: FaceFrame) -> np.ndarray:
     """The largest connected piece that reaches above the brows."""
     n, lab, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
-    if n <= 1:
-        return mask
     brow_y = frame.lm[17:27, 1].min()
     best, size = 0, 0
     for i in range(1, n):
-        top = stats[i, cv2.CC_STAT_TOP]
-        if top < brow_y and stats[i, cv2.CC_STAT_AREA] > size:
+        if stats[i, cv2.CC_STAT_TOP] < brow_y and stats[i, cv2.CC_STAT_AREA] > size:
             best, size = i, stats[i, cv2.CC_STAT_AREA]
-    return lab == best if best else np.zeros_like(mask)
+    return lab == best if best else np.zeros_like(mask, dtype=bool)
 
 
 def _fill_holes(mask: np.ndarray) -> np.ndarray:
@@ -305,81 +418,73 @@ def _runs(flags: np.ndarray) -> list[tuple[int, int]]:
     return out
 
 
-def outline_part(mask: np.ndarray, landmarks: np.ndarray) -> Part | None:
-    """The hair part from a hair mask: the outer silhouette (`back`, one line split into
-    strokes at strong corners) and the hairline against the face (`fringe`)."""
-    frame = FaceFrame.of(landmarks)
+def _outline(mask: np.ndarray) -> np.ndarray | None:
     contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL,
                                    cv2.CHAIN_APPROX_NONE)
     if not contours:
         return None
-    c = max(contours, key=cv2.contourArea)[:, 0, :].astype(np.float64)
-    if cv2.contourArea(c.astype(np.float32)) < (0.3 * frame.iod) ** 2:
-        return None
-    h, w = mask.shape
-    # label each outline pixel by what lies just outside it: skin (face), cut (the mask's
-    # bottom cut or the photo border: not drawn) or backdrop (the back contour)
-    normal_out = _outward_normals(c, mask)
-    probe = c + normal_out * max(2.0, 0.06 * frame.iod)
-    skin = _skin_region(frame, (h, w)) | _forehead(frame, (h, w))
-    px = np.clip(np.round(probe).astype(int), 0, [w - 1, h - 1])
-    is_skin = skin[px[:, 1], px[:, 0]]
-    cut_y = frame.lm[[3, 13], 1].max()
-    is_cut = ((c[:, 1] >= cut_y - 1.5) | (c[:, 0] <= 0.5) | (c[:, 0] >= w - 1.5)
-              | (c[:, 1] <= 0.5))
-    label = np.where(is_cut, 0, np.where(is_skin, 2, 1))
-    label = _smooth_labels(label, max(3, int(0.15 * frame.iod)))
-    lines = []
-    for kind, name in ((1, "back"), (2, "fringe")):
-        runs = sorted(_runs(label == kind), key=lambda r: r[0] - r[1])
-        for k, (a, b) in enumerate(runs):
-            if b - a < 0.4 * frame.iod:
-                continue
-            seg = c[np.arange(a, b) % len(c)]
-            pts = simplify(seg, frame.iod)
-            if len(pts) < 2:
-                continue
-            lines.append(Line(name if k == 0 else f"{name}_{k + 1}", pts,
-                              width=WIDTH * frame.iod * (1.0 if kind == 1 else 0.8),
-                              taper=(0.2, 0.2), splits=corner_splits(pts)))
-    return Part("hair", lines, fill="hair") if lines else None
+    return max(contours, key=cv2.contourArea)[:, 0, :].astype(np.float64)
 
 
-def _forehead(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
-    lm = frame.lm
-    brows = lm[17:27]
-    top = brows - 0.9 * frame.iod * frame.ey
-    return _poly_mask(shape, np.vstack([brows, top[::-1]]))
-
-
-def _outward_normals(c: np.ndarray, mask: np.ndarray) -> np.ndarray:
+def _probe(c: np.ndarray, mask: np.ndarray, dist: float) -> np.ndarray:
+    """Integer pixels `dist` outside each outline point (along its outward normal)."""
     t = np.roll(c, -2, axis=0) - np.roll(c, 2, axis=0)
     n = np.stack([t[:, 1], -t[:, 0]], axis=1)
     n /= np.maximum(np.hypot(*n.T), 1e-9)[:, None]
     h, w = mask.shape
     test = np.clip(np.round(c + 2 * n).astype(int), 0, [w - 1, h - 1])
-    inside = mask[test[:, 1], test[:, 0]]
-    return np.where(inside[:, None], -n, n)
+    n = np.where(mask[test[:, 1], test[:, 0]][:, None], -n, n)
+    return np.clip(np.round(c + dist * n).astype(int), 0, [w - 1, h - 1])
 
 
-def _smooth_labels(label: np.ndarray, k: int) -> np.ndarray:
-    """Cyclic majority filter: a few pixels touching skin do not cut the back contour."""
-    n = len(label)
-    idx = (np.arange(n)[:, None] + np.arange(-k, k + 1)[None, :]) % n
-    win = label[idx]
-    counts = np.stack([(win == v).sum(axis=1) for v in (0, 1, 2)], axis=1)
-    return np.argmax(counts, axis=1)
+def _smooth_flags(flags: np.ndarray, k: int) -> np.ndarray:
+    """Cyclic majority filter: a few stray pixels do not cut a stroke."""
+    idx = (np.arange(len(flags))[:, None] + np.arange(-k, k + 1)[None, :]) % len(flags)
+    return flags[idx].mean(axis=1) > 0.5
 
 
-def segment_hair_part(rgb: np.ndarray, landmarks: np.ndarray, back: np.ndarray | None = None
-                      ) -> Part | None:
-    """Hair part of a photo (photo frame) from segmentation around a rough back contour."""
-    return outline_part(segment_hair(rgb, landmarks, back), landmarks)
+def _strokes(c: np.ndarray, flags: np.ndarray, name: str, frame: FaceFrame, width: float
+             ) -> list[Line]:
+    """Lines along the flagged runs of a closed outline, simplified and split at corners."""
+    out = []
+    runs = sorted(_runs(_smooth_flags(flags, max(2, int(0.08 * frame.iod)))),
+                  key=lambda r: r[0] - r[1])
+    for a, b in runs:
+        if b - a < 0.5 * frame.iod:
+            continue
+        pts = simplify(c[np.arange(a, b) % len(c)], frame.iod)
+        if len(pts) >= 2:
+            out.append(Line(name if not out else f"{name}_{len(out) + 1}", pts,
+                            width=width * frame.iod, taper=(0.25, 0.25),
+                            splits=corner_splits(pts)))
+    return out
+
+
+def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
+    """The hair part: `back` (the head's silhouette over the crown, and down the sides where
+    hair frames the face) and `fringe` (where hair meets the forehead and temples)."""
+    frame = FaceFrame.of(landmarks)
+    lines: list[Line] = []
+    h, w = seg.head.shape
+    cut = _cut_y(frame)
+    sil = _outline(seg.head)
+    if sil is not None:
+        probe_in = _probe(sil, ~seg.head, max(2.0, 0.06 * frame.iod))
+        hair_inside = seg.hair[probe_in[:, 1], probe_in[:, 0]]
+        yf = to_face(frame, sil)[:, 1]
+        drawn = ((yf < -0.15) | hair_inside) & (sil[:, 1] < cut - 1.5)
+        drawn &= (sil[:, 0] > 0.5) & (sil[:, 0] < w - 1.5) & (sil[:, 1] > 0.5)
+        lines += _strokes(sil, drawn, "back", frame, WIDTH)
+    hl = None if seg.bald else _outline(seg.hair)
+    if hl is not None:
+        probe = _probe(hl, seg.hair, max(2.0, 0.06 * frame.iod))
+        skin = seg.head[probe[:, 1], probe[:, 0]] & ~seg.hair[probe[:, 1], probe[:, 0]]
+        lines += _strokes(hl, skin & (hl[:, 1] < cut - 1.5), "fringe", frame, 0.8 * WIDTH)
+    return Part("hair", lines, fill="hair") if lines else None
 
 
 def hair_part(photo_rgb: np.ndarray, landmarks: np.ndarray, hair_model: HairModel | None
               ) -> Part | None:
-    """The cartoon's hair (photo frame): the model's back contour placed from the face, then
-    segmentation and outline; None for a bald head or no hair found."""
-    model = hair_model or HairModel.untrained()
-    return segment_hair_part(photo_rgb, landmarks, model.contour())
+    """The cartoon's hair (photo frame): the model's back contour placed from the face,
+    segmentation, outline; None when nothing is found."""
+    return outline_part(segment(photo_rgb, landmarks, hair_model), landmarks)

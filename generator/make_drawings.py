@@ -138,6 +138,15 @@ def _cheek_mask(lm: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     return mask.astype(bool)
 
 
+def _plausible(key: str, pts: np.ndarray, lm: np.ndarray) -> bool:
+    """Shape checks on a fitted detail: a "fold" whose lower end runs into the mouth corner
+    is the corner's shadow, not a nasolabial fold."""
+    if key.startswith("face.fold_"):
+        corner = lm[48 if key.endswith("left") else 54]
+        return bool(np.hypot(*(pts[-1] - corner)) > 0.1 * interocular(lm))
+    return True
+
+
 def fit_drawing(rgb: np.ndarray, landmarks: np.ndarray, seed: int = 0) -> dict[str, Part]:
     """The template fitted to one photo's evidence (photo frame), before corrections."""
     lm_big = np.asarray(landmarks, np.float64) * UP
@@ -166,7 +175,8 @@ def fit_drawing(rgb: np.ndarray, landmarks: np.ndarray, seed: int = 0) -> dict[s
             on[lp.key] = False
         elif lp.key in STYLE_ON:
             base = 0.0 if s.evidence == "edge" else ev.background
-            on[lp.key] = fit.score - base > CONTRAST[lp.key]
+            on[lp.key] = fit.score - base > CONTRAST[lp.key] and _plausible(lp.key, fit.points,
+                                                                              lm_big)
         else:
             on[lp.key] = True
         if on[lp.key]:
