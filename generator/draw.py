@@ -37,7 +37,7 @@ def ink(parts: Mapping[str, Part] | Iterable[Line], shape: tuple[int, int],
         polys = [np.round(p * (1 << SHIFT)).astype(np.int32)
                  for rib in line_ribbons(ln.points, ln.width * width_scale, ln.taper,
                                          ln.closed, ln.splits, samples=8)
-                 for p in polygons(rib, disc_sides=10)]
+                 for p in polygons(rib, disc_sides=10) if len(p) >= 3]
         for p in polys:  # one by one: their union, not their even-odd parity
             cv2.fillPoly(img, [p], 255, cv2.LINE_AA, SHIFT)
     return img.astype(np.float32) / 255.0
