@@ -24,10 +24,13 @@ VOWELS = ("A", "I", "U", "E", "O")
 # Each vowel's mouth as (opening, spread, rounding), each 0…1, from the scalars below.
 PROTOTYPES = {"A": (0.9, 0.5, 0.0), "I": (0.25, 1.0, 0.0), "U": (0.2, 0.0, 1.0),
               "E": (0.5, 0.8, 0.0), "O": (0.6, 0.0, 0.8)}
-SHARPNESS = 6.0          # how decisively the nearest vowel wins (a softmax over -distance²)
-OPEN_WIDE = 0.35         # `open` (inner-lip gap in neutral mouth widths) of a wide-open A
-OPEN_RANGE = (0.03, 0.25)  # `open` from which the clips start to show, and reach full strength
-SPREAD_RANGE = (0.9, 1.1)  # `width` (1 = neutral) from pursed to fully spread
+# The ranges follow what the shipped lip model produces on real speech (its `open` rarely
+# passes 0.25 mouth widths, `width` stays within about ±7% of neutral).
+SHARPNESS = 6.0            # how decisively the nearest vowel wins (a softmax over -distance²)
+OPEN_WIDE = 0.22           # `open` (inner-lip gap in neutral mouth widths) of a wide-open A
+OPEN_RANGE = (0.02, 0.14)  # `open` from which the clips start to show, and reach full strength
+SPREAD_RANGE = (0.93, 1.05)  # `width` (1 = neutral) from pursed to fully spread
+ROUND_FULL = 0.3           # `round` of fully rounded lips
 
 
 def _clip(x: float) -> float:
@@ -47,7 +50,7 @@ def vowel_weights(scalars: dict[str, float]) -> dict[str, float]:
     """
     opening = _clip(scalars.get("open", 0.0) / OPEN_WIDE)
     spread = _ramp(scalars.get("width", 1.0), SPREAD_RANGE)
-    rounding = _clip(scalars.get("round", 0.0))
+    rounding = _clip(scalars.get("round", 0.0) / ROUND_FULL)
     score = {v: -SHARPNESS * ((opening - po) ** 2 + (spread - ps) ** 2 + (rounding - pr) ** 2)
              for v, (po, ps, pr) in PROTOTYPES.items()}
     top = max(score.values())

@@ -24,14 +24,12 @@ from pictoon.protocol.wire import LipFrame, Status
 
 BIN = Path(sys.executable).parent
 LIPSYNCD = [str(BIN / "lipsyncd")]
-_DEV_MODEL = os.environ.get("PICTOON_TEST_LIPMODEL")  # TEMPORARY until the default model ships
-if _DEV_MODEL:
-    LIPSYNCD += ["--model", _DEV_MODEL]
 
 
 def load_model():
+    """The shipped default lip model, the one lipsyncd runs without --model."""
     from pictoon.daemon.model import LipModel
-    return LipModel.load(_DEV_MODEL)
+    return LipModel.load()
 SENTENCE = "Hello there. Please move the red block onto the blue square, and then wait for me."
 SILENCE = 1.5  # seconds of silence before and after the speech in `speech_wav`
 
@@ -41,18 +39,28 @@ def endpoint() -> str:
     return f"ipc://{tempfile.gettempdir()}/lipsyncd-test-{uuid.uuid4().hex[:12]}.sock"
 
 
-@pytest.fixture(scope="session")
-def speech_wav(tmp_path_factory) -> Path:
-    """A spoken sentence from espeak-ng between `SILENCE` seconds of digital silence."""
-    folder = tmp_path_factory.mktemp("speech")
+def speak(folder: Path, text: str, silence: float) -> Path:
+    """`text` spoken by espeak-ng between `silence` seconds of digital silence."""
     raw = folder / "raw.wav"
-    subprocess.run(["espeak-ng", "-v", "en", "-s", "150", "-w", str(raw), SENTENCE],
+    subprocess.run(["espeak-ng", "-v", "en", "-s", "150", "-w", str(raw), text],
                    check=True, capture_output=True)
     rate, x = wavfile.read(raw)
-    pad = np.zeros(int(SILENCE * rate), x.dtype)
+    pad = np.zeros(int(silence * rate), x.dtype)
     out = folder / "speech.wav"
     wavfile.write(out, rate, np.concatenate([pad, x, pad]))
     return out
+
+
+@pytest.fixture(scope="session")
+def speech_wav(tmp_path_factory) -> Path:
+    """A spoken sentence (about 6 s) between `SILENCE` seconds of silence."""
+    return speak(tmp_path_factory.mktemp("speech"), SENTENCE, SILENCE)
+
+
+@pytest.fixture(scope="session")
+def short_wav(tmp_path_factory) -> Path:
+    """Two words between half a second of silence: about 2 s in all."""
+    return speak(tmp_path_factory.mktemp("short"), "Open wide.", 0.5)
 
 
 @dataclass

@@ -24,12 +24,12 @@ def test_a_closed_mouth_sends_all_vowels_at_zero():
 def test_vowel_shapes_pick_their_clip():
     assert max(vowel_weights({"open": 0.35, "width": 1.0, "round": 0.0}).items(),
                key=lambda kv: kv[1])[0] == "A"
-    assert max(vowel_weights({"open": 0.2, "width": 0.82, "round": 0.6}).items(),
+    assert max(vowel_weights({"open": 0.13, "width": 0.9, "round": 0.3}).items(),
                key=lambda kv: kv[1])[0] == "O"
-    assert max(vowel_weights({"open": 0.1, "width": 1.12, "round": 0.0}).items(),
+    assert max(vowel_weights({"open": 0.05, "width": 1.08, "round": 0.0}).items(),
                key=lambda kv: kv[1])[0] == "I"
     wide = sum(vowel_weights({"open": 0.3, "width": 1.0, "round": 0.0}).values())
-    slight = sum(vowel_weights({"open": 0.08, "width": 1.0, "round": 0.0}).values())
+    slight = sum(vowel_weights({"open": 0.05, "width": 1.0, "round": 0.0}).values())
     assert 0 < slight < wide <= 1.0
 
 

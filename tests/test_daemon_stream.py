@@ -16,8 +16,9 @@ import pytest
 import zmq
 from scipy.io import wavfile
 
-from daemon_fixtures import (BIN, LIPSYNCD, Collector, Daemon, VmcReceiver, endpoint,
-                             load_model, speech_wav)  # noqa: F401 (speech_wav is a fixture)
+from daemon_fixtures import (BIN, LIPSYNCD, Collector, Daemon, VmcReceiver,  # noqa: F401
+                             endpoint, load_model, short_wav, speech_wav)  # (fixtures)
+from pictoon.daemon.osc import vowel_weights
 from pictoon.daemon.audio import read_audio
 from pictoon.daemon.stream import LipSync
 from pictoon.protocol.wire import TOPIC_LIP, encode_lip
@@ -222,20 +223,20 @@ def test_sigint_and_sigterm_stop_it_cleanly(speech_wav):
         col.stop()
 
 
-def test_vmc_blendshapes_reach_a_real_osc_server(speech_wav):
+def test_vmc_blendshapes_reach_a_real_osc_server(short_wav):
     receiver = VmcReceiver()
-    try:
-        rc, got, log = run_to_end("--wav", str(speech_wav), "--fast", "--osc", receiver.target)
+    try:  # in real time: UDP to a Python receiver would lose datagrams of a --fast burst
+        rc, got, log = run_to_end("--wav", str(short_wav), "--osc", receiver.target)
         assert rc == 0, log
         frames = receiver.wait(len(got.frames), timeout=10)
     finally:
         receiver.close()
-    assert len(frames) == len(got.frames) and not receiver.other
-    assert all(set(f) == {"A", "I", "U", "E", "O"} for f in frames)
-    opens = got.opens()
+    assert len(frames) == len(got.frames) > 40 and not receiver.other
+    for vmc, frame in zip(frames, got.frames):
+        assert vmc == pytest.approx(vowel_weights(frame.scalars), abs=2e-3)
     total = np.array([sum(f.values()) for f in frames])
-    assert total[opens < 0.02].max(initial=0) < 0.05  # closed mouth: clips at rest
-    assert total[opens > 0.15].min() > 0.3  # open mouth: the clips show it
+    assert total[got.opens() < 0.02].max() < 0.01  # closed mouth: clips at rest
+    assert total.max() > 0.5  # speech: the clips show it
 
 
 @pytest.mark.parametrize("args,message", [

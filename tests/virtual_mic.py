@@ -24,6 +24,7 @@ class PulseServer:
     def __init__(self, root: Path | None = None, rate: int = 48000):
         self.root = Path(root or tempfile.mkdtemp(prefix="pictoon-pulse-"))
         self.rate = rate
+        self.root.mkdir(parents=True, exist_ok=True)
         self.socket = self.root / "native"
         self.proc: subprocess.Popen | None = None
         (self.root / "client.conf").write_text("autospawn = no\n")
