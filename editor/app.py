@@ -218,7 +218,7 @@ class Editor:
             save_svg(self.cartoon, target)
         else:
             save_png(self.cartoon, target)
-        self.say(f"exported {target}")
+        self.say(f"exported {target.name}")
 
     def save_keyframe(self) -> None:
         self.settle()
@@ -328,7 +328,9 @@ class EditorWindow:
         glfw.swap_interval(1)
         self.ctx = moderngl.create_context()
         self.renderer = Renderer((side, side), style, ctx=self.ctx)
-        self.layer = Layer(self.ctx)
+        self.panel_layer, self.canvas_layer = Layer(self.ctx), Layer(self.ctx)
+        self._panel_key = None
+        self._fb = glfw.get_framebuffer_size(self.win)
         self.stats_path = stats
         self.frame_times: list[float] = []
         self.drag_frames: list[float] = []
@@ -340,16 +342,22 @@ class EditorWindow:
         glfw.set_scroll_callback(self.win, self._on_scroll)
         glfw.set_key_callback(self.win, self._on_key)
         glfw.set_char_callback(self.win, self._on_char)
-        glfw.set_framebuffer_size_callback(self.win, lambda *_: self._touch())
+        glfw.set_framebuffer_size_callback(self.win, self._on_resize)
         glfw.set_window_refresh_callback(self.win, lambda *_: self._touch())
 
     # -- layout -------------------------------------------------------------------------------
     def _touch(self) -> None:
         self.dirty = True
 
+    def _on_resize(self, win, w: int, h: int) -> None:
+        self._fb = (w, h)
+        self._panel_key = None
+        self._touch()
+
     @property
     def size(self) -> tuple[int, int]:
-        return self.glfw.get_framebuffer_size(self.win)
+        """The framebuffer size (asking the X server each time costs a round trip)."""
+        return self._fb
 
     @property
     def canvas(self) -> Rect:
@@ -495,12 +503,16 @@ class EditorWindow:
             for name, s in self._handles().items():
                 if np.hypot(*(s - xy)) <= PICK + 2:
                     ed.settle()
-                    ed.drag = Drag(name[:6], here, centre=centre)
-                    ed.doc.begin(f"{name[:6]} {ed.part}")
+                    kind = name.rstrip("0123")
+                    ed.drag = Drag(kind, here, centre=centre)
+                    ed.doc.begin(f"{kind} {ed.part}")
                     return
             lo, hi = self._box()
             if (lo <= xy).all() and (xy <= hi).all():
-                d, part, line = self._nearest_line(xy, [ed.cartoon.parts[ed.part]])
+                d, part, line = self._nearest_line(xy, ed.cartoon.parts.values())
+                if d <= PICK and part != ed.part:  # another part's stroke: select that
+                    ed.select(part, line)
+                    return
                 if d <= PICK:
                     ed.line = line
                 ed.settle()
@@ -657,59 +669,90 @@ class EditorWindow:
         self.renderer.draw(self.ed.cartoon, top_down=False)
         self.ctx.screen.use()
         self.ctx.viewport = (0, 0, w, h)
-        self.ctx.clear(1.0, 1.0, 1.0)
         self.ctx.copy_framebuffer(self.ctx.screen, self.renderer.framebuffer)
-        self.layer.show(self.paint((w, h)))
+        key = self._panel_state()
+        if key != self._panel_key:
+            self._panel_key = key
+            self.panel_layer.upload(self._paint_panel())
+        self.panel_layer.show(area.w, 0, (w, h))
+        layer = self._paint_canvas()
+        if layer is not None:
+            pic, x, y = layer
+            self.canvas_layer.upload(pic)
+            self.canvas_layer.show(x, y, (w, h))
         self.glfw.swap_buffers(self.win)
-        dt = time.perf_counter() - t0
-        self.frame_times.append(dt)
+        self.frame_times.append(time.perf_counter() - t0)
         if self.ed.drag is not None and self.ed.drag.kind != "slider":
             self.drag_frames.append(time.perf_counter())
 
-    def paint(self, size: tuple[int, int]):
+    def _paint_canvas(self):
+        """The layer over the cartoon (selection, handles, points, help), cut to what it
+        covers so that a drag uploads a small picture; None when there is nothing to show."""
         ed = self.ed
-        pic, draw = new_picture(size)
         area = self.canvas
-        if ed.part:
-            box = self._box()
-            if box is not None:
-                (x0, y0), (x1, y1) = box
-                draw.rectangle([x0, y0, x1, y1], fill=ACCENT_SOFT[:3] + (25,),
-                               outline=ACCENT_SOFT[:3] + (200,), width=2)
-                hs = self._handles()
-                draw.line([(x0 + x1) / 2, y0, *hs["rotate"]], fill=ACCENT_SOFT[:3] + (200,), width=2)
-                point(draw, hs["rotate"], 7, (255, 255, 255, 255))
-                for k in ("scale0", "scale1", "scale2", "scale3"):
-                    square(draw, hs[k], 6)
-            for line, i, s in self._points():
-                chosen = line == ed.line
-                point(draw, s, 5 if chosen else 4,
-                      ACCENT_SOFT[:3] + (255,) if chosen else (255, 255, 255, 230))
+        if ed.show_help:
+            pic, draw = new_picture((int(area.w), int(area.h)))
+            help_box(draw, Rect(0, 0, area.w, area.h), HELP)
+            return pic, 0, 0
+        marks = [s for _, _, s in self._points()] + list(self._handles().values())
         if ed.adding:
-            pts = [tuple(p) for p in self.to_screen(np.array(ed.adding))]
+            marks += list(self.to_screen(np.array(ed.adding)))
+        if not marks:
+            return None
+        pts = np.array(marks)
+        lo = np.floor(np.maximum(pts.min(axis=0) - 12, 0))
+        hi = np.ceil(np.minimum(pts.max(axis=0) + 12, [area.w, area.h]))
+        if (hi <= lo).any():
+            return None
+        pic, draw = new_picture((int(hi[0] - lo[0]), int(hi[1] - lo[1])))
+
+        def at(p):
+            return tuple(np.asarray(p, float) - lo)
+
+        box = self._box()
+        if box is not None:
+            (x0, y0), (x1, y1) = at(box[0]), at(box[1])
+            draw.rectangle([x0, y0, x1, y1], fill=ACCENT_SOFT[:3] + (25,),
+                           outline=ACCENT_SOFT[:3] + (200,), width=2)
+            hs = {k: at(v) for k, v in self._handles().items()}
+            draw.line([(x0 + x1) / 2, y0, *hs["rotate"]], fill=ACCENT_SOFT[:3] + (200,), width=2)
+            point(draw, hs["rotate"], 7, (255, 255, 255, 255))
+            for k in ("scale0", "scale1", "scale2", "scale3"):
+                square(draw, hs[k], 6)
+        for line, i, s in self._points():
+            chosen = line == ed.line
+            point(draw, at(s), 5 if chosen else 4,
+                  ACCENT_SOFT[:3] + (255,) if chosen else (255, 255, 255, 230))
+        if ed.adding:
+            pts = [at(p) for p in self.to_screen(np.array(ed.adding))]
             if len(pts) > 1:
                 draw.line(pts, fill=(230, 80, 40, 255), width=2)
             for p in pts:
                 point(draw, p, 4, (230, 80, 40, 255), outline=(230, 80, 40, 255))
-        self._paint_panel(draw, area)
-        if ed.show_help:
-            help_box(draw, area, HELP)
-        return pic
+        return pic, lo[0], lo[1]
 
-    def _paint_panel(self, draw, area: Rect) -> None:
+    def _panel_state(self) -> tuple:
+        ed = self.ed
+        p = ed.preview
+        return (self.size, ed.status, ed.part, ed.line, ed.saliency, ed.doc.dirty,
+                ed.doc.can_undo, ed.doc.can_redo, len(ed.palette),
+                None if p is None else (p.template.name, p.saliency))
+
+    def _paint_panel(self):
         ed = self.ed
         w, h = self.size
-        x0 = area.w
-        draw.rectangle([x0, 0, w, h], fill=PANEL_BG)
-        draw.line([x0, 0, x0, h], fill=(210, 210, 210, 255), width=1)
+        x0 = self.canvas.w
+        pic, draw = new_picture((PANEL, h))
+        draw.rectangle([0, 0, PANEL, h], fill=PANEL_BG)
+        draw.line([0, 0, 0, h], fill=(210, 210, 210, 255), width=1)
         title = ed.path.name + (" *" if ed.doc.dirty else "")
-        draw.text((x0 + 14, 14), title, fill=TEXT, font=font(16))
+        draw.text((14, 14), title, fill=TEXT, font=font(16))
         sel = ed.part or "no part selected"
         if ed.line:
             sel += f" / {ed.line}"
-        draw.text((x0 + 14, 38), sel, fill=MUTED, font=font(13))
-        wid = self.widgets()
-        for name, rect in wid.items():
+        draw.text((14, 38), sel, fill=MUTED, font=font(13))
+        for name, r in self.widgets().items():
+            rect = Rect(r.x - x0, r.y, r.w, r.h)
             kind, _, what = name.partition(":")
             if kind == "template":
                 t = ed.palette[int(what)]
@@ -724,8 +767,9 @@ class EditorWindow:
                 button(draw, rect, what, False, size=13, muted=not enabled)
         y = h - 44
         for chunk in _wrap(ed.status, 30)[:2]:
-            draw.text((x0 + 14, y), chunk, fill=TEXT, font=font(12))
+            draw.text((14, y), chunk, fill=TEXT, font=font(12))
             y += 16
+        return pic
 
     # -- running ------------------------------------------------------------------------------
     def run(self) -> int:

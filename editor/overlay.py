@@ -24,9 +24,10 @@ HANDLE = (255, 255, 255, 255)
 
 _VERT = """
 #version 330
+uniform vec4 rect;  // x, y, w, h in clip space
 in vec2 pos;
 out vec2 uv;
-void main() { uv = vec2(pos.x, 1.0 - pos.y); gl_Position = vec4(pos * 2.0 - 1.0, 0.0, 1.0); }
+void main() { uv = vec2(pos.x, 1.0 - pos.y); gl_Position = vec4(rect.xy + pos * rect.zw, 0.0, 1.0); }
 """
 _FRAG = """
 #version 330
@@ -53,7 +54,7 @@ class Rect:
 
 
 class Layer:
-    """An RGBA picture drawn over the whole window (premultiplied blending)."""
+    """An RGBA picture laid over part of the window; uploaded again only when it changes."""
 
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
@@ -63,14 +64,20 @@ class Layer:
         self._vao = ctx.vertex_array(self.program, [(self._vbo, "2f", "pos")])
         self._tex: moderngl.Texture | None = None
 
-    def show(self, picture: Image.Image) -> None:
-        size = picture.size
-        if self._tex is None or self._tex.size != size:
+    def upload(self, picture: Image.Image) -> None:
+        if self._tex is None or self._tex.size != picture.size:
             if self._tex is not None:
                 self._tex.release()
-            self._tex = self.ctx.texture(size, 4)
+            self._tex = self.ctx.texture(picture.size, 4)
             self._tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
         self._tex.write(picture.tobytes())
+
+    def show(self, x: float, y: float, window: tuple[int, int]) -> None:
+        """Draw the last upload with its top-left corner at window pixel (x, y)."""
+        if self._tex is None:
+            return
+        (w, h), (ww, wh) = self._tex.size, window
+        self.program["rect"].value = (2 * x / ww - 1, 1 - 2 * (y + h) / wh, 2 * w / ww, 2 * h / wh)
         self._tex.use(0)
         self.ctx.enable(moderngl.BLEND)
         self.ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA

@@ -1,0 +1,196 @@
+"""The interactive editor for real: a glfw window on Xvfb, driven by xdotool mouse and keys.
+
+What the window did is read back from the files it saves and from screenshots (kept in the
+test's tmp folder, `editor-*.png`, for looking at).
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from pictoon.editor.app import PANEL
+from pictoon.protocol.cartoon import load
+from pictoon.protocol.sample import sample_cartoon
+
+pytestmark = pytest.mark.slow
+
+
+class Session:
+    """One editor window: where things are on screen, and how to poke it."""
+
+    def __init__(self, x, folder: Path):
+        self.x, self.folder = x, folder
+        self.path = folder / "face.toon.json"
+        sample_cartoon().save(self.path)
+        self.env = {**x.env, "XDG_CONFIG_HOME": str(folder / "config"), "PICTOON_TEMPLATES": ""}
+        self.stats = folder / "stats.json"
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "pictoon.main", "-v", "edit", str(self.path),
+             "--stats", str(self.stats)],
+            env=self.env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        self.wid = x.wait_window("pictoon edit")
+        x.xdotool("windowmove", "--sync", self.wid, "0", "0")
+        geo = dict(line.split("=") for line in
+                   x.xdotool("getwindowgeometry", "--shell", self.wid).splitlines())
+        self.w, self.h = int(geo["WIDTH"]), int(geo["HEIGHT"])
+        c = sample_cartoon()
+        cw = self.w - PANEL
+        self.k = min(cw / c.width, self.h / c.height)
+        self.off = np.array([(cw - c.width * self.k) / 2, (self.h - c.height * self.k) / 2])
+        time.sleep(0.8)  # first frame
+
+    def screen(self, xy) -> tuple[int, int]:
+        s = np.asarray(xy, float) * self.k + self.off
+        return int(round(s[0])), int(round(s[1]))
+
+    def click(self, xy, button: str = "1") -> None:
+        self.x.xdotool("mousemove", "--sync", *map(str, self.screen(xy)), "click", button)
+        time.sleep(0.25)
+
+    def drag(self, src, dst, steps: int = 12) -> None:
+        a, b = np.array(self.screen(src)), np.array(self.screen(dst))
+        self.x.xdotool("mousemove", "--sync", *map(str, a), "mousedown", "1")
+        for t in np.linspace(0, 1, steps)[1:]:
+            p = np.round(a + t * (b - a)).astype(int)
+            self.x.xdotool("mousemove", "--sync", *map(str, p))
+            time.sleep(0.03)
+        self.x.xdotool("mouseup", "1")
+        time.sleep(0.25)
+
+    def key(self, *keys: str) -> None:
+        for k in keys:
+            self.x.xdotool("key", "--window", self.wid, k)
+            time.sleep(0.15)
+
+    def save(self):
+        """ctrl+s, then the cartoon the window wrote."""
+        before = self.path.stat().st_mtime_ns
+        self.key("ctrl+s")
+        end = time.monotonic() + 10
+        while self.path.stat().st_mtime_ns == before:
+            assert time.monotonic() < end, "the editor did not save"
+            time.sleep(0.05)
+        return load(self.path)
+
+    def shot(self, name: str) -> np.ndarray:
+        path = self.x.screenshot(self.folder / f"editor-{name}.png", 0, 0, self.w, self.h)
+        return np.asarray(Image.open(path).convert("RGB")).astype(int)
+
+    def close(self) -> int:
+        if self.proc.poll() is None:
+            self.key("q")
+            self.key("q")
+        try:
+            return self.proc.wait(15)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            raise
+
+
+def blue(img: np.ndarray) -> np.ndarray:
+    """Pixels of the selection colour."""
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    return (b > 180) & (r < 120) & (g > 70) & (g < 160)
+
+
+@pytest.fixture
+def session(xvfb, tmp_path):
+    s = Session(xvfb, tmp_path)
+    yield s
+    if s.proc.poll() is None:
+        s.proc.kill()
+        s.proc.wait()
+
+
+def test_editor_window_edits_undoes_applies_templates_and_saves(session, tmp_path, monkeypatch):
+    s = session
+    c0 = sample_cartoon()
+    first = s.shot("start")
+    panel = first[:, s.w - PANEL + 20:]
+    assert (np.abs(panel - [246, 246, 243]).sum(axis=2) < 10).mean() > 0.3, "no panel"
+    canvas = first[:, : s.w - PANEL]
+    assert (canvas.sum(axis=2) < 200).mean() > 0.005, "no cartoon drawn"
+
+    # select the left brow: it is highlighted with handles and points
+    brow = c0.parts["brow_left"].line("brow").points
+    s.click(brow[1])
+    assert blue(s.shot("brow-selected")).sum() > 300
+
+    # drag its middle control point up 24 cartoon pixels
+    s.drag(brow[2], brow[2] + [0, -24])
+    moved = s.save().parts["brow_left"].line("brow").points
+    np.testing.assert_allclose(moved[2], brow[2] + [0, -24], atol=1.5)
+    np.testing.assert_allclose(moved[[0, 1, 3, 4]], brow[[0, 1, 3, 4]], atol=1e-3)
+
+    # undo, redo
+    s.key("ctrl+z")
+    np.testing.assert_allclose(s.save().parts["brow_left"].line("brow").points, brow, atol=1e-3)
+    s.key("ctrl+y")
+    np.testing.assert_allclose(s.save().parts["brow_left"].line("brow").points[2], moved[2],
+                               atol=1e-3)
+
+    # a template from the palette (its number key), saliency raised with the wheel, kept
+    from pictoon.editor.templates import library
+    monkeypatch.setenv("XDG_CONFIG_HOME", s.env["XDG_CONFIG_HOME"])
+    monkeypatch.setenv("PICTOON_TEMPLATES", "")
+    lib = library()
+    smile_key = str(list(lib).index("smile") + 1)
+    s.key(smile_key)
+    s.x.xdotool("mousemove", "--sync", str(s.w - 40), "200")
+    for _ in range(4):
+        s.x.xdotool("click", "4")  # wheel up: +0.05 each
+        time.sleep(0.1)
+    s.shot("smile-preview")
+    s.key("Return")
+    smiled = s.save()
+    expected = lib["smile"].apply(load_from(moved, c0), 1.2)
+    np.testing.assert_allclose(smiled.mouth.lip, expected.mouth.lip, atol=2e-3)
+
+    # drag the mouth's corner scale handle outwards: the mouth grows about its centre
+    s.click(c0.mouth.lip[9])
+    assert blue(s.shot("mouth-selected")[int(s.screen(c0.mouth.lip[9])[1]) - 60:]).sum() > 300
+    mouth = smiled.parts["mouth"]
+    lo, hi = mouth.lip.min(axis=0), mouth.lip.max(axis=0)
+    corner = hi + 8 / s.k  # the handle sits 8 screen pixels outside the box
+    centre = (lo + hi) / 2
+    s.drag(corner, centre + 1.3 * (corner - centre))
+    grown = s.save().parts["mouth"].lip
+    np.testing.assert_allclose(grown - grown.mean(axis=0),
+                               1.3 * (mouth.lip - mouth.lip.mean(axis=0)), rtol=0.05, atol=1.5)
+
+    # switch the nose tip off, then save that part as a template
+    s.click(c0.parts["nose"].line("tip").points[2])
+    s.key("o")
+    assert not s.save().parts["nose"].line("tip").on
+    s.key("t")
+    saved = list((tmp_path / "config" / "pictoon" / "templates").glob("face-nose-*.json"))
+    assert len(saved) == 1 and json.loads(saved[0].read_text())["parts"]["nose"]["off"]
+
+    # help overlay, exports
+    s.key("h")
+    helped = s.shot("help")[:, : s.w - PANEL]
+    assert (helped.sum(axis=2) < 240).mean() > 0.5, "help overlay not shown"
+    s.key("h", "e", "p")
+    end = time.monotonic() + 10
+    while not ((tmp_path / "face.svg").exists() and (tmp_path / "face.png").exists()):
+        assert time.monotonic() < end, "exports not written"
+        time.sleep(0.1)
+    s.shot("end")
+    assert s.close() == 0
+    stats = json.loads(s.stats.read_text())
+    assert stats["drag_frames"] > 5 and stats["frames"] > 10
+
+
+def load_from(brow_points, base):
+    """The sample with the left brow as the window left it."""
+    out = base.copy()
+    out.parts["brow_left"].line("brow").points = brow_points.copy()
+    return out
