@@ -32,3 +32,13 @@ def pulse():
     server = PulseServer().start()
     yield server
     server.cleanup()
+
+
+@pytest.fixture(scope="session")
+def xvfb():
+    """A private X server for window tests (see tests/xvfb.py): `.display`, `.env`,
+    `.xdotool(...)`, `.screenshot(...)`."""
+    from xvfb import Xvfb
+    server = Xvfb().start()
+    yield server
+    server.stop()
