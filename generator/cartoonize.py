@@ -17,13 +17,9 @@ import numpy as np
 from pictoon.protocol.cartoon import Cartoon, Part
 
 from . import align, sampling, template
-from .landmarks import Face, FaceError, LandmarkDetector, default_detector
+from .landmarks import Face, LandmarkDetector, default_detector
 from .shape_model import ShapeModel, default_shape_model
 from .style import Style
-
-FEATURES = np.r_[17:68]
-"""Brows, eyes, nose and mouth: these must be inside the photo to be drawn."""
-
 
 @dataclass
 class Result:
@@ -62,7 +58,6 @@ class Cartoonizer:
         notes = []
         if face.n_faces > 1:
             notes.append(f"{face.n_faces} faces found; cartoonized the largest")
-        check_inside(face.points, photo.shape)
         self.shape_model.check(face.points)
         t["landmarks"] = time.perf_counter()
         style, aligner = self.style, self.style.aligner
@@ -97,16 +92,6 @@ class Cartoonizer:
             return None
         from . import hair
         return hair.hair_part(photo, landmarks, model)
-
-
-def check_inside(points: np.ndarray, shape: tuple[int, ...]) -> None:
-    """Refuse a face whose brows, eyes, nose or mouth fall outside the photo."""
-    h, w = shape[:2]
-    p = np.asarray(points)[FEATURES]
-    out = (p[:, 0] < 0) | (p[:, 1] < 0) | (p[:, 0] > w - 1) | (p[:, 1] > h - 1)
-    if out.any():
-        raise FaceError("the face is cut by the image border (part of the eyes, brows, nose or "
-                        "mouth is outside the photo); use a photo showing the whole face")
 
 
 def rescale(cartoon: Cartoon, k: float, size: tuple[int, int]) -> Cartoon:

@@ -17,8 +17,11 @@ import numpy as np
 
 from pictoon.protocol.errors import PictoonError
 
-DETECT_SIDE = 640
-"""The detector sees the photo scaled to at most this long side (HOG time grows with area)."""
+PASSES = ((640, 0), (640, 1), (640, 2))
+"""Detector passes (long side the photo is scaled to, upsampling), tried until one finds a
+face: HOG time grows with area, and most photos need only the first."""
+FEATURES = np.r_[17:68]
+"""Brows, eyes, nose and mouth: they must lie inside the photo to be drawn."""
 MIN_INTEROCULAR = 12.0
 """Eye centres closer than this many pixels: too few pixels to draw a face from."""
 
@@ -67,11 +70,10 @@ def model_path(name: str = "shape_predictor_68_face_landmarks.dat") -> Path:
 class LandmarkDetector:
     """dlib's face detector and 68-point predictor, loaded once; `find` per image."""
 
-    def __init__(self, detect_side: int = DETECT_SIDE):
+    def __init__(self):
         import dlib
 
         self._dlib = dlib
-        self.detect_side = detect_side
         self._detector = dlib.get_frontal_face_detector()
         self._predictor = dlib.shape_predictor(str(model_path()))
 
@@ -83,27 +85,48 @@ class LandmarkDetector:
         return sorted(faces, key=lambda f: -(f.box[2] - f.box[0]) * (f.box[3] - f.box[1]))
 
     def find(self, image: np.ndarray) -> Face:
-        """The largest face (its `n_faces` says how many there were); `NoFaceError` if none."""
+        """The largest face (its `n_faces` says how many there were).
+
+        Raises `NoFaceError` when there is none, and `FaceError` when the face is too small
+        or cut by the image border (found again on the photo with a margin added).
+        """
         faces = self.find_all(image)
         if not faces:
-            raise NoFaceError("no face found in the photo (a frontal face, eyes visible, is needed)")
+            self._find_cut(image)
+            raise NoFaceError("no frontal face found in the photo (side views, faces smaller "
+                              "than about 40 pixels and hidden eyes are not found)")
         face = faces[0]
         if face.interocular < MIN_INTEROCULAR:
             raise FaceError(f"the face is too small ({face.interocular:.0f} pixels between the eyes;"
                             f" at least {MIN_INTEROCULAR:.0f} are needed)")
+        check_inside(face.points, np.asarray(image).shape)
         return face
 
-    def _detect(self, gray: np.ndarray) -> list[tuple[float, float, float, float]]:
-        """Boxes in image pixels: the detector runs on a copy scaled to `detect_side`, and
-        looks again with 2x upsampling when it finds nothing (faces under ~80 px)."""
+    def _find_cut(self, image: np.ndarray) -> None:
+        """Look for a face with a margin around the photo: found, it is cut by the border."""
+        gray = _gray(image)
+        pad = max(gray.shape) // 4
+        padded = np.pad(gray, pad, mode="edge")
+        boxes = self._detect(padded, passes=PASSES[:2])
+        for box in boxes:
+            points = self._predict(padded, box) - pad
+            check_inside(points, gray.shape)
+
+    def _detect(self, gray: np.ndarray, passes: tuple[tuple[int, int], ...] | None = None
+                ) -> list[tuple[float, float, float, float]]:
+        """Boxes in image pixels. The detector runs on a copy scaled to at most `side`
+        pixels, first as is, then upsampled (faces under ~80 px) while it finds nothing."""
         h, w = gray.shape
-        scale = min(1.0, self.detect_side / max(h, w))
-        small = gray if scale == 1.0 else _resize(gray, scale)
-        rects = self._detector(small, 0)
-        if len(rects) == 0:
-            rects = self._detector(small, 1)
-        return [(r.left() / scale, r.top() / scale, r.right() / scale, r.bottom() / scale)
-                for r in rects]
+        for side, upsample in passes or PASSES:
+            scale = min(1.0, side / max(h, w))
+            small = gray if scale == 1.0 else _resize(gray, scale)
+            if upsample and max(small.shape) * 2 ** upsample > 2600:
+                continue  # would be slow; the faces it could find are too small to draw
+            rects = self._detector(small, upsample)
+            if len(rects):
+                return [(r.left() / scale, r.top() / scale, r.right() / scale, r.bottom() / scale)
+                        for r in rects]
+        return []
 
     def _predict(self, gray: np.ndarray, box: tuple[float, float, float, float]) -> np.ndarray:
         rect = self._dlib.rectangle(*(int(round(v)) for v in box))
@@ -120,6 +143,15 @@ def default_detector() -> LandmarkDetector:
 def find_landmarks(image: np.ndarray) -> Face:
     """The largest face in `image` with the shared detector; see `LandmarkDetector.find`."""
     return default_detector().find(image)
+
+
+def check_inside(points: np.ndarray, shape: tuple[int, ...]) -> None:
+    """Refuse a face whose brows, eyes, nose or mouth fall outside the photo."""
+    h, w = shape[:2]
+    p = np.asarray(points)[FEATURES]
+    if ((p[:, 0] < 0) | (p[:, 1] < 0) | (p[:, 0] > w - 1) | (p[:, 1] > h - 1)).any():
+        raise FaceError("the face is cut by the image border (part of the eyes, brows, nose or "
+                        "mouth is outside the photo); use a photo showing the whole face")
 
 
 def _gray(image: np.ndarray) -> np.ndarray:

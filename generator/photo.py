@@ -29,7 +29,7 @@ def load_photo(path: str | os.PathLike, max_side: int | None = WORK_SIDE) -> tup
     """Read `path` as an upright H x W x 3 uint8 RGB array.
 
     Returns the image and the scale applied to it (1.0 unless it was larger than `max_side`),
-    so callers can report coordinates in the original pixel frame if they must.
+    so callers can give coordinates in the original photo's pixel frame.
     """
     from PIL import Image, ImageOps, UnidentifiedImageError
 
@@ -41,6 +41,9 @@ def load_photo(path: str | os.PathLike, max_side: int | None = WORK_SIDE) -> tup
             warnings.simplefilter("error", Image.DecompressionBombWarning)
             Image.MAX_IMAGE_PIXELS = MAX_PIXELS
             with Image.open(p) as im:
+                full_side = max(im.size)
+                if max_side is not None and im.format == "JPEG":
+                    im.draft(im.mode, (max_side, max_side))  # decode big JPEGs at 1/2..1/8
                 im.load()
                 im = ImageOps.exif_transpose(im)
                 rgb = _to_rgb(im)
@@ -49,12 +52,12 @@ def load_photo(path: str | os.PathLike, max_side: int | None = WORK_SIDE) -> tup
     except (Image.DecompressionBombError, Image.DecompressionBombWarning):
         raise PhotoError(f"{p}: image too large (more than {MAX_PIXELS // 1_000_000} Mpx)") from None
     except (OSError, SyntaxError, ValueError) as exc:
-        raise PhotoError(f"{p}: cannot decode the image ({_short(exc)}); is it truncated?") from None
-    scale = 1.0
+        raise PhotoError(f"{p}: the image data is damaged or cut short ({_short(exc)})") from None
     if max_side is not None and max(rgb.size) > max_side:
-        scale = max_side / max(rgb.size)
-        rgb = rgb.resize((max(1, round(rgb.width * scale)), max(1, round(rgb.height * scale))),
+        k = max_side / max(rgb.size)
+        rgb = rgb.resize((max(1, round(rgb.width * k)), max(1, round(rgb.height * k))),
                          Image.Resampling.LANCZOS)
+    scale = max(rgb.size) / full_side
     arr = np.asarray(rgb, dtype=np.uint8)
     if arr.shape[0] < 32 or arr.shape[1] < 32:
         raise PhotoError(f"{p}: image too small ({arr.shape[1]}x{arr.shape[0]} pixels)")

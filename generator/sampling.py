@@ -22,7 +22,7 @@ NEIGHBOURHOOD = 7
 WINDOW = 3
 PATCH = 3
 K_FRACTION = 0.25
-HIGHPASS_SIGMA = 8.0
+HIGHPASS_SIGMA = 4.0
 """Photos lose their slow shading (sigma in aligned pixels) before comparison: lighting
 differs between photos, where lines fall does not depend on it."""
 CONTRAST = 0.12

@@ -1,10 +1,97 @@
-"""Turn a frontal face photo into a personal vector cartoon in a learned style."""
+"""Turn a frontal face photo into a personal vector cartoon in a learned style.
 
-from ._notbuilt import not_built
+The photo's face and 68 landmarks are found (dlib), the face is warped to the style's mean
+shape, the expected sketch is sampled from the style's training pairs, the style's line
+template is matched to it, and the lines are warped back and joined by the hair contour.
+The cartoon (`*.toon.json`) is in the photo's pixel frame and keeps the 68 landmarks.
+
+Examples:
+  pictoon cartoonize me.jpg -o me.toon.json --svg --png
+  pictoon cartoonize me.jpg -o me.toon.json --png me.png --strokes pencil --theme colour
+  pictoon cartoonize me.jpg -o me.toon.json --style my-artist.style.npz --sketch sketch.png
+
+Two faces: the largest is drawn (and a note says so). No face, a face cut by the border, a
+side view, or an unreadable file: exit code 2 and one line; nothing is written.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("args", nargs="*", help="(not built yet)")
+    from pictoon.protocol.look import STYLES, THEMES
+
+    parser.add_argument("photo", metavar="PHOTO", help="a photo (JPEG, PNG, ...) of a frontal face")
+    parser.add_argument("-o", "--output", required=True, metavar="OUT.toon.json",
+                        help="the cartoon to write")
+    parser.add_argument("--svg", nargs="?", const=True, metavar="OUT.svg",
+                        help="also write an SVG (default name: beside OUT)")
+    parser.add_argument("--png", nargs="?", const=True, metavar="OUT.png",
+                        help="also write a PNG, rendered with OpenGL (default name: beside OUT)")
+    parser.add_argument("--sketch", metavar="OUT.png",
+                        help="also write the expected sketch T' (aligned frame) as a picture")
+    parser.add_argument("--style", default="default", metavar="STYLE",
+                        help="the learned style: a *.style.npz from 'pictoon train-style' "
+                             "(default: the shipped style)")
+    parser.add_argument("--strokes", default="ink", choices=list(STYLES),
+                        help="stroke look for --svg/--png, kept in the cartoon: "
+                             + "; ".join(f"{s.name}: {s.about}" for s in STYLES.values()))
+    parser.add_argument("--theme", default="paper", choices=list(THEMES),
+                        help="colours for --svg/--png: "
+                             + "; ".join(f"{t.name}: {t.about}" for t in THEMES.values()))
 
 
-run = not_built("cartoonize", 6)
+def _beside(output: Path, value, suffix: str) -> Path | None:
+    if value is None:
+        return None
+    if value is True:
+        name = output.name[: -len(".toon.json")] if output.name.endswith(".toon.json") else output.stem
+        return output.with_name(name + suffix)
+    return Path(value)
+
+
+def run(args) -> int:
+    import numpy as np
+
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.photo import load_photo
+    from pictoon.generator.style import resolve_style
+    from pictoon.protocol.atomic import write_atomic
+    from pictoon.protocol.svg import to_svg
+
+    output = Path(args.output)
+    svg_path = _beside(output, args.svg, ".svg")
+    png_path = _beside(output, args.png, ".png")
+    photo, scale = load_photo(args.photo)
+    style = resolve_style(args.style)
+    result = Cartoonizer(style)(photo, scale)
+    cartoon = result.cartoon
+    cartoon.meta["strokes"] = args.strokes
+    cartoon.meta["source"] = Path(args.photo).name
+    # make every output first, then write them all: an error leaves nothing half-written
+    files: list[tuple[Path, bytes]] = [(output, (cartoon.dumps() + "\n").encode())]
+    if svg_path:
+        files.append((svg_path, to_svg(cartoon, theme=args.theme, style=args.strokes).encode()))
+    if png_path:
+        from pictoon.render.gl import render_image
+        files.append((png_path, _png(render_image(cartoon, None, args.strokes, args.theme))))
+    if args.sketch:
+        files.append((Path(args.sketch),
+                      _png(np.round(255 * (1 - result.t_prime)).astype(np.uint8))))
+    for note in result.notes:
+        print(f"pictoon cartoonize: note: {note}", file=sys.stderr)
+    for path, data in files:
+        write_atomic(path, data)
+    return 0
+
+
+def _png(image) -> bytes:
+    import io
+
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(image).save(buf, format="PNG")
+    return buf.getvalue()

@@ -1,10 +1,57 @@
-"""Learn a cartoon style from photo/drawing pairs."""
+"""Learn a cartoon style from an artist's photo/drawing pairs.
 
-from ._notbuilt import not_built
+--pairs DIR holds, per training face, a drawing named after its photo:
+  NAME.toon.json      a vector drawing (preferred): a pictoon cartoon in the photo's pixel
+                      frame, e.g. drawn over the photo in 'pictoon edit'
+  NAME.drawing.png    a raster line drawing (dark lines on white) of exactly the photo's size
+                      and aligned with it; the line template is fitted to it
+and the photo NAME.jpg / NAME.png beside it (or in --photos DIR). Photos should be frontal,
+without glasses or hats, as the drawings should be unexaggerated (the paper used 40 pairs).
+
+Writes the style (load it with 'pictoon cartoonize --style STYLE') and a report picture with
+the mean shape, the line priors and a few training pairs.
+
+Example:
+  pictoon train-style --pairs my-drawings/ -o my-artist.style.npz
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("args", nargs="*", help="(not built yet)")
+    parser.add_argument("--pairs", required=True, metavar="DIR",
+                        help="folder of drawings (NAME.toon.json or NAME.drawing.png) and photos")
+    parser.add_argument("--photos", metavar="DIR",
+                        help="where the photos are, when not beside the drawings")
+    parser.add_argument("-o", "--output", required=True, metavar="STYLE",
+                        help="the style file to write (*.style.npz)")
+    parser.add_argument("--name", help="the style's name (default: from the output file name)")
+    parser.add_argument("--report", metavar="PNG",
+                        help="report picture (default: STYLE's name with .report.png)")
+    parser.add_argument("--no-calibrate", action="store_true",
+                        help="skip calibrating the on/off decisions on leave-one-out sketches")
 
 
-run = not_built("train-style", 6)
+def run(args) -> int:
+    from tqdm import tqdm
+
+    from pictoon.generator.report import style_report
+    from pictoon.generator.train import find_pairs, train_style
+
+    out = Path(args.output)
+    stem = out.name.split(".")[0] or "style"
+    report = Path(args.report) if args.report else out.with_name(stem + ".report.png")
+    pairs = find_pairs(args.pairs, args.photos)
+
+    def bar(items, desc, total):
+        return tqdm(items, desc=desc, total=total, unit="pair", file=sys.stderr,
+                    leave=False, disable=None)
+
+    style = train_style(pairs, args.name or stem, progress=bar, calibrate=not args.no_calibrate)
+    style.save(out)
+    style_report(style, report)
+    print(f"pictoon train-style: {out} ({style.n_pairs} pairs), report {report}", file=sys.stderr)
+    return 0
