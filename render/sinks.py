@@ -125,7 +125,7 @@ class VideoSink(Sink):
         run = subprocess.run(
             [ffmpeg(), "-hide_banner", "-loglevel", "error", "-y", "-i", str(self._video),
              *offset, *trim, "-i", str(self.audio), "-map", "0:v", "-map", "1:a", "-c:v", "copy",
-             "-c:a", "aac", "-shortest", "-movflags", "+faststart", str(out)],
+             "-c:a", "aac", "-movflags", "+faststart", str(out)],
             capture_output=True)
         if run.returncode != 0:
             lines = run.stderr.decode(errors="replace").strip().splitlines()

@@ -110,7 +110,7 @@ def run_window(player: Player, size: tuple[int, int], style, theme, fills: bool 
                 ctx.copy_framebuffer(ctx.screen, renderer.framebuffer)
                 if state["shot"]:
                     state["shot"] = False
-                    path = screenshots / time.strftime("pictoon-%Y%m%d-%H%M%S.png")
+                    path = _free_name(screenshots, time.strftime("pictoon-%Y%m%d-%H%M%S"))
                     save_png(renderer.read()[::-1], path)
                     print(f"saved {path}", flush=True)
                 ticks.append(time.perf_counter())
@@ -124,6 +124,13 @@ def run_window(player: Player, size: tuple[int, int], style, theme, fills: bool 
         renderer.close()
     finally:
         glfw.terminate()
+
+
+def _free_name(folder: Path, stem: str) -> Path:
+    path, n = folder / f"{stem}.png", 1
+    while path.exists():
+        path, n = folder / f"{stem}-{n}.png", n + 1
+    return path
 
 
 def _overlay_text(ticks, player: Player) -> str:

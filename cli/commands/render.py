@@ -115,7 +115,8 @@ def run(args) -> int:
     try:
         if args.window:
             from pictoon.render.window import run_window
-            run_window(player, size, args.style, args.theme, fills, frames=frames)
+            run_window(player, size, args.style, args.theme, fills, frames=frames,
+                       title=f"pictoon render {Path(args.cartoon).name}")
         else:
             _headless(args, player, size, fills, frames, isinstance(source, LiveLips))
     finally:
