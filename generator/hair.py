@@ -107,7 +107,7 @@ def fit_hair_model(photos_rgb: Sequence[np.ndarray] | None, landmarks_list: Sequ
         if not pts:
             continue
         r = points_to_radii(to_face(FaceFrame.of(lm), np.vstack(pts)), np.nan)
-        if np.isfinite(r).mean() > 0.6:
+        if np.isfinite(r).mean() > 0.5:
             ok = np.isfinite(r)
             rows.append(np.interp(np.arange(len(r)), np.flatnonzero(ok), r[ok]))
     if len(rows) < 3:
@@ -274,12 +274,19 @@ def _grabcut_head(rgb: np.ndarray, frame: FaceFrame, radii: np.ndarray, face: np
     gc[face] = cv2.GC_FGD
     cut = int(np.clip(_cut_y(frame), 0, h))
     gc[cut:] = cv2.GC_BGD
-    bgd, fgd = np.zeros((1, 65)), np.zeros((1, 65))
-    try:
-        cv2.grabCut(np.ascontiguousarray(rgb[..., ::-1]), gc, None, bgd, fgd, 3,
-                    cv2.GC_INIT_WITH_MASK)
-    except cv2.error:
-        pass
+    ys, xs = np.nonzero(gc != cv2.GC_BGD)
+    if len(xs):  # GrabCut only where the answer is open, with a margin of backdrop
+        m = max(4, int(0.15 * frame.iod))
+        y0, y1 = max(ys.min() - m, 0), min(ys.max() + m + 1, h)
+        x0, x1 = max(xs.min() - m, 0), min(xs.max() + m + 1, w)
+        roi = np.ascontiguousarray(gc[y0:y1, x0:x1])
+        bgd, fgd = np.zeros((1, 65)), np.zeros((1, 65))
+        try:
+            cv2.grabCut(np.ascontiguousarray(rgb[y0:y1, x0:x1, ::-1]), roi, None, bgd, fgd, 3,
+                        cv2.GC_INIT_WITH_MASK)
+            gc[y0:y1, x0:x1] = roi
+        except cv2.error:
+            pass
     head = (gc == cv2.GC_FGD) | (gc == cv2.GC_PR_FGD)
     head = _open(head, frame)
     return _fill_holes(_keep_component(head, frame))

@@ -192,23 +192,22 @@ def match_template(t_prime: np.ndarray, priors: TemplatePriors, seed: int = 0
 
 def match_lines(img: np.ndarray, priors: TemplatePriors, rng: np.random.Generator
                 ) -> dict[str, LineFit]:
-    """Every line's fit, strongest prior first; each line drawn claims its ink (mouth lines
-    too: they are switched on their own score, but a fold must not settle on the lips)."""
+    """Every line's fit, main lines before details. Each line drawn claims its ink, and a
+    detail does not score on claimed ink: a double eyelid cannot take its lid's, nor a fold
+    the lips'. (Main lines, tightly held by their priors, see the whole sketch.)"""
     claimed = np.zeros_like(img)
     fits: dict[str, LineFit] = {}
-    for lp in sorted(priors.lines, key=lambda lp: -lp.p_on):
-        fits[lp.key] = f = match_line(img, lp, rng, claimed)
+    for lp in sorted(priors.lines, key=lambda lp: (lp.detail, -lp.p_on)):
+        fits[lp.key] = f = match_line(img, lp, rng, claimed if lp.detail else None)
         if f.on:
             claimed = np.maximum(claimed, claim(lp, f.points, img.shape))
     return fits
 
 
 def claim(lp: LinePrior, points: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
-    """The pixels a matched line explains: its stroke, widened to T's blur. Strong lines are
-    matched first, so a weaker neighbour (a double eyelid above its lid) cannot take their
-    evidence."""
+    """The pixels a matched line explains: its stroke, widened to T's blur."""
     ln = lp.line(points, True)
-    ln.width, ln.taper = max(lp.width, 2.0) * 1.5 + 1.0, (0.0, 0.0)
+    ln.width, ln.taper = max(lp.width, 2.0) * 1.5 + 3.0, (0.0, 0.0)
     return ink([ln], shape)
 
 

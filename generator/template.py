@@ -68,7 +68,8 @@ class LineSpec:
     `width` is in inter-ocular distances; `on` is the switch before any training;
     `spread` (inter-ocular distances) is how far the line may stray from its landmark start
     when no training drawing constrains it; `evidence` says what photo response draws it
-    ("valley": a dark thin line, "edge": a boundary).
+    ("valley": a dark thin line, "edge": a boundary); a `detail` (double eyelid, fold, ear...)
+    is matched after the main lines, so it cannot take their ink.
     """
 
     part: str
@@ -82,6 +83,7 @@ class LineSpec:
     on: bool = True
     spread: float = 0.04
     evidence: str = "valley"
+    detail: bool = False
 
     @property
     def key(self) -> str:
@@ -117,7 +119,8 @@ def _eye(side: int) -> list[LineSpec]:
     return [
         LineSpec(part, "upper_lid", upper, 0.034, (0.2, 0.35), spread=0.015),
         LineSpec(part, "lower_lid", lower, 0.02, (0.35, 0.35), spread=0.02),
-        LineSpec(part, "crease", crease, 0.018, (0.4, 0.4), on=False, spread=0.035),
+        LineSpec(part, "crease", crease, 0.018, (0.4, 0.4), on=False, spread=0.035,
+                 detail=True),
         LineSpec(part, "iris", iris, 0.024, closed=True, spread=0.02),
     ]
 
@@ -147,11 +150,15 @@ def _nose() -> list[LineSpec]:
     return [
         LineSpec("nose", "wing_left", wing(-1), 0.026, (0.5, 0.3), spread=0.035),
         LineSpec("nose", "wing_right", wing(1), 0.026, (0.5, 0.3), spread=0.035),
-        LineSpec("nose", "nostril_left", nostril(-1), 0.026, (0.3, 0.3), spread=0.025),
-        LineSpec("nose", "nostril_right", nostril(1), 0.026, (0.3, 0.3), spread=0.025),
+        LineSpec("nose", "nostril_left", nostril(-1), 0.026, (0.3, 0.3), spread=0.025,
+                 detail=True),
+        LineSpec("nose", "nostril_right", nostril(1), 0.026, (0.3, 0.3), spread=0.025,
+                 detail=True),
         LineSpec("nose", "tip", lambda f: f.lm[[32, 33, 34]], 0.022, (0.4, 0.4), spread=0.025),
-        LineSpec("nose", "bridge_left", bridge(-1), 0.02, (0.5, 0.5), on=False, spread=0.04),
-        LineSpec("nose", "bridge_right", bridge(1), 0.02, (0.5, 0.5), on=False, spread=0.04),
+        LineSpec("nose", "bridge_left", bridge(-1), 0.02, (0.5, 0.5), on=False, spread=0.04,
+                 detail=True),
+        LineSpec("nose", "bridge_right", bridge(1), 0.02, (0.5, 0.5), on=False, spread=0.04,
+                 detail=True),
     ]
 
 
@@ -188,11 +195,15 @@ def _face() -> list[LineSpec]:
     return [
         LineSpec("face", "contour", lambda f: f.lm[jaw], 0.036, (0.2, 0.2), splits=(3, 5),
                  spread=0.03, evidence="edge"),
-        LineSpec("face", "ear_left", ear(-1), 0.03, (0.3, 0.4), spread=0.05, evidence="edge"),
-        LineSpec("face", "ear_right", ear(1), 0.03, (0.3, 0.4), spread=0.05, evidence="edge"),
-        LineSpec("face", "fold_left", fold(-1), 0.022, (0.5, 0.6), on=False, spread=0.05),
-        LineSpec("face", "fold_right", fold(1), 0.022, (0.5, 0.6), on=False, spread=0.05),
-        LineSpec("face", "chin", chin, 0.022, (0.5, 0.5), on=False, spread=0.05),
+        LineSpec("face", "ear_left", ear(-1), 0.03, (0.3, 0.4), spread=0.05, evidence="edge",
+                 detail=True),
+        LineSpec("face", "ear_right", ear(1), 0.03, (0.3, 0.4), spread=0.05, evidence="edge",
+                 detail=True),
+        LineSpec("face", "fold_left", fold(-1), 0.022, (0.5, 0.6), on=False, spread=0.05,
+                 detail=True),
+        LineSpec("face", "fold_right", fold(1), 0.022, (0.5, 0.6), on=False, spread=0.05,
+                 detail=True),
+        LineSpec("face", "chin", chin, 0.022, (0.5, 0.5), on=False, spread=0.05, detail=True),
     ]
 
 
@@ -286,8 +297,9 @@ class LinePrior:
     splits: tuple[int, ...] = ()
     lip_indices: tuple[int, ...] | None = None
     n_seen: int = 0  # training drawings that drew it
-    score_on: tuple[float, float] = (0.35, 0.15)  # mean, sd of the match score when drawn
-    score_off: tuple[float, float] = (0.06, 0.06)  # ... and when the artist left it out
+    score_on: tuple[float, float] = (0.35, 0.12)  # mean, sd of the match score when drawn
+    score_off: tuple[float, float] = (0.03, 0.04)  # ... and when the artist left it out
+    detail: bool = False  # matched after the main lines
 
     @property
     def key(self) -> str:
@@ -309,7 +321,7 @@ class LinePrior:
                 "taper": list(self.taper), "closed": self.closed, "splits": list(self.splits),
                 "lip_indices": None if self.lip_indices is None else list(self.lip_indices),
                 "n_seen": self.n_seen, "score_on": list(self.score_on),
-                "score_off": list(self.score_off)}
+                "score_off": list(self.score_off), "detail": self.detail}
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "LinePrior":
@@ -318,7 +330,8 @@ class LinePrior:
                    np.array(d["cov"], dtype=np.float64), float(d["width"]), tuple(d["taper"]),
                    bool(d.get("closed", False)), tuple(d.get("splits", ())),
                    None if lip is None else tuple(lip), int(d.get("n_seen", 0)),
-                   tuple(d.get("score_on", (0.35, 0.15))), tuple(d.get("score_off", (0.06, 0.06))))
+                   tuple(d.get("score_on", (0.35, 0.12))), tuple(d.get("score_off", (0.03, 0.04))),
+                   bool(d.get("detail", False)))
 
 
 @dataclass
@@ -386,7 +399,7 @@ def default_priors(mean_shape: np.ndarray) -> TemplatePriors:
         pts = s.build(f)
         lines.append(LinePrior(s.part, s.name, 0.7 if s.on else 0.3, pts,
                                np.eye(pts.size) * (s.spread * f.iod) ** 2, s.width * f.iod,
-                               s.taper, s.closed, s.splits, s.lip_indices))
+                               s.taper, s.closed, s.splits, s.lip_indices, detail=s.detail))
     return TemplatePriors(lines, neutral_lip(mean_shape), np.asarray(mean_shape, float).copy())
 
 
@@ -413,7 +426,8 @@ def fit_priors(drawings: Sequence[Mapping[str, Part]], mean_shape: np.ndarray) -
                 if key not in known and key not in extra and len(ln.points) >= 2:
                     extra[key] = LinePrior(part.name, ln.name, 0.5, ln.points.copy(),
                                            np.eye(ln.points.size) * (0.04 * iod) ** 2, ln.width,
-                                           ln.taper, ln.closed, ln.splits, ln.lip_indices)
+                                           ln.taper, ln.closed, ln.splits, ln.lip_indices,
+                                           detail=True)
     lines = []
     for lp in [*base.lines, *extra.values()]:
         drawn = [ln for d in drawings for ln in _lines_named(d, lp.part, lp.name) if ln.on]
