@@ -398,9 +398,17 @@ def simplify(pts: np.ndarray, iod: float) -> np.ndarray:
     return douglas_peucker(out, TOLERANCE * iod)
 
 
-def corner_splits(pts: np.ndarray) -> tuple[int, ...]:
-    """Control-point indices where the outline turns more than `CORNER`: stroke ends."""
-    return tuple(int(i) for i in np.flatnonzero(turn_angles(pts) > CORNER))
+def corner_splits(pts: np.ndarray, gap: int = 2) -> tuple[int, ...]:
+    """Control-point indices where the outline turns more than `CORNER`: stroke ends. Of
+    corners closer than `gap` points (a curl), the sharpest is kept: no one-segment strokes."""
+    turn = turn_angles(pts)
+    kept: list[int] = []
+    for i in np.argsort(-turn):
+        if turn[i] <= CORNER:
+            break
+        if all(abs(int(i) - k) >= gap for k in kept):
+            kept.append(int(i))
+    return tuple(sorted(kept))
 
 
 # -- the hair part ---------------------------------------------------------------------------

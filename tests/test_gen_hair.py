@@ -1,0 +1,117 @@
+"""Hair: outline simplification (spurs go, corners stay), the back-contour shape model, and
+hair outlines on real portraits against the training drawings'."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from pictoon.generator import hair
+from pictoon.generator.template import FaceFrame
+
+from gen_b_fixtures import drawings, landmarks, photo, portrait_lists
+
+
+def jagged_square(rng, spur_at: int = 70, spur_len: float = 4.0) -> np.ndarray:
+    """An open outline round three sides of a 60 px square, pixel noise and one thin spur."""
+    side = np.linspace(0, 60, 61)
+    pts = np.vstack([np.stack([np.zeros(61), 60 - side], 1), np.stack([side, np.zeros(61)], 1)[1:],
+                     np.stack([np.full(61, 60.0), side], 1)[1:]])
+    pts = pts + rng.uniform(-0.6, 0.6, pts.shape)
+    spur = pts[spur_at] + [0.0, -spur_len]
+    return np.vstack([pts[:spur_at], [pts[spur_at] + [0.0, -spur_len / 2], spur,
+                                      pts[spur_at + 1] + [0.0, -spur_len / 2]],
+                      pts[spur_at + 1:]])
+
+
+def test_simplification_drops_spurs_and_keeps_large_corners():
+    rng = np.random.default_rng(0)
+    pts = jagged_square(rng)
+    iod = 40.0  # spurs shorter than 0.15 iod = 6 px go
+    out = hair.simplify(pts, iod)
+    assert len(out) <= 8
+    assert out[:, 1].min() > -1.5  # the spur's tip (y = -4) is gone
+    for corner in ([0, 0], [60, 0]):  # both square corners are kept as control points
+        assert np.min(np.hypot(*(out - corner).T)) < 2.0
+    splits = hair.corner_splits(out)
+    assert len(splits) == 2  # the outline is cut into three strokes at the two corners
+    # a long, sharp corner is not a spur
+    wedge = np.array([[0.0, 0], [20, -30], [40, 0]])
+    assert len(hair.remove_spurs(wedge, 6.0)) == 3
+    assert len(hair.remove_spurs(np.array([[0.0, 0], [20, 0], [21, -5], [22, 0], [40, 0]]), 6.0)) == 4
+
+
+def test_radii_round_trip_and_model_serialises():
+    model = hair.HairModel.untrained()
+    pts = model.contour()
+    assert np.allclose(hair.points_to_radii(pts), model.mean, atol=1e-6)
+    again = hair.HairModel.from_dict(json.loads(json.dumps(model.to_dict())))
+    assert np.allclose(again.mean, model.mean)
+
+
+@pytest.fixture(scope="module")
+def trained():
+    """The back-contour model from the training drawings, and the drawings themselves."""
+    ds = drawings()
+    model = hair.fit_hair_model(None, [d.landmarks for d in ds], [d.parts.get("hair") for d in ds])
+    return model, ds
+
+
+def test_the_shape_model_learns_from_the_drawings(trained):
+    model, ds = trained
+    assert model.n_train >= 25
+    assert len(model.modes) >= 2 and model.variances[0] >= model.variances[-1] > 0
+    # the mean head is taller than it is wide, crown above the brows by more than one iod
+    top = model.contour()[np.argmin(model.contour()[:, 1])]
+    assert top[1] < -1.2
+    # fitting noisy radii of one drawing stays near them
+    d = next(d for d in ds if "hair" in d.parts)
+    frame = FaceFrame.of(d.landmarks)
+    r = hair.points_to_radii(hair.to_face(frame, np.vstack(
+        [ln.points for ln in d.parts["hair"].lines if ln.name.startswith("back")])), np.nan)
+    noisy = r + np.random.default_rng(1).normal(0, 0.05, r.shape)
+    fit = hair.fit_back(model, noisy)
+    ok = np.isfinite(r)
+    assert np.abs(fit[ok] - r[ok]).mean() < 0.1
+
+
+def _back_radii(part, lm) -> np.ndarray:
+    pts = np.vstack([ln.points for ln in part.lines if ln.name.startswith("back")])
+    return hair.points_to_radii(hair.to_face(FaceFrame.of(lm), pts), np.nan)
+
+
+@pytest.mark.parametrize("pid", ["B001231", "D000622", "C001053"])
+def test_hair_outline_on_real_portraits_matches_the_drawing(trained, pid):
+    """Leave-one-out: the model without this face, the outline against its drawing's."""
+    model, ds = trained
+    others = [d for d in ds if d.meta.get("photo") != f"{pid}.jpg"]
+    model = hair.fit_hair_model(None, [d.landmarks for d in others],
+                                [d.parts.get("hair") for d in others])
+    drawing = next(d for d in ds if d.meta.get("photo") == f"{pid}.jpg")
+    rgb, lm = photo(pid), landmarks(pid)
+    part = hair.hair_part(rgb, lm, model)
+    assert part is not None and part.name == "hair"
+    names = [ln.name for ln in part.lines]
+    assert "back" in names and any(n.startswith("fringe") for n in names)
+    got, want = _back_radii(part, lm), _back_radii(drawing.parts["hair"], drawing.landmarks)
+    both = np.isfinite(got) & np.isfinite(want)
+    assert both.mean() > 0.6
+    assert np.abs(got[both] - want[both]).mean() < 0.12  # inter-ocular distances
+    h, w = rgb.shape[:2]
+    for ln in part.lines:
+        assert (ln.points >= -1).all() and (ln.points[:, 0] <= w + 1).all()
+        assert len(ln.points) <= 40  # simplified: few control points even for curls
+        assert all(b - a >= 2 for a, b in zip(ln.splits, ln.splits[1:]))
+
+
+def test_held_out_portraits_get_a_hair_outline_above_the_brows(trained):
+    model, _ = trained
+    for pid in portrait_lists()["test"][:4]:
+        rgb, lm = photo(pid), landmarks(pid)
+        part = hair.hair_part(rgb, lm, model)
+        assert part is not None, pid
+        back = part.line("back").points
+        frame = FaceFrame.of(lm)
+        assert hair.to_face(frame, back)[:, 1].min() < -1.0, pid  # over the crown
