@@ -1,0 +1,119 @@
+"""The paper's cartoon animation sequence, offline: a cartoon, a voice and expression keys in,
+a talking video out.
+
+Audio → the lip model's 40 ms frames (the same streaming processor the daemon runs) → the
+renderer's mouth motion → per video frame: base cartoon → expression key frames (a `Timeline`)
+→ the lip frame laid onto the resulting mouth (`render.pose.Pose`) → pixels → MP4 (H.264 with
+the input audio as AAC), GIF or PNG frames.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from pictoon.protocol.atomic import atomic_path
+from pictoon.protocol.cartoon import Cartoon
+from pictoon.protocol.errors import PictoonError
+from pictoon.protocol.wire import FRAME_SECONDS
+from pictoon.render.sinks import PngSink, Sink, VideoSink
+
+from .expressions import Timeline
+
+VIDEO = (".mp4", ".mkv", ".mov")
+
+
+@dataclass
+class LipTrack:
+    """Canonical lips of a recording, one every 40 ms from time 0, and its length."""
+
+    times: np.ndarray
+    points: np.ndarray  # (n, 20, 2)
+    duration: float
+
+
+def lip_track(audio: str | os.PathLike, model_path: str | os.PathLike | None = None) -> LipTrack:
+    """Run the lip model over a sound file (any format ffmpeg reads)."""
+    from pictoon.daemon.audio import read_audio
+    from pictoon.daemon.model import LipModel
+    from pictoon.daemon.stream import LipSync
+
+    samples, rate = read_audio(audio)
+    sync = LipSync(LipModel.load(model_path), rate)
+    frames = sync.push(samples) + sync.flush()
+    if not frames:
+        raise PictoonError(f"{audio}: too short for one lip frame")
+    return LipTrack(np.array([f.t for f in frames]), np.stack([f.points for f in frames]),
+                    len(samples) / rate)
+
+
+class GifSink(Sink):
+    """Frames into an animated GIF, written atomically when closed."""
+
+    def __init__(self, path: str | os.PathLike, fps: float):
+        self.path, self.fps, self.frames = Path(path), fps, []
+
+    def write(self, image: np.ndarray) -> None:
+        from PIL import Image
+        self.frames.append(Image.fromarray(image).convert("P", palette=Image.Palette.ADAPTIVE,
+                                                          colors=64))
+
+    def close(self) -> None:
+        if not self.frames:
+            return
+        with atomic_path(self.path) as tmp:
+            self.frames[0].save(tmp, format="GIF", save_all=True, append_images=self.frames[1:],
+                                duration=round(1000 / self.fps), loop=0, disposal=1)
+
+    def abort(self) -> None:
+        self.frames = []
+
+
+def make_sink(out: str | os.PathLike, size: tuple[int, int], fps: float, audio):
+    """The sink an output name asks for: a video, a GIF, or a folder of PNG frames."""
+    low = str(out).lower()
+    if low.endswith(VIDEO):
+        return VideoSink(Path(out), size, fps, audio)
+    if low.endswith(".gif"):
+        return GifSink(out, fps)
+    if Path(out).suffix and not Path(out).is_dir():
+        raise PictoonError(f"{out}: write a video (.mp4, .mkv, .mov), a .gif or a folder for PNGs")
+    return PngSink(out)
+
+
+def animate(cartoon: Cartoon, audio: str | os.PathLike, out: str | os.PathLike,
+            timeline: Timeline | None = None, size: tuple[int, int] | int | None = None,
+            fps: float = 25.0, style: str = "ink", theme: str = "paper",
+            model: str | os.PathLike | None = None, track: LipTrack | None = None,
+            progress: bool = True) -> int:
+    """Render the talking cartoon for the whole sound; returns the number of frames."""
+    from tqdm import tqdm
+
+    from pictoon.render import Renderer, output_size
+    from pictoon.render.lips import LipMotion
+    from pictoon.render.pose import Pose
+
+    if not (math.isfinite(fps) and 1 <= fps <= 120):
+        raise PictoonError(f"--fps: expected 1..120, got {fps:g}")
+    track = track or lip_track(audio, model)
+    size = output_size(cartoon, size)
+    pose = Pose(cartoon, timeline)
+    motion = LipMotion()
+    # Each lip frame is fed one frame early, so the mouth has finished gliding to it at its
+    # own time: video frame k at k/fps shows the lip of the audio under it.
+    feed = track.times - FRAME_SECONDS
+    count = max(1, math.ceil(track.duration * fps - 1e-6))
+    fed = 0
+    with Renderer(size, style, theme) as renderer, make_sink(out, size, fps, audio) as sink:
+        for k in tqdm(range(count), desc="animate", unit="frame", disable=not progress,
+                      leave=False):
+            t = k / fps
+            while fed < len(feed) and feed[fed] <= t + 1e-9:
+                motion.push(track.points[fed], feed[fed])
+                fed += 1
+            sink.write(renderer.render(pose.pose(t, motion.at(t))))
+    return count
