@@ -220,8 +220,8 @@ def serve(args) -> int:
         if not stop.is_set():
             source.start(ring)
             thread.start()
-            while thread.is_alive():
-                thread.join(0.05)
+            while thread.is_alive():  # signals interrupt the wait; the worker sees `stop`
+                thread.join(0.5)
     finally:
         if hasattr(source, "_thread"):
             source.stop()

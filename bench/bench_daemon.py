@@ -1,0 +1,307 @@
+"""Benchmarks for lipsyncd: latency on the real microphone path, delivery to a subscriber,
+fan-out to 100 subscribers, and how fast it stops. Prints figures and ratios against
+baselines measured in the same run.
+
+  .venv/bin/python bench/bench_daemon.py [--seconds 30] [--fanout-seconds 60] [--subscribers 100]
+
+1. Processing latency: the daemon's own worker (the code `lipsyncd --mic` runs) on a PulseAudio
+   virtual microphone fed with speech; per frame, from the capture of the last sample of the
+   40 ms block that completed it (the PortAudio callback) to the message leaving the socket.
+   Baseline: the lip model's step alone (inside that latency).
+2. Delivery: from the send to receipt in a subscriber in another process, joined by sequence
+   number. Baseline: bare pyzmq PUB → SUB of messages of the same size at the same rate.
+3. Fan-out: `lipsyncd --wav --loop` (real time) to N subscriber sockets in two processes for a
+   minute: frames each got, gaps, and the daemon's CPU time. Baseline: the same with one.
+4. Stop: SIGTERM → exit, five times.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "tests"))  # the PulseAudio virtual microphone the tests use
+BIN = Path(sys.executable).parent
+TEXT = ("The quick brown fox jumps over the lazy dog. Peter Piper picked a peck of pickled "
+        "peppers, and then we sat down for a while, and talked about the weather.")
+
+
+def pct(values, scale=1000.0) -> str:
+    v = np.asarray(values, float) * scale
+    return f"median {np.median(v):6.3f}  p99 {np.percentile(v, 99):6.3f}  max {v.max():7.3f} ms"
+
+
+def speech(folder: Path) -> Path:
+    out = folder / "speech.wav"
+    subprocess.run(["espeak-ng", "-w", str(out), TEXT], check=True, capture_output=True)
+    return out
+
+
+def cpu_seconds(pid: int) -> float:
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+# -- subscribers in other processes --------------------------------------------------------
+
+def receive_seqs(address: str, stop, queue) -> None:
+    """Receipt time of every lip frame, by sequence number, until `stop` is set."""
+    from pictoon.protocol.client import LipSubscriber
+    from pictoon.protocol.wire import LipFrame
+
+    got = {}
+    with LipSubscriber(address, status=False) as sub:
+        while not stop.is_set():
+            msg = sub.recv(timeout=0.2)
+            if isinstance(msg, LipFrame):
+                got[msg.seq] = time.time()
+    queue.put(got)
+
+
+def receive_many(address: str, n: int, seconds: float, queue) -> None:
+    """n SUB sockets on one poller; per socket: frames received and sequence gaps."""
+    import zmq
+
+    from pictoon.protocol.wire import TOPIC_LIP, decode
+
+    ctx = zmq.Context()
+    poller, socks = zmq.Poller(), []
+    for _ in range(n):
+        s = ctx.socket(zmq.SUB)
+        s.setsockopt(zmq.SUBSCRIBE, TOPIC_LIP)
+        s.setsockopt(zmq.RCVHWM, 1000)
+        s.connect(address)
+        poller.register(s, zmq.POLLIN)
+        socks.append(s)
+    seqs: list[list[int]] = [[] for _ in range(n)]
+    index = {s: i for i, s in enumerate(socks)}
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        for s, _ in poller.poll(100):
+            while True:
+                try:
+                    data = s.recv(zmq.NOBLOCK)
+                except zmq.Again:
+                    break
+                seqs[index[s]].append(decode(data).seq)
+    queue.put([(len(q), q[0] if q else -1, q[-1] if q else -1,
+                sum(b - a - 1 for a, b in zip(q, q[1:]))) for q in seqs])
+    for s in socks:
+        s.close(linger=0)
+    ctx.term()
+
+
+# -- 1 + 2: latency on the microphone path ------------------------------------------------
+
+def bench_latency(folder: Path, wav: Path, seconds: float, rate: int | None) -> None:
+    from virtual_mic import PulseServer
+
+    pulse = PulseServer(folder / "pulse").start()
+    os.environ.update(pulse.env)  # before PortAudio starts, so that it finds this server
+    from pictoon.daemon import sources
+    from pictoon.daemon.lipsyncd import Worker
+    from pictoon.daemon.model import LipModel
+    from pictoon.daemon.publishers import Percentiles, StreamPublisher
+    from pictoon.daemon.ring import SampleRing
+    from pictoon.daemon.sources import MicSource
+    from pictoon.daemon.stream import LipSync
+
+    sent: dict[int, float] = {}
+
+    class Recording(StreamPublisher):
+        def send(self, frame):  # delivery is timed from just before the hand-off to ZeroMQ
+            seq, before = self.seq, time.time()
+            t = super().send(frame)
+            sent[seq] = before
+            return t
+
+    address = f"ipc://{folder}/latency.sock"
+    sources._sounddevice()._terminate()  # a fresh PortAudio that sees this run's server
+    sources._sounddevice()._initialize()
+    source = MicSource(None, rate)
+    lipsync = LipSync(LipModel.load(), source.rate)
+    ring = SampleRing(source.rate * 10)
+    pub = Recording(address, model_id=lipsync.model_id)
+    worker = Worker(source, ring, lipsync, pub)
+    worker.latency, worker.model_time = Percentiles(10 ** 6), Percentiles(10 ** 6)
+    ctx = mp.get_context("spawn")
+    queue, stop = ctx.Queue(), ctx.Event()
+    sub = ctx.Process(target=receive_seqs, args=(address, stop, queue))
+    sub.start()
+    time.sleep(2.0)
+    source.start(ring)
+    thread = threading.Thread(target=worker.run)
+    thread.start()
+    players, deadline = [], time.monotonic() + seconds
+    time.sleep(1.0)
+    worker.latency.values.clear()
+    worker.model_time.values.clear()
+    while time.monotonic() < deadline:
+        players.append(pulse.play(wav))
+        players[-1].wait()
+    worker.stop.set()
+    thread.join()
+    source.stop()
+    time.sleep(0.5)
+    stop.set()
+    got = queue.get(timeout=30)
+    sub.join()
+    pub.close()
+    pulse.cleanup()
+
+    lat = list(worker.latency.values)
+    model = list(worker.model_time.values)
+    how = "the device's own rate" if rate is None else "PulseAudio resampling"
+    print(f"\n== 1. processing latency, mic path: PulseAudio → PortAudio at {source.rate} Hz "
+          f"({how}), {len(lat)} frames")
+    print(f"  capture → sent        {pct(lat)}")
+    print(f"  of which lip model    {pct(model)}")
+    print(f"  daemon's own share    median {1000 * (np.median(lat) - np.median(model)):.3f} ms")
+    delivery = [got[s] - sent[s] for s in got if s in sent]
+    missing = sum(1 for s in sent if s not in got and s >= min(got, default=0))
+    print(f"\n== 2. delivery to a subscriber in another process (ipc://, {len(delivery)} frames, "
+          f"{missing} missing after its first)")
+    print(f"  sent → received       {pct(delivery)}")
+    baseline = bare_zmq(folder, 25.0, 10.0, 300)
+    print(f"  baseline bare pyzmq   {pct(baseline)}")
+    print(f"  ratio (p99)           {np.percentile(delivery, 99) / np.percentile(baseline, 99):.2f}")
+    k = lipsync.kernel[::-1]  # newest frame first: offsets 0, 1, 2… frames in the past
+    delay = float(np.dot(np.arange(len(k)) - lipsync.lookahead, k)) * 40
+    print(f"\n== algorithmic latency: a frame is published once its 40 ms of audio are complete "
+          f"(its centre is 20 ms old); the causal smoothing adds a group delay of {delay:.1f} ms "
+          f"(look-ahead {lipsync.lookahead} frames) → {20 + delay:.1f} ms from the frame centre, "
+          f"{40 + delay:.1f} ms from its start")
+
+
+def bare_zmq(folder: Path, fps: float, seconds: float, size: int) -> list[float]:
+    """Bare PUB → SUB in another process: the floor for delivery latency."""
+    import zmq
+
+    address = f"ipc://{folder}/bare.sock"
+    ctx = zmq.Context.instance()
+    pub = ctx.socket(zmq.PUB)
+    pub.bind(address)
+    queue = mp.get_context("spawn").Queue()
+    proc = mp.get_context("spawn").Process(target=bare_sub, args=(address, seconds + 3, queue))
+    proc.start()
+    time.sleep(1.5)
+    sent = {}
+    pad = bytes(size - 12)
+    for seq in range(int(fps * seconds)):
+        sent[seq] = time.time()
+        pub.send(b"plip" + seq.to_bytes(8, "little") + pad)
+        time.sleep(1 / fps)
+    got = queue.get(timeout=30)
+    proc.join()
+    pub.close(linger=0)
+    return [got[s] - sent[s] for s in got]
+
+
+def bare_sub(address: str, seconds: float, queue) -> None:
+    import zmq
+
+    s = zmq.Context.instance().socket(zmq.SUB)
+    s.setsockopt(zmq.SUBSCRIBE, b"plip")
+    s.connect(address)
+    got, deadline = {}, time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        if s.poll(100):
+            data = s.recv()
+            got[int.from_bytes(data[4:12], "little")] = time.time()
+    queue.put(got)
+
+
+# -- 3: fan-out -------------------------------------------------------------------------
+
+def fanout(folder: Path, wav: Path, n: int, seconds: float) -> tuple[float, list]:
+    import socket
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    address = f"tcp://127.0.0.1:{port}"
+    ctx = mp.get_context("spawn")
+    queues, procs = [], []
+    for part in (n - n // 2, n // 2):
+        if part:
+            q = ctx.Queue()
+            p = ctx.Process(target=receive_many, args=(address, part, seconds + 4, q))
+            p.start()
+            queues.append(q)
+            procs.append(p)
+    time.sleep(1.0)
+    daemon = subprocess.Popen([str(BIN / "lipsyncd"), "--wav", str(wav), "--loop", "-q",
+                               "--bind", address], stderr=subprocess.PIPE)
+    time.sleep(2.0)  # start-up (imports, model) is not the steady state
+    cpu0, t0 = cpu_seconds(daemon.pid), time.monotonic()
+    time.sleep(seconds)
+    cpu = (cpu_seconds(daemon.pid) - cpu0) / (time.monotonic() - t0)
+    daemon.send_signal(signal.SIGTERM)
+    daemon.wait(10)
+    results = [r for q in queues for r in q.get(timeout=30)]
+    for p in procs:
+        p.join()
+    return cpu, results
+
+
+def bench_fanout(folder: Path, wav: Path, n: int, seconds: float) -> None:
+    base_cpu, _ = fanout(folder, wav, 1, min(seconds, 20.0))
+    cpu, results = fanout(folder, wav, n, seconds)
+    counts = np.array([r[0] for r in results])
+    gaps = sum(r[3] for r in results)
+    first = max(r[1] for r in results)  # the span every subscriber was there for
+    last = min(r[2] for r in results)
+    whole = all(r[1] <= first and r[2] >= last and r[3] == 0 for r in results)
+    print(f"\n== 3. fan-out: {n} subscribers (tcp://, two processes), {seconds:.0f} s at 25 fps")
+    print(f"  frames per subscriber min {counts.min()}  max {counts.max()}  "
+          f"(published {max(r[2] for r in results) + 1}); sequence gaps in all: {gaps}")
+    print(f"  every subscriber holds every frame of seq {first}…{last}: {'yes' if whole else 'NO'}")
+    print(f"  daemon CPU            {100 * cpu:.1f}% of one core "
+          f"(baseline with 1 subscriber {100 * base_cpu:.1f}%, ratio {cpu / base_cpu:.2f})")
+
+
+# -- 4: stopping ------------------------------------------------------------------------
+
+def bench_stop(folder: Path, wav: Path) -> None:
+    times = []
+    for i in range(5):
+        d = subprocess.Popen([str(BIN / "lipsyncd"), "--wav", str(wav), "--loop", "-q",
+                              "--bind", f"ipc://{folder}/stop{i}.sock"], stderr=subprocess.PIPE)
+        time.sleep(2.5)
+        t = time.monotonic()
+        d.send_signal(signal.SIGTERM if i % 2 else signal.SIGINT)
+        rc = d.wait(10)
+        times.append(time.monotonic() - t)
+        assert rc == 0, d.stderr.read()
+    print(f"\n== 4. SIGINT/SIGTERM → exit: {pct(times)}")
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--seconds", type=float, default=30.0, help="latency run (default 30)")
+    p.add_argument("--fanout-seconds", type=float, default=60.0, help="fan-out run (default 60)")
+    p.add_argument("--subscribers", type=int, default=100)
+    args = p.parse_args()
+    print(f"lipsyncd benchmarks on {os.cpu_count()} CPUs, load {os.getloadavg()[0]:.2f}")
+    with tempfile.TemporaryDirectory(prefix="bench-lipsyncd-") as tmp:
+        folder = Path(tmp)
+        wav = speech(folder)
+        bench_latency(folder, wav, args.seconds, None)
+        bench_latency(folder, wav, args.seconds, 16000)
+        bench_fanout(folder, wav, args.subscribers, args.fanout_seconds)
+        bench_stop(folder, wav)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
