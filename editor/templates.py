@@ -15,7 +15,8 @@ face's tilt), so the same template fits every face:
 Either mode may add lines (they grow out of the chord between their ends as s rises, so a
 tongue slides out) and switch lines off, on, or remove them once s reaches a threshold. Lines
 are matched by name, and else by shape, so a template made on one drawing style works on a
-cartoon whose lines are named differently.
+cartoon whose lines are named differently; a line that matches nothing (a crease, an ear)
+moves with the lines near it.
 
 A template is a small JSON file (`*.json`, schema `pictoon.template`); the predefined ones live
 in `data/templates/` and are made by `builtin.py`. `template_from_edit` saves any edit as one.
@@ -46,6 +47,8 @@ MODES = ("change", "replace")
 SWAP_AT = 0.5  # saliency at which lines only one side has appear, vanish or swap
 MAX_SALIENCY = 3.0
 MATCH_DISTANCE = 0.25  # part units: how far apart two lines may be and still match by shape
+FIELD_SOFT = 0.04  # part units: the displacement field's smoothing distance
+FIELD_REACH = 0.2  # part units: how far from the moved lines the field fades out
 _DIGITS = 5
 _NUM = r"(-?\d+(?:\.\d+)?(?:e-?\d+)?)"
 _PAIR = re.compile(r"\[\s*" + _NUM + r",\s*" + _NUM + r"\s*\]")
@@ -243,11 +246,26 @@ def _apply_change(part: Part, spec: PartSpec, frame: Frame, s: float) -> Part:
                 t = 1.0 - t
             delta = _interp(arc_params(move.source, move.closed), move.delta, t, move.closed)
             new.points = ln.points + s * _vec(frame, delta)
+        elif ln.lip_indices is None and spec.moves:
+            new.points = ln.points + s * _vec(frame, _field(spec, targets[i][1]))
         new = _switch(new, key, spec, s)
         if new is not None:
             lines.append(new)
     lines += [g for a in spec.add if (g := _grown(a, frame, s, lip)) is not None]
     return Part(part.name, lines, lip, part.fill)
+
+
+def _field(spec: PartSpec, pts: np.ndarray) -> np.ndarray:
+    """The part's displacement at `pts` (normalised) for a line no move matched: the moves'
+    shifts, weighted by inverse squared distance to their neutral points, fading out beyond
+    FIELD_REACH. So a style's extra lines (a crease over the lid, an ear on the contour)
+    travel with the lines beside them."""
+    src = np.vstack([m.source for m in spec.moves.values()])
+    delta = np.vstack([m.delta for m in spec.moves.values()])
+    d2 = ((pts[:, None, :] - src[None, :, :]) ** 2).sum(axis=2)
+    w = 1.0 / (d2 + FIELD_SOFT ** 2) ** 2
+    fade = np.exp(-d2.min(axis=1) / FIELD_REACH ** 2)[:, None]
+    return fade * (w @ delta) / w.sum(axis=1, keepdims=True)
 
 
 def _apply_replace(part: Part, spec: PartSpec, frame: Frame, s: float) -> Part:
