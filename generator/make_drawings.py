@@ -48,10 +48,12 @@ CONTRAST = {"eye_left.crease": 0.16, "eye_right.crease": 0.16, "face.fold_left":
 
 SPREAD_GAIN = 1.5  # photo fits may stray further than the style's aligned-frame prior
 PINNED = {"nose.wing_left": 0.4, "nose.wing_right": 0.4, "face.fold_left": 1.0,
-          "face.fold_right": 1.0}
+          "face.fold_right": 1.0, "eye_left.upper_lid": 0.6, "eye_right.upper_lid": 0.6,
+          "eye_left.lower_lid": 0.6, "eye_right.lower_lid": 0.6, "eye_left.crease": 1.0,
+          "eye_right.crease": 1.0}
 """Lines held closer to their landmark start (spread factor): the default style draws the
-nose wings where the landmarks put them, and folds run from the wing past the mouth corner
-(the irises are placed by `_iris`)."""
+nose wings and lids where the landmarks put them, and folds run from the wing past the mouth
+corner (the irises are placed by `_iris`; `_tidy_eye` then keeps each eye's lines in order)."""
 EARS = {"face.ear_left": 1, "face.ear_right": 15}  # jaw landmark at the ear's middle
 
 
@@ -182,7 +184,36 @@ def fit_drawing(rgb: np.ndarray, landmarks: np.ndarray, seed: int = 0) -> dict[s
         if on[lp.key]:
             claimed = np.maximum(claimed, claim(lp, fit.points, claimed.shape))
     parts = priors.parts(points, on)
+    for side in ("eye_left", "eye_right"):
+        _tidy_eye(parts[side], interocular(lm_big))
     return warp_parts(parts, lambda p: p / UP, 1.0 / UP)
+
+
+def _curve_y(pts: np.ndarray, x: np.ndarray) -> np.ndarray:
+    from pictoon.protocol.geometry import catmull_rom
+
+    c = catmull_rom(pts, samples=8)
+    order = np.argsort(c[:, 0])
+    return np.interp(x, c[order, 0], c[order, 1])
+
+
+def _tidy_eye(eye: Part, iod: float) -> None:
+    """An artist's eye: lower lid below the upper one, the double eyelid above the lid and
+    within its length (no hook down onto the corner), the iris inside the opening."""
+    upper, lower = eye.line("upper_lid"), eye.line("lower_lid")
+    crease, iris = eye.line("crease"), eye.line("iris")
+    lo = lower.points
+    lo[1:-1, 1] = np.maximum(lo[1:-1, 1], _curve_y(upper.points, lo[1:-1, 0]) + 0.02 * iod)
+    x0, x1 = sorted(upper.points[[0, -1], 0])
+    cp = crease.points
+    cp[:, 0] = np.clip(cp[:, 0], x0 - 0.02 * iod, x1 + 0.02 * iod)
+    cp[:, 1] = np.minimum(cp[:, 1], _curve_y(upper.points, cp[:, 0]) - 0.035 * iod)
+    centre = iris.points.mean(axis=0)
+    gap = float(_curve_y(lower.points, centre[:1])[0] - _curve_y(upper.points, centre[:1])[0])
+    r = float(np.clip(0.42 * gap, 0.035 * iod, 0.09 * iod))
+    centre[1] = 0.5 * (_curve_y(lower.points, centre[:1])[0] + _curve_y(upper.points, centre[:1])[0])
+    ang = np.linspace(0, 2 * np.pi, len(iris.points), endpoint=False)
+    iris.points = centre + r * np.stack([np.cos(ang), np.sin(ang)], axis=1)
 
 
 def apply_corrections(parts: dict[str, Part], fixes: Mapping[str, Mapping]) -> dict[str, Part]:
