@@ -20,7 +20,7 @@ from pictoon.protocol import look
 from pictoon.protocol.look import Drawing, Style, Theme, face_unit, rgb
 
 from .brush import brush_picture
-from .tessellate import ATTRIBUTES, FLOATS, FORMAT, vertices
+from .tessellate import ATTRIBUTES, FLOATS, FORMAT, mesh
 
 SHADING = {"solid": 0, "grain": 1, "brush": 2}
 SAMPLE_SPACING = 2.0  # curve sampling step, output pixels
@@ -85,17 +85,26 @@ class Renderer:
         self._brush = self.ctx.texture((pic.shape[1], pic.shape[0]), 1,
                                        (pic * 255).astype(np.uint8).tobytes())
         self._brush.repeat_x = self._brush.repeat_y = False
-        self._brush.build_mipmaps()  # a stroke shows the picture squeezed across its width
-        self._brush.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
-        self._brush.anisotropy = min(8.0, self.ctx.max_anisotropy)
-        self._vbo = self.ctx.buffer(reserve=FLOATS * 4 * 4096, dynamic=True)
-        self._vao = self.ctx.vertex_array(self.program, [(self._vbo, FORMAT, *ATTRIBUTES)])
+        self._brush.filter = (moderngl.LINEAR, moderngl.LINEAR)  # few rows across: no moire
+        self._vbo = self.ctx.buffer(reserve=FLOATS * 4 * 8192, dynamic=True)
+        self._ibo = self.ctx.buffer(reserve=4 * 16384, dynamic=True)
+        self._vao = self.ctx.vertex_array(self.program, [(self._vbo, FORMAT, *ATTRIBUTES)],
+                                          index_buffer=self._ibo, index_element_size=4)
         self.program["shading"].value = SHADING[self.style.shading]
         if "brush" in self.program:
             self.program["brush"].value = 0
         self.size = (0, 0)
         self.resize(size)
         self.last_vertices = 0
+
+    @staticmethod
+    def _upload(buffer: moderngl.Buffer, data: np.ndarray) -> None:
+        """Write `data`, growing the buffer when needed (the same GL buffer, so the vertex
+        array keeps pointing at it)."""
+        if data.nbytes > buffer.size:
+            buffer.orphan(int(data.nbytes * 1.5))
+        if data.nbytes:
+            buffer.write(data.tobytes())
 
     def resize(self, size: tuple[int, int]) -> None:
         size = (max(1, int(size[0])), max(1, int(size[1])))
@@ -123,12 +132,10 @@ class Renderer:
         """Draw a frame into `framebuffer`; `top_down` puts the picture's top row first in
         memory (what a capture wants; a window wants it False)."""
         scale, ox, oy = self._fit(cartoon)
-        data, n_fill = vertices(self.drawing(cartoon), self.theme, FILL_TOLERANCE / scale)
-        self.last_vertices = len(data)
-        if data.nbytes > self._vbo.size:
-            self._vbo.orphan(int(data.nbytes * 1.5))
-        if len(data):
-            self._vbo.write(data.tobytes())
+        m = mesh(self.drawing(cartoon), self.theme, FILL_TOLERANCE / scale)
+        self.last_vertices = len(m.vertices)
+        self._upload(self._vbo, m.vertices)
+        self._upload(self._ibo, m.indices)
         w, h = self.size
         flip = 1 if top_down else -1
         self.program["view"].value = (2 * scale / w, 2 * scale / h * flip,
@@ -141,14 +148,15 @@ class Renderer:
         # rasteriser is much quicker without blending or depth. Textured strokes blend, and
         # their per-line depth keeps each sample from being inked twice by one line.
         self.ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST)
-        if n_fill:
-            self._vao.render(moderngl.TRIANGLES, vertices=n_fill)
+        if m.fill_indices:
+            self._vao.render(moderngl.TRIANGLES, vertices=m.fill_indices)
         if self.style.shading != "solid":
             self.ctx.enable(moderngl.BLEND | moderngl.DEPTH_TEST)
             self.ctx.depth_func = "<"
             self.ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
-        if len(data) > n_fill:
-            self._vao.render(moderngl.TRIANGLES, vertices=len(data) - n_fill, first=n_fill)
+        if len(m.indices) > m.fill_indices:
+            self._vao.render(moderngl.TRIANGLES, vertices=len(m.indices) - m.fill_indices,
+                             first=m.fill_indices)
         self.ctx.copy_framebuffer(self._resolved, self._msaa)
 
     def read(self) -> np.ndarray:
@@ -178,7 +186,7 @@ class Renderer:
 
     def close(self) -> None:
         self._release_targets()
-        for obj in (self._vao, self._vbo, self._brush, self.program):
+        for obj in (self._vao, self._vbo, self._ibo, self._brush, self.program):
             obj.release()
 
     def __enter__(self) -> "Renderer":
