@@ -158,7 +158,7 @@ def _from_arrays(arrays: dict[str, np.ndarray]) -> Style:
     try:
         style.template_priors
         style.hair_model
-    except (KeyError, ValueError, TypeError, IndexError) as exc:
+    except (KeyError, ValueError, TypeError, IndexError, AttributeError) as exc:
         raise StyleError(f"header: damaged priors or hair model ({type(exc).__name__}: {exc})") from None
     return style
 
