@@ -69,22 +69,23 @@ THEMES: dict[str, Theme] = {t.name: t for t in (
 )}
 
 
-def style(name: str | Style) -> Style:
-    if isinstance(name, Style):
-        return name
+def _named(kind: str, table: dict, value):
+    if not isinstance(value, str):
+        return value
     try:
-        return STYLES[name]
+        return table[value]
     except KeyError:
-        raise PictoonError(f"unknown style {name!r} (choose from {', '.join(STYLES)})") from None
+        raise PictoonError(f"unknown {kind} {value!r} (choose from {', '.join(table)})") from None
+
+
+def style(name: str | Style) -> Style:
+    """A style by name (a `Style` passes through)."""
+    return _named("style", STYLES, name)
 
 
 def theme(name: str | Theme) -> Theme:
-    if isinstance(name, Theme):
-        return name
-    try:
-        return THEMES[name]
-    except KeyError:
-        raise PictoonError(f"unknown theme {name!r} (choose from {', '.join(THEMES)})") from None
+    """A theme by name (a `Theme` passes through)."""
+    return _named("theme", THEMES, name)
 
 
 def rgb(colour: str) -> tuple[float, float, float]:

@@ -1,0 +1,77 @@
+"""The batched stroke geometry and the look (styles, fills) the renderer and SVG share."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pictoon.protocol.geometry import catmull_rom, line_ribbons, split_strokes, strokes
+from pictoon.protocol.look import resolve
+
+
+def test_a_batch_equals_its_strokes_one_by_one(sample):
+    lines = [ln for _, ln in sample.lines()]
+    ctrl, width, taper, closed = [], [], [], []
+    for ln in lines:
+        for s in split_strokes(ln.points, ln.closed, ln.splits):
+            ctrl.append(s)
+            width.append(ln.width)
+            taper.append(ln.taper)
+            closed.append(ln.closed)
+    batch = strokes(ctrl, width, taper, closed, samples=10)
+    k = 0
+    for ln in lines:
+        for rib in line_ribbons(ln.points, ln.width, ln.taper, ln.closed, ln.splits, samples=10):
+            mine = batch.ribbon(k)
+            assert len(mine.pieces) == len(rib.pieces)
+            for (l1, r1), (l2, r2) in zip(mine.pieces, rib.pieces):
+                np.testing.assert_allclose(l1, l2)
+                np.testing.assert_allclose(r1, r2)
+            np.testing.assert_allclose(mine.discs, rib.discs)
+            k += 1
+    assert k == batch.count
+
+
+def test_spacing_samples_by_chord_length():
+    pts = np.array([[0.0, 0], [100, 0], [110, 0]])
+    st = strokes([pts], [2.0], [(0, 0)], [False], samples=None, spacing=5.0)
+    assert len(st.path) == 20 + 2 + 1  # 100/5 samples, the minimum 2 for the short one, the end
+    np.testing.assert_allclose(st.path[[0, 20, -1]], pts)
+    assert st.length[0] == np.float64(110.0)
+
+
+def test_wobble_is_smooth_small_and_the_same_every_time():
+    pts = np.array([[0.0, 0], [100, 10], [200, 0], [300, 10]])
+    kw = dict(samples=None, spacing=1.0, seed=[7], period=90.0)
+    a = strokes([pts], [4.0], [(0.3, 0.3)], [False], wobble=1.0, **kw)
+    b = strokes([pts], [4.0], [(0.3, 0.3)], [False], wobble=1.0, **kw)
+    plain = strokes([pts], [4.0], [(0.3, 0.3)], [False], **kw)
+    np.testing.assert_array_equal(a.path, b.path)
+    off = np.linalg.norm(a.path - plain.path, axis=1)
+    assert 0.3 < off.max() <= 1.0 + 1e-9
+    assert np.abs(np.diff(off, 2)).max() < 0.02  # smooth: no jitter from sample to sample
+
+
+def test_fill_regions_follow_the_parts(sample):
+    drawing = resolve(sample, "ink")
+    kinds = [kind for _, kind, _ in drawing.fills]
+    assert kinds == ["skin", "hair", "lips", "mouth"]
+    regions = {kind: poly for _, kind, poly in drawing.fills}
+    jaw = sample.parts["face"].line("contour").points
+    top = regions["skin"][:, 1].min()
+    assert top < sample.landmarks[19, 1] - 40  # the cranium dome rises above the brows
+    assert regions["skin"][:, 1].max() >= jaw[:, 1].max() - 1
+    lip = sample.mouth.lip
+    outer = catmull_rom(lip[:12], closed=True)
+    np.testing.assert_allclose(regions["lips"].min(0), outer.min(0), atol=1.5)
+    np.testing.assert_allclose(regions["lips"].max(0), outer.max(0), atol=1.5)
+    assert resolve(sample, "ink", fills=False).fills == []
+
+
+def test_pen_is_thinner_and_pencil_leaves_lip_lines_steady(sample):
+    ink, pen, pencil = (resolve(sample, s) for s in ("ink", "pen", "pencil"))
+    assert pen.strokes.half.max() < 0.5 * ink.strokes.half.max()
+    for k in range(pencil.strokes.count):
+        part, line = pencil.lines[pencil.stroke_line[k]]
+        plain = resolve(sample, "ink", spacing=1.5)
+        if line.lip_indices is not None:
+            np.testing.assert_allclose(pencil.stroke_path(k), plain.stroke_path(k))
