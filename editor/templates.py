@@ -166,34 +166,46 @@ def _sample(points: np.ndarray, closed: bool, t: np.ndarray) -> np.ndarray:
     return _interp(arc_params(points, closed), points, t, closed)
 
 
+def _compare(a: np.ndarray, b: np.ndarray, closed: bool) -> tuple[float, bool]:
+    """Mean distance between two lines sampled alike, and whether `b` runs the other way."""
+    fwd = float(np.linalg.norm(a - b, axis=1).mean())
+    if closed:  # a loop's way round is the sign of its area
+        return fwd, bool(np.sign(_area(a)) != np.sign(_area(b)))
+    back = float(np.linalg.norm(a - b[::-1], axis=1).mean())
+    return min(fwd, back), back < fwd
+
+
+def _area(p: np.ndarray) -> float:
+    return float(np.dot(p[:, 0], np.roll(p[:, 1], -1)) - np.dot(p[:, 1], np.roll(p[:, 0], -1)))
+
+
 def _match(targets: list[tuple[str, np.ndarray, bool]],
            candidates: dict[str, tuple[np.ndarray, bool]]) -> dict[int, tuple[str, bool]]:
     """Pair target lines with template lines: by name, then by nearest shape.
 
-    Returns target index -> (template line name, reversed); shapes are compared as 16 points
-    evenly spaced along each line, either way round.
+    Returns target index -> (template line name, reversed): `reversed` when the two run
+    opposite ways (a style may draw a lid from the nose out). Shapes are compared as 16
+    points evenly spaced along each line.
     """
+    def even(pts: np.ndarray, closed: bool) -> np.ndarray:
+        return _sample(pts, closed, np.linspace(0.0, 1.0, 16, endpoint=not closed))
+
+    shapes = {name: (even(cpts, cclosed), cclosed)
+              for name, (cpts, cclosed) in candidates.items() if len(cpts) >= 2}
+    seen = {i: even(pts, closed) for i, (_, pts, closed) in enumerate(targets) if len(pts) >= 2}
     out: dict[int, tuple[str, bool]] = {}
-    free = dict(candidates)
-    for i, (name, _, _) in enumerate(targets):
-        if name in free:
-            out[i] = (name, False)
-            del free[name]
-    t = np.linspace(0.0, 1.0, 16)
-    shapes = {name: (_sample(cpts, cclosed, t), cclosed)
-              for name, (cpts, cclosed) in free.items() if len(cpts) >= 2}
+    for i, (name, _, closed) in enumerate(targets):
+        if name in shapes and i in seen:
+            out[i] = (name, _compare(seen[i], shapes[name][0], closed)[1])
+    free = {k: v for k, v in shapes.items() if k not in {n for n, _ in out.values()}}
     pairs = []
-    for i, (_, pts, closed) in enumerate(targets):
-        if i in out or len(pts) < 2 or not shapes:
+    for i, a in seen.items():
+        if i in out:
             continue
-        a = _sample(pts, closed, t)
-        for name, (b, cclosed) in shapes.items():
-            if cclosed != closed:
-                continue
-            fwd = float(np.linalg.norm(a - b, axis=1).mean())
-            back = float(np.linalg.norm(a - b[::-1], axis=1).mean()) if not closed else fwd
-            pairs.append((min(fwd, back), i, name, back < fwd))
-    for dist, i, name, rev in sorted(pairs):
+        for name, (b, cclosed) in free.items():
+            if cclosed == targets[i][2]:
+                pairs.append((*_compare(a, b, cclosed), i, name))
+    for dist, rev, i, name in sorted(pairs):
         if dist <= MATCH_DISTANCE and i not in out and name in free:
             out[i] = (name, rev)
             del free[name]
@@ -243,7 +255,7 @@ def _apply_change(part: Part, spec: PartSpec, frame: Frame, s: float) -> Part:
         if move is not None:
             t = arc_params(ln.points, ln.closed)
             if rev:
-                t = 1.0 - t
+                t = (1.0 - t) % 1.0 if move.closed else 1.0 - t
             delta = _interp(arc_params(move.source, move.closed), move.delta, t, move.closed)
             new.points = ln.points + s * _vec(frame, delta)
         elif ln.lip_indices is None and spec.moves:
@@ -268,6 +280,11 @@ def _field(spec: PartSpec, pts: np.ndarray) -> np.ndarray:
     return fade * (w @ delta) / w.sum(axis=1, keepdims=True)
 
 
+def _reverse(points: np.ndarray, closed: bool) -> np.ndarray:
+    """The same line run the other way (a loop keeps its first point)."""
+    return np.roll(points[::-1], 1, axis=0) if closed else points[::-1]
+
+
 def _apply_replace(part: Part, spec: PartSpec, frame: Frame, s: float) -> Part:
     lip = part.lip
     if spec.lip is not None and lip is not None:
@@ -284,7 +301,8 @@ def _apply_replace(part: Part, spec: PartSpec, frame: Frame, s: float) -> Part:
         key, rev = matched[i]
         used.add(key)
         shape = shapes[key]
-        fitted = frame.from_canonical(shape.points[::-1] if rev else shape.points)
+        fitted = frame.from_canonical(_reverse(shape.points, shape.closed) if rev
+                                      else shape.points)
         if ln.lip_indices is None and shape.lip_indices is None and len(fitted) == len(ln.points):
             new = ln.copy()
             new.points = ln.points + s * (fitted - ln.points)

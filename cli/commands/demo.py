@@ -1,8 +1,9 @@
-"""Run the demo: build a cartoon, draw it, and write everything to demo-out/.
+"""Run the demo: a cartoon from a bundled photo, its expressions, and a talking video.
 
-With no arguments and no network it uses only what ships inside the package. What it makes
-grows with the project: the cartoon as JSON, SVG and PNG now; an expression sheet and a talking
-MP4 as the editor and animator land.
+With no arguments and no network it uses only what ships inside the package: a public-domain
+portrait is cartoonized, the cartoon is written as JSON, SVG and PNG, every expression template
+is drawn on it (expressions.png), and it says a bundled sentence (synthesised with espeak-ng)
+with a few expressions on the way (talk.mp4, H.264 + AAC).
 """
 
 from __future__ import annotations
@@ -16,22 +17,13 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from pictoon.protocol.sample import sample_cartoon
-    from pictoon.protocol.svg import save_svg
-    from pictoon.render import render_image
-    from pictoon.render.sinks import save_png
+    import time
 
+    from pictoon.editor.demo import run_demo
+
+    start = time.perf_counter()
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    cartoon = sample_cartoon()
-    made = []
-    cartoon.save(out / "cartoon.toon.json")
-    made.append(out / "cartoon.toon.json")
-    save_svg(cartoon, out / "cartoon.svg")
-    made.append(out / "cartoon.svg")
-    save_png(render_image(cartoon), out / "cartoon.png")
-    made.append(out / "cartoon.png")
-    print("pictoon demo wrote:")
-    for path in made:
-        print(f"  {path}")
+    print(f"pictoon demo: writing {out}/")
+    run_demo(out)
+    print(f"pictoon demo: done in {time.perf_counter() - start:.1f} s; open {out / 'talk.mp4'}")
     return 0

@@ -1,0 +1,84 @@
+"""`pictoon demo`: every module once, from what ships in the package, offline.
+
+A bundled public-domain portrait is cartoonized, the cartoon is written as JSON, SVG and PNG,
+every expression template is drawn on it, and it speaks a bundled sentence (synthesised once
+with espeak-ng by `python -m pictoon.editor.demo --speech`, and shipped) with a few expressions
+on the way.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from importlib import resources
+from pathlib import Path
+
+from pictoon.protocol.errors import PictoonError
+
+SENTENCE = "Hello, I am your own cartoon. I can smile, and I can talk with your voice."
+EXPRESSIONS = ("surprise:0.6@0.1-1.0", "smile:0.9@2.3-3.6", "wink:1@3.6-4.3")
+VOICE = ("-v", "en-us", "-s", "150", "-p", "50")
+
+
+def data(name: str) -> Path:
+    return Path(str(resources.files("pictoon.editor").joinpath("data", "demo", name)))
+
+
+def make_speech(path: Path | None = None) -> Path:
+    """Synthesise the demo sentence with espeak-ng (run once when building the package)."""
+    target = path or data("speech.wav")
+    if not shutil.which("espeak-ng"):
+        raise PictoonError("espeak-ng is not installed")
+    subprocess.run(["espeak-ng", *VOICE, "-w", str(target), SENTENCE], check=True)
+    return target
+
+
+def run_demo(out: Path, progress: bool = True) -> list[tuple[str, Path]]:
+    """Make everything; returns (what, where) for each result."""
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.photo import load_photo
+    from pictoon.generator.style import resolve_style
+    from pictoon.protocol.svg import save_svg
+
+    from .animate import animate
+    from .expressions import Timeline, parse_key
+    from .picture import save_png, template_sheet, write_png
+    from .templates import library
+
+    out.mkdir(parents=True, exist_ok=True)
+    made = []
+
+    def say(what: str, path: Path) -> None:
+        made.append((what, path))
+        if progress:
+            print(f"  {what:<22} {path}", flush=True)
+
+    photo = out / "portrait.jpg"
+    shutil.copyfile(data("portrait.jpg"), photo)
+    say("the photo", photo)
+    image, scale = load_photo(photo)
+    cartoon = Cartoonizer(resolve_style("default"))(image, scale).cartoon
+    cartoon.meta["title"] = "pictoon demo"
+    cartoon.save(out / "cartoon.toon.json")
+    say("the cartoon", out / "cartoon.toon.json")
+    save_svg(cartoon, out / "cartoon.svg")
+    say("as SVG", out / "cartoon.svg")
+    save_png(cartoon, out / "cartoon.png", size=512)
+    say("as PNG", out / "cartoon.png")
+    lib = library()
+    write_png(template_sheet(cartoon, list(lib.values()), cell=180), out / "expressions.png")
+    say("expression sheet", out / "expressions.png")
+    speech = out / "speech.wav"
+    shutil.copyfile(data("speech.wav"), speech)
+    timeline = Timeline([parse_key(e, cartoon, lib) for e in EXPRESSIONS])
+    animate(cartoon, speech, out / "talk.mp4", timeline, size=512, progress=progress)
+    say("talking video", out / "talk.mp4")
+    return made
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] == ["--speech"]:
+        print(make_speech())
+    else:
+        sys.exit("usage: python -m pictoon.editor.demo --speech  (re-synthesise the sentence)")
