@@ -48,6 +48,7 @@ def test_wobble_is_smooth_small_and_the_same_every_time():
     np.testing.assert_array_equal(a.path, b.path)
     off = np.linalg.norm(a.path - plain.path, axis=1)
     assert 0.3 < off.max() <= 1.0 + 1e-9
+    off = (a.path - plain.path)[:, 1]  # sideways (the line runs along x), signed
     assert np.abs(np.diff(off, 2)).max() < 0.02  # smooth: no jitter from sample to sample
 
 
