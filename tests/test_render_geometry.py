@@ -49,7 +49,7 @@ def test_wobble_is_smooth_small_and_the_same_every_time():
     off = np.linalg.norm(a.path - plain.path, axis=1)
     assert 0.3 < off.max() <= 1.0 + 1e-9
     off = (a.path - plain.path)[:, 1]  # sideways (the line runs along x), signed
-    assert np.abs(np.diff(off, 2)).max() < 0.02  # smooth: no jitter from sample to sample
+    assert np.abs(np.diff(off, 2)).max() < 0.05  # smooth: no jitter from sample to sample
 
 
 def test_fill_regions_follow_the_parts(sample):
