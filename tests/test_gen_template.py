@@ -115,3 +115,23 @@ def test_an_artists_own_lines_join_the_priors_and_points_are_resampled():
     pts = np.array([[0.0, 0], [10, 0], [20, 5], [30, 0]])
     r = template.resample(pts, 6)
     assert np.allclose(r[[0, -1]], pts[[0, -1]]) and len(r) == 6
+
+
+def test_the_drawing_procedure_reproduces_a_committed_drawing():
+    """make_drawings is reproducible: one portrait redrawn equals its committed drawing."""
+    from pictoon.generator import make_drawings
+
+    from gen_b_fixtures import TRAINING, landmarks, photo
+
+    pid = "C000380"
+    fixes = json.loads((TRAINING / "corrections.json").read_text()).get(pid, {})
+    new = make_drawings.draw_portrait(photo(pid), landmarks(pid), fixes, pid)
+    old = next(d for d in drawings() if d.meta.get("photo") == f"{pid}.jpg")
+    assert set(new.parts) == set(old.parts)
+    for name, part in old.parts.items():
+        assert [ln.name for ln in new.parts[name].lines] == [ln.name for ln in part.lines]
+        for ln in part.lines:
+            got = new.parts[name].line(ln.name)
+            assert got.on == ln.on, f"{name}.{ln.name}"
+            assert got.points.shape == ln.points.shape and np.allclose(got.points, ln.points,
+                                                                       atol=0.01)
