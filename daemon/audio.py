@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import math
 import shutil
+import struct
 import subprocess
 import warnings
 from pathlib import Path
@@ -48,18 +49,38 @@ def read_audio(path: str | Path) -> tuple[np.ndarray, int]:
     with open(path, "rb") as f:
         head = f.read(12)
     if head[:4] == b"RIFF" and head[8:12] == b"WAVE":
+        _check_wav(path)
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", wavfile.WavFileWarning)
                 rate, data = wavfile.read(path)
             samples = to_mono_float(data)
-        except (ValueError, EOFError, OSError) as exc:
-            samples, rate = _read_ffmpeg(path, str(exc))
+        except (ValueError, EOFError, OSError, struct.error) as exc:
+            samples, rate = _read_ffmpeg(path, str(exc))  # e.g. µ-law or ADPCM WAV
     else:
         samples, rate = _read_ffmpeg(path)
     if samples.size == 0:
         raise PictoonError(f"{path}: the audio stream has no samples")
     return samples, int(rate)
+
+
+def _check_wav(path: Path) -> None:
+    """Refuse a WAV whose chunks are cut short (a truncated download or an unfinished
+    recording), rather than playing whatever part of it is there."""
+    size = path.stat().st_size
+    with open(path, "rb") as f:
+        f.seek(12)
+        while True:
+            head = f.read(8)
+            if len(head) < 8:
+                raise PictoonError(f"{path}: truncated WAV file (no audio data chunk)")
+            name, length = struct.unpack("<4sI", head)
+            if name == b"data":
+                if length not in (0, 0xFFFFFFFF) and f.tell() + length > size:
+                    raise PictoonError(f"{path}: truncated WAV file ({size - f.tell()} of "
+                                       f"{length} bytes of audio data)")
+                return
+            f.seek(length + (length & 1), 1)
 
 
 def _read_ffmpeg(path: Path, why: str = "") -> tuple[np.ndarray, int]:
@@ -73,7 +94,8 @@ def _read_ffmpeg(path: Path, why: str = "") -> tuple[np.ndarray, int]:
         rate = int(json.loads(probe.stdout)["streams"][0]["sample_rate"])
     except (ValueError, KeyError, IndexError, TypeError):
         last = (probe.stderr.strip().splitlines() or [why or "no audio stream"])[-1]
-        raise PictoonError(f"{path}: not readable audio ({last})") from None
+        raise PictoonError(f"{path}: not readable audio ({last.replace(f'{path}: ', '')})"
+                           ) from None
     run = subprocess.run(["ffmpeg", "-v", "error", "-nostdin", "-i", str(path), "-map", "0:a:0",
                           "-ac", "1", "-f", "f32le", "-"], capture_output=True)
     if run.returncode != 0:
@@ -121,12 +143,14 @@ class Resampler:
         # before this chunk (index 0 = self.prev), so interpolation never needs future input.
         ext = np.concatenate(([self.prev], x))
         last = (ext.size - 1) * self.up
-        k = np.arange(0, (last - self.pos) // self.down + 1) if last >= self.pos else np.arange(0)
-        where = self.pos + k * self.down
-        i, frac = np.divmod(where, self.up)
-        i1 = np.minimum(i + 1, ext.size - 1)
-        y = ext[i] + (ext[i1] - ext[i]) * (frac / self.up)
-        self.pos = int(self.pos + k.size * self.down - x.size * self.up)
+        count = (last - self.pos) // self.down + 1 if last >= self.pos else 0
+        if self.up == 1:  # integer decimation: every down-th sample, nothing to interpolate
+            y = ext[self.pos::self.down][:count]
+        else:
+            i, frac = np.divmod(self.pos + np.arange(count) * self.down, self.up)
+            i1 = np.minimum(i + 1, ext.size - 1)
+            y = ext[i] + (ext[i1] - ext[i]) * (frac / self.up)
+        self.pos = int(self.pos + count * self.down - x.size * self.up)
         self.prev = float(ext[-1])
         if not self.filter_first:
             y = self._lowpass(y)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from importlib import resources
 
 import numpy as np
-from scipy import signal
+from scipy import ndimage, signal
 
 from . import espeak
 from .articulation import Articulator, ShapeBank
@@ -82,12 +82,21 @@ def noise(n: int, rng: np.random.Generator) -> np.ndarray:
     return white / max(float(np.sqrt(np.mean(white ** 2))), 1e-12)
 
 
+def slow_modulation(n: int, rng: np.random.Generator, depth: float = 0.25,
+                    frames: float = 8.0) -> np.ndarray:
+    """A slowly wandering gain around 1 (log-normal, correlated over ~`frames` frames): phrase
+    by phrase a real speaker opens more or less, which the real tracks' slow correlation shows."""
+    z = ndimage.gaussian_filter1d(rng.standard_normal(n + 64), frames)[32:32 + n]
+    return np.exp(depth * z / max(float(z.std()), 1e-9))
+
+
 def make_clip(text: str, language: str, bank: ShapeBank, cfg: FeatureConfig,
               rng: np.random.Generator) -> Clip:
     voice = language + str(rng.choice(VARIANTS))
     utt = espeak.speak(text, voice, rate=int(rng.uniform(120, 280)),
                        pitch=int(rng.uniform(15, 85)), range_=int(rng.uniform(20, 90)))
-    rate = utt.rate
+    # declaring another sample rate scales every formant and duration: a different vocal tract
+    rate = int(round(utt.rate * rng.uniform(0.86, 1.16)))
     pad = [int(rng.uniform(0.2, 0.8) * rate), int(rng.uniform(0.2, 0.8) * rate)]
     speech = augment(utt.audio.astype(np.float64), rate, rng)
     speech *= 10 ** (rng.uniform(-32, -8) / 20) / max(float(np.sqrt(np.mean(speech ** 2))), 1e-9)
@@ -99,7 +108,8 @@ def make_clip(text: str, language: str, bank: ShapeBank, cfg: FeatureConfig,
     phonemes = [(name, (pad[0] + s) / rate) for name, s in utt.phonemes]
     phonemes.insert(0, ("_", 0.0))
     feats = FeatureStream(cfg, rate).push(x)
-    art = Articulator(tau=rng.uniform(0.03, 0.07), effort=rng.uniform(0.7, 1.3),
+    art = Articulator(tau=rng.uniform(0.022, 0.038), effort=rng.uniform(0.95, 1.45),
                       spread=rng.uniform(0.6, 1.4))
     targets = art.track(phonemes, x.size / rate, frame_times(len(feats), cfg))
+    targets[:, 0] *= slow_modulation(len(targets), rng)
     return Clip(x, rate, feats, bank.shapes(targets), language, voice)

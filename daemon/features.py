@@ -17,8 +17,8 @@ coefficients and their 9 deltas (`FeatureConfig`):
   updated only on frames with voice, starting from the training corpus' statistics, so level and
   microphone colour are adapted away while silence never drags the statistics down.
 
-Voice activity (`voice`, 0…1) compares each frame's level with a noise floor, the minimum level
-over the last two seconds, and with an absolute floor of −55 dBFS.
+Voice activity (`voice`, 0…1) compares each frame's in-band level (c0) with a noise floor, its
+minimum over the last two seconds, and the broadband level with an absolute floor of −55 dBFS.
 """
 
 from __future__ import annotations
@@ -57,7 +57,7 @@ class FeatureConfig:
     highpass: float = 60.0
     norm_halflife: float = 3.0  # seconds of voiced speech
     floor_window: float = 2.0  # seconds over which the noise floor is the minimum level
-    voice_snr: float = 9.0  # dB above the noise floor for voice = 0.5
+    voice_snr: float = 6.0  # dB above the noise floor for voice = 0.5
     voice_abs: float = -55.0  # dBFS below which nothing is voice
     voice_slope: float = 2.0  # dB per logistic unit
 
@@ -116,7 +116,6 @@ class FeatureStream:
         self.window = np.hamming(self.win)
         self.fbank = psf.get_filterbanks(config.nfilt, config.nfft, config.rate,
                                          config.lowfreq, config.highfreq)
-        self.frames_done = 0
 
     def push(self, samples: np.ndarray) -> FeatureBatch:
         x = np.clip(to_mono_float(samples), -1.0, 1.0)
@@ -149,7 +148,7 @@ class FeatureStream:
         self.last = float(x[-1])
         buf = np.concatenate((self.history, emph))
         self.history = buf[buf.size - self.history.size:]
-        windows = sigproc.framesig(buf, self.win, self.hop, lambda _: self.window)
+        windows = np.lib.stride_tricks.sliding_window_view(buf, self.win)[::self.hop] * self.window
         bands = np.maximum(sigproc.powspec(windows, cfg.nfft) @ self.fbank.T, _FLOOR)
         cep = psf.lifter(dct(np.log(bands), type=2, axis=1, norm="ortho")[:, :cfg.numcep],
                          cfg.ceplifter)
@@ -159,19 +158,22 @@ class FeatureStream:
         ext = np.concatenate((prev, static))
         delta = (ext[2:] - ext[:-2]) / 2
         self.prev_static = ext[-2:]
-        self.frames_done += n
-        return FeatureBatch(np.hstack((static, delta)), level, self._voice(level))
+        voice = self._voice(level, static[:, 0] * (10 / np.log(10)))
+        return FeatureBatch(np.hstack((static, delta)), level, voice)
 
-    def _voice(self, level: np.ndarray) -> np.ndarray:
+    def _voice(self, level: np.ndarray, band_db: np.ndarray) -> np.ndarray:
+        """Voice from the in-band level (c0 in dB) over its recent minimum, and the broadband
+        level over an absolute floor."""
         cfg = self.cfg
         keep = max(round(cfg.floor_window / cfg.frame) - 1, 0)
-        ext = np.concatenate((self.levels, level))
+        ext = np.concatenate((self.levels, band_db))
         pad = np.concatenate((np.full(keep, np.inf), ext))
         floor = minimum_filter1d(pad, keep + 1, origin=keep // 2, mode="nearest")[keep:]
         floor = floor[self.levels.size:]
         self.levels = ext[ext.size - min(keep, ext.size):]
         s = cfg.voice_slope
-        return _sigmoid((level - floor - cfg.voice_snr) / s) * _sigmoid((level - cfg.voice_abs) / s)
+        return (_sigmoid((band_db - floor - cfg.voice_snr) / s)
+                * _sigmoid((level - cfg.voice_abs) / s))
 
 
 def _sigmoid(z: np.ndarray) -> np.ndarray:
