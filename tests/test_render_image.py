@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 from skimage.io import imread, imsave
 from skimage.transform import resize
 
@@ -114,10 +115,9 @@ def test_sharp_turn_is_covered_without_gaps():
     width = 12.0
     cartoon = _hairpin(width)
     dark = render_image(cartoon, 480, "ink", "paper").mean(axis=2) < 128  # 4x the canvas
-    centre = catmull_rom(cartoon.parts["face"].lines[0].points, samples=64)
+    centre = catmull_rom(cartoon.parts["face"].lines[0].points, samples=400)
     yy, xx = (np.mgrid[0:480, 0:480] + 0.5) / 4
-    grid = np.stack([xx.ravel(), yy.ravel()], 1)
-    d = np.min(np.linalg.norm(grid[:, None, :] - centre[None, :, :], axis=2), axis=1).reshape(480, 480)
+    d = cKDTree(centre).query(np.stack([xx.ravel(), yy.ravel()], 1))[0].reshape(480, 480)
     assert dark[d < width / 2 - 0.5].mean() > 0.999
     assert dark[d > width / 2 + 1.0].mean() < 0.001
 
