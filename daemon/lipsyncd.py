@@ -65,7 +65,7 @@ class Worker:
                     self._guarded(self.finish)
                     break
             if time.monotonic() >= beat:
-                self.heartbeat()
+                self._guarded(self.heartbeat)
                 beat = max(beat + 1.0, time.monotonic() + 0.5)
 
     def _guarded(self, step, *args) -> None:
@@ -184,6 +184,8 @@ def check_args(parser: argparse.ArgumentParser, args) -> None:
         parser.error("--fast and --loop apply to --wav only")
     if args.device is not None and not args.mic:
         parser.error("--device applies to --mic only")
+    if args.rate is not None and args.wav:
+        parser.error("--rate applies to --mic and --stdin (a file knows its rate)")
     if args.hwm is None:
         args.hwm = 0 if args.fast and not args.loop else 50
     if args.hwm < 0:

@@ -247,6 +247,8 @@ def test_vmc_blendshapes_reach_a_real_osc_server(short_wav):
     (["--wav", "{wav}", "--model", "/nonexistent.lipmodel"], "model"),
     ([], "choose an input"),
     (["--stdin", "--fast"], "--wav only"),
+    (["--wav", "{wav}", "--rate", "16000"], "--rate applies"),
+    (["--stdin", "--device", "pulse"], "--mic only"),
 ])
 def test_bad_arguments_exit_2_with_one_line(speech_wav, args, message):
     args = [a.replace("{wav}", str(speech_wav)) for a in args]
