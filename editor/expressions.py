@@ -152,3 +152,82 @@ class LiveExpressions:
 
     def __call__(self, cartoon: Cartoon, t: float | None = None) -> Cartoon:
         return apply_all(cartoon, self.uses())
+
+
+class CueListener:
+    """A PULL socket bound at `endpoint` that turns expression cues into `select_name` calls
+    on a `LiveExpressions`, on its own thread; bad messages are logged and dropped."""
+
+    def __init__(self, live: LiveExpressions, endpoint: str):
+        import zmq
+
+        from pictoon.protocol.errors import ProtocolError
+
+        self.live, self.endpoint = live, endpoint
+        self._ctx = zmq.Context.instance()
+        self.socket = self._ctx.socket(zmq.PULL)
+        self.socket.setsockopt(zmq.LINGER, 0)
+        try:
+            self.socket.bind(endpoint)
+        except zmq.ZMQError as exc:
+            self.socket.close()
+            raise ProtocolError(f"cannot bind {endpoint}: {exc}") from None
+        self.received = 0
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="expression-cues", daemon=True)
+        self._thread.start()
+
+    @property
+    def bound_endpoint(self) -> str:
+        import zmq
+        return self.socket.getsockopt_string(zmq.LAST_ENDPOINT)
+
+    def _run(self) -> None:
+        import logging
+
+        import zmq
+
+        from pictoon.protocol.errors import PictoonError
+        from pictoon.protocol.wire import ExpressionCue, decode
+
+        log = logging.getLogger("pictoon.editor")
+        poller = zmq.Poller()
+        poller.register(self.socket, zmq.POLLIN)
+        while not self._stop.is_set():
+            if not poller.poll(100):
+                continue
+            try:
+                cue = decode(self.socket.recv(zmq.NOBLOCK))
+                if not isinstance(cue, ExpressionCue):
+                    raise PictoonError(f"not an expression cue: {type(cue).__name__}")
+                self.live.select_name(cue.name, cue.saliency)
+                self.received += 1
+                log.info("expression %s at %.2f", cue.name or "neutral", cue.saliency)
+            except zmq.Again:
+                continue
+            except PictoonError as exc:
+                log.warning("ignored a control message: %s", exc)
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(2)
+        self.socket.close()
+
+
+def send_cue(endpoint: str, name: str, saliency: float = 1.0, timeout: float = 2.0) -> None:
+    """Tell the live renderer listening at `endpoint` to ease to an expression."""
+    import zmq
+
+    from pictoon.protocol.errors import PictoonError
+    from pictoon.protocol.wire import ExpressionCue, encode_expression
+
+    sock = zmq.Context.instance().socket(zmq.PUSH)
+    sock.setsockopt(zmq.LINGER, int(timeout * 1000))
+    sock.setsockopt(zmq.SNDTIMEO, int(timeout * 1000))
+    try:
+        sock.connect(endpoint)
+        sock.send(encode_expression(ExpressionCue(name, check_saliency(saliency))))
+    except zmq.ZMQError as exc:
+        raise PictoonError(f"cannot send to {endpoint}: {exc}") from None
+    finally:
+        sock.close()

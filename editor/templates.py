@@ -391,11 +391,9 @@ def _change_spec(old: Part, new: Part, frame: Frame) -> PartSpec:
             continue
         if prev.on != ln.on:
             (spec.on if ln.on else spec.off)[ln.name] = SWAP_AT
-        if ln.lip_indices is None:
-            src = frame.to_canonical(prev.points)
-            delta = frame.to_canonical(ln.points) - src
-            if np.abs(delta).max() > 1e-9 or prev.on != ln.on:
-                spec.moves[ln.name] = Move(src, delta, prev.closed)
+        if ln.lip_indices is None:  # kept even when still, so the line is known, not swept
+            src = frame.to_canonical(prev.points)  # along by the lines that did move
+            spec.moves[ln.name] = Move(src, frame.to_canonical(ln.points) - src, prev.closed)
     for gone in before:
         spec.remove[gone] = SWAP_AT
     return spec

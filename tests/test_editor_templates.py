@@ -197,3 +197,16 @@ def test_bad_template_files(tmp_path, content, needle):
     p.write_text(content)
     with pytest.raises(T.TemplateError, match=needle):
         T.load_template(p)
+
+
+def test_lines_the_template_does_not_know_move_with_their_neighbours(sample, lib):
+    """A style's extra line (a crease over the lid) follows the lid; known still lines stay."""
+    lid = sample.parts["eye_left"].line("upper_lid").points
+    creased = ops.add_line(sample, "eye_left", Line("crease", lid + [0.0, -4.0]))
+    out = lib["surprise"].apply(creased, 1.0)
+    lid_shift = (points(out, "eye_left")["upper_lid"] - lid)[1:3]
+    crease_shift = (points(out, "eye_left")["crease"] - (lid + [0.0, -4.0]))[1:3]
+    assert lid_shift[:, 1].mean() < -3
+    np.testing.assert_allclose(crease_shift, lid_shift, atol=0.35 * np.abs(lid_shift).max())
+    np.testing.assert_allclose(points(out, "eye_left")["iris"],
+                               points(sample, "eye_left")["iris"], atol=1e-9)
