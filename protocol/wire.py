@@ -19,6 +19,7 @@ from .errors import ProtocolError
 
 TOPIC_LIP = b"plip"
 TOPIC_STATUS = b"psta"
+TOPIC_EXPRESSION = b"pexp"  # a control message to a live renderer (PUSH -> its PULL socket)
 VERSION = 1
 MAX_MESSAGE = 65536
 FRAME_SECONDS = 0.04
@@ -64,6 +65,22 @@ class Status:
     t_wall: float
     stream_id: int = 0
     info: dict = field(default_factory=dict)
+
+
+@dataclass
+class ExpressionCue:
+    """Ask a live renderer to ease to an expression: a template `name` ("" for neutral) at a
+    `saliency` (0 none, 1 full, > 1 exaggerated)."""
+
+    name: str
+    saliency: float = 1.0
+
+
+def encode_expression(cue: ExpressionCue) -> bytes:
+    body = json.dumps({"name": cue.name, "saliency": float(cue.saliency)}).encode("utf-8")
+    if len(body) > MAX_MESSAGE - 5:
+        raise ProtocolError("expression cue too long")
+    return TOPIC_EXPRESSION + bytes([VERSION]) + body
 
 
 def encode_lip(frame: LipFrame) -> bytes:
@@ -131,7 +148,7 @@ class _Reader:
             raise ProtocolError(f"{self.what}: {len(self.data) - self.pos} trailing bytes")
 
 
-def decode(msg: bytes) -> LipFrame | Status:
+def decode(msg: bytes) -> LipFrame | Status | ExpressionCue:
     """Decode one message; anything malformed raises `ProtocolError` and nothing else."""
     if not isinstance(msg, (bytes, bytearray, memoryview)):
         raise ProtocolError(f"expected bytes, got {type(msg).__name__}")
@@ -141,11 +158,26 @@ def decode(msg: bytes) -> LipFrame | Status:
     if len(msg) < 5:
         raise ProtocolError(f"truncated message: {len(msg)} bytes")
     topic, version = msg[:4], msg[4]
-    if topic not in (TOPIC_LIP, TOPIC_STATUS):
+    if topic not in (TOPIC_LIP, TOPIC_STATUS, TOPIC_EXPRESSION):
         raise ProtocolError(f"unknown topic {topic!r}")
     if version != VERSION:
         raise ProtocolError(f"unknown protocol version {version} (this pictoon speaks {VERSION})")
+    if topic == TOPIC_EXPRESSION:
+        return _decode_expression(msg)
     return _decode_lip(msg) if topic == TOPIC_LIP else _decode_status(msg)
+
+
+def _decode_expression(msg: bytes) -> ExpressionCue:
+    try:
+        body = json.loads(msg[5:].decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
+        raise ProtocolError("expression cue: body is not UTF-8 JSON") from None
+    name = body.get("name") if isinstance(body, dict) else None
+    saliency = body.get("saliency", 1.0) if isinstance(body, dict) else None
+    if not isinstance(name, str) or isinstance(saliency, bool) or not isinstance(
+            saliency, (int, float)) or not math.isfinite(saliency):
+        raise ProtocolError("expression cue: expected {\"name\": string, \"saliency\": number}")
+    return ExpressionCue(name, float(saliency))
 
 
 def _decode_lip(msg: bytes) -> LipFrame:
