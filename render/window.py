@@ -1,7 +1,8 @@
 """An on-screen window (glfw): the live cartoon, resizable, vsynced.
 
 Keys: q or Esc quits, s saves a screenshot (PNG in the current folder), i toggles an overlay
-with the frame rate and the lip latency. Frames are drawn by the same `Renderer` as headless
+with the frame rate and the lip latency, 1-9 ease to the expression palette's entries and 0
+back to neutral (when the pose has a palette: `pictoon render --expressions`). Frames are drawn by the same `Renderer` as headless
 ones (offscreen, multisampled) and copied to the window, so a screenshot is what you see.
 """
 
@@ -96,6 +97,10 @@ def run_window(player: Player, size: tuple[int, int], style, theme, fills: bool 
                 state["shot"] = True
             elif key == glfw.KEY_I:
                 state["overlay"] = not state["overlay"]
+            elif glfw.KEY_0 <= key <= glfw.KEY_9:  # an expression palette's 0 (neutral) to 9
+                select = getattr(player.pose.expressions, "select", None)
+                if select is not None:
+                    select(key - glfw.KEY_0)
 
         glfw.set_key_callback(window, on_key)
         start = time.perf_counter()

@@ -8,6 +8,10 @@ Outputs (pick one):
   --rawvideo -             raw RGB24 frames on stdout at --fps, for ffmpeg or a video call
   --virtual-cam            a virtual webcam (pyvirtualcam and a v4l2loopback device)
 
+Expressions: --expressions smile,surprise,sad puts templates on keys 1-9 of the window (0 is
+neutral); --control [ENDPOINT] takes expression cues from a PUSH socket (see protocol/README.md);
+every switch eases in over --ramp seconds while the lips keep moving.
+
 Motion: --connect [ENDPOINT] follows lipsyncd live (the mouth holds, then eases shut when the
 stream goes silent, and picks up again when it restarts); --lips FILE.jsonl replays a recording
 (`pictoon lipsync --jsonl`), frame-exactly. Without either the cartoon stands still.
@@ -52,6 +56,15 @@ def add_arguments(parser) -> None:
                     help="seconds the last mouth pose holds when the stream goes silent")
     mo.add_argument("--ease", type=float, default=0.4,
                     help="seconds the mouth then takes to ease shut")
+    ex = parser.add_argument_group("expressions")
+    ex.add_argument("--expressions", metavar="NAMES",
+                    help="comma-separated expression templates for keys 1-9 in the window "
+                         "(0: neutral), e.g. smile,surprise,sad; each switch eases in")
+    ex.add_argument("--control", nargs="?", const="tcp://127.0.0.1:5557", metavar="ENDPOINT",
+                    help="listen for expression cues (protocol 'pexp') on a PULL socket "
+                         "(default tcp://127.0.0.1:5557)")
+    ex.add_argument("--ramp", type=float, default=0.35, metavar="SECONDS",
+                    help="how long an expression switch takes (default 0.35)")
     lk = parser.add_argument_group("look")
     lk.add_argument("--style", default="ink", choices=list(STYLES),
                     help="stroke style: " + "; ".join(f"{s.name}: {s.about}" for s in STYLES.values()))
@@ -103,7 +116,8 @@ def run(args) -> int:
 
     source = LiveLips(args.connect) if args.connect else RecordedLips(args.lips) if args.lips else None
     motion = LipMotion(hold=args.hold, ease=args.ease)
-    player = Player(Pose(cartoon), source, motion, fps=args.fps)
+    live, listener = _expressions(args)
+    player = Player(Pose(cartoon, live), source, motion, fps=args.fps)
     frames = args.frames
     if frames is None and args.duration is not None:
         frames = max(1, round(args.duration * args.fps))
@@ -122,8 +136,26 @@ def run(args) -> int:
     finally:
         if source is not None:
             source.close()
+        if listener is not None:
+            listener.close()
     print(f"pictoon render: {player.stats.summary()}", file=sys.stderr)
     return 0
+
+
+def _expressions(args):
+    """The live expression palette (keys 1-9) and its control socket, when asked for."""
+    if not (args.expressions or args.control):
+        return None, None
+    from pictoon.editor.expressions import CueListener, LiveExpressions
+    from pictoon.editor.templates import find_template, library
+
+    lib = library()
+    names = [n.strip() for n in (args.expressions or "").split(",") if n.strip()]
+    live = LiveExpressions([find_template(n, lib) for n in names], ramp=max(args.ramp, 0.0))
+    listener = CueListener(live, args.control) if args.control else None
+    if listener is not None:
+        print(f"pictoon render: expression cues on {listener.bound_endpoint}", file=sys.stderr)
+    return live, listener
 
 
 def _interrupt(signum, frame):
