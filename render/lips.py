@@ -106,7 +106,9 @@ class LiveLips:
 
 class RecordedLips:
     """Lip frames from a JSONL recording (one `LipFrame.to_json` object a line: `t`, `points`),
-    replayed on the recording's own clock."""
+    replayed on the recording's own clock. Each frame is fed one frame early, so the mouth has
+    finished gliding to it at its own time: a video frame at time t shows the lip of the sound
+    under it."""
 
     def __init__(self, path: str | Path):
         self.times, self.points = load_jsonl(path)
@@ -118,8 +120,8 @@ class RecordedLips:
 
     def poll(self, motion: LipMotion, now: float) -> bool:
         fed = False
-        while self._next < len(self.times) and self.times[self._next] <= now + 1e-9:
-            motion.push(self.points[self._next], self.times[self._next])
+        while self._next < len(self.times) and self.times[self._next] - FRAME_SECONDS <= now + 1e-9:
+            motion.push(self.points[self._next], self.times[self._next] - FRAME_SECONDS)
             self._next += 1
             fed = True
         return fed

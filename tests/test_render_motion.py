@@ -151,6 +151,8 @@ def test_recording_replays_frame_exactly(tmp_path, sample):
         still = r.render(sample).astype(float)
         player.run(r, sink, frames=60, realtime=False)
     change = _mouth_change(sink.images, still, ((140, 175), (85, 171)))
-    assert change[:10].max() < 0.05  # closed until frame 5 of the recording (t = 0.2 s)
-    assert change[14:30].min() > 3   # open from t = 0.24 s to 0.6 s
-    assert change[45:].max() < 0.05  # and shut again after the end
+    # at 50 fps: closed until it glides to recording frame 5 (t = 0.16 to 0.2 s), open
+    # exactly from t = 0.2 s to 0.56 s, shut again at frame 15 (t = 0.6 s) and after
+    assert change[:9].max() < 0.05 and change[9] > 3
+    assert change[10:29].min() > 3 and np.ptp(change[10:29]) < 0.01
+    assert change[30:].max() < 0.05
