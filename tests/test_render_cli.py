@@ -52,6 +52,7 @@ def test_malformed_cartoon_exits_2_and_writes_nothing(tmp_path, content, field):
 @pytest.mark.parametrize("args,message", [
     ([], "choose one output"),
     (["--png", "a.png", "--window"], "choose one output"),
+    (["--window", "--headless"], "exclude each other"),
     (["--png", "a.png", "--style", "crayon"], "invalid choice"),
     (["--png", "a.png", "--size", "0x5"], "--size"),
     (["--out", "d", "--lips", "missing.jsonl"], "missing.jsonl"),

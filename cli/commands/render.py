@@ -88,6 +88,8 @@ def run(args) -> int:
         raise PictoonError("choose one output: --png OUT.png, --window, --out DIR|FILE.mp4, "
                            "--rawvideo - or --virtual-cam" if not outputs else
                            "choose one output, not " + " and ".join("--" + o.replace("_", "-") for o in outputs))
+    if args.headless and args.window:
+        raise PictoonError("--headless and --window exclude each other")
     if args.rawvideo is not None and args.rawvideo != "-":
         raise PictoonError("--rawvideo writes to stdout: give it '-'")
     if args.connect and args.lips:
