@@ -110,7 +110,14 @@ class Template:
         return out
 
     def summary(self) -> str:
-        return f"{self.name:<10} {self.mode:<8} {', '.join(self.parts):<34} {self.description}"
+        """One line for `pictoon templates`: name, mode, parts (left/right pairs joined)."""
+        parts = list(self.parts)
+        for pair, short in ((("eye_left", "eye_right"), "eyes"), (("brow_left", "brow_right"),
+                                                                    "brows")):
+            if all(p in parts for p in pair):
+                parts[parts.index(pair[0])] = short
+                parts.remove(pair[1])
+        return f"{self.name:<10} {self.mode:<8} {', '.join(parts):<28} {self.description}"
 
     # -- files --------------------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:

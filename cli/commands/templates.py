@@ -51,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     if args.only:
         chosen = [T.find_template(n.strip(), lib) for n in args.only.split(",") if n.strip()]
     if not args.sheet:
-        print(f"{'name':<10} {'mode':<8} {'parts':<34} description")
+        print(f"{'name':<10} {'mode':<8} {'parts':<28} description")
         for t in chosen:
             print(t.summary())
         return 0
