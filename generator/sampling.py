@@ -25,8 +25,10 @@ K_FRACTION = 0.25
 HIGHPASS_SIGMA = 4.0
 """Photos lose their slow shading (sigma in aligned pixels) before comparison: lighting
 differs between photos, where lines fall does not depend on it."""
-CONTRAST = 0.12
-"""Spread of a normalised photo's values; it sets the scale of d in exp(-d)."""
+CONTRAST = 0.5
+"""Spread of a normalised photo's values; it sets the scale of d in exp(-d). Chosen by
+leave-one-out on the default style (correlation of T' with the left-out drawing where the
+drawings differ: 0.637 at 0.12, 0.648 at 0.5, 0.605 at 2; the mean drawing scores 0.538)."""
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,221 @@
+"""Benchmark and evaluation of the cartoon generator (issue #6).
+
+    .venv/bin/python bench/bench_generator.py            # speed, training time, accuracy
+    .venv/bin/python bench/bench_generator.py --sheet docs/img/generator_sheet.png
+
+Speed: cartoonize a 256 x 256 face photo with the shipped 41-pair style, landmarks included
+(target 1.0 s; the paper: 2 s on a 1.4 GHz Pentium IV), per stage; the non-parametric
+sampler against a plain NumPy baseline of the same estimator run in this process.
+Training: `train_style` on the default style's pairs (target 60 s for 40 pairs).
+Accuracy: on every portrait not used for training, how many give a cartoon, and how far the
+cartoon's eyes and mouth are centred from independent estimates: the eyes from dlib's
+separately trained 5-point model, the mouth (and eyes again) from the 68 landmarks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+PORTRAITS = ROOT.parent / "shared" / "data" / "portraits"
+SPLIT = json.loads((ROOT / "generator" / "training" / "default" / "portraits.json").read_text())
+
+
+def face_256(name: str) -> np.ndarray:
+    """A 256 x 256 face photo: the portrait's upper square, scaled."""
+    import cv2
+    from pictoon.generator.photo import load_photo
+    img, _ = load_photo(PORTRAITS / f"{name}.jpg")
+    side = min(img.shape[:2])
+    return cv2.resize(img[:side, :side], (256, 256), interpolation=cv2.INTER_AREA)
+
+
+def naive_expected_sketch(q, photos, drawings, k_fraction=0.25):
+    """The baseline: eqs. 1-3 in plain NumPy, a 3-D stack per window offset, one OpenCV box
+    filter per training pair, every drawing patch gathered by fancy indexing."""
+    import cv2
+    n, h, w = photos.shape
+    p, r = 3, 1
+    cy, cx = np.arange(1, h - 1, p), np.arange(1, w - 1, p)
+    offsets = [(dy, dx) for dy in (-1, 0, 1) for dx in (-1, 0, 1)]
+    k = round(k_fraction * n * len(offsets))
+    pp = np.pad(photos, ((0, 0), (r, r), (r, r)), mode="edge")
+    dist = np.empty((len(offsets), n, len(cy), len(cx)), np.float32)
+    for j, (dy, dx) in enumerate(offsets):
+        sq = (pp[:, r + dy:r + dy + h, r + dx:r + dx + w] - q[None]) ** 2
+        for i in range(n):
+            dist[j, i] = cv2.boxFilter(sq[i], -1, (7, 7), normalize=False)[np.ix_(cy, cx)]
+    dist = np.sqrt(dist.reshape(len(offsets) * n, -1))
+    near = np.argpartition(dist, k - 1, axis=0)[:k]
+    cols = np.arange(dist.shape[1])
+    wts = np.exp(-dist[near, cols])
+    wts /= wts.sum(axis=0)
+    dp = np.pad(drawings.astype(np.float32) / 255, ((0, 0), (2, 2), (2, 2)))
+    off = np.array(offsets)[near // n]
+    top = np.repeat(cy, len(cx))[None] + off[..., 0] + 1
+    left = np.tile(cx, len(cy))[None] + off[..., 1] + 1
+    ky, kx = np.divmod(np.arange(9), 3)
+    patches = dp[(near % n)[..., None], top[..., None] + ky, left[..., None] + kx]
+    return np.einsum("kc,kcp->cp", wts, patches)
+
+
+def bench_speed(cartoonizer, names: list[str]) -> dict:
+    from pictoon.generator import sampling
+    photos = [face_256(n) for n in names]
+    cartoonizer(photos[0])  # warm: caches, first-call costs
+    totals, stages = [], {}
+    for img in photos:
+        t = time.perf_counter()
+        r = cartoonizer(img)
+        totals.append(time.perf_counter() - t)
+        for k, v in r.timings.items():
+            stages.setdefault(k, []).append(v)
+    style = cartoonizer.style
+    q = sampling.normalise(sampling.to_gray(style.aligner.to_aligned(photos[0], r.face.points)),
+                           style.face_mask)
+    fast, slow = [], []
+    raw = np.stack([sampling.normalise(p, style.face_mask) for p in style.photos])
+    for _ in range(3):
+        t = time.perf_counter()
+        style.sampler.expected_sketch(q)
+        fast.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        naive_expected_sketch(q, raw, style.drawings)
+        slow.append(time.perf_counter() - t)
+    return {"total": totals, "stages": stages, "sampler": min(fast), "baseline": min(slow)}
+
+
+def bench_training() -> tuple[float, int]:
+    from pictoon.generator.landmarks import default_detector
+    from pictoon.generator.train import find_pairs, train_style
+    pairs = find_pairs(ROOT / "generator" / "training" / "default", PORTRAITS)
+    detector = default_detector()
+    t = time.perf_counter()
+    train_style(pairs, "bench", detector)
+    return time.perf_counter() - t, len(pairs)
+
+
+def five_point_eyes(photo: np.ndarray, box) -> tuple[np.ndarray, np.ndarray]:
+    """Eye centres from dlib's 5-point model (trained apart from the 68-point one)."""
+    import dlib
+    from pictoon.generator.landmarks import model_path
+    global _P5
+    try:
+        _P5
+    except NameError:
+        _P5 = dlib.shape_predictor(str(model_path("shape_predictor_5_face_landmarks.dat")))
+    s = _P5(photo, dlib.rectangle(*(int(round(v)) for v in box)))
+    q = np.array([(p.x, p.y) for p in s.parts()], float)
+    eyes = sorted([q[0:2].mean(axis=0), q[2:4].mean(axis=0)], key=lambda e: e[0])
+    return eyes[0], eyes[1]
+
+
+def evaluate(cartoonizer, names: list[str]):
+    """Success rate and centroid errors (inter-ocular distances) on `names`."""
+    from pictoon.generator.photo import load_photo
+    from pictoon.protocol.errors import PictoonError
+    ok, failures, results = 0, [], []
+    err5, err68, errm = [], [], []
+    for n in names:
+        photo, scale = load_photo(PORTRAITS / f"{n}.jpg")
+        try:
+            r = cartoonizer(photo, scale)
+        except PictoonError as exc:
+            failures.append((n, str(exc)))
+            continue
+        ok += 1
+        results.append((n, photo, r))
+        c, lm, iod = r.cartoon, r.face.points, r.face.interocular
+        e5 = five_point_eyes(photo, r.face.box)
+        for part, idx, ref5 in (("eye_left", slice(36, 42), e5[0]), ("eye_right", slice(42, 48), e5[1])):
+            centre = c.parts[part].control_points().mean(axis=0)
+            err5.append(np.hypot(*(centre - ref5)) / iod)
+            err68.append(np.hypot(*(centre - lm[idx].mean(axis=0))) / iod)
+        centre = c.parts["mouth"].control_points().mean(axis=0)
+        errm.append(np.hypot(*(centre - lm[48:68].mean(axis=0))) / iod)
+    return ok, failures, results, np.array(err5), np.array(err68), np.array(errm)
+
+
+def contact_sheet(results, path: Path, columns: int = 3, height: int = 180) -> None:
+    """photo | expected sketch | cartoon for every result, in `columns` columns."""
+    from PIL import Image
+    from pictoon.generator.report import contact_row
+    from pictoon.protocol.atomic import atomic_path
+    from pictoon.render.gl import render_image
+    rows = []
+    for name, photo, r in results:
+        cartoon = render_image(r.cartoon, None, "ink", "paper")
+        rows.append(contact_row(photo, r.t_prime, cartoon, height))
+    width = max(row.shape[1] for row in rows)
+    rows = [np.pad(row, ((4, 4), (0, width - row.shape[1] + 12), (0, 0)), constant_values=255)
+            for row in rows]
+    while len(rows) % columns:
+        rows.append(np.full_like(rows[0], 255))
+    per = len(rows) // columns
+    sheet = np.hstack([np.vstack(rows[c * per:(c + 1) * per]) for c in range(columns)])
+    with atomic_path(path) as tmp:
+        Image.fromarray(sheet).save(tmp, optimize=True)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sheet", type=Path, help="write the contact sheet of the held-out test set")
+    ap.add_argument("--quick", action="store_true", help="speed only, on 10 faces")
+    args = ap.parse_args()
+    sys.path.insert(0, str(ROOT))
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.landmarks import LandmarkDetector
+    from pictoon.generator.style import resolve_style
+
+    t = time.perf_counter()
+    detector = LandmarkDetector()
+    t_det = time.perf_counter() - t
+    t = time.perf_counter()
+    style = resolve_style(None)
+    cartoonizer = Cartoonizer(style, detector)
+    cartoonizer._ready
+    t_style = time.perf_counter() - t
+    print(f"start-up: landmark models {t_det:.2f} s, default style ({style.n_pairs} pairs) {t_style:.2f} s")
+
+    held = SPLIT["test"]
+    speed = bench_speed(cartoonizer, held[:10] if args.quick else held[:30])
+    med = statistics.median(speed["total"])
+    print(f"cartoonize 256x256 face: median {med:.3f} s, max {max(speed['total']):.3f} s over "
+          f"{len(speed['total'])} faces (target 1.0 s: {med / 1.0:.2f}x of it; paper 2 s)")
+    print("  stages (median s): " + ", ".join(f"{k} {statistics.median(v):.3f}"
+                                               for k, v in speed["stages"].items()))
+    print(f"  sampler {speed['sampler']:.3f} s vs plain-NumPy baseline {speed['baseline']:.3f} s "
+          f"({speed['baseline'] / speed['sampler']:.1f}x faster)")
+    if args.quick:
+        return 0
+    t_train, n_pairs = bench_training()
+    print(f"train-style: {n_pairs} pairs in {t_train:.1f} s, {t_train / n_pairs * 40:.1f} s per 40 "
+          f"pairs (target 60 s)")
+
+    for label, names in (("held-out test", SPLIT["test"]), ("held-out hard", SPLIT["test_hard"]),
+                         ("not reviewed", SPLIT["not_reviewed"]),
+                         ("glasses or hat", SPLIT["glasses_or_hat"])):
+        ok, failures, results, e5, e68, em = evaluate(cartoonizer, names)
+        print(f"{label}: {ok}/{len(names)} cartoons ({100 * ok / len(names):.1f}%)")
+        for n, why in failures:
+            print(f"    {n}: {why}")
+        if ok:
+            print(f"    eyes vs 5-point model: median {np.median(e5):.3f}, max {e5.max():.3f} IOD, "
+                  f"{100 * (e5 < 0.08).mean():.1f}% within 0.08;  vs 68 landmarks: max {e68.max():.3f}")
+            print(f"    mouth vs 68 landmarks: median {np.median(em):.3f}, max {em.max():.3f} IOD, "
+                  f"{100 * (em < 0.08).mean():.1f}% within 0.08")
+        if args.sheet and label == "held-out test":
+            contact_sheet(results, args.sheet)
+            print(f"    contact sheet: {args.sheet} ({len(results)} faces)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
