@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from pictoon.protocol.atomic import write_atomic
-from pictoon.protocol.cartoon import Cartoon, Line, Part, _line_from_dict
+from pictoon.protocol.cartoon import Cartoon, Line, Part, _line_from_dict, _line_to_dict
 from pictoon.protocol.errors import CartoonError, PictoonError
 
 from .ops import Frame, face_angle, part_frame, with_part
@@ -412,13 +412,11 @@ def _r(a: np.ndarray) -> list:
 
 
 def _line_doc(line: Line) -> dict[str, Any]:
-    d: dict[str, Any] = {"name": line.name, "on": line.on}
-    if line.lip_indices is not None:
-        d["lip_indices"] = list(line.lip_indices)
-    else:
+    """A line as the cartoon format writes it, with part-unit numbers kept finer."""
+    d = _line_to_dict(line)
+    if "points" in d:
         d["points"] = _r(line.points)
-    d.update(width=round(line.width, _DIGITS), taper=list(line.taper), closed=line.closed,
-             splits=list(line.splits))
+    d["width"] = round(line.width, _DIGITS)
     return d
 
 
