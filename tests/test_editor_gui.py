@@ -80,9 +80,16 @@ class Session:
             time.sleep(0.05)
         return load(self.path)
 
-    def shot(self, name: str) -> np.ndarray:
-        path = self.x.screenshot(self.folder / f"editor-{name}.png", 0, 0, self.w, self.h)
-        return np.asarray(Image.open(path).convert("RGB")).astype(int)
+    def shot(self, name: str, until=None, timeout: float = 8.0) -> np.ndarray:
+        """A screenshot; with `until`, retaken until it holds (a loaded machine redraws late)."""
+        end = time.monotonic() + timeout
+        while True:
+            path = self.x.screenshot(self.folder / f"editor-{name}.png", 0, 0, self.w, self.h)
+            img = np.asarray(Image.open(path).convert("RGB")).astype(int)
+            if until is None or until(img):
+                return img
+            assert time.monotonic() < end, f"screenshot {name}: never as expected"
+            time.sleep(0.2)
 
     def close(self) -> int:
         if self.proc.poll() is None:
@@ -113,16 +120,17 @@ def session(xvfb, tmp_path):
 def test_editor_window_edits_undoes_applies_templates_and_saves(session, tmp_path, monkeypatch):
     s = session
     c0 = sample_cartoon()
-    first = s.shot("start")
-    panel = first[:, s.w - PANEL + 20:]
-    assert (np.abs(panel - [246, 246, 243]).sum(axis=2) < 10).mean() > 0.3, "no panel"
-    canvas = first[:, : s.w - PANEL]
-    assert (canvas.sum(axis=2) < 200).mean() > 0.005, "no cartoon drawn"
+    def drawn(img):
+        panel = img[:, s.w - PANEL + 20:]
+        has_panel = (np.abs(panel - [246, 246, 243]).sum(axis=2) < 10).mean() > 0.3
+        return has_panel and (img[:, : s.w - PANEL].sum(axis=2) < 200).mean() > 0.005
+
+    s.shot("start", until=drawn)
 
     # select the left brow: it is highlighted with handles and points
     brow = c0.parts["brow_left"].line("brow").points
     s.click(brow[1])
-    assert blue(s.shot("brow-selected")).sum() > 300
+    s.shot("brow-selected", until=lambda img: blue(img).sum() > 300)
 
     # drag its middle control point up 24 cartoon pixels
     s.drag(brow[2], brow[2] + [0, -24])
@@ -156,7 +164,8 @@ def test_editor_window_edits_undoes_applies_templates_and_saves(session, tmp_pat
 
     # drag the mouth's corner scale handle outwards: the mouth grows about its centre
     s.click(c0.mouth.lip[9])
-    assert blue(s.shot("mouth-selected")[int(s.screen(c0.mouth.lip[9])[1]) - 60:]).sum() > 300
+    below = s.screen(c0.mouth.lip[9])[1] - 60
+    s.shot("mouth-selected", until=lambda img: blue(img[below:]).sum() > 300)
     mouth = smiled.parts["mouth"]
     lo, hi = mouth.lip.min(axis=0), mouth.lip.max(axis=0)
     corner = hi + 8 / s.k  # the handle sits 8 screen pixels outside the box
@@ -176,8 +185,7 @@ def test_editor_window_edits_undoes_applies_templates_and_saves(session, tmp_pat
 
     # help overlay, exports
     s.key("h")
-    helped = s.shot("help")[:, : s.w - PANEL]
-    assert (helped.sum(axis=2) < 240).mean() > 0.5, "help overlay not shown"
+    s.shot("help", until=lambda img: (img[:, : s.w - PANEL].sum(axis=2) < 240).mean() > 0.5)
     s.key("h", "e", "p")
     end = time.monotonic() + 10
     while not ((tmp_path / "face.svg").exists() and (tmp_path / "face.png").exists()):

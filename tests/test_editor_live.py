@@ -66,23 +66,26 @@ def test_render_window_keys_and_control_cues_change_the_face(xvfb, sample, tmp_p
         xvfb.xdotool("windowmove", "--sync", wid, "0", "0")
         time.sleep(1.0)
 
-        def shot(name: str) -> np.ndarray:
-            path = xvfb.screenshot(tmp_path / f"live-{name}.png", 0, 0, 512, 512)
-            return np.asarray(Image.open(path).convert("RGB"))
+        def shot(name: str, until=None) -> np.ndarray:
+            end = time.monotonic() + 8
+            while True:  # retaken until it holds: a loaded machine redraws late
+                path = xvfb.screenshot(tmp_path / f"live-{name}.png", 0, 0, 512, 512)
+                img = np.asarray(Image.open(path).convert("RGB"))
+                if until is None or until(img):
+                    return img
+                assert time.monotonic() < end, f"screenshot {name}: never as expected"
+                time.sleep(0.2)
 
-        plain = shot("plain")
+        def change(img) -> float:
+            return np.abs(mouth_crop(img) - mouth_crop(plain)).mean()
+
+        plain = shot("plain", until=lambda img: (img.sum(axis=2) < 200).mean() > 0.005)
         xvfb.xdotool("key", "--window", wid, "1")  # surprise
-        time.sleep(0.8)
-        surprised = shot("key1")
-        assert np.abs(mouth_crop(surprised) - mouth_crop(plain)).mean() > 8
+        shot("key1", until=lambda img: change(img) > 8)
         send_cue(ep, "neutral")
-        time.sleep(0.8)
-        back = shot("neutral")
-        assert np.abs(mouth_crop(back) - mouth_crop(plain)).mean() < 1
+        shot("neutral", until=lambda img: change(img) < 1)
         xvfb.xdotool("key", "--window", wid, "2")  # smile
-        time.sleep(0.8)
-        smiling = shot("key2")
-        assert np.abs(mouth_crop(smiling) - mouth_crop(plain)).mean() > 4
+        shot("key2", until=lambda img: change(img) > 4)
         xvfb.xdotool("key", "--window", wid, "q")
         assert proc.wait(15) == 0
     finally:
