@@ -25,6 +25,7 @@ in `data/templates/` and are made by `builtin.py`. `template_from_edit` saves an
 from __future__ import annotations
 
 import json
+import logging
 import math
 import os
 import re
@@ -540,12 +541,17 @@ def template_dirs() -> list[Path]:
 
 
 def library() -> dict[str, Template]:
-    """Every template found, by name (sorted: predefined and user ones together)."""
+    """Every template found, by name (sorted: predefined and user ones together). A broken
+    file is skipped with a warning, so one bad user template does not stop the editor."""
     found: dict[str, Template] = {}
     for folder in template_dirs():
         if folder.is_dir():
             for f in sorted(folder.glob("*.json")):
-                t = load_template(f)
+                try:
+                    t = load_template(f)
+                except TemplateError as exc:
+                    logging.getLogger("pictoon.editor").warning("skipped a template: %s", exc)
+                    continue
                 found.setdefault(t.name, t)
     return dict(sorted(found.items()))
 

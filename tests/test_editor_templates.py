@@ -135,6 +135,7 @@ def test_a_user_template_joins_the_library(sample, tmp_path, monkeypatch):
     monkeypatch.setenv("PICTOON_TEMPLATES", str(tmp_path))
     edited = ops.scale_part(sample, "nose", 1.4)
     T.template_from_edit(sample, edited, "big_nose").save(tmp_path / "big_nose.json")
+    (tmp_path / "broken.json").write_text("{")  # skipped, with a warning
     t, s = T.parse_use("big_nose:0.5")
     assert s == 0.5 and t.path == tmp_path / "big_nose.json"
     assert set(T.library()) >= set(REQUIRED) | {"big_nose"}
