@@ -94,6 +94,8 @@ class Renderer:
         if "brush" in self.program:
             self.program["brush"].value = 0
         self.size = (0, 0)
+        self._target_size = (0, 0)
+        self._box = (0, 0, 0, 0)  # where the last frame lies in the picture: x, y, w, h
         self.resize(size)
         self.last_vertices = 0
 
@@ -107,11 +109,14 @@ class Renderer:
             buffer.write(data.tobytes())
 
     def resize(self, size: tuple[int, int]) -> None:
-        size = (max(1, int(size[0])), max(1, int(size[1])))
-        if size == self.size:
+        """Change the picture size (a window does when it is resized)."""
+        self.size = (max(1, int(size[0])), max(1, int(size[1])))
+
+    def _target(self, size: tuple[int, int]) -> None:
+        if size == self._target_size:
             return
         self._release_targets()
-        self.size = size
+        self._target_size = size
         self._msaa = self.ctx.framebuffer(
             color_attachments=[self.ctx.renderbuffer(size, 4, samples=self.samples)],
             depth_attachment=self.ctx.depth_renderbuffer(size, samples=self.samples))
@@ -126,17 +131,26 @@ class Renderer:
         """The cartoon tessellated for this renderer's size and style."""
         scale = self._fit(cartoon)[0]
         return look.resolve(cartoon, self.style, spacing=SAMPLE_SPACING / scale,
-                       fills=self.fills and bool(self.theme.fills))
+                            fills=self.fills and bool(self.theme.fills))
 
-    def draw(self, cartoon: Cartoon, top_down: bool = True) -> None:
+    def draw(self, cartoon: Cartoon, top_down: bool = True, letterbox: bool = True) -> None:
         """Draw a frame into `framebuffer`; `top_down` puts the picture's top row first in
-        memory (what a capture wants; a window wants it False)."""
+        memory (what a capture wants; a window wants it False). With `letterbox` the GL
+        picture is just the canvas, and `read` adds the paper margins (a software rasteriser
+        then spends nothing on them); without, `framebuffer` is the whole picture."""
         scale, ox, oy = self._fit(cartoon)
+        w, h = self.size
+        if letterbox:
+            iw, ih = min(w, round(cartoon.width * scale)), min(h, round(cartoon.height * scale))
+            x0, y0 = (w - iw) // 2, (h - ih) // 2
+            self._box, ox, oy, w, h = (x0, y0, iw, ih), ox - x0, oy - y0, iw, ih
+        else:
+            self._box = (0, 0, w, h)
+        self._target((w, h))
         m = mesh(self.drawing(cartoon), self.theme, FILL_TOLERANCE / scale)
         self.last_vertices = len(m.vertices)
         self._upload(self._vbo, m.vertices)
         self._upload(self._ibo, m.indices)
-        w, h = self.size
         flip = 1 if top_down else -1
         self.program["view"].value = (2 * scale / w, 2 * scale / h * flip,
                                       2 * ox / w - 1, (2 * oy / h - 1) * flip)
@@ -160,10 +174,17 @@ class Renderer:
         self.ctx.copy_framebuffer(self._resolved, self._msaa)
 
     def read(self) -> np.ndarray:
-        """The last frame as (H, W, 3) uint8."""
+        """The last frame as (H, W, 3) uint8, in the order it was drawn (see `draw`)."""
+        x0, y0, iw, ih = self._box
+        inner = np.frombuffer(self._resolved.read(components=3, alignment=1),
+                              np.uint8).reshape(ih, iw, 3)
         w, h = self.size
-        return np.frombuffer(self._resolved.read(components=3, alignment=1),
-                             np.uint8).reshape(h, w, 3)
+        if (iw, ih) == (w, h):
+            return inner
+        out = np.empty((h, w, 3), np.uint8)
+        out[:] = np.round(np.array(rgb(self.theme.paper)) * 255).astype(np.uint8)
+        out[y0:y0 + ih, x0:x0 + iw] = inner
+        return out
 
     def render(self, cartoon: Cartoon) -> np.ndarray:
         self.draw(cartoon)

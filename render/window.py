@@ -110,7 +110,8 @@ def run_window(player: Player, size: tuple[int, int], style, theme, fills: bool 
             fb = glfw.get_framebuffer_size(window)
             if fb[0] > 0 and fb[1] > 0:
                 renderer.resize(fb)
-                renderer.draw(player.cartoon(time.perf_counter() - start), top_down=False)
+                renderer.draw(player.cartoon(time.perf_counter() - start), top_down=False,
+                              letterbox=False)
                 player.frame_ready()
                 ctx.copy_framebuffer(ctx.screen, renderer.framebuffer)
                 if state["shot"]:
