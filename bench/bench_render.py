@@ -15,9 +15,9 @@ import threading
 import time
 import uuid
 
-import moderngl
 import numpy as np
 
+from pictoon.protocol.cartoon import Cartoon
 from pictoon.protocol.client import LipPublisher
 from pictoon.protocol.geometry import line_ribbons
 from pictoon.protocol.mouth import INNER_LOWER, NEUTRAL_LIP
@@ -79,18 +79,11 @@ def bench_tessellation(cartoon, repeats: int) -> None:
 def bench_fps(cartoon, size, target: float, repeats: int) -> None:
     frames = [talking(cartoon, k) for k in range(16)]
     counter = iter(range(10 ** 9))
-    bare = Renderer(size)
-
-    def clear_read():
-        bare._msaa.use()
-        bare._msaa.clear(1, 1, 1, 1, depth=1.0)
-        bare.ctx.copy_framebuffer(bare._resolved, bare._msaa)
-        bare.read()
-
-    base = best_of(clear_read, repeats)
-    bare.close()
+    blank = Cartoon(cartoon.width, cartoon.height, {})
+    with Renderer(size) as bare:  # the baseline: clear, resolve and read an empty canvas
+        base = best_of(lambda: bare.render(blank), repeats)
     print(f"{size[0]}x{size[1]}, 4x MSAA, capture included (target >= {target:g} fps); "
-          f"bare clear+resolve+read {1 / base:6.1f} fps")
+          f"empty canvas (clear+resolve+read) {1 / base:6.1f} fps")
     for style, theme in (("ink", "paper"), ("ink", "colour"), ("pencil", "colour"), ("brush", "paper")):
         with Renderer(size, style, theme) as r:
             dt = best_of(lambda: r.render(frames[next(counter) % len(frames)]), repeats)
