@@ -30,6 +30,7 @@ import math
 import os
 import re
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -84,6 +85,14 @@ class PartSpec:
     off: dict[str, float] = field(default_factory=dict)
     on: dict[str, float] = field(default_factory=dict)
     remove: dict[str, float] = field(default_factory=dict)
+
+    @cached_property
+    def shapes(self) -> dict[str, tuple[np.ndarray, bool]]:
+        """The lines targets are matched against, evenly resampled (made once: matching is
+        most of the cost of applying a template)."""
+        lines = ({k: (m.source, m.closed) for k, m in self.moves.items()} if self.moves else
+                 {ln.name: (ln.points, ln.closed) for ln in self.lines})
+        return {k: (_even(p, c), c) for k, (p, c) in lines.items() if len(p) >= 2}
 
 
 @dataclass
@@ -187,20 +196,20 @@ def _area(p: np.ndarray) -> float:
     return float(np.dot(p[:, 0], np.roll(p[:, 1], -1)) - np.dot(p[:, 1], np.roll(p[:, 0], -1)))
 
 
+def _even(pts: np.ndarray, closed: bool) -> np.ndarray:
+    """16 points evenly spaced along a line, for comparing shapes."""
+    return _sample(pts, closed, np.linspace(0.0, 1.0, 16, endpoint=not closed))
+
+
 def _match(targets: list[tuple[str, np.ndarray, bool]],
-           candidates: dict[str, tuple[np.ndarray, bool]]) -> dict[int, tuple[str, bool]]:
-    """Pair target lines with template lines: by name, then by nearest shape.
+           shapes: dict[str, tuple[np.ndarray, bool]]) -> dict[int, tuple[str, bool]]:
+    """Pair target lines with template lines (`PartSpec.shapes`): by name, then by nearest
+    shape.
 
     Returns target index -> (template line name, reversed): `reversed` when the two run
-    opposite ways (a style may draw a lid from the nose out). Shapes are compared as 16
-    points evenly spaced along each line.
+    opposite ways (a style may draw a lid from the nose out).
     """
-    def even(pts: np.ndarray, closed: bool) -> np.ndarray:
-        return _sample(pts, closed, np.linspace(0.0, 1.0, 16, endpoint=not closed))
-
-    shapes = {name: (even(cpts, cclosed), cclosed)
-              for name, (cpts, cclosed) in candidates.items() if len(cpts) >= 2}
-    seen = {i: even(pts, closed) for i, (_, pts, closed) in enumerate(targets) if len(pts) >= 2}
+    seen = {i: _even(pts, closed) for i, (_, pts, closed) in enumerate(targets) if len(pts) >= 2}
     out: dict[int, tuple[str, bool]] = {}
     for i, (name, _, closed) in enumerate(targets):
         if name in shapes and i in seen:
@@ -252,8 +261,7 @@ def _apply_change(part: Part, spec: PartSpec, frame: Frame, s: float) -> Part:
         lip = lip + s * _vec(frame, spec.lip)
     free = [i for i, ln in enumerate(part.lines) if ln.lip_indices is None]
     targets = _targets(part, frame)
-    matched = _match([targets[i] for i in free],
-                     {k: (m.source, m.closed) for k, m in spec.moves.items()})
+    matched = _match([targets[i] for i in free], spec.shapes)
     keys = {free[j]: v for j, v in matched.items()}
     lines = []
     for i, ln in enumerate(part.lines):
@@ -298,7 +306,7 @@ def _apply_replace(part: Part, spec: PartSpec, frame: Frame, s: float) -> Part:
     if spec.lip is not None and lip is not None:
         lip = lip + s * (frame.from_canonical(spec.lip) - lip)
     shapes = {ln.name: ln for ln in spec.lines}
-    matched = _match(_targets(part, frame), {k: (v.points, v.closed) for k, v in shapes.items()})
+    matched = _match(_targets(part, frame), spec.shapes)
     swap = s >= SWAP_AT
     lines, used = [], set()
     for i, ln in enumerate(part.lines):
