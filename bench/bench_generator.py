@@ -161,12 +161,27 @@ def contact_sheet(results, path: Path, columns: int = 3, height: int = 180) -> N
     per = len(rows) // columns
     sheet = np.hstack([np.vstack(rows[c * per:(c + 1) * per]) for c in range(columns)])
     with atomic_path(path) as tmp:
-        Image.fromarray(sheet).save(tmp, optimize=True)
+        Image.fromarray(sheet).save(tmp, optimize=True, quality=88)
+
+
+def steps_picture(results, path: Path) -> None:
+    from PIL import Image
+    from pictoon.generator.report import pipeline_strip
+    from pictoon.protocol.atomic import atomic_path
+    from pictoon.render.gl import render_image
+    strips = [pipeline_strip(photo, r, render_image(r.cartoon, None, "ink", "paper"))
+              for _, photo, r in results]
+    width = max(s.shape[1] for s in strips)
+    strips = [np.pad(s, ((0, 8), (0, width - s.shape[1]), (0, 0)), constant_values=255)
+              for s in strips]
+    with atomic_path(path) as tmp:
+        Image.fromarray(np.vstack(strips)).save(tmp, optimize=True, quality=88)
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sheet", type=Path, help="write the contact sheet of the held-out test set")
+    ap.add_argument("--steps", type=Path, help="write the pipeline's steps for two test faces")
     ap.add_argument("--quick", action="store_true", help="speed only, on 10 faces")
     args = ap.parse_args()
     sys.path.insert(0, str(ROOT))
@@ -211,6 +226,9 @@ def main() -> int:
                   f"{100 * (e5 < 0.08).mean():.1f}% within 0.08;  vs 68 landmarks: max {e68.max():.3f}")
             print(f"    mouth vs 68 landmarks: median {np.median(em):.3f}, max {em.max():.3f} IOD, "
                   f"{100 * (em < 0.08).mean():.1f}% within 0.08")
+        if args.steps and label == "held-out test":
+            steps_picture(results[:2], args.steps)
+            print(f"    pipeline steps: {args.steps}")
         if args.sheet and label == "held-out test":
             contact_sheet(results, args.sheet)
             print(f"    contact sheet: {args.sheet} ({len(results)} faces)")

@@ -29,6 +29,7 @@ class Result:
     face: Face
     aligned: np.ndarray  # aligned RGB photo
     t_prime: np.ndarray  # expected sketch, aligned frame
+    aligned_parts: dict[str, Part]  # the matched lines, aligned frame
     notes: list[str] = field(default_factory=list)  # things the user should be told
     timings: dict[str, float] = field(default_factory=dict)
 
@@ -84,7 +85,7 @@ class Cartoonizer:
             cartoon = rescale(cartoon, 1.0 / scale, (round(w / scale), round(h / scale)))
         names = list(t)
         timings = {n: t[n] - t[p] for p, n in zip(names, names[1:])}
-        return Result(cartoon, face, aligned, t_prime, notes, timings)
+        return Result(cartoon, face, aligned, t_prime, parts_aligned, notes, timings)
 
     def _hair(self, photo: np.ndarray, landmarks: np.ndarray) -> Part | None:
         model = self.style.hair_model

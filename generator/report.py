@@ -77,3 +77,26 @@ def ink_picture(parts, shape: tuple[int, int]) -> np.ndarray:
     """Black lines on white, CPU only (for sheets where OpenGL is not wanted)."""
     a = draw.ink(parts, shape)
     return np.repeat(np.round(255 * (1 - a)).astype(np.uint8)[..., None], 3, axis=2)
+
+
+def pipeline_strip(photo: np.ndarray, result, cartoon_rgb: np.ndarray, height: int = 240
+                   ) -> np.ndarray:
+    """The paper's steps for one face: photo with landmarks | aligned photo | expected
+    sketch T' | lines matched on T' (aligned frame) | the cartoon."""
+    import cv2
+
+    marked = photo.copy()
+    for x, y in result.face.points:
+        cv2.circle(marked, (int(round(x)), int(round(y))), max(1, photo.shape[0] // 200),
+                   (255, 60, 0), -1, cv2.LINE_AA)
+    t = np.round(255 * (1 - np.clip(result.t_prime, 0, 1))).astype(np.uint8)
+    matched = draw.overlay(np.repeat(t[..., None], 3, axis=2), result.aligned_parts,
+                           (220, 40, 0), 0.85)
+    panels = [marked, result.aligned, np.repeat(t[..., None], 3, axis=2), matched, cartoon_rgb]
+    out = []
+    for img in panels:
+        h, w = img.shape[:2]
+        out.append(cv2.resize(img, (max(1, round(w * height / h)), height),
+                              interpolation=cv2.INTER_AREA))
+        out.append(np.full((height, 6, 3), 255, np.uint8))
+    return np.hstack(out[:-1])
