@@ -25,11 +25,11 @@ def style_report(style: Style, path: str | os.PathLike, pairs: int = 6) -> None:
     priors = style.template_priors
     n = min(pairs, style.n_pairs)
     fig = plt.figure(figsize=(4 + 1.6 * n, 4.6), dpi=110)
-    ax = fig.add_axes([0.0, 0.0, 4 / (4 + 1.6 * n), 0.92])
-    ax.set_title(f"style '{style.name}': {style.n_pairs} pairs; mean shape and line priors",
-                 fontsize=8, loc="left")
+    ax = fig.add_axes([0.01, 0.0, 3.9 / (4 + 1.6 * n), 0.9])
+    ax.set_title(f"style '{style.name}': {style.n_pairs} pairs\nmean shape (blue), line priors: "
+                 "mean, 2-sigma points (red), opacity = p(on)", fontsize=7, loc="left")
     ax.imshow(np.full((align.SIZE, align.SIZE), 255, np.uint8), cmap="gray", vmin=0, vmax=255)
-    ax.plot(*style.mean_shape.T, ".", color="#3070c0", ms=2.5, label="mean shape")
+    ax.plot(*style.mean_shape.T, ".", color="#3070c0", ms=2.5)
     from pictoon.protocol.geometry import catmull_rom
 
     for lp in priors.lines:
@@ -43,8 +43,10 @@ def style_report(style: Style, path: str | os.PathLike, pairs: int = 6) -> None:
             ang = np.degrees(np.arctan2(vecs[1, 1], vecs[0, 1]))
             ax.add_patch(Ellipse(pt, 4 * np.sqrt(max(vals[1], 0)), 4 * np.sqrt(max(vals[0], 0)),
                                  angle=ang, fill=False, color="#d04020", lw=0.5))
+    y0, y1, x0, x1 = align.face_box(style.mean_shape)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y1, y0)
     ax.set_axis_off()
-    ax.legend(loc="lower left", fontsize=6, frameon=False)
     for i in range(n):
         sub = fig.add_axes([(4 + 1.6 * i) / (4 + 1.6 * n), 0.0, 1.6 / (4 + 1.6 * n), 0.92])
         photo = style.photos[i]
