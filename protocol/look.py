@@ -162,25 +162,55 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
         name, line = drawing.lines[drawing.stroke_line[k]]
         by_part.setdefault(name, []).append((line, drawing.stroke_path(k),
                                              bool(drawing.strokes.closed[k])))
+    hair = None  # the outline of the head over the face: the hair's longest line
+    for part in cartoon.parts.values():
+        if part.fill == "hair" and by_part.get(part.name):
+            hair = _chain(_longest_line(by_part[part.name]))
     out = []
     for part in cartoon.parts.values():
         if part.fill not in FILL_ORDER:
             continue
         paths = by_part.get(part.name, [])
         if part.fill == "lips" and part.lip is not None:
-            outer = [(p, c) for ln, p, c in paths if ln.lip_indices and max(ln.lip_indices) < 12]
-            inner = [(p, c) for ln, p, c in paths if ln.lip_indices and max(ln.lip_indices) >= 12]
-            out.append((part.name, "lips", _chain(outer) if outer
-                        else catmull_rom(part.lip[:12], closed=True, samples=8)))
+            outer = _covering(paths, set(range(12)), set(range(12)))
+            inner = _covering(paths, set(range(12, 20)), set(range(12, 20)) | {0, 6})
+            if outer:  # lips are coloured only where their whole outline is drawn
+                out.append((part.name, "lips", _chain(outer)))
             out.append((part.name, "mouth", _chain(inner) if inner
                         else catmull_rom(part.lip[12:], closed=True, samples=8)))
-        elif paths:
-            poly = _chain([(p, c) for _, p, c in paths])
-            if part.fill == "skin":
-                poly = _dome(poly)
-            out.append((part.name, part.fill, poly))
+        elif paths and part.fill == "skin":
+            jaw = _chain(_longest_line(paths))
+            out.append((part.name, "skin", _close_over(jaw, hair) if hair is not None
+                        else _dome(jaw)))
+        elif paths:  # hair: its lines together outline it (back and fringe)
+            out.append((part.name, part.fill, _chain([(p, c) for _, p, c in paths])))
     rank = {k: i for i, k in enumerate(FILL_ORDER)}
     return sorted((f for f in out if len(f[2]) >= 3), key=lambda f: rank[f[1]])
+
+
+def _longest_line(paths) -> list[tuple[np.ndarray, bool]]:
+    """The strokes of the longest line among (line, path, closed) triples: a part's outline
+    (ears, folds and the like are details)."""
+    length: dict[int, float] = {}
+    for ln, p, _ in paths:
+        length[id(ln)] = length.get(id(ln), 0.0) + float(np.hypot(*np.diff(p, axis=0).T).sum())
+    best = max(length, key=length.get)
+    return [(p, c) for ln, p, c in paths if id(ln) == best]
+
+
+def _close_over(jaw: np.ndarray, head: np.ndarray) -> np.ndarray:
+    """The jaw closed over the top by the head's outline, so skin runs up under the hair."""
+    if np.hypot(*(head[0] - jaw[-1])) > np.hypot(*(head[-1] - jaw[-1])):
+        head = head[::-1]
+    return np.vstack([jaw, head])
+
+
+def _covering(paths, need: set[int], allowed: set[int]) -> list[tuple[np.ndarray, bool]]:
+    """The drawn mouth lines that keep to the lip points `allowed`, if together they pass
+    through every point in `need` (so they outline a region); else none."""
+    mine = [(ln, p, c) for ln, p, c in paths if ln.lip_indices and set(ln.lip_indices) <= allowed]
+    covered = set().union(*(set(ln.lip_indices) for ln, _, _ in mine)) if mine else set()
+    return [(p, c) for _, p, c in mine] if need <= covered else []
 
 
 def _chain(paths: list[tuple[np.ndarray, bool]]) -> np.ndarray:

@@ -76,3 +76,15 @@ def test_pen_is_thinner_and_pencil_leaves_lip_lines_steady(sample):
         plain = resolve(sample, "ink", spacing=1.5)
         if line.lip_indices is not None:
             np.testing.assert_allclose(pencil.stroke_path(k), plain.stroke_path(k))
+
+
+def test_fills_ignore_detail_lines_and_half_drawn_lips(sample):
+    from pictoon.protocol.cartoon import Line
+    before = {kind: poly for _, kind, poly in resolve(sample, "ink").fills}
+    jaw = sample.parts["face"].line("contour").points
+    sample.parts["face"].lines.append(Line("ear", jaw[[14, 15, 16]] + [12, 0], width=2.0))
+    sample.parts["mouth"].line("upper_lip").on = False
+    after = {kind: poly for _, kind, poly in resolve(sample, "ink").fills}
+    np.testing.assert_allclose(after["skin"], before["skin"])  # the ear is a detail
+    assert "lips" not in after  # no colour where the lip outline is not drawn
+    assert "mouth" in after and "hair" in after
