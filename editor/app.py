@@ -666,7 +666,7 @@ class EditorWindow:
         w, h = self.size
         area = self.canvas
         self.renderer.resize((int(area.w), int(area.h)))
-        self.renderer.draw(self.ed.cartoon, top_down=False)
+        self.renderer.draw(self.ed.cartoon, top_down=False, letterbox=False)
         self.ctx.screen.use()
         self.ctx.viewport = (0, 0, w, h)
         self.ctx.copy_framebuffer(self.ctx.screen, self.renderer.framebuffer)

@@ -26,10 +26,11 @@ pytestmark = pytest.mark.slow
 class Session:
     """One editor window: where things are on screen, and how to poke it."""
 
-    def __init__(self, x, folder: Path):
+    def __init__(self, x, folder: Path, cartoon=None):
         self.x, self.folder = x, folder
         self.path = folder / "face.toon.json"
-        sample_cartoon().save(self.path)
+        c = cartoon or sample_cartoon()
+        c.save(self.path)
         self.env = {**x.env, "XDG_CONFIG_HOME": str(folder / "config"), "PICTOON_TEMPLATES": ""}
         self.stats = folder / "stats.json"
         self.proc = subprocess.Popen(
@@ -41,7 +42,6 @@ class Session:
         geo = dict(line.split("=") for line in
                    x.xdotool("getwindowgeometry", "--shell", self.wid).splitlines())
         self.w, self.h = int(geo["WIDTH"]), int(geo["HEIGHT"])
-        c = sample_cartoon()
         cw = self.w - PANEL
         self.k = min(cw / c.width, self.h / c.height)
         self.off = np.array([(cw - c.width * self.k) / 2, (self.h - c.height * self.k) / 2])
@@ -202,3 +202,25 @@ def load_from(brow_points, base):
     out = base.copy()
     out.parts["brow_left"].line("brow").points = brow_points.copy()
     return out
+
+
+def test_a_tall_cartoon_is_centred_and_picked_where_it_is_drawn(xvfb, tmp_path):
+    """A canvas of another shape than the window's: strokes and selection line up."""
+    from pictoon.editor.picture import framed
+    tall = framed(sample_cartoon(), (81, 0, 431, 512))  # 350 x 512
+    s = Session(xvfb, tmp_path, tall)
+    try:
+        lip = tall.mouth.lip
+        s.click(lip[9])
+        img = s.shot("tall", until=lambda im: blue(im).sum() > 300)
+        for p in lip[[0, 3, 6, 9]]:  # ink (or the selection's marks) where the lip is drawn
+            x, y = s.screen(p)
+            patch = img[y - 3:y + 4, x - 3:x + 4]
+            assert (patch.sum(axis=2) < 500).any(), f"nothing drawn at lip point {p}"
+        margin = img[:, : int(s.off[0]) - 4]
+        assert (margin.sum(axis=2) > 740).mean() > 0.99, "the side margins are not paper"
+        assert s.close() == 0
+    finally:
+        if s.proc.poll() is None:
+            s.proc.kill()
+            s.proc.wait()
