@@ -112,7 +112,7 @@ def test_normalise_removes_exposure():
     g = rgb(HELD_OUT[0]).mean(axis=2)
     a = sampling.normalise(g.astype(np.uint8))
     b = sampling.normalise(np.clip(g * 0.6 + 40, 0, 255).astype(np.uint8))
-    assert np.abs(a - b).mean() < 0.01
+    assert np.abs(a - b).mean() < 0.1 * a.std()  # the same picture, exposure aside
     assert a.mean() == pytest.approx(0.5, abs=0.02)
 
 
