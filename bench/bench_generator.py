@@ -195,7 +195,6 @@ def main() -> int:
     t = time.perf_counter()
     style = resolve_style(None)
     cartoonizer = Cartoonizer(style, detector)
-    cartoonizer._ready
     t_style = time.perf_counter() - t
     print(f"start-up: landmark models {t_det:.2f} s, default style ({style.n_pairs} pairs) {t_style:.2f} s")
 

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field, replace
-from functools import cached_property
 
 import numpy as np
 
@@ -20,6 +19,7 @@ from . import align, sampling, template
 from .landmarks import Face, LandmarkDetector, default_detector
 from .shape_model import ShapeModel, default_shape_model
 from .style import Style
+
 
 @dataclass
 class Result:
@@ -42,18 +42,13 @@ class Cartoonizer:
         self.style = style
         self.detector = detector or default_detector()
         self.shape_model = shape_model or default_shape_model()
-
-    @cached_property
-    def _ready(self) -> bool:  # the style's per-load precomputations, done once
-        self.style.aligner, self.style.sampler, self.style.template_priors
-        return True
+        style.aligner, style.sampler, style.template_priors  # per-style set-up, done here once
 
     def __call__(self, photo: np.ndarray, scale: float = 1.0) -> Result:
         """Cartoonize an upright RGB photo. `scale` is how much it was shrunk on reading
         (`photo.load_photo`): the cartoon is written in the original photo's pixel frame."""
         from . import matching
 
-        self._ready
         t = {"start": time.perf_counter()}
         face = self.detector.find(photo)
         notes = []
@@ -100,18 +95,3 @@ def rescale(cartoon: Cartoon, k: float, size: tuple[int, int]) -> Cartoon:
     parts = template.warp_parts(cartoon.parts, lambda q: q * k, k)
     return replace(cartoon, width=size[0], height=size[1], parts=parts,
                    landmarks=cartoon.landmarks * k)
-
-
-def apply_strokes(cartoon: Cartoon, strokes: dict[str, dict]) -> Cartoon:
-    """The cartoon drawn with another style's stroke look (width, taper, splits per line)."""
-    iod = align.interocular(cartoon.landmarks) if cartoon.landmarks is not None else 1.0
-    out = cartoon.copy()
-    for part, line in out.lines():
-        look = strokes.get(f"{part.name}.{line.name}")
-        if not look:
-            continue
-        line.width = float(look["width"]) * iod
-        line.taper = tuple(look["taper"])
-        splits = tuple(i for i in look.get("splits", ()) if 0 < i < len(line.points) - 1)
-        line.splits = splits
-    return out
