@@ -222,23 +222,23 @@ def _sample(ctrl: list[np.ndarray], closed: np.ndarray, samples: int | None = 12
     same curve as Barry and Goldman's pyramid, with tangents from the knot spacing), so all
     segments of all strokes are evaluated in one vectorised step.
     """
-    ext, seg_first, last_open = [], [], []
-    offset = 0
-    for pts, cl in zip(ctrl, closed):
-        if cl:
-            e = np.vstack([pts[-1:], pts, pts[:2]])
-        else:
-            e = np.vstack([2 * pts[:1] - pts[1:2], pts, 2 * pts[-1:] - pts[-2:-1]])
-        n_seg = len(e) - 3
-        seg_first.append(np.arange(n_seg) + offset)
-        flag = np.zeros(n_seg, bool)
-        flag[-1] = not cl
-        last_open.append(flag)
-        ext.append(e)
-        offset += len(e)
-    e = np.vstack(ext)
-    i = np.concatenate(seg_first)
-    last_open = np.concatenate(last_open)
+    # each stroke's control points with one more at each end: the neighbours across the
+    # join for a closed stroke, reflections of the end segments for an open one
+    n = np.array([len(p) for p in ctrl])
+    pts = np.concatenate(ctrl)
+    first = np.cumsum(n) - n
+    size = n + 2 + closed  # a closed stroke also repeats its second point (one more segment)
+    sid = np.repeat(np.arange(len(n)), size)
+    j = np.arange(size.sum()) - np.repeat(np.cumsum(size) - size, size) - 1
+    nk, cl = n[sid], closed[sid]
+    e = pts[first[sid] + np.where(cl, j % nk, np.clip(j, 0, nk - 1))]
+    for end, inner in ((~cl & (j < 0), 1), (~cl & (j >= nk), -1)):  # open ends: reflect
+        e[end] = 2 * e[end] - pts[first[sid[end]] + np.where(inner > 0, 1, nk[end] - 2)]
+    n_seg = size - 3
+    seg_sid = np.repeat(np.arange(len(n)), n_seg)
+    i = (np.repeat(np.cumsum(size) - size, n_seg)
+         + np.arange(n_seg.sum()) - np.repeat(np.cumsum(n_seg) - n_seg, n_seg))
+    last_open = ~closed[seg_sid] & (i == np.repeat(np.cumsum(size) - 4, n_seg))
     p0, p1, p2, p3 = e[i], e[i + 1], e[i + 2], e[i + 3]
     k01 = np.maximum(np.hypot(*(p1 - p0).T), 1e-9) ** alpha
     k12 = np.maximum(np.hypot(*(p2 - p1).T), 1e-9) ** alpha
@@ -259,8 +259,7 @@ def _sample(ctrl: list[np.ndarray], closed: np.ndarray, samples: int | None = 12
     u2, u3 = u * u, u * u * u
     path = ((2 * u3 - 3 * u2 + 1) * p1[seg] + (u3 - 2 * u2 + u) * m1[seg]
             + (3 * u2 - 2 * u3) * p2[seg] + (u3 - u2) * m2[seg])
-    seg_start = np.cumsum([0] + [len(s) for s in seg_first[:-1]])
-    start = np.concatenate([[0], np.cumsum(np.add.reduceat(rows, seg_start))])
+    start = np.concatenate([[0], np.cumsum(np.bincount(seg_sid, rows, len(n)).astype(int))])
     return path, start, counts
 
 
