@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 
 from pictoon.protocol.atomic import write_atomic
-from pictoon.protocol.cartoon import Cartoon, Line, Part, _line_from_dict, _line_to_dict
+from pictoon.protocol.cartoon import Cartoon, Line, Part, line_from_dict, line_to_dict
 from pictoon.protocol.errors import CartoonError, PictoonError
 
 from .ops import Frame, face_angle, part_frame, with_part
@@ -422,7 +422,7 @@ def _r(a: np.ndarray) -> list:
 
 def _line_doc(line: Line) -> dict[str, Any]:
     """A line as the cartoon format writes it, with part-unit numbers kept finer."""
-    d = _line_to_dict(line)
+    d = line_to_dict(line)
     if "points" in d:
         d["points"] = _r(line.points)
     d["width"] = round(line.width, _DIGITS)
@@ -468,7 +468,7 @@ def _lines(value: Any, where: str, lip: np.ndarray | None) -> list[Line]:
     if not isinstance(value, list):
         raise TemplateError(f"{where}: expected a list of lines")
     try:
-        return [_line_from_dict(d, f"{where}[{i}]", lip) for i, d in enumerate(value)]
+        return [line_from_dict(d, f"{where}[{i}]", lip) for i, d in enumerate(value)]
     except CartoonError as exc:
         raise TemplateError(str(exc)) from None
 

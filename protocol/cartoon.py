@@ -203,11 +203,11 @@ def _part_to_dict(part: Part) -> dict[str, Any]:
         d["fill"] = part.fill
     if part.lip is not None:
         d["lip"] = _round(part.lip)
-    d["lines"] = [_line_to_dict(ln) for ln in part.lines]
+    d["lines"] = [line_to_dict(ln) for ln in part.lines]
     return d
 
 
-def _line_to_dict(line: Line) -> dict[str, Any]:
+def line_to_dict(line: Line) -> dict[str, Any]:
     d: dict[str, Any] = {"name": line.name, "on": line.on}
     if line.lip_indices is not None:
         d["lip_indices"] = list(line.lip_indices)
@@ -259,7 +259,7 @@ def _number(d: dict, key: str, where: str, default: float, lo: float, hi: float)
     return float(v)
 
 
-def _line_from_dict(d: Any, where: str, lip: np.ndarray | None) -> Line:
+def line_from_dict(d: Any, where: str, lip: np.ndarray | None) -> Line:
     if not isinstance(d, dict):
         raise CartoonError(where, "expected an object")
     name = _req(d, "name", where, str)
@@ -307,7 +307,7 @@ def _part_from_dict(d: Any, where: str) -> Part:
     if fill is not None and not isinstance(fill, str):
         raise CartoonError(f"{where}.fill", "expected a string or null")
     lines = _req(d, "lines", where, list)
-    return Part(name, [_line_from_dict(ln, f"{where}.lines[{i}]", lip) for i, ln in enumerate(lines)],
+    return Part(name, [line_from_dict(ln, f"{where}.lines[{i}]", lip) for i, ln in enumerate(lines)],
                 lip, fill)
 
 
