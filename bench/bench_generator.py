@@ -117,14 +117,31 @@ def five_point_eyes(photo: np.ndarray, box) -> tuple[np.ndarray, np.ndarray]:
     return eyes[0], eyes[1]
 
 
-def evaluate(cartoonizer, names: list[str]):
-    """Success rate and centroid errors (inter-ocular distances) on `names`."""
+def other_photos(tmp: Path) -> list[Path]:
+    """Real photos that are not portraits: frames of the four GRID clips (ffmpeg) at 0.5, 1.5
+    and 2.5 s, and scikit-image's astronaut."""
+    import subprocess
+    from PIL import Image
+    from skimage import data
+    out = []
+    for clip in sorted((ROOT.parent / "shared" / "data" / "grid").glob("*.mpg")):
+        for t in (0.5, 1.5, 2.5):
+            f = tmp / f"{clip.stem}-{t}.png"
+            subprocess.run(["ffmpeg", "-loglevel", "error", "-y", "-ss", str(t), "-i", str(clip),
+                            "-frames:v", "1", str(f)], check=True)
+            out.append(f)
+    Image.fromarray(data.astronaut()).save(tmp / "astronaut.png")
+    return out + [tmp / "astronaut.png"]
+
+
+def evaluate(cartoonizer, names: list[str | Path]):
+    """Success rate and centroid errors (inter-ocular distances) on portraits or files."""
     from pictoon.generator.photo import load_photo
     from pictoon.protocol.errors import PictoonError
     ok, failures, results = 0, [], []
     err5, err68, errm = [], [], []
     for n in names:
-        photo, scale = load_photo(PORTRAITS / f"{n}.jpg")
+        photo, scale = load_photo(n if isinstance(n, Path) else PORTRAITS / f"{n}.jpg")
         try:
             r = cartoonizer(photo, scale)
         except PictoonError as exc:
@@ -213,13 +230,16 @@ def main() -> int:
     print(f"train-style: {n_pairs} pairs in {t_train:.1f} s, {t_train / n_pairs * 40:.1f} s per 40 "
           f"pairs (target 60 s)")
 
+    import tempfile
+    tmp = Path(tempfile.mkdtemp(prefix="pictoon-bench-"))
     for label, names in (("held-out test", SPLIT["test"]), ("held-out hard", SPLIT["test_hard"]),
                          ("not reviewed", SPLIT["not_reviewed"]),
-                         ("glasses or hat", SPLIT["glasses_or_hat"])):
+                         ("glasses or hat", SPLIT["glasses_or_hat"]),
+                         ("other real photos (GRID video frames, astronaut)", other_photos(tmp))):
         ok, failures, results, e5, e68, em = evaluate(cartoonizer, names)
         print(f"{label}: {ok}/{len(names)} cartoons ({100 * ok / len(names):.1f}%)")
         for n, why in failures:
-            print(f"    {n}: {why}")
+            print(f"    {getattr(n, 'name', n)}: {why}")
         if ok:
             print(f"    eyes vs 5-point model: median {np.median(e5):.3f}, max {e5.max():.3f} IOD, "
                   f"{100 * (e5 < 0.08).mean():.1f}% within 0.08;  vs 68 landmarks: max {e68.max():.3f}")
@@ -231,6 +251,8 @@ def main() -> int:
         if args.sheet and label == "held-out test":
             contact_sheet(results, args.sheet)
             print(f"    contact sheet: {args.sheet} ({len(results)} faces)")
+    import shutil
+    shutil.rmtree(tmp)
     return 0
 
 

@@ -3,15 +3,14 @@ input the issue names: each gives a cartoon, or exit 2 with one line and nothing
 
 from __future__ import annotations
 
-import json
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from gen_fixtures import (HELD_OUT, PORTRAITS, ROOT, TRAIN, make_bad_inputs, no_face, portrait,
-                          rgb, side_view)
+from gen_fixtures import (HELD_OUT, ROOT, TRAIN, make_bad_inputs, no_face, portrait, rgb,
+                          side_view)
 from pictoon.main import main
 from pictoon.protocol.cartoon import CORE_PARTS, load
 
@@ -210,3 +209,20 @@ def test_train_style_refuses_a_folder_without_pairs(tmp_path, capsys):
     rc = main(["train-style", "--pairs", str(d), "-o", str(tmp_path / "s.npz")])
     assert rc == 2 and "no photo" in capsys.readouterr().err
     assert not (tmp_path / "s.npz").exists()
+
+
+def test_other_real_photos_give_cartoons(tmp_path):
+    """Not portraits: a frame of a GRID talking-face video (through ffmpeg) and NASA's
+    astronaut photo from scikit-image (a small face beside a space suit and a flag)."""
+    import subprocess
+    from PIL import Image
+    from skimage import data
+    clip = ROOT.parent / "shared" / "data" / "grid" / "lbax4n.mpg"
+    frame = tmp_path / "frame.png"
+    subprocess.run(["ffmpeg", "-loglevel", "error", "-y", "-ss", "1.2", "-i", str(clip),
+                    "-frames:v", "1", str(frame)], check=True)
+    Image.fromarray(data.astronaut()).save(tmp_path / "astronaut.png")
+    for photo in (frame, tmp_path / "astronaut.png"):
+        out = tmp_path / f"{photo.stem}.toon.json"
+        assert cartoonize(photo, out) == 0
+        assert max(eye_and_mouth_offsets(load(out))) < 0.08
