@@ -92,3 +92,15 @@ def test_files_that_are_not_styles(tmp_path):
         load_style(tmp_path / "c.npz")  # pickles are never loaded
     with pytest.raises(StyleError, match="no such style"):
         load_style(tmp_path / "missing.style.npz")
+
+
+def test_the_default_style_is_trained_on_the_drawings_in_the_repository(default):
+    """A stale default (drawings or template changed without retraining) fails here; retrain
+    with the command in docs/generator.md."""
+    from pathlib import Path
+
+    from pictoon.generator.template import TEMPLATE
+    training = Path(__file__).resolve().parent.parent / "generator" / "training" / "default"
+    drawings = sorted(p.name[: -len(".toon.json")] for p in training.glob("*.toon.json"))
+    assert sorted(default.info["pairs"]) == drawings
+    assert {s.key for s in TEMPLATE} <= {lp.key for lp in default.template_priors.lines}
