@@ -2,11 +2,11 @@
 
 --pairs DIR holds, per training face, a drawing named after its photo:
   NAME.toon.json      a vector drawing (preferred): a pictoon cartoon in the photo's pixel
-                      frame, e.g. drawn over the photo in 'pictoon edit'
+                      frame, e.g. the photo's cartoon corrected in 'pictoon edit'
   NAME.drawing.png    a raster line drawing (dark lines on white) of exactly the photo's size
                       and aligned with it; the line template is fitted to it
 and the photo NAME.jpg / NAME.png beside it (or in --photos DIR). Photos should be frontal,
-without glasses or hats, as the drawings should be unexaggerated (the paper used 40 pairs).
+without glasses or hats, and the drawings unexaggerated (the paper used 40 pairs).
 
 Writes the style (load it with 'pictoon cartoonize --style STYLE') and a report picture with
 the mean shape, the line priors and a few training pairs.
