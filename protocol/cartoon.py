@@ -181,7 +181,7 @@ def load(path: str | os.PathLike) -> Cartoon:
     try:
         return _cartoon_from_dict(doc)
     except CartoonError as exc:
-        raise CartoonError(exc.field, f"{p}: {exc}") from None
+        raise CartoonError(exc.field, exc.message, source=str(p)) from None
 
 
 def loads(text: str) -> Cartoon:

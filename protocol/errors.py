@@ -12,9 +12,10 @@ class PictoonError(Exception):
 class CartoonError(PictoonError, ValueError):
     """A cartoon document that is malformed; `field` names the offending field."""
 
-    def __init__(self, field: str, message: str):
-        super().__init__(f"{field}: {message}" if field else message)
-        self.field = field
+    def __init__(self, field: str, message: str, source: str | None = None):
+        text = f"{field}: {message}" if field else message
+        super().__init__(f"{source}: {text}" if source else text)
+        self.field, self.message = field, message
 
 
 class ProtocolError(PictoonError, ValueError):
