@@ -291,15 +291,21 @@ def main() -> int:
     p.add_argument("--seconds", type=float, default=30.0, help="latency run (default 30)")
     p.add_argument("--fanout-seconds", type=float, default=60.0, help="fan-out run (default 60)")
     p.add_argument("--subscribers", type=int, default=100)
+    p.add_argument("--parts", default="latency,fanout,stop",
+                   help="which benchmarks to run (default all: latency,fanout,stop)")
     args = p.parse_args()
+    parts = set(args.parts.split(","))
     print(f"lipsyncd benchmarks on {os.cpu_count()} CPUs, load {os.getloadavg()[0]:.2f}")
     with tempfile.TemporaryDirectory(prefix="bench-lipsyncd-") as tmp:
         folder = Path(tmp)
         wav = speech(folder)
-        bench_latency(folder, wav, args.seconds, None)
-        bench_latency(folder, wav, args.seconds, 16000)
-        bench_fanout(folder, wav, args.subscribers, args.fanout_seconds)
-        bench_stop(folder, wav)
+        if "latency" in parts:
+            bench_latency(folder, wav, args.seconds, None)
+            bench_latency(folder, wav, args.seconds, 16000)
+        if "fanout" in parts:
+            bench_fanout(folder, wav, args.subscribers, args.fanout_seconds)
+        if "stop" in parts:
+            bench_stop(folder, wav)
     return 0
 
 
