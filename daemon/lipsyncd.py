@@ -97,7 +97,8 @@ class Worker:
         # sample that let the model emit it (the look-ahead's last) to the send.
         end = math.ceil((frame.t + frame.duration) * self.rate - 1e-6)
         frame.t_wall = self.ring.capture_time(end)
-        ready = self.ring.capture_time(end + self.lookahead_samples)
+        ready = (self.ring.capture_time(end + self.lookahead_samples) if self.lookahead_samples
+                 else frame.t_wall)
         sent = self.publisher.send(frame)
         self.latency.add(sent - ready)
         self._open = float(frame.scalars.get("open", 0.0))
