@@ -10,10 +10,11 @@ STAMP := $(VENV)/.installed
 
 # Debian packages: PortAudio (microphone), EGL/Mesa (headless OpenGL), GLFW (windows), ffmpeg
 # (audio/video), espeak-ng (speech for training and the demo), PulseAudio (a virtual microphone
-# for tests), Xvfb and xdotool (the editor's GUI test), Chromium (the SVG browser check).
+# for tests), Xvfb and xdotool (the editor's GUI test), Chromium (the SVG browser check), git
+# (the packaging test builds from the tracked files).
 APT_PACKAGES := python3 python3-venv python3-pip ca-certificates ffmpeg espeak-ng libespeak-ng1 \
 	pulseaudio pulseaudio-utils libportaudio2 libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 \
-	libglfw3 xvfb xauth xdotool chromium sox fonts-dejavu-core
+	libglfw3 xvfb xauth xdotool chromium sox fonts-dejavu-core git
 
 .PHONY: all setup system venv demo test bench clean help
 
