@@ -33,6 +33,8 @@ drawings differ: 0.637 at 0.12, 0.648 at 0.5, 0.605 at 2; the mean drawing score
 
 @dataclass(frozen=True)
 class SamplingParams:
+    """The paper's parameters: 7 x 7 neighbourhoods, 3 x 3 search window and patches, K = 25%."""
+
     neighbourhood: int = NEIGHBOURHOOD
     window: int = WINDOW
     patch: int = PATCH
@@ -48,8 +50,9 @@ def to_gray(rgb: np.ndarray) -> np.ndarray:
 
 
 def normalise(gray: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
-    """An aligned gray photo (uint8, or float in [0, 1]) → float32 high-passed, contrast-normalised values
-    around 0.5, so neighbourhood distances compare structure, not exposure."""
+    """An aligned gray photo (uint8, or float in [0, 1]) → float32, high-passed and
+    contrast-normalised around 0.5, so neighbourhood distances compare structure, not
+    exposure; `mask` (the face) sets the contrast."""
     import cv2
 
     g = np.asarray(gray, dtype=np.float32)
