@@ -282,6 +282,7 @@ def _grabcut_head(rgb: np.ndarray, frame: FaceFrame, radii: np.ndarray, face: np
         roi = np.ascontiguousarray(gc[y0:y1, x0:x1])
         bgd, fgd = np.zeros((1, 65)), np.zeros((1, 65))
         try:
+            cv2.setRNGSeed(0)  # GrabCut seeds its colour models from OpenCV's global RNG
             cv2.grabCut(np.ascontiguousarray(rgb[y0:y1, x0:x1, ::-1]), roi, None, bgd, fgd, 3,
                         cv2.GC_INIT_WITH_MASK)
             gc[y0:y1, x0:x1] = roi
