@@ -162,10 +162,11 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
         name, line = drawing.lines[drawing.stroke_line[k]]
         by_part.setdefault(name, []).append((line, drawing.stroke_path(k),
                                              bool(drawing.strokes.closed[k])))
-    hair = None  # the outline of the head over the face: the hair's longest line
+    centre = _head_centre(cartoon, by_part)
+    hair = None  # the outline of the head over the face, and the hair region
     for part in cartoon.parts.values():
         if part.fill == "hair" and by_part.get(part.name):
-            hair = _chain(_longest_line(by_part[part.name]))
+            hair = _hair_region(by_part[part.name], centre)
     out = []
     for part in cartoon.parts.values():
         if part.fill not in FILL_ORDER:
@@ -180,12 +181,75 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
                         else catmull_rom(part.lip[12:], closed=True, samples=8)))
         elif paths and part.fill == "skin":
             jaw = _chain(_longest_line(paths))
-            out.append((part.name, "skin", _close_over(jaw, hair) if hair is not None
+            out.append((part.name, "skin", _close_over(jaw, hair[0]) if hair is not None
                         else _dome(jaw)))
-        elif paths:  # hair: its lines together outline it (back and fringe)
+        elif paths and part.fill == "hair":
+            if hair is not None and hair[1] is not None:
+                out.append((part.name, "hair", hair[1]))
+        elif paths:
             out.append((part.name, part.fill, _chain([(p, c) for _, p, c in paths])))
     rank = {k: i for i, k in enumerate(FILL_ORDER)}
     return sorted((f for f in out if len(f[2]) >= 3), key=lambda f: rank[f[1]])
+
+
+def _head_centre(cartoon: Cartoon, by_part) -> np.ndarray:
+    """A point inside the head, below the hairline: the eyes' midpoint a little lowered (as
+    the hair step measures from), else the middle of the face's or the hair's lines."""
+    if cartoon.landmarks is not None:
+        left, right = cartoon.landmarks[36:42].mean(0), cartoon.landmarks[42:48].mean(0)
+        d = right - left
+        return (left + right) / 2 + 0.35 * np.array([-d[1], d[0]])
+    for part in cartoon.parts.values():
+        if part.fill == "skin" and by_part.get(part.name):
+            pts = np.vstack([p for _, p, _ in by_part[part.name]])
+            return (pts.min(0) + pts.max(0)) / 2
+    pts = np.vstack([p for paths in by_part.values() for _, p, _ in paths])
+    return (pts.min(0) + pts.max(0)) / 2
+
+
+def _angles(p: np.ndarray, centre: np.ndarray) -> np.ndarray:
+    """Degrees around `centre`, image-up counter-clockwise, from straight down (-90) over the
+    crown (90) back to straight down (270): hair never crosses below the face."""
+    d = p - centre
+    return (np.degrees(np.arctan2(-d[:, 1], d[:, 0])) + 90.0) % 360.0 - 90.0
+
+
+def _hair_region(paths, centre: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    """The head's outline over the face (the `back*` strokes in order over the crown) and
+    the hair region (None for a bald head: no hairline drawn).
+
+    The region runs round the crown along the outer (`back`) strokes, then back along the
+    inner ones (the fringe, where hair meets the face), each set ordered and oriented by
+    its angle round the head's centre. So the outline never crosses itself, whatever order
+    the strokes come in; a small piece whose span another piece already covers (a notch in
+    the hairline, a curl) is drawn but left out of the region. Hair given as closed lines,
+    or without `back` strokes, is its lines chained end to end."""
+    outer = [(p, c) for ln, p, c in paths if ln.name.startswith("back") and not c]
+    inner = [(p, c) for ln, p, c in paths if not ln.name.startswith("back") and not c]
+    if not outer or any(c for _, _, c in paths):
+        whole = _chain([(p, c) for _, p, c in paths])
+        return whole, whole
+    rim = _ring(outer, centre, rising=True)
+    return rim, (np.vstack([rim, _ring(inner, centre, rising=False)]) if inner else None)
+
+
+def _ring(pieces: list[tuple[np.ndarray, bool]], centre: np.ndarray, rising: bool) -> np.ndarray:
+    """Open paths ordered by angle round `centre` (rising or falling), each oriented that way;
+    a path whose angular span mostly lies within the longer ones' is left out."""
+    spans = []
+    for p, _ in pieces:
+        a = _angles(p, centre)
+        if (a[-1] > a[0]) != rising:
+            p, a = p[::-1], a[::-1]
+        spans.append((float(np.hypot(*np.diff(p, axis=0).T).sum()), p, a.min(), a.max(), a[0]))
+    kept: list[tuple] = []
+    for s in sorted(spans, key=lambda s: -s[0]):
+        own = max(s[3] - s[2], 1e-6)
+        shared = sum(max(0.0, min(s[3], k[3]) - max(s[2], k[2])) for k in kept)
+        if not kept or shared < 0.3 * own:
+            kept.append(s)
+    kept.sort(key=lambda s: s[4] if rising else -s[4])
+    return np.vstack([s[1] for s in kept])
 
 
 def _longest_line(paths) -> list[tuple[np.ndarray, bool]]:

@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from pictoon.protocol.geometry import catmull_rom, line_ribbons, split_strokes, strokes
+import pytest
+
+from pictoon.protocol.geometry import (catmull_rom, line_ribbons, signed_area, split_strokes,
+                                       strokes)
 from pictoon.protocol.look import resolve
 
 
@@ -88,3 +91,42 @@ def test_fills_ignore_detail_lines_and_half_drawn_lips(sample):
     np.testing.assert_allclose(after["skin"], before["skin"])  # the ear is a detail
     assert "lips" not in after  # no colour where the lip outline is not drawn
     assert "mouth" in after and "hair" in after
+
+
+def _crossings(poly: np.ndarray) -> int:
+    """How many pairs of non-adjacent edges of a closed polygon cross."""
+    p, q = poly, np.roll(poly, -1, axis=0)
+
+    def turn(a, b, c):  # [i, j]: the turn from edge i's start to its end, then to point c[j]
+        d, e = b - a, c[None, :, :] - a[:, None, :]
+        return np.sign(d[:, None, 0] * e[..., 1] - d[:, None, 1] * e[..., 0])
+
+    straddles = turn(p, q, p) * turn(p, q, q) < 0  # edge j's ends lie either side of edge i
+    cross = straddles & straddles.T
+    n = len(poly)
+    i, j = np.triu_indices(n, 2)
+    apart = ~((i == 0) & (j == n - 1))
+    return int(cross[i[apart], j[apart]].sum())
+
+
+def test_hair_fill_is_one_simple_region_whatever_the_stroke_order(sample):
+    from pictoon.protocol.cartoon import Line
+    hair = sample.parts["hair"]
+    back, fringe = hair.line("back"), hair.line("fringe")
+    clean = {kind: poly for _, kind, poly in resolve(sample, "ink").fills}["hair"]
+    assert _crossings(clean) == 0
+    # strokes reversed and out of order, plus a notch in the hairline (a short piece whose
+    # span the fringe already covers) and the back split in two
+    mid = len(back.points) // 2
+    notch = fringe.points[1:3] + [0.0, -6.0]
+    hair.lines[:] = [Line("fringe", fringe.points[::-1], width=fringe.width),
+                     Line("back_2", back.points[mid:][::-1], width=back.width),
+                     Line("fringe_2", notch, width=fringe.width),
+                     Line("back", back.points[:mid + 1], width=back.width)]
+    region = {kind: poly for _, kind, poly in resolve(sample, "ink").fills}["hair"]
+    assert _crossings(region) == 0
+    assert abs(signed_area(region)) == pytest.approx(abs(signed_area(clean)), rel=0.05)
+    # a bald head (no hairline): its outline is drawn and closes the skin, but no hair colour
+    hair.lines[:] = [back]
+    kinds = [kind for _, kind, _ in resolve(sample, "ink").fills]
+    assert "hair" not in kinds and "skin" in kinds
