@@ -68,26 +68,33 @@ class Cartoonizer:
         parts = template.warp_parts(parts_aligned,
                                     lambda q: aligner.points_to_photo(q, face.points),
                                     iod / align.IOD)
-        hair = self._hair(photo, face.points)
+        hair, colours = self._hair(photo, face.points)
         if hair is not None:
             parts = {"hair": hair, **parts}
         t["hair"] = time.perf_counter()
         h, w = photo.shape[:2]
+        meta = {"title": "pictoon cartoon", "faces_found": face.n_faces}
+        if colours:
+            meta["colours"] = colours
         cartoon = Cartoon(w, h, parts, landmarks=face.points, style=style.name,
-                          generator="pictoon.generator",
-                          meta={"title": "pictoon cartoon", "faces_found": face.n_faces})
+                          generator="pictoon.generator", meta=meta)
         if scale != 1.0:
             cartoon = rescale(cartoon, 1.0 / scale, (round(w / scale), round(h / scale)))
         names = list(t)
         timings = {n: t[n] - t[p] for p, n in zip(names, names[1:])}
         return Result(cartoon, face, aligned, t_prime, parts_aligned, notes, timings)
 
-    def _hair(self, photo: np.ndarray, landmarks: np.ndarray) -> Part | None:
-        model = self.style.hair_model
-        if model is None:
-            return None
+    def _hair(self, photo: np.ndarray, landmarks: np.ndarray
+              ) -> tuple[Part | None, dict[str, str]]:
+        """The hair part (None without a hair model or hair) and the photo's hair and skin
+        colours for the cartoon's fills."""
         from . import hair
-        return hair.hair_part(photo, landmarks, model)
+        from .colours import photo_colours
+
+        model = self.style.hair_model
+        seg = None if model is None else hair.segment(photo, landmarks, model)
+        part = None if seg is None else hair.outline_part(seg, landmarks)
+        return part, photo_colours(photo, seg, landmarks)
 
 
 def rescale(cartoon: Cartoon, k: float, size: tuple[int, int]) -> Cartoon:

@@ -8,6 +8,7 @@ parts that name a fill kind (`hair`, `skin`, `lips`) and are painted under all s
 
 from __future__ import annotations
 
+import re
 import zlib
 from dataclasses import dataclass, field
 from typing import Mapping
@@ -20,6 +21,7 @@ from .geometry import Strokes, catmull_rom, signed_area, split_strokes, strokes
 
 FILL_ORDER = ("skin", "hair", "lips", "mouth")
 """Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part)."""
+_HEX = re.compile(r"#[0-9a-fA-F]{6}")
 REFERENCE_EYES = 120.0
 """Inter-ocular distance (canvas units) at which style lengths (wobble, grain) are given."""
 
@@ -47,6 +49,14 @@ class Theme:
     ink: str
     paper: str
     fills: Mapping[str, str] = field(default_factory=dict)
+    personal: bool = False  # takes the cartoon's own fill colours (`meta["colours"]`)
+
+    def fill(self, kind: str, own: Mapping[str, str] | None = None) -> str | None:
+        """The colour of a fill kind (None: not filled): the cartoon's own colour where this
+        theme takes it and the cartoon has one, else the theme's."""
+        if kind not in self.fills:
+            return None
+        return (own or {}).get(kind, self.fills[kind]) if self.personal else self.fills[kind]
 
 
 STYLES: dict[str, Style] = {s.name: s for s in (
@@ -60,8 +70,10 @@ STYLES: dict[str, Style] = {s.name: s for s in (
 
 THEMES: dict[str, Theme] = {t.name: t for t in (
     Theme("paper", "dark ink on white paper, lines only", "#1a1a1a", "#ffffff"),
-    Theme("colour", "warm ink and paper with skin, hair and lip fills", "#2b1d16", "#fbf6ee",
-          {"skin": "#f5d6bb", "hair": "#6b4630", "lips": "#d77f7c", "mouth": "#6a2a2e"}),
+    Theme("colour", "warm ink and paper with skin, hair and lip fills (the photo's own hair "
+          "and skin colours where the cartoon keeps them)", "#2b1d16", "#fbf6ee",
+          {"skin": "#f5d6bb", "hair": "#6b4630", "lips": "#d77f7c", "mouth": "#6a2a2e"},
+          personal=True),
     Theme("sepia", "brown ink on cream, soft fills", "#4a3426", "#f3e7d0",
           {"skin": "#ecd5b2", "hair": "#8a6446", "lips": "#c98f76", "mouth": "#5b3a2b"}),
     Theme("night", "pale lines on midnight blue, muted fills", "#e9e6f2", "#1d2233",
@@ -88,6 +100,16 @@ def theme(name: str | Theme) -> Theme:
     return _named("theme", THEMES, name)
 
 
+def own_colours(cartoon: Cartoon) -> dict[str, str]:
+    """The cartoon's own fill colours (`meta["colours"]`, e.g. sampled from the photo by
+    cartoonize), the well-formed `#rrggbb` ones only: meta is free-form."""
+    given = cartoon.meta.get("colours")
+    if not isinstance(given, Mapping):
+        return {}
+    return {k: v for k, v in given.items()
+            if k in FILL_ORDER and isinstance(v, str) and _HEX.fullmatch(v)}
+
+
 def rgb(colour: str) -> tuple[float, float, float]:
     """`#rrggbb` → floats in [0, 1]."""
     c = colour.lstrip("#")
@@ -112,6 +134,11 @@ class Drawing:
     stroke_line: np.ndarray                  # (S,) index into `lines` of each stroke
     lines: list[tuple[str, Line]]            # (part name, line) of every drawn line
     fills: list[tuple[str, str, np.ndarray]]  # (part name, kind, closed polygon)
+    colours: dict[str, str] = field(default_factory=dict)  # the cartoon's own fill colours
+
+    def colour(self, theme: Theme, kind: str) -> str | None:
+        """The colour `theme` paints a fill kind of this drawing in (None: not at all)."""
+        return theme.fill(kind, self.colours)
 
     def stroke_path(self, k: int) -> np.ndarray:
         return self.strokes.path[self.strokes.start[k]:self.strokes.start[k + 1]]
@@ -146,10 +173,10 @@ def resolve(cartoon: Cartoon, look: str | Style = "ink", spacing: float = 1.5,
             owner.append(len(lines) - 1)
     if not ctrl:
         empty = strokes([np.zeros((2, 2))], [0.0], [(0.0, 0.0)], [False])
-        return Drawing(empty, np.zeros(0, int), [], [])
+        return Drawing(empty, np.zeros(0, int), [], [], own_colours(cartoon))
     sk = strokes(ctrl, width, taper, closed, samples=None, spacing=spacing,
                  wobble=np.asarray(wobble), seed=seed, period=90.0 * unit)
-    drawing = Drawing(sk, np.asarray(owner), lines, [])
+    drawing = Drawing(sk, np.asarray(owner), lines, [], own_colours(cartoon))
     if fills:
         drawing.fills.extend(_fills(cartoon, drawing))
     return drawing

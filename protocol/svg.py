@@ -50,7 +50,7 @@ def to_svg(cartoon: Cartoon, theme: str | Theme = "paper", style: str | Style = 
     if drawing.fills:
         out.append('<g id="fills">')
         for part, kind, poly in drawing.fills:
-            colour = th.fills.get(kind)
+            colour = drawing.colour(th, kind)
             if colour:
                 out.append(f'<path data-part="{escape(part)}" data-fill="{kind}" fill="{colour}"'
                            f' d="{_path_data([poly])}"/>')

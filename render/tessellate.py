@@ -45,11 +45,12 @@ def mesh(drawing: Drawing, theme: Theme, tolerance: float = 0.4) -> Mesh:
     Fill outlines are simplified to within `tolerance` canvas units (they lie under strokes,
     and long thin fill triangles are what a software rasteriser finds costly).
     """
-    fills = [(kind, poly) for _, kind, poly in drawing.fills if kind in theme.fills]
+    fills = [(drawing.colour(theme, kind), poly) for _, kind, poly in drawing.fills
+             if drawing.colour(theme, kind)]
     layers = len(fills) + len(drawing.lines)
     verts, idx, base = [], [], 0
-    for i, (kind, poly) in enumerate(fills):
-        v, t = _fill(poly, _depth(i, layers), rgb(theme.fills[kind]), tolerance)
+    for i, (colour, poly) in enumerate(fills):
+        v, t = _fill(poly, _depth(i, layers), rgb(colour), tolerance)
         verts.append(v)
         idx.append(t + base)
         base += len(v)

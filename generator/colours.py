@@ -1,0 +1,66 @@
+"""The cartoon's own fill colours, sampled from the photo: hair and skin.
+
+The median colour (CIE Lab) inside the segmented hair and over the cheeks and forehead is
+what the person looks like; a flat cartoon fill of exactly that colour looks dull (the
+photo's shading pulls it down), so each is lifted the way an illustrator's palette is: skin
+lighter and a little less red, hair a little lighter and richer, but grey or white hair
+stays grey or white (its chroma is kept small) and dark skin stays dark relative to light.
+Stored as `Cartoon.meta["colours"]` (`{"hair": "#rrggbb", "skin": ...}`), used by themes that
+take the cartoon's own colours (`colour`).
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from .hair import Segmentation, _skin_sample
+from .template import FaceFrame
+
+GREY_PHOTO = 2.5
+"""Mean Lab chroma below which a photo counts as greyscale: no colours are taken from it."""
+
+
+def _hex(lab: np.ndarray) -> str:
+    rgb = cv2.cvtColor(np.asarray(lab, np.float32).reshape(1, 1, 3), cv2.COLOR_LAB2RGB)[0, 0]
+    return "#" + "".join(f"{round(255 * float(np.clip(c, 0, 1))):02x}" for c in rgb)
+
+
+def skin_tone(lab: np.ndarray) -> np.ndarray:
+    """A photo's median skin Lab → the cartoon's: lighter (shading gone), less red."""
+    l, a, b = lab
+    return np.array([np.clip(87.0 + 0.6 * (l - 65.0), 45.0, 93.0), 0.75 * a, 1.1 * b])
+
+
+def hair_tone(lab: np.ndarray) -> np.ndarray:
+    """A photo's median hair Lab → the cartoon's: a little lighter and richer in colour;
+    light hair of little colour (grey, silver, white, which the photo's shading greys
+    down) lighter still and kept grey."""
+    l, a, b = lab
+    grey = np.clip((12.0 - np.hypot(a, b)) / 6.0, 0, 1) * np.clip((l - 40.0) / 15.0, 0, 1)
+    light = (1 - grey) * (12.0 + 0.95 * l) + grey * (18.0 + 1.1 * l)
+    rich = 1.3 - 0.6 * grey
+    return np.array([np.clip(light, 18.0, 92.0), rich * a, rich * b])
+
+
+def photo_colours(rgb: np.ndarray, seg: Segmentation | None, landmarks: np.ndarray
+                  ) -> dict[str, str]:
+    """`{"skin": ..., "hair": ...}` as `#rrggbb` (hair only where the head has hair; nothing
+    from a greyscale photo, whose hues are unknown)."""
+    lab = cv2.cvtColor(rgb.astype(np.float32) / 255.0, cv2.COLOR_RGB2LAB)
+    if np.hypot(lab[..., 1], lab[..., 2]).mean() < GREY_PHOTO:
+        return {}
+    frame = FaceFrame.of(landmarks)
+    out = {}
+    skin = _skin_sample(frame, rgb.shape[:2])
+    if seg is not None:
+        skin &= seg.head
+    if skin.sum() >= 20:
+        out["skin"] = _hex(skin_tone(np.median(lab[skin], axis=0)))
+    if seg is not None and not seg.bald:
+        r = max(1, int(round(0.05 * frame.iod)))  # away from the outline's mixed pixels
+        inner = cv2.erode(seg.hair.astype(np.uint8), np.ones((2 * r + 1, 2 * r + 1), np.uint8))
+        hair = inner.astype(bool) if inner.sum() >= 20 else seg.hair
+        if hair.sum() >= 20:
+            out["hair"] = _hex(hair_tone(np.median(lab[hair], axis=0)))
+    return out

@@ -1,0 +1,61 @@
+"""The cartoon's own hair and skin colours, sampled from real photos, and how themes use them."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from gen_fixtures import rgb
+from pictoon.generator import hair
+from pictoon.generator.colours import photo_colours
+from pictoon.generator.landmarks import default_detector
+from pictoon.generator.style import resolve_style
+from pictoon.protocol.look import THEMES, resolve
+
+
+def _lab(colour: str) -> np.ndarray:
+    c = np.array([[[int(colour[i:i + 2], 16) for i in (1, 3, 5)]]], np.float32) / 255
+    return cv2.cvtColor(c, cv2.COLOR_RGB2LAB)[0, 0]
+
+
+@pytest.fixture(scope="module")
+def colours():
+    model, detector = resolve_style(None).hair_model, default_detector()
+
+    def of(photo: np.ndarray) -> dict[str, str]:
+        lm = detector.find(photo).points
+        return photo_colours(photo, hair.segment(photo, lm, model), lm)
+    return of
+
+
+def test_grey_hair_comes_out_grey_and_dark_hair_dark(colours):
+    grey, dark = colours(rgb("A000361")), colours(rgb("A000367"))  # silver hair; near-black
+    g, d = _lab(grey["hair"]), _lab(dark["hair"])
+    assert g[0] > 65 and np.hypot(g[1], g[2]) < 12, grey
+    assert d[0] < 45, dark
+    for c in (grey, dark):  # skin: a light, warm flat colour, lighter than the hair here
+        s = _lab(c["skin"])
+        assert s[0] > 75 and s[2] > 5 and s[0] > _lab(c["hair"])[0]
+
+
+def test_a_greyscale_photo_gives_no_colours(colours):
+    grey = np.repeat(cv2.cvtColor(rgb("A000367"), cv2.COLOR_RGB2GRAY)[..., None], 3, axis=2)
+    assert colours(grey) == {}
+
+
+def test_the_colour_theme_paints_the_cartoons_own_colours(sample):
+    sample.meta["colours"] = {"hair": "#c0c0c0", "skin": "not a colour", "ink": "#000000"}
+    drawing = resolve(sample, "ink")
+    assert drawing.colours == {"hair": "#c0c0c0"}  # only well-formed fill colours count
+    colour, sepia = THEMES["colour"], THEMES["sepia"]
+    assert drawing.colour(colour, "hair") == "#c0c0c0"
+    assert drawing.colour(colour, "skin") == colour.fills["skin"]
+    assert drawing.colour(sepia, "hair") == sepia.fills["hair"]  # a fixed palette
+    assert drawing.colour(THEMES["paper"], "hair") is None
+    # both drawing paths show it: OpenGL at the crown, SVG in the hair's path
+    from pictoon.protocol.svg import to_svg
+    from pictoon.render import render_image
+    image = render_image(sample, None, "ink", "colour")
+    np.testing.assert_allclose(image[70, 256], [192, 192, 192], atol=3)
+    assert 'data-fill="hair" fill="#c0c0c0"' in to_svg(sample, theme="colour")
