@@ -20,8 +20,9 @@ from pictoon.protocol.mouth import RIGHT_CORNER, LEFT_CORNER
 
 from .lipspace import inner_gap
 
-# (opening in neutral mouth widths, width relative to neutral, dominance of opening, of width)
-REST = (0.0, 1.0, 2.0, 1.0)
+# (opening in neutral mouth widths, width relative to neutral, dominance of opening, of width,
+#  reach: how far the influence spreads, times `tau`)
+REST = (0.0, 1.0, 2.0, 1.0, 1.0)
 VOWELS = {
     "a": (0.30, 1.03), "A": (0.30, 1.00), "&": (0.27, 1.06), "V": (0.24, 1.00),
     "e": (0.17, 1.07), "E": (0.21, 1.06), "i": (0.09, 1.10), "I": (0.11, 1.08),
@@ -31,13 +32,13 @@ VOWELS = {
     "6": (0.22, 1.00), "8": (0.13, 0.90), "7": (0.15, 1.00),
 }
 ROUNDED = set("oOu0UyYW298")
-CONSONANTS = {  # class: (opening, width, dominance of opening, of width)
-    "bilabial": (0.00, 0.98, 9.0, 1.0),
-    "labiodental": (0.03, 0.98, 5.0, 1.0),
-    "labial_glide": (0.05, 0.82, 2.0, 5.0),
-    "postalveolar": (0.07, 0.90, 1.5, 3.0),
-    "sibilant": (0.05, 1.05, 1.5, 1.5),
-    "other": (0.09, 1.00, 0.3, 0.3),
+CONSONANTS = {  # class: (opening, width, dominance of opening, of width, reach)
+    "bilabial": (0.00, 0.98, 9.0, 1.0, 0.5),  # the lips must meet, quickly and briefly
+    "labiodental": (0.03, 0.98, 5.0, 1.0, 0.5),
+    "labial_glide": (0.05, 0.82, 2.0, 5.0, 1.0),
+    "postalveolar": (0.07, 0.90, 1.5, 3.0, 1.0),
+    "sibilant": (0.05, 1.05, 1.5, 1.5, 1.0),
+    "other": (0.09, 1.00, 0.3, 0.3, 1.0),
 }
 
 
@@ -50,7 +51,7 @@ def classify(mnemonic: str) -> list[tuple[float, float, float, float]]:
         out = []
         for c in letters[:3]:
             o, w = VOWELS[c]
-            out.append((o, w, 1.0, 3.0 if c in ROUNDED else 1.0))
+            out.append((o, w, 1.0, 3.0 if c in ROUNDED else 1.0, 1.0))
         return out
     m = mnemonic
     if m[0] in "pbmP" or m.startswith("B"):
@@ -90,11 +91,11 @@ class Articulator:
             segs += [(a, b, *s) for a, b, s in zip(edges[:-1], edges[1:], steps)]
         if not segs:
             segs = [(0.0, end, *REST)]
-        seg = np.array(segs)  # columns: start, end, opening, width, dom_open, dom_width
+        seg = np.array(segs)  # start, end, opening, width, dom_open, dom_width, reach
         t = np.asarray(times)[:, None]
         mid, half = (seg[:, 0] + seg[:, 1]) / 2, (seg[:, 1] - seg[:, 0]) / 2
         outside = np.maximum(np.abs(t - mid) - half, 0.0)
-        d = np.exp(-outside / self.tau)
+        d = np.exp(-outside / (self.tau * seg[:, 6]))
         opening = (d * seg[:, 4]) @ seg[:, 2] / ((d * seg[:, 4]).sum(axis=1))
         width = (d * seg[:, 5]) @ seg[:, 3] / ((d * seg[:, 5]).sum(axis=1))
         return np.stack((opening * self.effort, 1.0 + (width - 1.0) * self.spread), axis=1)

@@ -19,7 +19,8 @@ import numpy as np
 from pictoon.protocol.errors import PictoonError
 
 from .articulation import ShapeBank
-from .corpus import DEFAULT_LANGUAGES, Clip, make_clip, sentences
+from . import espeak
+from .corpus import DEFAULT_LANGUAGES, Clip, draw_request, make_clip, sentences
 from .features import FeatureConfig
 from .lipspace import load_tracks
 from .model import DEFAULT_FILE, LipModel, Smoothing
@@ -46,18 +47,29 @@ class CorpusRecipe:
 
 def build_corpus(recipe: CorpusRecipe, bank: ShapeBank, cfg: FeatureConfig,
                  progress=None) -> list[Clip]:
+    """The recipe's clips: every sentence of every language, `renditions` times, each with
+    its own seeded draw of voice and acoustics."""
+    texts = check_languages(recipe.languages)
+    jobs = [(lang, text) for lang in recipe.languages
+            for text in texts[lang][recipe.sentences] for _ in range(recipe.renditions)]
+    rngs = [np.random.default_rng(s) for s in
+            np.random.default_rng(recipe.seed).integers(0, 2 ** 32, size=len(jobs))]
+    requests = [draw_request(text, lang, rng) for (lang, text), rng in zip(jobs, rngs)]
+    spoken = espeak.speak_fresh(requests)
+    work = zip(spoken, requests, jobs, rngs)
+    if progress:
+        work = progress(work, "corpus", len(jobs))
+    return [make_clip(utt, req, lang, bank, cfg, rng) for utt, req, (lang, _), rng in work]
+
+
+def check_languages(languages) -> dict[str, list[str]]:
+    """The sentences, once every requested language is known to have some."""
     texts = sentences()
-    missing = [lang for lang in recipe.languages if lang not in texts]
+    missing = [lang for lang in languages if lang not in texts]
     if missing:
         raise PictoonError(f"no training sentences for languages {missing} "
                            f"(have: {', '.join(sorted(texts))})")
-    jobs = [(lang, text, r) for lang in recipe.languages
-            for text in texts[lang][recipe.sentences] for r in range(recipe.renditions)]
-    rng = np.random.default_rng(recipe.seed)
-    seeds = rng.integers(0, 2 ** 32, size=len(jobs))
-    work = list(zip(jobs, seeds))
-    return [make_clip(text, lang, bank, cfg, np.random.default_rng(s))
-            for (lang, text, _), s in (progress(work, "corpus") if progress else work)]
+    return texts
 
 
 def train_default(tracks: Path = TRACKS, recipe: CorpusRecipe | None = None,
@@ -67,6 +79,7 @@ def train_default(tracks: Path = TRACKS, recipe: CorpusRecipe | None = None,
     """The whole recipe: real-track lip mixture, espeak corpus, audio Gaussians."""
     recipe = recipe or CorpusRecipe()
     cfg = cfg or FeatureConfig()
+    check_languages(recipe.languages)
     if not Path(tracks).is_file():
         raise PictoonError(f"{tracks}: mouth tracks not found (the shared data set)")
     real = np.vstack(load_tracks(tracks))
@@ -85,12 +98,12 @@ def train_default(tracks: Path = TRACKS, recipe: CorpusRecipe | None = None,
     return fit_audio(model, [Pair(c.features, c.lips) for c in clips])
 
 
-def tqdm_progress(items, desc: str):
+def tqdm_progress(items, desc: str, total: int | None = None):
     """tqdm over `items`, or a bar counting down mixture orders when `items` is None."""
     from tqdm import tqdm
 
     if items is not None:
-        return tqdm(items, desc=desc, unit="clip", file=sys.stderr)
+        return tqdm(items, desc=desc, unit="clip", total=total, file=sys.stderr)
     bar = tqdm(desc=desc, unit="order", file=sys.stderr)
 
     def update_to(k: int) -> None:

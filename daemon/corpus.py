@@ -90,11 +90,16 @@ def slow_modulation(n: int, rng: np.random.Generator, depth: float = 0.25,
     return np.exp(depth * z / max(float(z.std()), 1e-9))
 
 
-def make_clip(text: str, language: str, bank: ShapeBank, cfg: FeatureConfig,
-              rng: np.random.Generator) -> Clip:
-    voice = language + str(rng.choice(VARIANTS))
-    utt = espeak.speak(text, voice, rate=int(rng.uniform(120, 280)),
-                       pitch=int(rng.uniform(15, 85)), range_=int(rng.uniform(20, 90)))
+def draw_request(text: str, language: str, rng: np.random.Generator) -> espeak.Request:
+    """A random espeak-ng rendition of `text`: voice variant, words per minute, pitch, range."""
+    return espeak.Request(text, language + str(rng.choice(VARIANTS)), rate=int(rng.uniform(120, 280)),
+                          pitch=int(rng.uniform(15, 85)), range_=int(rng.uniform(20, 90)))
+
+
+def make_clip(utt: espeak.Utterance, request: espeak.Request, language: str, bank: ShapeBank,
+              cfg: FeatureConfig, rng: np.random.Generator) -> Clip:
+    """A spoken rendition → one training clip: a random microphone and room, silence around
+    it, articulated lips for every feature frame."""
     # declaring another sample rate scales every formant and duration: a different vocal tract
     rate = int(round(utt.rate * rng.uniform(0.86, 1.16)))
     pad = [int(rng.uniform(0.2, 0.8) * rate), int(rng.uniform(0.2, 0.8) * rate)]
@@ -112,4 +117,4 @@ def make_clip(text: str, language: str, bank: ShapeBank, cfg: FeatureConfig,
                       spread=rng.uniform(0.6, 1.4))
     targets = art.track(phonemes, x.size / rate, frame_times(len(feats), cfg))
     targets[:, 0] *= slow_modulation(len(targets), rng)
-    return Clip(x, rate, feats, bank.shapes(targets), language, voice)
+    return Clip(x, rate, feats, bank.shapes(targets), language, request.voice)

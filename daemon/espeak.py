@@ -2,15 +2,19 @@
 
 `speak(text, voice, rate, pitch, range_)` returns the waveform and each phoneme's mnemonic with
 its start sample, as espeak's synthesis callback reports them (phoneme events). The library is
-a process-wide singleton, so calls are serialised; a training pool runs one per process.
+a process-wide singleton whose state carries from one utterance to the next (the same request
+twice gives slightly different samples), so `speak_fresh` speaks each request in a new process
+that has never spoken: the same requests always give the same corpus.
 """
 
 from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import multiprocessing
 import threading
 from dataclasses import dataclass
+from typing import Iterable, Iterator
 
 import numpy as np
 
@@ -106,3 +110,26 @@ def speak(text: str, voice: str = "en", rate: int = 175, pitch: int = 50,
     if _engine is None:
         _engine = _Engine()
     return _engine.speak(text, voice, rate, pitch, range_)
+
+
+@dataclass(frozen=True)
+class Request:
+    text: str
+    voice: str = "en"
+    rate: int = 175
+    pitch: int = 50
+    range_: int = 50
+
+
+def _speak_request(r: Request) -> Utterance:
+    return speak(r.text, r.voice, r.rate, r.pitch, r.range_)
+
+
+def speak_fresh(requests: Iterable[Request], processes: int = 2) -> Iterator[Utterance]:
+    """Utterances for `requests`, in order, each from a fresh espeak-ng: one process per
+    request, `processes` at a time, forked from multiprocessing's fork server (a clean,
+    single-threaded process, so no lock held by one of our threads can hang a child)."""
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload([__name__])
+    with ctx.Pool(processes, maxtasksperchild=1) as pool:
+        yield from pool.imap(_speak_request, list(requests))

@@ -49,7 +49,7 @@ class Mixture:
 
 
 def em(x: np.ndarray, mix: Mixture, reg: float, iterations: int = 100,
-       tol: float = 1e-6) -> Mixture:
+       tol: float = 1e-5) -> Mixture:
     """Refine `mix` on `x` by expectation-maximisation until the mean log-likelihood settles."""
     n, d = x.shape
     last = -np.inf

@@ -63,9 +63,9 @@ def opening_correlations(model, tracks) -> tuple[list[float], list[float]]:
         tracked = inner_gap(canonical_track(tr.faces))
         sync = LipSync(model, rate=tr.rate)
         frames = sync.push(tr.audio) + sync.flush()
-        n = min(len(frames), len(tracked))
-        opening = np.array([f.scalars["open"] for f in frames[:n]])
         hop = round(tr.rate / tr.fps)
+        n = min(len(frames), len(tracked), len(tr.audio) // hop)
+        opening = np.array([f.scalars["open"] for f in frames[:n]])
         level = np.log(np.sqrt(np.mean(
             tr.audio[:n * hop].reshape(n, hop).astype(np.float64) ** 2, axis=1)) + 1e-5)
         ours.append(float(np.corrcoef(opening, tracked[:n])[0, 1]))

@@ -1,0 +1,205 @@
+"""Lip-sync benchmark: real speech (GRID), held-out languages, silence, speed.
+
+Run: .venv/bin/python bench/bench_lipsync.py [--model M] [--quick]
+
+* GRID: Pearson r between our `open` and the mouth opening tracked (dlib) in the video, for the
+  four shared clips, against a volume-driven mouth (log RMS per 40 ms frame) on the same frames.
+  The default model never trained on GRID. Also leave-one-out adaptation (`train-lips --video`
+  on three clips, tested on the fourth).
+* Languages: lip error (RMS distance of the 20 canonical points, neutral mouth widths) on espeak
+  speech in languages the model never trained on, over the error in languages it trained on.
+* Silence: share of frames with open < 0.05 for digital silence and −40 dBFS noises.
+* Speed, one core: offline real-time factor; per-frame streaming step (40 ms blocks) median/p99.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core, as the target says
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from dataclasses import replace  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+GRID = ROOT.parent / "shared" / "data" / "grid"
+
+
+def opening(model, audio, rate) -> np.ndarray:
+    from pictoon.daemon.stream import LipSync
+    sync = LipSync(model, rate=rate)
+    return np.array([f.scalars["open"] for f in sync.push(audio) + sync.flush()])
+
+
+def log_rms(audio, rate, n) -> np.ndarray:
+    hop = round(rate * 0.04)
+    frames = audio[:n * hop].reshape(n, hop).astype(np.float64)
+    return np.log(np.sqrt((frames ** 2).mean(axis=1)) + 1e-5)
+
+
+def grid(model) -> dict:
+    from pictoon.commands.train_lips import read_video, video_pairs
+    from pictoon.daemon.lipspace import canonical_track, inner_gap
+    from pictoon.daemon.train import fit_audio
+    from pictoon.generator.landmarks import LandmarkDetector
+
+    detector = LandmarkDetector()
+    tracks = {p.stem: read_video(p, detector) for p in sorted(GRID.glob("*.mpg"))}
+    rows = {}
+    for name, tr in tracks.items():
+        tracked = inner_gap(canonical_track(tr.faces))
+        n = min(len(tracked), len(tr.audio) // round(tr.rate * 0.04))
+        others = [t for k, t in tracks.items() if k != name]
+        adapted = fit_audio(model, video_pairs(others, model.features), relevance=16.0)
+        r = lambda x: float(np.corrcoef(x[:n], tracked[:n])[0, 1])  # noqa: E731
+        rows[name] = {"ours": r(opening(model, tr.audio, tr.rate)),
+                      "log_rms": r(log_rms(tr.audio, tr.rate, n)),
+                      "adapted_loo": r(opening(adapted, tr.audio, tr.rate)),
+                      "faces": int(tr.found.sum()), "frames": len(tr.faces)}
+    return rows
+
+
+def languages(model, renditions: int) -> dict:
+    from pictoon.daemon.articulation import ShapeBank
+    from pictoon.daemon.build_default import TRACKS, CorpusRecipe, build_corpus
+    from pictoon.daemon.corpus import HELD_OUT_LANGUAGES
+    from pictoon.daemon.lipspace import load_tracks
+    from pictoon.daemon.stream import LipSync
+
+    trained = tuple(model.meta["corpus"]["languages"])
+    held = tuple(lang for lang in HELD_OUT_LANGUAGES if lang not in trained)
+    bank = ShapeBank(np.vstack(load_tracks(TRACKS)))
+    recipe = CorpusRecipe(languages=trained[:4] + held, renditions=renditions, seed=12345)
+    errors: dict[str, list[float]] = {}
+    for clip in build_corpus(recipe, bank, model.features):
+        sync = LipSync(model, rate=clip.rate)
+        points = np.array([f.points for f in sync.push(clip.audio)])
+        n = min(len(points), len(clip.lips))
+        err = float(np.sqrt(((points[:n] - clip.lips[:n]) ** 2).sum(axis=-1).mean()))
+        errors.setdefault(clip.language, []).append(err)
+    mean = {k: float(np.mean(v)) for k, v in errors.items()}
+    seen = float(np.mean([mean[k] for k in trained[:4]]))
+    unseen = float(np.mean([mean[k] for k in held]))
+    return {"per_language": mean, "trained": seen, "held_out": unseen, "ratio": unseen / seen,
+            "held_out_languages": held, "trained_languages": trained[:4]}
+
+
+def silence(model) -> dict:
+    from pictoon.daemon.corpus import noise
+    from pictoon.daemon.stream import LipSync
+
+    rate, seconds = 48000, 20
+    rng = np.random.default_rng(0)
+    t = np.arange(rate * seconds) / rate
+    cases = {"digital silence": np.zeros(rate * seconds),
+             "white noise -40 dBFS": noise(rate * seconds, np.random.default_rng(1)) * 0.01,
+             "-40 dBFS noise, coloured": noise(rate * seconds, rng) * 0.01,
+             "50 Hz hum -40 dBFS": 0.01 * np.sqrt(2) * np.sin(2 * np.pi * 50 * t),
+             "DC offset 0.3": np.full(rate * seconds, 0.3)}
+    out = {}
+    for name, x in cases.items():
+        sync = LipSync(model, rate=rate)
+        block = rate // 25
+        frames = []
+        for i in range(0, len(x), block):
+            frames += sync.push(x[i:i + block].astype(np.float32))
+        out[name] = float(np.mean([f.scalars["open"] < 0.05 for f in frames]))
+    return out
+
+
+def speed(model) -> dict:
+    from pictoon.daemon.stream import LipSync
+    from pictoon.daemon.features import FeatureStream
+
+    rng = np.random.default_rng(0)
+    seconds = 120
+    out = {}
+    for rate in (48000, 16000):
+        x = (rng.standard_normal(rate * seconds) * 0.05).astype(np.float32)
+        x *= (np.sin(np.arange(x.size) / rate * 2 * np.pi * 2) > 0)  # talk-pause pattern
+        best = np.inf
+        for _ in range(3):
+            t0 = time.perf_counter()
+            sync = LipSync(model, rate=rate)
+            sync.push(x)
+            sync.flush()
+            best = min(best, time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        log_rms(x, rate, len(x) // round(rate * 0.04))
+        base = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        FeatureStream(model.features, rate).push(x)
+        feat = time.perf_counter() - t0
+        out[f"offline_x_realtime_{rate // 1000}k"] = seconds / best
+        out[f"log_rms_x_realtime_{rate // 1000}k"] = seconds / base
+        out[f"features_share_{rate // 1000}k"] = feat / best
+    rate = 48000
+    x = (rng.standard_normal(rate * 60) * 0.05).astype(np.float32)
+    sync = LipSync(model, rate=rate)
+    block = rate // 25
+    steps = []
+    for i in range(0, len(x), block):
+        t0 = time.perf_counter()
+        sync.push(x[i:i + block])
+        steps.append(time.perf_counter() - t0)
+    steps = np.array(steps[25:]) * 1e3
+    out["step_median_ms"] = float(np.median(steps))
+    out["step_p99_ms"] = float(np.percentile(steps, 99))
+    return out
+
+
+def main() -> int:
+    from pictoon.daemon.model import LipModel
+
+    p = argparse.ArgumentParser(description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--model", type=Path, default=None)
+    p.add_argument("--quick", action="store_true", help="fewer renditions for the languages")
+    args = p.parse_args()
+    model = LipModel.load(args.model)
+    print(f"model {model.model_id}: {model.n_classes} basic lip shapes "
+          f"({model.meta.get('lip_shapes', {}).get('order_selection', '?')}), trained on "
+          f"{', '.join(model.meta['corpus']['languages'])}")
+
+    print("\n== GRID real speech: r(open, tracked mouth opening), zero lag")
+    rows = grid(model)
+    for name, row in rows.items():
+        print(f"  {name}: ours {row['ours']:.3f}   log-RMS {row['log_rms']:.3f}   "
+              f"adapted (leave-one-out) {row['adapted_loo']:.3f}   faces {row['faces']}/"
+              f"{row['frames']}")
+    mean = {k: float(np.mean([r[k] for r in rows.values()])) for k in
+            ("ours", "log_rms", "adapted_loo")}
+    print(f"  mean: ours {mean['ours']:.3f}   log-RMS {mean['log_rms']:.3f}   adapted "
+          f"{mean['adapted_loo']:.3f}   ratio ours/log-RMS {mean['ours'] / mean['log_rms']:.2f}"
+          f"   target r >= 0.65: {'met' if mean['ours'] >= 0.65 else 'NOT met'}")
+
+    print("\n== Languages never trained on (espeak): lip error, neutral mouth widths")
+    lang = languages(model, 1 if args.quick else 3)
+    print("  " + "  ".join(f"{k} {v:.4f}" for k, v in lang["per_language"].items()))
+    print(f"  trained {lang['trained_languages']}: {lang['trained']:.4f}   held out "
+          f"{lang['held_out_languages']}: {lang['held_out']:.4f}   ratio {lang['ratio']:.3f}"
+          f"   target <= 1.25: {'met' if lang['ratio'] <= 1.25 else 'NOT met'}")
+
+    print("\n== Silence and noise: share of frames with open < 0.05 (target >= 0.95)")
+    for name, share in silence(model).items():
+        print(f"  {name}: {share:.3f}")
+
+    print("\n== Speed (one core)")
+    sp = speed(model)
+    for rate in ("48k", "16k"):
+        print(f"  offline {rate}: {sp[f'offline_x_realtime_{rate}']:.0f}x real time "
+              f"(features {sp[f'features_share_{rate}']:.0%} of it; log-RMS baseline "
+              f"{sp[f'log_rms_x_realtime_{rate}']:.0f}x)   target >= 500x")
+    print(f"  streaming step (40 ms block at 48 kHz): median {sp['step_median_ms']:.3f} ms, "
+          f"p99 {sp['step_p99_ms']:.3f} ms   targets <= 0.5 / 2 ms")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
