@@ -32,6 +32,8 @@ WIDTH = 0.045  # hair stroke width, inter-ocular distances
 SPUR = 0.15  # outline spikes with an edge shorter than this (iods) are spurs
 TOLERANCE = 0.045  # Douglas-Peucker tolerance (iods)
 CORNER = np.deg2rad(55)  # turns sharper than this split the outline into strokes
+MIN_EXTRA = 1.0  # a line's further pieces shorter than this (iods) are dropped: notches,
+                 # curls and earrings along the hairline, which would end in small loops
 
 
 # -- frames ----------------------------------------------------------------------------------
@@ -461,12 +463,15 @@ def _smooth_flags(flags: np.ndarray, k: int) -> np.ndarray:
 
 def _strokes(c: np.ndarray, flags: np.ndarray, name: str, frame: FaceFrame, width: float
              ) -> list[Line]:
-    """Lines along the flagged runs of a closed outline, simplified and split at corners."""
+    """Lines along the flagged runs of a closed outline, simplified and split at corners:
+    the longest, and any other as long as `MIN_EXTRA`."""
     out = []
     runs = sorted(_runs(_smooth_flags(flags, max(2, int(0.08 * frame.iod)))),
                   key=lambda r: r[0] - r[1])
     for a, b in runs:
         if b - a < 0.5 * frame.iod:
+            continue
+        if out and b - a < MIN_EXTRA * frame.iod:
             continue
         pts = simplify(c[np.arange(a, b) % len(c)], frame.iod)
         if len(pts) >= 2:

@@ -28,7 +28,8 @@ from pictoon.protocol.cartoon import Cartoon, Part
 
 from . import hair as hair_mod
 from .matching import claim, decide, match_line
-from .template import TEMPLATE, LinePrior, default_priors, interocular, spec, warp_parts
+from .template import (TEMPLATE, LinePrior, default_priors, interocular, iris_radius, spec,
+                       warp_parts)
 
 HERE = Path(__file__).resolve().parent
 TRAINING = HERE / "training" / "default"
@@ -210,7 +211,7 @@ def _tidy_eye(eye: Part, iod: float) -> None:
     cp[:, 1] = np.minimum(cp[:, 1], _curve_y(upper.points, cp[:, 0]) - 0.035 * iod)
     centre = iris.points.mean(axis=0)
     gap = float(_curve_y(lower.points, centre[:1])[0] - _curve_y(upper.points, centre[:1])[0])
-    r = float(np.clip(0.42 * gap, 0.035 * iod, 0.09 * iod))
+    r = iris_radius(gap, iod)
     centre[1] = 0.5 * (_curve_y(lower.points, centre[:1])[0] + _curve_y(upper.points, centre[:1])[0])
     ang = np.linspace(0, 2 * np.pi, len(iris.points), endpoint=False)
     iris.points = centre + r * np.stack([np.cos(ang), np.sin(ang)], axis=1)

@@ -12,7 +12,7 @@ points), so matching a whole template takes a few tens of milliseconds.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from typing import Mapping, Sequence
 
@@ -194,14 +194,25 @@ def match_lines(img: np.ndarray, priors: TemplatePriors, rng: np.random.Generato
                 ) -> dict[str, LineFit]:
     """Every line's fit, main lines before details. Each line drawn claims its ink, and a
     detail does not score on claimed ink: a double eyelid cannot take its lid's, nor a fold
-    the lips'. (Main lines, tightly held by their priors, see the whole sketch.)"""
+    the lips'. (Main lines, tightly held by their priors, see the whole sketch.) An ear
+    matched flat (bulging less than half as far as its mean shape) lies on the jaw's or the
+    hair's edge, not on an ear, and is switched off: it would be a stray line beside the face."""
     claimed = np.zeros_like(img)
     fits: dict[str, LineFit] = {}
     for lp in sorted(priors.lines, key=lambda lp: (lp.detail, -lp.p_on)):
         fits[lp.key] = f = match_line(img, lp, rng, claimed if lp.detail else None)
+        if f.on and lp.name.startswith("ear") and bulge(f.points) < 0.5 * bulge(lp.mean):
+            fits[lp.key] = f = replace(f, on=False, log_odds=min(f.log_odds, 0.0))
         if f.on:
             claimed = np.maximum(claimed, claim(lp, f.points, img.shape))
     return fits
+
+
+def bulge(points: np.ndarray) -> float:
+    """How far a line's control points stand off the chord between its ends."""
+    d = points[-1] - points[0]
+    n = np.array([-d[1], d[0]]) / max(float(np.hypot(*d)), 1e-9)
+    return float(np.abs((points - points[0]) @ n).max())
 
 
 def claim(lp: LinePrior, points: np.ndarray, shape: tuple[int, int]) -> np.ndarray:

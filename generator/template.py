@@ -90,6 +90,17 @@ class LineSpec:
         return f"{self.part}.{self.name}"
 
 
+IRIS_WIDTH = 0.06
+"""The iris's stroke width (inter-ocular distances): about its diameter, so it reads as a
+dark iris filling the eye's opening, not as a small loop."""
+
+
+def iris_radius(gap: float, iod: float) -> float:
+    """Radius of the iris's centre line for an eye opening `gap` high: the stroke's outer
+    edge reaches the lids."""
+    return float(np.clip(0.5 * gap - 0.5 * IRIS_WIDTH * iod, 0.015 * iod, 0.05 * iod))
+
+
 def _eye(side: int) -> list[LineSpec]:
     """Eye lines, outer corner first (36 on the image-left eye, 45 on the image-right)."""
     part = "eye_left" if side < 0 else "eye_right"
@@ -112,16 +123,16 @@ def _eye(side: int) -> list[LineSpec]:
         lm = f.lm
         centre = lm[[up1, up2, lo1, lo2]].mean(axis=0)
         gap = 0.5 * (np.hypot(*(lm[lo2] - lm[up1])) + np.hypot(*(lm[lo1] - lm[up2])))
-        r = float(np.clip(0.55 * gap, 0.06 * f.iod, 0.13 * f.iod))
+        r = iris_radius(gap, f.iod)
         ang = np.linspace(0, 2 * np.pi, 8, endpoint=False)
         return centre + r * (np.cos(ang)[:, None] * f.ex + np.sin(ang)[:, None] * f.ey)
 
     return [
         LineSpec(part, "upper_lid", upper, 0.034, (0.2, 0.35), spread=0.015),
-        LineSpec(part, "lower_lid", lower, 0.02, (0.35, 0.35), spread=0.02),
+        LineSpec(part, "lower_lid", lower, 0.027, (0.35, 0.35), spread=0.02),
         LineSpec(part, "crease", crease, 0.018, (0.4, 0.4), on=False, spread=0.035,
                  detail=True),
-        LineSpec(part, "iris", iris, 0.024, closed=True, spread=0.02),
+        LineSpec(part, "iris", iris, IRIS_WIDTH, closed=True, spread=0.02),
     ]
 
 

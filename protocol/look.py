@@ -210,6 +210,8 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
             jaw = _chain(_longest_line(paths))
             out.append((part.name, "skin", _close_over(jaw, hair[0]) if hair is not None
                         else _dome(jaw)))
+            out += [(part.name, "skin", p) for ln, p, c in paths  # an ear: closed by its chord
+                    if ln.name.startswith("ear") and not c]
         elif paths and part.fill == "hair":
             if hair is not None and hair[1] is not None:
                 out.append((part.name, "hair", hair[1]))

@@ -83,12 +83,16 @@ def test_pen_is_thinner_and_pencil_leaves_lip_lines_steady(sample):
 
 def test_fills_ignore_detail_lines_and_half_drawn_lips(sample):
     from pictoon.protocol.cartoon import Line
-    before = {kind: poly for _, kind, poly in resolve(sample, "ink").fills}
+    before = {kind: poly for _, kind, poly in resolve(sample, "ink").fills[::-1]}
     jaw = sample.parts["face"].line("contour").points
     sample.parts["face"].lines.append(Line("ear", jaw[[14, 15, 16]] + [12, 0], width=2.0))
     sample.parts["mouth"].line("upper_lip").on = False
-    after = {kind: poly for _, kind, poly in resolve(sample, "ink").fills}
+    fills = resolve(sample, "ink").fills
+    after = {kind: poly for _, kind, poly in fills[::-1]}  # the first of each kind
     np.testing.assert_allclose(after["skin"], before["skin"])  # the ear is a detail
+    ear = catmull_rom(jaw[[14, 15, 16]] + [12, 0])  # ... with skin of its own
+    assert [kind for _, kind, _ in fills].count("skin") == 2
+    np.testing.assert_allclose(fills[1][2].mean(0), ear.mean(0), atol=1.0)
     assert "lips" not in after  # no colour where the lip outline is not drawn
     assert "mouth" in after and "hair" in after
 
