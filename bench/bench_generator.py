@@ -161,15 +161,17 @@ def evaluate(cartoonizer, names: list[str | Path]):
 
 
 def contact_sheet(results, path: Path, columns: int = 3, height: int = 180) -> None:
-    """photo | expected sketch | cartoon for every result, in `columns` columns."""
+    """photo | expected sketch | cartoon (paper, colour) for every result, in `columns`
+    columns."""
     from PIL import Image
     from pictoon.generator.report import contact_row
     from pictoon.protocol.atomic import atomic_path
     from pictoon.render.gl import render_image
     rows = []
     for name, photo, r in results:
-        cartoon = render_image(r.cartoon, None, "ink", "paper")
-        rows.append(contact_row(photo, r.t_prime, cartoon, height))
+        paper, colour = (render_image(r.cartoon, None, "ink", t) for t in ("paper", "colour"))
+        gap = np.full((paper.shape[0], max(2, paper.shape[1] // 50), 3), 255, np.uint8)
+        rows.append(contact_row(photo, r.t_prime, np.hstack([paper, gap, colour]), height))
     width = max(row.shape[1] for row in rows)
     rows = [np.pad(row, ((4, 4), (0, width - row.shape[1] + 12), (0, 0)), constant_values=255)
             for row in rows]
@@ -178,7 +180,10 @@ def contact_sheet(results, path: Path, columns: int = 3, height: int = 180) -> N
     per = len(rows) // columns
     sheet = np.hstack([np.vstack(rows[c * per:(c + 1) * per]) for c in range(columns)])
     with atomic_path(path) as tmp:
-        Image.fromarray(sheet).save(tmp, optimize=True, quality=88)
+        img = Image.fromarray(sheet)
+        if path.suffix.lower() == ".png":  # flat cartoon colours: a palette keeps it small
+            img = img.quantize(128, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+        img.save(tmp, optimize=True, quality=88)  # quality: JPEG only
 
 
 def steps_picture(results, path: Path) -> None:
