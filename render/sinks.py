@@ -87,7 +87,7 @@ class VideoSink(Sink):
         self._proc = subprocess.Popen(
             [ffmpeg(), "-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo",
              "-pix_fmt", "rgb24", "-s", f"{w}x{h}", "-r", f"{fps:g}", "-i", "-",
-             "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-preset", "veryfast",
+             "-vf", "crop=floor(iw/2)*2:floor(ih/2)*2", "-c:v", "libx264", "-preset", "veryfast",
              "-pix_fmt", "yuv420p", "-movflags", "+faststart", str(self._video)],
             stdin=subprocess.PIPE, stderr=subprocess.PIPE)
         self.count = 0
