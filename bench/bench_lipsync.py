@@ -58,11 +58,57 @@ def grid(model) -> dict:
         others = [t for k, t in tracks.items() if k != name]
         adapted = fit_audio(model, video_pairs(others, model.features), relevance=16.0)
         r = lambda x: float(np.corrcoef(x[:n], tracked[:n])[0, 1])  # noqa: E731
-        rows[name] = {"ours": r(opening(model, tr.audio, tr.rate)),
-                      "log_rms": r(log_rms(tr.audio, tr.rate, n)),
+        ours, level = opening(model, tr.audio, tr.rate), log_rms(tr.audio, tr.rate, n)
+        rows[name] = {"ours": r(ours), "log_rms": r(level),
                       "adapted_loo": r(opening(adapted, tr.audio, tr.rate)),
-                      "faces": int(tr.found.sum()), "frames": len(tr.faces)}
+                      "faces": int(tr.found.sum()), "frames": len(tr.faces),
+                      "tracked": tracked[:n], "open": ours[:n], "level": level}
     return rows
+
+
+def figures(model, rows: dict, folder: Path) -> None:
+    """The basic lip shapes, and our opening against the tracked one on the GRID clips."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from pictoon.daemon.lipspace import lip_measures
+    from pictoon.protocol.mouth import NEUTRAL_LIP, OUTER_LOWER, OUTER_UPPER
+
+    folder.mkdir(parents=True, exist_ok=True)
+    order = np.argsort(lip_measures(model.lip_means)["open"])
+    fig, axes = plt.subplots(1, len(order), figsize=(1.3 * len(order), 1.9), layout="constrained")
+    for ax, k in zip(np.atleast_1d(axes), order):
+        for lip, style in ((NEUTRAL_LIP, dict(color="0.8", lw=1)), (model.lip_means[k],
+                                                                     dict(color="C3", lw=1.6))):
+            for ring in (list(OUTER_UPPER) + list(OUTER_LOWER)[1:], [12, 13, 14, 15, 16, 17, 18, 19, 12]):
+                ax.plot(lip[ring, 0], lip[ring, 1], **style)
+        ax.set_title(f"π={model.priors[k]:.2f}", fontsize=8)
+        ax.set_xlim(-0.65, 0.65)
+        ax.set_ylim(0.55, -0.4)
+        ax.set_aspect("equal")
+        ax.axis("off")
+    fig.suptitle(f"{model.n_classes} basic lip shapes (MDL), most closed to most open; grey: "
+                 "neutral", fontsize=9)
+    fig.savefig(folder / "lipsync-shapes.png", dpi=110)
+    plt.close(fig)
+
+    fig, axes = plt.subplots(len(rows), 1, figsize=(9, 1.8 * len(rows)), sharex=True,
+                             layout="constrained")
+    for ax, (name, row) in zip(np.atleast_1d(axes), rows.items()):
+        t = np.arange(len(row["tracked"])) * 0.04
+        ax.plot(t, row["tracked"], color="0.2", label="tracked in the video")
+        ax.plot(t[:len(row["open"])], row["open"], color="C3", label="ours (causal)")
+        lr = row["level"]
+        ax.plot(t[:len(lr)], (lr - lr.min()) / np.ptp(lr) * row["tracked"].max(), color="C0",
+                alpha=0.5, lw=0.9, label="log RMS (scaled)")
+        ax.set_title(f"{name}: r ours {row['ours']:.2f}, log RMS {row['log_rms']:.2f}",
+                     fontsize=9)
+        ax.set_ylabel("opening")
+    np.atleast_1d(axes)[0].legend(fontsize=7, loc="upper right")
+    np.atleast_1d(axes)[-1].set_xlabel("time (s)")
+    fig.savefig(folder / "lipsync-grid.png", dpi=100)
+    plt.close(fig)
 
 
 def languages(model, renditions: int) -> dict:
@@ -161,6 +207,8 @@ def main() -> int:
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--model", type=Path, default=None)
     p.add_argument("--quick", action="store_true", help="fewer renditions for the languages")
+    p.add_argument("--figures", type=Path, default=None, metavar="DIR",
+                   help="also draw the basic lip shapes and the GRID comparison there")
     args = p.parse_args()
     model = LipModel.load(args.model)
     print(f"model {model.model_id}: {model.n_classes} basic lip shapes "
@@ -178,6 +226,8 @@ def main() -> int:
     print(f"  mean: ours {mean['ours']:.3f}   log-RMS {mean['log_rms']:.3f}   adapted "
           f"{mean['adapted_loo']:.3f}   ratio ours/log-RMS {mean['ours'] / mean['log_rms']:.2f}"
           f"   target r >= 0.65: {'met' if mean['ours'] >= 0.65 else 'NOT met'}")
+    if args.figures:
+        figures(model, rows, args.figures)
 
     print("\n== Languages never trained on (espeak): lip error, neutral mouth widths")
     lang = languages(model, 1 if args.quick else 3)

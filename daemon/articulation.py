@@ -16,9 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from pictoon.protocol.mouth import RIGHT_CORNER, LEFT_CORNER
-
-from .lipspace import inner_gap
+from .lipspace import lip_measures
 
 # (opening in neutral mouth widths, width relative to neutral, dominance of opening, of width,
 #  reach: how far the influence spreads, times `tau`)
@@ -114,8 +112,8 @@ class ShapeBank:
 
     @staticmethod
     def keys(lips: np.ndarray) -> np.ndarray:
-        width = np.linalg.norm(lips[:, RIGHT_CORNER] - lips[:, LEFT_CORNER], axis=1)
-        return np.stack((np.maximum(inner_gap(lips), 0.0), width), axis=1)
+        m = lip_measures(lips)
+        return np.stack((m["open"], m["width"]), axis=1)
 
     def shapes(self, targets: np.ndarray) -> np.ndarray:
         _, idx = self.tree.query(np.asarray(targets) / self.scale, k=self.k)

@@ -13,7 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from pictoon.protocol.errors import PictoonError
-from pictoon.protocol.mouth import INNER_LOWER, INNER_UPPER, MEAN_FACE, NEUTRAL_LIP, MouthFrame
+from pictoon.protocol.mouth import (INNER_LOWER, INNER_UPPER, LEFT_CORNER, MEAN_FACE, NEUTRAL_LIP,
+                                   RIGHT_CORNER, MouthFrame)
 
 STABLE = np.r_[27:31, 31:36, 36:48]  # nose bridge, nostrils, eye corners
 LIPS = slice(48, 68)
@@ -38,6 +39,15 @@ def inner_gap(lips: np.ndarray) -> np.ndarray:
     """Mean inner-lip gap per frame (N, 20, 2) → (N,), in the lips' units."""
     lips = np.asarray(lips)
     return (lips[:, list(INNER_LOWER), 1] - lips[:, list(INNER_UPPER), 1]).mean(axis=1)
+
+
+def lip_measures(lips: np.ndarray) -> dict[str, np.ndarray]:
+    """`protocol.mouth.lip_scalars` for many lips at once (N, 20, 2) → arrays of open, width,
+    round (the tests hold the two equal); the stream needs it per batch, not per frame."""
+    lips = np.asarray(lips)
+    width = np.linalg.norm(lips[:, RIGHT_CORNER] - lips[:, LEFT_CORNER], axis=1)
+    return {"open": np.maximum(inner_gap(lips), 0.0), "width": width,
+            "round": np.clip((1.0 - width) / 0.3, 0.0, 1.0)}
 
 
 def canonical_track(faces: np.ndarray, rest_fraction: float = 0.1) -> np.ndarray:

@@ -14,10 +14,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from pictoon.protocol.mouth import lip_scalars
 from pictoon.protocol.wire import FRAME_SECONDS, LipFrame
 
 from .features import FeatureBatch, FeatureStream, RunningNorm
+from .lipspace import lip_measures
 from .model import LipModel
 
 
@@ -73,10 +73,11 @@ class LipSync:
         voice = self.voice[:n_out]
         self.buf, self.voice = self.buf[n_out:], self.voice[n_out:]
         lips = self.model.lips(smooth)
+        m = lip_measures(lips)
         out = []
-        for lip, w, v in zip(lips, smooth, voice):
-            scalars = lip_scalars(lip)
-            scalars["voice"] = float(v)
+        for i, (lip, w) in enumerate(zip(lips, smooth)):
+            scalars = {"open": float(m["open"][i]), "width": float(m["width"][i]),
+                       "round": float(m["round"][i]), "voice": float(voice[i])}
             out.append(LipFrame(seq=self.seq, t=self.seq * FRAME_SECONDS, points=lip,
                                 scalars=scalars, weights=w, model_id=self.model_id))
             self.seq += 1
