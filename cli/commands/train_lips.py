@@ -104,33 +104,32 @@ def video_pairs(tracks: list[VideoTrack], cfg):
     """Training pairs from recordings: audio features per 40 ms frame, and the canonical lips
     of the video frame at each audio frame's time (frames without a face are dropped)."""
     from pictoon.daemon.corpus import frame_times
-    from pictoon.daemon.features import FeatureStream
+    from pictoon.daemon.features import FeatureBatch, FeatureStream
     from pictoon.daemon.lipspace import canonical_track
     from pictoon.daemon.train import Pair
 
     pairs = []
     for tr in tracks:
-        ok = tr.found
-        if ok.sum() < 10:
+        found = tr.found
+        if found.sum() < 10:
             continue
         lips = np.full((len(tr.faces), 20, 2), np.nan)
-        lips[ok] = canonical_track(tr.faces[ok])
+        lips[found] = canonical_track(tr.faces[found])
         feats = FeatureStream(cfg, tr.rate).push(tr.audio)
-        idx = np.round(frame_times(len(feats), cfg) * tr.fps - 0.5).astype(int)
-        idx = np.clip(idx, 0, len(lips) - 1)
-        keep = ok[idx]
-        from pictoon.daemon.features import FeatureBatch
-        batch = FeatureBatch(feats.raw[keep], feats.level[keep], feats.voice[keep])
-        pairs.append(Pair(batch, lips[idx[keep]]))
+        frame = np.clip(np.round(frame_times(len(feats), cfg) * tr.fps - 0.5).astype(int), 0,
+                        len(lips) - 1)
+        keep = found[frame]
+        pairs.append(Pair(FeatureBatch(feats.raw[keep], feats.level[keep], feats.voice[keep]),
+                          lips[frame[keep]]))
     return pairs
 
 
 def run(args) -> int:
-    from pictoon.daemon.build_default import CorpusRecipe, TRACKS, tqdm_progress, train_default
-    from pictoon.daemon.model import LipModel
+    from pictoon.daemon.build_default import TRACKS, CorpusRecipe, tqdm_progress, train_default
 
+    name = args.out.name.split(".")[0]
     if args.video:
-        model = _from_video(args)
+        model = _from_video(args, name)
     else:
         recipe = CorpusRecipe()
         if args.languages:
@@ -138,15 +137,18 @@ def run(args) -> int:
         if args.renditions:
             recipe.renditions = args.renditions
         model = train_default(args.tracks or TRACKS, recipe, args.classes,
-                              progress=tqdm_progress, name=args.out.name.split(".")[0])
+                              progress=tqdm_progress, name=name)
     model.save(args.out)
     print(f"{args.out}: {model.model_id}, {model.n_classes} basic lip shapes")
     return 0
 
 
-def _from_video(args):
+def _from_video(args, name: str):
+    """Adapt the base model to the videos (or, --from-scratch, learn a new one from them)."""
+    from dataclasses import replace
+
     from pictoon.daemon.model import LipModel
-    from pictoon.daemon.train import fit_audio, lip_model, lip_mixture
+    from pictoon.daemon.train import fit_audio, lip_mixture, lip_model
     from pictoon.generator.landmarks import LandmarkDetector
 
     for v in args.video:
@@ -154,20 +156,19 @@ def _from_video(args):
             raise PictoonError(f"{v}: no such file")
     base = LipModel.load(args.base)
     detector = LandmarkDetector()
-    tracks = [read_video(v, detector, progress=True) for v in args.video]
-    pairs = video_pairs(tracks, base.features)
+    pairs = video_pairs([read_video(v, detector, progress=True) for v in args.video],
+                        base.features)
     frames = sum(len(p.lips) for p in pairs)
     if frames < 25:
         raise PictoonError(f"only {frames} frames with a face found: need a talking face in view")
-    meta = dict(base.meta, name=args.out.name.split(".")[0],
-                adapted_from=base.model_id if not args.from_scratch else None,
-                videos=[v.name for v in args.video], video_frames=frames)
-    if args.from_scratch:
-        lips = np.vstack([p.lips for p in pairs])
-        mean, basis, mix, table = lip_mixture(lips, n_classes=args.classes, every=1,
-                                              k_max=min(30, frames // 40 + 2))
-        meta["lip_shapes"] = {"source": "video", "frames": frames, "n": mix.k,
-                              "mdl": [[k, round(s, 1)] for k, s in table]}
-        return fit_audio(lip_model(base.features, mean, basis, mix, meta, base.smoothing), pairs)
-    from dataclasses import replace
-    return fit_audio(replace(base, meta=meta), pairs, relevance=args.relevance)
+    meta = dict(base.meta, name=name, videos=[v.name for v in args.video], video_frames=frames,
+                adapted_from=None if args.from_scratch else base.model_id)
+    if not args.from_scratch:
+        return fit_audio(replace(base, meta=meta), pairs, relevance=args.relevance)
+    lips = np.vstack([p.lips for p in pairs])
+    mean, basis, mix, table = lip_mixture(lips, n_classes=args.classes, every=1,
+                                          k_max=min(30, frames // 40 + 2))
+    meta["lip_shapes"] = {"source": "video", "frames": frames, "n": mix.k,
+                          "order_selection": "fixed" if args.classes else "MDL",
+                          "mdl": [[k, round(s, 1)] for k, s in table]}
+    return fit_audio(lip_model(base.features, mean, basis, mix, meta, base.smoothing), pairs)
