@@ -22,7 +22,6 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-from scipy.special import logsumexp
 
 from pictoon.protocol.atomic import write_atomic
 from pictoon.protocol.errors import PictoonError
@@ -105,7 +104,8 @@ class LipModel:
     def log_posterior(self, feats: np.ndarray) -> np.ndarray:
         """log p(μ_i|α) (eq. 7), normalised in the log domain so nothing underflows."""
         ll = self.log_likelihood(np.asarray(feats, dtype=np.float64))
-        return ll - logsumexp(ll, axis=1, keepdims=True)
+        top = ll.max(axis=1, keepdims=True)  # log-sum-exp, inline: it runs on every block
+        return ll - (top + np.log(np.exp(ll - top).sum(axis=1, keepdims=True)))
 
     def lips(self, weights: np.ndarray) -> np.ndarray:
         """v = Σ_i μ_i w_i (eq. 8) for weights (N, K) → lips (N, 20, 2)."""
