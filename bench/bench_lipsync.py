@@ -179,9 +179,11 @@ def speed(model) -> dict:
         t0 = time.perf_counter()
         log_rms(x, rate, len(x) // round(rate * 0.04))
         base = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        FeatureStream(model.features, rate).push(x)
-        feat = time.perf_counter() - t0
+        feat = np.inf
+        for _ in range(3):
+            t0 = time.perf_counter()
+            FeatureStream(model.features, rate).push(x)
+            feat = min(feat, time.perf_counter() - t0)
         out[f"offline_x_realtime_{rate // 1000}k"] = seconds / best
         out[f"log_rms_x_realtime_{rate // 1000}k"] = seconds / base
         out[f"features_share_{rate // 1000}k"] = feat / best

@@ -134,9 +134,10 @@ class Resampler:
         return y
 
     def push(self, x: np.ndarray) -> np.ndarray:
+        """The next resampled samples (float64) for the next input chunk."""
         x = np.asarray(x, dtype=np.float64)
         if self.same or x.size == 0:
-            return x.astype(np.float32)
+            return x
         if self.filter_first:
             x = self._lowpass(x)
         # Output instant k sits at input position (pos + k*down)/up, counted from the sample
@@ -154,4 +155,4 @@ class Resampler:
         self.prev = float(ext[-1])
         if not self.filter_first:
             y = self._lowpass(y)
-        return y.astype(np.float32)
+        return y

@@ -37,6 +37,7 @@ from pictoon.protocol.errors import PictoonError
 from .audio import Resampler, to_mono_float
 
 _FLOOR = 1e-10  # band-energy floor (about −100 dBFS), so digital silence stays finite
+_DITHER = 1e-9 * np.array([1.0, 1.0, -1.0, -1.0])
 
 
 @dataclass(frozen=True)
@@ -111,6 +112,7 @@ class FeatureStream:
         self.per_frame = config.frame_len // self.hop
         self.history = np.zeros(self.win - self.hop)  # pre-emphasised tail of the last frame
         self.pending = np.zeros(0)
+        self.samples_in = 0
         self.prev_static: np.ndarray | None = None  # the two previous frames' statics
         self.levels = np.zeros(0)  # recent frame levels, for the noise floor
         self.window = np.hamming(self.win)
@@ -118,8 +120,13 @@ class FeatureStream:
                                          config.lowfreq, config.highfreq)
 
     def push(self, samples: np.ndarray) -> FeatureBatch:
-        x = np.clip(to_mono_float(samples), -1.0, 1.0)
-        x = self.resampler.push(x).astype(np.float64)
+        x = np.clip(to_mono_float(samples), -1.0, 1.0).astype(np.float64)
+        # A −180 dBFS pattern keeps the filters' states out of subnormal numbers after
+        # digital silence (which would make them ~50× slower); far below every feature floor.
+        phase = self.samples_in % 4
+        x += np.tile(_DITHER, x.size // 4 + 2)[phase:phase + x.size]
+        self.samples_in += x.size
+        x = self.resampler.push(x)
         if x.size:
             if self.zi is None:
                 self.zi = signal.sosfilt_zi(self.sos) * x[0]
