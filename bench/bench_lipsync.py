@@ -81,7 +81,7 @@ def figures(model, rows: dict, folder: Path) -> None:
     for ax, k in zip(np.atleast_1d(axes), order):
         for lip, style in ((NEUTRAL_LIP, dict(color="0.8", lw=1)), (model.lip_means[k],
                                                                      dict(color="C3", lw=1.6))):
-            for ring in (list(OUTER_UPPER) + list(OUTER_LOWER)[1:], [12, 13, 14, 15, 16, 17, 18, 19, 12]):
+            for ring in (list(OUTER_UPPER) + list(OUTER_LOWER)[1:], list(range(12, 20)) + [12]):
                 ax.plot(lip[ring, 0], lip[ring, 1], **style)
         ax.set_title(f"π={model.priors[k]:.2f}", fontsize=8)
         ax.set_xlim(-0.65, 0.65)

@@ -92,7 +92,8 @@ def slow_modulation(n: int, rng: np.random.Generator, depth: float = 0.25,
 
 def draw_request(text: str, language: str, rng: np.random.Generator) -> espeak.Request:
     """A random espeak-ng rendition of `text`: voice variant, words per minute, pitch, range."""
-    return espeak.Request(text, language + str(rng.choice(VARIANTS)), rate=int(rng.uniform(120, 280)),
+    voice = language + str(rng.choice(VARIANTS))
+    return espeak.Request(text, voice, rate=int(rng.uniform(120, 280)),
                           pitch=int(rng.uniform(15, 85)), range_=int(rng.uniform(20, 90)))
 
 

@@ -30,6 +30,7 @@ from python_speech_features import base as psf
 from python_speech_features import sigproc
 from scipy import signal
 from scipy.fftpack import dct
+from numpy.lib.stride_tricks import sliding_window_view
 from scipy.ndimage import minimum_filter1d
 
 from pictoon.protocol.errors import PictoonError
@@ -155,7 +156,7 @@ class FeatureStream:
         self.last = float(x[-1])
         buf = np.concatenate((self.history, emph))
         self.history = buf[buf.size - self.history.size:]
-        windows = np.lib.stride_tricks.sliding_window_view(buf, self.win)[::self.hop] * self.window
+        windows = sliding_window_view(buf, self.win)[::self.hop] * self.window
         bands = np.maximum(sigproc.powspec(windows, cfg.nfft) @ self.fbank.T, _FLOOR)
         cep = psf.lifter(dct(np.log(bands), type=2, axis=1, norm="ortho")[:, :cfg.numcep],
                          cfg.ceplifter)

@@ -5,8 +5,8 @@
   (`lip_mean`, `lip_basis`) where nearly all of the lips' variance lives.
 * A training frame's class is argmin_k (v − μ_k)ᵀ R_k⁻¹ (v − μ_k)   (eq. 5, `assign`).
 * Per class i and feature j, a Gaussian over the normalised audio features: α_ij, σ_ij.
-* Synthesis: log p(α|μ_i) = Σ_j log N(α_j; α_ij, σ_ij)  (6), posterior with the priors π_i (7),
-  all in the log domain, and v = Σ_i μ_i p(μ_i|α)  (8) (`log_posterior`, `lips`).
+* Synthesis: log p(α|μ_i) = Σ_j log N(α_j; α_ij, σ_ij)  (6); the posterior with the priors
+  π_i (7), in the log domain; v = Σ_i μ_i p(μ_i|α)  (8)  (`log_posterior`, `lips`).
 
 A model file is a NumPy archive (no pickles) with a JSON header: format name, version, feature
 configuration, training corpus and languages, order selection. `load` checks every array.

@@ -83,8 +83,9 @@ def test_level_invariance_comes_from_the_running_normalisation():
     start = loud.raw[loud.voice > 0.5]
     zs = [RunningNorm.for_config(cfg, start.mean(0), start.var(0)).push(b.raw, b.voice > 0.5)
           for b in (loud, quiet)]
-    late = voiced & (np.arange(len(voiced)) > len(voiced) * 2 // 3)
-    before = np.abs(zs[0][:len(voiced) // 3, 0] - zs[1][:len(voiced) // 3, 0])[voiced[:len(voiced) // 3]]
+    index = np.arange(len(voiced))
+    early, late = voiced & (index < len(voiced) // 3), voiced & (index > len(voiced) * 2 // 3)
+    before = np.abs(zs[0][early, 0] - zs[1][early, 0])
     after = np.abs(zs[0][late, 0] - zs[1][late, 0])
     assert after.mean() < 0.5 * before.mean()  # the gap halves every half-life of voice
 

@@ -59,7 +59,8 @@ def test_corpus_is_reproducible():
         from pictoon.daemon.build_default import CorpusRecipe, build_corpus
         from pictoon.daemon.features import FeatureConfig
         from pictoon.protocol.mouth import NEUTRAL_LIP
-        bank = ShapeBank(NEUTRAL_LIP + np.random.default_rng(0).normal(scale=.05, size=(500, 20, 2)))
+        noise = np.random.default_rng(0).normal(scale=.05, size=(500, 20, 2))
+        bank = ShapeBank(NEUTRAL_LIP + noise)
         recipe = CorpusRecipe(languages=("en", "fr"), renditions=2, sentences=slice(0, 2))
         clips = build_corpus(recipe, bank, FeatureConfig())
         assert all(len(c.lips) == len(c.features) for c in clips)

@@ -94,7 +94,8 @@ def plot(frames, model, samples: np.ndarray, rate: int, path: Path, title: str) 
 
     t = np.array([f.t for f in frames])
     weights = np.array([f.weights for f in frames])
-    fig, (ax_w, ax_o, ax_p) = plt.subplots(3, 1, figsize=(11, 6.5), sharex=True, layout="constrained",
+    fig, (ax_w, ax_o, ax_p) = plt.subplots(3, 1, figsize=(11, 6.5), sharex=True,
+                                           layout="constrained",
                                            gridspec_kw={"height_ratios": [1, 1.3, 1.3]})
     step = max(1, len(samples) // 20000)
     ax_w.plot(np.arange(0, len(samples), step) / rate, samples[::step], lw=0.4, color="0.3")
