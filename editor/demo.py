@@ -60,6 +60,7 @@ def run_demo(out: Path, progress: bool = True) -> list[tuple[str, Path]]:
     image, scale = load_photo(photo)
     cartoon = Cartoonizer(resolve_style("default"))(image, scale).cartoon
     cartoon.meta["title"] = "pictoon demo"
+    cartoon = cartoon.framed()  # the head, not the photo's undrawn shoulders
     cartoon.save(out / "cartoon.toon.json")
     say("the cartoon", out / "cartoon.toon.json")
     save_svg(cartoon, out / "cartoon.svg")

@@ -134,6 +134,38 @@ class Cartoon:
                        landmarks=None if self.landmarks is None else self.landmarks.copy(),
                        meta=json.loads(json.dumps(self.meta)))
 
+    def translated(self, dx: float, dy: float, width: int | None = None,
+                   height: int | None = None) -> "Cartoon":
+        """A copy moved by (dx, dy) on a canvas of the given size (default: the same)."""
+        out = self.copy()
+        shift = np.array([dx, dy], dtype=np.float64)
+        for part in out.parts.values():
+            if part.lip is not None:
+                part.lip = part.lip + shift
+            for line in part.lines:
+                line.points = line.points + shift
+        if out.landmarks is not None:
+            out.landmarks = out.landmarks + shift
+        out.width = self.width if width is None else int(width)
+        out.height = self.height if height is None else int(height)
+        return out
+
+    def framed(self, margin: float = 0.08) -> "Cartoon":
+        """A copy on a canvas cropped to its drawn lines plus `margin` of their size on every
+        side: a photo's cartoon leaves the shoulders undrawn, a sticker or video wants the head.
+        `meta["offset"]` records the shift, so points map back to the photo."""
+        pts = [ln.points for _, ln in self.lines() if ln.on and len(ln.points)]
+        if not pts:
+            return self.copy()
+        allp = np.vstack(pts)
+        lo, hi = allp.min(axis=0), allp.max(axis=0)
+        pad = margin * float(max(hi - lo))
+        lo, hi = np.floor(lo - pad), np.ceil(hi + pad)
+        out = self.translated(-lo[0], -lo[1], int(hi[0] - lo[0]), int(hi[1] - lo[1]))
+        old = np.array(self.meta.get("offset", [0.0, 0.0]), dtype=np.float64)
+        out.meta["offset"] = (old - lo).tolist()
+        return out
+
     def lines(self):
         """Yield (part, line) for every line, drawn or not, in drawing order."""
         for part in self.parts.values():

@@ -77,10 +77,11 @@ NEUTRAL_LIP = _closed(to_canonical(MEAN_FACE[48:68]))
 """The canonical closed, relaxed mouth every lip frame's deformation is measured from."""
 
 
-def onto_mouth(canon: np.ndarray, mouth_lip: np.ndarray) -> np.ndarray:
-    """Map a canonical lip frame onto a cartoon whose neutral mouth is `mouth_lip`."""
+def onto_mouth(canon: np.ndarray, mouth_lip: np.ndarray, gain: float = 1.0) -> np.ndarray:
+    """Map a canonical lip frame onto a cartoon whose neutral mouth is `mouth_lip`; `gain`
+    scales the deformation (above 1 a cartoon mouth speaks more boldly than the speaker)."""
     frame = MouthFrame.of(mouth_lip)
-    deformation = (np.asarray(canon, dtype=np.float64) - NEUTRAL_LIP) * frame.width
+    deformation = (np.asarray(canon, dtype=np.float64) - NEUTRAL_LIP) * (frame.width * gain)
     return np.asarray(mouth_lip, dtype=np.float64) + deformation @ frame.rotation().T
 
 

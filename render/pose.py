@@ -18,6 +18,12 @@ from pictoon.protocol.mouth import onto_mouth
 
 Expression = Callable[[Cartoon, float], Cartoon]
 
+LIP_GAIN = 1.5
+"""How much more boldly the cartoon's lips move than the lip frames say: a lip frame is the
+posterior-weighted mean of the model's basic lip shapes, and averaging narrows its range (peaks
+near 0.15 neutral widths of opening where a tracked speaker reaches 0.3); cartoons are drawn
+bolder than life anyway. The neutral mouth stays as drawn whatever the gain."""
+
 
 @dataclass
 class Pose:
@@ -25,10 +31,11 @@ class Pose:
 
     base: Cartoon
     expressions: Expression | None = None
+    lip_gain: float = LIP_GAIN
 
     def pose(self, t: float, lip: np.ndarray | None = None) -> Cartoon:
         """The cartoon at time `t` with the canonical lip frame `lip` (None: as drawn)."""
         cartoon = self.base if self.expressions is None else self.expressions(self.base, t)
         if lip is None or cartoon.mouth is None or cartoon.mouth.lip is None:
             return cartoon
-        return cartoon.with_lip(onto_mouth(lip, cartoon.mouth.lip))
+        return cartoon.with_lip(onto_mouth(lip, cartoon.mouth.lip, self.lip_gain))

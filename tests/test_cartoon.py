@@ -116,3 +116,20 @@ def test_save_is_atomic(tmp_path, sample, monkeypatch):
         sample.save(path)
     assert path.read_text() == before
     assert [p.name for p in tmp_path.iterdir()] == ["keep.toon.json"]
+
+
+def test_framed_crops_to_the_drawing_and_records_the_shift(sample):
+    framed = sample.framed(margin=0.1)
+    pts = np.vstack([ln.points for _, ln in framed.lines() if ln.on])
+    assert pts.min() >= 0 and (pts.max(axis=0) <= [framed.width, framed.height]).all()
+    assert framed.width < sample.width and framed.height < sample.height
+    offset = np.array(framed.meta["offset"])
+    np.testing.assert_allclose(framed.landmarks - offset, sample.landmarks)
+    np.testing.assert_allclose(framed.parts["mouth"].lip - offset, sample.parts["mouth"].lip)
+    # mouth lines still follow the lip
+    mouth_part = framed.parts["mouth"]
+    for line in mouth_part.lines:
+        np.testing.assert_allclose(line.points, mouth_part.lip[list(line.lip_indices)])
+    again = framed.framed(margin=0.1)
+    assert (again.width, again.height) == (framed.width, framed.height)
+    np.testing.assert_allclose(np.array(again.meta["offset"]), offset)

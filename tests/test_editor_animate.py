@@ -136,9 +136,11 @@ def test_lips_move_within_the_expression(sample, lib):
     timeline = Timeline([Key(lib["smile"], 1.0, 0.0, 10.0, ramp=0.1)])
     open_lip = NEUTRAL_LIP.copy()
     open_lip[[17, 18, 19], 1] += 0.15  # inner lower lip down: mouth open
-    posed = Pose(sample, timeline).pose(5.0, open_lip)
+    pose = Pose(sample, timeline)
+    posed = pose.pose(5.0, open_lip)
     smiling = lib["smile"].apply(sample, 1.0)
-    np.testing.assert_allclose(posed.mouth.lip, onto_mouth(open_lip, smiling.mouth.lip))
+    np.testing.assert_allclose(posed.mouth.lip,
+                               onto_mouth(open_lip, smiling.mouth.lip, pose.lip_gain))
     corners = posed.mouth.lip[[0, 6], 1]
     assert (corners < sample.mouth.lip[[0, 6], 1] - 5).all(), "the smile was lost"
     assert posed.mouth.lip[18, 1] - posed.mouth.lip[14, 1] > 10, "the mouth did not open"

@@ -83,7 +83,9 @@ def test_pose_applies_the_lip_onto_the_mouth_expressions_left(sample):
     talking = pose.pose(1.0, opened(0.2)).mouth.lip
     assert np.allclose(talking[[0, 6]], smiling[[0, 6]])  # the smile stays while speaking
     width = MouthFrame.of(smiling).width
-    assert talking[18, 1] - smiling[18, 1] == pytest.approx(0.2 * width, rel=0.02)
+    assert talking[18, 1] - smiling[18, 1] == pytest.approx(0.2 * width * pose.lip_gain, rel=0.02)
+    plain = Pose(sample, smile, lip_gain=1.0).pose(1.0, opened(0.2)).mouth.lip
+    assert plain[18, 1] - smiling[18, 1] == pytest.approx(0.2 * width, rel=0.02)
     assert Pose(sample).pose(0.5) is sample  # no lip, no expressions: as drawn
 
 
