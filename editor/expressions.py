@@ -161,17 +161,10 @@ class CueListener:
     def __init__(self, live: LiveExpressions, endpoint: str):
         import zmq
 
-        from pictoon.protocol.errors import ProtocolError
+        from pictoon.protocol.client import bound_socket
 
         self.live, self.endpoint = live, endpoint
-        self._ctx = zmq.Context.instance()
-        self.socket = self._ctx.socket(zmq.PULL)
-        self.socket.setsockopt(zmq.LINGER, 0)
-        try:
-            self.socket.bind(endpoint)
-        except zmq.ZMQError as exc:
-            self.socket.close()
-            raise ProtocolError(f"cannot bind {endpoint}: {exc}") from None
+        self.socket = bound_socket(zmq.PULL, endpoint)
         self.received = 0
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="expression-cues", daemon=True)

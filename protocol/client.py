@@ -20,21 +20,30 @@ DEFAULT_ENDPOINT = "tcp://127.0.0.1:5556"
 log = logging.getLogger("pictoon.protocol")
 
 
+def bound_socket(kind: int, endpoint: str, context: zmq.Context | None = None,
+                 options: dict[int, int] | None = None) -> zmq.Socket:
+    """A socket of `kind` with LINGER 0 bound to `endpoint`; a failed bind (address in use, a
+    malformed endpoint) is a `ProtocolError` naming the endpoint, and leaks no socket."""
+    sock = (context or zmq.Context.instance()).socket(kind)
+    sock.setsockopt(zmq.LINGER, 0)
+    for option, value in (options or {}).items():
+        sock.setsockopt(option, value)
+    try:
+        sock.bind(endpoint)
+    except zmq.ZMQError as exc:
+        sock.close()
+        raise ProtocolError(f"cannot bind {endpoint}: {exc}") from None
+    return sock
+
+
 class LipPublisher:
     """Bind a PUB socket and send lip frames and status messages on it."""
 
     def __init__(self, endpoint: str = DEFAULT_ENDPOINT, hwm: int = 50,
                  context: zmq.Context | None = None):
-        self._ctx = context or zmq.Context.instance()
-        self.socket = self._ctx.socket(zmq.XPUB)  # a PUB that also hears subscriptions
-        self.socket.setsockopt(zmq.SNDHWM, hwm)
-        self.socket.setsockopt(zmq.LINGER, 0)
+        # an XPUB is a PUB that also hears subscriptions
+        self.socket = bound_socket(zmq.XPUB, endpoint, context, {zmq.SNDHWM: hwm})
         self.endpoint = endpoint
-        try:
-            self.socket.bind(endpoint)
-        except zmq.ZMQError as exc:
-            self.socket.close()
-            raise ProtocolError(f"cannot bind {endpoint}: {exc}") from None
         self.sent = 0
         self.subscribed = False
 
