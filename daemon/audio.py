@@ -104,12 +104,41 @@ def _read_ffmpeg(path: Path, why: str = "") -> tuple[np.ndarray, int]:
     return to_mono_float(np.frombuffer(run.stdout, dtype="<f4")), rate
 
 
+try:  # the C kernel of `signal.sosfilt`: its wrapper's checks cost more than filtering 40 ms
+    from scipy.signal._sosfilt import _sosfilt
+except ImportError:  # pragma: no cover - another SciPy layout: the public function, same numbers
+    _sosfilt = None
+
+
+class SosFilter:
+    """A stateful cascade of biquads (what `signal.sosfilt` with `zi` computes), started in the
+    steady state of its first input sample, so a stream cut anywhere gives the same output."""
+
+    def __init__(self, sos: np.ndarray):
+        self.sos = np.ascontiguousarray(sos, dtype=np.float64)
+        self.zi: np.ndarray | None = None  # (1, sections, 2), the kernel's layout
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        """Filter the next non-empty chunk (float64)."""
+        if self.zi is None:
+            self.zi = (signal.sosfilt_zi(self.sos) * x[0])[None]
+        if _sosfilt is None:  # pragma: no cover
+            y, zi = signal.sosfilt(self.sos, x, zi=self.zi[0])
+            self.zi = zi[None]
+            return y
+        y = np.array(x, dtype=np.float64, ndmin=2)  # a copy: the kernel filters in place
+        _sosfilt(self.sos, y, self.zi)
+        return y[0]
+
+
 class Resampler:
     """Streaming resampler to `rate_out`: an anti-alias low-pass that keeps its state, then
     linear interpolation at the output instants. Chunking never changes the output.
 
     The low-pass (8th-order Butterworth at 45% of the lower rate) runs at the higher rate:
-    before interpolating when going down, after when going up.
+    before interpolating when going down, after when going up. The interpolation's indices and
+    fractions depend only on the phase and the chunk size, which repeat in a stream of equal
+    blocks, so they are computed once per (phase, size).
     """
 
     def __init__(self, rate_in: int, rate_out: int):
@@ -120,18 +149,27 @@ class Resampler:
         self.up, self.down = self.rate_out // g, self.rate_in // g  # out step = down/up inputs
         self.same = self.rate_in == self.rate_out
         high = max(self.rate_in, self.rate_out)
-        self.sos = signal.butter(8, 0.45 * min(self.rate_in, self.rate_out), fs=high,
-                                 output="sos")
-        self.zi: np.ndarray | None = None
+        self.lowpass = SosFilter(signal.butter(8, 0.45 * min(self.rate_in, self.rate_out),
+                                               fs=high, output="sos"))
         self.filter_first = self.rate_in > self.rate_out
-        self.prev = 0.0  # last input sample of the previous chunk
+        self.prev = np.zeros(1)  # last input sample of the previous chunk
         self.pos = self.up  # next output instant in 1/up input samples; 0 = the sample before
+        self._plans: dict[tuple[int, int], tuple] = {}
 
-    def _lowpass(self, x: np.ndarray) -> np.ndarray:
-        if self.zi is None:
-            self.zi = signal.sosfilt_zi(self.sos) * (x[0] if x.size else 0.0)
-        y, self.zi = signal.sosfilt(self.sos, x, zi=self.zi)
-        return y
+    def _plan(self, size: int) -> tuple:
+        """(next phase, output count, left indices, right indices, fractions) for a chunk."""
+        key = (self.pos, size)
+        plan = self._plans.get(key)
+        if plan is None:
+            last = size * self.up  # ext holds the previous sample and the chunk: size + 1
+            count = (last - self.pos) // self.down + 1 if last >= self.pos else 0
+            i, frac = np.divmod(self.pos + np.arange(count) * self.down, self.up)
+            plan = (int(self.pos + count * self.down - size * self.up), count, i,
+                    np.minimum(i + 1, size), frac / self.up)
+            if len(self._plans) >= 64:  # irregular chunk sizes: keep the cache small
+                self._plans.clear()
+            self._plans[key] = plan
+        return plan
 
     def push(self, x: np.ndarray) -> np.ndarray:
         """The next resampled samples (float64) for the next input chunk."""
@@ -139,20 +177,17 @@ class Resampler:
         if self.same or x.size == 0:
             return x
         if self.filter_first:
-            x = self._lowpass(x)
+            x = self.lowpass(x)
         # Output instant k sits at input position (pos + k*down)/up, counted from the sample
         # before this chunk (index 0 = self.prev), so interpolation never needs future input.
-        ext = np.concatenate(([self.prev], x))
-        last = (ext.size - 1) * self.up
-        count = (last - self.pos) // self.down + 1 if last >= self.pos else 0
+        ext = np.concatenate((self.prev, x))
+        pos, count, i, i1, frac = self._plan(x.size)
         if self.up == 1:  # integer decimation: every down-th sample, nothing to interpolate
             y = ext[self.pos::self.down][:count]
         else:
-            i, frac = np.divmod(self.pos + np.arange(count) * self.down, self.up)
-            i1 = np.minimum(i + 1, ext.size - 1)
-            y = ext[i] + (ext[i1] - ext[i]) * (frac / self.up)
-        self.pos = int(self.pos + count * self.down - x.size * self.up)
-        self.prev = float(ext[-1])
+            left = ext[i]
+            y = left + (ext[i1] - left) * frac
+        self.pos, self.prev = pos, ext[-1:]
         if not self.filter_first:
-            y = self._lowpass(y)
+            y = self.lowpass(y)
         return y

@@ -23,19 +23,18 @@ minimum over the last two seconds, and the broadband level with an absolute floo
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 from python_speech_features import base as psf
-from python_speech_features import sigproc
 from scipy import signal
 from scipy.fftpack import dct
-from numpy.lib.stride_tricks import sliding_window_view
 from scipy.ndimage import minimum_filter1d
 
 from pictoon.protocol.errors import PictoonError
 
-from .audio import Resampler, to_mono_float
+from .audio import Resampler, SosFilter, to_mono_float
 
 _FLOOR = 1e-10  # band-energy floor (about −100 dBFS), so digital silence stays finite
 _DITHER = 1e-9 * np.array([1.0, 1.0, -1.0, -1.0])
@@ -100,39 +99,46 @@ class FeatureBatch:
 
 
 class FeatureStream:
-    """Samples at any rate in, whole frames' features out; holds the partial frame."""
+    """Samples at any rate in, whole frames' features out; holds the partial frame.
+
+    Everything fixed is precomputed (`FeatureMaps`), so a frame costs a handful of array
+    operations: one FFT of its four windows, the filterbank and the band sum in one product,
+    one log, and one product that makes the averaged cepstra and the deltas together.
+    """
 
     def __init__(self, config: FeatureConfig, rate: int):
         self.cfg = config
+        self.maps = FeatureMaps.of(config)
         self.resampler = Resampler(rate, config.rate)
-        self.sos = signal.butter(2, config.highpass, "highpass", fs=config.rate, output="sos")
-        self.zi: np.ndarray | None = None
-        self.last = 0.0  # previous high-passed sample, for pre-emphasis
+        self.highpass = SosFilter(signal.butter(2, config.highpass, "highpass", fs=config.rate,
+                                                output="sos"))
         self.win = round(config.winlen * config.rate)
         self.hop = round(config.winstep * config.rate)
         self.per_frame = config.frame_len // self.hop
-        self.history = np.zeros(self.win - self.hop)  # pre-emphasised tail of the last frame
+        # high-passed tail of the last frame: the pre-emphasised history the first window needs
+        self.tail = np.zeros(self.win - self.hop + 1)
         self.pending = np.zeros(0)
         self.samples_in = 0
-        self.prev_static: np.ndarray | None = None  # the two previous frames' statics
+        self.prev_logs: np.ndarray | None = None  # the two previous frames' log band energies
         self.levels = np.zeros(0)  # recent frame levels, for the noise floor
-        self.window = np.hamming(self.win)
-        self.fbank = psf.get_filterbanks(config.nfilt, config.nfft, config.rate,
-                                         config.lowfreq, config.highfreq)
+        self.dither = np.tile(_DITHER, 2 ** 14)
 
     def push(self, samples: np.ndarray) -> FeatureBatch:
-        x = np.clip(to_mono_float(samples), -1.0, 1.0).astype(np.float64)
+        x = np.asarray(samples)
+        if x.dtype != np.float32 or x.ndim != 1 or not math.isfinite(x.sum()):
+            x = to_mono_float(x)  # (finite mono float32, the daemon's blocks, is that already)
         # A −180 dBFS pattern keeps the filters' states out of subnormal numbers after
         # digital silence (which would make them ~50× slower); far below every feature floor.
         phase = self.samples_in % 4
-        x += np.tile(_DITHER, x.size // 4 + 2)[phase:phase + x.size]
+        dither = (self.dither if x.size + 4 <= self.dither.size
+                  else np.tile(_DITHER, x.size // 4 + 2))[phase:phase + x.size]
+        x = np.add(np.clip(x, -1.0, 1.0), dither)  # float32 + float64 → float64
         self.samples_in += x.size
         x = self.resampler.push(x)
         if x.size:
-            if self.zi is None:
-                self.zi = signal.sosfilt_zi(self.sos) * x[0]
-            x, self.zi = signal.sosfilt(self.sos, x, zi=self.zi)
-        x = np.concatenate((self.pending, x))
+            x = self.highpass(x)
+        if self.pending.size:
+            x = np.concatenate((self.pending, x))
         n = x.size // self.cfg.frame_len
         self.pending = x[n * self.cfg.frame_len:]
         return self._frames(x[:n * self.cfg.frame_len])
@@ -146,28 +152,31 @@ class FeatureStream:
         return self._frames(x)
 
     def _frames(self, x: np.ndarray) -> FeatureBatch:
-        cfg, n = self.cfg, x.size // self.cfg.frame_len
+        cfg, maps, n = self.cfg, self.maps, x.size // self.cfg.frame_len
         if n == 0:
             return FeatureBatch(np.zeros((0, cfg.dim)), np.zeros(0), np.zeros(0))
-        level = 10 * np.log10(np.maximum((x.reshape(n, -1) ** 2).mean(axis=1), 1e-10))
-        emph = np.empty_like(x)
-        emph[0] = x[0] - cfg.preemph * self.last
-        emph[1:] = x[1:] - cfg.preemph * x[:-1]
-        self.last = float(x[-1])
-        buf = np.concatenate((self.history, emph))
-        self.history = buf[buf.size - self.history.size:]
-        windows = sliding_window_view(buf, self.win)[::self.hop] * self.window
-        bands = np.maximum(sigproc.powspec(windows, cfg.nfft) @ self.fbank.T, _FLOOR)
-        cep = psf.lifter(dct(np.log(bands), type=2, axis=1, norm="ortho")[:, :cfg.numcep],
-                         cfg.ceplifter)
-        cep[:, 0] = np.log(bands.sum(axis=1))
-        static = cep.reshape(n, self.per_frame, cfg.numcep).mean(axis=1)
-        prev = self.prev_static if self.prev_static is not None else np.repeat(static[:1], 2, 0)
-        ext = np.concatenate((prev, static))
-        delta = (ext[2:] - ext[:-2]) / 2
-        self.prev_static = ext[-2:]
-        voice = self._voice(level, static[:, 0] * (10 / np.log(10)))
-        return FeatureBatch(np.hstack((static, delta)), level, voice)
+        frames = x.reshape(n, -1)
+        power = np.einsum("ij,ij->i", frames, frames) / cfg.frame_len
+        level = 10 * np.log10(np.maximum(power, 1e-10))
+        ext = np.concatenate((self.tail, x))
+        self.tail = ext[ext.size - self.tail.size:]
+        emph = ext[1:] - cfg.preemph * ext[:-1]
+        windows = np.ndarray((n * self.per_frame, self.win), np.float64, emph,
+                             strides=(8 * self.hop, 8)) * maps.window
+        spec = np.fft.rfft(windows, cfg.nfft).view(np.float64)[:, maps.bins]
+        bands = np.einsum("ij,jk->ik", np.square(spec), maps.power_bank)
+        logs = np.empty((n + 2, maps.log_width))  # the two previous frames, then these
+        width = cfg.nfilt + 1
+        np.einsum("ij,jk->ik", np.maximum(bands, _FLOOR), maps.with_sum,
+                  out=logs[2:].reshape(-1, width))
+        np.log(logs[2:], out=logs[2:])
+        logs[:2] = logs[2] if self.prev_logs is None else self.prev_logs
+        self.prev_logs = logs[-2:]
+        history = np.ndarray((n, 3 * maps.log_width), np.float64, logs,
+                             strides=(8 * maps.log_width, 8))  # frames t−2, t−1, t side by side
+        raw = np.einsum("ij,jk->ik", history, maps.cepstra)
+        voice = self._voice(level, raw[:, 0] * (10 / np.log(10)))
+        return FeatureBatch(raw, level, voice)
 
     def _voice(self, level: np.ndarray, band_db: np.ndarray) -> np.ndarray:
         """Voice from the in-band level (c0 in dB) over its recent minimum, and the broadband
@@ -175,13 +184,60 @@ class FeatureStream:
         cfg = self.cfg
         keep = max(round(cfg.floor_window / cfg.frame) - 1, 0)
         ext = np.concatenate((self.levels, band_db))
-        pad = np.concatenate((np.full(keep, np.inf), ext))
-        floor = minimum_filter1d(pad, keep + 1, origin=keep // 2, mode="nearest")[keep:]
-        floor = floor[self.levels.size:]
+        if band_db.size == 1:  # the stream's usual step: the minimum of the window is all
+            floor = ext.min(keepdims=True)
+        else:
+            pad = np.concatenate((np.full(keep, np.inf), ext))
+            floor = minimum_filter1d(pad, keep + 1, origin=keep // 2, mode="nearest")[keep:]
+            floor = floor[self.levels.size:]
         self.levels = ext[ext.size - min(keep, ext.size):]
         s = cfg.voice_slope
         return (_sigmoid((band_db - floor - cfg.voice_snr) / s)
                 * _sigmoid((level - cfg.voice_abs) / s))
+
+
+@dataclass(frozen=True)
+class FeatureMaps:
+    """The fixed linear maps of the features, built from python_speech_features' own pieces
+    (`get_filterbanks`, `lifter`) and SciPy's DCT, so the fast path computes the same numbers
+    as calling them (tests/test_lip_features.py holds the two equal):
+
+    * `power_bank`: squared real and imaginary parts of the FFT bins the filterbank touches →
+      band energies (the filterbank with its 1/nfft power scaling, each bin's row twice);
+    * `with_sum`: floored band energies → the bands and their sum (which becomes c0);
+    * `cepstra`: the log bands of frames t−2, t−1 and t (each four windows of bands + log sum)
+      → 9 statics (DCT-II, orthonormal, liftered; c0 = log band sum; averaged over the four
+      windows) and their 9 deltas (s_t − s_{t−2}) / 2, in one product.
+    """
+
+    window: np.ndarray
+    bins: slice
+    power_bank: np.ndarray
+    with_sum: np.ndarray
+    cepstra: np.ndarray
+
+    @property
+    def log_width(self) -> int:
+        return self.cepstra.shape[0] // 3
+
+    @classmethod
+    def of(cls, cfg: FeatureConfig) -> "FeatureMaps":
+        win, hop = round(cfg.winlen * cfg.rate), round(cfg.winstep * cfg.rate)
+        per_frame = cfg.frame_len // hop
+        fbank = psf.get_filterbanks(cfg.nfilt, cfg.nfft, cfg.rate, cfg.lowfreq, cfg.highfreq)
+        used = np.flatnonzero(fbank.any(axis=0))
+        lo, hi = int(used[0]), int(used[-1]) + 1
+        power_bank = np.repeat(fbank[:, lo:hi].T / cfg.nfft, 2, axis=0)
+        with_sum = np.hstack((np.eye(cfg.nfilt), np.ones((cfg.nfilt, 1))))
+        one = np.zeros((cfg.nfilt + 1, cfg.numcep))
+        lift = psf.lifter(np.ones((1, cfg.numcep)), cfg.ceplifter)[0]
+        one[:-1] = dct(np.eye(cfg.nfilt), type=2, axis=1, norm="ortho")[:, :cfg.numcep] * lift
+        one[:, 0] = 0.0
+        one[-1, 0] = 1.0  # c0 ← log of the band sum
+        static = np.tile(one, (per_frame, 1)) / per_frame
+        zero = np.zeros_like(static)
+        cepstra = np.block([[zero, -0.5 * static], [zero, zero], [static, 0.5 * static]])
+        return cls(np.hamming(win), slice(2 * lo, 2 * hi), power_bank, with_sum, cepstra)
 
 
 def _sigmoid(z: np.ndarray) -> np.ndarray:

@@ -68,7 +68,7 @@ def test_deltas_are_the_causal_slope_over_three_frames():
     f = FeatureStream(FeatureConfig(), rate).push(x).raw
     static, delta = f[:, :9], f[:, 9:]
     np.testing.assert_allclose(delta[2:], (static[2:] - static[:-2]) / 2, atol=1e-12)
-    np.testing.assert_allclose(delta[0], 0.0)
+    np.testing.assert_allclose(delta[0], 0.0, atol=1e-12)
 
 
 def test_level_invariance_comes_from_the_running_normalisation():
@@ -149,3 +149,38 @@ def test_read_audio_refuses_bad_files(tmp_path):
             read_audio(path)
     with pytest.raises(PictoonError, match="truncated"):
         read_audio(tmp_path / "cut.wav")
+
+
+def test_fast_features_equal_python_speech_features():
+    """`FeatureStream` computes with precomputed maps (`FeatureMaps`) what calling
+    python_speech_features gives: its filterbank energies of the high-passed, pre-emphasised,
+    Hamming-windowed signal, then log, DCT-II, lifter, c0 = log band sum, the four windows'
+    mean and the causal deltas (s_t − s_{t−2}) / 2."""
+    from python_speech_features import base as psf
+    from python_speech_features import sigproc
+    from scipy import signal
+    from scipy.fftpack import dct
+
+    from pictoon.daemon.features import _DITHER
+
+    cfg = FeatureConfig()
+    x, rate = speech()
+    x = Resampler(rate, cfg.rate).push(x).astype(np.float32)
+    got = FeatureStream(cfg, cfg.rate).push(x).raw
+
+    y = np.clip(x, -1, 1).astype(np.float64) + np.tile(_DITHER, x.size // 4 + 1)[:x.size]
+    sos = signal.butter(2, cfg.highpass, "highpass", fs=cfg.rate, output="sos")
+    y = signal.sosfilt(sos, y, zi=signal.sosfilt_zi(sos) * y[0])[0]
+    n = y.size // cfg.frame_len
+    emph = sigproc.preemphasis(np.r_[0.0, y[:n * cfg.frame_len]], cfg.preemph)[1:]
+    history = np.zeros(round((cfg.winlen - cfg.winstep) * cfg.rate))  # silence before
+    bands, _ = psf.fbank(np.r_[history, emph], cfg.rate, cfg.winlen, cfg.winstep, cfg.nfilt,
+                         cfg.nfft, cfg.lowfreq, cfg.highfreq, preemph=0, winfunc=np.hamming)
+    bands = np.maximum(bands, 1e-10)
+    cep = psf.lifter(dct(np.log(bands), type=2, axis=1, norm="ortho")[:, :cfg.numcep],
+                     cfg.ceplifter)
+    cep[:, 0] = np.log(bands.sum(axis=1))
+    static = cep.reshape(n, -1, cfg.numcep).mean(axis=1)
+    before = np.vstack((static[:1], static[:1], static[:-2]))  # the stream starts steady
+    assert got.shape == (n, cfg.dim)
+    np.testing.assert_allclose(got, np.hstack((static, (static - before) / 2)), atol=1e-9)
