@@ -261,6 +261,14 @@ class RunningNorm:
     def push(self, raw: np.ndarray, active: np.ndarray) -> np.ndarray:
         """Normalise frames (N, dim); `active` (N,) marks the voiced ones that update the stats."""
         active = np.asarray(active, dtype=bool)
+        if len(raw) == 1:  # the stream's usual step: lfilter's recursion, written out
+            out = (raw - self.mean) / np.sqrt(np.maximum(self.sq - self.mean ** 2,
+                                                         self.var_floor))
+            if active[0]:
+                a, x = self.alpha, raw[0]
+                self.mean = a * x + (1.0 - a) * self.mean
+                self.sq = a * x ** 2 + (1.0 - a) * self.sq
+            return out
         means, squares = self.mean[None], self.sq[None]
         if active.any():
             a, xa = self.alpha, raw[active]

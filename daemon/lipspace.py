@@ -41,12 +41,32 @@ def inner_gap(lips: np.ndarray) -> np.ndarray:
     return (lips[:, list(INNER_LOWER), 1] - lips[:, list(INNER_UPPER), 1]).mean(axis=1)
 
 
+def _measure_map() -> np.ndarray:
+    """Flattened lips (40 numbers) → (mean inner gap, corner-to-corner x, y): the linear part
+    of the measures, so a stream can fold it into the product that makes the lips."""
+    m = np.zeros((2 * (LIPS.stop - LIPS.start), 3))
+    for lower, upper in zip(INNER_LOWER, INNER_UPPER):
+        m[2 * lower + 1, 0] += 1.0 / len(INNER_LOWER)
+        m[2 * upper + 1, 0] -= 1.0 / len(INNER_UPPER)
+    m[2 * RIGHT_CORNER:2 * RIGHT_CORNER + 2, 1:] += np.eye(2)
+    m[2 * LEFT_CORNER:2 * LEFT_CORNER + 2, 1:] -= np.eye(2)
+    return m
+
+
+MEASURE_MAP = _measure_map()
+
+
 def lip_measures(lips: np.ndarray) -> dict[str, np.ndarray]:
     """`protocol.mouth.lip_scalars` for many lips at once (N, 20, 2) → arrays of open, width,
     round (the tests hold the two equal); the stream needs it per batch, not per frame."""
-    lips = np.asarray(lips)
-    width = np.linalg.norm(lips[:, RIGHT_CORNER] - lips[:, LEFT_CORNER], axis=1)
-    return {"open": np.maximum(inner_gap(lips), 0.0), "width": width,
+    lips = np.asarray(lips, dtype=np.float64)
+    return measures_of(lips.reshape(len(lips), -1) @ MEASURE_MAP)
+
+
+def measures_of(linear: np.ndarray) -> dict[str, np.ndarray]:
+    """Open, width, round from the lips' `MEASURE_MAP` values (N, 3)."""
+    width = np.hypot(linear[:, 1], linear[:, 2])
+    return {"open": np.maximum(linear[:, 0], 0.0), "width": width,
             "round": np.clip((1.0 - width) / 0.3, 0.0, 1.0)}
 
 

@@ -107,6 +107,13 @@ class LipModel:
         top = ll.max(axis=1, keepdims=True)  # log-sum-exp, inline: it runs on every block
         return ll - (top + np.log(np.exp(ll - top).sum(axis=1, keepdims=True)))
 
+    def posterior(self, feats: np.ndarray) -> np.ndarray:
+        """p(μ_i|α) (eq. 7): the likelihoods over their largest before exponentiating, so
+        nothing underflows; the same numbers as exp(log_posterior), in fewer steps."""
+        ll = self.log_likelihood(np.asarray(feats, dtype=np.float64))
+        e = np.exp(ll - ll.max(axis=1, keepdims=True))
+        return e / e.sum(axis=1, keepdims=True)
+
     def lips(self, weights: np.ndarray) -> np.ndarray:
         """v = Σ_i μ_i w_i (eq. 8) for weights (N, K) → lips (N, 20, 2)."""
         return (np.asarray(weights) @ self._lip_flat).reshape(-1, LIP_POINTS, 2)

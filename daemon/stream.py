@@ -17,8 +17,11 @@ import numpy as np
 from pictoon.protocol.wire import FRAME_SECONDS, LipFrame
 
 from .features import FeatureBatch, FeatureStream, RunningNorm
-from .lipspace import lip_measures
-from .model import LipModel
+from .lipspace import MEASURE_MAP, measures_of
+from .model import LIP_POINTS, LipModel
+
+
+_SCALARS = ("open", "width", "round", "voice")
 
 
 class LipSync:
@@ -43,6 +46,12 @@ class LipSync:
         self.buf = np.repeat(self.rest[None], model.smoothing.span, axis=0)
         self.voice = np.zeros(0)  # voice of the next frame to emit up to the newest
         self.seq = 0
+        # One product takes the kernel's frames of gated weights (side by side, oldest first)
+        # to the smoothed weights, the lip (eq. 8) and the linear part of its measures.
+        k = model.n_classes
+        lips = model.lips(np.eye(k)).reshape(k, -1)
+        per_frame = np.hstack((np.eye(k), lips, lips @ MEASURE_MAP))
+        self.readout = np.vstack([w * per_frame for w in self.kernel])
 
     def push(self, samples: np.ndarray) -> list[LipFrame]:
         return self._emit(self.features.push(samples), final=False)
@@ -53,32 +62,32 @@ class LipSync:
 
     def weights(self, batch: FeatureBatch) -> np.ndarray:
         """Voice-gated posteriors of a feature batch (before smoothing)."""
-        feats = self.norm.push(batch.raw, batch.voice > 0.5)
-        w = np.exp(self.model.log_posterior(feats))
+        w = self.model.posterior(self.norm.push(batch.raw, batch.voice > 0.5))
         v = batch.voice[:, None]
         return v * w + (1.0 - v) * self.rest
 
     def _emit(self, batch: FeatureBatch, final: bool) -> list[LipFrame]:
         if len(batch):
-            self.buf = np.vstack((self.buf, self.weights(batch)))
+            self.buf = np.concatenate((self.buf, self.weights(batch)))
             self.voice = np.concatenate((self.voice, batch.voice))
         if final and self.lookahead and self.voice.size:  # the future ends as it was
             self.buf = np.vstack((self.buf, np.repeat(self.buf[-1:], self.lookahead, axis=0)))
-        k = len(self.kernel)
+        k, n_classes = len(self.kernel), self.model.n_classes
         n_out = min(self.buf.shape[0] - k + 1, self.voice.size)
         if n_out <= 0:
             return []
-        windows = np.lib.stride_tricks.sliding_window_view(self.buf[:n_out + k - 1], k, axis=0)
-        smooth = windows @ self.kernel
+        windows = np.ndarray((n_out, k * n_classes), np.float64, np.ascontiguousarray(self.buf),
+                             strides=(8 * n_classes, 8))
+        out = np.einsum("ij,jk->ik", windows, self.readout)  # the same per row for any n_out
         voice = self.voice[:n_out]
         self.buf, self.voice = self.buf[n_out:], self.voice[n_out:]
-        lips = self.model.lips(smooth)
-        m = lip_measures(lips)
-        out = []
-        for i, (lip, w) in enumerate(zip(lips, smooth)):
-            scalars = {"open": float(m["open"][i]), "width": float(m["width"][i]),
-                       "round": float(m["round"][i]), "voice": float(voice[i])}
-            out.append(LipFrame(seq=self.seq, t=self.seq * FRAME_SECONDS, points=lip,
-                                scalars=scalars, weights=w, model_id=self.model_id))
-            self.seq += 1
-        return out
+        lips_end = n_classes + 2 * LIP_POINTS  # then the measures' linear part
+        m = measures_of(out[:, lips_end:])
+        scalars = np.column_stack((m["open"], m["width"], m["round"], voice)).tolist()
+        out32 = out.astype(np.float32)
+        seq = self.seq
+        self.seq += n_out
+        return [LipFrame(seq=seq + i, t=(seq + i) * FRAME_SECONDS, points=row[n_classes:lips_end],
+                         scalars=dict(zip(_SCALARS, values)), weights=row[:n_classes],
+                         model_id=self.model_id) for i, (row, values) in
+                enumerate(zip(out32, scalars))]
