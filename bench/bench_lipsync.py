@@ -9,7 +9,9 @@ Run: .venv/bin/python bench/bench_lipsync.py [--model M] [--quick]
 * Languages: lip error (RMS distance of the 20 canonical points, neutral mouth widths) on espeak
   speech in languages the model never trained on, over the error in languages it trained on.
 * Silence: share of frames with open < 0.05 for digital silence and −40 dBFS noises.
-* Speed, one core: offline real-time factor; per-frame streaming step (40 ms blocks) median/p99.
+* Speed, one core: offline real-time factor; per-frame streaming step (40 ms blocks) median/p99,
+  in a tight loop and "cold" (one block every 40 ms, as the daemon calls it: caches and CPU
+  have gone cold between frames; the tight loop is the baseline), at 16, 44.1 and 48 kHz.
 """
 
 from __future__ import annotations
@@ -202,6 +204,30 @@ def speed(model) -> dict:
     return out
 
 
+def cold_step(model, rate: int, blocks: int = 150) -> dict:
+    """The streaming step per 40 ms block, tight (back to back) and cold (one block every 40 ms,
+    like the daemon), in ms."""
+    from pictoon.daemon.stream import LipSync
+
+    n = rate // 25
+    x = (np.random.default_rng(0).normal(size=n * (2 * blocks + 25)) * 0.1).astype(np.float32)
+    sync = LipSync(model, rate=rate)
+    tight, cold = [], []
+    for k in range(blocks + 25):
+        t0 = time.perf_counter()
+        sync.push(x[k * n:(k + 1) * n])
+        tight.append(time.perf_counter() - t0)
+    for k in range(blocks + 25, 2 * blocks + 25):
+        time.sleep(0.04)
+        t0 = time.perf_counter()
+        sync.push(x[k * n:(k + 1) * n])
+        cold.append(time.perf_counter() - t0)
+    tight = np.array(tight[25:]) * 1e3
+    cold = np.array(cold) * 1e3
+    return {"tight_median": float(np.median(tight)), "tight_p99": float(np.percentile(tight, 99)),
+            "cold_median": float(np.median(cold)), "cold_p99": float(np.percentile(cold, 99))}
+
+
 def main() -> int:
     from pictoon.daemon.model import LipModel
 
@@ -250,6 +276,12 @@ def main() -> int:
               f"{sp[f'log_rms_x_realtime_{rate}']:.0f}x)   target >= 500x")
     print(f"  streaming step (40 ms block at 48 kHz): median {sp['step_median_ms']:.3f} ms, "
           f"p99 {sp['step_p99_ms']:.3f} ms   targets <= 0.5 / 2 ms")
+    for rate in (16000, 44100, 48000):
+        c = cold_step(model, rate)
+        print(f"  step, one block every 40 ms at {rate / 1000:g} kHz: cold median "
+              f"{c['cold_median']:.3f} ms, p99 {c['cold_p99']:.3f} ms   (tight loop baseline "
+              f"{c['tight_median']:.3f} / {c['tight_p99']:.3f} ms: cold x"
+              f"{c['cold_median'] / c['tight_median']:.1f})")
     return 0
 
 

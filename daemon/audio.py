@@ -163,12 +163,14 @@ class Resampler:
         if plan is None:
             last = size * self.up  # ext holds the previous sample and the chunk: size + 1
             count = (last - self.pos) // self.down + 1 if last >= self.pos else 0
-            i, frac = np.divmod(self.pos + np.arange(count) * self.down, self.up)
-            plan = (int(self.pos + count * self.down - size * self.up), count, i,
-                    np.minimum(i + 1, size), frac / self.up)
-            if len(self._plans) >= 64:  # irregular chunk sizes: keep the cache small
-                self._plans.clear()
-            self._plans[key] = plan
+            plan = (int(self.pos + count * self.down - size * self.up), count)
+            if self.up > 1:
+                i, frac = np.divmod(self.pos + np.arange(count) * self.down, self.up)
+                plan += (i, np.minimum(i + 1, size), frac / self.up)
+            if size <= 1 << 16:  # stream blocks repeat; a whole file's chunk does not
+                if len(self._plans) >= 64:  # irregular block sizes: keep the cache small
+                    self._plans.clear()
+                self._plans[key] = plan
         return plan
 
     def push(self, x: np.ndarray) -> np.ndarray:
@@ -181,10 +183,11 @@ class Resampler:
         # Output instant k sits at input position (pos + k*down)/up, counted from the sample
         # before this chunk (index 0 = self.prev), so interpolation never needs future input.
         ext = np.concatenate((self.prev, x))
-        pos, count, i, i1, frac = self._plan(x.size)
+        pos, count, *interpolation = self._plan(x.size)
         if self.up == 1:  # integer decimation: every down-th sample, nothing to interpolate
             y = ext[self.pos::self.down][:count]
         else:
+            i, i1, frac = interpolation
             left = ext[i]
             y = left + (ext[i1] - left) * frac
         self.pos, self.prev = pos, ext[-1:]
