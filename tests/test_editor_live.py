@@ -57,13 +57,10 @@ def test_render_window_keys_and_control_cues_change_the_face(xvfb, sample, tmp_p
     src = tmp_path / "face.toon.json"
     sample.save(src)
     ep = endpoint()
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "pictoon.main", "render", str(src), "--window",
-         "--expressions", "surprise,smile", "--control", ep, "--ramp", "0.2"],
-        env=xvfb.env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    try:
-        wid = xvfb.wait_window("pictoon render")
-        xvfb.xdotool("windowmove", "--sync", wid, "0", "0")
+    args = [sys.executable, "-m", "pictoon.main", "render", str(src), "--window",
+            "--expressions", "surprise,smile", "--control", ep, "--ramp", "0.2"]
+    with xvfb.window(args, "pictoon render", stdout=subprocess.PIPE,
+                     stderr=subprocess.STDOUT, text=True) as (proc, wid):
         time.sleep(1.0)
 
         def shot(name: str, until=None) -> np.ndarray:
@@ -88,7 +85,3 @@ def test_render_window_keys_and_control_cues_change_the_face(xvfb, sample, tmp_p
         shot("key2", until=lambda img: change(img) > 4)
         xvfb.xdotool("key", "--window", wid, "q")
         assert proc.wait(15) == 0
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()

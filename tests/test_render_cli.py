@@ -140,12 +140,10 @@ def test_virtual_camera(tmp_path):
 
 @pytest.mark.slow
 def test_window_keys_screenshot_overlay_resize_and_quit(xvfb, tmp_path):
-    proc = subprocess.Popen([sys.executable, "-m", "pictoon.main", "render", str(SAMPLE),
-                             "--window", "--size", "320x320"], cwd=tmp_path, env=xvfb.env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    try:
-        wid = xvfb.wait_window("pictoon render")
-        xvfb.xdotool("windowmove", "--sync", wid, "0", "0")
+    args = [sys.executable, "-m", "pictoon.main", "render", str(SAMPLE), "--window",
+            "--size", "320x320"]
+    with xvfb.window(args, "pictoon render", cwd=tmp_path, stdout=subprocess.PIPE,
+                     stderr=subprocess.PIPE) as (proc, wid):
         time.sleep(0.5)
 
         def key_and_shot(key: str) -> np.ndarray:
@@ -174,7 +172,3 @@ def test_window_keys_screenshot_overlay_resize_and_quit(xvfb, tmp_path):
         assert key_and_shot("s").shape == (240, 480, 3)
         xvfb.xdotool("key", "--window", wid, "q")
         assert proc.wait(15) == 0
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 import subprocess
@@ -56,6 +57,20 @@ class Xvfb:
                 return found.splitlines()[0]
             time.sleep(0.2)
         raise TimeoutError(f"no window named {name!r} appeared")
+
+    @contextlib.contextmanager
+    def window(self, args: list[str], title: str, **popen):
+        """Run a windowed program; yields (process, window id) with the window at (0, 0),
+        and kills the program if the test leaves it running."""
+        proc = subprocess.Popen(args, env=self.env, **popen)
+        try:
+            wid = self.wait_window(title)
+            self.xdotool("windowmove", "--sync", wid, "0", "0")
+            yield proc, wid
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
 
     def stop(self) -> None:
         if self.proc is not None:
