@@ -765,8 +765,9 @@ class EditorWindow:
             else:
                 enabled = {"undo": ed.doc.can_undo, "redo": ed.doc.can_redo}.get(what, True)
                 button(draw, rect, what, False, size=13, muted=not enabled)
-        y = h - 58
-        for chunk in _wrap(ed.status, 30)[:3]:
+        lines = _wrap(ed.status, 30)[:3]
+        y = h - 16 * len(lines) - 14  # the last line clear of the bottom edge
+        for chunk in lines:
             draw.text((14, y), chunk, fill=TEXT, font=font(12))
             y += 16
         return pic
