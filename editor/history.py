@@ -87,20 +87,19 @@ class Document:
 
     def undo(self) -> str | None:
         """Step back; returns the label of the undone step (None when there is none)."""
-        self.commit()
-        if not self._undo:
-            return None
-        cartoon, label = self._undo.pop()
-        self._push(self._redo, self.cartoon, label)
-        self.cartoon = cartoon
-        return label
+        return self._step(self._undo, self._redo)
 
     def redo(self) -> str | None:
+        """Step forward again; returns the label of the redone step (None when there is none)."""
+        return self._step(self._redo, self._undo)
+
+    def _step(self, source: list, target: list) -> str | None:
+        """Move one step from `source` to `target`: undo and redo are mirror images."""
         self.commit()
-        if not self._redo:
+        if not source:
             return None
-        cartoon, label = self._redo.pop()
-        self._push(self._undo, self.cartoon, label)
+        cartoon, label = source.pop()
+        self._push(target, self.cartoon, label)
         self.cartoon = cartoon
         return label
 
