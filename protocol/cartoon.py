@@ -64,6 +64,16 @@ class Line:
         return replace(self, points=self.points.copy())
 
 
+def follow_lips(points: np.ndarray, lip: np.ndarray, moved: np.ndarray) -> np.ndarray:
+    """Displacements (N, 2) for `points` when the lip control points go from `lip` to `moved`:
+    each lip point's displacement, weighted by inverse distance to the fourth power, so a point
+    moves with the lip it lies against (teeth under the upper lip, a tongue over the lower)."""
+    size = max(float(np.ptp(lip[:, 0])), 1e-9)
+    d2 = ((points[:, None, :] - lip[None]) ** 2).sum(axis=-1) + (0.02 * size) ** 2
+    w = 1.0 / d2 ** 2
+    return (w @ (moved - lip)) / w.sum(axis=1, keepdims=True)
+
+
 @dataclass
 class Part:
     """A named group of lines; `lip` (20 x 2) is set on the mouth alone."""
@@ -84,8 +94,16 @@ class Part:
                 line.points = self.lip[list(line.lip_indices)].copy()
 
     def with_lip(self, lip: np.ndarray) -> "Part":
-        """A copy of this mouth with new lip control points, its lines following them."""
-        return Part(self.name, [ln.copy() for ln in self.lines], lip, self.fill)
+        """A copy of this mouth with new lip control points, its lines following them: lip
+        lines take the points, and the mouth's other lines (a template's teeth or tongue) move
+        with the lips nearest them, so they open and close with the speaking mouth."""
+        lip = np.asarray(lip, dtype=np.float64).reshape(LIP_COUNT, 2)
+        lines = [ln.copy() for ln in self.lines]
+        if self.lip is not None:
+            for line in lines:
+                if line.lip_indices is None and len(line.points):
+                    line.points = line.points + follow_lips(line.points, self.lip, lip)
+        return Part(self.name, lines, lip, self.fill)
 
     def line(self, name: str) -> Line:
         for ln in self.lines:

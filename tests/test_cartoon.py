@@ -43,6 +43,30 @@ def test_mouth_lines_follow_the_lip(sample):
     np.testing.assert_allclose(sample.parts["mouth"].lip, mouth_part.lip)
 
 
+def test_other_mouth_lines_move_with_the_lips_nearest_them(sample):
+    """A template's teeth or tongue (lines without lip indices) open with the speaking mouth."""
+    from pictoon.protocol.cartoon import Line
+
+    mouth_part = sample.parts["mouth"].copy()
+    lip = mouth_part.lip
+    top, bottom = lip[[2, 3, 4]].mean(axis=0), lip[[8, 9, 10]].mean(axis=0)
+    size = np.ptp(lip[:, 0])
+    mouth_part.lines += [Line("teeth", [top + [-0.1 * size, 0.03 * size], top + [0.1 * size,
+                                                                              0.03 * size]]),
+                         Line("tongue", [bottom + [0, 0.2 * size]])]
+    opened = lip.copy()
+    opened[8:11] += [0, 0.3 * size]  # the middle of the lower lip drops, outer and inner
+    opened[17:20] += [0, 0.3 * size]
+    after = {ln.name: ln for ln in mouth_part.with_lip(opened).lines}
+    before = {ln.name: ln for ln in mouth_part.lines}
+    teeth = after["teeth"].points - before["teeth"].points
+    tongue = after["tongue"].points - before["tongue"].points
+    assert np.abs(teeth).max() < 0.05 * size  # under the still upper lip: stays
+    assert 0.2 * size < tongue[0, 1] <= 0.3 * size + 1e-9  # over the dropping lower lip: drops
+    same = {ln.name: ln for ln in mouth_part.with_lip(lip).lines}
+    np.testing.assert_allclose(same["tongue"].points, before["tongue"].points)
+
+
 def test_canonical_round_trip_and_onto_mouth(sample):
     lip = sample.parts["mouth"].lip
     frame = mouth.MouthFrame.of(lip)
