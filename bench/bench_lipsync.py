@@ -5,7 +5,8 @@ Run: .venv/bin/python bench/bench_lipsync.py [--model M] [--quick]
 * GRID: Pearson r between our `open` and the mouth opening tracked (dlib) in the video, for the
   four shared clips, against a volume-driven mouth (log RMS per 40 ms frame) on the same frames.
   The default model never trained on GRID. Also leave-one-out adaptation (`train-lips --video`
-  on three clips, tested on the fourth).
+  on three clips, tested on the fourth). Then where r is lost: r inside each sentence (first to
+  last sound), and the best whole-clip r of a perfect mouth that rests shut outside it.
 * Languages: lip error (RMS distance of the 20 canonical points, neutral mouth widths) on espeak
   speech in languages the model never trained on, over the error in languages it trained on.
 * Silence: share of frames with open < 0.05 for digital silence and −40 dBFS noises.
@@ -45,6 +46,14 @@ def log_rms(audio, rate, n) -> np.ndarray:
     return np.log(np.sqrt((frames ** 2).mean(axis=1)) + 1e-5)
 
 
+def speech_span(audio, rate, n, below: float = 20.0) -> slice:
+    """Frames from the first to the last one within `below` dB of the clip's loudest frame: where
+    the sentence is, found from the audio alone (offline, for the analysis only)."""
+    db = 20 * log_rms(audio, rate, n) / np.log(10)
+    loud = np.flatnonzero(db > db.max() - below)
+    return slice(int(loud[0]), int(loud[-1]) + 1)
+
+
 def grid(model) -> dict:
     from pictoon.commands.train_lips import read_video, video_pairs
     from pictoon.daemon.lipspace import canonical_track, inner_gap
@@ -61,7 +70,14 @@ def grid(model) -> dict:
         adapted = fit_audio(model, video_pairs(others, model.features), relevance=16.0)
         r = lambda x: float(np.corrcoef(x[:n], tracked[:n])[0, 1])  # noqa: E731
         ours, level = opening(model, tr.audio, tr.rate), log_rms(tr.audio, tr.rate, n)
+        span = speech_span(tr.audio, tr.rate, n)
+        inside = lambda x: float(np.corrcoef(x[span], tracked[span])[0, 1])  # noqa: E731
+        # the best any mouth that is shut outside the sentence can score: perfect inside it
+        perfect = np.zeros(n)
+        perfect[span] = tracked[span]
         rows[name] = {"ours": r(ours), "log_rms": r(level),
+                      "ours_in_speech": inside(ours[:n]), "log_rms_in_speech": inside(level),
+                      "shut_outside_ceiling": r(perfect), "span": span,
                       "adapted_loo": r(opening(adapted, tr.audio, tr.rate)),
                       "faces": int(tr.found.sum()), "frames": len(tr.faces),
                       "tracked": tracked[:n], "open": ours[:n], "level": level}
@@ -104,8 +120,13 @@ def figures(model, rows: dict, folder: Path) -> None:
         lr = row["level"]
         ax.plot(t[:len(lr)], (lr - lr.min()) / np.ptp(lr) * row["tracked"].max(), color="C0",
                 alpha=0.5, lw=0.9, label="log RMS (scaled)")
-        ax.set_title(f"{name}: r ours {row['ours']:.2f}, log RMS {row['log_rms']:.2f}",
-                     fontsize=9)
+        sp = row["span"]
+        for a, b in ((0, sp.start), (sp.stop, len(t))):
+            if b > a:
+                ax.axvspan(t[a] - 0.02, t[b - 1] + 0.02, color="0.9", zorder=0)
+        ax.set_title(f"{name}: r ours {row['ours']:.2f}, log RMS {row['log_rms']:.2f}; inside "
+                     f"the sentence ours {row['ours_in_speech']:.2f}, log RMS "
+                     f"{row['log_rms_in_speech']:.2f} (grey: before/after it)", fontsize=9)
         ax.set_ylabel("opening")
     np.atleast_1d(axes)[0].legend(fontsize=7, loc="upper right")
     np.atleast_1d(axes)[-1].set_xlabel("time (s)")
@@ -250,10 +271,20 @@ def main() -> int:
               f"adapted (leave-one-out) {row['adapted_loo']:.3f}   faces {row['faces']}/"
               f"{row['frames']}")
     mean = {k: float(np.mean([r[k] for r in rows.values()])) for k in
-            ("ours", "log_rms", "adapted_loo")}
+            ("ours", "log_rms", "adapted_loo", "ours_in_speech", "log_rms_in_speech",
+             "shut_outside_ceiling")}
     print(f"  mean: ours {mean['ours']:.3f}   log-RMS {mean['log_rms']:.3f}   adapted "
           f"{mean['adapted_loo']:.3f}   ratio ours/log-RMS {mean['ours'] / mean['log_rms']:.2f}"
           f"   target r >= 0.65: {'met' if mean['ours'] >= 0.65 else 'NOT met'}")
+    print("  where it is lost: only the frames of the sentence (first to last sound, from the "
+          "audio)")
+    for name, row in rows.items():
+        sp = row["span"]
+        print(f"  {name}: frames {sp.start}-{sp.stop - 1}: ours {row['ours_in_speech']:.3f}   "
+              f"log-RMS {row['log_rms_in_speech']:.3f}   ceiling of a perfect mouth shut outside "
+              f"the sentence, whole clip {row['shut_outside_ceiling']:.3f}")
+    print(f"  mean: ours {mean['ours_in_speech']:.3f}   log-RMS {mean['log_rms_in_speech']:.3f}"
+          f"   ceiling {mean['shut_outside_ceiling']:.3f}")
     if args.figures:
         figures(model, rows, args.figures)
 
