@@ -51,7 +51,7 @@ HELP = [
     ("ctrl-z / ctrl-y", "undo / redo (also z / y)"),
     ("ctrl-s / s", "save the cartoon"),
     ("e / p", "export SVG / PNG beside the cartoon"),
-    ("t / T", "save the selection as a change / replace template"),
+    ("t / T", "name the selection as a change / replace template; Enter saves it"),
     ("k", "save the cartoon as a key frame"),
     ("h", "this help"),
     ("q", "quit (twice when there are unsaved changes)"),
@@ -77,6 +77,18 @@ class Preview:
     saliency: float
 
 
+@dataclass
+class Naming:
+    """A template name being typed: it starts as a free default, which the first key replaces."""
+
+    mode: str
+    text: str
+    fresh: bool = True
+
+
+NAME_CHARS = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_.")
+
+
 class Editor:
     """The editor's state and actions, independent of the window that feeds it events."""
 
@@ -92,6 +104,7 @@ class Editor:
         self.saliency = 1.0
         self.drag: Drag | None = None
         self.adding: list[np.ndarray] | None = None
+        self.naming: Naming | None = None
         self.show_help = False
         self.status = "click a part to select it; h for help"
         self.quit_armed = False
@@ -180,23 +193,65 @@ class Editor:
             self.preview = None
             self.say("preview dropped")
 
-    def save_template(self, mode: str = "change") -> None:
+    def name_template(self, mode: str = "change") -> None:
+        """Start typing a name for the template `save_template` will make (Enter saves it)."""
+        self.naming = Naming(mode, self._free_name())
+        self._say_naming()
+
+    def type_name(self, ch: str) -> None:
+        n = self.naming
+        ch = "-" if ch == " " else ch
+        if n is None or ch not in NAME_CHARS:
+            return
+        n.text = (ch if n.fresh else n.text + ch)[:60]
+        n.fresh = False
+        self._say_naming()
+
+    def erase_name(self) -> None:
+        if self.naming is not None:
+            self.naming.text = "" if self.naming.fresh else self.naming.text[:-1]
+            self.naming.fresh = False
+            self._say_naming()
+
+    def cancel_naming(self) -> None:
+        self.naming = None
+        self.say("template not saved")
+
+    def finish_naming(self) -> None:
+        n = self.naming
+        if n is None:
+            return
+        if not n.text.strip("-_."):
+            self.say("a template needs a name: type one, or Esc")
+        elif (user_dir() / f"{n.text}.json").exists():
+            self.say(f"a template {n.text!r} exists: type another name, or Esc")
+        else:
+            self.naming = None
+            self.save_template(n.mode, n.text)
+
+    def _say_naming(self) -> None:
+        n = self.naming
+        self.say(f"{n.mode} template name: {n.text}_   (Enter saves, Esc cancels)")
+
+    def _free_name(self) -> str:
+        stem = f"{self.path.name.split('.')[0]}-{self.part or 'face'}"
+        n = 1
+        while (user_dir() / f"{stem}-{n}.json").exists():
+            n += 1
+        return f"{stem}-{n}"
+
+    def save_template(self, mode: str = "change", name: str | None = None) -> None:
         """Save the selected part (or every changed part) as a template in the user folder."""
         self.settle()
         parts = [self.part] if self.part else None
-        stem = self.path.name.split(".")[0]
-        folder = user_dir()
-        n = 1
-        while (folder / f"{stem}-{self.part or 'face'}-{n}.json").exists():
-            n += 1
-        name = f"{stem}-{self.part or 'face'}-{n}"
+        name = name or self._free_name()
         try:
             t = template_from_edit(self.original, self.cartoon, name, mode, parts,
                                    f"saved from {self.path.name}")
         except PictoonError as exc:
             self.say(str(exc))
             return
-        t.path = t.save(folder / f"{name}.json")
+        t.path = t.save(user_dir() / f"{name}.json")
         self.lib[name] = t
         self.palette.append(t)
         self.say(f"saved {mode} template {name} ({', '.join(t.parts)})")
@@ -337,6 +392,7 @@ class EditorWindow:
         self.dirty = True
         self.mouse = np.zeros(2)
         self.mods = 0
+        self._swallow_char = False
         glfw.set_mouse_button_callback(self.win, self._on_button)
         glfw.set_cursor_pos_callback(self.win, self._on_cursor)
         glfw.set_scroll_callback(self.win, self._on_scroll)
@@ -570,7 +626,7 @@ class EditorWindow:
                 self._slide(xy)
             else:
                 {"undo": ed.undo, "redo": ed.redo, "save": ed.save, "svg": lambda: ed.export("svg"),
-                 "png": lambda: ed.export("png"), "template": ed.save_template,
+                 "png": lambda: ed.export("png"), "template": ed.name_template,
                  "keyframe": ed.save_keyframe, "help": self._toggle_help}[what]()
             return
 
@@ -589,10 +645,16 @@ class EditorWindow:
         if action not in (glfw.PRESS, glfw.REPEAT):
             return
         self._touch()
+        self._swallow_char = False
         ctrl = bool(mods & glfw.MOD_CONTROL)
         shift = bool(mods & glfw.MOD_SHIFT)
         if key != glfw.KEY_Q:
             ed.quit_armed = False
+        if ed.naming is not None:  # typing a template name: the letters come by _on_char
+            {glfw.KEY_ENTER: ed.finish_naming, glfw.KEY_KP_ENTER: ed.finish_naming,
+             glfw.KEY_ESCAPE: ed.cancel_naming,
+             glfw.KEY_BACKSPACE: ed.erase_name}.get(key, lambda: None)()
+            return
         step = 10.0 if shift else 1.0
         keys = {
             glfw.KEY_ESCAPE: self._escape,
@@ -618,7 +680,7 @@ class EditorWindow:
             glfw.KEY_H: self._toggle_help, glfw.KEY_E: lambda: ed.export("svg"),
             glfw.KEY_P: lambda: ed.export("png"), glfw.KEY_O: ed.toggle_line,
             glfw.KEY_X: ed.delete_line, glfw.KEY_A: ed.start_line, glfw.KEY_K: ed.save_keyframe,
-            glfw.KEY_T: lambda: ed.save_template("replace" if shift else "change"),
+            glfw.KEY_T: lambda: self._start_naming("replace" if shift else "change"),
             glfw.KEY_Q: self._quit,
         }
         if key in letters:
@@ -626,10 +688,19 @@ class EditorWindow:
         elif glfw.KEY_1 <= key <= glfw.KEY_9:
             ed.pick_template(key - glfw.KEY_1, only_part=shift)
 
+    def _start_naming(self, mode: str) -> None:
+        self.ed.name_template(mode)
+        self._swallow_char = True  # the "t" of this key press is not the name's first letter
+
     def _on_char(self, win, codepoint) -> None:
         # layout-independent symbols for scale and turn
         ch = chr(codepoint)
-        if ch in "+=-_[]":
+        if self._swallow_char:
+            self._swallow_char = False
+        elif self.ed.naming is not None:
+            self._touch()
+            self.ed.type_name(ch)
+        elif ch in "+=-_[]":
             self._touch()
             self.ed.nudge(scale={"+": 1.05, "=": 1.05, "-": 1 / 1.05, "_": 1 / 1.05}.get(ch, 1.0),
                           turn={"[": -math.radians(3), "]": math.radians(3)}.get(ch, 0.0))

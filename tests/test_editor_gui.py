@@ -179,9 +179,12 @@ def test_editor_window_edits_undoes_applies_templates_and_saves(session, tmp_pat
     s.click(c0.parts["nose"].line("tip").points[2])
     s.key("o")
     assert not s.save().parts["nose"].line("tip").on
-    s.key("t")
-    saved = list((tmp_path / "config" / "pictoon" / "templates").glob("face-nose-*.json"))
-    assert len(saved) == 1 and json.loads(saved[0].read_text())["parts"]["nose"]["off"]
+    s.key("t")  # name it: the default name goes with the first letter typed
+    s.x.xdotool("type", "--window", s.wid, "--delay", "60", "no nose tip")
+    s.key("BackSpace", "Return")
+    saved = list((tmp_path / "config" / "pictoon" / "templates").glob("*.json"))
+    assert [p.name for p in saved] == ["no-nose-ti.json"]
+    assert json.loads(saved[0].read_text())["parts"]["nose"]["off"]
 
     # help overlay, exports
     s.key("h")

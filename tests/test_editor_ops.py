@@ -131,3 +131,40 @@ def test_save_writes_and_clears_dirty(sample, tmp_path):
 def test_bad_edits_name_the_problem(sample, call):
     with pytest.raises(ops.EditError):
         call(sample)
+
+
+def test_naming_a_template_types_checks_and_saves(sample, tmp_path, monkeypatch):
+    """The editor's name entry: the default goes with the first letter, odd keys are ignored,
+    an empty or taken name is refused and typing goes on, Esc keeps nothing."""
+    from pictoon.editor.app import Editor
+
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
+    monkeypatch.setenv("PICTOON_TEMPLATES", "")
+    path = tmp_path / "face.toon.json"
+    sample.save(path)
+    ed = Editor(path)
+    ed.select("nose", "tip")
+    ed.toggle_line()
+    folder = tmp_path / "config" / "pictoon" / "templates"
+
+    ed.name_template()
+    assert ed.naming.text == "face-nose-1"
+    for ch in "my nose/!":
+        ed.type_name(ch)
+    assert ed.naming.text == "my-nose"
+    ed.erase_name()
+    ed.finish_naming()
+    assert (folder / "my-nos.json").is_file() and ed.naming is None
+    assert "my-nos" in ed.lib
+
+    ed.name_template("replace")
+    for ch in "my-nos":
+        ed.type_name(ch)
+    ed.finish_naming()  # taken: still typing
+    assert ed.naming is not None and "exists" in ed.status
+    for _ in range(10):
+        ed.erase_name()
+    ed.finish_naming()  # empty: still typing
+    assert ed.naming is not None and "needs a name" in ed.status
+    ed.cancel_naming()
+    assert ed.naming is None and sorted(p.name for p in folder.iterdir()) == ["my-nos.json"]
