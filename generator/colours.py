@@ -27,9 +27,11 @@ def _hex(lab: np.ndarray) -> str:
 
 
 def skin_tone(lab: np.ndarray) -> np.ndarray:
-    """A photo's median skin Lab → the cartoon's: lighter (shading gone), less red."""
+    """A photo's median skin Lab → the cartoon's: lighter (shading gone), less red. The lift
+    keeps most of the difference between skins (slope 0.9), and the chroma is not raised, so
+    dark skin stays brown instead of turning a lighter orange."""
     l, a, b = lab
-    return np.array([np.clip(87.0 + 0.6 * (l - 65.0), 45.0, 93.0), 0.75 * a, 1.1 * b])
+    return np.array([np.clip(84.0 + 0.9 * (l - 65.0), 40.0, 93.0), 0.7 * a, 0.95 * b])
 
 
 def hair_tone(lab: np.ndarray) -> np.ndarray:

@@ -39,6 +39,13 @@ def test_grey_hair_comes_out_grey_and_dark_hair_dark(colours):
         assert s[0] > 75 and s[2] > 5 and s[0] > _lab(c["hair"])[0]
 
 
+def test_dark_skin_stays_brown_and_light_skin_light(colours):
+    dark, light = _lab(colours(rgb("C001067"))["skin"]), _lab(colours(rgb("D000388"))["skin"])
+    assert dark[0] < 68 and light[0] > 85 and light[0] - dark[0] > 20, (dark, light)
+    # not orange: no more yellow than the photo's own skin has relative to its red
+    assert dark[2] < 1.5 * dark[1] + 8, dark
+
+
 def test_a_greyscale_photo_gives_no_colours(colours):
     grey = np.repeat(cv2.cvtColor(rgb("A000367"), cv2.COLOR_RGB2GRAY)[..., None], 3, axis=2)
     assert colours(grey) == {}
