@@ -13,6 +13,7 @@ import json
 import logging
 import math
 import os
+import string
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -86,7 +87,7 @@ class Naming:
     fresh: bool = True
 
 
-NAME_CHARS = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_.")
+NAME_CHARS = frozenset(string.ascii_letters + string.digits + "-_.")  # safe in a file name
 
 
 class Editor:
