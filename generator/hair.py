@@ -4,8 +4,9 @@ Hair varies too much for the example-based sketch, so it has its own algorithm (
 section 1): a trained shape model places the rough back contour of the hair from the face;
 a band just inside it gives a hair colour sample and the face (from the landmarks) a skin
 sample; pixels are classified between the two distributions (refined with GrabCut, since the
-studio backdrop is a third colour); the jagged outline is simplified so small spurs go and
-large corners stay, and is cut into strokes at its strong corners.
+studio backdrop is a third colour), unless the band's colour hardly differs from the skin's
+or the backdrop's in hue and chroma (a bald head); the jagged outline is simplified so small
+spurs go and large corners stay, and is cut into strokes at its strong corners.
 
 Contours live in the *face frame*: origin at the eye midpoint, x along the eyes, y down, unit
 one inter-ocular distance; the back contour is a radius per fixed angle around `CENTRE`.
@@ -34,6 +35,13 @@ TOLERANCE = 0.045  # Douglas-Peucker tolerance (iods)
 CORNER = np.deg2rad(55)  # turns sharper than this split the outline into strokes
 MIN_EXTRA = 1.0  # a line's further pieces shorter than this (iods) are dropped: notches,
                  # curls and earrings along the hairline, which would end in small loops
+HAIR_CONTRAST = 5.3
+"""Least `contrast` between the crown band and the skin (and the backdrop) that reads as
+hair: on the colour portraits not trained on, the 10 bald crowns measured 2.7-4.9, the
+faintest hair (blond, grey, white, a fringe over the forehead) 5.8, then 6.2 and up."""
+SHADE = 12.0
+"""Lightness counts 1/SHADE as much as colour in `contrast`: a bald crown's rim is shaded
+(up to 47 levels darker than the cheeks) but keeps the skin's hue."""
 
 
 # -- frames ----------------------------------------------------------------------------------
@@ -254,7 +262,7 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
     radii = fit_back(model, measured)
     back = radii_to_points(np.maximum(radii, 0.3))
     head = _grabcut_head(rgb, frame, radii, face, not_bg)
-    hair, bald = _hair_in_head(lab, frame, head, radii)
+    hair, bald = _hair_in_head(lab, frame, head, radii, bg.mu)
     return Segmentation(head, hair, back, bald)
 
 
@@ -295,10 +303,22 @@ def _grabcut_head(rgb: np.ndarray, frame: FaceFrame, radii: np.ndarray, face: np
     return _fill_holes(_keep_component(head, frame))
 
 
-def _hair_in_head(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np.ndarray
-                  ) -> tuple[np.ndarray, bool]:
-    """Hair pixels of the head: nearer the crown band's colour than the skin's. A crown
-    band coloured like the skin means a bald head (no hair mask)."""
+def contrast(a: np.ndarray, b: np.ndarray) -> float:
+    """How different two CIE Lab colours (OpenCV's 8-bit scale) look as materials: the
+    distance in hue and chroma, lightness counting only 1/`SHADE` (shading changes it)."""
+    d = np.asarray(a, np.float64) - np.asarray(b, np.float64)
+    return float(np.hypot(d[0] / SHADE, np.hypot(d[1], d[2])))
+
+
+def _hair_in_head(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np.ndarray,
+                  backdrop: np.ndarray) -> tuple[np.ndarray, bool]:
+    """Hair pixels of the head: nearer the crown band's colour than the skin's.
+
+    The head is bald (no hair mask) when the band's median colour is hardly different from
+    the skin's (a bald crown, its rim shaded darker) or the backdrop's (the head's outline
+    spilt): medians in fixed units, not the skin's own spread, which glasses, a fringe over
+    the forehead or deep wrinkles widen so far that blond, white and even dark hair fell
+    inside it."""
     h, w = head.shape
     up = (ANGLES > np.deg2rad(40)) & (ANGLES < np.deg2rad(140))
     outer = to_photo(frame, radii_to_points(np.maximum(radii - 0.06, 0.3)))
@@ -307,9 +327,11 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np
     skin_s = _skin_sample(frame, (h, w)) & head
     if band.sum() < 10 or skin_s.sum() < 10:
         return np.zeros_like(head), True
-    hair_g, skin_g = _Gauss(lab[band]), _Gauss(lab[skin_s])
-    if skin_g.maha2(hair_g.mu) < 2.5 ** 2:
+    crown = np.median(lab[band], axis=0)
+    if min(contrast(crown, np.median(lab[skin_s], axis=0)), contrast(crown, backdrop)
+           ) < HAIR_CONTRAST:
         return np.zeros_like(head), True
+    hair_g, skin_g = _Gauss(lab[band]), _Gauss(lab[skin_s])
     hair = head & (hair_g.loglik(lab) > skin_g.loglik(lab)) & ~_face_region(frame, (h, w))
     hair = _fill_holes(_keep_component(_open(hair, frame), frame))
     if hair.sum() < (0.25 * frame.iod) ** 2:

@@ -115,3 +115,26 @@ def test_held_out_portraits_get_a_hair_outline_above_the_brows(trained):
         back = part.line("back").points
         frame = FaceFrame.of(lm)
         assert hair.to_face(frame, back)[:, 1].min() < -1.0, pid  # over the crown
+
+
+@pytest.mark.parametrize("pid, bald", [
+    ("K000367", False), ("L000550", False),  # blond
+    ("W000672", False), ("M000725", False),  # white
+    ("H000324", True), ("S001184", True), ("R000587", True),  # bald, light and dark skin
+])
+def test_light_hair_is_kept_and_bald_heads_stay_bald(trained, pid, bald):
+    """Held-out portraits (not used for training): light hair over the crown is hair though
+    the skin's own spread is wide (a fringe on the forehead, deep wrinkles); a bald crown,
+    its rim shaded darker than the cheeks, is not."""
+    model, _ = trained
+    rgb, lm = photo(pid), landmarks(pid)
+    seg = hair.segment(rgb, lm, model)
+    assert seg.bald == bald, pid
+    frame = FaceFrame.of(lm)
+    if not bald:  # a hair mask over the crown, above the brows
+        assert seg.hair.sum() > frame.iod ** 2
+        ys = np.nonzero(seg.hair)[0]
+        assert ys.min() < lm[17:27, 1].min() - frame.iod
+    part = hair.outline_part(seg, lm)
+    assert part is not None
+    assert any(ln.name.startswith("fringe") for ln in part.lines) != bald, pid
