@@ -213,8 +213,7 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
             out += [(part.name, "skin", p) for ln, p, c in paths  # an ear: closed by its chord
                     if ln.name.startswith("ear") and not c]
         elif paths and part.fill == "hair":
-            if hair is not None and hair[1] is not None:
-                out.append((part.name, "hair", hair[1]))
+            out += [(part.name, "hair", region) for region in hair[1]] if hair else []
         elif paths:
             out.append((part.name, part.fill, _chain([(p, c) for _, p, c in paths])))
     rank = {k: i for i, k in enumerate(FILL_ORDER)}
@@ -243,23 +242,37 @@ def _angles(p: np.ndarray, centre: np.ndarray) -> np.ndarray:
     return (np.degrees(np.arctan2(-d[:, 1], d[:, 0])) + 90.0) % 360.0 - 90.0
 
 
-def _hair_region(paths, centre: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+def _hair_region(paths, centre: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
     """The head's outline over the face (the `back*` strokes in order over the crown) and
-    the hair region (None for a bald head: no hairline drawn).
+    the hair regions (none for a bald head: no hairline drawn).
 
-    The region runs round the crown along the outer (`back`) strokes, then back along the
+    A region runs round the crown along the outer (`back`) strokes, then back along the
     inner ones (the fringe, where hair meets the face), each set ordered and oriented by
     its angle round the head's centre. So the outline never crosses itself, whatever order
     the strokes come in; a small piece whose span another piece already covers (a notch in
-    the hairline, a curl) is drawn but left out of the region. Hair given as closed lines,
-    or without `back` strokes, is its lines chained end to end."""
+    the hairline, a curl) is drawn but left out of the region. Round a bald crown, each
+    side's hairline (`side_left*`, `side_right*`) closes its own region with the outer
+    strokes over its span alone. Hair given as closed lines, or without `back` strokes, is
+    its lines chained end to end."""
     outer = [(p, c) for ln, p, c in paths if ln.name.startswith("back") and not c]
-    inner = [(p, c) for ln, p, c in paths if not ln.name.startswith("back") and not c]
     if not outer or any(c for _, _, c in paths):
         whole = _chain([(p, c) for _, p, c in paths])
-        return whole, whole
+        return whole, [whole]
+    groups: dict[str, list[tuple[np.ndarray, bool]]] = {}
+    for ln, p, c in paths:
+        if not ln.name.startswith("back"):
+            side = next((s for s in ("side_left", "side_right") if ln.name.startswith(s)), "")
+            groups.setdefault(side, []).append((p, c))
     rim = _ring(outer, centre, rising=True)
-    return rim, (np.vstack([rim, _ring(inner, centre, rising=False)]) if inner else None)
+    regions = []
+    for side, inner in groups.items():
+        ring = _ring(inner, centre, rising=False)
+        if side:  # the rim over this side's span only
+            a, span = _angles(rim, centre), _angles(ring, centre)
+            regions.append(np.vstack([rim[(a >= span.min()) & (a <= span.max())], ring]))
+        else:
+            regions.append(np.vstack([rim, ring]))
+    return rim, regions
 
 
 def _ring(pieces: list[tuple[np.ndarray, bool]], centre: np.ndarray, rising: bool) -> np.ndarray:
