@@ -59,7 +59,7 @@ def photo_colours(rgb: np.ndarray, seg: Segmentation | None, landmarks: np.ndarr
         skin &= seg.head
     if skin.sum() >= 20:
         out["skin"] = _hex(skin_tone(np.median(lab[skin], axis=0)))
-    if seg is not None and not seg.bald:
+    if seg is not None and seg.hair.any():
         r = max(1, int(round(0.05 * frame.iod)))  # away from the outline's mixed pixels
         inner = cv2.erode(seg.hair.astype(np.uint8), np.ones((2 * r + 1, 2 * r + 1), np.uint8))
         hair = inner.astype(bool) if inner.sum() >= 20 else seg.hair

@@ -5,8 +5,9 @@ section 1): a trained shape model places the rough back contour of the hair from
 a band just inside it gives a hair colour sample and the face (from the landmarks) a skin
 sample; pixels are classified between the two distributions (refined with GrabCut, since the
 studio backdrop is a third colour), unless the band's colour hardly differs from the skin's
-or the backdrop's in hue and chroma (a bald head); the jagged outline is simplified so small
-spurs go and large corners stay, and is cut into strokes at its strong corners.
+or the backdrop's in hue and chroma (a bald crown, which may keep hair at both sides); the
+jagged outline is simplified so small spurs go and large corners stay, and is cut into
+strokes at its strong corners.
 
 Contours live in the *face frame*: origin at the eye midpoint, x along the eyes, y down, unit
 one inter-ocular distance; the back contour is a radius per fixed angle around `CENTRE`.
@@ -35,6 +36,14 @@ TOLERANCE = 0.045  # Douglas-Peucker tolerance (iods)
 CORNER = np.deg2rad(55)  # turns sharper than this split the outline into strokes
 MIN_EXTRA = 1.0  # a line's further pieces shorter than this (iods) are dropped: notches,
                  # curls and earrings along the hairline, which would end in small loops
+EARS = -0.15
+"""Face-frame height of the ears' tops: a bald head's outline is drawn above it."""
+SIDE_HAIRLINE = EARS - 0.15
+"""The hairline of the hair round a bald crown is drawn above this height: its region then
+closes above the ear, where the head's outline turns out round it."""
+SIDES = ((15, 50), (130, 165))
+"""Angles (degrees) of the side bands, above the ears on the image's right and left: where
+a balding head keeps its hair."""
 HAIR_CONTRAST = 5.3
 """Least `contrast` between the crown band and the skin (and the backdrop) that reads as
 hair: on the colour portraits not trained on, the 10 bald crowns measured 2.7-4.9, the
@@ -133,7 +142,8 @@ def fit_hair_model(photos_rgb: Sequence[np.ndarray] | None, landmarks_list: Sequ
 @dataclass
 class Segmentation:
     """What the hair step found: the head against the backdrop, the hair within it, the
-    rough back contour (face frame) and whether the head reads as bald."""
+    rough back contour (face frame) and whether the crown reads as bald (its hair, if any,
+    then the patches round its sides)."""
 
     head: np.ndarray
     hair: np.ndarray
@@ -310,33 +320,75 @@ def contrast(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.hypot(d[0] / SHADE, np.hypot(d[1], d[2])))
 
 
+def _band(frame: FaceFrame, head: np.ndarray, radii: np.ndarray, lo: float, hi: float
+          ) -> np.ndarray:
+    """The head's pixels just inside its back contour between two angles (degrees)."""
+    up = (ANGLES > np.deg2rad(lo)) & (ANGLES < np.deg2rad(hi))
+    outer = to_photo(frame, radii_to_points(np.maximum(radii - 0.06, 0.3)))
+    inner = to_photo(frame, radii_to_points(np.maximum(radii - 0.3, 0.2)))
+    return _poly_mask(head.shape, np.vstack([outer[up], inner[up][::-1]])) & head
+
+
+def _is_hair(lab: np.ndarray, band: np.ndarray, skin: np.ndarray, backdrop: np.ndarray) -> bool:
+    """Whether a band's median colour differs from the skin's and the backdrop's."""
+    if band.sum() < 10:
+        return False
+    mid = np.median(lab[band], axis=0)
+    return min(contrast(mid, skin), contrast(mid, backdrop)) >= HAIR_CONTRAST
+
+
 def _hair_in_head(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np.ndarray,
                   backdrop: np.ndarray) -> tuple[np.ndarray, bool]:
     """Hair pixels of the head: nearer the crown band's colour than the skin's.
 
-    The head is bald (no hair mask) when the band's median colour is hardly different from
-    the skin's (a bald crown, its rim shaded darker) or the backdrop's (the head's outline
-    spilt): medians in fixed units, not the skin's own spread, which glasses, a fringe over
-    the forehead or deep wrinkles widen so far that blond, white and even dark hair fell
-    inside it."""
-    h, w = head.shape
-    up = (ANGLES > np.deg2rad(40)) & (ANGLES < np.deg2rad(140))
-    outer = to_photo(frame, radii_to_points(np.maximum(radii - 0.06, 0.3)))
-    inner = to_photo(frame, radii_to_points(np.maximum(radii - 0.3, 0.2)))
-    band = _poly_mask((h, w), np.vstack([outer[up], inner[up][::-1]])) & head
-    skin_s = _skin_sample(frame, (h, w)) & head
+    The head is bald when the band's median colour is hardly different from the skin's (a
+    bald crown, its rim shaded darker) or the backdrop's (the head's outline spilt): medians
+    in fixed units, not the skin's own spread, which glasses, a fringe over the forehead or
+    deep wrinkles widen so far that blond, white and even dark hair fell inside it. A bald
+    crown keeps the hair round its sides (`_side_hair`) where both side bands read as hair."""
+    shape = head.shape
+    band = _band(frame, head, radii, 40, 140)
+    skin_s = _skin_sample(frame, shape) & head
     if band.sum() < 10 or skin_s.sum() < 10:
         return np.zeros_like(head), True
-    crown = np.median(lab[band], axis=0)
-    if min(contrast(crown, np.median(lab[skin_s], axis=0)), contrast(crown, backdrop)
-           ) < HAIR_CONTRAST:
-        return np.zeros_like(head), True
+    skin = np.median(lab[skin_s], axis=0)
+    if not _is_hair(lab, band, skin, backdrop):
+        return _side_hair(lab, frame, head, radii, skin_s, backdrop), True
     hair_g, skin_g = _Gauss(lab[band]), _Gauss(lab[skin_s])
-    hair = head & (hair_g.loglik(lab) > skin_g.loglik(lab)) & ~_face_region(frame, (h, w))
+    hair = head & (hair_g.loglik(lab) > skin_g.loglik(lab)) & ~_face_region(frame, shape)
     hair = _fill_holes(_keep_component(_open(hair, frame), frame))
     if hair.sum() < (0.25 * frame.iod) ** 2:
         return np.zeros_like(head), True
     return hair, False
+
+
+def _side_hair(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np.ndarray,
+               skin_s: np.ndarray, backdrop: np.ndarray) -> np.ndarray:
+    """Hair round a bald crown: a patch at each side, each the pixels nearer its side band's
+    colour than the skin's on that side of the head (within 20 degrees of straight up; the
+    piece touching the band). None unless both bands read as hair: one dark band alone is
+    the shaded rim of a bald head, and side hair grows on both sides."""
+    shape = head.shape
+    candidates = head & ~_face_region(frame, shape)
+    bands = [_band(frame, candidates, radii, lo, hi) for lo, hi in SIDES]
+    skin = np.median(lab[skin_s], axis=0)
+    out = np.zeros(shape, bool)
+    if not all(_is_hair(lab, b, skin, backdrop) for b in bands):
+        return out
+    skin_g = _Gauss(lab[skin_s])
+    ys, xs = np.mgrid[:shape[0], :shape[1]]
+    d = to_face(frame, np.stack([xs, ys], axis=-1)) - CENTRE
+    ang = np.degrees(np.arctan2(-d[..., 1], d[..., 0]))
+    ang = np.where(ang < -90, ang + 360, ang)
+    for band, side in zip(bands, (ang < 70, ang > 110)):
+        near = _Gauss(lab[band]).loglik(lab) > skin_g.loglik(lab)
+        patch = _open(candidates & side & near, frame)
+        n, lab_cc = cv2.connectedComponents(patch.astype(np.uint8), connectivity=8)
+        touching = np.bincount(lab_cc[band & patch], minlength=n)
+        touching[0] = 0
+        if touching.max() > 0:
+            out |= _fill_holes(lab_cc == int(np.argmax(touching)))
+    return out if out.sum() >= (0.25 * frame.iod) ** 2 else np.zeros(shape, bool)
 
 
 def _open(mask: np.ndarray, frame: FaceFrame) -> np.ndarray:
@@ -505,7 +557,8 @@ def _strokes(c: np.ndarray, flags: np.ndarray, name: str, frame: FaceFrame, widt
 
 def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
     """The hair part: `back` (the head's silhouette over the crown, and down the sides where
-    hair frames the face) and `fringe` (where hair meets the forehead and temples)."""
+    hair frames the face) and `fringe` (where hair meets the forehead and temples), or round
+    a bald crown `side_left` and `side_right` (where each side's patch meets the face)."""
     frame = FaceFrame.of(landmarks)
     lines: list[Line] = []
     h, w = seg.head.shape
@@ -515,15 +568,31 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
         probe_in = _probe(sil, ~seg.head, max(2.0, 0.06 * frame.iod))
         hair_inside = seg.hair[probe_in[:, 1], probe_in[:, 0]]
         yf = to_face(frame, sil)[:, 1]
-        drawn = ((yf < -0.15) | hair_inside) & (sil[:, 1] < cut - 1.5)
+        drawn = ((yf < EARS) | (hair_inside & ~seg.bald)) & (sil[:, 1] < cut - 1.5)
         drawn &= (sil[:, 0] > 0.5) & (sil[:, 0] < w - 1.5) & (sil[:, 1] > 0.5)
         lines += _strokes(sil, drawn, "back", frame, WIDTH)
-    hl = None if seg.bald else _outline(seg.hair)
-    if hl is not None:
-        probe = _probe(hl, seg.hair, max(2.0, 0.06 * frame.iod))
+    for name, patch in _patches(seg, frame):
+        hl = _outline(patch)
+        probe = _probe(hl, patch, max(2.0, 0.06 * frame.iod))
         skin = seg.head[probe[:, 1], probe[:, 0]] & ~seg.hair[probe[:, 1], probe[:, 0]]
-        lines += _strokes(hl, skin & (hl[:, 1] < cut - 1.5), "fringe", frame, 0.8 * WIDTH)
+        skin &= hl[:, 1] < cut - 1.5
+        if name.startswith("side"):  # not round the ears: the face's own lines draw them
+            skin &= to_face(frame, hl)[:, 1] < SIDE_HAIRLINE
+        lines += _strokes(hl, skin, name, frame, 0.8 * WIDTH)
     return Part("hair", lines, fill="hair") if lines else None
+
+
+def _patches(seg: Segmentation, frame: FaceFrame) -> list[tuple[str, np.ndarray]]:
+    """The hair's pieces with the name of their hairline: `fringe` for hair over the crown,
+    `side_left` and `side_right` (the image's) for the patches round a bald one."""
+    if not seg.hair.any():
+        return []
+    if not seg.bald:
+        return [("fringe", seg.hair)]
+    n, cc = cv2.connectedComponents(seg.hair.astype(np.uint8), connectivity=8)
+    mid = frame.lm[36:48, 0].mean()
+    return [("side_left" if np.nonzero(cc == i)[1].mean() < mid else "side_right", cc == i)
+            for i in range(1, n)]
 
 
 def hair_part(photo_rgb: np.ndarray, landmarks: np.ndarray, hair_model: HairModel | None

@@ -138,3 +138,52 @@ def test_light_hair_is_kept_and_bald_heads_stay_bald(trained, pid, bald):
     part = hair.outline_part(seg, lm)
     assert part is not None
     assert any(ln.name.startswith("fringe") for ln in part.lines) != bald, pid
+
+
+def _hair_cartoon(pid: str, model):
+    """A cartoon of one portrait's hair alone, with the photo's colours."""
+    from pictoon.generator.colours import photo_colours
+    from pictoon.protocol.cartoon import Cartoon
+
+    rgb, lm = photo(pid), landmarks(pid)
+    seg = hair.segment(rgb, lm, model)
+    part = hair.outline_part(seg, lm)
+    assert part is not None
+    h, w = rgb.shape[:2]
+    return Cartoon(w, h, {"hair": part}, landmarks=lm,
+                   meta={"colours": photo_colours(rgb, seg, lm)}), seg
+
+
+def test_hair_round_a_bald_crown_is_drawn_and_filled_at_both_sides(trained):
+    """A held-out balding head (C001088): the crown is bald, the hair above the ears and
+    round the back is a patch at each side, outlined and filled apart, in GL and SVG; a
+    full head of hair (K000367) keeps one region, a shaved head (S001184) none."""
+    from pictoon.protocol.look import resolve
+    from pictoon.protocol.svg import to_svg
+    from pictoon.render import render_image
+
+    model, _ = trained
+    cartoon, seg = _hair_cartoon("C001088", model)
+    assert seg.bald and seg.hair.any()
+    names = [ln.name for ln in cartoon.parts["hair"].lines]
+    assert any(n.startswith("side_left") for n in names), names
+    assert any(n.startswith("side_right") for n in names), names
+    assert not any(n.startswith("fringe") for n in names)
+    fills = [f for f in resolve(cartoon, "ink").fills if f[1] == "hair"]
+    assert len(fills) == 2
+    lm, iod = cartoon.landmarks, FaceFrame.of(cartoon.landmarks).iod
+    mid = lm[36:48, 0].mean()
+    lefts = sorted(float(f[2][:, 0].mean()) for f in fills)
+    assert lefts[0] < mid - 0.8 * iod and lefts[1] > mid + 0.8 * iod  # one each side
+    hair_rgb = np.array([int(cartoon.meta["colours"]["hair"][i:i + 2], 16) for i in (1, 3, 5)])
+    image = render_image(cartoon, None, "ink", "colour")
+    is_hair = np.abs(image.astype(int) - hair_rgb).max(axis=2) <= 3
+    ys, xs = np.nonzero(is_hair)
+    assert ys.max() < lm[27, 1]  # above the nose's top: no fill below the ears
+    assert (xs < mid - 0.8 * iod).sum() > 0.05 * iod ** 2
+    assert (xs > mid + 0.8 * iod).sum() > 0.05 * iod ** 2
+    assert not is_hair[:, int(mid - 0.3 * iod):int(mid + 0.3 * iod)].any()  # the crown is bald
+    assert to_svg(cartoon, theme="colour").count('data-fill="hair"') == 2
+    for pid, regions in (("K000367", 1), ("S001184", 0)):
+        c, _ = _hair_cartoon(pid, model)
+        assert sum(f[1] == "hair" for f in resolve(c, "ink").fills) == regions, pid
