@@ -71,12 +71,19 @@ def radii_to_points(radii: np.ndarray) -> np.ndarray:
     return CENTRE + radii[:, None] * np.stack([np.cos(ANGLES), -np.sin(ANGLES)], axis=1)
 
 
+def angles_of(pts: np.ndarray) -> np.ndarray:
+    """Angles (radians) of face-frame points round `CENTRE`, as `ANGLES` counts them: from
+    straight down on the image's right (-90°) over the crown (90°) to straight down again."""
+    d = np.asarray(pts, np.float64) - CENTRE
+    ang = np.arctan2(-d[..., 1], d[..., 0])
+    return np.where(ang < np.deg2rad(-90), ang + 2 * np.pi, ang)
+
+
 def points_to_radii(pts: np.ndarray, missing: float | None = None) -> np.ndarray:
     """Radii along `ANGLES` of a face-frame outline, `missing` (NaN) where a ray passes
     beyond its ends (None: the end radius is kept)."""
     d = np.asarray(pts, np.float64) - CENTRE
-    ang = np.arctan2(-d[:, 1], d[:, 0])
-    ang = np.where(ang < np.deg2rad(-90), ang + 2 * np.pi, ang)
+    ang = angles_of(pts)
     r = np.hypot(d[:, 0], d[:, 1])
     order = np.argsort(ang)
     ang, r = ang[order], r[order]
@@ -353,7 +360,7 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np
         return np.zeros_like(head), True
     skin = np.median(lab[skin_s], axis=0)
     if not _is_hair(lab, band, skin, backdrop):
-        return _side_hair(lab, frame, head, radii, skin_s, backdrop), True
+        return _side_hair(lab, frame, head, radii, skin_s, skin, backdrop), True
     hair_g, skin_g = _Gauss(lab[band]), _Gauss(lab[skin_s])
     hair = head & (hair_g.loglik(lab) > skin_g.loglik(lab)) & ~_face_region(frame, shape)
     hair = _fill_holes(_keep_component(_open(hair, frame), frame))
@@ -363,7 +370,7 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np
 
 
 def _side_hair(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np.ndarray,
-               skin_s: np.ndarray, backdrop: np.ndarray) -> np.ndarray:
+               skin_s: np.ndarray, skin: np.ndarray, backdrop: np.ndarray) -> np.ndarray:
     """Hair round a bald crown: a patch at each side, each the pixels nearer its side band's
     colour than the skin's on that side of the head (within 20 degrees of straight up; the
     piece touching the band). None unless both bands read as hair: one dark band alone is
@@ -371,15 +378,12 @@ def _side_hair(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np.nd
     shape = head.shape
     candidates = head & ~_face_region(frame, shape)
     bands = [_band(frame, candidates, radii, lo, hi) for lo, hi in SIDES]
-    skin = np.median(lab[skin_s], axis=0)
     out = np.zeros(shape, bool)
     if not all(_is_hair(lab, b, skin, backdrop) for b in bands):
         return out
     skin_g = _Gauss(lab[skin_s])
     ys, xs = np.mgrid[:shape[0], :shape[1]]
-    d = to_face(frame, np.stack([xs, ys], axis=-1)) - CENTRE
-    ang = np.degrees(np.arctan2(-d[..., 1], d[..., 0]))
-    ang = np.where(ang < -90, ang + 360, ang)
+    ang = np.degrees(angles_of(to_face(frame, np.stack([xs, ys], axis=-1))))
     for band, side in zip(bands, (ang < 70, ang > 110)):
         near = _Gauss(lab[band]).loglik(lab) > skin_g.loglik(lab)
         patch = _open(candidates & side & near, frame)
