@@ -46,10 +46,10 @@ def log_rms(audio, rate, n) -> np.ndarray:
     return np.log(np.sqrt((frames ** 2).mean(axis=1)) + 1e-5)
 
 
-def speech_span(audio, rate, n, below: float = 20.0) -> slice:
-    """Frames from the first to the last one within `below` dB of the clip's loudest frame: where
-    the sentence is, found from the audio alone (offline, for the analysis only)."""
-    db = 20 * log_rms(audio, rate, n) / np.log(10)
+def speech_span(level: np.ndarray, below: float = 20.0) -> slice:
+    """Frames from the first to the last one within `below` dB of the clip's loudest frame (by
+    `log_rms` level): where the sentence is, found from the audio alone (offline analysis)."""
+    db = 20 * level / np.log(10)
     loud = np.flatnonzero(db > db.max() - below)
     return slice(int(loud[0]), int(loud[-1]) + 1)
 
@@ -70,7 +70,7 @@ def grid(model) -> dict:
         adapted = fit_audio(model, video_pairs(others, model.features), relevance=16.0)
         r = lambda x: float(np.corrcoef(x[:n], tracked[:n])[0, 1])  # noqa: E731
         ours, level = opening(model, tr.audio, tr.rate), log_rms(tr.audio, tr.rate, n)
-        span = speech_span(tr.audio, tr.rate, n)
+        span = speech_span(level)
         inside = lambda x: float(np.corrcoef(x[span], tracked[span])[0, 1])  # noqa: E731
         # the best any mouth that is shut outside the sentence can score: perfect inside it
         perfect = np.zeros(n)
