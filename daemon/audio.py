@@ -1,7 +1,8 @@
 """Audio in: read any file to mono float32, and resample a stream chunk by chunk.
 
-WAV files are read directly (any width, rate and channel count); everything else goes through
-ffmpeg. The resampler keeps its filter state between chunks, so a stream cut into 40 ms blocks
+WAV files are read directly (any width, rate and channel count), FLAC and Ogg through libsndfile
+(`soundfile`: a thousand training clips in seconds, not a process each); everything else goes
+through ffmpeg. The resampler keeps its filter state between chunks, so a stream cut into 40 ms blocks
 gives exactly the samples the whole file gives, which keeps `pictoon lipsync` and the daemon equal.
 """
 
@@ -57,6 +58,8 @@ def read_audio(path: str | Path) -> tuple[np.ndarray, int]:
             samples = to_mono_float(data)
         except (ValueError, EOFError, OSError, struct.error) as exc:
             samples, rate = _read_ffmpeg(path, str(exc))  # e.g. µ-law or ADPCM WAV
+    elif head[:4] in (b"fLaC", b"OggS"):
+        samples, rate = _read_sndfile(path)
     else:
         samples, rate = _read_ffmpeg(path)
     if samples.size == 0:
@@ -81,6 +84,16 @@ def _check_wav(path: Path) -> None:
                                        f"{length} bytes of audio data)")
                 return
             f.seek(length + (length & 1), 1)
+
+
+def _read_sndfile(path: Path) -> tuple[np.ndarray, int]:
+    import soundfile
+
+    try:
+        data, rate = soundfile.read(path, dtype="float32", always_2d=False)
+    except (soundfile.LibsndfileError, RuntimeError, ValueError) as exc:
+        raise PictoonError(f"{path}: cannot decode audio ({exc})") from None
+    return to_mono_float(data), rate
 
 
 def _read_ffmpeg(path: Path, why: str = "") -> tuple[np.ndarray, int]:

@@ -17,6 +17,7 @@ from scipy import ndimage, signal
 
 from . import espeak
 from .articulation import Articulator, ShapeBank
+from .augment import channel, noise
 from .features import FeatureBatch, FeatureConfig, FeatureStream
 
 VARIANTS = ("", "+m1", "+m2", "+m3", "+m4", "+m5", "+m6", "+m7", "+f1", "+f2", "+f3", "+f4",
@@ -50,38 +51,6 @@ def frame_times(n_frames: int, cfg: FeatureConfig) -> np.ndarray:
     return np.arange(n_frames) * cfg.frame + centre
 
 
-def augment(x: np.ndarray, rate: int, rng: np.random.Generator) -> np.ndarray:
-    """A random microphone and room for clean speech `x` (level set by the caller)."""
-    kind = rng.choice(["none", "telephone", "muffled", "thin", "tilt"], p=[.3, .15, .2, .15, .2])
-    if kind == "telephone":
-        x = signal.sosfilt(signal.butter(4, [300, 3400], "bandpass", fs=rate, output="sos"), x)
-    elif kind == "muffled":
-        x = signal.sosfilt(signal.butter(2, rng.uniform(1500, 4000), fs=rate, output="sos"), x)
-    elif kind == "thin":
-        x = signal.sosfilt(signal.butter(2, rng.uniform(200, 600), "highpass", fs=rate,
-                                         output="sos"), x)
-    elif kind == "tilt":
-        x = x + rng.uniform(-0.8, 0.8) * np.diff(x, prepend=0.0)
-    if rng.random() < 0.3:  # a small room: exponentially decaying noise as impulse response
-        t = np.arange(int(rate * 0.3)) / rate
-        ir = rng.standard_normal(t.size) * np.exp(-6.9 * t / rng.uniform(0.1, 0.4))
-        ir[0] = 1.0 / 0.15
-        x = signal.fftconvolve(x, ir * 0.15)[:x.size]
-    return x
-
-
-def noise(n: int, rng: np.random.Generator) -> np.ndarray:
-    """Unit-RMS white, pink or brown noise."""
-    white = rng.standard_normal(n)
-    colour = rng.choice(["white", "pink", "brown"])
-    if colour == "pink":
-        white = signal.lfilter([0.049922, -0.095993, 0.050612, -0.004408],
-                               [1, -2.494956, 2.017265, -0.522189], white)
-    elif colour == "brown":
-        white = signal.lfilter([1.0], [1.0, -0.98], white)
-    return white / max(float(np.sqrt(np.mean(white ** 2))), 1e-12)
-
-
 def slow_modulation(n: int, rng: np.random.Generator, depth: float = 0.25,
                     frames: float = 8.0) -> np.ndarray:
     """A slowly wandering gain around 1 (log-normal, correlated over ~`frames` frames): phrase
@@ -104,7 +73,7 @@ def make_clip(utt: espeak.Utterance, request: espeak.Request, language: str, ban
     # declaring another sample rate scales every formant and duration: a different vocal tract
     rate = int(round(utt.rate * rng.uniform(0.86, 1.16)))
     pad = [int(rng.uniform(0.2, 0.8) * rate), int(rng.uniform(0.2, 0.8) * rate)]
-    speech = augment(utt.audio.astype(np.float64), rate, rng)
+    speech = channel(utt.audio.astype(np.float64), rate, rng)
     speech *= 10 ** (rng.uniform(-32, -8) / 20) / max(float(np.sqrt(np.mean(speech ** 2))), 1e-9)
     x = np.concatenate((np.zeros(pad[0]), speech, np.zeros(pad[1])))
     if rng.random() < 0.7:

@@ -8,6 +8,10 @@
 * Synthesis: log p(α|μ_i) = Σ_j log N(α_j; α_ij, σ_ij)  (6); the posterior with the priors
   π_i (7), in the log domain; v = Σ_i μ_i p(μ_i|α)  (8)  (`log_posterior`, `lips`).
 
+Version 2 files may also hold a `PosteriorNet` (`net.py`): a discriminative posterior over the
+same basic shapes from several past frames, used instead of (6)–(7) when present unless the
+paper's Gaussians are asked for (`posterior="paper"`).
+
 A model file is a NumPy archive (no pickles) with a JSON header: format name, version, feature
 configuration, training corpus and languages, order selection. `load` checks every array.
 """
@@ -28,9 +32,11 @@ from pictoon.protocol.errors import PictoonError
 from pictoon.protocol.mouth import NEUTRAL_LIP
 
 from .features import FeatureConfig
+from .net import PosteriorNet
 
 FORMAT = "pictoon.lipmodel"
-VERSION = 1
+VERSION = 2
+READABLE_VERSIONS = (1, 2)
 DEFAULT_FILE = "default.lipmodel.npz"
 LIP_POINTS = 20
 
@@ -71,6 +77,7 @@ class LipModel:
     rest: int = 0  # the class of the closed, relaxed mouth (silence)
     smoothing: Smoothing = field(default_factory=Smoothing)
     meta: dict = field(default_factory=dict)
+    net: PosteriorNet | None = None  # the discriminative posterior, if trained
 
     def __post_init__(self) -> None:
         self._prepare()
@@ -91,7 +98,9 @@ class LipModel:
     def model_id(self) -> str:
         """Name and content hash: the same bytes of model give the same id everywhere."""
         h = hashlib.sha256()
-        for a in (self.lip_means, self.priors, self.audio_means, self.audio_sds, self.norm_mean):
+        nets = tuple(self.net.arrays().values()) if self.net is not None else ()
+        for a in (self.lip_means, self.priors, self.audio_means, self.audio_sds, self.norm_mean,
+                  *nets):
             h.update(np.ascontiguousarray(a, dtype="<f4").tobytes())
         return f"{self.meta.get('name', 'lipmodel')}-{h.hexdigest()[:8]}"
 
@@ -144,8 +153,11 @@ class LipModel:
 
     def to_bytes(self) -> bytes:
         header = {"format": FORMAT, "version": VERSION, "features": self.features.to_dict(),
-                  "rest": int(self.rest), "smoothing": vars(self.smoothing), "meta": self.meta}
+                  "rest": int(self.rest), "smoothing": vars(self.smoothing), "meta": self.meta,
+                  "net": None if self.net is None else {"context": self.net.context}}
         arrays = {name: np.asarray(getattr(self, name), dtype=np.float32) for name in _ARRAYS}
+        if self.net is not None:
+            arrays.update({k: np.asarray(v, np.float32) for k, v in self.net.arrays().items()})
         buf = io.BytesIO()
         np.savez_compressed(buf, header=np.frombuffer(json.dumps(header).encode(), np.uint8),
                             **arrays)
@@ -164,9 +176,9 @@ class LipModel:
             raise ModelError(f"{name}: not a lip model file (no readable header)") from None
         if not isinstance(header, dict) or header.get("format") != FORMAT:
             raise ModelError(f"{name}: not a lip model file (format is not {FORMAT!r})")
-        if header.get("version") != VERSION:
+        if header.get("version") not in READABLE_VERSIONS:
             raise ModelError(f"{name}: lip model version {header.get('version')!r} is not "
-                             f"supported (this pictoon reads version {VERSION})")
+                             f"supported (this pictoon reads versions 1 and {VERSION})")
         try:
             features = FeatureConfig.from_dict(header["features"])
             smoothing = Smoothing(**header["smoothing"])
@@ -178,7 +190,8 @@ class LipModel:
             raise ModelError(f"{name}: missing arrays {missing}")
         a = {k: arrays[k].astype(np.float64) for k in _ARRAYS}
         _validate(a, features, rest, smoothing, name)
-        return cls(features=features, rest=rest, smoothing=smoothing, meta=meta, **a)
+        net = _read_net(header.get("net"), arrays, len(a["priors"]), features.dim, name)
+        return cls(features=features, rest=rest, smoothing=smoothing, meta=meta, net=net, **a)
 
 
 _ARRAYS = ("lip_means", "priors", "lip_mean", "lip_basis", "lip_covs", "audio_means",
@@ -213,6 +226,31 @@ def _validate(a: dict, features: FeatureConfig, rest: int, smoothing: Smoothing,
     if smoothing.sigma <= 0 or smoothing.span < 0 or smoothing.lookahead < 0:
         raise bad("smoothing needs sigma > 0, span ≥ 0, lookahead ≥ 0")
     a["priors"] = a["priors"] / a["priors"].sum()
+
+
+def _read_net(spec, arrays: dict, k: int, dim: int, name: str) -> PosteriorNet | None:
+    if spec is None:
+        return None
+    try:
+        context = int(spec["context"])
+        a = {key: arrays[key].astype(np.float64) for key in _NET_ARRAYS}
+    except (KeyError, TypeError, ValueError):
+        raise ModelError(f"{name}: bad posterior network (needs context and {_NET_ARRAYS})"
+                         ) from None
+    if not 0 <= context <= 50:
+        raise ModelError(f"{name}: posterior network context {context} out of range 0–50")
+    hidden = a["net_b1"].shape[0] if a["net_b1"].ndim == 1 else -1
+    shapes = {"net_w1": ((context + 1) * (dim + 1), hidden), "net_b1": (hidden,),
+              "net_w2": (hidden, k), "net_b2": (k,)}
+    for key, shape in shapes.items():
+        if a[key].shape != shape or hidden < 1:
+            raise ModelError(f"{name}: array {key} has shape {a[key].shape}, expected {shape}")
+        if not np.isfinite(a[key]).all():
+            raise ModelError(f"{name}: array {key} holds NaN or infinite values")
+    return PosteriorNet.from_arrays(context, a)
+
+
+_NET_ARRAYS = ("net_w1", "net_b1", "net_w2", "net_b2")
 
 
 def rest_class(lip_means: np.ndarray) -> int:

@@ -1,8 +1,9 @@
 """The causal streaming lip-sync processor: audio blocks in, `LipFrame`s out.
 
 One object does what both the daemon and `pictoon lipsync` do, so their output is the same:
-features → running normalisation → class posteriors (eq. 7) → voice gate → causal Gaussian
-smoothing of the posteriors → lip = Σ μ_i w_i (eq. 8) → scalars.
+features → running normalisation → class posteriors (eq. 7, or the model's discriminative
+`PosteriorNet` over the same basic shapes, which also reads a few past frames) → voice gate →
+causal Gaussian smoothing of the posteriors → lip = Σ μ_i w_i (eq. 8) → scalars.
 
 The voice gate moves the weight of silent frames onto the model's rest (closed) class:
 w' = voice · w + (1 − voice) · e_rest, so the mouth shuts in silence and noise whatever the
@@ -18,7 +19,8 @@ from pictoon.protocol.wire import FRAME_SECONDS, LipFrame
 
 from .features import FeatureBatch, FeatureStream, RunningNorm
 from .lipspace import MEASURE_MAP, measures_of
-from .model import LIP_POINTS, LipModel
+from .model import LIP_POINTS, LipModel, ModelError
+from .net import frame_inputs, stack_context
 
 
 _SCALARS = ("open", "width", "round", "voice")
@@ -29,12 +31,23 @@ class LipSync:
 
     With `lookahead` > 0 (frames) the smoothing kernel also sees that many future frames and
     every frame comes out that much later; `flush` releases the held ones at the end.
+    `posterior` is "net" (the model's discriminative posterior; the default when it has one)
+    or "paper" (the per-class Gaussians of eq. 6–7).
     """
 
-    def __init__(self, model: LipModel, rate: int = 48000, lookahead: int | None = None):
+    def __init__(self, model: LipModel, rate: int = 48000, lookahead: int | None = None,
+                 posterior: str | None = None):
         self.model = model
         self.model_id = model.model_id
         cfg = model.features
+        posterior = posterior or ("net" if model.net is not None else "paper")
+        if posterior not in ("net", "paper"):
+            raise ValueError(f"posterior must be 'net' or 'paper', not {posterior!r}")
+        if posterior == "net" and model.net is None:
+            raise ModelError(f"{model.model_id}: has no posterior network (use 'paper')")
+        self.net = model.net if posterior == "net" else None
+        if self.net is not None:  # what came before the stream: silence at the mean
+            self.history = np.zeros((self.net.context, self.net.per_frame))
         self.features = FeatureStream(cfg, rate)
         self.norm = RunningNorm.for_config(cfg, model.norm_mean, model.norm_var)
         self.lookahead = model.smoothing.lookahead if lookahead is None else int(lookahead)
@@ -56,13 +69,25 @@ class LipSync:
     def push(self, samples: np.ndarray) -> list[LipFrame]:
         return self._emit(self.features.push(samples), final=False)
 
+    def push_features(self, batch: FeatureBatch) -> list[LipFrame]:
+        """Frames for features already computed (by a `FeatureStream` of the model's
+        configuration): training measures the stream without computing them twice."""
+        return self._emit(batch, final=False)
+
     def flush(self) -> list[LipFrame]:
         """End of input: the partial frame (padded with silence) and any look-ahead frames."""
         return self._emit(self.features.flush(), final=True)
 
     def weights(self, batch: FeatureBatch) -> np.ndarray:
         """Voice-gated posteriors of a feature batch (before smoothing)."""
-        w = self.model.posterior(self.norm.push(batch.raw, batch.voice > 0.5))
+        feats = self.norm.push(batch.raw, batch.voice > 0.5)
+        if self.net is None:
+            w = self.model.posterior(feats)
+        else:
+            x = frame_inputs(feats, batch.voice)
+            w = self.net.posterior(stack_context(x, self.net.context, self.history))
+            ext = np.vstack((self.history, x))
+            self.history = ext[len(ext) - self.net.context:]
         v = batch.voice[:, None]
         return v * w + (1.0 - v) * self.rest
 

@@ -18,17 +18,10 @@ import numpy as np
 from .features import FeatureBatch, FeatureConfig, RunningNorm
 from .gmm import Mixture, select_order
 from .model import LipModel, Smoothing, rest_class
+from .pairs import Pair
 
 LIP_DIMS = 8
 SD_FLOOR = 0.05  # in normalised feature units
-
-
-@dataclass
-class Pair:
-    """A training utterance reduced to what the audio model needs."""
-
-    features: FeatureBatch
-    lips: np.ndarray  # (frames, 20, 2), one per feature frame
 
 
 def lip_space(lips: np.ndarray, dims: int = LIP_DIMS) -> tuple[np.ndarray, np.ndarray]:
@@ -86,8 +79,10 @@ def fit_audio(model: LipModel, pairs: Sequence[Pair], prior_weight: float = 0.0,
             voiced = np.vstack([p.features.raw for p in pairs])
         model = replace(model, norm_mean=voiced.mean(axis=0),
                         norm_var=np.maximum(voiced.var(axis=0), 1e-6))
-    feats = np.vstack(normalised(model, pairs))
-    labels = model.assign(np.vstack([p.lips for p in pairs]))
+    lips = np.vstack([p.lips for p in pairs])
+    tracked = np.isfinite(lips).all(axis=(1, 2))  # frames with a face in view
+    feats = np.vstack(normalised(model, pairs))[tracked]
+    labels = model.assign(lips[tracked])
     k, f = model.n_classes, feats.shape[1]
     counts = np.bincount(labels, minlength=k).astype(np.float64)
     sums = np.zeros((k, f))

@@ -115,7 +115,7 @@ def test_train_lips_adapts_to_a_video(tmp_path):
     assert res.returncode == 0, res.stderr
     base, model = LipModel.load(), LipModel.load(out)
     assert model.meta["adapted_from"] == base.model_id
-    assert model.meta["video_frames"] == 3 * 74
+    assert model.meta["video_frames"] == 3 * 75  # every video frame shows the face
     assert model.n_classes == base.n_classes and model.model_id != base.model_id
     # adapted on three speakers, it still beats the volume baseline on the fourth
     held_out = {"sbia1a": grid_tracks()["sbia1a"]}

@@ -1,22 +1,31 @@
-"""Train a lip-sync model: the default recipe (espeak-ng corpus), or from your own video.
+"""Train a lip-sync model: from real paired speech, from your own video, or the espeak recipe.
 
-Without --video this runs the default model's recipe (real mouth tracks for the basic lip
-shapes, espeak-ng speech in several languages for the audio model) with the choices you give.
-With --video (one or more talking-face recordings, face in view), ffmpeg extracts the audio,
-the 68-point landmark model tracks your mouth in every frame, and the pairs adapt a base model
-to your voice (MAP adaptation of its audio Gaussians); --from-scratch instead learns the basic
-lip shapes from your own mouth too (needs minutes of video, not seconds).
+--pairs DIR (one or more folders laid out like GRID's: audio/<clip>.flac, landmarks.npz with one
+(frames, 68, 2) landmark array per clip, optional align/) learns the whole model from real
+mouths: the basic lip shapes, the paper's per-class Gaussians and the discriminative posterior
+network, hearing each clip also as other voices and microphones (--variations). This is how the
+shipped default is built (`make lipmodel`).
+
+--video (talking-face recordings, face in view): ffmpeg extracts the audio, the 68-point
+landmark model tracks your mouth in every frame, and the pairs adapt a base model to your voice
+(MAP adaptation of its Gaussians, a short fine-tuning of its network); --from-scratch instead
+learns everything from the videos through the --pairs recipe (needs minutes of video).
+
+Neither: the espeak-ng recipe (synthetic speech in several languages, articulated real lips).
+
+--model paper trains only the paper's eq. 6-7 Gaussians (no network).
 
 Examples:
+  pictoon train-lips --pairs ../shared/data/grid_s1 -o mine.lipmodel.npz
   pictoon train-lips --video talk.mp4 -o me.lipmodel.npz
-  pictoon train-lips --languages en,de,fr -n 15 -o my.lipmodel.npz
+  pictoon train-lips --languages en,de,fr -n 15 -o espeak.lipmodel.npz
 """
 
 from __future__ import annotations
 
 import subprocess
 import sys
-from dataclasses import dataclass
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -26,8 +35,19 @@ from pictoon.protocol.errors import PictoonError
 
 def add_arguments(parser) -> None:
     parser.add_argument("-o", "--out", type=Path, required=True, help="model file to write")
-    parser.add_argument("--video", type=Path, nargs="+", metavar="VIDEO",
-                        help="talking-face recordings to train or adapt from")
+    src = parser.add_mutually_exclusive_group()
+    src.add_argument("--pairs", type=Path, nargs="+", metavar="DIR",
+                     help="folders of real paired speech (audio/, landmarks.npz)")
+    src.add_argument("--video", type=Path, nargs="+", metavar="VIDEO",
+                     help="talking-face recordings to train or adapt from")
+    parser.add_argument("--model", choices=("net", "paper"), default="net",
+                        help="posterior to train: 'net' (a causal MLP over the basic shapes, "
+                             "beside the paper's Gaussians; default) or 'paper' (eq. 6-7 only)")
+    parser.add_argument("--variations", type=int, default=None, metavar="N",
+                        help="with --pairs: varied copies of each clip (voice, microphone, room;"
+                             " default 4)")
+    parser.add_argument("--epochs", type=int, default=None,
+                        help="with --pairs: training passes of the posterior network (default 8)")
     parser.add_argument("--base", type=Path, default=None,
                         help="model to adapt with --video (default: the shipped model)")
     parser.add_argument("--from-scratch", action="store_true",
@@ -47,20 +67,6 @@ def add_arguments(parser) -> None:
                              "(default: ../shared/data/mouth_tracks/…)")
 
 
-@dataclass
-class VideoTrack:
-    """A recording: its audio and the 68 landmarks per video frame (NaN where no face)."""
-
-    audio: np.ndarray
-    rate: int
-    fps: float
-    faces: np.ndarray  # (frames, 68, 2)
-
-    @property
-    def found(self) -> np.ndarray:
-        return np.isfinite(self.faces[:, 0, 0])
-
-
 def _probe_video(path: Path) -> tuple[int, int, float]:
     out = subprocess.run(["ffprobe", "-v", "error", "-select_streams", "v:0", "-show_entries",
                           "stream=width,height,r_frame_rate", "-of", "csv=p=0", str(path)],
@@ -73,9 +79,10 @@ def _probe_video(path: Path) -> tuple[int, int, float]:
         raise PictoonError(f"{path}: no readable video stream") from None
 
 
-def read_video(path: Path, detector, progress: bool = False) -> VideoTrack:
+def read_video(path: Path, detector, progress: bool = False):
     """Audio (ffmpeg) and per-frame landmarks (`detector.find`) of a talking-face video."""
     from pictoon.daemon.audio import read_audio
+    from pictoon.daemon.pairs import Recording
     from pictoon.generator.landmarks import FaceError
 
     path = Path(path)
@@ -97,38 +104,16 @@ def read_video(path: Path, detector, progress: bool = False) -> VideoTrack:
             faces[i] = detector.find(frame).points
         except FaceError:
             pass
-    return VideoTrack(audio, rate, fps, faces)
-
-
-def video_pairs(tracks: list[VideoTrack], cfg):
-    """Training pairs from recordings: audio features per 40 ms frame, and the canonical lips
-    of the video frame at each audio frame's time (frames without a face are dropped)."""
-    from pictoon.daemon.corpus import frame_times
-    from pictoon.daemon.features import FeatureBatch, FeatureStream
-    from pictoon.daemon.lipspace import canonical_track
-    from pictoon.daemon.train import Pair
-
-    pairs = []
-    for tr in tracks:
-        found = tr.found
-        if found.sum() < 10:
-            continue
-        lips = np.full((len(tr.faces), 20, 2), np.nan)
-        lips[found] = canonical_track(tr.faces[found])
-        feats = FeatureStream(cfg, tr.rate).push(tr.audio)
-        frame = np.clip(np.round(frame_times(len(feats), cfg) * tr.fps - 0.5).astype(int), 0,
-                        len(lips) - 1)
-        keep = found[frame]
-        pairs.append(Pair(FeatureBatch(feats.raw[keep], feats.level[keep], feats.voice[keep]),
-                          lips[frame[keep]]))
-    return pairs
+    return Recording(path.stem, audio, rate, faces, fps, speaker=str(path))
 
 
 def run(args) -> int:
     from pictoon.daemon.build_default import TRACKS, CorpusRecipe, tqdm_progress, train_default
 
     name = args.out.name.split(".")[0]
-    if args.video:
+    if args.pairs:
+        model = _from_pairs(args, name)
+    elif args.video:
         model = _from_video(args, name)
     else:
         recipe = CorpusRecipe()
@@ -138,17 +123,44 @@ def run(args) -> int:
             recipe.renditions = args.renditions
         model = train_default(args.tracks or TRACKS, recipe, args.classes,
                               progress=tqdm_progress, name=name)
+    if args.model == "paper":
+        model = replace(model, net=None)
     model.save(args.out)
-    print(f"{args.out}: {model.model_id}, {model.n_classes} basic lip shapes")
+    kind = "posterior network + Gaussians" if model.net is not None else "Gaussians (eq. 6-7)"
+    print(f"{args.out}: {model.model_id}, {model.n_classes} basic lip shapes, {kind}")
     return 0
+
+
+def _recipe(args):
+    from pictoon.daemon.learn import PairsRecipe
+
+    recipe = PairsRecipe(classes=args.classes)
+    if args.variations is not None:
+        recipe = replace(recipe, variations=max(0, args.variations))
+    if args.epochs is not None:
+        recipe = replace(recipe, epochs=max(1, args.epochs))
+    if args.model == "paper":
+        recipe = replace(recipe, epochs=0)
+    return recipe
+
+
+def _from_pairs(args, name: str):
+    from pictoon.daemon.build_default import tqdm_progress
+    from pictoon.daemon.learn import train_pairs
+    from pictoon.daemon.pairs import read_pairs_folder
+
+    recordings = []
+    for folder in args.pairs:
+        recordings += read_pairs_folder(folder, progress=tqdm_progress)
+    return train_pairs(recordings, _recipe(args), name=name, progress=tqdm_progress,
+                       log=lambda s: print(s, file=sys.stderr))
 
 
 def _from_video(args, name: str):
     """Adapt the base model to the videos (or, --from-scratch, learn a new one from them)."""
-    from dataclasses import replace
-
+    from pictoon.daemon.build_default import tqdm_progress
+    from pictoon.daemon.learn import adapt, train_pairs
     from pictoon.daemon.model import LipModel
-    from pictoon.daemon.train import fit_audio, lip_mixture, lip_model
     from pictoon.generator.landmarks import LandmarkDetector
 
     for v in args.video:
@@ -156,19 +168,13 @@ def _from_video(args, name: str):
             raise PictoonError(f"{v}: no such file")
     base = LipModel.load(args.base)
     detector = LandmarkDetector()
-    pairs = video_pairs([read_video(v, detector, progress=True) for v in args.video],
-                        base.features)
-    frames = sum(len(p.lips) for p in pairs)
+    recordings = [read_video(v, detector, progress=True) for v in args.video]
+    frames = int(sum(r.found.sum() for r in recordings))
     if frames < 25:
         raise PictoonError(f"only {frames} frames with a face found: need a talking face in view")
+    if args.from_scratch:
+        return train_pairs(recordings, _recipe(args), name=name, progress=tqdm_progress,
+                           log=lambda s: print(s, file=sys.stderr))
     meta = dict(base.meta, name=name, videos=[v.name for v in args.video], video_frames=frames,
-                adapted_from=None if args.from_scratch else base.model_id)
-    if not args.from_scratch:
-        return fit_audio(replace(base, meta=meta), pairs, relevance=args.relevance)
-    lips = np.vstack([p.lips for p in pairs])
-    mean, basis, mix, table = lip_mixture(lips, n_classes=args.classes, every=1,
-                                          k_max=min(30, frames // 40 + 2))
-    meta["lip_shapes"] = {"source": "video", "frames": frames, "n": mix.k,
-                          "order_selection": "fixed" if args.classes else "MDL",
-                          "mdl": [[k, round(s, 1)] for k, s in table]}
-    return fit_audio(lip_model(base.features, mean, basis, mix, meta, base.smoothing), pairs)
+                adapted_from=base.model_id)
+    return adapt(replace(base, meta=meta), recordings, relevance=args.relevance)

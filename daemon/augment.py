@@ -1,0 +1,76 @@
+"""Voices and microphones the training speech never had: random variations of a recording.
+
+One speaker's 50 minutes must serve every user, so training hears each real clip several times,
+each as another vocal tract, microphone, room and level (`vary`). The variations act on the
+audio only; the mouth is the speaker's, timed to match (`Variation.tempo`).
+
+* vocal tract: the samples are declared at another rate, which scales every formant (and the
+  pitch) by the same factor — a shorter or longer tract — and plays the clip that much faster;
+* microphone and line: telephone band, muffled, thin, spectral tilt, or a resonance of ±12 dB;
+* room: exponentially decaying noise as the impulse response (reverberation 0.1–0.5 s);
+* level −35…−8 dBFS and background noise (white, pink or brown) 10–45 dB below the speech.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal
+
+
+@dataclass
+class Variation:
+    audio: np.ndarray  # float32 samples
+    rate: int  # the rate to declare them at
+    tempo: float  # how much faster than recorded they then play
+
+
+def noise(n: int, rng: np.random.Generator) -> np.ndarray:
+    """Unit-RMS white, pink or brown noise."""
+    white = rng.standard_normal(n)
+    colour = rng.choice(["white", "pink", "brown"])
+    if colour == "pink":
+        white = signal.lfilter([0.049922, -0.095993, 0.050612, -0.004408],
+                               [1, -2.494956, 2.017265, -0.522189], white)
+    elif colour == "brown":
+        white = signal.lfilter([1.0], [1.0, -0.98], white)
+    return white / max(float(np.sqrt(np.mean(white ** 2))), 1e-12)
+
+
+def channel(x: np.ndarray, rate: int, rng: np.random.Generator) -> np.ndarray:
+    """A random microphone and room for clean speech `x` (level set by the caller)."""
+    kind = rng.choice(["none", "telephone", "muffled", "thin", "tilt", "resonance"],
+                      p=[.2, .15, .15, .15, .15, .2])
+    if kind == "telephone":
+        x = signal.sosfilt(signal.butter(4, [300, 3400], "bandpass", fs=rate, output="sos"), x)
+    elif kind == "muffled":
+        x = signal.sosfilt(signal.butter(2, rng.uniform(1500, 4000), fs=rate, output="sos"), x)
+    elif kind == "thin":
+        x = signal.sosfilt(signal.butter(2, rng.uniform(200, 600), "highpass", fs=rate,
+                                         output="sos"), x)
+    elif kind == "tilt":
+        x = x + rng.uniform(-0.8, 0.8) * np.diff(x, prepend=0.0)
+    elif kind == "resonance":
+        f = float(np.exp(rng.uniform(np.log(200.0), np.log(3500.0))))
+        band = signal.butter(2, [f / 1.4, min(f * 1.4, 0.45 * rate)], "bandpass", fs=rate,
+                             output="sos")
+        x = x + (10 ** (rng.uniform(-12, 12) / 20) - 1) * signal.sosfilt(band, x)
+    if rng.random() < 0.35:  # a room: exponentially decaying noise as impulse response
+        t = np.arange(int(rate * 0.5)) / rate
+        ir = rng.standard_normal(t.size) * np.exp(-6.9 * t / rng.uniform(0.1, 0.5))
+        ir[0] = 1.0 / 0.15
+        x = signal.fftconvolve(x, ir * 0.15)[:x.size]
+    return x
+
+
+def vary(audio: np.ndarray, rate: int, rng: np.random.Generator,
+         tract: tuple[float, float] = (0.88, 1.22)) -> Variation:
+    """One random variation of a recording (see the module's list)."""
+    scale = float(np.exp(rng.uniform(*np.log(tract))))
+    x = channel(np.asarray(audio, dtype=np.float64), rate, rng)
+    level = 10 ** (rng.uniform(-35, -8) / 20)
+    x *= level / max(float(np.sqrt(np.mean(x ** 2))), 1e-9)
+    if rng.random() < 0.6:
+        x = x + level * 10 ** (-rng.uniform(10, 45) / 20) * noise(x.size, rng)
+    return Variation(np.clip(x, -1, 1).astype(np.float32), int(round(rate * scale)), scale)

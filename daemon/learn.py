@@ -1,0 +1,189 @@
+"""A lip model learned from real paired speech (`pictoon train-lips --pairs DIR`).
+
+The paper's pipeline, trained on recordings of real mouths:
+
+1. the basic lip shapes: the Gaussian mixture (MDL order) of the speakers' canonical lips;
+2. every training clip is heard as recorded and `variations` more times as another vocal
+   tract, microphone, room and level (`augment.vary`), so one speaker's recordings teach a model
+   for every voice;
+3. the paper's per-class Gaussians (eq. 6–7) and the feature normalisation from those pairs;
+4. the discriminative posterior (`net.PosteriorNet`) over the same basic shapes, from the
+   current and `context` past frames;
+5. calibration on the held-out sentences (never trained on): the network's logits are
+   sharpened until the predicted opening spans the tracked one (the posterior mean of an
+   unsure classifier would otherwise shrink every opening towards the middle).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, replace
+from typing import Callable, Iterable
+
+import numpy as np
+
+from .augment import vary
+from .features import FeatureConfig, FeatureStream
+from .lipspace import inner_gap
+from .model import LipModel, Smoothing
+from .net import fit, frame_inputs, stack_context
+from .pairs import Pair, Recording, canonical_lips, frame_lips, recorded_pairs, split_names
+from .train import fit_audio, lip_mixture, lip_model, normalised
+
+Progress = Callable[[Iterable, str, int], Iterable]
+
+
+@dataclass
+class PairsRecipe:
+    """Every choice of the training; recorded in the model file."""
+
+    variations: int = 4  # varied copies of each training clip, beside the clip itself
+    context: int = 6  # past frames the posterior network reads (240 ms)
+    hidden: int = 64
+    epochs: int = 8
+    classes: int | None = None  # basic lip shapes; None: chosen by MDL
+    norm_halflife: float = 0.5  # seconds of voiced speech: a new voice is adapted within ~1 s
+    validation_every: int = 10  # every 10th clip by name is held out for calibration
+    seed: int = 1
+
+    def describe(self) -> dict:
+        return {"kind": "real pairs", **asdict(self)}
+
+
+def varied_pairs(recordings: list[Recording], lips: list[np.ndarray], cfg: FeatureConfig,
+                 copies: int, seed: int, progress: Progress | None = None) -> list[Pair]:
+    """`copies` random variations of every recording, each paired with the lips at the times
+    its audio now plays them."""
+    rngs = np.random.default_rng(seed).spawn(len(recordings))
+    work: Iterable = list(zip(recordings, lips, rngs))
+    if progress is not None:
+        work = progress(work, "varying voices", len(recordings))
+    out = []
+    for rec, track, rng in work:
+        for _ in range(copies):
+            v = vary(rec.audio, rec.rate, rng)
+            feats = FeatureStream(cfg, v.rate).push(v.audio)
+            out.append(Pair(feats, frame_lips(track, rec.fps, len(feats), cfg, v.tempo),
+                            rec.name))
+    return out
+
+
+def net_data(model: LipModel, pairs: list[Pair], context: int
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Stacked network inputs, target lips in the lip subspace and their classes, for the
+    frames of `pairs` that have a tracked lip; the features pass the stream's normaliser."""
+    inputs, lips = [], []
+    for p, feats in zip(pairs, normalised(model, pairs)):
+        x = stack_context(frame_inputs(feats, p.features.voice), context)
+        keep = np.isfinite(p.lips).all(axis=(1, 2))
+        inputs.append(x[keep])
+        lips.append(p.lips[keep])
+    lips_all = np.vstack(lips)
+    return np.vstack(inputs), model.project(lips_all), model.assign(lips_all)
+
+
+def opening_range(openings: np.ndarray) -> float:
+    """The span of a mouth's openings: 95th minus 5th percentile."""
+    lo, hi = np.percentile(openings, [5, 95])
+    return float(hi - lo)
+
+
+def predicted_openings(model: LipModel, pairs: list[Pair], temperature: float = 1.0
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """(predicted, tracked) openings over the tracked frames of `pairs`, as the stream makes
+    them, with the network sharpened by `temperature`."""
+    from .stream import LipSync
+
+    sharp = replace(model, net=model.net.sharpened(temperature))
+    pred, true = [], []
+    for p in pairs:
+        sync = LipSync(sharp, rate=model.features.rate)
+        frames = sync.push_features(p.features) + sync.flush()
+        keep = np.isfinite(p.lips).all(axis=(1, 2))
+        pred.append(np.array([f.scalars["open"] for f in frames])[keep])
+        true.append(inner_gap(p.lips[keep]))
+    return np.concatenate(pred), np.concatenate(true)
+
+
+def calibrate(model: LipModel, pairs: list[Pair]) -> tuple[float, float]:
+    """The temperature whose predicted opening range matches the tracked one on `pairs`
+    (bisection over 0.2…1), and the range ratio it reaches."""
+    def ratio(t: float) -> float:
+        pred, true = predicted_openings(model, pairs, t)
+        return opening_range(pred) / opening_range(true)
+
+    lo, hi = 0.2, 1.0  # a lower temperature sharpens the posteriors: a wider range
+    if (r := ratio(hi)) >= 1.0:
+        return hi, r  # wide enough unsharpened
+    if (r := ratio(lo)) < 1.0:
+        return lo, r  # too narrow even at the sharpest: the basic shapes bound it
+    for _ in range(8):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if ratio(mid) >= 1.0 else (lo, mid)
+    return lo, ratio(lo)
+
+
+def train_pairs(recordings: list[Recording], recipe: PairsRecipe | None = None,
+                name: str = "pictoon-default", progress: Progress | None = None,
+                log: Callable[[str], None] = lambda s: None) -> LipModel:
+    """The whole recipe on recordings of real faces (see the module's steps)."""
+    recipe = recipe or PairsRecipe()
+    cfg = FeatureConfig(norm_halflife=recipe.norm_halflife)
+    lips = canonical_lips(recordings)
+    train_names, held_names = split_names([r.name for r in recordings],
+                                          recipe.validation_every)
+    if not held_names:  # too few clips to hold any out: calibrate on the training clips
+        held_names = train_names
+    index = {r.name: i for i, r in enumerate(recordings)}
+    train_i = [index[n] for n in train_names]
+    held_i = [index[n] for n in held_names]
+    tracked = np.vstack([lips[i] for i in train_i])
+    tracked = tracked[np.isfinite(tracked).all(axis=(1, 2))]
+    log(f"lip mixture over {len(tracked)} tracked frames")
+    mean, basis, mix, table = lip_mixture(tracked, n_classes=recipe.classes,
+                                          k_max=min(30, max(2, len(tracked) // 200)))
+    meta = {"name": name, "created": time.strftime("%Y-%m-%d"), "corpus": recipe.describe(),
+            "speakers": sorted({r.speaker for r in recordings}),
+            "clips": {"train": len(train_i), "held_out": len(held_i)},
+            "lip_shapes": {"source": "real pairs (tracked lips)", "frames": int(len(tracked)),
+                           "order_selection": "fixed" if recipe.classes else "MDL",
+                           "mdl": [[k, round(s, 1)] for k, s in table], "n": mix.k}}
+    model = lip_model(cfg, mean, basis, mix, meta, Smoothing())
+    train_recs = [recordings[i] for i in train_i]
+    train_lips = [lips[i] for i in train_i]
+    pairs = recorded_pairs(train_recs, cfg, train_lips)
+    pairs += varied_pairs(train_recs, train_lips, cfg, recipe.variations, recipe.seed, progress)
+    model = fit_audio(model, pairs)
+    inputs, targets, labels = net_data(model, pairs, recipe.context)
+    shapes = model.project(model.lip_means)
+    log(f"posterior network: {len(inputs)} frames, {recipe.epochs} epochs")
+    ticks = iter(progress(range(recipe.epochs), "training the posterior", recipe.epochs)
+                 if progress else ())
+    net = fit(inputs, targets, labels, shapes, recipe.context, recipe.hidden, recipe.epochs,
+              seed=recipe.seed, progress=lambda epoch, loss: next(ticks, None))
+    for _ in ticks:  # close the bar
+        pass
+    model = replace(model, net=net)
+    held = recorded_pairs([recordings[i] for i in held_i], cfg, [lips[i] for i in held_i])
+    temperature, ratio = calibrate(model, held)
+    log(f"calibrated on {len(held)} held-out clips: temperature {temperature:.3f}, "
+        f"opening range ratio {ratio:.3f}")
+    meta = dict(model.meta, calibration={"temperature": round(temperature, 4),
+                                         "range_ratio": round(ratio, 4),
+                                         "clips": held_names})
+    return replace(model, net=net.sharpened(temperature), meta=meta)
+
+
+def adapt(base: LipModel, recordings: list[Recording], relevance: float = 16.0,
+          epochs: int = 3) -> LipModel:
+    """A model adapted to a few recordings of one voice: MAP adaptation of the paper's
+    Gaussians (`train.fit_audio`) and, when the model has a network, a few gentle passes of
+    training started from its weights (the held lip shapes and normaliser stay)."""
+    pairs = recorded_pairs(recordings, base.features)
+    model = fit_audio(base, pairs, relevance=relevance)
+    if base.net is None:
+        return model
+    inputs, targets, labels = net_data(model, pairs, base.net.context)
+    net = fit(inputs, targets, labels, model.project(model.lip_means), base.net.context,
+              epochs=epochs, rate=5e-4, start=base.net)
+    return replace(model, net=net)

@@ -1,0 +1,121 @@
+"""A discriminative posterior over the basic lip shapes: a small causal MLP in NumPy.
+
+The paper's eq. 6–7 scores each basic lip shape by per-dimension Gaussians of one frame's
+features. `PosteriorNet` replaces only that step: it reads the normalised features and voice of
+the current frame and `context` frames before it (never after), one hidden tanh layer, and a
+softmax over the same basic shapes, so the voice gate, the causal smoothing and eq. 8
+(v = Σ μ_i w_i) stay as they are.
+
+It is trained (`fit`) on what the viewer sees: the loss is the squared distance between the
+posterior mean of the basic shapes and the real tracked lip (in the lip subspace), plus a little
+cross-entropy to each frame's class (eq. 5) that keeps the posteriors decisive. Adam, fixed seed,
+minibatches: the same data gives the same network.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+@dataclass
+class PosteriorNet:
+    context: int  # past frames seen besides the current one
+    w1: np.ndarray  # (inputs, hidden)
+    b1: np.ndarray  # (hidden,)
+    w2: np.ndarray  # (hidden, classes)
+    b2: np.ndarray  # (classes,)
+
+    @property
+    def n_classes(self) -> int:
+        return self.w2.shape[1]
+
+    @property
+    def per_frame(self) -> int:
+        return self.w1.shape[0] // (self.context + 1)
+
+    def posterior(self, inputs: np.ndarray) -> np.ndarray:
+        """Stacked inputs (N, inputs) → posteriors (N, classes)."""
+        z = np.tanh(inputs @ self.w1 + self.b1) @ self.w2 + self.b2
+        e = np.exp(z - z.max(axis=1, keepdims=True))
+        return e / e.sum(axis=1, keepdims=True)
+
+    def sharpened(self, temperature: float) -> "PosteriorNet":
+        """The same network with its logits divided by `temperature` (< 1: more decisive)."""
+        return PosteriorNet(self.context, self.w1, self.b1, self.w2 / temperature,
+                            self.b2 / temperature)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {"net_w1": self.w1, "net_b1": self.b1, "net_w2": self.w2, "net_b2": self.b2}
+
+    @classmethod
+    def from_arrays(cls, context: int, a: dict[str, np.ndarray]) -> "PosteriorNet":
+        return cls(context, a["net_w1"], a["net_b1"], a["net_w2"], a["net_b2"])
+
+
+def frame_inputs(feats: np.ndarray, voice: np.ndarray) -> np.ndarray:
+    """One frame's own inputs: its normalised features and its voice (N, dim + 1)."""
+    return np.hstack((feats, np.asarray(voice, dtype=np.float64)[:, None]))
+
+
+def stack_context(inputs: np.ndarray, context: int, history: np.ndarray | None = None
+                  ) -> np.ndarray:
+    """Per-frame inputs (N, d) → the network's inputs (N, (context + 1)·d): the current frame,
+    then each earlier one. `history` (context, d), oldest first, is what came before; by
+    default silence at the mean (zeros)."""
+    n, d = inputs.shape
+    if history is None:
+        history = np.zeros((context, d))
+    ext = np.ascontiguousarray(np.vstack((history, inputs)))
+    cols = [ext[context - p:context - p + n] for p in range(context + 1)]
+    return np.hstack(cols)
+
+
+def fit(inputs: np.ndarray, targets: np.ndarray, labels: np.ndarray, shapes: np.ndarray,
+        context: int, hidden: int = 64, epochs: int = 8, batch: int = 256, rate: float = 3e-3,
+        cross_entropy: float = 0.3, decay: float = 1e-4, seed: int = 0,
+        progress: Callable[[int, float], None] | None = None,
+        start: PosteriorNet | None = None) -> PosteriorNet:
+    """Train on stacked inputs (N, inputs), target lips in the lip subspace (N, D), their
+    classes (N,) and the basic shapes in the subspace (K, D); from `start`'s weights if given
+    (adaptation), else from a seeded random start. `progress(epoch, mean loss)`."""
+    rng = np.random.default_rng(seed)
+    n, k, width = len(inputs), len(shapes), inputs.shape[1]
+    if start is not None:
+        params = [a.copy() for a in (start.w1, start.b1, start.w2, start.b2)]
+    else:
+        params = [rng.normal(0.0, np.sqrt(2.0 / (width + hidden)), (width, hidden)),
+                  np.zeros(hidden), rng.normal(0.0, np.sqrt(2.0 / (hidden + k)), (hidden, k)),
+                  np.zeros(k)]
+    first = [np.zeros_like(p) for p in params]
+    second = [np.zeros_like(p) for p in params]
+    step = 0
+    for epoch in range(epochs):
+        order = rng.permutation(n)
+        total = 0.0
+        for start in range(0, n, batch):
+            b = order[start:start + batch]
+            x, m = inputs[b], len(b)
+            h = np.tanh(x @ params[0] + params[1])
+            z = h @ params[2] + params[3]
+            w = np.exp(z - z.max(axis=1, keepdims=True))
+            w /= w.sum(axis=1, keepdims=True)
+            err = w @ shapes - targets[b]
+            total += float((err ** 2).sum())
+            g_w = 2.0 * err @ shapes.T / m
+            g_z = w * (g_w - (g_w * w).sum(axis=1, keepdims=True))
+            g_z += cross_entropy * (w - np.eye(k)[labels[b]]) / m
+            g_h = (g_z @ params[2].T) * (1.0 - h ** 2)
+            grads = [x.T @ g_h + decay * params[0], g_h.sum(axis=0),
+                     h.T @ g_z + decay * params[2], g_z.sum(axis=0)]
+            step += 1
+            for p, g, m1, m2 in zip(params, grads, first, second):
+                m1 *= 0.9
+                m1 += 0.1 * g
+                m2 *= 0.999
+                m2 += 0.001 * g * g
+                p -= rate * (m1 / (1 - 0.9 ** step)) / (np.sqrt(m2 / (1 - 0.999 ** step)) + 1e-8)
+        if progress is not None:
+            progress(epoch, total / n)
+    return PosteriorNet(context, *params)
