@@ -16,7 +16,7 @@ APT_PACKAGES := python3 python3-venv python3-pip ca-certificates ffmpeg espeak-n
 	pulseaudio pulseaudio-utils libportaudio2 libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 \
 	libglfw3 xvfb xauth xdotool chromium sox fonts-dejavu-core git
 
-.PHONY: all setup system venv demo test bench clean help
+.PHONY: all setup system venv demo test bench lipmodel clean help
 
 all: help
 
@@ -24,6 +24,7 @@ help:
 	@echo "make demo   - install what is missing, then run 'pictoon demo' (writes demo-out/)"
 	@echo "make test   - install what is missing, then run the whole test suite"
 	@echo "make bench  - run the benchmarks in bench/"
+	@echo "make lipmodel - rebuild the shipped lip model from ../shared/data/grid_s1 (minutes)"
 
 setup: system venv
 
@@ -50,6 +51,9 @@ demo: setup
 
 test: setup
 	$(PY) -m pytest -q
+
+lipmodel: setup
+	$(PY) tools/build_lipmodel.py
 
 bench: setup
 	@for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done

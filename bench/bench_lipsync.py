@@ -136,7 +136,7 @@ def figures(model, rows: dict, folder: Path) -> None:
 
 def languages(model, renditions: int) -> dict:
     from pictoon.daemon.articulation import ShapeBank
-    from pictoon.daemon.build_default import TRACKS, CorpusRecipe, build_corpus
+    from pictoon.daemon.espeak_recipe import TRACKS, CorpusRecipe, build_corpus
     from pictoon.daemon.corpus import HELD_OUT_LANGUAGES
     from pictoon.daemon.lipspace import load_tracks
     from pictoon.daemon.stream import LipSync

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from importlib import resources
 
 import numpy as np
-from scipy import ndimage, signal
+from scipy import ndimage
 
 from . import espeak
 from .articulation import Articulator, ShapeBank

@@ -9,7 +9,8 @@ The paper's pipeline, trained on recordings of real mouths:
 3. the paper's per-class Gaussians (eq. 6–7) and the feature normalisation from those pairs;
 4. the discriminative posterior (`net.PosteriorNet`) over the same basic shapes, from the
    current and `context` past frames;
-5. calibration on the held-out sentences (never trained on): the network's logits are
+5. calibration on held-out sentences (never trained on; another tenth is left untouched for
+   testing, `pairs.split_names`): the network's logits are
    sharpened until the predicted opening spans the tracked one (the posterior mean of an
    unsure classifier would otherwise shrink every opening towards the middle).
 """
@@ -24,8 +25,8 @@ import numpy as np
 
 from .augment import vary
 from .features import FeatureConfig, FeatureStream
-from .lipspace import inner_gap
-from .model import LipModel, Smoothing
+from .lipspace import MEASURE_MAP, inner_gap
+from .model import LipModel, Smoothing, VoiceGate
 from .net import fit, frame_inputs, stack_context
 from .pairs import Pair, Recording, canonical_lips, frame_lips, recorded_pairs, split_names
 from .train import fit_audio, lip_mixture, lip_model, normalised
@@ -40,10 +41,12 @@ class PairsRecipe:
     variations: int = 4  # varied copies of each training clip, beside the clip itself
     context: int = 6  # past frames the posterior network reads (240 ms)
     hidden: int = 64
-    epochs: int = 8
+    epochs: int = 6
     classes: int | None = None  # basic lip shapes; None: chosen by MDL
     norm_halflife: float = 0.5  # seconds of voiced speech: a new voice is adapted within ~1 s
-    validation_every: int = 10  # every 10th clip by name is held out for calibration
+    smoothing: float = 0.6  # σ of the causal Gaussian, frames: the network already sees 240 ms
+    gate: tuple[float, float] = (0.15, 0.4)  # voice → gate ramp: steady noise reaches ~0.15
+    held_out_every: int = 10  # of every 10 clips by name, one calibrates and one tests
     seed: int = 1
 
     def describe(self) -> dict:
@@ -130,8 +133,8 @@ def train_pairs(recordings: list[Recording], recipe: PairsRecipe | None = None,
     recipe = recipe or PairsRecipe()
     cfg = FeatureConfig(norm_halflife=recipe.norm_halflife)
     lips = canonical_lips(recordings)
-    train_names, held_names = split_names([r.name for r in recordings],
-                                          recipe.validation_every)
+    train_names, held_names, test_names = split_names([r.name for r in recordings],
+                                                      recipe.held_out_every)
     if not held_names:  # too few clips to hold any out: calibrate on the training clips
         held_names = train_names
     index = {r.name: i for i, r in enumerate(recordings)}
@@ -144,11 +147,13 @@ def train_pairs(recordings: list[Recording], recipe: PairsRecipe | None = None,
                                           k_max=min(30, max(2, len(tracked) // 200)))
     meta = {"name": name, "created": time.strftime("%Y-%m-%d"), "corpus": recipe.describe(),
             "speakers": sorted({r.speaker for r in recordings}),
-            "clips": {"train": len(train_i), "held_out": len(held_i)},
+            "clips": {"train": len(train_i), "calibration": len(held_i),
+                      "test": len(test_names)},
             "lip_shapes": {"source": "real pairs (tracked lips)", "frames": int(len(tracked)),
                            "order_selection": "fixed" if recipe.classes else "MDL",
                            "mdl": [[k, round(s, 1)] for k, s in table], "n": mix.k}}
-    model = lip_model(cfg, mean, basis, mix, meta, Smoothing())
+    model = replace(lip_model(cfg, mean, basis, mix, meta, Smoothing(sigma=recipe.smoothing)),
+                    gate=VoiceGate(*recipe.gate))
     train_recs = [recordings[i] for i in train_i]
     train_lips = [lips[i] for i in train_i]
     pairs = recorded_pairs(train_recs, cfg, train_lips)
@@ -156,11 +161,13 @@ def train_pairs(recordings: list[Recording], recipe: PairsRecipe | None = None,
     model = fit_audio(model, pairs)
     inputs, targets, labels = net_data(model, pairs, recipe.context)
     shapes = model.project(model.lip_means)
+    opening = model.lip_basis @ MEASURE_MAP[:, 0]  # subspace coordinates → inner-lip gap
     log(f"posterior network: {len(inputs)} frames, {recipe.epochs} epochs")
     ticks = iter(progress(range(recipe.epochs), "training the posterior", recipe.epochs)
                  if progress else ())
     net = fit(inputs, targets, labels, shapes, recipe.context, recipe.hidden, recipe.epochs,
-              seed=recipe.seed, progress=lambda epoch, loss: next(ticks, None))
+              seed=recipe.seed, progress=lambda epoch, loss: next(ticks, None),
+              opening=opening)
     for _ in ticks:  # close the bar
         pass
     model = replace(model, net=net)
@@ -185,5 +192,6 @@ def adapt(base: LipModel, recordings: list[Recording], relevance: float = 16.0,
         return model
     inputs, targets, labels = net_data(model, pairs, base.net.context)
     net = fit(inputs, targets, labels, model.project(model.lip_means), base.net.context,
-              epochs=epochs, rate=5e-4, start=base.net)
+              epochs=epochs, rate=5e-4, start=base.net,
+              opening=model.lip_basis @ MEASURE_MAP[:, 0])
     return replace(model, net=net)

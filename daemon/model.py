@@ -63,6 +63,19 @@ class Smoothing:
 
 
 @dataclass
+class VoiceGate:
+    """How much of a frame's posterior survives the voice gate, from its voice v: 0 below
+    `low`, 1 above `high`, linear between. (0, 1) is the plain gate w' = v·w + (1 − v)·e_rest;
+    a model that reads the voice itself needs the gate only where there is no voice at all."""
+
+    low: float = 0.0
+    high: float = 1.0
+
+    def __call__(self, voice: np.ndarray) -> np.ndarray:
+        return np.clip((voice - self.low) / (self.high - self.low), 0.0, 1.0)
+
+
+@dataclass
 class LipModel:
     features: FeatureConfig
     lip_means: np.ndarray  # (K, 20, 2) canonical basic lip shapes μ_i
@@ -78,6 +91,7 @@ class LipModel:
     smoothing: Smoothing = field(default_factory=Smoothing)
     meta: dict = field(default_factory=dict)
     net: PosteriorNet | None = None  # the discriminative posterior, if trained
+    gate: VoiceGate = field(default_factory=VoiceGate)
 
     def __post_init__(self) -> None:
         self._prepare()
@@ -153,7 +167,8 @@ class LipModel:
 
     def to_bytes(self) -> bytes:
         header = {"format": FORMAT, "version": VERSION, "features": self.features.to_dict(),
-                  "rest": int(self.rest), "smoothing": vars(self.smoothing), "meta": self.meta,
+                  "rest": int(self.rest), "smoothing": vars(self.smoothing),
+                  "gate": vars(self.gate), "meta": self.meta,
                   "net": None if self.net is None else {"context": self.net.context}}
         arrays = {name: np.asarray(getattr(self, name), dtype=np.float32) for name in _ARRAYS}
         if self.net is not None:
@@ -182,6 +197,7 @@ class LipModel:
         try:
             features = FeatureConfig.from_dict(header["features"])
             smoothing = Smoothing(**header["smoothing"])
+            gate = VoiceGate(**header.get("gate", {}))
             rest, meta = int(header["rest"]), dict(header.get("meta", {}))
         except (KeyError, TypeError, ValueError, PictoonError) as exc:
             raise ModelError(f"{name}: bad header ({exc})") from None
@@ -191,7 +207,10 @@ class LipModel:
         a = {k: arrays[k].astype(np.float64) for k in _ARRAYS}
         _validate(a, features, rest, smoothing, name)
         net = _read_net(header.get("net"), arrays, len(a["priors"]), features.dim, name)
-        return cls(features=features, rest=rest, smoothing=smoothing, meta=meta, net=net, **a)
+        if not 0.0 <= gate.low < gate.high <= 1.0:
+            raise ModelError(f"{name}: voice gate needs 0 ≤ low < high ≤ 1")
+        return cls(features=features, rest=rest, smoothing=smoothing, meta=meta, net=net,
+                   gate=gate, **a)
 
 
 _ARRAYS = ("lip_means", "priors", "lip_mean", "lip_basis", "lip_covs", "audio_means",

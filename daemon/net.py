@@ -74,12 +74,15 @@ def stack_context(inputs: np.ndarray, context: int, history: np.ndarray | None =
 
 def fit(inputs: np.ndarray, targets: np.ndarray, labels: np.ndarray, shapes: np.ndarray,
         context: int, hidden: int = 64, epochs: int = 8, batch: int = 256, rate: float = 3e-3,
-        cross_entropy: float = 0.3, decay: float = 1e-4, seed: int = 0,
+        cross_entropy: float = 0.1, decay: float = 1e-4, seed: int = 0,
         progress: Callable[[int, float], None] | None = None,
-        start: PosteriorNet | None = None) -> PosteriorNet:
+        start: PosteriorNet | None = None, opening: np.ndarray | None = None,
+        opening_weight: float = 10.0) -> PosteriorNet:
     """Train on stacked inputs (N, inputs), target lips in the lip subspace (N, D), their
     classes (N,) and the basic shapes in the subspace (K, D); from `start`'s weights if given
-    (adaptation), else from a seeded random start. `progress(epoch, mean loss)`."""
+    (adaptation), else from a seeded random start. `opening` (D,) maps subspace coordinates to
+    the inner-lip gap (up to a constant): its error counts `opening_weight` times more, since
+    how far the mouth opens is what a viewer reads first. `progress(epoch, mean loss)`."""
     rng = np.random.default_rng(seed)
     n, k, width = len(inputs), len(shapes), inputs.shape[1]
     if start is not None:
@@ -104,6 +107,8 @@ def fit(inputs: np.ndarray, targets: np.ndarray, labels: np.ndarray, shapes: np.
             err = w @ shapes - targets[b]
             total += float((err ** 2).sum())
             g_w = 2.0 * err @ shapes.T / m
+            if opening is not None:
+                g_w += (2.0 * opening_weight / m) * np.outer(err @ opening, shapes @ opening)
             g_z = w * (g_w - (g_w * w).sum(axis=1, keepdims=True))
             g_z += cross_entropy * (w - np.eye(k)[labels[b]]) / m
             g_h = (g_z @ params[2].T) * (1.0 - h ** 2)

@@ -169,8 +169,11 @@ def recorded_pairs(recordings: list[Recording], cfg: FeatureConfig,
     return out
 
 
-def split_names(names: Iterable[str], every: int = 10) -> tuple[list[str], list[str]]:
-    """A fixed sentence-level split: every `every`-th clip by name is held out for validation."""
+def split_names(names: Iterable[str], every: int = 10) -> tuple[list[str], list[str], list[str]]:
+    """A fixed sentence-level split (train, calibration, test) by name: of every `every`
+    clips, one is kept for calibrating the trained model and one for testing it."""
     names = sorted(names)
-    held = set(names[every - 1::every])
-    return [n for n in names if n not in held], [n for n in names if n in held]
+    calibration = set(names[every - 1::every])
+    test = set(names[every // 2 - 1::every]) - calibration
+    train = [n for n in names if n not in calibration and n not in test]
+    return train, [n for n in names if n in calibration], [n for n in names if n in test]

@@ -6,8 +6,9 @@ features → running normalisation → class posteriors (eq. 7, or the model's d
 causal Gaussian smoothing of the posteriors → lip = Σ μ_i w_i (eq. 8) → scalars.
 
 The voice gate moves the weight of silent frames onto the model's rest (closed) class:
-w' = voice · w + (1 − voice) · e_rest, so the mouth shuts in silence and noise whatever the
-features' tails say, and the weights still sum to 1. Smoothing the weights is the same as
+w' = g · w + (1 − g) · e_rest, g the model's `VoiceGate` of the voice (by default g = voice),
+so the mouth shuts in silence and noise whatever the features' tails say, and the weights still
+sum to 1. Smoothing the weights is the same as
 smoothing the lips (eq. 8 is linear) and keeps the published weights consistent with the points.
 """
 
@@ -88,8 +89,8 @@ class LipSync:
             w = self.net.posterior(stack_context(x, self.net.context, self.history))
             ext = np.vstack((self.history, x))
             self.history = ext[len(ext) - self.net.context:]
-        v = batch.voice[:, None]
-        return v * w + (1.0 - v) * self.rest
+        g = self.model.gate(batch.voice)[:, None]
+        return g * w + (1.0 - g) * self.rest
 
     def _emit(self, batch: FeatureBatch, final: bool) -> list[LipFrame]:
         if len(batch):

@@ -10,12 +10,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from .features import FeatureBatch, FeatureConfig, RunningNorm
+from .features import FeatureConfig, RunningNorm
 from .gmm import Mixture, select_order
 from .model import LipModel, Smoothing, rest_class
 from .pairs import Pair

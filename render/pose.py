@@ -18,11 +18,11 @@ from pictoon.protocol.mouth import onto_mouth
 
 Expression = Callable[[Cartoon, float], Cartoon]
 
-LIP_GAIN = 1.5
-"""How much more boldly the cartoon's lips move than the lip frames say: a lip frame is the
-posterior-weighted mean of the model's basic lip shapes, and averaging narrows its range (peaks
-near 0.15 neutral widths of opening where a tracked speaker reaches 0.3); cartoons are drawn
-bolder than life anyway. The neutral mouth stays as drawn whatever the gain."""
+LIP_GAIN = 1.0
+"""How much more boldly the cartoon's lips move than the lip frames say. The lip model is
+calibrated so its openings span a tracked speaker's (`daemon/learn.py`), so the lips move as
+much as the speaker's; a user who wants a bolder cartoon raises it. The neutral mouth stays as
+drawn whatever the gain."""
 
 
 @dataclass

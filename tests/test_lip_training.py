@@ -56,7 +56,7 @@ def test_corpus_is_reproducible():
     script = """if True:
         import hashlib, numpy as np
         from pictoon.daemon.articulation import ShapeBank
-        from pictoon.daemon.build_default import CorpusRecipe, build_corpus
+        from pictoon.daemon.espeak_recipe import CorpusRecipe, build_corpus
         from pictoon.daemon.features import FeatureConfig
         from pictoon.protocol.mouth import NEUTRAL_LIP
         noise = np.random.default_rng(0).normal(scale=.05, size=(500, 20, 2))

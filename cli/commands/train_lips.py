@@ -108,7 +108,8 @@ def read_video(path: Path, detector, progress: bool = False):
 
 
 def run(args) -> int:
-    from pictoon.daemon.build_default import TRACKS, CorpusRecipe, tqdm_progress, train_default
+    from pictoon.daemon.espeak_recipe import TRACKS, CorpusRecipe, train_default
+    from pictoon.progress import tqdm_progress
 
     name = args.out.name.split(".")[0]
     if args.pairs:
@@ -145,7 +146,7 @@ def _recipe(args):
 
 
 def _from_pairs(args, name: str):
-    from pictoon.daemon.build_default import tqdm_progress
+    from pictoon.progress import tqdm_progress
     from pictoon.daemon.learn import train_pairs
     from pictoon.daemon.pairs import read_pairs_folder
 
@@ -158,7 +159,7 @@ def _from_pairs(args, name: str):
 
 def _from_video(args, name: str):
     """Adapt the base model to the videos (or, --from-scratch, learn a new one from them)."""
-    from pictoon.daemon.build_default import tqdm_progress
+    from pictoon.progress import tqdm_progress
     from pictoon.daemon.learn import adapt, train_pairs
     from pictoon.daemon.model import LipModel
     from pictoon.generator.landmarks import LandmarkDetector

@@ -1,15 +1,14 @@
-"""Build the shipped default lip model, reproducibly: `python -m pictoon.daemon.build_default`.
+"""The espeak-ng recipe: a lip model from synthetic speech in many languages and voices.
 
 Inputs: the real mouth tracks in `../shared/data/mouth_tracks/` (lip shapes and the basic-shape
-mixture) and espeak-ng (speech). Fixed seeds make the same file every time on the same
-versions of espeak-ng, NumPy and SciPy. `pictoon train-lips` runs the same function with
-other choices (languages, renditions, a fixed number of classes).
+mixture) and espeak-ng (speech, lips from the articulation model). Fixed seeds make the same
+model every time on the same versions of espeak-ng, NumPy and SciPy. It was the shipped default
+until real paired speech arrived (`learn.py`); `pictoon train-lips --languages …` runs it, and
+the benchmark's held-out-language test speaks through its corpus.
 """
 
 from __future__ import annotations
 
-import argparse
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,12 +22,11 @@ from . import espeak
 from .corpus import DEFAULT_LANGUAGES, Clip, draw_request, make_clip, sentences
 from .features import FeatureConfig
 from .lipspace import load_tracks
-from .model import DEFAULT_FILE, LipModel, Smoothing
+from .model import LipModel, Smoothing
 from .train import Pair, fit_audio, lip_mixture, lip_model
 
 REPO = Path(__file__).resolve().parent.parent
 TRACKS = REPO.parent / "shared" / "data" / "mouth_tracks" / "weekly_address_68pt_25fps.npz"
-OUT = Path(__file__).resolve().parent / "data" / DEFAULT_FILE
 
 
 @dataclass
@@ -96,46 +94,3 @@ def train_default(tracks: Path = TRACKS, recipe: CorpusRecipe | None = None,
     model = lip_model(cfg, mean, basis, mix, meta, smoothing)
     clips = build_corpus(recipe, ShapeBank(real), cfg, progress)
     return fit_audio(model, [Pair(c.features, c.lips) for c in clips])
-
-
-def tqdm_progress(items, desc: str, total: int | None = None):
-    """tqdm over `items`, or a bar counting down mixture orders when `items` is None."""
-    from tqdm import tqdm
-
-    if items is not None:
-        return tqdm(items, desc=desc, unit="clip", total=total, file=sys.stderr)
-    bar = tqdm(desc=desc, unit="order", file=sys.stderr)
-
-    def update_to(k: int) -> None:
-        bar.set_postfix(k=k)
-        bar.update(1)
-
-    bar.update_to = update_to
-    return bar
-
-
-def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m pictoon.daemon.build_default",
-                                description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--tracks", type=Path, default=TRACKS, help="mouth-track archive (.npz)")
-    p.add_argument("--out", type=Path, default=OUT, help=f"model file (default: {OUT})")
-    p.add_argument("-n", "--classes", type=int, default=None,
-                   help="fix the number of basic lip shapes instead of choosing it by MDL")
-    p.add_argument("--renditions", type=int, default=CorpusRecipe.renditions,
-                   help="spoken versions of each sentence")
-    args = p.parse_args(argv)
-    try:
-        model = train_default(args.tracks, CorpusRecipe(renditions=args.renditions),
-                              args.classes, progress=tqdm_progress)
-    except PictoonError as exc:
-        print(f"build_default: error: {exc}", file=sys.stderr)
-        return 2
-    model.save(args.out)
-    print(f"{args.out}: {model.model_id}, {model.n_classes} basic lip shapes, "
-          f"{args.out.stat().st_size // 1024} KiB")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
