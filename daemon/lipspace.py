@@ -86,3 +86,61 @@ def load_tracks(path: str | Path) -> list[np.ndarray]:
         points, lengths = z["points"].astype(np.float64), z["clip_lengths"]
     bounds = np.r_[0, np.cumsum(lengths)]
     return [canonical_track(points[a:b]) for a, b in zip(bounds[:-1], bounds[1:])]
+
+
+def tracked_opening(faces: np.ndarray) -> np.ndarray:
+    """The mouth opening a video shows, (N, 68, 2) faces → (N,): `inner_gap` of the canonical
+    track, NaN where no face was found (the rest mouth is measured on the found frames only, so
+    a lost frame is a gap, not a closed mouth). This is the truth pictoon's `open` is scored on."""
+    faces = np.asarray(faces, dtype=np.float64)
+    if faces.ndim != 3 or faces.shape[1:] != (68, 2):
+        raise PictoonError(f"face tracks must be (frames, 68, 2), got {faces.shape}")
+    found = np.isfinite(faces).all(axis=(1, 2))
+    out = np.full(len(faces), np.nan)
+    if found.any():
+        out[found] = inner_gap(canonical_track(faces[found]))
+    return out
+
+
+def lag0_r(predicted: np.ndarray, truth: np.ndarray) -> float:
+    """Pearson r at lag 0 over the leading frames both series have and both are finite in (a
+    video and its sound track rarely hold exactly the same number of 40 ms frames)."""
+    n = min(len(predicted), len(truth))
+    a, b = np.asarray(predicted[:n], dtype=np.float64), np.asarray(truth[:n], dtype=np.float64)
+    ok = np.isfinite(a) & np.isfinite(b)
+    if ok.sum() < 3 or np.ptp(a[ok]) == 0 or np.ptp(b[ok]) == 0:
+        return float("nan")
+    return float(np.corrcoef(a[ok], b[ok])[0, 1])
+
+
+def read_landmarks(path: str | Path, key: str | None = None) -> np.ndarray:
+    """One landmark track (frames, 68, 2) from an `.npz`: its only array, or the array `key`
+    (an archive of many, such as grid_s1's `landmarks.npz`, needs one). Every problem raises a
+    PictoonError naming the file."""
+    import zipfile
+
+    path = Path(path)
+    if not path.is_file():
+        raise PictoonError(f"{path}: {'not a file' if path.exists() else 'no such file'}")
+    try:
+        z = np.load(path, allow_pickle=False)
+        if not isinstance(z, np.lib.npyio.NpzFile):
+            raise ValueError("a bare .npy")
+        with z:
+            names = list(z.files)
+            if key is None and len(names) != 1:
+                raise PictoonError(f"{path}: holds {len(names)} arrays; name one as "
+                                   f"{path}:KEY")
+            name = names[0] if key is None else key
+            if name not in names:
+                raise PictoonError(f"{path}: no array {name!r} (it holds {len(names)}: "
+                                   f"{', '.join(names[:3])}{', ...' if len(names) > 3 else ''})")
+            faces = z[name]
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile):
+        # not an npz (text, a bare .npy), truncated, or pickled objects
+        raise PictoonError(f"{path}: not a readable NumPy .npz archive of arrays") from None
+    if faces.ndim != 3 or faces.shape[1:] != (68, 2) or not np.issubdtype(faces.dtype,
+                                                                          np.number):
+        raise PictoonError(f"{path}: array {name!r} has shape {faces.shape} ({faces.dtype}), "
+                           "expected (frames, 68, 2) landmarks")
+    return faces.astype(np.float64)
