@@ -113,10 +113,11 @@ def lag0_r(predicted: np.ndarray, truth: np.ndarray) -> float:
     return float(np.corrcoef(a[ok], b[ok])[0, 1])
 
 
-def read_landmarks(path: str | Path, key: str | None = None) -> np.ndarray:
-    """One landmark track (frames, 68, 2) from an `.npz`: its only array, or the array `key`
-    (an archive of many, such as grid_s1's `landmarks.npz`, needs one). Every problem raises a
-    PictoonError naming the file."""
+def read_landmarks(path: str | Path, key: str | None = None,
+                   default_key: str | None = None) -> np.ndarray:
+    """One landmark track (frames, 68, 2) from an `.npz`: the array `key`, else its only array,
+    else (an archive of many, such as grid_s1's `landmarks.npz`, keyed by clip name) the array
+    `default_key`. Every problem raises a PictoonError naming the file."""
     import zipfile
 
     path = Path(path)
@@ -128,13 +129,15 @@ def read_landmarks(path: str | Path, key: str | None = None) -> np.ndarray:
             raise ValueError("a bare .npy")
         with z:
             names = list(z.files)
-            if key is None and len(names) != 1:
+            name = key or (names[0] if len(names) == 1 else default_key)
+            if name is None:
                 raise PictoonError(f"{path}: holds {len(names)} arrays; name one as "
                                    f"{path}:KEY")
-            name = names[0] if key is None else key
             if name not in names:
+                hint = "" if key else f"; name one as {path}:KEY"
                 raise PictoonError(f"{path}: no array {name!r} (it holds {len(names)}: "
-                                   f"{', '.join(names[:3])}{', ...' if len(names) > 3 else ''})")
+                                   f"{', '.join(names[:3])}{', ...' if len(names) > 3 else ''}"
+                                   f"{hint})")
             faces = z[name]
     except (OSError, ValueError, EOFError, zipfile.BadZipFile):
         # not an npz (text, a bare .npy), truncated, or pickled objects

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from conftest import SHARED
+from lip_fixtures import pictoon
 from pictoon.daemon.lipspace import (canonical_track, inner_gap, lag0_r, read_landmarks,
                                      tracked_opening)
 from pictoon.protocol.errors import PictoonError
@@ -49,3 +50,21 @@ def test_bad_landmark_files_name_the_file(tmp_path, content, key, message):
     with pytest.raises(PictoonError, match=re.escape(str(path))) as err:
         read_landmarks(path, key)
     assert message in str(err.value)
+
+
+def test_plot_with_truth_from_an_archive_keyed_by_the_audio_stem(tmp_path):
+    png = tmp_path / "truth.png"
+    out = pictoon("lipsync", str(S1 / "audio" / f"{CLIP}.flac"), "--plot", str(png),
+                  "--truth", str(S1 / "landmarks.npz"))
+    assert out.returncode == 0, out.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 20000
+
+
+def test_truth_with_a_bad_key_exits_2_naming_the_file(tmp_path):
+    png = tmp_path / "truth.png"
+    out = pictoon("lipsync", str(S1 / "audio" / f"{CLIP}.flac"), "--plot", str(png),
+                  "--truth", f"{S1 / 'landmarks.npz'}:nosuchclip")
+    assert out.returncode == 2
+    assert len(out.stderr.strip().splitlines()) == 1
+    assert "landmarks.npz" in out.stderr and "nosuchclip" in out.stderr
+    assert not png.exists()

@@ -10,12 +10,16 @@ Outputs (any combination; JSON lines on standard output when none is chosen):
                    posteriors)
   --rhubarb        mouth cues in Rhubarb Lip Sync's TSV (time, shape A-F, X for rest), for
                    Spine, After Effects or Moho pipelines
-  --plot OUT.png   waveform, mouth opening and class posteriors over time
+  --plot OUT.png   waveform, mouth opening and class posteriors over time; with
+                   --truth LANDMARKS.npz[:KEY] also the opening tracked in the video (68-point
+                   landmarks, one (frames, 68, 2) array, or KEY, by default the audio's stem)
+                   and Pearson r between the two
 
 Examples:
   pictoon lipsync talk.wav --jsonl > frames.jsonl
   pictoon lipsync talk.mp4 --rhubarb -o cues.tsv
   pictoon lipsync talk.wav --plot talk.png
+  pictoon lipsync grid_s1/audio/bbaf3s.flac --plot p.png --truth grid_s1/landmarks.npz
 """
 
 from __future__ import annotations
@@ -36,6 +40,10 @@ def add_arguments(parser) -> None:
                         help="print Rhubarb Lip Sync mouth cues (TSV)")
     parser.add_argument("--plot", type=Path, metavar="OUT.png",
                         help="write a plot of the opening and class posteriors")
+    parser.add_argument("--truth", metavar="LANDMARKS.npz[:KEY]", default=None,
+                        help="with --plot: draw the opening tracked in these landmarks beside "
+                             "ours (KEY defaults to the audio file's stem when the archive "
+                             "holds several tracks)")
     parser.add_argument("-o", "--out", type=Path, default=None,
                         help="write the JSON lines or cues to this file instead of stdout")
     parser.add_argument("--lookahead", type=int, default=None, metavar="FRAMES",
@@ -83,7 +91,19 @@ def rhubarb_cues(frames) -> list[str]:
     return lines
 
 
-def plot(frames, model, samples: np.ndarray, rate: int, path: Path, title: str) -> None:
+def read_truth(spec: str, audio: Path) -> np.ndarray:
+    """`--truth FILE.npz[:KEY]` → the tracked opening per video frame (NaN where no face). An
+    archive of many tracks (grid_s1's `landmarks.npz`) is keyed by clip name, so KEY defaults to
+    the audio's stem there; a single-track file needs none."""
+    from pictoon.daemon.lipspace import read_landmarks, tracked_opening
+
+    head, colon, key = spec.rpartition(":")
+    path, key = (Path(head), key) if colon and head.endswith(".npz") else (Path(spec), None)
+    return tracked_opening(read_landmarks(path, key or None, default_key=audio.stem))
+
+
+def plot(frames, model, samples: np.ndarray, rate: int, path: Path, title: str,
+         truth: np.ndarray | None = None) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -100,10 +120,18 @@ def plot(frames, model, samples: np.ndarray, rate: int, path: Path, title: str) 
     step = max(1, len(samples) // 20000)
     ax_w.plot(np.arange(0, len(samples), step) / rate, samples[::step], lw=0.4, color="0.3")
     ax_w.set_ylabel("waveform")
-    ax_w.set_title(title)
-    ax_o.plot(t, [f.scalars["open"] for f in frames], color="C3", label="open")
+    opening = np.array([f.scalars["open"] for f in frames])
+    if truth is not None:
+        from pictoon.daemon.lipspace import lag0_r
+
+        # NaN (no face) stays a gap in the line
+        ax_o.plot(np.arange(len(truth)) * 0.04, truth, color="0.15", lw=1.4,
+                  label="tracked in the video (truth)")
+        title += f" — r(open, tracked) = {lag0_r(opening, truth):.2f} at lag 0"
+    ax_o.plot(t, opening, color="C3", label="open (ours)")
     ax_o.fill_between(t, 0, [f.scalars["voice"] * 0.02 for f in frames], color="C2",
                       alpha=0.4, step="post", label="voice (× 0.02)")
+    ax_w.set_title(title)
     ax_o.set_ylabel("mouth opening\n(neutral widths)")
     ax_o.legend(loc="upper right", fontsize=8)
     # classes from most closed (bottom) to most open, each labelled with its opening
@@ -126,9 +154,13 @@ def run(args) -> int:
     from pictoon.daemon.model import LipModel
     from pictoon.daemon.stream import LipSync
     from pictoon.protocol.atomic import write_atomic
+    from pictoon.protocol.errors import PictoonError
 
+    if args.truth and not args.plot:
+        raise PictoonError("--truth needs --plot OUT.png")
     model = LipModel.load(args.model)
     samples, rate = read_audio(args.audio)
+    truth = read_truth(args.truth, args.audio) if args.truth else None
     sync = LipSync(model, rate=rate, lookahead=args.lookahead)
     frames = sync.push(samples) + sync.flush()
     want_jsonl = args.jsonl or not (args.rhubarb or args.plot)
@@ -138,7 +170,8 @@ def run(args) -> int:
     if args.rhubarb:
         lines += rhubarb_cues(frames)
     if args.plot:
-        plot(frames, model, samples, rate, args.plot, f"{args.audio.name} — {model.model_id}")
+        plot(frames, model, samples, rate, args.plot, f"{args.audio.name} — {model.model_id}",
+             truth)
     if lines:
         text = "\n".join(lines) + "\n"
         if args.out:
