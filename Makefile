@@ -24,7 +24,7 @@ help:
 	@echo "make demo   - install what is missing, then run 'pictoon demo' (writes demo-out/)"
 	@echo "make test   - install what is missing, then run the whole test suite"
 	@echo "make bench  - run the benchmarks in bench/"
-	@echo "make rhubarb - fetch Rhubarb Lip Sync 1.13.0 into .tools/rhubarb/ (a benchmark baseline only)"
+	@echo "make rhubarb - fetch Rhubarb Lip Sync 1.13.0 into .tools/rhubarb/ (benchmark baseline)"
 
 setup: system venv
 
