@@ -1,18 +1,25 @@
-"""Lip-sync benchmark: real speech (GRID), held-out languages, silence, speed.
+"""Lip-sync benchmark: what a user asks of the lips, for each model and baselines in one run.
 
-Run: .venv/bin/python bench/bench_lipsync.py [--model M] [--quick]
+Run: .venv/bin/python bench/bench_lipsync.py [--model M] [--quick] [--rhubarb] [--figures DIR]
 
-* GRID: Pearson r between our `open` and the mouth opening tracked (dlib) in the video, for the
-  four shared clips, against a volume-driven mouth (log RMS per 40 ms frame) on the same frames.
-  The default model never trained on GRID. Also leave-one-out adaptation (`train-lips --video`
-  on three clips, tested on the fourth). Then where r is lost: r inside each sentence (first to
-  last sound), and the best whole-clip r of a perfect mouth that rests shut outside it.
-* Languages: lip error (RMS distance of the 20 canonical points, neutral mouth widths) on espeak
-  speech in languages the model never trained on, over the error in languages it trained on.
-* Silence: share of frames with open < 0.05 for digital silence and −40 dBFS noises.
-* Speed, one core: offline real-time factor; per-frame streaming step (40 ms blocks) median/p99,
-  in a tight loop and "cold" (one block every 40 ms, as the daemon calls it: caches and CPU
-  have gone cold between frames; the tight loop is the baseline), at 16, 44.1 and 48 kHz.
+Mouths compared on the same frames (Pearson r at lag 0 against the opening dlib tracks in the
+video, `lipspace.tracked_opening`):
+* ours: the model's posterior network (the default), and the paper's eq. 6–7 Gaussians of the
+  same file (`--posterior paper`);
+* a volume-driven mouth (log RMS per 40 ms frame);
+* with `--rhubarb` (after `make rhubarb`): Rhubarb Lip Sync 1.13.0, phonetic and PocketSphinx
+  recognisers, its shapes mapped to an opening by its reference drawings (`bench/rhubarb.py`).
+
+Test sets, never trained or calibrated on:
+* GRID, other speakers: the four clips of `../shared/data/grid` (four speakers, not s1);
+* grid_s1 test sentences: the tenth of s1 that `pairs.split_names` keeps for testing (the
+  model trains on eight tenths and calibrates its opening range on another tenth).
+Per set: r over whole clips; r inside the sentence (first to last word); on s1 the share of the
+speaker's bilabial closures (b/p onsets: bin, blue, by, place, please, letters b, p) that the
+mouth also makes, and the opening range (95th − 5th percentile) over the tracked one.
+Then held-out languages (espeak speech, lip error ratio), silence and noise (share closed),
+speed (offline real-time factor; per-frame step in a tight loop and "cold", one block every
+40 ms as the daemon calls it, at 16, 44.1 and 48 kHz).
 """
 
 from __future__ import annotations
@@ -25,18 +32,22 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import argparse  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
-from dataclasses import replace  # noqa: E402
 from pathlib import Path  # noqa: E402
+from typing import Callable  # noqa: E402
 
 import numpy as np  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 GRID = ROOT.parent / "shared" / "data" / "grid"
+S1 = ROOT.parent / "shared" / "data" / "grid_s1"
+BILABIAL = {"bin", "blue", "by", "place", "please", "b", "p"}
+
+Mouth = Callable[[np.ndarray, int, int], np.ndarray]  # (audio, rate, frames) → opening
 
 
-def opening(model, audio, rate) -> np.ndarray:
+def opening(model, audio, rate, posterior: str | None = None) -> np.ndarray:
     from pictoon.daemon.stream import LipSync
-    sync = LipSync(model, rate=rate)
+    sync = LipSync(model, rate=rate, posterior=posterior)
     return np.array([f.scalars["open"] for f in sync.push(audio) + sync.flush()])
 
 
@@ -44,6 +55,20 @@ def log_rms(audio, rate, n) -> np.ndarray:
     hop = round(rate * 0.04)
     frames = audio[:n * hop].reshape(n, hop).astype(np.float64)
     return np.log(np.sqrt((frames ** 2).mean(axis=1)) + 1e-5)
+
+
+def mouths(model, rhubarb: bool) -> dict[str, Mouth]:
+    """Every mouth this run compares, by name."""
+    out: dict[str, Mouth] = {}
+    if model.net is not None:
+        out["ours"] = lambda a, r, n: opening(model, a, r, "net")
+    out["ours (paper 6-7)"] = lambda a, r, n: opening(model, a, r, "paper")
+    out["log-RMS"] = lambda a, r, n: log_rms(a, r, n)
+    if rhubarb:
+        from rhubarb import rhubarb_opening
+        out["Rhubarb phonetic"] = lambda a, r, n: rhubarb_opening(a, r, n, "phonetic")
+        out["Rhubarb PocketSphinx"] = lambda a, r, n: rhubarb_opening(a, r, n, "pocketSphinx")
+    return out
 
 
 def speech_span(level: np.ndarray, below: float = 20.0) -> slice:
@@ -54,38 +79,86 @@ def speech_span(level: np.ndarray, below: float = 20.0) -> slice:
     return slice(int(loud[0]), int(loud[-1]) + 1)
 
 
-def grid(model) -> dict:
-    from pictoon.commands.train_lips import read_video, video_pairs
-    from pictoon.daemon.lipspace import canonical_track, inner_gap
-    from pictoon.daemon.train import fit_audio
+def grid_clips() -> list[dict]:
+    """The four other-speaker GRID clips: audio, tracked opening, sentence span (from sound)."""
+    from pictoon.commands.train_lips import read_video
+    from pictoon.daemon.lipspace import tracked_opening
     from pictoon.generator.landmarks import LandmarkDetector
 
     detector = LandmarkDetector()
-    tracks = {p.stem: read_video(p, detector) for p in sorted(GRID.glob("*.mpg"))}
-    rows = {}
-    for name, tr in tracks.items():
-        tracked = inner_gap(canonical_track(tr.faces))
-        n = min(len(tracked), len(tr.audio) // round(tr.rate * 0.04))
-        others = [t for k, t in tracks.items() if k != name]
-        adapted = fit_audio(model, video_pairs(others, model.features), relevance=16.0)
-        r = lambda x: float(np.corrcoef(x[:n], tracked[:n])[0, 1])  # noqa: E731
-        ours, level = opening(model, tr.audio, tr.rate), log_rms(tr.audio, tr.rate, n)
-        span = speech_span(level)
-        inside = lambda x: float(np.corrcoef(x[span], tracked[span])[0, 1])  # noqa: E731
-        # the best any mouth that is shut outside the sentence can score: perfect inside it
-        perfect = np.zeros(n)
-        perfect[span] = tracked[span]
-        rows[name] = {"ours": r(ours), "log_rms": r(level),
-                      "ours_in_speech": inside(ours[:n]), "log_rms_in_speech": inside(level),
-                      "shut_outside_ceiling": r(perfect), "span": span,
-                      "adapted_loo": r(opening(adapted, tr.audio, tr.rate)),
-                      "faces": int(tr.found.sum()), "frames": len(tr.faces),
-                      "tracked": tracked[:n], "open": ours[:n], "level": level}
-    return rows
+    out = []
+    for path in sorted(GRID.glob("*.mpg")):
+        tr = read_video(path, detector)
+        truth = tracked_opening(tr.faces)
+        n = min(len(truth), len(tr.audio) // round(tr.rate * 0.04))
+        out.append({"name": path.stem, "audio": tr.audio, "rate": tr.rate, "truth": truth[:n],
+                    "span": speech_span(log_rms(tr.audio, tr.rate, n)), "words": None})
+    return out
 
 
-def figures(model, rows: dict, folder: Path) -> None:
-    """The basic lip shapes, and our opening against the tracked one on the GRID clips."""
+def s1_test_clips(limit: int | None = None) -> list[dict]:
+    """grid_s1's test tenth: audio, tracked opening, sentence span and words (alignments)."""
+    from pictoon.daemon.lipspace import tracked_opening
+    from pictoon.daemon.pairs import read_pairs_folder, split_names
+
+    recs = read_pairs_folder(S1)
+    test = set(split_names([r.name for r in recs])[2][:limit])
+    out = []
+    for r in (r for r in recs if r.name in test):
+        truth = tracked_opening(r.faces)
+        n = min(len(truth), len(r.audio) // round(r.rate * 0.04))
+        spoken = [(a, b) for a, b, w in r.words or [] if w not in ("sil", "sp")]
+        span = slice(int(spoken[0][0] / 0.04), int(np.ceil(spoken[-1][1] / 0.04)))
+        out.append({"name": r.name, "audio": r.audio, "rate": r.rate, "truth": truth[:n],
+                    "span": span, "words": r.words})
+    return out
+
+
+def closures(pred: np.ndarray, truth: np.ndarray, words) -> tuple[int, int]:
+    """(bilabial onsets where the tracked mouth closes, of those where `pred` closes too). A
+    mouth closes at an onset when its least opening within 80 ms before to 40 ms after the word
+    starts is below a quarter of its 95th percentile over the clip (each mouth by its own scale,
+    so a volume meter is judged fairly)."""
+    def shut(x, i):
+        lo, hi = np.nanpercentile(x, [2, 95])
+        seg = x[max(0, i - 2):i + 2]
+        return bool(np.nanmin(seg) <= lo + 0.25 * (hi - lo))
+
+    made = both = 0
+    for start, _, word in words:
+        i = int(round(start / 0.04))
+        if word in BILABIAL and 2 <= i < len(truth) - 2 and shut(truth, i):
+            made += 1
+            both += shut(pred, i)
+    return made, both
+
+
+def score(clips: list[dict], mouth: Mouth) -> dict:
+    from pictoon.daemon.lipspace import lag0_r
+
+    whole, inside, preds, made, both = [], [], [], 0, 0
+    for c in clips:
+        truth = c["truth"]
+        pred = mouth(c["audio"], c["rate"], len(truth))[:len(truth)]
+        whole.append(lag0_r(pred, truth))
+        inside.append(lag0_r(pred[c["span"]], truth[c["span"]]))
+        if c["words"]:
+            m, b = closures(pred, truth, c["words"])
+            made, both = made + m, both + b
+        preds.append(pred)
+    truths = np.concatenate([c["truth"] for c in clips])
+    pred_all = np.concatenate(preds)
+    ok = np.isfinite(truths)
+    lo, hi = np.percentile(pred_all[ok], [5, 95])
+    tlo, thi = np.percentile(truths[ok], [5, 95])
+    return {"r": float(np.nanmean(whole)), "per_clip": whole, "inside": float(np.nanmean(inside)),
+            "closure": both / made if made else float("nan"), "closures": made,
+            "range": (hi - lo) / (thi - tlo), "preds": preds}
+
+
+def figures(model, clips: list[dict], results: dict, folder: Path) -> None:
+    """The basic lip shapes, and each mouth's opening against the tracked one on the GRID
+    clips."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -111,25 +184,28 @@ def figures(model, rows: dict, folder: Path) -> None:
     fig.savefig(folder / "lipsync-shapes.png", dpi=110)
     plt.close(fig)
 
-    fig, axes = plt.subplots(len(rows), 1, figsize=(9, 1.8 * len(rows)), sharex=True,
+    fig, axes = plt.subplots(len(clips), 1, figsize=(9, 1.8 * len(clips)), sharex=True,
                              layout="constrained")
-    for ax, (name, row) in zip(np.atleast_1d(axes), rows.items()):
-        t = np.arange(len(row["tracked"])) * 0.04
-        ax.plot(t, row["tracked"], color="0.2", label="tracked in the video")
-        ax.plot(t[:len(row["open"])], row["open"], color="C3", label="ours (causal)")
-        lr = row["level"]
-        ax.plot(t[:len(lr)], (lr - lr.min()) / np.ptp(lr) * row["tracked"].max(), color="C0",
-                alpha=0.5, lw=0.9, label="log RMS (scaled)")
-        sp = row["span"]
+    for i, (ax, c) in enumerate(zip(np.atleast_1d(axes), clips)):
+        t = np.arange(len(c["truth"])) * 0.04
+        top = np.nanmax(c["truth"])
+        ax.plot(t, c["truth"], color="0.2", lw=1.6, label="tracked in the video")
+        title = []
+        for (name, res), colour in zip(results.items(), ("C3", "C1", "C0", "C2", "C4")):
+            pred = res["preds"][i]
+            if not name.startswith("ours"):  # other units: scaled onto the tracked range
+                pred = (pred - pred.min()) / max(np.ptp(pred), 1e-9) * top
+            ax.plot(t[:len(pred)], pred, color=colour, lw=1.1 if name == "ours" else 0.8,
+                    alpha=1.0 if name == "ours" else 0.6, label=name)
+            title.append(f"{name} {res['per_clip'][i]:.2f}")
+        sp = c["span"]
         for a, b in ((0, sp.start), (sp.stop, len(t))):
             if b > a:
-                ax.axvspan(t[a] - 0.02, t[b - 1] + 0.02, color="0.9", zorder=0)
-        ax.set_title(f"{name}: r ours {row['ours']:.2f}, log RMS {row['log_rms']:.2f}; inside "
-                     f"the sentence ours {row['ours_in_speech']:.2f}, log RMS "
-                     f"{row['log_rms_in_speech']:.2f} (grey: before/after it)", fontsize=9)
+                ax.axvspan(t[a] - 0.02, t[b - 1] + 0.02, color="0.92", zorder=0)
+        ax.set_title(f"{c['name']} (r): " + ", ".join(title), fontsize=8)
         ax.set_ylabel("opening")
-    np.atleast_1d(axes)[0].legend(fontsize=7, loc="upper right")
-    np.atleast_1d(axes)[-1].set_xlabel("time (s)")
+    np.atleast_1d(axes)[0].legend(fontsize=7, loc="upper right", ncol=2)
+    np.atleast_1d(axes)[-1].set_xlabel("time (s); grey: before/after the sentence")
     fig.savefig(folder / "lipsync-grid.png", dpi=100)
     plt.close(fig)
 
@@ -141,7 +217,7 @@ def languages(model, renditions: int) -> dict:
     from pictoon.daemon.lipspace import load_tracks
     from pictoon.daemon.stream import LipSync
 
-    trained = tuple(model.meta["corpus"]["languages"])
+    trained = tuple(model.meta["corpus"].get("languages", ("en", "de", "fr", "es")))
     held = tuple(lang for lang in HELD_OUT_LANGUAGES if lang not in trained)
     bank = ShapeBank(np.vstack(load_tracks(TRACKS)))
     recipe = CorpusRecipe(languages=trained[:4] + held, renditions=renditions, seed=12345)
@@ -160,7 +236,7 @@ def languages(model, renditions: int) -> dict:
 
 
 def silence(model) -> dict:
-    from pictoon.daemon.corpus import noise
+    from pictoon.daemon.augment import noise
     from pictoon.daemon.stream import LipSync
 
     rate, seconds = 48000, 20
@@ -249,49 +325,59 @@ def cold_step(model, rate: int, blocks: int = 150) -> dict:
             "cold_median": float(np.median(cold)), "cold_p99": float(np.percentile(cold, 99))}
 
 
+def report(title: str, clips: list[dict], results: dict, words: bool) -> None:
+    print(f"\n== {title}: r(open, tracked opening) at lag 0, {len(clips)} clips")
+    for name, res in results.items():
+        extra = (f"   bilabial closures made {res['closure']:.0%} of {res['closures']}"
+                 if words else "")
+        rng = f"   opening range {res['range']:.2f}x tracked" if name.startswith("ours") else ""
+        clipwise = ("  (" + ", ".join(f"{x:.2f}" for x in res["per_clip"]) + ")"
+                    if len(clips) <= 6 else "")
+        print(f"  {name:<22} r {res['r']:.3f}{clipwise}   inside the sentence "
+              f"{res['inside']:.3f}{extra}{rng}")
+
+
 def main() -> int:
     from pictoon.daemon.model import LipModel
 
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--model", type=Path, default=None)
-    p.add_argument("--quick", action="store_true", help="fewer renditions for the languages")
+    p.add_argument("--quick", action="store_true",
+                   help="fewer espeak renditions and 30 s1 test sentences")
+    p.add_argument("--rhubarb", action="store_true",
+                   help="also run Rhubarb Lip Sync (after `make rhubarb`; slow: ~3 s a clip)")
     p.add_argument("--figures", type=Path, default=None, metavar="DIR",
                    help="also draw the basic lip shapes and the GRID comparison there")
     args = p.parse_args()
     model = LipModel.load(args.model)
+    corpus = model.meta.get("corpus", {})
     print(f"model {model.model_id}: {model.n_classes} basic lip shapes "
-          f"({model.meta.get('lip_shapes', {}).get('order_selection', '?')}), trained on "
-          f"{', '.join(model.meta['corpus']['languages'])}")
-
-    print("\n== GRID real speech: r(open, tracked mouth opening), zero lag")
-    rows = grid(model)
-    for name, row in rows.items():
-        print(f"  {name}: ours {row['ours']:.3f}   log-RMS {row['log_rms']:.3f}   "
-              f"adapted (leave-one-out) {row['adapted_loo']:.3f}   faces {row['faces']}/"
-              f"{row['frames']}")
-    mean = {k: float(np.mean([r[k] for r in rows.values()])) for k in
-            ("ours", "log_rms", "adapted_loo", "ours_in_speech", "log_rms_in_speech",
-             "shut_outside_ceiling")}
-    print(f"  mean: ours {mean['ours']:.3f}   log-RMS {mean['log_rms']:.3f}   adapted "
-          f"{mean['adapted_loo']:.3f}   ratio ours/log-RMS {mean['ours'] / mean['log_rms']:.2f}"
-          f"   target r >= 0.65: {'met' if mean['ours'] >= 0.65 else 'NOT met'}")
-    print("  where it is lost: only the frames of the sentence (first to last sound, from the "
-          "audio)")
-    for name, row in rows.items():
-        sp = row["span"]
-        print(f"  {name}: frames {sp.start}-{sp.stop - 1}: ours {row['ours_in_speech']:.3f}   "
-              f"log-RMS {row['log_rms_in_speech']:.3f}   ceiling of a perfect mouth shut outside "
-              f"the sentence, whole clip {row['shut_outside_ceiling']:.3f}")
-    print(f"  mean: ours {mean['ours_in_speech']:.3f}   log-RMS {mean['log_rms_in_speech']:.3f}"
-          f"   ceiling {mean['shut_outside_ceiling']:.3f}")
+          f"({model.meta.get('lip_shapes', {}).get('order_selection', '?')}), "
+          f"{'posterior network + ' if model.net is not None else ''}Gaussians; trained on "
+          f"{corpus.get('kind', '?')} {', '.join(model.meta.get('speakers', []))}")
+    if args.rhubarb:
+        from rhubarb import rhubarb_available
+        if not rhubarb_available():
+            print("bench_lipsync: --rhubarb needs `make rhubarb` first", file=sys.stderr)
+            return 2
+    compared = mouths(model, args.rhubarb)
+    grid = grid_clips()
+    results = {name: score(grid, m) for name, m in compared.items()}
+    report("GRID, 4 other speakers (never trained on)", grid, results, words=False)
+    best = max((r["r"] for n, r in results.items() if not n.startswith("ours")), default=0)
+    print(f"  ours / best baseline: {results[next(iter(results))]['r'] / best:.2f}   target "
+          f"r >= 0.65: {'met' if results[next(iter(results))]['r'] >= 0.65 else 'NOT met'}")
     if args.figures:
-        figures(model, rows, args.figures)
+        figures(model, grid, results, args.figures)
+    s1 = s1_test_clips(30 if args.quick else None)
+    report("grid_s1 test sentences (held out: neither trained nor calibrated on)", s1,
+           {name: score(s1, m) for name, m in compared.items()}, words=True)
 
     print("\n== Languages never trained on (espeak): lip error, neutral mouth widths")
     lang = languages(model, 1 if args.quick else 3)
     print("  " + "  ".join(f"{k} {v:.4f}" for k, v in lang["per_language"].items()))
-    print(f"  trained {lang['trained_languages']}: {lang['trained']:.4f}   held out "
+    print(f"  reference {lang['trained_languages']}: {lang['trained']:.4f}   held out "
           f"{lang['held_out_languages']}: {lang['held_out']:.4f}   ratio {lang['ratio']:.3f}"
           f"   target <= 1.25: {'met' if lang['ratio'] <= 1.25 else 'NOT met'}")
 

@@ -147,6 +147,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="--wav: as fast as possible instead of in real time")
     opt.add_argument("--loop", action="store_true", help="--wav: start again at the end, forever")
     opt.add_argument("--model", metavar="FILE", help="lip model file (default: the shipped one)")
+    opt.add_argument("--posterior", choices=("net", "paper"), default=None,
+                     help="class posteriors from the model's network (default when it has one) "
+                          "or the paper's eq. 6-7 Gaussians")
     out = p.add_argument_group("output")
     out.add_argument("--bind", default=DEFAULT_ENDPOINT, metavar="ENDPOINT",
                      help=f"ZeroMQ endpoint to publish on: tcp://HOST:PORT, ipc://PATH, … "
@@ -202,7 +205,7 @@ def serve(args) -> int:
 
     source = make_source(args)
     model = LipModel.load(args.model) if args.model else LipModel.load()
-    lipsync = LipSync(model, source.rate)
+    lipsync = LipSync(model, source.rate, posterior=args.posterior)
     osc = VmcSender(args.osc) if args.osc else None
     publisher = StreamPublisher(args.bind, hwm=args.hwm, model_id=lipsync.model_id)
     ring = SampleRing(int(source.rate * RING_SECONDS))

@@ -82,28 +82,49 @@ def read_pairs_folder(folder: str | Path, fps: float = 25.0,
         raise PictoonError(f"{marks_path}: holds no clips")
     audio_files = {p.stem: p for p in sorted((folder / "audio").glob("*"))
                    if p.suffix.lower() in AUDIO_SUFFIXES}
+    faces = {name: _checked_faces(marks, marks_path, name) for name in names}
+    for name in names:  # every file is checked before the long work starts
+        audio_path = audio_files.get(name)
+        if audio_path is None:
+            raise PictoonError(f"{folder / 'audio' / name}.flac: missing (landmarks.npz has "
+                               f"clip {name!r})")
+        _check_length(audio_path, len(faces[name]), fps)
     work: Iterable[str] = names
     if progress is not None:
         work = progress(names, "reading clips", len(names))
     out = []
     for name in work:
-        audio_path = audio_files.get(name)
-        if audio_path is None:
-            raise PictoonError(f"{folder / 'audio' / name}.flac: missing (landmarks.npz has "
-                               f"clip {name!r})")
-        try:
-            faces = np.asarray(marks[name], dtype=np.float64)
-        except (OSError, ValueError, zipfile.BadZipFile) as exc:
-            raise PictoonError(f"{marks_path}: clip {name!r} unreadable ({exc})") from None
-        if faces.ndim != 3 or faces.shape[1:] != (68, 2):
-            raise PictoonError(f"{marks_path}: clip {name!r} has landmarks of shape "
-                               f"{faces.shape}, expected (frames, 68, 2)")
-        audio, rate = read_audio(audio_path)
-        if len(faces) < 1 or len(audio) < rate / fps:
-            raise PictoonError(f"{audio_path}: shorter than one {1000 / fps:.0f} ms frame")
+        audio, rate = read_audio(audio_files[name])
+        if len(audio) < rate / fps:
+            raise PictoonError(f"{audio_files[name]}: shorter than one {1000 / fps:.0f} ms frame")
         words = read_align(folder / "align" / f"{name}.align")
-        out.append(Recording(name, audio, rate, faces, fps, speaker=folder.name, words=words))
+        out.append(Recording(name, audio, rate, faces[name], fps, speaker=folder.name,
+                             words=words))
     return out
+
+
+def _checked_faces(marks, marks_path: Path, name: str) -> np.ndarray:
+    try:
+        faces = np.asarray(marks[name], dtype=np.float64)
+    except (OSError, ValueError, zipfile.BadZipFile) as exc:
+        raise PictoonError(f"{marks_path}: clip {name!r} unreadable ({exc})") from None
+    if faces.ndim != 3 or faces.shape[1:] != (68, 2) or len(faces) < 1:
+        raise PictoonError(f"{marks_path}: clip {name!r} has landmarks of shape "
+                           f"{faces.shape}, expected (frames, 68, 2)")
+    return faces
+
+
+def _check_length(path: Path, frames: int, fps: float) -> None:
+    """Refuse a clip shorter than one frame from the file's header, where libsndfile reads it
+    (other formats are checked once decoded)."""
+    import soundfile
+
+    try:
+        info = soundfile.info(str(path))
+    except (soundfile.LibsndfileError, RuntimeError):
+        return
+    if info.frames < info.samplerate / fps:
+        raise PictoonError(f"{path}: shorter than one {1000 / fps:.0f} ms frame")
 
 
 def read_align(path: Path) -> list[tuple[float, float, str]] | None:

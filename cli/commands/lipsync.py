@@ -46,6 +46,9 @@ def add_arguments(parser) -> None:
                              "holds several tracks)")
     parser.add_argument("-o", "--out", type=Path, default=None,
                         help="write the JSON lines or cues to this file instead of stdout")
+    parser.add_argument("--posterior", choices=("net", "paper"), default=None,
+                        help="class posteriors from the model's network ('net', the default when "
+                             "it has one) or the paper's eq. 6-7 Gaussians ('paper')")
     parser.add_argument("--lookahead", type=int, default=None, metavar="FRAMES",
                         help="smoothing look-ahead in frames (adds 40 ms latency each; "
                              "default: the model's, as the daemon uses it)")
@@ -161,7 +164,7 @@ def run(args) -> int:
     model = LipModel.load(args.model)
     samples, rate = read_audio(args.audio)
     truth = read_truth(args.truth, args.audio) if args.truth else None
-    sync = LipSync(model, rate=rate, lookahead=args.lookahead)
+    sync = LipSync(model, rate=rate, lookahead=args.lookahead, posterior=args.posterior)
     frames = sync.push(samples) + sync.flush()
     want_jsonl = args.jsonl or not (args.rhubarb or args.plot)
     lines = []
