@@ -45,9 +45,9 @@ BILABIAL = {"bin", "blue", "by", "place", "please", "b", "p"}
 Mouth = Callable[[np.ndarray, int, int], np.ndarray]  # (audio, rate, frames) → opening
 
 
-def opening(model, audio, rate, posterior: str | None = None) -> np.ndarray:
+def opening(model, audio, rate, posterior: str | None = None, lookahead: int = 0) -> np.ndarray:
     from pictoon.daemon.stream import LipSync
-    sync = LipSync(model, rate=rate, posterior=posterior)
+    sync = LipSync(model, rate=rate, posterior=posterior, lookahead=lookahead)
     return np.array([f.scalars["open"] for f in sync.push(audio) + sync.flush()])
 
 
@@ -62,6 +62,8 @@ def mouths(model, rhubarb: bool) -> dict[str, Mouth]:
     out: dict[str, Mouth] = {}
     if model.net is not None:
         out["ours"] = lambda a, r, n: opening(model, a, r, "net")
+        for k in (1, 2):  # a user's choice: k × 40 ms more latency
+            out[f"ours, look-ahead {k}"] = lambda a, r, n, k=k: opening(model, a, r, "net", k)
     out["ours (paper 6-7)"] = lambda a, r, n: opening(model, a, r, "paper")
     out["log-RMS"] = lambda a, r, n: log_rms(a, r, n)
     if rhubarb:
@@ -191,7 +193,8 @@ def figures(model, clips: list[dict], results: dict, folder: Path) -> None:
         top = np.nanmax(c["truth"])
         ax.plot(t, c["truth"], color="0.2", lw=1.6, label="tracked in the video")
         title = []
-        for (name, res), colour in zip(results.items(), ("C3", "C1", "C0", "C2", "C4")):
+        drawn = {k: v for k, v in results.items() if "look-ahead" not in k}
+        for (name, res), colour in zip(drawn.items(), ("C3", "C1", "C0", "C2", "C4")):
             pred = res["preds"][i]
             if not name.startswith("ours"):  # other units: scaled onto the tracked range
                 pred = (pred - pred.min()) / max(np.ptp(pred), 1e-9) * top
@@ -366,8 +369,9 @@ def main() -> int:
     results = {name: score(grid, m) for name, m in compared.items()}
     report("GRID, 4 other speakers (never trained on)", grid, results, words=False)
     best = max((r["r"] for n, r in results.items() if not n.startswith("ours")), default=0)
-    print(f"  ours / best baseline: {results[next(iter(results))]['r'] / best:.2f}   target "
-          f"r >= 0.65: {'met' if results[next(iter(results))]['r'] >= 0.65 else 'NOT met'}")
+    ours = results[next(iter(results))]["r"]
+    print(f"  ours / best baseline: {ours / best:.2f}   target r >= 0.65: "
+          f"{'met' if ours >= 0.65 else 'NOT met'}")
     if args.figures:
         figures(model, grid, results, args.figures)
     s1 = s1_test_clips(30 if args.quick else None)

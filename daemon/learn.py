@@ -10,9 +10,9 @@ The paper's pipeline, trained on recordings of real mouths:
 4. the discriminative posterior (`net.PosteriorNet`) over the same basic shapes, from the
    current and `context` past frames;
 5. calibration on held-out sentences (never trained on; another tenth is left untouched for
-   testing, `pairs.split_names`): the network's logits are
-   sharpened until the predicted opening spans the tracked one (the posterior mean of an
-   unsure classifier would otherwise shrink every opening towards the middle).
+   testing, `pairs.split_names`): the basic shapes are spread about the rest shape until the
+   predicted opening spans the tracked one (the posterior mean of an unsure classifier would
+   otherwise shrink every opening towards the middle).
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from .net import fit, frame_inputs, stack_context
 from .pairs import Pair, Recording, canonical_lips, frame_lips, recorded_pairs, split_names
 from .train import fit_audio, lip_mixture, lip_model, normalised
 
-Progress = Callable[[Iterable, str, int], Iterable]
+Progress = Callable[..., Iterable]  # (items, description, total, unit="clip") → items
 
 
 @dataclass
@@ -41,7 +41,7 @@ class PairsRecipe:
     variations: int = 4  # varied copies of each training clip, beside the clip itself
     context: int = 6  # past frames the posterior network reads (240 ms)
     hidden: int = 64
-    epochs: int = 6
+    epochs: int = 4
     classes: int | None = None  # basic lip shapes; None: chosen by MDL
     norm_halflife: float = 0.5  # seconds of voiced speech: a new voice is adapted within ~1 s
     smoothing: float = 0.6  # σ of the causal Gaussian, frames: the network already sees 240 ms
@@ -91,16 +91,14 @@ def opening_range(openings: np.ndarray) -> float:
     return float(hi - lo)
 
 
-def predicted_openings(model: LipModel, pairs: list[Pair], temperature: float = 1.0
-                       ) -> tuple[np.ndarray, np.ndarray]:
+def predicted_openings(model: LipModel, pairs: list[Pair]) -> tuple[np.ndarray, np.ndarray]:
     """(predicted, tracked) openings over the tracked frames of `pairs`, as the stream makes
-    them, with the network sharpened by `temperature`."""
+    them."""
     from .stream import LipSync
 
-    sharp = replace(model, net=model.net.sharpened(temperature))
     pred, true = [], []
     for p in pairs:
-        sync = LipSync(sharp, rate=model.features.rate)
+        sync = LipSync(model, rate=model.features.rate)
         frames = sync.push_features(p.features) + sync.flush()
         keep = np.isfinite(p.lips).all(axis=(1, 2))
         pred.append(np.array([f.scalars["open"] for f in frames])[keep])
@@ -108,22 +106,16 @@ def predicted_openings(model: LipModel, pairs: list[Pair], temperature: float = 
     return np.concatenate(pred), np.concatenate(true)
 
 
-def calibrate(model: LipModel, pairs: list[Pair]) -> tuple[float, float]:
-    """The temperature whose predicted opening range matches the tracked one on `pairs`
-    (bisection over 0.2…1), and the range ratio it reaches."""
-    def ratio(t: float) -> float:
-        pred, true = predicted_openings(model, pairs, t)
-        return opening_range(pred) / opening_range(true)
-
-    lo, hi = 0.2, 1.0  # a lower temperature sharpens the posteriors: a wider range
-    if (r := ratio(hi)) >= 1.0:
-        return hi, r  # wide enough unsharpened
-    if (r := ratio(lo)) < 1.0:
-        return lo, r  # too narrow even at the sharpest: the basic shapes bound it
-    for _ in range(8):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if ratio(mid) >= 1.0 else (lo, mid)
-    return lo, ratio(lo)
+def calibrate(model: LipModel, pairs: list[Pair]) -> tuple[LipModel, float, float]:
+    """The model with its basic shapes spread about the rest shape by the gain γ that makes the
+    predicted opening range match the tracked one on `pairs`: (model, γ, range ratio after).
+    Eq. 8 is linear, so this is the same as speaking the posterior mean γ times as boldly."""
+    pred, true = predicted_openings(model, pairs)
+    gain = float(np.clip(opening_range(true) / max(opening_range(pred), 1e-6), 1.0, 2.5))
+    rest = model.lip_means[model.rest]
+    spread = replace(model, lip_means=rest + gain * (model.lip_means - rest))
+    pred, true = predicted_openings(spread, pairs)
+    return spread, gain, opening_range(pred) / opening_range(true)
 
 
 def train_pairs(recordings: list[Recording], recipe: PairsRecipe | None = None,
@@ -143,8 +135,12 @@ def train_pairs(recordings: list[Recording], recipe: PairsRecipe | None = None,
     tracked = np.vstack([lips[i] for i in train_i])
     tracked = tracked[np.isfinite(tracked).all(axis=(1, 2))]
     log(f"lip mixture over {len(tracked)} tracked frames")
+    bar = progress(None, "lip shapes (MDL)") if progress is not None else None
     mean, basis, mix, table = lip_mixture(tracked, n_classes=recipe.classes,
-                                          k_max=min(30, max(2, len(tracked) // 200)))
+                                          k_max=min(30, max(2, len(tracked) // 200)),
+                                          progress=getattr(bar, "update_to", None))
+    if bar is not None:
+        bar.close()
     meta = {"name": name, "created": time.strftime("%Y-%m-%d"), "corpus": recipe.describe(),
             "speakers": sorted({r.speaker for r in recordings}),
             "clips": {"train": len(train_i), "calibration": len(held_i),
@@ -163,22 +159,19 @@ def train_pairs(recordings: list[Recording], recipe: PairsRecipe | None = None,
     shapes = model.project(model.lip_means)
     opening = model.lip_basis @ MEASURE_MAP[:, 0]  # subspace coordinates → inner-lip gap
     log(f"posterior network: {len(inputs)} frames, {recipe.epochs} epochs")
-    ticks = iter(progress(range(recipe.epochs), "training the posterior", recipe.epochs)
-                 if progress else ())
+    ticks = iter(progress(range(recipe.epochs), "training the posterior", recipe.epochs,
+                          unit="epoch") if progress else ())
     net = fit(inputs, targets, labels, shapes, recipe.context, recipe.hidden, recipe.epochs,
               seed=recipe.seed, progress=lambda epoch, loss: next(ticks, None),
               opening=opening)
     for _ in ticks:  # close the bar
         pass
-    model = replace(model, net=net)
     held = recorded_pairs([recordings[i] for i in held_i], cfg, [lips[i] for i in held_i])
-    temperature, ratio = calibrate(model, held)
-    log(f"calibrated on {len(held)} held-out clips: temperature {temperature:.3f}, "
+    model, gain, ratio = calibrate(replace(model, net=net), held)
+    log(f"calibrated on {len(held)} held-out clips: basic shapes spread x{gain:.3f}, "
         f"opening range ratio {ratio:.3f}")
-    meta = dict(model.meta, calibration={"temperature": round(temperature, 4),
-                                         "range_ratio": round(ratio, 4),
-                                         "clips": held_names})
-    return replace(model, net=net.sharpened(temperature), meta=meta)
+    return replace(model, meta=dict(model.meta, calibration={
+        "shape_gain": round(gain, 4), "range_ratio": round(ratio, 4), "clips": held_names}))
 
 
 def adapt(base: LipModel, recordings: list[Recording], relevance: float = 16.0,

@@ -7,9 +7,10 @@ softmax over the same basic shapes, so the voice gate, the causal smoothing and 
 (v = Σ μ_i w_i) stay as they are.
 
 It is trained (`fit`) on what the viewer sees: the loss is the squared distance between the
-posterior mean of the basic shapes and the real tracked lip (in the lip subspace), plus a little
-cross-entropy to each frame's class (eq. 5) that keeps the posteriors decisive. Adam, fixed seed,
-minibatches: the same data gives the same network.
+posterior mean of the basic shapes and the real tracked lip (in the lip subspace), the error of
+the opening counted 30 times more (optionally plus cross-entropy to each frame's class, eq. 5;
+measured, it only lowered r). Adam, fixed seed, minibatches: the same data gives the same
+network.
 """
 
 from __future__ import annotations
@@ -41,11 +42,6 @@ class PosteriorNet:
         e = np.exp(z - z.max(axis=1, keepdims=True))
         return e / e.sum(axis=1, keepdims=True)
 
-    def sharpened(self, temperature: float) -> "PosteriorNet":
-        """The same network with its logits divided by `temperature` (< 1: more decisive)."""
-        return PosteriorNet(self.context, self.w1, self.b1, self.w2 / temperature,
-                            self.b2 / temperature)
-
     def arrays(self) -> dict[str, np.ndarray]:
         return {"net_w1": self.w1, "net_b1": self.b1, "net_w2": self.w2, "net_b2": self.b2}
 
@@ -74,10 +70,10 @@ def stack_context(inputs: np.ndarray, context: int, history: np.ndarray | None =
 
 def fit(inputs: np.ndarray, targets: np.ndarray, labels: np.ndarray, shapes: np.ndarray,
         context: int, hidden: int = 64, epochs: int = 8, batch: int = 256, rate: float = 3e-3,
-        cross_entropy: float = 0.1, decay: float = 1e-4, seed: int = 0,
+        cross_entropy: float = 0.0, decay: float = 1e-4, seed: int = 0,
         progress: Callable[[int, float], None] | None = None,
         start: PosteriorNet | None = None, opening: np.ndarray | None = None,
-        opening_weight: float = 10.0) -> PosteriorNet:
+        opening_weight: float = 30.0) -> PosteriorNet:
     """Train on stacked inputs (N, inputs), target lips in the lip subspace (N, D), their
     classes (N,) and the basic shapes in the subspace (K, D); from `start`'s weights if given
     (adaptation), else from a seeded random start. `opening` (D,) maps subspace coordinates to

@@ -105,7 +105,10 @@ def test_train_lips_pairs_learns_shapes_gaussians_and_a_network(trained):
     assert m.net is not None and m.net.n_classes == m.n_classes >= 2
     assert m.meta["corpus"]["kind"] == "real pairs" and m.meta["speakers"] == ["s1"]
     assert m.meta["clips"] == {"train": 20, "calibration": 2, "test": 2}
-    assert 0.2 <= m.meta["calibration"]["temperature"] <= 1.0
+    cal = m.meta["calibration"]
+    assert 1.0 <= cal["shape_gain"] <= 2.5 and len(cal["clips"]) == 2
+    if cal["shape_gain"] < 2.5:  # spread until the opening range is the tracked one
+        assert cal["range_ratio"] == pytest.approx(1.0, abs=0.05)
     assert m.gate.low > 0  # steady noise (voice ~0.15) never opens the mouth
     # the network reads the current frame and `context` past ones: 19 inputs each
     assert m.net.w1.shape[0] == (m.net.context + 1) * (m.features.dim + 1)
