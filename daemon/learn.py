@@ -8,7 +8,8 @@ The paper's pipeline, trained on recordings of real mouths:
    for every voice;
 3. the paper's per-class Gaussians (eq. 6–7) and the feature normalisation from those pairs;
 4. the discriminative posterior (`net.PosteriorNet`) over the same basic shapes, from the
-   current and `context` past frames;
+   current and `context` past frames: `ensemble` networks from different seeds, their logits
+   averaged (one seed's network is a draw whose r on unheard voices varies by ±0.03);
 5. calibration on held-out sentences (never trained on; another tenth is left untouched for
    testing, `pairs.split_names`): the basic shapes are spread about the rest shape until the
    predicted opening spans the tracked one (the posterior mean of an unsure classifier would
@@ -27,7 +28,7 @@ from .augment import vary
 from .features import FeatureConfig, FeatureStream
 from .lipspace import MEASURE_MAP, inner_gap
 from .model import LipModel, Smoothing, VoiceGate
-from .net import fit, frame_inputs, stack_context
+from .net import PosteriorNet, ensemble, fit, frame_inputs, stack_context
 from .pairs import Pair, Recording, canonical_lips, frame_lips, recorded_pairs, split_names
 from .train import fit_audio, lip_mixture, lip_model, normalised
 
@@ -41,6 +42,7 @@ class PairsRecipe:
     variations: int = 4  # varied copies of each training clip, beside the clip itself
     context: int = 6  # past frames the posterior network reads (240 ms)
     hidden: int = 64
+    ensemble: int = 5  # networks from different seeds, their logits averaged
     epochs: int = 4
     classes: int | None = None  # basic lip shapes; None: chosen by MDL
     norm_halflife: float = 0.5  # seconds of voiced speech: a new voice is adapted within ~1 s
@@ -155,23 +157,31 @@ def train_pairs(recordings: list[Recording], recipe: PairsRecipe | None = None,
     pairs = recorded_pairs(train_recs, cfg, train_lips)
     pairs += varied_pairs(train_recs, train_lips, cfg, recipe.variations, recipe.seed, progress)
     model = fit_audio(model, pairs)
-    inputs, targets, labels = net_data(model, pairs, recipe.context)
-    shapes = model.project(model.lip_means)
-    opening = model.lip_basis @ MEASURE_MAP[:, 0]  # subspace coordinates → inner-lip gap
-    log(f"posterior network: {len(inputs)} frames, {recipe.epochs} epochs")
-    ticks = iter(progress(range(recipe.epochs), "training the posterior", recipe.epochs,
-                          unit="epoch") if progress else ())
-    net = fit(inputs, targets, labels, shapes, recipe.context, recipe.hidden, recipe.epochs,
-              seed=recipe.seed, progress=lambda epoch, loss: next(ticks, None),
-              opening=opening)
-    for _ in ticks:  # close the bar
-        pass
+    net = _train_network(model, pairs, recipe, progress, log) if recipe.epochs > 0 else None
     held = recorded_pairs([recordings[i] for i in held_i], cfg, [lips[i] for i in held_i])
-    model, gain, ratio = calibrate(replace(model, net=net), held)
+    model, gain, ratio = calibrate(replace(model, net=net), held)  # (net None: eq. 6-7)
     log(f"calibrated on {len(held)} held-out clips: basic shapes spread x{gain:.3f}, "
         f"opening range ratio {ratio:.3f}")
     return replace(model, meta=dict(model.meta, calibration={
         "shape_gain": round(gain, 4), "range_ratio": round(ratio, 4), "clips": held_names}))
+
+
+def _train_network(model: LipModel, pairs: list[Pair], recipe: PairsRecipe,
+                   progress: Progress | None, log: Callable[[str], None]) -> PosteriorNet:
+    inputs, targets, labels = net_data(model, pairs, recipe.context)
+    shapes = model.project(model.lip_means)
+    opening = model.lip_basis @ MEASURE_MAP[:, 0]  # subspace coordinates → inner-lip gap
+    log(f"posterior network: {len(inputs)} frames, {recipe.ensemble} x {recipe.epochs} epochs")
+    total = recipe.ensemble * recipe.epochs
+    ticks = iter(progress(range(total), "training the posterior", total, unit="epoch")
+                 if progress else ())
+    net = ensemble([fit(inputs, targets, labels, shapes, recipe.context, recipe.hidden,
+                        recipe.epochs, seed=recipe.seed + i, opening=opening,
+                        progress=lambda epoch, loss: next(ticks, None))
+                    for i in range(max(1, recipe.ensemble))])
+    for _ in ticks:  # close the bar
+        pass
+    return net
 
 
 def adapt(base: LipModel, recordings: list[Recording], relevance: float = 16.0,

@@ -168,3 +168,15 @@ def test_model_files_of_version_1_still_load_and_bad_networks_are_refused(traine
     np.savez(buf, header=np.frombuffer(json.dumps(header).encode(), np.uint8), **arrays)
     with pytest.raises(PictoonError, match="net_w2"):
         LipModel.from_bytes(buf.getvalue(), "broken")
+
+
+def test_an_ensemble_is_one_network_with_the_mean_of_the_logits():
+    from pictoon.daemon.net import PosteriorNet, ensemble
+
+    rng = np.random.default_rng(0)
+    nets = [PosteriorNet(1, rng.normal(size=(6, 4)), rng.normal(size=4), rng.normal(size=(4, 3)),
+                         rng.normal(size=3)) for _ in range(3)]
+    x = rng.normal(size=(10, 6))
+    logits = np.mean([np.tanh(x @ q.w1 + q.b1) @ q.w2 + q.b2 for q in nets], axis=0)
+    expected = np.exp(logits) / np.exp(logits).sum(axis=1, keepdims=True)
+    assert np.allclose(ensemble(nets).posterior(x), expected)
