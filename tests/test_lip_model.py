@@ -24,8 +24,13 @@ def test_shipped_model_loads_with_its_provenance(model):
     assert model.features.dim == 18
     assert model.model_id.startswith("pictoon-default-")
     corpus = model.meta["corpus"]
-    assert corpus["kind"] == "espeak-ng" and len(corpus["languages"]) >= 4
+    # learned from real paired speech of GRID's s1 only: the other speakers are the test
+    assert corpus["kind"] == "real pairs" and model.meta["speakers"] == ["grid_s1"]
+    assert model.meta["clips"]["train"] >= 700 and model.meta["clips"]["test"] >= 90
     assert model.meta["lip_shapes"]["n"] == model.n_classes
+    assert model.meta["lip_shapes"]["order_selection"] == "MDL"
+    assert model.net is not None and model.net.context == corpus["context"]
+    assert model.net.w1.shape[1] == corpus["hidden"] * corpus["ensemble"]
     # the rest class is the closed mouth
     assert model.lip_means[model.rest][[13, 14, 15], 1] == pytest.approx(
         model.lip_means[model.rest][[19, 18, 17], 1], abs=0.03)
