@@ -8,7 +8,10 @@ audio only; the mouth is the speaker's, timed to match (`Variation.tempo`).
   pitch) by the same factor — a shorter or longer tract — and plays the clip that much faster;
 * microphone and line: telephone band, muffled, thin, spectral tilt, or a resonance of ±12 dB;
 * room: exponentially decaying noise as the impulse response (reverberation 0.1–0.5 s);
-* level −35…−8 dBFS and background noise (white, pink or brown) 10–45 dB below the speech.
+* level −35…−8 dBFS and background noise (white, pink or brown) 10–45 dB below the speech;
+* half the time, 0.5–2 s of noise alone (−50…−25 dBFS, or mains hum) after the speech: the
+  mouth is shut there whatever a voice detector still says (its noise floor needs two seconds
+  to rise from the quiet before), so the model learns that noise is not speech.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ class Variation:
     audio: np.ndarray  # float32 samples
     rate: int  # the rate to declare them at
     tempo: float  # how much faster than recorded they then play
+    speech: int  # samples of the recording; noise alone after them
 
 
 def noise(n: int, rng: np.random.Generator) -> np.ndarray:
@@ -73,4 +77,15 @@ def vary(audio: np.ndarray, rate: int, rng: np.random.Generator,
     x *= level / max(float(np.sqrt(np.mean(x ** 2))), 1e-9)
     if rng.random() < 0.6:
         x = x + level * 10 ** (-rng.uniform(10, 45) / 20) * noise(x.size, rng)
-    return Variation(np.clip(x, -1, 1).astype(np.float32), int(round(rate * scale)), scale)
+    speech = x.size
+    if rng.random() < 0.5:
+        n = int(rng.uniform(0.5, 2.0) * rate)
+        if rng.random() < 0.2:
+            t = np.arange(n) / rate
+            f = rng.choice([50.0, 60.0])
+            tail = sum(np.sin(2 * np.pi * f * k * t) / k for k in (1, 2, 3)) * np.sqrt(2 / 1.36)
+        else:
+            tail = noise(n, rng)
+        x = np.concatenate((x, 10 ** (rng.uniform(-50, -25) / 20) * tail))
+    return Variation(np.clip(x, -1, 1).astype(np.float32), int(round(rate * scale)), scale,
+                     speech)

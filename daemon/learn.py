@@ -24,6 +24,8 @@ from typing import Callable, Iterable
 
 import numpy as np
 
+from pictoon.protocol.mouth import NEUTRAL_LIP
+
 from .augment import vary
 from .features import FeatureConfig, FeatureStream
 from .lipspace import MEASURE_MAP, inner_gap
@@ -68,8 +70,10 @@ def varied_pairs(recordings: list[Recording], lips: list[np.ndarray], cfg: Featu
         for _ in range(copies):
             v = vary(rec.audio, rec.rate, rng)
             feats = FeatureStream(cfg, v.rate).push(v.audio)
-            out.append(Pair(feats, frame_lips(track, rec.fps, len(feats), cfg, v.tempo),
-                            rec.name))
+            lips = frame_lips(track, rec.fps, len(feats), cfg, v.tempo)
+            after = np.arange(len(feats)) * cfg.frame >= v.speech / v.rate  # noise alone
+            lips[after] = NEUTRAL_LIP
+            out.append(Pair(feats, lips, rec.name))
     return out
 
 
