@@ -10,6 +10,13 @@ Training: `train_style` on the default style's pairs (target 60 s for 40 pairs).
 Accuracy: on every portrait not used for training, how many give a cartoon, and how far the
 cartoon's eyes and mouth are centred from independent estimates: the eyes from dlib's
 separately trained 5-point model, the mouth (and eyes again) from the 68 landmarks.
+
+    .venv/bin/python bench/bench_generator.py --head [--fs2k N]
+
+Head silhouette: the cartoon's filled head (skin and hair fills) against a person mask,
+above the chin, as IoU, on the held-out test portraits and on FS2K photos (research use:
+measured here, nothing of them kept); the reference masks and what they are worth are
+described at `person_reference`. Pose: the test portraits rolled by up to 20 degrees.
 """
 
 from __future__ import annotations
@@ -160,6 +167,116 @@ def evaluate(cartoonizer, names: list[str | Path]):
     return ok, failures, results, np.array(err5), np.array(err68), np.array(errm)
 
 
+def person_reference(photo: np.ndarray) -> np.ndarray:
+    """The reference person mask: MediaPipe's selfie segmentation run on the whole photo
+    (squeezed to 256 x 256, as MediaPipe does), threshold 0.5. It is the same model the hair
+    step uses, on a different crop, so after the change the IoU measures how faithfully the
+    cartoon keeps the person's silhouette, not the model; `backdrop_reference` checks the
+    model on the studio portraits."""
+    from pictoon.generator.person import segment_person
+    h, w = photo.shape[:2]
+    return segment_person(photo, (0, 0, w, h)) >= 0.5
+
+
+def backdrop_reference(photo: np.ndarray) -> np.ndarray:
+    """An independent person mask for plain studio backdrops: what a flood fill from the top
+    corners and the upper sides does not reach (neighbours within 3 levels, so it follows
+    the backdrop's vignette but stops at the head's outline)."""
+    import cv2
+    img = cv2.GaussianBlur(photo, (5, 5), 0)
+    h, w = img.shape[:2]
+    mask = np.zeros((h + 2, w + 2), np.uint8)
+    flags = 4 | cv2.FLOODFILL_MASK_ONLY | (1 << 8)
+    for x, y in ((1, 1), (w - 2, 1), (w // 2, 1), (1, h // 3), (w - 2, h // 3)):
+        if not mask[y + 1, x + 1]:
+            cv2.floodFill(img, mask, (x, y), 0, (3, 3, 3), (3, 3, 3), flags)
+    return ~mask[1:-1, 1:-1].astype(bool)
+
+
+def above_chin(shape: tuple[int, int], landmarks: np.ndarray) -> np.ndarray:
+    """Pixels above the chin (landmark 8) along the face's own up direction."""
+    from pictoon.generator.template import FaceFrame
+    f = FaceFrame.of(landmarks)
+    ys, xs = np.mgrid[:shape[0], :shape[1]]
+    return (np.stack([xs, ys], -1) - f.lm[8]) @ f.ey < 0
+
+
+def filled_head(cartoon) -> np.ndarray:
+    """The cartoon's skin and hair fills, rasterised in its canvas."""
+    import cv2
+    from pictoon.protocol.look import resolve
+    out = np.zeros((cartoon.height, cartoon.width), np.uint8)
+    for _, kind, poly in resolve(cartoon).fills:
+        if kind in ("skin", "hair"):
+            cv2.fillPoly(out, [np.round(poly).astype(np.int32)], 1)
+    return out.astype(bool)
+
+
+def iou(a: np.ndarray, b: np.ndarray) -> float:
+    return float((a & b).sum() / max((a | b).sum(), 1))
+
+
+def head_ious(cartoonizer, photos: list[tuple[str, np.ndarray]], backdrop: bool = False):
+    """Per photo: (name, IoU against the person mask, IoU of the person mask against the
+    backdrop mask or None) above the chin; refused photos are left out and counted."""
+    from pictoon.protocol.errors import PictoonError
+    rows, refused = [], []
+    for name, photo in photos:
+        try:
+            r = cartoonizer(photo)
+        except PictoonError:
+            refused.append(name)
+            continue
+        keep = above_chin(photo.shape[:2], r.face.points)
+        ref = person_reference(photo) & keep
+        head = filled_head(r.cartoon) & keep
+        check = iou(ref, backdrop_reference(photo) & keep) if backdrop else None
+        rows.append((name, iou(head, ref), check))
+    return rows, refused
+
+
+def fs2k_photos(limit: int) -> list[tuple[str, np.ndarray]]:
+    """FS2K photos flagged as turned less than 30 degrees, every k-th to `limit`."""
+    import csv
+    from pictoon.generator.photo import load_photo
+    root = ROOT.parent / "shared" / "data" / "fs2k_train"
+    rows = [r for r in csv.DictReader((root / "pairs.csv").open())
+            if r["frontal_within_30deg"] == "yes"]
+    step = max(1, len(rows) // max(limit, 1))
+    return [(r["name"], load_photo(root / r["photo"])[0]) for r in rows[::step][:limit]]
+
+
+def rolled(photo: np.ndarray, degrees: float) -> np.ndarray:
+    """The photo turned in its plane about its centre, the corners filled by the edge."""
+    import cv2
+    h, w = photo.shape[:2]
+    m = cv2.getRotationMatrix2D((w / 2, h / 2), degrees, 1.0)
+    return cv2.warpAffine(photo, m, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+
+
+def report_heads(cartoonizer, fs2k: int) -> None:
+    from pictoon.generator.photo import load_photo
+    portraits = [(n, load_photo(PORTRAITS / f"{n}.jpg")[0]) for n in SPLIT["test"]]
+    for label, photos, backdrop in (("held-out test portraits", portraits, True),
+                                    (f"FS2K photos (frontal, {fs2k})", fs2k_photos(fs2k), False)):
+        rows, refused = head_ious(cartoonizer, photos, backdrop)
+        v = np.array([r[1] for r in rows])
+        print(f"head IoU above the chin, {label}: median {np.median(v):.3f}, p10 {np.percentile(v, 10):.3f},"
+              f" {100 * (v >= 0.7).mean():.0f}% >= 0.70, {(v < 0.6).sum()} below 0.60"
+              f" ({len(rows)} cartoons, {len(refused)} refused)")
+        worst = sorted(rows, key=lambda r: r[1])[:5]
+        print("    lowest: " + ", ".join(f"{n} {x:.2f}" for n, x, _ in worst))
+        if backdrop:
+            c = np.array([r[2] for r in rows])
+            print(f"    reference check: MediaPipe mask vs studio-backdrop mask IoU median "
+                  f"{np.median(c):.3f}, min {c.min():.3f}")
+    for deg in (-20, -10, 10, 20):
+        rows, refused = head_ious(cartoonizer, [(n, rolled(p, deg)) for n, p in portraits])
+        print(f"rolled {deg:+d} degrees: {len(rows)}/{len(portraits)} cartoons"
+              + (f", head IoU median {np.median([r[1] for r in rows]):.3f}" if rows else "")
+              + (f"; refused {', '.join(refused)}" if refused else ""))
+
+
 def contact_sheet(results, path: Path, columns: int = 3, height: int = 180) -> None:
     """photo | expected sketch | cartoon (paper, colour) for every result, in `columns`
     columns."""
@@ -205,6 +322,8 @@ def main() -> int:
     ap.add_argument("--sheet", type=Path, help="write the contact sheet of the held-out test set")
     ap.add_argument("--steps", type=Path, help="write the pipeline's steps for two test faces")
     ap.add_argument("--quick", action="store_true", help="speed only, on 10 faces")
+    ap.add_argument("--head", action="store_true", help="head silhouette IoU and roll only")
+    ap.add_argument("--fs2k", type=int, default=120, help="FS2K photos for --head")
     args = ap.parse_args()
     sys.path.insert(0, str(ROOT))
     from pictoon.generator.cartoonize import Cartoonizer
@@ -219,6 +338,9 @@ def main() -> int:
     cartoonizer = Cartoonizer(style, detector)
     t_style = time.perf_counter() - t
     print(f"start-up: landmark models {t_det:.2f} s, default style ({style.n_pairs} pairs) {t_style:.2f} s")
+    if args.head:
+        report_heads(cartoonizer, args.fs2k)
+        return 0
 
     held = SPLIT["test"]
     speed = bench_speed(cartoonizer, held[:10] if args.quick else held[:30])

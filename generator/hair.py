@@ -38,6 +38,9 @@ MIN_EXTRA = 1.0  # a line's further pieces shorter than this (iods) are dropped:
                  # curls and earrings along the hairline, which would end in small loops
 EARS = -0.15
 """Face-frame height of the ears' tops: a bald head's outline is drawn above it."""
+SKULL = 0.5
+"""A measured head radius farther than this (iods) from the shape model's fit is not the
+head's (a hand, a shoulder, someone beside): the fit stands in for it."""
 SIDE_HAIRLINE = EARS - 0.15
 """The hairline of the hair round a bald crown is drawn above this height: its region then
 closes above the ear, where the head's outline turns out round it."""
@@ -156,6 +159,7 @@ class Segmentation:
     hair: np.ndarray
     back: np.ndarray
     bald: bool
+    person: np.ndarray | None = None  # the whole person (None: the head alone)
 
 
 def _poly_mask(shape: tuple[int, int], pts: np.ndarray) -> np.ndarray:
@@ -200,20 +204,26 @@ class _Gauss:
         return -0.5 * (self.maha2(pix) + self.logdet)
 
 
-def _backdrop(lab: np.ndarray, frame: FaceFrame, rough: np.ndarray) -> _Gauss:
-    """The studio backdrop's colour: the photo's top rows and upper side columns, away from
-    the head's rough outline."""
-    h, w = lab.shape[:2]
-    band = np.zeros((h, w), bool)
-    m = max(2, int(0.05 * min(h, w)))
-    eye_y = int(np.clip(frame.lm[36:48, 1].mean(), m, h))
-    band[:m] = True
-    band[:eye_y, :m] = True
-    band[:eye_y, w - m:] = True
-    grown = to_photo(frame, radii_to_points(points_to_radii(rough) + 0.25))
-    band &= ~_poly_mask((h, w), np.vstack([grown, to_photo(frame, np.array([[-2, 3], [2, 3.0]]))]))
-    pix = lab[band] if band.sum() >= 20 else lab[:m].reshape(-1, 3)
-    return _Gauss(pix, floor=16.0)
+def _backdrop(lab: np.ndarray, frame: FaceFrame, person: np.ndarray) -> np.ndarray:
+    """The backdrop's median colour: what is not the person, above the mouth (the photo's
+    top rows where the person fills the picture)."""
+    yf = _face_y(frame, person.shape)
+    pix = lab[~person & (yf < 1.0)]
+    if len(pix) < 20:
+        pix = lab[: max(2, int(0.05 * lab.shape[0]))].reshape(-1, 3)
+    return np.median(pix, axis=0)
+
+
+def _face_xy(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
+    """Each pixel's place in the face frame (h, w, 2): cuts along the face's own axes, so a
+    rolled head is cut as an upright one."""
+    ys, xs = np.mgrid[:shape[0], :shape[1]]
+    return to_face(frame, np.stack([xs, ys], axis=-1))
+
+
+def _face_y(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
+    """Each pixel's height in the face frame (inter-ocular distances below the eyes)."""
+    return _face_xy(frame, shape)[..., 1]
 
 
 def _ray_radii(not_bg: np.ndarray, frame: FaceFrame, prior: np.ndarray) -> np.ndarray:
@@ -265,59 +275,40 @@ def fit_back(model: "HairModel", radii: np.ndarray, iod_tol: float = 0.25) -> np
 
 def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = None
             ) -> Segmentation:
-    """Head and hair masks of a photo, the back contour placed by the shape model."""
+    """Head and hair masks of a photo.
+
+    The person comes from the segmentation model (`person.py`); the head is that person
+    above the jaw's middle, its back contour the radii where it ends (gaps bridged by the
+    shape model); hair is the person outside the face whose colour is nearer the crown
+    band's than the skin's (and, below the jaw, than the clothes'), however far down it
+    hangs."""
+    from .person import head_box, segment_person
+
     model = model or HairModel.untrained()
     frame = FaceFrame.of(landmarks)
     h, w = rgb.shape[:2]
     lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).astype(np.float64)
-    rough = model.contour()
-    bg = _backdrop(lab, frame, rough)
-    not_bg = bg.maha2(lab) > 16.0
     face = _face_region(frame, (h, w))
-    not_bg |= face
-    measured = _ray_radii(not_bg, frame, model.mean)
-    radii = fit_back(model, measured)
+    person = _open(segment_person(rgb, head_box(landmarks)) >= 0.5, frame) | face
+    person = _fill_holes(_keep_component(person, frame))
+    upper = person & (_face_y(frame, (h, w)) < _cut(frame))
+    measured = _ray_radii(upper, frame, model.mean)
+    fitted = fit_back(model, measured)
+    # where the person reaches far past the model's head (a raised hand, someone beside),
+    # the model's outline stands in for the measured one
+    radii = np.where(np.abs(np.nan_to_num(measured, nan=np.inf) - fitted) < SKULL, measured, fitted)
     back = radii_to_points(np.maximum(radii, 0.3))
-    head = _grabcut_head(rgb, frame, radii, face, not_bg)
-    hair, bald = _hair_in_head(lab, frame, head, radii, bg.mu)
-    return Segmentation(head, hair, back, bald)
+    skull = _poly_mask((h, w), to_photo(frame, np.vstack([
+        radii_to_points(np.maximum(radii + 0.1, 0.3)), [[-2.0, 3.0], [2.0, 3.0]]])))
+    hair, bald = _hair_in_head(lab, frame, person, upper & skull, radii,
+                               _backdrop(lab, frame, person))
+    return Segmentation((upper & skull) | hair, hair, back, bald, person)
 
 
-def _cut_y(frame: FaceFrame) -> float:
-    """Hair and head are outlined down to the jaw's middle; below come neck and clothes."""
-    return float(frame.lm[[4, 12], 1].mean())
-
-
-def _grabcut_head(rgb: np.ndarray, frame: FaceFrame, radii: np.ndarray, face: np.ndarray,
-                  not_bg: np.ndarray) -> np.ndarray:
-    h, w = rgb.shape[:2]
-    outline = lambda dr: np.vstack([to_photo(frame, radii_to_points(np.maximum(radii + dr, 0.3))),
-                                    to_photo(frame, np.array([[-1.2, 3.0], [1.2, 3.0]]))])
-    gc = np.full((h, w), cv2.GC_BGD, np.uint8)
-    gc[_poly_mask((h, w), outline(0.3))] = cv2.GC_PR_BGD
-    inner = _poly_mask((h, w), outline(0.0))
-    gc[inner & not_bg] = cv2.GC_PR_FGD
-    gc[_poly_mask((h, w), outline(-0.25)) & not_bg] = cv2.GC_FGD
-    gc[face] = cv2.GC_FGD
-    cut = int(np.clip(_cut_y(frame), 0, h))
-    gc[cut:] = cv2.GC_BGD
-    ys, xs = np.nonzero(gc != cv2.GC_BGD)
-    if len(xs):  # GrabCut only where the answer is open, with a margin of backdrop
-        m = max(4, int(0.15 * frame.iod))
-        y0, y1 = max(ys.min() - m, 0), min(ys.max() + m + 1, h)
-        x0, x1 = max(xs.min() - m, 0), min(xs.max() + m + 1, w)
-        roi = np.ascontiguousarray(gc[y0:y1, x0:x1])
-        bgd, fgd = np.zeros((1, 65)), np.zeros((1, 65))
-        try:
-            cv2.setRNGSeed(0)  # GrabCut seeds its colour models from OpenCV's global RNG
-            cv2.grabCut(np.ascontiguousarray(rgb[y0:y1, x0:x1, ::-1]), roi, None, bgd, fgd, 3,
-                        cv2.GC_INIT_WITH_MASK)
-            gc[y0:y1, x0:x1] = roi
-        except cv2.error:
-            pass
-    head = (gc == cv2.GC_FGD) | (gc == cv2.GC_PR_FGD)
-    head = _open(head, frame)
-    return _fill_holes(_keep_component(head, frame))
+def _cut(frame: FaceFrame) -> float:
+    """Face-frame height of the jaw's middle: the head is outlined down to it (below come
+    neck and clothes), the hair as far as it hangs."""
+    return float(to_face(frame, frame.lm[[4, 12]].mean(axis=0))[1])
 
 
 def contrast(a: np.ndarray, b: np.ndarray) -> float:
@@ -344,9 +335,11 @@ def _is_hair(lab: np.ndarray, band: np.ndarray, skin: np.ndarray, backdrop: np.n
     return min(contrast(mid, skin), contrast(mid, backdrop)) >= HAIR_CONTRAST
 
 
-def _hair_in_head(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np.ndarray,
-                  backdrop: np.ndarray) -> tuple[np.ndarray, bool]:
-    """Hair pixels of the head: nearer the crown band's colour than the skin's.
+def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: np.ndarray,
+                  radii: np.ndarray, backdrop: np.ndarray) -> tuple[np.ndarray, bool]:
+    """Hair pixels of the person: nearer the crown band's colour than the skin's (below the
+    jaw also than the clothes', and never in front of the neck), the piece joined to the
+    hair above the brows.
 
     The head is bald when the band's median colour is hardly different from the skin's (a
     bald crown, its rim shaded darker) or the backdrop's (the head's outline spilt): medians
@@ -361,9 +354,19 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np
     skin = np.median(lab[skin_s], axis=0)
     if not _is_hair(lab, band, skin, backdrop):
         return _side_hair(lab, frame, head, radii, skin_s, skin, backdrop), True
-    hair_g, skin_g = _Gauss(lab[band]), _Gauss(lab[skin_s])
-    hair = head & (hair_g.loglik(lab) > skin_g.loglik(lab)) & ~_face_region(frame, shape)
-    hair = _fill_holes(_keep_component(_open(hair, frame), frame))
+    hair_g = _Gauss(lab[band])
+    hair_ll = hair_g.loglik(lab)
+    near = hair_ll > _Gauss(lab[skin_s]).loglik(lab)
+    f = _face_xy(frame, shape)
+    low = f[..., 1] >= _cut(frame)
+    chin = to_face(frame, frame.lm[8])[1]
+    clothes = person & (f[..., 1] > chin + 0.8) & (np.abs(f[..., 0]) < 1.0)
+    if clothes.sum() >= 20:
+        near &= ~low | (hair_ll > _Gauss(lab[clothes]).loglik(lab))
+    jaw = to_face(frame, frame.lm[[5, 11]])[:, 0]
+    neck = low & (f[..., 0] > jaw[0] + 0.1) & (f[..., 0] < jaw[1] - 0.1)
+    hair = person & near & ~_face_region(frame, shape) & ~neck
+    hair = _fill_holes(_keep_component(_open(hair, frame, 0.06), frame))
     if hair.sum() < (0.25 * frame.iod) ** 2:
         return np.zeros_like(head), True
     return hair, False
@@ -395,9 +398,10 @@ def _side_hair(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np.nd
     return out if out.sum() >= (0.25 * frame.iod) ** 2 else np.zeros(shape, bool)
 
 
-def _open(mask: np.ndarray, frame: FaceFrame) -> np.ndarray:
-    """Morphological opening: specks and hair-thin spurs go before the outline is traced."""
-    r = max(1, int(round(0.04 * frame.iod)))
+def _open(mask: np.ndarray, frame: FaceFrame, size: float = 0.04) -> np.ndarray:
+    """Morphological opening by a disc of radius `size` iods: specks and hair-thin spurs
+    (or bridges) go before the outline is traced."""
+    r = max(1, int(round(size * frame.iod)))
     k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
     return cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, k).astype(bool)
 
@@ -522,15 +526,28 @@ def _outline(mask: np.ndarray) -> np.ndarray | None:
     return max(contours, key=cv2.contourArea)[:, 0, :].astype(np.float64)
 
 
-def _probe(c: np.ndarray, mask: np.ndarray, dist: float) -> np.ndarray:
-    """Integer pixels `dist` outside each outline point (along its outward normal)."""
+def _normals(c: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """Unit normals of a mask's outline points, pointing out of the mask."""
     t = np.roll(c, -2, axis=0) - np.roll(c, 2, axis=0)
     n = np.stack([t[:, 1], -t[:, 0]], axis=1)
     n /= np.maximum(np.hypot(*n.T), 1e-9)[:, None]
     h, w = mask.shape
     test = np.clip(np.round(c + 2 * n).astype(int), 0, [w - 1, h - 1])
-    n = np.where(mask[test[:, 1], test[:, 0]][:, None], -n, n)
-    return np.clip(np.round(c + dist * n).astype(int), 0, [w - 1, h - 1])
+    return np.where(mask[test[:, 1], test[:, 0]][:, None], -n, n)
+
+
+def _probe(c: np.ndarray, mask: np.ndarray, dist: float) -> np.ndarray:
+    """Integer pixels `dist` outside each outline point of `mask` (along its outward normal)."""
+    h, w = mask.shape
+    return np.clip(np.round(c + dist * _normals(c, mask)).astype(int), 0, [w - 1, h - 1])
+
+
+def _inward(frame: FaceFrame, c: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """Outline points of `mask` facing the face's midline or down: below the jaw, the inner
+    side and the ends of hair hanging beside the neck (its hairline, not its silhouette)."""
+    n = _normals(c, mask) @ np.stack([frame.ex, frame.ey], axis=1)
+    x = to_face(frame, c)[:, 0]
+    return (n[:, 0] * np.sign(x) < -0.3) | (n[:, 1] > 0.7)
 
 
 def _smooth_flags(flags: np.ndarray, k: int) -> np.ndarray:
@@ -566,24 +583,38 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
     frame = FaceFrame.of(landmarks)
     lines: list[Line] = []
     h, w = seg.head.shape
-    cut = _cut_y(frame)
+    cut = _cut(frame) - 1.5 / frame.iod
     sil = _outline(seg.head)
     if sil is not None:
         probe_in = _probe(sil, ~seg.head, max(2.0, 0.06 * frame.iod))
-        hair_inside = seg.hair[probe_in[:, 1], probe_in[:, 0]]
+        hair_inside = seg.hair[probe_in[:, 1], probe_in[:, 0]] & ~seg.bald
         yf = to_face(frame, sil)[:, 1]
-        drawn = ((yf < EARS) | (hair_inside & ~seg.bald)) & (sil[:, 1] < cut - 1.5)
-        drawn &= (sil[:, 0] > 0.5) & (sil[:, 0] < w - 1.5) & (sil[:, 1] > 0.5)
-        lines += _strokes(sil, drawn, "back", frame, WIDTH)
+        low = (yf >= cut) & hair_inside
+        drawn = ((yf < EARS) | hair_inside) & ((yf < cut) | low & ~_inward(frame, sil, seg.head))
+        lines += _strokes(_past_border(sil, (h, w), frame), drawn, "back", frame, WIDTH)
     for name, patch in _patches(seg, frame):
         hl = _outline(patch)
         probe = _probe(hl, patch, max(2.0, 0.06 * frame.iod))
         skin = seg.head[probe[:, 1], probe[:, 0]] & ~seg.hair[probe[:, 1], probe[:, 0]]
-        skin &= hl[:, 1] < cut - 1.5
+        above = to_face(frame, hl)[:, 1] < cut
+        # above the jaw, where hair meets skin; below it, its inner side and its ends
+        skin = np.where(above, skin, _inward(frame, hl, patch))
+        hl = _past_border(hl, (h, w), frame)
         if name.startswith("side"):  # not round the ears: the face's own lines draw them
             skin &= to_face(frame, hl)[:, 1] < SIDE_HAIRLINE
         lines += _strokes(hl, skin, name, frame, 0.8 * WIDTH)
     return Part("hair", lines, fill="hair") if lines else None
+
+
+def _past_border(c: np.ndarray, shape: tuple[int, int], frame: FaceFrame) -> np.ndarray:
+    """An outline with its points on the photo's border moved a stroke's width beyond it:
+    hair cut by the picture's edge is not outlined there, yet its line still closes the
+    hair's fill region."""
+    h, w = shape
+    m = 1.5 * WIDTH * frame.iod
+    x = np.where(c[:, 0] <= 0.5, -m, np.where(c[:, 0] >= w - 1.5, w - 1 + m, c[:, 0]))
+    y = np.where(c[:, 1] <= 0.5, -m, np.where(c[:, 1] >= h - 1.5, h - 1 + m, c[:, 1]))
+    return np.stack([x, y], axis=1)
 
 
 def _patches(seg: Segmentation, frame: FaceFrame) -> list[tuple[str, np.ndarray]]:

@@ -1,0 +1,83 @@
+"""The person against the background: MediaPipe's selfie-segmentation model.
+
+Colour clustering alone loses hair that looks like the backdrop, and long hair, so the hair
+step starts from a trained person mask: MediaPipe's general selfie-segmentation model
+(`data/selfie_segmentation.tflite`, Apache-2.0, from the npm package
+`@mediapipe/selfie_segmentation`), run by the `ai-edge-litert` runtime. It takes a 256 x 256
+RGB picture in [0, 1] and gives the probability of *person* per pixel; it was trained on
+head-and-shoulders selfies, so it is shown a crop of that framing round the face
+(`head_box`), squeezed to 256 x 256 as MediaPipe does, and its answer is stretched back.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from importlib import resources
+
+import numpy as np
+
+from pictoon.protocol.errors import PictoonError
+
+SIZE = 256
+"""The model's input and output side."""
+FRAME = (-3.2, 4.8, 4.0)
+"""The crop round a face, in inter-ocular distances from the eyes' midpoint: top, bottom and
+half-width (a selfie's head-and-shoulders framing; hair down to the chest stays inside)."""
+
+
+class _Model:
+    """The interpreter, loaded once (about 10 ms); `__call__` per picture (about 7 ms)."""
+
+    def __init__(self):
+        try:
+            from ai_edge_litert.interpreter import Interpreter
+        except ImportError as exc:  # pragma: no cover - a broken install
+            raise PictoonError("the ai-edge-litert package is not installed "
+                               "(pip install ai-edge-litert)") from exc
+        path = resources.files("pictoon.generator").joinpath("data/selfie_segmentation.tflite")
+        self._it = Interpreter(model_path=str(path), num_threads=1)
+        self._it.allocate_tensors()
+        self._in = self._it.get_input_details()[0]["index"]
+        self._out = self._it.get_output_details()[0]["index"]
+
+    def __call__(self, rgb256: np.ndarray) -> np.ndarray:
+        x = np.ascontiguousarray(rgb256, np.float32)[None] / 255.0
+        self._it.set_tensor(self._in, x)
+        self._it.invoke()
+        return np.array(self._it.get_tensor(self._out)[0, :, :, 0])
+
+
+@lru_cache(maxsize=1)
+def _model() -> _Model:
+    return _Model()
+
+
+def head_box(landmarks: np.ndarray) -> tuple[float, float, float, float]:
+    """(x0, y0, x1, y1) photo pixels of the head-and-shoulders crop round a face (upright,
+    `FRAME`); it may reach past the photo's border."""
+    p = np.asarray(landmarks, np.float64)
+    a, b = p[36:42].mean(axis=0), p[42:48].mean(axis=0)
+    iod = float(np.hypot(*(b - a)))
+    mid = (a + b) / 2
+    top, bottom, half = FRAME
+    return (mid[0] - half * iod, mid[1] + top * iod, mid[0] + half * iod, mid[1] + bottom * iod)
+
+
+def segment_person(rgb: np.ndarray, box: tuple[float, float, float, float]) -> np.ndarray:
+    """Probability of *person* (float32, the photo's size) from the model run on `box` of the
+    photo; the box's part outside the photo is shown black (as MediaPipe pads), and the
+    photo outside the box gets 0."""
+    import cv2
+
+    h, w = rgb.shape[:2]
+    x0, y0, x1, y1 = (int(round(v)) for v in box)
+    x1, y1 = max(x1, x0 + 1), max(y1, y0 + 1)
+    pad = (max(0, -y0), max(0, y1 - h), max(0, -x0), max(0, x1 - w))
+    crop = rgb[max(y0, 0):min(y1, h), max(x0, 0):min(x1, w), :3]
+    crop = cv2.copyMakeBorder(np.ascontiguousarray(crop), *pad, cv2.BORDER_CONSTANT, value=0)
+    small = cv2.resize(crop, (SIZE, SIZE), interpolation=cv2.INTER_AREA)
+    prob = cv2.resize(_model()(small), (x1 - x0, y1 - y0), interpolation=cv2.INTER_LINEAR)
+    out = np.zeros((h, w), np.float32)
+    out[max(y0, 0):min(y1, h), max(x0, 0):min(x1, w)] = prob[pad[0]:prob.shape[0] - pad[1],
+                                                              pad[2]:prob.shape[1] - pad[3]]
+    return out
