@@ -354,8 +354,7 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     skin = np.median(lab[skin_s], axis=0)
     if not _is_hair(lab, band, skin, backdrop):
         return _side_hair(lab, frame, head, radii, skin_s, skin, backdrop), True
-    hair_g = _Gauss(lab[band])
-    hair_ll = hair_g.loglik(lab)
+    hair_ll = _Gauss(lab[band]).loglik(lab)
     near = hair_ll > _Gauss(lab[skin_s]).loglik(lab)
     f = _face_xy(frame, shape)
     low = f[..., 1] >= _cut(frame)
@@ -365,7 +364,9 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
         near &= ~low | (hair_ll > _Gauss(lab[clothes]).loglik(lab))
     jaw = to_face(frame, frame.lm[[5, 11]])[:, 0]
     neck = low & (f[..., 0] > jaw[0] + 0.1) & (f[..., 0] < jaw[1] - 0.1)
-    hair = person & near & ~_face_region(frame, shape) & ~neck
+    face = _face_region(frame, shape)
+    skinlike = _attached(_open((person & ~near) | face, frame, 0.06), face)
+    hair = person & ~face & ~neck & (near | (head & ~skinlike))
     hair = _fill_holes(_keep_component(_open(hair, frame, 0.06), frame))
     if hair.sum() < (0.25 * frame.iod) ** 2:
         return np.zeros_like(head), True
@@ -415,6 +416,14 @@ def _keep_component(mask: np.ndarray, frame: FaceFrame) -> np.ndarray:
         if stats[i, cv2.CC_STAT_TOP] < brow_y and stats[i, cv2.CC_STAT_AREA] > size:
             best, size = i, stats[i, cv2.CC_STAT_AREA]
     return lab == best if best else np.zeros_like(mask, dtype=bool)
+
+
+def _attached(mask: np.ndarray, seed: np.ndarray) -> np.ndarray:
+    """The pieces of `mask` that touch `seed`: skin joined to the face (forehead, temples,
+    ears), not a highlight in the hair that merely looks like skin."""
+    n, cc = cv2.connectedComponents(mask.astype(np.uint8), connectivity=8)
+    keep = np.unique(cc[seed & mask])
+    return np.isin(cc, keep[keep > 0])
 
 
 def _fill_holes(mask: np.ndarray) -> np.ndarray:
@@ -532,12 +541,15 @@ def _normals(c: np.ndarray, mask: np.ndarray) -> np.ndarray:
     n = np.stack([t[:, 1], -t[:, 0]], axis=1)
     n /= np.maximum(np.hypot(*n.T), 1e-9)[:, None]
     h, w = mask.shape
-    test = np.clip(np.round(c + 2 * n).astype(int), 0, [w - 1, h - 1])
-    return np.where(mask[test[:, 1], test[:, 0]][:, None], -n, n)
+    test = np.round(c + 2 * n).astype(int)
+    inside = (test >= 0).all(axis=1) & (test[:, 0] < w) & (test[:, 1] < h)
+    test = np.clip(test, 0, [w - 1, h - 1])  # past the photo's border is outside any mask
+    return np.where((inside & mask[test[:, 1], test[:, 0]])[:, None], -n, n)
 
 
 def _probe(c: np.ndarray, mask: np.ndarray, dist: float) -> np.ndarray:
-    """Integer pixels `dist` outside each outline point of `mask` (along its outward normal)."""
+    """Integer pixels `dist` outside each outline point of `mask` along its outward normal
+    (inside for a negative `dist`)."""
     h, w = mask.shape
     return np.clip(np.round(c + dist * _normals(c, mask)).astype(int), 0, [w - 1, h - 1])
 
@@ -586,7 +598,7 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
     cut = _cut(frame) - 1.5 / frame.iod
     sil = _outline(seg.head)
     if sil is not None:
-        probe_in = _probe(sil, ~seg.head, max(2.0, 0.06 * frame.iod))
+        probe_in = _probe(sil, seg.head, -max(2.0, 0.06 * frame.iod))
         hair_inside = seg.hair[probe_in[:, 1], probe_in[:, 0]] & ~seg.bald
         yf = to_face(frame, sil)[:, 1]
         low = (yf >= cut) & hair_inside
@@ -596,9 +608,10 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
         hl = _outline(patch)
         probe = _probe(hl, patch, max(2.0, 0.06 * frame.iod))
         skin = seg.head[probe[:, 1], probe[:, 0]] & ~seg.hair[probe[:, 1], probe[:, 0]]
-        above = to_face(frame, hl)[:, 1] < cut
-        # above the jaw, where hair meets skin; below it, its inner side and its ends
-        skin = np.where(above, skin, _inward(frame, hl, patch))
+        yf = to_face(frame, hl)[:, 1]
+        # above the jaw, where hair meets skin; from a little above it down, its inner side
+        # and its ends
+        skin = np.where(yf < cut, skin, False) | (_inward(frame, hl, patch) & (yf > cut - 0.3))
         hl = _past_border(hl, (h, w), frame)
         if name.startswith("side"):  # not round the ears: the face's own lines draw them
             skin &= to_face(frame, hl)[:, 1] < SIDE_HAIRLINE
