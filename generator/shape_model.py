@@ -24,6 +24,13 @@ SCHEMA = "pictoon.shape-model"
 VERSION = 1
 CLAMP_SIGMA = 3.0
 """Mode coefficients beyond this many standard deviations are clamped when regularising."""
+LIMIT = 4.4
+"""The largest shape distance of a plausible face. Calibrated on natural frontal faces, not
+the straight portraits the model was fitted on: 5,368 frames of twelve weekly-address videos
+(talking, heads tilted and turned up to |yaw| 0.72) reach 3.93 (99.9 % under 3.42) and 3,744
+GRID frames 2.65, while broken shapes of the 40 held-out portraits score 4.9 and up (an eye
+thrown half an eye distance: 5.0-6.9, a 0.3 shear: 4.9-5.9, jaw squashed: 5.8-6.8, 0.15 iod
+of landmark noise: 7.3-9.6); `bench/bench_generator.py --head` measures it again."""
 
 
 class ImplausibleFaceError(FaceError):
@@ -80,17 +87,18 @@ class ShapeModel:
         back = np.linalg.inv(np.vstack([m, [0, 0, 1]]))[:2]
         return ShapeFit(align.apply(back, shape), z, distance, yaw(pts))
 
-    def check(self, points: np.ndarray, max_yaw: float = 0.6, slack: float = 1.5) -> ShapeFit:
-        """`analyse`, raising `ImplausibleFaceError` for side views and non-faces."""
+    def check(self, points: np.ndarray, max_yaw: float = 0.6, limit: float = LIMIT) -> ShapeFit:
+        """`analyse`, raising `ImplausibleFaceError` for side views (beyond about 30 degrees)
+        and non-faces. Roll does not count: the shape is aligned by a similarity first."""
         fit = self.analyse(points)
         if abs(fit.yaw) > max_yaw:
             side = "left" if fit.yaw < 0 else "right"
             raise ImplausibleFaceError(
                 f"the face is turned to the {side} (a side view); a frontal photo is needed")
-        if fit.distance > slack * self.max_distance:
+        if fit.distance > limit:
             raise ImplausibleFaceError(
                 f"the landmarks do not form a frontal face (shape distance {fit.distance:.1f},"
-                f" training faces reach {self.max_distance:.1f}); try a clearer frontal photo")
+                f" a natural frontal face stays under {limit:.1f}); try a clearer frontal photo")
         return fit
 
     # -- file ------------------------------------------------------------------------------

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gen_fixtures import HELD_OUT, TRAIN, portrait, rgb
+from gen_fixtures import HELD_OUT, PORTRAITS, TRAIN, portrait, rgb
 from pictoon.generator import align
 from pictoon.generator.landmarks import default_detector
 from pictoon.generator.photo import load_photo
-from pictoon.generator.shape_model import (ImplausibleFaceError, ShapeModel,
+from pictoon.generator.shape_model import (LIMIT, ImplausibleFaceError, ShapeModel,
                                            default_shape_model, yaw)
 
 
@@ -132,3 +132,41 @@ _MIRROR = [16, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0,
            26, 25, 24, 23, 22, 21, 20, 19, 18, 17, 27, 28, 29, 30, 35, 34, 33, 32, 31,
            45, 44, 43, 42, 47, 46, 39, 38, 37, 36, 41, 40,
            54, 53, 52, 51, 50, 49, 48, 59, 58, 57, 56, 55, 64, 63, 62, 61, 60, 67, 66, 65]
+
+
+def test_natural_talking_heads_are_plausible_and_broken_shapes_are_not(shapes):
+    """The threshold holds for real faces that are frontal but natural — talking, tilted and
+    turned up to the side-view limit (|yaw| <= 0.6, about 30 degrees) in the weekly-address
+    landmark tracks, some beyond what the straight training portraits reach — and still
+    refuses shapes no face has."""
+    model = default_shape_model()
+    tracks = np.load(PORTRAITS.parent / "mouth_tracks" / "weekly_address_68pt_25fps.npz")
+    frontal = [p for p in tracks["points"][::16].astype(float) if abs(yaw(p)) <= 0.6]
+    assert len(frontal) > 3300
+    dist = np.array([model.check(p).distance for p in frontal])  # raises if one is refused
+    assert (dist > 1.5 * model.max_distance).sum() >= 2  # refused by the old threshold
+    lm = shapes[HELD_OUT[1]]
+    iod = align.interocular(lm)
+    c = lm.mean(axis=0)
+    for broken in (lm + np.r_[np.zeros((36, 2)), np.tile([0, 0.5 * iod], (6, 1)), np.zeros((26, 2))],
+                   (lm - c) @ np.array([[1.0, 0.3], [0.0, 1.0]]) + c,  # sheared
+                   np.where(np.arange(68)[:, None] < 17, [1.0, 0.5], 1.0) * (lm - c) + c):
+        with pytest.raises(ImplausibleFaceError, match="do not form a frontal face"):
+            model.check(broken)
+
+
+@pytest.mark.parametrize("degrees", [-20, 20])
+def test_a_rolled_head_is_judged_like_an_upright_one(shapes, degrees):
+    """Roll is normalised before the shape is judged: the same face turned in the photo's
+    plane by 20 degrees is found again and scores as it did upright."""
+    import cv2
+    name = HELD_OUT[2]
+    photo = rgb(name)
+    h, w = photo.shape[:2]
+    m = cv2.getRotationMatrix2D((w / 2, h / 2), degrees, 1.0)
+    turned = cv2.warpAffine(photo, m, (w, h), borderMode=cv2.BORDER_REPLICATE)
+    lm = default_detector().find(turned).points
+    a, b = align.eye_centres(lm)
+    assert np.degrees(np.arctan2(a[1] - b[1], b[0] - a[0])) == pytest.approx(degrees, abs=4)
+    model = default_shape_model()
+    assert model.check(lm).distance < model.analyse(shapes[name]).distance + 0.6

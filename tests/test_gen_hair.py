@@ -100,8 +100,9 @@ def test_hair_outline_on_real_portraits_matches_the_drawing(trained, pid):
     assert both.mean() > 0.6
     assert np.abs(got[both] - want[both]).mean() < 0.12  # inter-ocular distances
     h, w = rgb.shape[:2]
+    m = 1.5 * hair.WIDTH * FaceFrame.of(lm).iod + 1  # hair cut by the border closes past it
     for ln in part.lines:
-        assert (ln.points >= -1).all() and (ln.points[:, 0] <= w + 1).all()
+        assert (ln.points >= -m).all() and (ln.points[:, 0] <= w + m).all()
         assert len(ln.points) <= 40  # simplified: few control points even for curls
         assert all(b - a >= 2 for a, b in zip(ln.splits, ln.splits[1:]))
 
