@@ -588,11 +588,57 @@ def _strokes(c: np.ndarray, flags: np.ndarray, name: str, frame: FaceFrame, widt
     return out
 
 
+def _line(name: str, pts: np.ndarray, frame: FaceFrame, width: float, split: bool = True
+          ) -> Line:
+    pts = simplify(pts, frame.iod)
+    return Line(name, pts, width=width * frame.iod, taper=(0.25, 0.25),
+                splits=corner_splits(pts) if split else ())
+
+
+def _hair_arcs(seg: Segmentation, frame: FaceFrame) -> list[Line]:
+    """A head of hair as its own outline cut in two: `back`, the longest stretch above the
+    chin against the backdrop (or past the photo's top and sides), and `fringe`, the rest —
+    where it meets the forehead, the cheeks, the neck and the clothes, and what hangs below
+    the chin. Two arcs of one
+    outline: however long the hair, its fill is exactly the hair (empty when the outline
+    has no such stretch)."""
+    c = _outline(seg.hair)
+    person = seg.head if seg.person is None else seg.person
+    if c is None or len(c) < 8:
+        return []
+    h, w = person.shape
+    probe = _probe(c, seg.hair, max(2.0, 0.06 * frame.iod))
+    edge = (c[:, 0] <= 0.5) | (c[:, 0] >= w - 1.5) | (c[:, 1] <= 0.5)
+    bottom = c[:, 1] >= h - 1.5
+    # the back stops at the chin's height: below it the outer side belongs to the fringe, so
+    # the back's two ends sit level at both sides of the face (the skin fill closes over it)
+    chin = to_face(frame, frame.lm[8])[1]
+    outer = ~bottom & (edge | ~person[probe[:, 1], probe[:, 0]]) & (to_face(frame, c)[:, 1] < chin)
+    runs = [r for r in _runs(_smooth_flags(outer, max(2, int(0.15 * frame.iod))))
+            if r[1] - r[0] < len(c)]
+    if not runs:
+        return []
+    a, b = max(runs, key=lambda r: r[1] - r[0])
+    if b - a < 1.0 * frame.iod or len(c) - (b - a) < 0.5 * frame.iod:
+        return []
+    shape = (h, w)
+    back = _past_border(c[np.arange(a, b + 1) % len(c)], shape, frame)
+    fringe = _past_border(c[np.arange(b, a + len(c) + 1) % len(c)], shape, frame)
+    # the fringe winds down and back up round hanging hair: one stroke, so the fill's ring
+    # (which orders strokes by their angle round the head) takes it whole
+    return [_line("back", back, frame, WIDTH),
+            _line("fringe", fringe, frame, 0.8 * WIDTH, split=False)]
+
+
 def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
     """The hair part: `back` (the head's silhouette over the crown, and down the sides where
     hair frames the face) and `fringe` (where hair meets the forehead and temples), or round
     a bald crown `side_left` and `side_right` (where each side's patch meets the face)."""
     frame = FaceFrame.of(landmarks)
+    if not seg.bald and seg.person is not None:
+        arcs = _hair_arcs(seg, frame)
+        if arcs:
+            return Part("hair", arcs, fill="hair")
     lines: list[Line] = []
     h, w = seg.head.shape
     cut = _cut(frame) - 1.5 / frame.iod

@@ -103,7 +103,7 @@ def test_hair_outline_on_real_portraits_matches_the_drawing(trained, pid):
     m = 1.5 * hair.WIDTH * FaceFrame.of(lm).iod + 1  # hair cut by the border closes past it
     for ln in part.lines:
         assert (ln.points >= -m).all() and (ln.points[:, 0] <= w + m).all()
-        assert len(ln.points) <= 40  # simplified: few control points even for curls
+        assert len(ln.points) <= 60  # simplified: few control points even for long curls
         assert all(b - a >= 2 for a, b in zip(ln.splits, ln.splits[1:]))
 
 
