@@ -33,6 +33,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 PORTRAITS = ROOT.parent / "shared" / "data" / "portraits"
 SPLIT = json.loads((ROOT / "generator" / "training" / "default" / "portraits.json").read_text())
+sys.path.insert(0, str(ROOT / "tests"))
+from gen_b_fixtures import above_chin, backdrop_mask, filled, iou  # noqa: E402
 
 
 def face_256(name: str) -> np.ndarray:
@@ -171,54 +173,17 @@ def person_reference(photo: np.ndarray) -> np.ndarray:
     """The reference person mask: MediaPipe's selfie segmentation run on the whole photo
     (squeezed to 256 x 256, as MediaPipe does), threshold 0.5. It is the same model the hair
     step uses, on a different crop, so after the change the IoU measures how faithfully the
-    cartoon keeps the person's silhouette, not the model; `backdrop_reference` checks the
-    model on the studio portraits."""
+    cartoon keeps the person's silhouette, not the model; on the studio portraits
+    `backdrop_mask` (no model) is a second, independent reference."""
     from pictoon.generator.person import segment_person
     h, w = photo.shape[:2]
     return segment_person(photo, (0, 0, w, h)) >= 0.5
 
 
-def backdrop_reference(photo: np.ndarray) -> np.ndarray:
-    """An independent person mask for plain studio backdrops: what a flood fill from the top
-    corners and the upper sides does not reach (neighbours within 3 levels, so it follows
-    the backdrop's vignette but stops at the head's outline)."""
-    import cv2
-    img = cv2.GaussianBlur(photo, (5, 5), 0)
-    h, w = img.shape[:2]
-    mask = np.zeros((h + 2, w + 2), np.uint8)
-    flags = 4 | cv2.FLOODFILL_MASK_ONLY | (1 << 8)
-    for x, y in ((1, 1), (w - 2, 1), (w // 2, 1), (1, h // 3), (w - 2, h // 3)):
-        if not mask[y + 1, x + 1]:
-            cv2.floodFill(img, mask, (x, y), 0, (3, 3, 3), (3, 3, 3), flags)
-    return ~mask[1:-1, 1:-1].astype(bool)
-
-
-def above_chin(shape: tuple[int, int], landmarks: np.ndarray) -> np.ndarray:
-    """Pixels above the chin (landmark 8) along the face's own up direction."""
-    from pictoon.generator.template import FaceFrame
-    f = FaceFrame.of(landmarks)
-    ys, xs = np.mgrid[:shape[0], :shape[1]]
-    return (np.stack([xs, ys], -1) - f.lm[8]) @ f.ey < 0
-
-
-def filled_head(cartoon) -> np.ndarray:
-    """The cartoon's skin and hair fills, rasterised in its canvas."""
-    import cv2
-    from pictoon.protocol.look import resolve
-    out = np.zeros((cartoon.height, cartoon.width), np.uint8)
-    for _, kind, poly in resolve(cartoon).fills:
-        if kind in ("skin", "hair"):
-            cv2.fillPoly(out, [np.round(poly).astype(np.int32)], 1)
-    return out.astype(bool)
-
-
-def iou(a: np.ndarray, b: np.ndarray) -> float:
-    return float((a & b).sum() / max((a | b).sum(), 1))
-
-
 def head_ious(cartoonizer, photos: list[tuple[str, np.ndarray]], backdrop: bool = False):
-    """Per photo: (name, IoU against the person mask, IoU of the person mask against the
-    backdrop mask or None) above the chin; refused photos are left out and counted."""
+    """Per photo: (name, IoU of the filled head against the person mask, against the
+    backdrop mask, and of the two references against each other — None without
+    `backdrop`), above the chin; refused photos are left out and named."""
     from pictoon.protocol.errors import PictoonError
     rows, refused = [], []
     for name, photo in photos:
@@ -229,9 +194,10 @@ def head_ious(cartoonizer, photos: list[tuple[str, np.ndarray]], backdrop: bool 
             continue
         keep = above_chin(photo.shape[:2], r.face.points)
         ref = person_reference(photo) & keep
-        head = filled_head(r.cartoon) & keep
-        check = iou(ref, backdrop_reference(photo) & keep) if backdrop else None
-        rows.append((name, iou(head, ref), check))
+        head = filled(r.cartoon) & keep
+        plain = backdrop_mask(photo) & keep if backdrop else None
+        rows.append((name, iou(head, ref), None if plain is None else iou(head, plain),
+                     None if plain is None else iou(ref, plain)))
     return rows, refused
 
 
@@ -265,10 +231,11 @@ def report_heads(cartoonizer, fs2k: int) -> None:
               f" {100 * (v >= 0.7).mean():.0f}% >= 0.70, {(v < 0.6).sum()} below 0.60"
               f" ({len(rows)} cartoons, {len(refused)} refused)")
         worst = sorted(rows, key=lambda r: r[1])[:5]
-        print("    lowest: " + ", ".join(f"{n} {x:.2f}" for n, x, _ in worst))
+        print("    lowest: " + ", ".join(f"{r[0]} {r[1]:.2f}" for r in worst))
         if backdrop:
-            c = np.array([r[2] for r in rows])
-            print(f"    reference check: MediaPipe mask vs studio-backdrop mask IoU median "
+            b, c = np.array([r[2] for r in rows]), np.array([r[3] for r in rows])
+            print(f"    against the studio-backdrop mask (no model): median {np.median(b):.3f}, "
+                  f"p10 {np.percentile(b, 10):.3f}; the two references agree at median "
                   f"{np.median(c):.3f}, min {c.min():.3f}")
     for deg in (-20, -10, 10, 20):
         rows, refused = head_ious(cartoonizer, [(n, rolled(p, deg)) for n, p in portraits])

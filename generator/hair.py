@@ -367,7 +367,8 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     face = _face_region(frame, shape)
     skinlike = _attached(_open((person & ~near) | face, frame, 0.06), face)
     hair = person & ~face & ~neck & (near | (head & ~skinlike))
-    hair = _fill_holes(_keep_component(_open(hair, frame, 0.06), frame))
+    hair = _hanging(_open(hair, frame, 0.06), int(np.ceil(frame.lm[8, 1])))
+    hair = _fill_holes(_keep_component(hair, frame))
     if hair.sum() < (0.25 * frame.iod) ** 2:
         return np.zeros_like(head), True
     return hair, False
@@ -416,6 +417,17 @@ def _keep_component(mask: np.ndarray, frame: FaceFrame) -> np.ndarray:
         if stats[i, cv2.CC_STAT_TOP] < brow_y and stats[i, cv2.CC_STAT_AREA] > size:
             best, size = i, stats[i, cv2.CC_STAT_AREA]
     return lab == best if best else np.zeros_like(mask, dtype=bool)
+
+
+def _hanging(mask: np.ndarray, top: int) -> np.ndarray:
+    """Below row `top`, the mask kept where it hangs from the row above, spreading at most
+    one pixel sideways per row (45 degrees): hair falls, and where it meets clothes of its
+    colour the clothes' wider spread over the shoulders is cut off."""
+    out = mask.copy()
+    k = np.ones((1, 3), np.uint8)
+    for y in range(max(top, 1), mask.shape[0]):
+        out[y] &= cv2.dilate(out[y - 1:y].astype(np.uint8), k)[0].astype(bool)
+    return out
 
 
 def _attached(mask: np.ndarray, seed: np.ndarray) -> np.ndarray:

@@ -11,7 +11,8 @@ import pytest
 from pictoon.generator import hair
 from pictoon.generator.template import FaceFrame
 
-from gen_b_fixtures import drawings, landmarks, photo, portrait_lists
+from gen_b_fixtures import (above_chin, backdrop_mask, drawings, filled, iou, landmarks,
+                             photo, portrait_lists)
 
 
 def jagged_square(rng, spur_at: int = 70, spur_len: float = 4.0) -> np.ndarray:
@@ -188,3 +189,88 @@ def test_hair_round_a_bald_crown_is_drawn_and_filled_at_both_sides(trained):
     for pid, regions in (("K000367", 1), ("S001184", 0)):
         c, _ = _hair_cartoon(pid, model)
         assert sum(f[1] == "hair" for f in resolve(c, "ink").fills) == regions, pid
+
+
+def test_the_person_mask_agrees_with_the_studio_backdrop():
+    """The segmentation model on held-out portraits against a mask made without any model
+    (a flood fill of the plain backdrop), above the chin; nothing outside the crop."""
+    from pictoon.generator.person import head_box, segment_person
+
+    for pid in portrait_lists()["test"][:3]:
+        rgb, lm = photo(pid), landmarks(pid)
+        keep = above_chin(rgb.shape[:2], lm)
+        person = segment_person(rgb, head_box(lm)) >= 0.5
+        assert iou(person & keep, backdrop_mask(rgb) & keep) > 0.93, pid
+    x0, y0, x1, y1 = 40, 30, 150, 120
+    prob = segment_person(rgb, (x0, y0, x1, y1))
+    assert prob[:y0].max() == 0 and prob[:, x1 + 1:].max() == 0 and prob[y0:y1, x0:x1].max() > 0.5
+
+
+@pytest.mark.parametrize("pid", ["D000197", "B001228"])
+def test_long_hair_is_kept_whole_and_filled(trained, pid):
+    """Long hair (held-out portraits) hangs below the chin in the hair mask, its fill in the
+    cartoon follows it there, and the filled head matches the model-free backdrop mask
+    above the chin."""
+    from pictoon.protocol.cartoon import Cartoon
+
+    model, _ = trained
+    rgb, lm = photo(pid), landmarks(pid)
+    seg = hair.segment(rgb, lm, model)
+    frame = FaceFrame.of(lm)
+    chin = hair.to_face(frame, lm[8])[1]
+    hang = seg.hair & (hair._face_y(frame, rgb.shape[:2]) > chin + 0.3)
+    xs = hair.to_face(frame, np.stack(np.nonzero(hang)[::-1], axis=1))[:, 0]
+    assert (xs < -0.5).sum() > 0.1 * frame.iod ** 2 and (xs > 0.5).sum() > 0.1 * frame.iod ** 2
+    part = hair.outline_part(seg, lm)
+    h, w = rgb.shape[:2]
+    cartoon = Cartoon(w, h, {"hair": part}, landmarks=lm)
+    assert iou(filled(cartoon, ("hair",)), seg.hair) > 0.9  # the fill is the hair, below the chin too
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.style import resolve_style
+    head = filled(Cartoonizer(resolve_style(None))(rgb).cartoon)
+    keep = above_chin((h, w), lm)
+    assert iou(head & keep, backdrop_mask(rgb) & keep) > 0.9
+
+
+def test_bangs_are_drawn_as_bangs(trained):
+    """Hair over the forehead is hair: with bangs (M001143) the hairline crosses the
+    forehead's middle just above the brows; without (A000367, D000197) well above them."""
+    from pictoon.protocol.geometry import catmull_rom
+
+    model, _ = trained
+    for pid, bangs in (("M001143", True), ("A000367", False), ("D000197", False)):
+        rgb, lm = photo(pid), landmarks(pid)
+        frame = FaceFrame.of(lm)
+        fringe = hair.hair_part(rgb, lm, model).line("fringe")
+        p = hair.to_face(frame, catmull_rom(fringe.points, closed=False, samples=8))
+        middle = p[np.abs(p[:, 0]) < 0.3]
+        gap = hair.to_face(frame, lm[17:27])[:, 1].min() - middle[:, 1].max()
+        assert (gap < 0.3) if bangs else (gap > 0.5), (pid, gap)
+
+
+def test_hair_cut_by_the_photo_edge_still_fills_up_to_it(trained):
+    """A portrait cropped through the crown and the hanging hair: the outline runs past the
+    edge (not drawn on it), so the fill still covers the hair up to the picture's edge."""
+    from pictoon.protocol.cartoon import Cartoon
+
+    model, _ = trained
+    rgb, lm = photo("D000197"), landmarks("D000197")
+    top = int(lm[19, 1] - 1.3 * FaceFrame.of(lm).iod)
+    crop, lm = np.ascontiguousarray(rgb[top:top + 190]), lm - [0, top]
+    seg = hair.segment(crop, lm, model)
+    assert seg.hair[0].sum() > 20  # the hair reaches the top edge
+    part = hair.outline_part(seg, lm)
+    h, w = crop.shape[:2]
+    fill = filled(Cartoon(w, h, {"hair": part}, landmarks=lm), ("hair",))
+    assert iou(fill, seg.hair) > 0.9
+    assert fill[0].sum() > 0.8 * seg.hair[0].sum()
+
+
+def test_loading_the_segmentation_model_prints_nothing(capfd):
+    """LiteRT's native log line stays off the user's terminal."""
+    from pictoon.generator import person
+
+    person._model.cache_clear()
+    assert person._model()(np.zeros((256, 256, 3), np.uint8)).shape == (256, 256)
+    out, err = capfd.readouterr()
+    assert out == "" and err == ""
