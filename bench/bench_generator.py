@@ -169,6 +169,11 @@ def evaluate(cartoonizer, names: list[str | Path]):
     return ok, failures, results, np.array(err5), np.array(err68), np.array(errm)
 
 
+LONG_HAIR = ["D000197", "B001228", "M001143", "M001188", "H001056"]
+"""Portraits not trained on whose hair hangs below the jaw or covers the forehead (chosen by
+eye): the studio portraits' hard case for hair."""
+
+
 def person_reference(photo: np.ndarray) -> np.ndarray:
     """The reference person mask: MediaPipe's selfie segmentation run on the whole photo
     (squeezed to 256 x 256, as MediaPipe does), threshold 0.5. It is the same model the hair
@@ -223,7 +228,9 @@ def rolled(photo: np.ndarray, degrees: float) -> np.ndarray:
 def report_heads(cartoonizer, fs2k: int) -> None:
     from pictoon.generator.photo import load_photo
     portraits = [(n, load_photo(PORTRAITS / f"{n}.jpg")[0]) for n in SPLIT["test"]]
+    long_hair = [(n, load_photo(PORTRAITS / f"{n}.jpg")[0]) for n in LONG_HAIR]
     for label, photos, backdrop in (("held-out test portraits", portraits, True),
+                                    ("long hair or bangs (portraits, by eye)", long_hair, True),
                                     (f"FS2K photos (frontal, {fs2k})", fs2k_photos(fs2k), False)):
         rows, refused = head_ious(cartoonizer, photos, backdrop)
         v = np.array([r[1] for r in rows])
