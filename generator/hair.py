@@ -327,12 +327,15 @@ def _band(frame: FaceFrame, head: np.ndarray, radii: np.ndarray, lo: float, hi: 
     return _poly_mask(head.shape, np.vstack([outer[up], inner[up][::-1]])) & head
 
 
-def _is_hair(lab: np.ndarray, band: np.ndarray, skin: np.ndarray, backdrop: np.ndarray) -> bool:
-    """Whether a band's median colour differs from the skin's and the backdrop's."""
+def _is_hair(lab: np.ndarray, band: np.ndarray, skin: np.ndarray, backdrop: np.ndarray | None
+             ) -> bool:
+    """Whether a band's median colour differs from the skin's and (unless None) the
+    backdrop's."""
     if band.sum() < 10:
         return False
     mid = np.median(lab[band], axis=0)
-    return min(contrast(mid, skin), contrast(mid, backdrop)) >= HAIR_CONTRAST
+    others = [skin] if backdrop is None else [skin, backdrop]
+    return min(contrast(mid, c) for c in others) >= HAIR_CONTRAST
 
 
 def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: np.ndarray,
@@ -352,7 +355,7 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     if band.sum() < 10 or skin_s.sum() < 10:
         return np.zeros_like(head), True
     skin = np.median(lab[skin_s], axis=0)
-    if not _is_hair(lab, band, skin, backdrop):
+    if not _is_hair(lab, band, skin, None):
         return _side_hair(lab, frame, head, radii, skin_s, skin, backdrop), True
     hair_ll = _Gauss(lab[band]).loglik(lab)
     near = hair_ll > _Gauss(lab[skin_s]).loglik(lab)
@@ -366,7 +369,7 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     neck = low & (f[..., 0] > jaw[0] + 0.1) & (f[..., 0] < jaw[1] - 0.1)
     face = _face_region(frame, shape)
     skinlike = _attached(_open((person & ~near) | face, frame, 0.06), face)
-    hair = person & ~face & ~neck & (near | (head & ~skinlike))
+    hair = person & ~face & ~neck & (near | (head & ~skinlike)) & (head | low)
     hair = _hanging(_open(hair, frame, 0.06), int(np.ceil(frame.lm[8, 1])))
     hair = _fill_holes(_keep_component(hair, frame))
     if hair.sum() < (0.25 * frame.iod) ** 2:
