@@ -1,13 +1,15 @@
-"""Hair: a shape model of its back contour, colour segmentation, and a simplified outline.
+"""Hair: the person's segmentation, a shape model of the head's back contour, colour
+classification, and a simplified outline.
 
 Hair varies too much for the example-based sketch, so it has its own algorithm (paper,
-section 1): a trained shape model places the rough back contour of the hair from the face;
-a band just inside it gives a hair colour sample and the face (from the landmarks) a skin
-sample; pixels are classified between the two distributions (refined with GrabCut, since the
-studio backdrop is a third colour), unless the band's colour hardly differs from the skin's
-or the backdrop's in hue and chroma (a bald crown, which may keep hair at both sides); the
-jagged outline is simplified so small spurs go and large corners stay, and is cut into
-strokes at its strong corners.
+section 1). A trained segmentation model (`person.py`) gives the person; the head's back
+contour is where the person ends round the face (a trained shape model stands in where the
+person reaches past any head). A band just inside the crown gives a hair colour sample and
+the face (from the landmarks) a skin sample; unless the band's colour hardly differs from
+the skin's in hue and chroma (a bald crown, which may keep hair at both sides), the hair is
+the person outside the face nearer the band's colour than skin joined to the face, however
+far it hangs. Its jagged outline is simplified so small spurs go and large corners stay,
+and cut into `back` and `fringe`.
 
 Contours live in the *face frame*: origin at the eye midpoint, x along the eyes, y down, unit
 one inter-ocular distance; the back contour is a radius per fixed angle around `CENTRE`.
