@@ -27,6 +27,11 @@ def test_wheel_installs_and_runs_in_a_clean_venv(tmp_path):
                     str(dist), str(src)], check=True, capture_output=True, timeout=300)
     wheels = list(dist.glob("pictoon-*.whl"))
     assert len(wheels) == 1
+    import zipfile
+    with zipfile.ZipFile(wheels[0]) as whl:  # the models the generator loads at run time
+        names = set(whl.namelist())
+    assert {"pictoon/generator/data/selfie_segmentation.tflite",
+            "pictoon/generator/data/shape_model.json"} <= names
     env_dir = tmp_path / "venv"
     venv.create(env_dir, with_pip=True)
     py = env_dir / "bin" / "python"
