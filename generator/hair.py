@@ -347,10 +347,12 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     hair above the brows.
 
     The head is bald when the band's median colour is hardly different from the skin's (a
-    bald crown, its rim shaded darker) or the backdrop's (the head's outline spilt): medians
-    in fixed units, not the skin's own spread, which glasses, a fringe over the forehead or
-    deep wrinkles widen so far that blond, white and even dark hair fell inside it. A bald
-    crown keeps the hair round its sides (`_side_hair`) where both side bands read as hair."""
+    bald crown, its rim shaded darker): medians in fixed units, not the skin's own spread,
+    which glasses, a fringe over the forehead or deep wrinkles widen so far that blond, white
+    and even dark hair fell inside it. The backdrop no longer counts for the crown: the band
+    lies inside the person mask, and dark hair on a dark backdrop read as bald. A bald crown
+    keeps the hair round its sides (`_side_hair`) where both side bands read as hair (and
+    differ from the backdrop too)."""
     shape = head.shape
     band = _band(frame, head, radii, 40, 140)
     skin_s = _skin_sample(frame, shape) & head
