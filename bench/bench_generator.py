@@ -10,6 +10,13 @@ Training: `train_style` on the default style's pairs (target 60 s for 40 pairs).
 Accuracy: on every portrait not used for training, how many give a cartoon, and how far the
 cartoon's eyes and mouth are centred from independent estimates: the eyes from dlib's
 separately trained 5-point model, the mouth (and eyes again) from the 68 landmarks.
+
+    .venv/bin/python bench/bench_generator.py --head [--fs2k N]
+
+Head silhouette: the cartoon's filled head (skin and hair fills) against a person mask,
+above the chin, as IoU, on the held-out test portraits and on FS2K photos (research use:
+measured here, nothing of them kept); the reference masks and what they are worth are
+described at `person_reference`. Pose: the test portraits rolled by up to 20 degrees.
 """
 
 from __future__ import annotations
@@ -26,6 +33,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 PORTRAITS = ROOT.parent / "shared" / "data" / "portraits"
 SPLIT = json.loads((ROOT / "generator" / "training" / "default" / "portraits.json").read_text())
+sys.path.insert(0, str(ROOT / "tests"))
+from gen_b_fixtures import above_chin, backdrop_mask, filled, iou  # noqa: E402
 
 
 def face_256(name: str) -> np.ndarray:
@@ -160,6 +169,88 @@ def evaluate(cartoonizer, names: list[str | Path]):
     return ok, failures, results, np.array(err5), np.array(err68), np.array(errm)
 
 
+LONG_HAIR = ["D000197", "B001228", "M001143", "M001188", "H001056"]
+"""Portraits not trained on whose hair hangs below the jaw or covers the forehead (chosen by
+eye): the studio portraits' hard case for hair."""
+
+
+def person_reference(photo: np.ndarray) -> np.ndarray:
+    """The reference person mask: MediaPipe's selfie segmentation run on the whole photo
+    (squeezed to 256 x 256, as MediaPipe does), threshold 0.5. It is the same model the hair
+    step uses, on a different crop, so after the change the IoU measures how faithfully the
+    cartoon keeps the person's silhouette, not the model; on the studio portraits
+    `backdrop_mask` (no model) is a second, independent reference."""
+    from pictoon.generator.person import segment_person
+    h, w = photo.shape[:2]
+    return segment_person(photo, (0, 0, w, h)) >= 0.5
+
+
+def head_ious(cartoonizer, photos: list[tuple[str, np.ndarray]], backdrop: bool = False):
+    """Per photo: (name, IoU of the filled head against the person mask, against the
+    backdrop mask, and of the two references against each other — None without
+    `backdrop`), above the chin; refused photos are left out and named."""
+    from pictoon.protocol.errors import PictoonError
+    rows, refused = [], []
+    for name, photo in photos:
+        try:
+            r = cartoonizer(photo)
+        except PictoonError:
+            refused.append(name)
+            continue
+        keep = above_chin(photo.shape[:2], r.face.points)
+        ref = person_reference(photo) & keep
+        head = filled(r.cartoon) & keep
+        plain = backdrop_mask(photo) & keep if backdrop else None
+        rows.append((name, iou(head, ref), None if plain is None else iou(head, plain),
+                     None if plain is None else iou(ref, plain)))
+    return rows, refused
+
+
+def fs2k_photos(limit: int) -> list[tuple[str, np.ndarray]]:
+    """FS2K photos flagged as turned less than 30 degrees, every k-th to `limit`."""
+    import csv
+    from pictoon.generator.photo import load_photo
+    root = ROOT.parent / "shared" / "data" / "fs2k_train"
+    rows = [r for r in csv.DictReader((root / "pairs.csv").open())
+            if r["frontal_within_30deg"] == "yes"]
+    step = max(1, len(rows) // max(limit, 1))
+    return [(r["name"], load_photo(root / r["photo"])[0]) for r in rows[::step][:limit]]
+
+
+def rolled(photo: np.ndarray, degrees: float) -> np.ndarray:
+    """The photo turned in its plane about its centre, the corners filled by the edge."""
+    import cv2
+    h, w = photo.shape[:2]
+    m = cv2.getRotationMatrix2D((w / 2, h / 2), degrees, 1.0)
+    return cv2.warpAffine(photo, m, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+
+
+def report_heads(cartoonizer, fs2k: int) -> None:
+    from pictoon.generator.photo import load_photo
+    portraits = [(n, load_photo(PORTRAITS / f"{n}.jpg")[0]) for n in SPLIT["test"]]
+    long_hair = [(n, load_photo(PORTRAITS / f"{n}.jpg")[0]) for n in LONG_HAIR]
+    for label, photos, backdrop in (("held-out test portraits", portraits, True),
+                                    ("long hair or bangs (portraits, by eye)", long_hair, True),
+                                    (f"FS2K photos (frontal, {fs2k})", fs2k_photos(fs2k), False)):
+        rows, refused = head_ious(cartoonizer, photos, backdrop)
+        v = np.array([r[1] for r in rows])
+        print(f"head IoU above the chin, {label}: median {np.median(v):.3f}, p10 {np.percentile(v, 10):.3f},"
+              f" {100 * (v >= 0.7).mean():.0f}% >= 0.70, {(v < 0.6).sum()} below 0.60"
+              f" ({len(rows)} cartoons, {len(refused)} refused)")
+        worst = sorted(rows, key=lambda r: r[1])[:5]
+        print("    lowest: " + ", ".join(f"{r[0]} {r[1]:.2f}" for r in worst))
+        if backdrop:
+            b, c = np.array([r[2] for r in rows]), np.array([r[3] for r in rows])
+            print(f"    against the studio-backdrop mask (no model): median {np.median(b):.3f}, "
+                  f"p10 {np.percentile(b, 10):.3f}; the two references agree at median "
+                  f"{np.median(c):.3f}, min {c.min():.3f}")
+    for deg in (-20, -10, 10, 20):
+        rows, refused = head_ious(cartoonizer, [(n, rolled(p, deg)) for n, p in portraits])
+        print(f"rolled {deg:+d} degrees: {len(rows)}/{len(portraits)} cartoons"
+              + (f", head IoU median {np.median([r[1] for r in rows]):.3f}" if rows else "")
+              + (f"; refused {', '.join(refused)}" if refused else ""))
+
+
 def contact_sheet(results, path: Path, columns: int = 3, height: int = 180) -> None:
     """photo | expected sketch | cartoon (paper, colour) for every result, in `columns`
     columns."""
@@ -205,6 +296,8 @@ def main() -> int:
     ap.add_argument("--sheet", type=Path, help="write the contact sheet of the held-out test set")
     ap.add_argument("--steps", type=Path, help="write the pipeline's steps for two test faces")
     ap.add_argument("--quick", action="store_true", help="speed only, on 10 faces")
+    ap.add_argument("--head", action="store_true", help="head silhouette IoU and roll only")
+    ap.add_argument("--fs2k", type=int, default=120, help="FS2K photos for --head")
     args = ap.parse_args()
     sys.path.insert(0, str(ROOT))
     from pictoon.generator.cartoonize import Cartoonizer
@@ -219,6 +312,9 @@ def main() -> int:
     cartoonizer = Cartoonizer(style, detector)
     t_style = time.perf_counter() - t
     print(f"start-up: landmark models {t_det:.2f} s, default style ({style.n_pairs} pairs) {t_style:.2f} s")
+    if args.head:
+        report_heads(cartoonizer, args.fs2k)
+        return 0
 
     held = SPLIT["test"]
     speed = bench_speed(cartoonizer, held[:10] if args.quick else held[:30])
