@@ -17,7 +17,7 @@ import numpy as np
 
 from .cartoon import Cartoon, Line
 from .errors import PictoonError
-from .geometry import Strokes, catmull_rom, signed_area, split_strokes, strokes
+from .geometry import Strokes, catmull_rom, polygons, signed_area, split_strokes, strokes
 
 FILL_ORDER = ("skin", "hair", "lips", "mouth")
 """Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part)."""
@@ -142,6 +142,12 @@ class Drawing:
 
     def stroke_path(self, k: int) -> np.ndarray:
         return self.strokes.path[self.strokes.start[k]:self.strokes.start[k + 1]]
+
+    def line_polygons(self, index: int) -> list[np.ndarray]:
+        """Every stroke of drawn line `index` as closed polygons (fold-free pieces and discs,
+        one winding): the outline SVG and the web page fill, nonzero."""
+        return [p for k in np.flatnonzero(self.stroke_line == index)
+                for p in polygons(self.strokes.ribbon(int(k)))]
 
 
 def resolve(cartoon: Cartoon, look: str | Style = "ink", spacing: float = 1.5,

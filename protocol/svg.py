@@ -14,7 +14,6 @@ import numpy as np
 
 from .atomic import write_atomic
 from .cartoon import Cartoon
-from .geometry import polygons
 from . import look
 from .look import Style, Theme
 
@@ -63,9 +62,8 @@ def to_svg(cartoon: Cartoon, theme: str | Theme = "paper", style: str | Style = 
                 out.append("</g>")
             out.append(f'<g id="{escape(part)}" fill="{ink}" fill-rule="nonzero"{opacity}>')
             group = part
-        polys = [p for k in np.flatnonzero(drawing.stroke_line == index)
-                 for p in polygons(drawing.strokes.ribbon(int(k)))]
-        out.append(f'<path data-line="{escape(line.name)}" d="{_path_data(polys)}"/>')
+        out.append(f'<path data-line="{escape(line.name)}"'
+                   f' d="{_path_data(drawing.line_polygons(index))}"/>')
     if group is not None:
         out.append("</g>")
     out.append("</svg>")
