@@ -56,6 +56,12 @@ class LipFrame:
              "weights": self.weights.astype(float).round(5).tolist()}
         return d
 
+    def received_json(self, now: float) -> dict:
+        """What `pictoon listen --jsonl` prints for this frame received at wall time `now`:
+        the `to_json` fields plus seq, t_wall and latency_ms (capture to receipt)."""
+        return {**self.to_json(), "seq": self.seq, "t_wall": self.t_wall,
+                "latency_ms": round((now - self.t_wall) * 1000, 3)}
+
 
 @dataclass
 class Status:

@@ -38,8 +38,7 @@ def run(args) -> int:
                 break
             now = time.time()
             if isinstance(msg, LipFrame):
-                line = {**msg.to_json(), "seq": msg.seq, "t_wall": msg.t_wall,
-                        "latency_ms": round((now - msg.t_wall) * 1000, 3)}
+                line = msg.received_json(now)
                 received += 1
             else:
                 line = {"status": msg.info, "seq": msg.seq, "t_wall": msg.t_wall}
