@@ -126,18 +126,31 @@ class LipSubscriber:
             wait = None if deadline is None else max(0.0, deadline - time.monotonic())
             if not self.socket.poll(None if wait is None else int(wait * 1000)):
                 return None
-            data = self.socket.recv()
-            try:
-                msg = decode(data)
-            except ProtocolError as exc:
-                self.bad_messages += 1
-                log.warning("dropped a malformed message: %s", exc)
-                continue
-            if self._stream_id is not None and msg.stream_id != self._stream_id:
-                self.restarts += 1
-                log.info("publisher restarted (stream %08x)", msg.stream_id)
-            self._stream_id = msg.stream_id
-            return msg
+            msg = self._accept(self.socket.recv())
+            if msg is not None:
+                return msg
+
+    async def arecv(self) -> LipFrame | Status:
+        """The next valid message, awaited on an asyncio loop (make the subscriber with a
+        `zmq.asyncio.Context` for this; `recv` and `latest` are then unavailable)."""
+        while True:
+            msg = self._accept(await self.socket.recv())
+            if msg is not None:
+                return msg
+
+    def _accept(self, data: bytes) -> LipFrame | Status | None:
+        """Decode a received message, counting (and logging) a malformed one as None."""
+        try:
+            msg = decode(data)
+        except ProtocolError as exc:
+            self.bad_messages += 1
+            log.warning("dropped a malformed message: %s", exc)
+            return None
+        if self._stream_id is not None and msg.stream_id != self._stream_id:
+            self.restarts += 1
+            log.info("publisher restarted (stream %08x)", msg.stream_id)
+        self._stream_id = msg.stream_id
+        return msg
 
     def latest(self) -> LipFrame | None:
         """Drain what is queued without waiting and return the newest lip frame, if any."""
