@@ -207,6 +207,20 @@ class CueListener:
         self.socket.close()
 
 
+def live_palette(names: str | None, control: str | None, ramp: float = DEFAULT_RAMP
+                 ) -> tuple[LiveExpressions | None, CueListener | None]:
+    """The live renderers' palette: templates named comma-separated in `names` on keys 1-9,
+    and a cue socket bound at `control` (None: none); (None, None) when neither is asked."""
+    if not (names or control):
+        return None, None
+    from .templates import library
+
+    lib = library()
+    palette = [find_template(n.strip(), lib) for n in (names or "").split(",") if n.strip()]
+    live = LiveExpressions(palette, ramp=max(ramp, 0.0))
+    return live, CueListener(live, control) if control else None
+
+
 def send_cue(endpoint: str, name: str, saliency: float = 1.0, timeout: float = 2.0) -> None:
     """Tell the live renderer listening at `endpoint` to ease to an expression."""
     import zmq

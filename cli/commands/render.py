@@ -148,13 +148,9 @@ def _expressions(args):
     """The live expression palette (keys 1-9) and its control socket, when asked for."""
     if not (args.expressions or args.control):
         return None, None
-    from pictoon.editor.expressions import CueListener, LiveExpressions
-    from pictoon.editor.templates import find_template, library
+    from pictoon.editor.expressions import live_palette
 
-    lib = library()
-    names = [n.strip() for n in (args.expressions or "").split(",") if n.strip()]
-    live = LiveExpressions([find_template(n, lib) for n in names], ramp=max(args.ramp, 0.0))
-    listener = CueListener(live, args.control) if args.control else None
+    live, listener = live_palette(args.expressions, args.control, args.ramp)
     if listener is not None:
         print(f"pictoon render: expression cues on {listener.bound_endpoint}", file=sys.stderr)
     return live, listener
