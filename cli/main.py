@@ -15,7 +15,7 @@ from . import __version__
 from .protocol.errors import PictoonError
 
 COMMANDS = (
-    "cartoonize", "edit", "templates", "lipsync", "listen", "render", "animate",
+    "cartoonize", "edit", "templates", "lipsync", "listen", "render", "serve", "animate",
     "train-lips", "train-style", "demo",
 )
 

@@ -67,6 +67,11 @@ class LipMotion:
         self.frames += 1
         return True
 
+    @property
+    def glide(self) -> float:
+        """Seconds the mouth takes to reach the newest frame (its duration, bounded)."""
+        return self._glide
+
     def at(self, now: float) -> np.ndarray:
         w = min(max((now - self._t0) / self._glide, 0.0), 1.0)  # linear: no pulsing at 25 Hz
         lip = self._from + (self._to - self._from) * w

@@ -1,0 +1,95 @@
+"""The pages that asked for one look: the outlines they show, and sending without waiting.
+
+Every page of a look gets the same bytes, computed once per change. A page whose socket has
+more than `WRITE_LIMIT` bytes still queued is slow: it is skipped (never waited for) until its
+queue drains, and then given the whole current scene, so it catches up instead of falling
+behind.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from websockets.asyncio.server import ServerConnection, broadcast
+
+from pictoon.protocol import look, outlines
+from pictoon.protocol.cartoon import Cartoon
+from pictoon.protocol.outlines import Layer
+
+from .query import PageLook, spacing
+
+WRITE_LIMIT = 256 * 1024  # bytes queued for one page before it counts as slow
+
+
+def queued(ws: ServerConnection) -> int:
+    """Bytes waiting in a connection's write buffer."""
+    transport = ws.transport
+    return transport.get_write_buffer_size() if transport is not None else 0
+
+
+class Channel:
+    """One look (style, theme, fills, picture size, background) and the pages showing it."""
+
+    def __init__(self, page_look: PageLook, picture: tuple[int, int], cartoon: Cartoon):
+        self.look, self.picture = page_look, picture
+        self.canvas = (cartoon.width, cartoon.height)
+        self.spacing = spacing(cartoon, picture)
+        self.own = look.own_colours(cartoon)
+        self.fills = page_look.fills and bool(page_look.theme.fills)
+        self.clients: set[ServerConnection] = set()
+        self.stale: set[ServerConnection] = set()
+        self.layers: dict[str, Layer] = {ly.id: ly for ly in self._resolve(cartoon)}
+
+    def _resolve(self, cartoon: Cartoon) -> list[Layer]:
+        drawing = look.resolve(cartoon, self.look.style, spacing=self.spacing, fills=self.fills)
+        return outlines.layers(drawing, self.look.theme)
+
+    def scene(self, info: dict) -> bytes:
+        """Everything a page needs to draw the current picture from nothing."""
+        body = list(self.layers.values())
+        header = {"type": "scene", "canvas": list(self.canvas),
+                  "size": list(self.picture) if self.look.size is not None else None,
+                  "background": self.look.background, **info,
+                  "layers": [outlines.paint(ly, self.look.theme, self.look.style, self.own)
+                             for ly in body]}
+        return outlines.encode(header, body)
+
+    def update(self, cartoon: Cartoon, parts: set[str] | None, info: dict) -> bytes:
+        """Bring the layers up to `cartoon` and return the message that does the same for the
+        pages: a frame of the layers of `parts` (None: all), or a scene where the set of
+        layers itself changed (a line switched off, a fill appeared)."""
+        if parts is not None and not parts:  # nothing moved: the frame still counts
+            return outlines.encode({"type": "frame", **info}, [])
+        if parts is None:
+            new = self._resolve(cartoon)
+            same = [ly.id for ly in new] == list(self.layers)
+        else:
+            new = self._resolve(replace(cartoon, parts={k: v for k, v in cartoon.parts.items()
+                                                        if k in parts}))
+            same = [ly.id for ly in new] == [k for k, ly in self.layers.items()
+                                             if ly.part in parts]
+        if not same:
+            self.layers = {ly.id: ly for ly in self._resolve(cartoon)}
+            return self.scene(info)
+        self.layers.update((ly.id, ly) for ly in new)
+        return outlines.encode({"type": "frame", **info}, new)
+
+    def send(self, message: bytes) -> None:
+        """Queue `message` for every page that keeps up; mark the others stale."""
+        ready = []
+        for ws in self.clients:
+            if ws in self.stale or queued(ws) > WRITE_LIMIT:
+                self.stale.add(ws)
+            else:
+                ready.append(ws)
+        broadcast(ready, message)
+
+    def resync(self, info: dict) -> None:
+        """Give each stale page whose queue has drained the whole current scene."""
+        for ws in [ws for ws in self.stale if queued(ws) <= WRITE_LIMIT // 4]:
+            self.stale.discard(ws)
+            broadcast([ws], self.scene(info))
+
+    def drop(self, ws: ServerConnection) -> None:
+        self.clients.discard(ws)
+        self.stale.discard(ws)

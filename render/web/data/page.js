@@ -1,0 +1,159 @@
+// pictoon's live page: draws the outlines `pictoon serve` sends and glides between them.
+// The server computes every outline (protocol/outlines.py); this script only turns polygons
+// into SVG paths, tweens a path's points towards its newest outline over the frame's glide
+// time at the display rate, reconnects by itself, and sends keys 0-9 for expressions.
+// `window.pictoon` holds counters for tests and benchmarks.
+"use strict";
+(() => {
+  const SVG_NS = "http://www.w3.org/2000/svg";
+  const KEEP = 20000;  // how many per-frame records the counters keep
+  const svg = document.getElementById("cartoon");
+  const layers = new Map();  // id -> {el, sizes, from, to, t0, glide, dirty}
+  const stats = {connected: false, connects: 0, scenes: 0, frames: 0, rafs: 0,
+                 applied: [], drawn: [], bad: 0};
+  window.pictoon = stats;
+  let pending = [];  // frames taken since the last animation frame: [stream, seq, t_wall, t]
+  let ws = null, retry = 250, resizeTimer = null;
+
+  const wallNow = () => (performance.timeOrigin + performance.now()) / 1000;
+  const keep = (list, item) => { list.push(item); if (list.length > KEEP) list.shift(); };
+
+  function socketURL() {
+    const q = new URLSearchParams(location.search);
+    if (!q.has("size")) { q.set("vw", innerWidth); q.set("vh", innerHeight); }
+    return (location.protocol === "https:" ? "wss://" : "ws://") + location.host + "/ws?" + q;
+  }
+
+  // u32 header length, JSON header, then f32 x, y pairs of every listed layer, in order
+  function decode(buffer) {
+    const n = new DataView(buffer).getUint32(0, true);
+    const header = JSON.parse(new TextDecoder().decode(new Uint8Array(buffer, 4, n)));
+    const points = new Float32Array(buffer, 4 + n);
+    let at = 0;
+    for (const entry of header.layers) {
+      const count = 2 * entry.sizes.reduce((a, b) => a + b, 0);
+      if (at + count > points.length) throw new Error("sizes exceed the points sent");
+      entry.coords = points.subarray(at, at + count);
+      at += count;
+    }
+    return header;
+  }
+
+  function pathData(coords, sizes) {
+    const parts = [];
+    let at = 0;
+    for (const n of sizes) {
+      const pts = new Array(n);
+      for (let i = 0; i < n; i++, at += 2) pts[i] = coords[at].toFixed(2) + "," + coords[at + 1].toFixed(2);
+      parts.push("M" + pts.join(" ") + "Z");
+    }
+    return parts.join("");
+  }
+
+  function shown(layer, t) {  // the layer's points at time t (ms, performance clock)
+    if (!layer.from) return layer.to;
+    const w = Math.min(Math.max((t - layer.t0) / layer.glide, 0), 1);
+    if (w >= 1) { layer.from = null; return layer.to; }
+    const out = new Float32Array(layer.to.length);
+    for (let i = 0; i < out.length; i++) out[i] = layer.from[i] + (layer.to[i] - layer.from[i]) * w;
+    return out;
+  }
+
+  function scene(h) {
+    svg.setAttribute("viewBox", `0 0 ${h.canvas[0]} ${h.canvas[1]}`);
+    svg.setAttribute("width", h.size ? h.size[0] : "100%");
+    svg.setAttribute("height", h.size ? h.size[1] : "100%");
+    const bg = h.background || "transparent";
+    document.documentElement.style.background = bg;
+    document.body.style.background = bg;
+    svg.style.background = bg;
+    const paths = [];
+    layers.clear();
+    for (const e of h.layers) {
+      const el = document.createElementNS(SVG_NS, "path");
+      el.setAttribute("fill", e.fill);
+      if (e.opacity < 1) el.setAttribute("fill-opacity", e.opacity);
+      el.dataset.id = e.id;
+      el.setAttribute("d", pathData(e.coords, e.sizes));
+      layers.set(e.id, {el, sizes: e.sizes, from: null, to: e.coords, t0: 0, glide: 1, dirty: false});
+      paths.push(el);
+    }
+    svg.replaceChildren(...paths);
+    stats.scenes++;
+  }
+
+  function frame(h, t) {
+    for (const e of h.layers) {
+      const layer = layers.get(e.id);
+      if (!layer) continue;
+      const same = layer.sizes.length === e.sizes.length && layer.sizes.every((n, i) => n === e.sizes[i]);
+      layer.from = same && h.glide > 0 ? shown(layer, t) : null;
+      layer.to = e.coords;
+      layer.sizes = e.sizes;
+      layer.t0 = t;
+      layer.glide = Math.max(h.glide * 1000, 1);
+      layer.dirty = true;
+    }
+  }
+
+  function onMessage(event) {
+    const t = performance.now();
+    let h;
+    try {
+      h = decode(event.data);
+    } catch (err) {
+      stats.bad++;
+      console.warn("pictoon: ignored a malformed message:", err);
+      return;
+    }
+    if (h.type === "scene") scene(h); else frame(h, t);
+    if (h.seq !== null && h.seq !== undefined) {
+      stats.frames++;
+      keep(stats.applied, [h.stream, h.seq, h.t_wall, wallNow()]);
+      pending.push([h.stream, h.seq, h.t_wall]);
+    }
+  }
+
+  function animate(t) {
+    stats.rafs++;
+    for (const layer of layers.values()) {
+      if (layer.from || layer.dirty) {
+        layer.el.setAttribute("d", pathData(shown(layer, t), layer.sizes));
+        layer.dirty = false;
+      }
+    }
+    if (pending.length) {
+      const wall = wallNow();
+      for (const [stream, seq, tWall] of pending) keep(stats.drawn, [stream, seq, tWall, wall]);
+      pending = [];
+    }
+    requestAnimationFrame(animate);
+  }
+
+  function connect() {
+    ws = new WebSocket(socketURL());
+    ws.binaryType = "arraybuffer";
+    ws.onopen = () => { stats.connected = true; stats.connects++; retry = 250; };
+    ws.onmessage = onMessage;
+    ws.onclose = () => {
+      stats.connected = false;
+      ws = null;
+      setTimeout(connect, retry);
+      retry = Math.min(2 * retry, 2000);
+    };
+  }
+
+  addEventListener("keydown", (event) => {
+    if (/^[0-9]$/.test(event.key) && ws && ws.readyState === WebSocket.OPEN) {
+      ws.send(JSON.stringify({key: Number(event.key)}));
+    }
+  });
+  addEventListener("resize", () => {  // a page that fills its window asks for the new size
+    if (new URLSearchParams(location.search).has("size")) return;
+    clearTimeout(resizeTimer);
+    resizeTimer = setTimeout(() => { if (ws) ws.close(); }, 200);
+  });
+
+  connect();
+  requestAnimationFrame(animate);
+})();

@@ -1,0 +1,301 @@
+"""`pictoon serve`: the live cartoon as a web page, for OBS's Browser Source and web clients.
+
+One asyncio loop (the `websockets` library parses HTTP and WebSocket alike) follows the lip
+stream and serves:
+
+- `/`: the page, which draws the outlines it is sent (SVG) and glides between them at the
+  display rate; `/ws`: its WebSocket (`protocol/outlines.py` messages);
+- `/lips`: every lip frame as JSON, the fields of `pictoon listen --jsonl`;
+- `/cartoon.svg`, `/cartoon.toon.json`: the cartoon as it is posed right now.
+
+Each lip frame moves the mouth's outlines only: they are resolved once per look and the same
+bytes go to every page of that look. A page or client that falls behind is skipped, never
+waited for (see `channel.py`). When the stream goes quiet the server eases the mouth shut
+through `LipMotion`, the window's own mouth timing; an expression switch (keys 1-9 on the page,
+or `--control` cues) re-sends the whole face while it ramps.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import hmac
+import ipaddress
+import json
+import logging
+import time
+from importlib import resources
+from typing import Callable
+from urllib.parse import parse_qs, urlsplit
+
+import numpy as np
+import zmq.asyncio
+from websockets.asyncio.server import ServerConnection, broadcast, serve
+from websockets.datastructures import Headers
+from websockets.exceptions import ConnectionClosed
+from websockets.http11 import Request, Response
+
+from pictoon.protocol.client import LipSubscriber
+from pictoon.protocol.errors import PictoonError
+from pictoon.protocol.mouth import NEUTRAL_LIP
+from pictoon.protocol.svg import to_svg
+from pictoon.protocol.wire import FRAME_SECONDS, LipFrame
+
+from ..lips import LipMotion
+from ..pose import Pose
+from .channel import WRITE_LIMIT, Channel, queued
+from .query import one, page_look, viewport
+
+log = logging.getLogger("pictoon.render.web")
+MAX_CLIENT_MESSAGE = 4096  # bytes; a page only ever sends {"key": n}
+PAGE_SCRIPT = "<script src=\"page.js\"></script>"
+
+
+def is_loopback(host: str) -> bool:
+    """Whether binding `host` keeps the server to this machine."""
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def page_html() -> bytes:
+    """The page with its script inlined: one request, so one token check, and nothing to
+    fetch from anywhere else."""
+    data = resources.files("pictoon.render.web").joinpath("data")
+    html = data.joinpath("index.html").read_text(encoding="utf-8")
+    script = data.joinpath("page.js").read_text(encoding="utf-8")
+    return html.replace(PAGE_SCRIPT, f"<script>\n{script}</script>").encode("utf-8")
+
+
+class WebServer:
+    """Serves one posed cartoon, driven by a lip stream, to any number of pages."""
+
+    def __init__(self, pose: Pose, endpoint: str, motion: LipMotion | None = None,
+                 host: str = "127.0.0.1", port: int = 8765, token: str | None = None):
+        if not is_loopback(host) and not token:
+            raise PictoonError(f"--bind {host} reaches beyond this machine: give --token too")
+        self.pose, self.endpoint = pose, endpoint
+        self.motion = motion or LipMotion()
+        self.host, self.port, self.token = host, port, token
+        self.channels: dict[tuple, Channel] = {}
+        self.lip_clients: set[ServerConnection] = set()
+        self.frames = 0               # lip frames taken from the stream
+        self.bad_messages = 0         # malformed messages from clients, ignored
+        self.url = ""
+        self._html = page_html()
+        self._target: np.ndarray | None = None  # the canonical lip the pages glide towards
+        self._last_frame = -float("inf")
+        self._uses: list | None = None
+
+    # -- running ---------------------------------------------------------------------------
+    async def run(self, stop: asyncio.Event, ready: Callable[[str], None] | None = None) -> None:
+        """Serve until `stop` is set; `ready(url)` is called once the socket listens."""
+        try:
+            server = await serve(self._connection, self.host, self.port,
+                                 process_request=self._http, compression=None,
+                                 max_size=MAX_CLIENT_MESSAGE, max_queue=4,
+                                 logger=logging.getLogger("pictoon.render.web.ws"),
+                                 server_header=None)
+        except OSError as exc:
+            raise PictoonError(f"cannot listen on {self.host}:{self.port}: "
+                               f"{exc.strerror or exc}") from None
+        port = server.sockets[0].getsockname()[1]
+        host = f"[{self.host}]" if ":" in self.host else self.host
+        self.url = f"http://{host}:{port}/" + (f"?token={self.token}" if self.token else "")
+        tasks = [asyncio.create_task(self._follow()), asyncio.create_task(self._tick())]
+        try:
+            if ready is not None:
+                ready(self.url)
+            await stop.wait()
+            self._publish(time.perf_counter(), NEUTRAL_LIP.copy(), max(self.motion.ease, 0.04),
+                          {"seq": None}, whole=False)  # pages left open show a closed mouth
+        finally:
+            for task in tasks:
+                task.cancel()
+            await asyncio.gather(*tasks, return_exceptions=True)
+            server.close()
+            await server.wait_closed()
+
+    async def _follow(self) -> None:
+        """Take every lip frame from the stream (a restarted daemon is picked up again)."""
+        context = zmq.asyncio.Context()
+        sub = LipSubscriber(self.endpoint, status=False, hwm=100, context=context)
+        try:
+            while True:
+                msg = await sub.arecv()
+                if isinstance(msg, LipFrame):
+                    self._guarded(self._on_frame, msg)
+        finally:
+            sub.close()
+            context.term()
+
+    async def _tick(self) -> None:
+        """Every 40 ms: ease the mouth shut when the stream is quiet, follow expression
+        ramps, and catch up pages that fell behind."""
+        while True:
+            await asyncio.sleep(FRAME_SECONDS)
+            self._guarded(self._step)
+
+    def _guarded(self, step, *args) -> None:
+        try:
+            step(*args)
+        except Exception:  # a bad frame or a bug in one step must not stop the server
+            log.exception("a server step failed")
+
+    # -- the picture -----------------------------------------------------------------------
+    def current(self):
+        """The cartoon as the pages are showing it now."""
+        now = time.perf_counter()
+        return self.pose.pose(now, self.motion.at(now))
+
+    def _on_frame(self, frame: LipFrame) -> None:
+        now = time.perf_counter()
+        if self.lip_clients:
+            text = json.dumps(frame.received_json(time.time()))
+            broadcast([ws for ws in self.lip_clients if queued(ws) <= WRITE_LIMIT], text)
+        if not self.motion.push(frame.points, now, frame.duration):
+            log.warning("ignored a lip frame with malformed points (seq %d)", frame.seq)
+            return
+        self.frames += 1
+        self._last_frame = now
+        glide = self.motion.glide
+        self._publish(now, self.motion.at(now + glide), glide,
+                      {"seq": frame.seq, "stream": frame.stream_id, "t_wall": frame.t_wall},
+                      whole=self._expressions_changed())
+
+    def _step(self) -> None:
+        now = time.perf_counter()
+        whole = self._expressions_changed()
+        if now - self._last_frame > 1.5 * FRAME_SECONDS:  # quiet: hold, then ease shut
+            self._publish(now, self.motion.at(now + FRAME_SECONDS), FRAME_SECONDS,
+                          {"seq": None}, whole)
+        elif whole:
+            self._publish(now, self._target, FRAME_SECONDS, {"seq": None}, whole)
+        for ch in self.channels.values():
+            ch.resync({"seq": None})
+
+    def _expressions_changed(self) -> bool:
+        """Whether the expression hook's templates or saliencies moved since last asked (a
+        hook without `uses()`, such as a plain function, is taken to stand still)."""
+        uses = getattr(self.pose.expressions, "uses", None)
+        if uses is None:
+            return False
+        now = [(t.name, round(s, 4)) for t, s in uses()]
+        changed, self._uses = now != self._uses, now
+        return changed
+
+    def _publish(self, now: float, target: np.ndarray | None, glide: float, info: dict,
+                 whole: bool) -> None:
+        """Send every page the outlines of the pose with lip `target`, to glide to over
+        `glide` seconds: the whole face when `whole`, else the mouth if it moved, else
+        (for a lip frame) an empty frame that still counts it."""
+        moved = not (target is None and self._target is None or target is not None
+                     and self._target is not None and np.array_equal(target, self._target))
+        self._target = target
+        parts = None if whole else {"mouth"} if moved else set()
+        if not self.channels or (parts == set() and info.get("seq") is None):
+            return
+        cartoon = self.pose.pose(now, target) if parts != set() else None
+        info = {**info, "glide": round(glide, 4)}
+        for ch in self.channels.values():
+            ch.send(ch.update(cartoon, parts, info))
+
+    # -- HTTP ------------------------------------------------------------------------------
+    def _http(self, connection: ServerConnection, request: Request) -> Response | None:
+        url = urlsplit(request.path)
+        query = parse_qs(url.query)
+        if self.token is not None and not hmac.compare_digest(
+                (one(query, "token") or "").encode(), self.token.encode()):
+            return connection.respond(401, "this server wants its token: add ?token=... to "
+                                           "the address\n")
+        try:
+            if url.path == "/":
+                page_look(query)
+                return _response(200, "text/html; charset=utf-8", self._html)
+            if url.path == "/cartoon.svg":
+                pl = page_look(query)
+                svg = to_svg(self.current(), pl.theme, pl.style, pl.fills,
+                             background=pl.background)
+                return _response(200, "image/svg+xml", svg.encode("utf-8"))
+            if url.path == "/cartoon.toon.json":
+                return _response(200, "application/json", self.current().dumps().encode())
+            if url.path == "/ws":
+                page_look(query)
+                return None
+            if url.path == "/lips":
+                return None
+        except PictoonError as exc:
+            return connection.respond(400, f"{exc}\n")
+        return connection.respond(404, f"nothing at {url.path}: try / /lips /cartoon.svg "
+                                       "/cartoon.toon.json\n")
+
+    # -- WebSocket clients -----------------------------------------------------------------
+    async def _connection(self, ws: ServerConnection) -> None:
+        url = urlsplit(ws.request.path)
+        try:
+            if url.path == "/lips":
+                await self._lips_client(ws)
+            else:
+                await self._page_client(ws, parse_qs(url.query))
+        except ConnectionClosed:
+            pass
+
+    async def _page_client(self, ws: ServerConnection, query: dict) -> None:
+        pl = page_look(query)
+        picture = pl.picture(self.pose.base, viewport(query))
+        key = (pl.style.name, pl.theme.name, pl.fills, pl.size, pl.background, picture)
+        ch = self.channels.get(key)
+        if ch is None:
+            ch = self.channels[key] = Channel(pl, picture,
+                                              self.pose.pose(time.perf_counter(), self._target))
+        ch.clients.add(ws)
+        try:
+            broadcast([ws], ch.scene({"seq": None}))
+            async for message in ws:
+                self._page_message(ws, message)
+        finally:
+            ch.drop(ws)
+            if not ch.clients and self.channels.get(key) is ch:
+                del self.channels[key]
+
+    def _page_message(self, ws: ServerConnection, message: str | bytes) -> None:
+        """A key from the page: `{"key": 0..9}` eases to that expression (0: neutral)."""
+        try:
+            msg = json.loads(message) if isinstance(message, str) else None
+            key = msg.get("key") if isinstance(msg, dict) else None
+            if isinstance(key, bool) or not isinstance(key, int) or not 0 <= key <= 9:
+                raise ValueError('expected {"key": 0-9}')
+        except (ValueError, RecursionError) as exc:
+            self._bad(ws, str(exc))
+            return
+        select = getattr(self.pose.expressions, "select", None)
+        if select is not None:
+            select(key)
+            log.info("expression key %d", key)
+
+    async def _lips_client(self, ws: ServerConnection) -> None:
+        self.lip_clients.add(ws)
+        try:
+            async for _ in ws:
+                self._bad(ws, "/lips takes no messages")
+        finally:
+            self.lip_clients.discard(ws)
+
+    def _bad(self, ws: ServerConnection, why: str) -> None:
+        self.bad_messages += 1
+        if self.bad_messages <= 10 or self.bad_messages % 100 == 0:
+            log.warning("ignored a message from %s: %s (%d so far)",
+                        _peer(ws), why, self.bad_messages)
+
+
+def _peer(ws: ServerConnection) -> str:
+    address = ws.remote_address
+    return f"{address[0]}:{address[1]}" if address else "a client"
+
+
+def _response(status: int, content_type: str, body: bytes) -> Response:
+    headers = Headers([("Content-Type", content_type), ("Content-Length", str(len(body))),
+                       ("Cache-Control", "no-store"), ("X-Content-Type-Options", "nosniff")])
+    return Response(status, "OK", headers, body)
