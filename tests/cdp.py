@@ -7,6 +7,7 @@ WebSocket to the browser carries every page's session (flattened). Nothing is do
 from __future__ import annotations
 
 import base64
+import contextlib
 import io
 import itertools
 import json
@@ -48,7 +49,9 @@ class Browser:
                 raise CdpError("chromium did not open its debugging port")
             time.sleep(0.05)
         port, path = port_file.read_text().splitlines()[:2]
-        self._ws = connect(f"ws://127.0.0.1:{port}{path}", max_size=None, open_timeout=timeout)
+        self._stack = contextlib.ExitStack()
+        self._ws = self._stack.enter_context(
+            connect(f"ws://127.0.0.1:{port}{path}", max_size=None, open_timeout=timeout))
         self._ids = itertools.count(1)
         self._waiting: dict[int, tuple[threading.Event, list]] = {}
         self._lock = threading.Lock()
@@ -101,11 +104,11 @@ class Browser:
         return page
 
     def close(self) -> None:
-        ws = getattr(self, "_ws", None)
-        if ws is not None:
+        stack = getattr(self, "_stack", None)
+        if stack is not None:
             try:
-                ws.close()
-            except Exception:
+                stack.close()
+            except Exception:  # the browser may be gone already
                 pass
         if self.process.poll() is None:
             self.process.terminate()

@@ -8,6 +8,7 @@ behind.
 
 from __future__ import annotations
 
+import socket
 from dataclasses import replace
 
 from websockets.asyncio.server import ServerConnection, broadcast
@@ -19,6 +20,15 @@ from pictoon.protocol.outlines import Layer
 from .query import PageLook, spacing
 
 WRITE_LIMIT = 256 * 1024  # bytes queued for one page before it counts as slow
+SEND_BUFFER = 128 * 1024  # the kernel's share per socket: a stalled page shows up soon
+
+
+def limit_kernel_buffer(ws: ServerConnection) -> None:
+    """Cap the socket's kernel send buffer (Linux grows it to megabytes otherwise, hiding a
+    stalled reader from `queued` for many seconds)."""
+    sock = ws.transport.get_extra_info("socket") if ws.transport is not None else None
+    if sock is not None:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, SEND_BUFFER)
 
 
 def queued(ws: ServerConnection) -> int:

@@ -42,7 +42,7 @@ from pictoon.protocol.wire import FRAME_SECONDS, LipFrame
 
 from ..lips import LipMotion
 from ..pose import Pose
-from .channel import WRITE_LIMIT, Channel, queued
+from .channel import WRITE_LIMIT, Channel, limit_kernel_buffer, queued
 from .query import one, page_look, viewport
 
 log = logging.getLogger("pictoon.render.web")
@@ -97,7 +97,7 @@ class WebServer:
                                  process_request=self._http, compression=None,
                                  max_size=MAX_CLIENT_MESSAGE, max_queue=4,
                                  logger=logging.getLogger("pictoon.render.web.ws"),
-                                 server_header=None)
+                                 server_header=None, close_timeout=1)
         except OSError as exc:
             raise PictoonError(f"cannot listen on {self.host}:{self.port}: "
                                f"{exc.strerror or exc}") from None
@@ -116,7 +116,10 @@ class WebServer:
                 task.cancel()
             await asyncio.gather(*tasks, return_exceptions=True)
             server.close()
-            await server.wait_closed()
+            try:  # a browser's idle pre-connections would hold this for the whole open_timeout
+                await asyncio.wait_for(server.wait_closed(), 1.0)
+            except TimeoutError:
+                pass
 
     async def _follow(self) -> None:
         """Take every lip frame from the stream (a restarted daemon is picked up again)."""
@@ -234,6 +237,7 @@ class WebServer:
     # -- WebSocket clients -----------------------------------------------------------------
     async def _connection(self, ws: ServerConnection) -> None:
         url = urlsplit(ws.request.path)
+        limit_kernel_buffer(ws)
         try:
             if url.path == "/lips":
                 await self._lips_client(ws)

@@ -1,0 +1,114 @@
+"""Helpers for the `pictoon serve` tests and bench: a server process, a daemon, free ports."""
+
+from __future__ import annotations
+
+import re
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import uuid
+from pathlib import Path
+
+BIN = Path(sys.executable).parent
+SAMPLE = Path(__file__).resolve().parent.parent / "protocol" / "data" / "sample.toon.json"
+
+
+def endpoint() -> str:
+    """A fresh ipc:// endpoint nobody else uses."""
+    return f"ipc://{tempfile.gettempdir()}/pictoon-serve-{uuid.uuid4().hex[:12]}.sock"
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Server:
+    """`pictoon serve` in a subprocess; `url` is the address it printed (token included)."""
+
+    def __init__(self, *args: str, cartoon: Path = SAMPLE, port: int = 0, connect: str = "",
+                 timeout: float = 30.0):
+        self.connect = connect or endpoint()
+        cmd = [str(BIN / "pictoon"), "serve", str(cartoon), "--connect", self.connect,
+               "--port", str(port), *args]
+        self.process = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True)
+        self.lines: list[str] = []
+        self.url = ""
+        ready = threading.Event()
+
+        def read() -> None:
+            for line in self.process.stderr:
+                self.lines.append(line)
+                if not self.url and (m := re.search(r"pictoon serve: (http://\S+)", line)):
+                    self.url = m.group(1)
+                    ready.set()
+            ready.set()
+
+        threading.Thread(target=read, daemon=True).start()
+        if not ready.wait(timeout) or not self.url:
+            self.stop()
+            raise RuntimeError("pictoon serve did not start:\n" + "".join(self.lines))
+        self.base = self.url.split("?")[0]
+        self.port = int(re.search(r":(\d+)/", self.base).group(1))
+
+    def page(self, **params: str) -> str:
+        """The page's address with look parameters (and the token, if any)."""
+        from urllib.parse import urlencode, urlsplit, parse_qsl
+        query = dict(parse_qsl(urlsplit(self.url).query), **params)
+        return self.base + ("?" + urlencode(query) if query else "")
+
+    def stop(self) -> int:
+        if self.process.poll() is None:
+            self.process.terminate()
+            try:
+                self.process.wait(15)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait()
+        return self.process.returncode
+
+    def __enter__(self) -> "Server":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
+
+class Daemon:
+    """`lipsyncd --wav` publishing at `bind`."""
+
+    def __init__(self, wav: Path, bind: str, *args: str):
+        self.process = subprocess.Popen([str(BIN / "lipsyncd"), "--wav", str(wav), "--bind", bind,
+                                         "-q", *args],
+                                        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+
+    def wait(self, timeout: float = 60.0) -> int:
+        return self.process.wait(timeout)
+
+    def stop(self) -> None:
+        if self.process.poll() is None:
+            self.process.terminate()
+            try:
+                self.process.wait(10)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait()
+
+    def __enter__(self) -> "Daemon":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
+
+def wait_until(condition, timeout: float = 20.0, interval: float = 0.05):
+    deadline = time.monotonic() + timeout
+    while not (value := condition()):
+        if time.monotonic() > deadline:
+            raise TimeoutError("condition not met in time")
+        time.sleep(interval)
+    return value

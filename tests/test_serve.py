@@ -1,0 +1,212 @@
+"""`pictoon serve` without a browser: the outline messages, the HTTP routes and the token rule,
+/lips from a real lipsyncd, and a server that neither dies from nor waits for a bad client."""
+
+from __future__ import annotations
+
+import json
+import socket
+import subprocess
+import threading
+import time
+import urllib.error
+import urllib.request
+
+import numpy as np
+import pytest
+from websockets.exceptions import ConnectionClosed, InvalidStatus
+from websockets.sync.client import connect
+
+from pictoon.protocol import look, outlines
+from pictoon.protocol.client import LipPublisher
+from pictoon.protocol.errors import PictoonError, ProtocolError
+from pictoon.protocol.mouth import INNER_LOWER, NEUTRAL_LIP
+from pictoon.protocol.svg import to_svg
+from pictoon.protocol.wire import LipFrame
+from pictoon.render.web.query import page_look
+from serve_fixtures import BIN, SAMPLE, Daemon, Server, endpoint, wait_until
+
+
+def get(url: str) -> tuple[int, str]:
+    try:
+        with urllib.request.urlopen(url, timeout=10) as r:
+            return r.status, r.read().decode()
+    except urllib.error.HTTPError as exc:
+        return exc.code, exc.read().decode()
+
+
+def ws_url(server: Server, path: str, **params: str) -> str:
+    return server.page(**params).replace("http://", "ws://").replace(f":{server.port}/",
+                                                                     f":{server.port}{path}")
+
+
+# -- the outline messages -------------------------------------------------------------------
+def test_outline_layers_are_the_svg_paths_and_survive_the_wire(sample):
+    drawing = look.resolve(sample, "ink", fills=True)
+    theme = look.theme("colour")
+    layers = outlines.layers(drawing, theme)
+    svg = to_svg(sample, "colour", "ink")
+    assert len(layers) == svg.count("<path ")
+    assert len({ly.id for ly in layers}) == len(layers)
+    assert [ly.kind for ly in layers][-len(drawing.lines):] == ["line"] * len(drawing.lines)
+    header, got = outlines.decode(outlines.encode({"type": "scene"}, layers))
+    assert header["type"] == "scene" and list(got) == [ly.id for ly in layers]
+    for ly in layers:
+        assert len(got[ly.id]) == len(ly.polys)
+        for a, b in zip(got[ly.id], ly.polys):
+            assert np.abs(a - b).max() < 1e-3  # f32 on the wire
+    data = outlines.encode({"type": "frame"}, layers[:2])
+    for broken in (data[:-4], data[:3], b"\xff\xff\xff\x00" + data[4:], data + b"\0\0\0\0"):
+        with pytest.raises(ProtocolError):
+            outlines.decode(broken)
+
+
+def test_page_look_reads_the_url_and_refuses_bad_values():
+    pl = page_look({"strokes": ["pencil"], "theme": ["night"], "fill": ["0"], "size": ["320x240"],
+                    "bg": ["transparent"]})
+    assert (pl.style.name, pl.theme.name, pl.fills, pl.size, pl.background) == \
+        ("pencil", "night", False, (320, 240), None)
+    assert page_look({}).background == look.theme("paper").paper
+    for bad in ({"strokes": ["crayon"]}, {"theme": ["neon"]}, {"fill": ["maybe"]},
+                {"size": ["0"]}, {"bg": ["red"]}):
+        with pytest.raises(PictoonError):
+            page_look(bad)
+
+
+# -- the command line -----------------------------------------------------------------------
+def run_serve(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([str(BIN / "pictoon"), "serve", *args], capture_output=True, text=True,
+                          timeout=60)
+
+
+def test_user_errors_exit_2_with_one_line(tmp_path):
+    bad = tmp_path / "bad.toon.json"
+    bad.write_text("{}")
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        cases = [
+            ([str(SAMPLE), "--bind", "0.0.0.0"], "--token"),
+            ([str(SAMPLE), "--bind", "192.0.2.1", "--token", " "], "--token"),
+            ([str(bad)], "bad.toon.json"),
+            ([str(SAMPLE), "--port", "70000"], "--port"),
+            ([str(SAMPLE), "--port", str(port), "--connect", endpoint()], f"{port}"),
+        ]
+        for args, says in cases:
+            r = run_serve(*args)
+            assert r.returncode == 2, (args, r.stderr)
+            lines = r.stderr.strip().splitlines()
+            assert len(lines) == 1 and says in lines[0], (args, r.stderr)
+
+
+# -- routes and the token rule --------------------------------------------------------------
+def test_routes_and_the_token_rule():
+    with Server("--token", "s3cret") as server:
+        assert "token=s3cret" in server.url
+        for path in ("/", "/cartoon.svg", "/cartoon.toon.json", "/nothing"):
+            assert get(server.base.rstrip("/") + path)[0] == 401
+            assert get(server.base.rstrip("/") + path + "?token=wrong")[0] == 401
+        status, html = get(server.page())
+        assert status == 200 and "<svg" in html and "new WebSocket" in html  # script inlined
+        assert "src=" not in html.split("<script>")[1]  # nothing fetched from elsewhere
+        status, svg = get(server.page().replace("/?", "/cartoon.svg?") + "&theme=colour")
+        assert status == 200 and svg.startswith("<?xml") and 'data-fill="skin"' in svg
+        status, doc = get(server.page().replace("/?", "/cartoon.toon.json?"))
+        assert status == 200 and json.loads(doc)["schema"] == "pictoon.cartoon"
+        assert get(server.page(strokes="crayon"))[0] == 400
+        assert get(server.page().replace("/?", "/nothing?"))[0] == 404
+        for path in ("/ws", "/lips"):
+            with pytest.raises(InvalidStatus) as refused:
+                connect(ws_url(server, path).split("?")[0], open_timeout=10)
+            assert refused.value.response.status_code == 401
+            with connect(ws_url(server, path), open_timeout=10):
+                pass
+        assert server.process.poll() is None
+
+
+def test_loopback_needs_no_token():
+    with Server() as server:
+        assert "token" not in server.url
+        assert get(server.url)[0] == 200
+
+
+# -- /lips from a real daemon ---------------------------------------------------------------
+def test_lips_websocket_carries_the_listen_fields(tmp_path):
+    from daemon_fixtures import speak
+    wav = speak(tmp_path, "Hello there, how are you?", 0.2)
+    with Server() as server, connect(ws_url(server, "/lips"), open_timeout=10) as ws:
+        with Daemon(wav, server.connect, "--wait-subscriber"):
+            frames = [json.loads(ws.recv(timeout=30)) for _ in range(20)]
+    expected = set(LipFrame(0, 0.0, NEUTRAL_LIP, {"open": 0.0, "width": 1.0, "round": 0.0,
+                                                  "voice": 0.0}, np.zeros(3))
+                   .received_json(time.time()))
+    assert all(set(f) == expected for f in frames)
+    assert [f["seq"] for f in frames] == list(range(frames[0]["seq"], frames[0]["seq"] + 20))
+    assert all(len(f["points"]) == 20 and 0 <= f["latency_ms"] < 1000 for f in frames)
+
+
+# -- bad and slow clients -------------------------------------------------------------------
+def talking_lip(k: int) -> np.ndarray:
+    lip = NEUTRAL_LIP.copy()
+    lip[list(INNER_LOWER), 1] += 0.15 * abs(np.sin(k * 0.3)) + 0.01
+    return lip
+
+
+FAST = 400  # lip frames at 100 Hz
+
+
+def test_bad_and_slow_clients_hold_up_nobody():
+    publisher = LipPublisher(endpoint())
+    with publisher, Server(connect=publisher.endpoint) as server:
+        # garbage of every kind on the page socket: ignored, logged, the server goes on
+        with connect(ws_url(server, "/ws", size="128"), open_timeout=10) as bad:
+            bad.recv(timeout=10)  # the scene
+            for junk in ("not json", '{"key": "1"}', '{"key": 12}', "[" * 3000, '{"key": true}',
+                         b"\x00\x01binary"):
+                bad.send(junk)
+        with connect(ws_url(server, "/ws", size="128"), open_timeout=10) as ws:
+            ws.recv(timeout=10)
+            ws.send("x" * 10000)  # over the size limit: this connection is closed, not the server
+            with pytest.raises(ConnectionClosed) as closed:
+                ws.recv(timeout=10)
+            assert closed.value.rcvd.code == 1009
+        with socket.create_connection(("127.0.0.1", server.port)) as raw:
+            raw.sendall(b"\x16\x03\x01 not http at all\r\n\r\n")
+        wait_until(lambda: sum("ignored a message" in ln for ln in server.lines) >= 6)
+
+        # a page that stops reading while another keeps up; frames come fast
+        stalled = socket.socket()
+        stalled.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+        stalled.connect(("127.0.0.1", server.port))
+        with connect(ws_url(server, "/ws", size="512"), sock=stalled, open_timeout=10,
+                     max_queue=1) as slow, \
+                connect(ws_url(server, "/ws", size="512"), open_timeout=10) as good:
+            header, _ = outlines.decode(good.recv(timeout=10))
+            assert header["type"] == "scene"
+            assert publisher.wait_for_subscriber(10)
+            seqs: list[int] = []
+
+            def take() -> None:
+                while len(seqs) < FAST:
+                    h, _ = outlines.decode(good.recv(timeout=10))
+                    if h.get("seq") is not None:
+                        seqs.append(h["seq"])
+
+            reader = threading.Thread(target=take)
+            reader.start()
+            for k in range(FAST):
+                publisher.send(LipFrame(k, k * 0.04, talking_lip(k), {"open": 0.1}, [1.0],
+                                        t_wall=time.time()))
+                time.sleep(0.01)
+            reader.join(30)
+            assert seqs == list(range(FAST)), "the page that keeps up missed frames"
+            # the slow page was skipped, not waited for; reading again, it catches up by a scene
+            kinds = []
+            while True:
+                try:
+                    kinds.append(outlines.decode(slow.recv(timeout=2))[0]["type"])
+                except TimeoutError:
+                    break
+            assert kinds.count("scene") >= 2 and len(kinds) < FAST
+        assert server.process.poll() is None
+        assert get(server.url)[0] == 200
