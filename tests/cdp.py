@@ -36,7 +36,7 @@ class Browser:
     """A headless Chromium; `page(url, w, h)` opens a tab. Use as a context manager."""
 
     def __init__(self, timeout: float = 30.0):
-        self._profile = tempfile.TemporaryDirectory()
+        self._profile = tempfile.TemporaryDirectory(ignore_cleanup_errors=True)
         self.process = subprocess.Popen(
             [chromium(), *CHROMIUM_FLAGS, *LIVE_FLAGS, f"--user-data-dir={self._profile.name}",
              "--remote-debugging-port=0", "about:blank"],
@@ -100,7 +100,7 @@ class Browser:
             self.call("Emulation.setDefaultBackgroundColorOverride", session,
                       color={"r": 0, "g": 0, "b": 0, "a": 0})
         self.call("Page.enable", session)
-        self.call("Page.navigate", session, url=url)
+        self.call("Page.navigate", session, url=url, timeout=90)
         return page
 
     def close(self) -> None:
