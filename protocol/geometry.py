@@ -12,6 +12,7 @@ flat numpy arrays, which is what keeps tessellating a cartoon for every video fr
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -193,24 +194,29 @@ def line_ribbons(points: np.ndarray, width: float, taper: tuple[float, float],
 
 def polygons(rib: Ribbon, disc_sides: int = 16) -> list[np.ndarray]:
     """The ribbon as closed polygons, all wound the same way (positive shoelace area)."""
-    out = []
-    for left, right in rib.pieces:
-        out.append(_positive(np.vstack([left, right[::-1]])))
-    ring = disc_ring(disc_sides)
-    for x, y, r in rib.discs:
-        out.append(_positive(np.array([x, y]) + r * ring))
+    out = [_positive(np.concatenate([left, right[::-1]])) for left, right in rib.pieces]
+    if len(rib.discs):  # every disc at once; the ring already winds positively
+        ring = disc_ring(disc_sides)
+        discs = rib.discs[:, None, :2] + np.abs(rib.discs[:, 2])[:, None, None] * ring
+        out.extend(discs)
     return out
 
 
+@functools.lru_cache(maxsize=8)
 def disc_ring(sides: int) -> np.ndarray:
-    """Unit circle as `sides` points, counter-clockwise in a y-down frame's mirror."""
+    """Unit circle as `sides` points, counter-clockwise in a y-down frame's mirror (read-only:
+    it is shared)."""
     ang = np.linspace(0, 2 * np.pi, sides, endpoint=False)
-    return np.stack([np.cos(ang), np.sin(ang)], axis=1)
+    ring = np.stack([np.cos(ang), np.sin(ang)], axis=1)
+    ring.flags.writeable = False
+    return ring
 
 
 def signed_area(poly: np.ndarray) -> float:
     x, y = poly[:, 0], poly[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+    if len(x) < 3:
+        return 0.0
+    return 0.5 * float(np.dot(x[:-1], y[1:]) - np.dot(y[:-1], x[1:]) + x[-1] * y[0] - y[-1] * x[0])
 
 
 # -- the batched steps ---------------------------------------------------------------------
