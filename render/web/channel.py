@@ -31,10 +31,13 @@ def limit_kernel_buffer(ws: ServerConnection) -> None:
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, SEND_BUFFER)
 
 
-def queued(ws: ServerConnection) -> int:
-    """Bytes waiting in a connection's write buffer."""
+def queued(ws: ServerConnection) -> float:
+    """Bytes waiting in a connection's write buffer (infinite once it is closing: nothing
+    more should be written to it)."""
     transport = ws.transport
-    return transport.get_write_buffer_size() if transport is not None else 0
+    if transport is None or transport.is_closing():
+        return float("inf")
+    return transport.get_write_buffer_size()
 
 
 class Channel:

@@ -130,6 +130,9 @@ class WebServer:
                 msg = await sub.arecv()
                 if isinstance(msg, LipFrame):
                     self._guarded(self._on_frame, msg)
+                # a message already queued is returned without yielding: let the pages, the
+                # ticker and new connections in between frames, or a backlog starves them
+                await asyncio.sleep(0)
         finally:
             sub.close()
             context.term()
