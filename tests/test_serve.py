@@ -22,6 +22,7 @@ from pictoon.protocol.errors import PictoonError, ProtocolError
 from pictoon.protocol.mouth import INNER_LOWER, NEUTRAL_LIP
 from pictoon.protocol.svg import to_svg
 from pictoon.protocol.wire import LipFrame
+from pictoon.render.web.channel import MAX_IN_FLIGHT
 from pictoon.render.web.query import page_look
 from serve_fixtures import BIN, SAMPLE, Daemon, Server, endpoint, wait_until
 
@@ -162,7 +163,7 @@ def test_bad_and_slow_clients_hold_up_nobody():
         with connect(ws_url(server, "/ws", size="128"), open_timeout=10) as bad:
             bad.recv(timeout=10)  # the scene
             for junk in ("not json", '{"key": "1"}', '{"key": 12}', "[" * 3000, '{"key": true}',
-                         b"\x00\x01binary"):
+                         b"\x00\x01binary", '{"got": -1}', '{"key": 1, "got": 1}'):
                 bad.send(junk)
         with connect(ws_url(server, "/ws", size="128"), open_timeout=10) as ws:
             ws.recv(timeout=10)
@@ -172,7 +173,7 @@ def test_bad_and_slow_clients_hold_up_nobody():
             assert closed.value.rcvd.code == 1009
         with socket.create_connection(("127.0.0.1", server.port)) as raw:
             raw.sendall(b"\x16\x03\x01 not http at all\r\n\r\n")
-        wait_until(lambda: sum("ignored a message" in ln for ln in server.lines) >= 6)
+        wait_until(lambda: sum("ignored a message" in ln for ln in server.lines) >= 8)
 
         # a page that stops reading while another keeps up; frames come fast
         stalled = socket.socket()
@@ -186,9 +187,13 @@ def test_bad_and_slow_clients_hold_up_nobody():
             assert publisher.wait_for_subscriber(10)
             seqs: list[int] = []
 
-            def take() -> None:
+            def take() -> None:  # like the page: take each message, say so every five
+                taken = 1
                 while len(seqs) < FAST:
                     h, _ = outlines.decode(good.recv(timeout=10))
+                    taken += 1
+                    if taken % 5 == 0:
+                        good.send(json.dumps({"got": taken}))
                     if h.get("seq") is not None:
                         seqs.append(h["seq"])
 
@@ -200,13 +205,17 @@ def test_bad_and_slow_clients_hold_up_nobody():
                 time.sleep(0.01)
             reader.join(30)
             assert seqs == list(range(FAST)), "the page that keeps up missed frames"
-            # the slow page was skipped, not waited for; reading again, it catches up by a scene
+            # the stalled page was skipped, not waited for: it was sent a second of frames
             kinds = []
             while True:
                 try:
                     kinds.append(outlines.decode(slow.recv(timeout=2))[0]["type"])
                 except TimeoutError:
                     break
-            assert kinds.count("scene") >= 2 and len(kinds) < FAST
+            assert kinds[0] == "scene" and len(kinds) <= MAX_IN_FLIGHT + 2
+            # having taken them it says so, and catches up with the whole current scene
+            slow.send(json.dumps({"got": len(kinds)}))
+            assert outlines.decode(slow.recv(timeout=5))[0]["type"] == "scene"
+            slow.send(json.dumps({"got": len(kinds) + 5}))  # more than it was sent: ignored
         assert server.process.poll() is None
         assert get(server.url)[0] == 200

@@ -1,9 +1,11 @@
 """The pages that asked for one look: the outlines they show, and sending without waiting.
 
-Every page of a look gets the same bytes, computed once per change. A page whose socket has
-more than `WRITE_LIMIT` bytes still queued is slow: it is skipped (never waited for) until its
-queue drains, and then given the whole current scene, so it catches up instead of falling
-behind.
+Every page of a look gets the same bytes, computed once per change. A page tells how many
+messages it has taken (`{"got": n}`); one that is more than `MAX_IN_FLIGHT` messages behind,
+or whose socket has more than `WRITE_LIMIT` bytes queued, is slow: it is skipped (never waited
+for) until it has caught up with what it was sent, and then given the whole current scene. So
+a slow page shows the present a little less smoothly instead of the past ever later (the
+kernel's socket buffers alone could hold a minute of frames).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from pictoon.protocol.outlines import Layer
 from .query import PageLook, spacing
 
 WRITE_LIMIT = 256 * 1024  # bytes queued for one page before it counts as slow
+MAX_IN_FLIGHT = 25  # messages a page may have been sent and not yet taken (1 s of frames)
 SEND_BUFFER = 128 * 1024  # the kernel's share per socket: a stalled page shows up soon
 
 
@@ -49,7 +52,7 @@ class Channel:
         self.spacing = spacing(cartoon, picture)
         self.own = look.own_colours(cartoon)
         self.fills = page_look.fills and bool(page_look.theme.fills)
-        self.clients: set[ServerConnection] = set()
+        self.clients: dict[ServerConnection, list[int]] = {}  # messages [sent, taken]
         self.stale: set[ServerConnection] = set()
         self.layers: dict[str, Layer] = {ly.id: ly for ly in self._resolve(cartoon)}
 
@@ -87,22 +90,45 @@ class Channel:
         self.layers.update((ly.id, ly) for ly in new)
         return outlines.encode({"type": "frame", **info}, new)
 
+    def add(self, ws: ServerConnection, info: dict) -> None:
+        """A new page: it gets the whole current scene."""
+        self.clients[ws] = [0, 0]
+        self._deliver(ws, self.scene(info))
+
+    def acked(self, ws: ServerConnection, count: int) -> bool:
+        """The page says it has taken `count` messages; False if that cannot be true."""
+        books = self.clients.get(ws)
+        if books is None or not books[1] <= count <= books[0]:
+            return False
+        books[1] = count
+        return True
+
+    def _lagging(self, ws: ServerConnection, allowed: float) -> bool:
+        sent, taken = self.clients[ws]
+        return sent - taken > allowed or queued(ws) > WRITE_LIMIT * allowed / MAX_IN_FLIGHT
+
+    def _deliver(self, ws: ServerConnection, message: bytes) -> None:
+        self.clients[ws][0] += 1
+        broadcast([ws], message)
+
     def send(self, message: bytes) -> None:
         """Queue `message` for every page that keeps up; mark the others stale."""
         ready = []
-        for ws in self.clients:
-            if ws in self.stale or queued(ws) > WRITE_LIMIT:
+        for ws, books in self.clients.items():
+            if ws in self.stale or self._lagging(ws, MAX_IN_FLIGHT):
                 self.stale.add(ws)
             else:
+                books[0] += 1
                 ready.append(ws)
         broadcast(ready, message)
 
     def resync(self, info: dict) -> None:
-        """Give each stale page whose queue has drained the whole current scene."""
-        for ws in [ws for ws in self.stale if queued(ws) <= WRITE_LIMIT // 4]:
+        """Give each stale page that has caught up with what it was sent the whole current
+        scene."""
+        for ws in [ws for ws in self.stale if not self._lagging(ws, 2)]:
             self.stale.discard(ws)
-            broadcast([ws], self.scene(info))
+            self._deliver(ws, self.scene(info))
 
     def drop(self, ws: ServerConnection) -> None:
-        self.clients.discard(ws)
+        self.clients.pop(ws, None)
         self.stale.discard(ws)

@@ -257,30 +257,38 @@ class WebServer:
         if ch is None:
             ch = self.channels[key] = Channel(pl, picture,
                                               self.pose.pose(time.perf_counter(), self._target))
-        ch.clients.add(ws)
         try:
-            broadcast([ws], ch.scene({"seq": None}))
+            ch.add(ws, {"seq": None})
             async for message in ws:
-                self._page_message(ws, message)
+                self._page_message(ws, ch, message)
         finally:
             ch.drop(ws)
             if not ch.clients and self.channels.get(key) is ch:
                 del self.channels[key]
 
-    def _page_message(self, ws: ServerConnection, message: str | bytes) -> None:
-        """A key from the page: `{"key": 0..9}` eases to that expression (0: neutral)."""
+    def _page_message(self, ws: ServerConnection, ch: Channel, message: str | bytes) -> None:
+        """From the page: `{"got": n}`, how many messages it has taken, or `{"key": 0-9}`,
+        which eases to that expression (0: neutral)."""
         try:
             msg = json.loads(message) if isinstance(message, str) else None
-            key = msg.get("key") if isinstance(msg, dict) else None
-            if isinstance(key, bool) or not isinstance(key, int) or not 0 <= key <= 9:
-                raise ValueError('expected {"key": 0-9}')
+            if not isinstance(msg, dict) or len(msg) != 1:
+                raise ValueError('expected {"got": n} or {"key": 0-9}')
+            (name, value), = msg.items()
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise ValueError(f"{name}: expected a whole number")
+            if name == "got" and not ch.acked(ws, value):
+                raise ValueError(f"got {value}: more than was sent, or fewer than before")
+            if name == "key" and not 0 <= value <= 9:
+                raise ValueError("key: expected 0-9")
+            if name not in ("got", "key"):
+                raise ValueError(f"unknown field {name!r}")
         except (ValueError, RecursionError) as exc:
             self._bad(ws, str(exc))
             return
         select = getattr(self.pose.expressions, "select", None)
-        if select is not None:
-            select(key)
-            log.info("expression key %d", key)
+        if name == "key" and select is not None:
+            select(value)
+            log.info("expression key %d", value)
 
     async def _lips_client(self, ws: ServerConnection) -> None:
         self.lip_clients.add(ws)

@@ -1,7 +1,8 @@
 // pictoon's live page: draws the outlines `pictoon serve` sends and glides between them.
 // The server computes every outline (protocol/outlines.py); this script only turns polygons
 // into SVG paths, tweens a path's points towards its newest outline over the frame's glide
-// time at the display rate, reconnects by itself, and sends keys 0-9 for expressions.
+// time at the display rate, reconnects by itself, tells the server how many messages it has
+// taken (so a page that lags is skipped rather than fed a backlog), and sends keys 0-9.
 // `window.pictoon` holds counters for tests and benchmarks.
 "use strict";
 (() => {
@@ -13,7 +14,8 @@
                  applied: [], drawn: [], bad: 0};
   window.pictoon = stats;
   let pending = [];  // frames taken since the last animation frame: [stream, seq, t_wall, t]
-  let ws = null, retry = 250, resizeTimer = null;
+  const ACK_EVERY = 5;  // messages between two {"got": n}
+  let ws = null, retry = 250, resizeTimer = null, taken = 0;
 
   const wallNow = () => (performance.timeOrigin + performance.now()) / 1000;
   const keep = (list, item) => { list.push(item); if (list.length > KEEP) list.shift(); };
@@ -107,6 +109,10 @@
       return;
     }
     if (h.type === "scene") scene(h); else frame(h, t);
+    taken++;
+    if (taken % ACK_EVERY === 0 && ws && ws.readyState === WebSocket.OPEN) {
+      ws.send(JSON.stringify({got: taken}));  // lets the server skip us while we lag
+    }
     if (h.seq !== null && h.seq !== undefined) {
       stats.frames++;
       keep(stats.applied, [h.stream, h.seq, h.t_wall, wallNow()]);
@@ -132,6 +138,7 @@
 
   function connect() {
     ws = new WebSocket(socketURL());
+    taken = 0;
     ws.binaryType = "arraybuffer";
     ws.onopen = () => { stats.connected = true; stats.connects++; retry = 250; };
     ws.onmessage = onMessage;
