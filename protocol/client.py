@@ -138,6 +138,10 @@ class LipSubscriber:
             if msg is not None:
                 return msg
 
+    def pending(self) -> bool:
+        """Whether another message is already waiting (the last one taken is not the newest)."""
+        return bool(self.socket.getsockopt(zmq.EVENTS) & zmq.POLLIN)
+
     def _accept(self, data: bytes) -> LipFrame | Status | None:
         """Decode a received message, counting (and logging) a malformed one as None."""
         try:

@@ -74,7 +74,8 @@ def run(args) -> int:
     finally:
         if listener is not None:
             listener.close()
-    print(f"pictoon serve: stopped after {server.frames} lip frames", file=sys.stderr)
+    dropped = f" ({server.dropped} not shown: the server fell behind)" if server.dropped else ""
+    print(f"pictoon serve: stopped after {server.frames} lip frames{dropped}", file=sys.stderr)
     return 0
 
 

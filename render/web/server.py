@@ -46,7 +46,8 @@ from .channel import WRITE_LIMIT, Channel, limit_kernel_buffer, queued
 from .query import one, page_look, viewport
 
 log = logging.getLogger("pictoon.render.web")
-MAX_CLIENT_MESSAGE = 4096  # bytes; a page only ever sends {"key": n}
+MAX_CLIENT_MESSAGE = 4096  # bytes; a page only ever sends {"got": n} and {"key": n}
+MAX_BACKLOG = 5  # lip frames the server may fall behind before it sends only the newest
 PAGE_SCRIPT = "<script src=\"page.js\"></script>"
 
 
@@ -82,6 +83,7 @@ class WebServer:
         self.channels: dict[tuple, Channel] = {}
         self.lip_clients: set[ServerConnection] = set()
         self.frames = 0               # lip frames taken from the stream
+        self.dropped = 0              # ... of which not sent to the pages: the server lagged
         self.bad_messages = 0         # malformed messages from clients, ignored
         self.url = ""
         self._html = page_html()
@@ -126,10 +128,12 @@ class WebServer:
         context = zmq.asyncio.Context()
         sub = LipSubscriber(self.endpoint, status=False, hwm=100, context=context)
         try:
+            behind = 0  # frames taken in a row with another already waiting
             while True:
                 msg = await sub.arecv()
+                behind = behind + 1 if sub.pending() else 0
                 if isinstance(msg, LipFrame):
-                    self._guarded(self._on_frame, msg)
+                    self._guarded(self._on_frame, msg, behind <= MAX_BACKLOG)
                 # a message already queued is returned without yielding: let the pages, the
                 # ticker and new connections in between frames, or a backlog starves them
                 await asyncio.sleep(0)
@@ -156,7 +160,9 @@ class WebServer:
         now = time.perf_counter()
         return self.pose.pose(now, self.motion.at(now))
 
-    def _on_frame(self, frame: LipFrame) -> None:
+    def _on_frame(self, frame: LipFrame, publish: bool = True) -> None:
+        """Take a lip frame: to /lips, into the mouth's motion, and (when `publish`) to the
+        pages; a server starved of CPU drops frames rather than fall ever further behind."""
         now = time.perf_counter()
         if self.lip_clients:
             text = json.dumps(frame.received_json(time.time()))
@@ -166,6 +172,9 @@ class WebServer:
             return
         self.frames += 1
         self._last_frame = now
+        if not publish:
+            self.dropped += 1
+            return
         glide = self.motion.glide
         self._publish(now, self.motion.at(now + glide), glide,
                       {"seq": frame.seq, "stream": frame.stream_id, "t_wall": frame.t_wall},

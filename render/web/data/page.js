@@ -14,7 +14,7 @@
                  applied: [], drawn: [], bad: 0};
   window.pictoon = stats;
   let pending = [];  // frames taken since the last animation frame: [stream, seq, t_wall, t]
-  const ACK_EVERY = 5;  // messages between two {"got": n}
+  const ACK_EVERY = 8;  // messages between two {"got": n}
   let ws = null, retry = 250, resizeTimer = null, taken = 0;
 
   const wallNow = () => (performance.timeOrigin + performance.now()) / 1000;
