@@ -33,7 +33,9 @@ def test_wheel_installs_and_runs_in_a_clean_venv(tmp_path):
     subprocess.run([str(py), "-m", "pip", "install", "-q", str(wheels[0])], check=True,
                    capture_output=True, timeout=900)
     code = ("import pictoon.protocol.sample as s, pictoon.daemon, pictoon.render, "
-            "pictoon.generator, pictoon.editor; c = s.sample_cartoon(); print(len(c.parts))")
+            "pictoon.generator, pictoon.editor, pictoon.render.web.server as w; "
+            "assert 'new WebSocket' in w.page_html().decode()  # the page ships\n"
+            "c = s.sample_cartoon(); print(len(c.parts))")
     out = subprocess.run([str(py), "-c", code], check=True, capture_output=True, text=True,
                          cwd=tmp_path, timeout=120)
     assert out.stdout.strip() == "8"
