@@ -161,19 +161,23 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         wav = speech(Path(tmp))
         bind = endpoint()
-        with Daemon(wav, bind, "--loop"), Server(connect=bind) as server, Browser() as browser:
+        with Daemon(wav, bind, "--loop"), Server(connect=bind) as server:
             time.sleep(4.0)  # the daemon loads its model
             cpu0, t0 = cpu_seconds(server.process.pid), time.monotonic()
             time.sleep(args.seconds)
             idle = (cpu_seconds(server.process.pid) - cpu0) / (time.monotonic() - t0)
-            one = measure(browser, server, bind, 1, args.seconds)
-            many = measure(browser, server, bind, 20, args.seconds)
+            with Browser() as browser:
+                one = measure(browser, server, bind, 1, args.seconds)
+            # twenty pages drawing at 60 fps take both cores: that browser runs below the
+            # server and the daemon (nice 10), as a streaming machine's would not need to
+            with Browser(nice=10) as browser:
+                many = measure(browser, server, bind, 20, args.seconds)
     work = frame_work()
     print(f"== pictoon serve, GRID speech looped, {args.seconds:g} s per figure")
     print(f"server work per talking lip frame (512 px page, in-process, best of 5): "
           f"{work['mouth']:.2f} ms = {2.5 * work['mouth']:.1f} % of a core at 25 fps "
           f"(baseline, the whole face each frame: {work['whole']:.2f} ms)")
-    for label, r in (("1 page (512 px)", one), ("20 pages (160 px)", many)):
+    for label, r in (("1 page (512 px)", one), ("20 pages (160 px, browser at nice 10)", many)):
         print(f"-- {label}")
         print("  " + figures("baseline: capture -> Python subscriber", r["base"]))
         print("  " + figures("capture -> applied in the page's DOM ", r["taken"]))

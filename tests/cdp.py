@@ -35,11 +35,14 @@ class CdpError(RuntimeError):
 class Browser:
     """A headless Chromium; `page(url, w, h)` opens a tab. Use as a context manager."""
 
-    def __init__(self, timeout: float = 30.0):
+    def __init__(self, timeout: float = 30.0, nice: int = 0):
+        """`nice` lowers the browser's priority: many pages animating at 60 fps would take
+        both cores of this machine from the server and daemon a test measures."""
         self._profile = tempfile.TemporaryDirectory(ignore_cleanup_errors=True)
         self.process = subprocess.Popen(
-            [chromium(), *CHROMIUM_FLAGS, *LIVE_FLAGS, f"--user-data-dir={self._profile.name}",
-             "--remote-debugging-port=0", "about:blank"],
+            [*(["nice", "-n", str(nice)] if nice else []), chromium(), *CHROMIUM_FLAGS,
+             *LIVE_FLAGS, f"--user-data-dir={self._profile.name}", "--remote-debugging-port=0",
+             "about:blank"],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         port_file = Path(self._profile.name) / "DevToolsActivePort"
         deadline = time.monotonic() + timeout

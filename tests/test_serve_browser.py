@@ -123,8 +123,10 @@ def test_page_reconnects_after_the_server_restarts(browser, speech):
         page.close()
 
 
-def test_twenty_pages_get_every_frame(browser, speech):
-    with Server() as server:
+def test_twenty_pages_get_every_frame(speech):
+    # a browser of its own, below the server and daemon in priority: twenty pages drawing at
+    # 60 fps would take both cores and starve what is being measured
+    with Browser(nice=10) as browser, Server() as server:
         pages = [browser.page(server.page(size="96"), 96, 96) for _ in range(20)]
         for page in pages:
             page.wait_for("window.pictoon && pictoon.scenes > 0", 60)
@@ -140,9 +142,12 @@ def test_twenty_pages_get_every_frame(browser, speech):
         got = [page.evaluate("pictoon.applied.map(a => a[1])") for page in pages]
         for page in pages:
             page.close()
+    told = "".join(server.lines)
     seconds = 4.0  # the sentence (3 s) and its second of silence
-    assert len(got[0]) >= seconds / 0.04 - 2
-    assert got[0] == list(range(len(got[0]))), "frames skipped"
+    for g in got:
+        missing = sorted(set(range(max(g) + 1)) - set(g))
+        assert not missing, f"frames skipped: {missing[:20]}... of {max(g) + 1}; {told}"
+    assert len(got[0]) >= seconds / 0.04 - 2, f"{len(got[0])} frames; {told}"
     assert all(g == got[0] for g in got), "some page missed frames the others got"
 
 

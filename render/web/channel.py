@@ -22,7 +22,7 @@ from pictoon.protocol.outlines import Layer
 from .query import PageLook, spacing
 
 WRITE_LIMIT = 256 * 1024  # bytes queued for one page before it counts as slow
-MAX_IN_FLIGHT = 25  # messages a page may have been sent and not yet taken (1 s of frames)
+MAX_IN_FLIGHT = 50  # messages a page may have been sent and not yet taken (2 s of frames)
 SEND_BUFFER = 128 * 1024  # the kernel's share per socket: a stalled page shows up soon
 
 

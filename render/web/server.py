@@ -47,7 +47,7 @@ from .query import one, page_look, viewport
 
 log = logging.getLogger("pictoon.render.web")
 MAX_CLIENT_MESSAGE = 4096  # bytes; a page only ever sends {"got": n} and {"key": n}
-MAX_BACKLOG = 5  # lip frames the server may fall behind before it sends only the newest
+MAX_BACKLOG = 50  # lip frames (2 s) the server may lag before it sends only the newest
 PAGE_SCRIPT = "<script src=\"page.js\"></script>"
 
 

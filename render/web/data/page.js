@@ -14,7 +14,7 @@
                  applied: [], drawn: [], bad: 0};
   window.pictoon = stats;
   let pending = [];  // frames taken since the last animation frame: [stream, seq, t_wall, t]
-  const ACK_EVERY = 8;  // messages between two {"got": n}
+  const ACK_EVERY = 10;  // messages between two {"got": n}
   let ws = null, retry = 250, resizeTimer = null, taken = 0;
 
   const wallNow = () => (performance.timeOrigin + performance.now()) / 1000;
@@ -41,15 +41,15 @@
     return header;
   }
 
+  const r2 = (v) => Math.round(v * 100) / 100;  // 0.01 canvas units, quicker than toFixed
   function pathData(coords, sizes) {
-    const parts = [];
-    let at = 0;
+    let d = "", at = 0;
     for (const n of sizes) {
-      const pts = new Array(n);
-      for (let i = 0; i < n; i++, at += 2) pts[i] = coords[at].toFixed(2) + "," + coords[at + 1].toFixed(2);
-      parts.push("M" + pts.join(" ") + "Z");
+      d += "M";
+      for (let i = 0; i < n; i++, at += 2) d += (i ? " " : "") + r2(coords[at]) + "," + r2(coords[at + 1]);
+      d += "Z";
     }
-    return parts.join("");
+    return d;
   }
 
   function shown(layer, t) {  // the layer's points at time t (ms, performance clock)
