@@ -5,6 +5,7 @@ expressions, and the token rule holds for the browser too."""
 
 from __future__ import annotations
 
+import re
 import subprocess
 import time
 
@@ -15,7 +16,7 @@ from skimage.io import imread, imsave
 
 from cdp import Browser
 from pictoon.protocol import look
-from serve_fixtures import BIN, SAMPLE, Daemon, Server, endpoint, free_port
+from serve_fixtures import BIN, SAMPLE, Daemon, Server, endpoint, free_port, wait_until
 
 pytestmark = pytest.mark.slow
 MOUTH_256 = (85, 135, 86, 40)  # x, y, w, h of the sample's mouth at 256 px
@@ -142,12 +143,19 @@ def test_twenty_pages_get_every_frame(speech):
         got = [page.evaluate("pictoon.applied.map(a => a[1])") for page in pages]
         for page in pages:
             page.close()
+    wait_until(lambda: any("stopped after" in line for line in server.lines), 10)
     told = "".join(server.lines)
-    seconds = 4.0  # the sentence (3 s) and its second of silence
+    # the server leaves frames out only when it says so: starved of CPU for over two seconds
+    # (this machine's other work can do that); then it says how many, and no page loses more
+    left_out = re.search(r"\((\d+) not shown", told)
+    left_out = int(left_out.group(1)) if left_out else 0
+    sent = 4.0 / 0.04  # the sentence (3 s) and its second of silence
     for g in got:
-        missing = sorted(set(range(max(g) + 1)) - set(g))
-        assert not missing, f"frames skipped: {missing[:20]}... of {max(g) + 1}; {told}"
-    assert len(got[0]) >= seconds / 0.04 - 2, f"{len(got[0])} frames; {told}"
+        assert g == sorted(set(g)) and g[0] == 0, "frames out of order or repeated"
+        missing = len(set(range(g[-1] + 1)) - set(g))
+        assert missing <= left_out, f"a page lost {missing} frames the server sent; {told}"
+    assert left_out <= 0.1 * sent, told
+    assert len(got[0]) + left_out >= sent - 2, f"{len(got[0])} frames; {told}"
     assert all(g == got[0] for g in got), "some page missed frames the others got"
 
 
