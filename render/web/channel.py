@@ -1,0 +1,134 @@
+"""The pages that asked for one look: the outlines they show, and sending without waiting.
+
+Every page of a look gets the same bytes, computed once per change. A page tells how many
+messages it has taken (`{"got": n}`); one that is more than `MAX_IN_FLIGHT` messages behind,
+or whose socket has more than `WRITE_LIMIT` bytes queued, is slow: it is skipped (never waited
+for) until it has caught up with what it was sent, and then given the whole current scene. So
+a slow page shows the present a little less smoothly instead of the past ever later (the
+kernel's socket buffers alone could hold a minute of frames).
+"""
+
+from __future__ import annotations
+
+import socket
+from dataclasses import replace
+
+from websockets.asyncio.server import ServerConnection, broadcast
+
+from pictoon.protocol import look, outlines
+from pictoon.protocol.cartoon import Cartoon
+from pictoon.protocol.outlines import Layer
+
+from .query import PageLook, spacing
+
+WRITE_LIMIT = 256 * 1024  # bytes queued for one page before it counts as slow
+MAX_IN_FLIGHT = 50  # messages a page may have been sent and not yet taken (2 s of frames)
+SEND_BUFFER = 128 * 1024  # the kernel's share per socket: a stalled page shows up soon
+
+
+def limit_kernel_buffer(ws: ServerConnection) -> None:
+    """Cap the socket's kernel send buffer (Linux grows it to megabytes otherwise, hiding a
+    stalled reader from `queued` for many seconds)."""
+    sock = ws.transport.get_extra_info("socket") if ws.transport is not None else None
+    if sock is not None:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, SEND_BUFFER)
+
+
+def queued(ws: ServerConnection) -> float:
+    """Bytes waiting in a connection's write buffer (infinite once it is closing: nothing
+    more should be written to it)."""
+    transport = ws.transport
+    if transport is None or transport.is_closing():
+        return float("inf")
+    return transport.get_write_buffer_size()
+
+
+class Channel:
+    """One look (style, theme, fills, picture size, background) and the pages showing it."""
+
+    def __init__(self, page_look: PageLook, picture: tuple[int, int], cartoon: Cartoon):
+        self.look, self.picture = page_look, picture
+        self.canvas = (cartoon.width, cartoon.height)
+        self.spacing = spacing(cartoon, picture)
+        self.own = look.own_colours(cartoon)
+        self.fills = page_look.fills and bool(page_look.theme.fills)
+        self.clients: dict[ServerConnection, list[int]] = {}  # messages [sent, taken]
+        self.stale: set[ServerConnection] = set()
+        self.layers: dict[str, Layer] = {ly.id: ly for ly in self._resolve(cartoon)}
+
+    def _resolve(self, cartoon: Cartoon) -> list[Layer]:
+        drawing = look.resolve(cartoon, self.look.style, spacing=self.spacing, fills=self.fills)
+        return outlines.layers(drawing, self.look.theme)
+
+    def scene(self, info: dict) -> bytes:
+        """Everything a page needs to draw the current picture from nothing."""
+        body = list(self.layers.values())
+        header = {"type": "scene", "canvas": list(self.canvas),
+                  "size": list(self.picture) if self.look.size is not None else None,
+                  "background": self.look.background, **info,
+                  "layers": [outlines.paint(ly, self.look.theme, self.look.style, self.own)
+                             for ly in body]}
+        return outlines.encode(header, body)
+
+    def update(self, cartoon: Cartoon, parts: set[str] | None, info: dict) -> bytes:
+        """Bring the layers up to `cartoon` and return the message that does the same for the
+        pages: a frame of the layers of `parts` (None: all), or a scene where the set of
+        layers itself changed (a line switched off, a fill appeared)."""
+        if parts is not None and not parts:  # nothing moved: the frame still counts
+            return outlines.encode({"type": "frame", **info}, [])
+        if parts is None:
+            new = self._resolve(cartoon)
+            same = [ly.id for ly in new] == list(self.layers)
+        else:
+            new = self._resolve(replace(cartoon, parts={k: v for k, v in cartoon.parts.items()
+                                                        if k in parts}))
+            same = [ly.id for ly in new] == [k for k, ly in self.layers.items()
+                                             if ly.part in parts]
+        if not same:
+            self.layers = {ly.id: ly for ly in self._resolve(cartoon)}
+            return self.scene(info)
+        self.layers.update((ly.id, ly) for ly in new)
+        return outlines.encode({"type": "frame", **info}, new)
+
+    def add(self, ws: ServerConnection, info: dict) -> None:
+        """A new page: it gets the whole current scene."""
+        self.clients[ws] = [0, 0]
+        self._deliver(ws, self.scene(info))
+
+    def acked(self, ws: ServerConnection, count: int) -> bool:
+        """The page says it has taken `count` messages; False if that cannot be true."""
+        books = self.clients.get(ws)
+        if books is None or not books[1] <= count <= books[0]:
+            return False
+        books[1] = count
+        return True
+
+    def _lagging(self, ws: ServerConnection, allowed: float) -> bool:
+        sent, taken = self.clients[ws]
+        return sent - taken > allowed or queued(ws) > WRITE_LIMIT * allowed / MAX_IN_FLIGHT
+
+    def _deliver(self, ws: ServerConnection, message: bytes) -> None:
+        self.clients[ws][0] += 1
+        broadcast([ws], message)
+
+    def send(self, message: bytes) -> None:
+        """Queue `message` for every page that keeps up; mark the others stale."""
+        ready = []
+        for ws, books in self.clients.items():
+            if ws in self.stale or self._lagging(ws, MAX_IN_FLIGHT):
+                self.stale.add(ws)
+            else:
+                books[0] += 1
+                ready.append(ws)
+        broadcast(ready, message)
+
+    def resync(self, info: dict) -> None:
+        """Give each stale page that has caught up with what it was sent the whole current
+        scene."""
+        for ws in [ws for ws in self.stale if not self._lagging(ws, 2)]:
+            self.stale.discard(ws)
+            self._deliver(ws, self.scene(info))
+
+    def drop(self, ws: ServerConnection) -> None:
+        self.clients.pop(ws, None)
+        self.stale.discard(ws)
