@@ -9,7 +9,7 @@ audio only; the mouth is the speaker's, timed to match (`Variation.tempo`).
 * microphone and line: telephone band, muffled, thin, spectral tilt, or a resonance of ±12 dB;
 * room: exponentially decaying noise as the impulse response (reverberation 0.1–0.5 s);
 * level −35…−8 dBFS and background noise (white, pink or brown) 10–45 dB below the speech;
-* half the time, 0.5–2 s of noise alone (−50…−25 dBFS, or mains hum) after the speech: the
+* 60 % of the time, 1–3 s of noise alone (−50…−25 dBFS, or mains hum) after the speech: the
   mouth is shut there whatever a voice detector still says (its noise floor needs two seconds
   to rise from the quiet before), so the model learns that noise is not speech.
 """
@@ -78,8 +78,8 @@ def vary(audio: np.ndarray, rate: int, rng: np.random.Generator,
     if rng.random() < 0.6:
         x = x + level * 10 ** (-rng.uniform(10, 45) / 20) * noise(x.size, rng)
     speech = x.size
-    if rng.random() < 0.5:
-        n = int(rng.uniform(0.5, 2.0) * rate)
+    if rng.random() < 0.6:
+        n = int(rng.uniform(1.0, 3.0) * rate)
         if rng.random() < 0.2:
             t = np.arange(n) / rate
             f = rng.choice([50.0, 60.0])
