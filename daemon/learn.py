@@ -48,6 +48,8 @@ class PairsRecipe:
     epochs: int = 4
     classes: int | None = None  # basic lip shapes; None: chosen by MDL
     norm_halflife: float = 0.5  # seconds of voiced speech: a new voice is adapted within ~1 s
+    floor_window: float = 1.0  # seconds of the voice detector's noise floor: noise after
+    # speech (after digital silence, even) is no longer voice within a second
     smoothing: float = 0.6  # σ of the causal Gaussian, frames: the network already sees 240 ms
     gate: tuple[float, float] = (0.15, 0.4)  # voice → gate ramp: steady noise reaches ~0.15
     held_out_every: int = 10  # of every 10 clips by name, one calibrates and one tests
@@ -129,7 +131,7 @@ def train_pairs(recordings: list[Recording], recipe: PairsRecipe | None = None,
                 log: Callable[[str], None] = lambda s: None) -> LipModel:
     """The whole recipe on recordings of real faces (see the module's steps)."""
     recipe = recipe or PairsRecipe()
-    cfg = FeatureConfig(norm_halflife=recipe.norm_halflife)
+    cfg = FeatureConfig(norm_halflife=recipe.norm_halflife, floor_window=recipe.floor_window)
     lips = canonical_lips(recordings)
     train_names, held_names, test_names = split_names([r.name for r in recordings],
                                                       recipe.held_out_every)
