@@ -47,8 +47,8 @@ class LipSync:
         if posterior == "net" and model.net is None:
             raise ModelError(f"{model.model_id}: has no posterior network (use 'paper')")
         self.net = model.net if posterior == "net" else None
-        if self.net is not None:  # what came before the stream: silence at the mean
-            self.history = np.zeros((self.net.context, self.net.per_frame))
+        if self.net is not None:  # the newest frame's inputs, then the past; before: zeros
+            self.context = np.zeros((1, (self.net.context + 1) * self.net.per_frame))
         self.features = FeatureStream(cfg, rate)
         self.norm = RunningNorm.for_config(cfg, model.norm_mean, model.norm_var)
         self.lookahead = model.smoothing.lookahead if lookahead is None else int(lookahead)
@@ -84,11 +84,18 @@ class LipSync:
         feats = self.norm.push(batch.raw, batch.voice > 0.5)
         if self.net is None:
             w = self.model.posterior(feats)
+        elif len(batch) == 1:  # the stream's usual step: the past moves one frame back
+            row, d = self.context, self.net.per_frame
+            row[0, d:] = row[0, :-d]
+            row[0, :d - 1] = feats[0]
+            row[0, d - 1] = batch.voice[0]
+            w = self.net.posterior(row)
         else:
-            x = frame_inputs(feats, batch.voice)
-            w = self.net.posterior(stack_context(x, self.net.context, self.history))
-            ext = np.vstack((self.history, x))
-            self.history = ext[len(ext) - self.net.context:]
+            d = self.net.per_frame
+            history = self.context[0, :-d].reshape(self.net.context, d)[::-1]  # oldest first
+            stacked = stack_context(frame_inputs(feats, batch.voice), self.net.context, history)
+            w = self.net.posterior(stacked)
+            self.context = stacked[-1:].copy()
         g = self.model.gate(batch.voice)[:, None]
         return g * w + (1.0 - g) * self.rest
 
