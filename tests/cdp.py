@@ -22,6 +22,7 @@ from PIL import Image
 from websockets.sync.client import connect
 
 from browser import CHROMIUM_FLAGS, chromium
+from processes import terminate
 
 LIVE_FLAGS = ["--disable-background-timer-throttling", "--disable-renderer-backgrounding",
               "--disable-backgrounding-occluded-windows", "--mute-audio",
@@ -113,13 +114,7 @@ class Browser:
                 stack.close()
             except Exception:  # the browser may be gone already
                 pass
-        if self.process.poll() is None:
-            self.process.terminate()
-            try:
-                self.process.wait(10)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-                self.process.wait()
+        terminate(self.process)
         self._profile.cleanup()
 
     def __enter__(self) -> "Browser":

@@ -12,6 +12,8 @@ import time
 import uuid
 from pathlib import Path
 
+from processes import terminate
+
 BIN = Path(sys.executable).parent
 SAMPLE = Path(__file__).resolve().parent.parent / "protocol" / "data" / "sample.toon.json"
 
@@ -90,13 +92,7 @@ class Daemon:
         return self.process.wait(timeout)
 
     def stop(self) -> None:
-        if self.process.poll() is None:
-            self.process.terminate()
-            try:
-                self.process.wait(10)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-                self.process.wait()
+        terminate(self.process)
 
     def __enter__(self) -> "Daemon":
         return self

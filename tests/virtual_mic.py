@@ -15,6 +15,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from processes import terminate
+
 SINK, SOURCE = "pictoon_sink", "pictoon_mic"
 
 
@@ -71,13 +73,7 @@ class PulseServer:
                                 stderr=subprocess.PIPE)
 
     def stop(self) -> None:
-        if self.proc and self.proc.poll() is None:
-            self.proc.terminate()
-            try:
-                self.proc.wait(5)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
+        terminate(self.proc, 5)
         self.proc = None
 
     def cleanup(self) -> None:

@@ -118,7 +118,7 @@ def run(args) -> int:
 
     source = LiveLips(args.connect) if args.connect else RecordedLips(args.lips) if args.lips else None
     motion = LipMotion(hold=args.hold, ease=args.ease)
-    live, listener = _expressions(args)
+    live, listener = live_expressions(args)
     player = Player(Pose(cartoon, live), source, motion, fps=args.fps)
     frames = args.frames
     if frames is None and args.duration is not None:
@@ -144,15 +144,17 @@ def run(args) -> int:
     return 0
 
 
-def _expressions(args):
-    """The live expression palette (keys 1-9) and its control socket, when asked for."""
+def live_expressions(args, command: str = "render"):
+    """The live expression palette (keys 1-9) and its control socket, when asked for (the
+    options --expressions, --control, --ramp that `render` and `serve` share)."""
     if not (args.expressions or args.control):
         return None, None
     from pictoon.editor.expressions import live_palette
 
     live, listener = live_palette(args.expressions, args.control, args.ramp)
     if listener is not None:
-        print(f"pictoon render: expression cues on {listener.bound_endpoint}", file=sys.stderr)
+        print(f"pictoon {command}: expression cues on {listener.bound_endpoint}",
+              file=sys.stderr)
     return live, listener
 
 

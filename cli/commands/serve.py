@@ -66,7 +66,9 @@ def run(args) -> int:
     if args.token is not None and not args.token.strip():
         raise PictoonError("--token must not be empty")
     cartoon = load(args.cartoon)
-    live, listener = _expressions(args)
+    from pictoon.commands.render import live_expressions
+
+    live, listener = live_expressions(args, "serve")
     try:
         server = WebServer(Pose(cartoon, live), args.connect, LipMotion(args.hold, args.ease),
                            args.bind, args.port, args.token)
@@ -90,14 +92,3 @@ async def _serve(server) -> None:
 
     await server.run(stop, ready)
 
-
-def _expressions(args):
-    """The expression palette (keys 1-9) and its cue socket, when asked for."""
-    if not (args.expressions or args.control):
-        return None, None
-    from pictoon.editor.expressions import live_palette
-
-    live, listener = live_palette(args.expressions, args.control, args.ramp)
-    if listener is not None:
-        print(f"pictoon serve: expression cues on {listener.bound_endpoint}", file=sys.stderr)
-    return live, listener
