@@ -46,6 +46,19 @@ def test_jsonl_is_what_the_daemon_would_publish(talk):
         assert len(row["weights"]) == model.n_classes
 
 
+def test_posterior_paper_runs_the_papers_gaussians(talk):
+    path, samples = talk
+    out = pictoon("lipsync", str(path), "--jsonl", "--posterior", "paper")
+    assert out.returncode == 0, out.stderr
+    opened = np.array([json.loads(line)["open"] for line in out.stdout.splitlines()])
+    sync = LipSync(LipModel.load(), rate=44100, posterior="paper")
+    frames = sync.push(samples.astype(np.float32)) + sync.flush()
+    np.testing.assert_allclose(opened, [f.scalars["open"] for f in frames], atol=1e-4)
+    net = LipSync(LipModel.load(), rate=44100)  # the default: the network, and it differs
+    other = [f.scalars["open"] for f in net.push(samples.astype(np.float32)) + net.flush()]
+    assert np.abs(opened - np.array(other)).max() > 0.01
+
+
 def test_rhubarb_cues_and_plot(talk, tmp_path):
     path, _ = talk
     cues_file, png = tmp_path / "cues.tsv", tmp_path / "plot.png"
