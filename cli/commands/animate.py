@@ -37,7 +37,7 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     import math
 
-    from pictoon.editor.animate import animate
+    from pictoon.animate import animate
     from pictoon.editor.expressions import Timeline, parse_key
     from pictoon.editor.templates import library
     from pictoon.protocol.cartoon import load

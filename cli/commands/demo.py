@@ -19,7 +19,7 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     import time
 
-    from pictoon.editor.demo import run_demo
+    from pictoon.demo import run_demo
 
     start = time.perf_counter()
     out = Path(args.out)

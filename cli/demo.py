@@ -2,7 +2,7 @@
 
 A bundled public-domain portrait is cartoonized, the cartoon is written as JSON, SVG and PNG,
 every expression template is drawn on it, and it speaks a bundled sentence (synthesised once
-with espeak-ng by `python -m pictoon.editor.demo --speech`, and shipped) with a few expressions
+with espeak-ng by `python -m pictoon.demo --speech`, and shipped) with a few expressions
 on the way.
 """
 
@@ -42,9 +42,9 @@ def run_demo(out: Path, progress: bool = True) -> list[tuple[str, Path]]:
     from pictoon.protocol.svg import save_svg
 
     from .animate import animate
-    from .expressions import Timeline, parse_key
-    from .picture import save_png, template_sheet, write_png
-    from .templates import library
+    from pictoon.editor.expressions import Timeline, parse_key
+    from pictoon.editor.picture import save_png, template_sheet, write_png
+    from pictoon.editor.templates import library
 
     out.mkdir(parents=True, exist_ok=True)
     made = []
@@ -82,4 +82,4 @@ if __name__ == "__main__":
     if sys.argv[1:] == ["--speech"]:
         print(make_speech())
     else:
-        sys.exit("usage: python -m pictoon.editor.demo --speech  (re-synthesise the sentence)")
+        sys.exit("usage: python -m pictoon.demo --speech  (re-synthesise the sentence)")

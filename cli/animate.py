@@ -22,7 +22,7 @@ from pictoon.protocol.errors import PictoonError
 from pictoon.protocol.wire import FRAME_SECONDS
 from pictoon.render.sinks import PngSink, Sink, VideoSink
 
-from .expressions import Timeline
+from pictoon.editor.expressions import Timeline
 
 VIDEO = (".mp4", ".mkv", ".mov")
 
