@@ -6,7 +6,8 @@ import sys
 from typing import Iterable
 
 
-def tqdm_progress(items: Iterable | None, desc: str, total: int | None = None, unit: str = "clip"):
+def tqdm_progress(items: Iterable | None, desc: str, total: int | None = None,
+                  unit: str = "clip"):
     """tqdm over `items`, or a bar counting down mixture orders when `items` is None."""
     from tqdm import tqdm
 

@@ -86,9 +86,8 @@ def net_data(model: LipModel, pairs: list[Pair], context: int
     inputs, lips = [], []
     for p, feats in zip(pairs, normalised(model, pairs)):
         x = stack_context(frame_inputs(feats, p.features.voice), context)
-        keep = np.isfinite(p.lips).all(axis=(1, 2))
-        inputs.append(x[keep])
-        lips.append(p.lips[keep])
+        inputs.append(x[p.tracked])
+        lips.append(p.lips[p.tracked])
     lips_all = np.vstack(lips)
     return np.vstack(inputs), model.project(lips_all), model.assign(lips_all)
 
@@ -108,9 +107,8 @@ def predicted_openings(model: LipModel, pairs: list[Pair]) -> tuple[np.ndarray, 
     for p in pairs:
         sync = LipSync(model, rate=model.features.rate)
         frames = sync.push_features(p.features) + sync.flush()
-        keep = np.isfinite(p.lips).all(axis=(1, 2))
-        pred.append(np.array([f.scalars["open"] for f in frames])[keep])
-        true.append(inner_gap(p.lips[keep]))
+        pred.append(np.array([f.scalars["open"] for f in frames])[p.tracked])
+        true.append(inner_gap(p.lips[p.tracked]))
     return np.concatenate(pred), np.concatenate(true)
 
 
@@ -176,13 +174,12 @@ def _train_network(model: LipModel, pairs: list[Pair], recipe: PairsRecipe,
                    progress: Progress | None, log: Callable[[str], None]) -> PosteriorNet:
     inputs, targets, labels = net_data(model, pairs, recipe.context)
     shapes = model.project(model.lip_means)
-    opening = model.lip_basis @ MEASURE_MAP[:, 0]  # subspace coordinates → inner-lip gap
     log(f"posterior network: {len(inputs)} frames, {recipe.ensemble} x {recipe.epochs} epochs")
     total = recipe.ensemble * recipe.epochs
     ticks = iter(progress(range(total), "training the posterior", total, unit="epoch")
                  if progress else ())
     net = ensemble([fit(inputs, targets, labels, shapes, recipe.context, recipe.hidden,
-                        recipe.epochs, seed=recipe.seed + i, opening=opening,
+                        recipe.epochs, seed=recipe.seed + i, opening=_opening_axis(model),
                         progress=lambda epoch, loss: next(ticks, None))
                     for i in range(max(1, recipe.ensemble))])
     for _ in ticks:  # close the bar
@@ -202,5 +199,10 @@ def adapt(base: LipModel, recordings: list[Recording], relevance: float = 16.0,
     inputs, targets, labels = net_data(model, pairs, base.net.context)
     net = fit(inputs, targets, labels, model.project(model.lip_means), base.net.context,
               epochs=epochs, rate=5e-4, start=base.net,
-              opening=model.lip_basis @ MEASURE_MAP[:, 0])
+              opening=_opening_axis(model))
     return replace(model, net=net)
+
+
+def _opening_axis(model: LipModel) -> np.ndarray:
+    """Lip-subspace coordinates → the inner-lip gap (up to a constant), for the loss."""
+    return model.lip_basis @ MEASURE_MAP[:, 0]

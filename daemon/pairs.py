@@ -61,6 +61,11 @@ class Pair:
     def __len__(self) -> int:
         return len(self.lips)
 
+    @property
+    def tracked(self) -> np.ndarray:
+        """The frames that have a lip to learn from (N,) bool."""
+        return np.isfinite(self.lips).all(axis=(1, 2))
+
 
 def read_pairs_folder(folder: str | Path, fps: float = 25.0,
                       progress: Callable[[Iterable, str, int], Iterable] | None = None,

@@ -146,21 +146,27 @@ def _recipe(args):
 
 
 def _from_pairs(args, name: str):
-    from pictoon.progress import tqdm_progress
-    from pictoon.daemon.learn import train_pairs
     from pictoon.daemon.pairs import read_pairs_folder
+    from pictoon.progress import tqdm_progress
 
     recordings = []
     for folder in args.pairs:
         recordings += read_pairs_folder(folder, progress=tqdm_progress)
+    return _learn(recordings, args, name)
+
+
+def _learn(recordings, args, name: str):
+    """The whole --pairs recipe on recordings (a folder's, or videos' with --from-scratch)."""
+    from pictoon.daemon.learn import train_pairs
+    from pictoon.progress import tqdm_progress
+
     return train_pairs(recordings, _recipe(args), name=name, progress=tqdm_progress,
                        log=lambda s: print(s, file=sys.stderr))
 
 
 def _from_video(args, name: str):
     """Adapt the base model to the videos (or, --from-scratch, learn a new one from them)."""
-    from pictoon.progress import tqdm_progress
-    from pictoon.daemon.learn import adapt, train_pairs
+    from pictoon.daemon.learn import adapt
     from pictoon.daemon.model import LipModel
     from pictoon.generator.landmarks import LandmarkDetector
 
@@ -174,8 +180,7 @@ def _from_video(args, name: str):
     if frames < 25:
         raise PictoonError(f"only {frames} frames with a face found: need a talking face in view")
     if args.from_scratch:
-        return train_pairs(recordings, _recipe(args), name=name, progress=tqdm_progress,
-                           log=lambda s: print(s, file=sys.stderr))
+        return _learn(recordings, args, name)
     meta = dict(base.meta, name=name, videos=[v.name for v in args.video], video_frames=frames,
                 adapted_from=base.model_id)
     return adapt(replace(base, meta=meta), recordings, relevance=args.relevance)
