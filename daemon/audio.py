@@ -131,15 +131,17 @@ class SosFilter:
         self.sos = np.ascontiguousarray(sos, dtype=np.float64)
         self.zi: np.ndarray | None = None  # (1, sections, 2), the kernel's layout
 
-    def __call__(self, x: np.ndarray) -> np.ndarray:
-        """Filter the next non-empty chunk (float64)."""
+    def __call__(self, x: np.ndarray, overwrite: bool = False) -> np.ndarray:
+        """Filter the next non-empty chunk (float64); `overwrite` lets a contiguous float64
+        chunk that the caller no longer needs be filtered in place, saving a copy."""
         if self.zi is None:
             self.zi = (signal.sosfilt_zi(self.sos) * x[0])[None]
         if _sosfilt is None:  # pragma: no cover
             y, zi = signal.sosfilt(self.sos, x, zi=self.zi[0])
             self.zi = zi[None]
             return y
-        y = np.array(x, dtype=np.float64, ndmin=2)  # a copy: the kernel filters in place
+        inplace = overwrite and x.dtype == np.float64 and x.flags.c_contiguous
+        y = x[None] if inplace else np.array(x, dtype=np.float64, ndmin=2)  # filtered in place
         _sosfilt(self.sos, y, self.zi)
         return y[0]
 
@@ -186,24 +188,26 @@ class Resampler:
                 self._plans[key] = plan
         return plan
 
-    def push(self, x: np.ndarray) -> np.ndarray:
-        """The next resampled samples (float64) for the next input chunk."""
+    def push(self, x: np.ndarray, overwrite: bool = False) -> np.ndarray:
+        """The next resampled samples (float64) for the next input chunk (`overwrite`: the
+        chunk may be filtered in place)."""
         x = np.asarray(x, dtype=np.float64)
         if self.same or x.size == 0:
             return x
         if self.filter_first:
-            x = self.lowpass(x)
+            x = self.lowpass(x, overwrite)
         # Output instant k sits at input position (pos + k*down)/up, counted from the sample
         # before this chunk (index 0 = self.prev), so interpolation never needs future input.
-        ext = np.concatenate((self.prev, x))
         pos, count, *interpolation = self._plan(x.size)
-        if self.up == 1:  # integer decimation: every down-th sample, nothing to interpolate
-            y = ext[self.pos::self.down][:count]
+        if self.up == 1:  # integer decimation: every down-th sample (pos is 1…down here)
+            y = x[self.pos - 1::self.down][:count]
         else:
+            ext = np.concatenate((self.prev, x))
             i, i1, frac = interpolation
             left = ext[i]
             y = left + (ext[i1] - left) * frac
-        self.pos, self.prev = pos, ext[-1:]
+            self.prev = ext[-1:]
+        self.pos = pos
         if not self.filter_first:
-            y = self.lowpass(y)
+            y = self.lowpass(y, overwrite=True)  # y is this call's own
         return y

@@ -132,11 +132,11 @@ class FeatureStream:
         phase = self.samples_in % 4
         dither = (self.dither if x.size + 4 <= self.dither.size
                   else np.tile(_DITHER, x.size // 4 + 2))[phase:phase + x.size]
-        x = np.add(np.clip(x, -1.0, 1.0), dither)  # float32 + float64 → float64
+        x = np.add(np.clip(x, -1.0, 1.0), dither)  # float32 + float64 → a new float64 array
         self.samples_in += x.size
-        x = self.resampler.push(x)
+        x = self.resampler.push(x, overwrite=True)
         if x.size:
-            x = self.highpass(x)
+            x = self.highpass(x, overwrite=True)
         if self.pending.size:
             x = np.concatenate((self.pending, x))
         n = x.size // self.cfg.frame_len
@@ -164,17 +164,17 @@ class FeatureStream:
         windows = np.ndarray((n * self.per_frame, self.win), np.float64, emph,
                              strides=(8 * self.hop, 8)) * maps.window
         spec = np.fft.rfft(windows, cfg.nfft).view(np.float64)[:, maps.bins]
-        bands = np.einsum("ij,jk->ik", np.square(spec), maps.power_bank)
+        bands = np.square(spec, out=spec) @ maps.power_bank  # (matmul: BLAS; einsum is not)
         logs = np.empty((n + 2, maps.log_width))  # the two previous frames, then these
         width = cfg.nfilt + 1
-        np.einsum("ij,jk->ik", np.maximum(bands, _FLOOR), maps.with_sum,
+        np.matmul(np.maximum(bands, _FLOOR, out=bands), maps.with_sum,
                   out=logs[2:].reshape(-1, width))
         np.log(logs[2:], out=logs[2:])
         logs[:2] = logs[2] if self.prev_logs is None else self.prev_logs
         self.prev_logs = logs[-2:]
         history = np.ndarray((n, 3 * maps.log_width), np.float64, logs,
                              strides=(8 * maps.log_width, 8))  # frames t−2, t−1, t side by side
-        raw = np.einsum("ij,jk->ik", history, maps.cepstra)
+        raw = history @ maps.cepstra
         voice = self._voice(level, raw[:, 0] * (10 / np.log(10)))
         return FeatureBatch(raw, level, voice)
 

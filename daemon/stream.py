@@ -111,7 +111,7 @@ class LipSync:
             return []
         windows = np.ndarray((n_out, k * n_classes), np.float64, np.ascontiguousarray(self.buf),
                              strides=(8 * n_classes, 8))
-        out = np.einsum("ij,jk->ik", windows, self.readout)  # the same per row for any n_out
+        out = windows @ self.readout
         voice = self.voice[:n_out]
         self.buf, self.voice = self.buf[n_out:], self.voice[n_out:]
         lips_end = n_classes + 2 * LIP_POINTS  # then the measures' linear part
