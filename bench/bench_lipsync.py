@@ -312,7 +312,7 @@ def cold_step(model, rate: int, blocks: int = 150) -> dict:
     n = rate // 25
     x = (np.random.default_rng(0).normal(size=n * (2 * blocks + 25)) * 0.1).astype(np.float32)
     sync = LipSync(model, rate=rate)
-    tight, cold = [], []
+    tight, cold, meter = [], [], []
     for k in range(blocks + 25):
         t0 = time.perf_counter()
         sync.push(x[k * n:(k + 1) * n])
@@ -322,10 +322,15 @@ def cold_step(model, rate: int, blocks: int = 150) -> dict:
         t0 = time.perf_counter()
         sync.push(x[k * n:(k + 1) * n])
         cold.append(time.perf_counter() - t0)
+        time.sleep(0.04)  # the volume meter's step, woken the same way: what waking costs here
+        t0 = time.perf_counter()
+        log_rms(x[k * n:(k + 1) * n], rate, 1)
+        meter.append(time.perf_counter() - t0)
     tight = np.array(tight[25:]) * 1e3
-    cold = np.array(cold) * 1e3
+    cold, meter = np.array(cold) * 1e3, np.array(meter) * 1e3
     return {"tight_median": float(np.median(tight)), "tight_p99": float(np.percentile(tight, 99)),
-            "cold_median": float(np.median(cold)), "cold_p99": float(np.percentile(cold, 99))}
+            "cold_median": float(np.median(cold)), "cold_p99": float(np.percentile(cold, 99)),
+            "meter_cold_median": float(np.median(meter))}
 
 
 def report(title: str, clips: list[dict], results: dict, words: bool) -> None:
@@ -402,7 +407,8 @@ def main() -> int:
         print(f"  step, one block every 40 ms at {rate / 1000:g} kHz: cold median "
               f"{c['cold_median']:.3f} ms, p99 {c['cold_p99']:.3f} ms   (tight loop baseline "
               f"{c['tight_median']:.3f} / {c['tight_p99']:.3f} ms: cold x"
-              f"{c['cold_median'] / c['tight_median']:.1f})")
+              f"{c['cold_median'] / c['tight_median']:.1f}; log-RMS meter woken alike "
+              f"{c['meter_cold_median']:.3f} ms)")
     return 0
 
 

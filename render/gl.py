@@ -219,7 +219,18 @@ class Renderer:
 
 def render_image(cartoon: Cartoon, size: tuple[int, int] | int | None = None,
                  style: str | Style = "ink", theme: str | Theme = "paper",
-                 fills: bool = True) -> np.ndarray:
-    """One picture of a cartoon as (H, W, 3) uint8 RGB (for many, keep a `Renderer`)."""
-    with Renderer(output_size(cartoon, size), style, theme, fills) as r:
-        return r.render(cartoon)
+                 fills: bool = True, supersample: int = 2) -> np.ndarray:
+    """One picture of a cartoon as (H, W, 3) uint8 RGB (for many, keep a `Renderer`).
+
+    A still picture is drawn `supersample` times larger and box-filtered down: with the 4×
+    MSAA a software rasteriser offers, that is 4·supersample² coverage samples per pixel, so
+    stroke edges come out as smooth as a browser's exact coverage (a sticker is looked at
+    closely; live frames keep plain MSAA for speed)."""
+    w, h = output_size(cartoon, size)
+    k = max(1, int(supersample))
+    with Renderer((w * k, h * k), style, theme, fills) as r:
+        big = r.render(cartoon)
+    if k == 1:
+        return big
+    box = big.reshape(h, k, w, k, 3).mean(axis=(1, 3), dtype=np.float32)
+    return np.round(box).astype(np.uint8)

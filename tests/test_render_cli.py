@@ -119,7 +119,7 @@ def test_rawvideo_is_exact_frames_on_stdout(tmp_path):
     assert r.returncode == 0, r.stderr.decode()
     assert len(r.stdout) == 4 * 64 * 48 * 3
     first = np.frombuffer(r.stdout[:64 * 48 * 3], np.uint8).reshape(48, 64, 3)
-    assert np.array_equal(first, render_image(sample_cartoon(), (64, 48)))
+    assert np.array_equal(first, render_image(sample_cartoon(), (64, 48), supersample=1))
     assert b"rgb24" in r.stderr.lower() or b"RGB24" in r.stderr
 
 

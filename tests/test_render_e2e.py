@@ -54,7 +54,7 @@ def test_lipsyncd_drives_the_rendered_mouth(speech, tmp_path):
                 p.kill()
                 p.wait()
     images = [imread(frames / f"frame_{k:05d}.png")[..., :3].astype(float) for k in range(FRAMES)]
-    closed = render_image(sample_cartoon(), SIZE).astype(float)
+    closed = render_image(sample_cartoon(), SIZE, supersample=1).astype(float)  # as live frames
     change = np.array([np.abs(im[MOUTH] - closed[MOUTH]).mean() for im in images])
     moving = np.flatnonzero(change > 0.05)
     assert len(moving), "the mouth never moved"

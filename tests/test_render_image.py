@@ -138,7 +138,7 @@ def test_one_renderer_draws_many_frames(sample):
     assert np.array_equal(still, again)
     mouth = slice(140, 180), slice(80, 176)
     assert _diff(still[mouth], talking[mouth]).mean() > 2
-    assert np.array_equal(still, render_image(sample, 256))
+    assert np.array_equal(still, render_image(sample, 256, supersample=1))
 
 
 def test_an_empty_cartoon_is_blank_paper():

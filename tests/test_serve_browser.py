@@ -46,10 +46,10 @@ def opened(browser, url: str, size: int, transparent: bool = False):
 
 
 def test_page_matches_render_png_is_transparent_and_needs_its_token(browser, tmp_path):
-    # They differ on stroke edges only: 4x MSAA counts a quarter of coverage at a time (up to
-    # 29/255 off on dark ink), the browser's coverage is exact. Edges are a smaller share of a
-    # bigger picture: 98.9 % of pixels agree within 8/255 at 512 px, 99.25 % at 768 (docs/obs.md).
-    size = 768
+    # They differ on stroke edges only (the still is drawn 2x and box-filtered over 4x MSAA,
+    # the browser's coverage is exact): 99.3 % of pixels agree within 8/255 at 512 px, 99.0 % at
+    # 384, 98.5 % at 256 (docs/obs.md).
+    size = 512
     ref_png = tmp_path / "render.png"
     subprocess.run([str(BIN / "pictoon"), "render", str(SAMPLE), "--png", str(ref_png), "--size",
                     str(size), "--theme", "colour"], check=True, capture_output=True, timeout=60)
