@@ -119,17 +119,12 @@ class Aligner:
     triangles: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        from scipy.spatial import Delaunay
-
         self.mean = np.asarray(self.mean, dtype=np.float64).reshape(68, 2)
         anchors = _anchors(self.mean)
         self._anchors = anchors
         self.vertices = np.vstack([self.mean[WARP_LANDMARKS], anchors])
-        self._tri = Delaunay(self.vertices)
-        self.triangles = self._tri.simplices
-        ys, xs = np.mgrid[0:SIZE, 0:SIZE]
-        grid = np.stack([xs.ravel(), ys.ravel()], axis=1).astype(np.float64)
-        self._grid_simplex, self._grid_bary = self._barycentric(grid)
+        self.triangles = delaunay(self.vertices)
+        self._grid_simplex, self._grid_bary = _grid_barycentric(self.vertices[self.triangles])
 
     # -- vertices of a face ----------------------------------------------------------------
     def photo_vertices(self, landmarks: np.ndarray) -> np.ndarray:
@@ -138,14 +133,6 @@ class Aligner:
         m = similarity(self.mean[WARP_LANDMARKS], lm[WARP_LANDMARKS])
         return np.vstack([lm[WARP_LANDMARKS], apply(m, self._anchors)])
 
-    def _barycentric(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        simplex = self._tri.find_simplex(pts)
-        inside = simplex >= 0
-        s = np.where(inside, simplex, 0)
-        t = self._tri.transform[s]
-        b2 = np.einsum("nij,nj->ni", t[:, :2], pts - t[:, 2])
-        bary = np.column_stack([b2, 1 - b2.sum(axis=1)])
-        return np.where(inside, simplex, -1), bary
 
     # -- images ----------------------------------------------------------------------------
     def to_aligned(self, photo: np.ndarray, landmarks: np.ndarray) -> np.ndarray:
@@ -194,7 +181,7 @@ class Aligner:
         """Aligned-frame points → photo frame (outside the canvas: the similarity alone)."""
         pts = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
         verts = self.photo_vertices(landmarks)
-        simplex, bary = self._barycentric(pts)
+        simplex, bary = locate(pts, self.vertices[self.triangles])
         out = np.einsum("nk,nkd->nd", bary, verts[self.triangles[np.maximum(simplex, 0)]])
         outside = simplex < 0
         if outside.any():
@@ -207,20 +194,67 @@ class Aligner:
         (the most-inside one where folds overlap), else the inverse similarity."""
         pts = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
         verts = self.photo_vertices(landmarks)
-        tri = verts[self.triangles]  # (T, 3, 2)
-        a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
-        v0, v1 = b - a, c - a
-        det = v0[:, 0] * v1[:, 1] - v0[:, 1] * v1[:, 0]
-        det = np.where(np.abs(det) < 1e-12, 1e-12, det)
-        d = pts[:, None, :] - a[None]  # (N, T, 2)
-        l1 = (d[..., 0] * v1[:, 1] - d[..., 1] * v1[:, 0]) / det
-        l2 = (v0[:, 0] * d[..., 1] - v0[:, 1] * d[..., 0]) / det
-        bary = np.stack([1 - l1 - l2, l1, l2], axis=-1)  # (N, T, 3)
-        best = bary.min(axis=-1).argmax(axis=1)
-        ok = bary.min(axis=-1)[np.arange(len(pts)), best] > -1e-6
-        src = self.vertices[self.triangles[best]]
-        out = np.einsum("nk,nkd->nd", bary[np.arange(len(pts)), best], src)
+        best, bary = locate(pts, verts[self.triangles])
+        ok = best >= 0
+        src = self.vertices[self.triangles[np.maximum(best, 0)]]
+        out = np.einsum("nk,nkd->nd", bary, src)
         if not ok.all():
             m = similarity(verts[:len(WARP_LANDMARKS)], self.mean[WARP_LANDMARKS])
             out[~ok] = apply(m, pts[~ok])
         return out
+
+
+def delaunay(points: np.ndarray) -> np.ndarray:
+    """Delaunay triangles (T, 3) of vertex indices, by OpenCV's `Subdiv2D`: the same triangles
+    as SciPy's Qhull on these meshes (tests/test_gen_align.py), without SciPy's import, which
+    was a third of a second of every `cartoonize`."""
+    import cv2
+
+    p = np.asarray(points, dtype=np.float64)
+    lo, hi = np.floor(p.min(axis=0)) - 8, np.ceil(p.max(axis=0)) + 8
+    sub = cv2.Subdiv2D((int(lo[0]), int(lo[1]), int(hi[0] - lo[0]), int(hi[1] - lo[1])))
+    sub.insert([(float(x), float(y)) for x, y in p])
+    corners = sub.getTriangleList().reshape(-1, 3, 2)  # only triangles of real vertices
+    dist = np.abs(corners[:, :, None, :] - p[None, None].astype(np.float32)).sum(axis=-1)
+    return dist.argmin(axis=-1).astype(np.int32)
+
+
+def barycentric(pts: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """Barycentric coordinates (..., 3) of points (..., 2) in triangles (..., 3, 2), broadcast
+    together: `pts[:, None]` against `tris[None]` gives every point in every triangle."""
+    a, b, c = tris[..., 0, :], tris[..., 1, :], tris[..., 2, :]
+    v0, v1, d = b - a, c - a, np.asarray(pts, dtype=np.float64) - a
+    det = v0[..., 0] * v1[..., 1] - v0[..., 1] * v1[..., 0]
+    det = np.where(np.abs(det) < 1e-12, 1e-12, det)
+    l1 = (d[..., 0] * v1[..., 1] - d[..., 1] * v1[..., 0]) / det
+    l2 = (v0[..., 0] * d[..., 1] - v0[..., 1] * d[..., 0]) / det
+    return np.stack([1 - l1 - l2, l1, l2], axis=-1)
+
+
+def locate(pts: np.ndarray, tris: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each point (N, 2), the triangle of `tris` (T, 3, 2) that holds it (the most-inside
+    one where folds overlap; −1 outside all) and its barycentric coordinates there (N, 3)."""
+    bary = barycentric(np.asarray(pts, dtype=np.float64)[:, None], tris[None])
+    inside = bary.min(axis=-1)
+    best = inside.argmax(axis=1)
+    rows = np.arange(len(best))
+    return np.where(inside[rows, best] > -1e-6, best, -1), bary[rows, best]
+
+
+def _grid_barycentric(tris: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """`locate` for every pixel of the aligned canvas, quickly: the triangles are rasterised
+    into a map of triangle numbers, and only the pixels left in doubt along their edges are
+    located against every triangle."""
+    import cv2
+
+    owner = np.full((SIZE, SIZE), -1, np.int32)
+    for k, tri in enumerate(tris):
+        cv2.fillConvexPoly(owner, np.round(tri * 16).astype(np.int32), k, shift=4)
+    ys, xs = np.mgrid[0:SIZE, 0:SIZE]
+    grid = np.stack([xs.ravel(), ys.ravel()], axis=1).astype(np.float64)
+    simplex = owner.ravel().copy()
+    bary = barycentric(grid, tris[np.maximum(simplex, 0)])
+    doubt = (simplex < 0) | (bary.min(axis=1) < -1e-9)
+    if doubt.any():
+        simplex[doubt], bary[doubt] = locate(grid[doubt], tris)
+    return simplex, bary

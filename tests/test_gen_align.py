@@ -34,6 +34,33 @@ def test_similarity_recovers_a_known_transform():
     np.testing.assert_allclose(m[:, 2], t, atol=1e-9)
 
 
+def test_the_triangulation_and_pixel_lookup_are_scipys(aligner, shapes):
+    """OpenCV's Delaunay and the rasterised lookup (no SciPy import in `cartoonize`) give the
+    triangles and the warp SciPy's Qhull gives, here and on jittered mean shapes."""
+    from scipy.spatial import Delaunay
+
+    rng = np.random.default_rng(0)
+    for k in range(20):
+        mean = aligner.mean + (rng.normal(0, 1.5, aligner.mean.shape) if k else 0)
+        ours = align.Aligner(mean)
+        ref = Delaunay(ours.vertices)
+        assert {tuple(sorted(t)) for t in ours.triangles} == \
+            {tuple(sorted(t)) for t in ref.simplices}
+    verts = aligner.photo_vertices(shapes[HELD_OUT[0]])
+    ys, xs = np.mgrid[0:align.SIZE, 0:align.SIZE]
+    grid = np.stack([xs.ravel(), ys.ravel()], axis=1).astype(np.float64)
+    ref = Delaunay(aligner.vertices)
+    simplex = ref.find_simplex(grid)
+    t = ref.transform[simplex]
+    b2 = np.einsum("nij,nj->ni", t[:, :2], grid - t[:, 2])
+    expected = np.einsum("nk,nkd->nd", np.column_stack([b2, 1 - b2.sum(axis=1)]),
+                         verts[ref.simplices[simplex]])
+    got = np.einsum("nk,nkd->nd", aligner._grid_bary,
+                    verts[aligner.triangles[aligner._grid_simplex]])
+    assert (aligner._grid_simplex >= 0).all()
+    np.testing.assert_allclose(got, expected, atol=1e-9)
+
+
 def test_the_mean_shape_sits_level_in_the_aligned_frame(aligner):
     mean = aligner.mean
     left, right = align.eye_centres(mean)
