@@ -21,6 +21,11 @@ from .shape_model import ShapeModel, default_shape_model
 from .style import Style
 
 
+HAIR_IOD = 120.0
+"""Inter-ocular pixels the hair is segmented at: a bigger face is shrunk to it first (at a
+16-megapixel photo's working size the hair took seconds; its outline gains nothing)."""
+
+
 @dataclass
 class Result:
     """A cartoon and what it was made from, for reports and contact sheets."""
@@ -92,8 +97,20 @@ class Cartoonizer:
         from .colours import photo_colours
 
         model = self.style.hair_model
+        k = min(1.0, HAIR_IOD / align.interocular(landmarks))
+        if k < 1.0:  # a big face: found on a smaller copy, drawn back at full size
+            import cv2
+
+            h, w = photo.shape[:2]
+            size = (max(1, round(w * k)), max(1, round(h * k)))
+            photo = cv2.resize(photo, size, interpolation=cv2.INTER_AREA)
+            ratio = np.array([size[0] / w, size[1] / h])
+            landmarks = (landmarks + 0.5) * ratio - 0.5  # pixel centres onto pixel centres
         seg = None if model is None else hair.segment(photo, landmarks, model)
         part = None if seg is None else hair.outline_part(seg, landmarks)
+        if part is not None and k < 1.0:
+            part = template.warp_parts({"hair": part}, lambda q: (q + 0.5) / ratio - 0.5,
+                                       1.0 / k)["hair"]
         return part, photo_colours(photo, seg, landmarks)
 
 

@@ -8,6 +8,7 @@ window it draws into a context the window made.
 
 from __future__ import annotations
 
+import math
 import threading
 from importlib import resources
 
@@ -217,6 +218,10 @@ class Renderer:
         self.close()
 
 
+SUPERSAMPLED_PIXELS = 8_000_000
+"""At most this many pixels are drawn for a supersampled still (memory and time)."""
+
+
 def render_image(cartoon: Cartoon, size: tuple[int, int] | int | None = None,
                  style: str | Style = "ink", theme: str | Theme = "paper",
                  fills: bool = True, supersample: int = 2) -> np.ndarray:
@@ -225,9 +230,10 @@ def render_image(cartoon: Cartoon, size: tuple[int, int] | int | None = None,
     A still picture is drawn `supersample` times larger and box-filtered down: with the 4×
     MSAA a software rasteriser offers, that is 4·supersample² coverage samples per pixel, so
     stroke edges come out as smooth as a browser's exact coverage (a sticker is looked at
-    closely; live frames keep plain MSAA for speed)."""
+    closely; live frames keep plain MSAA for speed). Pictures of many megapixels, whose edges
+    are a small share of them, are drawn at less (`SUPERSAMPLED_PIXELS`)."""
     w, h = output_size(cartoon, size)
-    k = max(1, int(supersample))
+    k = max(1, min(int(supersample), math.isqrt(SUPERSAMPLED_PIXELS // max(w * h, 1))))
     with Renderer((w * k, h * k), style, theme, fills) as r:
         big = r.render(cartoon)
     if k == 1:

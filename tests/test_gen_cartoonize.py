@@ -133,6 +133,12 @@ def test_an_8000_pixel_photo_gives_a_cartoon_in_its_own_frame(tmp_path):
     feature_error = np.hypot(*(cartoon.landmarks[17:] - ref[17:]).T) / iod
     assert np.median(feature_error) < 0.05
     assert max(eye_and_mouth_offsets(cartoon)) < 0.08
+    # its hair, found on a copy shrunk to HAIR_IOD, lies where the small photo's does
+    hair = cartoon.parts["hair"].control_points()
+    ref_hair = load(small).parts["hair"].control_points() * k + [700, 0]
+    box = np.array([hair.min(axis=0), hair.max(axis=0)])
+    ref_box = np.array([ref_hair.min(axis=0), ref_hair.max(axis=0)])
+    assert np.abs(box - ref_box).max() / iod < 0.15
 
 
 def test_strokes_choose_the_line_look(tmp_path):
