@@ -17,7 +17,7 @@ one inter-ocular distance; the back contour is a radius per fixed angle around `
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Mapping, Sequence
 
 import cv2
@@ -656,8 +656,10 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
     frame = FaceFrame.of(landmarks)
     if not seg.bald and seg.person is not None:
         arcs = _hair_arcs(seg, frame)
-        if arcs:
+        if arcs and (_spans_crown(arcs[0].points, frame) or not _one_sided(seg, frame)):
             return Part("hair", arcs, fill="hair")
+        if arcs:  # hair down one side of a bare crown: drawn as a bald head's side hair
+            seg = replace(seg, bald=True)
     lines: list[Line] = []
     h, w = seg.head.shape
     cut = _cut(frame) - 1.5 / frame.iod
@@ -682,6 +684,31 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
             skin &= to_face(frame, hl)[:, 1] < SIDE_HAIRLINE
         lines += _strokes(hl, skin, name, frame, 0.8 * WIDTH)
     return Part("hair", lines, fill="hair") if lines else None
+
+
+def _spans_crown(back: np.ndarray, frame: FaceFrame) -> bool:
+    """Whether a hair outline's `back` reaches over the crown from one eye's side to the
+    other's. Hair on one side of a bald crown does not: its outline would leave the crown
+    undrawn (and the skin closed by a chord), so that head is outlined whole instead."""
+    x = to_face(frame, back)[:, 0]
+    return bool(x.min() < -0.5 and x.max() > 0.5)
+
+
+def _one_sided(seg: Segmentation, frame: FaceFrame, bare: float = 0.3) -> bool:
+    """Whether hair lines the inside of the head's silhouette on one upper side (30-70 or
+    110-150 degrees round the face) and hardly at all (< `bare`) on the other."""
+    sil = _outline(seg.head)
+    if sil is None:
+        return False
+    xf = to_face(frame, sil)
+    ang = np.degrees(np.arctan2(-xf[:, 1], xf[:, 0]))
+    probe = _probe(sil, seg.head, -max(2.0, 0.1 * frame.iod))
+    inside = seg.hair[probe[:, 1], probe[:, 0]]
+    cover = []
+    for lo in (30, 110):
+        band = (ang > lo) & (ang < lo + 40)
+        cover.append(float(inside[band].mean()) if band.any() else 0.0)
+    return min(cover) < bare <= max(cover)
 
 
 def _past_border(c: np.ndarray, shape: tuple[int, int], frame: FaceFrame) -> np.ndarray:

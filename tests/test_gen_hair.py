@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 
+import cv2
 import numpy as np
 import pytest
 
@@ -189,6 +190,33 @@ def test_hair_round_a_bald_crown_is_drawn_and_filled_at_both_sides(trained):
     for pid, regions in (("K000367", 1), ("S001184", 0)):
         c, _ = _hair_cartoon(pid, model)
         assert sum(f[1] == "hair" for f in resolve(c, "ink").fills) == regions, pid
+
+
+@pytest.mark.parametrize("pid", ["A000014", "L000576"])
+def test_hair_down_one_side_of_a_bare_crown_is_side_hair(trained, pid):
+    """Hair on one side of a bare crown (A000014's dark side, L000576's swept strands): the
+    head's silhouette is drawn over the whole crown, right side included (its outline was
+    the hair's alone, and the skin closed over the crown by a chord), the crown has no hair
+    fill, the haired side keeps its patch. R000581's full head keeps its one region."""
+    from pictoon.protocol.look import resolve
+
+    model, _ = trained
+    cartoon, seg = _hair_cartoon(pid, model)
+    lm, iod = cartoon.landmarks, FaceFrame.of(cartoon.landmarks).iod
+    mid, brows = lm[36:48, 0].mean(), lm[17:27, 1].min()
+    backs = [ln.points for ln in cartoon.parts["hair"].lines if ln.name.startswith("back")]
+    assert backs
+    pts = np.vstack(backs)
+    for side in (-1, 1):  # the silhouette reaches over both halves of the crown
+        half = pts[(np.sign(pts[:, 0] - mid) == side) & (np.abs(pts[:, 0] - mid) > 0.3 * iod)]
+        assert (half[:, 1] < brows - 0.5 * iod).any(), f"no outline over the crown's {side} side"
+    fills = [f[2] for f in resolve(cartoon, "ink").fills if f[1] == "hair"]
+    assert fills
+    crown = np.array([mid, brows - 0.9 * iod])
+    assert not any(cv2.pointPolygonTest(f.astype(np.float32), tuple(crown), False) > 0
+                   for f in fills), "hair fill over the bare crown"
+    full, _ = _hair_cartoon("R000581", model)
+    assert sum(f[1] == "hair" for f in resolve(full, "ink").fills) == 1
 
 
 def test_the_person_mask_agrees_with_the_studio_backdrop():
