@@ -175,7 +175,7 @@ def _nose() -> list[LineSpec]:
 
 def _mouth() -> list[LineSpec]:
     def lip_line(idx: tuple[int, ...]) -> Builder:
-        return lambda f: neutral_lip(f.lm)[list(idx)]
+        return lambda f: neutral_lip(f.lm, halfway=True)[list(idx)]
 
     specs = [("upper_lip", m.OUTER_UPPER, 0.022, (0.45, 0.45), True),
              ("lower_lip", (8, 9, 10), 0.03, (0.45, 0.45), True),
@@ -233,13 +233,26 @@ def spec(key: str) -> LineSpec:
     raise KeyError(f"the template has no line {key!r}")
 
 
-def neutral_lip(landmarks: np.ndarray) -> np.ndarray:
-    """The 20 lip points of these landmarks with the inner lips met halfway: the closed
-    mouth a cartoon rests on (portraits smile with teeth; lip-sync opens it from there)."""
+LOWER_LIP = (7, 8, 9, 10, 11, 17, 18, 19)
+"""The lower lip's points between the corners (landmarks 55-59 and 65-67)."""
+
+
+def neutral_lip(landmarks: np.ndarray, halfway: bool = False) -> np.ndarray:
+    """The 20 lip points of these landmarks, the mouth closed the way a jaw closes it: the
+    lower lip raised until its inner edge meets the upper's, the corners kept, so each lip
+    keeps its own thickness (portraits smile with teeth; lip-sync opens the mouth from
+    this rest). `halfway` meets the inner lips halfway instead, which gave every open-mouthed
+    face a thick upper lip: the committed training drawings were made so, and reproduce."""
     lip = np.asarray(landmarks, dtype=np.float64).reshape(68, 2)[48:68].copy()
     up, lo = list(m.INNER_UPPER), list(m.INNER_LOWER)
-    mid = (lip[up] + lip[lo]) / 2
-    lip[up], lip[lo] = mid, mid
+    if halfway:
+        lip[up] = lip[lo] = (lip[up] + lip[lo]) / 2
+        return lip
+    across = lip[6] - lip[0]
+    down = np.array([-across[1], across[0]]) / max(float(np.hypot(*across)), 1e-9)
+    gap = max(float(((lip[lo] - lip[up]) @ down).mean()), 0.0)
+    lip[list(LOWER_LIP)] -= gap * down
+    lip[lo] = lip[up]
     return lip
 
 
@@ -253,7 +266,8 @@ def build_lines(landmarks: np.ndarray) -> dict[str, Part]:
         parts[s.part].lines.append(Line(s.name, s.build(f), on=s.on, width=s.width * f.iod,
                                         taper=s.taper, closed=s.closed, splits=s.splits,
                                         lip_indices=s.lip_indices))
-    parts["mouth"] = Part("mouth", parts["mouth"].lines, neutral_lip(landmarks), fill="lips")
+    parts["mouth"] = Part("mouth", parts["mouth"].lines, neutral_lip(landmarks, halfway=True),
+                          fill="lips")
     parts["face"].fill = "skin"
     return parts
 
@@ -411,7 +425,8 @@ def default_priors(mean_shape: np.ndarray) -> TemplatePriors:
         lines.append(LinePrior(s.part, s.name, 0.7 if s.on else 0.3, pts,
                                np.eye(pts.size) * (s.spread * f.iod) ** 2, s.width * f.iod,
                                s.taper, s.closed, s.splits, s.lip_indices, detail=s.detail))
-    return TemplatePriors(lines, neutral_lip(mean_shape), np.asarray(mean_shape, float).copy())
+    return TemplatePriors(lines, neutral_lip(mean_shape, halfway=True),
+                          np.asarray(mean_shape, float).copy())
 
 
 def fit_priors(drawings: Sequence[Mapping[str, Part]], mean_shape: np.ndarray) -> TemplatePriors:

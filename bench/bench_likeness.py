@@ -1,0 +1,161 @@
+"""Does the cartoon carry what tells faces apart? Its measurements against the photo's.
+
+    .venv/bin/python bench/bench_likeness.py [--plot docs/img/generator-likeness.png]
+
+On the 40 held-out test portraits (never in the default style's training), each cartoon's
+lines are measured and so is the photo (its 68 landmarks, found by dlib independently of the
+lines): eye aspect ratio (height / width of the eye's outline), mouth width / face width,
+upper and lower lip thickness and brow-to-eye distance (inter-ocular distances, IOD), face
+width / height (brows to chin). All in the face's own axes (eyes level). Pearson r across the
+faces, target >= 0.8 each (issue #12). Baseline in the same run: the style's template at
+its prior means (and the style's mean lips) warped onto the same landmarks, i.e. the cartoon
+without looking at the photo beyond its landmarks.
+
+The cartoon is built on these same landmarks, so this measures how much of the face's
+geometry survives into the lines, not agreement with an independent truth.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+PORTRAITS = ROOT.parent / "shared" / "data" / "portraits"
+SPLIT = json.loads((ROOT / "generator" / "training" / "default" / "portraits.json").read_text())
+
+MEASURES = ("eye aspect ratio", "mouth width / face width", "upper lip thickness (IOD)",
+            "lower lip thickness (IOD)", "brow to eye (IOD)", "face width / height")
+
+
+def _face(points: np.ndarray, lm: np.ndarray) -> np.ndarray:
+    """Points in the face's axes (eyes level, one IOD a unit), from the photo's landmarks."""
+    from pictoon.generator.hair import to_face
+    from pictoon.generator.template import FaceFrame
+
+    return to_face(FaceFrame.of(lm), points)
+
+
+def _extent(p: np.ndarray, axis: int) -> float:
+    return float(p[:, axis].max() - p[:, axis].min())
+
+
+def photo_measures(lm: np.ndarray) -> list[float]:
+    f = _face(lm, lm)
+    eyes = [f[36:42], f[42:48]]
+    ear = np.mean([_extent(e, 1) / _extent(e, 0) for e in eyes])
+    mouth = _extent(f[48:60], 0) / _extent(f[0:17], 0)
+    upper = f[61:64, 1].mean() - f[50:53, 1].mean()
+    lower = f[56:59, 1].mean() - f[65:68, 1].mean()
+    brow = np.mean([f[37:39, 1].mean() - f[17:22, 1].mean(),
+                    f[43:45, 1].mean() - f[22:27, 1].mean()])
+    shape = _extent(f[0:17], 0) / (f[8, 1] - f[17:27, 1].min())
+    return [ear, mouth, upper, lower, brow, shape]
+
+
+def cartoon_measures(cartoon) -> list[float]:
+    from pictoon.protocol.geometry import catmull_rom
+
+    lm = cartoon.landmarks
+
+    def line(part: str, name: str) -> np.ndarray:
+        ln = cartoon.parts[part].line(name)
+        return _face(catmull_rom(ln.points, ln.closed, 16), lm)
+
+    ears = []
+    for side in ("eye_left", "eye_right"):
+        lids = np.vstack([line(side, "upper_lid"), line(side, "lower_lid")])
+        ears.append(_extent(lids, 1) / _extent(lids, 0))
+    top, mid, bottom = (line("mouth", n) for n in ("upper_lip", "lip_line", "lower_lip"))
+    centre = top[:, 0].mean()
+    near = lambda p: p[np.abs(p[:, 0] - centre) < 0.1 * _extent(top, 0)]  # noqa: E731
+    line_y = near(mid)[:, 1].mean()
+    upper = line_y - near(top)[:, 1].min()
+    lower = near(bottom)[:, 1].max() - line_y
+    contour = line("face", "contour")
+    mouth = _extent(top, 0) / _extent(contour, 0)
+    brows = [line(b, "brow") for b in ("brow_left", "brow_right")]
+    lids = [line(e, "upper_lid") for e in ("eye_left", "eye_right")]
+    brow = np.mean([lid[:, 1].min() - b[:, 1].mean() for b, lid in zip(brows, lids)])
+    brow_top = min(b[:, 1].min() for b in brows)
+    shape = _extent(contour, 0) / (contour[:, 1].max() - brow_top)
+    return [float(np.mean(ears)), mouth, upper, lower, brow, shape]
+
+
+def measure(names: list[str]) -> dict[str, np.ndarray]:
+    from dataclasses import replace
+
+    from pictoon.generator import align, template
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.photo import load_photo
+    from pictoon.generator.style import resolve_style
+
+    style = resolve_style(None)
+    cz = Cartoonizer(style)
+    priors = style.template_priors
+    rows = {"photo": [], "ours": [], "baseline": []}
+    for k, name in enumerate(names):
+        photo, scale = load_photo(PORTRAITS / f"{name}.jpg")
+        res = cz(photo, scale)
+        lm = res.cartoon.landmarks
+        plain = template.warp_parts(priors.parts(),
+                                    lambda q: style.aligner.points_to_photo(q, res.face.points),
+                                    align.interocular(res.face.points) / align.IOD)
+        base = replace(res.cartoon, parts={**res.cartoon.parts, **plain})
+        rows["photo"].append(photo_measures(lm))
+        rows["ours"].append(cartoon_measures(res.cartoon))
+        rows["baseline"].append(cartoon_measures(base))
+        print(f"\r  {k + 1}/{len(names)} portraits", end="", file=sys.stderr, flush=True)
+    print(file=sys.stderr)
+    return {k: np.array(v) for k, v in rows.items()}
+
+
+def plot(rows: dict[str, np.ndarray], r: dict[str, np.ndarray], path: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 3, figsize=(11, 7))
+    for i, ax in enumerate(axes.ravel()):
+        x = rows["photo"][:, i]
+        ax.scatter(x, rows["baseline"][:, i], s=14, c="#bbbbbb",
+                   label=f"template at its means, r {r['baseline'][i]:.2f}")
+        ax.scatter(x, rows["ours"][:, i], s=16, c="#c0392b",
+                   label=f"cartoon, r {r['ours'][i]:.2f}")
+        ax.set_title(MEASURES[i], fontsize=10)
+        ax.set_xlabel("photo (landmarks)", fontsize=8)
+        ax.set_ylabel("cartoon", fontsize=8)
+        ax.legend(fontsize=7, loc="upper left")
+        ax.tick_params(labelsize=7)
+    fig.suptitle("40 held-out portraits: the cartoon's measurements against the photo's")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--plot", type=Path, help="write the scatter plots (PNG)")
+    args = p.parse_args()
+    names = SPLIT["test"]
+    rows = measure(names)
+    r = {k: np.array([np.corrcoef(rows["photo"][:, i], rows[k][:, i])[0, 1]
+                      for i in range(len(MEASURES))]) for k in ("ours", "baseline")}
+    print(f"\n== Likeness: Pearson r, cartoon vs photo, {len(names)} held-out portraits "
+          "(target >= 0.8 each)")
+    print(f"  {'measure':30s} {'cartoon':>8s} {'template at means':>18s}")
+    for i, m in enumerate(MEASURES):
+        print(f"  {m:30s} {r['ours'][i]:8.2f} {r['baseline'][i]:18.2f}"
+              f"   {'met' if r['ours'][i] >= 0.8 else 'NOT met'}")
+    if args.plot:
+        plot(rows, r, args.plot)
+        print(f"  plot: {args.plot}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
