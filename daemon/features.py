@@ -93,6 +93,7 @@ class FeatureBatch:
     raw: np.ndarray  # (N, dim)
     level: np.ndarray  # (N,) dBFS
     voice: np.ndarray  # (N,) 0…1
+    samples: np.ndarray | None = None  # (N, frame_len) the frames at 16 kHz, high-passed
 
     def __len__(self) -> int:
         return len(self.raw)
@@ -154,7 +155,8 @@ class FeatureStream:
     def _frames(self, x: np.ndarray) -> FeatureBatch:
         cfg, maps, n = self.cfg, self.maps, x.size // self.cfg.frame_len
         if n == 0:
-            return FeatureBatch(np.zeros((0, cfg.dim)), np.zeros(0), np.zeros(0))
+            return FeatureBatch(np.zeros((0, cfg.dim)), np.zeros(0), np.zeros(0),
+                                np.zeros((0, cfg.frame_len)))
         frames = x.reshape(n, -1)
         power = np.einsum("ij,ij->i", frames, frames) / cfg.frame_len
         level = 10 * np.log10(np.maximum(power, 1e-10))
@@ -176,7 +178,7 @@ class FeatureStream:
                              strides=(8 * maps.log_width, 8))  # frames t−2, t−1, t side by side
         raw = np.einsum("ij,jk->ik", history, maps.cepstra)
         voice = self._voice(level, raw[:, 0] * (10 / np.log(10)))
-        return FeatureBatch(raw, level, voice)
+        return FeatureBatch(raw, level, voice, frames)
 
     def _voice(self, level: np.ndarray, band_db: np.ndarray) -> np.ndarray:
         """Voice from the in-band level (c0 in dB) over its recent minimum, and the broadband

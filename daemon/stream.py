@@ -22,9 +22,11 @@ from .features import FeatureBatch, FeatureStream, RunningNorm
 from .lipspace import MEASURE_MAP, measures_of
 from .model import LIP_POINTS, LipModel, ModelError
 from .net import frame_inputs, stack_context
+from .prosody import SCALARS as PROSODY_SCALARS
+from .prosody import Prosody
 
 
-_SCALARS = ("open", "width", "round", "voice")
+_SCALARS = ("open", "width", "round", "voice", *PROSODY_SCALARS)
 
 
 class LipSync:
@@ -59,6 +61,8 @@ class LipSync:
         # before the stream began the mouth was at rest
         self.buf = np.repeat(self.rest[None], model.smoothing.span, axis=0)
         self.voice = np.zeros(0)  # voice of the next frame to emit up to the newest
+        self.prosody = Prosody()  # from the same 16 kHz frames; its scalars wait with the voice
+        self.pros = np.zeros((0, len(PROSODY_SCALARS)))
         self.seq = 0
         # One product takes the kernel's frames of gated weights (side by side, oldest first)
         # to the smoothed weights, the lip (eq. 8) and the linear part of its measures.
@@ -103,6 +107,8 @@ class LipSync:
         if len(batch):
             self.buf = np.concatenate((self.buf, self.weights(batch)))
             self.voice = np.concatenate((self.voice, batch.voice))
+            self.pros = np.vstack((self.pros, self.prosody.push(batch.samples, batch.voice,
+                                                                batch.level)))
         if final and self.lookahead and self.voice.size:  # the future ends as it was
             self.buf = np.vstack((self.buf, np.repeat(self.buf[-1:], self.lookahead, axis=0)))
         k, n_classes = len(self.kernel), self.model.n_classes
@@ -112,11 +118,11 @@ class LipSync:
         windows = np.ndarray((n_out, k * n_classes), np.float64, np.ascontiguousarray(self.buf),
                              strides=(8 * n_classes, 8))
         out = np.einsum("ij,jk->ik", windows, self.readout)  # the same per row for any n_out
-        voice = self.voice[:n_out]
-        self.buf, self.voice = self.buf[n_out:], self.voice[n_out:]
+        voice, pros = self.voice[:n_out], self.pros[:n_out]
+        self.buf, self.voice, self.pros = self.buf[n_out:], self.voice[n_out:], self.pros[n_out:]
         lips_end = n_classes + 2 * LIP_POINTS  # then the measures' linear part
         m = measures_of(out[:, lips_end:])
-        scalars = np.column_stack((m["open"], m["width"], m["round"], voice)).tolist()
+        scalars = np.column_stack((m["open"], m["width"], m["round"], voice, pros)).tolist()
         out32 = out.astype(np.float32)
         seq = self.seq
         self.seq += n_out

@@ -33,7 +33,7 @@ def assert_valid(frames, model):
         assert f.points.shape == (20, 2) and np.isfinite(f.points).all()
         assert f.weights.shape == (model.n_classes,)
         assert f.weights.sum() == pytest.approx(1.0, abs=1e-5) and (f.weights >= 0).all()
-        assert set(f.scalars) == {"open", "width", "round", "voice"}
+        assert set(f.scalars) == {"open", "width", "round", "voice", "pitch", "voiced", "accent"}
         assert all(np.isfinite(v) for v in f.scalars.values())
         assert 0.0 <= f.scalars["voice"] <= 1.0 and f.model_id == model.model_id
         assert f.t_wall == 0.0
