@@ -29,8 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import fft as sfft  # next_fast_len; the transforms are numpy's (less overhead per call)
 
-SCALARS = ("pitch", "voiced", "accent")
-"""The scalar names this module adds to every lip frame, in order."""
+from pictoon.protocol.wire import PROSODY_SCALARS as SCALARS  # the names this adds, in order
 
 
 @dataclass(frozen=True)
@@ -50,7 +49,7 @@ class ProsodyConfig:
     median_frames: int = 250  # voiced frames in the running median (10 s of speech)
     level_halflife: float = 2.0  # seconds of voiced speech of the accent's running level
     accent_pitch: tuple[float, float] = (1.0, 5.0)  # semitones over the median → accent 0 … 1
-    accent_level: tuple[float, float] = (2.0, 10.0)  # dB over the running level → accent 0 … 1
+    accent_level: tuple[float, float] = (3.0, 9.0)  # dB over the running level → accent 0 … 1
 
     @property
     def yin_rate(self) -> float:

@@ -23,7 +23,8 @@ TOPIC_EXPRESSION = b"pexp"  # a control message to a live renderer (PUSH -> its 
 VERSION = 1
 MAX_MESSAGE = 65536
 FRAME_SECONDS = 0.04
-SCALAR_NAMES = ("open", "width", "round", "voice")
+PROSODY_SCALARS = ("pitch", "voiced", "accent")  # from the voice's melody and stress
+SCALAR_NAMES = ("open", "width", "round", "voice", *PROSODY_SCALARS)  # what lipsyncd sends
 
 # topic, version, flags, reserved, stream id, sequence, audio time, wall time, duration
 _HEADER = struct.Struct("<4sBBHIQddf")
