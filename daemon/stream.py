@@ -3,7 +3,8 @@
 One object does what both the daemon and `pictoon lipsync` do, so their output is the same:
 features → running normalisation → class posteriors (eq. 7, or the model's discriminative
 `PosteriorNet` over the same basic shapes, which also reads a few past frames) → voice gate →
-causal Gaussian smoothing of the posteriors → lip = Σ μ_i w_i (eq. 8) → scalars.
+causal Gaussian smoothing of the posteriors → lip = Σ μ_i w_i (eq. 8) → scalars, with the voice's
+pitch, voicing and accent (`prosody.py`) from the same 16 kHz frames.
 
 The voice gate moves the weight of silent frames onto the model's rest (closed) class:
 w' = g · w + (1 − g) · e_rest, g the model's `VoiceGate` of the voice (by default g = voice),
@@ -16,17 +17,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from pictoon.protocol.wire import FRAME_SECONDS, LipFrame
+from pictoon.protocol.wire import FRAME_SECONDS, PROSODY_SCALARS, SCALAR_NAMES, LipFrame
 
 from .features import FeatureBatch, FeatureStream, RunningNorm
 from .lipspace import MEASURE_MAP, measures_of
 from .model import LIP_POINTS, LipModel, ModelError
 from .net import frame_inputs, stack_context
-from .prosody import SCALARS as PROSODY_SCALARS
 from .prosody import Prosody
-
-
-_SCALARS = ("open", "width", "round", "voice", *PROSODY_SCALARS)
 
 
 class LipSync:
@@ -127,6 +124,6 @@ class LipSync:
         seq = self.seq
         self.seq += n_out
         return [LipFrame(seq=seq + i, t=(seq + i) * FRAME_SECONDS, points=row[n_classes:lips_end],
-                         scalars=dict(zip(_SCALARS, values)), weights=row[:n_classes],
+                         scalars=dict(zip(SCALAR_NAMES, values)), weights=row[:n_classes],
                          model_id=self.model_id) for i, (row, values) in
                 enumerate(zip(out32, scalars))]
