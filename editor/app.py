@@ -161,7 +161,7 @@ class Editor:
             self.keep_preview()
             return
         self.settle()
-        if only_part and self.part:
+        if only_part and self.part and t.parts:
             if self.part not in t.parts:
                 self.say(f"{t.name} does not change {self.part}")
                 return
@@ -178,8 +178,14 @@ class Editor:
 
     def _show_preview(self) -> None:
         p = self.preview
-        self.doc.preview(p.template.apply(self.doc.base, p.saliency))
-        where = ", ".join(p.template.parts)
+        try:
+            shown = p.template.apply(self.doc.base, p.saliency)
+        except PictoonError as exc:  # e.g. a caricature of a cartoon without landmarks
+            self.drop_preview()
+            self.say(str(exc))
+            return
+        self.doc.preview(shown)
+        where = ", ".join(p.template.parts) or "every part"  # a caricature moves them all
         self.say(f"{p.template.name} at {p.saliency:.2f} on {where}: Enter keeps, Esc drops")
 
     def keep_preview(self) -> None:

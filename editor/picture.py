@@ -58,13 +58,17 @@ def framed(cartoon: Cartoon, box: tuple[float, float, float, float]) -> Cartoon:
                    landmarks=lm)
 
 
+SHEET_SALIENCIES = (0.5, 1.0)
+
+
 def template_sheet(cartoon: Cartoon, templates: list[Template],
-                   saliencies: tuple[float, ...] = (0.5, 1.0), cell: int = 200,
+                   saliencies: tuple[float, ...] | None = None, cell: int = 200,
                    style: str = "ink", theme: str = "paper") -> np.ndarray:
     """Every template applied to `cartoon` at each saliency, as tiles beside the original.
 
     Each tile is one template (its name and mode above, one picture per saliency); the first
-    tile is the cartoon as it is.
+    tile is the cartoon as it is. Without `saliencies`, a template that names its own
+    (`Template.sheet`, e.g. caricature's three strengths) shows those, the others 0.5 and 1.
     """
     from PIL import Image, ImageDraw
 
@@ -73,20 +77,21 @@ def template_sheet(cartoon: Cartoon, templates: list[Template],
     box = face_box(cartoon, 0.12)
     aspect = (box[3] - box[1]) / (box[2] - box[0])
     cw, ch = cell, round(cell * aspect)
-    k = len(saliencies)
     tiles = [("original", "", [(None, cartoon)])]
-    tiles += [(t.name, t.mode, [(s, t.apply(cartoon, s)) for s in saliencies]) for t in templates]
+    tiles += [(t.name, t.mode, [(s, t.apply(cartoon, s)) for s in
+                                saliencies or t.sheet or SHEET_SALIENCIES]) for t in templates]
+    k = max(len(shots) for _, _, shots in tiles)
     cols = max(1, min(len(tiles), math.ceil(math.sqrt(len(tiles) * ch / (k * cw) * 1.6))))
-    rows = math.ceil(len(tiles) / cols)
     head, foot, gap = 30, 22, 14
-    tw, th = k * cw, head + ch + foot
-    sheet = Image.new("RGB", (cols * tw + (cols + 1) * gap, rows * th + (rows + 1) * gap),
+    th = head + ch + foot
+    places = _flow([len(shots) * cw for _, _, shots in tiles], cols * (k * cw + gap) - gap, gap)
+    rows = 1 + max(row for _, row, _ in places)
+    sheet = Image.new("RGB", (max(x + w for x, _, w in places) + gap, rows * (th + gap) + gap),
                       (255, 255, 255))
     draw = ImageDraw.Draw(sheet)
     with Renderer((cw, ch), style, theme) as r:
-        for i, (name, mode, shots) in enumerate(tiles):
-            row, col = divmod(i, cols)
-            x, y = gap + col * (tw + gap), gap + row * (th + gap)
+        for (name, mode, shots), (x, row, tw) in zip(tiles, places):
+            y = gap + row * (th + gap)
             draw.rectangle([x - 1, y - 1, x + tw, y + th], outline=(210, 210, 210))
             draw.text((x + 8, y + 6), name, fill=INK, font=font(18))
             if mode:
@@ -97,3 +102,14 @@ def template_sheet(cartoon: Cartoon, templates: list[Template],
                     draw.text((x + j * cw + cw // 2, y + head + ch + 3), f"saliency {s:g}",
                               fill=MUTED, font=font(13), anchor="ma")
     return np.asarray(sheet)
+
+
+def _flow(widths: list[int], budget: int, gap: int) -> list[tuple[int, int, int]]:
+    """(x, row, width) of tiles laid out left to right in rows no wider than `budget`."""
+    out, x, row = [], gap, 0
+    for w in widths:
+        if x > gap and x + w > gap + budget:
+            x, row = gap, row + 1
+        out.append((x, row, w))
+        x += w + gap
+    return out

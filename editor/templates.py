@@ -12,7 +12,12 @@ face's tilt), so the same template fits every face:
   to its frame. With s between 0 and 1 the lip and the lines both parts share morph from the
   target's shape to the template's; lines only one side has swap at s = 0.5.
 
-Either mode may add lines (they grow out of the chord between their ends as s rises, so a
+- **caricature** mode (the predefined `caricature`) keeps no change at all: it moves every
+  part away from the style's mean face, saliency × the face's own deviation from it
+  (`caricature.py`, Brennan's caricature generator); its file carries the default style's mean
+  face, for cartoons that do not record their own (`meta.mean_face`).
+
+Change and replace templates may add lines (they grow out of the chord between their ends as s rises, so a
 tongue slides out) and switch lines off, on, or remove them once s reaches a threshold. Lines
 are matched by name, and else by shape, so a template made on one drawing style works on a
 cartoon whose lines are named differently; a line that matches nothing (a crease, an ear)
@@ -38,14 +43,17 @@ from typing import Any
 import numpy as np
 
 from pictoon.protocol.atomic import write_atomic
-from pictoon.protocol.cartoon import Cartoon, Line, Part, line_from_dict, line_to_dict
+from pictoon.protocol.cartoon import (Cartoon, Line, Part, line_from_dict, line_to_dict,
+                                     mean_face_of)
 from pictoon.protocol.errors import CartoonError, PictoonError
 
+from .caricature import caricature
 from .ops import Frame, face_angle, part_frame, with_part
 
 SCHEMA = "pictoon.template"
 VERSION = 1
-MODES = ("change", "replace")
+EDIT_MODES = ("change", "replace")  # what an edit can be saved as
+MODES = (*EDIT_MODES, "caricature")
 SWAP_AT = 0.5  # saliency at which lines only one side has appear, vanish or swap
 MAX_SALIENCY = 3.0
 MATCH_DISTANCE = 0.25  # part units: how far apart two lines may be and still match by shape
@@ -102,12 +110,17 @@ class Template:
     parts: dict[str, PartSpec]
     description: str = ""
     path: Path | None = None
+    mean_face: np.ndarray | None = None  # caricature: the default style's mean face (68, 2)
+    sheet: tuple[float, ...] = ()  # the saliencies `pictoon templates --sheet` shows, if its own
 
     def apply(self, cartoon: Cartoon, saliency: float = 1.0) -> Cartoon:
         """This template applied to `cartoon` with the given saliency (a new cartoon)."""
         s = check_saliency(saliency)
         if s == 0:
             return cartoon
+        if self.mode == "caricature":
+            own = mean_face_of(cartoon)
+            return caricature(cartoon, self.mean_face if own is None else own, s)
         angle = face_angle(cartoon)
         out = cartoon
         for name, spec in self.parts.items():
@@ -127,13 +140,18 @@ class Template:
             if all(p in parts for p in pair):
                 parts[parts.index(pair[0])] = short
                 parts.remove(pair[1])
-        return f"{self.name:<10} {self.mode:<8} {', '.join(parts):<28} {self.description}"
+        where = ", ".join(parts) or "every part"
+        return f"{self.name:<10} {self.mode:<10} {where:<28} {self.description}"
 
     # -- files --------------------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
-        return {"schema": SCHEMA, "version": VERSION, "name": self.name, "mode": self.mode,
-                "description": self.description,
-                "parts": {k: _spec_to_dict(v, self.mode) for k, v in self.parts.items()}}
+        d = {"schema": SCHEMA, "version": VERSION, "name": self.name, "mode": self.mode,
+             "description": self.description}
+        if self.sheet:
+            d["sheet"] = list(self.sheet)
+        if self.mode == "caricature":
+            return {**d, "mean_face": _r(self.mean_face)}
+        return {**d, "parts": {k: _spec_to_dict(v, self.mode) for k, v in self.parts.items()}}
 
     def dumps(self) -> str:
         """JSON with one [x, y] pair per line, so template files stay readable."""
@@ -362,8 +380,8 @@ def template_from_edit(neutral: Cartoon, edited: Cartoon, name: str, mode: str =
     `parts` defaults to every part the edit changed. Applying the result to `neutral` at
     saliency 1 gives back `edited` on those parts.
     """
-    if mode not in MODES:
-        raise TemplateError(f"mode must be one of {', '.join(MODES)}, got {mode!r}")
+    if mode not in EDIT_MODES:
+        raise TemplateError(f"mode must be one of {', '.join(EDIT_MODES)}, got {mode!r}")
     if not name or not all(ch.isalnum() or ch in "_-" for ch in name):
         raise TemplateError(f"template name must be letters, digits, '_' or '-', got {name!r}")
     parts = changed_parts(neutral, edited) if parts is None else list(parts)
@@ -510,11 +528,20 @@ def template_from_dict(doc: Any, where: str = "template") -> Template:
         raise TemplateError(f"{where}: 'name' must be a non-empty string")
     if mode not in MODES:
         raise TemplateError(f"{where}: 'mode' must be one of {', '.join(MODES)}, got {mode!r}")
+    sheet = doc.get("sheet", [])
+    if not isinstance(sheet, list) or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) for v in sheet):
+        raise TemplateError(f"{where}: 'sheet' must be a list of saliencies")
+    sheet = tuple(check_saliency(v) for v in sheet)
+    description = str(doc.get("description", ""))
+    if mode == "caricature":
+        mean = _array(doc.get("mean_face"), f"{where}: mean_face", 68)
+        return Template(name, mode, {}, description, mean_face=mean, sheet=sheet)
     parts = doc.get("parts")
     if not isinstance(parts, dict) or not parts:
         raise TemplateError(f"{where}: 'parts' must be an object naming at least one part")
     specs = {k: _spec_from_dict(v, mode, f"{where}: parts.{k}") for k, v in parts.items()}
-    return Template(name, mode, specs, str(doc.get("description", "")))
+    return Template(name, mode, specs, description, sheet=sheet)
 
 
 def load_template(path: str | os.PathLike) -> Template:

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from pictoon.protocol.cartoon import Cartoon, Part
+from pictoon.protocol.cartoon import MEAN_FACE, Cartoon, Part, mean_face_meta
 
 from . import align, sampling, template
 from .landmarks import Face, LandmarkDetector, default_detector
@@ -73,7 +73,8 @@ class Cartoonizer:
             parts = {"hair": hair, **parts}
         t["hair"] = time.perf_counter()
         h, w = photo.shape[:2]
-        meta = {"title": "pictoon cartoon", "faces_found": face.n_faces}
+        meta = {"title": "pictoon cartoon", "faces_found": face.n_faces,
+                MEAN_FACE: mean_face_meta(style.name, style.mean_shape)}  # for caricatures
         if colours:
             meta["colours"] = colours
         cartoon = Cartoon(w, h, parts, landmarks=face.points, style=style.name,

@@ -397,3 +397,34 @@ def _cartoon_from_dict(doc: Any) -> Cartoon:
     if not isinstance(generator, str):
         raise CartoonError("generator", "expected a string")
     return Cartoon(width, height, parts, landmarks, style, generator, meta)
+
+
+# -- the style's mean face -------------------------------------------------------------------
+MEAN_FACE = "mean_face"
+"""`meta.mean_face`: the mean 68-point face of the style that drew the cartoon,
+`{"style": name, "points": [[x, y], ... 68 pairs]}` in a frame of the style's own (only its
+shape counts: a similarity brings it onto a face). `cartoonize` records it; a caricature
+exaggerates the cartoon's landmarks away from it."""
+
+
+def mean_face_meta(style: str, points: np.ndarray) -> dict[str, Any]:
+    """The `meta.mean_face` entry for a style's mean shape."""
+    pts = np.asarray(points, dtype=np.float64).reshape(68, 2)
+    return {"style": style, "points": np.round(pts, 4).tolist()}
+
+
+def mean_face_of(cartoon: Cartoon) -> np.ndarray | None:
+    """The cartoon's recorded mean face (68, 2), or None when it has none (a document from
+    before it was recorded, or not made from a photo)."""
+    entry = cartoon.meta.get(MEAN_FACE)
+    if entry is None:
+        return None
+    where = f"meta.{MEAN_FACE}.points"
+    pts = entry.get("points") if isinstance(entry, dict) else None
+    try:
+        a = np.asarray(pts, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise CartoonError(where, "expected 68 [x, y] pairs") from None
+    if a.shape != (68, 2) or not np.isfinite(a).all():
+        raise CartoonError(where, "expected 68 [x, y] pairs of finite numbers")
+    return a

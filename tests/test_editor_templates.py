@@ -114,7 +114,7 @@ def test_replace_mode_morphs_and_swaps(sample, lib):
             np.testing.assert_allclose(ln.points, full.lip[list(ln.lip_indices)])
 
 
-@pytest.mark.parametrize("mode", T.MODES)
+@pytest.mark.parametrize("mode", T.EDIT_MODES)
 def test_save_load_apply_round_trip(sample, tmp_path, mode):
     edited = ops.scale_part(sample, "eye_left", 1.3)
     edited = ops.rotate_part(edited, "mouth", 0.15)

@@ -17,12 +17,14 @@ import argparse
 
 def add_arguments(parser) -> None:
     parser.add_argument("--sheet", metavar="PNG",
-                        help="draw every template applied to a cartoon at saliency 0.5 and 1.0")
+                        help="draw every template applied to a cartoon at saliency 0.5 and 1.0 "
+                             "(caricature at 0.5, 1 and 1.5)")
     parser.add_argument("--cartoon", metavar="CARTOON",
                         help="the cartoon for --sheet (default: the bundled sample)")
     parser.add_argument("--only", metavar="NAMES", help="comma-separated templates for --sheet")
-    parser.add_argument("--saliency", default="0.5,1", metavar="S,S",
-                        help="saliencies drawn on the sheet (default 0.5,1)")
+    parser.add_argument("--saliency", default=None, metavar="S,S",
+                        help="saliencies drawn on the sheet for every template (default 0.5,1, "
+                             "or a template's own, e.g. caricature's 0.5,1,1.5)")
     parser.add_argument("--cell", type=int, default=200, metavar="PX",
                         help="width of one picture on the sheet")
     parser.add_argument("--style", default="ink", help="stroke style for the sheet")
@@ -51,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     if args.only:
         chosen = [T.find_template(n.strip(), lib) for n in args.only.split(",") if n.strip()]
     if not args.sheet:
-        print(f"{'name':<10} {'mode':<8} {'parts':<28} description")
+        print(f"{'name':<10} {'mode':<10} {'parts':<28} description")
         for t in chosen:
             print(t.summary())
         return 0
@@ -60,7 +62,8 @@ def run(args: argparse.Namespace) -> int:
     from pictoon.protocol.sample import sample_cartoon
 
     try:
-        saliencies = tuple(T.check_saliency(float(v)) for v in args.saliency.split(","))
+        saliencies = (tuple(T.check_saliency(float(v)) for v in args.saliency.split(","))
+                      if args.saliency else None)
     except ValueError:
         raise PictoonError(f"--saliency: expected numbers like 0.5,1, got {args.saliency!r}")
     if not 16 <= args.cell <= 2048:
