@@ -5,19 +5,22 @@ face and multiplies the difference. Here the feature points are the cartoon's 68
 landmarks and the average face is the style's mean shape (`meta.mean_face`, recorded by
 `cartoonize`; older documents fall back to the default style's, which the template carries):
 
-1. the mean shape is brought onto the landmarks by the least-squares similarity, so position,
-   size and tilt are not "distinctive";
-2. the landmarks' deviations from it define a smooth displacement field over the whole picture:
-   a thin-plate spline through the deviations at landmarks 0–59 (the inner lips are left out:
-   the cartoon's lip rests closed whatever the photo's mouth did);
-3. every control point — lines, the lip, lines the style drew that no landmark names, the hair
-   — and the landmarks themselves move by saliency × the field.
+1. the mean shape (made exactly left-right symmetric) is brought onto the landmarks by the
+   least-squares similarity, so position, size and tilt are not "distinctive";
+2. the landmarks' deviations from it keep only their left-right symmetric part (each landmark's
+   and its mirror partner's, mirrored, averaged): a photo's head is rarely quite frontal, and
+   doubling a turn would squeeze the near side until the contour crosses the eye;
+3. those deviations define a smooth displacement field over the whole picture: a thin-plate
+   spline through them at landmarks 0–59 (the inner lips are left out: the cartoon's lip rests
+   closed whatever the photo's mouth did);
+4. the face's lines (contour, ears, folds — whatever the style drew) and the hair move point
+   by point by saliency × the field, the landmarks too; the inner parts (mouth, nose, eyes,
+   brows) each move by the field's best affine map over their points (`RIGID`).
 
-So at saliency s each landmark lies (1 + s) times as far from the mean face as before (s = 1
-doubles the deviation), every point moves linearly in s, and neighbouring lines move alike, so
-they keep their order. Refitting the similarity to the caricature gives the same mean face
-(the deviations it adds are orthogonal to every similarity), so caricatures compose:
-caricature(caricature(c, a), b) = caricature(c, (1 + a)(1 + b) − 1).
+So at saliency s each landmark's deviation from the mean face is (1 + s) times what it was
+(s = 1 doubles it), every point moves linearly in s, and neighbouring lines move alike, so they
+keep their order. The deviations are orthogonal to every similarity of the symmetric mean, so
+the mean face fitted to a caricature is the one fitted to the face.
 """
 
 from __future__ import annotations
@@ -32,12 +35,40 @@ from .ops import EditError
 
 FEATURES = slice(0, 60)
 """The landmarks that define the field: all but the inner lips (60–67)."""
+MIRROR = np.array([*range(16, -1, -1), *range(26, 16, -1), 27, 28, 29, 30,
+                   *range(35, 30, -1), 45, 44, 43, 42, 47, 46, 39, 38, 37, 36, 41, 40,
+                   *range(54, 47, -1), *range(59, 54, -1), 64, 63, 62, 61, 60, 67, 66, 65])
+"""Each iBUG landmark's left-right partner (itself on the midline)."""
+
+
+def _eye_axes(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The eye midpoint and the unit vector from the left eye's centre to the right's."""
+    left, right = pts[36:42].mean(axis=0), pts[42:48].mean(axis=0)
+    u = right - left
+    return (left + right) / 2, u / max(float(np.linalg.norm(u)), 1e-12)
+
+
+def _symmetric(vectors: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """The left-right symmetric part of per-landmark vectors (68, 2), mirrored across the axis
+    perpendicular to `u`."""
+    n = np.array([-u[1], u[0]])
+    along, across = vectors @ u, vectors @ n
+    along = (along - along[MIRROR]) / 2
+    across = (across + across[MIRROR]) / 2
+    return along[:, None] * u + across[:, None] * n
+
+
+def symmetric_mean(mean: np.ndarray) -> np.ndarray:
+    """The mean face made exactly symmetric about its own eye midpoint's perpendicular."""
+    pts = np.asarray(mean, np.float64)
+    centre, u = _eye_axes(pts)
+    return centre + _symmetric(pts - centre, u)
 
 
 def aligned_mean(landmarks: np.ndarray, mean: np.ndarray) -> np.ndarray:
-    """The mean face (68, 2) moved onto `landmarks` by the least-squares similarity (rotation,
-    uniform scale, shift) of the feature landmarks."""
-    src, dst = np.asarray(mean, np.float64), np.asarray(landmarks, np.float64)
+    """The (symmetric) mean face (68, 2) moved onto `landmarks` by the least-squares
+    similarity (rotation, uniform scale, shift) of the feature landmarks."""
+    src, dst = symmetric_mean(mean), np.asarray(landmarks, np.float64)
     a, b = src[FEATURES], dst[FEATURES]
     ca, cb = a.mean(axis=0), b.mean(axis=0)
     za = (a - ca) @ [1.0, 1j]
@@ -45,6 +76,13 @@ def aligned_mean(landmarks: np.ndarray, mean: np.ndarray) -> np.ndarray:
     k = np.vdot(za, zb) / np.vdot(za, za).real  # scale × rotation as one complex number
     z = k * ((src - ca) @ [1.0, 1j])
     return np.column_stack((z.real, z.imag)) + cb
+
+
+def deviation(landmarks: np.ndarray, mean: np.ndarray) -> np.ndarray:
+    """What makes the face distinctive: the symmetric part of its landmarks' deviation from
+    the aligned mean face (68, 2), pixels."""
+    fitted = aligned_mean(landmarks, mean)
+    return _symmetric(np.asarray(landmarks, np.float64) - fitted, _eye_axes(fitted)[1])
 
 
 def _kernel(d2: np.ndarray) -> np.ndarray:
@@ -66,7 +104,7 @@ class Deviation:
     @classmethod
     def of(cls, landmarks: np.ndarray, mean: np.ndarray) -> "Deviation":
         lm = np.asarray(landmarks, np.float64)
-        dev = (lm - aligned_mean(lm, mean))[FEATURES]
+        dev = deviation(lm, mean)[FEATURES]
         pts = lm[FEATURES]
         centre = pts.mean(axis=0)
         unit = float(np.linalg.norm(lm[42:48].mean(axis=0) - lm[36:42].mean(axis=0))) or 1.0
@@ -89,8 +127,22 @@ class Deviation:
         return (k @ self.weights + self.affine[0] + p @ self.affine[1:]) * self.unit
 
 
+RIGID = ("mouth", "nose", "eye_left", "eye_right", "brow_left", "brow_right")
+"""Parts that move as wholes: by the field's least-squares affine map over their points, so a
+part keeps its drawing (a lid never crosses its iris, a thin lip never turns inside out) while
+it moves, grows and stretches away from the mean. The face's lines and the hair follow the
+field point by point."""
+
+
+def _affine_part(field: Deviation, pts: np.ndarray) -> np.ndarray:
+    """The field over a part's points replaced by its best affine map (N, 2)."""
+    design = np.column_stack((pts, np.ones(len(pts))))
+    coef = np.linalg.lstsq(design, field(pts), rcond=None)[0]
+    return design @ coef
+
+
 def caricature(cartoon: Cartoon, mean: np.ndarray, saliency: float) -> Cartoon:
-    """`cartoon` with every point moved `saliency` times its deviation from `mean` further
+    """`cartoon` with every part moved `saliency` times its deviation from `mean` further
     (a new cartoon; 0 leaves it as it is)."""
     if cartoon.landmarks is None:
         raise EditError("caricature needs the cartoon's 68 landmarks (a cartoon from a photo "
@@ -98,14 +150,22 @@ def caricature(cartoon: Cartoon, mean: np.ndarray, saliency: float) -> Cartoon:
     if saliency == 0:
         return cartoon
     field = Deviation.of(cartoon.landmarks, mean)
-
-    def move(pts: np.ndarray) -> np.ndarray:
-        return pts + saliency * field(pts) if len(pts) else pts
-
     parts = {}
     for name, part in cartoon.parts.items():
-        lines = [ln if ln.lip_indices is not None else replace(ln, points=move(ln.points))
-                 for ln in part.lines]  # lip lines take their points from the moved lip
-        lines = [ln.copy() for ln in lines]
-        parts[name] = Part(name, lines, None if part.lip is None else move(part.lip), part.fill)
-    return replace(cartoon, parts=parts, landmarks=move(cartoon.landmarks))
+        own = [ln.points for ln in part.lines if ln.lip_indices is None and len(ln.points)]
+        pts = np.vstack(own + ([] if part.lip is None else [part.lip]) or [np.zeros((0, 2))])
+        if not len(pts):
+            parts[name] = part.copy()
+            continue
+        shift = (_affine_part(field, pts) if name in RIGID and len(pts) >= 3 else
+                 field(pts)) * saliency
+        lines, at = [], 0
+        for ln in part.lines:  # lip lines take their points from the moved lip
+            if ln.lip_indices is None and len(ln.points):
+                ln = replace(ln, points=ln.points + shift[at:at + len(ln.points)])
+                at += len(ln.points)
+            lines.append(ln.copy())
+        lip = None if part.lip is None else part.lip + shift[at:]
+        parts[name] = Part(name, lines, lip, part.fill)
+    return replace(cartoon, parts=parts,
+                   landmarks=cartoon.landmarks + saliency * field(cartoon.landmarks))
