@@ -576,8 +576,9 @@ def template_dirs() -> list[Path]:
 
 
 def library() -> dict[str, Template]:
-    """Every template found, by name (sorted: predefined and user ones together). A broken
-    file is skipped with a warning, so one bad user template does not stop the editor."""
+    """Every template found, by name (sorted: predefined and user ones together; caricatures
+    after the expressions, so the palette's number keys 1–9 keep picking expressions). A
+    broken file is skipped with a warning, so one bad user template does not stop the editor."""
     found: dict[str, Template] = {}
     for folder in template_dirs():
         if folder.is_dir():
@@ -588,7 +589,7 @@ def library() -> dict[str, Template]:
                     logging.getLogger("pictoon.editor").warning("skipped a template: %s", exc)
                     continue
                 found.setdefault(t.name, t)
-    return dict(sorted(found.items()))
+    return dict(sorted(found.items(), key=lambda kv: (kv[1].mode == "caricature", kv[0])))
 
 
 def find_template(name: str, lib: dict[str, Template] | None = None) -> Template:

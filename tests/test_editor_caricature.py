@@ -170,3 +170,29 @@ def test_command_line_applies_it_and_draws_three_strengths(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert "landmarks" in err and len(err.splitlines()) == 1
     assert not (tmp_path / "x.json").exists()
+
+
+def test_the_editor_palette_previews_it_with_the_saliency_slider(held_out, caricature, tmp_path,
+                                                                 monkeypatch):
+    from pictoon.editor.app import Editor
+
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
+    monkeypatch.setenv("PICTOON_TEMPLATES", "")
+    c = held_out[HELD_OUT[5]]
+    path = tmp_path / "face.toon.json"
+    c.save(path)
+    ed = Editor(path)
+    base = ed.cartoon
+    ed.pick_template([t.name for t in ed.palette].index("caricature"))
+    for s in (0.4, 1.0):
+        ed.set_saliency(s)
+        np.testing.assert_allclose(points(ed.cartoon), points(caricature.apply(base, s)),
+                                   atol=1e-9)
+    assert "every part" in ed.status
+    ed.keep_preview()
+    np.testing.assert_allclose(points(ed.cartoon), points(caricature.apply(base, 1.0)))
+    bare = tmp_path / "bare.toon.json"
+    replace(c, landmarks=None).save(bare)
+    ed = Editor(bare)
+    ed.pick_template([t.name for t in ed.palette].index("caricature"))
+    assert ed.preview is None and "landmarks" in ed.status
