@@ -74,17 +74,20 @@ def template_sheet(cartoon: Cartoon, templates: list[Template],
 
     from pictoon.render import Renderer
 
-    box = face_box(cartoon, 0.12)
-    aspect = (box[3] - box[1]) / (box[2] - box[0])
-    cw, ch = cell, round(cell * aspect)
     tiles = [("original", "", [(None, cartoon)])]
     tiles += [(t.name, t.mode, [(s, t.apply(cartoon, s)) for s in
                                 saliencies or t.sheet or SHEET_SALIENCIES]) for t in templates]
-    k = max(len(shots) for _, _, shots in tiles)
-    cols = max(1, min(len(tiles), math.ceil(math.sqrt(len(tiles) * ch / (k * cw) * 1.6))))
+    boxes = np.array([face_box(v, 0.12) for _, _, shots in tiles for _, v in shots])
+    box = (*boxes[:, :2].min(axis=0), *boxes[:, 2:].max(axis=0))  # every picture fits
+    aspect = (box[3] - box[1]) / (box[2] - box[0])
+    cw, ch = cell, round(cell * aspect)
+    k = max(len(shots) for _, _, shots in tiles[1:]) if templates else 1
+    cols = max(1, min(len(tiles), math.ceil(math.sqrt(len(tiles) * ch / (2 * cw) * 1.6))))
     head, foot, gap = 30, 22, 14
     th = head + ch + foot
-    places = _flow([len(shots) * cw for _, _, shots in tiles], cols * (k * cw + gap) - gap, gap)
+    # rows of `cols` two-picture tiles and the original, or one tile of the most pictures
+    budget = max(cols * (2 * cw + gap) + cw, k * cw)
+    places = _flow([len(shots) * cw for _, _, shots in tiles], budget, gap)
     rows = 1 + max(row for _, row, _ in places)
     sheet = Image.new("RGB", (max(x + w for x, _, w in places) + gap, rows * (th + gap) + gap),
                       (255, 255, 255))
