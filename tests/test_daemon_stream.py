@@ -81,7 +81,7 @@ def test_pictoon_lipsync_jsonl_prints_the_same_numbers(speech_wav):
     for line, frame in zip(lines, got.frames):
         ours = frame.to_json()
         assert line["t"] == ours["t"]
-        for key in ("open", "width", "round"):
+        for key in ("open", "width", "round", "pitch", "voiced", "accent"):
             assert line[key] == pytest.approx(ours[key], rel=1e-6, abs=1e-7)
         np.testing.assert_allclose(line["points"], ours["points"], atol=1e-5)
         np.testing.assert_allclose(line["weights"], ours["weights"], atol=1e-5)

@@ -39,7 +39,9 @@ def test_jsonl_is_what_the_daemon_would_publish(talk):
     frames += sync.flush()
     assert len(rows) == len(frames)
     for row, f in zip(rows, frames):
-        assert set(row) >= {"t", "open", "width", "round", "points", "weights"}
+        assert set(row) >= {"t", "open", "width", "round", "voice", "pitch", "voiced", "accent",
+                            "points", "weights"}
+        assert row["pitch"] == pytest.approx(f.scalars["pitch"], abs=1e-4)
         assert row["t"] == pytest.approx(f.t)
         assert row["open"] == pytest.approx(f.scalars["open"], abs=1e-4)
         np.testing.assert_allclose(row["points"], f.points, atol=1e-4)

@@ -21,7 +21,7 @@ from pictoon.protocol.client import LipPublisher
 from pictoon.protocol.errors import PictoonError, ProtocolError
 from pictoon.protocol.mouth import INNER_LOWER, NEUTRAL_LIP
 from pictoon.protocol.svg import to_svg
-from pictoon.protocol.wire import LipFrame
+from pictoon.protocol.wire import SCALAR_NAMES, LipFrame
 from pictoon.render.web.channel import MAX_IN_FLIGHT
 from pictoon.render.web.query import page_look
 from serve_fixtures import BIN, SAMPLE, Daemon, Server, endpoint, wait_until
@@ -138,9 +138,8 @@ def test_lips_websocket_carries_the_listen_fields(tmp_path):
     with Server() as server, connect(ws_url(server, "/lips"), open_timeout=10) as ws:
         with Daemon(wav, server.connect, "--wait-subscriber"):
             frames = [json.loads(ws.recv(timeout=30)) for _ in range(20)]
-    expected = set(LipFrame(0, 0.0, NEUTRAL_LIP, {"open": 0.0, "width": 1.0, "round": 0.0,
-                                                  "voice": 0.0}, np.zeros(3))
-                   .received_json(time.time()))
+    expected = set(LipFrame(0, 0.0, NEUTRAL_LIP, dict.fromkeys(SCALAR_NAMES, 0.0), np.zeros(3))
+                   .received_json(time.time()))  # every scalar lipsyncd sends, prosody included
     assert all(set(f) == expected for f in frames)
     assert [f["seq"] for f in frames] == list(range(frames[0]["seq"], frames[0]["seq"] + 20))
     assert all(len(f["points"]) == 20 and 0 <= f["latency_ms"] < 1000 for f in frames)
