@@ -55,7 +55,7 @@ def tracker_cost(x16: np.ndarray) -> tuple[float, float]:
     from pictoon.daemon.features import FeatureConfig, FeatureStream
     from pictoon.daemon.prosody import Prosody
 
-    batch = FeatureStream(FeatureConfig(), 16000).push(x16)
+    batch = FeatureStream(FeatureConfig(), 16000, samples=True).push(x16)
     times = []
     for _ in range(3):
         pro = Prosody()

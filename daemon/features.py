@@ -107,8 +107,11 @@ class FeatureStream:
     one log, and one product that makes the averaged cepstra and the deltas together.
     """
 
-    def __init__(self, config: FeatureConfig, rate: int):
+    def __init__(self, config: FeatureConfig, rate: int, samples: bool = False):
+        """`samples`: also hand out each frame's 16 kHz samples (`FeatureBatch.samples`, for the
+        prosody); off, a batch holds no audio, so features kept for training stay small."""
         self.cfg = config
+        self.keep_samples = samples
         self.maps = FeatureMaps.of(config)
         self.resampler = Resampler(rate, config.rate)
         self.highpass = SosFilter(signal.butter(2, config.highpass, "highpass", fs=config.rate,
@@ -156,7 +159,7 @@ class FeatureStream:
         cfg, maps, n = self.cfg, self.maps, x.size // self.cfg.frame_len
         if n == 0:
             return FeatureBatch(np.zeros((0, cfg.dim)), np.zeros(0), np.zeros(0),
-                                np.zeros((0, cfg.frame_len)))
+                                np.zeros((0, cfg.frame_len)) if self.keep_samples else None)
         frames = x.reshape(n, -1)
         power = np.einsum("ij,ij->i", frames, frames) / cfg.frame_len
         level = 10 * np.log10(np.maximum(power, 1e-10))
@@ -178,7 +181,7 @@ class FeatureStream:
                              strides=(8 * maps.log_width, 8))  # frames t−2, t−1, t side by side
         raw = np.einsum("ij,jk->ik", history, maps.cepstra)
         voice = self._voice(level, raw[:, 0] * (10 / np.log(10)))
-        return FeatureBatch(raw, level, voice, frames)
+        return FeatureBatch(raw, level, voice, frames if self.keep_samples else None)
 
     def _voice(self, level: np.ndarray, band_db: np.ndarray) -> np.ndarray:
         """Voice from the in-band level (c0 in dB) over its recent minimum, and the broadband

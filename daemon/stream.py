@@ -48,7 +48,7 @@ class LipSync:
         self.net = model.net if posterior == "net" else None
         if self.net is not None:  # the newest frame's inputs, then the past; before: zeros
             self.context = np.zeros((1, (self.net.context + 1) * self.net.per_frame))
-        self.features = FeatureStream(cfg, rate)
+        self.features = FeatureStream(cfg, rate, samples=True)
         self.norm = RunningNorm.for_config(cfg, model.norm_mean, model.norm_var)
         self.lookahead = model.smoothing.lookahead if lookahead is None else int(lookahead)
         self.kernel = model.smoothing.kernel(self.lookahead)[::-1]  # oldest frame first
@@ -104,8 +104,9 @@ class LipSync:
         if len(batch):
             self.buf = np.concatenate((self.buf, self.weights(batch)))
             self.voice = np.concatenate((self.voice, batch.voice))
-            self.pros = np.vstack((self.pros, self.prosody.push(batch.samples, batch.voice,
-                                                                batch.level)))
+            pros = (self.prosody.push(batch.samples, batch.voice, batch.level)
+                    if batch.samples is not None else np.zeros((len(batch), self.pros.shape[1])))
+            self.pros = np.vstack((self.pros, pros))  # (features made elsewhere: no audio)
         if final and self.lookahead and self.voice.size:  # the future ends as it was
             self.buf = np.vstack((self.buf, np.repeat(self.buf[-1:], self.lookahead, axis=0)))
         k, n_classes = len(self.kernel), self.model.n_classes

@@ -178,3 +178,19 @@ def test_the_previous_reader_decodes_frames_with_prosody():
         back = decode(old.encode_lip(old.LipFrame(seq=got.seq, t=got.t, points=got.points,
                                                   scalars=got.scalars, weights=got.weights)))
         assert isinstance(back, LipFrame) and back.scalars == got.scalars
+
+
+def test_features_kept_for_training_hold_no_audio_and_give_zero_prosody():
+    from pictoon.daemon.features import FeatureStream
+    from pictoon.daemon.model import LipModel
+    from pictoon.daemon.stream import LipSync
+
+    model = LipModel.load()
+    x = bursts([130.0, 170.0])
+    batch = FeatureStream(model.features, 16000).push(x)  # as training pairs keep them
+    assert batch.samples is None
+    frames = LipSync(model, rate=16000).push_features(batch)
+    assert frames and all(f.scalars[k] == 0.0 for f in frames for k in SCALARS)
+    live = LipSync(model, rate=16000).push(x)  # the daemon's way: the same lips, and prosody
+    np.testing.assert_array_equal([f.points for f in live], [f.points for f in frames])
+    assert max(f.scalars["voiced"] for f in live) > 0.9
