@@ -158,32 +158,35 @@ class Prosody:
     def push(self, frames: np.ndarray, voice: np.ndarray, level: np.ndarray) -> np.ndarray:
         cfg = self.cfg
         frames = np.asarray(frames, dtype=np.float64).reshape(-1, cfg.frame)
-        out = np.zeros((len(frames), 3))
-        self.f0 = np.zeros(len(frames))
         x = self.tracker.windows(frames)
-        voice = np.asarray(voice, dtype=np.float64)
-        active = np.flatnonzero(voice >= cfg.min_voice)  # the rest: voiced < min_voice, so 0
-        if not active.size:
-            return out
-        dn = self.tracker.normalised_difference(x if active.size == len(x) else x[active])
+        n = len(frames)
+        rows, f0s = [[0.0, 0.0, 0.0] for _ in range(n)], [0.0] * n
+        active = [i for i, v in enumerate(np.asarray(voice).tolist()) if v >= cfg.min_voice]
+        if active:  # the rest have voiced < min_voice: 0
+            dn = self.tracker.normalised_difference(x if len(active) == n else x[active])
+            voices, levels = np.asarray(voice).tolist(), np.asarray(level).tolist()
+            for i, row in zip(active, dn):
+                f0, rows[i] = self._frame(row, voices[i], levels[i])
+                f0s[i] = f0
+        self.f0 = np.array(f0s)
+        return np.array(rows).reshape(n, 3)
+
+    def _frame(self, dn: np.ndarray, voice: float, level: float) -> tuple[float, list[float]]:
+        """One analysed frame: (f0 or 0, [pitch, voiced, accent]); voiced frames update the
+        running median and level."""
+        cfg = self.cfg
+        f0, ap = self.tracker.pick(dn)
         (ap_lo, ap_hi), (p_lo, p_hi), (l_lo, l_hi) = cfg.periodic, cfg.accent_pitch, \
             cfg.accent_level
-        for i, row, v, lvl in zip(active.tolist(), dn, voice[active].tolist(),
-                                  np.asarray(level)[active].tolist()):
-            f0, ap = self.tracker.pick(row)
-            voiced = min(max((ap_lo - ap) / (ap_lo - ap_hi), 0.0), 1.0) * v
-            out[i, 1] = voiced
-            if voiced < 0.5:  # the running references follow voiced frames only
-                continue
-            self.f0[i] = f0
-            rel = self._relative(12.0 * math.log2(f0))
-            self.level = lvl if self.level is None else self.level + self.alpha * (
-                lvl - self.level)
-            prominence = max((rel - p_lo) / (p_hi - p_lo), (lvl - self.level - l_lo) / (
-                l_hi - l_lo))
-            out[i, 0] = rel
-            out[i, 2] = voiced * min(max(prominence, 0.0), 1.0)
-        return out
+        voiced = min(max((ap_lo - ap) / (ap_lo - ap_hi), 0.0), 1.0) * voice
+        if voiced < 0.5:  # the running references follow voiced frames only
+            return 0.0, [0.0, voiced, 0.0]
+        rel = self._relative(12.0 * math.log2(f0))
+        self.level = level if self.level is None else self.level + self.alpha * (
+            level - self.level)
+        prominence = max((rel - p_lo) / (p_hi - p_lo), (level - self.level - l_lo) / (
+            l_hi - l_lo))
+        return f0, [rel, voiced, voiced * min(max(prominence, 0.0), 1.0)]
 
     def _relative(self, semis: float) -> float:
         """A voiced frame's semitones (re 1 Hz) against the running median, which it joins."""
