@@ -10,13 +10,14 @@ of speech instead, so the daemon publishes three more scalars in every lip frame
 * `accent`: 0…1, how far the frame stands out of the recent speech — its pitch above the
   median or its level above the running voiced level, whichever is larger — times `voiced`.
 
-Pitch is YIN (de Cheveigné & Kawahara 2002) on the frame and `history` seconds before it (the
-frame never looks into the next one): the difference function comes from one real FFT per frame
-(the autocorrelation, |rfft|² → irfft, of a size fixed once), the energies from one cumulative
-sum, then the cumulative-mean-normalised difference, the first dip below `threshold` walked down
-to its minimum, and a parabola through it. Each step works on all the frames of a batch at once;
-only the running median and the accent's running level are a loop over frames (a few scalar
-operations each).
+Pitch is YIN (de Cheveigné & Kawahara 2002) on the frame and `history` samples before it (the
+frame never looks into the next one), pairs of samples averaged to 8 kHz: the autocorrelation
+at every lag of the range, computed directly (`np.correlate`, about 65,000 products: a third of
+the time an rfft/irfft pair took here), both energies from one cumulative sum, then the
+cumulative-mean-normalised difference, the first dip below `threshold` walked down to its
+minimum, and a parabola through it. The energies and the normalisation work on all the frames
+of a batch at once; the correlation, the pick, the running median and the accent's running
+level are a loop over frames (one C call and a few scalar operations each).
 """
 
 from __future__ import annotations
@@ -27,8 +28,6 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import fft as sfft  # next_fast_len; the transforms are numpy's (less overhead per call)
-
 from pictoon.protocol.wire import PROSODY_SCALARS as SCALARS  # the names this adds, in order
 
 
@@ -86,7 +85,7 @@ class PitchTracker:
                 config.history % config.decimate):
             raise ValueError("prosody config: lag range or decimation does not fit the window")
         self.lo, self.hi = lo, hi
-        self.nfft = sfft.next_fast_len(w + hi + 2, real=True)  # no wrap-round up to hi + 1
+        self.padded = np.zeros(w + hi + 1)  # a window and zeros after: lags 0 … hi + 1
         lags = np.arange(1, hi + 2, dtype=np.float64)  # τ = 1 … hi + 1
         self.per_term = 1.0 / (w - lags)  # each lag's sum holds w − τ products
         self.lags = lags
@@ -105,9 +104,10 @@ class PitchTracker:
     def normalised_difference(self, x: np.ndarray) -> np.ndarray:
         """YIN's d'(τ) for τ = 1 … hi + 1 of each window (N, hi + 1)."""
         h, w = self.hi + 1, self.cfg.window
-        spec = np.fft.rfft(x, self.nfft, axis=1)
-        spec *= spec.conj()
-        r = np.fft.irfft(spec, self.nfft, axis=1)
+        r = np.empty((len(x), h + 1))  # r(τ), τ = 0 … hi + 1
+        for i, row in enumerate(x):  # direct, in C: 3× faster here than an rfft/irfft pair
+            self.padded[:w] = row
+            r[i] = np.correlate(self.padded, row, "valid")
         q = x * x
         both = np.cumsum(q + q[:, ::-1], axis=1)
         # d(τ) = Σ_{j<w−τ} (x_j − x_{j+τ})² = Σ_{j<w−τ} x_j² + Σ_{j≥τ} x_j² − 2 r(τ): the two
