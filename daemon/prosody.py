@@ -12,8 +12,8 @@ of speech instead, so the daemon publishes three more scalars in every lip frame
 
 Pitch is YIN (de Cheveigné & Kawahara 2002) on the frame and `history` samples before it (the
 frame never looks into the next one), pairs of samples averaged to 8 kHz: the autocorrelation
-at every lag of the range, computed directly (`np.correlate`, about 65,000 products: a third of
-the time an rfft/irfft pair took here), both energies from one cumulative sum, then the
+at every lag of the range, computed directly (`np.correlate`, about 65,000 products: a quarter
+less time than an rfft/irfft pair took here), both energies from one cumulative sum, then the
 cumulative-mean-normalised difference, the first dip below `threshold` walked down to its
 minimum, and a parabola through it. The energies and the normalisation work on all the frames
 of a batch at once; the correlation, the pick, the running median and the accent's running
@@ -28,6 +28,7 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
+
 from pictoon.protocol.wire import PROSODY_SCALARS as SCALARS  # the names this adds, in order
 
 
@@ -38,8 +39,8 @@ class ProsodyConfig:
     rate: int = 16000  # of the frames that come in (the lip features' rate)
     frame: int = 640  # samples per frame (40 ms at 16 kHz)
     history: int = 320  # samples before the frame the analysis also sees (20 ms)
-    decimate: int = 2  # YIN runs at rate / decimate (pairs averaged): voice periodicity lives
-    # below 4 kHz, and half the samples halve the transforms
+    decimate: int = 2  # YIN runs at rate / decimate (runs of samples summed): voice
+    # periodicity lives below 4 kHz, and half the samples halve the work
     fmin: float = 60.0  # Hz: the lowest pitch found (a deep male voice)
     fmax: float = 500.0  # Hz: the highest (a child)
     threshold: float = 0.2  # YIN's absolute threshold on the normalised difference
@@ -95,7 +96,8 @@ class PitchTracker:
     def windows(self, frames: np.ndarray) -> np.ndarray:
         """Each frame with its history at the YIN rate (N, window): a view, oldest first."""
         cfg, k = self.cfg, self.cfg.decimate
-        new = (frames[:, 0::k] + frames[:, 1::k]).ravel() if k == 2 else frames[:, ::k].ravel()
+        new = ((frames[:, 0::2] + frames[:, 1::2]).ravel() if k == 2 else  # the usual: fast
+               frames.reshape(len(frames), -1, k).sum(axis=2).ravel())
         flat = np.concatenate((self.tail, new))
         self.tail = flat[flat.size - self.tail.size:]
         return np.ndarray((len(frames), cfg.window), np.float64, flat,
@@ -105,7 +107,7 @@ class PitchTracker:
         """YIN's d'(τ) for τ = 1 … hi + 1 of each window (N, hi + 1)."""
         h, w = self.hi + 1, self.cfg.window
         r = np.empty((len(x), h + 1))  # r(τ), τ = 0 … hi + 1
-        for i, row in enumerate(x):  # direct, in C: 3× faster here than an rfft/irfft pair
+        for i, row in enumerate(x):  # direct, in C: faster here than an rfft/irfft pair
             self.padded[:w] = row
             r[i] = np.correlate(self.padded, row, "valid")
         q = x * x
