@@ -3,7 +3,8 @@
 One object does what both the daemon and `pictoon lipsync` do, so their output is the same:
 features → running normalisation → class posteriors (eq. 7, or the model's discriminative
 `PosteriorNet` over the same basic shapes, which also reads a few past frames) → voice gate →
-causal Gaussian smoothing of the posteriors → lip = Σ μ_i w_i (eq. 8) → scalars.
+causal Gaussian smoothing of the posteriors → lip = Σ μ_i w_i (eq. 8) → scalars, with the voice's
+pitch, voicing and accent (`prosody.py`) from the same 16 kHz frames.
 
 The voice gate moves the weight of silent frames onto the model's rest (closed) class:
 w' = g · w + (1 − g) · e_rest, g the model's `VoiceGate` of the voice (by default g = voice),
@@ -16,15 +17,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from pictoon.protocol.wire import FRAME_SECONDS, LipFrame
+from pictoon.protocol.wire import FRAME_SECONDS, PROSODY_SCALARS, SCALAR_NAMES, LipFrame
 
 from .features import FeatureBatch, FeatureStream, RunningNorm
 from .lipspace import MEASURE_MAP, measures_of
 from .model import LIP_POINTS, LipModel, ModelError
 from .net import frame_inputs, stack_context
-
-
-_SCALARS = ("open", "width", "round", "voice")
+from .prosody import Prosody
 
 
 class LipSync:
@@ -49,7 +48,7 @@ class LipSync:
         self.net = model.net if posterior == "net" else None
         if self.net is not None:  # the newest frame's inputs, then the past; before: zeros
             self.context = np.zeros((1, (self.net.context + 1) * self.net.per_frame))
-        self.features = FeatureStream(cfg, rate)
+        self.features = FeatureStream(cfg, rate, samples=True)
         self.norm = RunningNorm.for_config(cfg, model.norm_mean, model.norm_var)
         self.lookahead = model.smoothing.lookahead if lookahead is None else int(lookahead)
         self.kernel = model.smoothing.kernel(self.lookahead)[::-1]  # oldest frame first
@@ -59,6 +58,8 @@ class LipSync:
         # before the stream began the mouth was at rest
         self.buf = np.repeat(self.rest[None], model.smoothing.span, axis=0)
         self.voice = np.zeros(0)  # voice of the next frame to emit up to the newest
+        self.prosody = Prosody()  # from the same 16 kHz frames; its scalars wait with the voice
+        self.pros = np.zeros((0, len(PROSODY_SCALARS)))
         self.seq = 0
         # One product takes the kernel's frames of gated weights (side by side, oldest first)
         # to the smoothed weights, the lip (eq. 8) and the linear part of its measures.
@@ -103,6 +104,9 @@ class LipSync:
         if len(batch):
             self.buf = np.concatenate((self.buf, self.weights(batch)))
             self.voice = np.concatenate((self.voice, batch.voice))
+            pros = (self.prosody.push(batch.samples, batch.voice, batch.level)
+                    if batch.samples is not None else np.zeros((len(batch), self.pros.shape[1])))
+            self.pros = np.vstack((self.pros, pros))  # (features made elsewhere: no audio)
         if final and self.lookahead and self.voice.size:  # the future ends as it was
             self.buf = np.vstack((self.buf, np.repeat(self.buf[-1:], self.lookahead, axis=0)))
         k, n_classes = len(self.kernel), self.model.n_classes
@@ -112,15 +116,15 @@ class LipSync:
         windows = np.ndarray((n_out, k * n_classes), np.float64, np.ascontiguousarray(self.buf),
                              strides=(8 * n_classes, 8))
         out = windows @ self.readout
-        voice = self.voice[:n_out]
-        self.buf, self.voice = self.buf[n_out:], self.voice[n_out:]
+        voice, pros = self.voice[:n_out], self.pros[:n_out]
+        self.buf, self.voice, self.pros = self.buf[n_out:], self.voice[n_out:], self.pros[n_out:]
         lips_end = n_classes + 2 * LIP_POINTS  # then the measures' linear part
         m = measures_of(out[:, lips_end:])
-        scalars = np.column_stack((m["open"], m["width"], m["round"], voice)).tolist()
+        scalars = np.column_stack((m["open"], m["width"], m["round"], voice, pros)).tolist()
         out32 = out.astype(np.float32)
         seq = self.seq
         self.seq += n_out
         return [LipFrame(seq=seq + i, t=(seq + i) * FRAME_SECONDS, points=row[n_classes:lips_end],
-                         scalars=dict(zip(_SCALARS, values)), weights=row[:n_classes],
+                         scalars=dict(zip(SCALAR_NAMES, values)), weights=row[:n_classes],
                          model_id=self.model_id) for i, (row, values) in
                 enumerate(zip(out32, scalars))]
