@@ -3,8 +3,9 @@ a talking video out.
 
 Audio → the lip model's 40 ms frames (the same streaming processor the daemon runs) → the
 renderer's mouth motion → per video frame: base cartoon → expression key frames (a `Timeline`)
-→ the lip frame laid onto the resulting mouth (`render.pose.Pose`) → pixels → MP4 (H.264 with
-the input audio as AAC), GIF or PNG frames.
+→ life's blinks and brows (`protocol/life.py`, fed the lip frames' scalars) → the lip frame
+laid onto the resulting mouth → life's head motion (`render.pose.Pose`) → pixels → MP4 (H.264
+with the input audio as AAC), GIF or PNG frames.
 """
 
 from __future__ import annotations
@@ -13,12 +14,14 @@ import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
 from pictoon.protocol.atomic import atomic_path
 from pictoon.protocol.cartoon import Cartoon
 from pictoon.protocol.errors import PictoonError
+from pictoon.protocol.life import Life
 from pictoon.protocol.wire import FRAME_SECONDS
 from pictoon.render.sinks import PngSink, Sink, VideoSink
 
@@ -29,11 +32,13 @@ VIDEO = (".mp4", ".mkv", ".mov")
 
 @dataclass
 class LipTrack:
-    """Canonical lips of a recording, one every 40 ms from time 0, and its length."""
+    """Canonical lips of a recording, one every 40 ms from time 0, their named scalars (the
+    voice and prosody life follows), and the recording's length."""
 
     times: np.ndarray
     points: np.ndarray  # (n, 20, 2)
     duration: float
+    scalars: list[dict[str, float]] | None = None
 
 
 def lip_track(audio: str | os.PathLike, model_path: str | os.PathLike | None = None) -> LipTrack:
@@ -48,7 +53,7 @@ def lip_track(audio: str | os.PathLike, model_path: str | os.PathLike | None = N
     if not frames:
         raise PictoonError(f"{audio}: too short for one lip frame")
     return LipTrack(np.array([f.t for f in frames]), np.stack([f.points for f in frames]),
-                    len(samples) / rate)
+                    len(samples) / rate, [dict(f.scalars) for f in frames])
 
 
 class GifSink(Sink):
@@ -89,8 +94,10 @@ def animate(cartoon: Cartoon, audio: str | os.PathLike, out: str | os.PathLike,
             timeline: Timeline | None = None, size: tuple[int, int] | int | None = None,
             fps: float = 25.0, style: str = "ink", theme: str = "paper",
             model: str | os.PathLike | None = None, track: LipTrack | None = None,
-            progress: bool = True) -> int:
-    """Render the talking cartoon for the whole sound; returns the number of frames."""
+            progress: bool = True, life: Life | None = None,
+            watch: Callable[[float, Cartoon], None] | None = None) -> int:
+    """Render the talking cartoon for the whole sound, alive when given a `life`; returns the
+    number of frames. `watch(t, cartoon)` sees each frame's posed cartoon (for measuring)."""
     from tqdm import tqdm
 
     from pictoon.render import Renderer, output_size
@@ -101,7 +108,7 @@ def animate(cartoon: Cartoon, audio: str | os.PathLike, out: str | os.PathLike,
         raise PictoonError(f"--fps: expected 1..120, got {fps:g}")
     track = track or lip_track(audio, model)
     size = output_size(cartoon, size)
-    pose = Pose(cartoon, timeline)
+    pose = Pose(cartoon, timeline, life=life)
     motion = LipMotion()
     # Each lip frame is fed one frame early, so the mouth has finished gliding to it at its
     # own time: video frame k at k/fps shows the lip of the audio under it.
@@ -114,6 +121,11 @@ def animate(cartoon: Cartoon, audio: str | os.PathLike, out: str | os.PathLike,
             t = k / fps
             while fed < len(feed) and feed[fed] <= t + 1e-9:
                 motion.push(track.points[fed], feed[fed])
+                if track.scalars is not None:
+                    pose.feed(feed[fed], track.scalars[fed])
                 fed += 1
-            sink.write(renderer.render(pose.pose(t, motion.at(t))))
+            posed = pose.pose(t, motion.at(t))
+            if watch is not None:
+                watch(t, posed)
+            sink.write(renderer.render(posed))
     return count

@@ -1,7 +1,7 @@
 """`pictoon demo`: every module once, from what ships in the package, offline.
 
 A bundled public-domain portrait is cartoonized, the cartoon is written as JSON, SVG and PNG,
-every expression template is drawn on it, and it speaks a bundled sentence (synthesised once
+every expression template is drawn on it, and it speaks (blinking, nodding) a bundled sentence (synthesised once
 with espeak-ng by `python -m pictoon.demo --speech`, and shipped) with a few expressions
 on the way.
 """
@@ -42,7 +42,7 @@ def run_demo(out: Path, progress: bool = True) -> list[tuple[str, Path]]:
     from pictoon.protocol.svg import save_svg
 
     from .animate import animate
-    from pictoon.editor.expressions import Timeline, parse_key
+    from pictoon.editor.expressions import Timeline, make_life, parse_key
     from pictoon.editor.picture import save_png, template_sheet, write_png
     from pictoon.editor.templates import library
 
@@ -73,7 +73,8 @@ def run_demo(out: Path, progress: bool = True) -> list[tuple[str, Path]]:
     speech = out / "speech.wav"
     shutil.copyfile(data("speech.wav"), speech)
     timeline = Timeline([parse_key(e, cartoon, lib) for e in EXPRESSIONS])
-    animate(cartoon, speech, out / "talk.mp4", timeline, size=512, progress=progress)
+    animate(cartoon, speech, out / "talk.mp4", timeline, size=512, progress=progress,
+            life=make_life(0, lib=lib))
     say("talking video", out / "talk.mp4")
     return made
 

@@ -6,7 +6,8 @@ Examples:
   lipsyncd --mic --device pulse --stats   # a named input, with a live status line
   lipsyncd --wav talk.wav --loop          # a file, paced in real time, over and over
   ffmpeg -re -i talk.mp4 -f s16le -ac 1 -ar 16000 - | lipsyncd --stdin --rate 16000
-  lipsyncd --mic --osc 127.0.0.1:39539    # also drive VSeeFace / VNyan / Warudo (VMC)
+  lipsyncd --mic --osc 127.0.0.1:39539    # also drive VSeeFace / VNyan / Warudo (VMC): mouth,
+                                          # blinks and the head bone (--still: the mouth only)
   pictoon listen --connect tcp://127.0.0.1:5556   # watch the stream as JSON lines
 
 Subscribers get the wire format of protocol/README.md: a `plip` message per frame and a
@@ -103,7 +104,7 @@ class Worker:
         self.latency.add(sent - ready)
         self._open = float(frame.scalars.get("open", 0.0))
         if self.osc:
-            self.osc.send(frame.scalars)
+            self.osc.send(frame.scalars, frame.t)
 
     def info(self) -> dict:
         return {"state": self.source.state, "source": self.source.name, "rate": self.rate,
@@ -163,7 +164,11 @@ def build_parser() -> argparse.ArgumentParser:
                           "--fast file reaches it from its first frame)")
     out.add_argument("--osc", metavar="HOST:PORT",
                      help="also send VMC blendshapes A, I, U, E, O over OSC (VSeeFace listens "
-                          "on 39539 by default)")
+                          "on 39539 by default), with Blink_L/Blink_R and the Head bone")
+    out.add_argument("--seed", type=int, default=0, metavar="N",
+                     help="which run of --osc blinks and head sway (default 0: repeatable)")
+    out.add_argument("--still", action="store_true",
+                     help="--osc sends the mouth only: no blinks, no head bone")
     out.add_argument("--stats", action="store_true", help="print a live status line on stderr")
     out.add_argument("--log-json", action="store_true", help="log JSON lines instead of text")
     out.add_argument("-q", "--quiet", action="store_true", help="log warnings and errors only")
@@ -198,6 +203,8 @@ def check_args(parser: argparse.ArgumentParser, args) -> None:
 
 def serve(args) -> int:
     from .model import LipModel
+    from pictoon.protocol.life import Life
+
     from .osc import VmcSender
     from .publishers import StatsLine, StreamPublisher
     from .ring import SampleRing
@@ -206,7 +213,7 @@ def serve(args) -> int:
     source = make_source(args)
     model = LipModel.load(args.model) if args.model else LipModel.load()
     lipsync = LipSync(model, source.rate, posterior=args.posterior)
-    osc = VmcSender(args.osc) if args.osc else None
+    osc = VmcSender(args.osc, None if args.still else Life(args.seed)) if args.osc else None
     publisher = StreamPublisher(args.bind, hwm=args.hwm, model_id=lipsync.model_id)
     ring = SampleRing(int(source.rate * RING_SECONDS))
     stop = threading.Event()

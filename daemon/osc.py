@@ -5,6 +5,11 @@ The Virtual Motion Capture protocol sets a model's blendshape clips with
 `/VMC/Ext/Blend/Apply`. The mouth clips every VRM model has are the five Japanese vowels
 A, I, U, E, O; we send one OSC bundle per 40 ms frame holding all five values and the apply,
 so a receiver never shows half a frame. UDP never blocks and a missing receiver costs nothing.
+
+With a `Life` (`protocol/life.py`, the renderer's own blinks and head motion) the same bundle
+carries `Blink_L`/`Blink_R` and the head bone, `/VMC/Ext/Bone/Pos "Head" px py pz qx qy qz qw`
+(local position 0 — receivers take a humanoid bone's rotation — and the nod, tilt and sway as
+a quaternion), so a VRM avatar blinks and nods with the voice as the cartoon does.
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ from pythonosc.osc_bundle_builder import IMMEDIATELY, OscBundleBuilder
 from pythonosc.osc_message_builder import OscMessageBuilder
 
 from pictoon.protocol.errors import PictoonError
+from pictoon.protocol.life import Life, LifeState
 
 from .logs import event
 
@@ -70,9 +76,10 @@ def parse_target(text: str) -> tuple[str, int]:
 
 
 class VmcSender:
-    """Send each lip frame's vowel blendshapes to one VMC receiver."""
+    """Send each lip frame's vowel blendshapes (and, with `life`, blinks and the head) to one
+    VMC receiver."""
 
-    def __init__(self, target: str):
+    def __init__(self, target: str, life: Life | None = None):
         host, port = parse_target(target)
         try:
             family, _, _, _, addr = socket.getaddrinfo(host, port, type=socket.SOCK_DGRAM)[0]
@@ -82,10 +89,18 @@ class VmcSender:
         self.sock = socket.socket(family, socket.SOCK_DGRAM)
         self.sock.setblocking(False)
         self.sent = self.failed = 0
+        self.life = life
 
     @staticmethod
-    def packet(weights: dict[str, float]) -> bytes:
+    def packet(weights: dict[str, float], life: LifeState | None = None) -> bytes:
         bundle = OscBundleBuilder(IMMEDIATELY)
+        if life is not None:
+            weights = {**weights, **life.vmc_blendshapes()}
+            msg = OscMessageBuilder("/VMC/Ext/Bone/Pos")
+            msg.add_arg("Head", "s")
+            for value in (0.0, 0.0, 0.0, *life.head_quaternion()):
+                msg.add_arg(float(value), "f")
+            bundle.add_content(msg.build())
         for name, value in weights.items():
             msg = OscMessageBuilder("/VMC/Ext/Blend/Val")
             msg.add_arg(name, "s")
@@ -94,9 +109,14 @@ class VmcSender:
         bundle.add_content(OscMessageBuilder("/VMC/Ext/Blend/Apply").build())
         return bundle.build().dgram
 
-    def send(self, scalars: dict[str, float]) -> None:
+    def send(self, scalars: dict[str, float], t: float = 0.0) -> None:
+        """One frame's clips; `t` is its stream time (life's clock)."""
+        state = None
+        if self.life is not None:
+            self.life.feed(t, scalars)
+            state = self.life.at(t)
         try:
-            self.sock.sendto(self.packet(vowel_weights(scalars)), self.addr)
+            self.sock.sendto(self.packet(vowel_weights(scalars), state), self.addr)
             self.sent += 1
         except OSError as exc:  # e.g. no route, or a full socket buffer: skip this frame
             self.failed += 1

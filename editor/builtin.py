@@ -204,17 +204,35 @@ def grimace(c: Cartoon) -> Cartoon:
     return lids(c, upper=0.08, lower=-0.06)
 
 
-def wink(c: Cartoon) -> Cartoon:
-    e = "eye_right"
+def shut(c: Cartoon, e: str) -> Cartoon:
+    """One eye shut: the upper lid down past the lower, which goes, and the iris flattened
+    under the lid (SWITCH_AT says when they switch off)."""
     c = edit_line(c, e, "upper_lid", dy(lambda x: 0.32 * np.clip(1 - (2 * x) ** 2, 0, 1) + 0.02))
     c = edit_line(c, e, "lower_lid", dy(lambda x: -0.04 * np.clip(1 - (2 * x) ** 2, 0, 1)))
     c = edit_line(c, e, "iris", lambda p: p * [1.0, 0.1] + [0.0, 0.14])
     eye = get_part(c, e).copy()
     eye.line("iris").on = False
     eye.line("lower_lid").on = False
-    c = with_part(c, eye)
+    return with_part(c, eye)
+
+
+def wink(c: Cartoon) -> Cartoon:
+    c = shut(c, "eye_right")
     c = edit_line(c, "brow_right", "brow", dy(lambda x: 0.08 + 0 * x))
     return edit_lip(c, dy(lambda x: -0.2 * np.clip(2 * x, 0, 1) ** 2 + 0.02 * (2 * x)))
+
+
+def blink(c: Cartoon) -> Cartoon:
+    """Both eyes shut as the wink shuts one: at saliency 0…1 the lids of a blink
+    (`protocol/life.py` drives it)."""
+    for e in EYES:
+        c = shut(c, e)
+    return c
+
+
+def brows_up(c: Cartoon) -> Cartoon:
+    """The brows of a stressed syllable or a rising voice (`protocol/life.py` drives it)."""
+    return brows(c, raise_=0.14, arch=1.15)
 
 
 def disgust(c: Cartoon) -> Cartoon:
@@ -273,6 +291,8 @@ PREDEFINED: dict[str, tuple[Callable[[Cartoon], Cartoon], str, str]] = {
     "surprise": (surprise, "change", "surprise: brows high, eyes wide, jaw dropped in an O"),
     "grimace": (grimace, "replace", "grimace: tongue out, eyes squeezed"),
     "wink": (wink, "change", "wink: the right eye shut, a crooked smile"),  # see SWITCH_AT
+    "blink": (blink, "change", "blink: both eyes shut (life's blinks use it)"),
+    "brows_up": (brows_up, "change", "brows up: a stressed syllable (life's brows use it)"),
     "disgust": (disgust, "change", "disgust: nose wrinkled, upper lip raised on one side"),
     "sleepy": (sleepy, "change", "sleepy: heavy lids over the irises, relaxed brows"),
     "fat": (fat, "change", "fat face: full cheeks and jaw, a double chin"),
@@ -281,8 +301,10 @@ PREDEFINED: dict[str, tuple[Callable[[Cartoon], Cartoon], str, str]] = {
 }
 
 
-SWITCH_AT = {"wink": {"eye_right": {"iris": 0.7, "lower_lid": 0.8}}}
-"""Saliencies where lines switch off, where the default (0.5) is too early: the winking eye's
+SHUT_SWITCH = {"iris": 0.7, "lower_lid": 0.8}
+SWITCH_AT = {"wink": {"eye_right": SHUT_SWITCH},
+             "blink": {"eye_left": SHUT_SWITCH, "eye_right": SHUT_SWITCH}}
+"""Saliencies where lines switch off, where the default (0.5) is too early: a shutting eye's
 iris goes once the lid has nearly closed over it."""
 
 

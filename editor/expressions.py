@@ -22,9 +22,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from pictoon.protocol.cartoon import Cartoon
+from pictoon.protocol.life import Life
 
 from .templates import Template, TemplateError, apply_all, check_saliency, find_template, \
-    template_from_edit
+    library, template_from_edit
 
 DEFAULT_RAMP = 0.35  # seconds
 
@@ -213,8 +214,6 @@ def live_palette(names: str | None, control: str | None, ramp: float = DEFAULT_R
     and a cue socket bound at `control` (None: none); (None, None) when neither is asked."""
     if not (names or control):
         return None, None
-    from .templates import library
-
     lib = library()
     palette = [find_template(n.strip(), lib) for n in (names or "").split(",") if n.strip()]
     live = LiveExpressions(palette, ramp=max(ramp, 0.0))
@@ -238,3 +237,15 @@ def send_cue(endpoint: str, name: str, saliency: float = 1.0, timeout: float = 2
         raise PictoonError(f"cannot send to {endpoint}: {exc}") from None
     finally:
         sock.close()
+
+
+def make_life(seed: int = 0, still: bool = False,
+              lib: dict[str, Template] | None = None) -> Life | None:
+    """Life for the moving outputs (`protocol/life.py`): blinks shut the eyes with the `blink`
+    template (the wink's lids on both eyes) and the brows rise with `brows_up`, so a user's
+    own templates of those names restyle them; None when `still`."""
+    if still:
+        return None
+    lib = library() if lib is None else lib
+    return Life(seed, shut=find_template("blink", lib).apply,
+                raise_brows=find_template("brows_up", lib).apply)

@@ -13,7 +13,7 @@ import math
 import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -152,18 +152,24 @@ class Cartoon:
                        landmarks=None if self.landmarks is None else self.landmarks.copy(),
                        meta=json.loads(json.dumps(self.meta)))
 
+    def mapped(self, move: Callable[[np.ndarray], np.ndarray]) -> "Cartoon":
+        """A copy with every point (lines, lip, landmarks) sent through `move`, an (N, 2) ->
+        (N, 2) map: one transform of the whole drawing."""
+        out = self.copy()
+        for part in out.parts.values():
+            if part.lip is not None:
+                part.lip = move(part.lip)
+            for line in part.lines:
+                line.points = move(line.points)
+        if out.landmarks is not None:
+            out.landmarks = move(out.landmarks)
+        return out
+
     def translated(self, dx: float, dy: float, width: int | None = None,
                    height: int | None = None) -> "Cartoon":
         """A copy moved by (dx, dy) on a canvas of the given size (default: the same)."""
-        out = self.copy()
         shift = np.array([dx, dy], dtype=np.float64)
-        for part in out.parts.values():
-            if part.lip is not None:
-                part.lip = part.lip + shift
-            for line in part.lines:
-                line.points = line.points + shift
-        if out.landmarks is not None:
-            out.landmarks = out.landmarks + shift
+        out = self.mapped(lambda p: p + shift)
         out.width = self.width if width is None else int(width)
         out.height = self.height if height is None else int(height)
         return out

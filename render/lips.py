@@ -15,6 +15,7 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -83,6 +84,10 @@ class LipMotion:
         return now - self._t0 >= self._glide + self.hold + self.ease
 
 
+Feed = Callable[[float, dict], None]
+"""Takes a lip frame's named scalars with the time they take effect (`Pose.feed`, for life)."""
+
+
 class LiveLips:
     """Lip frames from `lipsyncd` over ZeroMQ; only the newest is kept (CONFLATE)."""
 
@@ -92,14 +97,17 @@ class LiveLips:
         self.sent_wall: float | None = None  # the daemon's wall time of that frame
         self.first: LipFrame | None = None
 
-    def poll(self, motion: LipMotion, now: float) -> bool:
-        """Feed the newest waiting frame, if any, to `motion` at time `now`."""
+    def poll(self, motion: LipMotion, now: float, feed: Feed | None = None) -> bool:
+        """Feed the newest waiting frame, if any, to `motion` (and its scalars to `feed`) at
+        time `now`."""
         frame = self.subscriber.latest()
         if frame is None:
             return False
         if not motion.push(frame.points, now, frame.duration):
             log.warning("ignored a lip frame with malformed points (seq %d)", frame.seq)
             return False
+        if feed is not None:
+            feed(now, frame.scalars)
         self.first = self.first or frame
         self.received = time.perf_counter()
         self.sent_wall = frame.t_wall or None
@@ -111,22 +119,25 @@ class LiveLips:
 
 class RecordedLips:
     """Lip frames from a JSONL recording (one `LipFrame.to_json` object a line: `t`, `points`),
-    replayed on the recording's own clock. Each frame is fed one frame early, so the mouth has
+    replayed on the recording's own clock; the frames' named scalars go to `feed`. Each frame is fed one frame early, so the mouth has
     finished gliding to it at its own time: a video frame at time t shows the lip of the sound
     under it."""
 
     def __init__(self, path: str | Path):
-        self.times, self.points = load_jsonl(path)
+        self.times, self.points, self.scalars = load_jsonl(path)
         self._next = 0
 
     @property
     def duration(self) -> float:
         return float(self.times[-1] + FRAME_SECONDS) if len(self.times) else 0.0
 
-    def poll(self, motion: LipMotion, now: float) -> bool:
+    def poll(self, motion: LipMotion, now: float, feed: Feed | None = None) -> bool:
         fed = False
         while self._next < len(self.times) and self.times[self._next] - FRAME_SECONDS <= now + 1e-9:
-            motion.push(self.points[self._next], self.times[self._next] - FRAME_SECONDS)
+            at = self.times[self._next] - FRAME_SECONDS
+            motion.push(self.points[self._next], at)
+            if feed is not None:
+                feed(at, self.scalars[self._next])
             self._next += 1
             fed = True
         return fed
@@ -135,14 +146,15 @@ class RecordedLips:
         pass
 
 
-def load_jsonl(path: str | Path) -> tuple[np.ndarray, list[np.ndarray]]:
-    """Times and canonical lips of a recording; a malformed line raises `PictoonError`."""
+def load_jsonl(path: str | Path) -> tuple[np.ndarray, list[np.ndarray], list[dict]]:
+    """Times, canonical lips and named scalars (every other number on a line) of a recording;
+    a malformed line raises `PictoonError`."""
     p = Path(path)
     try:
         lines = p.read_text(encoding="utf-8").splitlines()
     except (OSError, UnicodeDecodeError) as exc:
         raise PictoonError(f"{p}: cannot read ({exc})") from None
-    times, points = [], []
+    times, points, scalars = [], [], []
     for n, text in enumerate(lines, 1):
         if not text.strip():
             continue
@@ -158,6 +170,8 @@ def load_jsonl(path: str | Path) -> tuple[np.ndarray, list[np.ndarray]]:
             raise PictoonError(f"{p}:{n}: time {t} goes backwards")
         times.append(t)
         points.append(lip)
+        scalars.append({k: float(v) for k, v in d.items() if k != "t"
+                        and isinstance(v, (int, float)) and not isinstance(v, bool)})
     if not times:
         raise PictoonError(f"{p}: no lip frames")
-    return np.array(times), points
+    return np.array(times), points, scalars

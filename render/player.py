@@ -57,7 +57,7 @@ class Player:
         """The cartoon to draw at time `t` (seconds on the player's clock)."""
         if self.source is None:
             return self.pose.pose(t)
-        self._fed = self.source.poll(self.motion, t)
+        self._fed = self.source.poll(self.motion, t, self.pose.feed)
         if self._fed and self.first_lip_at is None:
             self.first_lip_at = t
         return self.pose.pose(t, self.motion.at(t))

@@ -1,19 +1,24 @@
-"""The per-frame pose: base cartoon → expressions → the lip frame on the resulting mouth.
+"""The per-frame pose: base cartoon → expressions → life's blink and brows → the lip frame on
+the resulting mouth → life's head motion.
 
 An expression hook is any `Callable[[Cartoon, float], Cartoon]` (the editor's templates and key
 frames supply one): it gets the base cartoon and the animation time in seconds and returns the
-cartoon as it should look then, smiling, frowning, raising brows. The lip frame is applied last,
-onto the mouth the expressions left, with `onto_mouth`: so the lips speak within a smile.
+cartoon as it should look then, smiling, frowning, raising brows. The lip frame is applied
+onto the mouth the expressions left, with `onto_mouth`: so the lips speak within a smile. A
+`Life` (`protocol/life.py`), fed the lip frames' scalars through `feed`, blinks and raises the
+brows on top of the expressions and moves the finished head as one transform.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Callable
 
 import numpy as np
 
 from pictoon.protocol.cartoon import Cartoon
+from pictoon.protocol.life import HeadFrame, Life, LifeState, head_transform
 from pictoon.protocol.mouth import onto_mouth
 
 Expression = Callable[[Cartoon, float], Cartoon]
@@ -32,10 +37,27 @@ class Pose:
     base: Cartoon
     expressions: Expression | None = None
     lip_gain: float = LIP_GAIN
+    life: Life | None = None
+    state: LifeState | None = field(default=None, init=False)  # life at the last pose
+
+    def feed(self, t: float, scalars: dict[str, float]) -> None:
+        """A lip frame's scalars, in effect from time `t`, for life (nothing without one)."""
+        if self.life is not None:
+            self.life.feed(t, scalars)
+
+    @cached_property
+    def head(self) -> HeadFrame:
+        """The head's pivot and size, from the base cartoon (an expression does not move it)."""
+        return HeadFrame.of(self.base)
 
     def pose(self, t: float, lip: np.ndarray | None = None) -> Cartoon:
         """The cartoon at time `t` with the canonical lip frame `lip` (None: as drawn)."""
         cartoon = self.base if self.expressions is None else self.expressions(self.base, t)
-        if lip is None or cartoon.mouth is None or cartoon.mouth.lip is None:
-            return cartoon
-        return cartoon.with_lip(onto_mouth(lip, cartoon.mouth.lip, self.lip_gain))
+        if self.life is not None:
+            self.state = self.life.at(t)
+            cartoon = self.life.features(cartoon, self.base, self.state)
+        if lip is not None and cartoon.mouth is not None and cartoon.mouth.lip is not None:
+            cartoon = cartoon.with_lip(onto_mouth(lip, cartoon.mouth.lip, self.lip_gain))
+        if self.state is not None:
+            cartoon = head_transform(cartoon, self.state, self.head)
+        return cartoon

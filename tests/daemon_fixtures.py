@@ -154,15 +154,20 @@ class Daemon:
 
 
 class VmcReceiver:
-    """A real OSC server on a random UDP port that records VMC blendshape frames."""
+    """A real OSC server on a random UDP port that records VMC blendshape frames, and the
+    bones (name -> position and quaternion) sent with each."""
 
     def __init__(self):
         self.values: dict[str, float] = {}
         self.frames: list[dict[str, float]] = []
+        self.bone: dict[str, tuple[float, ...]] = {}
+        self.bones: list[dict[str, tuple[float, ...]]] = []
         self.other: list[str] = []
         d = Dispatcher()
         d.map("/VMC/Ext/Blend/Val", lambda _addr, name, value: self.values.__setitem__(name, value))
-        d.map("/VMC/Ext/Blend/Apply", lambda _addr: self.frames.append(dict(self.values)))
+        d.map("/VMC/Ext/Bone/Pos", lambda _addr, name, *pq: self.bone.__setitem__(name, pq))
+        d.map("/VMC/Ext/Blend/Apply", lambda _addr: (self.frames.append(dict(self.values)),
+                                                     self.bones.append(dict(self.bone))))
         d.set_default_handler(lambda addr, *args: self.other.append(addr))
         self.server = ThreadingOSCUDPServer(("127.0.0.1", 0), d)
         self.target = "127.0.0.1:%d" % self.server.server_address[1]

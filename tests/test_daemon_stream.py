@@ -18,7 +18,7 @@ from scipy.io import wavfile
 
 from daemon_fixtures import (BIN, LIPSYNCD, Collector, Daemon, VmcReceiver,  # noqa: F401
                              endpoint, load_model, short_wav, speech_wav)  # (fixtures)
-from pictoon.daemon.osc import vowel_weights
+from pictoon.daemon.osc import VOWELS, vowel_weights
 from pictoon.daemon.audio import read_audio
 from pictoon.daemon.stream import LipSync
 from pictoon.protocol.wire import TOPIC_LIP, encode_lip
@@ -233,7 +233,9 @@ def test_vmc_blendshapes_reach_a_real_osc_server(short_wav):
         receiver.close()
     assert len(frames) == len(got.frames) > 40 and not receiver.other
     for vmc, frame in zip(frames, got.frames):
-        assert vmc == pytest.approx(vowel_weights(frame.scalars), abs=2e-3)
+        assert {k: vmc[k] for k in VOWELS} == pytest.approx(vowel_weights(frame.scalars), abs=2e-3)
+        assert 0.0 <= vmc["Blink_L"] == vmc["Blink_R"] <= 1.0  # life is on by default
+    assert all(len(b["Head"]) == 7 for b in receiver.bones)
     total = np.array([sum(f.values()) for f in frames])
     assert total[got.opens() < 0.02].max() < 0.01  # closed mouth: clips at rest
     assert total.max() > 0.5  # speech: the clips show it

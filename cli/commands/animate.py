@@ -2,6 +2,8 @@
 
 The lip model turns the voice into mouth shapes (40 ms frames); --expr adds expression key
 frames that ease in and out, and the lips move within whatever mouth the expression makes.
+The cartoon blinks, sways and nods with the voice (--seed N for another run of it, --still for
+none).
 The output's kind follows its name: a video (.mp4/.mkv/.mov: H.264 with the input audio as
 AAC), an animated .gif, or a folder of PNG frames. It lasts as long as the audio.
 
@@ -32,12 +34,15 @@ def add_arguments(parser) -> None:
     parser.add_argument("--style", default="ink", help="stroke style (see pictoon render --help)")
     parser.add_argument("--theme", default="paper", help="colour theme")
     parser.add_argument("--model", metavar="FILE", help="a lip model (default: the shipped one)")
+    from pictoon.commands.render import add_life_arguments
+    add_life_arguments(parser)
 
 
 def run(args) -> int:
     import math
 
     from pictoon.animate import animate
+    from pictoon.commands.render import life_of
     from pictoon.editor.expressions import Timeline, parse_key
     from pictoon.editor.templates import library
     from pictoon.protocol.cartoon import load
@@ -51,6 +56,6 @@ def run(args) -> int:
     timeline = Timeline([parse_key(e, cartoon, lib, args.ramp) for e in args.expr])
     size = parse_size(args.size) if args.size else None
     n = animate(cartoon, args.audio, args.out, timeline, size, args.fps, args.style, args.theme,
-                args.model)
+                args.model, life=life_of(args))
     print(f"{args.out} ({n} frames at {args.fps:g} fps)")
     return 0

@@ -12,6 +12,10 @@ Expressions: --expressions smile,surprise,sad puts templates on keys 1-9 of the 
 neutral); --control [ENDPOINT] takes expression cues from a PUSH socket (see protocol/README.md);
 every switch eases in over --ramp seconds while the lips keep moving.
 
+Life: a moving cartoon blinks (every 3-4 s, more at phrase ends), sways and nods its head on
+accents, and raises its brows with accent and pitch (the daemon's prosody scalars); --seed N
+picks another, repeatable, run of it; --still turns it all off.
+
 Motion: --connect [ENDPOINT] follows lipsyncd live (the mouth holds, then eases shut when the
 stream goes silent, and picks up again when it restarts); --lips FILE.jsonl replays a recording
 (`pictoon lipsync --jsonl`), frame-exactly. Without either the cartoon stands still.
@@ -65,6 +69,7 @@ def add_arguments(parser) -> None:
                          "(default tcp://127.0.0.1:5557)")
     ex.add_argument("--ramp", type=float, default=0.35, metavar="SECONDS",
                     help="how long an expression switch takes (default 0.35)")
+    add_life_arguments(parser)
     lk = parser.add_argument_group("look")
     lk.add_argument("--style", default="ink", choices=list(STYLES),
                     help="stroke style: " + "; ".join(f"{s.name}: {s.about}" for s in STYLES.values()))
@@ -119,7 +124,7 @@ def run(args) -> int:
     source = LiveLips(args.connect) if args.connect else RecordedLips(args.lips) if args.lips else None
     motion = LipMotion(hold=args.hold, ease=args.ease)
     live, listener = live_expressions(args)
-    player = Player(Pose(cartoon, live), source, motion, fps=args.fps)
+    player = Player(Pose(cartoon, live, life=life_of(args)), source, motion, fps=args.fps)
     frames = args.frames
     if frames is None and args.duration is not None:
         frames = max(1, round(args.duration * args.fps))
@@ -142,6 +147,22 @@ def run(args) -> int:
             listener.close()
     print(f"pictoon render: {player.stats.summary()}", file=sys.stderr)
     return 0
+
+
+def add_life_arguments(parser) -> None:
+    """--seed and --still, shared by every command with a moving cartoon."""
+    group = parser.add_argument_group("life")
+    group.add_argument("--seed", type=int, default=0, metavar="N",
+                       help="which run of blinks and head sway (default 0; the same seed "
+                            "gives the same motion)")
+    group.add_argument("--still", action="store_true",
+                       help="no blinks, head motion or brows from the voice: only the mouth moves")
+
+
+def life_of(args):
+    """The `Life` the options --seed and --still ask for (None: still)."""
+    from pictoon.editor.expressions import make_life
+    return make_life(args.seed, args.still)
 
 
 def live_expressions(args, command: str = "render"):

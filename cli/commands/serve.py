@@ -13,6 +13,7 @@ picks up again when the daemon restarts.
 
 It binds 127.0.0.1 by default; binding any other address needs --token, and with --token every
 request must carry ?token=T (401 without). Keys 1-9 on the page ease to --expressions, 0 back.
+The page blinks, sways and nods with the voice like `pictoon render` (--seed N, --still).
 
 Examples:
   lipsyncd --mic &  pictoon serve me.toon.json          # then open http://127.0.0.1:8765/
@@ -50,6 +51,8 @@ def add_arguments(parser) -> None:
                              "(default tcp://127.0.0.1:5557)")
     parser.add_argument("--ramp", type=float, default=0.35, metavar="SECONDS",
                         help="how long an expression switch takes (default 0.35)")
+    from pictoon.commands.render import add_life_arguments
+    add_life_arguments(parser)
 
 
 def run(args) -> int:
@@ -66,11 +69,11 @@ def run(args) -> int:
     if args.token is not None and not args.token.strip():
         raise PictoonError("--token must not be empty")
     cartoon = load(args.cartoon)
-    from pictoon.commands.render import live_expressions
+    from pictoon.commands.render import life_of, live_expressions
 
     live, listener = live_expressions(args, "serve")
     try:
-        server = WebServer(Pose(cartoon, live), args.connect, LipMotion(args.hold, args.ease),
+        server = WebServer(Pose(cartoon, live, life=life_of(args)), args.connect, LipMotion(args.hold, args.ease),
                            args.bind, args.port, args.token)
         asyncio.run(_serve(server))
     finally:

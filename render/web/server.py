@@ -12,7 +12,8 @@ Each lip frame moves the mouth's outlines only: they are resolved once per look 
 bytes go to every page of that look. A page or client that falls behind is skipped, never
 waited for (see `channel.py`). When the stream goes quiet the server eases the mouth shut
 through `LipMotion`, the window's own mouth timing; an expression switch (keys 1-9 on the page,
-or `--control` cues) re-sends the whole face while it ramps.
+or `--control` cues) re-sends the whole face while it ramps, and so does life (`Pose.life`:
+blinks, brows and the head's motion, fed the frames' scalars), every 40 ms, speech or not.
 """
 
 from __future__ import annotations
@@ -170,6 +171,7 @@ class WebServer:
         if not self.motion.push(frame.points, now, frame.duration):
             log.warning("ignored a lip frame with malformed points (seq %d)", frame.seq)
             return
+        self.pose.feed(now, frame.scalars)
         self.frames += 1
         self._last_frame = now
         if not publish:
@@ -186,14 +188,17 @@ class WebServer:
         if now - self._last_frame > 1.5 * FRAME_SECONDS:  # quiet: hold, then ease shut
             self._publish(now, self.motion.at(now + FRAME_SECONDS), FRAME_SECONDS,
                           {"seq": None}, whole)
-        elif whole:
+        elif whole and self.pose.life is None:  # with life, each lip frame sends the face
             self._publish(now, self._target, FRAME_SECONDS, {"seq": None}, whole)
         for ch in self.channels.values():
             ch.resync({"seq": None})
 
     def _expressions_changed(self) -> bool:
         """Whether the expression hook's templates or saliencies moved since last asked (a
-        hook without `uses()`, such as a plain function, is taken to stand still)."""
+        hook without `uses()`, such as a plain function, is taken to stand still); with life
+        the whole face moves all the time."""
+        if self.pose.life is not None:
+            return True
         uses = getattr(self.pose.expressions, "uses", None)
         if uses is None:
             return False
