@@ -232,7 +232,7 @@ def blink(c: Cartoon) -> Cartoon:
 
 def brows_up(c: Cartoon) -> Cartoon:
     """The brows of a stressed syllable or a rising voice (`protocol/life.py` drives it)."""
-    return brows(c, raise_=0.14, arch=1.15)
+    return brows(c, raise_=0.2, arch=1.15)
 
 
 def disgust(c: Cartoon) -> Cartoon:

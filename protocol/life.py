@@ -7,7 +7,7 @@ head transform. It is causal (a live stream can drive it), and deterministic: th
 the same frames at the same times give the same states, whatever the display rate asks.
 
 - **Blinks** come at log-normal intervals (median 3.5 s), sooner at a phrase end (voice that
-  stops after half a second of talk), each 130–270 ms, fully shut over a 60 ms plateau around
+  stops after a second of talk), each 130–270 ms, fully shut over a 60 ms plateau around
   its middle (so a 25 fps frame always sees it shut), now and then a double blink.
 - **The head** sways slowly (a few incommensurate sines) and nods on accents (a critically
   damped follower of `accent`, with a small tilt kick of random side at each accent onset),
@@ -40,14 +40,14 @@ BLINK_GAP = (1.0, 9.0)   # the shortest and longest interval
 BLINK_LENGTH = (0.13, 0.27)  # seconds, start to fully open again
 SHUT_HOLD = 0.06         # seconds fully shut, around the middle of each blink
 DOUBLE_CHANCE = 0.1      # a second blink right after the first
-PHRASE_TALK = 0.5        # seconds of voice before a silence counts as a phrase end
-PHRASE_CHANCE = 0.6      # of blinking at a phrase end ...
-PHRASE_REST = 1.2        # ... if the last blink was at least this long ago
+PHRASE_TALK = 1.0        # seconds of voice before a silence counts as a phrase end
+PHRASE_CHANCE = 0.5      # of blinking at a phrase end ...
+PHRASE_REST = 2.0        # ... if the last blink was at least this long ago
 MAX_TILT = 4.0           # degrees
 MAX_SHIFT = 0.03         # of the face height
 NOD_SHIFT = 0.02         # face heights down at a full nod
 NOD_PITCH = 6.0          # degrees of head pitch at a full nod (VMC)
-NOD_TIME = 0.09          # seconds: the nod's response time to an accent
+NOD_TIME = 0.06          # seconds: the nod's response time to an accent
 ACCENT_TILT = 1.5        # degrees of tilt kicked in by an accent onset
 SWAY_TILT = 1.3          # degrees
 SWAY_SHIFT = 0.006       # face heights

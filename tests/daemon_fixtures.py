@@ -166,12 +166,15 @@ class VmcReceiver:
         d = Dispatcher()
         d.map("/VMC/Ext/Blend/Val", lambda _addr, name, value: self.values.__setitem__(name, value))
         d.map("/VMC/Ext/Bone/Pos", lambda _addr, name, *pq: self.bone.__setitem__(name, pq))
-        d.map("/VMC/Ext/Blend/Apply", lambda _addr: (self.frames.append(dict(self.values)),
-                                                     self.bones.append(dict(self.bone))))
+        d.map("/VMC/Ext/Blend/Apply", self._apply)
         d.set_default_handler(lambda addr, *args: self.other.append(addr))
         self.server = ThreadingOSCUDPServer(("127.0.0.1", 0), d)
         self.target = "127.0.0.1:%d" % self.server.server_address[1]
         threading.Thread(target=self.server.serve_forever, daemon=True).start()
+
+    def _apply(self, _addr: str) -> None:  # (a handler's return value would be sent back)
+        self.frames.append(dict(self.values))
+        self.bones.append(dict(self.bone))
 
     def wait(self, n: int, timeout: float = 10.0) -> list[dict[str, float]]:
         deadline = time.monotonic() + timeout

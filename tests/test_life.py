@@ -1,0 +1,283 @@
+"""Life in the moving outputs: blinks, head motion and brows, measured on `pictoon animate`'s
+own frames (the posed cartoons it renders, and the PNGs it writes), on the CLI, and on a real
+UDP VMC receiver.
+
+The daemon's prosody scalars (`pitch`, `voiced`, `accent`) are added to a real lip track here
+by a small accent schedule, as a daemon that publishes them would send them.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import wave
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from daemon_fixtures import VmcReceiver
+from pictoon.animate import LipTrack, animate, lip_track
+from pictoon.daemon.osc import VmcSender
+from pictoon.demo import data
+from pictoon.editor.expressions import Timeline, make_life, parse_key
+from pictoon.editor.templates import library
+from pictoon.main import main
+from pictoon.protocol.cartoon import Cartoon
+from pictoon.protocol.sample import sample_cartoon
+from pictoon.protocol.life import (BLINK_LENGTH, MAX_SHIFT, MAX_TILT, HeadFrame, Life,
+                                   LifeState, blink_closure, eye_gap)
+
+FPS = 25
+SECONDS = 60.0
+EYES = ("eye_left", "eye_right")
+WINK, SLEEPY = (20.0, 24.0), (40.0, 44.0)  # expression keys of the long run (seconds)
+RAMP = 0.35
+
+
+def accent_schedule(track: LipTrack, every: float = 0.9, length: float = 0.2) -> LipTrack:
+    """The track with prosody added: an accent (and 3 semitones of pitch) for `length`
+    seconds every `every` seconds of voice, `voiced` where the voice is."""
+    scalars, talk = [], 0.0
+    for t, s in zip(track.times, track.scalars):
+        voiced = float(s.get("voice", 0.0) >= 0.5)
+        talk = talk + 0.04 if voiced else 0.0
+        accent = float(voiced and talk % every < length)
+        scalars.append({**s, "voiced": voiced, "accent": accent, "pitch": 3.0 * accent})
+    return LipTrack(track.times, track.points, track.duration, scalars)
+
+
+def long_speech(path: Path, seconds: float = SECONDS) -> Path:
+    """The demo sentence, with a pause after each saying, over and over for `seconds`."""
+    with wave.open(str(data("speech.wav"))) as w:
+        rate, pcm = w.getframerate(), np.frombuffer(w.readframes(w.getnframes()), np.int16)
+    piece = np.concatenate([pcm, np.zeros(int(1.3 * rate), np.int16)])
+    whole = np.tile(piece, math.ceil(seconds * rate / len(piece)))[: int(seconds * rate)]
+    with wave.open(str(path), "wb") as w:
+        w.setnchannels(1), w.setsampwidth(2), w.setframerate(rate)
+        w.writeframes(whole.tobytes())
+    return path
+
+
+def fit(base: np.ndarray, moved: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """The rotation (degrees) and its matrix, and the translation, that take `base` onto
+    `moved` (Procrustes, no scale)."""
+    a, b = base - base.mean(axis=0), moved - moved.mean(axis=0)
+    angle = math.atan2((a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]).sum(), (a * b).sum())
+    rot = np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
+    return math.degrees(angle), rot, moved.mean(axis=0) - rot @ base.mean(axis=0)
+
+
+@dataclass
+class Watched:
+    """What the frames of one animate run showed, frame by frame."""
+
+    base: Cartoon
+    head: HeadFrame = field(init=False)
+    t: list[float] = field(default_factory=list)
+    gaps: list[tuple[float, float]] = field(default_factory=list)  # eye openings / the base's
+    tilt: list[float] = field(default_factory=list)   # degrees
+    shift: list[np.ndarray] = field(default_factory=list)  # the pivot's, in face heights
+    brow: list[float] = field(default_factory=list)   # brows above the nose, face heights, − base
+
+    def __post_init__(self) -> None:
+        self.head = HeadFrame.of(self.base)
+        self._nose = self.base.parts["nose"].control_points()
+        self._brow0 = self._brow_height(self.base, np.eye(2))
+
+    def _brow_height(self, c: Cartoon, rot: np.ndarray) -> float:
+        brows = np.vstack([c.parts[b].control_points() for b in ("brow_left", "brow_right")])
+        up = rot.T @ (c.parts["nose"].control_points().mean(axis=0) - brows.mean(axis=0))
+        return float(up[1]) / self.head.height
+
+    def __call__(self, t: float, c: Cartoon) -> None:
+        self.t.append(t)
+        self.gaps.append(tuple(eye_gap(c, e) / eye_gap(self.base, e) for e in EYES))
+        angle, rot, move = fit(self._nose, c.parts["nose"].control_points())
+        self.tilt.append(angle)
+        self.shift.append((rot @ self.head.pivot + move - self.head.pivot) / self.head.height)
+        self.brow.append(self._brow_height(c, rot) - self._brow0)
+
+    def blinks(self, away: list[tuple[float, float]] = ()) -> list[tuple[int, int]]:
+        """(first, last) frame of every run of frames with both eyes under 3/4 open, but for
+        runs within the time spans `away` (where an expression shuts the eyes)."""
+        shut = np.array([max(g) < 0.75 for g in self.gaps] + [False])
+        runs, start = [], None
+        for k, s in enumerate(shut):
+            if s and start is None:
+                start = k
+            elif not s and start is not None:
+                runs.append((start, k - 1))
+                start = None
+        return [(a, b) for a, b in runs if not any(
+            lo <= self.t[a] and self.t[b] < hi for lo, hi in away)]
+
+
+def inside(t: float, span: tuple[float, float]) -> bool:
+    return span[0] <= t < span[1]
+
+
+@pytest.fixture(scope="module")
+def long_run(tmp_path_factory):
+    """60 s of `animate` (PNG frames, 96 px) of the sample saying the demo sentence again and
+    again, with a wink at 20-24 s and sleepy lids at 40-44 s."""
+    sample = sample_cartoon()
+    folder = tmp_path_factory.mktemp("life")
+    wav = long_speech(folder / "speech.wav")
+    track = accent_schedule(lip_track(wav))
+    lib = library()
+    timeline = Timeline([parse_key(f"wink@{WINK[0]}-{WINK[1]}", sample, lib, RAMP),
+                         parse_key(f"sleepy@{SLEEPY[0]}-{SLEEPY[1]}", sample, lib, RAMP)])
+    watched = Watched(sample)
+    n = animate(sample, wav, folder / "frames", timeline, size=96, fps=FPS, track=track,
+                progress=False, life=make_life(seed=7, lib=lib), watch=watched)
+    return watched, track, folder / "frames", n
+
+
+def test_sixty_seconds_of_animate_blink_like_a_person(long_run):
+    watched, _, _, n = long_run
+    assert n == SECONDS * FPS
+    away = [(lo - RAMP, hi + RAMP) for lo, hi in (WINK, SLEEPY)]
+    runs = watched.blinks(away)
+    per_minute = len(runs) * 60.0 / (SECONDS - sum(hi - lo for lo, hi in away))
+    print(f"\nblinks: {per_minute:.0f}/min, frames each {[b - a + 1 for a, b in runs]}")
+    assert 10 <= per_minute <= 25
+    for a, b in runs:
+        # at 25 fps a blink of 100-300 ms shows under 3/4 open for 1 to 7 frames
+        assert 1 <= b - a + 1 <= 7, (a, b)
+        middle = [watched.gaps[k] for k in {(a + b) // 2, (a + b + 1) // 2}]
+        assert any(max(g) == 0.0 for g in middle), (a, b, middle)  # fully shut at the middle
+
+
+def test_no_blink_while_an_expression_shuts_the_eyes(long_run):
+    watched, *_ = long_run
+    for span, eye in ((WINK, 0), (SLEEPY, None)):  # the open eye of the wink stays open
+        frames = [k for k, t in enumerate(watched.t) if span[0] + RAMP <= t < span[1] - RAMP]
+        gaps = np.array([watched.gaps[k] for k in frames])
+        if eye is not None:
+            assert gaps[:, 1].max() == 0.0 and gaps[:, 0].min() > 0.9  # winked, left open
+        else:
+            assert gaps.min() > 0.3  # sleepy lids, never shut all the way by a blink
+        assert np.ptp(gaps, axis=0).max() < 0.05  # and nothing moves them
+
+
+def test_blinks_last_100_to_300_ms_at_100_fps(sample, tmp_path):
+    """The same pipeline at 100 fps, for the blinks' length to 10 ms."""
+    wav = long_speech(tmp_path / "speech.wav", 15.0)
+    watched = Watched(sample)
+    animate(sample, wav, tmp_path / "frames", size=16, fps=100, progress=False,
+            track=accent_schedule(lip_track(wav)), life=make_life(seed=7), watch=watched)
+    closed = np.array([max(g) < 1.0 - 1e-6 for g in watched.gaps])  # any closure at all
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], closed.astype(int), [0]])))
+    lengths = (edges[1::2] - edges[::2]) / 100.0
+    print(f"\nblink lengths at 100 fps: {lengths.round(2).tolist()} s")
+    assert len(lengths) >= 3
+    assert all(0.1 <= x <= 0.3 for x in lengths)
+    assert BLINK_LENGTH[0] >= 0.1 and BLINK_LENGTH[1] <= 0.3
+
+
+def test_the_eyes_close_in_the_pixels(long_run):
+    """In the PNG frames animate wrote: a mid-blink frame has lost most of the eyes' ink (the
+    irises and lower lids), an open one a few frames before has it all."""
+    watched, _, folder, _ = long_run
+    shut = next(k for k, g in enumerate(watched.gaps) if max(g) == 0.0 and watched.t[k] < 19)
+    open_ = shut - 8
+    assert min(watched.gaps[open_]) > 0.95
+    scale = 96 / max(watched.base.width, watched.base.height)
+    box = np.vstack([watched.base.parts[e].control_points() for e in EYES]) * scale
+    (x0, y0), (x1, y1) = np.floor(box.min(axis=0)) - 3, np.ceil(box.max(axis=0)) + 3
+
+    def ink(k: int) -> float:
+        img = np.asarray(Image.open(folder / f"frame_{k:05d}.png").convert("L"), np.float64)
+        return float((255.0 - img[int(y0):int(y1), int(x0):int(x1)]).sum())
+
+    assert len(sorted(folder.glob("*.png"))) == len(watched.t)
+    print(f"\nink in the eyes' box: open {ink(open_):.0f}, mid-blink {ink(shut):.0f}")
+    assert ink(shut) < 0.6 * ink(open_)
+
+
+def test_head_motion_is_bounded_and_nods_with_the_accent(long_run):
+    watched, track, _, _ = long_run
+    tilt, shift = np.array(watched.tilt), np.array(watched.shift)
+    accent = np.array([track.scalars[min(int(round(t / 0.04)), len(track.scalars) - 1)]
+                       ["accent"] for t in watched.t])
+    r = float(np.corrcoef(shift[:, 1], accent)[0, 1])
+    lagged = max(float(np.corrcoef(shift[lag:, 1], accent[:len(accent) - lag])[0, 1])
+                 for lag in range(1, 6))
+    brow_r = float(np.corrcoef(watched.brow, accent)[0, 1])
+    print(f"\nhead: |tilt| max {np.abs(tilt).max():.2f} deg, |shift| max "
+          f"{np.linalg.norm(shift, axis=1).max() * 100:.2f} % face height; r(nod, accent) "
+          f"{r:.2f} (best lag of 1-5 frames {lagged:.2f}); r(brow, accent) {brow_r:.2f}; brow "
+          f"raise max {max(watched.brow) * 100:.1f} % face height")
+    assert np.abs(tilt).max() <= MAX_TILT + 1e-6
+    assert np.linalg.norm(shift, axis=1).max() <= MAX_SHIFT + 1e-6
+    assert np.abs(tilt).max() > 0.5 and np.ptp(shift[:, 1]) > 0.005  # it does move
+    assert r > 0.3 and brow_r > 0.3
+    assert max(watched.brow) > 0.01  # the brows visibly rise
+
+
+def test_seed_repeats_and_still_stands_still(sample, tmp_path):
+    src = tmp_path / "face.toon.json"
+    sample.save(src)
+    wav = str(data("speech.wav"))
+    for name, extra in (("a.gif", ["--seed", "4"]), ("b.gif", ["--seed", "4"]),
+                        ("c.gif", ["--seed", "5"]), ("still", ["--still"]),
+                        ("alive", ["--seed", "4"])):
+        assert main(["animate", str(src), wav, "-o", str(tmp_path / name), "--size", "64",
+                     *extra]) == 0
+    gifs = [(tmp_path / n).read_bytes() for n in ("a.gif", "b.gif", "c.gif")]
+    assert gifs[0] == gifs[1] and gifs[0] != gifs[2]
+
+    def above_mouth(folder: str) -> np.ndarray:
+        return np.stack([np.asarray(Image.open(f))[: int(0.55 * 64)]
+                         for f in sorted((tmp_path / folder).glob("*.png"))])
+
+    still, alive = above_mouth("still"), above_mouth("alive")
+    assert len(still) == len(alive) > 100
+    assert (still == still[0]).all()  # nothing but the mouth moves
+    assert not (alive == alive[0]).all()
+
+
+def test_life_reads_absent_scalars_as_zero_and_is_causal():
+    """Today's daemon sends no prosody: life still blinks and sways; a frame fed later does
+    not change what was already shown."""
+    a, b = Life(seed=1), Life(seed=1)
+    states_a = []
+    for k in range(500):
+        a.feed(k * 0.04, {"open": 0.1, "voice": 1.0})
+        states_a.append(a.at(k * 0.04))
+    for k in range(500):
+        b.feed(k * 0.04, {"open": 0.1, "voice": 1.0, "accent": 0.0 if k < 499 else 1.0})
+    states_b = [b.at(k * 0.04) for k in range(500)]
+    assert states_a[:-1] == states_b[:-1]
+    assert a.blinked >= 3 and max(abs(s.tilt) for s in states_a) > 0.1
+    assert all(s.nod == 0 and s.brow == 0 for s in states_a)
+    assert Life(still=True).at(3.0) == LifeState()
+    assert blink_closure(0.1, 0.2) == 1.0 and blink_closure(0.0, 0.2) == 0.0
+
+
+def test_vmc_receiver_gets_blinks_and_the_head_bone():
+    receiver = VmcReceiver()
+    sender = VmcSender(receiver.target, Life(seed=2))
+    try:
+        for k in range(500):  # 20 s of frames, an accent every second
+            t = k * 0.04
+            sender.send({"open": 0.1, "voice": 1.0, "voiced": 1.0,
+                         "accent": float(t % 1.0 < 0.2)}, t)
+            time.sleep(0.003)  # a Python receiver drops a faster burst (lipsyncd: 40 ms)
+        frames = receiver.wait(500)
+    finally:
+        sender.close()
+        receiver.close()
+    assert len(frames) >= 490 and not receiver.other
+    blinks = np.array([f["Blink_L"] for f in frames])
+    assert (blinks == np.array([f["Blink_R"] for f in frames])).all()
+    assert blinks.max() == 1.0 and np.median(blinks) == 0.0
+    heads = np.array([b["Head"] for b in receiver.bones])
+    assert heads.shape[1] == 7 and np.allclose(np.linalg.norm(heads[:, 3:], axis=1), 1, atol=1e-5)
+    pitch = 2 * np.degrees(np.arcsin(np.clip(heads[:, 3], -1, 1)))  # about x: the nod
+    accent = np.array([float((k * 0.04) % 1.0 < 0.2) for k in range(len(pitch))])
+    assert np.corrcoef(pitch, accent)[0, 1] > 0.3
+    assert np.abs(pitch).max() <= 10
