@@ -236,7 +236,8 @@ def test_vmc_blendshapes_reach_a_real_osc_server(short_wav):
         assert {k: vmc[k] for k in VOWELS} == pytest.approx(vowel_weights(frame.scalars), abs=2e-3)
         assert 0.0 <= vmc["Blink_L"] == vmc["Blink_R"] <= 1.0  # life is on by default
     assert all(len(b["Head"]) == 7 for b in receiver.bones)
-    total = np.array([sum(f.values()) for f in frames])
+    assert max(f["Blink_L"] for f in frames) == 1.0  # a blink within the sentence
+    total = np.array([sum(f[k] for k in VOWELS) for f in frames])
     assert total[got.opens() < 0.02].max() < 0.01  # closed mouth: clips at rest
     assert total.max() > 0.5  # speech: the clips show it
 

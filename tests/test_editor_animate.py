@@ -59,7 +59,7 @@ def test_animate_mp4_lasts_as_long_as_the_audio_and_the_mouth_speaks(sample, spe
     src = tmp_path / "face.toon.json"
     sample.save(src)
     out = tmp_path / "talk.mp4"
-    assert main(["animate", str(src), str(speech), "-o", str(out)]) == 0
+    assert main(["animate", str(src), str(speech), "-o", str(out), "--still"]) == 0  # the mouth
     streams = probe(out)
     assert streams["video"]["codec_name"] == "h264" and streams["audio"]["codec_name"] == "aac"
     assert streams["video"]["r_frame_rate"] == "25/1"

@@ -58,7 +58,7 @@ def test_render_window_keys_and_control_cues_change_the_face(xvfb, sample, tmp_p
     sample.save(src)
     ep = endpoint()
     args = [sys.executable, "-m", "pictoon.main", "render", str(src), "--window",
-            "--expressions", "surprise,smile", "--control", ep, "--ramp", "0.2"]
+            "--expressions", "surprise,smile", "--control", ep, "--ramp", "0.2", "--still"]
     with xvfb.window(args, "pictoon render", stdout=subprocess.PIPE,
                      stderr=subprocess.STDOUT, text=True) as (proc, wid):
         time.sleep(1.0)

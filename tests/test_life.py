@@ -281,3 +281,49 @@ def test_vmc_receiver_gets_blinks_and_the_head_bone():
     accent = np.array([float((k * 0.04) % 1.0 < 0.2) for k in range(len(pitch))])
     assert np.corrcoef(pitch, accent)[0, 1] > 0.3
     assert np.abs(pitch).max() <= 10
+
+
+def test_the_served_page_is_sent_blinks_and_head_motion():
+    """`pictoon serve` (a real server process, a real lip stream, the page's WebSocket): with
+    life each lip frame brings the whole face — the head moves, the eyes shut (their irises
+    leave the scene) — and with --still only the mouth."""
+    from websockets.sync.client import connect
+
+    from pictoon.protocol import outlines
+    from pictoon.protocol.client import LipPublisher
+    from pictoon.protocol.mouth import NEUTRAL_LIP
+    from pictoon.protocol.wire import LipFrame
+    from serve_fixtures import Server, endpoint
+
+    def watch(*args: str, seconds: float) -> list[tuple[dict, dict]]:
+        publisher = LipPublisher(endpoint())
+        got = []
+        with publisher, Server(*args, connect=publisher.endpoint) as server:
+            url = server.page(size="128").replace("http://", "ws://").replace(
+                f":{server.port}/", f":{server.port}/ws")
+            with connect(url, open_timeout=10) as ws:
+                got.append(outlines.decode(ws.recv(timeout=10)))
+                assert publisher.wait_for_subscriber(10)
+                for k in range(int(seconds / 0.04)):
+                    t = k * 0.04
+                    publisher.send(LipFrame(k, t, NEUTRAL_LIP, {"open": 0.0, "voice": 1.0,
+                                   "accent": float(t % 1.0 < 0.2)}, [1.0], t_wall=time.time()))
+                    time.sleep(0.04)
+                    while True:
+                        try:
+                            got.append(outlines.decode(ws.recv(timeout=0)))
+                            ws.send(f'{{"got": {len(got)}}}')
+                        except TimeoutError:
+                            break
+        return got
+
+    alive = watch(seconds=6.0)
+    kinds = [h["type"] for h, _ in alive]
+    noses = [np.vstack(body["nose/tip"]).mean(axis=0) for h, body in alive if "nose/tip" in body]
+    irises = ["eye_left/iris" in body for h, body in alive if h["type"] == "scene"]
+    assert kinds.count("frame") > 60 and len(noses) > 60
+    assert np.ptp(np.array(noses), axis=0).max() > 0.5  # canvas pixels: the head moved
+    assert irises[0] and not all(irises)  # a blink took the iris out of a scene
+    still = watch("--still", seconds=1.5)
+    layers = {ly for h, _ in still[1:] for ly in (e["id"] for e in h.get("layers", []))}
+    assert layers and all(ly.startswith("mouth") for ly in layers)

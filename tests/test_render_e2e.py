@@ -39,7 +39,8 @@ def test_lipsyncd_drives_the_rendered_mouth(speech, tmp_path):
     frames = tmp_path / "frames"
     render = subprocess.Popen(
         [str(BIN / "pictoon"), "render", str(SAMPLE), "--connect", address, "--headless",
-         "--frames", str(FRAMES), "--fps", str(FPS), "--out", str(frames), "--size", str(SIZE)],
+         "--frames", str(FRAMES), "--fps", str(FPS), "--out", str(frames), "--size", str(SIZE),
+         "--still"],  # only the mouth moves: it is compared with the drawn face
         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     daemon = subprocess.Popen([str(BIN / "lipsyncd"), "--wav", str(speech), "--bind", address,
                                "--wait-subscriber", "-q"],

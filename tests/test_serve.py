@@ -158,7 +158,7 @@ FAST = 400  # lip frames at 100 Hz
 
 def test_bad_and_slow_clients_hold_up_nobody():
     publisher = LipPublisher(endpoint())
-    with publisher, Server(connect=publisher.endpoint) as server:
+    with publisher, Server("--still", connect=publisher.endpoint) as server:  # mouth frames
         # garbage of every kind on the page socket: ignored, logged, the server goes on
         with connect(ws_url(server, "/ws", size="128"), open_timeout=10) as bad:
             bad.recv(timeout=10)  # the scene

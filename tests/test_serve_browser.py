@@ -54,7 +54,7 @@ def test_page_matches_render_png_is_transparent_and_needs_its_token(browser, tmp
     subprocess.run([str(BIN / "pictoon"), "render", str(SAMPLE), "--png", str(ref_png), "--size",
                     str(size), "--theme", "colour"], check=True, capture_output=True, timeout=60)
     ref = imread(ref_png)[..., :3].astype(int)
-    with Server("--token", "t0ken") as server:
+    with Server("--token", "t0ken", "--still") as server:  # compared with a still PNG
         page = opened(browser, server.page(theme="colour", size=str(size)), size)
         shot = page.screenshot()
         clear = opened(browser, server.page(theme="colour", size=str(size), bg="transparent"),
@@ -86,7 +86,7 @@ def test_page_matches_render_png_is_transparent_and_needs_its_token(browser, tmp
 
 
 def test_mouth_follows_lipsyncd_and_rests_after(browser, speech, tmp_path):
-    with Server() as server:
+    with Server("--still") as server:  # the mouth alone, against the closed mouth
         page = opened(browser, server.page(size="256"), 256)
         closed = page.screenshot(MOUTH_256).astype(float)
         shots = []
@@ -160,7 +160,7 @@ def test_twenty_pages_get_every_frame(speech):
 
 
 def test_keys_switch_expressions(browser):
-    with Server("--expressions", "smile,surprise", "--ramp", "0.1") as server:
+    with Server("--expressions", "smile,surprise", "--ramp", "0.1", "--still") as server:
         page = opened(browser, server.page(size="256"), 256)
         neutral = page.screenshot().astype(float)
         page.key("2")
