@@ -21,7 +21,7 @@ import numpy as np
 from pictoon.protocol.atomic import atomic_path
 from pictoon.protocol.cartoon import Cartoon
 from pictoon.protocol.errors import PictoonError
-from pictoon.protocol.life import Life
+from pictoon.protocol.life import Life, LifeState
 from pictoon.protocol.wire import FRAME_SECONDS
 from pictoon.render.sinks import PngSink, Sink, VideoSink
 
@@ -95,9 +95,10 @@ def animate(cartoon: Cartoon, audio: str | os.PathLike, out: str | os.PathLike,
             fps: float = 25.0, style: str = "ink", theme: str = "paper",
             model: str | os.PathLike | None = None, track: LipTrack | None = None,
             progress: bool = True, life: Life | None = None,
-            watch: Callable[[float, Cartoon], None] | None = None) -> int:
+            watch: Callable[[float, Cartoon, LifeState | None], None] | None = None) -> int:
     """Render the talking cartoon for the whole sound, alive when given a `life`; returns the
-    number of frames. `watch(t, cartoon)` sees each frame's posed cartoon (for measuring)."""
+    number of frames. `watch(t, cartoon, state)` sees each frame's posed cartoon and life
+    state (for measuring)."""
     from tqdm import tqdm
 
     from pictoon.render import Renderer, output_size
@@ -126,6 +127,6 @@ def animate(cartoon: Cartoon, audio: str | os.PathLike, out: str | os.PathLike,
                 fed += 1
             posed = pose.pose(t, motion.at(t))
             if watch is not None:
-                watch(t, posed)
+                watch(t, posed, pose.state)
             sink.write(renderer.render(posed))
     return count

@@ -74,7 +74,7 @@ def run_demo(out: Path, progress: bool = True) -> list[tuple[str, Path]]:
     shutil.copyfile(data("speech.wav"), speech)
     timeline = Timeline([parse_key(e, cartoon, lib) for e in EXPRESSIONS])
     animate(cartoon, speech, out / "talk.mp4", timeline, size=512, progress=progress,
-            life=make_life(0, lib=lib))
+            life=make_life(0))
     say("talking video", out / "talk.mp4")
     return made
 

@@ -1,9 +1,11 @@
 """The predefined templates, made by editing the sample cartoon and saving each edit.
 
-Each expression below is drawn as a change of the neutral sample face in part-normalised
+Each expression below (and the two templates life moves the face with, in `data/life/`) is
+drawn as a change of the neutral sample face in part-normalised
 coordinates (x right, y down, centred on the part, in units of its size; the mouth in its
 canonical lip frame), then saved with `template_from_edit` like any user template. Run
-`python -m pictoon.editor.builtin` to write them to `data/templates/`; a test checks the
+`python -m pictoon.editor.builtin [DATA]` to write them to `data/templates/` and `data/life/`;
+a test checks the
 shipped files are what this makes.
 """
 
@@ -291,8 +293,6 @@ PREDEFINED: dict[str, tuple[Callable[[Cartoon], Cartoon], str, str]] = {
     "surprise": (surprise, "change", "surprise: brows high, eyes wide, jaw dropped in an O"),
     "grimace": (grimace, "replace", "grimace: tongue out, eyes squeezed"),
     "wink": (wink, "change", "wink: the right eye shut, a crooked smile"),  # see SWITCH_AT
-    "blink": (blink, "change", "blink: both eyes shut (life's blinks use it)"),
-    "brows_up": (brows_up, "change", "brows up: a stressed syllable (life's brows use it)"),
     "disgust": (disgust, "change", "disgust: nose wrinkled, upper lip raised on one side"),
     "sleepy": (sleepy, "change", "sleepy: heavy lids over the irises, relaxed brows"),
     "fat": (fat, "change", "fat face: full cheeks and jaw, a double chin"),
@@ -301,6 +301,13 @@ PREDEFINED: dict[str, tuple[Callable[[Cartoon], Cartoon], str, str]] = {
 }
 
 
+LIFE: dict[str, tuple[Callable[[Cartoon], Cartoon], str, str]] = {
+    "blink": (blink, "change", "blink: both eyes shut"),
+    "brows_up": (brows_up, "change", "brows up: a stressed syllable"),
+}
+"""The templates life moves the face with (`expressions.make_life`), kept out of the palette
+in `data/life/`: a blink is not an expression to pick."""
+
 SHUT_SWITCH = {"iris": 0.7, "lower_lid": 0.8}
 SWITCH_AT = {"wink": {"eye_right": SHUT_SWITCH},
              "blink": {"eye_left": SHUT_SWITCH, "eye_right": SHUT_SWITCH}}
@@ -308,10 +315,11 @@ SWITCH_AT = {"wink": {"eye_right": SHUT_SWITCH},
 iris goes once the lid has nearly closed over it."""
 
 
-def build() -> list[Template]:
+def build(made: dict[str, tuple[Callable[[Cartoon], Cartoon], str, str]] = PREDEFINED
+          ) -> list[Template]:
     neutral = sample_cartoon()
     out = []
-    for name, (make, mode, description) in PREDEFINED.items():
+    for name, (make, mode, description) in made.items():
         edited = make(neutral)
         parts = None
         if mode == "replace":  # a replace template carries only the parts it redraws
@@ -324,11 +332,13 @@ def build() -> list[Template]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    folder = Path(argv[0]) if argv else Path(__file__).parent / "data" / "templates"
-    folder.mkdir(parents=True, exist_ok=True)
-    for t in build():
-        t.save(folder / f"{t.name}.json")
-        print(f"wrote {folder / (t.name + '.json')}")
+    root = Path(argv[0]) if argv else Path(__file__).parent / "data"
+    for sub, made in (("templates", PREDEFINED), ("life", LIFE)):
+        folder = root / sub
+        folder.mkdir(parents=True, exist_ok=True)
+        for t in build(made):
+            t.save(folder / f"{t.name}.json")
+            print(f"wrote {folder / (t.name + '.json')}")
     return 0
 
 

@@ -24,8 +24,8 @@ from pathlib import Path
 from pictoon.protocol.cartoon import Cartoon
 from pictoon.protocol.life import Life
 
-from .templates import Template, TemplateError, apply_all, check_saliency, find_template, \
-    library, template_from_edit
+from .templates import Template, TemplateError, apply_all, builtin_dir, check_saliency, \
+    find_template, library, load_template, template_from_edit
 
 DEFAULT_RAMP = 0.35  # seconds
 
@@ -239,13 +239,16 @@ def send_cue(endpoint: str, name: str, saliency: float = 1.0, timeout: float = 2
         sock.close()
 
 
-def make_life(seed: int = 0, still: bool = False,
-              lib: dict[str, Template] | None = None) -> Life | None:
+def life_template(name: str) -> Template:
+    """One of the templates life moves the face with (`data/life/`, made by `builtin.py`)."""
+    return load_template(builtin_dir().parent / "life" / f"{name}.json")
+
+
+def make_life(seed: int = 0, still: bool = False) -> Life | None:
     """Life for the moving outputs (`protocol/life.py`): blinks shut the eyes with the `blink`
-    template (the wink's lids on both eyes) and the brows rise with `brows_up`, so a user's
-    own templates of those names restyle them; None when `still`."""
+    template (the wink's lids on both eyes), the brows rise with `brows_up`; None when
+    `still`."""
     if still:
         return None
-    lib = library() if lib is None else lib
-    return Life(seed, shut=find_template("blink", lib).apply,
-                raise_brows=find_template("brows_up", lib).apply)
+    return Life(seed, shut=life_template("blink").apply,
+                raise_brows=life_template("brows_up").apply)

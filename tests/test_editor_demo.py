@@ -37,3 +37,23 @@ def test_demo_makes_every_output(tmp_path):
     streams = {s["codec_type"]: s for s in json.loads(probe.stdout)["streams"]}
     assert streams["video"]["codec_name"] == "h264" and streams["audio"]["codec_name"] == "aac"
     assert abs(float(streams["video"]["duration"]) - float(streams["audio"]["duration"])) <= 0.04
+    # the talking video blinks and moves its head: the eyes' ink drops in some frames (lids
+    # shut over the irises) and the nose moves about
+    w, h = Image.open(out / "cartoon.png").size
+    raw = subprocess.run(["ffmpeg", "-loglevel", "error", "-i", str(out / "talk.mp4"), "-f",
+                          "rawvideo", "-pix_fmt", "gray", "-"], capture_output=True,
+                         check=True).stdout
+    video = np.frombuffer(raw, np.uint8).reshape(-1, h, w).astype(float)
+    k = w / cartoon.width
+
+    def box(*parts: str, pad: float = 4) -> tuple[slice, slice]:
+        pts = np.vstack([cartoon.parts[p].control_points() for p in parts]) * k
+        (x0, y0), (x1, y1) = pts.min(axis=0) - pad, pts.max(axis=0) + pad
+        return slice(int(y0), int(y1)), slice(int(x0), int(x1))
+
+    eyes = (255 - video[(slice(None), *box("eye_left", "eye_right"))]).sum(axis=(1, 2))
+    assert (eyes < 0.7 * np.median(eyes)).sum() >= 2, "the demo never blinks"
+    nose = 255 - video[(slice(None), *box("nose", pad=12))]
+    ys = np.arange(nose.shape[1])[None, :, None]
+    centre = (nose * ys).sum(axis=(1, 2)) / nose.sum(axis=(1, 2))
+    assert np.ptp(centre) > 1.0, "the demo's head never moves"  # pixels

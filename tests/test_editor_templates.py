@@ -55,6 +55,13 @@ def test_shipped_files_are_what_builtin_makes(lib):
         assert json.loads(made.dumps()) == json.loads(shipped.path.read_text())
 
 
+def test_life_templates_are_what_builtin_makes_and_stay_off_the_palette(lib):
+    from pictoon.editor.expressions import life_template
+    for made in builtin.build(builtin.LIFE):
+        assert made.name not in lib  # a blink is not an expression to pick
+        assert json.loads(made.dumps()) == json.loads(life_template(made.name).path.read_text())
+
+
 @pytest.mark.parametrize("name", REQUIRED)
 def test_each_template_changes_its_parts_and_zero_is_identity(sample, lib, name):
     t = lib[name]

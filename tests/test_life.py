@@ -92,7 +92,7 @@ class Watched:
         up = rot.T @ (c.parts["nose"].control_points().mean(axis=0) - brows.mean(axis=0))
         return float(up[1]) / self.head.height
 
-    def __call__(self, t: float, c: Cartoon) -> None:
+    def __call__(self, t: float, c: Cartoon, _state: LifeState | None) -> None:
         self.t.append(t)
         self.gaps.append(tuple(eye_gap(c, e) / eye_gap(self.base, e) for e in EYES))
         angle, rot, move = fit(self._nose, c.parts["nose"].control_points())
@@ -132,7 +132,7 @@ def long_run(tmp_path_factory):
                          parse_key(f"sleepy@{SLEEPY[0]}-{SLEEPY[1]}", sample, lib, RAMP)])
     watched = Watched(sample)
     n = animate(sample, wav, folder / "frames", timeline, size=96, fps=FPS, track=track,
-                progress=False, life=make_life(seed=7, lib=lib), watch=watched)
+                progress=False, life=make_life(seed=7), watch=watched)
     return watched, track, folder / "frames", n
 
 
