@@ -38,7 +38,8 @@ def test_demo_makes_every_output(tmp_path):
     assert streams["video"]["codec_name"] == "h264" and streams["audio"]["codec_name"] == "aac"
     assert abs(float(streams["video"]["duration"]) - float(streams["audio"]["duration"])) <= 0.04
     # the talking video blinks and moves its head: the eyes' ink drops in some frames (lids
-    # shut over the irises) and the nose moves about
+    # shut over the irises) and the nose moves about (it nods too where the lip frames carry
+    # the daemon's `accent`)
     w, h = Image.open(out / "cartoon.png").size
     raw = subprocess.run(["ffmpeg", "-loglevel", "error", "-i", str(out / "talk.mp4"), "-f",
                           "rawvideo", "-pix_fmt", "gray", "-"], capture_output=True,
@@ -53,7 +54,5 @@ def test_demo_makes_every_output(tmp_path):
 
     eyes = (255 - video[(slice(None), *box("eye_left", "eye_right"))]).sum(axis=(1, 2))
     assert (eyes < 0.7 * np.median(eyes)).sum() >= 2, "the demo never blinks"
-    nose = 255 - video[(slice(None), *box("nose", pad=12))]
-    ys = np.arange(nose.shape[1])[None, :, None]
-    centre = (nose * ys).sum(axis=(1, 2)) / nose.sum(axis=(1, 2))
-    assert np.ptp(centre) > 1.0, "the demo's head never moves"  # pixels
+    nose = video[(slice(None), *box("nose"))]  # the mouth does not reach it: only the head
+    assert np.abs(nose - nose[0]).mean(axis=(1, 2)).max() > 2.0, "the demo's head never moves"
