@@ -54,6 +54,7 @@ SWAY_SHIFT = 0.006       # face heights
 BROW_ACCENT, BROW_PITCH = 0.8, 0.06  # brow raise per unit accent, per semitone above the median
 BROW_UP, BROW_DOWN = 0.06, 0.3       # seconds: brows rise fast and settle slowly
 EYES_SHUT_BY_EXPRESSION = 0.6  # an expression leaving less of an eye open than this: no blinks
+CATCH_UP = 1.0           # seconds: a longer gap (nobody asked, or the clock went back) restarts
 
 
 @dataclass(frozen=True)
@@ -147,14 +148,18 @@ class Life:
     def feed(self, t: float, scalars: dict[str, float]) -> None:
         """A lip frame's scalars, in effect from time `t`."""
         if not self.still:
-            self._start(t)
+            self._sync(t)
             self._queue.append((float(t), dict(scalars)))
+            if len(self._queue) > CATCH_UP / STEP:  # fed but not asked: only the last counts
+                self._queue.pop(0)
 
     def at(self, t: float) -> LifeState:
         """The state at time `t` (earlier than a time already asked: the dynamics stay)."""
         if self.still:
             return STILL
-        self._start(t)
+        self._sync(t)
+        if t - self._t > CATCH_UP:
+            self._restart(t)
         while self._t + STEP <= t + 1e-9:
             self._step()
         blink = max((blink_closure(t - s, n) for s, n in self.blinks), default=0.0)
@@ -168,10 +173,28 @@ class Life:
                          float(np.clip(tilt, -MAX_TILT, MAX_TILT)), (dx, dy), yaw)
 
     # -- the dynamics ----------------------------------------------------------------------------
-    def _start(self, t: float) -> None:
+    def _sync(self, t: float) -> None:
+        """Start the clock at the first time seen; a clock gone back (a restarted stream)
+        starts it again."""
         if self._t is None:
             self._t = self._t0 = float(t)
             self._next = self._t + self._rng.uniform(0.5, BLINK_MEDIAN)
+        elif t < self._t - CATCH_UP:
+            self._queue = []
+            self._t0 += t - self._t  # the sway goes on where it was
+            self._restart(t)
+
+    def _restart(self, t: float) -> None:
+        """Jump to time `t` at rest (after a gap nobody watched): the latest input due holds,
+        the next blink comes afresh."""
+        due = [q for q in self._queue if q[0] <= t]
+        if due:
+            self._input = due[-1][1]
+        self._queue = [q for q in self._queue if q[0] > t]
+        self._t = float(t)
+        self._nod = self._nod_v = self._kick = self._kick_v = self._brow = self._talk = 0.0
+        self.blinks = [(s, n) for s, n in self.blinks if s + n > t]
+        self._next = t + self._rng.uniform(0.5, BLINK_MEDIAN)
 
     def _step(self) -> None:
         self._t += STEP

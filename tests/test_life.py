@@ -239,3 +239,37 @@ def test_the_served_page_is_sent_blinks_and_head_motion():
     still = watch("--still", seconds=1.5)
     layers = {ly for h, _ in still[1:] for ly in (e["id"] for e in h.get("layers", []))}
     assert layers and all(ly.startswith("mouth") for ly in layers)
+
+
+def test_render_lips_replays_life_from_the_recording_scalars(sample, tmp_path):
+    """`pictoon render --lips`: the recording's `accent` reaches life (the same seed nods only
+    where the recording carries accents), and --still leaves all but the mouth unchanged."""
+    import json
+
+    from pictoon.protocol.mouth import NEUTRAL_LIP
+    from pictoon.protocol.wire import LipFrame
+
+    src = tmp_path / "face.toon.json"
+    sample.save(src)
+
+    def recording(name: str, accents: bool) -> str:
+        path = tmp_path / name
+        lines = [json.dumps(LipFrame(k, k * 0.04, NEUTRAL_LIP, {
+            "open": 0.0, "voice": 1.0, **({"accent": float(k % 25 < 5)} if accents else {})},
+            [1.0]).to_json()) for k in range(150)]
+        path.write_text("\n".join(lines) + "\n")
+        return str(path)
+
+    def frames(rec: str, out: str, *extra: str) -> np.ndarray:
+        assert main(["render", str(src), "--lips", rec, "--out", str(tmp_path / out), "--size",
+                     "64", *extra]) == 0
+        return np.stack([np.asarray(Image.open(f), np.int16)[: int(0.55 * 64)]
+                         for f in sorted((tmp_path / out).glob("*.png"))])
+
+    plain, accented = recording("plain.jsonl", False), recording("accent.jsonl", True)
+    a, b = frames(plain, "a"), frames(accented, "b")
+    still = frames(accented, "c", "--still")
+    assert len(a) == len(b) == len(still) > 150
+    assert (still == still[0]).all()
+    assert not (a == a[0]).all()  # no prosody: it still blinks and sways
+    assert np.abs(a - b).mean() > 0.05  # the accents nod the head and raise the brows

@@ -12,9 +12,9 @@ Expressions: --expressions smile,surprise,sad puts templates on keys 1-9 of the 
 neutral); --control [ENDPOINT] takes expression cues from a PUSH socket (see protocol/README.md);
 every switch eases in over --ramp seconds while the lips keep moving.
 
-Life: a moving cartoon blinks (every 3-4 s, more at phrase ends), sways and nods its head on
-accents, and raises its brows with accent and pitch (the daemon's prosody scalars); --seed N
-picks another, repeatable, run of it; --still turns it all off.
+Life: with --connect or --lips the cartoon also blinks (every 3-4 s, more at phrase ends),
+sways and nods its head on accents, and raises its brows with accent and pitch (the daemon's
+prosody scalars); --seed N picks another, repeatable, run of it; --still turns it all off.
 
 Motion: --connect [ENDPOINT] follows lipsyncd live (the mouth holds, then eases shut when the
 stream goes silent, and picks up again when it restarts); --lips FILE.jsonl replays a recording
@@ -124,7 +124,8 @@ def run(args) -> int:
     source = LiveLips(args.connect) if args.connect else RecordedLips(args.lips) if args.lips else None
     motion = LipMotion(hold=args.hold, ease=args.ease)
     live, listener = live_expressions(args)
-    player = Player(Pose(cartoon, live, life=life_of(args)), source, motion, fps=args.fps)
+    life = life_of(args) if source is not None else None  # without motion it stands still
+    player = Player(Pose(cartoon, live, life=life), source, motion, fps=args.fps)
     frames = args.frames
     if frames is None and args.duration is not None:
         frames = max(1, round(args.duration * args.fps))
