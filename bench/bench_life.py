@@ -37,10 +37,13 @@ def run(cartoon, wav: Path, track, seed: int, fps: float, folder: Path) -> Watch
     return watched
 
 
-def lengths(watched: Watched, fps: float) -> np.ndarray:
+def lengths(watched: Watched, fps: float) -> tuple[np.ndarray, int]:
+    """Each blink's length (seconds), and how many came right after another (a double)."""
     closed = np.array([max(g) < 1.0 - 1e-6 for g in watched.gaps]).astype(int)
     edges = np.flatnonzero(np.diff(np.concatenate([[0], closed, [0]])))
-    return (edges[1::2] - edges[::2]) / fps
+    starts, ends = edges[::2], edges[1::2]
+    doubles = int((starts[1:] - ends[:-1] < 0.3 * fps).sum())
+    return (ends - starts) / fps, doubles
 
 
 def pose_ms(cartoon, track, life) -> float:
@@ -60,7 +63,7 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         wav = long_speech(Path(tmp) / "speech.wav")
         track = accent_schedule(lip_track(wav))
-        rates, lens, tilts, shifts, rs, brs = [], [], [], [], [], []
+        rates, lens, tilts, shifts, rs, brs, doubles = [], [], [], [], [], [], 0
         for seed in range(args.seeds):
             w = run(cartoon, wav, track, seed, 25, Path(tmp) / f"a{seed}")
             rates.append(len(w.blinks()) * 60.0 / (len(w.t) / 25))
@@ -72,7 +75,9 @@ def main() -> int:
             rs.append(np.corrcoef(shift[:, 1], accent)[0, 1])
             brs.append(np.corrcoef(w.brow, accent)[0, 1])
             fast = run(cartoon, wav, track, seed, 100, Path(tmp) / f"b{seed}")
-            lens.extend(lengths(fast, 100))
+            more, twice = lengths(fast, 100)
+            lens.extend(more)
+            doubles += twice
             print(f"seed {seed}: {rates[-1]:.1f} blinks/min, |tilt| <= {tilts[-1]:.2f} deg, "
                   f"|shift| <= {100 * shifts[-1]:.2f} % face height, r(nod, accent) "
                   f"{rs[-1]:.2f}, r(brows, accent) {brs[-1]:.2f}", flush=True)
@@ -81,7 +86,8 @@ def main() -> int:
     print(f"blinks per minute: {min(rates):.1f}-{max(rates):.1f} (mean {np.mean(rates):.1f}; "
           f"target 10-25)")
     print(f"blink lengths at 100 fps: {1000 * lens.min():.0f}-{1000 * lens.max():.0f} ms, "
-          f"median {1000 * np.median(lens):.0f} ms over {len(lens)} blinks (target 100-300)")
+          f"median {1000 * np.median(lens):.0f} ms over {len(lens)} blinks (target 100-300); "
+          f"{doubles} double blinks")
     print(f"head: |tilt| <= {max(tilts):.2f} deg (<= 4), |shift| <= {100 * max(shifts):.2f} % "
           f"of the face height (<= 3)")
     print(f"r(nod, accent) {min(rs):.2f}-{max(rs):.2f}; r(brows, accent) "

@@ -223,10 +223,12 @@ def test_sigint_and_sigterm_stop_it_cleanly(speech_wav):
         col.stop()
 
 
-def test_vmc_blendshapes_reach_a_real_osc_server(short_wav):
+@pytest.mark.parametrize("still", [False, True])
+def test_vmc_blendshapes_reach_a_real_osc_server(short_wav, still):
     receiver = VmcReceiver()
     try:  # in real time: UDP to a Python receiver would lose datagrams of a --fast burst
-        rc, got, log = run_to_end("--wav", str(short_wav), "--osc", receiver.target)
+        rc, got, log = run_to_end("--wav", str(short_wav), "--osc", receiver.target,
+                                  *(["--still"] if still else []))
         assert rc == 0, log
         frames = receiver.wait(len(got.frames), timeout=10)
     finally:
@@ -234,9 +236,12 @@ def test_vmc_blendshapes_reach_a_real_osc_server(short_wav):
     assert len(frames) == len(got.frames) > 40 and not receiver.other
     for vmc, frame in zip(frames, got.frames):
         assert {k: vmc[k] for k in VOWELS} == pytest.approx(vowel_weights(frame.scalars), abs=2e-3)
-        assert 0.0 <= vmc["Blink_L"] == vmc["Blink_R"] <= 1.0  # life is on by default
-    assert all(len(b["Head"]) == 7 for b in receiver.bones)
-    assert max(f["Blink_L"] for f in frames) == 1.0  # a blink within the sentence
+    if still:  # the mouth clips alone
+        assert all(set(f) == set(VOWELS) for f in frames) and not any(receiver.bones)
+    else:  # life is on by default: blinks (one within the sentence) and the head bone
+        assert all(0.0 <= f["Blink_L"] == f["Blink_R"] <= 1.0 for f in frames)
+        assert max(f["Blink_L"] for f in frames) == 1.0
+        assert all(len(b["Head"]) == 7 for b in receiver.bones)
     total = np.array([sum(f[k] for k in VOWELS) for f in frames])
     assert total[got.opens() < 0.02].max() < 0.01  # closed mouth: clips at rest
     assert total.max() > 0.5  # speech: the clips show it

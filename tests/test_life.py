@@ -273,3 +273,37 @@ def test_render_lips_replays_life_from_the_recording_scalars(sample, tmp_path):
     assert (still == still[0]).all()
     assert not (a == a[0]).all()  # no prosody: it still blinks and sways
     assert np.abs(a - b).mean() > 0.05  # the accents nod the head and raise the brows
+
+
+def test_render_connect_follows_life_from_a_live_stream(sample, tmp_path):
+    """`pictoon render --connect` on a real ZeroMQ stream: the frames' scalars reach life
+    through the live source, and the face above the mouth moves."""
+    import subprocess
+    import sys
+
+    from pictoon.protocol.client import LipPublisher
+    from pictoon.protocol.mouth import NEUTRAL_LIP
+    from pictoon.protocol.wire import LipFrame
+    from serve_fixtures import endpoint
+
+    src = tmp_path / "face.toon.json"
+    sample.save(src)
+    publisher = LipPublisher(endpoint())
+    with publisher:
+        render = subprocess.Popen([sys.executable, "-m", "pictoon.main", "render", str(src),
+                                   "--connect", publisher.endpoint, "--out",
+                                   str(tmp_path / "f"), "--frames", "100", "--size", "64"],
+                                  stderr=subprocess.PIPE)
+        assert publisher.wait_for_subscriber(30)
+        k = 0
+        while render.poll() is None and k < 500:
+            publisher.send(LipFrame(k, k * 0.04, NEUTRAL_LIP, {
+                "open": 0.0, "voice": 1.0, "accent": float(k % 25 < 5)}, [1.0],
+                t_wall=time.time()))
+            k += 1
+            time.sleep(0.04)
+        assert render.wait(30) == 0, render.stderr.read().decode()
+    shots = np.stack([np.asarray(Image.open(f), np.int16)[: int(0.55 * 64)]
+                      for f in sorted((tmp_path / "f").glob("*.png"))])
+    assert len(shots) == 100
+    assert np.abs(shots - shots[0]).mean(axis=(1, 2, 3)).max() > 1.0
