@@ -1,9 +1,9 @@
 """`pictoon demo`: every module once, from what ships in the package, offline.
 
 A bundled public-domain portrait is cartoonized, the cartoon is written as JSON, SVG and PNG,
-every expression template is drawn on it, and it speaks (blinking, nodding) a bundled sentence (synthesised once
+every expression template is drawn on it, and it speaks a bundled sentence (synthesised once
 with espeak-ng by `python -m pictoon.demo --speech`, and shipped) with a few expressions
-on the way.
+on the way, blinking and moving its head.
 """
 
 from __future__ import annotations

@@ -202,9 +202,9 @@ def check_args(parser: argparse.ArgumentParser, args) -> None:
 
 
 def serve(args) -> int:
-    from .model import LipModel
     from pictoon.protocol.life import Life
 
+    from .model import LipModel
     from .osc import VmcSender
     from .publishers import StatsLine, StreamPublisher
     from .ring import SampleRing

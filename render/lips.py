@@ -119,9 +119,9 @@ class LiveLips:
 
 class RecordedLips:
     """Lip frames from a JSONL recording (one `LipFrame.to_json` object a line: `t`, `points`),
-    replayed on the recording's own clock; the frames' named scalars go to `feed`. Each frame is fed one frame early, so the mouth has
-    finished gliding to it at its own time: a video frame at time t shows the lip of the sound
-    under it."""
+    replayed on the recording's own clock; the frames' named scalars go to `feed`. Each frame is
+    fed one frame early, so the mouth has finished gliding to it at its own time: a video frame
+    at time t shows the lip of the sound under it."""
 
     def __init__(self, path: str | Path):
         self.times, self.points, self.scalars = load_jsonl(path)

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 
 def add_arguments(parser) -> None:
+    from pictoon.commands.render import add_life_arguments
+
     parser.add_argument("cartoon", metavar="CARTOON", help="a *.toon.json cartoon")
     parser.add_argument("audio", metavar="AUDIO", help="the voice: WAV, or anything ffmpeg reads")
     parser.add_argument("-o", "--out", required=True, metavar="OUT",
@@ -34,7 +36,6 @@ def add_arguments(parser) -> None:
     parser.add_argument("--style", default="ink", help="stroke style (see pictoon render --help)")
     parser.add_argument("--theme", default="paper", help="colour theme")
     parser.add_argument("--model", metavar="FILE", help="a lip model (default: the shipped one)")
-    from pictoon.commands.render import add_life_arguments
     add_life_arguments(parser)
 
 

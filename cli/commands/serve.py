@@ -29,6 +29,7 @@ import sys
 
 
 def add_arguments(parser) -> None:
+    from pictoon.commands.render import add_life_arguments
     from pictoon.protocol.client import DEFAULT_ENDPOINT
 
     parser.add_argument("cartoon", metavar="CARTOON", help="a *.toon.json cartoon")
@@ -51,7 +52,6 @@ def add_arguments(parser) -> None:
                              "(default tcp://127.0.0.1:5557)")
     parser.add_argument("--ramp", type=float, default=0.35, metavar="SECONDS",
                         help="how long an expression switch takes (default 0.35)")
-    from pictoon.commands.render import add_life_arguments
     add_life_arguments(parser)
 
 
@@ -73,8 +73,8 @@ def run(args) -> int:
 
     live, listener = live_expressions(args, "serve")
     try:
-        server = WebServer(Pose(cartoon, live, life=life_of(args)), args.connect, LipMotion(args.hold, args.ease),
-                           args.bind, args.port, args.token)
+        server = WebServer(Pose(cartoon, live, life=life_of(args)), args.connect,
+                           LipMotion(args.hold, args.ease), args.bind, args.port, args.token)
         asyncio.run(_serve(server))
     finally:
         if listener is not None:
