@@ -124,7 +124,7 @@ class Life:
     still: bool = False
     shut: Operation | None = None
     raise_brows: Operation | None = None
-    blinks: list[tuple[float, float]] = field(default_factory=list)  # (start, length), recent
+    blinks: list[tuple[float, float]] = field(default_factory=list, init=False)  # (start, length)
     _rng: np.random.Generator = field(init=False, repr=False)
     _t: float | None = field(default=None, init=False, repr=False)
     _t0: float = field(default=0.0, init=False, repr=False)
