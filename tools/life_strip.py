@@ -6,7 +6,8 @@ voice, the accent and what life made of them (brows, nod, blinks).
 
 The lip frames' `accent` and `pitch` come from the daemon's prosody when it publishes them;
 until then (a lip model without prosody) a stand-in accent is made here from the loudness:
-how far each 40 ms frame's level stands above the median of the half second around it.
+how far each 40 ms frame's level stands above the median of the half second around it
+(3 dB above: nothing; 7 dB: a full accent).
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-SHOWN = 6   # frames in the strip
+SHOWN = 7   # frames in the strip
 SIZE = 384  # pixels, the longer side of each rendered frame
 
 
@@ -35,23 +36,25 @@ def stand_in_prosody(track, samples: np.ndarray, rate: int) -> bool:
     for s, d, m in zip(track.scalars, db, around):
         voiced = float(s.get("voice", 0.0) >= 0.5)
         s.setdefault("voiced", voiced)
-        s["accent"] = float(np.clip((d - m - 1.0) / 4.0, 0.0, 1.0)) * voiced
+        s["accent"] = float(np.clip((d - m - 3.0) / 4.0, 0.0, 1.0)) * voiced
     return True
 
 
 def pick(times: list[float], brows: list[float], blinks: list[float]) -> list[int]:
-    """Frames to show: the deepest blink, then the brows' alternate lows and highs (local
-    extremes at least 0.3 s apart), in time order."""
-    b = np.array(brows)
-    shut = int(np.argmax(blinks))
-    extremes = [k for k in range(3, len(b) - 3)
-                if b[k] == b[k - 3:k + 4].max() or b[k] == b[k - 3:k + 4].min()]
-    chosen = [shut] if blinks[shut] > 0.9 else []
-    for k in extremes:
-        if all(abs(times[k] - times[j]) >= 0.3 for j in chosen):
-            chosen.append(k)
-        if len(chosen) == SHOWN:
+    """Frames to show, in time order: for the brows' three highest peaks (0.5 s apart at least)
+    the lowest moment in the half second before each and the peak, and the deepest blink."""
+    b, t = np.array(brows), np.array(times)
+    chosen: list[int] = []
+    peaks = [k for k in range(3, len(b) - 3) if b[k] == b[k - 3:k + 4].max()]
+    for k in sorted(peaks, key=lambda k: -b[k]):
+        before = np.flatnonzero((t >= t[k] - 0.6) & (t <= t[k] - 0.15))
+        if len(before) and all(abs(t[k] - t[j]) >= 0.5 for j in chosen[1::2]):
+            chosen += [int(before[np.argmin(b[before])]), k]
+        if len(chosen) == SHOWN - 1:
             break
+    shut = int(np.argmax(blinks))
+    if max(blinks) > 0.9 and all(abs(t[shut] - t[j]) >= 0.1 for j in chosen):
+        chosen.append(shut)
     return sorted(chosen)
 
 
@@ -106,8 +109,8 @@ def main(argv: list[str]) -> int:
         for y, colour in ((brow_y, "#3a7bd5"), (chin_y, "#d5543a")):
             ax.axhline(y, color=colour, lw=0.9, alpha=0.7, ls="--")
         s = states[f]
-        ax.set_title(f"{times[f]:.2f} s\n" + ("a blink" if s.blink > 0.5 else
-                     f"brows {s.brow:.2f}, nod {s.nod:.2f}"), fontsize=9)
+        ax.set_title(f"{times[f]:.2f} s" + (", a blink" if s.blink > 0.5 else "")
+                     + f"\nbrows {s.brow:.2f}, nod {s.nod:.2f}", fontsize=8)
         ax.axis("off")
     ax = fig.add_subplot(grid[1, :])
     tt = np.array(times)
