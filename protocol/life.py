@@ -201,9 +201,9 @@ class Life:
         now = self._t
         while self._queue and self._queue[0][0] <= now + 1e-9:
             self._input = self._queue.pop(0)[1]
-        get = lambda k: float(self._input.get(k, 0.0) or 0.0)  # noqa: E731 (absent reads 0)
-        voice, accent, pitch = get("voice"), min(max(get("accent"), 0.0), 1.0), get("pitch")
-        voiced = min(max(get("voiced"), 0.0), 1.0)
+        voice, pitch = self._scalar("voice"), min(max(self._scalar("pitch"), -24.0), 24.0)
+        accent = min(max(self._scalar("accent"), 0.0), 1.0)
+        voiced = min(max(self._scalar("voiced"), 0.0), 1.0)
         # blinks: a phrase end (voice stopping after talk) may bring the next one forward
         if voice >= 0.5:
             self._talk += STEP
@@ -231,6 +231,14 @@ class Life:
         target = min(1.0, BROW_ACCENT * accent + BROW_PITCH * max(pitch, 0.0) * voiced)
         tau = BROW_UP if target > self._brow else BROW_DOWN
         self._brow += (target - self._brow) * (1.0 - math.exp(-STEP / tau))
+
+    def _scalar(self, name: str) -> float:
+        """The input's scalar `name`; absent or not a finite number reads 0."""
+        try:
+            value = float(self._input.get(name, 0.0))
+        except (TypeError, ValueError):
+            return 0.0
+        return value if math.isfinite(value) else 0.0
 
     def _last_blink(self) -> float:
         return self.blinks[-1][0] if self.blinks else -math.inf

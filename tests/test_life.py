@@ -8,6 +8,7 @@ by a small accent schedule, as a daemon that publishes them would send them.
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -167,6 +168,11 @@ def test_life_reads_absent_scalars_as_zero_and_is_causal():
     assert a.blinked >= 3 and max(abs(s.tilt) for s in states_a) > 0.1
     assert all(s.nod == 0 and s.brow == 0 for s in states_a)
     assert Life(still=True).at(3.0) == LifeState()
+    junk = Life(seed=1)
+    for k, bad in enumerate([float("nan"), float("inf"), -1e30, "x", None] * 20):
+        junk.feed(k * 0.04, {"voice": bad, "accent": bad, "pitch": bad, "voiced": bad})
+        s = junk.at(k * 0.04)
+        assert all(math.isfinite(v) for v in (s.blink, s.brow, s.nod, s.tilt, *s.shift))
     assert blink_closure(0.1, 0.2) == 1.0 and blink_closure(0.0, 0.2) == 0.0
 
 
