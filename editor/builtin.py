@@ -1,9 +1,11 @@
 """The predefined templates, made by editing the sample cartoon and saving each edit.
 
-Each expression below is drawn as a change of the neutral sample face in part-normalised
+Each expression below (and the two templates life moves the face with, in `data/life/`) is
+drawn as a change of the neutral sample face in part-normalised
 coordinates (x right, y down, centred on the part, in units of its size; the mouth in its
 canonical lip frame), then saved with `template_from_edit` like any user template. Run
-`python -m pictoon.editor.builtin` to write them to `data/templates/`; a test checks the
+`python -m pictoon.editor.builtin [DATA]` to write them to `data/templates/` and `data/life/`;
+a test checks the
 shipped files are what this makes.
 """
 
@@ -204,17 +206,35 @@ def grimace(c: Cartoon) -> Cartoon:
     return lids(c, upper=0.08, lower=-0.06)
 
 
-def wink(c: Cartoon) -> Cartoon:
-    e = "eye_right"
+def shut(c: Cartoon, e: str) -> Cartoon:
+    """One eye shut: the upper lid down past the lower, which goes, and the iris flattened
+    under the lid (SWITCH_AT says when they switch off)."""
     c = edit_line(c, e, "upper_lid", dy(lambda x: 0.32 * np.clip(1 - (2 * x) ** 2, 0, 1) + 0.02))
     c = edit_line(c, e, "lower_lid", dy(lambda x: -0.04 * np.clip(1 - (2 * x) ** 2, 0, 1)))
     c = edit_line(c, e, "iris", lambda p: p * [1.0, 0.1] + [0.0, 0.14])
     eye = get_part(c, e).copy()
     eye.line("iris").on = False
     eye.line("lower_lid").on = False
-    c = with_part(c, eye)
+    return with_part(c, eye)
+
+
+def wink(c: Cartoon) -> Cartoon:
+    c = shut(c, "eye_right")
     c = edit_line(c, "brow_right", "brow", dy(lambda x: 0.08 + 0 * x))
     return edit_lip(c, dy(lambda x: -0.2 * np.clip(2 * x, 0, 1) ** 2 + 0.02 * (2 * x)))
+
+
+def blink(c: Cartoon) -> Cartoon:
+    """Both eyes shut as the wink shuts one: at saliency 0…1 the lids of a blink
+    (`protocol/life.py` drives it)."""
+    for e in EYES:
+        c = shut(c, e)
+    return c
+
+
+def brows_up(c: Cartoon) -> Cartoon:
+    """The brows of a stressed syllable or a rising voice (`protocol/life.py` drives it)."""
+    return brows(c, raise_=0.2, arch=1.15)
 
 
 def disgust(c: Cartoon) -> Cartoon:
@@ -281,15 +301,25 @@ PREDEFINED: dict[str, tuple[Callable[[Cartoon], Cartoon], str, str]] = {
 }
 
 
-SWITCH_AT = {"wink": {"eye_right": {"iris": 0.7, "lower_lid": 0.8}}}
-"""Saliencies where lines switch off, where the default (0.5) is too early: the winking eye's
+LIFE: dict[str, tuple[Callable[[Cartoon], Cartoon], str, str]] = {
+    "blink": (blink, "change", "blink: both eyes shut"),
+    "brows_up": (brows_up, "change", "brows up: a stressed syllable"),
+}
+"""The templates life moves the face with (`expressions.make_life`), kept out of the palette
+in `data/life/`: a blink is not an expression to pick."""
+
+SHUT_SWITCH = {"iris": 0.7, "lower_lid": 0.8}
+SWITCH_AT = {"wink": {"eye_right": SHUT_SWITCH},
+             "blink": {"eye_left": SHUT_SWITCH, "eye_right": SHUT_SWITCH}}
+"""Saliencies where lines switch off, where the default (0.5) is too early: a shutting eye's
 iris goes once the lid has nearly closed over it."""
 
 
-def build() -> list[Template]:
+def build(made: dict[str, tuple[Callable[[Cartoon], Cartoon], str, str]] = PREDEFINED
+          ) -> list[Template]:
     neutral = sample_cartoon()
     out = []
-    for name, (make, mode, description) in PREDEFINED.items():
+    for name, (make, mode, description) in made.items():
         edited = make(neutral)
         parts = None
         if mode == "replace":  # a replace template carries only the parts it redraws
@@ -302,11 +332,13 @@ def build() -> list[Template]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    folder = Path(argv[0]) if argv else Path(__file__).parent / "data" / "templates"
-    folder.mkdir(parents=True, exist_ok=True)
-    for t in build():
-        t.save(folder / f"{t.name}.json")
-        print(f"wrote {folder / (t.name + '.json')}")
+    root = Path(argv[0]) if argv else Path(__file__).parent / "data"
+    for sub, made in (("templates", PREDEFINED), ("life", LIFE)):
+        folder = root / sub
+        folder.mkdir(parents=True, exist_ok=True)
+        for t in build(made):
+            t.save(folder / f"{t.name}.json")
+            print(f"wrote {folder / (t.name + '.json')}")
     return 0
 
 

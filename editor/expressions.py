@@ -22,9 +22,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from pictoon.protocol.cartoon import Cartoon
+from pictoon.protocol.life import Life
 
-from .templates import Template, TemplateError, apply_all, check_saliency, find_template, \
-    template_from_edit
+from .templates import Template, TemplateError, apply_all, builtin_dir, check_saliency, \
+    find_template, library, load_template, template_from_edit
 
 DEFAULT_RAMP = 0.35  # seconds
 
@@ -213,8 +214,6 @@ def live_palette(names: str | None, control: str | None, ramp: float = DEFAULT_R
     and a cue socket bound at `control` (None: none); (None, None) when neither is asked."""
     if not (names or control):
         return None, None
-    from .templates import library
-
     lib = library()
     palette = [find_template(n.strip(), lib) for n in (names or "").split(",") if n.strip()]
     live = LiveExpressions(palette, ramp=max(ramp, 0.0))
@@ -238,3 +237,18 @@ def send_cue(endpoint: str, name: str, saliency: float = 1.0, timeout: float = 2
         raise PictoonError(f"cannot send to {endpoint}: {exc}") from None
     finally:
         sock.close()
+
+
+def life_template(name: str) -> Template:
+    """One of the templates life moves the face with (`data/life/`, made by `builtin.py`)."""
+    return load_template(builtin_dir().parent / "life" / f"{name}.json")
+
+
+def make_life(seed: int = 0, still: bool = False) -> Life | None:
+    """Life for the moving outputs (`protocol/life.py`): blinks shut the eyes with the `blink`
+    template (the wink's lids on both eyes), the brows rise with `brows_up`; None when
+    `still`."""
+    if still:
+        return None
+    return Life(seed, shut=life_template("blink").apply,
+                raise_brows=life_template("brows_up").apply)
