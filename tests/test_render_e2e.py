@@ -21,7 +21,7 @@ from pictoon.render import render_image
 pytestmark = pytest.mark.slow
 BIN = Path(sys.executable).parent
 SAMPLE = Path(__file__).resolve().parent.parent / "protocol" / "data" / "sample.toon.json"
-FPS, FRAMES, SIZE = 25, 200, 256
+FPS, FRAMES, SIZE = 25, 300, 256  # 12 s: a daemon slow to start (a loaded machine) still ends in view
 MOUTH = (slice(135, 175), slice(85, 171))  # the sample's mouth at 256 px
 
 
