@@ -219,6 +219,23 @@ def _even(pts: np.ndarray, closed: bool) -> np.ndarray:
     return _sample(pts, closed, np.linspace(0.0, 1.0, 16, endpoint=not closed))
 
 
+def _matched(spec: PartSpec, free: list[int], targets: list[tuple[str, np.ndarray, bool]]
+             ) -> dict[int, tuple[str, bool]]:
+    """`_match` of a part's free lines, remembered by the spec for the part's shape: life
+    raises the same brows and shuts the same eyes by a new amount every frame, and the
+    pairing, most of the cost, depends on the shapes alone."""
+    key = tuple((name, closed, pts.tobytes()) for name, pts, closed in (targets[i] for i in free))
+    memo = spec.__dict__.setdefault("_matches", {})
+    keys = memo.get(key)
+    if keys is None:
+        matched = _match([targets[i] for i in free], spec.shapes)
+        keys = {free[j]: v for j, v in matched.items()}
+        if len(memo) >= 64:
+            memo.clear()
+        memo[key] = keys
+    return keys
+
+
 def _match(targets: list[tuple[str, np.ndarray, bool]],
            shapes: dict[str, tuple[np.ndarray, bool]]) -> dict[int, tuple[str, bool]]:
     """Pair target lines with template lines (`PartSpec.shapes`): by name, then by nearest
@@ -279,8 +296,7 @@ def _apply_change(part: Part, spec: PartSpec, frame: Frame, s: float) -> Part:
         lip = lip + s * _vec(frame, spec.lip)
     free = [i for i, ln in enumerate(part.lines) if ln.lip_indices is None]
     targets = _targets(part, frame)
-    matched = _match([targets[i] for i in free], spec.shapes)
-    keys = {free[j]: v for j, v in matched.items()}
+    keys = _matched(spec, free, targets)
     lines = []
     for i, ln in enumerate(part.lines):
         new = ln.copy()

@@ -50,14 +50,16 @@ class Pose:
         """The head's pivot and size, from the base cartoon (an expression does not move it)."""
         return HeadFrame.of(self.base)
 
-    def pose(self, t: float, lip: np.ndarray | None = None) -> Cartoon:
-        """The cartoon at time `t` with the canonical lip frame `lip` (None: as drawn)."""
+    def pose(self, t: float, lip: np.ndarray | None = None, move_head: bool = True) -> Cartoon:
+        """The cartoon at time `t` with the canonical lip frame `lip` (None: as drawn);
+        `move_head=False` leaves life's head transform (`head_matrix(self.state, self.head)`)
+        to the caller, as the web page applies it to the drawing as a whole."""
         cartoon = self.base if self.expressions is None else self.expressions(self.base, t)
         if self.life is not None:
             self.state = self.life.at(t)
             cartoon = self.life.features(cartoon, self.base, self.state)
         if lip is not None and cartoon.mouth is not None and cartoon.mouth.lip is not None:
             cartoon = cartoon.with_lip(onto_mouth(lip, cartoon.mouth.lip, self.lip_gain))
-        if self.state is not None:
+        if self.state is not None and move_head:
             cartoon = head_transform(cartoon, self.state, self.head)
         return cartoon

@@ -203,8 +203,9 @@ def test_vmc_receiver_gets_blinks_and_the_head_bone():
 
 def test_the_served_page_is_sent_blinks_and_head_motion():
     """`pictoon serve` (a real server process, a real lip stream, the page's WebSocket): with
-    life each lip frame brings the whole face — the head moves, the eyes shut (their irises
-    leave the scene) — and with --still only the mouth."""
+    life the lip frames bring the head's transform (it moves, by at most 4 degrees), the eyes'
+    outlines when they blink (their irises leave the scene) and no outlines of what did not
+    move (the nose rides on the transform); with --still only the mouth, and no transform."""
     from websockets.sync.client import connect
 
     from pictoon.protocol import outlines
@@ -237,14 +238,19 @@ def test_the_served_page_is_sent_blinks_and_head_motion():
 
     alive = watch(seconds=6.0)
     kinds = [h["type"] for h, _ in alive]
-    noses = [np.vstack(body["nose/tip"]).mean(axis=0) for h, body in alive if "nose/tip" in body]
+    heads = np.array([h["head"] for h, _ in alive if h.get("head") is not None])
+    noses = [h for h, body in alive[1:] if h["type"] == "frame" and "nose/tip" in body]
     irises = ["eye_left/iris" in body for h, body in alive if h["type"] == "scene"]
-    assert kinds.count("frame") > 60 and len(noses) > 60
-    assert np.ptp(np.array(noses), axis=0).max() > 0.5  # canvas pixels: the head moved
+    assert kinds.count("frame") > 60 and len(heads) > 60
+    tilt = np.degrees(np.arctan2(heads[:, 1], heads[:, 0]))
+    assert 0.05 < np.ptp(tilt) and np.abs(tilt).max() <= 4.0  # the head turned, a little
+    assert np.ptp(heads[:, 4:], axis=0).max() > 0.5  # and moved (canvas pixels)
+    assert not noses  # the nose moves with the transform: its outline is never re-sent
     assert irises[0] and not all(irises)  # a blink took the iris out of a scene
     still = watch("--still", seconds=1.5)
     layers = {ly for h, _ in still[1:] for ly in (e["id"] for e in h.get("layers", []))}
     assert layers and all(ly.startswith("mouth") for ly in layers)
+    assert all(h.get("head") is None for h, _ in still)
 
 
 def test_render_lips_replays_life_from_the_recording_scalars(sample, tmp_path):

@@ -174,3 +174,19 @@ def test_keys_switch_expressions(browser):
         page.close()
     assert np.abs(surprised - neutral).mean() > 0.5, "key 2 changed nothing"
     assert np.abs(back - neutral).mean() < 0.05, "key 0 did not ease back to neutral"
+
+
+def test_the_page_moves_the_whole_head_by_lifes_transform(browser):
+    """Alive (no --still), with no lip stream at all: the page puts the server's head
+    transform on the drawing as a whole and it keeps swaying, a few degrees at most."""
+    with Server() as server:
+        page = opened(browser, server.page(size="256"), 256)
+        read = "document.querySelector('#cartoon > g').getAttribute('transform')"
+        wait_until(lambda: page.evaluate(read) not in (None, "matrix(1 0 0 1 0 0)"), 10)
+        first = page.evaluate(read)
+        wait_until(lambda: page.evaluate(read) != first, 10)
+        values = [float(v) for v in re.findall(r"-?[\d.]+(?:e-?\d+)?", page.evaluate(read))]
+        page.close()
+    a, b = values[0], values[1]
+    assert len(values) == 6 and abs(np.degrees(np.arctan2(b, a))) <= 4.0
+    assert abs(np.hypot(a, b) - 1) < 1e-3  # a rotation and a shift, never a scale

@@ -46,8 +46,10 @@ def queued(ws: ServerConnection) -> float:
 class Channel:
     """One look (style, theme, fills, picture size, background) and the pages showing it."""
 
-    def __init__(self, page_look: PageLook, picture: tuple[int, int], cartoon: Cartoon):
+    def __init__(self, page_look: PageLook, picture: tuple[int, int], cartoon: Cartoon,
+                 head: list[float] | None = None):
         self.look, self.picture = page_look, picture
+        self.head = head  # the transform the page puts on the whole drawing (life's head)
         self.canvas = (cartoon.width, cartoon.height)
         self.spacing = spacing(cartoon, picture)
         self.own = look.own_colours(cartoon)
@@ -65,16 +67,21 @@ class Channel:
         body = list(self.layers.values())
         header = {"type": "scene", "canvas": list(self.canvas),
                   "size": list(self.picture) if self.look.size is not None else None,
-                  "background": self.look.background, **info,
+                  "background": self.look.background, "head": self.head, **info,
                   "layers": [outlines.paint(ly, self.look.theme, self.look.style, self.own)
                              for ly in body]}
         return outlines.encode(header, body)
 
-    def update(self, cartoon: Cartoon, parts: set[str] | None, info: dict) -> bytes:
-        """Bring the layers up to `cartoon` and return the message that does the same for the
-        pages: a frame of the layers of `parts` (None: all), or a scene where the set of
-        layers itself changed (a line switched off, a fill appeared)."""
-        if parts is not None and not parts:  # nothing moved: the frame still counts
+    def update(self, cartoon: Cartoon, parts: set[str] | None, info: dict,
+               head: list[float] | None = None) -> bytes:
+        """Bring the layers up to `cartoon` (and the drawing's transform to `head`) and return
+        the message that does the same for the pages: a frame of the layers of `parts` (None:
+        all), or a scene where the set of layers itself changed (a line switched off, a fill
+        appeared)."""
+        if head != self.head:
+            self.head = head
+            info = {**info, "head": head}
+        if parts is not None and not parts:  # no part moved: the frame still counts
             return outlines.encode({"type": "frame", **info}, [])
         if parts is None:
             new = self._resolve(cartoon)

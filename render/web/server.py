@@ -8,12 +8,13 @@ stream and serves:
 - `/lips`: every lip frame as JSON, the fields of `pictoon listen --jsonl`;
 - `/cartoon.svg`, `/cartoon.toon.json`: the cartoon as it is posed right now.
 
-Each lip frame moves the mouth's outlines only: they are resolved once per look and the same
-bytes go to every page of that look. A page or client that falls behind is skipped, never
-waited for (see `channel.py`). When the stream goes quiet the server eases the mouth shut
-through `LipMotion`, the window's own mouth timing; an expression switch (keys 1-9 on the page,
-or `--control` cues) re-sends the whole face while it ramps, and so does life (`Pose.life`:
-blinks, brows and the head's motion, fed the frames' scalars), every 40 ms, speech or not.
+Each lip frame sends the outlines of the parts that moved (the mouth as it talks, the eyes in
+a blink, the brows, an expression's ramp: keys 1-9 on the page or `--control` cues), resolved
+once per look, the same bytes to every page of that look, and life's head motion (`Pose.life`)
+as one transform the page puts on the whole drawing. A page or client that falls behind is
+skipped, never waited for (see `channel.py`). When the stream goes quiet the server eases the
+mouth shut through `LipMotion`, the window's own mouth timing, and goes on sending life's
+blinks and sway every 40 ms.
 """
 
 from __future__ import annotations
@@ -36,7 +37,9 @@ from websockets.exceptions import ConnectionClosed
 from websockets.http11 import Request, Response
 
 from pictoon.protocol.client import LipSubscriber
+from pictoon.protocol.cartoon import Cartoon, Part
 from pictoon.protocol.errors import PictoonError
+from pictoon.protocol.life import head_matrix
 from pictoon.protocol.mouth import NEUTRAL_LIP
 from pictoon.protocol.svg import to_svg
 from pictoon.protocol.wire import FRAME_SECONDS, LipFrame
@@ -90,7 +93,8 @@ class WebServer:
         self._html = page_html()
         self._target: np.ndarray | None = None  # the canonical lip the pages glide towards
         self._last_frame = -float("inf")
-        self._uses: list | None = None
+        self._shown: Cartoon | None = None  # the pose the pages have (life's head apart)
+        self._head: list[float] | None = None  # ... and its head transform (SVG's a…f)
 
     # -- running ---------------------------------------------------------------------------
     async def run(self, stop: asyncio.Event, ready: Callable[[str], None] | None = None) -> None:
@@ -113,7 +117,7 @@ class WebServer:
                 ready(self.url)
             await stop.wait()
             self._publish(time.perf_counter(), NEUTRAL_LIP.copy(), max(self.motion.ease, 0.04),
-                          {"seq": None}, whole=False)  # pages left open show a closed mouth
+                          {"seq": None})  # pages left open show a closed mouth
         finally:
             for task in tasks:
                 task.cancel()
@@ -179,48 +183,45 @@ class WebServer:
             return
         glide = self.motion.glide
         self._publish(now, self.motion.at(now + glide), glide,
-                      {"seq": frame.seq, "stream": frame.stream_id, "t_wall": frame.t_wall},
-                      whole=self._expressions_changed())
+                      {"seq": frame.seq, "stream": frame.stream_id, "t_wall": frame.t_wall})
 
     def _step(self) -> None:
+        """Every 40 ms: while the stream is quiet, ease the mouth shut and follow expression
+        ramps and life (while it talks, each lip frame does)."""
         now = time.perf_counter()
-        whole = self._expressions_changed()
-        if now - self._last_frame > 1.5 * FRAME_SECONDS:  # quiet: hold, then ease shut
+        if now - self._last_frame > 1.5 * FRAME_SECONDS:
             self._publish(now, self.motion.at(now + FRAME_SECONDS), FRAME_SECONDS,
-                          {"seq": None}, whole)
-        elif whole and self.pose.life is None:  # with life, each lip frame sends the face
-            self._publish(now, self._target, FRAME_SECONDS, {"seq": None}, whole)
+                          {"seq": None})
         for ch in self.channels.values():
             ch.resync({"seq": None})
 
-    def _expressions_changed(self) -> bool:
-        """Whether the expression hook's templates or saliencies moved since last asked (a
-        hook without `uses()`, such as a plain function, is taken to stand still); with life
-        the whole face moves all the time."""
-        if self.pose.life is not None:
-            return True
-        uses = getattr(self.pose.expressions, "uses", None)
-        if uses is None:
-            return False
-        now = [(t.name, round(s, 4)) for t, s in uses()]
-        changed, self._uses = now != self._uses, now
-        return changed
-
-    def _publish(self, now: float, target: np.ndarray | None, glide: float, info: dict,
-                 whole: bool) -> None:
-        """Send every page the outlines of the pose with lip `target`, to glide to over
-        `glide` seconds: the whole face when `whole`, else the mouth if it moved, else
-        (for a lip frame) an empty frame that still counts it."""
-        moved = not (target is None and self._target is None or target is not None
-                     and self._target is not None and np.array_equal(target, self._target))
+    def _publish(self, now: float, target: np.ndarray | None, glide: float, info: dict) -> None:
+        """Send every page what changed in the pose with lip `target`, to glide to over
+        `glide` seconds: the parts whose lines moved (the mouth as it talks, the eyes in a
+        blink, brows, an expression's ramp) and life's head transform, which the page applies
+        to the drawing as a whole; a lip frame that changed nothing is still sent, empty,
+        so the page counts it."""
         self._target = target
-        parts = None if whole else {"mouth"} if moved else set()
-        if not self.channels or (parts == set() and info.get("seq") is None):
+        if not self.channels:
             return
-        cartoon = self.pose.pose(now, target) if parts != set() else None
+        cartoon = self.pose.pose(now, target, move_head=False)
+        head = self._head_matrix()
+        shown = {} if self._shown is None else self._shown.parts
+        parts = ({n for n, part in cartoon.parts.items() if not _same_part(part, shown[n])}
+                 if set(cartoon.parts) == set(shown) else None)  # None: a part came or went
+        if parts == set() and head == self._head and info.get("seq") is None:
+            return
+        self._shown, self._head = cartoon, head
         info = {**info, "glide": round(glide, 4)}
         for ch in self.channels.values():
-            ch.send(ch.update(cartoon, parts, info))
+            ch.send(ch.update(cartoon, parts, info, head))
+
+    def _head_matrix(self) -> list[float] | None:
+        """Life's head transform at the last pose as SVG's matrix(a b c d e f); None still."""
+        state = self.pose.state
+        if state is None:
+            return None
+        return [round(float(v), 5) for v in head_matrix(state, self.pose.head).T.ravel()]
 
     # -- HTTP ------------------------------------------------------------------------------
     def _http(self, connection: ServerConnection, request: Request) -> Response | None:
@@ -268,9 +269,11 @@ class WebServer:
         picture = pl.picture(self.pose.base, viewport(query))
         key = (pl.style.name, pl.theme.name, pl.fills, pl.size, pl.background, picture)
         ch = self.channels.get(key)
-        if ch is None:
-            ch = self.channels[key] = Channel(pl, picture,
-                                              self.pose.pose(time.perf_counter(), self._target))
+        if ch is None:  # what the other pages show, so the changes sent to all fit it too
+            if self._shown is None:
+                self._shown = self.pose.pose(time.perf_counter(), self._target, move_head=False)
+                self._head = self._head_matrix()
+            ch = self.channels[key] = Channel(pl, picture, self._shown, self._head)
         try:
             ch.add(ws, {"seq": None})
             async for message in ws:
@@ -328,3 +331,14 @@ def _response(status: int, content_type: str, body: bytes) -> Response:
     headers = Headers([("Content-Type", content_type), ("Content-Length", str(len(body))),
                        ("Cache-Control", "no-store"), ("X-Content-Type-Options", "nosniff")])
     return Response(status, "OK", headers, body)
+
+
+def _same_part(a: Part, b: Part | None) -> bool:
+    """Whether two versions of a part draw the same (the pages need nothing new for it)."""
+    if b is None:
+        return False
+    if a is b:
+        return True
+    return (len(a.lines) == len(b.lines) and a.fill == b.fill and all(
+        x.name == y.name and x.on == y.on and x.width == y.width and x.taper == y.taper
+        and np.array_equal(x.points, y.points) for x, y in zip(a.lines, b.lines)))

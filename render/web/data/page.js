@@ -1,4 +1,5 @@
-// pictoon's live page: draws the outlines `pictoon serve` sends and glides between them.
+// pictoon's live page: draws the outlines `pictoon serve` sends and glides between them, the
+// whole drawing under the head transform the server sends with them (life's nods and sway).
 // The server computes every outline (protocol/outlines.py); this script only turns polygons
 // into SVG paths, tweens a path's points towards its newest outline over the frame's glide
 // time at the display rate, reconnects by itself, tells the server how many messages it has
@@ -10,6 +11,9 @@
   const KEEP = 20000;  // how many per-frame records the counters keep
   const svg = document.getElementById("cartoon");
   const layers = new Map();  // id -> {el, sizes, from, to, t0, glide, dirty}
+  const IDENTITY = [1, 0, 0, 1, 0, 0];
+  let group = null;  // every path, under the head's transform (SVG matrix a b c d e f)
+  const head = {from: null, to: IDENTITY, t0: 0, glide: 1, dirty: false};
   const stats = {connected: false, connects: 0, scenes: 0, frames: 0, rafs: 0,
                  applied: [], drawn: [], bad: 0};
   window.pictoon = stats;
@@ -52,13 +56,21 @@
     return d;
   }
 
-  function shown(layer, t) {  // the layer's points at time t (ms, performance clock)
+  function shown(layer, t) {  // a layer's points (or the head's matrix) at time t (ms)
     if (!layer.from) return layer.to;
     const w = Math.min(Math.max((t - layer.t0) / layer.glide, 0), 1);
     if (w >= 1) { layer.from = null; return layer.to; }
     const out = new Float32Array(layer.to.length);
     for (let i = 0; i < out.length; i++) out[i] = layer.from[i] + (layer.to[i] - layer.from[i]) * w;
     return out;
+  }
+
+  function moveHead(matrix, t, glide) {  // the whole drawing glides to a new transform
+    head.from = glide > 0 ? shown(head, t) : null;
+    head.to = matrix || IDENTITY;
+    head.t0 = t;
+    head.glide = Math.max(glide * 1000, 1);
+    head.dirty = true;
   }
 
   function scene(h) {
@@ -80,11 +92,15 @@
       layers.set(e.id, {el, sizes: e.sizes, from: null, to: e.coords, t0: 0, glide: 1, dirty: false});
       paths.push(el);
     }
-    svg.replaceChildren(...paths);
+    group = document.createElementNS(SVG_NS, "g");
+    group.replaceChildren(...paths);
+    svg.replaceChildren(group);
+    moveHead(h.head, 0, 0);
     stats.scenes++;
   }
 
   function frame(h, t) {
+    if (h.head !== undefined) moveHead(h.head, t, h.glide);
     for (const e of h.layers) {
       const layer = layers.get(e.id);
       if (!layer) continue;
@@ -122,6 +138,11 @@
 
   function animate(t) {
     stats.rafs++;
+    if (group && (head.from || head.dirty)) {
+      const m = shown(head, t);
+      group.setAttribute("transform", `matrix(${Array.from(m, (v) => +v.toFixed(5)).join(" ")})`);
+      head.dirty = false;
+    }
     for (const layer of layers.values()) {
       if (layer.from || layer.dirty) {
         layer.el.setAttribute("d", pathData(shown(layer, t), layer.sizes));
