@@ -117,7 +117,10 @@ class Deviation:
         system[n + 1:, :n] = x.T
         rhs = np.zeros((n + 3, 2))
         rhs[:n] = dev / unit
-        sol = np.linalg.lstsq(system, rhs, rcond=None)[0]
+        try:
+            sol = np.linalg.solve(system, rhs)
+        except np.linalg.LinAlgError:  # landmarks on one line, or repeated: the nearest fit
+            sol = np.linalg.lstsq(system, rhs, rcond=None)[0]
         return cls(x, sol[:n], sol[n:], centre, unit)
 
     def __call__(self, points: np.ndarray) -> np.ndarray:
@@ -134,11 +137,10 @@ it moves, grows and stretches away from the mean. The face's lines and the hair 
 field point by point."""
 
 
-def _affine_part(field: Deviation, pts: np.ndarray) -> np.ndarray:
-    """The field over a part's points replaced by its best affine map (N, 2)."""
+def _affine(pts: np.ndarray, shift: np.ndarray) -> np.ndarray:
+    """The shifts (N, 2) of a part's points replaced by their best affine map."""
     design = np.column_stack((pts, np.ones(len(pts))))
-    coef = np.linalg.lstsq(design, field(pts), rcond=None)[0]
-    return design @ coef
+    return design @ np.linalg.lstsq(design, shift, rcond=None)[0]
 
 
 def caricature(cartoon: Cartoon, mean: np.ndarray, saliency: float) -> Cartoon:
@@ -150,22 +152,25 @@ def caricature(cartoon: Cartoon, mean: np.ndarray, saliency: float) -> Cartoon:
     if saliency == 0:
         return cartoon
     field = Deviation.of(cartoon.landmarks, mean)
-    parts = {}
+    # every part's own points (lip lines take theirs from the lip), then the landmarks: the
+    # field evaluated once over all of them
+    owned = {name: [ln.points for ln in part.lines if ln.lip_indices is None]
+             + ([] if part.lip is None else [part.lip]) for name, part in cartoon.parts.items()}
+    every = np.vstack([p for pts in owned.values() for p in pts] + [cartoon.landmarks])
+    shift = saliency * field(every)
+    parts, at = {}, 0
     for name, part in cartoon.parts.items():
-        own = [ln.points for ln in part.lines if ln.lip_indices is None and len(ln.points)]
-        pts = np.vstack(own + ([] if part.lip is None else [part.lip]) or [np.zeros((0, 2))])
-        if not len(pts):
-            parts[name] = part.copy()
-            continue
-        shift = (_affine_part(field, pts) if name in RIGID and len(pts) >= 3 else
-                 field(pts)) * saliency
-        lines, at = [], 0
-        for ln in part.lines:  # lip lines take their points from the moved lip
-            if ln.lip_indices is None and len(ln.points):
-                ln = replace(ln, points=ln.points + shift[at:at + len(ln.points)])
-                at += len(ln.points)
+        n = sum(len(p) for p in owned[name])
+        mine = shift[at:at + n]
+        if name in RIGID and n >= 3:
+            mine = _affine(every[at:at + n], mine)
+        at += n
+        lines, k = [], 0
+        for ln in part.lines:
+            if ln.lip_indices is None:
+                ln = replace(ln, points=ln.points + mine[k:k + len(ln.points)])
+                k += len(ln.points)
             lines.append(ln.copy())
-        lip = None if part.lip is None else part.lip + shift[at:]
+        lip = None if part.lip is None else part.lip + mine[k:]
         parts[name] = Part(name, lines, lip, part.fill)
-    return replace(cartoon, parts=parts,
-                   landmarks=cartoon.landmarks + saliency * field(cartoon.landmarks))
+    return replace(cartoon, parts=parts, landmarks=cartoon.landmarks + shift[at:])
