@@ -17,11 +17,11 @@ face's tilt), so the same template fits every face:
   (`caricature.py`, Brennan's caricature generator); its file carries the default style's mean
   face, for cartoons that do not record their own (`meta.mean_face`).
 
-Change and replace templates may add lines (they grow out of the chord between their ends as s rises, so a
-tongue slides out) and switch lines off, on, or remove them once s reaches a threshold. Lines
-are matched by name, and else by shape, so a template made on one drawing style works on a
-cartoon whose lines are named differently; a line that matches nothing (a crease, an ear)
-moves with the lines near it.
+Change and replace templates may add lines (they grow out of the chord between their ends as
+s rises, so a tongue slides out) and switch lines off, on, or remove them once s reaches a
+threshold. Lines are matched by name, and else by shape, so a template made on one drawing
+style works on a cartoon whose lines are named differently; a line that matches nothing (a
+crease, an ear) moves with the lines near it.
 
 A template is a small JSON file (`*.json`, schema `pictoon.template`); the predefined ones live
 in `data/templates/` and are made by `builtin.py`. `template_from_edit` saves any edit as one.

@@ -42,7 +42,8 @@ def held_out(style):
 
 def points(c):
     """Every control point of the cartoon (lip included), in a fixed order."""
-    out = [ln.points for _, ln in c.lines()] + [p.lip for p in c.parts.values() if p.lip is not None]
+    out = [ln.points for _, ln in c.lines()]
+    out += [p.lip for p in c.parts.values() if p.lip is not None]
     return np.vstack(out)
 
 

@@ -144,8 +144,9 @@ def _previous_wire() -> types.ModuleType:
     """protocol/wire.py as it was before the prosody scalars, loaded as a module beside the
     current one (its relative import finds today's `pictoon.protocol.errors`)."""
     try:
-        source = subprocess.run(["git", "-C", str(ROOT), "show", f"{PREVIOUS_WIRE}:protocol/wire.py"],
-                                capture_output=True, text=True, check=True).stdout
+        source = subprocess.run(
+            ["git", "-C", str(ROOT), "show", f"{PREVIOUS_WIRE}:protocol/wire.py"],
+            capture_output=True, text=True, check=True).stdout
     except (OSError, subprocess.CalledProcessError):
         pytest.skip(f"not a git checkout with commit {PREVIOUS_WIRE}")
     name = "pictoon.protocol._wire_before_prosody"
