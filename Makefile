@@ -16,7 +16,7 @@ APT_PACKAGES := python3 python3-venv python3-pip ca-certificates ffmpeg espeak-n
 	pulseaudio pulseaudio-utils libportaudio2 libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 \
 	libglfw3 xvfb xauth xdotool chromium sox fonts-dejavu-core git
 
-.PHONY: all setup system venv demo test bench lipmodel rhubarb clean help
+.PHONY: all setup system venv demo test bench lipmodel drawings templates shape-model demo-speech rhubarb clean help
 
 all: help
 
@@ -25,6 +25,9 @@ help:
 	@echo "make test   - install what is missing, then run the whole test suite"
 	@echo "make bench  - run the benchmarks in bench/"
 	@echo "make lipmodel - rebuild the shipped lip model from ../shared/data/grid_s1 (minutes)"
+	@echo "make drawings - redraw the default style's training drawings (tools/make_drawings.py)"
+	@echo "make templates - rewrite the predefined expression templates (tools/build_templates.py)"
+	@echo "make shape-model - refit the shape model on the portraits it lists (tools/fit_shape_model.py)"
 	@echo "make rhubarb - fetch Rhubarb Lip Sync 1.13.0 into .tools/rhubarb/ (benchmark baseline)"
 
 setup: system venv
@@ -53,8 +56,21 @@ demo: setup
 test: setup
 	$(PY) -m pytest -q
 
+# Developer tools (tools/, not installed with the package) that remake shipped data.
 lipmodel: setup
 	$(PY) tools/build_lipmodel.py
+
+drawings: setup
+	$(PY) tools/make_drawings.py
+
+templates: setup
+	$(PY) tools/build_templates.py
+
+shape-model: setup
+	$(PY) tools/fit_shape_model.py
+
+demo-speech: setup
+	$(PY) tools/make_demo_speech.py
 
 bench: setup
 	@for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done

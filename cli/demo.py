@@ -2,36 +2,21 @@
 
 A bundled public-domain portrait is cartoonized, the cartoon is written as JSON, SVG and PNG,
 every expression template is drawn on it, and it speaks a bundled sentence (synthesised once
-with espeak-ng by `python -m pictoon.demo --speech`, and shipped) with a few expressions
-on the way, blinking and moving its head.
+with espeak-ng by `tools/make_demo_speech.py`, and shipped) with a few expressions on the way,
+blinking and moving its head.
 """
 
 from __future__ import annotations
 
 import shutil
-import subprocess
-import sys
 from importlib import resources
 from pathlib import Path
 
-from pictoon.protocol.errors import PictoonError
-
-SENTENCE = "Hello, I am your own cartoon. I can smile, and I can talk with your voice."
 EXPRESSIONS = ("surprise:0.6@0.1-1.0", "smile:0.9@2.3-3.6", "wink:1@3.6-4.3")
-VOICE = ("-v", "en-us", "-s", "150", "-p", "50")
 
 
 def data(name: str) -> Path:
     return Path(str(resources.files("pictoon.editor").joinpath("data", "demo", name)))
-
-
-def make_speech(path: Path | None = None) -> Path:
-    """Synthesise the demo sentence with espeak-ng (run once when building the package)."""
-    target = path or data("speech.wav")
-    if not shutil.which("espeak-ng"):
-        raise PictoonError("espeak-ng is not installed")
-    subprocess.run(["espeak-ng", *VOICE, "-w", str(target), SENTENCE], check=True)
-    return target
 
 
 def run_demo(out: Path, progress: bool = True) -> list[tuple[str, Path]]:
@@ -78,9 +63,3 @@ def run_demo(out: Path, progress: bool = True) -> list[tuple[str, Path]]:
     say("talking video", out / "talk.mp4")
     return made
 
-
-if __name__ == "__main__":
-    if sys.argv[1:] == ["--speech"]:
-        print(make_speech())
-    else:
-        sys.exit("usage: python -m pictoon.demo --speech  (re-synthesise the sentence)")

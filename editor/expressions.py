@@ -240,7 +240,7 @@ def send_cue(endpoint: str, name: str, saliency: float = 1.0, timeout: float = 2
 
 
 def life_template(name: str) -> Template:
-    """One of the templates life moves the face with (`data/life/`, made by `builtin.py`)."""
+    """One of the templates life moves the face with (`data/life/`, made by `tools/build_templates.py`)."""
     return load_template(builtin_dir().parent / "life" / f"{name}.json")
 
 

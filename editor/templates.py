@@ -24,7 +24,7 @@ style works on a cartoon whose lines are named differently; a line that matches 
 crease, an ear) moves with the lines near it.
 
 A template is a small JSON file (`*.json`, schema `pictoon.template`); the predefined ones live
-in `data/templates/` and are made by `builtin.py`. `template_from_edit` saves any edit as one.
+in `data/templates/` and are made by `tools/build_templates.py`. `template_from_edit` saves any edit as one.
 """
 
 from __future__ import annotations

@@ -125,11 +125,11 @@ class HairModel:
                    np.array(d["variances"], float), int(d.get("n_train", 0)))
 
 
-def fit_hair_model(photos_rgb: Sequence[np.ndarray] | None, landmarks_list: Sequence[np.ndarray],
-                   hair_parts: Sequence[Part | None], modes: int = 4) -> HairModel:
+def fit_hair_model(landmarks_list: Sequence[np.ndarray], hair_parts: Sequence[Part | None],
+                   modes: int = 4) -> HairModel:
     """PCA over the training drawings' hair outlines (their outer `back` strokes), each in its
-    face frame. Drawings without hair do not count; too few leave the untrained ellipse."""
-    del photos_rgb  # the outline alone is the model; colours are sampled per photo
+    face frame. Drawings without hair do not count; too few leave the untrained ellipse. The
+    outline alone is the model: colours are sampled from each photo when it is cartoonized."""
     rows = []
     for lm, part in zip(landmarks_list, hair_parts):
         if part is None:

@@ -222,11 +222,6 @@ def claim(lp: LinePrior, points: np.ndarray, shape: tuple[int, int]) -> np.ndarr
     return ink([ln], shape)
 
 
-fit_to_raster = match_template
-"""A style trained from aligned raster line drawings fits its template to each raster the
-same way it fits T' (a drawing is a sharp T')."""
-
-
 def calibrate(priors: TemplatePriors,
               pairs: Sequence[tuple[np.ndarray, Mapping[str, Part]]]) -> TemplatePriors:
     """Fit each line's score distributions (drawn / not drawn) from training faces.

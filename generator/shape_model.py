@@ -13,7 +13,6 @@ import json
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
-from pathlib import Path
 
 import numpy as np
 
@@ -140,31 +139,3 @@ def default_shape_model() -> ShapeModel:
     """The shipped model (fitted on the training portraits, see `docs/generator.md`)."""
     text = resources.files("pictoon.generator").joinpath("data/shape_model.json").read_text()
     return ShapeModel.from_dict(json.loads(text))
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Fit the shipped model: `python -m pictoon.generator.shape_model PHOTO... -o FILE`."""
-    import argparse
-
-    from .landmarks import LandmarkDetector
-    from .photo import load_photo
-
-    ap = argparse.ArgumentParser(description=main.__doc__)
-    ap.add_argument("photos", nargs="+")
-    ap.add_argument("-o", "--output", required=True)
-    args = ap.parse_args(argv)
-    det = LandmarkDetector()
-    shapes = [det.find(load_photo(p)[0]).points for p in args.photos]
-    model = ShapeModel.fit(np.stack(shapes))
-    doc = model.to_dict()
-    doc["about"] = (f"Point-distribution model of {len(shapes)} frontal portraits "
-                    "(dlib 68-point landmarks): " + ", ".join(sorted(
-                        Path(p).stem for p in args.photos)))
-    from pictoon.protocol.atomic import write_atomic
-    write_atomic(args.output, json.dumps(doc) + "\n")
-    print(f"{args.output}: {len(model.sigma)} modes, max training distance {model.max_distance:.2f}")
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -127,7 +127,7 @@ def train_style(pairs: list[Pair], name: str, detector: LandmarkDetector | None 
             ink = draw.ink(aligned, (align.SIZE, align.SIZE))
         else:
             ink = np.clip(aligner.to_aligned(p.raster, p.landmarks), 0.0, 1.0)
-            aligned = matching.fit_to_raster(ink, default)
+            aligned = matching.match_template(ink, default)  # a raster drawing is a sharp T'
         inks.append(np.round(ink * 255).astype(np.uint8))
         drawings.append(aligned)
     priors = template.fit_priors(drawings, mean)
@@ -151,10 +151,9 @@ def train_style(pairs: list[Pair], name: str, detector: LandmarkDetector | None 
 def _hair_model(pairs: list[Pair]) -> dict | None:
     from . import hair
 
-    photos = [p.photo for p in pairs]
     lms = [p.landmarks for p in pairs]
     parts = [None if p.parts is None else p.parts.get("hair") for p in pairs]
-    return hair.fit_hair_model(photos, lms, parts).to_dict()
+    return hair.fit_hair_model(lms, parts).to_dict()
 
 
 def stroke_look(priors: template.TemplatePriors) -> dict[str, dict]:

@@ -51,3 +51,12 @@ def test_the_checker_sees_a_forbidden_arrow(tmp_path):
     found = [room_of(m) for _, m in imports(bad)]
     assert found == ["daemon", None]
     assert "daemon" not in MAY_IMPORT["render"]
+
+
+def test_developer_tools_are_not_in_the_shipped_packages():
+    """Programs that remake shipped data live in tools/ (not installed); only the two commands
+    the wheel installs have a `__main__` guard (cli/__main__.py is `python -m pictoon`)."""
+    mains = sorted(str(f.relative_to(ROOT)) for room in MAY_IMPORT
+                   for f in (ROOT / room).rglob("*.py")
+                   if f.name != "__main__.py" and "__name__ == \"__main__\"" in f.read_text())
+    assert mains == ["cli/main.py", "daemon/lipsyncd.py"]

@@ -8,7 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from pictoon.editor import builtin, ops
+from pictoon.editor import ops
 from pictoon.editor import templates as T
 from pictoon.protocol.cartoon import Line
 
@@ -48,16 +48,20 @@ def test_library_has_the_predefined_templates(lib):
     assert "tongue" in [ln.name for ln in lib["grimace"].parts["mouth"].lines]
 
 
-def test_shipped_files_are_what_builtin_makes(lib):
-    for made in builtin.build():
+def test_shipped_files_are_what_build_templates_makes(lib):
+    import build_templates  # tools/
+
+    for made in build_templates.build():
         shipped = lib[made.name]
         assert shipped.path.parent == T.builtin_dir()
         assert json.loads(made.dumps()) == json.loads(shipped.path.read_text())
 
 
-def test_life_templates_are_what_builtin_makes_and_stay_off_the_palette(lib):
+def test_life_templates_are_what_build_templates_makes_and_stay_off_the_palette(lib):
+    import build_templates  # tools/
+
     from pictoon.editor.expressions import life_template
-    for made in builtin.build(builtin.LIFE):
+    for made in build_templates.build(build_templates.LIFE):
         assert made.name not in lib  # a blink is not an expression to pick
         assert json.loads(made.dumps()) == json.loads(life_template(made.name).path.read_text())
 

@@ -57,7 +57,7 @@ def test_radii_round_trip_and_model_serialises():
 def trained():
     """The back-contour model from the training drawings, and the drawings themselves."""
     ds = drawings()
-    model = hair.fit_hair_model(None, [d.landmarks for d in ds], [d.parts.get("hair") for d in ds])
+    model = hair.fit_hair_model([d.landmarks for d in ds], [d.parts.get("hair") for d in ds])
     return model, ds
 
 
@@ -89,7 +89,7 @@ def test_hair_outline_on_real_portraits_matches_the_drawing(trained, pid):
     """Leave-one-out: the model without this face, the outline against its drawing's."""
     model, ds = trained
     others = [d for d in ds if d.meta.get("photo") != f"{pid}.jpg"]
-    model = hair.fit_hair_model(None, [d.landmarks for d in others],
+    model = hair.fit_hair_model([d.landmarks for d in others],
                                 [d.parts.get("hair") for d in others])
     drawing = next(d for d in ds if d.meta.get("photo") == f"{pid}.jpg")
     rgb, lm = photo(pid), landmarks(pid)

@@ -119,7 +119,7 @@ def test_an_artists_own_lines_join_the_priors_and_points_are_resampled():
 
 def test_the_drawing_procedure_reproduces_a_committed_drawing():
     """make_drawings is reproducible: one portrait redrawn equals its committed drawing."""
-    from pictoon.generator import make_drawings
+    import make_drawings  # tools/
 
     from gen_b_fixtures import TRAINING, landmarks, photo
 

@@ -1,12 +1,11 @@
 """The predefined templates, made by editing the sample cartoon and saving each edit.
 
 Each expression below (and the two templates life moves the face with, in `data/life/`) is
-drawn as a change of the neutral sample face in part-normalised
-coordinates (x right, y down, centred on the part, in units of its size; the mouth in its
-canonical lip frame), then saved with `template_from_edit` like any user template. Run
-`python -m pictoon.editor.builtin [DATA]` to write them to `data/templates/` and `data/life/`;
-a test checks the
-shipped files are what this makes.
+drawn as a change of the neutral sample face in part-normalised coordinates (x right, y down, centred on the part, in units of its size; the mouth in its
+canonical lip frame), then saved with `template_from_edit` like any user template.
+`make templates` (this file) writes them to `editor/data/templates/` and `editor/data/life/`;
+a test checks the shipped files are what this makes. A developer tool: not installed with the
+package.
 """
 
 from __future__ import annotations
@@ -18,12 +17,12 @@ from typing import Callable
 
 import numpy as np
 
+from pictoon.editor.ops import Frame, add_line, get_part, part_frame, with_part
+from pictoon.editor.templates import Template, template_from_edit
 from pictoon.protocol.cartoon import Cartoon, Line
 from pictoon.protocol.sample import sample_cartoon
 
-from .ops import Frame, add_line, get_part, part_frame, with_part
-from .templates import Template, template_from_edit
-
+DATA = Path(__file__).resolve().parent.parent / "editor" / "data"  # templates/, life/
 Shape = Callable[[np.ndarray], np.ndarray]
 EYES, BROWS = ("eye_left", "eye_right"), ("brow_left", "brow_right")
 OUTER_UP, OUTER_LOW = [0, 1, 2, 3, 4, 5, 6], [6, 7, 8, 9, 10, 11, 0]
@@ -332,7 +331,7 @@ def build(made: dict[str, tuple[Callable[[Cartoon], Cartoon], str, str]] = PREDE
 
 
 def main(argv: list[str] | None = None) -> int:
-    root = Path(argv[0]) if argv else Path(__file__).parent / "data"
+    root = Path(argv[0]) if argv else DATA
     for sub, made in (("templates", PREDEFINED), ("life", LIFE)):
         folder = root / sub
         folder.mkdir(parents=True, exist_ok=True)

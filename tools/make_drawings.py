@@ -1,7 +1,7 @@
 """Make the default style's training drawings from its portraits (reproducible).
 
-    python -m pictoon.generator.make_drawings            # all training portraits
-    python -m pictoon.generator.make_drawings --sheet drawings.png A000357 B001228
+    tools/make_drawings.py            # all training portraits
+    tools/make_drawings.py --sheet drawings.png A000357 B001228
 
 There is no artist's hand here, so each drawing is the line template fitted to the photo's
 own evidence: the template starts on the photo's 68 landmarks; every line then moves, within
@@ -26,14 +26,14 @@ import numpy as np
 
 from pictoon.protocol.cartoon import Cartoon, Part
 
-from . import hair as hair_mod
-from .matching import claim, decide, match_line
-from .template import (TEMPLATE, LinePrior, default_priors, interocular, iris_radius, spec,
+from pictoon.generator import hair as hair_mod
+from pictoon.generator.matching import claim, decide, match_line
+from pictoon.generator.template import (TEMPLATE, LinePrior, default_priors, interocular, iris_radius, spec,
                        warp_parts)
 
-HERE = Path(__file__).resolve().parent
-TRAINING = HERE / "training" / "default"
-PORTRAITS = HERE.parent.parent / "shared" / "data" / "portraits"
+REPO = Path(__file__).resolve().parent.parent
+TRAINING = REPO / "generator" / "training" / "default"
+PORTRAITS = REPO.parent / "shared" / "data" / "portraits"
 UP = 2.0  # the evidence is computed on the photo scaled up by this much
 
 STYLE_ON = {"eye_left.crease", "eye_right.crease", "face.fold_left", "face.fold_right", "face.chin", "nose.nostril_left",
@@ -246,7 +246,7 @@ def draw_portrait(rgb: np.ndarray, landmarks: np.ndarray, fixes: Mapping | None 
     ordered = apply_corrections(ordered, fixes or {})
     h, w = rgb.shape[:2]
     return Cartoon(w, h, ordered, landmarks=landmarks, style="default",
-                   generator="pictoon.generator.make_drawings",
+                   generator="tools/make_drawings.py",
                    meta={"title": f"training drawing of {name}" if name else "training drawing",
                          "photo": f"{name}.jpg" if name else ""})
 
@@ -256,7 +256,7 @@ def drawing_sheet(shown: list[tuple[str, np.ndarray, Cartoon]], path: Path, cols
     """A PNG to look at: per portrait, the drawing over its photo and the drawing alone."""
     from PIL import Image, ImageDraw
 
-    from .draw import ink, overlay
+    from pictoon.generator.draw import ink, overlay
 
     tiles = []
     for pid, rgb, cartoon in shown:
@@ -280,10 +280,10 @@ def load_list(which: str = "train") -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     from tqdm import tqdm
 
-    from .landmarks import LandmarkDetector
-    from .photo import load_photo
+    from pictoon.generator.landmarks import LandmarkDetector
+    from pictoon.generator.photo import load_photo
 
-    ap = argparse.ArgumentParser(prog="python -m pictoon.generator.make_drawings",
+    ap = argparse.ArgumentParser(prog="tools/make_drawings.py",
                                  description=__doc__.split("\n\n")[0])
     ap.add_argument("ids", nargs="*", help="portrait ids (default: the training list)")
     ap.add_argument("--portraits", type=Path, default=PORTRAITS, help="folder of the photos")
