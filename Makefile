@@ -47,7 +47,9 @@ venv: $(STAMP)
 $(STAMP): pyproject.toml | system
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip setuptools wheel
-	$(PY) -m pip install -q -e '.[test]'
+	@# setuptools announces every editable install ("Editable installation. Please be careful
+	@# with folders named like your package"): no folder here is called pictoon, so it is hushed.
+	PYTHONWARNINGS='ignore:Editable installation' $(PY) -m pip install -q -e '.[test]'
 	touch $(STAMP)
 
 demo: setup
