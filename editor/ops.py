@@ -14,6 +14,7 @@ import numpy as np
 
 from pictoon.protocol.cartoon import Cartoon, Line, Part
 from pictoon.protocol.errors import PictoonError
+from pictoon.protocol.face import eye_centres
 from pictoon.protocol.mouth import MouthFrame
 
 Frame = MouthFrame
@@ -66,7 +67,8 @@ def face_angle(cartoon: Cartoon) -> float:
     parts' centroids (centroids turn with the face, bounding boxes do not).
     """
     if cartoon.landmarks is not None:
-        v = cartoon.landmarks[42:48].mean(axis=0) - cartoon.landmarks[36:42].mean(axis=0)
+        left, right = eye_centres(cartoon.landmarks)
+        v = right - left
     else:
         le, re = cartoon.parts.get("eye_left"), cartoon.parts.get("eye_right")
         if le is None or re is None or not len(part_points(le)) or not len(part_points(re)):

@@ -15,6 +15,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pictoon.protocol.face import eye_centres, interocular
+
 SIZE = 256
 """Side of the aligned canvas, as the paper's 256 x 256 faces."""
 IOD = 72.0
@@ -24,16 +26,6 @@ EYE_MID = np.array([SIZE / 2, 84.0])
 WARP_LANDMARKS = np.arange(60)
 """Landmarks that pin the warp: all but the inner lips, whose gap (open or closed mouth) must
 stay in the image for the sampler and the lip lines to see rather than be warped shut."""
-
-
-def eye_centres(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    p = np.asarray(points, dtype=np.float64)
-    return p[36:42].mean(axis=0), p[42:48].mean(axis=0)
-
-
-def interocular(points: np.ndarray) -> float:
-    a, b = eye_centres(points)
-    return float(np.hypot(*(b - a)))
 
 
 def similarity(src: np.ndarray, dst: np.ndarray) -> np.ndarray:

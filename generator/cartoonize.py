@@ -14,8 +14,9 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from pictoon.protocol.cartoon import MEAN_FACE, Cartoon, Part, mean_face_meta
+from pictoon.protocol.face import interocular
 
-from . import align, sampling, template
+from . import align, line_template, sampling
 from .landmarks import Face, LandmarkDetector, default_detector
 from .shape_model import ShapeModel, default_shape_model
 from .style import Style
@@ -69,8 +70,8 @@ class Cartoonizer:
         t["sampling"] = time.perf_counter()
         parts_aligned = matching.match_template(t_prime, style.template_priors)
         t["matching"] = time.perf_counter()
-        iod = align.interocular(face.points)
-        parts = template.warp_parts(parts_aligned,
+        iod = interocular(face.points)
+        parts = line_template.warp_parts(parts_aligned,
                                     lambda q: aligner.points_to_photo(q, face.points),
                                     iod / align.IOD)
         mouth = parts["mouth"]  # rests on this face's own lips (the style's are a mean's)
@@ -120,6 +121,6 @@ class Cartoonizer:
 
 def rescale(cartoon: Cartoon, k: float, size: tuple[int, int]) -> Cartoon:
     """The same cartoon in a frame `k` times larger (canvas `size`)."""
-    parts = template.warp_parts(cartoon.parts, lambda q: q * k, k)
+    parts = line_template.warp_parts(cartoon.parts, lambda q: q * k, k)
     return replace(cartoon, width=size[0], height=size[1], parts=parts,
                    landmarks=cartoon.landmarks * k)

@@ -15,7 +15,7 @@ import cv2
 import numpy as np
 
 from .hair import Segmentation, _skin_sample
-from .template import FaceFrame
+from .line_template import FaceFrame
 
 GREY_PHOTO = 2.5
 """Mean Lab chroma below which a photo counts as greyscale: no colours are taken from it."""

@@ -25,7 +25,7 @@ import numpy as np
 
 from pictoon.protocol.cartoon import Line, Part
 
-from .template import FaceFrame
+from .line_template import FaceFrame
 
 ANGLES = np.deg2rad(np.linspace(-25, 205, 47))
 """Directions of the back contour's radii, image right (0) over the crown (90) to the left."""

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from pictoon.protocol.errors import PictoonError
+from pictoon.protocol.face import eye_centres, interocular
 
 PASSES = ((640, 0), (640, 1), (640, 2))
 """Detector passes (long side the photo is scaled to, upsampling), tried until one finds a
@@ -45,12 +46,11 @@ class Face:
     @property
     def eye_centres(self) -> tuple[np.ndarray, np.ndarray]:
         """Centres of the image-left (36-41) and image-right (42-47) eyes."""
-        return self.points[36:42].mean(axis=0), self.points[42:48].mean(axis=0)
+        return eye_centres(self.points)
 
     @property
     def interocular(self) -> float:
-        a, b = self.eye_centres
-        return float(np.hypot(*(b - a)))
+        return interocular(self.points)
 
 
 def model_path(name: str = "shape_predictor_68_face_landmarks.dat") -> Path:

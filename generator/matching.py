@@ -22,7 +22,7 @@ import numpy as np
 from pictoon.protocol.cartoon import Part
 
 from .draw import ink
-from .template import LinePrior, TemplatePriors
+from .line_template import LinePrior, TemplatePriors
 
 BETA = 40.0
 """Weight of the sketch against the prior: a mean-T' gain of 0.05 pays for one unit of

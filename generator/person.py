@@ -21,6 +21,7 @@ from importlib import resources
 import numpy as np
 
 from pictoon.protocol.errors import PictoonError
+from pictoon.protocol.face import eye_centres, interocular
 
 SIZE = 256
 """The model's input and output side."""
@@ -75,9 +76,8 @@ def _model() -> _Model:
 def head_box(landmarks: np.ndarray) -> tuple[float, float, float, float]:
     """(x0, y0, x1, y1) photo pixels of the head-and-shoulders crop round a face (upright,
     `FRAME`); it may reach past the photo's border."""
-    p = np.asarray(landmarks, np.float64)
-    a, b = p[36:42].mean(axis=0), p[42:48].mean(axis=0)
-    iod = float(np.hypot(*(b - a)))
+    a, b = eye_centres(landmarks)
+    iod = interocular(landmarks)
     mid = (a + b) / 2
     top, bottom, half = FRAME
     return (mid[0] - half * iod, mid[1] + top * iod, mid[0] + half * iod, mid[1] + bottom * iod)

@@ -16,6 +16,8 @@ from importlib import resources
 
 import numpy as np
 
+from pictoon.protocol.face import eye_centres
+
 from . import align
 from .landmarks import FaceError
 
@@ -126,7 +128,7 @@ def yaw(points: np.ndarray) -> float:
     (1-3 and 13-15); turning the head slides it towards one of them.
     """
     p = np.asarray(points, dtype=np.float64)
-    a, b = align.eye_centres(p)
+    a, b = eye_centres(p)
     axis = (b - a) / max(np.hypot(*(b - a)), 1e-9)
     left = (p[1:4] - p[30]) @ axis
     right = (p[13:16] - p[30]) @ axis

@@ -2,7 +2,7 @@
 
 It holds the mean shape of the training faces (the aligned frame), the aligned training
 photos and their rasterised drawings (the samples of the non-parametric sampler), the line
-template priors and the hair model (JSON, from `template.py` and `hair.py`), and the stroke
+template priors and the hair model (JSON, from `line_template.py` and `hair.py`), and the stroke
 look per line. One numpy `.npz` (no pickles): arrays plus a JSON header with a schema name
 and version; `load_style` checks every piece and names what is wrong.
 """
@@ -42,7 +42,7 @@ class Style:
     mean_shape: np.ndarray  # (68, 2) aligned frame
     photos: np.ndarray  # (N, SIZE, SIZE) uint8 aligned gray training photos
     drawings: np.ndarray  # (N, SIZE, SIZE) uint8 aligned ink of their drawings, 255 = line
-    priors: dict[str, Any]  # template.TemplatePriors.to_dict()
+    priors: dict[str, Any]  # line_template.TemplatePriors.to_dict()
     hair: dict[str, Any] | None = None  # hair.HairModel.to_dict()
     strokes: dict[str, dict[str, Any]] = field(default_factory=dict)
     """Stroke look per line key 'part.name': width in inter-ocular distances, taper, splits."""
@@ -77,7 +77,7 @@ class Style:
 
     @cached_property
     def template_priors(self):
-        from .template import TemplatePriors
+        from .line_template import TemplatePriors
         return TemplatePriors.from_dict(self.priors)
 
     @cached_property

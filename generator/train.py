@@ -21,8 +21,9 @@ import numpy as np
 
 from pictoon.protocol.cartoon import Cartoon, Part, load as load_cartoon
 from pictoon.protocol.errors import PictoonError
+from pictoon.protocol.face import interocular
 
-from . import align, draw, sampling, template
+from . import align, draw, line_template, sampling
 from .landmarks import LandmarkDetector
 from .photo import load_photo
 from .style import Style
@@ -116,13 +117,13 @@ def train_style(pairs: list[Pair], name: str, detector: LandmarkDetector | None 
     mean = align.mean_shape(np.stack([p.landmarks for p in pairs]))
     aligner = align.Aligner(mean)
     photos, inks, drawings = [], [], []
-    default = template.default_priors(mean)
+    default = line_template.default_priors(mean)
     for p in bar(pairs, "aligning", len(pairs)):
         photos.append(sampling.to_gray(aligner.to_aligned(p.photo, p.landmarks)))
         if p.parts is not None:
-            scale = align.IOD / align.interocular(p.landmarks)
+            scale = align.IOD / interocular(p.landmarks)
             face = {k: v for k, v in p.parts.items() if k != "hair"}
-            aligned = template.warp_parts(face, lambda q, lm=p.landmarks:
+            aligned = line_template.warp_parts(face, lambda q, lm=p.landmarks:
                                           aligner.points_to_aligned(q, lm), scale)
             ink = draw.ink(aligned, (align.SIZE, align.SIZE))
         else:
@@ -130,7 +131,7 @@ def train_style(pairs: list[Pair], name: str, detector: LandmarkDetector | None 
             aligned = matching.match_template(ink, default)  # a raster drawing is a sharp T'
         inks.append(np.round(ink * 255).astype(np.uint8))
         drawings.append(aligned)
-    priors = template.fit_priors(drawings, mean)
+    priors = line_template.fit_priors(drawings, mean)
     style = Style(name, mean, np.stack(photos), np.stack(inks), priors.to_dict(), None,
                   {}, {"pairs": [p.name for p in pairs],
                        "drawings": sorted({"vector" if p.parts is not None else "raster"
@@ -156,7 +157,7 @@ def _hair_model(pairs: list[Pair]) -> dict | None:
     return hair.fit_hair_model(lms, parts).to_dict()
 
 
-def stroke_look(priors: template.TemplatePriors) -> dict[str, dict]:
+def stroke_look(priors: line_template.TemplatePriors) -> dict[str, dict]:
     """Each line's stroke in inter-ocular units, so `--strokes` can carry it to any face."""
     iod = priors.iod
     return {lp.key: {"width": round(lp.width / iod, 5), "taper": list(lp.taper),

@@ -52,14 +52,6 @@ class Line:
         if self.lip_indices is not None:
             self.lip_indices = tuple(int(i) for i in self.lip_indices)
 
-    def strokes(self) -> list[np.ndarray]:
-        """Control points of each stroke: the line cut at its split indices."""
-        pts = self.points
-        if self.closed or not self.splits:
-            return [pts]
-        bounds = [0, *sorted(i for i in self.splits if 0 < i < len(pts) - 1), len(pts) - 1]
-        return [pts[a:b + 1] for a, b in zip(bounds, bounds[1:])]
-
     def copy(self) -> "Line":
         return replace(self, points=self.points.copy())
 

@@ -17,6 +17,7 @@ import numpy as np
 
 from .cartoon import Cartoon, Line
 from .errors import PictoonError
+from .face import eye_centres, interocular
 from .geometry import Strokes, catmull_rom, polygons, signed_area, split_strokes, strokes
 
 FILL_ORDER = ("skin", "hair", "lips", "mouth")
@@ -119,7 +120,7 @@ def rgb(colour: str) -> tuple[float, float, float]:
 def face_unit(cartoon: Cartoon) -> float:
     """Canvas units per REFERENCE_EYES, so style lengths scale with the face, not the canvas."""
     if cartoon.landmarks is not None:
-        eyes = np.linalg.norm(cartoon.landmarks[42:48].mean(0) - cartoon.landmarks[36:42].mean(0))
+        eyes = interocular(cartoon.landmarks)
         if eyes > 1e-6:
             return float(eyes / REFERENCE_EYES)
     return max(cartoon.width, cartoon.height) / 512.0
@@ -230,7 +231,7 @@ def _head_centre(cartoon: Cartoon, by_part) -> np.ndarray:
     """A point inside the head, below the hairline: the eyes' midpoint a little lowered (as
     the hair step measures from), else the middle of the face's or the hair's lines."""
     if cartoon.landmarks is not None:
-        left, right = cartoon.landmarks[36:42].mean(0), cartoon.landmarks[42:48].mean(0)
+        left, right = eye_centres(cartoon.landmarks)
         d = right - left
         return (left + right) / 2 + 0.35 * np.array([-d[1], d[0]])
     for part in cartoon.parts.values():

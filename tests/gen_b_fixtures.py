@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from pictoon.protocol.cartoon import load
+from pictoon.protocol.face import interocular
 
 ROOT = Path(__file__).resolve().parent.parent
 TRAINING = ROOT / "generator" / "training" / "default"
@@ -29,7 +30,7 @@ def drawings():
 @lru_cache(maxsize=1)
 def aligned_drawings():
     """(mean shape, drawings without hair in the aligned frame) as train-style makes them."""
-    from pictoon.generator import align, template
+    from pictoon.generator import align, line_template
 
     cartoons = drawings()
     mean = align.mean_shape(np.stack([c.landmarks for c in cartoons]))
@@ -37,8 +38,8 @@ def aligned_drawings():
     out = []
     for c in cartoons:
         face = {k: v for k, v in c.parts.items() if k != "hair"}
-        scale = align.interocular(mean) / align.interocular(c.landmarks)
-        out.append(template.warp_parts(
+        scale = interocular(mean) / interocular(c.landmarks)
+        out.append(line_template.warp_parts(
             face, lambda q, lm=c.landmarks: aligner.points_to_aligned(q, lm), scale))
     return mean, out
 
@@ -75,7 +76,7 @@ def backdrop_mask(rgb: np.ndarray) -> np.ndarray:
 
 def above_chin(shape: tuple[int, int], landmarks: np.ndarray) -> np.ndarray:
     """Pixels above the chin (landmark 8) along the face's own up direction."""
-    from pictoon.generator.template import FaceFrame
+    from pictoon.generator.line_template import FaceFrame
 
     f = FaceFrame.of(landmarks)
     ys, xs = np.mgrid[:shape[0], :shape[1]]

@@ -7,6 +7,7 @@ import pytest
 
 from gen_fixtures import HELD_OUT, PORTRAITS, TRAIN, portrait, rgb
 from pictoon.generator import align
+from pictoon.protocol.face import eye_centres, interocular
 from pictoon.generator.landmarks import default_detector
 from pictoon.generator.photo import load_photo
 from pictoon.generator.shape_model import (LIMIT, ImplausibleFaceError, ShapeModel,
@@ -63,9 +64,9 @@ def test_the_triangulation_and_pixel_lookup_are_scipys(aligner, shapes):
 
 def test_the_mean_shape_sits_level_in_the_aligned_frame(aligner):
     mean = aligner.mean
-    left, right = align.eye_centres(mean)
+    left, right = eye_centres(mean)
     assert left[1] == pytest.approx(right[1], abs=1e-6)
-    assert align.interocular(mean) == pytest.approx(align.IOD)
+    assert interocular(mean) == pytest.approx(align.IOD)
     np.testing.assert_allclose((left + right) / 2, align.EYE_MID, atol=1e-6)
     y0, y1, x0, x1 = align.face_box(mean)
     assert 0 <= y0 < mean[19, 1] and mean[8, 1] < y1 <= align.SIZE  # brows to chin inside
@@ -173,7 +174,7 @@ def test_natural_talking_heads_are_plausible_and_broken_shapes_are_not(shapes):
     dist = np.array([model.check(p).distance for p in frontal])  # raises if one is refused
     assert (dist > 1.5 * model.max_distance).sum() >= 2  # refused by the old threshold
     lm = shapes[HELD_OUT[1]]
-    iod = align.interocular(lm)
+    iod = interocular(lm)
     c = lm.mean(axis=0)
     for broken in (lm + np.r_[np.zeros((36, 2)), np.tile([0, 0.5 * iod], (6, 1)), np.zeros((26, 2))],
                    (lm - c) @ np.array([[1.0, 0.3], [0.0, 1.0]]) + c,  # sheared
@@ -193,7 +194,7 @@ def test_a_rolled_head_is_judged_like_an_upright_one(shapes, degrees):
     m = cv2.getRotationMatrix2D((w / 2, h / 2), degrees, 1.0)
     turned = cv2.warpAffine(photo, m, (w, h), borderMode=cv2.BORDER_REPLICATE)
     lm = default_detector().find(turned).points
-    a, b = align.eye_centres(lm)
+    a, b = eye_centres(lm)
     assert np.degrees(np.arctan2(a[1] - b[1], b[0] - a[0])) == pytest.approx(degrees, abs=4)
     model = default_shape_model()
     assert model.check(lm).distance < model.analyse(shapes[name]).distance + 0.6

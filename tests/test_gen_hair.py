@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from pictoon.generator import hair
-from pictoon.generator.template import FaceFrame
+from pictoon.generator.line_template import FaceFrame
 
 from gen_b_fixtures import (above_chin, backdrop_mask, drawings, filled, iou, landmarks,
                              photo, portrait_lists)

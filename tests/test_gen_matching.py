@@ -6,7 +6,7 @@ import cv2
 import numpy as np
 import pytest
 
-from pictoon.generator import matching, template
+from pictoon.generator import line_template, matching
 from pictoon.generator.draw import ink
 from pictoon.protocol.geometry import catmull_rom
 
@@ -32,7 +32,7 @@ def synthetic_sketch(parts, seed: int = 0) -> np.ndarray:
 @pytest.fixture(scope="module")
 def priors():
     mean, aligned = aligned_drawings()
-    return template.fit_priors(aligned, mean)
+    return line_template.fit_priors(aligned, mean)
 
 
 def test_curve_basis_is_the_uniform_catmull_rom():
@@ -69,7 +69,7 @@ def test_matching_recovers_a_known_drawing(priors):
 def test_an_absent_double_eyelid_is_switched_off(priors):
     """In a style whose artist draws double eyelids half the time, T' decides."""
     _, aligned = aligned_drawings()
-    priors = template.TemplatePriors.from_dict(priors.to_dict())
+    priors = line_template.TemplatePriors.from_dict(priors.to_dict())
     priors["eye_right.crease"].p_on = 0.5
     base = next(d for d in aligned if d["eye_right"].line("crease").on)
     with_lid = {k: v.copy() for k, v in base.items()}
@@ -85,11 +85,11 @@ def test_an_absent_double_eyelid_is_switched_off(priors):
 def test_the_switch_weighs_likelihood_against_the_prior(priors):
     lp = priors["face.fold_left"]
     grid = np.linspace(lp.score_off[0], lp.score_on[0], 2001)
-    even = [abs(matching.decide(template.LinePrior(**{**lp.__dict__, "p_on": 0.5}), s)[1])
+    even = [abs(matching.decide(line_template.LinePrior(**{**lp.__dict__, "p_on": 0.5}), s)[1])
             for s in grid]
     weak = grid[int(np.argmin(even))]  # a score the likelihoods cannot tell apart
-    rare = template.LinePrior(**{**lp.__dict__, "p_on": 0.02})
-    common = template.LinePrior(**{**lp.__dict__, "p_on": 0.98})
+    rare = line_template.LinePrior(**{**lp.__dict__, "p_on": 0.02})
+    common = line_template.LinePrior(**{**lp.__dict__, "p_on": 0.98})
     assert not matching.decide(rare, weak)[0]
     assert matching.decide(common, weak)[0]
     assert matching.decide(rare, lp.score_on[0] + 3 * lp.score_on[1])[0]
@@ -103,6 +103,6 @@ def test_mouth_keeps_the_lip_and_calibration_learns_score_models(priors):
     assert all(ln.lip_indices is not None for ln in mouth.lines)
     assert np.allclose(mouth.line("lip_line").points, mouth.lip[list(mouth.line("lip_line").lip_indices)])
     pairs = [(synthetic_sketch(d, i), d) for i, d in enumerate(aligned[:6])]
-    cal = matching.calibrate(template.TemplatePriors.from_dict(priors.to_dict()), pairs)
+    cal = matching.calibrate(line_template.TemplatePriors.from_dict(priors.to_dict()), pairs)
     lid = cal["eye_left.upper_lid"]
     assert lid.score_on[0] > 0.3 and lid.score_on != priors["eye_left.upper_lid"].score_on

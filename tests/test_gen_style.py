@@ -11,6 +11,7 @@ import pytest
 
 from pictoon.generator import align
 from pictoon.generator.style import Style, StyleError, load_style, resolve_style
+from pictoon.protocol.face import interocular
 
 
 @pytest.fixture(scope="module")
@@ -22,7 +23,7 @@ def test_the_shipped_default_style_is_complete(default):
     assert default.name == "default" and default.n_pairs >= 40
     assert default.photos.shape[1:] == (align.SIZE, align.SIZE)
     assert default.drawings.max() == 255 and (default.drawings > 0).mean() < 0.2  # lines
-    assert align.interocular(default.mean_shape) == pytest.approx(align.IOD, rel=1e-3)
+    assert interocular(default.mean_shape) == pytest.approx(align.IOD, rel=1e-3)
     priors = default.template_priors
     keys = {lp.key for lp in priors.lines}
     for key in ("eye_left.upper_lid", "eye_left.crease", "nose.nostril_left", "mouth.lip_line",
@@ -99,7 +100,7 @@ def test_the_default_style_is_trained_on_the_drawings_in_the_repository(default)
     with the command in docs/generator.md."""
     from pathlib import Path
 
-    from pictoon.generator.template import TEMPLATE
+    from pictoon.generator.line_template import TEMPLATE
     training = Path(__file__).resolve().parent.parent / "generator" / "training" / "default"
     drawings = sorted(p.name[: -len(".toon.json")] for p in training.glob("*.toon.json"))
     assert sorted(default.info["pairs"]) == drawings

@@ -67,3 +67,15 @@ def test_sharp_turn_is_fully_covered():
     assert img[inside].mean() > 0.99
     outside = (d > width / 2 + 2).reshape(120, 120)
     assert img[outside].mean() < 0.01
+
+
+def test_face_geometry_measures_the_eyes_of_68_landmarks():
+    from pictoon.protocol.face import eye_centres, interocular
+
+    lm = np.zeros((68, 2))
+    lm[36:42] = [[10, 20], [12, 20], [14, 20], [10, 22], [12, 22], [14, 22]]  # centre (12, 21)
+    lm[42:48] = lm[36:42] + [30, 40]                                          # centre (42, 61)
+    left, right = eye_centres(lm)
+    np.testing.assert_allclose(left, [12, 21])
+    np.testing.assert_allclose(right, [42, 61])
+    assert interocular(lm) == 50.0

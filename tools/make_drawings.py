@@ -24,12 +24,12 @@ from typing import Mapping
 import cv2
 import numpy as np
 
-from pictoon.protocol.cartoon import Cartoon, Part
-
 from pictoon.generator import hair as hair_mod
+from pictoon.generator.line_template import (TEMPLATE, LinePrior, default_priors, iris_radius,
+                                             spec, warp_parts)
 from pictoon.generator.matching import claim, decide, match_line
-from pictoon.generator.template import (TEMPLATE, LinePrior, default_priors, interocular, iris_radius, spec,
-                       warp_parts)
+from pictoon.protocol.cartoon import Cartoon, Part
+from pictoon.protocol.face import interocular
 
 REPO = Path(__file__).resolve().parent.parent
 TRAINING = REPO / "generator" / "training" / "default"

@@ -7,9 +7,10 @@ import json
 import numpy as np
 import pytest
 
-from pictoon.generator import template
+from pictoon.generator import line_template
 from pictoon.protocol import mouth as m
 from pictoon.protocol.cartoon import Cartoon, loads
+from pictoon.protocol.geometry import split_strokes
 
 from gen_b_fixtures import aligned_drawings, drawings
 
@@ -24,18 +25,19 @@ def face_lm(scale: float = 80.0, offset=(128.0, 108.0)) -> np.ndarray:
 
 
 def test_every_detail_the_paper_shows_is_a_template_line():
-    parts = template.build_lines(face_lm())
+    parts = line_template.build_lines(face_lm())
     keys = {f"{p.name}.{ln.name}" for p in parts.values() for ln in p.lines}
     assert set(DETAILS) <= keys
     assert set(parts) >= {"face", "mouth", "nose", "eye_left", "eye_right", "brow_left",
                           "brow_right"}
     contour = parts["face"].line("contour")
-    assert len(contour.strokes()) == 3  # the face contour in three strokes, as the paper
+    # the face contour in three strokes, as the paper
+    assert len(split_strokes(contour.points, contour.closed, contour.splits)) == 3
 
 
 def test_lines_start_where_their_landmarks_are_and_scale_with_the_face():
     lm = face_lm()
-    parts = template.build_lines(lm)
+    parts = line_template.build_lines(lm)
     lid = parts["eye_left"].line("upper_lid").points
     assert np.allclose(lid[[0, -1]], lm[[36, 39]])
     crease = parts["eye_left"].line("crease").points
@@ -43,13 +45,13 @@ def test_lines_start_where_their_landmarks_are_and_scale_with_the_face():
     ear = parts["face"].line("ear_left").points
     jaw_x = np.interp(ear[:, 1], lm[0:4, 1], lm[0:4, 0])
     assert (ear[:, 0] < jaw_x + 0.5).all()  # the image-left ear is outside the jaw
-    big = template.build_lines(face_lm(160.0))
+    big = line_template.build_lines(face_lm(160.0))
     assert big["eye_left"].line("upper_lid").width == pytest.approx(
         2 * parts["eye_left"].line("upper_lid").width)
 
 
 def test_mouth_lines_index_the_lip_so_lip_sync_moves_them():
-    parts = template.build_lines(face_lm())
+    parts = line_template.build_lines(face_lm())
     mouth = parts["mouth"]
     assert mouth.lip.shape == (20, 2)
     assert all(ln.lip_indices is not None for ln in mouth.lines)
@@ -75,7 +77,7 @@ def test_training_drawings_keep_the_mouth_contract():
 
 def test_priors_from_the_training_drawings():
     mean, aligned = aligned_drawings()
-    priors = template.fit_priors(aligned, mean)
+    priors = line_template.fit_priors(aligned, mean)
     n = len(aligned)
     assert priors.n_drawings == n
     for key in DETAILS:
@@ -95,7 +97,7 @@ def test_priors_from_the_training_drawings():
     fold = priors["face.fold_left"]
     assert np.sqrt(np.diag(fold.cov)).mean() > np.sqrt(np.diag(lid.cov)).mean()
     # serialisable as plain JSON
-    back = template.TemplatePriors.from_dict(json.loads(json.dumps(priors.to_dict())))
+    back = line_template.TemplatePriors.from_dict(json.loads(json.dumps(priors.to_dict())))
     assert np.allclose(back["face.contour"].cov, priors["face.contour"].cov)
     assert back["face.contour"].splits == priors["face.contour"].splits == (3, 5)
 
@@ -106,14 +108,14 @@ def test_an_artists_own_lines_join_the_priors_and_points_are_resampled():
     for d in aligned[:5]:
         d = {k: v.copy() for k, v in d.items()}
         lid = d["eye_left"].line("upper_lid")
-        lid.points = template.resample(lid.points, 7)  # an artist using 7 points
-        d["face"].lines.append(template.Line("freckles", d["face"].line("chin").points + 9))
+        lid.points = line_template.resample(lid.points, 7)  # an artist using 7 points
+        d["face"].lines.append(line_template.Line("freckles", d["face"].line("chin").points + 9))
         extra.append(d)
-    priors = template.fit_priors(extra, mean)
+    priors = line_template.fit_priors(extra, mean)
     assert priors["face.freckles"].p_on > 0.8
     assert priors["eye_left.upper_lid"].mean.shape == (4, 2)
     pts = np.array([[0.0, 0], [10, 0], [20, 5], [30, 0]])
-    r = template.resample(pts, 6)
+    r = line_template.resample(pts, 6)
     assert np.allclose(r[[0, -1]], pts[[0, -1]]) and len(r) == 6
 
 

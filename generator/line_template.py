@@ -20,6 +20,7 @@ import numpy as np
 
 from pictoon.protocol import mouth as m
 from pictoon.protocol.cartoon import Line, Part
+from pictoon.protocol.face import eye_centres, interocular
 from pictoon.protocol.geometry import catmull_rom
 
 
@@ -37,7 +38,7 @@ class FaceFrame:
     @classmethod
     def of(cls, landmarks: np.ndarray) -> "FaceFrame":
         lm = np.asarray(landmarks, dtype=np.float64).reshape(68, 2)
-        left, right = lm[36:42].mean(axis=0), lm[42:48].mean(axis=0)
+        left, right = eye_centres(lm)
         v = right - left
         iod = max(float(np.hypot(*v)), 1e-9)
         ex = v / iod
@@ -270,10 +271,6 @@ def build_lines(landmarks: np.ndarray) -> dict[str, Part]:
                           fill="lips")
     parts["face"].fill = "skin"
     return parts
-
-
-def interocular(landmarks: np.ndarray) -> float:
-    return FaceFrame.of(landmarks).iod
 
 
 # -- helpers on parts -------------------------------------------------------------------------
