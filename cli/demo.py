@@ -28,7 +28,9 @@ def run_demo(out: Path, progress: bool = True) -> list[tuple[str, Path]]:
 
     from .animate import animate
     from pictoon.editor.expressions import Timeline, make_life, parse_key
-    from pictoon.editor.picture import save_png, template_sheet, write_png
+    from pictoon.editor.picture import template_sheet
+    from pictoon.render import render_image
+    from pictoon.render.sinks import save_png
     from pictoon.editor.templates import library
 
     out.mkdir(parents=True, exist_ok=True)
@@ -50,10 +52,10 @@ def run_demo(out: Path, progress: bool = True) -> list[tuple[str, Path]]:
     say("the cartoon", out / "cartoon.toon.json")
     save_svg(cartoon, out / "cartoon.svg")
     say("as SVG", out / "cartoon.svg")
-    save_png(cartoon, out / "cartoon.png", size=512)
+    save_png(render_image(cartoon, 512), out / "cartoon.png")
     say("as PNG", out / "cartoon.png")
     lib = library()
-    write_png(template_sheet(cartoon, list(lib.values()), cell=180), out / "expressions.png")
+    save_png(template_sheet(cartoon, list(lib.values()), cell=180), out / "expressions.png")
     say("expression sheet", out / "expressions.png")
     speech = out / "speech.wav"
     shutil.copyfile(data("speech.wav"), speech)

@@ -28,7 +28,7 @@ from . import ops
 from .history import Document
 from .overlay import (ACCENT_SOFT, MUTED, PANEL_BG, TEXT, Layer, Rect, button, help_box,
                       new_picture, point, slider, square)
-from .picture import font, save_png
+from .picture import font
 from .templates import MAX_SALIENCY, Template, library, template_from_edit, user_dir
 
 log = logging.getLogger(__name__)
@@ -279,7 +279,9 @@ class Editor:
         if kind == "svg":
             save_svg(self.cartoon, target)
         else:
-            save_png(self.cartoon, target)
+            from pictoon.render import render_image
+            from pictoon.render.sinks import save_png
+            save_png(render_image(self.cartoon), target)
         self.say(f"exported {target.name}")
 
     def save_keyframe(self) -> None:

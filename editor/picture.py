@@ -1,15 +1,14 @@
-"""Pictures the editor makes with the renderer: a PNG of a cartoon, and the template sheet."""
+"""Pictures the editor makes with the renderer: the template sheet (`render.sinks.save_png`
+writes it)."""
 
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import replace
 from functools import lru_cache
 
 import numpy as np
 
-from pictoon.protocol.atomic import atomic_path
 from pictoon.protocol.cartoon import Cartoon
 
 from .ops import transform_part
@@ -17,19 +16,6 @@ from .templates import Template
 
 INK = (40, 40, 40)
 MUTED = (120, 120, 120)
-
-
-def save_png(cartoon: Cartoon, path: str | os.PathLike, size: int | None = None,
-             style: str = "ink", theme: str = "paper") -> None:
-    from pictoon.render import render_image
-    write_png(render_image(cartoon, size, style, theme), path)
-
-
-def write_png(image: np.ndarray, path: str | os.PathLike) -> None:
-    """An RGB array to a PNG, atomically."""
-    from PIL import Image
-    with atomic_path(path) as tmp:
-        Image.fromarray(np.ascontiguousarray(image)).save(tmp, format="PNG")
 
 
 @lru_cache(maxsize=8)

@@ -16,15 +16,22 @@ from typing import BinaryIO
 import cv2
 import numpy as np
 
-from pictoon.protocol.atomic import atomic_path
+from pictoon.protocol.atomic import atomic_path, write_atomic
 from pictoon.protocol.errors import PictoonError
 
 
+def png_bytes(image: np.ndarray) -> bytes:
+    """An (H, W, 3) RGB or (H, W) grey uint8 image as PNG bytes (the project's one encoder)."""
+    image = np.ascontiguousarray(image if image.ndim == 2 else image[..., ::-1])
+    ok, data = cv2.imencode(".png", image)
+    if not ok:
+        raise PictoonError(f"cannot encode a {image.shape} image as PNG")
+    return data.tobytes()
+
+
 def save_png(image: np.ndarray, path: str | os.PathLike) -> None:
-    """An RGB image to a PNG file, atomically."""
-    with atomic_path(path, suffix=".png") as tmp:
-        if not cv2.imwrite(str(tmp), np.ascontiguousarray(image[..., ::-1])):
-            raise PictoonError(f"cannot write {path}")
+    """An (H, W, 3) RGB or (H, W) grey uint8 image to a PNG file, atomically."""
+    write_atomic(path, png_bytes(image))
 
 
 class Sink:

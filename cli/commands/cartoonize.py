@@ -60,6 +60,7 @@ def run(args) -> int:
     from pictoon.generator.style import resolve_style
     from pictoon.protocol.atomic import write_atomic
     from pictoon.protocol.svg import to_svg
+    from pictoon.render.sinks import png_bytes
 
     output = Path(args.output)
     svg_path = _beside(output, args.svg, ".svg")
@@ -76,22 +77,12 @@ def run(args) -> int:
         files.append((svg_path, to_svg(cartoon, theme=args.theme, style=args.strokes).encode()))
     if png_path:
         from pictoon.render.gl import render_image
-        files.append((png_path, _png(render_image(cartoon, None, args.strokes, args.theme))))
+        files.append((png_path, png_bytes(render_image(cartoon, None, args.strokes, args.theme))))
     if args.sketch:
         files.append((Path(args.sketch),
-                      _png(np.round(255 * (1 - result.t_prime)).astype(np.uint8))))
+                      png_bytes(np.round(255 * (1 - result.t_prime)).astype(np.uint8))))
     for note in result.notes:
         print(f"pictoon cartoonize: note: {note}", file=sys.stderr)
     for path, data in files:
         write_atomic(path, data)
     return 0
-
-
-def _png(image) -> bytes:
-    import io
-
-    from PIL import Image
-
-    buf = io.BytesIO()
-    Image.fromarray(image).save(buf, format="PNG")
-    return buf.getvalue()

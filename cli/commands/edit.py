@@ -93,8 +93,9 @@ def write_cartoon(cartoon, out: str, size: int | None = None, style: str = "ink"
     elif low.endswith(".svg"):
         save_svg(cartoon, out)
     elif low.endswith(".png"):
-        from pictoon.editor.picture import save_png
-        save_png(cartoon, out, size=size, style=style)
+        from pictoon.render import render_image
+        from pictoon.render.sinks import save_png
+        save_png(render_image(cartoon, size, style), out)
     else:
         raise PictoonError(f"{out}: write a .toon.json, .svg or .png")
 

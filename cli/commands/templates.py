@@ -57,7 +57,8 @@ def run(args: argparse.Namespace) -> int:
         for t in chosen:
             print(t.summary())
         return 0
-    from pictoon.editor.picture import template_sheet, write_png
+    from pictoon.editor.picture import template_sheet
+    from pictoon.render.sinks import save_png
     from pictoon.protocol.cartoon import load
     from pictoon.protocol.sample import sample_cartoon
 
@@ -69,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
     if not 16 <= args.cell <= 2048:
         raise PictoonError(f"--cell: expected 16..2048, got {args.cell}")
     cartoon = load(args.cartoon) if args.cartoon else sample_cartoon()
-    write_png(template_sheet(cartoon, chosen, saliencies, args.cell, args.style), args.sheet)
+    save_png(template_sheet(cartoon, chosen, saliencies, args.cell, args.style), args.sheet)
     print(args.sheet)
     return 0
 
