@@ -21,7 +21,7 @@ import numpy as np
 from pictoon.protocol import mouth as m
 from pictoon.protocol.cartoon import Line, Part
 from pictoon.protocol.face import eye_centres, interocular
-from pictoon.protocol.geometry import catmull_rom
+from pictoon.protocol.geometry import along, catmull_rom
 
 
 # -- the face frame the template is placed in -------------------------------------------------
@@ -295,11 +295,8 @@ def resample(points: np.ndarray, n: int, closed: bool = False) -> np.ndarray:
         return pts.copy()
     if len(pts) < 2:
         return np.repeat(pts[:1], n, axis=0)
-    curve = catmull_rom(pts, closed=closed, samples=16)
-    seg = np.linalg.norm(np.diff(curve, axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    t = np.linspace(0.0, s[-1], n + 1 if closed else n)[: n]
-    return np.stack([np.interp(t, s, curve[:, 0]), np.interp(t, s, curve[:, 1])], axis=1)
+    curve = catmull_rom(pts, closed=closed, samples=16)  # a closed curve returns to its start
+    return along(curve, np.linspace(0.0, 1.0, n, endpoint=not closed))
 
 
 # -- priors -----------------------------------------------------------------------------------

@@ -103,6 +103,28 @@ def catmull_rom(points: np.ndarray, closed: bool = False, samples: int = 12,
     return np.vstack([path, path[:1]]) if closed and len(p) > 2 else path
 
 
+def arc_params(points: np.ndarray, closed: bool = False) -> np.ndarray:
+    """Where each of (n, 2) points lies along its polyline by arc length, 0 to 1 (closed: of
+    the loop back to the first point); evenly spaced when the polyline has no length."""
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    if len(pts) < 2:
+        return np.zeros(len(pts))
+    path = np.vstack([pts, pts[:1]]) if closed else pts
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    if s[-1] <= 1e-12:
+        return np.linspace(0.0, 1.0, len(pts), endpoint=not closed)
+    return s[:len(pts)] / s[-1]
+
+
+def along(points: np.ndarray, t: np.ndarray, closed: bool = False) -> np.ndarray:
+    """The polyline through (n, 2) `points` at arc parameters `t` (0 to 1, see `arc_params`),
+    linearly; a closed one wraps round. The project's one arc-length resampler."""
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    src = arc_params(pts, closed)
+    period = 1.0 if closed else None
+    return np.stack([np.interp(t, src, pts[:, k], period=period) for k in range(2)], axis=1)
+
+
 def split_strokes(points: np.ndarray, closed: bool, splits: Sequence[int]) -> list[np.ndarray]:
     """Control points of each stroke of a line cut at its `splits` (a closed line is never cut)."""
     pts = np.asarray(points, dtype=np.float64)

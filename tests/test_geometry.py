@@ -79,3 +79,16 @@ def test_face_geometry_measures_the_eyes_of_68_landmarks():
     np.testing.assert_allclose(left, [12, 21])
     np.testing.assert_allclose(right, [42, 61])
     assert interocular(lm) == 50.0
+
+
+def test_along_reads_a_polyline_by_arc_length():
+    from pictoon.protocol.geometry import along, arc_params
+
+    pts = np.array([[0.0, 0], [10, 0], [10, 30]])
+    np.testing.assert_allclose(arc_params(pts), [0, 0.25, 1])
+    np.testing.assert_allclose(along(pts, arc_params(pts)), pts)
+    np.testing.assert_allclose(along(pts, [0.5]), [[10, 10]])
+    square = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    np.testing.assert_allclose(arc_params(square, closed=True), [0, 0.25, 0.5, 0.75])
+    np.testing.assert_allclose(along(square, [0.875, 0.999999], closed=True), [[0, 0.5], [0, 0]],
+                               atol=1e-5)
