@@ -455,27 +455,14 @@ def _fill_holes(mask: np.ndarray) -> np.ndarray:
 
 # -- outline simplification ------------------------------------------------------------------
 def douglas_peucker(pts: np.ndarray, tol: float) -> np.ndarray:
-    """Open-polyline Douglas-Peucker (keeps both ends)."""
+    """Open-polyline Douglas-Peucker within `tol` pixels, keeping both ends (OpenCV's
+    `approxPolyDP`, which also drops a kept vertex that lies within `tol` of its neighbours'
+    chord)."""
     pts = np.asarray(pts, np.float64)
     if len(pts) < 3:
         return pts.copy()
-    keep = np.zeros(len(pts), bool)
-    keep[[0, -1]] = True
-    stack = [(0, len(pts) - 1)]
-    while stack:
-        a, b = stack.pop()
-        if b - a < 2:
-            continue
-        seg = pts[b] - pts[a]
-        rel = pts[a + 1:b] - pts[a]
-        norm = np.hypot(*seg)
-        d = (np.abs(seg[0] * rel[:, 1] - seg[1] * rel[:, 0]) / norm if norm > 1e-9
-             else np.hypot(rel[:, 0], rel[:, 1]))
-        i = int(np.argmax(d))
-        if d[i] > tol:
-            keep[a + 1 + i] = True
-            stack += [(a, a + 1 + i), (a + 1 + i, b)]
-    return pts[keep]
+    out = cv2.approxPolyDP(pts.reshape(-1, 1, 2).astype(np.float32), float(tol), False)
+    return out.reshape(-1, 2).astype(np.float64)
 
 
 def turn_angles(pts: np.ndarray) -> np.ndarray:
@@ -511,15 +498,18 @@ def simplify(pts: np.ndarray, iod: float) -> np.ndarray:
     return douglas_peucker(out, TOLERANCE * iod)
 
 
-def corner_splits(pts: np.ndarray, gap: int = 2) -> tuple[int, ...]:
+def corner_splits(pts: np.ndarray, curl: float) -> tuple[int, ...]:
     """Control-point indices where the outline turns more than `CORNER`: stroke ends. Of
-    corners closer than `gap` points (a curl), the sharpest is kept: no one-segment strokes."""
+    corners closer than `curl` pixels along the outline (a curl), the sharpest is kept: no
+    stub strokes. (By length, not by points: the simplified outline keeps no vertex on a
+    straight side, so two corners of a square are neighbours.)"""
     turn = turn_angles(pts)
+    at = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
     kept: list[int] = []
     for i in np.argsort(-turn):
         if turn[i] <= CORNER:
             break
-        if all(abs(int(i) - k) >= gap for k in kept):
+        if all(abs(at[i] - at[k]) >= curl for k in kept):
             kept.append(int(i))
     return tuple(sorted(kept))
 
@@ -603,7 +593,7 @@ def _strokes(c: np.ndarray, flags: np.ndarray, name: str, frame: FaceFrame, widt
         if len(pts) >= 2:
             out.append(Line(name if not out else f"{name}_{len(out) + 1}", pts,
                             width=width * frame.iod, taper=(0.25, 0.25),
-                            splits=corner_splits(pts)))
+                            splits=corner_splits(pts, SPUR * frame.iod)))
     return out
 
 
@@ -611,7 +601,7 @@ def _line(name: str, pts: np.ndarray, frame: FaceFrame, width: float, split: boo
           ) -> Line:
     pts = simplify(pts, frame.iod)
     return Line(name, pts, width=width * frame.iod, taper=(0.25, 0.25),
-                splits=corner_splits(pts) if split else ())
+                splits=corner_splits(pts, SPUR * frame.iod) if split else ())
 
 
 def _hair_arcs(seg: Segmentation, frame: FaceFrame) -> list[Line]:

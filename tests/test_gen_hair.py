@@ -37,7 +37,7 @@ def test_simplification_drops_spurs_and_keeps_large_corners():
     assert out[:, 1].min() > -1.5  # the spur's tip (y = -4) is gone
     for corner in ([0, 0], [60, 0]):  # both square corners are kept as control points
         assert np.min(np.hypot(*(out - corner).T)) < 2.0
-    splits = hair.corner_splits(out)
+    splits = hair.corner_splits(out, hair.SPUR * iod)
     assert len(splits) == 2  # the outline is cut into three strokes at the two corners
     # a long, sharp corner is not a spur
     wedge = np.array([[0.0, 0], [20, -30], [40, 0]])
@@ -106,7 +106,9 @@ def test_hair_outline_on_real_portraits_matches_the_drawing(trained, pid):
     for ln in part.lines:
         assert (ln.points >= -m).all() and (ln.points[:, 0] <= w + m).all()
         assert len(ln.points) <= 60  # simplified: few control points even for long curls
-        assert all(b - a >= 2 for a, b in zip(ln.splits, ln.splits[1:]))
+        at = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(ln.points, axis=0).T))])
+        curl = hair.SPUR * FaceFrame.of(lm).iod  # no stub strokes between close corners
+        assert all(at[b] - at[a] >= curl for a, b in zip(ln.splits, ln.splits[1:]))
 
 
 def test_held_out_portraits_get_a_hair_outline_above_the_brows(trained):
