@@ -1,4 +1,5 @@
-"""Shared fixtures: the sample cartoon, the shared data folder, a scratch directory."""
+"""Shared fixtures (every fixture lives here; the *_fixtures.py modules hold plain helpers):
+the shared data folder, the sample cartoon, spoken test sentences, PulseAudio and X servers."""
 
 from __future__ import annotations
 
@@ -22,6 +23,20 @@ def shared() -> Path:
 def sample():
     from pictoon.protocol.sample import sample_cartoon
     return sample_cartoon()
+
+
+@pytest.fixture(scope="session")
+def speech_wav(tmp_path_factory) -> Path:
+    """A spoken sentence (about 6 s) between `daemon_fixtures.SILENCE` seconds of silence."""
+    from daemon_fixtures import SENTENCE, SILENCE, speak
+    return speak(tmp_path_factory.mktemp("speech"), SENTENCE, SILENCE)
+
+
+@pytest.fixture(scope="session")
+def short_wav(tmp_path_factory) -> Path:
+    """Two words between half a second of silence: about 2 s in all."""
+    from daemon_fixtures import speak
+    return speak(tmp_path_factory.mktemp("short"), "Open wide.", 0.5)
 
 
 @pytest.fixture(scope="session")

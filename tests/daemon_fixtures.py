@@ -14,7 +14,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import pytest
 from pythonosc.dispatcher import Dispatcher
 from pythonosc.osc_server import ThreadingOSCUDPServer
 from scipy.io import wavfile
@@ -49,18 +48,6 @@ def speak(folder: Path, text: str, silence: float) -> Path:
     out = folder / "speech.wav"
     wavfile.write(out, rate, np.concatenate([pad, x, pad]))
     return out
-
-
-@pytest.fixture(scope="session")
-def speech_wav(tmp_path_factory) -> Path:
-    """A spoken sentence (about 6 s) between `SILENCE` seconds of silence."""
-    return speak(tmp_path_factory.mktemp("speech"), SENTENCE, SILENCE)
-
-
-@pytest.fixture(scope="session")
-def short_wav(tmp_path_factory) -> Path:
-    """Two words between half a second of silence: about 2 s in all."""
-    return speak(tmp_path_factory.mktemp("short"), "Open wide.", 0.5)
 
 
 @dataclass

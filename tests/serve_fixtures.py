@@ -8,10 +8,10 @@ import subprocess
 import sys
 import tempfile
 import threading
-import time
 import uuid
 from pathlib import Path
 
+from polling import wait_until  # noqa: F401  (the serve tests import it from here)
 from processes import terminate
 
 BIN = Path(sys.executable).parent
@@ -101,10 +101,3 @@ class Daemon:
         self.stop()
 
 
-def wait_until(condition, timeout: float = 20.0, interval: float = 0.05):
-    deadline = time.monotonic() + timeout
-    while not (value := condition()):
-        if time.monotonic() > deadline:
-            raise TimeoutError("condition not met in time")
-        time.sleep(interval)
-    return value

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from daemon_fixtures import LIPSYNCD, SILENCE, Collector, Daemon, speech_wav  # noqa: F401
+from daemon_fixtures import LIPSYNCD, SILENCE, Collector, Daemon
 from virtual_mic import PulseServer
 
 

@@ -16,8 +16,7 @@ import pytest
 import zmq
 from scipy.io import wavfile
 
-from daemon_fixtures import (BIN, LIPSYNCD, Collector, Daemon, VmcReceiver,  # noqa: F401
-                             endpoint, load_model, short_wav, speech_wav)  # (fixtures)
+from daemon_fixtures import BIN, LIPSYNCD, Collector, Daemon, VmcReceiver, endpoint, load_model
 from pictoon.daemon.osc import VOWELS, vowel_weights
 from pictoon.daemon.audio import read_audio
 from pictoon.daemon.stream import LipSync

@@ -1,7 +1,8 @@
 """The interactive editor for real: a glfw window on Xvfb, driven by xdotool mouse and keys.
 
-What the window did is read back from the files it saves and from screenshots (kept in the
-test's tmp folder, `editor-*.png`, for looking at).
+One window per scenario. What the window did is read back from the files it saves and from
+screenshots, each asserted on (and kept in the test's tmp folder, `editor-*.png`); no test
+sleeps for a fixed time to let the window catch up: each polls on what it waits for.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import pytest
 from PIL import Image
 
 from pictoon.editor.app import PANEL
+from polling import wait_until
 from pictoon.protocol.cartoon import load
 from pictoon.protocol.sample import sample_cartoon
 
@@ -45,7 +47,13 @@ class Session:
         cw = self.w - PANEL
         self.k = min(cw / c.width, self.h / c.height)
         self.off = np.array([(cw - c.width * self.k) / 2, (self.h - c.height * self.k) / 2])
-        time.sleep(0.8)  # first frame
+        self.shot("start", until=self.drawn)  # the first frame is up
+
+    def drawn(self, img: np.ndarray) -> bool:
+        """The window shows its panel and a cartoon (not a blank or half-made first frame)."""
+        panel = img[:, self.w - PANEL + 20:]
+        has_panel = (np.abs(panel - [246, 246, 243]).sum(axis=2) < 10).mean() > 0.3
+        return has_panel and (img[:, : self.w - PANEL].sum(axis=2) < 200).mean() > 0.005
 
     def screen(self, xy) -> tuple[int, int]:
         s = np.asarray(xy, float) * self.k + self.off
@@ -53,7 +61,6 @@ class Session:
 
     def click(self, xy, button: str = "1") -> None:
         self.x.xdotool("mousemove", "--sync", *map(str, self.screen(xy)), "click", button)
-        time.sleep(0.25)
 
     def drag(self, src, dst, steps: int = 12) -> None:
         a, b = np.array(self.screen(src)), np.array(self.screen(dst))
@@ -61,23 +68,18 @@ class Session:
         for t in np.linspace(0, 1, steps)[1:]:
             p = np.round(a + t * (b - a)).astype(int)
             self.x.xdotool("mousemove", "--sync", *map(str, p))
-            time.sleep(0.03)
+            time.sleep(0.03)  # a hand's pace, so the window draws frames during the drag
         self.x.xdotool("mouseup", "1")
-        time.sleep(0.25)
 
     def key(self, *keys: str) -> None:
-        for k in keys:
+        for k in keys:  # the window handles input in order: what follows polls on its effect
             self.x.xdotool("key", "--window", self.wid, k)
-            time.sleep(0.15)
 
     def save(self):
         """ctrl+s, then the cartoon the window wrote."""
         before = self.path.stat().st_mtime_ns
         self.key("ctrl+s")
-        end = time.monotonic() + 10
-        while self.path.stat().st_mtime_ns == before:
-            assert time.monotonic() < end, "the editor did not save"
-            time.sleep(0.05)
+        wait_until(lambda: self.path.stat().st_mtime_ns != before, "the editor did not save")
         return load(self.path)
 
     def shot(self, name: str, until=None, timeout: float = 8.0) -> np.ndarray:
@@ -117,56 +119,46 @@ def session(xvfb, tmp_path):
         s.proc.wait()
 
 
-def test_editor_window_edits_undoes_applies_templates_and_saves(session, tmp_path, monkeypatch):
-    s = session
-    c0 = sample_cartoon()
-    def drawn(img):
-        panel = img[:, s.w - PANEL + 20:]
-        has_panel = (np.abs(panel - [246, 246, 243]).sum(axis=2) < 10).mean() > 0.3
-        return has_panel and (img[:, : s.w - PANEL].sum(axis=2) < 200).mean() > 0.005
-
-    s.shot("start", until=drawn)
-
-    # select the left brow: it is highlighted with handles and points
+def test_a_brow_point_is_selected_dragged_undone_and_redone(session):
+    s, c0 = session, sample_cartoon()
     brow = c0.parts["brow_left"].line("brow").points
-    s.click(brow[1])
+    s.click(brow[1])  # selected: highlighted with handles and points
     s.shot("brow-selected", until=lambda img: blue(img).sum() > 300)
-
-    # drag its middle control point up 24 cartoon pixels
-    s.drag(brow[2], brow[2] + [0, -24])
+    s.drag(brow[2], brow[2] + [0, -24])  # its middle control point up 24 cartoon pixels
     moved = s.save().parts["brow_left"].line("brow").points
     np.testing.assert_allclose(moved[2], brow[2] + [0, -24], atol=1.5)
     np.testing.assert_allclose(moved[[0, 1, 3, 4]], brow[[0, 1, 3, 4]], atol=1e-3)
-
-    # undo, redo
     s.key("ctrl+z")
     np.testing.assert_allclose(s.save().parts["brow_left"].line("brow").points, brow, atol=1e-3)
     s.key("ctrl+y")
     np.testing.assert_allclose(s.save().parts["brow_left"].line("brow").points[2], moved[2],
                                atol=1e-3)
+    assert s.close() == 0
+    stats = json.loads(s.stats.read_text())
+    assert stats["drag_frames"] > 5 and stats["frames"] > 10
 
-    # a template from the palette (its number key), saliency raised with the wheel, kept
+
+def test_a_palette_template_raised_with_the_wheel_is_kept(session, monkeypatch):
+    s, c0 = session, sample_cartoon()
     from pictoon.editor.templates import library
     monkeypatch.setenv("XDG_CONFIG_HOME", s.env["XDG_CONFIG_HOME"])
     monkeypatch.setenv("PICTOON_TEMPLATES", "")
     lib = library()
-    smile_key = str(list(lib).index("smile") + 1)
-    s.key(smile_key)
+    s.key(str(list(lib).index("smile") + 1))  # its number key
     s.x.xdotool("mousemove", "--sync", str(s.w - 40), "200")
     for _ in range(4):
-        s.x.xdotool("click", "4")  # wheel up: +0.05 each
-        time.sleep(0.1)
-    s.shot("smile-preview")
+        s.x.xdotool("click", "4")  # wheel up: +0.05 each, 1.0 -> 1.2
     s.key("Return")
-    smiled = s.save()
-    expected = lib["smile"].apply(load_from(moved, c0), 1.2)
-    np.testing.assert_allclose(smiled.mouth.lip, expected.mouth.lip, atol=2e-3)
+    expected = lib["smile"].apply(c0, 1.2)
+    np.testing.assert_allclose(s.save().mouth.lip, expected.mouth.lip, atol=2e-3)
 
-    # drag the mouth's corner scale handle outwards: the mouth grows about its centre
+
+def test_the_mouths_corner_handle_scales_it_about_its_centre(session):
+    s, c0 = session, sample_cartoon()
     s.click(c0.mouth.lip[9])
     below = s.screen(c0.mouth.lip[9])[1] - 60
     s.shot("mouth-selected", until=lambda img: blue(img[below:]).sum() > 300)
-    mouth = smiled.parts["mouth"]
+    mouth = c0.parts["mouth"]
     lo, hi = mouth.lip.min(axis=0), mouth.lip.max(axis=0)
     corner = hi + 8 / s.k  # the handle sits 8 screen pixels outside the box
     centre = (lo + hi) / 2
@@ -175,36 +167,29 @@ def test_editor_window_edits_undoes_applies_templates_and_saves(session, tmp_pat
     np.testing.assert_allclose(grown - grown.mean(axis=0),
                                1.3 * (mouth.lip - mouth.lip.mean(axis=0)), rtol=0.05, atol=1.5)
 
-    # switch the nose tip off, then save that part as a template
+
+def test_a_line_switched_off_is_saved_as_a_template(session, tmp_path):
+    s, c0 = session, sample_cartoon()
     s.click(c0.parts["nose"].line("tip").points[2])
     s.key("o")
     assert not s.save().parts["nose"].line("tip").on
     s.key("t")  # name it: the default name goes with the first letter typed
     s.x.xdotool("type", "--window", s.wid, "--delay", "60", "no nose tip")
     s.key("BackSpace", "Return")
-    saved = list((tmp_path / "config" / "pictoon" / "templates").glob("*.json"))
+    folder = tmp_path / "config" / "pictoon" / "templates"
+    saved = wait_until(lambda: list(folder.glob("*.json")), "the template was not saved")
     assert [p.name for p in saved] == ["no-nose-ti.json"]
     assert json.loads(saved[0].read_text())["parts"]["nose"]["off"]
 
-    # help overlay, exports
+
+def test_help_overlay_and_exports(session, tmp_path):
+    s = session
     s.key("h")
     s.shot("help", until=lambda img: (img[:, : s.w - PANEL].sum(axis=2) < 240).mean() > 0.5)
     s.key("h", "e", "p")
-    end = time.monotonic() + 10
-    while not ((tmp_path / "face.svg").exists() and (tmp_path / "face.png").exists()):
-        assert time.monotonic() < end, "exports not written"
-        time.sleep(0.1)
-    s.shot("end")
+    wait_until(lambda: (tmp_path / "face.svg").exists() and (tmp_path / "face.png").exists(),
+             "exports not written")
     assert s.close() == 0
-    stats = json.loads(s.stats.read_text())
-    assert stats["drag_frames"] > 5 and stats["frames"] > 10
-
-
-def load_from(brow_points, base):
-    """The sample with the left brow as the window left it."""
-    out = base.copy()
-    out.parts["brow_left"].line("brow").points = brow_points.copy()
-    return out
 
 
 def test_a_tall_cartoon_is_centred_and_picked_where_it_is_drawn(xvfb, tmp_path):

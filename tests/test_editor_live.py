@@ -14,17 +14,11 @@ from PIL import Image
 
 from pictoon.editor.expressions import CueListener, LiveExpressions, send_cue
 from pictoon.editor.templates import library
+from polling import wait_until
 
 
 def endpoint() -> str:
     return f"ipc:///tmp/pictoon-test-cues-{uuid.uuid4().hex[:12]}"
-
-
-def wait_for(cond, timeout: float = 5.0) -> None:
-    end = time.monotonic() + timeout
-    while not cond():
-        assert time.monotonic() < end, "timed out"
-        time.sleep(0.02)
 
 
 def test_cues_on_a_socket_switch_expressions_and_garbage_is_ignored():
@@ -34,7 +28,7 @@ def test_cues_on_a_socket_switch_expressions_and_garbage_is_ignored():
     listener = CueListener(live, ep)
     try:
         send_cue(ep, "surprise", 0.7)
-        wait_for(lambda: [(t.name, s) for t, s in live.uses()] == [("surprise", 0.7)])
+        wait_until(lambda: [(t.name, s) for t, s in live.uses()] == [("surprise", 0.7)])
         raw = zmq.Context.instance().socket(zmq.PUSH)
         raw.setsockopt(zmq.LINGER, 1000)
         raw.connect(ep)
@@ -42,7 +36,7 @@ def test_cues_on_a_socket_switch_expressions_and_garbage_is_ignored():
             raw.send(junk)
         raw.close()
         send_cue(ep, "neutral")
-        wait_for(lambda: live.uses() == [])
+        wait_until(lambda: live.uses() == [])
         assert listener.received == 2
     finally:
         listener.close()
@@ -61,8 +55,6 @@ def test_render_window_keys_and_control_cues_change_the_face(xvfb, sample, tmp_p
             "--expressions", "surprise,smile", "--control", ep, "--ramp", "0.2", "--still"]
     with xvfb.window(args, "pictoon render", stdout=subprocess.PIPE,
                      stderr=subprocess.STDOUT, text=True) as (proc, wid):
-        time.sleep(1.0)
-
         def shot(name: str, until=None) -> np.ndarray:
             end = time.monotonic() + 8
             while True:  # retaken until it holds: a loaded machine redraws late
@@ -76,7 +68,14 @@ def test_render_window_keys_and_control_cues_change_the_face(xvfb, sample, tmp_p
         def change(img) -> float:
             return np.abs(mouth_crop(img) - mouth_crop(plain)).mean()
 
-        plain = shot("plain", until=lambda img: (img.sum(axis=2) < 200).mean() > 0.005)
+        last: list[np.ndarray] = []
+
+        def settled(img) -> bool:  # drawn, and the same as the screenshot before it
+            same = bool(last) and np.array_equal(img, last[-1])
+            last.append(img)
+            return same and (img.sum(axis=2) < 200).mean() > 0.005
+
+        plain = shot("plain", until=settled)
         xvfb.xdotool("key", "--window", wid, "1")  # surprise
         shot("key1", until=lambda img: change(img) > 8)
         send_cue(ep, "neutral")

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +12,7 @@ import pytest
 from skimage.io import imread
 
 from pictoon.protocol.mouth import INNER_LOWER, NEUTRAL_LIP
+from polling import wait_until
 from pictoon.protocol.sample import sample_cartoon
 from pictoon.render import render_image
 
@@ -144,31 +144,38 @@ def test_window_keys_screenshot_overlay_resize_and_quit(xvfb, tmp_path):
             "--size", "320x320"]
     with xvfb.window(args, "pictoon render", cwd=tmp_path, stdout=subprocess.PIPE,
                      stderr=subprocess.PIPE) as (proc, wid):
-        time.sleep(0.5)
 
         def key_and_shot(key: str) -> np.ndarray:
+            """The window's own screenshot (written atomically) after pressing `key`."""
             before = set(tmp_path.glob("pictoon-*.png"))
             xvfb.xdotool("key", "--window", wid, key)
-            end = time.monotonic() + 10
-            while not (set(tmp_path.glob("pictoon-*.png")) - before):
-                assert time.monotonic() < end, "no screenshot was saved"
-                time.sleep(0.05)
-            new = (set(tmp_path.glob("pictoon-*.png")) - before).pop()
-            time.sleep(0.2)
-            return imread(new)[..., :3]
+            new = wait_until(lambda: set(tmp_path.glob("pictoon-*.png")) - before,
+                           "no screenshot was saved")
+            return imread(new.pop())[..., :3]
 
+        def screen(name: str, until) -> np.ndarray:
+            """An X screenshot, retaken until `until` holds (a loaded machine redraws late)."""
+            def take() -> tuple[np.ndarray] | None:
+                img = imread(xvfb.screenshot(tmp_path / f"x-{name}.png", 0, 0, 320, 320))
+                return (img[..., :3],) if until(img[..., :3]) else None
+            return wait_until(take, f"screen {name}: never as expected", 10.0)[0]
+
+        last: list[np.ndarray] = []
+
+        def settled(img) -> bool:  # drawn, and the same as the screenshot before it
+            same = bool(last) and np.array_equal(img, last[-1])
+            last.append(img)
+            return same and (img.sum(axis=2) < 200).mean() > 0.005
+
+        plain = screen("plain", settled)
         shot = key_and_shot("s")
         assert shot.shape == (320, 320, 3)
         assert np.abs(shot.astype(int) - render_image(sample_cartoon(), 320)).mean() < 1.5
-        plain = np.asarray(imread(xvfb.screenshot(tmp_path / "x-plain.png", 0, 0, 320, 320)))[..., :3]
         xvfb.xdotool("key", "--window", wid, "i")
-        time.sleep(0.5)
-        info = np.asarray(imread(xvfb.screenshot(tmp_path / "x-info.png", 0, 0, 320, 320)))[..., :3]
-        corner = np.abs(info[:30, :160].astype(int) - plain[:30, :160]).mean()
-        assert corner > 20, "the overlay did not show"
+        info = screen("info", lambda img: np.abs(img[:30, :160].astype(int)
+                                                 - plain[:30, :160]).mean() > 20)  # overlay
         assert np.abs(info[100:].astype(int) - plain[100:]).mean() < 1
         xvfb.xdotool("windowsize", "--sync", wid, "480", "240")
-        time.sleep(0.5)
-        assert key_and_shot("s").shape == (240, 480, 3)
+        wait_until(lambda: key_and_shot("s").shape == (240, 480, 3), "the window kept its size")
         xvfb.xdotool("key", "--window", wid, "q")
         assert proc.wait(15) == 0

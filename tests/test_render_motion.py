@@ -106,7 +106,7 @@ def _mouth_change(images, still, box):
 def _publish(endpoint, schedule, stream_id):
     """Send (seconds, open amount) frames at 25 fps, as lipsyncd would."""
     with LipPublisher(endpoint) as pub:
-        time.sleep(0.3)  # let the subscriber connect
+        assert pub.wait_for_subscriber(10.0), "the renderer never subscribed"
         t0 = time.perf_counter()
         for k, amount in enumerate(schedule):
             time.sleep(max(0.0, t0 + 0.04 * k - time.perf_counter()))
