@@ -55,6 +55,7 @@ class Worker:
         self.errors = 0
         self.level = LevelMeter()
         self._open = 0.0
+        self.shapes = lipsync.model.basic_shapes()  # the class weights' meaning, in order
 
     def run(self) -> None:
         beat = time.monotonic() + 1.0
@@ -114,7 +115,8 @@ class Worker:
                 "model_ms": self.model_time.summary(),
                 "lookahead_ms": round(self.lookahead * 1000, 1),
                 "uptime_s": round(time.monotonic() - self.started, 1),
-                "osc_sent": self.osc.sent if self.osc else 0}
+                "osc_sent": self.osc.sent if self.osc else 0, "model": self.lipsync.model_id,
+                "shapes": self.shapes}
 
     def heartbeat(self) -> None:
         info = self.info()

@@ -29,7 +29,7 @@ import numpy as np
 
 from pictoon.protocol.atomic import write_atomic
 from pictoon.protocol.errors import PictoonError
-from pictoon.protocol.mouth import NEUTRAL_LIP
+from pictoon.protocol.mouth import NEUTRAL_LIP, lip_scalars
 
 from .features import FeatureConfig
 from .net import PosteriorNet
@@ -117,6 +117,15 @@ class LipModel:
                   *nets):
             h.update(np.ascontiguousarray(a, dtype="<f4").tobytes())
         return f"{self.meta.get('name', 'lipmodel')}-{h.hexdigest()[:8]}"
+
+    def basic_shapes(self) -> list[dict]:
+        """The basic lip shapes in the order of a lip frame's class weights, as lipsyncd's
+        status message publishes them: each shape's 20 canonical points (flat x0 y0 x1 y1 …),
+        its scalars and whether it is the rest (closed, relaxed) class. A frame's points are
+        Σ weights[i] · points[i]."""
+        return [{"points": np.round(mu, 5).ravel().tolist(),
+                 **{k: round(v, 5) for k, v in lip_scalars(mu).items()}, "rest": i == self.rest}
+                for i, mu in enumerate(self.lip_means.astype(np.float32).astype(float))]
 
     # --- the paper's equations ---------------------------------------------------------------
     def log_likelihood(self, feats: np.ndarray) -> np.ndarray:

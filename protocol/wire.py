@@ -90,7 +90,17 @@ def encode_expression(cue: ExpressionCue) -> bytes:
     return TOPIC_EXPRESSION + bytes([VERSION]) + body
 
 
+def _finite(what: str, *arrays: np.ndarray) -> None:
+    if not all(np.isfinite(a).all() for a in arrays):
+        raise ProtocolError(f"{what}: a point, scalar or weight is not a finite number")
+
+
+def _no_constants(name: str):
+    raise ProtocolError(f"status: {name} is not JSON (RFC 8259 has no NaN or Infinity)")
+
+
 def encode_lip(frame: LipFrame) -> bytes:
+    _finite("lip frame", frame.points, frame.weights, np.fromiter(frame.scalars.values(), float))
     model = frame.model_id.encode("utf-8")
     if len(model) > 255:
         raise ProtocolError("model id longer than 255 bytes")
@@ -117,7 +127,10 @@ def encode_lip(frame: LipFrame) -> bytes:
 
 
 def encode_status(status: Status) -> bytes:
-    body = json.dumps(status.info, separators=(",", ":")).encode("utf-8")
+    try:
+        body = json.dumps(status.info, separators=(",", ":"), allow_nan=False).encode("utf-8")
+    except ValueError as exc:
+        raise ProtocolError(f"status: {exc}") from None
     msg = _STATUS.pack(TOPIC_STATUS, VERSION, 0, 0, status.stream_id & 0xFFFFFFFF, status.seq,
                        status.t_wall, len(body)) + body
     if len(msg) > MAX_MESSAGE:
@@ -201,6 +214,7 @@ def _decode_lip(msg: bytes) -> LipFrame:
     r.end()
     if len(set(names)) != len(names):
         raise ProtocolError("lip frame: repeated scalar name")
+    _finite("lip frame", points, values, weights)
     return LipFrame(seq=seq, t=t, points=points, scalars=dict(zip(names, map(float, values))),
                     weights=weights, t_wall=t_wall, duration=duration, model_id=model_id,
                     stream_id=stream_id)
@@ -212,7 +226,7 @@ def _decode_status(msg: bytes) -> Status:
     body = r.take(length)
     r.end()
     try:
-        info = json.loads(body.decode("utf-8"))
+        info = json.loads(body.decode("utf-8"), parse_constant=_no_constants)
     except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
         raise ProtocolError("status: body is not UTF-8 JSON") from None
     if not isinstance(info, dict):

@@ -66,6 +66,8 @@ def test_a_wav_file_arrives_whole_and_equals_the_offline_model(speech_wav):
     assert got.gaps() == 0 and len({f.stream_id for f in got.frames}) == 1
     final = got.status[-1].info
     assert final["frames"] == len(want) and final["dropped"] == 0 and final["errors"] == 0
+    assert final["model"] == got.frames[0].model_id  # and the weights' shapes (the spec):
+    assert final["shapes"] == load_model().basic_shapes()
     assert "lipsyncd stopped" in log and "end of input" in log
 
 
