@@ -18,12 +18,11 @@ from typing import Callable
 
 import numpy as np
 
-from pictoon.protocol.atomic import atomic_path
 from pictoon.protocol.cartoon import Cartoon
 from pictoon.protocol.errors import PictoonError
 from pictoon.protocol.life import Life, LifeState
 from pictoon.protocol.wire import FRAME_SECONDS
-from pictoon.render.sinks import PngSink, Sink, VideoSink
+from pictoon.render.sinks import GifSink, PngSink, VideoSink
 
 from pictoon.editor.expressions import Timeline
 
@@ -56,28 +55,6 @@ def lip_track(audio: str | os.PathLike, model_path: str | os.PathLike | None = N
                     len(samples) / rate, [dict(f.scalars) for f in frames])
 
 
-class GifSink(Sink):
-    """Frames into an animated GIF, written atomically when closed."""
-
-    def __init__(self, path: str | os.PathLike, fps: float):
-        self.path, self.fps, self.frames = Path(path), fps, []
-
-    def write(self, image: np.ndarray) -> None:
-        from PIL import Image
-        self.frames.append(Image.fromarray(image).convert("P", palette=Image.Palette.ADAPTIVE,
-                                                          colors=64))
-
-    def close(self) -> None:
-        if not self.frames:
-            return
-        with atomic_path(self.path) as tmp:
-            self.frames[0].save(tmp, format="GIF", save_all=True, append_images=self.frames[1:],
-                                duration=round(1000 / self.fps), loop=0, disposal=1)
-
-    def abort(self) -> None:
-        self.frames = []
-
-
 def make_sink(out: str | os.PathLike, size: tuple[int, int], fps: float, audio):
     """The sink an output name asks for: a video, a GIF, or a folder of PNG frames."""
     low = str(out).lower()
@@ -92,7 +69,7 @@ def make_sink(out: str | os.PathLike, size: tuple[int, int], fps: float, audio):
 
 def animate(cartoon: Cartoon, audio: str | os.PathLike, out: str | os.PathLike,
             timeline: Timeline | None = None, size: tuple[int, int] | int | None = None,
-            fps: float = 25.0, style: str = "ink", theme: str = "paper",
+            fps: float = 25.0, strokes: str = "ink", theme: str = "paper",
             model: str | os.PathLike | None = None, track: LipTrack | None = None,
             progress: bool = True, life: Life | None = None,
             watch: Callable[[float, Cartoon, LifeState | None], None] | None = None) -> int:
@@ -116,7 +93,7 @@ def animate(cartoon: Cartoon, audio: str | os.PathLike, out: str | os.PathLike,
     feed = track.times - FRAME_SECONDS
     count = max(1, math.ceil(track.duration * fps - 1e-6))
     fed = 0
-    with Renderer(size, style, theme) as renderer, make_sink(out, size, fps, audio) as sink:
+    with Renderer(size, strokes, theme) as renderer, make_sink(out, size, fps, audio) as sink:
         for k in tqdm(range(count), desc="animate", unit="frame", disable=not progress,
                       leave=False):
             t = k / fps

@@ -367,7 +367,7 @@ class Editor:
 class EditorWindow:
     """The glfw window around an `Editor`: layout, drawing, mouse and keys."""
 
-    def __init__(self, editor: Editor, size: int | None = None, style: str = "ink",
+    def __init__(self, editor: Editor, size: int | None = None, strokes: str = "ink",
                  stats: str | None = None):
         import glfw
         import moderngl
@@ -391,7 +391,7 @@ class EditorWindow:
         glfw.make_context_current(self.win)
         glfw.swap_interval(1)
         self.ctx = moderngl.create_context()
-        self.renderer = Renderer((side, side), style, ctx=self.ctx)
+        self.renderer = Renderer((side, side), strokes, ctx=self.ctx)
         self.panel_layer, self.canvas_layer = Layer(self.ctx), Layer(self.ctx)
         self._panel_key = None
         self._fb = glfw.get_framebuffer_size(self.win)
@@ -905,7 +905,7 @@ def _wrap(text: str, width: int) -> list[str]:
     return out + ([line] if line else [])
 
 
-def run_editor(path: str | os.PathLike, size: int | None = None, style: str = "ink",
+def run_editor(path: str | os.PathLike, size: int | None = None, strokes: str = "ink",
                stats: str | None = None) -> int:
     """Open the editor window on a cartoon file; returns when it closes."""
-    return EditorWindow(Editor(path), size, style, stats).run()
+    return EditorWindow(Editor(path), size, strokes, stats).run()

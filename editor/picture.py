@@ -49,7 +49,7 @@ SHEET_SALIENCIES = (0.5, 1.0)
 
 def template_sheet(cartoon: Cartoon, templates: list[Template],
                    saliencies: tuple[float, ...] | None = None, cell: int = 200,
-                   style: str = "ink", theme: str = "paper") -> np.ndarray:
+                   strokes: str = "ink", theme: str = "paper") -> np.ndarray:
     """Every template applied to `cartoon` at each saliency, as tiles beside the original.
 
     Each tile is one template (its name and mode above, one picture per saliency); the first
@@ -78,7 +78,7 @@ def template_sheet(cartoon: Cartoon, templates: list[Template],
     sheet = Image.new("RGB", (max(x + w for x, _, w in places) + gap, rows * (th + gap) + gap),
                       (255, 255, 255))
     draw = ImageDraw.Draw(sheet)
-    with Renderer((cw, ch), style, theme) as r:
+    with Renderer((cw, ch), strokes, theme) as r:
         for (name, mode, shots), (x, row, tw) in zip(tiles, places):
             y = gap + row * (th + gap)
             draw.rectangle([x - 1, y - 1, x + tw, y + th], outline=(210, 210, 210))

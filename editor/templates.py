@@ -46,6 +46,7 @@ from pictoon.protocol.atomic import write_atomic
 from pictoon.protocol.cartoon import (Cartoon, Line, Part, line_from_dict, line_to_dict,
                                      mean_face_of)
 from pictoon.protocol.errors import CartoonError, PictoonError
+from pictoon.protocol.geometry import along, arc_params
 
 from .caricature import caricature
 from .ops import Frame, face_angle, part_frame, with_part
@@ -177,28 +178,11 @@ def _vec(frame: Frame, d: np.ndarray) -> np.ndarray:
     return d * frame.width @ frame.rotation().T
 
 
-def arc_params(points: np.ndarray, closed: bool = False) -> np.ndarray:
-    """Where each control point lies along its polyline, 0 to 1 (closed: of the loop)."""
-    pts = np.asarray(points, dtype=np.float64)
-    if len(pts) < 2:
-        return np.zeros(len(pts))
-    path = np.vstack([pts, pts[:1]]) if closed else pts
-    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
-    if s[-1] <= 1e-12:
-        return np.linspace(0.0, 1.0, len(pts), endpoint=not closed)
-    return s[:len(pts)] / s[-1]
-
-
 def _interp(src_t: np.ndarray, values: np.ndarray, t: np.ndarray, closed: bool) -> np.ndarray:
     """Per-point values (at arc parameters `src_t`) read at parameters `t`, linearly; a closed
     line wraps round."""
     period = 1.0 if closed else None
     return np.stack([np.interp(t, src_t, values[:, k], period=period) for k in range(2)], axis=1)
-
-
-def _sample(points: np.ndarray, closed: bool, t: np.ndarray) -> np.ndarray:
-    """The polyline through `points` at arc parameters `t`."""
-    return _interp(arc_params(points, closed), points, t, closed)
 
 
 def _compare(a: np.ndarray, b: np.ndarray, closed: bool) -> tuple[float, bool]:
@@ -216,7 +200,7 @@ def _area(p: np.ndarray) -> float:
 
 def _even(pts: np.ndarray, closed: bool) -> np.ndarray:
     """16 points evenly spaced along a line, for comparing shapes."""
-    return _sample(pts, closed, np.linspace(0.0, 1.0, 16, endpoint=not closed))
+    return along(pts, np.linspace(0.0, 1.0, 16, endpoint=not closed), closed)
 
 
 def _matched(spec: PartSpec, free: list[int], targets: list[tuple[str, np.ndarray, bool]]

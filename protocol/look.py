@@ -1,7 +1,7 @@
-"""How a cartoon looks: named stroke styles, colour themes, and the cartoon resolved into the
+"""How a cartoon looks: named stroke looks (`strokes`), colour themes, and the cartoon resolved into the
 fills and strokes every drawing path paints (OpenGL and SVG alike, so both show one picture).
 
-A style's geometry (width, taper, wobble) is shared by every path; its shading (pencil grain,
+A stroke look's geometry (width, taper, wobble) is shared by every path; its shading (pencil grain,
 the brush texture) is the renderer's, and SVG shows such strokes as solid ink. Fills come from
 parts that name a fill kind (`hair`, `skin`, `lips`) and are painted under all strokes.
 """
@@ -24,12 +24,13 @@ FILL_ORDER = ("skin", "hair", "lips", "mouth")
 """Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part)."""
 _HEX = re.compile(r"#[0-9a-fA-F]{6}")
 REFERENCE_EYES = 120.0
-"""Inter-ocular distance (canvas units) at which style lengths (wobble, grain) are given."""
+"""Inter-ocular distance (canvas units) at which stroke-look lengths (wobble, grain) are given."""
 
 
 @dataclass(frozen=True)
-class Style:
-    """A named stroke style: geometry every path shares, and a shading only GL shows."""
+class StrokeLook:
+    """A named stroke look (`--strokes`): geometry every path shares, and a shading only GL
+    shows. (Not a learned style, `generator.style.Style`, which a cartoon's lines come from.)"""
 
     name: str
     about: str
@@ -60,12 +61,12 @@ class Theme:
         return (own or {}).get(kind, self.fills[kind]) if self.personal else self.fills[kind]
 
 
-STYLES: dict[str, Style] = {s.name: s for s in (
-    Style("ink", "clean ink: solid strokes with the cartoon's own widths and tapers"),
-    Style("pen", "fine pen: thin, nearly even lines", width=0.45, taper=0.35),
-    Style("pencil", "soft graphite: paper grain and a slight hand wobble", width=0.85,
+STROKES: dict[str, StrokeLook] = {s.name: s for s in (
+    StrokeLook("ink", "clean ink: solid strokes with the cartoon's own widths and tapers"),
+    StrokeLook("pen", "fine pen: thin, nearly even lines", width=0.45, taper=0.35),
+    StrokeLook("pencil", "soft graphite: paper grain and a slight hand wobble", width=0.85,
           taper=0.7, wobble=0.35, shading="grain", opacity=0.7),
-    Style("brush", "ink brush: a bristle texture bent along each stroke (skeletal strokes)",
+    StrokeLook("brush", "ink brush: a bristle texture bent along each stroke (skeletal strokes)",
           width=1.8, taper=1.4, shading="brush", opacity=0.9),
 )}
 
@@ -91,9 +92,9 @@ def _named(kind: str, table: dict, value):
         raise PictoonError(f"unknown {kind} {value!r} (choose from {', '.join(table)})") from None
 
 
-def style(name: str | Style) -> Style:
-    """A style by name (a `Style` passes through)."""
-    return _named("style", STYLES, name)
+def stroke_look(name: str | StrokeLook) -> StrokeLook:
+    """A stroke look by name (a `StrokeLook` passes through)."""
+    return _named("strokes", STROKES, name)
 
 
 def theme(name: str | Theme) -> Theme:
@@ -118,7 +119,7 @@ def rgb(colour: str) -> tuple[float, float, float]:
 
 
 def face_unit(cartoon: Cartoon) -> float:
-    """Canvas units per REFERENCE_EYES, so style lengths scale with the face, not the canvas."""
+    """Canvas units per REFERENCE_EYES, so stroke-look lengths scale with the face, not the canvas."""
     if cartoon.landmarks is not None:
         eyes = interocular(cartoon.landmarks)
         if eyes > 1e-6:
@@ -151,13 +152,13 @@ class Drawing:
                 for p in polygons(self.strokes.ribbon(int(k)))]
 
 
-def resolve(cartoon: Cartoon, look: str | Style = "ink", spacing: float = 1.5,
+def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1.5,
             fills: bool = True) -> Drawing:
-    """Tessellate every drawn line of `cartoon` in a style, and find the fill regions.
+    """Tessellate every drawn line of `cartoon` in a stroke look, and find the fill regions.
 
     `spacing` is the curve sampling step in canvas units (smaller for a bigger picture).
     """
-    st = style(look)
+    st = stroke_look(look)
     unit = face_unit(cartoon)
     lines, ctrl, width, wobble, taper, closed, seed, owner = [], [], [], [], [], [], [], []
     for part, line in cartoon.lines():

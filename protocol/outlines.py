@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ProtocolError
-from .look import Drawing, Style, Theme
+from .look import Drawing, StrokeLook, Theme
 
 _LENGTH = struct.Struct("<I")
 
@@ -57,11 +57,11 @@ def layers(drawing: Drawing, theme: Theme) -> list[Layer]:
     return out
 
 
-def paint(layer: Layer, theme: Theme, style: Style, own: dict[str, str]) -> dict:
+def paint(layer: Layer, theme: Theme, strokes: StrokeLook, own: dict[str, str]) -> dict:
     """How the page fills a layer: its colour and opacity, what `svg.to_svg` writes (`own`:
     the cartoon's own fill colours, `look.own_colours`)."""
     if layer.kind == "line":
-        return {"fill": theme.ink, "opacity": style.opacity}
+        return {"fill": theme.ink, "opacity": strokes.opacity}
     return {"fill": theme.fill(layer.kind, own), "opacity": 1.0}
 
 

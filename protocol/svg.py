@@ -15,7 +15,7 @@ import numpy as np
 from .atomic import write_atomic
 from .cartoon import Cartoon
 from . import look
-from .look import Style, Theme
+from .look import StrokeLook, Theme
 
 
 def _path_data(polys: list[np.ndarray]) -> str:
@@ -26,7 +26,7 @@ def _path_data(polys: list[np.ndarray]) -> str:
     return "".join(parts)
 
 
-def to_svg(cartoon: Cartoon, theme: str | Theme = "paper", style: str | Style = "ink",
+def to_svg(cartoon: Cartoon, theme: str | Theme = "paper", strokes: str | StrokeLook = "ink",
            fills: bool = True, ink: str | None = None,
            background: str | None | bool = True) -> str:
     """The cartoon as an SVG document: fills, then one `<path>` per line, grouped by part.
@@ -34,7 +34,7 @@ def to_svg(cartoon: Cartoon, theme: str | Theme = "paper", style: str | Style = 
     `ink` overrides the theme's ink; `background` is the theme's paper (True), none
     (None/False) or a colour.
     """
-    th, st = look.theme(theme), look.style(style)
+    th, st = look.theme(theme), look.stroke_look(strokes)
     ink = ink or th.ink
     paper = th.paper if background is True else (background or None)
     drawing = look.resolve(cartoon, st, fills=fills and bool(th.fills))

@@ -6,9 +6,9 @@ pipeline (base cartoon → expressions → lip frame on the resulting mouth), `L
 `pictoon.protocol.look` (shared with the SVG export).
 """
 
-from pictoon.protocol.look import STYLES, THEMES
+from pictoon.protocol.look import STROKES, THEMES
 
 from .gl import Renderer, headless_context, output_size, parse_size, render_image
 
-__all__ = ["STYLES", "THEMES", "Renderer", "headless_context", "output_size", "parse_size",
+__all__ = ["STROKES", "THEMES", "Renderer", "headless_context", "output_size", "parse_size",
            "render_image"]

@@ -1,6 +1,6 @@
 """The OpenGL renderer: a cartoon in, anti-aliased pixels out, for as many frames as you like.
 
-One `Renderer` holds a program, a multisampled framebuffer of one size and the style's
+One `Renderer` holds a program, a multisampled framebuffer of one size and the stroke look's
 textures; each frame is one tessellation, one buffer upload, one draw call, one resolve and
 (for capture) one read. Headless it runs on EGL (Mesa's llvmpipe where there is no GPU); in a
 window it draws into a context the window made.
@@ -18,7 +18,7 @@ import numpy as np
 from pictoon.protocol.cartoon import Cartoon
 from pictoon.protocol.errors import PictoonError
 from pictoon.protocol import look
-from pictoon.protocol.look import Drawing, Style, Theme, face_unit, rgb
+from pictoon.protocol.look import Drawing, StrokeLook, Theme, face_unit, rgb
 
 from .brush import brush_picture
 from .tessellate import ATTRIBUTES, FLOATS, FORMAT, mesh
@@ -73,11 +73,11 @@ class Renderer:
     the rest. Make one and call it for every frame (the editor, the animator, the demo do).
     """
 
-    def __init__(self, size: tuple[int, int], style: str | Style = "ink",
+    def __init__(self, size: tuple[int, int], strokes: str | StrokeLook = "ink",
                  theme: str | Theme = "paper", fills: bool = True, samples: int = 4,
                  ctx: moderngl.Context | None = None):
         self.ctx = ctx or headless_context()
-        self.style, self.theme, self.fills = look.style(style), look.theme(theme), fills
+        self.strokes, self.theme, self.fills = look.stroke_look(strokes), look.theme(theme), fills
         source = resources.files("pictoon.render").joinpath("shaders")
         self.program = self.ctx.program(vertex_shader=source.joinpath("stroke.vert").read_text(),
                                          fragment_shader=source.joinpath("stroke.frag").read_text())
@@ -91,7 +91,7 @@ class Renderer:
         self._ibo = self.ctx.buffer(reserve=4 * 16384, dynamic=True)
         self._vao = self.ctx.vertex_array(self.program, [(self._vbo, FORMAT, *ATTRIBUTES)],
                                           index_buffer=self._ibo, index_element_size=4)
-        self.program["shading"].value = SHADING[self.style.shading]
+        self.program["shading"].value = SHADING[self.strokes.shading]
         if "brush" in self.program:
             self.program["brush"].value = 0
         self.size = (0, 0)
@@ -129,9 +129,9 @@ class Renderer:
         return self._resolved
 
     def drawing(self, cartoon: Cartoon) -> Drawing:
-        """The cartoon tessellated for this renderer's size and style."""
+        """The cartoon tessellated for this renderer's size and stroke look."""
         scale = self._fit(cartoon)[0]
-        return look.resolve(cartoon, self.style, spacing=SAMPLE_SPACING / scale,
+        return look.resolve(cartoon, self.strokes, spacing=SAMPLE_SPACING / scale,
                             fills=self.fills and bool(self.theme.fills))
 
     def draw(self, cartoon: Cartoon, top_down: bool = True, letterbox: bool = True) -> None:
@@ -165,7 +165,7 @@ class Renderer:
         self.ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST)
         if m.fill_indices:
             self._vao.render(moderngl.TRIANGLES, vertices=m.fill_indices)
-        if self.style.shading != "solid":
+        if self.strokes.shading != "solid":
             self.ctx.enable(moderngl.BLEND | moderngl.DEPTH_TEST)
             self.ctx.depth_func = "<"
             self.ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
@@ -223,7 +223,7 @@ SUPERSAMPLED_PIXELS = 8_000_000
 
 
 def render_image(cartoon: Cartoon, size: tuple[int, int] | int | None = None,
-                 style: str | Style = "ink", theme: str | Theme = "paper",
+                 strokes: str | StrokeLook = "ink", theme: str | Theme = "paper",
                  fills: bool = True, supersample: int = 2) -> np.ndarray:
     """One picture of a cartoon as (H, W, 3) uint8 RGB (for many, keep a `Renderer`).
 
@@ -234,7 +234,7 @@ def render_image(cartoon: Cartoon, size: tuple[int, int] | int | None = None,
     are a small share of them, are drawn at less (`SUPERSAMPLED_PIXELS`)."""
     w, h = output_size(cartoon, size)
     k = max(1, min(int(supersample), math.isqrt(SUPERSAMPLED_PIXELS // max(w * h, 1))))
-    with Renderer((w * k, h * k), style, theme, fills) as r:
+    with Renderer((w * k, h * k), strokes, theme, fills) as r:
         big = r.render(cartoon)
     if k == 1:
         return big

@@ -1,4 +1,5 @@
-"""Where frames go: PNG files, an MP4 through ffmpeg, raw RGB on a pipe, a virtual camera.
+"""Where frames go: PNG files, an animated GIF, an MP4 through ffmpeg, raw RGB on a pipe, a
+virtual camera.
 
 Every sink takes (H, W, 3) uint8 RGB frames with `write` and finishes with `close`; files
 appear atomically (a reader never sees half a PNG or a video without its index).
@@ -76,6 +77,28 @@ def ffmpeg() -> str:
     if exe is None:
         raise PictoonError("ffmpeg is not installed (needed for video output)")
     return exe
+
+
+class GifSink(Sink):
+    """Frames into an animated GIF, written atomically when closed."""
+
+    def __init__(self, path: str | os.PathLike, fps: float):
+        self.path, self.fps, self.frames = Path(path), fps, []
+
+    def write(self, image: np.ndarray) -> None:
+        from PIL import Image
+        self.frames.append(Image.fromarray(image).convert("P", palette=Image.Palette.ADAPTIVE,
+                                                          colors=64))
+
+    def close(self) -> None:
+        if not self.frames:
+            return
+        with atomic_path(self.path) as tmp:
+            self.frames[0].save(tmp, format="GIF", save_all=True, append_images=self.frames[1:],
+                                duration=round(1000 / self.fps), loop=0, disposal=1)
+
+    def abort(self) -> None:
+        self.frames = []
 
 
 class VideoSink(Sink):

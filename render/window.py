@@ -64,7 +64,7 @@ class Overlay:
         self.vao.render(moderngl.TRIANGLE_STRIP)
 
 
-def run_window(player: Player, size: tuple[int, int], style, theme, fills: bool = True,
+def run_window(player: Player, size: tuple[int, int], strokes, theme, fills: bool = True,
                title: str = "pictoon", screenshots: Path = Path("."),
                frames: int | None = None) -> None:
     """Show the player's frames until the window is closed (or `frames` have been shown)."""
@@ -84,7 +84,7 @@ def run_window(player: Player, size: tuple[int, int], style, theme, fills: bool 
         glfw.make_context_current(window)
         glfw.swap_interval(1)
         ctx = moderngl.create_context()
-        renderer = Renderer(glfw.get_framebuffer_size(window), style, theme, fills, ctx=ctx)
+        renderer = Renderer(glfw.get_framebuffer_size(window), strokes, theme, fills, ctx=ctx)
         overlay = Overlay(ctx)
         state = {"overlay": False, "shot": False}
 

@@ -26,12 +26,21 @@ def pictoon(*args, cwd=None, env=None, timeout=120) -> subprocess.CompletedProce
 
 def test_png_is_the_rendered_picture(tmp_path):
     out = tmp_path / "me.png"
-    r = pictoon(SAMPLE, "--png", out, "--style", "brush", "--theme", "sepia", "--size", "300")
+    r = pictoon(SAMPLE, "--png", out, "--strokes", "brush", "--theme", "sepia", "--size", "300")
     assert r.returncode == 0, r.stderr.decode()
     image = imread(out)[..., :3]
     assert image.shape == (300, 300, 3)
     expected = render_image(sample_cartoon(), 300, "brush", "sepia")
     assert np.abs(image.astype(int) - expected).mean() < 0.5
+
+
+def test_the_old_style_spelling_of_the_stroke_look_still_works_with_a_warning(tmp_path):
+    old, new = tmp_path / "old.png", tmp_path / "new.png"
+    r = pictoon(SAMPLE, "--png", old, "--style", "pen", "--size", "64")
+    assert r.returncode == 0 and b"--style is now --strokes" in r.stderr
+    assert pictoon(SAMPLE, "--png", new, "--strokes", "pen", "--size", "64").returncode == 0
+    assert np.array_equal(imread(old), imread(new))
+    assert b"--style" not in pictoon("--help").stdout  # hidden
 
 
 @pytest.mark.parametrize("content,field", [
@@ -53,7 +62,7 @@ def test_malformed_cartoon_exits_2_and_writes_nothing(tmp_path, content, field):
     ([], "choose one output"),
     (["--png", "a.png", "--window"], "choose one output"),
     (["--window", "--headless"], "exclude each other"),
-    (["--png", "a.png", "--style", "crayon"], "invalid choice"),
+    (["--png", "a.png", "--strokes", "crayon"], "invalid choice"),
     (["--png", "a.png", "--size", "0x5"], "--size"),
     (["--out", "d", "--lips", "missing.jsonl"], "missing.jsonl"),
     (["--png", "a.png", "--audio", "x.wav"], "--audio"),

@@ -12,7 +12,7 @@ from skimage.transform import resize
 
 from pictoon.protocol.cartoon import Cartoon, Line, Part
 from pictoon.protocol.geometry import catmull_rom
-from pictoon.protocol.look import STYLES, THEMES, rgb
+from pictoon.protocol.look import STROKES, THEMES, rgb
 from pictoon.protocol.mouth import INNER_LOWER, NEUTRAL_LIP, onto_mouth
 from pictoon.render import Renderer, render_image
 
@@ -44,7 +44,7 @@ def test_ink_lies_where_the_geometry_puts_it(sample):
 
 
 def test_styles_differ_visibly(sample):
-    images = {name: render_image(sample, None, name, "paper") for name in STYLES}
+    images = {name: render_image(sample, None, name, "paper") for name in STROKES}
     names = list(images)
     for i, a in enumerate(names):
         for b in names[i + 1:]:

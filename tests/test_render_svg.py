@@ -18,7 +18,7 @@ from pictoon.render import render_image
 ])
 def test_png_matches_chromium_showing_the_svg(sample, tmp_path, style, theme, bound):
     svg = tmp_path / f"{style}-{theme}.svg"
-    save_svg(sample, svg, theme=theme, style=style)
+    save_svg(sample, svg, theme=theme, strokes=style)
     shot = screenshot_svg(svg, sample.width, sample.height)
     ours = render_image(sample, None, style, theme)
     imsave(tmp_path / "chromium.png", shot)
@@ -34,4 +34,4 @@ def test_svg_names_its_fills_and_theme(sample):
     assert 'fill="#fbf6ee"' in text  # the theme's paper
     assert "data-fill" not in to_svg(sample, theme="paper")
     assert "data-fill" not in to_svg(sample, theme="colour", fills=False)
-    assert 'fill-opacity' in to_svg(sample, style="pencil")
+    assert 'fill-opacity' in to_svg(sample, strokes="pencil")

@@ -64,7 +64,7 @@ def test_outline_layers_are_the_svg_paths_and_survive_the_wire(sample):
 def test_page_look_reads_the_url_and_refuses_bad_values():
     pl = page_look({"strokes": ["pencil"], "theme": ["night"], "fill": ["0"], "size": ["320x240"],
                     "bg": ["transparent"]})
-    assert (pl.style.name, pl.theme.name, pl.fills, pl.size, pl.background) == \
+    assert (pl.strokes.name, pl.theme.name, pl.fills, pl.size, pl.background) == \
         ("pencil", "night", False, (320, 240), None)
     assert page_look({}).background == look.theme("paper").paper
     for bad in ({"strokes": ["crayon"]}, {"theme": ["neon"]}, {"fill": ["maybe"]},

@@ -1,1 +1,27 @@
 """The subcommands of `pictoon`: the only layer that composes the modules."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+class _DeprecatedStyle(argparse.Action):
+    """`--style` where it used to mean the stroke look: still taken, with a warning."""
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        print(f"{parser.prog}: warning: --style is now --strokes (--style names a learned style, "
+              "in cartoonize)", file=sys.stderr)
+        setattr(namespace, self.dest, values)
+
+
+def add_strokes_argument(parser, what: str = "stroke look") -> None:
+    """`--strokes NAME`, the stroke look, the same in every command (`--style` is the learned
+    style, in `cartoonize`); the old `--style` spelling of the look stays, hidden."""
+    from pictoon.protocol.look import STROKES
+
+    parser.add_argument("--strokes", default="ink", choices=list(STROKES),
+                        help=f"{what}: " + "; ".join(f"{s.name}: {s.about}"
+                                                     for s in STROKES.values()))
+    parser.add_argument("--style", dest="strokes", choices=list(STROKES),
+                        action=_DeprecatedStyle, help=argparse.SUPPRESS)

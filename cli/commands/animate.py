@@ -16,6 +16,8 @@ examples:
 
 from __future__ import annotations
 
+from . import add_strokes_argument
+
 
 def add_arguments(parser) -> None:
     from pictoon.commands.render import add_life_arguments
@@ -33,7 +35,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--size", metavar="WxH|N",
                         help="picture size; N sets the longer side (default: the canvas)")
     parser.add_argument("--fps", type=float, default=25.0, help="frame rate (default 25)")
-    parser.add_argument("--style", default="ink", help="stroke style (see pictoon render --help)")
+    add_strokes_argument(parser)
     parser.add_argument("--theme", default="paper", help="colour theme")
     parser.add_argument("--model", metavar="FILE", help="a lip model (default: the shipped one)")
     add_life_arguments(parser)
@@ -56,7 +58,7 @@ def run(args) -> int:
     lib = library() if args.expr else {}
     timeline = Timeline([parse_key(e, cartoon, lib, args.ramp) for e in args.expr])
     size = parse_size(args.size) if args.size else None
-    n = animate(cartoon, args.audio, args.out, timeline, size, args.fps, args.style, args.theme,
+    n = animate(cartoon, args.audio, args.out, timeline, size, args.fps, args.strokes, args.theme,
                 args.model, life=life_of(args))
     print(f"{args.out} ({n} frames at {args.fps:g} fps)")
     return 0

@@ -21,7 +21,7 @@ from pathlib import Path
 
 
 def add_arguments(parser) -> None:
-    from pictoon.protocol.look import STYLES, THEMES
+    from pictoon.protocol.look import STROKES, THEMES
 
     parser.add_argument("photo", metavar="PHOTO", help="a photo (JPEG, PNG, ...) of a frontal face")
     parser.add_argument("-o", "--output", required=True, metavar="OUT.toon.json",
@@ -35,9 +35,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--style", default="default", metavar="STYLE",
                         help="the learned style: a *.style.npz from 'pictoon train-style' "
                              "(default: the shipped style)")
-    parser.add_argument("--strokes", default="ink", choices=list(STYLES),
+    parser.add_argument("--strokes", default="ink", choices=list(STROKES),
                         help="stroke look for --svg/--png, kept in the cartoon: "
-                             + "; ".join(f"{s.name}: {s.about}" for s in STYLES.values()))
+                             + "; ".join(f"{s.name}: {s.about}" for s in STROKES.values()))
     parser.add_argument("--theme", default="paper", choices=list(THEMES),
                         help="colours for --svg/--png: "
                              + "; ".join(f"{t.name}: {t.about}" for t in THEMES.values()))
@@ -74,7 +74,7 @@ def run(args) -> int:
     # make every output first, then write them all: an error leaves nothing half-written
     files: list[tuple[Path, bytes]] = [(output, (cartoon.dumps() + "\n").encode())]
     if svg_path:
-        files.append((svg_path, to_svg(cartoon, theme=args.theme, style=args.strokes).encode()))
+        files.append((svg_path, to_svg(cartoon, theme=args.theme, strokes=args.strokes).encode()))
     if png_path:
         from pictoon.render.gl import render_image
         files.append((png_path, png_bytes(render_image(cartoon, None, args.strokes, args.theme))))

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import argparse
 
+from . import add_strokes_argument
+
 
 def add_arguments(parser) -> None:
     parser.add_argument("cartoon", metavar="CARTOON", help="a *.toon.json cartoon")
@@ -37,7 +39,7 @@ def add_arguments(parser) -> None:
                         help="where to write the result: .toon.json, .svg or .png")
     parser.add_argument("--size", type=int, default=None, metavar="PX",
                         help="PNG size / window size in pixels (default: the canvas size)")
-    parser.add_argument("--style", default="ink", help="stroke style for PNG and the window")
+    add_strokes_argument(parser, "stroke look for PNG and the window")
     parser.add_argument("--stats", metavar="JSON",
                         help="window: write frame timings here on exit (bench/bench_editor.py)")
 
@@ -82,7 +84,7 @@ def scripted_edits(args) -> list:
     return steps
 
 
-def write_cartoon(cartoon, out: str, size: int | None = None, style: str = "ink") -> None:
+def write_cartoon(cartoon, out: str, size: int | None = None, strokes: str = "ink") -> None:
     """Write a cartoon by the output's suffix: .toon.json/.json, .svg or .png."""
     from pictoon.protocol.errors import PictoonError
     from pictoon.protocol.svg import save_svg
@@ -95,7 +97,7 @@ def write_cartoon(cartoon, out: str, size: int | None = None, style: str = "ink"
     elif low.endswith(".png"):
         from pictoon.render import render_image
         from pictoon.render.sinks import save_png
-        save_png(render_image(cartoon, size, style), out)
+        save_png(render_image(cartoon, size, strokes), out)
     else:
         raise PictoonError(f"{out}: write a .toon.json, .svg or .png")
 
@@ -113,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
             raise PictoonError("nothing to do: give --apply/--scale/... with -o, "
                                "or no -o for the window")
         from pictoon.editor.app import run_editor
-        return run_editor(args.cartoon, size=args.size, style=args.style, stats=args.stats)
+        return run_editor(args.cartoon, size=args.size, strokes=args.strokes, stats=args.stats)
     if not args.out:
         raise PictoonError("scripted edits need -o OUT (.toon.json, .svg or .png)")
     doc = Document(cartoon)
@@ -123,6 +125,6 @@ def run(args: argparse.Namespace) -> int:
         doc.set(template.apply(doc.cartoon, saliency), template.name)
     for op, op_args in steps:
         doc.do(op, *op_args)
-    write_cartoon(doc.cartoon, args.out, args.size, args.style)
+    write_cartoon(doc.cartoon, args.out, args.size, args.strokes)
     print(args.out)
     return 0

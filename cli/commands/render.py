@@ -21,7 +21,7 @@ stream goes silent, and picks up again when it restarts); --lips FILE.jsonl repl
 (`pictoon lipsync --jsonl`), frame-exactly. Without either the cartoon stands still.
 
 Examples:
-  pictoon render me.toon.json --png me.png --style pencil --theme colour
+  pictoon render me.toon.json --png me.png --strokes pencil --theme colour
   lipsyncd --wav speech.wav & pictoon render me.toon.json --connect --out talk.mp4 --frames 100
   pictoon render me.toon.json --connect --rawvideo - --size 1280x720 | ffplay -f rawvideo \\
       -pixel_format rgb24 -video_size 1280x720 -framerate 25 -
@@ -36,7 +36,9 @@ from pathlib import Path
 
 def add_arguments(parser) -> None:
     from pictoon.protocol.client import DEFAULT_ENDPOINT
-    from pictoon.protocol.look import STYLES, THEMES
+    from pictoon.protocol.look import THEMES
+
+    from . import add_strokes_argument
 
     parser.add_argument("cartoon", metavar="CARTOON", help="a *.toon.json cartoon")
     out = parser.add_argument_group("outputs")
@@ -71,8 +73,7 @@ def add_arguments(parser) -> None:
                     help="how long an expression switch takes (default 0.35)")
     add_life_arguments(parser)
     lk = parser.add_argument_group("look")
-    lk.add_argument("--style", default="ink", choices=list(STYLES),
-                    help="stroke style: " + "; ".join(f"{s.name}: {s.about}" for s in STYLES.values()))
+    add_strokes_argument(lk)
     lk.add_argument("--theme", default="paper", choices=list(THEMES),
                     help="colours: " + "; ".join(f"{t.name}: {t.about}" for t in THEMES.values()))
     lk.add_argument("--no-fill", action="store_true", help="lines only, even in a theme with fills")
@@ -114,7 +115,7 @@ def run(args) -> int:
     if args.png:
         from pictoon.render.gl import render_image
         from pictoon.render.sinks import save_png
-        save_png(render_image(cartoon, size, args.style, args.theme, fills), args.png)
+        save_png(render_image(cartoon, size, args.strokes, args.theme, fills), args.png)
         return 0
 
     from pictoon.render.lips import LipMotion, LiveLips, RecordedLips
@@ -137,7 +138,7 @@ def run(args) -> int:
     try:
         if args.window:
             from pictoon.render.window import run_window
-            run_window(player, size, args.style, args.theme, fills, frames=frames,
+            run_window(player, size, args.strokes, args.theme, fills, frames=frames,
                        title=f"pictoon render {Path(args.cartoon).name}")
         else:
             _headless(args, player, size, fills, frames, isinstance(source, LiveLips))
@@ -199,7 +200,7 @@ def _headless(args, player, size, fills, frames, live: bool) -> None:
         sink, realtime = VideoSink(Path(args.out), size, args.fps, args.audio), live
     else:
         sink, realtime = PngSink(args.out), live
-    with Renderer(size, args.style, args.theme, fills) as renderer, sink:
+    with Renderer(size, args.strokes, args.theme, fills) as renderer, sink:
         try:
             player.run(renderer, sink, frames, realtime=realtime)
         except BrokenPipeError:  # the reader of --rawvideo went away: a normal way to stop

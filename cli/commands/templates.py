@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import argparse
 
+from . import add_strokes_argument
+
 
 def add_arguments(parser) -> None:
     parser.add_argument("--sheet", metavar="PNG",
@@ -27,7 +29,7 @@ def add_arguments(parser) -> None:
                              "or a template's own, e.g. caricature's 0.5,1,1.5)")
     parser.add_argument("--cell", type=int, default=200, metavar="PX",
                         help="width of one picture on the sheet")
-    parser.add_argument("--style", default="ink", help="stroke style for the sheet")
+    add_strokes_argument(parser, "stroke look for the sheet")
     new = parser.add_argument_group("saving a new template from an edit")
     new.add_argument("--new", metavar="NAME", help="name of the template to save")
     new.add_argument("--neutral", metavar="CARTOON", help="the cartoon before the edit")
@@ -70,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
     if not 16 <= args.cell <= 2048:
         raise PictoonError(f"--cell: expected 16..2048, got {args.cell}")
     cartoon = load(args.cartoon) if args.cartoon else sample_cartoon()
-    save_png(template_sheet(cartoon, chosen, saliencies, args.cell, args.style), args.sheet)
+    save_png(template_sheet(cartoon, chosen, saliencies, args.cell, args.strokes), args.sheet)
     print(args.sheet)
     return 0
 

@@ -44,7 +44,7 @@ def queued(ws: ServerConnection) -> float:
 
 
 class Channel:
-    """One look (style, theme, fills, picture size, background) and the pages showing it."""
+    """One look (strokes, theme, fills, picture size, background) and the pages showing it."""
 
     def __init__(self, page_look: PageLook, picture: tuple[int, int], cartoon: Cartoon,
                  head: list[float] | None = None):
@@ -59,7 +59,7 @@ class Channel:
         self.layers: dict[str, Layer] = {ly.id: ly for ly in self._resolve(cartoon)}
 
     def _resolve(self, cartoon: Cartoon) -> list[Layer]:
-        drawing = look.resolve(cartoon, self.look.style, spacing=self.spacing, fills=self.fills)
+        drawing = look.resolve(cartoon, self.look.strokes, spacing=self.spacing, fills=self.fills)
         return outlines.layers(drawing, self.look.theme)
 
     def scene(self, info: dict) -> bytes:
@@ -68,7 +68,7 @@ class Channel:
         header = {"type": "scene", "canvas": list(self.canvas),
                   "size": list(self.picture) if self.look.size is not None else None,
                   "background": self.look.background, "head": self.head, **info,
-                  "layers": [outlines.paint(ly, self.look.theme, self.look.style, self.own)
+                  "layers": [outlines.paint(ly, self.look.theme, self.look.strokes, self.own)
                              for ly in body]}
         return outlines.encode(header, body)
 

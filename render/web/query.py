@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pictoon.protocol import look
 from pictoon.protocol.cartoon import Cartoon
 from pictoon.protocol.errors import PictoonError
-from pictoon.protocol.look import Style, Theme
+from pictoon.protocol.look import StrokeLook, Theme
 
 from ..gl import SAMPLE_SPACING, output_size, parse_size
 
@@ -23,10 +23,10 @@ TRANSPARENT = ("transparent", "none")
 
 @dataclass(frozen=True)
 class PageLook:
-    """Stroke style, theme, fills, picture size (None: the browser's viewport) and background
+    """Stroke look, theme, fills, picture size (None: the browser's viewport) and background
     (a colour, or None for transparent)."""
 
-    style: Style
+    strokes: StrokeLook
     theme: Theme
     fills: bool
     size: tuple[int, int] | int | None
@@ -48,7 +48,7 @@ def one(query: dict[str, list[str]], name: str) -> str | None:
 
 def page_look(query: dict[str, list[str]]) -> PageLook:
     """The look a page asks for; unknown parameters are ignored, bad values refused."""
-    style = look.style(one(query, "strokes") or "ink")
+    strokes = look.stroke_look(one(query, "strokes") or "ink")
     theme = look.theme(one(query, "theme") or "paper")
     fill = (one(query, "fill") or "1").lower()
     if fill not in _YES + _NO:
@@ -67,7 +67,7 @@ def page_look(query: dict[str, list[str]]) -> PageLook:
         background = bg
     else:
         raise PictoonError(f"bg: expected paper, transparent or #rrggbb, got {bg!r}")
-    return PageLook(style, theme, fill in _YES, size, background)
+    return PageLook(strokes, theme, fill in _YES, size, background)
 
 
 def viewport(query: dict[str, list[str]]) -> tuple[int, int] | None:

@@ -237,7 +237,7 @@ class WebServer:
                 return _response(200, "text/html; charset=utf-8", self._html)
             if url.path == "/cartoon.svg":
                 pl = page_look(query)
-                svg = to_svg(self.current(), pl.theme, pl.style, pl.fills,
+                svg = to_svg(self.current(), pl.theme, pl.strokes, pl.fills,
                              background=pl.background)
                 return _response(200, "image/svg+xml", svg.encode("utf-8"))
             if url.path == "/cartoon.toon.json":
@@ -267,7 +267,7 @@ class WebServer:
     async def _page_client(self, ws: ServerConnection, query: dict) -> None:
         pl = page_look(query)
         picture = pl.picture(self.pose.base, viewport(query))
-        key = (pl.style.name, pl.theme.name, pl.fills, pl.size, pl.background, picture)
+        key = (pl.strokes.name, pl.theme.name, pl.fills, pl.size, pl.background, picture)
         ch = self.channels.get(key)
         if ch is None:  # what the other pages show, so the changes sent to all fit it too
             if self._shown is None:
