@@ -16,13 +16,14 @@ APT_PACKAGES := python3 python3-venv python3-pip ca-certificates ffmpeg espeak-n
 	pulseaudio pulseaudio-utils libportaudio2 libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 \
 	libglfw3 xvfb xauth xdotool chromium sox fonts-dejavu-core git
 
-.PHONY: all setup system venv demo test bench lipmodel drawings templates shape-model demo-speech rhubarb clean help
+.PHONY: all setup system venv demo lint test bench lipmodel drawings templates shape-model demo-speech rhubarb clean help
 
 all: help
 
 help:
 	@echo "make demo   - install what is missing, then run 'pictoon demo' (writes demo-out/)"
-	@echo "make test   - install what is missing, then run the whole test suite"
+	@echo "make test   - install what is missing, then 'make lint' and the whole test suite"
+	@echo "make lint   - ruff (pyflakes, pycodestyle, bugbear, isort) and mypy on the shipped packages"
 	@echo "make bench  - run the benchmarks in bench/"
 	@echo "make lipmodel - rebuild the shipped lip model from ../shared/data/grid_s1 (minutes)"
 	@echo "make drawings - redraw the default style's training drawings (tools/make_drawings.py)"
@@ -55,7 +56,17 @@ $(STAMP): pyproject.toml | system
 demo: setup
 	$(VENV)/bin/pictoon demo
 
-test: setup
+# mypy needs the import names: build/typecheck/pictoon mirrors pyproject's package-dir mapping
+# (cli/ is pictoon, protocol/ is pictoon.protocol, ...) with links to the folders.
+SHIPPED := protocol generator daemon render editor
+lint: setup
+	$(VENV)/bin/ruff check $(SHIPPED) cli tools
+	@rm -rf build/typecheck && mkdir -p build/typecheck/pictoon
+	@for f in cli/*.py cli/commands; do ln -s "$(CURDIR)/$$f" build/typecheck/pictoon/; done
+	@for d in $(SHIPPED); do ln -s "$(CURDIR)/$$d" build/typecheck/pictoon/$$d; done
+	MYPYPATH=build/typecheck $(VENV)/bin/mypy -p pictoon
+
+test: setup lint
 	$(PY) -m pytest -q
 
 # Developer tools (tools/, not installed with the package) that remake shipped data.

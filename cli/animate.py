@@ -18,13 +18,12 @@ from typing import Callable
 
 import numpy as np
 
+from pictoon.editor.expressions import Timeline
 from pictoon.protocol.cartoon import Cartoon
 from pictoon.protocol.errors import PictoonError
 from pictoon.protocol.life import Life, LifeState
 from pictoon.protocol.wire import FRAME_SECONDS
 from pictoon.render.sinks import GifSink, PngSink, VideoSink
-
-from pictoon.editor.expressions import Timeline
 
 VIDEO = (".mp4", ".mkv", ".mov")
 

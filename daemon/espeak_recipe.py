@@ -17,8 +17,8 @@ import numpy as np
 
 from pictoon.protocol.errors import PictoonError
 
-from .articulation import ShapeBank
 from . import espeak
+from .articulation import ShapeBank
 from .corpus import DEFAULT_LANGUAGES, Clip, draw_request, make_clip, sentences
 from .features import FeatureConfig
 from .lipspace import load_tracks

@@ -13,8 +13,15 @@ from pathlib import Path
 import numpy as np
 
 from pictoon.protocol.errors import PictoonError
-from pictoon.protocol.mouth import (INNER_LOWER, INNER_UPPER, LEFT_CORNER, MEAN_FACE, NEUTRAL_LIP,
-                                   RIGHT_CORNER, MouthFrame)
+from pictoon.protocol.mouth import (
+    INNER_LOWER,
+    INNER_UPPER,
+    LEFT_CORNER,
+    MEAN_FACE,
+    NEUTRAL_LIP,
+    RIGHT_CORNER,
+    MouthFrame,
+)
 
 STABLE = np.r_[27:31, 31:36, 36:48]  # nose bridge, nostrils, eye corners
 LIPS = slice(48, 68)

@@ -20,6 +20,7 @@ from typing import Callable
 
 import numpy as np
 
+
 @dataclass
 class PosteriorNet:
     context: int  # past frames seen besides the current one

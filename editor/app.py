@@ -26,8 +26,20 @@ from pictoon.protocol.geometry import catmull_rom
 
 from . import ops
 from .history import Document
-from .overlay import (ACCENT_SOFT, MUTED, PANEL_BG, TEXT, Layer, Rect, button, help_box,
-                      new_picture, point, slider, square)
+from .overlay import (
+    ACCENT_SOFT,
+    MUTED,
+    PANEL_BG,
+    TEXT,
+    Layer,
+    Rect,
+    button,
+    help_box,
+    new_picture,
+    point,
+    slider,
+    square,
+)
 from .picture import font
 from .templates import MAX_SALIENCY, Template, library, template_from_edit, user_dir
 
@@ -799,7 +811,7 @@ class EditorWindow:
             point(draw, hs["rotate"], 7, (255, 255, 255, 255))
             for k in ("scale0", "scale1", "scale2", "scale3"):
                 square(draw, hs[k], 6)
-        for line, i, s in self._points():
+        for line, _, s in self._points():
             chosen = line == ed.line
             point(draw, at(s), 5 if chosen else 4,
                   ACCENT_SOFT[:3] + (255,) if chosen else (255, 255, 255, 230))

@@ -21,7 +21,6 @@ from .landmarks import Face, LandmarkDetector, default_detector
 from .shape_model import ShapeModel, default_shape_model
 from .style import Style
 
-
 HAIR_IOD = 120.0
 """Inter-ocular pixels the hair is segmented at: a bigger face is shrunk to it first (at a
 16-megapixel photo's working size the hair took seconds; its outline gains nothing)."""
@@ -48,7 +47,7 @@ class Cartoonizer:
         self.style = style
         self.detector = detector or default_detector()
         self.shape_model = shape_model or default_shape_model()
-        style.aligner, style.sampler, style.template_priors  # per-style set-up, done here once
+        _ = style.aligner, style.sampler, style.template_priors  # per-style set-up, done here once
 
     def __call__(self, photo: np.ndarray, scale: float = 1.0) -> Result:
         """Cartoonize an upright RGB photo. `scale` is how much it was shrunk on reading
@@ -102,7 +101,7 @@ class Cartoonizer:
         from .colours import photo_colours
 
         model = self.style.hair_model
-        k = min(1.0, HAIR_IOD / align.interocular(landmarks))
+        k = min(1.0, HAIR_IOD / interocular(landmarks))
         if k < 1.0:  # a big face: found on a smaller copy, drawn back at full size
             import cv2
 
@@ -114,8 +113,8 @@ class Cartoonizer:
         seg = None if model is None else hair.segment(photo, landmarks, model)
         part = None if seg is None else hair.outline_part(seg, landmarks)
         if part is not None and k < 1.0:
-            part = template.warp_parts({"hair": part}, lambda q: (q + 0.5) / ratio - 0.5,
-                                       1.0 / k)["hair"]
+            part = line_template.warp_parts({"hair": part},
+                                            lambda q: (q + 0.5) / ratio - 0.5, 1.0 / k)["hair"]
         return part, photo_colours(photo, seg, landmarks)
 
 

@@ -30,17 +30,17 @@ def skin_tone(lab: np.ndarray) -> np.ndarray:
     """A photo's median skin Lab → the cartoon's: lighter (shading gone), less red. The lift
     keeps most of the difference between skins (slope 0.9), and the chroma is not raised, so
     dark skin stays brown instead of turning a lighter orange."""
-    l, a, b = lab
-    return np.array([np.clip(84.0 + 0.9 * (l - 65.0), 40.0, 93.0), 0.7 * a, 0.95 * b])
+    lum, a, b = lab
+    return np.array([np.clip(84.0 + 0.9 * (lum - 65.0), 40.0, 93.0), 0.7 * a, 0.95 * b])
 
 
 def hair_tone(lab: np.ndarray) -> np.ndarray:
     """A photo's median hair Lab → the cartoon's: a little lighter and richer in colour;
     light hair of little colour (grey, silver, white, which the photo's shading greys
     down) lighter still and kept grey."""
-    l, a, b = lab
-    grey = np.clip((12.0 - np.hypot(a, b)) / 6.0, 0, 1) * np.clip((l - 40.0) / 15.0, 0, 1)
-    light = (1 - grey) * (12.0 + 0.95 * l) + grey * (18.0 + 1.1 * l)
+    lum, a, b = lab
+    grey = np.clip((12.0 - np.hypot(a, b)) / 6.0, 0, 1) * np.clip((lum - 40.0) / 15.0, 0, 1)
+    light = (1 - grey) * (12.0 + 0.95 * lum) + grey * (18.0 + 1.1 * lum)
     rich = 1.3 - 0.6 * grey
     return np.array([np.clip(light, 18.0, 92.0), rich * a, rich * b])
 

@@ -112,7 +112,8 @@ def curve_scores(img: np.ndarray, thetas: np.ndarray, closed: bool = False,
 # -- one line ----------------------------------------------------------------------------------
 def fit_line(img: np.ndarray, mean: np.ndarray, cov: np.ndarray, closed: bool = False,
              claimed: np.ndarray | None = None, rng: np.random.Generator | None = None,
-             candidates: int = CANDIDATES, beta: float = BETA, steps: Sequence[float] = STEPS) -> tuple[np.ndarray, float, float]:
+             candidates: int = CANDIDATES, beta: float = BETA, steps: Sequence[float] = STEPS
+             ) -> tuple[np.ndarray, float, float]:
     """The control points best matching `img` under the Gaussian (mean, cov): sampled
     candidates, then pattern search. Returns (points, mean img along the curve, fit J)."""
     rng = rng or np.random.default_rng(0)

@@ -156,8 +156,7 @@ def _from_arrays(arrays: dict[str, np.ndarray]) -> Style:
     style = Style(head["name"], mean, photos, drawings, head["priors"], head.get("hair"),
                   head["strokes"], head["info"])
     try:
-        style.template_priors
-        style.hair_model
+        _ = style.template_priors, style.hair_model  # parsed now: a damaged header fails here
     except (KeyError, ValueError, TypeError, IndexError, AttributeError) as exc:
         raise StyleError(f"header: damaged priors or hair model ({type(exc).__name__}: {exc})") from None
     return style

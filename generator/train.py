@@ -19,7 +19,8 @@ from typing import Callable, Iterable
 
 import numpy as np
 
-from pictoon.protocol.cartoon import Cartoon, Part, load as load_cartoon
+from pictoon.protocol.cartoon import Cartoon, Part
+from pictoon.protocol.cartoon import load as load_cartoon
 from pictoon.protocol.errors import PictoonError
 from pictoon.protocol.face import interocular
 

@@ -81,6 +81,7 @@ class Part:
             self._sync_lip_lines()
 
     def _sync_lip_lines(self) -> None:
+        assert self.lip is not None
         for line in self.lines:
             if line.lip_indices is not None:
                 line.points = self.lip[list(line.lip_indices)].copy()

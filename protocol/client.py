@@ -14,7 +14,7 @@ import time
 import zmq
 
 from .errors import ProtocolError
-from .wire import TOPIC_LIP, TOPIC_STATUS, LipFrame, Status, decode, encode_lip, encode_status
+from .wire import TOPIC_LIP, TOPIC_STATUS, ExpressionCue, LipFrame, Status, decode, encode_lip, encode_status
 
 DEFAULT_ENDPOINT = "tcp://127.0.0.1:5556"
 log = logging.getLogger("pictoon.protocol")
@@ -149,6 +149,10 @@ class LipSubscriber:
         except ProtocolError as exc:
             self.bad_messages += 1
             log.warning("dropped a malformed message: %s", exc)
+            return None
+        if isinstance(msg, ExpressionCue):  # a cue goes to a renderer, never on the lip stream
+            self.bad_messages += 1
+            log.warning("dropped an expression cue: not a lip-stream message")
             return None
         if self._stream_id is not None and msg.stream_id != self._stream_id:
             self.restarts += 1

@@ -62,7 +62,7 @@ class Strokes:
         """Stroke k as fold-free pieces and discs (the outline form SVG needs)."""
         a, b = self.start[k], self.start[k + 1]
         left, right, n = self.left[a:b], self.right[a:b], b - a
-        cuts = list(np.flatnonzero(self.fold[a:b]))
+        cuts = [int(c) for c in np.flatnonzero(self.fold[a:b])]
         if self.closed[k]:
             discs = cuts
             if not cuts:  # a closed ribbon is an annulus: it needs two pieces to have no hole
@@ -210,7 +210,8 @@ def line_ribbons(points: np.ndarray, width: float, taper: tuple[float, float],
     parts = [s for s in split_strokes(points, closed, splits) if len(s) >= 2]
     if not parts:
         return []
-    st = strokes(parts, width, [taper] * len(parts), [closed] * len(parts), samples=samples)
+    st = strokes(parts, [width] * len(parts), [taper] * len(parts), [closed] * len(parts),
+                 samples=samples)
     return [st.ribbon(k) for k in range(st.count)]
 
 

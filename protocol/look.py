@@ -115,7 +115,7 @@ def own_colours(cartoon: Cartoon) -> dict[str, str]:
 def rgb(colour: str) -> tuple[float, float, float]:
     """`#rrggbb` → floats in [0, 1]."""
     c = colour.lstrip("#")
-    return tuple(int(c[i:i + 2], 16) / 255.0 for i in (0, 2, 4))
+    return int(c[0:2], 16) / 255.0, int(c[2:4], 16) / 255.0, int(c[4:6], 16) / 255.0
 
 
 def face_unit(cartoon: Cartoon) -> float:
@@ -308,7 +308,7 @@ def _longest_line(paths) -> list[tuple[np.ndarray, bool]]:
     length: dict[int, float] = {}
     for ln, p, _ in paths:
         length[id(ln)] = length.get(id(ln), 0.0) + float(np.hypot(*np.diff(p, axis=0).T).sum())
-    best = max(length, key=length.get)
+    best = max(length, key=lambda k: length[k])
     return [(p, c) for ln, p, c in paths if id(ln) == best]
 
 

@@ -43,7 +43,8 @@ def layers(drawing: Drawing, theme: Theme) -> list[Layer]:
 
     Ids are stable from frame to frame: `part:kind:n` for a part's n-th fill of a kind,
     `part/line` for a line (`part/line#n` for a repeated name)."""
-    out, seen = [], {}
+    out: list[Layer] = []
+    seen: dict[str, int] = {}
     for part, kind, poly in drawing.fills:
         if drawing.colour(theme, kind):
             key = f"{part}:{kind}"

@@ -10,8 +10,8 @@ from importlib import resources
 
 import numpy as np
 
-from .cartoon import Cartoon, Line, Part, loads
 from . import mouth as m
+from .cartoon import Cartoon, Line, Part, loads
 
 SIZE = 512
 SCALE = 120.0  # pixels per inter-ocular distance

@@ -12,9 +12,9 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 
+from . import look
 from .atomic import write_atomic
 from .cartoon import Cartoon
-from . import look
 from .look import StrokeLook, Theme
 
 

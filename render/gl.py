@@ -15,9 +15,9 @@ from importlib import resources
 import moderngl
 import numpy as np
 
+from pictoon.protocol import look
 from pictoon.protocol.cartoon import Cartoon
 from pictoon.protocol.errors import PictoonError
-from pictoon.protocol import look
 from pictoon.protocol.look import Drawing, StrokeLook, Theme, face_unit, rgb
 
 from .brush import brush_picture

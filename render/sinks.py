@@ -189,7 +189,8 @@ class CameraSink(Sink):
         try:
             import pyvirtualcam
         except ImportError:
-            raise PictoonError("--virtual-cam needs pyvirtualcam: pip install 'pictoon[virtualcam]'") from None
+            raise PictoonError("--virtual-cam needs pyvirtualcam: "
+                               "pip install 'pictoon[virtualcam]'") from None
         try:
             self.cam = pyvirtualcam.Camera(width=size[0], height=size[1], fps=fps, device=device)
         except RuntimeError as exc:

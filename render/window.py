@@ -2,8 +2,9 @@
 
 Keys: q or Esc quits, s saves a screenshot (PNG in the current folder), i toggles an overlay
 with the frame rate and the lip latency, 1-9 ease to the expression palette's entries and 0
-back to neutral (when the pose has a palette: `pictoon render --expressions`). Frames are drawn by the same `Renderer` as headless
-ones (offscreen, multisampled) and copied to the window, so a screenshot is what you see.
+back to neutral (when the pose has a palette: `pictoon render --expressions`). Frames are drawn
+by the same `Renderer` as headless ones (offscreen, multisampled) and copied to the window, so a
+screenshot is what you see.
 """
 
 from __future__ import annotations

@@ -134,3 +134,10 @@ def test_listen_jsonl_rounds_as_the_spec_says():
     assert d["points"][0] == [round(float(np.float32(NEUTRAL_LIP[0, 0] + 1e-7)), 5), 0.0]
     assert d["open"] == float(np.float32(0.1)) and d["t_wall"] == f.t_wall  # exact
     assert d["latency_ms"] == 12.346
+
+
+def test_a_subscriber_drops_an_expression_cue_as_not_a_lip_stream_message():
+    endpoint = f"ipc://{tempfile.gettempdir()}/pictoon-spec-{uuid.uuid4().hex[:12]}"
+    with LipSubscriber(endpoint) as sub:
+        assert sub._accept(encode_expression(ExpressionCue("smile"))) is None
+        assert sub.bad_messages == 1

@@ -94,8 +94,10 @@ def lids(c: Cartoon, upper: float = 0.0, lower: float = 0.0, eyes=EYES,
 
     With `squash_iris` the iris is cut by the lowered upper lid (its top follows the lid).
     """
+    def bump(x: np.ndarray) -> np.ndarray:  # 1 in the middle, 0 at the corners
+        return np.clip(1.0 - (2.0 * x) ** 2, 0.0, 1.0)
+
     for e in eyes:
-        bump = lambda x: np.clip(1.0 - (2.0 * x) ** 2, 0.0, 1.0)  # noqa: E731 (0 at corners)
         c = edit_line(c, e, "upper_lid", dy(lambda x: upper * bump(x)))
         c = edit_line(c, e, "lower_lid", dy(lambda x: lower * bump(x)))
         if squash_iris:
@@ -117,8 +119,8 @@ def brows(c: Cartoon, raise_: float = 0.0, inner: float = 0.0, arch: float = 1.0
         k = inward(b)
         c = edit_line(c, b, "brow", chain(
             lambda p: p * [1.0, arch],
-            dy(lambda x: -raise_ + inner * (0.5 + k * x)),
-            lambda p: p + [k * shift, 0.0]))
+            dy(lambda x, k=k: -raise_ + inner * (0.5 + k * x)),
+            lambda p, k=k: p + [k * shift, 0.0]))
     return c
 
 
@@ -151,7 +153,7 @@ def rage(c: Cartoon) -> Cartoon:
                                   width=0.012, taper=(0.1, 0.1)))
     for e in EYES:  # lids pressed flat and down towards the nose
         k = inward(e)
-        c = edit_line(c, e, "upper_lid", dy(lambda x: 0.16 * np.clip(0.3 + k * x, 0, 1)))
+        c = edit_line(c, e, "upper_lid", dy(lambda x, k=k: 0.16 * np.clip(0.3 + k * x, 0, 1)))
     c = lids(c, lower=-0.04)
     return brows(c, raise_=0.02, inner=0.34, arch=0.3, shift=0.04)
 
@@ -160,7 +162,7 @@ def sad(c: Cartoon) -> Cartoon:
     c = edit_lip(c, chain(widen(0.9), dy(lambda x: 0.28 * (2 * x) ** 2 - 0.07)))
     for e in EYES:  # outer ends of the upper lids droop
         k = inward(e)
-        c = edit_line(c, e, "upper_lid", dy(lambda x: 0.08 * np.clip(0.3 - k * x, 0, 1)))
+        c = edit_line(c, e, "upper_lid", dy(lambda x, k=k: 0.08 * np.clip(0.3 - k * x, 0, 1)))
     return brows(c, raise_=0.04, inner=-0.4, arch=0.5)
 
 

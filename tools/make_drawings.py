@@ -25,9 +25,14 @@ import cv2
 import numpy as np
 
 from pictoon.generator import hair as hair_mod
-from pictoon.generator.line_template import (TEMPLATE, LinePrior, default_priors, iris_radius,
-                                             spec, warp_parts)
-from pictoon.generator.matching import claim, decide, match_line
+from pictoon.generator.line_template import (
+    LinePrior,
+    default_priors,
+    iris_radius,
+    spec,
+    warp_parts,
+)
+from pictoon.generator.matching import claim, match_line
 from pictoon.protocol.cartoon import Cartoon, Part
 from pictoon.protocol.face import interocular
 
@@ -36,8 +41,8 @@ TRAINING = REPO / "generator" / "training" / "default"
 PORTRAITS = REPO.parent / "shared" / "data" / "portraits"
 UP = 2.0  # the evidence is computed on the photo scaled up by this much
 
-STYLE_ON = {"eye_left.crease", "eye_right.crease", "face.fold_left", "face.fold_right", "face.chin", "nose.nostril_left",
-            "nose.nostril_right"}
+STYLE_ON = {"eye_left.crease", "eye_right.crease", "face.fold_left", "face.fold_right", "face.chin",
+            "nose.nostril_left", "nose.nostril_right"}
 """Lines the default style draws only where the photo shows them; the others are always
 drawn (lids, brows, contour, nose wings and tip, lip line, lower lip) or never (the outer
 upper lip and the nose bridge: the style leaves them out)."""

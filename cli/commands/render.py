@@ -93,7 +93,8 @@ def run(args) -> int:
     if len(outputs) != 1:
         raise PictoonError("choose one output: --png OUT.png, --window, --out DIR|FILE.mp4, "
                            "--rawvideo - or --virtual-cam" if not outputs else
-                           "choose one output, not " + " and ".join("--" + o.replace("_", "-") for o in outputs))
+                           "choose one output, not "
+                           + " and ".join("--" + o.replace("_", "-") for o in outputs))
     if args.headless and args.window:
         raise PictoonError("--headless and --window exclude each other")
     if args.rawvideo is not None and args.rawvideo != "-":

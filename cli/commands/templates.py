@@ -60,15 +60,15 @@ def run(args: argparse.Namespace) -> int:
             print(t.summary())
         return 0
     from pictoon.editor.picture import template_sheet
-    from pictoon.render.sinks import save_png
     from pictoon.protocol.cartoon import load
     from pictoon.protocol.sample import sample_cartoon
+    from pictoon.render.sinks import save_png
 
     try:
         saliencies = (tuple(T.check_saliency(float(v)) for v in args.saliency.split(","))
                       if args.saliency else None)
     except ValueError:
-        raise PictoonError(f"--saliency: expected numbers like 0.5,1, got {args.saliency!r}")
+        raise PictoonError(f"--saliency: expected numbers like 0.5,1, got {args.saliency!r}") from None
     if not 16 <= args.cell <= 2048:
         raise PictoonError(f"--cell: expected 16..2048, got {args.cell}")
     cartoon = load(args.cartoon) if args.cartoon else sample_cartoon()
