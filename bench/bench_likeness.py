@@ -35,7 +35,7 @@ MEASURES = ("eye aspect ratio", "mouth width / face width", "upper lip thickness
 def _face(points: np.ndarray, lm: np.ndarray) -> np.ndarray:
     """Points in the face's axes (eyes level, one IOD a unit), from the photo's landmarks."""
     from pictoon.generator.hair import to_face
-    from pictoon.generator.template import FaceFrame
+    from pictoon.generator.line_template import FaceFrame
 
     return to_face(FaceFrame.of(lm), points)
 
@@ -89,7 +89,8 @@ def cartoon_measures(cartoon) -> list[float]:
 def measure(names: list[str]) -> dict[str, np.ndarray]:
     from dataclasses import replace
 
-    from pictoon.generator import align, template
+    from pictoon.generator import align, line_template
+    from pictoon.protocol.face import interocular
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.photo import load_photo
     from pictoon.generator.style import resolve_style
@@ -102,9 +103,9 @@ def measure(names: list[str]) -> dict[str, np.ndarray]:
         photo, scale = load_photo(PORTRAITS / f"{name}.jpg")
         res = cz(photo, scale)
         lm = res.cartoon.landmarks
-        plain = template.warp_parts(priors.parts(),
-                                    lambda q: style.aligner.points_to_photo(q, res.face.points),
-                                    align.interocular(res.face.points) / align.IOD)
+        plain = line_template.warp_parts(
+            priors.parts(), lambda q: style.aligner.points_to_photo(q, res.face.points),
+            interocular(res.face.points) / align.IOD)
         base = replace(res.cartoon, parts={**res.cartoon.parts, **plain})
         rows["photo"].append(photo_measures(lm))
         rows["ours"].append(cartoon_measures(res.cartoon))

@@ -74,7 +74,7 @@ class Cartoonizer:
                                     lambda q: aligner.points_to_photo(q, face.points),
                                     iod / align.IOD)
         mouth = parts["mouth"]  # rests on this face's own lips (the style's are a mean's)
-        parts["mouth"] = Part("mouth", mouth.lines, template.neutral_lip(face.points),
+        parts["mouth"] = Part("mouth", mouth.lines, line_template.neutral_lip(face.points),
                               mouth.fill)
         hair, colours = self._hair(photo, face.points)
         if hair is not None:

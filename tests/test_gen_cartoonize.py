@@ -75,7 +75,7 @@ def test_lines_follow_the_face_in_the_photo(tmp_path):
     assert cartoonize(portrait(HELD_OUT[3]), tmp_path / "a.toon.json") == 0
     assert cartoonize(tmp_path / "moved.jpg", tmp_path / "b.toon.json") == 0
     a, b = load(tmp_path / "a.toon.json"), load(tmp_path / "b.toon.json")
-    from pictoon.generator.template import neutral_lip
+    from pictoon.generator.line_template import neutral_lip
     for c in (a, b):  # the mouth rests on the face's own lips, closed
         np.testing.assert_allclose(c.parts["mouth"].lip, neutral_lip(c.landmarks), atol=0.01)
     for part in ("eye_left", "nose", "mouth"):

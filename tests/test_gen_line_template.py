@@ -150,13 +150,13 @@ def test_the_rest_mouth_keeps_each_lips_thickness():
     photo_lip = lm[48:68]
     gap = (photo_lip[list(m.INNER_LOWER), 1] - photo_lip[list(m.INNER_UPPER), 1]).mean()
     assert gap > 2  # a smile with teeth
-    lip = template.neutral_lip(lm)
+    lip = line_template.neutral_lip(lm)
     np.testing.assert_allclose(lip[list(m.INNER_LOWER)], lip[list(m.INNER_UPPER)])
     np.testing.assert_allclose(lip[[0, 6, 12, 16]], photo_lip[[0, 6, 12, 16]])  # corners
     np.testing.assert_allclose(lip[:7], photo_lip[:7])  # the upper lip's outline
     lower = lambda p: p[[8, 9, 10], 1].mean() - p[[19, 18, 17], 1].mean()  # noqa: E731
     assert lower(lip) == pytest.approx(lower(photo_lip), abs=0.3)
-    halfway = template.neutral_lip(lm, halfway=True)
+    halfway = line_template.neutral_lip(lm, halfway=True)
     upper = lambda p: p[[13, 14, 15], 1].mean() - p[[2, 3, 4], 1].mean()  # noqa: E731
     assert upper(lip) == pytest.approx(upper(photo_lip), abs=1e-9)
     assert upper(halfway) > upper(photo_lip) + 0.4 * gap
