@@ -159,7 +159,7 @@ class Aligner:
             x0, y0, x1, y1 = max(x0, 0), max(y0, 0), min(x1, w), min(y1, h)
             if x1 <= x0 or y1 <= y0:
                 continue
-            m = cv2.getAffineTransform(src_verts[tri], dst - np.float32([x0, y0]))
+            m = cv2.getAffineTransform(src_verts[tri], dst - np.array([x0, y0], np.float32))
             patch = cv2.warpAffine(aligned, m, (x1 - x0, y1 - y0), flags=cv2.INTER_LINEAR,
                                    borderMode=cv2.BORDER_REPLICATE)
             mask = np.zeros((y1 - y0, x1 - x0), np.uint8)
@@ -206,7 +206,7 @@ def delaunay(points: np.ndarray) -> np.ndarray:
     lo, hi = np.floor(p.min(axis=0)) - 8, np.ceil(p.max(axis=0)) + 8
     sub = cv2.Subdiv2D((int(lo[0]), int(lo[1]), int(hi[0] - lo[0]), int(hi[1] - lo[1])))
     sub.insert([(float(x), float(y)) for x, y in p])
-    corners = sub.getTriangleList().reshape(-1, 3, 2)  # only triangles of real vertices
+    corners = np.asarray(sub.getTriangleList()).reshape(-1, 3, 2)  # only real vertices' triangles
     dist = np.abs(corners[:, :, None, :] - p[None, None].astype(np.float32)).sum(axis=-1)
     return dist.argmin(axis=-1).astype(np.int32)
 

@@ -122,4 +122,4 @@ def rescale(cartoon: Cartoon, k: float, size: tuple[int, int]) -> Cartoon:
     """The same cartoon in a frame `k` times larger (canvas `size`)."""
     parts = line_template.warp_parts(cartoon.parts, lambda q: q * k, k)
     return replace(cartoon, width=size[0], height=size[1], parts=parts,
-                   landmarks=cartoon.landmarks * k)
+                   landmarks=None if cartoon.landmarks is None else cartoon.landmarks * k)

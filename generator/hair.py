@@ -581,7 +581,7 @@ def _strokes(c: np.ndarray, flags: np.ndarray, name: str, frame: FaceFrame, widt
              ) -> list[Line]:
     """Lines along the flagged runs of a closed outline, simplified and split at corners:
     the longest, and any other as long as `MIN_EXTRA`."""
-    out = []
+    out: list[Line] = []
     runs = sorted(_runs(_smooth_flags(flags, max(2, int(0.08 * frame.iod)))),
                   key=lambda r: r[0] - r[1])
     for a, b in runs:
@@ -663,6 +663,8 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
         lines += _strokes(_past_border(sil, (h, w), frame), drawn, "back", frame, WIDTH)
     for name, patch in _patches(seg, frame):
         hl = _outline(patch)
+        if hl is None:  # pragma: no cover - a patch is a non-empty mask, so it has an outline
+            continue
         probe = _probe(hl, patch, max(2.0, 0.06 * frame.iod))
         skin = seg.head[probe[:, 1], probe[:, 0]] & ~seg.hair[probe[:, 1], probe[:, 0]]
         yf = to_face(frame, hl)[:, 1]

@@ -484,4 +484,4 @@ def _most_common(items: list[tuple[int, ...]]) -> tuple[int, ...]:
     counts: dict[tuple[int, ...], int] = {}
     for it in items:
         counts[tuple(it)] = counts.get(tuple(it), 0) + 1
-    return max(counts, key=counts.get)
+    return max(counts, key=lambda k: counts[k])

@@ -242,7 +242,7 @@ def calibrate(priors: TemplatePriors,
     for lp in priors.lines:
         on, off = scores[lp.key]
         if len(on) >= 3:
-            lp.score_on = (float(np.mean(on)), float(max(np.std(on), MIN_SCORE_SD)))
+            lp.score_on = (float(np.mean(on)), max(float(np.std(on)), MIN_SCORE_SD))
         if len(off) >= 3:
-            lp.score_off = (float(np.mean(off)), float(max(np.std(off), MIN_SCORE_SD)))
+            lp.score_off = (float(np.mean(off)), max(float(np.std(off)), MIN_SCORE_SD))
     return priors

@@ -45,8 +45,7 @@ def load_photo(path: str | os.PathLike, max_side: int | None = WORK_SIDE) -> tup
                 if max_side is not None and im.format == "JPEG":
                     im.draft(im.mode, (max_side, max_side))  # decode big JPEGs at 1/2..1/8
                 im.load()
-                im = ImageOps.exif_transpose(im)
-                rgb = _to_rgb(im)
+                rgb = _to_rgb(ImageOps.exif_transpose(im))
     except UnidentifiedImageError:
         raise PhotoError(f"{p}: not an image (unknown format)") from None
     except (Image.DecompressionBombError, Image.DecompressionBombWarning):

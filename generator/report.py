@@ -25,7 +25,7 @@ def style_report(style: Style, path: str | os.PathLike, pairs: int = 6) -> None:
     priors = style.template_priors
     n = min(pairs, style.n_pairs)
     fig = plt.figure(figsize=(4 + 1.6 * n, 4.6), dpi=110)
-    ax = fig.add_axes([0.01, 0.0, 3.9 / (4 + 1.6 * n), 0.9])
+    ax = fig.add_axes((0.01, 0.0, 3.9 / (4 + 1.6 * n), 0.9))
     ax.set_title(f"style '{style.name}': {style.n_pairs} pairs\nmean shape (blue), line priors: "
                  "mean, 2-sigma points (red), opacity = p(on)", fontsize=7, loc="left")
     ax.imshow(np.full((align.SIZE, align.SIZE), 255, np.uint8), cmap="gray", vmin=0, vmax=255)
@@ -48,7 +48,7 @@ def style_report(style: Style, path: str | os.PathLike, pairs: int = 6) -> None:
     ax.set_ylim(y1, y0)
     ax.set_axis_off()
     for i in range(n):
-        sub = fig.add_axes([(4 + 1.6 * i) / (4 + 1.6 * n), 0.0, 1.6 / (4 + 1.6 * n), 0.92])
+        sub = fig.add_axes(((4 + 1.6 * i) / (4 + 1.6 * n), 0.0, 1.6 / (4 + 1.6 * n), 0.92))
         photo = style.photos[i]
         ink = style.drawings[i].astype(np.float32) / 255
         both = np.vstack([photo, np.round(255 * (1 - ink)).astype(np.uint8)])
