@@ -71,8 +71,8 @@ class Cartoonizer:
         t["matching"] = time.perf_counter()
         iod = interocular(face.points)
         parts = line_template.warp_parts(parts_aligned,
-                                    lambda q: aligner.points_to_photo(q, face.points),
-                                    iod / align.IOD)
+                                         lambda q: aligner.points_to_photo(q, face.points),
+                                         iod / align.IOD)
         mouth = parts["mouth"]  # rests on this face's own lips (the style's are a mean's)
         parts["mouth"] = Part("mouth", mouth.lines, line_template.neutral_lip(face.points),
                               mouth.fill)

@@ -125,7 +125,7 @@ def train_style(pairs: list[Pair], name: str, detector: LandmarkDetector | None 
             scale = align.IOD / interocular(p.landmarks)
             face = {k: v for k, v in p.parts.items() if k != "hair"}
             aligned = line_template.warp_parts(face, lambda q, lm=p.landmarks:
-                                          aligner.points_to_aligned(q, lm), scale)
+                                               aligner.points_to_aligned(q, lm), scale)
             ink = draw.ink(aligned, (align.SIZE, align.SIZE))
         else:
             ink = np.clip(aligner.to_aligned(p.raster, p.landmarks), 0.0, 1.0)
