@@ -40,13 +40,13 @@ CONSONANTS = {  # class: (opening, width, dominance of opening, of width, reach)
 }
 
 
-def classify(mnemonic: str) -> list[tuple[float, float, float, float]]:
+def classify(mnemonic: str) -> list[tuple[float, ...]]:
     """An espeak phoneme mnemonic → one target per articulatory step (two for a diphthong)."""
     if not mnemonic or mnemonic.startswith("_"):
         return [REST]
     letters = [c for c in mnemonic if c.isalnum() or c in "&@"]
     if letters and all(c in VOWELS for c in letters):
-        out = []
+        out: list[tuple[float, ...]] = []
         for c in letters[:3]:
             o, w = VOWELS[c]
             out.append((o, w, 1.0, 3.0 if c in ROUNDED else 1.0, 1.0))

@@ -75,12 +75,12 @@ def em(x: np.ndarray, mix: Mixture, reg: float, iterations: int = 100,
 
 def _seed(x: np.ndarray, k: int, reg: float, rng: np.random.Generator) -> Mixture:
     """k-means++ seeds; each component starts with the data's covariance around it."""
-    centres = [x[rng.integers(len(x))]]
-    d2 = ((x - centres[0]) ** 2).sum(axis=1)
+    picked = [x[rng.integers(len(x))]]
+    d2 = ((x - picked[0]) ** 2).sum(axis=1)
     for _ in range(1, k):
-        centres.append(x[rng.choice(len(x), p=d2 / d2.sum())])
-        d2 = np.minimum(d2, ((x - centres[-1]) ** 2).sum(axis=1))
-    centres = np.array(centres)
+        picked.append(x[rng.choice(len(x), p=d2 / d2.sum())])
+        d2 = np.minimum(d2, ((x - picked[-1]) ** 2).sum(axis=1))
+    centres = np.array(picked)
     label = ((x[:, None, :] - centres[None]) ** 2).sum(axis=2).argmin(axis=1)
     dim = x.shape[1]
     covs = np.array([np.cov(x[label == j].T) + reg * np.eye(dim)

@@ -72,10 +72,10 @@ def varied_pairs(recordings: list[Recording], lips: list[np.ndarray], cfg: Featu
         for _ in range(copies):
             v = vary(rec.audio, rec.rate, rng)
             feats = FeatureStream(cfg, v.rate).push(v.audio)
-            lips = frame_lips(track, rec.fps, len(feats), cfg, v.tempo)
+            framed = frame_lips(track, rec.fps, len(feats), cfg, v.tempo)
             after = np.arange(len(feats)) * cfg.frame >= v.speech / v.rate  # noise alone
-            lips[after] = NEUTRAL_LIP
-            out.append(Pair(feats, lips, rec.name))
+            framed[after] = NEUTRAL_LIP
+            out.append(Pair(feats, framed, rec.name))
     return out
 
 

@@ -184,7 +184,7 @@ class LipModel:
             arrays.update({k: np.asarray(v, np.float32) for k, v in self.net.arrays().items()})
         buf = io.BytesIO()
         np.savez_compressed(buf, header=np.frombuffer(json.dumps(header).encode(), np.uint8),
-                            **arrays)
+                            **arrays)  # type: ignore[arg-type]  # the stub types **kwds as a bool
         return buf.getvalue()
 
     @classmethod

@@ -104,8 +104,8 @@ def fit(inputs: np.ndarray, targets: np.ndarray, labels: np.ndarray, shapes: np.
     for epoch in range(epochs):
         order = rng.permutation(n)
         total = 0.0
-        for start in range(0, n, batch):
-            b = order[start:start + batch]
+        for first_row in range(0, n, batch):
+            b = order[first_row:first_row + batch]
             x, m = inputs[b], len(b)
             h = np.tanh(x @ params[0] + params[1])
             z = h @ params[2] + params[3]

@@ -106,7 +106,7 @@ class MicSource(Source):
             raise PictoonError("no audio input device found (PortAudio sees none); connect a "
                                "microphone, or use --wav FILE or --stdin")
         try:
-            info = sd.query_devices(int(device) if str(device).isdigit() else device, "input")
+            info = sd.query_devices(int(str(device)) if str(device).isdigit() else device, "input")
         except (ValueError, sd.PortAudioError) as exc:
             names = ", ".join(f"{d['index']}:{d['name']}" for d in devices)
             raise PictoonError(f"input device {device!r}: {exc} (inputs: {names})") from None

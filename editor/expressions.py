@@ -227,7 +227,7 @@ def send_cue(endpoint: str, name: str, saliency: float = 1.0, timeout: float = 2
     from pictoon.protocol.errors import PictoonError
     from pictoon.protocol.wire import ExpressionCue, encode_expression
 
-    sock = zmq.Context.instance().socket(zmq.PUSH)
+    sock: zmq.Socket = zmq.Context.instance().socket(zmq.PUSH)
     sock.setsockopt(zmq.LINGER, int(timeout * 1000))
     sock.setsockopt(zmq.SNDTIMEO, int(timeout * 1000))
     try:

@@ -33,7 +33,7 @@ class Document:
     def do(self, op: Callable[..., Cartoon], *args, label: str | None = None, **kw) -> Cartoon:
         """Run `op(cartoon, *args, **kw)` as one undoable step."""
         self.commit()
-        return self.set(op(self.cartoon, *args, **kw), label or getattr(op, "__name__", "edit"))
+        return self.set(op(self.cartoon, *args, **kw), label or str(getattr(op, "__name__", "edit")))
 
     def set(self, cartoon: Cartoon, label: str = "edit") -> Cartoon:
         """Replace the cartoon as one undoable step."""

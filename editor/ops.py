@@ -187,7 +187,7 @@ def move_point(cartoon: Cartoon, part: str, line: str, index: int, xy) -> Cartoo
     if not -len(ln.points) <= index < len(ln.points):
         raise EditError(f"line {line!r} has {len(ln.points)} control points, not {index + 1}")
     xy = np.asarray(xy, dtype=np.float64).reshape(2)
-    if ln.lip_indices is not None:
+    if ln.lip_indices is not None and src.lip is not None:
         lip = src.lip.copy()
         lip[ln.lip_indices[index]] = xy
         return with_part(cartoon, src.with_lip(lip))

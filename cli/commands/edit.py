@@ -15,6 +15,7 @@ examples:
 from __future__ import annotations
 
 import argparse
+from typing import Any, Callable
 
 from . import add_strokes_argument
 
@@ -68,7 +69,7 @@ def scripted_edits(args) -> list:
 
     from pictoon.editor import ops
 
-    steps = []
+    steps: list[tuple[Callable[..., Any], tuple]] = []
     for item in args.scale:
         part, value = _split(item, ":", "PART:FACTOR")
         factors = [_number(v, f"--scale {item}") for v in value.split(",")]

@@ -100,9 +100,9 @@ def read_truth(spec: str, audio: Path) -> np.ndarray:
     the audio's stem there; a single-track file needs none."""
     from pictoon.daemon.lipspace import read_landmarks, tracked_opening
 
-    head, colon, key = spec.rpartition(":")
-    path, key = (Path(head), key) if colon and head.endswith(".npz") else (Path(spec), None)
-    return tracked_opening(read_landmarks(path, key or None, default_key=audio.stem))
+    head, colon, tail = spec.rpartition(":")
+    path, key = (Path(head), tail or None) if colon and head.endswith(".npz") else (Path(spec), None)
+    return tracked_opening(read_landmarks(path, key, default_key=audio.stem))
 
 
 def plot(frames, model, samples: np.ndarray, rate: int, path: Path, title: str,

@@ -188,15 +188,17 @@ def _interrupt(signum, frame):
 
 def _headless(args, player, size, fills, frames, live: bool) -> None:
     from pictoon.render.gl import Renderer
-    from pictoon.render.sinks import CameraSink, PngSink, RawSink, VideoSink
+    from pictoon.render.sinks import CameraSink, PngSink, RawSink, Sink, VideoSink
 
+    sink: Sink
     if args.rawvideo:
         sink, realtime = RawSink(), True
         print(f"pictoon render: raw RGB24 {size[0]}x{size[1]} at {args.fps:g} fps on stdout",
               file=sys.stderr)
     elif args.virtual_cam:
-        sink, realtime = CameraSink(size, args.fps), True
-        print(f"pictoon render: virtual camera {sink.device}", file=sys.stderr)
+        camera = CameraSink(size, args.fps)
+        sink, realtime = camera, True
+        print(f"pictoon render: virtual camera {camera.device}", file=sys.stderr)
     elif args.out.lower().endswith(VIDEO_SUFFIXES):
         sink, realtime = VideoSink(Path(args.out), size, args.fps, args.audio), live
     else:
