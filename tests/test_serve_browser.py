@@ -95,7 +95,9 @@ def test_mouth_follows_lipsyncd_and_rests_after(browser, speech, tmp_path):
                 shots.append(page.screenshot(MOUTH_256).astype(float))
                 time.sleep(0.05)
             assert daemon.wait() == 0
-        time.sleep(1.2)  # hold 0.3 s, ease 0.4 s, and some
+        # held 0.3 s, eased shut over 0.4 s: wait for the closed mouth, then see that it stays
+        wait_until(lambda: np.abs(page.screenshot(MOUTH_256) - closed).mean() < 0.05,
+                   "the mouth did not rest shut after the speech", 10.0)
         rest = [page.screenshot(MOUTH_256).astype(float) for _ in range(3)]
         frames = page.evaluate("pictoon.frames")
     change = np.array([np.abs(s - closed).mean() for s in shots])
@@ -159,17 +161,30 @@ def test_twenty_pages_get_every_frame(speech):
     assert all(g == got[0] for g in got), "some page missed frames the others got"
 
 
+def settled(page, away_from: np.ndarray | None = None, timeout: float = 10.0) -> np.ndarray:
+    """The page once an expression ramp is over: two screenshots a few frames apart agree (and,
+    with `away_from`, differ from that picture: the key has been taken)."""
+    last: list[np.ndarray] = []
+
+    def still() -> bool:
+        page.evaluate(DRAWN)
+        last.append(page.screenshot().astype(float))
+        moved = away_from is None or np.abs(last[-1] - away_from).mean() > 0.5
+        return moved and len(last) > 1 and np.abs(last[-1] - last[-2]).mean() < 0.01
+
+    wait_until(still, "the page never came to rest", timeout, interval=0.1)
+    return last[-1]
+
+
 def test_keys_switch_expressions(browser):
     with Server("--expressions", "smile,surprise", "--ramp", "0.1", "--still") as server:
         page = opened(browser, server.page(size="256"), 256)
         neutral = page.screenshot().astype(float)
         page.key("2")
-        time.sleep(0.4)
-        page.evaluate(DRAWN)
-        surprised = page.screenshot().astype(float)
+        surprised = settled(page, away_from=neutral)
         page.key("0")
-        time.sleep(0.4)
-        page.evaluate(DRAWN)
+        wait_until(lambda: np.abs(page.screenshot().astype(float) - neutral).mean() < 0.05,
+                   "key 0 did not ease back to neutral", 10.0)
         back = page.screenshot().astype(float)
         page.close()
     assert np.abs(surprised - neutral).mean() > 0.5, "key 2 changed nothing"
