@@ -1,7 +1,10 @@
 """pictoon.protocol: everything that crosses a boundary, defined once.
 
-The cartoon document (`Cartoon`, `load`, SVG export), the canonical mouth frame, and the
-lip-stream wire format with its ZeroMQ endpoints. Depends on numpy (and pyzmq for sockets).
+The cartoon document (`Cartoon`, `load`, `svg.save_svg`), face geometry (`face.eye_centres`,
+`face.interocular`), stroke geometry and looks (`geometry`, `look.STROKES`, `look.THEMES`), the
+canonical mouth frame (`mouth`), and the lip-stream wire format (`LipFrame`, `decode`, …) with
+its ZeroMQ endpoints (`client.LipPublisher`, `client.LipSubscriber`). Depends on numpy (and
+pyzmq for sockets).
 """
 
 from .cartoon import CORE_PARTS, Cartoon, Line, Part, load, loads

@@ -2,7 +2,7 @@
 
 `render_image` for one picture, `Renderer` for many frames of one size, `Pose` for the per-frame
 pipeline (base cartoon → expressions → lip frame on the resulting mouth), `LipMotion` for turning
-25 fps lip frames into a smooth mouth at any display rate. Styles and themes are named in
+25 fps lip frames into a smooth mouth at any display rate. Stroke looks and themes are named in
 `pictoon.protocol.look` (shared with the SVG export).
 """
 
