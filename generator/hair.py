@@ -60,15 +60,13 @@ SHADE = 12.0
 
 # -- frames ----------------------------------------------------------------------------------
 def to_face(frame: FaceFrame, pts: np.ndarray) -> np.ndarray:
-    centre = frame.lm[36:48].mean(axis=0)
-    d = np.asarray(pts, np.float64) - centre
+    d = np.asarray(pts, np.float64) - frame.mid
     return np.stack([d @ frame.ex, d @ frame.ey], axis=-1) / frame.iod
 
 
 def to_photo(frame: FaceFrame, pts: np.ndarray) -> np.ndarray:
-    centre = frame.lm[36:48].mean(axis=0)
     p = np.asarray(pts, np.float64)
-    return centre + frame.iod * (p[..., :1] * frame.ex + p[..., 1:] * frame.ey)
+    return frame.mid + frame.iod * (p[..., :1] * frame.ex + p[..., 1:] * frame.ey)
 
 
 def radii_to_points(radii: np.ndarray) -> np.ndarray:
@@ -722,8 +720,8 @@ def _patches(seg: Segmentation, frame: FaceFrame) -> list[tuple[str, np.ndarray]
     if not seg.bald:
         return [("fringe", seg.hair)]
     n, cc = cv2.connectedComponents(seg.hair.astype(np.uint8), connectivity=8)
-    mid = frame.lm[36:48, 0].mean()
-    return [("side_left" if np.nonzero(cc == i)[1].mean() < mid else "side_right", cc == i)
+    return [("side_left" if np.nonzero(cc == i)[1].mean() < frame.mid[0] else "side_right",
+             cc == i)
             for i in range(1, n)]
 
 

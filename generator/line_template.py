@@ -28,12 +28,14 @@ from pictoon.protocol.geometry import along, catmull_rom
 @dataclass(frozen=True)
 class FaceFrame:
     """68 landmarks with the face's own axes: `ex` along the eyes, `ey` down the face, both
-    scaled to one inter-ocular distance `iod`, so offsets read the same in any photo."""
+    scaled to one inter-ocular distance `iod`, so offsets read the same in any photo; `mid`
+    is the eyes' midpoint."""
 
     lm: np.ndarray
     iod: float
     ex: np.ndarray
     ey: np.ndarray
+    mid: np.ndarray
 
     @classmethod
     def of(cls, landmarks: np.ndarray) -> "FaceFrame":
@@ -42,7 +44,7 @@ class FaceFrame:
         v = right - left
         iod = max(float(np.hypot(*v)), 1e-9)
         ex = v / iod
-        return cls(lm, iod, ex, np.array([-ex[1], ex[0]]))
+        return cls(lm, iod, ex, np.array([-ex[1], ex[0]]), (left + right) / 2)
 
     def at(self, base: int | Sequence[int] | np.ndarray, dx: float = 0.0, dy: float = 0.0,
            side: int = 1) -> np.ndarray:
