@@ -24,6 +24,7 @@ import cv2
 import numpy as np
 
 from pictoon.protocol.cartoon import Line, Part
+from pictoon.protocol.geometry import arc_lengths
 
 from .line_template import FaceFrame
 
@@ -502,7 +503,7 @@ def corner_splits(pts: np.ndarray, curl: float) -> tuple[int, ...]:
     stub strokes. (By length, not by points: the simplified outline keeps no vertex on a
     straight side, so two corners of a square are neighbours.)"""
     turn = turn_angles(pts)
-    at = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+    at = arc_lengths(pts)
     kept: list[int] = []
     for i in np.argsort(-turn):
         if turn[i] <= CORNER:

@@ -103,14 +103,19 @@ def catmull_rom(points: np.ndarray, closed: bool = False, samples: int = 12,
     return np.vstack([path, path[:1]]) if closed and len(p) > 2 else path
 
 
+def arc_lengths(points: np.ndarray) -> np.ndarray:
+    """Length along the polyline through (n, 2) points up to each of them: (n,), from 0."""
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+
+
 def arc_params(points: np.ndarray, closed: bool = False) -> np.ndarray:
     """Where each of (n, 2) points lies along its polyline by arc length, 0 to 1 (closed: of
     the loop back to the first point); evenly spaced when the polyline has no length."""
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     if len(pts) < 2:
         return np.zeros(len(pts))
-    path = np.vstack([pts, pts[:1]]) if closed else pts
-    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    s = arc_lengths(np.vstack([pts, pts[:1]]) if closed else pts)
     if s[-1] <= 1e-12:
         return np.linspace(0.0, 1.0, len(pts), endpoint=not closed)
     return s[:len(pts)] / s[-1]
@@ -176,9 +181,7 @@ def taper_widths(path: np.ndarray, width: float, taper: tuple[float, float]) -> 
     `taper` gives, for the start and the end, the fraction of the stroke's length over which
     it thins; 0 leaves that end blunt (it still gets a round cap).
     """
-    path = np.asarray(path, dtype=np.float64)
-    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
+    s = arc_lengths(path)
     length = np.full_like(s, max(s[-1], 1e-9))
     return width * _profile(s, length, np.broadcast_to(np.asarray(taper, float), (len(s), 2)))
 

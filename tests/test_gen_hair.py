@@ -11,6 +11,7 @@ import pytest
 
 from pictoon.generator import hair
 from pictoon.generator.line_template import FaceFrame
+from pictoon.protocol.geometry import arc_lengths
 
 from gen_b_fixtures import (above_chin, backdrop_mask, drawings, filled, iou, landmarks,
                              photo, portrait_lists)
@@ -106,7 +107,7 @@ def test_hair_outline_on_real_portraits_matches_the_drawing(trained, pid):
     for ln in part.lines:
         assert (ln.points >= -m).all() and (ln.points[:, 0] <= w + m).all()
         assert len(ln.points) <= 60  # simplified: few control points even for long curls
-        at = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(ln.points, axis=0).T))])
+        at = arc_lengths(ln.points)
         curl = hair.SPUR * FaceFrame.of(lm).iod  # no stub strokes between close corners
         assert all(at[b] - at[a] >= curl for a, b in zip(ln.splits, ln.splits[1:]))
 
