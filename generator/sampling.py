@@ -15,6 +15,7 @@ training photos are one box filter over a stack; the K nearest are an `argpartit
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -119,7 +120,8 @@ class Sampler:
             table[j] = blocks.transpose(0, 1, 3, 2, 4).reshape(n, nc, p * p)
         self._table = table.reshape(-1, p * p)
 
-    def _crop(self, images: np.ndarray, pad: int, mode: str) -> np.ndarray:
+    def _crop(self, images: np.ndarray, pad: int, mode: Literal["reflect", "constant"]
+              ) -> np.ndarray:
         """The ROI of each image with `pad` pixels of context (mirrored past the canvas)."""
         y0, y1, x0, x1 = self.roi
         extra_y, extra_x = max(0, y1 - self.h), max(0, x1 - self.w)
