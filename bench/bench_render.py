@@ -84,10 +84,10 @@ def bench_fps(cartoon, size, target: float, repeats: int) -> None:
         base = best_of(lambda: bare.render(blank), repeats)
     print(f"{size[0]}x{size[1]}, 4x MSAA, capture included (target >= {target:g} fps); "
           f"empty canvas (clear+resolve+read) {1 / base:6.1f} fps")
-    for style, theme in (("ink", "paper"), ("ink", "colour"), ("pencil", "colour"), ("brush", "paper")):
-        with Renderer(size, style, theme) as r:
+    for strokes, theme in (("ink", "paper"), ("ink", "colour"), ("pencil", "colour"), ("brush", "paper")):
+        with Renderer(size, strokes, theme) as r:
             dt = best_of(lambda: r.render(frames[next(counter) % len(frames)]), repeats)
-            print(f"  {style:6s} {theme:6s} {1 / dt:6.1f} fps  {1000 * dt:5.1f} ms/frame "
+            print(f"  {strokes:6s} {theme:6s} {1 / dt:6.1f} fps  {1000 * dt:5.1f} ms/frame "
                   f"{'OK' if 1 / dt >= target else 'MISSED'}  ({r.last_vertices} vertices, "
                   f"{r.samples}x MSAA)")
 
