@@ -141,3 +141,11 @@ def test_a_subscriber_drops_an_expression_cue_as_not_a_lip_stream_message():
     with LipSubscriber(endpoint) as sub:
         assert sub._accept(encode_expression(ExpressionCue("smile"))) is None
         assert sub.bad_messages == 1
+
+
+def test_a_cue_is_a_json_object_with_a_name_and_a_finite_saliency():
+    assert decode(b"pexp\x01" + b'{"name": "smile"}') == ExpressionCue("smile", 1.0)
+    for body in (b'{"name": "smile", "saliency": NaN}', b'{"saliency": 1}', b'["smile"]',
+                 b'{"name": 3}', b"\xff", b'{"name": "a", "saliency": true}'):
+        with pytest.raises(ProtocolError, match="expression cue"):
+            decode(b"pexp\x01" + body)
