@@ -149,3 +149,5 @@ def test_a_cue_is_a_json_object_with_a_name_and_a_finite_saliency():
                  b'{"name": 3}', b"\xff", b'{"name": "a", "saliency": true}'):
         with pytest.raises(ProtocolError, match="expression cue"):
             decode(b"pexp\x01" + body)
+    from pictoon.editor.templates import MAX_SALIENCY
+    assert MAX_SALIENCY == 3.0 and "outside 0 to 3" in " ".join(SPEC.read_text().split())
