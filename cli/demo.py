@@ -21,17 +21,17 @@ def data(name: str) -> Path:
 
 def run_demo(out: Path, progress: bool = True) -> list[tuple[str, Path]]:
     """Make everything; returns (what, where) for each result."""
+    from pictoon.editor.expressions import Timeline, make_life, parse_key
+    from pictoon.editor.picture import template_sheet
+    from pictoon.editor.templates import library
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.photo import load_photo
     from pictoon.generator.style import resolve_style
     from pictoon.protocol.svg import save_svg
-
-    from .animate import animate
-    from pictoon.editor.expressions import Timeline, make_life, parse_key
-    from pictoon.editor.picture import template_sheet
     from pictoon.render import render_image
     from pictoon.render.sinks import save_png
-    from pictoon.editor.templates import library
+
+    from .animate import animate
 
     out.mkdir(parents=True, exist_ok=True)
     made = []

@@ -29,8 +29,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pictoon.protocol.wire import PROSODY_SCALARS as SCALARS  # the names this adds, in order
-
 
 @dataclass(frozen=True)
 class ProsodyConfig:

@@ -24,8 +24,17 @@ from pathlib import Path
 from pictoon.protocol.cartoon import Cartoon
 from pictoon.protocol.life import Life
 
-from .templates import Template, TemplateError, apply_all, builtin_dir, check_saliency, \
-    find_template, library, load_template, template_from_edit
+from .templates import (
+    Template,
+    TemplateError,
+    apply_all,
+    builtin_dir,
+    check_saliency,
+    find_template,
+    library,
+    load_template,
+    template_from_edit,
+)
 
 DEFAULT_RAMP = 0.35  # seconds
 

@@ -60,7 +60,8 @@ def template_sheet(cartoon: Cartoon, templates: list[Template],
 
     from pictoon.render import Renderer
 
-    tiles = [("original", "", [(None, cartoon)])]
+    tiles: list[tuple[str, str, list[tuple[float | None, Cartoon]]]] = [
+        ("original", "", [(None, cartoon)])]
     tiles += [(t.name, t.mode, [(s, t.apply(cartoon, s)) for s in
                                 saliencies or t.sheet or SHEET_SALIENCIES]) for t in templates]
     boxes = np.array([face_box(v, 0.12) for _, _, shots in tiles for _, v in shots])

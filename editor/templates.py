@@ -43,8 +43,7 @@ from typing import Any
 import numpy as np
 
 from pictoon.protocol.atomic import write_atomic
-from pictoon.protocol.cartoon import (Cartoon, Line, Part, line_from_dict, line_to_dict,
-                                     mean_face_of)
+from pictoon.protocol.cartoon import Cartoon, Line, Part, line_from_dict, line_to_dict, mean_face_of
 from pictoon.protocol.errors import CartoonError, PictoonError
 from pictoon.protocol.geometry import along, arc_params
 

@@ -1,11 +1,11 @@
 """The predefined templates, made by editing the sample cartoon and saving each edit.
 
 Each expression below (and the two templates life moves the face with, in `data/life/`) is
-drawn as a change of the neutral sample face in part-normalised coordinates (x right, y down, centred on the part, in units of its size; the mouth in its
-canonical lip frame), then saved with `template_from_edit` like any user template.
-`make templates` (this file) writes them to `editor/data/templates/` and `editor/data/life/`;
-a test checks the shipped files are what this makes. A developer tool: not installed with the
-package.
+drawn as a change of the neutral sample face in part-normalised coordinates (x right, y down,
+centred on the part, in units of its size; the mouth in its canonical lip frame), then saved
+with `template_from_edit` like any user template. `make templates` (this file) writes them to
+`editor/data/templates/` and `editor/data/life/`; a test checks the shipped files are what
+this makes. A developer tool: not installed with the package.
 """
 
 from __future__ import annotations
