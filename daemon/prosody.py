@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pictoon.protocol.wire import PROSODY_SCALARS as SCALARS  # noqa: F401  (re-exported: the names this adds, in order)
+
 
 @dataclass(frozen=True)
 class ProsodyConfig:
