@@ -150,7 +150,7 @@ def test_virtual_camera(tmp_path):
 @pytest.mark.slow
 def test_window_keys_screenshot_overlay_resize_and_quit(xvfb, tmp_path):
     args = [sys.executable, "-m", "pictoon.main", "render", str(SAMPLE), "--window",
-            "--size", "320x320"]
+            "--size", "320x320", "--still"]  # no blinks: the screen must settle
     with xvfb.window(args, "pictoon render", cwd=tmp_path, stdout=subprocess.PIPE,
                      stderr=subprocess.PIPE) as (proc, wid):
 
