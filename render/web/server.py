@@ -36,8 +36,8 @@ from websockets.datastructures import Headers
 from websockets.exceptions import ConnectionClosed
 from websockets.http11 import Request, Response
 
-from pictoon.protocol.client import LipSubscriber
 from pictoon.protocol.cartoon import Cartoon, Part
+from pictoon.protocol.client import LipSubscriber
 from pictoon.protocol.errors import PictoonError
 from pictoon.protocol.life import head_matrix
 from pictoon.protocol.mouth import NEUTRAL_LIP
