@@ -1,8 +1,9 @@
 """Learning a style from photo/drawing pairs (`pictoon train-style`).
 
 A pair is a photo `NAME.jpg|jpeg|png` and its drawing: `NAME.toon.json` (vector, preferred:
-a cartoon in the photo's pixel frame) or `NAME.drawing.png` (a raster line drawing, dark lines
-on white, in the photo's pixel frame; the line template is fitted to it). Training finds the
+a cartoon in the photo's pixel frame) or `NAME.drawing.png|jpg` (a raster line drawing, dark lines
+on light paper, in the photo's pixel frame; its ink is read past the paper's grain by
+`drawing_ink`, and the line template is fitted to it). Training finds the
 landmarks, the mean shape, warps photos and drawings to it, learns the template priors and
 the hair model, calibrates the on/off decisions on leave-one-out expected sketches, and
 writes a style file and a report image.
@@ -25,13 +26,14 @@ from pictoon.protocol.errors import PictoonError
 from pictoon.protocol.face import interocular
 
 from . import align, draw, line_template, sampling
+from .drawing_ink import drawing_ink
 from .landmarks import LandmarkDetector
 from .photo import load_photo
 from .style import Style
 
 log = logging.getLogger(__name__)
 PHOTO_SUFFIXES = (".jpg", ".jpeg", ".png")
-RASTER_SUFFIX = ".drawing.png"
+RASTER_SUFFIXES = (".drawing.png", ".drawing.jpg", ".drawing.jpeg")
 MIN_PAIRS = 3
 
 
@@ -65,8 +67,8 @@ def find_pairs(pairs_dir: str | os.PathLike, photos_dir: str | os.PathLike | Non
         name = drawing.name
         if name.endswith(".toon.json"):
             stem = name[: -len(".toon.json")]
-        elif name.endswith(RASTER_SUFFIX):
-            stem = name[: -len(RASTER_SUFFIX)]
+        elif name.endswith(RASTER_SUFFIXES):
+            stem = name[: name.rindex(".drawing.")]
         else:
             continue
         photo = next((d / f"{stem}{s}" for d in look for s in PHOTO_SUFFIXES
@@ -77,7 +79,7 @@ def find_pairs(pairs_dir: str | os.PathLike, photos_dir: str | os.PathLike | Non
         pairs.append(Pair(stem, photo, drawing))
     if len(pairs) < MIN_PAIRS:
         raise TrainingError(f"{pdir}: found {len(pairs)} photo/drawing pairs, need at least "
-                            f"{MIN_PAIRS} (drawings: NAME.toon.json or NAME{RASTER_SUFFIX})")
+                            f"{MIN_PAIRS} (drawings: NAME.toon.json or NAME.drawing.png/.jpg)")
     return pairs
 
 
@@ -97,7 +99,7 @@ def read_pair(pair: Pair, detector: LandmarkDetector) -> Pair:
         if raster.shape[:2] != (h, w):
             raise TrainingError(f"{pair.drawing_path}: {raster.shape[1]}x{raster.shape[0]} is not"
                                 f" the photo's {w}x{h}")
-        pair.raster = 1.0 - raster.mean(axis=2).astype(np.float32) / 255.0
+        pair.raster = drawing_ink(raster)
     if pair.landmarks is None:
         try:
             pair.landmarks = detector.find(pair.photo).points
