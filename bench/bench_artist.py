@@ -1,0 +1,280 @@
+"""How close do our lines come to where a professional artist puts lines? (issue #12, item 4)
+
+    .venv/bin/python bench/bench_artist.py [--style build/fs2k.style.npz] [--sheet /tmp/a.png]
+
+On FS2K's 57 held-out test pairs (`bench/fs2k.py`; research use only: print figures, write
+pictures only outside the repository or into git-ignored folders), each cartoon is scored
+against the artist's drawing of the same photo the way edge benchmarks (BSDS) score line maps:
+
+- **ours**: every drawn stroke's centre line (`protocol.look.resolve`, the sampled paths the
+  renderers draw) rasterised 1 px wide at the photo's size;
+- **artist's**: the pencil drawing's ink past the paper's grain (`generator.drawing_ink`),
+  hysteresis-thresholded (ink > 0.12 joined to ink > 0.3, so faint strokes that continue
+  firm ones count and paper grain does not), specks under 12 px dropped, holes under 16 px
+  filled (pencil texture inside a hair stroke), then skeletonised;
+- **the region**: the head above the chin: MediaPipe's person mask (`generator.person`, the
+  same for every style and baseline, independent of the lines being scored) above landmark
+  8's height, widened by the tolerance so a silhouette's own line counts;
+- **precision** = our line pixels within 0.06 inter-ocular distances (IOD, from the photo's
+  landmarks) of an artist's line pixel, **recall** = the artist's line pixels within it of
+  ours, F = their harmonic mean. Nearest-pixel matching through distance transforms, not
+  BSDS's one-to-one assignment, so a line lying along a dense mesh of hair strokes is not
+  penalised for the mesh's extra pixels.
+
+Per style: median and mean of each pair's P, R, F. Baselines in the same run: Canny edges of
+the photo (OpenCV, sigma 1.5, thresholds 0.66 / 1.33 x the median grey, thinned) and the
+style's line template at its prior means warped onto the landmarks (the cartoon without
+looking at the photo beyond its landmarks). A photo that gives no cartoon scores 0.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import fs2k  # noqa: E402  (bench/fs2k.py: the split)
+
+TOLERANCE = 0.06   # inter-ocular distances
+INK_LOW, INK_HIGH = 0.12, 0.3
+MIN_SPECK, MAX_HOLE = 12, 16
+
+
+@dataclass(frozen=True)
+class Score:
+    precision: float
+    recall: float
+
+    @property
+    def f(self) -> float:
+        p, r = self.precision, self.recall
+        return 0.0 if p + r == 0 else 2 * p * r / (p + r)
+
+
+def score(ours: np.ndarray, artist: np.ndarray, tolerance: float,
+          region: np.ndarray | None = None) -> Score:
+    """P/R of two thin boolean line maps: a pixel of one counts as matched when the other has
+    a line pixel within `tolerance` pixels (Euclidean); only pixels in `region` count. An
+    empty map has precision (or recall) 0."""
+    import cv2
+
+    if region is not None:
+        ours, artist = ours & region, artist & region
+
+    def near(lines: np.ndarray) -> np.ndarray:
+        if not lines.any():
+            return np.zeros(lines.shape, bool)
+        return cv2.distanceTransform((~lines).astype(np.uint8), cv2.DIST_L2, 5) <= tolerance
+
+    n_ours, n_art = int(ours.sum()), int(artist.sum())
+    p = float((near(artist) & ours).sum() / n_ours) if n_ours else 0.0
+    r = float((near(ours) & artist).sum() / n_art) if n_art else 0.0
+    return Score(p, r)
+
+
+def artist_lines(drawing_rgb: np.ndarray) -> np.ndarray:
+    """The artist's thinned line map (see the module docstring)."""
+    from skimage.filters import apply_hysteresis_threshold
+    from skimage.morphology import remove_small_holes, remove_small_objects, skeletonize
+
+    from pictoon.generator.drawing_ink import drawing_ink
+
+    solid = apply_hysteresis_threshold(drawing_ink(drawing_rgb), INK_LOW, INK_HIGH)
+    solid = remove_small_objects(solid, max_size=MIN_SPECK)
+    solid = remove_small_holes(solid, max_size=MAX_HOLE)
+    return skeletonize(solid)
+
+
+def cartoon_lines(cartoon, shape: tuple[int, int]) -> np.ndarray:
+    """Every drawn stroke's centre line, 1 px wide, in the cartoon's (the photo's) frame."""
+    import cv2
+
+    from pictoon.protocol.look import resolve
+
+    drawing = resolve(cartoon, "ink", spacing=0.5, fills=False)
+    img = np.zeros(shape, np.uint8)
+    for k in range(drawing.strokes.count):
+        path = np.round(drawing.stroke_path(k) * 16).astype(np.int32)
+        if len(path) >= 2:
+            cv2.polylines(img, [path], bool(drawing.strokes.closed[k]), 255, 1, cv2.LINE_8, 4)
+    return img > 0
+
+
+def canny_lines(photo: np.ndarray) -> np.ndarray:
+    """The baseline: thinned Canny edges of the photo (thresholds from its median grey)."""
+    import cv2
+    from skimage.morphology import skeletonize
+
+    g = cv2.GaussianBlur(cv2.cvtColor(photo, cv2.COLOR_RGB2GRAY), (0, 0), 1.5)
+    m = float(np.median(g))
+    return skeletonize(cv2.Canny(g, 0.66 * m, 1.33 * m) > 0)
+
+
+def head_region(photo: np.ndarray, landmarks: np.ndarray, tolerance: float) -> np.ndarray:
+    """The person above the chin (landmark 8's height), widened by `tolerance` pixels."""
+    import cv2
+
+    from pictoon.generator.person import head_box, segment_person
+
+    person = segment_person(photo, head_box(landmarks)) > 0.5
+    person[int(np.ceil(landmarks[8, 1])) + 1:] = False
+    r = int(np.ceil(tolerance))
+    disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
+    return cv2.dilate(person.astype(np.uint8), disc) > 0
+
+
+def template_at_means(style, cartoon, landmarks: np.ndarray):
+    """The cartoon with its face lines replaced by the style's template at its prior means."""
+    from dataclasses import replace
+
+    from pictoon.generator import align, template
+
+    plain = template.warp_parts(style.template_priors.parts(),
+                                lambda q: style.aligner.points_to_photo(q, landmarks),
+                                align.interocular(landmarks) / align.IOD)
+    return replace(cartoon, parts={**cartoon.parts, **plain})
+
+
+@dataclass
+class Method:
+    name: str
+    scores: list[Score] = field(default_factory=list)
+    failed: int = 0
+
+    def table_row(self) -> str:
+        a = np.array([[s.precision, s.recall, s.f] for s in self.scores])
+        med, mean = np.median(a, axis=0), a.mean(axis=0)
+        return (f"  {self.name:34s} " + " ".join(f"{v:5.3f}" for v in med) + "   "
+                + " ".join(f"{v:5.3f}" for v in mean)
+                + (f"   ({self.failed} without a cartoon, scored 0)" if self.failed else ""))
+
+
+def run(styles: list[str | None], sheet: Path | None, limit: int | None) -> list[Method]:
+    from pictoon.generator import align
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.landmarks import LandmarkDetector
+    from pictoon.generator.photo import load_photo
+    from pictoon.generator.style import resolve_style
+    from pictoon.protocol.errors import PictoonError
+
+    _, test = fs2k.split(fs2k.pairs())
+    test = test[:limit] if limit else test
+    detector = LandmarkDetector()
+    makers = []
+    for s in styles:
+        style = resolve_style(s)
+        makers.append((style, Cartoonizer(style, detector)))
+    methods = ([Method(f"cartoon, style {st.name}") for st, _ in makers]
+               + [Method(f"template at means, style {st.name}") for st, _ in makers]
+               + [Method("Canny edges of the photo")])
+    examples, t0 = [], time.perf_counter()
+    for k, pair in enumerate(test):
+        photo, _ = load_photo(pair.photo)
+        drawing, _ = load_photo(pair.drawing)
+        art = artist_lines(drawing)
+        shape = photo.shape[:2]
+        try:
+            lm = detector.find(photo).points
+        except PictoonError:
+            for m in methods:
+                m.scores.append(Score(0.0, 0.0))
+                m.failed += 1
+            continue
+        tol = TOLERANCE * align.interocular(lm)
+        region = head_region(photo, lm, tol)
+        maps = []
+        for i, (style, make) in enumerate(makers):
+            try:
+                cartoon = make(photo).cartoon
+            except PictoonError:
+                methods[i].scores.append(Score(0.0, 0.0))
+                methods[i].failed += 1
+                methods[len(makers) + i].scores.append(Score(0.0, 0.0))
+                methods[len(makers) + i].failed += 1
+                maps.append(None)
+                continue
+            ours = cartoon_lines(cartoon, shape)
+            maps.append(ours)
+            methods[i].scores.append(score(ours, art, tol, region))
+            plain = cartoon_lines(template_at_means(style, cartoon, lm), shape)
+            methods[len(makers) + i].scores.append(score(plain, art, tol, region))
+        methods[-1].scores.append(score(canny_lines(photo), art, tol, region))
+        if sheet and len(examples) < 6 and k % 5 == 0 and all(m is not None for m in maps):
+            examples.append((photo, art, maps, region, tol))
+        print(f"\r  {k + 1}/{len(test)} pairs, {time.perf_counter() - t0:.0f} s", end="",
+              file=sys.stderr, flush=True)
+    print(file=sys.stderr)
+    if sheet:
+        write_sheet(sheet, examples, [st.name for st, _ in makers])
+    return methods
+
+
+def coloured(ours: np.ndarray, art: np.ndarray, region: np.ndarray, tol: float) -> np.ndarray:
+    """Our lines over the artist's: green matched, red ours unmatched, grey the artist's
+    missed; the region outside the head dimmed."""
+    import cv2
+
+    near = lambda m: (cv2.distanceTransform((~m).astype(np.uint8), cv2.DIST_L2, 5)  # noqa: E731
+                      <= tol)
+    img = np.full(ours.shape + (3,), 255, np.uint8)
+    img[~region] = (235, 235, 235)
+    img[art & region & ~near(ours)] = (150, 150, 150)
+    img[art & region & near(ours)] = (120, 170, 240)
+    img[ours & region & near(art)] = (0, 150, 0)
+    img[ours & region & ~near(art)] = (220, 0, 0)
+    return img
+
+
+def write_sheet(path: Path, examples, style_names: list[str]) -> None:
+    """photo | artist's lines | per style: ours coloured against the artist's."""
+    from PIL import Image, ImageDraw
+
+    rows = []
+    for photo, art, maps, region, tol in examples:
+        cells = [photo, np.where(art[..., None], 0, 255).astype(np.uint8).repeat(3, 2)]
+        cells += [coloured(m, art, region, tol) for m in maps]
+        rows.append(np.hstack(cells))
+    img = Image.fromarray(np.vstack(rows).repeat(2, 0).repeat(2, 1))
+    ImageDraw.Draw(img).text((4, 2), "photo | artist | " + " | ".join(style_names)
+                             + "  (green matched, red ours unmatched, grey missed)", fill=(0, 0, 0))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".part.png")
+    img.save(tmp)
+    tmp.replace(path)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--style", action="append", default=[], metavar="PATH",
+                    help="also score this style (repeatable); the default style always")
+    ap.add_argument("--sheet", type=Path, metavar="PNG",
+                    help="write examples (photo | artist | ours); FS2K-derived: not in git")
+    ap.add_argument("--limit", type=int, help="only the first N test pairs (a quick look)")
+    args = ap.parse_args()
+    if not (fs2k.FS2K / "pairs.csv").is_file():
+        print(f"bench_artist.py: no FS2K pairs at {fs2k.FS2K}", file=sys.stderr)
+        return 2
+    for s in args.style:
+        if not Path(s).is_file():
+            print(f"bench_artist.py: no such style file: {s}", file=sys.stderr)
+            return 2
+    methods = run([None, *args.style], args.sheet, args.limit)
+    n = len(methods[0].scores)
+    print(f"\n== Lines against the artist's: {n} held-out FS2K pairs, tolerance "
+          f"{TOLERANCE} IOD, head above the chin (targets: default F >= 0.55, fs2k >= 0.60)")
+    print(f"  {'':34s} {'median P / R / F':17s}   {'mean P / R / F'}")
+    for m in methods:
+        print(m.table_row())
+    if args.sheet:
+        print(f"  sheet: {args.sheet}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
