@@ -3,8 +3,8 @@
 An artist's drawing is often pencil on textured paper, scanned or photographed: the paper is
 not white (and not even), and its grain is faint grey everywhere. Taking `1 - grey` as ink
 would let the sampler copy that grain into every expected sketch. The paper's level is read
-from the drawing itself (most of a line drawing is paper), its grain's spread from the pixels
-near that level, and only darkness beyond the grain counts, scaled so the drawing's darkest
+from the drawing itself (most of a line drawing is paper), its grain's spread from the
+lightest pixels, and only darkness beyond the grain counts, scaled so the drawing's darkest
 strokes are ink 1. Clean drawings (black on white) come out as they were.
 """
 
@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 
-PAPER_PERCENTILE = 75.0
-"""A line drawing is mostly paper: three quarters of its pixels are at least this light."""
+PAPER_TAIL = (80.0, 95.0)
+"""A line drawing is mostly paper, so its lightest fifth is paper alone: the grain's spread is
+read from these two percentiles as from a normal distribution's, and the paper's level is
+their normal's centre."""
 GRAIN_SIGMAS = 4.0
 """Darkness within this many robust spreads of the paper's grain is paper, not ink."""
 DARK_PERCENTILE = 5.0
@@ -32,9 +34,9 @@ def gray(image: np.ndarray) -> np.ndarray:
 def drawing_ink(image: np.ndarray) -> np.ndarray:
     """Float32 ink in [0, 1] of a drawing (dark lines on light paper), the image's size."""
     g = gray(image)
-    paper = float(np.percentile(g, PAPER_PERCENTILE))
-    light = g[g >= np.percentile(g, 50.0)]
-    grain = 1.4826 * float(np.median(np.abs(light - np.median(light)))) if light.size else 0.0
+    lo, hi = (float(v) for v in np.percentile(g, PAPER_TAIL))
+    grain = (hi - lo) / (1.645 - 0.842)  # normal quantiles of the two percentiles
+    paper = hi - 1.645 * grain
     floor = max(GRAIN_SIGMAS * grain, 2.0)
     inked = g[g < paper - floor]
     dark = float(np.percentile(inked, DARK_PERCENTILE)) if inked.size else 0.0
