@@ -140,17 +140,53 @@ def template_at_means(style, cartoon, landmarks: np.ndarray):
     return replace(cartoon, parts={**cartoon.parts, **plain})
 
 
+def face_hull(landmarks: np.ndarray, shape: tuple[int, int], margin: float) -> np.ndarray:
+    """The face's features: the convex hull of landmarks 0-26 (jaw and brows) shrunk by
+    `margin` pixels, so the jaw's own line falls outside; to tell where lines are lost, the
+    features' or the hair's and the silhouette's."""
+    import cv2
+
+    img = np.zeros(shape, np.uint8)
+    cv2.fillConvexPoly(img, cv2.convexHull(np.round(landmarks[:27]).astype(np.int32)), 1)
+    r = int(np.ceil(margin))
+    return cv2.erode(img, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1,) * 2)) > 0
+
+
+AREAS = ("features", "outline, hair, ears")
+
+
 @dataclass
 class Method:
     name: str
     scores: list[Score] = field(default_factory=list)
+    areas: dict[str, list[Score]] = field(default_factory=lambda: {a: [] for a in AREAS})
     failed: int = 0
+    seconds: list[float] = field(default_factory=list)
+
+    def add(self, ours: np.ndarray, art: np.ndarray, tol: float, region: np.ndarray,
+            face: np.ndarray) -> None:
+        """Score one pair, over the whole region and each area of it."""
+        self.scores.append(score(ours, art, tol, region))
+        for area, where in zip(AREAS, (region & face, region & ~face)):
+            self.areas[area].append(score(ours, art, tol, where))
+
+    def add_failure(self) -> None:
+        """A pair without a cartoon scores 0 everywhere."""
+        self.failed += 1
+        self.scores.append(Score(0.0, 0.0))
+        for area in AREAS:
+            self.areas[area].append(Score(0.0, 0.0))
+
+    def area_row(self) -> str:
+        med = [np.median([[s.precision, s.recall] for s in self.areas[a]], axis=0) for a in AREAS]
+        return f"  {self.name:34s} " + "    ".join(f"{p:5.3f} {r:5.3f}" for p, r in med)
 
     def table_row(self) -> str:
         a = np.array([[s.precision, s.recall, s.f] for s in self.scores])
         med, mean = np.median(a, axis=0), a.mean(axis=0)
         return (f"  {self.name:34s} " + " ".join(f"{v:5.3f}" for v in med) + "   "
                 + " ".join(f"{v:5.3f}" for v in mean)
+                + (f"   {np.median(self.seconds):.2f} s" if self.seconds else "")
                 + (f"   ({self.failed} without a cartoon, scored 0)" if self.failed else ""))
 
 
@@ -182,28 +218,28 @@ def run(styles: list[str | None], sheet: Path | None, limit: int | None) -> list
             lm = detector.find(photo).points
         except PictoonError:
             for m in methods:
-                m.scores.append(Score(0.0, 0.0))
-                m.failed += 1
+                m.add_failure()
             continue
         tol = TOLERANCE * align.interocular(lm)
-        region = head_region(photo, lm, tol)
+        region, face = head_region(photo, lm, tol), face_hull(lm, shape, 2 * tol)
         maps = []
         for i, (style, make) in enumerate(makers):
+            t = time.perf_counter()
             try:
                 cartoon = make(photo).cartoon
             except PictoonError:
-                methods[i].scores.append(Score(0.0, 0.0))
-                methods[i].failed += 1
-                methods[len(makers) + i].scores.append(Score(0.0, 0.0))
-                methods[len(makers) + i].failed += 1
+                cartoon = None
+            methods[i].seconds.append(time.perf_counter() - t)
+            if cartoon is None:
+                methods[i].add_failure()
+                methods[len(makers) + i].add_failure()
                 maps.append(None)
                 continue
-            ours = cartoon_lines(cartoon, shape)
-            maps.append(ours)
-            methods[i].scores.append(score(ours, art, tol, region))
+            maps.append(cartoon_lines(cartoon, shape))
+            methods[i].add(maps[-1], art, tol, region, face)
             plain = cartoon_lines(template_at_means(style, cartoon, lm), shape)
-            methods[len(makers) + i].scores.append(score(plain, art, tol, region))
-        methods[-1].scores.append(score(canny_lines(photo), art, tol, region))
+            methods[len(makers) + i].add(plain, art, tol, region, face)
+        methods[-1].add(canny_lines(photo), art, tol, region, face)
         if sheet and len(examples) < 6 and k % 5 == 0 and all(m is not None for m in maps):
             examples.append((photo, art, maps, region, tol))
         print(f"\r  {k + 1}/{len(test)} pairs, {time.perf_counter() - t0:.0f} s", end="",
@@ -268,9 +304,12 @@ def main() -> int:
     n = len(methods[0].scores)
     print(f"\n== Lines against the artist's: {n} held-out FS2K pairs, tolerance "
           f"{TOLERANCE} IOD, head above the chin (targets: default F >= 0.55, fs2k >= 0.60)")
-    print(f"  {'':34s} {'median P / R / F':17s}   {'mean P / R / F'}")
+    print(f"  {'':34s} {'median P / R / F':17s}   {'mean P / R / F':17s}   s per cartoon")
     for m in methods:
         print(m.table_row())
+    print(f"\n  median P R by area: {AREAS[0]} (hull of landmarks 0-26 less 2 tolerances) | {AREAS[1]}")
+    for m in methods:
+        print(m.area_row())
     if args.sheet:
         print(f"  sheet: {args.sheet}")
     return 0
