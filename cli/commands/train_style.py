@@ -3,8 +3,9 @@
 --pairs DIR holds, per training face, a drawing named after its photo:
   NAME.toon.json      a vector drawing (preferred): a pictoon cartoon in the photo's pixel
                       frame, e.g. the photo's cartoon corrected in 'pictoon edit'
-  NAME.drawing.png    a raster line drawing (dark lines on white) of exactly the photo's size
-                      and aligned with it; the line template is fitted to it
+  NAME.drawing.png    a raster line drawing (dark lines on light paper; .jpg too) of exactly
+                      the photo's size and aligned with it, e.g. a pencil tracing; the paper
+                      and its grain are no ink, and the line template is fitted to the ink
 and the photo NAME.jpg / NAME.png beside it (or in --photos DIR). Photos should be frontal,
 without glasses or hats, and the drawings unexaggerated (the paper used 40 pairs).
 
@@ -23,7 +24,7 @@ from pathlib import Path
 
 def add_arguments(parser) -> None:
     parser.add_argument("--pairs", required=True, metavar="DIR",
-                        help="folder of drawings (NAME.toon.json or NAME.drawing.png) and photos")
+                        help="folder of drawings (NAME.toon.json or NAME.drawing.png/.jpg) and photos")
     parser.add_argument("--photos", metavar="DIR",
                         help="where the photos are, when not beside the drawings")
     parser.add_argument("-o", "--output", required=True, metavar="STYLE",
