@@ -25,6 +25,11 @@ Per style: median and mean of each pair's P, R, F. Baselines in the same run: Ca
 the photo (OpenCV, sigma 1.5, thresholds 0.66 / 1.33 x the median grey, thinned) and the
 style's line template at its prior means warped onto the landmarks (the cartoon without
 looking at the photo beyond its landmarks). A photo that gives no cartoon scores 0.
+
+An experiment (not what cartoonize draws): the default style's cartoon plus the photo's fine
+Canny edges (sigma 0.5, chosen on 20 training pairs with `--on train`: median F 0.473 at
+1.5, 0.490 at 1.0, 0.499 at 0.7, 0.506 at 0.5) inside its hair fill shrunk by the tolerance
+-- what strands drawn inside the hair mass might buy.
 """
 
 from __future__ import annotations
@@ -105,14 +110,32 @@ def cartoon_lines(cartoon, shape: tuple[int, int]) -> np.ndarray:
     return img > 0
 
 
-def canny_lines(photo: np.ndarray) -> np.ndarray:
+def canny_lines(photo: np.ndarray, sigma: float = 1.5) -> np.ndarray:
     """The baseline: thinned Canny edges of the photo (thresholds from its median grey)."""
     import cv2
     from skimage.morphology import skeletonize
 
-    g = cv2.GaussianBlur(cv2.cvtColor(photo, cv2.COLOR_RGB2GRAY), (0, 0), 1.5)
+    g = cv2.GaussianBlur(cv2.cvtColor(photo, cv2.COLOR_RGB2GRAY), (0, 0), sigma)
     m = float(np.median(g))
     return skeletonize(cv2.Canny(g, 0.66 * m, 1.33 * m) > 0)
+
+
+def hair_fill(cartoon, shape: tuple[int, int], margin: float) -> np.ndarray:
+    """The cartoon's hair fill (the colour themes' region) shrunk by `margin` pixels."""
+    import cv2
+
+    img = np.zeros(shape, np.uint8)
+    for _, kind, poly in resolve_fills(cartoon):
+        if kind == "hair":
+            cv2.fillPoly(img, [np.round(poly * 16).astype(np.int32)], 1, cv2.LINE_8, 4)
+    r = int(np.ceil(margin))
+    return cv2.erode(img, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1,) * 2)) > 0
+
+
+def resolve_fills(cartoon) -> list:
+    from pictoon.protocol.look import resolve
+
+    return resolve(cartoon, "ink").fills
 
 
 def head_region(photo: np.ndarray, landmarks: np.ndarray, tolerance: float) -> np.ndarray:
@@ -190,7 +213,8 @@ class Method:
                 + (f"   ({self.failed} without a cartoon, scored 0)" if self.failed else ""))
 
 
-def run(styles: list[str | None], sheet: Path | None, limit: int | None) -> list[Method]:
+def run(styles: list[str | None], sheet: Path | None, limit: int | None, on: str = "test",
+        hair_sigma: float = 0.5) -> list[Method]:
     from pictoon.generator import align
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.landmarks import LandmarkDetector
@@ -198,7 +222,8 @@ def run(styles: list[str | None], sheet: Path | None, limit: int | None) -> list
     from pictoon.generator.style import resolve_style
     from pictoon.protocol.errors import PictoonError
 
-    _, test = fs2k.split(fs2k.pairs())
+    train, test = fs2k.split(fs2k.pairs())
+    test = test if on == "test" else [p for p in train if p.frontal]
     test = test[:limit] if limit else test
     detector = LandmarkDetector()
     makers = []
@@ -207,7 +232,8 @@ def run(styles: list[str | None], sheet: Path | None, limit: int | None) -> list
         makers.append((style, Cartoonizer(style, detector)))
     methods = ([Method(f"cartoon, style {st.name}") for st, _ in makers]
                + [Method(f"template at means, style {st.name}") for st, _ in makers]
-               + [Method("Canny edges of the photo")])
+               + [Method("Canny edges of the photo"),
+                  Method(f"experiment: {makers[0][0].name} + Canny in its hair")])
     examples, t0 = [], time.perf_counter()
     for k, pair in enumerate(test):
         photo, _ = load_photo(pair.photo)
@@ -222,7 +248,7 @@ def run(styles: list[str | None], sheet: Path | None, limit: int | None) -> list
             continue
         tol = TOLERANCE * align.interocular(lm)
         region, face = head_region(photo, lm, tol), face_hull(lm, shape, 2 * tol)
-        maps = []
+        maps, cartoons = [], []
         for i, (style, make) in enumerate(makers):
             t = time.perf_counter()
             try:
@@ -234,12 +260,20 @@ def run(styles: list[str | None], sheet: Path | None, limit: int | None) -> list
                 methods[i].add_failure()
                 methods[len(makers) + i].add_failure()
                 maps.append(None)
+                cartoons.append(None)
                 continue
             maps.append(cartoon_lines(cartoon, shape))
+            cartoons.append(cartoon)
             methods[i].add(maps[-1], art, tol, region, face)
             plain = cartoon_lines(template_at_means(style, cartoon, lm), shape)
             methods[len(makers) + i].add(plain, art, tol, region, face)
-        methods[-1].add(canny_lines(photo), art, tol, region, face)
+        edges = canny_lines(photo)
+        methods[-2].add(edges, art, tol, region, face)
+        if cartoons[0] is None:
+            methods[-1].add_failure()
+        else:
+            strands = canny_lines(photo, hair_sigma) & hair_fill(cartoons[0], shape, tol)
+            methods[-1].add(maps[0] | strands, art, tol, region, face)
         if sheet and len(examples) < 6 and k % 5 == 0 and all(m is not None for m in maps):
             examples.append((photo, art, maps, region, tol))
         print(f"\r  {k + 1}/{len(test)} pairs, {time.perf_counter() - t0:.0f} s", end="",
@@ -291,7 +325,13 @@ def main() -> int:
                     help="also score this style (repeatable); the default style always")
     ap.add_argument("--sheet", type=Path, metavar="PNG",
                     help="write examples (photo | artist | ours); FS2K-derived: not in git")
-    ap.add_argument("--limit", type=int, help="only the first N test pairs (a quick look)")
+    ap.add_argument("--limit", type=int, help="only the first N pairs (a quick look)")
+    ap.add_argument("--on", choices=("test", "train"), default="test",
+                    help="score the held-out test pairs (default) or the frontal training "
+                         "pairs (to choose a parameter without looking at the test pairs)")
+    ap.add_argument("--hair-sigma", type=float, default=0.5,
+                    help="the experiment's Canny sigma for strands inside the hair (0.5, "
+                         "chosen on training pairs)")
     args = ap.parse_args()
     if not (fs2k.FS2K / "pairs.csv").is_file():
         print(f"bench_artist.py: no FS2K pairs at {fs2k.FS2K}", file=sys.stderr)
@@ -300,9 +340,15 @@ def main() -> int:
         if not Path(s).is_file():
             print(f"bench_artist.py: no such style file: {s}", file=sys.stderr)
             return 2
-    methods = run([None, *args.style], args.sheet, args.limit)
+    from pictoon.protocol.errors import PictoonError
+    try:
+        methods = run([None, *args.style], args.sheet, args.limit, args.on, args.hair_sigma)
+    except PictoonError as exc:  # a damaged style file
+        print(f"bench_artist.py: {exc}", file=sys.stderr)
+        return 2
     n = len(methods[0].scores)
-    print(f"\n== Lines against the artist's: {n} held-out FS2K pairs, tolerance "
+    which = "held-out test" if args.on == "test" else "TRAINING"
+    print(f"\n== Lines against the artist's: {n} {which} FS2K pairs, tolerance "
           f"{TOLERANCE} IOD, head above the chin (targets: default F >= 0.55, fs2k >= 0.60)")
     print(f"  {'':34s} {'median P / R / F':17s}   {'mean P / R / F':17s}   s per cartoon")
     for m in methods:

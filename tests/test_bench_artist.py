@@ -113,3 +113,14 @@ def test_make_style_fs2k_builds_a_git_ignored_style():
     assert "bench/fs2k.py --link build/fs2k/train" in plan
     for path in ("build/fs2k.style.npz", "build/fs2k.report.png", "build/fs2k/train/x.jpg"):
         assert subprocess.run(["git", "check-ignore", "-q", path], cwd=ROOT).returncode == 0, path
+
+
+@needs_fs2k
+@pytest.mark.parametrize("content", [None, b"not a style"])
+def test_a_missing_or_damaged_style_is_exit_2_and_one_line(tmp_path, content):
+    style = tmp_path / "x.style.npz"
+    if content is not None:
+        style.write_bytes(content)
+    run = subprocess.run([sys.executable, str(ROOT / "bench" / "bench_artist.py"), "--style",
+                          str(style), "--limit", "1"], capture_output=True, text=True)
+    assert run.returncode == 2 and len(run.stderr.strip().splitlines()) == 1, run.stderr
