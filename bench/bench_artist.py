@@ -29,7 +29,10 @@ looking at the photo beyond its landmarks). A photo that gives no cartoon scores
 An experiment (not what cartoonize draws): the default style's cartoon plus the photo's fine
 Canny edges (sigma 0.5, chosen on 20 training pairs with `--on train`: median F 0.473 at
 1.5, 0.490 at 1.0, 0.499 at 0.7, 0.506 at 0.5) inside its hair fill shrunk by the tolerance
--- what strands drawn inside the hair mass might buy.
+-- what strands drawn inside the hair mass might buy; and its control: as many pixels of
+horizontal stripes inside the same hair, lines that follow nothing. Where the control scores
+as well as the experiment, the measure cannot tell strands from any texture of that density
+(the artist's hair masses thin to a dense mesh of centre lines).
 """
 
 from __future__ import annotations
@@ -48,6 +51,7 @@ import fs2k  # noqa: E402  (bench/fs2k.py: the split)
 TOLERANCE = 0.06   # inter-ocular distances
 INK_LOW, INK_HIGH = 0.12, 0.3
 MIN_SPECK, MAX_HOLE = 12, 16
+BINS = 12          # line directions for matching along: 15 degree bins, one bin either side
 
 
 @dataclass(frozen=True)
@@ -61,25 +65,56 @@ class Score:
         return 0.0 if p + r == 0 else 2 * p * r / (p + r)
 
 
-def score(ours: np.ndarray, artist: np.ndarray, tolerance: float,
-          region: np.ndarray | None = None) -> Score:
-    """P/R of two thin boolean line maps: a pixel of one counts as matched when the other has
-    a line pixel within `tolerance` pixels (Euclidean); only pixels in `region` count. An
-    empty map has precision (or recall) 0."""
+def line_directions(lines: np.ndarray) -> np.ndarray:
+    """Each pixel's line direction in [0, pi) from the map's structure tensor (sigma 1.5 px):
+    across a line its gradient turns, along it the direction holds."""
     import cv2
 
+    m = cv2.GaussianBlur(lines.astype(np.float32), (0, 0), 1.0)
+    gx, gy = cv2.Sobel(m, cv2.CV_32F, 1, 0), cv2.Sobel(m, cv2.CV_32F, 0, 1)
+    j = [cv2.GaussianBlur(a, (0, 0), 1.5) for a in (gx * gx, gx * gy, gy * gy)]
+    across = 0.5 * np.arctan2(2 * j[1], j[0] - j[2])
+    return np.mod(across + np.pi / 2, np.pi)
+
+
+def _near(lines: np.ndarray, tolerance: float) -> np.ndarray:
+    import cv2
+
+    if not lines.any():
+        return np.zeros(lines.shape, bool)
+    return cv2.distanceTransform((~lines).astype(np.uint8), cv2.DIST_L2, 5) <= tolerance
+
+
+def _near_along(lines: np.ndarray, tolerance: float) -> np.ndarray:
+    """(BINS, h, w): near a line pixel of `lines` whose direction is within one bin of the
+    bin's (bins of 180 / BINS degrees)."""
+    k = (line_directions(lines) / np.pi * BINS).astype(int) % BINS
+    near = np.stack([_near(lines & (k == b), tolerance) for b in range(BINS)])
+    return near | np.roll(near, 1, axis=0) | np.roll(near, -1, axis=0)
+
+
+def _matched(a: np.ndarray, b: np.ndarray, tolerance: float, along: bool) -> int:
+    """Pixels of `a` with a pixel of `b` within `tolerance` (and, `along`, of its direction)."""
+    if not along:
+        return int((_near(b, tolerance) & a).sum())
+    k = (line_directions(a) / np.pi * BINS).astype(int) % BINS
+    near = _near_along(b, tolerance)
+    ys, xs = np.nonzero(a)
+    return int(near[k[ys, xs], ys, xs].sum())
+
+
+def score(ours: np.ndarray, artist: np.ndarray, tolerance: float,
+          region: np.ndarray | None = None, along: bool = False) -> Score:
+    """P/R of two thin boolean line maps: a pixel of one counts as matched when the other has
+    a line pixel within `tolerance` pixels (Euclidean) -- with `along`, one running the same
+    way (directions within 180 / BINS to 2 x 180 / BINS degrees); only pixels in `region`
+    count. An empty map has precision (or recall) 0."""
     if region is not None:
         ours, artist = ours & region, artist & region
-
-    def near(lines: np.ndarray) -> np.ndarray:
-        if not lines.any():
-            return np.zeros(lines.shape, bool)
-        return cv2.distanceTransform((~lines).astype(np.uint8), cv2.DIST_L2, 5) <= tolerance
-
     n_ours, n_art = int(ours.sum()), int(artist.sum())
-    p = float((near(artist) & ours).sum() / n_ours) if n_ours else 0.0
-    r = float((near(ours) & artist).sum() / n_art) if n_art else 0.0
-    return Score(p, r)
+    p = _matched(ours, artist, tolerance, along) / n_ours if n_ours else 0.0
+    r = _matched(artist, ours, tolerance, along) / n_art if n_art else 0.0
+    return Score(float(p), float(r))
 
 
 def artist_lines(drawing_rgb: np.ndarray) -> np.ndarray:
@@ -132,6 +167,18 @@ def hair_fill(cartoon, shape: tuple[int, int], margin: float) -> np.ndarray:
     return cv2.erode(img, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1,) * 2)) > 0
 
 
+def stripes_like(lines: np.ndarray, where: np.ndarray) -> np.ndarray:
+    """Horizontal rows inside `where`, spaced to give no more pixels than `lines` has there:
+    the control for the experiment (lines of the same density that follow nothing)."""
+    n = int((lines & where).sum())
+    for spacing in range(2, where.shape[0] + 1):
+        rows = np.zeros_like(where)
+        rows[::spacing] = True
+        if (rows & where).sum() <= n:
+            return rows & where
+    return np.zeros_like(where)
+
+
 def resolve_fills(cartoon) -> list:
     from pictoon.protocol.look import resolve
 
@@ -182,6 +229,7 @@ AREAS = ("features", "outline, hair, ears")
 class Method:
     name: str
     scores: list[Score] = field(default_factory=list)
+    along: list[Score] = field(default_factory=list)  # matched only along the same direction
     areas: dict[str, list[Score]] = field(default_factory=lambda: {a: [] for a in AREAS})
     failed: int = 0
     seconds: list[float] = field(default_factory=list)
@@ -190,6 +238,7 @@ class Method:
             face: np.ndarray) -> None:
         """Score one pair, over the whole region and each area of it."""
         self.scores.append(score(ours, art, tol, region))
+        self.along.append(score(ours, art, tol, region, along=True))
         for area, where in zip(AREAS, (region & face, region & ~face)):
             self.areas[area].append(score(ours, art, tol, where))
 
@@ -197,17 +246,22 @@ class Method:
         """A pair without a cartoon scores 0 everywhere."""
         self.failed += 1
         self.scores.append(Score(0.0, 0.0))
+        self.along.append(Score(0.0, 0.0))
         for area in AREAS:
             self.areas[area].append(Score(0.0, 0.0))
 
     def area_row(self) -> str:
         med = [np.median([[s.precision, s.recall] for s in self.areas[a]], axis=0) for a in AREAS]
-        return f"  {self.name:34s} " + "    ".join(f"{p:5.3f} {r:5.3f}" for p, r in med)
+        return f"  {self.name:44s} " + "    ".join(f"{p:5.3f} {r:5.3f}" for p, r in med)
+
+    def along_row(self) -> str:
+        a = np.median([[s.precision, s.recall, s.f] for s in self.along], axis=0)
+        return f"  {self.name:44s} " + " ".join(f"{v:5.3f}" for v in a)
 
     def table_row(self) -> str:
         a = np.array([[s.precision, s.recall, s.f] for s in self.scores])
         med, mean = np.median(a, axis=0), a.mean(axis=0)
-        return (f"  {self.name:34s} " + " ".join(f"{v:5.3f}" for v in med) + "   "
+        return (f"  {self.name:44s} " + " ".join(f"{v:5.3f}" for v in med) + "   "
                 + " ".join(f"{v:5.3f}" for v in mean)
                 + (f"   {np.median(self.seconds):.2f} s" if self.seconds else "")
                 + (f"   ({self.failed} without a cartoon, scored 0)" if self.failed else ""))
@@ -233,7 +287,8 @@ def run(styles: list[str | None], sheet: Path | None, limit: int | None, on: str
     methods = ([Method(f"cartoon, style {st.name}") for st, _ in makers]
                + [Method(f"template at means, style {st.name}") for st, _ in makers]
                + [Method("Canny edges of the photo"),
-                  Method(f"experiment: {makers[0][0].name} + Canny in its hair")])
+                  Method(f"experiment: {makers[0][0].name} + Canny in its hair"),
+                  Method(f"control: {makers[0][0].name} + as many stripes there")])
     examples, t0 = [], time.perf_counter()
     for k, pair in enumerate(test):
         photo, _ = load_photo(pair.photo)
@@ -268,12 +323,15 @@ def run(styles: list[str | None], sheet: Path | None, limit: int | None, on: str
             plain = cartoon_lines(template_at_means(style, cartoon, lm), shape)
             methods[len(makers) + i].add(plain, art, tol, region, face)
         edges = canny_lines(photo)
-        methods[-2].add(edges, art, tol, region, face)
+        methods[-3].add(edges, art, tol, region, face)
         if cartoons[0] is None:
+            methods[-2].add_failure()
             methods[-1].add_failure()
         else:
-            strands = canny_lines(photo, hair_sigma) & hair_fill(cartoons[0], shape, tol)
-            methods[-1].add(maps[0] | strands, art, tol, region, face)
+            hair = hair_fill(cartoons[0], shape, tol)
+            strands = canny_lines(photo, hair_sigma) & hair
+            methods[-2].add(maps[0] | strands, art, tol, region, face)
+            methods[-1].add(maps[0] | stripes_like(strands, hair), art, tol, region, face)
         if sheet and len(examples) < 6 and k % 5 == 0 and all(m is not None for m in maps):
             examples.append((photo, art, maps, region, tol))
         print(f"\r  {k + 1}/{len(test)} pairs, {time.perf_counter() - t0:.0f} s", end="",
@@ -287,10 +345,7 @@ def run(styles: list[str | None], sheet: Path | None, limit: int | None, on: str
 def coloured(ours: np.ndarray, art: np.ndarray, region: np.ndarray, tol: float) -> np.ndarray:
     """Our lines over the artist's: green matched, red ours unmatched, grey the artist's
     missed; the region outside the head dimmed."""
-    import cv2
-
-    near = lambda m: (cv2.distanceTransform((~m).astype(np.uint8), cv2.DIST_L2, 5)  # noqa: E731
-                      <= tol)
+    near = lambda m: _near(m, tol)  # noqa: E731
     img = np.full(ours.shape + (3,), 255, np.uint8)
     img[~region] = (235, 235, 235)
     img[art & region & ~near(ours)] = (150, 150, 150)
@@ -350,9 +405,12 @@ def main() -> int:
     which = "held-out test" if args.on == "test" else "TRAINING"
     print(f"\n== Lines against the artist's: {n} {which} FS2K pairs, tolerance "
           f"{TOLERANCE} IOD, head above the chin (targets: default F >= 0.55, fs2k >= 0.60)")
-    print(f"  {'':34s} {'median P / R / F':17s}   {'mean P / R / F':17s}   s per cartoon")
+    print(f"  {'':44s} {'median P / R / F':17s}   {'mean P / R / F':17s}   s per cartoon")
     for m in methods:
         print(m.table_row())
+    print(f"\n  matched only along the same direction (within 15-30 degrees): median P / R / F")
+    for m in methods:
+        print(m.along_row())
     print(f"\n  median P R by area: {AREAS[0]} (hull of landmarks 0-26 less 2 tolerances) | {AREAS[1]}")
     for m in methods:
         print(m.area_row())

@@ -124,3 +124,15 @@ def test_a_missing_or_damaged_style_is_exit_2_and_one_line(tmp_path, content):
     run = subprocess.run([sys.executable, str(ROOT / "bench" / "bench_artist.py"), "--style",
                           str(style), "--limit", "1"], capture_output=True, text=True)
     assert run.returncode == 2 and len(run.stderr.strip().splitlines()) == 1, run.stderr
+
+
+def test_matching_along_tells_crossing_lines_from_lines_that_run_together():
+    vertical, horizontal = np.zeros((120, 120), bool), np.zeros((120, 120), bool)
+    vertical[:, 4::8] = True
+    horizontal[4::8, :] = True
+    assert bench.score(horizontal, vertical, 3.0).f > 0.7           # any line nearby counts
+    assert bench.score(horizontal, vertical, 3.0, along=True).f < 0.1
+    circle = _circle()
+    assert bench.score(circle, circle, 2.0, along=True).f == 1.0
+    shifted = np.roll(circle, 2, axis=1)
+    assert bench.score(shifted, circle, 2.5, along=True).f > 0.95
