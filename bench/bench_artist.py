@@ -19,7 +19,10 @@ against the artist's drawing of the same photo the way edge benchmarks (BSDS) sc
   landmarks) of an artist's line pixel, **recall** = the artist's line pixels within it of
   ours, F = their harmonic mean. Nearest-pixel matching through distance transforms, not
   BSDS's one-to-one assignment, so a line lying along a dense mesh of hair strokes is not
-  penalised for the mesh's extra pixels.
+  penalised for the mesh's extra pixels;
+- **along**: the same, but a pixel matches only a line pixel running the same way
+  (structure-tensor directions, 15-degree bins, one bin either side), so that a texture of
+  lines that follow nothing does not count as lines where the artist's are.
 
 Per style: median and mean of each pair's P, R, F. Baselines in the same run: Canny edges of
 the photo (OpenCV, sigma 1.5, thresholds 0.66 / 1.33 x the median grey, thinned) and the
