@@ -148,6 +148,13 @@ def cartoon_lines(cartoon, shape: tuple[int, int]) -> np.ndarray:
     return img > 0
 
 
+def _disc(radius: float) -> np.ndarray:
+    import cv2
+
+    r = int(np.ceil(radius))
+    return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
+
+
 def canny_lines(photo: np.ndarray, sigma: float = 1.5) -> np.ndarray:
     """The baseline: thinned Canny edges of the photo (thresholds from its median grey)."""
     import cv2
@@ -162,12 +169,13 @@ def hair_fill(cartoon, shape: tuple[int, int], margin: float) -> np.ndarray:
     """The cartoon's hair fill (the colour themes' region) shrunk by `margin` pixels."""
     import cv2
 
+    from pictoon.protocol.look import resolve
+
     img = np.zeros(shape, np.uint8)
-    for _, kind, poly in resolve_fills(cartoon):
+    for _, kind, poly in resolve(cartoon, "ink").fills:
         if kind == "hair":
             cv2.fillPoly(img, [np.round(poly * 16).astype(np.int32)], 1, cv2.LINE_8, 4)
-    r = int(np.ceil(margin))
-    return cv2.erode(img, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1,) * 2)) > 0
+    return cv2.erode(img, _disc(margin)) > 0
 
 
 def stripes_like(lines: np.ndarray, where: np.ndarray) -> np.ndarray:
@@ -182,12 +190,6 @@ def stripes_like(lines: np.ndarray, where: np.ndarray) -> np.ndarray:
     return np.zeros_like(where)
 
 
-def resolve_fills(cartoon) -> list:
-    from pictoon.protocol.look import resolve
-
-    return resolve(cartoon, "ink").fills
-
-
 def head_region(photo: np.ndarray, landmarks: np.ndarray, tolerance: float) -> np.ndarray:
     """The person above the chin (landmark 8's height), widened by `tolerance` pixels."""
     import cv2
@@ -196,9 +198,7 @@ def head_region(photo: np.ndarray, landmarks: np.ndarray, tolerance: float) -> n
 
     person = segment_person(photo, head_box(landmarks)) > 0.5
     person[int(np.ceil(landmarks[8, 1])) + 1:] = False
-    r = int(np.ceil(tolerance))
-    disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
-    return cv2.dilate(person.astype(np.uint8), disc) > 0
+    return cv2.dilate(person.astype(np.uint8), _disc(tolerance)) > 0
 
 
 def template_at_means(style, cartoon, landmarks: np.ndarray):
@@ -221,8 +221,7 @@ def face_hull(landmarks: np.ndarray, shape: tuple[int, int], margin: float) -> n
 
     img = np.zeros(shape, np.uint8)
     cv2.fillConvexPoly(img, cv2.convexHull(np.round(landmarks[:27]).astype(np.int32)), 1)
-    r = int(np.ceil(margin))
-    return cv2.erode(img, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1,) * 2)) > 0
+    return cv2.erode(img, _disc(margin)) > 0
 
 
 AREAS = ("features", "outline, hair, ears")
