@@ -90,10 +90,13 @@ bench: setup
 	@for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
 
 # A style learnt from a professional artist's drawings: FS2K's training split (bench/fs2k.py),
-# research use only, so it is built into the git-ignored build/ and never shipped.
+# research use only, so it is built into the git-ignored build/ and never shipped; rebuilt
+# (about 20 minutes) when the split or the training code changes.
 FS2K_STYLE := build/fs2k.style.npz
 
-style-fs2k: setup
+style-fs2k: $(FS2K_STYLE)
+
+$(FS2K_STYLE): bench/fs2k.py generator/train.py generator/drawing_ink.py | setup
 	$(PY) bench/fs2k.py --link build/fs2k/train
 	$(VENV)/bin/pictoon train-style --pairs build/fs2k/train -o $(FS2K_STYLE) --name fs2k \
 		--report build/fs2k.report.png

@@ -107,7 +107,7 @@ def test_the_split_is_fixed_disjoint_and_tests_frontal_faces_only():
 
 
 def test_make_style_fs2k_builds_a_git_ignored_style():
-    plan = subprocess.run(["make", "-n", "style-fs2k"], cwd=ROOT, capture_output=True,
+    plan = subprocess.run(["make", "-n", "-B", "style-fs2k"], cwd=ROOT, capture_output=True,
                           text=True, check=True).stdout
     assert "train-style --pairs build/fs2k/train -o build/fs2k.style.npz" in plan
     assert "bench/fs2k.py --link build/fs2k/train" in plan
