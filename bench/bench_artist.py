@@ -410,7 +410,7 @@ def main() -> int:
     print(f"  {'':44s} {'median P / R / F':17s}   {'mean P / R / F':17s}   s per cartoon")
     for m in methods:
         print(m.table_row())
-    print(f"\n  matched only along the same direction (within 15-30 degrees): median P / R / F")
+    print("\n  matched only along the same direction (within 15-30 degrees): median P / R / F")
     for m in methods:
         print(m.along_row())
     print(f"\n  median P R by area: {AREAS[0]} (hull of landmarks 0-26 less 2 tolerances) | {AREAS[1]}")
