@@ -205,11 +205,12 @@ def template_at_means(style, cartoon, landmarks: np.ndarray):
     """The cartoon with its face lines replaced by the style's template at its prior means."""
     from dataclasses import replace
 
-    from pictoon.generator import align, template
+    from pictoon.generator import align, line_template
+    from pictoon.protocol.face import interocular
 
-    plain = template.warp_parts(style.template_priors.parts(),
-                                lambda q: style.aligner.points_to_photo(q, landmarks),
-                                align.interocular(landmarks) / align.IOD)
+    plain = line_template.warp_parts(style.template_priors.parts(),
+                                     lambda q: style.aligner.points_to_photo(q, landmarks),
+                                     interocular(landmarks) / align.IOD)
     return replace(cartoon, parts={**cartoon.parts, **plain})
 
 
@@ -271,12 +272,12 @@ class Method:
 
 def run(styles: list[str | None], sheet: Path | None, limit: int | None, on: str = "test",
         hair_sigma: float = 0.5) -> list[Method]:
-    from pictoon.generator import align
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.landmarks import LandmarkDetector
     from pictoon.generator.photo import load_photo
     from pictoon.generator.style import resolve_style
     from pictoon.protocol.errors import PictoonError
+    from pictoon.protocol.face import interocular
 
     train, test = fs2k.split(fs2k.pairs())
     test = test if on == "test" else [p for p in train if p.frontal]
@@ -303,7 +304,7 @@ def run(styles: list[str | None], sheet: Path | None, limit: int | None, on: str
             for m in methods:
                 m.add_failure()
             continue
-        tol = TOLERANCE * align.interocular(lm)
+        tol = TOLERANCE * interocular(lm)
         region, face = head_region(photo, lm, tol), face_hull(lm, shape, 2 * tol)
         maps, cartoons = [], []
         for i, (style, make) in enumerate(makers):
