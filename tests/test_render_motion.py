@@ -127,8 +127,8 @@ def test_live_stream_moves_the_mouth_then_it_rests_closed(sample):
         player.run(r, sink, frames=60)  # 2.4 s: 0.3 s to connect, 0.8 s speech, silence
         first.join()
         second = threading.Thread(target=_publish, args=(endpoint, speech[:15], 2))
-        second.start()  # the daemon restarts: a new stream, picked up again
-        player.run(r, sink, frames=25)
+        second.start()  # the daemon restarts: a new stream, picked up again (the subscriber
+        player.run(r, sink, frames=50)  # reconnects within 0.1-1 s, then 0.6 s of speech)
         second.join()
     source.close()
     box = ((140, 175), (85, 171))
