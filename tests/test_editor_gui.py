@@ -177,7 +177,8 @@ def test_a_line_switched_off_is_saved_as_a_template(session, tmp_path):
     s.x.xdotool("type", "--window", s.wid, "--delay", "60", "no nose tip")
     s.key("BackSpace", "Return")
     folder = tmp_path / "config" / "pictoon" / "templates"
-    saved = wait_until(lambda: list(folder.glob("*.json")), "the template was not saved")
+    saved = wait_until(lambda: [p for p in folder.glob("*.json") if not p.name.startswith(".")],
+                       "the template was not saved")  # (a dot-file is the atomic write's temp)
     assert [p.name for p in saved] == ["no-nose-ti.json"]
     assert json.loads(saved[0].read_text())["parts"]["nose"]["off"]
 
