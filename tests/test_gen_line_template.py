@@ -140,9 +140,9 @@ def test_the_drawing_procedure_reproduces_a_committed_drawing():
 
 
 def test_the_rest_mouth_keeps_each_lips_thickness():
-    """A smile with teeth closes as a jaw closes it: the lower lip rises to meet the upper,
-    corners and upper lip stay, both lips keep their thickness; meeting halfway (the
-    committed drawings' way) thickened the upper lip by half the gap."""
+    """A smile with teeth closes with each lip moved half the gap towards the other: the
+    corners stay, the mouth's centre stays, both lips keep their thickness; meeting halfway
+    (the committed drawings' way) thickened the upper lip by half the gap."""
     from gen_b_fixtures import landmarks
     from gen_fixtures import HELD_OUT
 
@@ -153,10 +153,11 @@ def test_the_rest_mouth_keeps_each_lips_thickness():
     lip = line_template.neutral_lip(lm)
     np.testing.assert_allclose(lip[list(m.INNER_LOWER)], lip[list(m.INNER_UPPER)])
     np.testing.assert_allclose(lip[[0, 6, 12, 16]], photo_lip[[0, 6, 12, 16]])  # corners
-    np.testing.assert_allclose(lip[:7], photo_lip[:7])  # the upper lip's outline
+    centre = lambda p: p[:12].mean(axis=0)  # noqa: E731  (the outer outline's)
+    assert np.hypot(*(centre(lip) - centre(photo_lip))) < 0.1 * gap
     lower = lambda p: p[[8, 9, 10], 1].mean() - p[[19, 18, 17], 1].mean()  # noqa: E731
-    assert lower(lip) == pytest.approx(lower(photo_lip), abs=0.3)
-    halfway = line_template.neutral_lip(lm, halfway=True)
     upper = lambda p: p[[13, 14, 15], 1].mean() - p[[2, 3, 4], 1].mean()  # noqa: E731
-    assert upper(lip) == pytest.approx(upper(photo_lip), abs=1e-9)
+    assert lower(lip) == pytest.approx(lower(photo_lip), abs=0.3)
+    assert upper(lip) == pytest.approx(upper(photo_lip), abs=0.3)
+    halfway = line_template.neutral_lip(lm, halfway=True)
     assert upper(halfway) > upper(photo_lip) + 0.4 * gap
