@@ -62,15 +62,7 @@ def add_arguments(parser) -> None:
                     help="seconds the last mouth pose holds when the stream goes silent")
     mo.add_argument("--ease", type=float, default=0.4,
                     help="seconds the mouth then takes to ease shut")
-    ex = parser.add_argument_group("expressions")
-    ex.add_argument("--expressions", metavar="NAMES",
-                    help="comma-separated expression templates for keys 1-9 in the window "
-                         "(0: neutral), e.g. smile,surprise,sad; each switch eases in")
-    ex.add_argument("--control", nargs="?", const="tcp://127.0.0.1:5557", metavar="ENDPOINT",
-                    help="listen for expression cues (protocol 'pexp') on a PULL socket "
-                         "(default tcp://127.0.0.1:5557)")
-    ex.add_argument("--ramp", type=float, default=0.35, metavar="SECONDS",
-                    help="how long an expression switch takes (default 0.35)")
+    add_expression_arguments(parser.add_argument_group("expressions"), "in the window")
     add_life_arguments(parser)
     lk = parser.add_argument_group("look")
     add_strokes_argument(lk)
@@ -150,6 +142,19 @@ def run(args) -> int:
             listener.close()
     print(f"pictoon render: {player.stats.summary()}", file=sys.stderr)
     return 0
+
+
+def add_expression_arguments(group, where: str) -> None:
+    """--expressions, --control and --ramp, shared by the window and the web page (`where`
+    the number keys work)."""
+    group.add_argument("--expressions", metavar="NAMES",
+                       help=f"comma-separated expression templates for keys 1-9 {where} "
+                            "(0: neutral), e.g. smile,surprise,sad; each switch eases in")
+    group.add_argument("--control", nargs="?", const="tcp://127.0.0.1:5557", metavar="ENDPOINT",
+                       help="listen for expression cues (protocol 'pexp') on a PULL socket "
+                            "(default tcp://127.0.0.1:5557)")
+    group.add_argument("--ramp", type=float, default=0.35, metavar="SECONDS",
+                       help="how long an expression switch takes (default 0.35)")
 
 
 def add_life_arguments(parser) -> None:

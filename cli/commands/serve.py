@@ -29,7 +29,7 @@ import sys
 
 
 def add_arguments(parser) -> None:
-    from pictoon.commands.render import add_life_arguments
+    from pictoon.commands.render import add_expression_arguments, add_life_arguments
     from pictoon.protocol.client import DEFAULT_ENDPOINT
 
     parser.add_argument("cartoon", metavar="CARTOON", help="a *.toon.json cartoon")
@@ -45,13 +45,7 @@ def add_arguments(parser) -> None:
                         help="seconds the last mouth pose holds when the stream goes silent")
     parser.add_argument("--ease", type=float, default=0.4,
                         help="seconds the mouth then takes to ease shut")
-    parser.add_argument("--expressions", metavar="NAMES",
-                        help="comma-separated expression templates for keys 1-9 on the page")
-    parser.add_argument("--control", nargs="?", const="tcp://127.0.0.1:5557", metavar="ENDPOINT",
-                        help="listen for expression cues (protocol 'pexp') on a PULL socket "
-                             "(default tcp://127.0.0.1:5557)")
-    parser.add_argument("--ramp", type=float, default=0.35, metavar="SECONDS",
-                        help="how long an expression switch takes (default 0.35)")
+    add_expression_arguments(parser, "on the page")
     add_life_arguments(parser)
 
 
