@@ -41,7 +41,14 @@ from .overlay import (
     square,
 )
 from .picture import font
-from .templates import MAX_SALIENCY, Template, library, template_from_edit, user_dir
+from .templates import (
+    MAX_SALIENCY,
+    Template,
+    library,
+    save_template,
+    template_from_edit,
+    user_dir,
+)
 
 log = logging.getLogger(__name__)
 PANEL = 250  # panel width, pixels
@@ -270,7 +277,7 @@ class Editor:
         except PictoonError as exc:
             self.say(str(exc))
             return
-        t.path = t.save(user_dir() / f"{name}.json")
+        t.path = save_template(t, user_dir() / f"{name}.json")
         self.lib[name] = t
         self.palette.append(t)
         self.say(f"saved {mode} template {name} ({', '.join(t.parts)})")

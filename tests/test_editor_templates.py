@@ -54,7 +54,7 @@ def test_shipped_files_are_what_build_templates_makes(lib):
     for made in build_templates.build():
         shipped = lib[made.name]
         assert shipped.path.parent == T.builtin_dir()
-        assert json.loads(made.dumps()) == json.loads(shipped.path.read_text())
+        assert json.loads(T.dumps_template(made)) == json.loads(shipped.path.read_text())
 
 
 def test_life_templates_are_what_build_templates_makes_and_stay_off_the_palette(lib):
@@ -63,7 +63,7 @@ def test_life_templates_are_what_build_templates_makes_and_stay_off_the_palette(
     from pictoon.editor.expressions import life_template
     for made in build_templates.build(build_templates.LIFE):
         assert made.name not in lib  # a blink is not an expression to pick
-        assert json.loads(made.dumps()) == json.loads(life_template(made.name).path.read_text())
+        assert json.loads(T.dumps_template(made)) == json.loads(life_template(made.name).path.read_text())
 
 
 @pytest.mark.parametrize("name", REQUIRED)
@@ -136,7 +136,7 @@ def test_save_load_apply_round_trip(sample, tmp_path, mode):
     edited = ops.add_line(edited, "nose", Line("bridge", [[250, 200], [252, 230]]))
     t = T.template_from_edit(sample, edited, "mine", mode, description="test edit")
     assert set(t.parts) == {"eye_left", "eye_right", "mouth", "brow_right", "nose"}
-    loaded = T.load_template(t.save(tmp_path / "mine.json"))
+    loaded = T.load_template(T.save_template(t, tmp_path / "mine.json"))
     assert loaded.mode == mode and loaded.description == "test edit"
     drawn_same(loaded.apply(sample, 1.0), edited, atol=1e-3)
     drawn_same(loaded.apply(sample, 0.7), t.apply(sample, 0.7), atol=1e-3)
@@ -145,7 +145,7 @@ def test_save_load_apply_round_trip(sample, tmp_path, mode):
 def test_a_user_template_joins_the_library(sample, tmp_path, monkeypatch):
     monkeypatch.setenv("PICTOON_TEMPLATES", str(tmp_path))
     edited = ops.scale_part(sample, "nose", 1.4)
-    T.template_from_edit(sample, edited, "big_nose").save(tmp_path / "big_nose.json")
+    T.save_template(T.template_from_edit(sample, edited, "big_nose"), tmp_path / "big_nose.json")
     (tmp_path / "broken.json").write_text("{")  # skipped, with a warning
     t, s = T.parse_use("big_nose:0.5")
     assert s == 0.5 and t.path == tmp_path / "big_nose.json"

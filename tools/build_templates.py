@@ -18,7 +18,7 @@ from typing import Callable
 import numpy as np
 
 from pictoon.editor.ops import Frame, add_line, get_part, part_frame, with_part
-from pictoon.editor.templates import Template, template_from_edit
+from pictoon.editor.templates import Template, save_template, template_from_edit
 from pictoon.protocol.cartoon import Cartoon, Line
 from pictoon.protocol.sample import sample_cartoon
 
@@ -338,7 +338,7 @@ def main(argv: list[str] | None = None) -> int:
         folder = root / sub
         folder.mkdir(parents=True, exist_ok=True)
         for t in build(made):
-            t.save(folder / f"{t.name}.json")
+            save_template(t, folder / f"{t.name}.json")
             print(f"wrote {folder / (t.name + '.json')}")
     return 0
 

@@ -12,7 +12,7 @@ import sys
 
 import numpy as np
 
-from pictoon.editor.templates import Template, builtin_dir
+from pictoon.editor.templates import Template, builtin_dir, save_template
 from pictoon.generator.style import resolve_style
 
 DESCRIPTION = "every part away from the style's mean face (1 doubles the deviation)"
@@ -26,7 +26,7 @@ def make() -> Template:
 
 
 def main() -> int:
-    print(make().save(builtin_dir() / "caricature.json"))
+    print(save_template(make(), builtin_dir() / "caricature.json"))
     return 0
 
 

@@ -90,6 +90,6 @@ def _save_new(args) -> int:
     t = T.template_from_edit(load(args.neutral), load(args.edited), args.new, args.mode, parts,
                              args.description)
     out = Path(args.out) if args.out else T.user_dir() / f"{t.name}.json"
-    t.save(out)
+    T.save_template(t, out)
     print(out)
     return 0
