@@ -1,5 +1,8 @@
 """The interactive editor: a glfw window showing the cartoon through the renderer.
 
+The window draws and lays out; what a click, drag or key does is the GUI-free
+`session.Editor`'s, which the window forwards its events to.
+
 Click a part to select it: its box, scale handles (corners), turn handle (the circle above) and
 control points appear. Drag a point to move it, the box to move the part, a handle to scale or
 turn it. The palette on the right previews a template live; its saliency follows the slider
@@ -10,22 +13,15 @@ Press h for the keys.
 from __future__ import annotations
 
 import json
-import logging
 import math
 import os
-import string
 import time
-from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
-from pictoon.protocol.cartoon import Cartoon, Line, load
 from pictoon.protocol.errors import PictoonError
-from pictoon.protocol.geometry import catmull_rom
 
-from . import ops
-from .history import Document
 from .overlay import (
     ACCENT_SOFT,
     MUTED,
@@ -41,19 +37,11 @@ from .overlay import (
     square,
 )
 from .picture import font
-from .templates import (
-    MAX_SALIENCY,
-    Template,
-    library,
-    save_template,
-    template_from_edit,
-    user_dir,
-)
+from .pointer import View, control_points, handles, part_box
+from .session import Editor
 
-log = logging.getLogger(__name__)
 PANEL = 250  # panel width, pixels
 SLIDER_TOP = 2.0  # the slider's right end (the wheel may go on to MAX_SALIENCY)
-PICK = 9.0  # how near (pixels) a click must be to a point or stroke
 
 HELP = [
     ("click", "select a part (again: the line under the cursor)"),
@@ -76,311 +64,6 @@ HELP = [
     ("h", "this help"),
     ("q", "quit (twice when there are unsaved changes)"),
 ]
-
-
-@dataclass
-class Drag:
-    """A mouse drag in progress: what it moves and where it started (cartoon pixels)."""
-
-    kind: str  # "point", "move", "scale", "rotate", "slider"
-    start: np.ndarray
-    line: str = ""
-    index: int = 0
-    centre: np.ndarray = field(default_factory=lambda: np.zeros(2))
-
-
-@dataclass
-class Preview:
-    """A template being previewed on top of the document's open step."""
-
-    template: Template
-    saliency: float
-
-
-@dataclass
-class Naming:
-    """A template name being typed: it starts as a free default, which the first key replaces."""
-
-    mode: str
-    text: str
-    fresh: bool = True
-
-
-NAME_CHARS = frozenset(string.ascii_letters + string.digits + "-_.")  # safe in a file name
-
-
-class Editor:
-    """The editor's state and actions, independent of the window that feeds it events."""
-
-    def __init__(self, path: str | os.PathLike, cartoon: Cartoon | None = None):
-        self.path = Path(path)
-        self.doc = Document(cartoon if cartoon is not None else load(self.path), self.path)
-        self.original = self.doc.cartoon
-        self.lib = library()
-        self.palette = list(self.lib.values())
-        self.part: str | None = None
-        self.line: str | None = None
-        self.preview: Preview | None = None
-        self.saliency = 1.0
-        self.drag: Drag | None = None
-        self.adding: list[np.ndarray] | None = None
-        self.naming: Naming | None = None
-        self.show_help = False
-        self.status = "click a part to select it; h for help"
-        self.quit_armed = False
-        self._wheel_part: str | None = None
-        self._wheel = 1.0
-
-    @property
-    def cartoon(self) -> Cartoon:
-        return self.doc.cartoon
-
-    def say(self, text: str) -> None:
-        self.status = text
-        log.info(text)
-
-    # -- steps --------------------------------------------------------------------------------
-    def settle(self) -> None:
-        """Keep whatever step is open (a preview, a wheel scale)."""
-        self.doc.commit()
-        self.preview = None
-
-    def do(self, op, *args, label: str | None = None) -> None:
-        self.settle()
-        try:
-            self.doc.do(op, *args, label=label)
-        except PictoonError as exc:
-            self.say(str(exc))
-
-    def undo(self) -> None:
-        self.preview = None
-        label = self.doc.undo()
-        self._keep_selection()
-        self.say(f"undid {label}" if label else "nothing to undo")
-
-    def redo(self) -> None:
-        self.preview = None
-        label = self.doc.redo()
-        self._keep_selection()
-        self.say(f"redid {label}" if label else "nothing to redo")
-
-    def _keep_selection(self) -> None:
-        if self.part not in self.cartoon.parts:
-            self.part = self.line = None
-        elif self.line not in [ln.name for ln in self.cartoon.parts[self.part].lines]:
-            self.line = None
-
-    # -- templates ----------------------------------------------------------------------------
-    def pick_template(self, index: int, only_part: bool = False) -> None:
-        """Preview palette template `index`; picking the previewed one again keeps it."""
-        if not 0 <= index < len(self.palette):
-            return
-        t = self.palette[index]
-        if self.preview and self.preview.template.name == t.name:
-            self.keep_preview()
-            return
-        self.settle()
-        if only_part and self.part and t.parts:
-            if self.part not in t.parts:
-                self.say(f"{t.name} does not change {self.part}")
-                return
-            t = replace(t, parts={self.part: t.parts[self.part]}, name=t.name)
-        self.doc.begin(f"template {t.name}")
-        self.preview = Preview(t, self.saliency)
-        self._show_preview()
-
-    def set_saliency(self, value: float) -> None:
-        self.saliency = float(min(max(value, 0.0), MAX_SALIENCY))
-        if self.preview:
-            self.preview.saliency = self.saliency
-            self._show_preview()
-
-    def _show_preview(self) -> None:
-        p = self.preview
-        try:
-            shown = p.template.apply(self.doc.base, p.saliency)
-        except PictoonError as exc:  # e.g. a caricature of a cartoon without landmarks
-            self.drop_preview()
-            self.say(str(exc))
-            return
-        self.doc.preview(shown)
-        where = ", ".join(p.template.parts) or "every part"  # a caricature moves them all
-        self.say(f"{p.template.name} at {p.saliency:.2f} on {where}: Enter keeps, Esc drops")
-
-    def keep_preview(self) -> None:
-        if self.preview:
-            name, s = self.preview.template.name, self.preview.saliency
-            self.settle()
-            self.say(f"applied {name} at {s:.2f}")
-
-    def drop_preview(self) -> None:
-        if self.preview:
-            self.doc.cancel()
-            self.preview = None
-            self.say("preview dropped")
-
-    def name_template(self, mode: str = "change") -> None:
-        """Start typing a name for the template `save_template` will make (Enter saves it)."""
-        self.naming = Naming(mode, self._free_name())
-        self._say_naming()
-
-    def type_name(self, ch: str) -> None:
-        n = self.naming
-        ch = "-" if ch == " " else ch
-        if n is None or ch not in NAME_CHARS:
-            return
-        n.text = (ch if n.fresh else n.text + ch)[:60]
-        n.fresh = False
-        self._say_naming()
-
-    def erase_name(self) -> None:
-        if self.naming is not None:
-            self.naming.text = "" if self.naming.fresh else self.naming.text[:-1]
-            self.naming.fresh = False
-            self._say_naming()
-
-    def cancel_naming(self) -> None:
-        self.naming = None
-        self.say("template not saved")
-
-    def finish_naming(self) -> None:
-        n = self.naming
-        if n is None:
-            return
-        if not n.text.strip("-_."):
-            self.say("a template needs a name: type one, or Esc")
-        elif (user_dir() / f"{n.text}.json").exists():
-            self.say(f"a template {n.text!r} exists: type another name, or Esc")
-        else:
-            self.naming = None
-            self.save_template(n.mode, n.text)
-
-    def _say_naming(self) -> None:
-        n = self.naming
-        self.say(f"{n.mode} template name: {n.text}_   (Enter saves, Esc cancels)")
-
-    def _free_name(self) -> str:
-        stem = f"{self.path.name.split('.')[0]}-{self.part or 'face'}"
-        n = 1
-        while (user_dir() / f"{stem}-{n}.json").exists():
-            n += 1
-        return f"{stem}-{n}"
-
-    def save_template(self, mode: str = "change", name: str | None = None) -> None:
-        """Save the selected part (or every changed part) as a template in the user folder."""
-        self.settle()
-        parts = [self.part] if self.part else None
-        name = name or self._free_name()
-        try:
-            t = template_from_edit(self.original, self.cartoon, name, mode, parts,
-                                   f"saved from {self.path.name}")
-        except PictoonError as exc:
-            self.say(str(exc))
-            return
-        t.path = save_template(t, user_dir() / f"{name}.json")
-        self.lib[name] = t
-        self.palette.append(t)
-        self.say(f"saved {mode} template {name} ({', '.join(t.parts)})")
-
-    # -- files --------------------------------------------------------------------------------
-    def save(self) -> None:
-        self.settle()
-        self.doc.save()
-        self.say(f"saved {self.path}")
-
-    def _beside(self, suffix: str) -> Path:
-        return self.path.with_name(self.path.name.split(".")[0] + suffix)
-
-    def export(self, kind: str) -> None:
-        from pictoon.protocol.svg import save_svg
-        self.settle()
-        target = self._beside(f".{kind}")
-        if kind == "svg":
-            save_svg(self.cartoon, target)
-        else:
-            from pictoon.render import render_image
-            from pictoon.render.sinks import save_png
-            save_png(render_image(self.cartoon), target)
-        self.say(f"exported {target.name}")
-
-    def save_keyframe(self) -> None:
-        self.settle()
-        n = 1
-        while self._beside(f".key{n}.toon.json").exists():
-            n += 1
-        target = self._beside(f".key{n}.toon.json")
-        key = replace(self.cartoon, meta={**self.cartoon.meta, "keyframe_of": self.path.name})
-        key.save(target)
-        self.say(f"saved key frame {target.name} (use it with pictoon animate --expr)")
-
-    # -- parts and lines ----------------------------------------------------------------------
-    def select(self, part: str | None, line: str | None = None) -> None:
-        self.part, self.line = part, line
-        if part:
-            self.say(f"{part}" + (f" / {line}" if line else "") + ": drag points, box, handles")
-        else:
-            self.say("nothing selected")
-
-    def next_part(self, step: int = 1) -> None:
-        names = list(self.cartoon.parts)
-        i = names.index(self.part) if self.part in names else -1 if step > 0 else 0
-        self.select(names[(i + step) % len(names)])
-
-    def toggle_line(self) -> None:
-        if self.part and self.line:
-            on = self.cartoon.parts[self.part].line(self.line).on
-            self.do(ops.set_line_on, self.part, self.line, not on,
-                    label=f"{'off' if on else 'on'} {self.line}")
-            self.say(f"{self.part}.{self.line} {'off' if on else 'on'}")
-        else:
-            self.say("select a line first (click on it)")
-
-    def delete_line(self) -> None:
-        if self.part and self.line:
-            self.do(ops.delete_line, self.part, self.line, label=f"delete {self.line}")
-            self.say(f"deleted {self.part}.{self.line}")
-            self.line = None
-        else:
-            self.say("select a line first (click on it)")
-
-    def nudge(self, scale: float = 1.0, turn: float = 0.0, shift=(0.0, 0.0)) -> None:
-        if not self.part:
-            self.say("select a part first")
-            return
-        if scale != 1.0:
-            self.do(ops.scale_part, self.part, scale, label=f"scale {self.part}")
-        if turn:
-            self.do(ops.rotate_part, self.part, turn, label=f"turn {self.part}")
-        if any(shift):
-            self.do(ops.translate_part, self.part, np.asarray(shift, float),
-                    label=f"move {self.part}")
-
-    def wheel_scale(self, notches: float) -> None:
-        """Scale the selected part, all wheel notches in a row making one step."""
-        if not self.part:
-            return
-        if not (self.doc.stepping and self.drag is None and self.preview is None
-                and self._wheel_part == self.part):
-            self.settle()
-            self.doc.begin(f"scale {self.part}")
-            self._wheel_part, self._wheel = self.part, 1.0
-        self._wheel *= 1.04 ** notches
-        self.doc.preview(ops.scale_part(self.doc.base, self.part, self._wheel))
-
-    def start_line(self) -> None:
-        self.settle()
-        self.adding = []
-        self.say(f"adding a line to {self.part or 'a new part extra'}: click points, Enter ends")
-
-    def finish_line(self) -> None:
-        pts, self.adding = self.adding, None
-        if pts is None or len(pts) < 2:
-            self.say("a line needs two points or more")
-            return
-        part = self.part or "extra"
-        width = float(np.median([ln.width for _, ln in self.cartoon.lines()] or [3.0]))
-        self.do(ops.add_line, part, Line("line", np.array(pts), width=width), label="add line")
-        self.select(part, self.cartoon.parts[part].lines[-1].name)
 
 
 class EditorWindow:
@@ -420,6 +103,7 @@ class EditorWindow:
         self.dirty = True
         self.mouse = np.zeros(2)
         self.mods = 0
+        self.sliding = False  # the saliency slider is being dragged
         self._swallow_char = False
         glfw.set_mouse_button_callback(self.win, self._on_button)
         glfw.set_cursor_pos_callback(self.win, self._on_cursor)
@@ -448,18 +132,9 @@ class EditorWindow:
         w, h = self.size
         return Rect(0, 0, max(1, w - PANEL), max(1, h))
 
-    def fit(self) -> tuple[float, float, float]:
-        c, area = self.ed.cartoon, self.canvas
-        k = min(area.w / c.width, area.h / c.height)
-        return k, (area.w - c.width * k) / 2, (area.h - c.height * k) / 2
-
-    def to_screen(self, pts: np.ndarray) -> np.ndarray:
-        k, ox, oy = self.fit()
-        return np.asarray(pts, float) * k + [ox, oy]
-
-    def to_cartoon(self, xy: np.ndarray) -> np.ndarray:
-        k, ox, oy = self.fit()
-        return (np.asarray(xy, float) - [ox, oy]) / k
+    def view(self) -> View:
+        """How the canvas shows the cartoon now (it follows the window's size)."""
+        return View.fit(self.ed.cartoon, self.canvas.w, self.canvas.h)
 
     def widgets(self) -> dict[str, Rect]:
         """Where each panel widget is (window pixels)."""
@@ -479,67 +154,15 @@ class EditorWindow:
                                          w // 2 - 2, 26)
         return out
 
-    # -- hit testing --------------------------------------------------------------------------
-    def _points(self) -> list[tuple[str, int, np.ndarray]]:
-        """The selected part's control points as (line, index, screen xy), a lip point once."""
-        if not self.ed.part:
-            return []
-        out, seen = [], set()
-        for ln in self.ed.cartoon.parts[self.ed.part].lines:
-            for i, p in enumerate(ln.points):
-                if ln.lip_indices is not None:
-                    if ln.lip_indices[i] in seen:
-                        continue
-                    seen.add(ln.lip_indices[i])
-                out.append((ln.name, i, self.to_screen(p)))
-        return out
+    def _selection(self) -> tuple[list[tuple[str, int, np.ndarray]], tuple | None]:
+        """The selected part's control points and box on screen, for drawing."""
+        part = self.ed.cartoon.parts.get(self.ed.part) if self.ed.part else None
+        if part is None:
+            return [], None
+        view = self.view()
+        return control_points(part, view), part_box(part, view)
 
-    def _box(self) -> tuple[np.ndarray, np.ndarray] | None:
-        """The selected part's box on screen (top-left, bottom-right), padded."""
-        if not self.ed.part:
-            return None
-        pts = ops.part_points(self.ed.cartoon.parts[self.ed.part])
-        if not len(pts):
-            return None
-        s = self.to_screen(pts)
-        return s.min(axis=0) - 8, s.max(axis=0) + 8
-
-    def _handles(self) -> dict[str, np.ndarray]:
-        box = self._box()
-        if box is None:
-            return {}
-        (x0, y0), (x1, y1) = box
-        return {"scale0": np.array([x0, y0]), "scale1": np.array([x1, y0]),
-                "scale2": np.array([x1, y1]), "scale3": np.array([x0, y1]),
-                "rotate": np.array([(x0 + x1) / 2, y0 - 26])}
-
-    def _nearest_line(self, xy: np.ndarray, parts) -> tuple[float, str | None, str | None]:
-        best = (math.inf, None, None)
-        for part in parts:
-            for ln in part.lines:
-                if len(ln.points) < 2:
-                    continue
-                path = self.to_screen(catmull_rom(ln.points, ln.closed and len(ln.points) > 2, 6))
-                d = _distance_to_path(xy, path)
-                if d < best[0]:
-                    best = (d, part.name, ln.name)
-        return best
-
-    def _pick_part(self, xy: np.ndarray) -> tuple[str | None, str | None]:
-        d, part, line = self._nearest_line(xy, self.ed.cartoon.parts.values())
-        if d <= PICK * 1.5:
-            return part, line
-        inside = []
-        for p in self.ed.cartoon.parts.values():
-            pts = ops.part_points(p)
-            if len(pts):
-                s = self.to_screen(pts)
-                lo, hi = s.min(axis=0), s.max(axis=0)
-                if (lo <= xy).all() and (xy <= hi).all():
-                    inside.append((float(np.prod(hi - lo)), p.name))
-        return (min(inside)[1], None) if inside else (None, None)
-
-    # -- mouse --------------------------------------------------------------------------------
+    # -- mouse: forwarded to the editor ---------------------------------------------------------
     def _cursor(self) -> np.ndarray:
         wx, wy = self.glfw.get_cursor_pos(self.win)
         ww, wh = self.glfw.get_window_size(self.win)
@@ -551,84 +174,24 @@ class EditorWindow:
         self._touch()
         xy = self._cursor()
         if action == glfw.RELEASE:
-            if ed.drag is not None:
-                kind, ed.drag = ed.drag.kind, None
-                if kind != "slider":
-                    ed.doc.commit()
-            return
-        if button_ == glfw.MOUSE_BUTTON_RIGHT:
+            self.sliding = False
+            ed.release()
+        elif button_ == glfw.MOUSE_BUTTON_RIGHT:
             ed.select(None)
-            return
-        if button_ != glfw.MOUSE_BUTTON_LEFT:
-            return
-        ed.quit_armed = False
-        if not self.canvas.contains(*xy):
-            self._panel_click(xy, mods)
-            return
-        if ed.adding is not None:
-            ed.adding.append(self.to_cartoon(xy))
-            ed.say(f"{len(ed.adding)} points: click more, Enter ends, Esc drops")
-            return
-        self._canvas_press(xy)
-
-    def _canvas_press(self, xy: np.ndarray) -> None:
-        ed = self.ed
-        here = self.to_cartoon(xy)
-        if ed.part:
-            for line, i, s in self._points():
-                if np.hypot(*(s - xy)) <= PICK:
-                    ed.settle()
-                    ed.line = line
-                    ed.drag = Drag("point", here, line, i)
-                    ed.doc.begin(f"drag {ed.part}.{line}[{i}]")
-                    ed.say(f"{ed.part} / {line} point {i}")
-                    return
-            centre = ops.part_centre(ed.cartoon.parts[ed.part])
-            for name, s in self._handles().items():
-                if np.hypot(*(s - xy)) <= PICK + 2:
-                    ed.settle()
-                    kind = name.rstrip("0123")
-                    ed.drag = Drag(kind, here, centre=centre)
-                    ed.doc.begin(f"{kind} {ed.part}")
-                    return
-            lo, hi = self._box()
-            if (lo <= xy).all() and (xy <= hi).all():
-                d, part, line = self._nearest_line(xy, ed.cartoon.parts.values())
-                if d <= PICK and part != ed.part:  # another part's stroke: select that
-                    ed.select(part, line)
-                    return
-                if d <= PICK:
-                    ed.line = line
-                ed.settle()
-                ed.drag = Drag("move", here)
-                ed.doc.begin(f"move {ed.part}")
-                ed.say(f"{ed.part}" + (f" / {ed.line}" if ed.line else ""))
-                return
-        part, line = self._pick_part(xy)
-        ed.select(part, line)
+        elif button_ == glfw.MOUSE_BUTTON_LEFT:
+            if self.canvas.contains(*xy):
+                ed.press(xy, self.view())
+            else:
+                ed.quit_armed = False
+                self._panel_click(xy, mods)
 
     def _on_cursor(self, win, x, y) -> None:
-        ed = self.ed
-        if ed.drag is None:
-            return
-        self._touch()
-        xy = self._cursor()
-        if ed.drag.kind == "slider":
-            self._slide(xy)
-            return
-        here, d = self.to_cartoon(xy), ed.drag
-        base = ed.doc.base
-        if d.kind == "point":
-            ed.doc.preview(ops.move_point(base, ed.part, d.line, d.index, here))
-        elif d.kind == "move":
-            ed.doc.preview(ops.translate_part(base, ed.part, here - d.start))
-        elif d.kind == "scale":
-            k = np.hypot(*(here - d.centre)) / max(np.hypot(*(d.start - d.centre)), 1e-6)
-            ed.doc.preview(ops.scale_part(base, ed.part, max(k, 0.05), about=d.centre))
-        elif d.kind == "rotate":
-            a0 = math.atan2(*(d.start - d.centre)[::-1])
-            a1 = math.atan2(*(here - d.centre)[::-1])
-            ed.doc.preview(ops.rotate_part(base, ed.part, a1 - a0, about=d.centre))
+        if self.sliding:
+            self._touch()
+            self._slide(self._cursor())
+        elif self.ed.drag is not None:
+            self._touch()
+            self.ed.drag_to(self._cursor(), self.view())
 
     def _on_scroll(self, win, dx, dy) -> None:
         self._touch()
@@ -650,7 +213,7 @@ class EditorWindow:
             if kind == "template":
                 ed.pick_template(int(what), only_part=bool(mods & self.glfw.MOD_SHIFT))
             elif kind == "slider":
-                ed.drag = Drag("slider", xy)
+                self.sliding = True
                 self._slide(xy)
             else:
                 {"undo": ed.undo, "redo": ed.redo, "save": ed.save, "svg": lambda: ed.export("svg"),
@@ -781,7 +344,7 @@ class EditorWindow:
             self.canvas_layer.show(x, y, (w, h))
         self.glfw.swap_buffers(self.win)
         self.frame_times.append(time.perf_counter() - t0)
-        if self.ed.drag is not None and self.ed.drag.kind != "slider":
+        if self.ed.drag is not None:
             self.drag_frames.append(time.perf_counter())
 
     def _paint_canvas(self):
@@ -793,9 +356,10 @@ class EditorWindow:
             pic, draw = new_picture((int(area.w), int(area.h)))
             help_box(draw, Rect(0, 0, area.w, area.h), HELP)
             return pic, 0, 0
-        marks = [s for _, _, s in self._points()] + list(self._handles().values())
+        points, box = self._selection()
+        marks = [s for _, _, s in points] + list(handles(box).values())
         if ed.adding:
-            marks += list(self.to_screen(np.array(ed.adding)))
+            marks += list(self.view().to_screen(np.array(ed.adding)))
         if not marks:
             return None
         pts = np.array(marks)
@@ -808,22 +372,21 @@ class EditorWindow:
         def at(p):
             return tuple(np.asarray(p, float) - lo)
 
-        box = self._box()
         if box is not None:
             (x0, y0), (x1, y1) = at(box[0]), at(box[1])
             draw.rectangle([x0, y0, x1, y1], fill=ACCENT_SOFT[:3] + (25,),
                            outline=ACCENT_SOFT[:3] + (200,), width=2)
-            hs = {k: at(v) for k, v in self._handles().items()}
+            hs = {k: at(v) for k, v in handles(box).items()}
             draw.line([(x0 + x1) / 2, y0, *hs["rotate"]], fill=ACCENT_SOFT[:3] + (200,), width=2)
             point(draw, hs["rotate"], 7, (255, 255, 255, 255))
             for k in ("scale0", "scale1", "scale2", "scale3"):
                 square(draw, hs[k], 6)
-        for line, _, s in self._points():
+        for line, _, s in points:
             chosen = line == ed.line
             point(draw, at(s), 5 if chosen else 4,
                   ACCENT_SOFT[:3] + (255,) if chosen else (255, 255, 255, 230))
         if ed.adding:
-            pts = [at(p) for p in self.to_screen(np.array(ed.adding))]
+            pts = [at(p) for p in self.view().to_screen(np.array(ed.adding))]
             if len(pts) > 1:
                 draw.line(pts, fill=(230, 80, 40, 255), width=2)
             for p in pts:
@@ -879,7 +442,7 @@ class EditorWindow:
                 if self.dirty:
                     self.dirty = False
                     self.frame()
-                if self.ed.drag is not None:
+                if self.ed.drag is not None or self.sliding:
                     glfw.poll_events()
                 else:
                     glfw.wait_events_timeout(0.1)
@@ -903,14 +466,6 @@ class EditorWindow:
                  "drag_fps": float(1.0 / gaps.mean()) if len(gaps) else 0.0,
                  "renderer": self.ctx.info.get("GL_RENDERER", "")}
         Path(self.stats_path).write_text(json.dumps(stats, indent=1) + "\n")
-
-
-def _distance_to_path(p: np.ndarray, path: np.ndarray) -> float:
-    a, b = path[:-1], path[1:]
-    ab = b - a
-    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab),
-                                                               1e-12), 0, 1)
-    return float(np.min(np.linalg.norm(a + t[:, None] * ab - p, axis=1)))
 
 
 def _wrap(text: str, width: int) -> list[str]:

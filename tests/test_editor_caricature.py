@@ -175,7 +175,7 @@ def test_command_line_applies_it_and_draws_three_strengths(tmp_path, capsys):
 
 def test_the_editor_palette_previews_it_with_the_saliency_slider(held_out, caricature, tmp_path,
                                                                  monkeypatch):
-    from pictoon.editor.app import Editor
+    from pictoon.editor.session import Editor
 
     monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
     monkeypatch.setenv("PICTOON_TEMPLATES", "")

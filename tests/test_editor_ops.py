@@ -136,7 +136,7 @@ def test_bad_edits_name_the_problem(sample, call):
 def test_naming_a_template_types_checks_and_saves(sample, tmp_path, monkeypatch):
     """The editor's name entry: the default goes with the first letter, odd keys are ignored,
     an empty or taken name is refused and typing goes on, Esc keeps nothing."""
-    from pictoon.editor.app import Editor
+    from pictoon.editor.session import Editor
 
     monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
     monkeypatch.setenv("PICTOON_TEMPLATES", "")
