@@ -45,7 +45,7 @@ def lip_track(audio: str | os.PathLike, model_path: str | os.PathLike | None = N
     from pictoon.daemon.model import LipModel
     from pictoon.daemon.stream import LipSync
 
-    samples, rate = read_audio(audio)
+    samples, rate = read_audio(Path(audio))
     sync = LipSync(LipModel.load(model_path), rate)
     frames = sync.push(samples) + sync.flush()
     if not frames:

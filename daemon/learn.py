@@ -145,7 +145,7 @@ def train_pairs(recordings: list[Recording], recipe: PairsRecipe | None = None,
     mean, basis, mix, table = lip_mixture(tracked, n_classes=recipe.classes,
                                           k_max=min(30, max(2, len(tracked) // 200)),
                                           progress=getattr(bar, "update_to", None))
-    if bar is not None:
+    if bar is not None and hasattr(bar, "close"):  # a tqdm-like bar (an iterable has no close)
         bar.close()
     meta = {"name": name, "created": time.strftime("%Y-%m-%d"), "corpus": recipe.describe(),
             "speakers": sorted({r.speaker for r in recordings}),

@@ -21,6 +21,7 @@ from __future__ import annotations
 import hashlib
 import io
 import json
+import os
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -161,7 +162,7 @@ class LipModel:
 
     # --- files ---------------------------------------------------------------------------------
     @classmethod
-    def load(cls, path: str | Path | None = None) -> "LipModel":
+    def load(cls, path: str | os.PathLike | None = None) -> "LipModel":
         """A model file, or the one shipped in the package when `path` is None."""
         if path is None:
             ref = resources.files("pictoon.daemon").joinpath("data", DEFAULT_FILE)

@@ -95,7 +95,7 @@ class EditorWindow:
         self.ctx = moderngl.create_context()
         self.renderer = Renderer((side, side), strokes, ctx=self.ctx)
         self.panel_layer, self.canvas_layer = Layer(self.ctx), Layer(self.ctx)
-        self._panel_key = None
+        self._panel_key: tuple | None = None
         self._fb = glfw.get_framebuffer_size(self.win)
         self.stats_path = stats
         self.frame_times: list[float] = []

@@ -13,6 +13,8 @@ import moderngl
 import numpy as np
 from PIL import Image, ImageDraw
 
+from pictoon.render.gl import set_uniform
+
 from .picture import font
 
 PANEL_BG = (246, 246, 243, 255)
@@ -77,7 +79,7 @@ class Layer:
         if self._tex is None:
             return
         (w, h), (ww, wh) = self._tex.size, window
-        self.program["rect"].value = (2 * x / ww - 1, 1 - 2 * (y + h) / wh, 2 * w / ww, 2 * h / wh)
+        set_uniform(self.program, "rect", (2 * x / ww - 1, 1 - 2 * (y + h) / wh, 2 * w / ww, 2 * h / wh))
         self._tex.use(0)
         self.ctx.enable(moderngl.BLEND)
         self.ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA

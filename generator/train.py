@@ -15,6 +15,7 @@ import datetime
 import logging
 import os
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Callable, Iterable
 
@@ -43,15 +44,23 @@ class TrainingError(PictoonError):
 
 @dataclass
 class Pair:
-    """One training pair as found on disk, then read."""
+    """One training pair as found on disk."""
 
     name: str
     photo_path: Path
     drawing_path: Path
-    photo: np.ndarray | None = None  # RGB
-    landmarks: np.ndarray | None = None  # photo frame
+
+
+@dataclass
+class ReadPair:
+    """A training pair read: the photo, its landmarks, and the drawing as vector parts or as
+    a raster of ink (one of the two)."""
+
+    name: str
+    photo: np.ndarray  # (H, W, 3) RGB
+    landmarks: np.ndarray  # (68, 2), photo frame
     parts: dict[str, Part] | None = None  # photo frame (vector drawings)
-    raster: np.ndarray | None = None  # photo frame ink in [0, 1] (raster drawings)
+    raster: np.ndarray | None = None  # (H, W) photo frame ink in [0, 1] (raster drawings)
 
 
 def find_pairs(pairs_dir: str | os.PathLike, photos_dir: str | os.PathLike | None = None
@@ -83,29 +92,30 @@ def find_pairs(pairs_dir: str | os.PathLike, photos_dir: str | os.PathLike | Non
     return pairs
 
 
-def read_pair(pair: Pair, detector: LandmarkDetector) -> Pair:
-    """Load the photo and drawing; landmarks from the drawing's file if it keeps them."""
-    pair.photo, scale = load_photo(pair.photo_path, max_side=None)
-    h, w = pair.photo.shape[:2]
+def read_pair(pair: Pair, detector: LandmarkDetector) -> ReadPair:
+    """Load the photo and drawing; landmarks from the drawing's file if it keeps them, else
+    found on the photo by `detector`."""
+    photo, scale = load_photo(pair.photo_path, max_side=None)
+    h, w = photo.shape[:2]
+    parts = raster = landmarks = None
     if pair.drawing_path.name.endswith(".toon.json"):
         toon: Cartoon = load_cartoon(pair.drawing_path)
         if (toon.width, toon.height) != (w, h):
             raise TrainingError(f"{pair.drawing_path}: canvas {toon.width}x{toon.height} is not "
                                 f"the photo's {w}x{h}")
-        pair.parts = toon.parts
-        pair.landmarks = toon.landmarks
+        parts, landmarks = toon.parts, toon.landmarks
     else:
-        raster, _ = load_photo(pair.drawing_path, max_side=None)
-        if raster.shape[:2] != (h, w):
-            raise TrainingError(f"{pair.drawing_path}: {raster.shape[1]}x{raster.shape[0]} is not"
+        drawn, _ = load_photo(pair.drawing_path, max_side=None)
+        if drawn.shape[:2] != (h, w):
+            raise TrainingError(f"{pair.drawing_path}: {drawn.shape[1]}x{drawn.shape[0]} is not"
                                 f" the photo's {w}x{h}")
-        pair.raster = drawing_ink(raster)
-    if pair.landmarks is None:
+        raster = drawing_ink(drawn)
+    if landmarks is None:
         try:
-            pair.landmarks = detector.find(pair.photo).points
+            landmarks = detector.find(photo).points
         except PictoonError as exc:
             raise TrainingError(f"{pair.photo_path}: {exc}") from None
-    return pair
+    return ReadPair(pair.name, photo, landmarks, parts, raster)
 
 
 def train_style(pairs: list[Pair], name: str, detector: LandmarkDetector | None = None,
@@ -116,29 +126,30 @@ def train_style(pairs: list[Pair], name: str, detector: LandmarkDetector | None 
 
     bar = progress or (lambda it, desc, total: it)
     detector = detector or LandmarkDetector()
-    pairs = [read_pair(p, detector) for p in bar(pairs, "reading pairs", len(pairs))]
-    mean = align.mean_shape(np.stack([p.landmarks for p in pairs]))
+    read = [read_pair(p, detector) for p in bar(pairs, "reading pairs", len(pairs))]
+    mean = align.mean_shape(np.stack([p.landmarks for p in read]))
     aligner = align.Aligner(mean)
     photos, inks, drawings = [], [], []
     default = line_template.default_priors(mean)
-    for p in bar(pairs, "aligning", len(pairs)):
+    for p in bar(read, "aligning", len(read)):
         photos.append(sampling.to_gray(aligner.to_aligned(p.photo, p.landmarks)))
         if p.parts is not None:
             scale = align.IOD / interocular(p.landmarks)
             face = {k: v for k, v in p.parts.items() if k != "hair"}
-            aligned = line_template.warp_parts(face, lambda q, lm=p.landmarks:
-                                               aligner.points_to_aligned(q, lm), scale)
+            to_aligned = partial(aligner.points_to_aligned, landmarks=p.landmarks)
+            aligned = line_template.warp_parts(face, to_aligned, scale)
             ink = draw.ink(aligned, (align.SIZE, align.SIZE))
         else:
+            assert p.raster is not None  # read_pair keeps parts or a raster
             ink = np.clip(aligner.to_aligned(p.raster, p.landmarks), 0.0, 1.0)
             aligned = matching.match_template(ink, default)  # a raster drawing is a sharp T'
         inks.append(np.round(ink * 255).astype(np.uint8))
         drawings.append(aligned)
     priors = line_template.fit_priors(drawings, mean)
     style = Style(name, mean, np.stack(photos), np.stack(inks), priors.to_dict(), None,
-                  {}, {"pairs": [p.name for p in pairs],
+                  {}, {"pairs": [p.name for p in read],
                        "drawings": sorted({"vector" if p.parts is not None else "raster"
-                                           for p in pairs}),
+                                           for p in read}),
                        "trained": datetime.date.today().isoformat()})
     if calibrate and len(pairs) >= 2 * MIN_PAIRS:
         sampler = style.sampler
@@ -147,12 +158,12 @@ def train_style(pairs: list[Pair], name: str, detector: LandmarkDetector | None 
                for i in bar(range(len(pairs)), "calibrating", len(pairs))]
         priors = matching.calibrate(priors, loo)
     style.priors = priors.to_dict()
-    style.hair = _hair_model(pairs)
+    style.hair = _hair_model(read)
     style.strokes = stroke_look(priors)
     return style
 
 
-def _hair_model(pairs: list[Pair]) -> dict | None:
+def _hair_model(pairs: list[ReadPair]) -> dict | None:
     from . import hair
 
     lms = [p.landmarks for p in pairs]

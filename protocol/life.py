@@ -126,7 +126,8 @@ class Life:
     raise_brows: Operation | None = None
     blinks: list[tuple[float, float]] = field(default_factory=list, init=False)  # (start, length)
     _rng: np.random.Generator = field(init=False, repr=False)
-    _t: float | None = field(default=None, init=False, repr=False)
+    _t: float = field(default=0.0, init=False, repr=False)  # the dynamics' clock
+    _started: bool = field(default=False, init=False, repr=False)  # has it seen a time yet
     _t0: float = field(default=0.0, init=False, repr=False)
     _queue: list[tuple[float, dict]] = field(default_factory=list, init=False, repr=False)
     _input: dict = field(default_factory=dict, init=False, repr=False)
@@ -176,7 +177,8 @@ class Life:
     def _sync(self, t: float) -> None:
         """Start the clock at the first time seen; a clock gone back (a restarted stream)
         starts it again."""
-        if self._t is None:
+        if not self._started:
+            self._started = True
             self._t = self._t0 = float(t)
             self._next = self._t + self._rng.uniform(0.5, BLINK_MEDIAN)
         elif t < self._t - CATCH_UP:

@@ -29,13 +29,26 @@ FILL_TOLERANCE = 0.5  # how far a fill's simplified outline may stray, output pi
 _local = threading.local()
 
 
+def set_uniform(program: moderngl.Program, name: str, value) -> None:
+    """Set the uniform `name` of a shader `program` (a float, or a tuple for a vector).
+
+    moderngl's stubs type `program[name]` as any member (uniform, block, attribute, varying);
+    the check narrows it and says which name was not a uniform."""
+    member = program[name]
+    if not isinstance(member, moderngl.Uniform):
+        raise TypeError(f"{name!r} is not a uniform of this shader")
+    member.value = value
+
+
 def headless_context() -> moderngl.Context:
     """A standalone EGL context, made once per thread (making one takes a good fraction of a
     second on llvmpipe)."""
     ctx = getattr(_local, "ctx", None)
     if ctx is None:
         try:
-            ctx = moderngl.create_standalone_context(backend="egl", require=330)
+            # the stub types **settings as dicts; moderngl takes the backend's name
+            ctx = moderngl.create_standalone_context(
+                backend="egl", require=330)  # type: ignore[arg-type]
         except Exception as exc:  # moderngl raises plain Exceptions for missing EGL/drivers
             raise PictoonError(f"cannot open a headless OpenGL context through EGL: {exc}") from None
         _local.ctx = ctx
@@ -91,9 +104,9 @@ class Renderer:
         self._ibo = self.ctx.buffer(reserve=4 * 16384, dynamic=True)
         self._vao = self.ctx.vertex_array(self.program, [(self._vbo, FORMAT, *ATTRIBUTES)],
                                           index_buffer=self._ibo, index_element_size=4)
-        self.program["shading"].value = SHADING[self.strokes.shading]
+        set_uniform(self.program, "shading", SHADING[self.strokes.shading])
         if "brush" in self.program:
-            self.program["brush"].value = 0
+            set_uniform(self.program, "brush", 0)
         self.size = (0, 0)
         self._target_size = (0, 0)
         self._box = (0, 0, 0, 0)  # where the last frame lies in the picture: x, y, w, h
@@ -153,9 +166,9 @@ class Renderer:
         self._upload(self._vbo, m.vertices)
         self._upload(self._ibo, m.indices)
         flip = 1 if top_down else -1
-        self.program["view"].value = (2 * scale / w, 2 * scale / h * flip,
-                                      2 * ox / w - 1, (2 * oy / h - 1) * flip)
-        self.program["unit"].value = face_unit(cartoon)
+        set_uniform(self.program, "view", (2 * scale / w, 2 * scale / h * flip,
+                                           2 * ox / w - 1, (2 * oy / h - 1) * flip))
+        set_uniform(self.program, "unit", face_unit(cartoon))
         self._msaa.use()
         self._msaa.clear(*rgb(self.theme.paper), 1.0, depth=1.0)
         self._brush.use(0)

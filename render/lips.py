@@ -154,7 +154,9 @@ def load_jsonl(path: str | Path) -> tuple[np.ndarray, list[np.ndarray], list[dic
         lines = p.read_text(encoding="utf-8").splitlines()
     except (OSError, UnicodeDecodeError) as exc:
         raise PictoonError(f"{p}: cannot read ({exc})") from None
-    times, points, scalars = [], [], []
+    times: list[float] = []
+    points: list[np.ndarray] = []
+    scalars: list[dict[str, float]] = []
     for n, text in enumerate(lines, 1):
         if not text.strip():
             continue

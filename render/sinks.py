@@ -12,13 +12,16 @@ import shutil
 import subprocess
 import sys
 from pathlib import Path
-from typing import BinaryIO
+from typing import TYPE_CHECKING, BinaryIO
 
 import cv2
 import numpy as np
 
 from pictoon.protocol.atomic import atomic_path, write_atomic
 from pictoon.protocol.errors import PictoonError
+
+if TYPE_CHECKING:
+    from PIL import Image
 
 
 def png_bytes(image: np.ndarray) -> bytes:
@@ -83,7 +86,8 @@ class GifSink(Sink):
     """Frames into an animated GIF, written atomically when closed."""
 
     def __init__(self, path: str | os.PathLike, fps: float):
-        self.path, self.fps, self.frames = Path(path), fps, []
+        self.path, self.fps = Path(path), fps
+        self.frames: list[Image.Image] = []
 
     def write(self, image: np.ndarray) -> None:
         from PIL import Image
@@ -120,24 +124,26 @@ class VideoSink(Sink):
              "-vf", "crop=floor(iw/2)*2:floor(ih/2)*2", "-c:v", "libx264", "-preset", "veryfast",
              "-pix_fmt", "yuv420p", "-movflags", "+faststart", str(self._video)],
             stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+        assert self._proc.stdin is not None and self._proc.stderr is not None  # piped just above
+        self._stdin, self._stderr = self._proc.stdin, self._proc.stderr
         self.count = 0
 
     def write(self, image: np.ndarray) -> None:
         try:
-            self._proc.stdin.write(np.ascontiguousarray(image).tobytes())
+            self._stdin.write(np.ascontiguousarray(image).tobytes())
         except BrokenPipeError:
             self._fail()
         self.count += 1
 
     def _fail(self) -> None:
-        err = self._proc.stderr.read().decode(errors="replace").strip().splitlines()
+        err = self._stderr.read().decode(errors="replace").strip().splitlines()
         self._video.unlink(missing_ok=True)
         raise PictoonError(f"ffmpeg failed: {err[-1] if err else 'no message'}")
 
     def close(self) -> None:
-        if self._proc.stdin.closed:
+        if self._stdin.closed:
             return
-        self._proc.stdin.close()
+        self._stdin.close()
         if self._proc.wait() != 0:
             self._fail()
         try:
@@ -162,8 +168,8 @@ class VideoSink(Sink):
             raise PictoonError(f"ffmpeg could not add {self.audio}: {lines[-1] if lines else '?'}")
 
     def abort(self) -> None:
-        if not self._proc.stdin.closed:
-            self._proc.stdin.close()
+        if not self._stdin.closed:
+            self._stdin.close()
         self._proc.kill()
         self._proc.wait()
         self._video.unlink(missing_ok=True)

@@ -45,8 +45,8 @@ def mesh(drawing: Drawing, theme: Theme, tolerance: float = 0.4) -> Mesh:
     Fill outlines are simplified to within `tolerance` canvas units (they lie under strokes,
     and long thin fill triangles are what a software rasteriser finds costly).
     """
-    fills = [(drawing.colour(theme, kind), poly) for _, kind, poly in drawing.fills
-             if drawing.colour(theme, kind)]
+    fills = [(colour, poly) for _, kind, poly in drawing.fills
+             if (colour := drawing.colour(theme, kind))]
     layers = len(fills) + len(drawing.lines)
     verts, idx, base = [], [], 0
     for i, (colour, poly) in enumerate(fills):
@@ -71,7 +71,8 @@ def _depth(layer, layers: int):
 
 def _fill(poly: np.ndarray, depth: float, colour: tuple[float, float, float],
           tolerance: float) -> tuple[np.ndarray, np.ndarray]:
-    poly = cv2.approxPolyDP(np.asarray(poly, np.float32), tolerance, True).reshape(-1, 2)
+    simple = cv2.approxPolyDP(np.asarray(poly, np.float32), tolerance, True).reshape(-1, 2)
+    poly = np.asarray(simple, np.float32)  # float32 already; OpenCV's stubs lose the dtype
     if len(poly) < 3 or abs(signed_area(poly)) < tolerance ** 2:  # e.g. a closed mouth's inside
         return np.zeros((0, FLOATS), np.float32), np.zeros(0, np.int64)
     tri = mapbox_earcut.triangulate_float32(poly, np.array([len(poly)], dtype=np.uint32))

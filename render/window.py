@@ -19,7 +19,7 @@ import numpy as np
 
 from pictoon.protocol.errors import PictoonError
 
-from .gl import Renderer
+from .gl import Renderer, set_uniform
 from .player import Player
 from .sinks import save_png
 
@@ -42,24 +42,26 @@ class Overlay:
         quad = np.array([0, 0, 1, 0, 0, 1, 1, 1], np.float32)
         self.vbo = ctx.buffer(quad.tobytes())
         self.vao = ctx.vertex_array(self.program, [(self.vbo, "2f", "in_corner")])
-        self.texture = None
-        self.text = None
+        self.texture: moderngl.Texture | None = None
+        self.text: str | None = None
 
     def draw(self, text: str, window_size: tuple[int, int]) -> None:
-        if text != self.text:
+        texture = self.texture
+        if texture is None or text != self.text:
             (tw, th), base = cv2.getTextSize(text, cv2.FONT_HERSHEY_SIMPLEX, 0.5, 1)
             img = np.zeros((th + base + 8, tw + 12, 4), np.uint8)
             img[..., 3] = 150
             cv2.putText(img, text, (6, th + 4), cv2.FONT_HERSHEY_SIMPLEX, 0.5,
                         (255, 255, 255, 255), 1, cv2.LINE_AA)
-            if self.texture is not None:
-                self.texture.release()
-            self.texture = self.ctx.texture((img.shape[1], img.shape[0]), 4, img.tobytes())
+            if texture is not None:
+                texture.release()
+            texture = self.texture = self.ctx.texture((img.shape[1], img.shape[0]), 4,
+                                                      img.tobytes())
             self.text = text
         w, h = window_size
-        tw, th = self.texture.size
-        self.program["rect"].value = (-1 + 8 / w, 1 - (8 + th) * 2 / h, tw * 2 / w, th * 2 / h)
-        self.texture.use(0)
+        tw, th = texture.size
+        set_uniform(self.program, "rect", (-1 + 8 / w, 1 - (8 + th) * 2 / h, tw * 2 / w, th * 2 / h))
+        texture.use(0)
         self.ctx.enable(moderngl.BLEND)
         self.ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
         self.vao.render(moderngl.TRIANGLE_STRIP)
