@@ -16,6 +16,8 @@ EXPRESSIONS = ("surprise:0.6@0.1-1.0", "smile:0.9@2.3-3.6", "wink:1@3.6-4.3")
 
 
 def data(name: str) -> Path:
+    """The path of the demo's data file `name` (the portrait, the speech) inside the installed
+    package."""
     return Path(str(resources.files("pictoon.editor").joinpath("data", "demo", name)))
 
 

@@ -21,6 +21,8 @@ COMMANDS = (
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The `pictoon` argument parser, one sub-parser per module in `pictoon.commands` (its docstring
+    is the command's help)."""
     parser = argparse.ArgumentParser(
         prog="pictoon",
         description="Your own cartoon avatar: generated from one photo, edited with expression "
@@ -43,6 +45,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the `pictoon` command line on `argv` (default: sys.argv); returns the exit code: 2 and
+    one line for a problem the user can fix."""
     parser = build_parser()
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,

@@ -112,9 +112,12 @@ class ShapeBank:
 
     @staticmethod
     def keys(lips: np.ndarray) -> np.ndarray:
+        """The (opening, width) key (n, 2) of each canonical lip in `lips` (n, 20, 2)."""
         m = lip_measures(lips)
         return np.stack((m["open"], m["width"]), axis=1)
 
     def shapes(self, targets: np.ndarray) -> np.ndarray:
+        """For each (opening, width) target in `targets` (n, 2), the mean lip (20, 2) of the `k`
+        nearest real mouths: (n, 20, 2)."""
         _, idx = self.tree.query(np.asarray(targets) / self.scale, k=self.k)
         return self.lips[idx].mean(axis=1)

@@ -24,6 +24,9 @@ from scipy import signal
 
 @dataclass
 class Variation:
+    """One augmented rendition of a recording: its samples, the rate to declare them at (a tempo
+    change), and where the speech ends in them."""
+
     audio: np.ndarray  # float32 samples
     rate: int  # the rate to declare them at
     tempo: float  # how much faster than recorded they then play

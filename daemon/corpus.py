@@ -27,6 +27,7 @@ HELD_OUT_LANGUAGES = ("it", "pl", "fi", "tr")
 
 
 def sentences() -> dict[str, list[str]]:
+    """The shipped training sentences, by language code."""
     text = resources.files("pictoon.daemon").joinpath("data", "sentences.json").read_text("utf-8")
     return {k: v for k, v in json.loads(text).items() if k != "note"}
 

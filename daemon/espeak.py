@@ -46,6 +46,9 @@ _CALLBACK = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.POINTER(ctypes.c_short), ctype
 
 @dataclass
 class Utterance:
+    """Speech from espeak-ng: float32 mono samples in [-1, 1] at `rate` Hz and the phonemes with the
+    sample each starts at."""
+
     audio: np.ndarray  # float32 mono in [-1, 1]
     rate: int
     phonemes: list[tuple[str, int]]  # (espeak mnemonic, start sample), in order
@@ -114,6 +117,9 @@ def speak(text: str, voice: str = "en", rate: int = 175, pitch: int = 50,
 
 @dataclass(frozen=True)
 class Request:
+    """What to speak (`text`) and how (voice, words a minute, pitch and its range, as espeak-ng
+    takes them), for `speak_fresh` to hand to its worker processes."""
+
     text: str
     voice: str = "en"
     rate: int = 175

@@ -39,6 +39,7 @@ class CorpusRecipe:
     sentences: slice = field(default_factory=lambda: slice(None))
 
     def describe(self) -> dict:
+        """The recipe as the model's metadata records it (where its training data came from)."""
         return {"kind": "espeak-ng", "languages": list(self.languages),
                 "renditions": self.renditions, "seed": self.seed}
 

@@ -17,12 +17,15 @@ from scipy.special import logsumexp
 
 @dataclass
 class Mixture:
+    """A Gaussian mixture: `weights` (K,), `means` (K, D) and full covariances `covs` (K, D, D)."""
+
     weights: np.ndarray  # (K,)
     means: np.ndarray  # (K, D)
     covs: np.ndarray  # (K, D, D)
 
     @property
     def k(self) -> int:
+        """The number of components K."""
         return len(self.weights)
 
     def log_joint(self, x: np.ndarray) -> np.ndarray:
@@ -37,13 +40,18 @@ class Mixture:
         return out
 
     def loglik(self, x: np.ndarray) -> float:
+        """The total log-likelihood of points `x` (N, D)."""
         return float(logsumexp(self.log_joint(x), axis=1).sum())
 
     def n_parameters(self) -> int:
+        """Free parameters of the mixture (weights summing to 1, means, symmetric covariances), for
+        the MDL penalty."""
         d = self.means.shape[1]
         return self.k * (1 + d + d * (d + 1) // 2) - 1
 
     def mdl(self, x: np.ndarray) -> float:
+        """The description length of points `x` (N, D): minus the log-likelihood plus half the
+        parameters times log(N D); the mixture that minimises it is chosen."""
         n, d = x.shape
         return -self.loglik(x) + 0.5 * self.n_parameters() * np.log(n * d)
 

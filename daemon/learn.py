@@ -56,6 +56,7 @@ class PairsRecipe:
     seed: int = 1
 
     def describe(self) -> dict:
+        """The recipe as the model's metadata records it (where its training data came from)."""
         return {"kind": "real pairs", **asdict(self)}
 
 

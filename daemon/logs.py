@@ -27,6 +27,7 @@ class TextFormatter(logging.Formatter):
     """`2025-01-01T12:00:00.123 WARNING input lost device=pulse retry_in=0.5`"""
 
     def format(self, record: logging.LogRecord) -> str:
+        """`record` as one text line: time, level, message, then the event's fields as key=value."""
         stamp = time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(record.created))
         line = f"{stamp}.{int(record.msecs):03d} {record.levelname} {record.getMessage()}"
         fields = getattr(record, "fields", {})
@@ -41,6 +42,7 @@ class JsonFormatter(logging.Formatter):
     """One JSON object per record: ts, level, logger, msg and the event's fields."""
 
     def format(self, record: logging.LogRecord) -> str:
+        """`record` as one JSON object."""
         out = {"ts": round(record.created, 3), "level": record.levelname,
                "logger": record.name, "msg": record.getMessage(),
                **getattr(record, "fields", {})}

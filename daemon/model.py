@@ -78,6 +78,10 @@ class VoiceGate:
 
 @dataclass
 class LipModel:
+    """The lip model: K basic lip shapes (a GMM in a lip subspace) with per-class diagonal audio
+    Gaussians, the feature configuration and normalisation it was trained with, its smoothing and
+    voice gate, and optionally a discriminative posterior network."""
+
     features: FeatureConfig
     lip_means: np.ndarray  # (K, 20, 2) canonical basic lip shapes μ_i
     priors: np.ndarray  # (K,) π_i
@@ -107,6 +111,7 @@ class LipModel:
 
     @property
     def n_classes(self) -> int:
+        """The number of basic lip shapes K."""
         return len(self.priors)
 
     @property
@@ -173,9 +178,11 @@ class LipModel:
         return cls.from_bytes(path.read_bytes(), str(path))
 
     def save(self, path: str | Path) -> None:
+        """Write the model to `path` atomically (an .npz with a JSON header)."""
         write_atomic(path, self.to_bytes())
 
     def to_bytes(self) -> bytes:
+        """The model file's bytes (what `save` writes)."""
         header = {"format": FORMAT, "version": VERSION, "features": self.features.to_dict(),
                   "rest": int(self.rest), "smoothing": vars(self.smoothing),
                   "gate": vars(self.gate), "meta": self.meta,
@@ -190,6 +197,8 @@ class LipModel:
 
     @classmethod
     def from_bytes(cls, data: bytes, name: str = "model") -> "LipModel":
+        """The model in a file's bytes `data`; `name` names it in errors (`ModelError` for anything
+        that is not a model of this version)."""
         try:
             with np.load(io.BytesIO(data), allow_pickle=False) as z:
                 arrays = {k: z[k] for k in z.files}

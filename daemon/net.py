@@ -23,6 +23,9 @@ import numpy as np
 
 @dataclass
 class PosteriorNet:
+    """A one-hidden-layer network from `context` + 1 stacked feature frames to class posteriors:
+    weights `w1` (inputs, hidden), `b1` (hidden,), `w2` (hidden, classes), `b2` (classes,)."""
+
     context: int  # past frames seen besides the current one
     w1: np.ndarray  # (inputs, hidden)
     b1: np.ndarray  # (hidden,)
@@ -31,10 +34,12 @@ class PosteriorNet:
 
     @property
     def n_classes(self) -> int:
+        """The number of classes it gives posteriors over."""
         return self.w2.shape[1]
 
     @property
     def per_frame(self) -> int:
+        """The features a frame contributes to the stacked input."""
         return self.w1.shape[0] // (self.context + 1)
 
     def posterior(self, inputs: np.ndarray) -> np.ndarray:
@@ -44,10 +49,12 @@ class PosteriorNet:
         return e / e.sum(axis=1, keepdims=True)
 
     def arrays(self) -> dict[str, np.ndarray]:
+        """The weights by the names the model file stores them under."""
         return {"net_w1": self.w1, "net_b1": self.b1, "net_w2": self.w2, "net_b2": self.b2}
 
     @classmethod
     def from_arrays(cls, context: int, a: dict[str, np.ndarray]) -> "PosteriorNet":
+        """The network stored in a model file's arrays `a`, seeing `context` past frames."""
         return cls(context, a["net_w1"], a["net_b1"], a["net_w2"], a["net_b2"])
 
 

@@ -93,6 +93,8 @@ class VmcSender:
 
     @staticmethod
     def packet(weights: dict[str, float], life: LifeState | None = None) -> bytes:
+        """One VMC bundle: the blend shape `weights` by name, and with `life` its blinks and the
+        head bone's rotation, then Apply."""
         bundle = OscBundleBuilder(IMMEDIATELY)
         if life is not None:
             weights = {**weights, **life.vmc_blendshapes()}
@@ -125,4 +127,5 @@ class VmcSender:
                       failed=self.failed)
 
     def close(self) -> None:
+        """Close the UDP socket."""
         self.sock.close()

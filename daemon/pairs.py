@@ -47,6 +47,7 @@ class Recording:
 
     @property
     def found(self) -> np.ndarray:
+        """Whether each video frame's face was found, (frames,) bool: the rest carry NaNs."""
         return np.isfinite(self.faces).all(axis=(1, 2))
 
 

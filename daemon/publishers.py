@@ -29,9 +29,12 @@ class Percentiles:
         self.values: deque[float] = deque(maxlen=size)
 
     def add(self, value: float) -> None:
+        """Record one measurement `value` (the oldest falls out after `size`)."""
         self.values.append(value)
 
     def summary(self, scale: float = 1000.0) -> dict[str, float]:
+        """The p50, p90, p99 and max of the kept values times `scale` (default: seconds to ms);
+        empty before any value."""
         if not self.values:
             return {}
         p50, p90, p99 = np.percentile(np.fromiter(self.values, float), [50, 90, 99]) * scale
@@ -46,6 +49,7 @@ class LevelMeter:
         self._energy, self._count = 0.0, 0
 
     def add(self, samples: np.ndarray) -> None:
+        """Count a block of `samples` (n,) in the level."""
         self._energy += float(np.dot(samples.astype(np.float64), samples))
         self._count += len(samples)
 
@@ -74,6 +78,7 @@ class StreamPublisher:
 
     @property
     def endpoint(self) -> str:
+        """The endpoint the socket is bound at (with the port chosen for `tcp://*:0`)."""
         return self.pub.bound_endpoint
 
     def send(self, frame: LipFrame) -> float:
@@ -84,6 +89,7 @@ class StreamPublisher:
         return time.time()
 
     def heartbeat(self, info: dict) -> None:
+        """Publish a status message with `info` and the count of connected subscribers."""
         self._count_subscribers()
         info["subscribers"] = self.subscribers
         self.pub.send(Status(seq=max(self.seq - 1, 0), t_wall=time.time(),
@@ -96,6 +102,8 @@ class StreamPublisher:
         self.subscribers = max(self.subscribers, 0)
 
     def close(self, linger: float = 0.0) -> None:
+        """Stop counting subscribers and close the socket, waiting up to `linger` seconds for unsent
+        frames."""
         self.pub.socket.disable_monitor()
         self._monitor.close(linger=0)
         self.pub.close(linger)
@@ -109,6 +117,7 @@ class StatsLine:
         self.tty = self.stream.isatty()
 
     def show(self, info: dict, open_: float) -> None:
+        """Show the heartbeat's `info` and the mouth's opening `open_` (0..1) as one line."""
         lat = info.get("latency_ms", {})
         bar = "▁▂▃▄▅▆▇█"[min(7, max(0, int(open_ * 8)))]
         line = (f"{info['uptime_s']:7.1f} s  {info['state']:<8}  frames {info['frames']:>7}  "
@@ -119,6 +128,7 @@ class StatsLine:
         self.stream.flush()
 
     def close(self) -> None:
+        """End the line on a terminal."""
         if self.tty:
             self.stream.write("\n")
             self.stream.flush()

@@ -25,6 +25,10 @@ class Chunk:
 
 
 class SampleRing:
+    """A single-producer, single-consumer ring of float32 samples that never blocks the audio
+    callback: it drops (and counts) a block that does not fit, and remembers when each block
+    arrived."""
+
     STAMPS = 1024  # writes remembered for `capture_time` (40 s of 40 ms blocks)
 
     def __init__(self, capacity: int):
@@ -42,6 +46,7 @@ class SampleRing:
 
     # -- producer side ------------------------------------------------------------------
     def free(self) -> int:
+        """Samples the producer can write now without dropping."""
         return self.capacity - (self._head[0] - self._read)
 
     def write(self, samples: np.ndarray, t_wall: float) -> bool:
@@ -80,10 +85,12 @@ class SampleRing:
 
     # -- consumer side ------------------------------------------------------------------
     def available(self) -> int:
+        """Samples waiting to be read."""
         return self._head[0] - self._read
 
     @property
     def exhausted(self) -> bool:
+        """Whether the producer has closed and every sample has been read."""
         return self.closed and self.available() == 0
 
     def wait(self, timeout: float) -> bool:

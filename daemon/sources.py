@@ -37,6 +37,7 @@ class Source:
     overflows: int = 0  # blocks the driver says it lost before we saw them
 
     def start(self, ring: SampleRing) -> None:
+        """Start the producer thread writing into `ring`."""
         self.ring = ring
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._main, name=f"source-{self.name}",
@@ -44,6 +45,7 @@ class Source:
         self._thread.start()
 
     def stop(self) -> None:
+        """Ask the producer to stop and wait a moment for its thread."""
         self._stop.set()
         self._thread.join(timeout=0.5)
 
@@ -84,6 +86,7 @@ def input_devices() -> list[dict]:
 
 
 def list_devices() -> str:
+    """The audio input devices PortAudio sees, one a line, for `lipsyncd --list-devices`."""
     devices = input_devices()
     if not devices:
         return "no audio input devices (PortAudio sees none)"

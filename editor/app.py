@@ -129,6 +129,7 @@ class EditorWindow:
 
     @property
     def canvas(self) -> Rect:
+        """The canvas's rectangle in window pixels: the window left of the panel."""
         w, h = self.size
         return Rect(0, 0, max(1, w - PANEL), max(1, h))
 
@@ -324,6 +325,8 @@ class EditorWindow:
 
     # -- drawing ------------------------------------------------------------------------------
     def frame(self) -> None:
+        """Draw one frame: the cartoon, the panel (repainted only when its state changed) and the
+        marks of the selection, then swap buffers."""
         t0 = time.perf_counter()
         w, h = self.size
         area = self.canvas
@@ -436,6 +439,8 @@ class EditorWindow:
 
     # -- running ------------------------------------------------------------------------------
     def run(self) -> int:
+        """Show the window until it is closed, drawing only when something changed; returns the exit
+        code (0) and writes the `--stats` file, if asked."""
         glfw = self.glfw
         try:
             while not glfw.window_should_close(self.win):

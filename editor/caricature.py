@@ -103,6 +103,8 @@ class Deviation:
 
     @classmethod
     def of(cls, landmarks: np.ndarray, mean: np.ndarray) -> "Deviation":
+        """The deviation field of a face with 68 `landmarks` (68, 2) from the `mean` face
+        (68, 2): a thin-plate spline through the feature landmarks, in inter-ocular units."""
         lm = np.asarray(landmarks, np.float64)
         dev = deviation(lm, mean)[FEATURES]
         pts = lm[FEATURES]

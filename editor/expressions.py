@@ -40,6 +40,7 @@ DEFAULT_RAMP = 0.35  # seconds
 
 
 def smoothstep(x: float) -> float:
+    """3x² - 2x³ of `x` clamped to [0, 1]: a ramp that starts and ends at rest."""
     x = min(max(x, 0.0), 1.0)
     return x * x * (3.0 - 2.0 * x)
 
@@ -99,6 +100,8 @@ class Timeline:
     keys: list[Key] = field(default_factory=list)
 
     def uses(self, t: float) -> list[tuple[Template, float]]:
+        """The (template, saliency) pairs in effect at time `t` (seconds), each key's saliency times
+        its ramp weight; keys at weight 0 are left out."""
         out = []
         for k in self.keys:
             w = k.weight(t)
@@ -130,6 +133,8 @@ class LiveExpressions:
         self._since = -math.inf
 
     def select(self, index: int, saliency: float = 1.0) -> None:
+        """Ramp to palette entry `index` (0 neutral, 1..9 the templates) at `saliency`; an index
+        past the palette does nothing."""
         if index == 0:
             self._switch(None)
         elif 1 <= index <= len(self.palette):
@@ -157,6 +162,8 @@ class LiveExpressions:
         return [(tp, s) for tp, s in out if s > 0]
 
     def uses(self) -> list[tuple[Template, float]]:
+        """The (template, saliency) pairs showing now on the hook's clock: the chosen one ramping
+        in, the ones left ramping out."""
         with self._lock:
             return self._uses_locked(self.clock())
 
@@ -182,6 +189,7 @@ class CueListener:
 
     @property
     def bound_endpoint(self) -> str:
+        """The endpoint the socket is bound at (with the port the system chose for `tcp://*:0`)."""
         import zmq
         return self.socket.getsockopt_string(zmq.LAST_ENDPOINT)
 
@@ -212,6 +220,7 @@ class CueListener:
                 log.warning("ignored a control message: %s", exc)
 
     def close(self) -> None:
+        """Stop the listening thread and close the socket."""
         self._stop.set()
         self._thread.join(2)
         self.socket.close()

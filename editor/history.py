@@ -74,15 +74,18 @@ class Document:
 
     @property
     def stepping(self) -> bool:
+        """Whether a step is open (a drag or preview not yet committed)."""
         return self._open is not None
 
     # -- undo / redo --------------------------------------------------------------------------
     @property
     def can_undo(self) -> bool:
+        """Whether there is a step to undo (an open one counts)."""
         return bool(self._undo) or self._open is not None
 
     @property
     def can_redo(self) -> bool:
+        """Whether there is an undone step to redo."""
         return bool(self._redo)
 
     def undo(self) -> str | None:
@@ -110,6 +113,7 @@ class Document:
     # -- saving -------------------------------------------------------------------------------
     @property
     def dirty(self) -> bool:
+        """Whether the cartoon differs from the one last saved (or loaded)."""
         return self.cartoon is not self._saved
 
     def save(self, path: str | os.PathLike | None = None) -> Path:

@@ -27,6 +27,7 @@ class EditError(PictoonError):
 
 # -- lookups ----------------------------------------------------------------------------------
 def get_part(cartoon: Cartoon, name: str) -> Part:
+    """The part `name` of `cartoon`; an `EditError` naming the parts if there is none."""
     try:
         return cartoon.parts[name]
     except KeyError:
@@ -34,6 +35,7 @@ def get_part(cartoon: Cartoon, name: str) -> Part:
 
 
 def line_index(part: Part, name: str) -> int:
+    """The index of line `name` in `part`; an `EditError` naming its lines if there is none."""
     for i, ln in enumerate(part.lines):
         if ln.name == name:
             return i
@@ -116,6 +118,7 @@ def _unique_name(part: Part, name: str) -> str:
 
 # -- the operations ---------------------------------------------------------------------------
 def delete_line(cartoon: Cartoon, part: str, line: str) -> Cartoon:
+    """`cartoon` without line `line` of part `part` (a new cartoon)."""
     p = get_part(cartoon, part).copy()
     del p.lines[line_index(p, line)]
     return with_part(cartoon, p)
@@ -177,6 +180,7 @@ def rotate_part(cartoon: Cartoon, part: str, angle: float,
 
 
 def translate_part(cartoon: Cartoon, part: str, offset: np.ndarray) -> Cartoon:
+    """`cartoon` with every point of part `part` (lip included) moved by `offset` (2,) pixels."""
     return transform_part(cartoon, part, np.eye(2), shift=offset)
 
 

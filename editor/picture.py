@@ -20,6 +20,8 @@ MUTED = (120, 120, 120)
 
 @lru_cache(maxsize=8)
 def font(size: int):
+    """PIL's built-in font at `size` pixels (cached: the panel asks for the same few sizes every
+    frame)."""
     from PIL import ImageFont
     return ImageFont.load_default(size=size)
 

@@ -89,9 +89,11 @@ class Editor:
 
     @property
     def cartoon(self) -> Cartoon:
+        """The cartoon as shown now (a preview or drag included)."""
         return self.doc.cartoon
 
     def say(self, text: str) -> None:
+        """Show `text` in the status line (and log it)."""
         self.status = text
         log.info(text)
 
@@ -102,6 +104,8 @@ class Editor:
         self.preview = None
 
     def do(self, op, *args, label: str | None = None) -> None:
+        """Apply the part operation `op(cartoon, *args)` as one undo step called `label`, keeping
+        any open step first; an edit the cartoon refuses is said, not raised."""
         self.settle()
         try:
             self.doc.do(op, *args, label=label)
@@ -109,12 +113,14 @@ class Editor:
             self.say(str(exc))
 
     def undo(self) -> None:
+        """Undo the last step (dropping a preview), keeping the selection where it still exists."""
         self.preview = None
         label = self.doc.undo()
         self._keep_selection()
         self.say(f"undid {label}" if label else "nothing to undo")
 
     def redo(self) -> None:
+        """Redo the last undone step, keeping the selection where it still exists."""
         self.preview = None
         label = self.doc.redo()
         self._keep_selection()
@@ -146,6 +152,8 @@ class Editor:
         self._show_preview()
 
     def set_saliency(self, value: float) -> None:
+        """Set the saliency for the previewed (or next) template to `value`, clamped to [0,
+        MAX_SALIENCY]; a preview follows at once."""
         self.saliency = float(min(max(value, 0.0), MAX_SALIENCY))
         if self.preview:
             self.preview.saliency = self.saliency
@@ -166,12 +174,14 @@ class Editor:
         self.say(f"{p.template.name} at {p.saliency:.2f} on {where}: Enter keeps, Esc drops")
 
     def keep_preview(self) -> None:
+        """Keep the previewed template as one undo step."""
         if self.preview:
             name, s = self.preview.template.name, self.preview.saliency
             self.settle()
             self.say(f"applied {name} at {s:.2f}")
 
     def drop_preview(self) -> None:
+        """Drop the previewed template: the cartoon is as before it."""
         if self.preview:
             self.doc.cancel()
             self.preview = None
@@ -183,6 +193,8 @@ class Editor:
         self._say_naming()
 
     def type_name(self, ch: str) -> None:
+        """Type character `ch` into the template name (a space types '-'; characters unsafe in a
+        file name are ignored)."""
         n = self.naming
         ch = "-" if ch == " " else ch
         if n is None or ch not in NAME_CHARS:
@@ -192,16 +204,20 @@ class Editor:
         self._say_naming()
 
     def erase_name(self) -> None:
+        """Erase the name's last character (all of the offered default)."""
         if self.naming is not None:
             self.naming.text = "" if self.naming.fresh else self.naming.text[:-1]
             self.naming.fresh = False
             self._say_naming()
 
     def cancel_naming(self) -> None:
+        """Stop naming: no template is saved."""
         self.naming = None
         self.say("template not saved")
 
     def finish_naming(self) -> None:
+        """Save the template under the typed name, unless the name is empty or taken (then say so
+        and go on typing)."""
         n = self.naming
         if n is None:
             return
@@ -244,6 +260,7 @@ class Editor:
 
     # -- files --------------------------------------------------------------------------------
     def save(self) -> None:
+        """Keep any open step and write the cartoon to its file."""
         self.settle()
         self.doc.save()
         self.say(f"saved {self.path}")
@@ -252,6 +269,7 @@ class Editor:
         return self.path.with_name(self.path.name.split(".")[0] + suffix)
 
     def export(self, kind: str) -> None:
+        """Write the cartoon beside its file as `kind` "svg" or "png"."""
         from pictoon.protocol.svg import save_svg
         self.settle()
         target = self._beside(f".{kind}")
@@ -264,6 +282,8 @@ class Editor:
         self.say(f"exported {target.name}")
 
     def save_keyframe(self) -> None:
+        """Save the cartoon as the next free key frame beside its file (`NAME.keyN.toon.json`), for
+        `pictoon animate --expr`."""
         self.settle()
         n = 1
         while self._beside(f".key{n}.toon.json").exists():
@@ -275,6 +295,7 @@ class Editor:
 
     # -- parts and lines ----------------------------------------------------------------------
     def select(self, part: str | None, line: str | None = None) -> None:
+        """Select `part` (None: nothing) and optionally its `line`, and say so."""
         self.part, self.line = part, line
         if part:
             self.say(f"{part}" + (f" / {line}" if line else "") + ": drag points, box, handles")
@@ -282,11 +303,13 @@ class Editor:
             self.say("nothing selected")
 
     def next_part(self, step: int = 1) -> None:
+        """Select the part `step` places after the selected one (negative: before), wrapping."""
         names = list(self.cartoon.parts)
         i = names.index(self.part) if self.part in names else -1 if step > 0 else 0
         self.select(names[(i + step) % len(names)])
 
     def toggle_line(self) -> None:
+        """Switch the selected line on or off (one undo step)."""
         if self.part and self.line:
             on = self.cartoon.parts[self.part].line(self.line).on
             self.do(ops.set_line_on, self.part, self.line, not on,
@@ -296,6 +319,7 @@ class Editor:
             self.say("select a line first (click on it)")
 
     def delete_line(self) -> None:
+        """Delete the selected line (one undo step)."""
         if self.part and self.line:
             self.do(ops.delete_line, self.part, self.line, label=f"delete {self.line}")
             self.say(f"deleted {self.part}.{self.line}")
@@ -304,6 +328,8 @@ class Editor:
             self.say("select a line first (click on it)")
 
     def nudge(self, scale: float = 1.0, turn: float = 0.0, shift=(0.0, 0.0)) -> None:
+        """Scale the selected part by `scale`, turn it by `turn` radians and move it by `shift` (dx,
+        dy) pixels, each one undo step."""
         if not self.part:
             self.say("select a part first")
             return
@@ -328,11 +354,14 @@ class Editor:
         self.doc.preview(ops.scale_part(self.doc.base, self.part, self._wheel))
 
     def start_line(self) -> None:
+        """Start adding a line: presses on the canvas become its points until `finish_line`."""
         self.settle()
         self.adding = []
         self.say(f"adding a line to {self.part or 'a new part extra'}: click points, Enter ends")
 
     def finish_line(self) -> None:
+        """Add the line being drawn (two points or more) to the selected part, else to a part
+        `extra`, and select it."""
         pts, self.adding = self.adding, None
         if pts is None or len(pts) < 2:
             self.say("a line needs two points or more")

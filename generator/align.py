@@ -46,6 +46,7 @@ def similarity(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
 
 
 def apply(m: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """The 2x3 affine `m` applied to points `pts` (n, 2)."""
     return np.asarray(pts, dtype=np.float64) @ m[:, :2].T + m[:, 2]
 
 

@@ -61,11 +61,14 @@ SHADE = 12.0
 
 # -- frames ----------------------------------------------------------------------------------
 def to_face(frame: FaceFrame, pts: np.ndarray) -> np.ndarray:
+    """Photo points `pts` (..., 2) in the face `frame`: centred between the eyes, along and across
+    the eye line, in inter-ocular distances."""
     d = np.asarray(pts, np.float64) - frame.mid
     return np.stack([d @ frame.ex, d @ frame.ey], axis=-1) / frame.iod
 
 
 def to_photo(frame: FaceFrame, pts: np.ndarray) -> np.ndarray:
+    """Face-frame points `pts` (..., 2) back in the photo's pixels (the inverse of `to_face`)."""
     p = np.asarray(pts, np.float64)
     return frame.mid + frame.iod * (p[..., :1] * frame.ex + p[..., 1:] * frame.ey)
 
@@ -106,20 +109,25 @@ class HairModel:
 
     @classmethod
     def untrained(cls) -> "HairModel":
+        """The model before training: an ellipse of DEFAULT_RADII and no modes."""
         a, b = DEFAULT_RADII
         r = a * b / np.hypot(b * np.cos(ANGLES), a * np.sin(ANGLES))
         return cls(r, np.zeros((0, len(ANGLES))), np.zeros(0))
 
     def contour(self, coeffs: np.ndarray | None = None) -> np.ndarray:
+        """The hair outline (face frame) for mode coefficients `coeffs` (k,); the mean outline
+        without them."""
         r = self.mean if coeffs is None or not len(coeffs) else self.mean + coeffs @ self.modes
         return radii_to_points(np.maximum(r, 0.3))
 
     def to_dict(self) -> dict[str, Any]:
+        """The model as JSON (stored in a style's header)."""
         return {"mean": self.mean.tolist(), "modes": self.modes.tolist(),
                 "variances": self.variances.tolist(), "n_train": self.n_train}
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "HairModel":
+        """The model stored in a style's header `d`."""
         return cls(np.array(d["mean"], float), np.array(d["modes"], float).reshape(-1, len(ANGLES)),
                    np.array(d["variances"], float), int(d.get("n_train", 0)))
 

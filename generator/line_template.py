@@ -39,6 +39,8 @@ class FaceFrame:
 
     @classmethod
     def of(cls, landmarks: np.ndarray) -> "FaceFrame":
+        """The face frame of 68 `landmarks` (68, 2): the eye centres' midpoint, the eye line's
+        direction and the inter-ocular distance."""
         lm = np.asarray(landmarks, dtype=np.float64).reshape(68, 2)
         left, right = eye_centres(lm)
         v = right - left
@@ -90,6 +92,7 @@ class LineSpec:
 
     @property
     def key(self) -> str:
+        """The line's key `part.name`, as styles and stroke looks name it."""
         return f"{self.part}.{self.name}"
 
 
@@ -334,19 +337,24 @@ class LinePrior:
 
     @property
     def key(self) -> str:
+        """The line's key `part.name`, as styles and stroke looks name it."""
         return f"{self.part}.{self.name}"
 
     @property
     def n(self) -> int:
+        """The number of control points."""
         return len(self.mean)
 
     def line(self, points: np.ndarray | None = None, on: bool | None = None) -> Line:
+        """The prior as a `Line`: its mean shape, or `points` (n, 2) if given; drawn when `on`
+        (default: when it is drawn in most training drawings)."""
         return Line(self.name, self.mean.copy() if points is None else points,
                     on=self.p_on >= 0.5 if on is None else on, width=self.width,
                     taper=self.taper, closed=self.closed, splits=self.splits,
                     lip_indices=self.lip_indices)
 
     def to_dict(self) -> dict[str, Any]:
+        """The prior as JSON (stored in a style's header)."""
         return {"part": self.part, "name": self.name, "p_on": self.p_on,
                 "mean": self.mean.tolist(), "cov": self.cov.tolist(), "width": self.width,
                 "taper": list(self.taper), "closed": self.closed, "splits": list(self.splits),
@@ -356,6 +364,7 @@ class LinePrior:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "LinePrior":
+        """The prior stored in a style's header `d`."""
         lip = d.get("lip_indices")
         return cls(d["part"], d["name"], float(d["p_on"]), np.array(d["mean"], dtype=np.float64),
                    np.array(d["cov"], dtype=np.float64), float(d["width"]), tuple(d["taper"]),
@@ -377,6 +386,7 @@ class TemplatePriors:
 
     @property
     def iod(self) -> float:
+        """The inter-ocular distance of the mean shape (aligned pixels)."""
         return interocular(self.mean_shape)
 
     def __getitem__(self, key: str) -> LinePrior:
@@ -402,12 +412,14 @@ class TemplatePriors:
         return parts
 
     def to_dict(self) -> dict[str, Any]:
+        """The priors as JSON (stored in a style's header)."""
         return {"lines": [lp.to_dict() for lp in self.lines], "lip": self.lip.tolist(),
                 "mean_shape": self.mean_shape.tolist(), "n_drawings": self.n_drawings,
                 "fills": dict(self.fills)}
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "TemplatePriors":
+        """The priors stored in a style's header `d`."""
         return cls([LinePrior.from_dict(x) for x in d["lines"]],
                    np.array(d["lip"], dtype=np.float64),
                    np.array(d["mean_shape"], dtype=np.float64), int(d.get("n_drawings", 0)),

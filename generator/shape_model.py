@@ -50,6 +50,10 @@ class ShapeFit:
 
 @dataclass
 class ShapeModel:
+    """A PCA model of aligned 68-point face shapes: `mean` (68, 2), orthonormal `modes` (k, 136) and
+    their `sigma` (k,); it says how plausible a found face is and pulls an implausible one back
+    into the space of faces."""
+
     mean: np.ndarray  # (68, 2) aligned frame
     modes: np.ndarray  # (k, 136) orthonormal rows
     sigma: np.ndarray  # (k,) standard deviation of each mode, aligned pixels
@@ -104,6 +108,7 @@ class ShapeModel:
 
     # -- file ------------------------------------------------------------------------------
     def to_dict(self) -> dict:
+        """The model as JSON (the shipped shape model file)."""
         r = lambda a: np.round(np.asarray(a), 6).tolist()  # noqa: E731
         return {"schema": SCHEMA, "version": VERSION, "mean": r(self.mean), "modes": r(self.modes),
                 "sigma": r(self.sigma), "residual_sigma": self.residual_sigma,
@@ -111,6 +116,7 @@ class ShapeModel:
 
     @classmethod
     def from_dict(cls, d: dict) -> "ShapeModel":
+        """The model in the JSON document `d`; a `PictoonError` for anything else."""
         if not isinstance(d, dict) or d.get("schema") != SCHEMA or d.get("version") != VERSION:
             raise ValueError(f"not a {SCHEMA} version {VERSION} document")
         modes = np.array(d["modes"], dtype=np.float64)

@@ -50,10 +50,12 @@ class Style:
 
     @property
     def n_pairs(self) -> int:
+        """The number of training pairs."""
         return len(self.photos)
 
     @cached_property
     def aligner(self) -> align.Aligner:
+        """The aligner into this style's frame (its mean shape)."""
         return align.Aligner(self.mean_shape)
 
     @cached_property
@@ -77,11 +79,13 @@ class Style:
 
     @cached_property
     def template_priors(self):
+        """The line template's priors, parsed once from `priors`."""
         from .line_template import TemplatePriors
         return TemplatePriors.from_dict(self.priors)
 
     @cached_property
     def hair_model(self):
+        """The hair model, parsed once from `hair` (None for a style without one)."""
         if self.hair is None:
             return None
         from .hair import HairModel
@@ -89,6 +93,7 @@ class Style:
 
     # -- file ------------------------------------------------------------------------------
     def header(self) -> dict[str, Any]:
+        """The style file's JSON header (everything but the image arrays)."""
         return {"schema": SCHEMA, "version": VERSION, "name": self.name,
                 "mean_shape": np.round(self.mean_shape, 4).tolist(), "priors": self.priors,
                 "hair": self.hair, "strokes": self.strokes, "info": self.info,
@@ -163,6 +168,7 @@ def _from_arrays(arrays: dict[str, np.ndarray]) -> Style:
 
 
 def default_style_path() -> Path:
+    """The shipped default style's file inside the installed package."""
     return Path(str(resources.files("pictoon.generator").joinpath(f"data/{DEFAULT_NAME}.style.npz")))
 
 

@@ -1,10 +1,11 @@
 """pictoon.protocol: everything that crosses a boundary, defined once.
 
-The cartoon document (`Cartoon`, `load`, `svg.save_svg`), face geometry (`face.eye_centres`,
-`face.interocular`), stroke geometry and looks (`geometry`, `look.STROKES`, `look.THEMES`), the
-canonical mouth frame (`mouth`), and the lip-stream wire format (`LipFrame`, `decode`, …) with
-its ZeroMQ endpoints (`client.LipPublisher`, `client.LipSubscriber`). Depends on numpy (and
-pyzmq for sockets).
+Entry points: the cartoon document (`Cartoon`, `load`, `svg.save_svg`), face geometry
+(`face.eye_centres`, `face.interocular`), stroke geometry and looks (`geometry`, `look.STROKES`,
+`look.THEMES`), the canonical mouth frame (`mouth`), life (`life.Life`: blinks, head motion and
+brows from a lip stream's scalars), the web page's outlines (`outlines`), and the lip-stream
+wire format (`LipFrame`, `decode`, …) with its ZeroMQ endpoints (`client.LipPublisher`,
+`client.LipSubscriber`). Depends on numpy (and pyzmq for sockets).
 """
 
 from .cartoon import CORE_PARTS, Cartoon, Line, Part, load, loads

@@ -53,6 +53,7 @@ class Line:
             self.lip_indices = tuple(int(i) for i in self.lip_indices)
 
     def copy(self) -> "Line":
+        """A copy whose points can change without changing this line's."""
         return replace(self, points=self.points.copy())
 
 
@@ -99,6 +100,7 @@ class Part:
         return Part(self.name, lines, lip, self.fill)
 
     def line(self, name: str) -> Line:
+        """The line called `name` (a `KeyError` if the part has none)."""
         for ln in self.lines:
             if ln.name == name:
                 return ln
@@ -110,6 +112,7 @@ class Part:
         return np.vstack(pts) if pts else np.zeros((0, 2))
 
     def copy(self) -> "Part":
+        """A copy of the part (its lines and lip copied), to edit without touching this one."""
         return Part(self.name, [ln.copy() for ln in self.lines],
                     None if self.lip is None else self.lip.copy(), self.fill)
 
@@ -132,6 +135,7 @@ class Cartoon:
 
     @property
     def mouth(self) -> Part | None:
+        """The mouth part (its 20 lip points drive lip sync), None for a cartoon without one."""
         return self.parts.get("mouth")
 
     def with_lip(self, lip: np.ndarray) -> "Cartoon":
@@ -141,6 +145,7 @@ class Cartoon:
         return replace(self, parts=parts)
 
     def copy(self) -> "Cartoon":
+        """A deep copy (parts, landmarks and meta), to edit without touching this one."""
         return replace(self, parts={k: p.copy() for k, p in self.parts.items()},
                        landmarks=None if self.landmarks is None else self.landmarks.copy(),
                        meta=json.loads(json.dumps(self.meta)))
@@ -191,6 +196,7 @@ class Cartoon:
 
     # -- JSON -------------------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
+        """The cartoon as its JSON document (schema `pictoon.cartoon`, see protocol/README.md)."""
         return {
             "schema": SCHEMA,
             "version": SCHEMA_VERSION,
@@ -204,9 +210,12 @@ class Cartoon:
 
     @classmethod
     def from_dict(cls, doc: Any) -> "Cartoon":
+        """The cartoon a parsed JSON document `doc` describes, checked field by field
+        (`CartoonError` names the field)."""
         return _cartoon_from_dict(doc)
 
     def dumps(self) -> str:
+        """The cartoon as JSON text (what `save` writes)."""
         return json.dumps(self.to_dict(), indent=1)
 
     def save(self, path: str | os.PathLike) -> None:
@@ -234,6 +243,7 @@ def load(path: str | os.PathLike) -> Cartoon:
 
 
 def loads(text: str) -> Cartoon:
+    """The cartoon in JSON `text`; a `CartoonError` for text that is not JSON or not a cartoon."""
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as exc:
@@ -257,6 +267,7 @@ def _part_to_dict(part: Part) -> dict[str, Any]:
 
 
 def line_to_dict(line: Line) -> dict[str, Any]:
+    """The JSON object of one `line` (a mouth line keeps its lip indices, not points)."""
     d: dict[str, Any] = {"name": line.name, "on": line.on}
     if line.lip_indices is not None:
         d["lip_indices"] = list(line.lip_indices)
@@ -309,6 +320,8 @@ def _number(d: dict, key: str, where: str, default: float, lo: float, hi: float)
 
 
 def line_from_dict(d: Any, where: str, lip: np.ndarray | None) -> Line:
+    """The line a JSON object `d` describes; `where` names it in errors, and `lip` (20, 2) gives the
+    points of a line that indexes the lip."""
     if not isinstance(d, dict):
         raise CartoonError(where, "expected an object")
     name = _req(d, "name", where, str)

@@ -53,6 +53,7 @@ class LipPublisher:
         return self.socket.getsockopt_string(zmq.LAST_ENDPOINT)
 
     def send(self, message: LipFrame | Status) -> None:
+        """Encode and publish one `message` (a lip frame on `plip`, a status on `psta`)."""
         data = encode_lip(message) if isinstance(message, LipFrame) else encode_status(message)
         try:
             self.socket.send(data, zmq.NOBLOCK)
@@ -171,6 +172,7 @@ class LipSubscriber:
                 newest = msg
 
     def close(self) -> None:
+        """Close the socket at once (linger 0: nothing waits to be sent)."""
         self.socket.close(linger=0)
 
     def __enter__(self) -> "LipSubscriber":

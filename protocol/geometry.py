@@ -39,6 +39,7 @@ class Strokes:
 
     @property
     def count(self) -> int:
+        """How many strokes there are."""
         return len(self.closed)
 
     def stroke_index(self) -> np.ndarray:
@@ -239,6 +240,7 @@ def disc_ring(sides: int) -> np.ndarray:
 
 
 def signed_area(poly: np.ndarray) -> float:
+    """Twice the signed area of polygon `poly` (n, 2) (shoelace): its sign is the winding."""
     x, y = poly[:, 0], poly[:, 1]
     if len(x) < 3:
         return 0.0

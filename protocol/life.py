@@ -319,6 +319,8 @@ class HeadFrame:
 
     @classmethod
     def of(cls, cartoon: Cartoon) -> "HeadFrame":
+        """The head's frame in `cartoon`: it turns about the bottom centre of the face contour's
+        box (the chin) and is as tall as that box; without a face contour, every drawn line's."""
         face = cartoon.parts.get("face")
         pts = face.control_points() if face is not None else np.zeros((0, 2))
         if len(pts) < 2:

@@ -143,6 +143,7 @@ class Drawing:
         return theme.fill(kind, self.colours)
 
     def stroke_path(self, k: int) -> np.ndarray:
+        """The centre path (m, 2) of stroke `k`, as the stroke arrays hold it."""
         return self.strokes.path[self.strokes.start[k]:self.strokes.start[k + 1]]
 
     def line_polygons(self, index: int) -> list[np.ndarray]:

@@ -42,19 +42,25 @@ class MouthFrame:
 
     @classmethod
     def of(cls, lip: np.ndarray) -> "MouthFrame":
+        """The frame of a mouth's 20 lip points `lip` (20, 2): the corners' midpoint, their distance
+        and angle."""
         lip = np.asarray(lip, dtype=np.float64)
         a, b = lip[LEFT_CORNER], lip[RIGHT_CORNER]
         v = b - a
         return cls((a + b) / 2, max(float(np.hypot(*v)), 1e-9), float(np.arctan2(v[1], v[0])))
 
     def rotation(self) -> np.ndarray:
+        """The (2, 2) rotation by the frame's angle."""
         c, s = np.cos(self.angle), np.sin(self.angle)
         return np.array([[c, -s], [s, c]])
 
     def to_canonical(self, lip: np.ndarray) -> np.ndarray:
+        """Points (n, 2) in this frame's canonical units (centred, level, in mouth widths)."""
         return (np.asarray(lip, dtype=np.float64) - self.centre) @ self.rotation() / self.width
 
     def from_canonical(self, canon: np.ndarray) -> np.ndarray:
+        """Canonical points `canon` (n, 2) back in the cartoon's pixels (the inverse of
+        `to_canonical`)."""
         return np.asarray(canon, dtype=np.float64) * self.width @ self.rotation().T + self.centre
 
 

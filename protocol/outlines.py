@@ -35,6 +35,7 @@ class Layer:
 
     @property
     def sizes(self) -> list[int]:
+        """The number of points of each polygon."""
         return [len(p) for p in self.polys]
 
 

@@ -71,4 +71,5 @@ def to_svg(cartoon: Cartoon, theme: str | Theme = "paper", strokes: str | Stroke
 
 
 def save_svg(cartoon: Cartoon, path: str | os.PathLike, **kw) -> None:
+    """Write `cartoon` as SVG to `path` atomically; keywords go to `to_svg`."""
     write_atomic(path, to_svg(cartoon, **kw))

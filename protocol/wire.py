@@ -84,6 +84,7 @@ class ExpressionCue:
 
 
 def encode_expression(cue: ExpressionCue) -> bytes:
+    """The bytes of an expression cue (topic `pexp`, JSON body: name and saliency)."""
     body = json.dumps({"name": cue.name, "saliency": float(cue.saliency)}).encode("utf-8")
     if len(body) > MAX_MESSAGE - 5:
         raise ProtocolError("expression cue too long")
@@ -100,6 +101,8 @@ def _no_constants(name: str):
 
 
 def encode_lip(frame: LipFrame) -> bytes:
+    """The bytes of a lip frame (topic `plip`, binary layout in protocol/README.md); a
+    `ProtocolError` for non-finite numbers."""
     _finite("lip frame", frame.points, frame.weights, np.fromiter(frame.scalars.values(), float))
     model = frame.model_id.encode("utf-8")
     if len(model) > 255:
@@ -127,6 +130,8 @@ def encode_lip(frame: LipFrame) -> bytes:
 
 
 def encode_status(status: Status) -> bytes:
+    """The bytes of a status message (topic `psta`, JSON info); a `ProtocolError` when the info is
+    not JSON."""
     try:
         body = json.dumps(status.info, separators=(",", ":"), allow_nan=False).encode("utf-8")
     except ValueError as exc:

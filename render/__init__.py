@@ -1,9 +1,12 @@
 """pictoon.render: cartoon (+ lip frames, + expressions) → pixels.
 
-`render_image` for one picture, `Renderer` for many frames of one size, `Pose` for the per-frame
-pipeline (base cartoon → expressions → lip frame on the resulting mouth), `LipMotion` for turning
-25 fps lip frames into a smooth mouth at any display rate. Stroke looks and themes are named in
-`pictoon.protocol.look` (shared with the SVG export).
+Entry points: `render_image` for one picture, `Renderer` for many frames of one size,
+`pose.Pose` for the per-frame pipeline (base cartoon → expressions → lip frame on the
+resulting mouth), `lips.LipMotion` for turning 25 fps lip frames into a smooth mouth at any
+display rate (`lips.LiveLips` and `lips.RecordedLips` feed it), `player.Player` for the frame
+loop, `sinks` for where frames go (PNG, GIF, MP4, raw pipe, virtual camera) and `window` for
+the glfw window. Stroke looks and themes are named in `pictoon.protocol.look` (shared with the
+SVG export).
 """
 
 from pictoon.protocol.look import STROKES, THEMES

@@ -201,6 +201,7 @@ class Renderer:
         return out
 
     def render(self, cartoon: Cartoon) -> np.ndarray:
+        """`cartoon` drawn into the renderer's target and read back as (H, W, 3) uint8 RGB."""
         self.draw(cartoon)
         return self.read()
 
@@ -220,6 +221,7 @@ class Renderer:
                 fbo.release()
 
     def close(self) -> None:
+        """Release the GL objects the renderer made (the context is shared: it stays)."""
         self._release_targets()
         for obj in (self._vao, self._vbo, self._ibo, self._brush, self.program):
             obj.release()

@@ -74,6 +74,8 @@ class LipMotion:
         return self._glide
 
     def at(self, now: float) -> np.ndarray:
+        """The canonical lip (20, 2) at time `now`: gliding to the newest frame, then easing shut
+        once frames stop."""
         w = min(max((now - self._t0) / self._glide, 0.0), 1.0)  # linear: no pulsing at 25 Hz
         lip = self._from + (self._to - self._from) * w
         close = _smoothstep((now - self._t0 - self._glide - self.hold) / max(self.ease, 1e-6))
@@ -114,6 +116,7 @@ class LiveLips:
         return True
 
     def close(self) -> None:
+        """Close the subscriber socket."""
         self.subscriber.close()
 
 
@@ -129,9 +132,12 @@ class RecordedLips:
 
     @property
     def duration(self) -> float:
+        """Seconds the recording lasts (its last frame's time plus one frame)."""
         return float(self.times[-1] + FRAME_SECONDS) if len(self.times) else 0.0
 
     def poll(self, motion: LipMotion, now: float, feed: Feed | None = None) -> bool:
+        """Feed `motion` every frame due by time `now` (each one frame early, so the glide ends on
+        time), their scalars to `feed`; True when any was fed."""
         fed = False
         while self._next < len(self.times) and self.times[self._next] - FRAME_SECONDS <= now + 1e-9:
             at = self.times[self._next] - FRAME_SECONDS
@@ -143,6 +149,7 @@ class RecordedLips:
         return fed
 
     def close(self) -> None:
+        """Nothing to release (the recording is in memory): every lip source closes alike."""
         pass
 
 

@@ -31,9 +31,11 @@ class Stats:
 
     @property
     def fps(self) -> float:
+        """Frames a second over the run (0 before any time has passed)."""
         return self.frames / self.seconds if self.seconds > 0 else 0.0
 
     def summary(self) -> str:
+        """One line for the log: frames, seconds, fps, and the latencies when they were measured."""
         text = f"{self.frames} frames in {self.seconds:.1f} s ({self.fps:.1f} fps)"
         if self.latency:
             text += f"; lip frame to pixels {1000 * np.mean(self.latency):.1f} ms mean"

@@ -39,10 +39,15 @@ def save_png(image: np.ndarray, path: str | os.PathLike) -> None:
 
 
 class Sink:
+    """Where rendered frames go: `write` each (H, W, 3) uint8 RGB frame in order, then `close` (or
+    `abort` on an error, which leaves no file)."""
+
     def write(self, image: np.ndarray) -> None:
+        """Take one frame `image` (H, W, 3) uint8 RGB."""
         raise NotImplementedError
 
     def close(self) -> None:
+        """Finish: files appear (atomically) only now."""
         pass
 
     def __enter__(self):
@@ -71,11 +76,13 @@ class PngSink(Sink):
         self.count = 0
 
     def write(self, image: np.ndarray) -> None:
+        """Write `image` (H, W, 3) uint8 RGB as the next numbered PNG."""
         save_png(image, self.folder / f"frame_{self.count:05d}.png")
         self.count += 1
 
 
 def ffmpeg() -> str:
+    """The ffmpeg executable's path; a `PictoonError` when ffmpeg is not installed."""
     exe = shutil.which("ffmpeg")
     if exe is None:
         raise PictoonError("ffmpeg is not installed (needed for video output)")
@@ -90,11 +97,13 @@ class GifSink(Sink):
         self.frames: list[Image.Image] = []
 
     def write(self, image: np.ndarray) -> None:
+        """Keep `image` (H, W, 3) uint8 RGB as the next GIF frame (64 colours)."""
         from PIL import Image
         self.frames.append(Image.fromarray(image).convert("P", palette=Image.Palette.ADAPTIVE,
                                                           colors=64))
 
     def close(self) -> None:
+        """Write the kept frames as a looping GIF, atomically (nothing when there are none)."""
         if not self.frames:
             return
         with atomic_path(self.path) as tmp:
@@ -102,6 +111,7 @@ class GifSink(Sink):
                                 duration=round(1000 / self.fps), loop=0, disposal=1)
 
     def abort(self) -> None:
+        """Drop the kept frames: no file is written."""
         self.frames = []
 
 
@@ -129,6 +139,8 @@ class VideoSink(Sink):
         self.count = 0
 
     def write(self, image: np.ndarray) -> None:
+        """Pipe `image` (H, W, 3) uint8 RGB to ffmpeg; a `PictoonError` with ffmpeg's last message
+        if it has stopped."""
         try:
             self._stdin.write(np.ascontiguousarray(image).tobytes())
         except BrokenPipeError:
@@ -141,6 +153,7 @@ class VideoSink(Sink):
         raise PictoonError(f"ffmpeg failed: {err[-1] if err else 'no message'}")
 
     def close(self) -> None:
+        """Finish the video (and mux the audio, if any) into the target path, atomically."""
         if self._stdin.closed:
             return
         self._stdin.close()
@@ -168,6 +181,7 @@ class VideoSink(Sink):
             raise PictoonError(f"ffmpeg could not add {self.audio}: {lines[-1] if lines else '?'}")
 
     def abort(self) -> None:
+        """Stop ffmpeg and remove the half-made video."""
         if not self._stdin.closed:
             self._stdin.close()
         self._proc.kill()
@@ -183,6 +197,7 @@ class RawSink(Sink):
         self.count = 0
 
     def write(self, image: np.ndarray) -> None:
+        """Write `image` (H, W, 3) uint8 RGB to the stream as raw bytes (rgb24)."""
         self.stream.write(np.ascontiguousarray(image).tobytes())
         self.stream.flush()
         self.count += 1
@@ -205,8 +220,10 @@ class CameraSink(Sink):
         self.count = 0
 
     def write(self, image: np.ndarray) -> None:
+        """Send `image` (H, W, 3) uint8 RGB to the virtual camera."""
         self.cam.send(np.ascontiguousarray(image))
         self.count += 1
 
     def close(self) -> None:
+        """Close the virtual camera."""
         self.cam.close()

@@ -46,6 +46,8 @@ class Overlay:
         self.text: str | None = None
 
     def draw(self, text: str, window_size: tuple[int, int]) -> None:
+        """Draw `text` in the top-left corner of a window of `window_size` (w, h) pixels; the text's
+        texture is remade only when it changes."""
         texture = self.texture
         if texture is None or text != self.text:
             (tw, th), base = cv2.getTextSize(text, cv2.FONT_HERSHEY_SIMPLEX, 0.5, 1)

@@ -1,4 +1,10 @@
-"""The subcommands of `pictoon`: the only layer that composes the modules."""
+"""The subcommands of `pictoon`: the only layer that composes the modules.
+
+One module a subcommand (`pictoon train-lips` is `train_lips`), each with `add_arguments(parser)`
+(its options on an argparse sub-parser) and `run(args)` (returns the exit code); `main` finds
+them by name. Options several commands share are made once: `add_strokes_argument` here,
+`render.add_expression_arguments` and `render.add_life_arguments`.
+"""
 
 from __future__ import annotations
 

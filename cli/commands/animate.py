@@ -20,6 +20,7 @@ from . import add_strokes_argument
 
 
 def add_arguments(parser) -> None:
+    """The options of `pictoon animate` on `parser` (its argparse sub-parser)."""
     from pictoon.commands.render import add_life_arguments
 
     parser.add_argument("cartoon", metavar="CARTOON", help="a *.toon.json cartoon")
@@ -42,6 +43,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    """Run `pictoon animate` with the parsed `args`; returns the exit code."""
     import math
 
     from pictoon.animate import animate

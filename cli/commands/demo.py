@@ -12,11 +12,13 @@ from pathlib import Path
 
 
 def add_arguments(parser) -> None:
+    """The options of `pictoon demo` on `parser` (its argparse sub-parser)."""
     parser.add_argument("-o", "--out", default="demo-out", metavar="DIR",
                         help="folder for the results (default demo-out/)")
 
 
 def run(args) -> int:
+    """Run `pictoon demo` with the parsed `args`; returns the exit code."""
     import time
 
     from pictoon.demo import run_demo

@@ -21,6 +21,7 @@ from . import add_strokes_argument
 
 
 def add_arguments(parser) -> None:
+    """The options of `pictoon edit` on `parser` (its argparse sub-parser)."""
     parser.add_argument("cartoon", metavar="CARTOON", help="a *.toon.json cartoon")
     parser.add_argument("--apply", action="append", default=[], metavar="NAME[:SALIENCY]",
                         help="apply a template (name, or path to a template file) at a "
@@ -104,6 +105,8 @@ def write_cartoon(cartoon, out: str, size: int | None = None, strokes: str = "in
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run `pictoon edit` with the parsed `args`: the window, or the edits and templates given on
+    the command line; returns the exit code."""
     from pictoon.editor.history import Document
     from pictoon.editor.templates import library, parse_use
     from pictoon.protocol.cartoon import load

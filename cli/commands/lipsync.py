@@ -32,6 +32,7 @@ import numpy as np
 
 
 def add_arguments(parser) -> None:
+    """The options of `pictoon lipsync` on `parser` (its argparse sub-parser)."""
     parser.add_argument("audio", type=Path, help="audio or video file")
     parser.add_argument("--model", type=Path, default=None,
                         help="lip model file (default: the shipped model)")
@@ -107,6 +108,9 @@ def read_truth(spec: str, audio: Path) -> np.ndarray:
 
 def plot(frames, model, samples: np.ndarray, rate: int, path: Path, title: str,
          truth: np.ndarray | None = None) -> None:
+    """Plot a run to the PNG `path`: the waveform `samples` at `rate` Hz, the mouth opening of
+    `frames` (and of a measured `truth` track (n,), if given) and the `model`'s class posteriors
+    over time, under `title`."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -153,6 +157,7 @@ def plot(frames, model, samples: np.ndarray, rate: int, path: Path, title: str,
 
 
 def run(args) -> int:
+    """Run `pictoon lipsync` with the parsed `args`; returns the exit code."""
     from pictoon.daemon.audio import read_audio
     from pictoon.daemon.model import LipModel
     from pictoon.daemon.stream import LipSync

@@ -15,6 +15,7 @@ from pictoon.protocol.client import DEFAULT_ENDPOINT
 
 
 def add_arguments(parser) -> None:
+    """The options of `pictoon listen` on `parser` (its argparse sub-parser)."""
     parser.add_argument("--connect", default=DEFAULT_ENDPOINT, metavar="ENDPOINT",
                         help=f"ZeroMQ endpoint of the daemon (default {DEFAULT_ENDPOINT})")
     parser.add_argument("--jsonl", action="store_true", default=True,
@@ -27,6 +28,8 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    """Run `pictoon listen` with the parsed `args`: print each message received as a JSON
+    line, until `--count` frames, `--timeout` or an interrupt; returns the exit code."""
     from pictoon.protocol.client import LipSubscriber
     from pictoon.protocol.wire import LipFrame
 

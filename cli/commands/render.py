@@ -35,6 +35,7 @@ from pathlib import Path
 
 
 def add_arguments(parser) -> None:
+    """The options of `pictoon render` on `parser` (its argparse sub-parser)."""
     from pictoon.protocol.client import DEFAULT_ENDPOINT
     from pictoon.protocol.look import THEMES
 
@@ -77,6 +78,7 @@ VIDEO_SUFFIXES = (".mp4", ".mkv", ".mov", ".avi", ".webm")
 
 
 def run(args) -> int:
+    """Run `pictoon render` with the parsed `args`; returns the exit code."""
     from pictoon.protocol.cartoon import load
     from pictoon.protocol.errors import PictoonError
     from pictoon.render.gl import output_size, parse_size

@@ -18,6 +18,7 @@ from . import add_strokes_argument
 
 
 def add_arguments(parser) -> None:
+    """The options of `pictoon templates` on `parser` (its argparse sub-parser)."""
     parser.add_argument("--sheet", metavar="PNG",
                         help="draw every template applied to a cartoon at saliency 0.5 and 1.0 "
                              "(caricature at 0.5, 1 and 1.5)")
@@ -45,6 +46,8 @@ def add_arguments(parser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run `pictoon templates` with the parsed `args`: list them, draw a sheet, or save a new one;
+    returns the exit code."""
     from pictoon.editor import templates as T
     from pictoon.protocol.errors import PictoonError
 

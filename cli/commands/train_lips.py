@@ -34,6 +34,7 @@ from pictoon.protocol.errors import PictoonError
 
 
 def add_arguments(parser) -> None:
+    """The options of `pictoon train-lips` on `parser` (its argparse sub-parser)."""
     parser.add_argument("-o", "--out", type=Path, required=True, help="model file to write")
     src = parser.add_mutually_exclusive_group()
     src.add_argument("--pairs", type=Path, nargs="+", metavar="DIR",
@@ -108,6 +109,7 @@ def read_video(path: Path, detector, progress: bool = False):
 
 
 def run(args) -> int:
+    """Run `pictoon train-lips` with the parsed `args`; returns the exit code."""
     from pictoon.daemon.espeak_recipe import TRACKS, CorpusRecipe, train_default
     from pictoon.progress import tqdm_progress
 

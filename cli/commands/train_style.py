@@ -23,6 +23,7 @@ from pathlib import Path
 
 
 def add_arguments(parser) -> None:
+    """The options of `pictoon train-style` on `parser` (its argparse sub-parser)."""
     parser.add_argument("--pairs", required=True, metavar="DIR",
                         help="folder of drawings (NAME.toon.json or NAME.drawing.png/.jpg) and photos")
     parser.add_argument("--photos", metavar="DIR",
@@ -37,6 +38,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    """Run `pictoon train-style` with the parsed `args`; returns the exit code."""
     from tqdm import tqdm
 
     from pictoon.generator.report import style_report
