@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from pictoon.protocol.cartoon import Cartoon
+from pictoon.protocol.geometry import smoothstep
 from pictoon.protocol.life import Life
 
 from .templates import (
@@ -37,12 +38,6 @@ from .templates import (
 )
 
 DEFAULT_RAMP = 0.35  # seconds
-
-
-def smoothstep(x: float) -> float:
-    """3x² - 2x³ of `x` clamped to [0, 1]: a ramp that starts and ends at rest."""
-    x = min(max(x, 0.0), 1.0)
-    return x * x * (3.0 - 2.0 * x)
 
 
 @dataclass

@@ -114,17 +114,16 @@ class Editor:
 
     def undo(self) -> None:
         """Undo the last step (dropping a preview), keeping the selection where it still exists."""
-        self.preview = None
-        label = self.doc.undo()
-        self._keep_selection()
-        self.say(f"undid {label}" if label else "nothing to undo")
+        self._history(self.doc.undo(), "undid", "undo")
 
     def redo(self) -> None:
         """Redo the last undone step, keeping the selection where it still exists."""
+        self._history(self.doc.redo(), "redid", "redo")
+
+    def _history(self, label: str | None, did: str, verb: str) -> None:
         self.preview = None
-        label = self.doc.redo()
         self._keep_selection()
-        self.say(f"redid {label}" if label else "nothing to redo")
+        self.say(f"{did} {label}" if label else f"nothing to {verb}")
 
     def _keep_selection(self) -> None:
         if self.part not in self.cartoon.parts:

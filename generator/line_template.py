@@ -264,12 +264,6 @@ def neutral_lip(landmarks: np.ndarray, halfway: bool = False) -> np.ndarray:
     lip[list(LOWER_LIP)] -= 0.5 * gap * down
     lip[up] = lip[lo] = (lip[up] + lip[lo]) / 2
     return lip
-    across = lip[6] - lip[0]
-    down = np.array([-across[1], across[0]]) / max(float(np.hypot(*across)), 1e-9)
-    gap = max(float(((lip[lo] - lip[up]) @ down).mean()), 0.0)
-    lip[list(LOWER_LIP)] -= gap * down
-    lip[lo] = lip[up]
-    return lip
 
 
 def build_lines(landmarks: np.ndarray) -> dict[str, Part]:

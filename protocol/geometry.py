@@ -239,8 +239,16 @@ def disc_ring(sides: int) -> np.ndarray:
     return ring
 
 
+def smoothstep(x: float) -> float:
+    """3x² - 2x³ of `x` clamped to [0, 1]: a ramp that starts and ends at rest (expression
+    ramps, the mouth easing shut, a blink's lids)."""
+    x = min(max(x, 0.0), 1.0)
+    return x * x * (3.0 - 2.0 * x)
+
+
 def signed_area(poly: np.ndarray) -> float:
-    """Twice the signed area of polygon `poly` (n, 2) (shoelace): its sign is the winding."""
+    """The signed area of polygon `poly` (n, 2) (shoelace; 0 below three points): its sign is
+    the winding."""
     x, y = poly[:, 0], poly[:, 1]
     if len(x) < 3:
         return 0.0

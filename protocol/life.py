@@ -29,6 +29,7 @@ from typing import Callable
 import numpy as np
 
 from .cartoon import Cartoon
+from .geometry import smoothstep
 
 Operation = Callable[[Cartoon, float], Cartoon]
 """A change by a fraction 0…1 (a template's `apply`): how life shuts eyes and raises brows."""
@@ -108,7 +109,7 @@ def blink_closure(u: float, length: float) -> float:
         return 1.0
     else:
         x = (length - u) / (length - shut)
-    return x * x * (3.0 - 2.0 * x)
+    return smoothstep(x)
 
 
 @dataclass

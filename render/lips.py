@@ -21,6 +21,7 @@ import numpy as np
 
 from pictoon.protocol.client import LipSubscriber
 from pictoon.protocol.errors import PictoonError
+from pictoon.protocol.geometry import smoothstep
 from pictoon.protocol.mouth import NEUTRAL_LIP
 from pictoon.protocol.wire import FRAME_SECONDS, LipFrame
 
@@ -37,11 +38,6 @@ def valid_lip(points) -> np.ndarray | None:
     if not np.isfinite(p).all() or np.abs(p).max() > MAX_CANONICAL:
         return None
     return p
-
-
-def _smoothstep(x: float) -> float:
-    x = min(max(x, 0.0), 1.0)
-    return x * x * (3 - 2 * x)
 
 
 @dataclass
@@ -78,7 +74,7 @@ class LipMotion:
         once frames stop."""
         w = min(max((now - self._t0) / self._glide, 0.0), 1.0)  # linear: no pulsing at 25 Hz
         lip = self._from + (self._to - self._from) * w
-        close = _smoothstep((now - self._t0 - self._glide - self.hold) / max(self.ease, 1e-6))
+        close = smoothstep((now - self._t0 - self._glide - self.hold) / max(self.ease, 1e-6))
         return lip + (NEUTRAL_LIP - lip) * close
 
     def silent(self, now: float) -> bool:

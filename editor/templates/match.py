@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pictoon.protocol.geometry import along
+from pictoon.protocol.geometry import along, signed_area
 
 MATCH_DISTANCE = 0.25  # part units: how far apart two lines may be and still match by shape
 SAMPLES = 16  # points a line is resampled to for comparing shapes
@@ -19,11 +19,6 @@ Target = tuple[str, np.ndarray, bool]  # a cartoon line: name, (n, 2) normalised
 def even(pts: np.ndarray, closed: bool) -> np.ndarray:
     """(SAMPLES, 2) points evenly spaced along the (n, 2) line `pts`, for comparing shapes."""
     return along(pts, np.linspace(0.0, 1.0, SAMPLES, endpoint=not closed), closed)
-
-
-def signed_area(p: np.ndarray) -> float:
-    """Twice the signed area of the loop `p` (n, 2): its sign says which way round it runs."""
-    return float(np.dot(p[:, 0], np.roll(p[:, 1], -1)) - np.dot(p[:, 1], np.roll(p[:, 0], -1)))
 
 
 def compare(a: np.ndarray, b: np.ndarray, closed: bool) -> tuple[float, bool]:
