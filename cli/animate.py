@@ -40,7 +40,8 @@ class LipTrack:
 
 
 def lip_track(audio: str | os.PathLike, model_path: str | os.PathLike | None = None) -> LipTrack:
-    """Run the lip model over a sound file (any format ffmpeg reads)."""
+    """The lip track of the sound file `audio` (any format ffmpeg reads) by the lip model at
+    `model_path` (default: the shipped one)."""
     from pictoon.daemon.audio import read_audio
     from pictoon.daemon.model import LipModel
     from pictoon.daemon.stream import LipSync
@@ -55,7 +56,8 @@ def lip_track(audio: str | os.PathLike, model_path: str | os.PathLike | None = N
 
 
 def make_sink(out: str | os.PathLike, size: tuple[int, int], fps: float, audio):
-    """The sink an output name asks for: a video, a GIF, or a folder of PNG frames."""
+    """The sink the output name `out` asks for: a video (muxed with the sound file `audio`), a GIF,
+    or a folder of PNG frames, of `size` (W, H) at `fps`."""
     low = str(out).lower()
     if low.endswith(VIDEO):
         return VideoSink(Path(out), size, fps, audio)
@@ -72,9 +74,13 @@ def animate(cartoon: Cartoon, audio: str | os.PathLike, out: str | os.PathLike,
             model: str | os.PathLike | None = None, track: LipTrack | None = None,
             progress: bool = True, life: Life | None = None,
             watch: Callable[[float, Cartoon, LifeState | None], None] | None = None) -> int:
-    """Render the talking cartoon for the whole sound, alive when given a `life`; returns the
-    number of frames. `watch(t, cartoon, state)` sees each frame's posed cartoon and life
-    state (for measuring)."""
+    """Render `cartoon` talking for the whole sound file `audio` into `out` (`make_sink`: a video
+    with the sound, a GIF or PNG frames); returns the number of frames.
+
+    `timeline` adds expressions over time, `life` blinks and head motion; `size`, `fps`, the look
+    `strokes` and `theme` shape the picture. The lips come from `track` if given, else from the lip
+    model at `model` (default: the shipped one); `progress` shows a bar. `watch(t, cartoon, state)`
+    sees each frame's posed cartoon and life state (for measuring)."""
     from tqdm import tqdm
 
     from pictoon.render import Renderer, output_size

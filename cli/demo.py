@@ -22,7 +22,8 @@ def data(name: str) -> Path:
 
 
 def run_demo(out: Path, progress: bool = True) -> list[tuple[str, Path]]:
-    """Make everything; returns (what, where) for each result."""
+    """Make everything into the folder `out` (progress bars when `progress`); returns (what, where)
+    for each result."""
     from pictoon.editor.expressions import Timeline, make_life, parse_key
     from pictoon.editor.picture import template_sheet
     from pictoon.editor.templates import library

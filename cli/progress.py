@@ -8,7 +8,8 @@ from typing import Iterable
 
 def tqdm_progress(items: Iterable | None, desc: str, total: int | None = None,
                   unit: str = "clip"):
-    """tqdm over `items`, or a bar counting down mixture orders when `items` is None."""
+    """tqdm over `items` described by `desc` (`total` of them, counted in `unit`s), or a bar
+    counting down mixture orders when `items` is None."""
     from tqdm import tqdm
 
     if items is not None:

@@ -486,5 +486,7 @@ def _wrap(text: str, width: int) -> list[str]:
 
 def run_editor(path: str | os.PathLike, size: int | None = None, strokes: str = "ink",
                stats: str | None = None) -> int:
-    """Open the editor window on a cartoon file; returns when it closes."""
+    """Open the editor window on the cartoon file `path` (a `size`-pixel square canvas, default by
+    the cartoon; strokes in the look `strokes`) and return when it closes; with `stats`, frame
+    timings are written there as JSON."""
     return EditorWindow(Editor(path), size, strokes, stats).run()

@@ -60,7 +60,8 @@ class Key:
 
 
 def key_template(spec: str, base: Cartoon, lib: dict[str, Template] | None = None) -> Template:
-    """A template by name or file; a `*.toon.json` key frame becomes the change it made."""
+    """The template `spec` names in `lib` (default: the library), or a template file; a
+    `*.toon.json` key frame becomes the change it made to `base`."""
     if spec.endswith(".toon.json"):
         from pictoon.protocol.cartoon import load
         return template_from_edit(base, load(spec), Path(spec).name.split(".")[0] or "key",
@@ -70,7 +71,8 @@ def key_template(spec: str, base: Cartoon, lib: dict[str, Template] | None = Non
 
 def parse_key(text: str, base: Cartoon, lib: dict[str, Template] | None = None,
               ramp: float = DEFAULT_RAMP) -> Key:
-    """`NAME[:SALIENCY]@START-END` (seconds) -> a Key; NAME may be a template or key frame."""
+    """`text` as `NAME[:SALIENCY]@START-END` (seconds) -> a Key ramping in and out over `ramp`
+    seconds; NAME may be a template in `lib` or a key frame of `base`."""
     head, at, span = text.rpartition("@")
     if not at:
         raise TemplateError(f"--expr {text!r}: expected NAME[:SALIENCY]@START-END")
@@ -136,7 +138,7 @@ class LiveExpressions:
             self._switch((self.palette[index - 1], check_saliency(saliency)))
 
     def select_name(self, name: str, saliency: float = 1.0) -> None:
-        """Ramp to a template by name (neutral for '' or 'neutral')."""
+        """Ramp to the template `name` at `saliency` (neutral for '' or 'neutral')."""
         if name in ("", "neutral", "none"):
             self._switch(None)
             return
@@ -223,8 +225,9 @@ class CueListener:
 
 def live_palette(names: str | None, control: str | None, ramp: float = DEFAULT_RAMP
                  ) -> tuple[LiveExpressions | None, CueListener | None]:
-    """The live renderers' palette: templates named comma-separated in `names` on keys 1-9,
-    and a cue socket bound at `control` (None: none); (None, None) when neither is asked."""
+    """The live renderers' palette: templates named comma-separated in `names` on keys 1-9, switched
+    in `ramp` seconds, and a cue socket bound at `control` (None: none); (None, None) when
+    neither is asked."""
     if not (names or control):
         return None, None
     lib = library()
@@ -234,7 +237,8 @@ def live_palette(names: str | None, control: str | None, ramp: float = DEFAULT_R
 
 
 def send_cue(endpoint: str, name: str, saliency: float = 1.0, timeout: float = 2.0) -> None:
-    """Tell the live renderer listening at `endpoint` to ease to an expression."""
+    """Tell the live renderer listening at `endpoint` to ease to expression `name` at
+    `saliency`; a `PictoonError` when the cue cannot be sent within `timeout` seconds."""
     import zmq
 
     from pictoon.protocol.errors import PictoonError
@@ -253,14 +257,15 @@ def send_cue(endpoint: str, name: str, saliency: float = 1.0, timeout: float = 2
 
 
 def life_template(name: str) -> Template:
-    """One of the templates life moves the face with (`data/life/`, made by `tools/build_templates.py`)."""
+    """The template `name` of those life moves the face with (`data/life/`, made by
+    `tools/build_templates.py`)."""
     return load_template(builtin_dir().parent / "life" / f"{name}.json")
 
 
 def make_life(seed: int = 0, still: bool = False) -> Life | None:
-    """Life for the moving outputs (`protocol/life.py`): blinks shut the eyes with the `blink`
-    template (the wink's lids on both eyes), the brows rise with `brows_up`; None when
-    `still`."""
+    """Life for the moving outputs (`protocol/life.py`), its randomness from `seed`: blinks shut the
+    eyes with the `blink` template (the wink's lids on both eyes), the brows rise with
+    `brows_up`; None when `still`."""
     if still:
         return None
     return Life(seed, shut=life_template("blink").apply,

@@ -31,12 +31,13 @@ class Document:
 
     # -- changing -----------------------------------------------------------------------------
     def do(self, op: Callable[..., Cartoon], *args, label: str | None = None, **kw) -> Cartoon:
-        """Run `op(cartoon, *args, **kw)` as one undoable step."""
+        """Run `op(cartoon, *args, **kw)` as one undoable step called `label` (default: the op's
+        name)."""
         self.commit()
         return self.set(op(self.cartoon, *args, **kw), label or str(getattr(op, "__name__", "edit")))
 
     def set(self, cartoon: Cartoon, label: str = "edit") -> Cartoon:
-        """Replace the cartoon as one undoable step."""
+        """Replace the cartoon by `cartoon` as one undoable step called `label`."""
         self.commit()
         if cartoon is not self.cartoon:
             self._push(self._undo, self.cartoon, label)
@@ -45,12 +46,12 @@ class Document:
         return cartoon
 
     def begin(self, label: str = "drag") -> None:
-        """Start a step made of many previews (a drag)."""
+        """Start a step called `label` made of many previews (a drag)."""
         self.commit()
         self._open, self._open_label = self.cartoon, label
 
     def preview(self, cartoon: Cartoon) -> None:
-        """Show an intermediate state of the open step without adding history."""
+        """Show `cartoon`, an intermediate state of the open step, without adding history."""
         if self._open is None:
             self.begin()
         self.cartoon = cartoon

@@ -80,12 +80,11 @@ def face_angle(cartoon: Cartoon) -> float:
 
 
 def part_frame(cartoon: Cartoon, name: str, angle: float | None = None) -> Frame:
-    """The part-normalised frame templates work in.
+    """The part-normalised frame templates work in, of part `name` of `cartoon`.
 
-    The mouth's is its canonical lip frame (corner midpoint, corner distance, corner angle),
-    the frame lip frames use too. Any other part: its bounding-box centre in the face's tilt
-    (`angle`, default `face_angle`), unit = the larger side of that box.
-    """
+    The mouth's is its canonical lip frame (corner midpoint, corner distance, corner angle), the
+    frame lip frames use too. Any other part: its bounding-box centre in the face's tilt (`angle`,
+    default `face_angle`), unit = the larger side of that box."""
     part = get_part(cartoon, name)
     if part.lip is not None:
         return Frame.of(part.lip)
@@ -125,7 +124,8 @@ def delete_line(cartoon: Cartoon, part: str, line: str) -> Cartoon:
 
 
 def add_line(cartoon: Cartoon, part: str, line: Line) -> Cartoon:
-    """Add a line (a new part if `part` is new); a clashing name gets a `_2` suffix."""
+    """`cartoon` with `line` added to `part` (a new part if `part` is new); a clashing name gets a
+    `_2` suffix."""
     if len(line.points) < 2:
         raise EditError("a line needs at least two control points")
     p = cartoon.parts[part].copy() if part in cartoon.parts else Part(part)
@@ -140,7 +140,8 @@ def add_line(cartoon: Cartoon, part: str, line: Line) -> Cartoon:
 
 
 def set_line_on(cartoon: Cartoon, part: str, line: str, on: bool) -> Cartoon:
-    """The paper's on/off switch c_i: the line stays in the cartoon, drawn or not."""
+    """`cartoon` with `line` of `part` drawn or not (`on`): the paper's on/off switch c_i; the line
+    stays in the cartoon."""
     p = get_part(cartoon, part).copy()
     p.lines[line_index(p, line)].on = bool(on)
     return with_part(cartoon, p)
@@ -149,7 +150,8 @@ def set_line_on(cartoon: Cartoon, part: str, line: str, on: bool) -> Cartoon:
 def transform_part(cartoon: Cartoon, part: str, matrix: np.ndarray,
                    about: np.ndarray | None = None,
                    shift: np.ndarray | None = None) -> Cartoon:
-    """Apply x -> M (x - about) + about + shift to every point of a part (lip included)."""
+    """`cartoon` with x -> M (x - about) + about + shift applied to every point of `part` (lip
+    included): `matrix` M (2, 2), `about` (2,) (default: the part's centre), `shift` (2,)."""
     src = get_part(cartoon, part)
     c = part_centre(src) if about is None else np.asarray(about, dtype=np.float64)
     m = np.asarray(matrix, dtype=np.float64)
@@ -165,7 +167,8 @@ def transform_part(cartoon: Cartoon, part: str, matrix: np.ndarray,
 
 def scale_part(cartoon: Cartoon, part: str, sx: float, sy: float | None = None,
                about: np.ndarray | None = None) -> Cartoon:
-    """Scale a part about its centre (or `about`); `sy` defaults to `sx`."""
+    """`cartoon` with `part` scaled by `sx` across and `sy` (default `sx`) down, about its centre
+    (or `about` (2,))."""
     sy = sx if sy is None else sy
     if not (np.isfinite(sx) and np.isfinite(sy)) or sx <= 0 or sy <= 0:
         raise EditError(f"scale factors must be positive, got {sx}, {sy}")
@@ -174,7 +177,8 @@ def scale_part(cartoon: Cartoon, part: str, sx: float, sy: float | None = None,
 
 def rotate_part(cartoon: Cartoon, part: str, angle: float,
                 about: np.ndarray | None = None) -> Cartoon:
-    """Turn a part by `angle` radians (clockwise on screen, as y points down) about its centre."""
+    """`cartoon` with `part` turned by `angle` radians (clockwise on screen, as y points down) about
+    its centre (or `about` (2,))."""
     c, s = np.cos(angle), np.sin(angle)
     return transform_part(cartoon, part, np.array([[c, -s], [s, c]]), about)
 
@@ -185,7 +189,8 @@ def translate_part(cartoon: Cartoon, part: str, offset: np.ndarray) -> Cartoon:
 
 
 def move_point(cartoon: Cartoon, part: str, line: str, index: int, xy) -> Cartoon:
-    """Drag control point `index` of a line to `xy`; a mouth line moves the lip point."""
+    """`cartoon` with control point `index` of `line` of `part` dragged to `xy` (2,); a mouth line
+    moves the lip point it indexes."""
     src = get_part(cartoon, part)
     ln = src.lines[line_index(src, line)]
     if not -len(ln.points) <= index < len(ln.points):

@@ -100,8 +100,8 @@ def new_picture(size: tuple[int, int]) -> tuple[Image.Image, ImageDraw.ImageDraw
 
 def button(draw: ImageDraw.ImageDraw, rect: Rect, label: str, on: bool = False,
            size: int = 14, note: str = "", muted: bool = False) -> None:
-    """Draw a palette or panel button in `rect`: `label` on the left, `note` on the right; `on`
-    fills it, `muted` greys the text; `size` is the label's font size."""
+    """Draw on `draw` a palette or panel button in `rect`: `label` on the left, `note` on the right;
+    `on` fills it, `muted` greys the text; `size` is the label's font size."""
     fill = (*ACCENT, 255) if on else (255, 255, 255, 255)
     draw.rounded_rectangle(rect.box, radius=5, fill=fill, outline=(200, 200, 200, 255))
     ink = (255, 255, 255, 255) if on else (175, 175, 175, 255) if muted else TEXT
@@ -112,8 +112,8 @@ def button(draw: ImageDraw.ImageDraw, rect: Rect, label: str, on: bool = False,
 
 
 def slider(draw: ImageDraw.ImageDraw, rect: Rect, value: float, top: float, label: str) -> None:
-    """Draw the saliency slider in `rect`: `value` on a track from 0 to `top`, a tick at 1, and
-    `label` above it."""
+    """Draw on `draw` the saliency slider in `rect`: `value` on a track from 0 to `top`, a tick at
+    1, and `label` above it."""
     y = rect.y + rect.h / 2
     draw.text((rect.x, rect.y - 2), label, fill=MUTED, font=font(13), anchor="ls")
     draw.line([rect.x, y, rect.x + rect.w, y], fill=(180, 180, 180, 255), width=4)
@@ -125,19 +125,20 @@ def slider(draw: ImageDraw.ImageDraw, rect: Rect, value: float, top: float, labe
 
 
 def point(draw: ImageDraw.ImageDraw, xy, r: float, fill, outline=(*ACCENT, 255)) -> None:
-    """Draw a control point: a circle of radius `r` at `xy` (x, y) in `fill`, with an `outline`."""
+    """Draw on `draw` a control point: a circle of radius `r` at `xy` (x, y) in `fill`, with an
+    `outline`."""
     x, y = xy
     draw.ellipse([x - r, y - r, x + r, y + r], fill=fill, outline=outline, width=2)
 
 
 def square(draw: ImageDraw.ImageDraw, xy, r: float) -> None:
-    """Draw a scale handle: a square of half-side `r` at `xy` (x, y)."""
+    """Draw on `draw` a scale handle: a square of half-side `r` at `xy` (x, y)."""
     x, y = xy
     draw.rectangle([x - r, y - r, x + r, y + r], fill=HANDLE, outline=(*ACCENT, 255), width=2)
 
 
 def help_box(draw: ImageDraw.ImageDraw, area: Rect, lines: list[tuple[str, str]]) -> None:
-    """Draw the help over `area`: a dark box listing `lines` as (keys, what they do)."""
+    """Draw on `draw` the help over `area`: a dark box listing `lines` as (keys, what they do)."""
     draw.rounded_rectangle(Rect(area.x + 20, area.y + 20, area.w - 40, area.h - 40).box,
                            radius=12, fill=(20, 24, 32, 225))
     draw.text((area.x + 44, area.y + 40), "pictoon edit - keys and mouse",

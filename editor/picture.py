@@ -27,7 +27,7 @@ def font(size: int):
 
 
 def face_box(cartoon: Cartoon, margin: float = 0.1) -> tuple[float, float, float, float]:
-    """The drawn face's bounding box (x0, y0, x1, y1), grown by `margin` of its size."""
+    """The bounding box (x0, y0, x1, y1) of what `cartoon` draws, grown by `margin` of its size."""
     pts = np.vstack([ln.points for _, ln in cartoon.lines() if ln.on and len(ln.points)])
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     pad = (hi - lo) * margin
@@ -52,12 +52,13 @@ SHEET_SALIENCIES = (0.5, 1.0)
 def template_sheet(cartoon: Cartoon, templates: list[Template],
                    saliencies: tuple[float, ...] | None = None, cell: int = 200,
                    strokes: str = "ink", theme: str = "paper") -> np.ndarray:
-    """Every template applied to `cartoon` at each saliency, as tiles beside the original.
+    """Every one of `templates` applied to `cartoon` at each saliency, as tiles beside the original:
+    an (H, W, 3) uint8 RGB picture.
 
-    Each tile is one template (its name and mode above, one picture per saliency); the first
-    tile is the cartoon as it is. Without `saliencies`, a template that names its own
-    (`Template.sheet`, e.g. caricature's three strengths) shows those, the others 0.5 and 1.
-    """
+    Each tile is one template (its name and mode above, one `cell`-pixel picture per saliency, in
+    the look `strokes` on `theme`); the first tile is the cartoon as it is. Without `saliencies`, a
+    template that names its own (`Template.sheet`, e.g. caricature's three strengths) shows those,
+    the others 0.5 and 1."""
     from PIL import Image, ImageDraw
 
     from pictoon.render import Renderer

@@ -39,11 +39,11 @@ class View:
         return cls(k, ((width - cartoon.width * k) / 2, (height - cartoon.height * k) / 2))
 
     def to_screen(self, pts: np.ndarray) -> np.ndarray:
-        """Cartoon points (..., 2) on screen."""
+        """Cartoon points `pts` (..., 2) on screen."""
         return np.asarray(pts, float) * self.scale + self.offset
 
     def to_cartoon(self, xy: np.ndarray) -> np.ndarray:
-        """Screen points (..., 2) in the cartoon's pixels."""
+        """Screen points `xy` (..., 2) in the cartoon's pixels."""
         return (np.asarray(xy, float) - self.offset) / self.scale
 
 
@@ -62,8 +62,8 @@ class Drag:
 
 
 def control_points(part: Part, view: View) -> list[tuple[str, int, np.ndarray]]:
-    """A part's control points as (line, index, screen xy (2,)), each lip point once (the
-    mouth's lines share them)."""
+    """The control points of `part` as (line, index, screen xy (2,)) through `view`, each lip point
+    once (the mouth's lines share them)."""
     out, seen = [], set()
     for ln in part.lines:
         for i, p in enumerate(ln.points):
@@ -76,8 +76,8 @@ def control_points(part: Part, view: View) -> list[tuple[str, int, np.ndarray]]:
 
 
 def part_box(part: Part, view: View) -> tuple[np.ndarray, np.ndarray] | None:
-    """A part's box on screen (top-left (2,), bottom-right (2,)), padded by BOX_PAD; None for a
-    part with no points."""
+    """The box of `part` on screen through `view` (top-left (2,), bottom-right (2,)), padded by
+    BOX_PAD; None for a part with no points."""
     pts = ops.part_points(part)
     if not len(pts):
         return None
@@ -98,8 +98,8 @@ def handles(box: tuple[np.ndarray, np.ndarray] | None) -> dict[str, np.ndarray]:
 
 def nearest_line(xy: np.ndarray, parts: Iterable[Part], view: View
                  ) -> tuple[float, str | None, str | None]:
-    """(screen distance, part, line) of the drawn stroke nearest screen point `xy` (2,);
-    (inf, None, None) when no line has two points."""
+    """(screen distance, part, line) of the stroke of `parts` nearest screen point `xy` (2,), drawn
+    through `view`; (inf, None, None) when no line has two points."""
     best: tuple[float, str | None, str | None] = (math.inf, None, None)
     for part in parts:
         for ln in part.lines:
@@ -113,8 +113,9 @@ def nearest_line(xy: np.ndarray, parts: Iterable[Part], view: View
 
 
 def pick_part(xy: np.ndarray, cartoon: Cartoon, view: View) -> tuple[str | None, str | None]:
-    """The (part, line) a click at screen `xy` selects: the stroke within 1.5 PICK, else the
-    smallest part whose box holds the point (line None), else (None, None)."""
+    """The (part, line) of `cartoon` a click at screen `xy` (2,) selects through `view`: the stroke
+    within 1.5 PICK, else the smallest part whose box holds the point (line None), else (None,
+    None)."""
     d, part, line = nearest_line(xy, cartoon.parts.values(), view)
     if d <= PICK * 1.5:
         return part, line

@@ -133,7 +133,8 @@ class Editor:
 
     # -- templates ----------------------------------------------------------------------------
     def pick_template(self, index: int, only_part: bool = False) -> None:
-        """Preview palette template `index`; picking the previewed one again keeps it."""
+        """Preview palette template `index` (on the selected part alone when `only_part`); picking
+        the previewed one again keeps it."""
         if not 0 <= index < len(self.palette):
             return
         t = self.palette[index]
@@ -187,7 +188,8 @@ class Editor:
             self.say("preview dropped")
 
     def name_template(self, mode: str = "change") -> None:
-        """Start typing a name for the template `save_template` will make (Enter saves it)."""
+        """Start typing a name for the `mode` ("change" or "replace") template `save_template` will
+        make (Enter saves it)."""
         self.naming = Naming(mode, self._free_name())
         self._say_naming()
 
@@ -242,7 +244,8 @@ class Editor:
         return f"{stem}-{n}"
 
     def save_template(self, mode: str = "change", name: str | None = None) -> None:
-        """Save the selected part (or every changed part) as a template in the user folder."""
+        """Save the selected part (or every changed part) as a `mode` template called `name`
+        (default: a free one) in the user folder; it joins the palette."""
         self.settle()
         parts = [self.part] if self.part else None
         name = name or self._free_name()
@@ -388,8 +391,9 @@ class Editor:
             self.select(*pick_part(xy, self.cartoon, view))
 
     def drag_to(self, xy: np.ndarray, view: View) -> None:
-        """The pointer, held down since `press`, is now at canvas pixel `xy` (2,): the drag's
-        part shown changed that far from where it started (nothing when no drag is on)."""
+        """The pointer, held down since `press`, is now at canvas pixel `xy` (2,) (the cartoon shown
+        through `view`): the drag's part shown changed that far from where it started (nothing
+        when no drag is on)."""
         d, part = self.drag, self.part
         if d is None or part is None:
             return

@@ -165,7 +165,8 @@ class Cartoon:
 
     def translated(self, dx: float, dy: float, width: int | None = None,
                    height: int | None = None) -> "Cartoon":
-        """A copy moved by (dx, dy) on a canvas of the given size (default: the same)."""
+        """A copy moved by (`dx`, `dy`) pixels onto a canvas `width` × `height` (default: the same
+        size), landmarks and lips included."""
         shift = np.array([dx, dy], dtype=np.float64)
         out = self.mapped(lambda p: p + shift)
         out.width = self.width if width is None else int(width)
@@ -219,12 +220,13 @@ class Cartoon:
         return json.dumps(self.to_dict(), indent=1)
 
     def save(self, path: str | os.PathLike) -> None:
-        """Write the cartoon atomically as JSON."""
+        """Write the cartoon to `path` atomically as JSON (never half a file)."""
         write_atomic(path, self.dumps() + "\n")
 
 
 def load(path: str | os.PathLike) -> Cartoon:
-    """Read and validate a `*.toon.json`; a bad file raises `CartoonError` naming the field."""
+    """Read and validate the `*.toon.json` at `path`; a bad file raises `CartoonError` naming the
+    field."""
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
@@ -420,7 +422,8 @@ exaggerates the cartoon's landmarks away from it."""
 
 
 def mean_face_meta(style: str, points: np.ndarray) -> dict[str, Any]:
-    """The `meta.mean_face` entry for a style's mean shape."""
+    """The `meta.mean_face` entry for the mean shape `points` (68, 2) of the style called `style`.
+    """
     pts = np.asarray(points, dtype=np.float64).reshape(68, 2)
     return {"style": style, "points": np.round(pts, 4).tolist()}
 

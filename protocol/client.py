@@ -22,8 +22,11 @@ log = logging.getLogger("pictoon.protocol")
 
 def bound_socket(kind: int, endpoint: str, context: zmq.Context | None = None,
                  options: dict[int, int] | None = None) -> zmq.Socket:
-    """A socket of `kind` with LINGER 0 bound to `endpoint`; a failed bind (address in use, a
-    malformed endpoint) is a `ProtocolError` naming the endpoint, and leaks no socket."""
+    """A socket of `kind` (zmq.PUB, zmq.PULL, …) with LINGER 0 and the socket `options` set, from
+    `context` (default: the process's), bound to `endpoint`.
+
+    A failed bind (address in use, a malformed endpoint) is a `ProtocolError` naming the endpoint,
+    and leaks no socket."""
     sock = (context or zmq.Context.instance()).socket(kind)
     sock.setsockopt(zmq.LINGER, 0)
     for option, value in (options or {}).items():

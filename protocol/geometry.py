@@ -147,13 +147,13 @@ def strokes(controls: Sequence[np.ndarray], width: Sequence[float] | np.ndarray,
             period: float = 90.0, alpha: float = 0.5) -> Strokes:
     """Tessellate many strokes at once.
 
-    Each stroke has control points (at least two), a full width, taper fractions (start, end)
-    and a closed flag. Segments get `samples` points each, or, with `samples=None`, one per
-    `spacing` units of chord (so a picture drawn bigger gets proportionally more). `wobble` (an
-    amplitude per stroke, in the same units) moves the centre line sideways along a smooth
-    wave of about `period` units seeded by `seed`: the slight unsteadiness of a hand-drawn
-    pencil line, identical on every frame.
-    """
+    Stroke k has `controls[k]` (n_k, 2) control points (at least two), a full `width[k]`, `taper[k]`
+    fractions (start, end) and a `closed[k]` flag. Segments get `samples` points each, or, with
+    `samples=None`, one per `spacing` units of chord (so a picture drawn bigger gets proportionally
+    more). `wobble` (an amplitude per stroke, in the same units) moves the centre line sideways
+    along a smooth wave of about `period` units seeded by `seed[k]`: the slight unsteadiness of a
+    hand-drawn pencil line, identical on every frame. `alpha` is the Catmull-Rom parameterisation
+    (0.5: centripetal, no cusps)."""
     ctrl = [np.asarray(c, dtype=np.float64).reshape(-1, 2) for c in controls]
     cls = np.array([bool(c) and len(p) > 2 for c, p in zip(closed, ctrl)], dtype=bool)
     path, start, counts = _sample(ctrl, cls, samples, spacing, alpha)
@@ -177,18 +177,19 @@ def strokes(controls: Sequence[np.ndarray], width: Sequence[float] | np.ndarray,
 
 
 def taper_widths(path: np.ndarray, width: float, taper: tuple[float, float]) -> np.ndarray:
-    """Width at each sample of `path`: full in the middle, easing towards each tapered end.
+    """Widths (n,) at each sample of `path` (n, 2): `width` in the middle, easing towards each
+    tapered end.
 
-    `taper` gives, for the start and the end, the fraction of the stroke's length over which
-    it thins; 0 leaves that end blunt (it still gets a round cap).
-    """
+    `taper` gives, for the start and the end, the fraction of the stroke's length over which it
+    thins; 0 leaves that end blunt (it still gets a round cap)."""
     s = arc_lengths(path)
     length = np.full_like(s, max(s[-1], 1e-9))
     return width * _profile(s, length, np.broadcast_to(np.asarray(taper, float), (len(s), 2)))
 
 
 def ribbon(path: np.ndarray, widths: np.ndarray, closed: bool = False) -> Ribbon:
-    """Offset `path` by half of `widths` on both sides, cutting it where the inner edge folds."""
+    """Offset `path` (n, 2) by half of `widths` (n,) on both sides (a `closed` path wraps round),
+    cutting it where the inner edge folds."""
     path = np.asarray(path, dtype=np.float64)
     half = np.asarray(widths, dtype=np.float64) / 2
     if closed and len(path) > 2 and np.allclose(path[0], path[-1]):
@@ -210,7 +211,9 @@ def ribbon(path: np.ndarray, widths: np.ndarray, closed: bool = False) -> Ribbon
 def line_ribbons(points: np.ndarray, width: float, taper: tuple[float, float],
                  closed: bool = False, splits: tuple[int, ...] = (),
                  samples: int = 12) -> list[Ribbon]:
-    """Every stroke of a line as a ribbon: cut at `splits`, curved, tapered, offset."""
+    """Every stroke of a line as a ribbon: its control `points` (n, 2) cut at `splits`, curved
+    (`samples` per segment, wrapping round when `closed`), tapered by `taper` from `width`,
+    offset."""
     parts = [s for s in split_strokes(points, closed, splits) if len(s) >= 2]
     if not parts:
         return []
@@ -220,7 +223,8 @@ def line_ribbons(points: np.ndarray, width: float, taper: tuple[float, float],
 
 
 def polygons(rib: Ribbon, disc_sides: int = 16) -> list[np.ndarray]:
-    """The ribbon as closed polygons, all wound the same way (positive shoelace area)."""
+    """The ribbon `rib` as closed (m, 2) polygons, all wound the same way (positive shoelace area);
+    caps and joins are discs of `disc_sides` sides."""
     out = [_positive(np.concatenate([left, right[::-1]])) for left, right in rib.pieces]
     if len(rib.discs):  # every disc at once; the ring already winds positively
         ring = disc_ring(disc_sides)

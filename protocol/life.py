@@ -268,8 +268,8 @@ class Life:
 
     # -- onto a cartoon ------------------------------------------------------------------------
     def features(self, expressed: Cartoon, base: Cartoon, state: LifeState) -> Cartoon:
-        """Blink and brows laid onto the cartoon the expressions made of `base`; no blink while
-        an expression has shut the eyes already (a wink, sleepy lids)."""
+        """Blink and brows of `state` laid onto `expressed`, the cartoon the expressions made of
+        `base`; no blink while an expression has shut the eyes already (a wink, sleepy lids)."""
         out = expressed
         if self.shut is not None and state.blink > 0 and not eyes_closed_by(expressed, base):
             out = self.shut(out, state.blink)
@@ -280,8 +280,9 @@ class Life:
 
 # -- geometry ----------------------------------------------------------------------------------
 def eye_gap(cartoon: Cartoon, eye: str) -> float | None:
-    """The opening between an eye's lids at their middles (pixels; 0 when its lower lid is
-    off, as in a wink), or None when the eye has no such lids."""
+    """The opening between the lids of `eye` ("eye_left" or "eye_right") of `cartoon` at their
+    middles (pixels; 0 when its lower lid is off, as in a wink), or None when the eye has no such
+    lids."""
     part = cartoon.parts.get(eye)
     if part is None:
         return None
@@ -302,8 +303,8 @@ def _middle(points: np.ndarray) -> np.ndarray:
 
 
 def eyes_closed_by(expressed: Cartoon, base: Cartoon) -> bool:
-    """Whether an expression left either eye less than `EYES_SHUT_BY_EXPRESSION` as open as
-    the base cartoon's."""
+    """Whether the expressions that made `expressed` left either eye less than
+    `EYES_SHUT_BY_EXPRESSION` as open as in `base`."""
     for eye in ("eye_left", "eye_right"):
         before, after = eye_gap(base, eye), eye_gap(expressed, eye)
         if before and after is not None and after < EYES_SHUT_BY_EXPRESSION * before:
@@ -332,8 +333,8 @@ class HeadFrame:
 
 
 def head_matrix(state: LifeState, head: HeadFrame) -> np.ndarray:
-    """The head's one transform as a 2×3 matrix [[a, c, e], [b, d, f]] (x' = a x + c y + e,
-    y' = b x + d y + f): the tilt about the pivot, then the shift."""
+    """The head's one transform for `state` in the frame `head`, as a 2×3 matrix [[a, c, e], [b, d,
+    f]] (x' = a x + c y + e, y' = b x + d y + f): the tilt about the pivot, then the shift."""
     a = math.radians(state.tilt)
     rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
     shift = np.asarray(state.shift, dtype=np.float64) * head.height
@@ -341,8 +342,8 @@ def head_matrix(state: LifeState, head: HeadFrame) -> np.ndarray:
 
 
 def head_transform(cartoon: Cartoon, state: LifeState, head: HeadFrame | None = None) -> Cartoon:
-    """The whole head moved by the state's one rotation and translation (every part: the hair
-    and ears go with the face)."""
+    """The whole of `cartoon` (every part: the hair and ears go with the face) moved by `state`'s
+    one rotation and translation, about `head` (default: the cartoon's own `HeadFrame`)."""
     if state.tilt == 0.0 and state.shift == (0.0, 0.0):
         return cartoon
     m = head_matrix(state, head or HeadFrame.of(cartoon))

@@ -113,13 +113,14 @@ def own_colours(cartoon: Cartoon) -> dict[str, str]:
 
 
 def rgb(colour: str) -> tuple[float, float, float]:
-    """`#rrggbb` → floats in [0, 1]."""
+    """The `#rrggbb` `colour` as floats (r, g, b) in [0, 1]."""
     c = colour.lstrip("#")
     return int(c[0:2], 16) / 255.0, int(c[2:4], 16) / 255.0, int(c[4:6], 16) / 255.0
 
 
 def face_unit(cartoon: Cartoon) -> float:
-    """Canvas units per REFERENCE_EYES, so stroke-look lengths scale with the face, not the canvas."""
+    """Canvas units of `cartoon` per REFERENCE_EYES, so stroke-look lengths scale with the face, not
+    the canvas."""
     if cartoon.landmarks is not None:
         eyes = interocular(cartoon.landmarks)
         if eyes > 1e-6:
@@ -155,10 +156,10 @@ class Drawing:
 
 def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1.5,
             fills: bool = True) -> Drawing:
-    """Tessellate every drawn line of `cartoon` in a stroke look, and find the fill regions.
+    """Tessellate every drawn line of `cartoon` in stroke `look`, and find the fill regions (unless
+    `fills` is False).
 
-    `spacing` is the curve sampling step in canvas units (smaller for a bigger picture).
-    """
+    `spacing` is the curve sampling step in canvas units (smaller for a bigger picture)."""
     st = stroke_look(look)
     unit = face_unit(cartoon)
     lines, ctrl, width, wobble, taper, closed, seed, owner = [], [], [], [], [], [], [], []

@@ -55,7 +55,8 @@ class MouthFrame:
         return np.array([[c, -s], [s, c]])
 
     def to_canonical(self, lip: np.ndarray) -> np.ndarray:
-        """Points (n, 2) in this frame's canonical units (centred, level, in mouth widths)."""
+        """The points `lip` (n, 2) in this frame's canonical units (centred, level, in mouth
+        widths)."""
         return (np.asarray(lip, dtype=np.float64) - self.centre) @ self.rotation() / self.width
 
     def from_canonical(self, canon: np.ndarray) -> np.ndarray:

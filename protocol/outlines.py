@@ -60,8 +60,8 @@ def layers(drawing: Drawing, theme: Theme) -> list[Layer]:
 
 
 def paint(layer: Layer, theme: Theme, strokes: StrokeLook, own: dict[str, str]) -> dict:
-    """How the page fills a layer: its colour and opacity, what `svg.to_svg` writes (`own`:
-    the cartoon's own fill colours, `look.own_colours`)."""
+    """How the page fills `layer` in `theme` with `strokes`: its colour and opacity, what
+    `svg.to_svg` writes (`own`: the cartoon's own fill colours, `look.own_colours`)."""
     if layer.kind == "line":
         return {"fill": theme.ink, "opacity": strokes.opacity}
     return {"fill": theme.fill(layer.kind, own), "opacity": 1.0}
@@ -84,7 +84,7 @@ def encode(header: dict, body: list[Layer]) -> bytes:
 
 
 def decode(data: bytes) -> tuple[dict, dict[str, list[np.ndarray]]]:
-    """A message back as (header, {layer id: polygons}); a malformed one raises
+    """The message `data` back as (header, {layer id: polygons (m, 2)}); a malformed one raises
     `ProtocolError` (for Python clients and tests; the page has its own few lines)."""
     try:
         (length,) = _LENGTH.unpack_from(data)

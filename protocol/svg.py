@@ -29,11 +29,11 @@ def _path_data(polys: list[np.ndarray]) -> str:
 def to_svg(cartoon: Cartoon, theme: str | Theme = "paper", strokes: str | StrokeLook = "ink",
            fills: bool = True, ink: str | None = None,
            background: str | None | bool = True) -> str:
-    """The cartoon as an SVG document: fills, then one `<path>` per line, grouped by part.
+    """The cartoon as an SVG document: fills (unless `fills` is False), then one `<path>` per line
+    in the stroke look `strokes`, grouped by part.
 
-    `ink` overrides the theme's ink; `background` is the theme's paper (True), none
-    (None/False) or a colour.
-    """
+    `theme` picks the colours; `ink` overrides its ink; `background` is the theme's paper (True),
+    none (None/False) or a colour."""
     th, st = look.theme(theme), look.stroke_look(strokes)
     ink = ink or th.ink
     paper = th.paper if background is True else (background or None)

@@ -174,7 +174,8 @@ class _Reader:
 
 
 def decode(msg: bytes) -> LipFrame | Status | ExpressionCue:
-    """Decode one message; anything malformed raises `ProtocolError` and nothing else."""
+    """Decode one message `msg` (a lip frame, status or expression cue); anything malformed raises
+    `ProtocolError` and nothing else."""
     if not isinstance(msg, (bytes, bytearray, memoryview)):
         raise ProtocolError(f"expected bytes, got {type(msg).__name__}")
     msg = bytes(msg)

@@ -12,7 +12,8 @@ import numpy as np
 
 
 def brush_picture(length: int = 512, across: int = 24, seed: int = 7) -> np.ndarray:
-    """(across, length) float32 ink coverage in [0, 1]: row 0 is one edge (v = -1)."""
+    """The brush texture: (across, length) float32 ink coverage in [0, 1], row 0 one edge (v = -1);
+    its grain is random from `seed`, the same every run."""
     rng = np.random.default_rng(seed)
     u = np.linspace(0.0, 1.0, length)[None, :]
     v = np.linspace(-1.0, 1.0, across)[:, None]

@@ -30,10 +30,10 @@ _local = threading.local()
 
 
 def set_uniform(program: moderngl.Program, name: str, value) -> None:
-    """Set the uniform `name` of a shader `program` (a float, or a tuple for a vector).
+    """Set the uniform `name` of a shader `program` to `value` (a number, or a tuple for a vector).
 
-    moderngl's stubs type `program[name]` as any member (uniform, block, attribute, varying);
-    the check narrows it and says which name was not a uniform."""
+    moderngl's stubs type `program[name]` as any member (uniform, block, attribute, varying); the
+    check narrows it and says which name was not a uniform."""
     member = program[name]
     if not isinstance(member, moderngl.Uniform):
         raise TypeError(f"{name!r} is not a uniform of this shader")
@@ -56,7 +56,7 @@ def headless_context() -> moderngl.Context:
 
 
 def parse_size(text: str) -> tuple[int, int] | int:
-    """`WxH` → (W, H); a single number `N` → N (the longer side, keeping the aspect)."""
+    """`text` as `WxH` → (W, H); a single number `N` → N (the longer side, keeping the aspect)."""
     try:
         if "x" in text.lower():
             w, h = (int(v) for v in text.lower().split("x"))
@@ -70,7 +70,8 @@ def parse_size(text: str) -> tuple[int, int] | int:
 
 
 def output_size(cartoon: Cartoon, size: tuple[int, int] | int | None) -> tuple[int, int]:
-    """The picture size for `size` (None: the canvas; N: longer side N, keeping the aspect)."""
+    """The picture size (W, H) for `cartoon` at `size` (None: its canvas; N: longer side N, keeping
+    the aspect; (W, H) as it is)."""
     if size is None:
         return cartoon.width, cartoon.height
     if isinstance(size, (int, np.integer)):
@@ -148,10 +149,10 @@ class Renderer:
                             fills=self.fills and bool(self.theme.fills))
 
     def draw(self, cartoon: Cartoon, top_down: bool = True, letterbox: bool = True) -> None:
-        """Draw a frame into `framebuffer`; `top_down` puts the picture's top row first in
-        memory (what a capture wants; a window wants it False). With `letterbox` the GL
-        picture is just the canvas, and `read` adds the paper margins (a software rasteriser
-        then spends nothing on them); without, `framebuffer` is the whole picture."""
+        """Draw `cartoon` as a frame into `framebuffer`; `top_down` puts the picture's top row first
+        in memory (what a capture wants; a window wants it False). With `letterbox` the GL
+        picture is just the canvas, and `read` adds the paper margins (a software rasteriser then
+        spends nothing on them); without, `framebuffer` is the whole picture."""
         scale, ox, oy = self._fit(cartoon)
         w, h = self.size
         if letterbox:
@@ -240,13 +241,15 @@ SUPERSAMPLED_PIXELS = 8_000_000
 def render_image(cartoon: Cartoon, size: tuple[int, int] | int | None = None,
                  strokes: str | StrokeLook = "ink", theme: str | Theme = "paper",
                  fills: bool = True, supersample: int = 2) -> np.ndarray:
-    """One picture of a cartoon as (H, W, 3) uint8 RGB (for many, keep a `Renderer`).
+    """One picture of `cartoon` as (H, W, 3) uint8 RGB at `size` (`output_size`), in the look
+    `strokes` on `theme`, with fills unless `fills` is False (for many pictures, keep a
+    `Renderer`).
 
-    A still picture is drawn `supersample` times larger and box-filtered down: with the 4×
-    MSAA a software rasteriser offers, that is 4·supersample² coverage samples per pixel, so
-    stroke edges come out as smooth as a browser's exact coverage (a sticker is looked at
-    closely; live frames keep plain MSAA for speed). Pictures of many megapixels, whose edges
-    are a small share of them, are drawn at less (`SUPERSAMPLED_PIXELS`)."""
+    A still picture is drawn `supersample` times larger and box-filtered down: with the 4× MSAA a
+    software rasteriser offers, that is 4·supersample² coverage samples per pixel, so stroke edges
+    come out as smooth as a browser's exact coverage (a sticker is looked at closely; live frames
+    keep plain MSAA for speed). Pictures of many megapixels, whose edges are a small share of them,
+    are drawn at less (`SUPERSAMPLED_PIXELS`)."""
     w, h = output_size(cartoon, size)
     k = max(1, min(int(supersample), math.isqrt(SUPERSAMPLED_PIXELS // max(w * h, 1))))
     with Renderer((w * k, h * k), strokes, theme, fills) as r:

@@ -53,7 +53,8 @@ class LipMotion:
     frames: int = 0
 
     def push(self, points: np.ndarray, now: float, duration: float = FRAME_SECONDS) -> bool:
-        """A new frame at time `now`; returns False (and ignores it) when it is malformed."""
+        """A new frame's canonical lip `points` (20, 2) at time `now`, glided to over `duration`
+        seconds (bounded to 5-200 ms); returns False (and ignores it) when it is malformed."""
         lip = valid_lip(points)
         if lip is None:
             return False
@@ -78,7 +79,7 @@ class LipMotion:
         return lip + (NEUTRAL_LIP - lip) * close
 
     def silent(self, now: float) -> bool:
-        """True once the mouth has eased shut after the last frame."""
+        """True once the mouth has eased shut after the last frame, at time `now`."""
         return now - self._t0 >= self._glide + self.hold + self.ease
 
 
@@ -150,8 +151,8 @@ class RecordedLips:
 
 
 def load_jsonl(path: str | Path) -> tuple[np.ndarray, list[np.ndarray], list[dict]]:
-    """Times, canonical lips and named scalars (every other number on a line) of a recording;
-    a malformed line raises `PictoonError`."""
+    """The times (n,), canonical lips (20, 2) each and named scalars (every other number on a line)
+    of the recording at `path`; a malformed line raises `PictoonError`."""
     p = Path(path)
     try:
         lines = p.read_text(encoding="utf-8").splitlines()

@@ -75,7 +75,9 @@ class Player:
 
     def run(self, renderer: Renderer, sink: Sink, frames: int | None = None,
             realtime: bool = True) -> Stats:
-        """Render `frames` frames (None: until interrupted) into `sink`."""
+        """Render `frames` frames (None: until interrupted) with `renderer` into `sink`, on the wall
+        clock when `realtime` (else as fast as it goes, at the frames' own times); returns the
+        run's stats."""
         start = time.perf_counter()
         k = 0
         try:

@@ -34,7 +34,7 @@ def png_bytes(image: np.ndarray) -> bytes:
 
 
 def save_png(image: np.ndarray, path: str | os.PathLike) -> None:
-    """An (H, W, 3) RGB or (H, W) grey uint8 image to a PNG file, atomically."""
+    """Write `image`, (H, W, 3) RGB or (H, W) grey uint8, to a PNG file at `path`, atomically."""
     write_atomic(path, png_bytes(image))
 
 

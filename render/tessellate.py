@@ -40,11 +40,10 @@ class Mesh:
 
 
 def mesh(drawing: Drawing, theme: Theme, tolerance: float = 0.4) -> Mesh:
-    """The drawing as a mesh in painting order.
+    """The drawing as a mesh in painting order, coloured by `theme`.
 
-    Fill outlines are simplified to within `tolerance` canvas units (they lie under strokes,
-    and long thin fill triangles are what a software rasteriser finds costly).
-    """
+    Fill outlines are simplified to within `tolerance` canvas units (they lie under strokes, and
+    long thin fill triangles are what a software rasteriser finds costly)."""
     fills = [(colour, poly) for _, kind, poly in drawing.fills
              if (colour := drawing.colour(theme, kind))]
     layers = len(fills) + len(drawing.lines)

@@ -72,7 +72,9 @@ class Overlay:
 def run_window(player: Player, size: tuple[int, int], strokes, theme, fills: bool = True,
                title: str = "pictoon", screenshots: Path = Path("."),
                frames: int | None = None) -> None:
-    """Show the player's frames until the window is closed (or `frames` have been shown)."""
+    """Show the player's frames, `size` (W, H) pixels in the look `strokes` on `theme` (with fills
+    unless `fills` is False), in a window called `title` until it is closed (or `frames` have
+    been shown); `s` saves a screenshot into the folder `screenshots`."""
     import glfw
 
     if not glfw.init():

@@ -22,8 +22,9 @@ class _DeprecatedStyle(argparse.Action):
 
 
 def add_strokes_argument(parser, what: str = "stroke look") -> None:
-    """`--strokes NAME`, the stroke look, the same in every command (`--style` is the learned
-    style, in `cartoonize`); the old `--style` spelling of the look stays, hidden."""
+    """Add `--strokes NAME` to `parser`, the stroke look (`what` starts its help), the same in every
+    command (`--style` is the learned style, in `cartoonize`); the old `--style` spelling of the
+    look stays, hidden."""
     from pictoon.protocol.look import STROKES
 
     parser.add_argument("--strokes", default="ink", choices=list(STROKES),

@@ -87,7 +87,8 @@ def scripted_edits(args) -> list:
 
 
 def write_cartoon(cartoon, out: str, size: int | None = None, strokes: str = "ink") -> None:
-    """Write a cartoon by the output's suffix: .toon.json/.json, .svg or .png."""
+    """Write `cartoon` to `out` by its suffix: .toon.json/.json, .svg or .png (`size` pixels on the
+    longer side, in the look `strokes`)."""
     from pictoon.protocol.errors import PictoonError
     from pictoon.protocol.svg import save_svg
 

@@ -96,9 +96,9 @@ def rhubarb_cues(frames) -> list[str]:
 
 
 def read_truth(spec: str, audio: Path) -> np.ndarray:
-    """`--truth FILE.npz[:KEY]` → the tracked opening per video frame (NaN where no face). An
-    archive of many tracks (grid_s1's `landmarks.npz`) is keyed by clip name, so KEY defaults to
-    the audio's stem there; a single-track file needs none."""
+    """`spec` as `--truth FILE.npz[:KEY]` → the tracked opening per video frame (NaN where no face).
+    An archive of many tracks (grid_s1's `landmarks.npz`) is keyed by clip name, so KEY defaults
+    to the stem of `audio` there; a single-track file needs none."""
     from pictoon.daemon.lipspace import read_landmarks, tracked_opening
 
     head, colon, tail = spec.rpartition(":")

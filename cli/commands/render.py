@@ -147,8 +147,8 @@ def run(args) -> int:
 
 
 def add_expression_arguments(group, where: str) -> None:
-    """--expressions, --control and --ramp, shared by the window and the web page (`where`
-    the number keys work)."""
+    """Add --expressions, --control and --ramp to the argparse `group`, shared by the window and the
+    web page (`where` the number keys work)."""
     group.add_argument("--expressions", metavar="NAMES",
                        help=f"comma-separated expression templates for keys 1-9 {where} "
                             "(0: neutral), e.g. smile,surprise,sad; each switch eases in")
@@ -160,7 +160,7 @@ def add_expression_arguments(group, where: str) -> None:
 
 
 def add_life_arguments(parser) -> None:
-    """--seed and --still, shared by every command with a moving cartoon."""
+    """Add --seed and --still to `parser`, shared by every command with a moving cartoon."""
     group = parser.add_argument_group("life")
     group.add_argument("--seed", type=int, default=0, metavar="N",
                        help="which run of blinks and head sway (default 0; the same seed "
@@ -170,14 +170,15 @@ def add_life_arguments(parser) -> None:
 
 
 def life_of(args):
-    """The `Life` the options --seed and --still ask for (None: still)."""
+    """The `Life` the parsed `args` --seed and --still ask for (None: still)."""
     from pictoon.editor.expressions import make_life
     return make_life(args.seed, args.still)
 
 
 def live_expressions(args, command: str = "render"):
-    """The live expression palette (keys 1-9) and its control socket, when asked for (the
-    options --expressions, --control, --ramp that `render` and `serve` share)."""
+    """The live expression palette (keys 1-9) and its control socket, when the parsed `args` ask for
+    them (the options --expressions, --control, --ramp that `render` and `serve` share; `command`
+    names the command in messages)."""
     if not (args.expressions or args.control):
         return None, None
     from pictoon.editor.expressions import live_palette

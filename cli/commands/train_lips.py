@@ -81,7 +81,8 @@ def _probe_video(path: Path) -> tuple[int, int, float]:
 
 
 def read_video(path: Path, detector, progress: bool = False):
-    """Audio (ffmpeg) and per-frame landmarks (`detector.find`) of a talking-face video."""
+    """The audio (ffmpeg) and per-frame landmarks (`detector.find`) of the talking-face video at
+    `path`, with a progress bar when `progress`."""
     from pictoon.daemon.audio import read_audio
     from pictoon.daemon.pairs import Recording
     from pictoon.generator.landmarks import FaceError

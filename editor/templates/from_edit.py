@@ -28,12 +28,12 @@ def changed_parts(neutral: Cartoon, edited: Cartoon) -> list[str]:
 
 def template_from_edit(neutral: Cartoon, edited: Cartoon, name: str, mode: str = "change",
                        parts: list[str] | None = None, description: str = "") -> Template:
-    """An edit as a template: what `edited` did to `parts` of `neutral`, in `mode` "change"
-    (the shift from neutral) or "replace" (the edited parts themselves).
+    """An edit as a template called `name`: what `edited` did to `parts` of `neutral`, in `mode`
+    "change" (the shift from neutral) or "replace" (the edited parts themselves), with
+    `description` for the listing.
 
-    `parts` defaults to every part the edit changed. Applying the result to `neutral` at
-    saliency 1 gives back `edited` on those parts.
-    """
+    `parts` defaults to every part the edit changed. Applying the result to `neutral` at saliency 1
+    gives back `edited` on those parts."""
     if mode not in EDIT_MODES:
         raise TemplateError(f"mode must be one of {', '.join(EDIT_MODES)}, got {mode!r}")
     if not name or not all(ch.isalnum() or ch in "_-" for ch in name):

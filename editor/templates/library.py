@@ -66,7 +66,8 @@ def find_template(name: str, lib: dict[str, Template] | None = None) -> Template
 
 
 def parse_use(text: str, lib: dict[str, Template] | None = None) -> tuple[Template, float]:
-    """`NAME[:SALIENCY]` (saliency 1 when left out) -> the template and its saliency."""
+    """`text` as `NAME[:SALIENCY]` (saliency 1 when left out) -> the template (found in `lib`,
+    default the library) and its saliency."""
     name, _, value = text.rpartition(":") if ":" in text else (text, "", "1")
     try:
         s = float(value)

@@ -17,13 +17,14 @@ Target = tuple[str, np.ndarray, bool]  # a cartoon line: name, (n, 2) normalised
 
 
 def even(pts: np.ndarray, closed: bool) -> np.ndarray:
-    """(SAMPLES, 2) points evenly spaced along the (n, 2) line `pts`, for comparing shapes."""
+    """(SAMPLES, 2) points evenly spaced along the (n, 2) line `pts` (round the loop when `closed`),
+    for comparing shapes."""
     return along(pts, np.linspace(0.0, 1.0, SAMPLES, endpoint=not closed), closed)
 
 
 def compare(a: np.ndarray, b: np.ndarray, closed: bool) -> tuple[float, bool]:
-    """Mean distance between two lines sampled alike (`even`), and whether `b` runs the other
-    way."""
+    """Mean distance between two lines `a` and `b` sampled alike (`even`), and whether `b` runs the
+    other way (for a `closed` loop: winds the other way)."""
     fwd = float(np.linalg.norm(a - b, axis=1).mean())
     if closed:  # a loop's way round is the sign of its area
         return fwd, bool(np.sign(signed_area(a)) != np.sign(signed_area(b)))
@@ -33,12 +34,12 @@ def compare(a: np.ndarray, b: np.ndarray, closed: bool) -> tuple[float, bool]:
 
 def match(targets: list[Target], shapes: dict[str, tuple[np.ndarray, bool]]
           ) -> dict[int, tuple[str, bool]]:
-    """Pair target lines with template lines (`PartSpec.shapes`): by name, then by nearest
-    shape within MATCH_DISTANCE, the closest pairs first.
+    """Pair `targets` (the cartoon's lines: name, (n, 2) normalised points, closed) with template
+    lines `shapes` (`PartSpec.shapes`): by name, then by nearest shape within MATCH_DISTANCE, the
+    closest pairs first.
 
-    Returns target index -> (template line name, reversed): `reversed` when the two run
-    opposite ways (a style may draw a lid from the nose out).
-    """
+    Returns target index -> (template line name, reversed): `reversed` when the two run opposite
+    ways (a style may draw a lid from the nose out)."""
     seen = {i: even(pts, closed) for i, (_, pts, closed) in enumerate(targets) if len(pts) >= 2}
     out: dict[int, tuple[str, bool]] = {}
     for i, (name, _, closed) in enumerate(targets):

@@ -63,7 +63,7 @@ class Template:
 
 
 def apply_all(cartoon: Cartoon, uses: list[tuple[Template, float]]) -> Cartoon:
-    """`cartoon` with several (template, saliency) pairs applied in turn (they combine; on
+    """`cartoon` with the (template, saliency) pairs of `uses` applied in turn (they combine; on
     different parts they commute)."""
     for template, s in uses:
         cartoon = template.apply(cartoon, s)
