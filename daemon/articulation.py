@@ -78,7 +78,8 @@ class Articulator:
 
     def track(self, phonemes: list[tuple[str, float]], end: float,
               times: np.ndarray) -> np.ndarray:
-        """Phonemes (mnemonic, start second) ending at `end` → (opening, width) at `times`."""
+        """Phonemes (mnemonic, start second) ending at `end` seconds → (opening, width) at each of
+        `times` (n,): (n, 2)."""
         segs = []
         starts = [t for _, t in phonemes] + [end]
         for (name, t0), t1 in zip(phonemes, starts[1:]):

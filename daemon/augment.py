@@ -34,7 +34,7 @@ class Variation:
 
 
 def noise(n: int, rng: np.random.Generator) -> np.ndarray:
-    """Unit-RMS white, pink or brown noise."""
+    """`n` samples of unit-RMS white, pink or brown noise (the colour drawn from `rng`)."""
     white = rng.standard_normal(n)
     colour = rng.choice(["white", "pink", "brown"])
     if colour == "pink":
@@ -46,7 +46,8 @@ def noise(n: int, rng: np.random.Generator) -> np.ndarray:
 
 
 def channel(x: np.ndarray, rate: int, rng: np.random.Generator) -> np.ndarray:
-    """A random microphone and room for clean speech `x` (level set by the caller)."""
+    """Clean speech `x` (n,) at `rate` Hz through a microphone and room drawn from `rng` (level set
+    by the caller)."""
     kind = rng.choice(["none", "telephone", "muffled", "thin", "tilt", "resonance"],
                       p=[.2, .15, .15, .15, .15, .2])
     if kind == "telephone":
@@ -73,7 +74,8 @@ def channel(x: np.ndarray, rate: int, rng: np.random.Generator) -> np.ndarray:
 
 def vary(audio: np.ndarray, rate: int, rng: np.random.Generator,
          tract: tuple[float, float] = (0.88, 1.22)) -> Variation:
-    """One random variation of a recording (see the module's list)."""
+    """One variation of `audio` (n,) at `rate` Hz drawn from `rng` (see the module's list); `tract`
+    bounds the vocal-tract stretch."""
     scale = float(np.exp(rng.uniform(*np.log(tract))))
     x = channel(np.asarray(audio, dtype=np.float64), rate, rng)
     level = 10 ** (rng.uniform(-35, -8) / 20)

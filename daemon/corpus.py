@@ -45,7 +45,8 @@ class Clip:
 
 
 def frame_times(n_frames: int, cfg: FeatureConfig) -> np.ndarray:
-    """The instant each frame's features describe: the mean centre of its analysis windows."""
+    """The instant (seconds) each of `n_frames` feature frames describes under `cfg`: the mean
+    centre of its analysis windows; (n_frames,)."""
     hop, win = cfg.winstep, cfg.winlen
     per = round(cfg.frame / hop)
     centre = np.mean([(j + 1) * hop - win / 2 for j in range(per)])
@@ -54,14 +55,16 @@ def frame_times(n_frames: int, cfg: FeatureConfig) -> np.ndarray:
 
 def slow_modulation(n: int, rng: np.random.Generator, depth: float = 0.25,
                     frames: float = 8.0) -> np.ndarray:
-    """A slowly wandering gain around 1 (log-normal, correlated over ~`frames` frames): phrase
-    by phrase a real speaker opens more or less, which the real tracks' slow correlation shows."""
+    """`n` values of a slowly wandering gain around 1 from `rng` (log-normal, spread `depth`,
+    correlated over ~`frames` frames): phrase by phrase a real speaker opens more or less, which
+    the real tracks' slow correlation shows."""
     z = ndimage.gaussian_filter1d(rng.standard_normal(n + 64), frames)[32:32 + n]
     return np.exp(depth * z / max(float(z.std()), 1e-9))
 
 
 def draw_request(text: str, language: str, rng: np.random.Generator) -> espeak.Request:
-    """A random espeak-ng rendition of `text`: voice variant, words per minute, pitch, range."""
+    """A random espeak-ng rendition of `text` in `language`, drawn from `rng`: voice variant, words
+    per minute, pitch, range."""
     voice = language + str(rng.choice(VARIANTS))
     return espeak.Request(text, voice, rate=int(rng.uniform(120, 280)),
                           pitch=int(rng.uniform(15, 85)), range_=int(rng.uniform(20, 90)))
@@ -69,8 +72,9 @@ def draw_request(text: str, language: str, rng: np.random.Generator) -> espeak.R
 
 def make_clip(utt: espeak.Utterance, request: espeak.Request, language: str, bank: ShapeBank,
               cfg: FeatureConfig, rng: np.random.Generator) -> Clip:
-    """A spoken rendition → one training clip: a random microphone and room, silence around
-    it, articulated lips for every feature frame."""
+    """The spoken rendition `utt` of `request` (in `language`) → one training clip: a random
+    microphone and room and silence around it from `rng`, lips articulated from `bank` for every
+    feature frame of `cfg`."""
     # declaring another sample rate scales every formant and duration: a different vocal tract
     rate = int(round(utt.rate * rng.uniform(0.86, 1.16)))
     pad = [int(rng.uniform(0.2, 0.8) * rate), int(rng.uniform(0.2, 0.8) * rate)]

@@ -107,8 +107,8 @@ _engine: _Engine | None = None
 
 def speak(text: str, voice: str = "en", rate: int = 175, pitch: int = 50,
           range_: int = 50) -> Utterance:
-    """Synthesise `text` with an espeak-ng voice ("en", "de+f3", …): words per minute, pitch
-    and pitch range 0–100."""
+    """Synthesise `text` with the espeak-ng `voice` ("en", "de+f3", …) at `rate` words a minute,
+    `pitch` and pitch range `range_` 0–100."""
     global _engine
     if _engine is None:
         _engine = _Engine()

@@ -46,8 +46,9 @@ class CorpusRecipe:
 
 def build_corpus(recipe: CorpusRecipe, bank: ShapeBank, cfg: FeatureConfig,
                  progress=None) -> list[Clip]:
-    """The recipe's clips: every sentence of every language, `renditions` times, each with
-    its own seeded draw of voice and acoustics."""
+    """The clips of `recipe`: every sentence of every language, `renditions` times, each with its
+    own seeded draw of voice and acoustics, lips from `bank`, features by `cfg`; `progress` wraps
+    the work in a bar."""
     texts = check_languages(recipe.languages)
     jobs = [(lang, text) for lang in recipe.languages
             for text in texts[lang][recipe.sentences] for _ in range(recipe.renditions)]
@@ -62,7 +63,8 @@ def build_corpus(recipe: CorpusRecipe, bank: ShapeBank, cfg: FeatureConfig,
 
 
 def check_languages(languages) -> dict[str, list[str]]:
-    """The sentences, once every requested language is known to have some."""
+    """The sentences of each of `languages`, once every one is known to have some (a `PictoonError`
+    names an unknown one)."""
     texts = sentences()
     missing = [lang for lang in languages if lang not in texts]
     if missing:
@@ -75,7 +77,9 @@ def train_default(tracks: Path = TRACKS, recipe: CorpusRecipe | None = None,
                   n_classes: int | None = None, cfg: FeatureConfig | None = None,
                   smoothing: Smoothing | None = None, progress=None,
                   name: str = "pictoon-default") -> LipModel:
-    """The whole recipe: real-track lip mixture, espeak corpus, audio Gaussians."""
+    """The whole recipe: the lip mixture of the real `tracks` (`n_classes` basic shapes, default by
+    MDL), the espeak corpus of `recipe`, the audio Gaussians over `cfg`'s features, the model
+    called `name` with `smoothing`; `progress` shows bars."""
     recipe = recipe or CorpusRecipe()
     cfg = cfg or FeatureConfig()
     check_languages(recipe.languages)

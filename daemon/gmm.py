@@ -58,7 +58,9 @@ class Mixture:
 
 def em(x: np.ndarray, mix: Mixture, reg: float, iterations: int = 100,
        tol: float = 1e-5) -> Mixture:
-    """Refine `mix` on `x` by expectation-maximisation until the mean log-likelihood settles."""
+    """Refine `mix` on points `x` (N, D) by expectation-maximisation, covariances regularised by
+    `reg`, until the mean log-likelihood changes by less than `tol` (at most `iterations`
+    rounds)."""
     n, d = x.shape
     last = -np.inf
     for _ in range(iterations):
@@ -107,8 +109,8 @@ def _merged(mix: Mixture, a: int, b: int) -> tuple[float, np.ndarray, np.ndarray
 
 
 def merge_closest(mix: Mixture) -> Mixture:
-    """Merge the pair with the smallest CLUSTER distance
-    d(a,b) = π_a/2·log(|R_ab|/|R_a|) + π_b/2·log(|R_ab|/|R_b|)."""
+    """`mix` with the pair of components of the smallest CLUSTER distance d(a,b) =
+    π_a/2·log(|R_ab|/|R_a|) + π_b/2·log(|R_ab|/|R_b|) merged into one."""
     logdet = np.linalg.slogdet(mix.covs)[1]
     best, pair = np.inf, (0, 1)
     for a in range(mix.k):
@@ -127,8 +129,9 @@ def merge_closest(mix: Mixture) -> Mixture:
 def select_order(x: np.ndarray, k_max: int = 30, k_min: int = 2, fixed: int | None = None,
                  seed: int = 0, progress: Callable[[int], None] | None = None,
                  ) -> tuple[Mixture, list[tuple[int, float]]]:
-    """The mixture of minimum MDL from k_max down to k_min components (or exactly `fixed`),
-    with the table of (order, MDL) it chose from."""
+    """The mixture of points `x` (N, D) of minimum MDL from `k_max` down to `k_min` components (or
+    exactly `fixed`), started from `seed`, with the table of (order, MDL) it chose from;
+    `progress(k)` hears each order."""
     rng = np.random.default_rng(seed)
     reg = 1e-3 * float(np.trace(np.cov(x.T))) / x.shape[1]
     start = fixed if fixed else k_max

@@ -62,8 +62,8 @@ class PairsRecipe:
 
 def varied_pairs(recordings: list[Recording], lips: list[np.ndarray], cfg: FeatureConfig,
                  copies: int, seed: int, progress: Progress | None = None) -> list[Pair]:
-    """`copies` random variations of every recording, each paired with the lips at the times
-    its audio now plays them."""
+    """`copies` random variations (from `seed`) of every one of `recordings`, each paired with its
+    `lips` at the times its audio now plays them, features by `cfg`; `progress` shows a bar."""
     rngs = np.random.default_rng(seed).spawn(len(recordings))
     work: Iterable = list(zip(recordings, lips, rngs))
     if progress is not None:
@@ -82,8 +82,9 @@ def varied_pairs(recordings: list[Recording], lips: list[np.ndarray], cfg: Featu
 
 def net_data(model: LipModel, pairs: list[Pair], context: int
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Stacked network inputs, target lips in the lip subspace and their classes, for the
-    frames of `pairs` that have a tracked lip; the features pass the stream's normaliser."""
+    """For the network of `model` seeing `context` past frames: stacked inputs, target lips in the
+    lip subspace and their classes, for the frames of `pairs` that have a tracked lip; the
+    features pass the stream's normaliser."""
     inputs, lips = [], []
     for p, feats in zip(pairs, normalised(model, pairs)):
         x = stack_context(frame_inputs(feats, p.features.voice), context)
@@ -100,8 +101,8 @@ def opening_range(openings: np.ndarray) -> float:
 
 
 def predicted_openings(model: LipModel, pairs: list[Pair]) -> tuple[np.ndarray, np.ndarray]:
-    """(predicted, tracked) openings over the tracked frames of `pairs`, as the stream makes
-    them."""
+    """(predicted, tracked) openings over the tracked frames of `pairs`, as the stream makes them
+    with `model`."""
     from .stream import LipSync
 
     pred, true = [], []
@@ -128,7 +129,9 @@ def calibrate(model: LipModel, pairs: list[Pair]) -> tuple[LipModel, float, floa
 def train_pairs(recordings: list[Recording], recipe: PairsRecipe | None = None,
                 name: str = "pictoon-default", progress: Progress | None = None,
                 log: Callable[[str], None] = lambda s: None) -> LipModel:
-    """The whole recipe on recordings of real faces (see the module's steps)."""
+    """The whole recipe (see the module's steps) on `recordings` of real faces, with `recipe`
+    (default: the shipped one's), for a model called `name`; `progress` shows bars and `log`
+    hears each step."""
     recipe = recipe or PairsRecipe()
     cfg = FeatureConfig(norm_halflife=recipe.norm_halflife, floor_window=recipe.floor_window)
     lips = canonical_lips(recordings)
@@ -190,9 +193,10 @@ def _train_network(model: LipModel, pairs: list[Pair], recipe: PairsRecipe,
 
 def adapt(base: LipModel, recordings: list[Recording], relevance: float = 16.0,
           epochs: int = 3) -> LipModel:
-    """A model adapted to a few recordings of one voice: MAP adaptation of the paper's
-    Gaussians (`train.fit_audio`) and, when the model has a network, a few gentle passes of
-    training started from its weights (the held lip shapes and normaliser stay)."""
+    """`base` adapted to a few `recordings` of one voice: MAP adaptation of the paper's Gaussians
+    (`train.fit_audio`, `relevance` weighing the old against the new) and, when the model has a
+    network, `epochs` gentle passes of training started from its weights (the held lip shapes and
+    normaliser stay)."""
     pairs = recorded_pairs(recordings, base.features)
     model = fit_audio(base, pairs, relevance=relevance)
     if base.net is None:

@@ -71,14 +71,15 @@ def lip_measures(lips: np.ndarray) -> dict[str, np.ndarray]:
 
 
 def measures_of(linear: np.ndarray) -> dict[str, np.ndarray]:
-    """Open, width, round from the lips' `MEASURE_MAP` values (N, 3)."""
+    """Open, width, round from the lips' `MEASURE_MAP` values `linear` (N, 3): three arrays (N,)."""
     width = np.hypot(linear[:, 1], linear[:, 2])
     return {"open": np.maximum(linear[:, 0], 0.0), "width": width,
             "round": np.clip((1.0 - width) / 0.3, 0.0, 1.0)}
 
 
 def canonical_track(faces: np.ndarray, rest_fraction: float = 0.1) -> np.ndarray:
-    """One speaker's (N, 68, 2) track → canonical lips (N, 20, 2) around NEUTRAL_LIP."""
+    """One speaker's landmark track `faces` (N, 68, 2) → canonical lips (N, 20, 2) around
+    NEUTRAL_LIP; the rest mouth is measured over the `rest_fraction` most closed frames."""
     lips = align_faces(faces)[:, LIPS]
     gap = inner_gap(lips)
     closed = gap <= np.quantile(gap, rest_fraction)
@@ -88,7 +89,8 @@ def canonical_track(faces: np.ndarray, rest_fraction: float = 0.1) -> np.ndarray
 
 
 def load_tracks(path: str | Path) -> list[np.ndarray]:
-    """The shared mouth-track archive (`points`, `clip_lengths`) → canonical lips per clip."""
+    """The shared mouth-track archive at `path` (`points`, `clip_lengths`) → canonical lips (n, 20,
+    2) per clip."""
     with np.load(path, allow_pickle=False) as z:
         points, lengths = z["points"].astype(np.float64), z["clip_lengths"]
     bounds = np.r_[0, np.cumsum(lengths)]
@@ -110,8 +112,9 @@ def tracked_opening(faces: np.ndarray) -> np.ndarray:
 
 
 def lag0_r(predicted: np.ndarray, truth: np.ndarray) -> float:
-    """Pearson r at lag 0 over the leading frames both series have and both are finite in (a
-    video and its sound track rarely hold exactly the same number of 40 ms frames)."""
+    """Pearson r at lag 0 between `predicted` and `truth` (n,) over the leading frames both have and
+    both are finite in (a video and its sound track rarely hold exactly the same number of 40 ms
+    frames)."""
     n = min(len(predicted), len(truth))
     a, b = np.asarray(predicted[:n], dtype=np.float64), np.asarray(truth[:n], dtype=np.float64)
     ok = np.isfinite(a) & np.isfinite(b)
@@ -122,9 +125,9 @@ def lag0_r(predicted: np.ndarray, truth: np.ndarray) -> float:
 
 def read_landmarks(path: str | Path, key: str | None = None,
                    default_key: str | None = None) -> np.ndarray:
-    """One landmark track (frames, 68, 2) from an `.npz`: the array `key`, else its only array,
-    else (an archive of many, such as grid_s1's `landmarks.npz`, keyed by clip name) the array
-    `default_key`. Every problem raises a PictoonError naming the file."""
+    """One landmark track (frames, 68, 2) from the `.npz` at `path`: the array `key`, else its only
+    array, else (an archive of many, such as grid_s1's `landmarks.npz`, keyed by clip name) the
+    array `default_key`. Every problem raises a PictoonError naming the file."""
     import zipfile
 
     path = Path(path)

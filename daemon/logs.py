@@ -14,7 +14,7 @@ log = logging.getLogger("pictoon.daemon")
 
 
 def event(level: int, message: str, **fields) -> None:
-    """Log `message` with structured `fields` on the daemon's logger."""
+    """Log `message` at `level` with structured `fields` on the daemon's logger."""
     log.log(level, message, extra={"fields": fields})
 
 
@@ -52,7 +52,8 @@ class JsonFormatter(logging.Formatter):
 
 
 def setup(json_lines: bool = False, level: int = logging.INFO) -> None:
-    """Send the daemon's (and the protocol client's) records to stderr in one format."""
+    """Send the daemon's (and the protocol client's) records from `level` up to stderr in one
+    format: text lines, or JSON lines when `json_lines`."""
     handler = logging.StreamHandler()
     handler.setFormatter(JsonFormatter() if json_lines else TextFormatter())
     root = logging.getLogger("pictoon")

@@ -135,19 +135,22 @@ class LipModel:
 
     # --- the paper's equations ---------------------------------------------------------------
     def log_likelihood(self, feats: np.ndarray) -> np.ndarray:
-        """log p(α|μ_i) + log π_i for frames (N, F) → (N, K)  (eq. 6 times the prior)."""
+        """log p(α|μ_i) + log π_i for feature frames `feats` (N, F) → (N, K) (eq. 6 times the
+        prior)."""
         z = feats[:, None, :] * self._inv_sd[None] - self._scaled_means[None]
         return self._const[None] - 0.5 * np.einsum("nkf,nkf->nk", z, z)
 
     def log_posterior(self, feats: np.ndarray) -> np.ndarray:
-        """log p(μ_i|α) (eq. 7), normalised in the log domain so nothing underflows."""
+        """log p(μ_i|α) (eq. 7) of feature frames `feats` (N, F) → (N, K), normalised in the log
+        domain so nothing underflows."""
         ll = self.log_likelihood(np.asarray(feats, dtype=np.float64))
         top = ll.max(axis=1, keepdims=True)  # log-sum-exp, inline: it runs on every block
         return ll - (top + np.log(np.exp(ll - top).sum(axis=1, keepdims=True)))
 
     def posterior(self, feats: np.ndarray) -> np.ndarray:
-        """p(μ_i|α) (eq. 7): the likelihoods over their largest before exponentiating, so
-        nothing underflows; the same numbers as exp(log_posterior), in fewer steps."""
+        """p(μ_i|α) (eq. 7) of feature frames `feats` (N, F) → (N, K): the likelihoods over their
+        largest before exponentiating, so nothing underflows; the same numbers as
+        exp(log_posterior), in fewer steps."""
         ll = self.log_likelihood(np.asarray(feats, dtype=np.float64))
         e = np.exp(ll - ll.max(axis=1, keepdims=True))
         return e / e.sum(axis=1, keepdims=True)
@@ -157,11 +160,12 @@ class LipModel:
         return (np.asarray(weights) @ self._lip_flat).reshape(-1, LIP_POINTS, 2)
 
     def project(self, lips: np.ndarray) -> np.ndarray:
-        """Lips (N, 20, 2) → coordinates in the lip subspace (N, D)."""
+        """Lips `lips` (N, 20, 2) → coordinates in the lip subspace (N, D)."""
         return (np.asarray(lips).reshape(len(lips), -1) - self.lip_mean) @ self.lip_basis.T
 
     def assign(self, lips: np.ndarray) -> np.ndarray:
-        """Each lip's class by Mahalanobis distance to the basic shapes (eq. 5)."""
+        """The class (N,) of each of `lips` (N, 20, 2) by Mahalanobis distance to the basic shapes
+        (eq. 5)."""
         d = self.project(lips)[:, None, :] - self.project(self.lip_means)[None]
         return np.einsum("nkd,kde,nke->nk", d, self._prec, d).argmin(axis=1)
 
@@ -292,6 +296,6 @@ _NET_ARRAYS = ("net_w1", "net_b1", "net_w2", "net_b2")
 
 
 def rest_class(lip_means: np.ndarray) -> int:
-    """The class whose basic shape is nearest the neutral closed mouth."""
+    """The class whose basic shape in `lip_means` (K, 20, 2) is nearest the neutral closed mouth."""
     return int(np.linalg.norm((lip_means - NEUTRAL_LIP).reshape(len(lip_means), -1),
                               axis=1).argmin())

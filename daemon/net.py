@@ -59,9 +59,9 @@ class PosteriorNet:
 
 
 def ensemble(nets: list[PosteriorNet]) -> PosteriorNet:
-    """Networks trained from different seeds as one: the mean of their logits is a network
-    whose hidden layer holds all of theirs side by side. One seed's network is a draw; their
-    mean varies far less from seed to seed on voices none of them heard."""
+    """The networks `nets`, trained from different seeds, as one: the mean of their logits is a
+    network whose hidden layer holds all of theirs side by side. One seed's network is a draw;
+    their mean varies far less from seed to seed on voices none of them heard."""
     n = len(nets)
     return PosteriorNet(nets[0].context, np.hstack([q.w1 for q in nets]),
                         np.concatenate([q.b1 for q in nets]),
@@ -69,7 +69,8 @@ def ensemble(nets: list[PosteriorNet]) -> PosteriorNet:
 
 
 def frame_inputs(feats: np.ndarray, voice: np.ndarray) -> np.ndarray:
-    """One frame's own inputs: its normalised features and its voice (N, dim + 1)."""
+    """One frame's own inputs: its normalised features `feats` (N, dim) and its `voice` (N,): (N,
+    dim + 1)."""
     return np.hstack((feats, np.asarray(voice, dtype=np.float64)[:, None]))
 
 

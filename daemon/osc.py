@@ -67,7 +67,7 @@ def vowel_weights(scalars: dict[str, float]) -> dict[str, float]:
 
 
 def parse_target(text: str) -> tuple[str, int]:
-    """`HOST:PORT` (IPv6 as `[::1]:39539`) → (host, port), refusing anything else."""
+    """`text` as `HOST:PORT` (IPv6 as `[::1]:39539`) → (host, port), refusing anything else."""
     host, sep, port = text.rpartition(":")
     host = host.strip("[]")
     if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
@@ -112,7 +112,8 @@ class VmcSender:
         return bundle.build().dgram
 
     def send(self, scalars: dict[str, float], t: float = 0.0) -> None:
-        """One frame's clips; `t` is its stream time (life's clock)."""
+        """Send one frame's clips, from the lip frame's `scalars`; `t` is its stream time (life's
+        clock)."""
         state = None
         if self.life is not None:
             self.life.feed(t, scalars)

@@ -71,8 +71,9 @@ class Pair:
 def read_pairs_folder(folder: str | Path, fps: float = 25.0,
                       progress: Callable[[Iterable, str, int], Iterable] | None = None,
                       ) -> list[Recording]:
-    """Every clip of a pairs folder, checked: PictoonError naming the file on the first
-    missing audio, unreadable or mis-shaped landmark array, or clip shorter than a frame."""
+    """Every clip of the pairs `folder` (video at `fps`), checked: PictoonError naming the file on
+    the first missing audio, unreadable or mis-shaped landmark array, or clip shorter than a
+    frame; `progress` wraps the reading in a bar."""
     folder = Path(folder)
     marks_path = folder / "landmarks.npz"
     if not folder.is_dir():
@@ -134,7 +135,8 @@ def _check_length(path: Path, frames: int, fps: float) -> None:
 
 
 def read_align(path: Path) -> list[tuple[float, float, str]] | None:
-    """GRID word timings, or None when the clip has none."""
+    """The GRID word timings (start s, end s, word) of the `.align` file at `path`, or None when the
+    clip has none."""
     if not path.is_file():
         return None
     words = []
@@ -150,8 +152,8 @@ def read_align(path: Path) -> list[tuple[float, float, str]] | None:
 
 
 def canonical_lips(recordings: list[Recording]) -> list[np.ndarray]:
-    """Each recording's canonical lips (frames, 20, 2), NaN where no face; measured from the rest
-    mouth of each speaker over all of that speaker's clips."""
+    """Each of `recordings`' canonical lips (frames, 20, 2), NaN where no face; measured from the
+    rest mouth of each speaker over all of that speaker's clips."""
     out: list[np.ndarray] = [np.full((len(r.faces), 20, 2), np.nan) for r in recordings]
     for speaker in dict.fromkeys(r.speaker for r in recordings):
         idx = [i for i, r in enumerate(recordings) if r.speaker == speaker]
@@ -169,10 +171,11 @@ def canonical_lips(recordings: list[Recording]) -> list[np.ndarray]:
 
 def frame_lips(lips: np.ndarray, fps: float, n_frames: int, cfg: FeatureConfig,
                tempo: float = 1.0) -> np.ndarray:
-    """The lips at each 40 ms audio frame: video frame i covers [i, i+1) / fps, audio frame j
-    covers [j, j+1) · frame; `tempo` > 1 when the audio was played faster than recorded (an
-    augmentation), so frame j shows the video at time j · frame · tempo. Linear between video
-    frames; NaN past the video's end or next to a frame without a face."""
+    """The `lips` (frames, 20, 2) of a video at `fps` at each of `n_frames` 40 ms audio frames of
+    `cfg`: video frame i covers [i, i+1) / fps, audio frame j covers [j, j+1) · frame; `tempo` >
+    1 when the audio was played faster than recorded (an augmentation), so frame j shows the
+    video at time j · frame · tempo. Linear between video frames; NaN past the video's end or
+    next to a frame without a face."""
     t = (np.arange(n_frames) + 0.5) * cfg.frame * tempo * fps - 0.5
     i0 = np.floor(t).astype(int)
     frac = (t - i0)[:, None, None]
@@ -186,7 +189,8 @@ def frame_lips(lips: np.ndarray, fps: float, n_frames: int, cfg: FeatureConfig,
 
 def recorded_pairs(recordings: list[Recording], cfg: FeatureConfig,
                    lips: list[np.ndarray] | None = None) -> list[Pair]:
-    """Audio features per 40 ms frame beside the canonical lips of the video at that time."""
+    """The audio features (by `cfg`) of each of `recordings` per 40 ms frame beside the canonical
+    lips of the video at that time (`lips`, default `canonical_lips`)."""
     lips = canonical_lips(recordings) if lips is None else lips
     out = []
     for rec, track in zip(recordings, lips):
@@ -197,7 +201,7 @@ def recorded_pairs(recordings: list[Recording], cfg: FeatureConfig,
 
 
 def split_names(names: Iterable[str], every: int = 10) -> tuple[list[str], list[str], list[str]]:
-    """A fixed sentence-level split (train, calibration, test) by name: of every `every`
+    """A fixed sentence-level split (train, calibration, test) of clip `names`: of every `every`
     clips, one is kept for calibrating the trained model and one for testing it."""
     names = sorted(names)
     calibration = set(names[every - 1::every])

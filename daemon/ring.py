@@ -50,7 +50,8 @@ class SampleRing:
         return self.capacity - (self._head[0] - self._read)
 
     def write(self, samples: np.ndarray, t_wall: float) -> bool:
-        """Copy a block in, never waiting; a block that does not fit is dropped and counted."""
+        """Copy the block `samples` (n,) in, arrived at wall time `t_wall`, never waiting; a block
+        that does not fit is dropped and counted (False)."""
         n = len(samples)
         if n > self.free():
             self.dropped += n
@@ -68,8 +69,8 @@ class SampleRing:
         return True
 
     def write_wait(self, samples: np.ndarray, t_wall: float, stop: threading.Event) -> bool:
-        """Copy a block in, waiting for room (file and pipe sources lose nothing); False if
-        `stop` was set first."""
+        """Copy the block `samples` (n,) in, arrived at `t_wall`, waiting for room (file and pipe
+        sources lose nothing); False if `stop` was set first."""
         for start in range(0, len(samples), self.capacity):
             part = samples[start:start + self.capacity]
             while len(part) > self.free():
@@ -94,7 +95,8 @@ class SampleRing:
         return self.closed and self.available() == 0
 
     def wait(self, timeout: float) -> bool:
-        """Wait until samples (or the end) may be there; True when they are."""
+        """Wait up to `timeout` seconds until samples (or the end) may be there; True when they are.
+        """
         self._ready.clear()
         if self.available() or self.closed:
             return True

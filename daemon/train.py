@@ -36,8 +36,9 @@ def lip_mixture(lips: np.ndarray, n_classes: int | None = None, k_max: int = 30,
                 seed: int = 0, every: int = 4,
                 progress: Callable[[int], None] | None = None,
                 ) -> tuple[np.ndarray, np.ndarray, Mixture, list[tuple[int, float]]]:
-    """The basic lip shapes: (subspace mean, basis, mixture, MDL table) for real lips (N, 20, 2);
-    `every` thins the 25 fps frames, whose neighbours are nearly the same mouth."""
+    """The basic lip shapes of real `lips` (N, 20, 2): (subspace mean, basis, mixture, MDL table),
+    `n_classes` of them (default by MDL up to `k_max`, from `seed`); `every` thins the 25 fps
+    frames, whose neighbours are nearly the same mouth; `progress(k)` hears each order."""
     mean, basis = lip_space(lips)
     x = (np.asarray(lips).reshape(len(lips), -1)[::every] - mean) @ basis.T
     mix, table = select_order(x, k_max=k_max, fixed=n_classes, seed=seed, progress=progress)
@@ -46,7 +47,8 @@ def lip_mixture(lips: np.ndarray, n_classes: int | None = None, k_max: int = 30,
 
 def lip_model(cfg: FeatureConfig, mean: np.ndarray, basis: np.ndarray, mix: Mixture,
               meta: dict, smoothing: Smoothing | None = None) -> LipModel:
-    """A model with the lip mixture and a flat (uninformative) audio model, for `fit_audio`."""
+    """A model with the lip subspace (`mean`, `basis`), the lip mixture `mix`, features by `cfg`,
+    `meta` and `smoothing`, and a flat (uninformative) audio model, for `fit_audio`."""
     k, f = mix.k, cfg.dim
     means = (mix.means @ basis + mean).reshape(k, -1, 2)
     return LipModel(features=cfg, lip_means=means, priors=mix.weights, lip_mean=mean,
@@ -56,7 +58,8 @@ def lip_model(cfg: FeatureConfig, mean: np.ndarray, basis: np.ndarray, mix: Mixt
 
 
 def normalised(model: LipModel, pairs: Iterable[Pair]) -> list[np.ndarray]:
-    """Each pair's features through a fresh running normaliser, as the stream would see them."""
+    """The features of each of `pairs` through a fresh running normaliser of `model`, as the stream
+    would see them."""
     out = []
     for p in pairs:
         norm = RunningNorm.for_config(model.features, model.norm_mean, model.norm_var)

@@ -51,7 +51,8 @@ def apply(m: np.ndarray, pts: np.ndarray) -> np.ndarray:
 
 
 def normalise(points: np.ndarray) -> np.ndarray:
-    """A shape moved into the aligned frame: eyes level, `IOD` apart, midpoint at `EYE_MID`."""
+    """The shape `points` (68, 2) moved into the aligned frame by a similarity: eyes level, `IOD`
+    apart, midpoint at `EYE_MID`."""
     p = np.asarray(points, dtype=np.float64)
     a, b = eye_centres(p)
     v = b - a
@@ -63,7 +64,8 @@ def normalise(points: np.ndarray) -> np.ndarray:
 
 
 def mean_shape(shapes: np.ndarray, iterations: int = 10) -> np.ndarray:
-    """Generalised Procrustes mean of (N, 68, 2) shapes, in the aligned frame."""
+    """Generalised Procrustes mean of `shapes` (N, 68, 2), in the aligned frame, after `iterations`
+    rounds of aligning every shape to the mean."""
     shapes = np.asarray(shapes, dtype=np.float64)
     mean = normalise(shapes[0])
     for _ in range(iterations):
@@ -76,8 +78,8 @@ def mean_shape(shapes: np.ndarray, iterations: int = 10) -> np.ndarray:
 
 
 def face_box(mean: np.ndarray) -> tuple[int, int, int, int]:
-    """(y0, y1, x0, x1) of the aligned canvas where a face's lines can be: brows to chin,
-    ear to ear, with room for the template's spread."""
+    """(y0, y1, x0, x1) of the aligned canvas where a face's lines can be, round the `mean` shape
+    (68, 2): brows to chin, ear to ear, with room for the template's spread."""
     m = np.asarray(mean, dtype=np.float64)
     y0 = m[17:27, 1].min() - 0.4 * IOD
     y1 = m[0:17, 1].max() + 0.25 * IOD
@@ -146,7 +148,8 @@ class Aligner:
 
     def to_photo(self, aligned: np.ndarray, landmarks: np.ndarray,
                  shape: tuple[int, int]) -> np.ndarray:
-        """An aligned-frame image warped back onto a photo of `shape` (H, W); 0 outside."""
+        """The image `aligned` in the aligned frame warped back onto a photo of `shape` (H, W) whose
+        face has `landmarks` (68, 2); 0 outside."""
         import cv2
 
         verts = self.photo_vertices(landmarks).astype(np.float32)
@@ -171,7 +174,8 @@ class Aligner:
 
     # -- points ----------------------------------------------------------------------------
     def points_to_photo(self, pts: np.ndarray, landmarks: np.ndarray) -> np.ndarray:
-        """Aligned-frame points → photo frame (outside the canvas: the similarity alone)."""
+        """Aligned-frame points `pts` (n, 2) → the frame of the photo with `landmarks` (68, 2)
+        (outside the canvas: the similarity alone)."""
         pts = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
         verts = self.photo_vertices(landmarks)
         simplex, bary = locate(pts, self.vertices[self.triangles])
@@ -183,8 +187,9 @@ class Aligner:
         return out
 
     def points_to_aligned(self, pts: np.ndarray, landmarks: np.ndarray) -> np.ndarray:
-        """Photo-frame points → aligned frame: through the photo triangle that holds each point
-        (the most-inside one where folds overlap), else the inverse similarity."""
+        """Points `pts` (n, 2) of the photo with `landmarks` (68, 2) → aligned frame: through the
+        photo triangle that holds each point (the most-inside one where folds overlap), else the
+        inverse similarity."""
         pts = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
         verts = self.photo_vertices(landmarks)
         best, bary = locate(pts, verts[self.triangles])
@@ -198,9 +203,9 @@ class Aligner:
 
 
 def delaunay(points: np.ndarray) -> np.ndarray:
-    """Delaunay triangles (T, 3) of vertex indices, by OpenCV's `Subdiv2D`: the same triangles
-    as SciPy's Qhull on these meshes (tests/test_gen_align.py), without SciPy's import, which
-    was a third of a second of every `cartoonize`."""
+    """Delaunay triangles (T, 3) of vertex indices of `points` (n, 2), by OpenCV's `Subdiv2D`: the
+    same triangles as SciPy's Qhull on these meshes (tests/test_gen_align.py), without SciPy's
+    import, which was a third of a second of every `cartoonize`."""
     import cv2
 
     p = np.asarray(points, dtype=np.float64)
@@ -225,8 +230,8 @@ def barycentric(pts: np.ndarray, tris: np.ndarray) -> np.ndarray:
 
 
 def locate(pts: np.ndarray, tris: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """For each point (N, 2), the triangle of `tris` (T, 3, 2) that holds it (the most-inside
-    one where folds overlap; −1 outside all) and its barycentric coordinates there (N, 3)."""
+    """For each of `pts` (N, 2), the triangle of `tris` (T, 3, 2) that holds it (the most-inside one
+    where folds overlap; −1 outside all) and its barycentric coordinates there (N, 3)."""
     bary = barycentric(np.asarray(pts, dtype=np.float64)[:, None], tris[None])
     inside = bary.min(axis=-1)
     best = inside.argmax(axis=1)

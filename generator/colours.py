@@ -27,16 +27,16 @@ def _hex(lab: np.ndarray) -> str:
 
 
 def skin_tone(lab: np.ndarray) -> np.ndarray:
-    """A photo's median skin Lab → the cartoon's: lighter (shading gone), less red. The lift
-    keeps most of the difference between skins (slope 0.9), and the chroma is not raised, so
-    dark skin stays brown instead of turning a lighter orange."""
+    """A photo's median skin colour `lab` (3,) Lab → the cartoon's: lighter (shading gone), less
+    red. The lift keeps most of the difference between skins (slope 0.9), and the chroma is not
+    raised, so dark skin stays brown instead of turning a lighter orange."""
     lum, a, b = lab
     return np.array([np.clip(84.0 + 0.9 * (lum - 65.0), 40.0, 93.0), 0.7 * a, 0.95 * b])
 
 
 def hair_tone(lab: np.ndarray) -> np.ndarray:
-    """A photo's median hair Lab → the cartoon's: a little lighter and richer in colour;
-    light hair of little colour (grey, silver, white, which the photo's shading greys
+    """A photo's median hair colour `lab` (3,) Lab → the cartoon's: a little lighter and richer in
+    colour; light hair of little colour (grey, silver, white, which the photo's shading greys
     down) lighter still and kept grey."""
     lum, a, b = lab
     grey = np.clip((12.0 - np.hypot(a, b)) / 6.0, 0, 1) * np.clip((lum - 40.0) / 15.0, 0, 1)
@@ -47,8 +47,9 @@ def hair_tone(lab: np.ndarray) -> np.ndarray:
 
 def photo_colours(rgb: np.ndarray, seg: Segmentation | None, landmarks: np.ndarray
                   ) -> dict[str, str]:
-    """`{"skin": ..., "hair": ...}` as `#rrggbb` (hair only where the head has hair; nothing
-    from a greyscale photo, whose hues are unknown)."""
+    """`{"skin": ..., "hair": ...}` as `#rrggbb` from the photo `rgb` (H, W, 3), its segmentation
+    `seg` and face `landmarks` (68, 2) (hair only where the head has hair; nothing from a
+    greyscale photo, whose hues are unknown)."""
     lab = cv2.cvtColor(rgb.astype(np.float32) / 255.0, cv2.COLOR_RGB2LAB)
     if np.hypot(lab[..., 1], lab[..., 2]).mean() < GREY_PHOTO:
         return {}

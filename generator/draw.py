@@ -28,8 +28,8 @@ def _lines(parts: Mapping[str, Part] | Iterable[Line]) -> Iterable[Line]:
 
 def ink(parts: Mapping[str, Part] | Iterable[Line], shape: tuple[int, int],
         width_scale: float = 1.0) -> np.ndarray:
-    """Float32 image of `shape` (h, w): 1 where a drawn stroke covers the pixel, 0 elsewhere,
-    anti-aliased; `width_scale` thickens or thins every stroke."""
+    """Float32 image of `shape` (h, w): 1 where a drawn stroke of `parts` (parts by name, or lines)
+    covers the pixel, 0 elsewhere, anti-aliased; `width_scale` thickens or thins every stroke."""
     img = np.zeros(shape, np.uint8)
     for ln in _lines(parts):
         if not ln.on or len(ln.points) < 2:
@@ -46,7 +46,8 @@ def ink(parts: Mapping[str, Part] | Iterable[Line], shape: tuple[int, int],
 def overlay(rgb: np.ndarray, parts: Mapping[str, Part] | Iterable[Line],
             colour: tuple[int, int, int] = (255, 40, 0), alpha: float = 0.9,
             width_scale: float = 1.0) -> np.ndarray:
-    """The photo with the drawing laid over it in `colour` (for looking at fits)."""
+    """The photo `rgb` (H, W, 3) with the drawing `parts` laid over it in `colour` at opacity
+    `alpha`, strokes `width_scale` as wide (for looking at fits)."""
     a = ink(parts, rgb.shape[:2], width_scale)[..., None] * alpha
     out = rgb.astype(np.float32) * (1 - a) + np.array(colour, np.float32) * a
     return np.clip(out, 0, 255).astype(np.uint8)

@@ -79,16 +79,16 @@ def radii_to_points(radii: np.ndarray) -> np.ndarray:
 
 
 def angles_of(pts: np.ndarray) -> np.ndarray:
-    """Angles (radians) of face-frame points round `CENTRE`, as `ANGLES` counts them: from
-    straight down on the image's right (-90°) over the crown (90°) to straight down again."""
+    """Angles (radians) of face-frame points `pts` (n, 2) round `CENTRE`, as `ANGLES` counts them:
+    from straight down on the image's right (-90°) over the crown (90°) to straight down again."""
     d = np.asarray(pts, np.float64) - CENTRE
     ang = np.arctan2(-d[..., 1], d[..., 0])
     return np.where(ang < np.deg2rad(-90), ang + 2 * np.pi, ang)
 
 
 def points_to_radii(pts: np.ndarray, missing: float | None = None) -> np.ndarray:
-    """Radii along `ANGLES` of a face-frame outline, `missing` (NaN) where a ray passes
-    beyond its ends (None: the end radius is kept)."""
+    """Radii along `ANGLES` of the face-frame outline `pts` (n, 2), `missing` (e.g. NaN) where a ray
+    passes beyond its ends (None: the end radius is kept)."""
     d = np.asarray(pts, np.float64) - CENTRE
     ang = angles_of(pts)
     r = np.hypot(d[:, 0], d[:, 1])
@@ -134,9 +134,10 @@ class HairModel:
 
 def fit_hair_model(landmarks_list: Sequence[np.ndarray], hair_parts: Sequence[Part | None],
                    modes: int = 4) -> HairModel:
-    """PCA over the training drawings' hair outlines (their outer `back` strokes), each in its
-    face frame. Drawings without hair do not count; too few leave the untrained ellipse. The
-    outline alone is the model: colours are sampled from each photo when it is cartoonized."""
+    """PCA (`modes` modes) over the training drawings' hair outlines `hair_parts` (their outer
+    `back` strokes), each in the face frame of its `landmarks_list` entry (68, 2). Drawings
+    without hair do not count; too few leave the untrained ellipse. The outline alone is the
+    model: colours are sampled from each photo when it is cartoonized."""
     rows = []
     for lm, part in zip(landmarks_list, hair_parts):
         if part is None:
@@ -462,7 +463,7 @@ def _fill_holes(mask: np.ndarray) -> np.ndarray:
 
 # -- outline simplification ------------------------------------------------------------------
 def douglas_peucker(pts: np.ndarray, tol: float) -> np.ndarray:
-    """Open-polyline Douglas-Peucker within `tol` pixels, keeping both ends (OpenCV's
+    """The open polyline `pts` (n, 2) simplified within `tol` pixels, keeping both ends (OpenCV's
     `approxPolyDP`, which also drops a kept vertex that lies within `tol` of its neighbours'
     chord)."""
     pts = np.asarray(pts, np.float64)
@@ -473,7 +474,8 @@ def douglas_peucker(pts: np.ndarray, tol: float) -> np.ndarray:
 
 
 def turn_angles(pts: np.ndarray) -> np.ndarray:
-    """Turn at each interior vertex (0 straight, pi a full reversal); ends get 0."""
+    """The turn (n,) at each interior vertex of `pts` (n, 2) (0 straight, pi a full reversal); ends
+    get 0."""
     if len(pts) < 3:
         return np.zeros(len(pts))
     a, b = pts[1:-1] - pts[:-2], pts[2:] - pts[1:-1]
@@ -482,8 +484,8 @@ def turn_angles(pts: np.ndarray) -> np.ndarray:
 
 
 def remove_spurs(pts: np.ndarray, spur: float, sharp: float = np.deg2rad(100)) -> np.ndarray:
-    """Drop spike vertices: a turn sharper than `sharp` with an adjacent edge shorter than
-    `spur`. A large corner (long edges both sides) stays, however sharp."""
+    """`pts` (n, 2) without spike vertices: a turn sharper than `sharp` radians with an adjacent
+    edge shorter than `spur`. A large corner (long edges both sides) stays, however sharp."""
     pts = np.asarray(pts, np.float64)
     while len(pts) > 3:
         turn = turn_angles(pts)
@@ -498,17 +500,18 @@ def remove_spurs(pts: np.ndarray, spur: float, sharp: float = np.deg2rad(100)) -
 
 
 def simplify(pts: np.ndarray, iod: float) -> np.ndarray:
-    """The outline with small spurs gone and large corners kept: Douglas-Peucker, then the
-    spur rule, then Douglas-Peucker again on what the spurs left."""
+    """The outline `pts` (n, 2) with small spurs gone and large corners kept, tolerances in units of
+    `iod`: Douglas-Peucker, then the spur rule, then Douglas-Peucker again on what the spurs
+    left."""
     out = douglas_peucker(pts, TOLERANCE * iod)
     out = remove_spurs(out, SPUR * iod)
     return douglas_peucker(out, TOLERANCE * iod)
 
 
 def corner_splits(pts: np.ndarray, curl: float) -> tuple[int, ...]:
-    """Control-point indices where the outline turns more than `CORNER`: stroke ends. Of
-    corners closer than `curl` pixels along the outline (a curl), the sharpest is kept: no
-    stub strokes. (By length, not by points: the simplified outline keeps no vertex on a
+    """Control-point indices of the outline `pts` (n, 2) where it turns more than `CORNER`: stroke
+    ends. Of corners closer than `curl` pixels along the outline (a curl), the sharpest is kept:
+    no stub strokes. (By length, not by points: the simplified outline keeps no vertex on a
     straight side, so two corners of a square are neighbours.)"""
     turn = turn_angles(pts)
     at = arc_lengths(pts)
@@ -647,9 +650,10 @@ def _hair_arcs(seg: Segmentation, frame: FaceFrame) -> list[Line]:
 
 
 def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
-    """The hair part: `back` (the head's silhouette over the crown, and down the sides where
-    hair frames the face) and `fringe` (where hair meets the forehead and temples), or round
-    a bald crown `side_left` and `side_right` (where each side's patch meets the face)."""
+    """The hair part from the segmentation `seg` of the face with `landmarks` (68, 2): `back` (the
+    head's silhouette over the crown, and down the sides where hair frames the face) and `fringe`
+    (where hair meets the forehead and temples), or round a bald crown `side_left` and
+    `side_right` (where each side's patch meets the face)."""
     frame = FaceFrame.of(landmarks)
     if not seg.bald and seg.person is not None:
         arcs = _hair_arcs(seg, frame)
@@ -736,6 +740,7 @@ def _patches(seg: Segmentation, frame: FaceFrame) -> list[tuple[str, np.ndarray]
 
 def hair_part(photo_rgb: np.ndarray, landmarks: np.ndarray, hair_model: HairModel | None
               ) -> Part | None:
-    """The cartoon's hair (photo frame): the model's back contour placed from the face,
-    segmentation, outline; None when nothing is found."""
+    """The cartoon's hair (photo frame) for the photo `photo_rgb` (H, W, 3) with `landmarks` (68,
+    2): `hair_model`'s back contour placed from the face, segmentation, outline; None when
+    nothing is found."""
     return outline_part(segment(photo_rgb, landmarks, hair_model), landmarks)

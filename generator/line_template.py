@@ -102,8 +102,8 @@ dark iris filling the eye's opening, not as a small loop."""
 
 
 def iris_radius(gap: float, iod: float) -> float:
-    """Radius of the iris's centre line for an eye opening `gap` high: the stroke's outer
-    edge reaches the lids."""
+    """Radius of the iris's centre line for an eye opening `gap` high in a face `iod` across the
+    eyes: the stroke's outer edge reaches the lids."""
     return float(np.clip(0.5 * gap - 0.5 * IRIS_WIDTH * iod, 0.015 * iod, 0.05 * iod))
 
 
@@ -232,7 +232,7 @@ PART_ORDER = ("hair", "face", "brow_left", "brow_right", "eye_left", "eye_right"
 
 
 def spec(key: str) -> LineSpec:
-    """The template line called `part.name`."""
+    """The template line called `key` (`part.name`); a `KeyError` if there is none."""
     for s in TEMPLATE:
         if s.key == key:
             return s
@@ -297,8 +297,9 @@ def warp_parts(parts: Mapping[str, Part], fn: Callable[[np.ndarray], np.ndarray]
 
 
 def resample(points: np.ndarray, n: int, closed: bool = False) -> np.ndarray:
-    """`n` control points spaced evenly along the curve through `points` (the artist's own
-    drawings may use any number; the prior needs the template's count)."""
+    """`n` control points (n, 2) spaced evenly along the curve through `points` (m, 2), round the
+    loop when `closed` (the artist's own drawings may use any number; the prior needs the
+    template's count)."""
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     if len(pts) == n:
         return pts.copy()
@@ -428,7 +429,7 @@ SHRINK = 0.2
 
 
 def default_priors(mean_shape: np.ndarray) -> TemplatePriors:
-    """Untrained priors: the template on the mean shape, its default switches, and each line's
+    """Untrained priors: the template on `mean_shape` (68, 2), its default switches, and each line's
     `spread` as an isotropic Gaussian."""
     f = FaceFrame.of(mean_shape)
     lines = []

@@ -47,8 +47,9 @@ class LineFit:
 # -- curves as a fixed linear basis -----------------------------------------------------------
 @lru_cache(maxsize=64)
 def curve_basis(n: int, closed: bool = False, samples: int = SAMPLES) -> np.ndarray:
-    """(M, n) matrix taking n control points to M samples of their uniform Catmull-Rom curve
-    (the drawn curve is the centripetal kind; for scoring the two agree within a pixel)."""
+    """(`samples`, n) matrix taking `n` control points to samples of their uniform Catmull-Rom
+    curve, round the loop when `closed` (the drawn curve is the centripetal kind; for scoring the
+    two agree within a pixel)."""
     if n < 2:
         return np.ones((1, max(n, 1)))
     u = np.linspace(0.0, 1.0, samples, endpoint=False)
@@ -95,11 +96,12 @@ def sample_image(img: np.ndarray, pts: np.ndarray) -> np.ndarray:
 
 def curve_scores(img: np.ndarray, thetas: np.ndarray, closed: bool = False,
                  claimed: np.ndarray | None = None) -> np.ndarray:
-    """Mean of `img` along each candidate's curve; `thetas` is (K, n, 2).
+    """Mean of `img` along each candidate's curve (round the loop when `closed`); `thetas` is (K, n,
+    2), the result (K,).
 
-    Samples on `claimed` pixels (ink of lines already matched) do not count: the mean is over
-    the free samples, but over at least half of the curve, so a line lying on another's ink
-    gains nothing from it."""
+    Samples on `claimed` pixels (ink of lines already matched) do not count: the mean is over the
+    free samples, but over at least half of the curve, so a line lying on another's ink gains
+    nothing from it."""
     basis = curve_basis(thetas.shape[1], closed)
     curves = np.einsum("mn,knd->kmd", basis, thetas)
     values = sample_image(img, curves)
@@ -154,7 +156,8 @@ def _log_normal(x: float, mu: float, sd: float) -> float:
 
 
 def decide(lp: LinePrior, score: float) -> tuple[bool, float]:
-    """c_i from likelihood x prior: (on, log-odds of on against off)."""
+    """c_i for the line prior `lp` from its match `score`, likelihood x prior: (on, log-odds of on
+    against off)."""
     p = float(np.clip(lp.p_on, 1e-3, 1 - 1e-3))
     lo = (np.log(p) - np.log(1 - p) + _log_normal(score, *lp.score_on)
           - _log_normal(score, *lp.score_off))
@@ -163,7 +166,8 @@ def decide(lp: LinePrior, score: float) -> tuple[bool, float]:
 
 def match_line(img: np.ndarray, lp: LinePrior, rng: np.random.Generator | None = None,
                claimed: np.ndarray | None = None) -> LineFit:
-    """One line matched to `img`; mouth lines keep the lip and are only switched."""
+    """The line of prior `lp` matched to `img` (with `rng` for the candidates; `claimed` ink does
+    not count); mouth lines keep the lip and are only switched."""
     if lp.lip_indices is not None:
         s = float(curve_scores(img, lp.mean[None], lp.closed)[0])
         on, lo = decide(lp, s)
@@ -174,18 +178,19 @@ def match_line(img: np.ndarray, lp: LinePrior, rng: np.random.Generator | None =
 
 
 def prepare(t_prime: np.ndarray) -> np.ndarray:
-    """T' as matched: float64, lightly blurred so the local search sees a slope."""
+    """The expected sketch `t_prime` (H, W) as matched: float64, lightly blurred so the local search
+    sees a slope."""
     t = np.asarray(t_prime, np.float64)
     return cv2.GaussianBlur(t, (0, 0), 1.0)
 
 
 def match_template(t_prime: np.ndarray, priors: TemplatePriors, seed: int = 0
                    ) -> dict[str, Part]:
-    """Vector lines of every template part from the expected sketch T' (aligned frame).
+    """Vector lines of every template part from the expected sketch `t_prime` (H, W, aligned frame)
+    under the style's `priors`, candidates drawn from `seed`.
 
-    Returns protocol `Part`s in the aligned frame; the mouth keeps the style's neutral lip and
-    its lines index it. Hair is not matched here (see `hair.py`).
-    """
+    Returns protocol `Part`s in the aligned frame; the mouth keeps the style's neutral lip and its
+    lines index it. Hair is not matched here (see `hair.py`)."""
     fits = match_lines(prepare(t_prime), priors, np.random.default_rng(seed))
     return priors.parts({k: f.points for k, f in fits.items()},
                         {k: f.on for k, f in fits.items()})
@@ -217,7 +222,8 @@ def bulge(points: np.ndarray) -> float:
 
 
 def claim(lp: LinePrior, points: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
-    """The pixels a matched line explains: its stroke, widened to T's blur."""
+    """The pixels a line of prior `lp` matched at `points` (n, 2) explains, as float32 ink of
+    `shape` (H, W): its stroke, widened to T's blur."""
     ln = lp.line(points, True)
     ln.width, ln.taper = max(lp.width, 2.0) * 1.5 + 3.0, (0.0, 0.0)
     return ink([ln], shape)

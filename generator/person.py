@@ -74,8 +74,8 @@ def _model() -> _Model:
 
 
 def head_box(landmarks: np.ndarray) -> tuple[float, float, float, float]:
-    """(x0, y0, x1, y1) photo pixels of the head-and-shoulders crop round a face (upright,
-    `FRAME`); it may reach past the photo's border."""
+    """(x0, y0, x1, y1) photo pixels of the head-and-shoulders crop round the face with `landmarks`
+    (68, 2) (upright, `FRAME`); it may reach past the photo's border."""
     a, b = eye_centres(landmarks)
     iod = interocular(landmarks)
     mid = (a + b) / 2
@@ -84,9 +84,9 @@ def head_box(landmarks: np.ndarray) -> tuple[float, float, float, float]:
 
 
 def segment_person(rgb: np.ndarray, box: tuple[float, float, float, float]) -> np.ndarray:
-    """Probability of *person* (float32, the photo's size) from the model run on `box` of the
-    photo; the box's part outside the photo is shown black (as MediaPipe pads), and the
-    photo outside the box gets 0."""
+    """Probability of *person* (float32 (H, W), the size of `rgb` (H, W, 3)) from the model run on
+    `box` of the photo; the box's part outside the photo is shown black (as MediaPipe pads), and
+    the photo outside the box gets 0."""
     import cv2
 
     h, w = rgb.shape[:2]

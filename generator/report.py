@@ -11,9 +11,9 @@ from .style import Style
 
 
 def style_report(style: Style, path: str | os.PathLike, pairs: int = 6) -> None:
-    """A PNG with the mean shape and the template priors (each line's mean, its control
-    points' 2-sigma ellipses, and p(on) as the line's opacity) beside a few training pairs
-    (aligned photo over its drawing)."""
+    """A PNG at `path` with the mean shape and the template priors of `style` (each line's mean, its
+    control points' 2-sigma ellipses, and p(on) as the line's opacity) beside `pairs` training
+    pairs (aligned photo over its drawing)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -62,7 +62,8 @@ def style_report(style: Style, path: str | os.PathLike, pairs: int = 6) -> None:
 
 def contact_row(photo: np.ndarray, t_prime: np.ndarray, cartoon_rgb: np.ndarray,
                 height: int = 200) -> np.ndarray:
-    """photo | expected sketch | cartoon, each scaled to `height` rows."""
+    """`photo` | expected sketch `t_prime` | `cartoon_rgb`, each scaled to `height` rows, side by
+    side (uint8 RGB)."""
     import cv2
 
     def fit(img: np.ndarray) -> np.ndarray:
@@ -76,15 +77,17 @@ def contact_row(photo: np.ndarray, t_prime: np.ndarray, cartoon_rgb: np.ndarray,
 
 
 def ink_picture(parts, shape: tuple[int, int]) -> np.ndarray:
-    """Black lines on white, CPU only (for sheets where OpenGL is not wanted)."""
+    """Black lines of `parts` on white, an (H, W, 3) uint8 picture of `shape` (H, W), CPU only
+    (for sheets where OpenGL is not wanted)."""
     a = draw.ink(parts, shape)
     return np.repeat(np.round(255 * (1 - a)).astype(np.uint8)[..., None], 3, axis=2)
 
 
 def pipeline_strip(photo: np.ndarray, result, cartoon_rgb: np.ndarray, height: int = 240
                    ) -> np.ndarray:
-    """The paper's steps for one face: photo with landmarks | aligned photo | expected
-    sketch T' | lines matched on T' (aligned frame) | the cartoon."""
+    """The paper's steps for one face, each `height` rows: `photo` with landmarks | aligned photo |
+    expected sketch T' | lines matched on T' (aligned frame) | `cartoon_rgb`, from the
+    cartoonizer's `result`."""
     import cv2
 
     marked = photo.copy()

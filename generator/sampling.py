@@ -43,7 +43,8 @@ class SamplingParams:
 
 
 def to_gray(rgb: np.ndarray) -> np.ndarray:
-    """The sampler's gray: luma of an aligned RGB photo, uint8 (how styles store photos)."""
+    """The sampler's gray: luma of an aligned RGB photo `rgb` (H, W, 3) as uint8 (H, W) (how styles
+    store photos)."""
     a = np.asarray(rgb, dtype=np.float32)
     if a.ndim == 3:
         a = a[..., :3] @ np.array([0.299, 0.587, 0.114], np.float32)
@@ -181,5 +182,6 @@ class Sampler:
 def expected_sketch(photo: np.ndarray, photos: np.ndarray, drawings: np.ndarray,
                     params: SamplingParams = SamplingParams(),
                     roi: tuple[int, int, int, int] | None = None) -> np.ndarray:
-    """T' for one normalised aligned photo from N training pairs (a one-off `Sampler`)."""
+    """T' (H, W) for one normalised aligned `photo` from N training pairs (`photos`, `drawings`: (N,
+    H, W)), sampled with `params` within `roi` (a one-off `Sampler`)."""
     return Sampler(photos, drawings, params, roi).expected_sketch(photo)

@@ -79,7 +79,7 @@ class ShapeModel:
         return model
 
     def analyse(self, points: np.ndarray) -> ShapeFit:
-        """Project a shape (photo frame) on the model."""
+        """Project the shape `points` (68, 2, photo frame) on the model."""
         pts = np.asarray(points, dtype=np.float64).reshape(68, 2)
         m = align.similarity(pts, self.mean)
         x = align.apply(m, pts).ravel() - self.mean.ravel()
@@ -93,8 +93,9 @@ class ShapeModel:
         return ShapeFit(align.apply(back, shape), z, distance, yaw(pts))
 
     def check(self, points: np.ndarray, max_yaw: float = 0.6, limit: float = LIMIT) -> ShapeFit:
-        """`analyse`, raising `ImplausibleFaceError` for side views (beyond about 30 degrees)
-        and non-faces. Roll does not count: the shape is aligned by a similarity first."""
+        """`analyse`, raising `ImplausibleFaceError` for side views (|yaw| beyond `max_yaw`, about
+        30 degrees) and non-faces (distance beyond `limit`). Roll does not count: the shape is
+        aligned by a similarity first."""
         fit = self.analyse(points)
         if abs(fit.yaw) > max_yaw:
             side = "left" if fit.yaw < 0 else "right"
@@ -128,11 +129,11 @@ class ShapeModel:
 
 
 def yaw(points: np.ndarray) -> float:
-    """How far the head is turned: the nose tip's place between the cheeks, -1 .. 1.
+    """How far the head of `points` (68, 2) is turned: the nose tip's place between the cheeks, -1
+    .. 1.
 
-    In a frontal face the nose tip (30) lies midway between the jaw's sides at its height
-    (1-3 and 13-15); turning the head slides it towards one of them.
-    """
+    In a frontal face the nose tip (30) lies midway between the jaw's sides at its height (1-3 and
+    13-15); turning the head slides it towards one of them."""
     p = np.asarray(points, dtype=np.float64)
     a, b = eye_centres(p)
     axis = (b - a) / max(np.hypot(*(b - a)), 1e-9)

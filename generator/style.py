@@ -100,7 +100,7 @@ class Style:
                 "size": align.SIZE, "iod": align.IOD}
 
     def save(self, path: str | os.PathLike) -> None:
-        """Write the style atomically."""
+        """Write the style to `path` atomically."""
         buf = io.BytesIO()
         np.savez_compressed(buf, header=np.array(json.dumps(self.header())),
                             photos=self.photos, drawings=self.drawings)
@@ -108,7 +108,7 @@ class Style:
 
 
 def load_style(path: str | os.PathLike) -> Style:
-    """Read and validate a style file; anything wrong raises `StyleError` naming it."""
+    """Read and validate the style file at `path`; anything wrong raises `StyleError` naming it."""
     p = Path(path)
     if not p.is_file():
         raise StyleError(f"{p}: no such style file")
@@ -173,7 +173,7 @@ def default_style_path() -> Path:
 
 
 def resolve_style(name_or_path: str | os.PathLike | None) -> Style:
-    """`None` or 'default' → the shipped style; anything else is a path."""
+    """`name_or_path` `None` or 'default' → the shipped style; anything else is a path."""
     if name_or_path is None or str(name_or_path) == DEFAULT_NAME:
         path = default_style_path()
         if not path.is_file():

@@ -93,8 +93,8 @@ def find_pairs(pairs_dir: str | os.PathLike, photos_dir: str | os.PathLike | Non
 
 
 def read_pair(pair: Pair, detector: LandmarkDetector) -> ReadPair:
-    """Load the photo and drawing; landmarks from the drawing's file if it keeps them, else
-    found on the photo by `detector`."""
+    """Load the photo and drawing of `pair`; landmarks from the drawing's file if it keeps them,
+    else found on the photo by `detector`."""
     photo, scale = load_photo(pair.photo_path, max_side=None)
     h, w = photo.shape[:2]
     parts = raster = landmarks = None
@@ -121,7 +121,9 @@ def read_pair(pair: Pair, detector: LandmarkDetector) -> ReadPair:
 def train_style(pairs: list[Pair], name: str, detector: LandmarkDetector | None = None,
                 progress: Callable[[Iterable, str, int], Iterable] | None = None,
                 calibrate: bool = True) -> Style:
-    """Learn a style from pairs (see the module docstring)."""
+    """Learn a style called `name` from `pairs` (see the module docstring), landmarks by `detector`
+    where a drawing has none; `progress(items, what, total)` wraps each step's loop; `calibrate`
+    tunes the priors by leave-one-out when there are pairs enough."""
     from . import matching
 
     bar = progress or (lambda it, desc, total: it)
@@ -172,7 +174,8 @@ def _hair_model(pairs: list[ReadPair]) -> dict | None:
 
 
 def stroke_look(priors: line_template.TemplatePriors) -> dict[str, dict]:
-    """Each line's stroke in inter-ocular units, so `--strokes` can carry it to any face."""
+    """Each line's stroke in inter-ocular units from the fitted `priors`, so `--strokes` can carry
+    it to any face."""
     iod = priors.iod
     return {lp.key: {"width": round(lp.width / iod, 5), "taper": list(lp.taper),
                      "splits": list(lp.splits)} for lp in priors.lines}
