@@ -78,7 +78,7 @@ class Articulator:
 
     def track(self, phonemes: list[tuple[str, float]], end: float,
               times: np.ndarray) -> np.ndarray:
-        """Phonemes (mnemonic, start second) ending at `end` seconds → (opening, width) at each of
+        """`phonemes` (mnemonic, start second) ending at `end` seconds → (opening, width) at each of
         `times` (n,): (n, 2)."""
         segs = []
         starts = [t for _, t in phonemes] + [end]

@@ -93,11 +93,14 @@ def fit(inputs: np.ndarray, targets: np.ndarray, labels: np.ndarray, shapes: np.
         progress: Callable[[int, float], None] | None = None,
         start: PosteriorNet | None = None, opening: np.ndarray | None = None,
         opening_weight: float = 30.0) -> PosteriorNet:
-    """Train on stacked inputs (N, inputs), target lips in the lip subspace (N, D), their
-    classes (N,) and the basic shapes in the subspace (K, D); from `start`'s weights if given
-    (adaptation), else from a seeded random start. `opening` (D,) maps subspace coordinates to
-    the inner-lip gap (up to a constant): its error counts `opening_weight` times more, since
-    how far the mouth opens is what a viewer reads first. `progress(epoch, mean loss)`."""
+    """Train a network on stacked `inputs` (N, inputs) seeing `context` past frames, with `hidden`
+    units: `targets`, the lips in the lip subspace (N, D), their class `labels` (N,) and the
+    basic `shapes` in the subspace (K, D); from `start`'s weights if given (adaptation), else
+    from a random start by `seed`. `epochs` passes of minibatches of `batch` at learning rate
+    `rate`, weight `decay`, and `cross_entropy` weighing a class loss beside the lip error.
+    `opening` (D,) maps subspace coordinates to the inner-lip gap (up to a constant): its error
+    counts `opening_weight` times more, since how far the mouth opens is what a viewer reads
+    first. `progress(epoch, mean loss)`."""
     rng = np.random.default_rng(seed)
     n, k, width = len(inputs), len(shapes), inputs.shape[1]
     if start is not None:

@@ -285,13 +285,12 @@ def fit_back(model: "HairModel", radii: np.ndarray, iod_tol: float = 0.25) -> np
 
 def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = None
             ) -> Segmentation:
-    """Head and hair masks of a photo.
+    """Head and hair masks of the photo `rgb` (H, W, 3) with face `landmarks` (68, 2).
 
-    The person comes from the segmentation model (`person.py`); the head is that person
-    above the jaw's middle, its back contour the radii where it ends (gaps bridged by the
-    shape model); hair is the person outside the face whose colour is nearer the crown
-    band's than the skin's (and, below the jaw, than the clothes'), however far down it
-    hangs."""
+    The person comes from the segmentation model (`person.py`); the head is that person above the
+    jaw's middle, its back contour the radii where it ends (gaps bridged by the shape `model`); hair
+    is the person outside the face whose colour is nearer the crown band's than the skin's (and,
+    below the jaw, than the clothes'), however far down it hangs."""
     from .person import head_box, segment_person
 
     model = model or HairModel.untrained()

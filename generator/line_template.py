@@ -443,14 +443,14 @@ def default_priors(mean_shape: np.ndarray) -> TemplatePriors:
 
 
 def fit_priors(drawings: Sequence[Mapping[str, Part]], mean_shape: np.ndarray) -> TemplatePriors:
-    """Learn the priors from training drawings already mapped into the aligned frame.
+    """Learn the priors from training `drawings` already mapped into the aligned frame, round
+    `mean_shape` (68, 2).
 
-    p(c_i) = (drawn + 1) / (drawings + 2); p(theta_i) = Gaussian of the drawn instances'
-    control points (resampled to the template's count), shrunk towards its diagonal and
-    floored at `MIN_SD`; with fewer than 3 drawn instances, the template's own start and
-    spread stand in. Width, taper and splits are the artist's (median / most common). Lines a
-    drawing has that the template does not know join the priors as they are.
-    """
+    p(c_i) = (drawn + 1) / (drawings + 2); p(theta_i) = Gaussian of the drawn instances' control
+    points (resampled to the template's count), shrunk towards its diagonal and floored at `MIN_SD`;
+    with fewer than 3 drawn instances, the template's own start and spread stand in. Width, taper
+    and splits are the artist's (median / most common). Lines a drawing has that the template does
+    not know join the priors as they are."""
     base = default_priors(mean_shape)
     iod = base.iod
     n = len(drawings)

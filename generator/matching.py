@@ -116,8 +116,11 @@ def fit_line(img: np.ndarray, mean: np.ndarray, cov: np.ndarray, closed: bool = 
              claimed: np.ndarray | None = None, rng: np.random.Generator | None = None,
              candidates: int = CANDIDATES, beta: float = BETA, steps: Sequence[float] = STEPS
              ) -> tuple[np.ndarray, float, float]:
-    """The control points best matching `img` under the Gaussian (mean, cov): sampled
-    candidates, then pattern search. Returns (points, mean img along the curve, fit J)."""
+    """The control points best matching `img` under the Gaussian (`mean` (n, 2), `cov`), round the
+    loop when `closed`, ink on `claimed` pixels not counting: `candidates` sampled from `rng`,
+    then pattern search over `steps`, each scored J = `beta` × the mean ink along its curve −
+    half its Mahalanobis distance under the prior. Returns (points, mean img along the curve, fit
+    J)."""
     rng = rng or np.random.default_rng(0)
     mean = np.asarray(mean, np.float64)
     n = len(mean)
@@ -198,11 +201,12 @@ def match_template(t_prime: np.ndarray, priors: TemplatePriors, seed: int = 0
 
 def match_lines(img: np.ndarray, priors: TemplatePriors, rng: np.random.Generator
                 ) -> dict[str, LineFit]:
-    """Every line's fit, main lines before details. Each line drawn claims its ink, and a
-    detail does not score on claimed ink: a double eyelid cannot take its lid's, nor a fold
-    the lips'. (Main lines, tightly held by their priors, see the whole sketch.) An ear
-    matched flat (bulging less than half as far as its mean shape) lies on the jaw's or the
-    hair's edge, not on an ear, and is switched off: it would be a stray line beside the face."""
+    """Every line's fit to the sketch `img` under `priors` (candidates from `rng`), main lines
+    before details. Each line drawn claims its ink, and a detail does not score on claimed ink: a
+    double eyelid cannot take its lid's, nor a fold the lips'. (Main lines, tightly held by their
+    priors, see the whole sketch.) An ear matched flat (bulging less than half as far as its mean
+    shape) lies on the jaw's or the hair's edge, not on an ear, and is switched off: it would be
+    a stray line beside the face."""
     claimed = np.zeros_like(img)
     fits: dict[str, LineFit] = {}
     for lp in sorted(priors.lines, key=lambda lp: (lp.detail, -lp.p_on)):

@@ -93,9 +93,9 @@ class ShapeModel:
         return ShapeFit(align.apply(back, shape), z, distance, yaw(pts))
 
     def check(self, points: np.ndarray, max_yaw: float = 0.6, limit: float = LIMIT) -> ShapeFit:
-        """`analyse`, raising `ImplausibleFaceError` for side views (|yaw| beyond `max_yaw`, about
-        30 degrees) and non-faces (distance beyond `limit`). Roll does not count: the shape is
-        aligned by a similarity first."""
+        """`analyse` of `points` (68, 2), raising `ImplausibleFaceError` for side views (|yaw|
+        beyond `max_yaw`, about 30 degrees) and non-faces (distance beyond `limit`). Roll does
+        not count: the shape is aligned by a similarity first."""
         fit = self.analyse(points)
         if abs(fit.yaw) > max_yaw:
             side = "left" if fit.yaw < 0 else "right"
