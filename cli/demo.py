@@ -16,11 +16,14 @@ EXPRESSIONS = ("surprise:0.6@0.1-1.0", "smile:0.9@2.3-3.6", "wink:1@3.6-4.3")
 
 
 def data(name: str) -> Path:
+    """The path of the demo's data file `name` (the portrait, the speech) inside the installed
+    package."""
     return Path(str(resources.files("pictoon.editor").joinpath("data", "demo", name)))
 
 
 def run_demo(out: Path, progress: bool = True) -> list[tuple[str, Path]]:
-    """Make everything; returns (what, where) for each result."""
+    """Make everything into the folder `out` (progress bars when `progress`); returns (what, where)
+    for each result."""
     from pictoon.editor.expressions import Timeline, make_life, parse_key
     from pictoon.editor.picture import template_sheet
     from pictoon.editor.templates import library

@@ -46,6 +46,9 @@ _CALLBACK = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.POINTER(ctypes.c_short), ctype
 
 @dataclass
 class Utterance:
+    """Speech from espeak-ng: float32 mono samples in [-1, 1] at `rate` Hz and the phonemes with the
+    sample each starts at."""
+
     audio: np.ndarray  # float32 mono in [-1, 1]
     rate: int
     phonemes: list[tuple[str, int]]  # (espeak mnemonic, start sample), in order
@@ -104,8 +107,8 @@ _engine: _Engine | None = None
 
 def speak(text: str, voice: str = "en", rate: int = 175, pitch: int = 50,
           range_: int = 50) -> Utterance:
-    """Synthesise `text` with an espeak-ng voice ("en", "de+f3", …): words per minute, pitch
-    and pitch range 0–100."""
+    """Synthesise `text` with the espeak-ng `voice` ("en", "de+f3", …) at `rate` words a minute,
+    `pitch` and pitch range `range_` 0–100."""
     global _engine
     if _engine is None:
         _engine = _Engine()
@@ -114,6 +117,9 @@ def speak(text: str, voice: str = "en", rate: int = 175, pitch: int = 50,
 
 @dataclass(frozen=True)
 class Request:
+    """What to speak (`text`) and how (voice, words a minute, pitch and its range, as espeak-ng
+    takes them), for `speak_fresh` to hand to its worker processes."""
+
     text: str
     voice: str = "en"
     rate: int = 175

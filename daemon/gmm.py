@@ -17,12 +17,15 @@ from scipy.special import logsumexp
 
 @dataclass
 class Mixture:
+    """A Gaussian mixture: `weights` (K,), `means` (K, D) and full covariances `covs` (K, D, D)."""
+
     weights: np.ndarray  # (K,)
     means: np.ndarray  # (K, D)
     covs: np.ndarray  # (K, D, D)
 
     @property
     def k(self) -> int:
+        """The number of components K."""
         return len(self.weights)
 
     def log_joint(self, x: np.ndarray) -> np.ndarray:
@@ -37,20 +40,27 @@ class Mixture:
         return out
 
     def loglik(self, x: np.ndarray) -> float:
+        """The total log-likelihood of points `x` (N, D)."""
         return float(logsumexp(self.log_joint(x), axis=1).sum())
 
     def n_parameters(self) -> int:
+        """Free parameters of the mixture (weights summing to 1, means, symmetric covariances), for
+        the MDL penalty."""
         d = self.means.shape[1]
         return self.k * (1 + d + d * (d + 1) // 2) - 1
 
     def mdl(self, x: np.ndarray) -> float:
+        """The description length of points `x` (N, D): minus the log-likelihood plus half the
+        parameters times log(N D); the mixture that minimises it is chosen."""
         n, d = x.shape
         return -self.loglik(x) + 0.5 * self.n_parameters() * np.log(n * d)
 
 
 def em(x: np.ndarray, mix: Mixture, reg: float, iterations: int = 100,
        tol: float = 1e-5) -> Mixture:
-    """Refine `mix` on `x` by expectation-maximisation until the mean log-likelihood settles."""
+    """Refine `mix` on points `x` (N, D) by expectation-maximisation, covariances regularised by
+    `reg`, until the mean log-likelihood changes by less than `tol` (at most `iterations`
+    rounds)."""
     n, d = x.shape
     last = -np.inf
     for _ in range(iterations):
@@ -99,8 +109,8 @@ def _merged(mix: Mixture, a: int, b: int) -> tuple[float, np.ndarray, np.ndarray
 
 
 def merge_closest(mix: Mixture) -> Mixture:
-    """Merge the pair with the smallest CLUSTER distance
-    d(a,b) = π_a/2·log(|R_ab|/|R_a|) + π_b/2·log(|R_ab|/|R_b|)."""
+    """`mix` with the pair of components of the smallest CLUSTER distance d(a,b) =
+    π_a/2·log(|R_ab|/|R_a|) + π_b/2·log(|R_ab|/|R_b|) merged into one."""
     logdet = np.linalg.slogdet(mix.covs)[1]
     best, pair = np.inf, (0, 1)
     for a in range(mix.k):
@@ -119,8 +129,9 @@ def merge_closest(mix: Mixture) -> Mixture:
 def select_order(x: np.ndarray, k_max: int = 30, k_min: int = 2, fixed: int | None = None,
                  seed: int = 0, progress: Callable[[int], None] | None = None,
                  ) -> tuple[Mixture, list[tuple[int, float]]]:
-    """The mixture of minimum MDL from k_max down to k_min components (or exactly `fixed`),
-    with the table of (order, MDL) it chose from."""
+    """The mixture of points `x` (N, D) of minimum MDL from `k_max` down to `k_min` components (or
+    exactly `fixed`), started from `seed`, with the table of (order, MDL) it chose from;
+    `progress(k)` hears each order."""
     rng = np.random.default_rng(seed)
     reg = 1e-3 * float(np.trace(np.cov(x.T))) / x.shape[1]
     start = fixed if fixed else k_max

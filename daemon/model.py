@@ -21,6 +21,7 @@ from __future__ import annotations
 import hashlib
 import io
 import json
+import os
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -77,6 +78,10 @@ class VoiceGate:
 
 @dataclass
 class LipModel:
+    """The lip model: K basic lip shapes (a GMM in a lip subspace) with per-class diagonal audio
+    Gaussians, the feature configuration and normalisation it was trained with, its smoothing and
+    voice gate, and optionally a discriminative posterior network."""
+
     features: FeatureConfig
     lip_means: np.ndarray  # (K, 20, 2) canonical basic lip shapes μ_i
     priors: np.ndarray  # (K,) π_i
@@ -106,6 +111,7 @@ class LipModel:
 
     @property
     def n_classes(self) -> int:
+        """The number of basic lip shapes K."""
         return len(self.priors)
 
     @property
@@ -129,19 +135,22 @@ class LipModel:
 
     # --- the paper's equations ---------------------------------------------------------------
     def log_likelihood(self, feats: np.ndarray) -> np.ndarray:
-        """log p(α|μ_i) + log π_i for frames (N, F) → (N, K)  (eq. 6 times the prior)."""
+        """log p(α|μ_i) + log π_i for feature frames `feats` (N, F) → (N, K) (eq. 6 times the
+        prior)."""
         z = feats[:, None, :] * self._inv_sd[None] - self._scaled_means[None]
         return self._const[None] - 0.5 * np.einsum("nkf,nkf->nk", z, z)
 
     def log_posterior(self, feats: np.ndarray) -> np.ndarray:
-        """log p(μ_i|α) (eq. 7), normalised in the log domain so nothing underflows."""
+        """log p(μ_i|α) (eq. 7) of feature frames `feats` (N, F) → (N, K), normalised in the log
+        domain so nothing underflows."""
         ll = self.log_likelihood(np.asarray(feats, dtype=np.float64))
         top = ll.max(axis=1, keepdims=True)  # log-sum-exp, inline: it runs on every block
         return ll - (top + np.log(np.exp(ll - top).sum(axis=1, keepdims=True)))
 
     def posterior(self, feats: np.ndarray) -> np.ndarray:
-        """p(μ_i|α) (eq. 7): the likelihoods over their largest before exponentiating, so
-        nothing underflows; the same numbers as exp(log_posterior), in fewer steps."""
+        """p(μ_i|α) (eq. 7) of feature frames `feats` (N, F) → (N, K): the likelihoods over their
+        largest before exponentiating, so nothing underflows; the same numbers as
+        exp(log_posterior), in fewer steps."""
         ll = self.log_likelihood(np.asarray(feats, dtype=np.float64))
         e = np.exp(ll - ll.max(axis=1, keepdims=True))
         return e / e.sum(axis=1, keepdims=True)
@@ -151,17 +160,18 @@ class LipModel:
         return (np.asarray(weights) @ self._lip_flat).reshape(-1, LIP_POINTS, 2)
 
     def project(self, lips: np.ndarray) -> np.ndarray:
-        """Lips (N, 20, 2) → coordinates in the lip subspace (N, D)."""
+        """Lips `lips` (N, 20, 2) → coordinates in the lip subspace (N, D)."""
         return (np.asarray(lips).reshape(len(lips), -1) - self.lip_mean) @ self.lip_basis.T
 
     def assign(self, lips: np.ndarray) -> np.ndarray:
-        """Each lip's class by Mahalanobis distance to the basic shapes (eq. 5)."""
+        """The class (N,) of each of `lips` (N, 20, 2) by Mahalanobis distance to the basic shapes
+        (eq. 5)."""
         d = self.project(lips)[:, None, :] - self.project(self.lip_means)[None]
         return np.einsum("nkd,kde,nke->nk", d, self._prec, d).argmin(axis=1)
 
     # --- files ---------------------------------------------------------------------------------
     @classmethod
-    def load(cls, path: str | Path | None = None) -> "LipModel":
+    def load(cls, path: str | os.PathLike | None = None) -> "LipModel":
         """A model file, or the one shipped in the package when `path` is None."""
         if path is None:
             ref = resources.files("pictoon.daemon").joinpath("data", DEFAULT_FILE)
@@ -172,9 +182,11 @@ class LipModel:
         return cls.from_bytes(path.read_bytes(), str(path))
 
     def save(self, path: str | Path) -> None:
+        """Write the model to `path` atomically (an .npz with a JSON header)."""
         write_atomic(path, self.to_bytes())
 
     def to_bytes(self) -> bytes:
+        """The model file's bytes (what `save` writes)."""
         header = {"format": FORMAT, "version": VERSION, "features": self.features.to_dict(),
                   "rest": int(self.rest), "smoothing": vars(self.smoothing),
                   "gate": vars(self.gate), "meta": self.meta,
@@ -189,6 +201,8 @@ class LipModel:
 
     @classmethod
     def from_bytes(cls, data: bytes, name: str = "model") -> "LipModel":
+        """The model in a file's bytes `data`; `name` names it in errors (`ModelError` for anything
+        that is not a model of this version)."""
         try:
             with np.load(io.BytesIO(data), allow_pickle=False) as z:
                 arrays = {k: z[k] for k in z.files}
@@ -282,6 +296,6 @@ _NET_ARRAYS = ("net_w1", "net_b1", "net_w2", "net_b2")
 
 
 def rest_class(lip_means: np.ndarray) -> int:
-    """The class whose basic shape is nearest the neutral closed mouth."""
+    """The class whose basic shape in `lip_means` (K, 20, 2) is nearest the neutral closed mouth."""
     return int(np.linalg.norm((lip_means - NEUTRAL_LIP).reshape(len(lip_means), -1),
                               axis=1).argmin())

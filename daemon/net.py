@@ -23,6 +23,9 @@ import numpy as np
 
 @dataclass
 class PosteriorNet:
+    """A one-hidden-layer network from `context` + 1 stacked feature frames to class posteriors:
+    weights `w1` (inputs, hidden), `b1` (hidden,), `w2` (hidden, classes), `b2` (classes,)."""
+
     context: int  # past frames seen besides the current one
     w1: np.ndarray  # (inputs, hidden)
     b1: np.ndarray  # (hidden,)
@@ -31,10 +34,12 @@ class PosteriorNet:
 
     @property
     def n_classes(self) -> int:
+        """The number of classes it gives posteriors over."""
         return self.w2.shape[1]
 
     @property
     def per_frame(self) -> int:
+        """The features a frame contributes to the stacked input."""
         return self.w1.shape[0] // (self.context + 1)
 
     def posterior(self, inputs: np.ndarray) -> np.ndarray:
@@ -44,17 +49,19 @@ class PosteriorNet:
         return e / e.sum(axis=1, keepdims=True)
 
     def arrays(self) -> dict[str, np.ndarray]:
+        """The weights by the names the model file stores them under."""
         return {"net_w1": self.w1, "net_b1": self.b1, "net_w2": self.w2, "net_b2": self.b2}
 
     @classmethod
     def from_arrays(cls, context: int, a: dict[str, np.ndarray]) -> "PosteriorNet":
+        """The network stored in a model file's arrays `a`, seeing `context` past frames."""
         return cls(context, a["net_w1"], a["net_b1"], a["net_w2"], a["net_b2"])
 
 
 def ensemble(nets: list[PosteriorNet]) -> PosteriorNet:
-    """Networks trained from different seeds as one: the mean of their logits is a network
-    whose hidden layer holds all of theirs side by side. One seed's network is a draw; their
-    mean varies far less from seed to seed on voices none of them heard."""
+    """The networks `nets`, trained from different seeds, as one: the mean of their logits is a
+    network whose hidden layer holds all of theirs side by side. One seed's network is a draw;
+    their mean varies far less from seed to seed on voices none of them heard."""
     n = len(nets)
     return PosteriorNet(nets[0].context, np.hstack([q.w1 for q in nets]),
                         np.concatenate([q.b1 for q in nets]),
@@ -62,7 +69,8 @@ def ensemble(nets: list[PosteriorNet]) -> PosteriorNet:
 
 
 def frame_inputs(feats: np.ndarray, voice: np.ndarray) -> np.ndarray:
-    """One frame's own inputs: its normalised features and its voice (N, dim + 1)."""
+    """One frame's own inputs: its normalised features `feats` (N, dim) and its `voice` (N,): (N,
+    dim + 1)."""
     return np.hstack((feats, np.asarray(voice, dtype=np.float64)[:, None]))
 
 
@@ -85,11 +93,14 @@ def fit(inputs: np.ndarray, targets: np.ndarray, labels: np.ndarray, shapes: np.
         progress: Callable[[int, float], None] | None = None,
         start: PosteriorNet | None = None, opening: np.ndarray | None = None,
         opening_weight: float = 30.0) -> PosteriorNet:
-    """Train on stacked inputs (N, inputs), target lips in the lip subspace (N, D), their
-    classes (N,) and the basic shapes in the subspace (K, D); from `start`'s weights if given
-    (adaptation), else from a seeded random start. `opening` (D,) maps subspace coordinates to
-    the inner-lip gap (up to a constant): its error counts `opening_weight` times more, since
-    how far the mouth opens is what a viewer reads first. `progress(epoch, mean loss)`."""
+    """Train a network on stacked `inputs` (N, inputs) seeing `context` past frames, with `hidden`
+    units: `targets`, the lips in the lip subspace (N, D), their class `labels` (N,) and the
+    basic `shapes` in the subspace (K, D); from `start`'s weights if given (adaptation), else
+    from a random start by `seed`. `epochs` passes of minibatches of `batch` at learning rate
+    `rate`, weight `decay`, and `cross_entropy` weighing a class loss beside the lip error.
+    `opening` (D,) maps subspace coordinates to the inner-lip gap (up to a constant): its error
+    counts `opening_weight` times more, since how far the mouth opens is what a viewer reads
+    first. `progress(epoch, mean loss)`."""
     rng = np.random.default_rng(seed)
     n, k, width = len(inputs), len(shapes), inputs.shape[1]
     if start is not None:

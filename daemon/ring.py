@@ -25,6 +25,10 @@ class Chunk:
 
 
 class SampleRing:
+    """A single-producer, single-consumer ring of float32 samples that never blocks the audio
+    callback: it drops (and counts) a block that does not fit, and remembers when each block
+    arrived."""
+
     STAMPS = 1024  # writes remembered for `capture_time` (40 s of 40 ms blocks)
 
     def __init__(self, capacity: int):
@@ -42,10 +46,12 @@ class SampleRing:
 
     # -- producer side ------------------------------------------------------------------
     def free(self) -> int:
+        """Samples the producer can write now without dropping."""
         return self.capacity - (self._head[0] - self._read)
 
     def write(self, samples: np.ndarray, t_wall: float) -> bool:
-        """Copy a block in, never waiting; a block that does not fit is dropped and counted."""
+        """Copy the block `samples` (n,) in, arrived at wall time `t_wall`, never waiting; a block
+        that does not fit is dropped and counted (False)."""
         n = len(samples)
         if n > self.free():
             self.dropped += n
@@ -63,8 +69,8 @@ class SampleRing:
         return True
 
     def write_wait(self, samples: np.ndarray, t_wall: float, stop: threading.Event) -> bool:
-        """Copy a block in, waiting for room (file and pipe sources lose nothing); False if
-        `stop` was set first."""
+        """Copy the block `samples` (n,) in, arrived at `t_wall`, waiting for room (file and pipe
+        sources lose nothing); False if `stop` was set first."""
         for start in range(0, len(samples), self.capacity):
             part = samples[start:start + self.capacity]
             while len(part) > self.free():
@@ -80,14 +86,17 @@ class SampleRing:
 
     # -- consumer side ------------------------------------------------------------------
     def available(self) -> int:
+        """Samples waiting to be read."""
         return self._head[0] - self._read
 
     @property
     def exhausted(self) -> bool:
+        """Whether the producer has closed and every sample has been read."""
         return self.closed and self.available() == 0
 
     def wait(self, timeout: float) -> bool:
-        """Wait until samples (or the end) may be there; True when they are."""
+        """Wait up to `timeout` seconds until samples (or the end) may be there; True when they are.
+        """
         self._ready.clear()
         if self.available() or self.closed:
             return True

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from pictoon.protocol.cartoon import Cartoon
+from pictoon.protocol.geometry import smoothstep
 from pictoon.protocol.life import Life
 
 from .templates import (
@@ -37,11 +38,6 @@ from .templates import (
 )
 
 DEFAULT_RAMP = 0.35  # seconds
-
-
-def smoothstep(x: float) -> float:
-    x = min(max(x, 0.0), 1.0)
-    return x * x * (3.0 - 2.0 * x)
 
 
 @dataclass
@@ -64,7 +60,8 @@ class Key:
 
 
 def key_template(spec: str, base: Cartoon, lib: dict[str, Template] | None = None) -> Template:
-    """A template by name or file; a `*.toon.json` key frame becomes the change it made."""
+    """The template `spec` names in `lib` (default: the library), or a template file; a
+    `*.toon.json` key frame becomes the change it made to `base`."""
     if spec.endswith(".toon.json"):
         from pictoon.protocol.cartoon import load
         return template_from_edit(base, load(spec), Path(spec).name.split(".")[0] or "key",
@@ -74,7 +71,8 @@ def key_template(spec: str, base: Cartoon, lib: dict[str, Template] | None = Non
 
 def parse_key(text: str, base: Cartoon, lib: dict[str, Template] | None = None,
               ramp: float = DEFAULT_RAMP) -> Key:
-    """`NAME[:SALIENCY]@START-END` (seconds) -> a Key; NAME may be a template or key frame."""
+    """`text` as `NAME[:SALIENCY]@START-END` (seconds) -> a Key ramping in and out over `ramp`
+    seconds; NAME may be a template in `lib` or a key frame of `base`."""
     head, at, span = text.rpartition("@")
     if not at:
         raise TemplateError(f"--expr {text!r}: expected NAME[:SALIENCY]@START-END")
@@ -99,6 +97,8 @@ class Timeline:
     keys: list[Key] = field(default_factory=list)
 
     def uses(self, t: float) -> list[tuple[Template, float]]:
+        """The (template, saliency) pairs in effect at time `t` (seconds), each key's saliency times
+        its ramp weight; keys at weight 0 are left out."""
         out = []
         for k in self.keys:
             w = k.weight(t)
@@ -130,13 +130,15 @@ class LiveExpressions:
         self._since = -math.inf
 
     def select(self, index: int, saliency: float = 1.0) -> None:
+        """Ramp to palette entry `index` (0 neutral, 1..9 the templates) at `saliency`; an index
+        past the palette does nothing."""
         if index == 0:
             self._switch(None)
         elif 1 <= index <= len(self.palette):
             self._switch((self.palette[index - 1], check_saliency(saliency)))
 
     def select_name(self, name: str, saliency: float = 1.0) -> None:
-        """Ramp to a template by name (neutral for '' or 'neutral')."""
+        """Ramp to the template `name` at `saliency` (neutral for '' or 'neutral')."""
         if name in ("", "neutral", "none"):
             self._switch(None)
             return
@@ -157,6 +159,8 @@ class LiveExpressions:
         return [(tp, s) for tp, s in out if s > 0]
 
     def uses(self) -> list[tuple[Template, float]]:
+        """The (template, saliency) pairs showing now on the hook's clock: the chosen one ramping
+        in, the ones left ramping out."""
         with self._lock:
             return self._uses_locked(self.clock())
 
@@ -182,6 +186,7 @@ class CueListener:
 
     @property
     def bound_endpoint(self) -> str:
+        """The endpoint the socket is bound at (with the port the system chose for `tcp://*:0`)."""
         import zmq
         return self.socket.getsockopt_string(zmq.LAST_ENDPOINT)
 
@@ -212,6 +217,7 @@ class CueListener:
                 log.warning("ignored a control message: %s", exc)
 
     def close(self) -> None:
+        """Stop the listening thread and close the socket."""
         self._stop.set()
         self._thread.join(2)
         self.socket.close()
@@ -219,8 +225,9 @@ class CueListener:
 
 def live_palette(names: str | None, control: str | None, ramp: float = DEFAULT_RAMP
                  ) -> tuple[LiveExpressions | None, CueListener | None]:
-    """The live renderers' palette: templates named comma-separated in `names` on keys 1-9,
-    and a cue socket bound at `control` (None: none); (None, None) when neither is asked."""
+    """The live renderers' palette: templates named comma-separated in `names` on keys 1-9, switched
+    in `ramp` seconds, and a cue socket bound at `control` (None: none); (None, None) when
+    neither is asked."""
     if not (names or control):
         return None, None
     lib = library()
@@ -230,7 +237,8 @@ def live_palette(names: str | None, control: str | None, ramp: float = DEFAULT_R
 
 
 def send_cue(endpoint: str, name: str, saliency: float = 1.0, timeout: float = 2.0) -> None:
-    """Tell the live renderer listening at `endpoint` to ease to an expression."""
+    """Tell the live renderer listening at `endpoint` to ease to expression `name` at
+    `saliency`; a `PictoonError` when the cue cannot be sent within `timeout` seconds."""
     import zmq
 
     from pictoon.protocol.errors import PictoonError
@@ -249,14 +257,15 @@ def send_cue(endpoint: str, name: str, saliency: float = 1.0, timeout: float = 2
 
 
 def life_template(name: str) -> Template:
-    """One of the templates life moves the face with (`data/life/`, made by `tools/build_templates.py`)."""
+    """The template `name` of those life moves the face with (`data/life/`, made by
+    `tools/build_templates.py`)."""
     return load_template(builtin_dir().parent / "life" / f"{name}.json")
 
 
 def make_life(seed: int = 0, still: bool = False) -> Life | None:
-    """Life for the moving outputs (`protocol/life.py`): blinks shut the eyes with the `blink`
-    template (the wink's lids on both eyes), the brows rise with `brows_up`; None when
-    `still`."""
+    """Life for the moving outputs (`protocol/life.py`), its randomness from `seed`: blinks shut the
+    eyes with the `blink` template (the wink's lids on both eyes), the brows rise with
+    `brows_up`; None when `still`."""
     if still:
         return None
     return Life(seed, shut=life_template("blink").apply,

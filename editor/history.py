@@ -31,12 +31,13 @@ class Document:
 
     # -- changing -----------------------------------------------------------------------------
     def do(self, op: Callable[..., Cartoon], *args, label: str | None = None, **kw) -> Cartoon:
-        """Run `op(cartoon, *args, **kw)` as one undoable step."""
+        """Run `op(cartoon, *args, **kw)` as one undoable step called `label` (default: the op's
+        name)."""
         self.commit()
         return self.set(op(self.cartoon, *args, **kw), label or str(getattr(op, "__name__", "edit")))
 
     def set(self, cartoon: Cartoon, label: str = "edit") -> Cartoon:
-        """Replace the cartoon as one undoable step."""
+        """Replace the cartoon by `cartoon` as one undoable step called `label`."""
         self.commit()
         if cartoon is not self.cartoon:
             self._push(self._undo, self.cartoon, label)
@@ -45,12 +46,12 @@ class Document:
         return cartoon
 
     def begin(self, label: str = "drag") -> None:
-        """Start a step made of many previews (a drag)."""
+        """Start a step called `label` made of many previews (a drag)."""
         self.commit()
         self._open, self._open_label = self.cartoon, label
 
     def preview(self, cartoon: Cartoon) -> None:
-        """Show an intermediate state of the open step without adding history."""
+        """Show `cartoon`, an intermediate state of the open step, without adding history."""
         if self._open is None:
             self.begin()
         self.cartoon = cartoon
@@ -74,15 +75,18 @@ class Document:
 
     @property
     def stepping(self) -> bool:
+        """Whether a step is open (a drag or preview not yet committed)."""
         return self._open is not None
 
     # -- undo / redo --------------------------------------------------------------------------
     @property
     def can_undo(self) -> bool:
+        """Whether there is a step to undo (an open one counts)."""
         return bool(self._undo) or self._open is not None
 
     @property
     def can_redo(self) -> bool:
+        """Whether there is an undone step to redo."""
         return bool(self._redo)
 
     def undo(self) -> str | None:
@@ -110,6 +114,7 @@ class Document:
     # -- saving -------------------------------------------------------------------------------
     @property
     def dirty(self) -> bool:
+        """Whether the cartoon differs from the one last saved (or loaded)."""
         return self.cartoon is not self._saved
 
     def save(self, path: str | os.PathLike | None = None) -> Path:

@@ -39,6 +39,8 @@ class FaceFrame:
 
     @classmethod
     def of(cls, landmarks: np.ndarray) -> "FaceFrame":
+        """The face frame of 68 `landmarks` (68, 2): the eye centres' midpoint, the eye line's
+        direction and the inter-ocular distance."""
         lm = np.asarray(landmarks, dtype=np.float64).reshape(68, 2)
         left, right = eye_centres(lm)
         v = right - left
@@ -90,6 +92,7 @@ class LineSpec:
 
     @property
     def key(self) -> str:
+        """The line's key `part.name`, as styles and stroke looks name it."""
         return f"{self.part}.{self.name}"
 
 
@@ -99,8 +102,8 @@ dark iris filling the eye's opening, not as a small loop."""
 
 
 def iris_radius(gap: float, iod: float) -> float:
-    """Radius of the iris's centre line for an eye opening `gap` high: the stroke's outer
-    edge reaches the lids."""
+    """Radius of the iris's centre line for an eye opening `gap` high in a face `iod` across the
+    eyes: the stroke's outer edge reaches the lids."""
     return float(np.clip(0.5 * gap - 0.5 * IRIS_WIDTH * iod, 0.015 * iod, 0.05 * iod))
 
 
@@ -229,7 +232,7 @@ PART_ORDER = ("hair", "face", "brow_left", "brow_right", "eye_left", "eye_right"
 
 
 def spec(key: str) -> LineSpec:
-    """The template line called `part.name`."""
+    """The template line called `key` (`part.name`); a `KeyError` if there is none."""
     for s in TEMPLATE:
         if s.key == key:
             return s
@@ -260,12 +263,6 @@ def neutral_lip(landmarks: np.ndarray, halfway: bool = False) -> np.ndarray:
     lip[list(UPPER_LIP)] += 0.5 * gap * down
     lip[list(LOWER_LIP)] -= 0.5 * gap * down
     lip[up] = lip[lo] = (lip[up] + lip[lo]) / 2
-    return lip
-    across = lip[6] - lip[0]
-    down = np.array([-across[1], across[0]]) / max(float(np.hypot(*across)), 1e-9)
-    gap = max(float(((lip[lo] - lip[up]) @ down).mean()), 0.0)
-    lip[list(LOWER_LIP)] -= gap * down
-    lip[lo] = lip[up]
     return lip
 
 
@@ -300,8 +297,9 @@ def warp_parts(parts: Mapping[str, Part], fn: Callable[[np.ndarray], np.ndarray]
 
 
 def resample(points: np.ndarray, n: int, closed: bool = False) -> np.ndarray:
-    """`n` control points spaced evenly along the curve through `points` (the artist's own
-    drawings may use any number; the prior needs the template's count)."""
+    """`n` control points (n, 2) spaced evenly along the curve through `points` (m, 2), round the
+    loop when `closed` (the artist's own drawings may use any number; the prior needs the
+    template's count)."""
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     if len(pts) == n:
         return pts.copy()
@@ -334,19 +332,24 @@ class LinePrior:
 
     @property
     def key(self) -> str:
+        """The line's key `part.name`, as styles and stroke looks name it."""
         return f"{self.part}.{self.name}"
 
     @property
     def n(self) -> int:
+        """The number of control points."""
         return len(self.mean)
 
     def line(self, points: np.ndarray | None = None, on: bool | None = None) -> Line:
+        """The prior as a `Line`: its mean shape, or `points` (n, 2) if given; drawn when `on`
+        (default: when it is drawn in most training drawings)."""
         return Line(self.name, self.mean.copy() if points is None else points,
                     on=self.p_on >= 0.5 if on is None else on, width=self.width,
                     taper=self.taper, closed=self.closed, splits=self.splits,
                     lip_indices=self.lip_indices)
 
     def to_dict(self) -> dict[str, Any]:
+        """The prior as JSON (stored in a style's header)."""
         return {"part": self.part, "name": self.name, "p_on": self.p_on,
                 "mean": self.mean.tolist(), "cov": self.cov.tolist(), "width": self.width,
                 "taper": list(self.taper), "closed": self.closed, "splits": list(self.splits),
@@ -356,6 +359,7 @@ class LinePrior:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "LinePrior":
+        """The prior stored in a style's header `d`."""
         lip = d.get("lip_indices")
         return cls(d["part"], d["name"], float(d["p_on"]), np.array(d["mean"], dtype=np.float64),
                    np.array(d["cov"], dtype=np.float64), float(d["width"]), tuple(d["taper"]),
@@ -377,6 +381,7 @@ class TemplatePriors:
 
     @property
     def iod(self) -> float:
+        """The inter-ocular distance of the mean shape (aligned pixels)."""
         return interocular(self.mean_shape)
 
     def __getitem__(self, key: str) -> LinePrior:
@@ -402,12 +407,14 @@ class TemplatePriors:
         return parts
 
     def to_dict(self) -> dict[str, Any]:
+        """The priors as JSON (stored in a style's header)."""
         return {"lines": [lp.to_dict() for lp in self.lines], "lip": self.lip.tolist(),
                 "mean_shape": self.mean_shape.tolist(), "n_drawings": self.n_drawings,
                 "fills": dict(self.fills)}
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "TemplatePriors":
+        """The priors stored in a style's header `d`."""
         return cls([LinePrior.from_dict(x) for x in d["lines"]],
                    np.array(d["lip"], dtype=np.float64),
                    np.array(d["mean_shape"], dtype=np.float64), int(d.get("n_drawings", 0)),
@@ -422,7 +429,7 @@ SHRINK = 0.2
 
 
 def default_priors(mean_shape: np.ndarray) -> TemplatePriors:
-    """Untrained priors: the template on the mean shape, its default switches, and each line's
+    """Untrained priors: the template on `mean_shape` (68, 2), its default switches, and each line's
     `spread` as an isotropic Gaussian."""
     f = FaceFrame.of(mean_shape)
     lines = []
@@ -436,14 +443,14 @@ def default_priors(mean_shape: np.ndarray) -> TemplatePriors:
 
 
 def fit_priors(drawings: Sequence[Mapping[str, Part]], mean_shape: np.ndarray) -> TemplatePriors:
-    """Learn the priors from training drawings already mapped into the aligned frame.
+    """Learn the priors from training `drawings` already mapped into the aligned frame, round
+    `mean_shape` (68, 2).
 
-    p(c_i) = (drawn + 1) / (drawings + 2); p(theta_i) = Gaussian of the drawn instances'
-    control points (resampled to the template's count), shrunk towards its diagonal and
-    floored at `MIN_SD`; with fewer than 3 drawn instances, the template's own start and
-    spread stand in. Width, taper and splits are the artist's (median / most common). Lines a
-    drawing has that the template does not know join the priors as they are.
-    """
+    p(c_i) = (drawn + 1) / (drawings + 2); p(theta_i) = Gaussian of the drawn instances' control
+    points (resampled to the template's count), shrunk towards its diagonal and floored at `MIN_SD`;
+    with fewer than 3 drawn instances, the template's own start and spread stand in. Width, taper
+    and splits are the artist's (median / most common). Lines a drawing has that the template does
+    not know join the priors as they are."""
     base = default_priors(mean_shape)
     iod = base.iod
     n = len(drawings)

@@ -50,6 +50,10 @@ class ShapeFit:
 
 @dataclass
 class ShapeModel:
+    """A PCA model of aligned 68-point face shapes: `mean` (68, 2), orthonormal `modes` (k, 136) and
+    their `sigma` (k,); it says how plausible a found face is and pulls an implausible one back
+    into the space of faces."""
+
     mean: np.ndarray  # (68, 2) aligned frame
     modes: np.ndarray  # (k, 136) orthonormal rows
     sigma: np.ndarray  # (k,) standard deviation of each mode, aligned pixels
@@ -75,7 +79,7 @@ class ShapeModel:
         return model
 
     def analyse(self, points: np.ndarray) -> ShapeFit:
-        """Project a shape (photo frame) on the model."""
+        """Project the shape `points` (68, 2, photo frame) on the model."""
         pts = np.asarray(points, dtype=np.float64).reshape(68, 2)
         m = align.similarity(pts, self.mean)
         x = align.apply(m, pts).ravel() - self.mean.ravel()
@@ -89,8 +93,9 @@ class ShapeModel:
         return ShapeFit(align.apply(back, shape), z, distance, yaw(pts))
 
     def check(self, points: np.ndarray, max_yaw: float = 0.6, limit: float = LIMIT) -> ShapeFit:
-        """`analyse`, raising `ImplausibleFaceError` for side views (beyond about 30 degrees)
-        and non-faces. Roll does not count: the shape is aligned by a similarity first."""
+        """`analyse` of `points` (68, 2), raising `ImplausibleFaceError` for side views (|yaw|
+        beyond `max_yaw`, about 30 degrees) and non-faces (distance beyond `limit`). Roll does
+        not count: the shape is aligned by a similarity first."""
         fit = self.analyse(points)
         if abs(fit.yaw) > max_yaw:
             side = "left" if fit.yaw < 0 else "right"
@@ -104,6 +109,7 @@ class ShapeModel:
 
     # -- file ------------------------------------------------------------------------------
     def to_dict(self) -> dict:
+        """The model as JSON (the shipped shape model file)."""
         r = lambda a: np.round(np.asarray(a), 6).tolist()  # noqa: E731
         return {"schema": SCHEMA, "version": VERSION, "mean": r(self.mean), "modes": r(self.modes),
                 "sigma": r(self.sigma), "residual_sigma": self.residual_sigma,
@@ -111,6 +117,7 @@ class ShapeModel:
 
     @classmethod
     def from_dict(cls, d: dict) -> "ShapeModel":
+        """The model in the JSON document `d`; a `PictoonError` for anything else."""
         if not isinstance(d, dict) or d.get("schema") != SCHEMA or d.get("version") != VERSION:
             raise ValueError(f"not a {SCHEMA} version {VERSION} document")
         modes = np.array(d["modes"], dtype=np.float64)
@@ -122,11 +129,11 @@ class ShapeModel:
 
 
 def yaw(points: np.ndarray) -> float:
-    """How far the head is turned: the nose tip's place between the cheeks, -1 .. 1.
+    """How far the head of `points` (68, 2) is turned: the nose tip's place between the cheeks, -1
+    .. 1.
 
-    In a frontal face the nose tip (30) lies midway between the jaw's sides at its height
-    (1-3 and 13-15); turning the head slides it towards one of them.
-    """
+    In a frontal face the nose tip (30) lies midway between the jaw's sides at its height (1-3 and
+    13-15); turning the head slides it towards one of them."""
     p = np.asarray(points, dtype=np.float64)
     a, b = eye_centres(p)
     axis = (b - a) / max(np.hypot(*(b - a)), 1e-9)

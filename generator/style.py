@@ -50,10 +50,12 @@ class Style:
 
     @property
     def n_pairs(self) -> int:
+        """The number of training pairs."""
         return len(self.photos)
 
     @cached_property
     def aligner(self) -> align.Aligner:
+        """The aligner into this style's frame (its mean shape)."""
         return align.Aligner(self.mean_shape)
 
     @cached_property
@@ -77,11 +79,13 @@ class Style:
 
     @cached_property
     def template_priors(self):
+        """The line template's priors, parsed once from `priors`."""
         from .line_template import TemplatePriors
         return TemplatePriors.from_dict(self.priors)
 
     @cached_property
     def hair_model(self):
+        """The hair model, parsed once from `hair` (None for a style without one)."""
         if self.hair is None:
             return None
         from .hair import HairModel
@@ -89,13 +93,14 @@ class Style:
 
     # -- file ------------------------------------------------------------------------------
     def header(self) -> dict[str, Any]:
+        """The style file's JSON header (everything but the image arrays)."""
         return {"schema": SCHEMA, "version": VERSION, "name": self.name,
                 "mean_shape": np.round(self.mean_shape, 4).tolist(), "priors": self.priors,
                 "hair": self.hair, "strokes": self.strokes, "info": self.info,
                 "size": align.SIZE, "iod": align.IOD}
 
     def save(self, path: str | os.PathLike) -> None:
-        """Write the style atomically."""
+        """Write the style to `path` atomically."""
         buf = io.BytesIO()
         np.savez_compressed(buf, header=np.array(json.dumps(self.header())),
                             photos=self.photos, drawings=self.drawings)
@@ -103,7 +108,7 @@ class Style:
 
 
 def load_style(path: str | os.PathLike) -> Style:
-    """Read and validate a style file; anything wrong raises `StyleError` naming it."""
+    """Read and validate the style file at `path`; anything wrong raises `StyleError` naming it."""
     p = Path(path)
     if not p.is_file():
         raise StyleError(f"{p}: no such style file")
@@ -163,11 +168,12 @@ def _from_arrays(arrays: dict[str, np.ndarray]) -> Style:
 
 
 def default_style_path() -> Path:
+    """The shipped default style's file inside the installed package."""
     return Path(str(resources.files("pictoon.generator").joinpath(f"data/{DEFAULT_NAME}.style.npz")))
 
 
 def resolve_style(name_or_path: str | os.PathLike | None) -> Style:
-    """`None` or 'default' → the shipped style; anything else is a path."""
+    """`name_or_path` `None` or 'default' → the shipped style; anything else is a path."""
     if name_or_path is None or str(name_or_path) == DEFAULT_NAME:
         path = default_style_path()
         if not path.is_file():

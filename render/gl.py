@@ -29,13 +29,26 @@ FILL_TOLERANCE = 0.5  # how far a fill's simplified outline may stray, output pi
 _local = threading.local()
 
 
+def set_uniform(program: moderngl.Program, name: str, value) -> None:
+    """Set the uniform `name` of a shader `program` to `value` (a number, or a tuple for a vector).
+
+    moderngl's stubs type `program[name]` as any member (uniform, block, attribute, varying); the
+    check narrows it and says which name was not a uniform."""
+    member = program[name]
+    if not isinstance(member, moderngl.Uniform):
+        raise TypeError(f"{name!r} is not a uniform of this shader")
+    member.value = value
+
+
 def headless_context() -> moderngl.Context:
     """A standalone EGL context, made once per thread (making one takes a good fraction of a
     second on llvmpipe)."""
     ctx = getattr(_local, "ctx", None)
     if ctx is None:
         try:
-            ctx = moderngl.create_standalone_context(backend="egl", require=330)
+            # the stub types **settings as dicts; moderngl takes the backend's name
+            ctx = moderngl.create_standalone_context(
+                backend="egl", require=330)  # type: ignore[arg-type]
         except Exception as exc:  # moderngl raises plain Exceptions for missing EGL/drivers
             raise PictoonError(f"cannot open a headless OpenGL context through EGL: {exc}") from None
         _local.ctx = ctx
@@ -43,7 +56,7 @@ def headless_context() -> moderngl.Context:
 
 
 def parse_size(text: str) -> tuple[int, int] | int:
-    """`WxH` → (W, H); a single number `N` → N (the longer side, keeping the aspect)."""
+    """`text` as `WxH` → (W, H); a single number `N` → N (the longer side, keeping the aspect)."""
     try:
         if "x" in text.lower():
             w, h = (int(v) for v in text.lower().split("x"))
@@ -57,7 +70,8 @@ def parse_size(text: str) -> tuple[int, int] | int:
 
 
 def output_size(cartoon: Cartoon, size: tuple[int, int] | int | None) -> tuple[int, int]:
-    """The picture size for `size` (None: the canvas; N: longer side N, keeping the aspect)."""
+    """The picture size (W, H) for `cartoon` at `size` (None: its canvas; N: longer side N, keeping
+    the aspect; (W, H) as it is)."""
     if size is None:
         return cartoon.width, cartoon.height
     if isinstance(size, (int, np.integer)):
@@ -91,9 +105,9 @@ class Renderer:
         self._ibo = self.ctx.buffer(reserve=4 * 16384, dynamic=True)
         self._vao = self.ctx.vertex_array(self.program, [(self._vbo, FORMAT, *ATTRIBUTES)],
                                           index_buffer=self._ibo, index_element_size=4)
-        self.program["shading"].value = SHADING[self.strokes.shading]
+        set_uniform(self.program, "shading", SHADING[self.strokes.shading])
         if "brush" in self.program:
-            self.program["brush"].value = 0
+            set_uniform(self.program, "brush", 0)
         self.size = (0, 0)
         self._target_size = (0, 0)
         self._box = (0, 0, 0, 0)  # where the last frame lies in the picture: x, y, w, h
@@ -135,10 +149,10 @@ class Renderer:
                             fills=self.fills and bool(self.theme.fills))
 
     def draw(self, cartoon: Cartoon, top_down: bool = True, letterbox: bool = True) -> None:
-        """Draw a frame into `framebuffer`; `top_down` puts the picture's top row first in
-        memory (what a capture wants; a window wants it False). With `letterbox` the GL
-        picture is just the canvas, and `read` adds the paper margins (a software rasteriser
-        then spends nothing on them); without, `framebuffer` is the whole picture."""
+        """Draw `cartoon` as a frame into `framebuffer`; `top_down` puts the picture's top row first
+        in memory (what a capture wants; a window wants it False). With `letterbox` the GL
+        picture is just the canvas, and `read` adds the paper margins (a software rasteriser then
+        spends nothing on them); without, `framebuffer` is the whole picture."""
         scale, ox, oy = self._fit(cartoon)
         w, h = self.size
         if letterbox:
@@ -153,9 +167,9 @@ class Renderer:
         self._upload(self._vbo, m.vertices)
         self._upload(self._ibo, m.indices)
         flip = 1 if top_down else -1
-        self.program["view"].value = (2 * scale / w, 2 * scale / h * flip,
-                                      2 * ox / w - 1, (2 * oy / h - 1) * flip)
-        self.program["unit"].value = face_unit(cartoon)
+        set_uniform(self.program, "view", (2 * scale / w, 2 * scale / h * flip,
+                                           2 * ox / w - 1, (2 * oy / h - 1) * flip))
+        set_uniform(self.program, "unit", face_unit(cartoon))
         self._msaa.use()
         self._msaa.clear(*rgb(self.theme.paper), 1.0, depth=1.0)
         self._brush.use(0)
@@ -188,6 +202,7 @@ class Renderer:
         return out
 
     def render(self, cartoon: Cartoon) -> np.ndarray:
+        """`cartoon` drawn into the renderer's target and read back as (H, W, 3) uint8 RGB."""
         self.draw(cartoon)
         return self.read()
 
@@ -207,6 +222,7 @@ class Renderer:
                 fbo.release()
 
     def close(self) -> None:
+        """Release the GL objects the renderer made (the context is shared: it stays)."""
         self._release_targets()
         for obj in (self._vao, self._vbo, self._ibo, self._brush, self.program):
             obj.release()
@@ -225,13 +241,15 @@ SUPERSAMPLED_PIXELS = 8_000_000
 def render_image(cartoon: Cartoon, size: tuple[int, int] | int | None = None,
                  strokes: str | StrokeLook = "ink", theme: str | Theme = "paper",
                  fills: bool = True, supersample: int = 2) -> np.ndarray:
-    """One picture of a cartoon as (H, W, 3) uint8 RGB (for many, keep a `Renderer`).
+    """One picture of `cartoon` as (H, W, 3) uint8 RGB at `size` (`output_size`), in the look
+    `strokes` on `theme`, with fills unless `fills` is False (for many pictures, keep a
+    `Renderer`).
 
-    A still picture is drawn `supersample` times larger and box-filtered down: with the 4×
-    MSAA a software rasteriser offers, that is 4·supersample² coverage samples per pixel, so
-    stroke edges come out as smooth as a browser's exact coverage (a sticker is looked at
-    closely; live frames keep plain MSAA for speed). Pictures of many megapixels, whose edges
-    are a small share of them, are drawn at less (`SUPERSAMPLED_PIXELS`)."""
+    A still picture is drawn `supersample` times larger and box-filtered down: with the 4× MSAA a
+    software rasteriser offers, that is 4·supersample² coverage samples per pixel, so stroke edges
+    come out as smooth as a browser's exact coverage (a sticker is looked at closely; live frames
+    keep plain MSAA for speed). Pictures of many megapixels, whose edges are a small share of them,
+    are drawn at less (`SUPERSAMPLED_PIXELS`)."""
     w, h = output_size(cartoon, size)
     k = max(1, min(int(supersample), math.isqrt(SUPERSAMPLED_PIXELS // max(w * h, 1))))
     with Renderer((w * k, h * k), strokes, theme, fills) as r:

@@ -21,6 +21,7 @@ import numpy as np
 
 from pictoon.protocol.client import LipSubscriber
 from pictoon.protocol.errors import PictoonError
+from pictoon.protocol.geometry import smoothstep
 from pictoon.protocol.mouth import NEUTRAL_LIP
 from pictoon.protocol.wire import FRAME_SECONDS, LipFrame
 
@@ -39,11 +40,6 @@ def valid_lip(points) -> np.ndarray | None:
     return p
 
 
-def _smoothstep(x: float) -> float:
-    x = min(max(x, 0.0), 1.0)
-    return x * x * (3 - 2 * x)
-
-
 @dataclass
 class LipMotion:
     """A canonical lip that follows pushed frames smoothly; `at(now)` is the lip to draw."""
@@ -57,7 +53,8 @@ class LipMotion:
     frames: int = 0
 
     def push(self, points: np.ndarray, now: float, duration: float = FRAME_SECONDS) -> bool:
-        """A new frame at time `now`; returns False (and ignores it) when it is malformed."""
+        """A new frame's canonical lip `points` (20, 2) at time `now`, glided to over `duration`
+        seconds (bounded to 5-200 ms); returns False (and ignores it) when it is malformed."""
         lip = valid_lip(points)
         if lip is None:
             return False
@@ -74,13 +71,15 @@ class LipMotion:
         return self._glide
 
     def at(self, now: float) -> np.ndarray:
+        """The canonical lip (20, 2) at time `now`: gliding to the newest frame, then easing shut
+        once frames stop."""
         w = min(max((now - self._t0) / self._glide, 0.0), 1.0)  # linear: no pulsing at 25 Hz
         lip = self._from + (self._to - self._from) * w
-        close = _smoothstep((now - self._t0 - self._glide - self.hold) / max(self.ease, 1e-6))
+        close = smoothstep((now - self._t0 - self._glide - self.hold) / max(self.ease, 1e-6))
         return lip + (NEUTRAL_LIP - lip) * close
 
     def silent(self, now: float) -> bool:
-        """True once the mouth has eased shut after the last frame."""
+        """True once the mouth has eased shut after the last frame, at time `now`."""
         return now - self._t0 >= self._glide + self.hold + self.ease
 
 
@@ -114,6 +113,7 @@ class LiveLips:
         return True
 
     def close(self) -> None:
+        """Close the subscriber socket."""
         self.subscriber.close()
 
 
@@ -129,9 +129,12 @@ class RecordedLips:
 
     @property
     def duration(self) -> float:
+        """Seconds the recording lasts (its last frame's time plus one frame)."""
         return float(self.times[-1] + FRAME_SECONDS) if len(self.times) else 0.0
 
     def poll(self, motion: LipMotion, now: float, feed: Feed | None = None) -> bool:
+        """Feed `motion` every frame due by time `now` (each one frame early, so the glide ends on
+        time), their scalars to `feed`; True when any was fed."""
         fed = False
         while self._next < len(self.times) and self.times[self._next] - FRAME_SECONDS <= now + 1e-9:
             at = self.times[self._next] - FRAME_SECONDS
@@ -143,18 +146,21 @@ class RecordedLips:
         return fed
 
     def close(self) -> None:
+        """Nothing to release (the recording is in memory): every lip source closes alike."""
         pass
 
 
 def load_jsonl(path: str | Path) -> tuple[np.ndarray, list[np.ndarray], list[dict]]:
-    """Times, canonical lips and named scalars (every other number on a line) of a recording;
-    a malformed line raises `PictoonError`."""
+    """The times (n,), canonical lips (20, 2) each and named scalars (every other number on a line)
+    of the recording at `path`; a malformed line raises `PictoonError`."""
     p = Path(path)
     try:
         lines = p.read_text(encoding="utf-8").splitlines()
     except (OSError, UnicodeDecodeError) as exc:
         raise PictoonError(f"{p}: cannot read ({exc})") from None
-    times, points, scalars = [], [], []
+    times: list[float] = []
+    points: list[np.ndarray] = []
+    scalars: list[dict[str, float]] = []
     for n, text in enumerate(lines, 1):
         if not text.strip():
             continue

@@ -12,13 +12,16 @@ import shutil
 import subprocess
 import sys
 from pathlib import Path
-from typing import BinaryIO
+from typing import TYPE_CHECKING, BinaryIO
 
 import cv2
 import numpy as np
 
 from pictoon.protocol.atomic import atomic_path, write_atomic
 from pictoon.protocol.errors import PictoonError
+
+if TYPE_CHECKING:
+    from PIL import Image
 
 
 def png_bytes(image: np.ndarray) -> bytes:
@@ -31,15 +34,20 @@ def png_bytes(image: np.ndarray) -> bytes:
 
 
 def save_png(image: np.ndarray, path: str | os.PathLike) -> None:
-    """An (H, W, 3) RGB or (H, W) grey uint8 image to a PNG file, atomically."""
+    """Write `image`, (H, W, 3) RGB or (H, W) grey uint8, to a PNG file at `path`, atomically."""
     write_atomic(path, png_bytes(image))
 
 
 class Sink:
+    """Where rendered frames go: `write` each (H, W, 3) uint8 RGB frame in order, then `close` (or
+    `abort` on an error, which leaves no file)."""
+
     def write(self, image: np.ndarray) -> None:
+        """Take one frame `image` (H, W, 3) uint8 RGB."""
         raise NotImplementedError
 
     def close(self) -> None:
+        """Finish: files appear (atomically) only now."""
         pass
 
     def __enter__(self):
@@ -68,11 +76,13 @@ class PngSink(Sink):
         self.count = 0
 
     def write(self, image: np.ndarray) -> None:
+        """Write `image` (H, W, 3) uint8 RGB as the next numbered PNG."""
         save_png(image, self.folder / f"frame_{self.count:05d}.png")
         self.count += 1
 
 
 def ffmpeg() -> str:
+    """The ffmpeg executable's path; a `PictoonError` when ffmpeg is not installed."""
     exe = shutil.which("ffmpeg")
     if exe is None:
         raise PictoonError("ffmpeg is not installed (needed for video output)")
@@ -83,14 +93,17 @@ class GifSink(Sink):
     """Frames into an animated GIF, written atomically when closed."""
 
     def __init__(self, path: str | os.PathLike, fps: float):
-        self.path, self.fps, self.frames = Path(path), fps, []
+        self.path, self.fps = Path(path), fps
+        self.frames: list[Image.Image] = []
 
     def write(self, image: np.ndarray) -> None:
+        """Keep `image` (H, W, 3) uint8 RGB as the next GIF frame (64 colours)."""
         from PIL import Image
         self.frames.append(Image.fromarray(image).convert("P", palette=Image.Palette.ADAPTIVE,
                                                           colors=64))
 
     def close(self) -> None:
+        """Write the kept frames as a looping GIF, atomically (nothing when there are none)."""
         if not self.frames:
             return
         with atomic_path(self.path) as tmp:
@@ -98,6 +111,7 @@ class GifSink(Sink):
                                 duration=round(1000 / self.fps), loop=0, disposal=1)
 
     def abort(self) -> None:
+        """Drop the kept frames: no file is written."""
         self.frames = []
 
 
@@ -120,24 +134,29 @@ class VideoSink(Sink):
              "-vf", "crop=floor(iw/2)*2:floor(ih/2)*2", "-c:v", "libx264", "-preset", "veryfast",
              "-pix_fmt", "yuv420p", "-movflags", "+faststart", str(self._video)],
             stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+        assert self._proc.stdin is not None and self._proc.stderr is not None  # piped just above
+        self._stdin, self._stderr = self._proc.stdin, self._proc.stderr
         self.count = 0
 
     def write(self, image: np.ndarray) -> None:
+        """Pipe `image` (H, W, 3) uint8 RGB to ffmpeg; a `PictoonError` with ffmpeg's last message
+        if it has stopped."""
         try:
-            self._proc.stdin.write(np.ascontiguousarray(image).tobytes())
+            self._stdin.write(np.ascontiguousarray(image).tobytes())
         except BrokenPipeError:
             self._fail()
         self.count += 1
 
     def _fail(self) -> None:
-        err = self._proc.stderr.read().decode(errors="replace").strip().splitlines()
+        err = self._stderr.read().decode(errors="replace").strip().splitlines()
         self._video.unlink(missing_ok=True)
         raise PictoonError(f"ffmpeg failed: {err[-1] if err else 'no message'}")
 
     def close(self) -> None:
-        if self._proc.stdin.closed:
+        """Finish the video (and mux the audio, if any) into the target path, atomically."""
+        if self._stdin.closed:
             return
-        self._proc.stdin.close()
+        self._stdin.close()
         if self._proc.wait() != 0:
             self._fail()
         try:
@@ -162,8 +181,9 @@ class VideoSink(Sink):
             raise PictoonError(f"ffmpeg could not add {self.audio}: {lines[-1] if lines else '?'}")
 
     def abort(self) -> None:
-        if not self._proc.stdin.closed:
-            self._proc.stdin.close()
+        """Stop ffmpeg and remove the half-made video."""
+        if not self._stdin.closed:
+            self._stdin.close()
         self._proc.kill()
         self._proc.wait()
         self._video.unlink(missing_ok=True)
@@ -177,6 +197,7 @@ class RawSink(Sink):
         self.count = 0
 
     def write(self, image: np.ndarray) -> None:
+        """Write `image` (H, W, 3) uint8 RGB to the stream as raw bytes (rgb24)."""
         self.stream.write(np.ascontiguousarray(image).tobytes())
         self.stream.flush()
         self.count += 1
@@ -199,8 +220,10 @@ class CameraSink(Sink):
         self.count = 0
 
     def write(self, image: np.ndarray) -> None:
+        """Send `image` (H, W, 3) uint8 RGB to the virtual camera."""
         self.cam.send(np.ascontiguousarray(image))
         self.count += 1
 
     def close(self) -> None:
+        """Close the virtual camera."""
         self.cam.close()

@@ -1,4 +1,10 @@
-"""The subcommands of `pictoon`: the only layer that composes the modules."""
+"""The subcommands of `pictoon`: the only layer that composes the modules.
+
+One module a subcommand (`pictoon train-lips` is `train_lips`), each with `add_arguments(parser)`
+(its options on an argparse sub-parser) and `run(args)` (returns the exit code); `main` finds
+them by name. Options several commands share are made once: `add_strokes_argument` here,
+`render.add_expression_arguments` and `render.add_life_arguments`.
+"""
 
 from __future__ import annotations
 
@@ -16,8 +22,9 @@ class _DeprecatedStyle(argparse.Action):
 
 
 def add_strokes_argument(parser, what: str = "stroke look") -> None:
-    """`--strokes NAME`, the stroke look, the same in every command (`--style` is the learned
-    style, in `cartoonize`); the old `--style` spelling of the look stays, hidden."""
+    """Add `--strokes NAME` to `parser`, the stroke look (`what` starts its help), the same in every
+    command (`--style` is the learned style, in `cartoonize`); the old `--style` spelling of the
+    look stays, hidden."""
     from pictoon.protocol.look import STROKES
 
     parser.add_argument("--strokes", default="ink", choices=list(STROKES),
