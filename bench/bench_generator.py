@@ -13,6 +13,14 @@ separately trained 5-point model, the mouth (and eyes again) from the 68 landmar
 
     .venv/bin/python bench/bench_generator.py --head [--fs2k N]
 
+    .venv/bin/python bench/bench_generator.py --process [--runs N]
+
+Per command: `pictoon cartoonize` as a whole process (start, imports, model loads, writing the
+cartoon) on a 512 x 512 photo and a 16-megapixel one (targets: median 1.0 s; 2 s and 500 MB
+peak memory), with two baselines timed in the same run, interleaved: a process that only
+imports NumPy and OpenCV, and the previous path (dlib's HOG detector and dlib's own predictor
+load) in the same command. Bytecode is cached as in an installed package.
+
 Head silhouette: the cartoon's filled head (skin and hair fills) against a person mask,
 above the chin, as IoU, on the held-out test portraits and on FS2K photos (research use:
 measured here, nothing of them kept); the reference masks and what they are worth are
@@ -169,6 +177,90 @@ def evaluate(cartoonizer, names: list[str | Path]):
     return ok, failures, results, np.array(err5), np.array(err68), np.array(errm)
 
 
+OLD_PATH = """
+import sys
+from pictoon import main as cli
+from pictoon.generator import cartoonize, landmarks
+# the path before BlazeFace and the NumPy predictor: dlib's HOG detector and dlib's own load
+cartoonize.default_detector = lambda: landmarks.LandmarkDetector(light=False, dlib_predictor=True)
+sys.exit(cli.main(sys.argv[1:]))
+"""
+
+
+MAKE_PHOTOS = """
+import sys
+import numpy as np
+from PIL import Image
+src, tmp = sys.argv[1:]
+im = Image.open(src).convert("RGB")
+im.crop((0, 0, im.width, im.width)).resize((512, 512), Image.Resampling.LANCZOS).save(
+    f"{tmp}/p512.jpg", quality=92)
+big = np.asarray(im.resize((3464, 4618), Image.Resampling.LANCZOS), np.float32)
+big += np.random.default_rng(0).normal(0, 4, big.shape).astype(np.float32)
+Image.fromarray(np.clip(big, 0, 255).astype(np.uint8)).save(f"{tmp}/p16mp.jpg", quality=92)
+"""
+
+
+def process_photos(tmp: Path) -> dict[str, Path]:
+    """The demo's portrait (not a training one) as a 512 x 512 photo and as a 16-megapixel
+    one (3464 x 4618). The big one is an enlargement, so it gets a phone sensor's grain
+    (Gaussian, sigma 4 levels) before JPEG: a smooth enlargement decodes unrealistically fast.
+    Made in a child process: a child's peak memory counts its parent's at the fork, so the
+    benchmark itself stays small."""
+    import subprocess
+    subprocess.run([sys.executable, "-c", MAKE_PHOTOS,
+                    str(ROOT / "editor" / "data" / "demo" / "portrait.jpg"), str(tmp)], check=True)
+    return {"512x512": tmp / "p512.jpg", "16 Mpx": tmp / "p16mp.jpg"}
+
+
+def _run_process(cmd: list[str], env: dict) -> tuple[float, float]:
+    """Wall seconds and peak resident memory (MB, the child's ru_maxrss) of one process."""
+    import os
+    import subprocess
+    t = time.perf_counter()
+    p = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(p.pid, 0)
+    elapsed = time.perf_counter() - t
+    p.returncode = os.waitstatus_to_exitcode(status)
+    err = p.stderr.read().decode() if p.stderr else ""
+    if p.returncode:
+        raise SystemExit(f"{' '.join(cmd)} failed: {err}")
+    return elapsed, usage.ru_maxrss / 1024
+
+
+def bench_process(runs: int) -> None:
+    import os
+    import tempfile
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    py = sys.executable
+    load = os.getloadavg()
+    with tempfile.TemporaryDirectory(prefix="pictoon-bench-") as d:
+        tmp = Path(d)
+        photos = process_photos(tmp)
+        cmds = {"python -c 'import numpy, cv2'": [py, "-c", "import numpy, cv2"]}
+        for label, photo in photos.items():
+            out = str(tmp / "out.toon.json")
+            cmds[f"cartoonize {label}"] = [py, "-m", "pictoon", "cartoonize", str(photo), "-o", out]
+            cmds[f"  previous path (dlib), {label}"] = [py, "-c", OLD_PATH, "cartoonize", str(photo),
+                                                        "-o", out]
+        for cmd in cmds.values():  # warm: bytecode written, files in the page cache
+            _run_process(cmd, env)
+        times: dict[str, list[float]] = {k: [] for k in cmds}
+        peaks: dict[str, float] = {k: 0.0 for k in cmds}
+        for _ in range(runs):  # interleaved, so that a change of load hits every row alike
+            for label, cmd in cmds.items():
+                t, mb = _run_process(cmd, env)
+                times[label].append(t)
+                peaks[label] = max(peaks[label], mb)
+    after = os.getloadavg()
+    print(f"whole process, {runs} runs each, interleaved (load average {load[0]:.2f} before, "
+          f"{after[0]:.2f} after, {os.cpu_count()} cores):")
+    for label, v in times.items():
+        print(f"  {label}: median {statistics.median(v):.2f} s (min {min(v):.2f}, max {max(v):.2f}),"
+              f" peak memory {peaks[label]:.0f} MB")
+    print("  targets: median 1.0 s on 512x512; 16 Mpx 2 s and 500 MB")
+
+
 LONG_HAIR = ["D000197", "B001228", "M001143", "M001188", "H001056"]
 """Portraits not trained on whose hair hangs below the jaw or covers the forehead (chosen by
 eye): the studio portraits' hard case for hair."""
@@ -298,7 +390,12 @@ def main() -> int:
     ap.add_argument("--quick", action="store_true", help="speed only, on 10 faces")
     ap.add_argument("--head", action="store_true", help="head silhouette IoU and roll only")
     ap.add_argument("--fs2k", type=int, default=120, help="FS2K photos for --head")
+    ap.add_argument("--process", action="store_true", help="whole-process command timings only")
+    ap.add_argument("--runs", type=int, default=10, help="runs of each command for --process")
     args = ap.parse_args()
+    if args.process:
+        bench_process(args.runs)
+        return 0
     sys.path.insert(0, str(ROOT))
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.landmarks import LandmarkDetector

@@ -1,15 +1,21 @@
-"""Face detection and the 68 iBUG landmarks, with dlib's trained models.
+"""Face detection and the 68 iBUG landmarks.
 
-dlib's HOG frontal-face detector finds the face; its 68-point shape predictor (shipped by the
-`face-recognition-models` package, trained on iBUG 300-W — non-commercial terms) places the
-landmarks. Loading the 99 MB predictor takes a while, so a `LandmarkDetector` is made once and
-reused (per photo, per video frame); `find_landmarks` keeps one for the process.
+MediaPipe's BlazeFace (`blazeface.py`, milliseconds) finds the face; its box is mapped onto
+the box dlib's HOG frontal-face detector would give (`BOX_FROM_EYES`), and dlib's 68-point
+shape predictor (shipped by the `face-recognition-models` package, trained on iBUG 300-W —
+non-commercial terms) places the landmarks in that box, its weights memory-mapped and its
+cascade run in NumPy (`predictor.py`: dlib's own numbers, without dlib's half-second parse).
+When BlazeFace finds no frontal face (small faces, odd photos) dlib's HOG detector is built
+(a third of a second) and asked, as before, so no photo that dlib finds is refused. A
+`LandmarkDetector` is made once and reused (per photo, per video frame); `find_landmarks`
+keeps one for the process.
 """
 
 from __future__ import annotations
 
 import importlib.util
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -18,6 +24,19 @@ import numpy as np
 from pictoon.protocol.errors import PictoonError
 from pictoon.protocol.face import eye_centres, interocular
 
+BOX_FROM_EYES = (-0.006, 0.467, 2.294)
+"""dlib's HOG box from BlazeFace's eye keypoints, in the face's frame (x along the eyes) and
+in eye distances: the box centre's offset from the eyes' midpoint (across, down) and the box
+side. Fitted on the default style's 41 training portraits (never the test ones) by
+`fit_box_map`: the mean of the HOG boxes so expressed (a box term or the mouth keypoint
+did not fit the held-out boxes better; HOG's boxes come in scale steps of 1.2)."""
+AGREEMENT = 0.25
+"""BlazeFace's eye and nose-tip keypoints and the landmarks placed in its box must lie within
+this many eye distances of each other (eye centres, landmark 30), or the face is left to
+dlib's HOG detector. Two separately trained models agreeing means a face is there: on 348
+real faces (the training, unreviewed and glasses portraits, every third FS2K photo) the
+largest gap was 0.20; scikit-image's cameraman (a profile behind a camera, which HOG does
+not take for a face) gives 0.40, the predictor drawing a mean-like face where there is none."""
 PASSES = ((640, 0), (640, 1), (640, 2))
 """Detector passes (long side the photo is scaled to, upsampling), tried until one finds a
 face: HOG time grows with area, and most photos need only the first."""
@@ -68,20 +87,26 @@ def model_path(name: str = "shape_predictor_68_face_landmarks.dat") -> Path:
 
 
 class LandmarkDetector:
-    """dlib's face detector and 68-point predictor, loaded once; `find` per image."""
+    """The face detectors and the 68-point predictor, loaded once; `find` per image.
 
-    def __init__(self):
-        import dlib
+    `light=False` keeps to dlib's HOG detector alone (the path before BlazeFace, for
+    comparisons); `dlib_predictor=True` runs the predictor in dlib instead of NumPy (the
+    same landmarks; 0.5 s more to load)."""
 
-        self._dlib = dlib
-        self._detector = dlib.get_frontal_face_detector()
-        self._predictor = dlib.shape_predictor(str(model_path()))
+    def __init__(self, light: bool = True, dlib_predictor: bool = False):
+        self.light = light
+        self._predictor = _dlib_predictor() if dlib_predictor else _numpy_predictor()
+        self._hog: Callable | None = None
+        self.last_detector = ""  # "blazeface" or "hog": which one found the last faces
 
     def find_all(self, image: np.ndarray) -> list[Face]:
         """Every face in an RGB (or gray) uint8 image, largest first."""
         gray = _gray(image)
-        boxes = self._detect(gray)
-        faces = [Face(self._predict(gray, box), box, len(boxes)) for box in boxes]
+        faces = self._light_faces(image, gray) if self.light else []
+        self.last_detector = "blazeface" if faces else "hog"
+        if not faces:
+            boxes = self._detect(gray)
+            faces = [Face(self._predict(gray, box), box, len(boxes)) for box in boxes]
         return sorted(faces, key=lambda f: -(f.box[2] - f.box[0]) * (f.box[3] - f.box[1]))
 
     def find(self, image: np.ndarray) -> Face:
@@ -112,26 +137,137 @@ class LandmarkDetector:
             points = self._predict(padded, box) - pad
             check_inside(points, gray.shape)
 
+    def _light_faces(self, image: np.ndarray, gray: np.ndarray) -> list[Face]:
+        """BlazeFace's faces, each given the dlib-convention box (`BOX_FROM_EYES`) and its
+        landmarks, kept where the two agree (`AGREEMENT`) and the landmarks form a frontal
+        face by the shape model's test.
+
+        BlazeFace also finds profiles and the odd face-like thing, which dlib's frontal
+        detector never returned: those are left to dlib's detector to find or not, so what
+        is refused, and how it is said, stays as it was."""
+        from . import blazeface
+        from .shape_model import default_shape_model
+
+        rgb = np.asarray(image)
+        if rgb.ndim == 2:
+            rgb = np.repeat(rgb[..., None], 3, axis=2)
+        model, faces = default_shape_model(), []
+        for found in blazeface.detect(rgb):
+            box = box_from_eyes(found.keypoints)
+            points = self._predict(gray, box)
+            if keypoint_gap(found.keypoints, points) > AGREEMENT:
+                continue
+            try:
+                model.check(points)
+            except FaceError:
+                continue
+            faces.append(Face(points, box))
+        return [replace(f, n_faces=len(faces)) for f in faces]
+
     def _detect(self, gray: np.ndarray, passes: tuple[tuple[int, int], ...] | None = None
                 ) -> list[tuple[float, float, float, float]]:
-        """Boxes in image pixels. The detector runs on a copy scaled to at most `side`
-        pixels, first as is, then upsampled (faces under ~80 px) while it finds nothing."""
+        """dlib's HOG boxes in image pixels. The detector runs on a copy scaled to at most
+        `side` pixels, first as is, then upsampled (faces under ~80 px) while it finds
+        nothing. It is built on first use (unpacking its weights takes a third of a second)."""
+        if self._hog is None:
+            import dlib
+
+            self._hog = dlib.get_frontal_face_detector()
         h, w = gray.shape
         for side, upsample in passes or PASSES:
             scale = min(1.0, side / max(h, w))
             small = gray if scale == 1.0 else _resize(gray, scale)
             if upsample and max(small.shape) * 2 ** upsample > 2600:
                 continue  # would be slow; the faces it could find are too small to draw
-            rects = self._detector(small, upsample)
+            rects = self._hog(small, upsample)
             if len(rects):
                 return [(r.left() / scale, r.top() / scale, r.right() / scale, r.bottom() / scale)
                         for r in rects]
         return []
 
     def _predict(self, gray: np.ndarray, box: tuple[float, float, float, float]) -> np.ndarray:
-        rect = self._dlib.rectangle(*(int(round(v)) for v in box))
-        shape = self._predictor(gray, rect)
+        left, top, right, bottom = (int(round(v)) for v in box)
+        return self._predictor(gray, (left, top, right, bottom))
+
+
+def box_from_eyes(keypoints: np.ndarray, coefficients: tuple[float, float, float] = BOX_FROM_EYES
+                  ) -> tuple[float, float, float, float]:
+    """The dlib-convention box (left, top, right, bottom) for BlazeFace's keypoints: its
+    centre `coefficients[:2]` eye distances from the eyes' midpoint along and across the eye
+    axis, its side `coefficients[2]` eye distances (axis-aligned and square, as HOG's)."""
+    mid, along, iod = _eye_frame(keypoints)
+    u, v, side = coefficients
+    centre = mid + iod * (u * along + v * _across(along))
+    half = side * iod / 2
+    return (centre[0] - half, centre[1] - half, centre[0] + half, centre[1] + half)
+
+
+def keypoint_gap(keypoints: np.ndarray, points: np.ndarray) -> float:
+    """The largest distance, in the landmarks' eye distances, between BlazeFace's eyes and
+    nose tip and the same places among the 68 landmarks."""
+    from .blazeface import EYE_L, EYE_R, NOSE
+
+    right, left = eye_centres(points)  # image left, image right: the person's right, left
+    gaps = (keypoints[[EYE_R, EYE_L, NOSE]] - np.array([right, left, points[30]]))
+    return float(np.hypot(*gaps.T).max() / interocular(points))
+
+
+def _eye_frame(keypoints: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """The eyes' midpoint, the unit vector from the right eye to the left (image left to
+    right for an upright face) and the eye distance."""
+    from .blazeface import EYE_L, EYE_R
+
+    right, left = keypoints[EYE_R], keypoints[EYE_L]
+    iod = float(np.hypot(*(left - right)))
+    return (right + left) / 2, (left - right) / max(iod, 1e-9), iod
+
+
+def _across(along: np.ndarray) -> np.ndarray:
+    """The face's down direction (the eye axis turned a quarter, image down when upright)."""
+    return np.array([-along[1], along[0]])
+
+
+def fit_box_map(detector: LandmarkDetector, photos: list[np.ndarray]) -> tuple[float, float, float]:
+    """`BOX_FROM_EYES` refitted: the mean, over `photos` where both detectors find one face,
+    of dlib's HOG box in BlazeFace's eye frame."""
+    from . import blazeface
+
+    rows = []
+    for rgb in photos:
+        boxes, found = detector._detect(_gray(rgb)), blazeface.detect(rgb)
+        if len(boxes) != 1 or len(found) != 1:
+            continue
+        mid, along, iod = _eye_frame(found[0].keypoints)
+        box = np.asarray(boxes[0])
+        offset = ((box[:2] + box[2:]) / 2 - mid) / iod
+        side = (box[2] - box[0] + box[3] - box[1]) / 2 / iod
+        rows.append((offset @ along, offset @ _across(along), side))
+    u, v, side = np.mean(rows, axis=0)
+    return float(u), float(v), float(side)
+
+
+def _numpy_predictor() -> Callable[[np.ndarray, tuple[int, int, int, int]], np.ndarray]:
+    """dlib's predictor run in NumPy (`predictor.py`); dlib's own where the converted copy
+    cannot be written (a read-only home), so the model still works, only slower to load."""
+    from .predictor import ShapePredictor
+
+    try:
+        return ShapePredictor.load(model_path())
+    except OSError:
+        return _dlib_predictor()
+
+
+def _dlib_predictor() -> Callable[[np.ndarray, tuple[int, int, int, int]], np.ndarray]:
+    """dlib's `shape_predictor` itself, as a function of a grey image and a box."""
+    import dlib
+
+    predictor = dlib.shape_predictor(str(model_path()))
+
+    def predict(gray: np.ndarray, box: tuple[int, int, int, int]) -> np.ndarray:
+        shape = predictor(gray, dlib.rectangle(*box))
         return np.array([(p.x, p.y) for p in shape.parts()], dtype=np.float64)
+
+    return predict
 
 
 @lru_cache(maxsize=1)

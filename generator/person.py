@@ -11,17 +11,13 @@ head-and-shoulders selfies, so it is shown a crop of that framing round the face
 
 from __future__ import annotations
 
-import os
-import sys
-from collections.abc import Iterator
-from contextlib import contextmanager
 from functools import lru_cache
-from importlib import resources
 
 import numpy as np
 
-from pictoon.protocol.errors import PictoonError
 from pictoon.protocol.face import eye_centres, interocular
+
+from .tflite import TfliteModel
 
 SIZE = 256
 """The model's input and output side."""
@@ -30,42 +26,16 @@ FRAME = (-3.2, 4.8, 4.0)
 half-width (a selfie's head-and-shoulders framing; hair down to the chest stays inside)."""
 
 
-@contextmanager
-def _quiet_stderr() -> Iterator[None]:
-    """File descriptor 2 sent to /dev/null for a moment: native code's log lines would
-    otherwise reach the user's terminal, where pictoon prints one line per problem."""
-    sys.stderr.flush()
-    saved = os.dup(2)
-    try:
-        with open(os.devnull, "w") as null:
-            os.dup2(null.fileno(), 2)
-            yield
-    finally:
-        os.dup2(saved, 2)
-        os.close(saved)
-
-
 class _Model:
-    """The interpreter, loaded once (about 10 ms); `__call__` per picture (about 7 ms)."""
+    """The segmentation model, loaded once (about 10 ms); `__call__` per 256 x 256 RGB
+    picture (about 7 ms) gives the probability of *person* per pixel."""
 
     def __init__(self):
-        try:
-            from ai_edge_litert.interpreter import Interpreter
-        except ImportError as exc:  # pragma: no cover - a broken install
-            raise PictoonError("the ai-edge-litert package is not installed "
-                               "(pip install ai-edge-litert)") from exc
-        path = resources.files("pictoon.generator").joinpath("data/selfie_segmentation.tflite")
-        with _quiet_stderr():  # LiteRT's C++ log announces its CPU delegate on every start
-            self._it = Interpreter(model_path=str(path), num_threads=1)
-            self._it.allocate_tensors()
-        self._in = self._it.get_input_details()[0]["index"]
-        self._out = self._it.get_output_details()[0]["index"]
+        self._model = TfliteModel("selfie_segmentation.tflite")
 
     def __call__(self, rgb256: np.ndarray) -> np.ndarray:
-        x = np.ascontiguousarray(rgb256, np.float32)[None] / 255.0
-        self._it.set_tensor(self._in, x)
-        self._it.invoke()
-        return np.array(self._it.get_tensor(self._out)[0, :, :, 0])
+        (out,) = self._model(np.asarray(rgb256, np.float32)[None] / 255.0).values()
+        return out[0, :, :, 0]
 
 
 @lru_cache(maxsize=1)

@@ -52,9 +52,16 @@ def photo(pid: str) -> np.ndarray:
 
 @lru_cache(maxsize=16)
 def landmarks(pid: str) -> np.ndarray:
-    from pictoon.generator.landmarks import find_landmarks
+    """The 68 landmarks the committed drawings were made from: dlib's HOG box (the
+    `make drawings` path), not BlazeFace's mapped one, which moves them within noise."""
+    return hog_detector().find(photo(pid)).points
 
-    return find_landmarks(photo(pid)).points
+
+@lru_cache(maxsize=1)
+def hog_detector():
+    from pictoon.generator.landmarks import LandmarkDetector
+
+    return LandmarkDetector(light=False)
 
 
 def backdrop_mask(rgb: np.ndarray) -> np.ndarray:

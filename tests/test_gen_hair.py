@@ -13,8 +13,8 @@ from pictoon.generator import hair
 from pictoon.generator.line_template import FaceFrame
 from pictoon.protocol.geometry import arc_lengths
 
-from gen_b_fixtures import (above_chin, backdrop_mask, drawings, filled, iou, landmarks,
-                             photo, portrait_lists)
+from gen_b_fixtures import (above_chin, backdrop_mask, drawings, filled, hog_detector, iou,
+                             landmarks, photo, portrait_lists)
 
 
 def jagged_square(rng, spur_at: int = 70, spur_len: float = 4.0) -> np.ndarray:
@@ -258,7 +258,8 @@ def test_long_hair_is_kept_whole_and_filled(trained, pid):
     assert iou(filled(cartoon, ("hair",)), seg.hair) > 0.9  # the fill is the hair, below the chin too
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.style import resolve_style
-    head = filled(Cartoonizer(resolve_style(None))(rgb).cartoon)
+    # the fixture's detector: the landmarks `lm` came from (this tests the hair, not the box)
+    head = filled(Cartoonizer(resolve_style(None), hog_detector())(rgb).cartoon)
     keep = above_chin((h, w), lm)
     assert iou(head & keep, backdrop_mask(rgb) & keep) > 0.9
 

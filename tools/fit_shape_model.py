@@ -40,7 +40,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     photos = args.photos or default_photos()
     try:
-        det = LandmarkDetector()
+        det = LandmarkDetector(light=False)  # HOG boxes, as the committed model was fitted
         shapes = [det.find(load_photo(p)[0]).points for p in photos]
     except PictoonError as exc:
         print(f"fit_shape_model: error: {exc}", file=sys.stderr)

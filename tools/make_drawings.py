@@ -303,7 +303,7 @@ def main(argv: list[str] | None = None) -> int:
     fixes_path = TRAINING / "corrections.json"
     fixes = {} if args.no_corrections or not fixes_path.is_file() else \
         json.loads(fixes_path.read_text())
-    detector = LandmarkDetector()
+    detector = LandmarkDetector(light=False)  # HOG boxes: the committed drawings were made so
     args.out.mkdir(parents=True, exist_ok=True)
     shown = []
     for pid in tqdm(ids, desc="drawings"):

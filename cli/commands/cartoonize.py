@@ -53,14 +53,12 @@ def _beside(output: Path, value, suffix: str) -> Path | None:
 
 
 def run(args) -> int:
-    import numpy as np
-
+    """Cartoonize, then write every output. Only what the asked-for outputs need is imported
+    (the SVG writer, the PNG encoder, OpenGL): the command's time is mostly its start-up."""
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.photo import load_photo
     from pictoon.generator.style import resolve_style
     from pictoon.protocol.atomic import write_atomic
-    from pictoon.protocol.svg import to_svg
-    from pictoon.render.sinks import png_bytes
 
     output = Path(args.output)
     svg_path = _beside(output, args.svg, ".svg")
@@ -74,11 +72,16 @@ def run(args) -> int:
     # make every output first, then write them all: an error leaves nothing half-written
     files: list[tuple[Path, bytes]] = [(output, (cartoon.dumps() + "\n").encode())]
     if svg_path:
+        from pictoon.protocol.svg import to_svg
         files.append((svg_path, to_svg(cartoon, theme=args.theme, strokes=args.strokes).encode()))
     if png_path:
         from pictoon.render.gl import render_image
+        from pictoon.render.sinks import png_bytes
         files.append((png_path, png_bytes(render_image(cartoon, None, args.strokes, args.theme))))
     if args.sketch:
+        import numpy as np
+
+        from pictoon.render.sinks import png_bytes
         files.append((Path(args.sketch),
                       png_bytes(np.round(255 * (1 - result.t_prime)).astype(np.uint8))))
     for note in result.notes:
