@@ -213,8 +213,9 @@ def process_photos(tmp: Path) -> dict[str, Path]:
     return {"512x512": tmp / "p512.jpg", "16 Mpx": tmp / "p16mp.jpg"}
 
 
-def _run_process(cmd: list[str], env: dict) -> tuple[float, float]:
-    """Wall seconds and peak resident memory (MB, the child's ru_maxrss) of one process."""
+def _run_process(cmd: list[str], env: dict) -> tuple[float, float, float]:
+    """Wall seconds, CPU seconds (user + system, all threads) and peak resident memory (MB,
+    the child's ru_maxrss) of one process."""
     import os
     import subprocess
     t = time.perf_counter()
@@ -225,7 +226,7 @@ def _run_process(cmd: list[str], env: dict) -> tuple[float, float]:
     err = p.stderr.read().decode() if p.stderr else ""
     if p.returncode:
         raise SystemExit(f"{' '.join(cmd)} failed: {err}")
-    return elapsed, usage.ru_maxrss / 1024
+    return elapsed, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024
 
 
 def bench_process(runs: int) -> None:
@@ -246,18 +247,20 @@ def bench_process(runs: int) -> None:
         for cmd in cmds.values():  # warm: bytecode written, files in the page cache
             _run_process(cmd, env)
         times: dict[str, list[float]] = {k: [] for k in cmds}
+        cpu: dict[str, list[float]] = {k: [] for k in cmds}
         peaks: dict[str, float] = {k: 0.0 for k in cmds}
         for _ in range(runs):  # interleaved, so that a change of load hits every row alike
             for label, cmd in cmds.items():
-                t, mb = _run_process(cmd, env)
+                t, c, mb = _run_process(cmd, env)
                 times[label].append(t)
+                cpu[label].append(c)
                 peaks[label] = max(peaks[label], mb)
     after = os.getloadavg()
     print(f"whole process, {runs} runs each, interleaved (load average {load[0]:.2f} before, "
           f"{after[0]:.2f} after, {os.cpu_count()} cores):")
     for label, v in times.items():
         print(f"  {label}: median {statistics.median(v):.2f} s (min {min(v):.2f}, max {max(v):.2f}),"
-              f" peak memory {peaks[label]:.0f} MB")
+              f" CPU {statistics.median(cpu[label]):.2f} s, peak memory {peaks[label]:.0f} MB")
     print("  targets: median 1.0 s on 512x512; 16 Mpx 2 s and 500 MB")
 
 

@@ -9,6 +9,7 @@ The cartoon lives in the photo's pixel frame and keeps the 68 landmarks.
 from __future__ import annotations
 
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -52,8 +53,6 @@ class Cartoonizer:
     def __call__(self, photo: np.ndarray, scale: float = 1.0) -> Result:
         """Cartoonize an upright RGB photo. `scale` is how much it was shrunk on reading
         (`photo.load_photo`): the cartoon is written in the original photo's pixel frame."""
-        from . import matching
-
         t = {"start": time.perf_counter()}
         face = self.detector.find(photo)
         notes = []
@@ -61,6 +60,35 @@ class Cartoonizer:
             notes.append(f"{face.n_faces} faces found; cartoonized the largest")
         self.shape_model.check(face.points)
         t["landmarks"] = time.perf_counter()
+        # the hair needs only the photo and the landmarks: it runs on a second thread while
+        # this one samples and matches (both spend their time in NumPy and OpenCV, which let
+        # go of the GIL), so on two cores its time mostly disappears from the command's
+        with ThreadPoolExecutor(max_workers=1) as pool:
+            hair_job = pool.submit(self._hair, photo, face.points)
+            parts, parts_aligned, aligned, t_prime = self._lines(photo, face, t)
+            hair, colours = hair_job.result()
+        if hair is not None:
+            parts = {"hair": hair, **parts}
+        t["hair"] = time.perf_counter()  # what was left of the hair once the lines were done
+        h, w, style = photo.shape[0], photo.shape[1], self.style
+        meta = {"title": "pictoon cartoon", "faces_found": face.n_faces,
+                MEAN_FACE: mean_face_meta(style.name, style.mean_shape)}  # for caricatures
+        if colours:
+            meta["colours"] = colours
+        cartoon = Cartoon(w, h, parts, landmarks=face.points, style=style.name,
+                          generator="pictoon.generator", meta=meta)
+        if scale != 1.0:
+            cartoon = rescale(cartoon, 1.0 / scale, (round(w / scale), round(h / scale)))
+        names = list(t)
+        timings = {n: t[n] - t[p] for p, n in zip(names, names[1:])}
+        return Result(cartoon, face, aligned, t_prime, parts_aligned, notes, timings)
+
+    def _lines(self, photo: np.ndarray, face: Face, t: dict[str, float]
+               ) -> tuple[dict[str, Part], dict[str, Part], np.ndarray, np.ndarray]:
+        """Steps 2-5: the face's lines in the photo's frame and in the aligned one, the
+        aligned photo and the expected sketch; `t` gets each step's end time."""
+        from . import matching
+
         style, aligner = self.style, self.style.aligner
         aligned = aligner.to_aligned(photo, face.points)
         query = sampling.normalise(sampling.to_gray(aligned), style.face_mask)
@@ -76,22 +104,7 @@ class Cartoonizer:
         mouth = parts["mouth"]  # rests on this face's own lips (the style's are a mean's)
         parts["mouth"] = Part("mouth", mouth.lines, line_template.neutral_lip(face.points),
                               mouth.fill)
-        hair, colours = self._hair(photo, face.points)
-        if hair is not None:
-            parts = {"hair": hair, **parts}
-        t["hair"] = time.perf_counter()
-        h, w = photo.shape[:2]
-        meta = {"title": "pictoon cartoon", "faces_found": face.n_faces,
-                MEAN_FACE: mean_face_meta(style.name, style.mean_shape)}  # for caricatures
-        if colours:
-            meta["colours"] = colours
-        cartoon = Cartoon(w, h, parts, landmarks=face.points, style=style.name,
-                          generator="pictoon.generator", meta=meta)
-        if scale != 1.0:
-            cartoon = rescale(cartoon, 1.0 / scale, (round(w / scale), round(h / scale)))
-        names = list(t)
-        timings = {n: t[n] - t[p] for p, n in zip(names, names[1:])}
-        return Result(cartoon, face, aligned, t_prime, parts_aligned, notes, timings)
+        return parts, parts_aligned, aligned, t_prime
 
     def _hair(self, photo: np.ndarray, landmarks: np.ndarray
               ) -> tuple[Part | None, dict[str, str]]:
