@@ -8,9 +8,12 @@ The cartoon lives in the photo's pixel frame and keeps the 68 landmarks.
 
 from __future__ import annotations
 
+import threading
 import time
-from concurrent.futures import ThreadPoolExecutor
+from collections.abc import Callable
+from concurrent.futures import Future
 from dataclasses import dataclass, field, replace
+from typing import TypeVar
 
 import numpy as np
 
@@ -21,6 +24,8 @@ from . import align, line_template, sampling
 from .landmarks import Face, LandmarkDetector, default_detector
 from .shape_model import ShapeModel, default_shape_model
 from .style import Style
+
+T = TypeVar("T")
 
 HAIR_IOD = 120.0
 """Inter-ocular pixels the hair is segmented at: a bigger face is shrunk to it first (at a
@@ -48,7 +53,10 @@ class Cartoonizer:
         self.style = style
         self.detector = detector or default_detector()
         self.shape_model = shape_model or default_shape_model()
-        _ = style.aligner, style.sampler, style.template_priors  # per-style set-up, done here once
+        # the per-style set-up (the warp's tables, the sampler's layout: a fifth of a second)
+        # is done once, on a second thread, while the caller reads the photo and the face is
+        # found; the first call waits for it where it needs it
+        self._setup = _in_background(lambda: (style.aligner, style.sampler, style.template_priors))
 
     def __call__(self, photo: np.ndarray, scale: float = 1.0) -> Result:
         """Cartoonize an upright RGB photo. `scale` is how much it was shrunk on reading
@@ -63,10 +71,10 @@ class Cartoonizer:
         # the hair needs only the photo and the landmarks: it runs on a second thread while
         # this one samples and matches (both spend their time in NumPy and OpenCV, which let
         # go of the GIL), so on two cores its time mostly disappears from the command's
-        with ThreadPoolExecutor(max_workers=1) as pool:
-            hair_job = pool.submit(self._hair, photo, face.points)
-            parts, parts_aligned, aligned, t_prime = self._lines(photo, face, t)
-            hair, colours = hair_job.result()
+        hair_job = _in_background(lambda: self._hair(photo, face.points))
+        self._setup.result()
+        parts, parts_aligned, aligned, t_prime = self._lines(photo, face, t)
+        hair, colours = hair_job.result()
         if hair is not None:
             parts = {"hair": hair, **parts}
         t["hair"] = time.perf_counter()  # what was left of the hair once the lines were done
@@ -129,6 +137,21 @@ class Cartoonizer:
             part = line_template.warp_parts({"hair": part},
                                             lambda q: (q + 0.5) / ratio - 0.5, 1.0 / k)["hair"]
         return part, photo_colours(photo, seg, landmarks)
+
+
+def _in_background(work: Callable[[], T]) -> Future[T]:
+    """`work()` started on a thread of its own (a daemon: an error elsewhere that ends the
+    process does not wait for it); its result, or its exception, comes from the future."""
+    future: Future[T] = Future()
+
+    def run() -> None:
+        try:
+            future.set_result(work())
+        except BaseException as exc:  # handed to whoever asks for the result
+            future.set_exception(exc)
+
+    threading.Thread(target=run, daemon=True).start()
+    return future
 
 
 def rescale(cartoon: Cartoon, k: float, size: tuple[int, int]) -> Cartoon:

@@ -165,9 +165,14 @@ def convert(source: Path) -> Path:
         for name, a in arrays.items():
             np.save(tmp / f"{name}.npy", a)
         (tmp / "meta.json").write_text(json.dumps(_stamp(source)))
-        if target.exists():
-            shutil.rmtree(target)
-        os.replace(tmp, target)
+        if target.exists():  # a stale copy (another model installed since)
+            shutil.rmtree(target, ignore_errors=True)
+        try:
+            os.replace(tmp, target)
+        except OSError:  # another process converted it at the same time: use theirs
+            if not _is_current(target, source):
+                raise
+            shutil.rmtree(tmp, ignore_errors=True)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise

@@ -63,9 +63,9 @@ def run(args) -> int:
     output = Path(args.output)
     svg_path = _beside(output, args.svg, ".svg")
     png_path = _beside(output, args.png, ".png")
+    make = Cartoonizer(resolve_style(args.style))  # its set-up goes on while the photo is read
     photo, scale = load_photo(args.photo)
-    style = resolve_style(args.style)
-    result = Cartoonizer(style)(photo, scale)
+    result = make(photo, scale)
     cartoon = result.cartoon
     cartoon.meta["strokes"] = args.strokes
     cartoon.meta["source"] = Path(args.photo).name
