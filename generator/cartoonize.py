@@ -1,8 +1,9 @@
 """Photo → vector cartoon, the paper's six steps (section 1).
 
-1. landmarks (dlib), judged by the shape model; 2. warp to the style's mean shape;
-3. non-parametric sampling gives the expected sketch T'; 4. template matching on T' gives the
-vector lines; 5. the lines are warped back to the photo; 6. the hair contour is added.
+1. landmarks (BlazeFace's box, dlib's 68-point model), judged by the shape model; 2. warp to
+the style's mean shape; 3. non-parametric sampling gives the expected sketch T'; 4. template
+matching on T' gives the vector lines; 5. the lines are warped back to the photo; 6. the hair
+contour is added (on a second thread, beside steps 2-5).
 The cartoon lives in the photo's pixel frame and keeps the 68 landmarks.
 """
 

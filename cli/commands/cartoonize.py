@@ -1,8 +1,9 @@
 """Turn a frontal face photo into a personal vector cartoon in a learned style.
 
-The photo's face and 68 landmarks are found (dlib), the face is warped to the style's mean
-shape, the expected sketch is sampled from the style's training pairs, the style's line
-template is matched to it, and the lines are warped back and joined by the hair contour.
+The photo's face and 68 landmarks are found (BlazeFace, dlib's model), the face is warped to
+the style's mean shape, the expected sketch is sampled from the style's training pairs, the
+style's line template is matched to it, and the lines are warped back and joined by the hair
+contour.
 The cartoon (`*.toon.json`) is in the photo's pixel frame and keeps the 68 landmarks.
 
 Examples:
