@@ -87,7 +87,14 @@ def parse(data: bytes) -> dict[str, np.ndarray]:
 
     Every stage must have as many trees of one depth, and every leaf the initial shape's
     length, as dlib's trainer makes them; anything else is refused."""
-    r = _Reader(data)
+    try:
+        return _parse(_Reader(data))
+    except IndexError:  # read past the end
+        raise ModelFileError("the shape predictor file is cut short") from None
+
+
+def _parse(r: _Reader) -> dict[str, np.ndarray]:
+    data = r.data
     if r.integer() != 1:
         raise ModelFileError("not a version-1 dlib shape predictor")
     initial = np.array(r.column(), np.float32)

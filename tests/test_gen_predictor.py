@@ -64,10 +64,10 @@ def test_numpy_matches_dlib_where_the_box_reaches_past_the_photo(numpy_predictor
         np.testing.assert_array_equal(numpy_predictor(gray, box), dlib_predictor(gray, box))
 
 
-def test_a_damaged_model_file_is_refused(numpy_predictor):
+def test_a_damaged_model_file_is_refused():
     source = model_path().read_bytes()
-    with pytest.raises((ModelFileError, IndexError)):
-        parse(source[: len(source) // 1000])  # cut short
+    with pytest.raises(ModelFileError, match="cut short"):
+        parse(source[: len(source) // 1000])
     with pytest.raises(ModelFileError, match="version"):
         parse(b"\x01\x02" + source[2:4000])  # version 2
 
