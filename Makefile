@@ -52,7 +52,7 @@ $(STAMP): pyproject.toml | system
 	@# setuptools announces every editable install ("Editable installation. Please be careful
 	@# with folders named like your package"): no folder here is called pictoon, so it is hushed.
 	PYTHONWARNINGS='ignore:Editable installation' $(PY) -m pip install -q -e '.[test]'
-	@# dlib's 99 MB landmark model, turned once into arrays NumPy memory-maps (~15 s; in
+	@# dlib's 99 MB landmark model, turned once into arrays NumPy memory-maps (15-30 s; in
 	@# ~/.cache/pictoon), so that no command spends half a second parsing it
 	$(PY) -c "from pictoon.generator.predictor import convert_installed; print(convert_installed())"
 	touch $(STAMP)

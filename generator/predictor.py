@@ -3,7 +3,7 @@
 `dlib.shape_predictor(path)` spends about half a second on every start parsing its 99 MB file:
 dlib writes each of the model's 17 million floats as a variable-length mantissa and exponent,
 so the file cannot be read any faster than one number at a time. The same weights are turned
-once (`convert`, ~15 s, run by `make setup` or else on first use) into plain arrays in a cache
+once (`convert`, 15-30 s, run by `make setup` or else on first use) into plain arrays in a cache
 folder, which later processes memory-map in milliseconds. `ShapePredictor` then evaluates the
 ensemble-of-regression-trees cascade (Kazemi & Sullivan 2014) exactly as dlib's
 `shape_predictor::operator()` does — same similarity fit, same pixel rounding, the trees'
@@ -141,14 +141,24 @@ def cache_dir() -> Path:
 
 
 def _stamp(source: Path) -> dict:
-    """What identifies the source file (its name, size and modification time): a reinstalled
-    or changed model is converted again."""
-    st = source.stat()
-    return {"format": FORMAT, "source": source.name, "size": st.st_size, "mtime_ns": st.st_mtime_ns}
+    """What identifies the source model: its size and a SHA-256 of 16 slices of 64 KB spread
+    over it (a few milliseconds; hashing all 99 MB would cost a tenth of a second a start).
+    The same model installed in another virtual environment shares the converted copy; a
+    changed one gets its own."""
+    import hashlib
+
+    size = source.stat().st_size
+    digest = hashlib.sha256(str(size).encode())
+    with source.open("rb") as f:
+        for k in range(16):
+            f.seek(max(0, size - 65536) * k // 15)
+            digest.update(f.read(65536))
+    return {"format": FORMAT, "source": source.name, "size": size, "sample_sha256": digest.hexdigest()}
 
 
-def converted_dir(source: Path) -> Path:
-    return cache_dir() / (source.stem + ".npy")
+def converted_dir(source: Path, stamp: dict | None = None) -> Path:
+    stamp = stamp or _stamp(source)
+    return cache_dir() / f"{source.stem}-{stamp['sample_sha256'][:16]}.npy"
 
 
 def convert_installed() -> Path:
@@ -162,8 +172,9 @@ def convert_installed() -> Path:
 def convert(source: Path) -> Path:
     """Convert `source` into the cache (atomically: a folder written aside, then renamed) and
     return the folder; an up-to-date one is kept as it is."""
-    target = converted_dir(source)
-    if _is_current(target, source):
+    stamp = _stamp(source)
+    target = converted_dir(source, stamp)
+    if _is_current(target, stamp):
         return target
     arrays = parse(source.read_bytes())
     target.parent.mkdir(parents=True, exist_ok=True)
@@ -171,13 +182,13 @@ def convert(source: Path) -> Path:
     try:
         for name, a in arrays.items():
             np.save(tmp / f"{name}.npy", a)
-        (tmp / "meta.json").write_text(json.dumps(_stamp(source)))
-        if target.exists():  # a stale copy (another model installed since)
+        (tmp / "meta.json").write_text(json.dumps(stamp))
+        if target.exists():  # a broken copy (a conversion cut off)
             shutil.rmtree(target, ignore_errors=True)
         try:
             os.replace(tmp, target)
         except OSError:  # another process converted it at the same time: use theirs
-            if not _is_current(target, source):
+            if not _is_current(target, stamp):
                 raise
             shutil.rmtree(tmp, ignore_errors=True)
     except BaseException:
@@ -186,9 +197,9 @@ def convert(source: Path) -> Path:
     return target
 
 
-def _is_current(folder: Path, source: Path) -> bool:
+def _is_current(folder: Path, stamp: dict) -> bool:
     try:
-        return json.loads((folder / "meta.json").read_text()) == _stamp(source)
+        return json.loads((folder / "meta.json").read_text()) == stamp
     except (OSError, ValueError):
         return False
 
@@ -215,9 +226,10 @@ class ShapePredictor:
     def load(cls, source: Path) -> ShapePredictor:
         """The predictor for dlib's file `source`, converting it first if the cache has no
         current copy (a one-line note says so: it takes a while)."""
-        folder = converted_dir(source)
-        if not _is_current(folder, source):
-            print("pictoon: converting the landmark model for fast loading (once, ~15 s)",
+        stamp = _stamp(source)
+        folder = converted_dir(source, stamp)
+        if not _is_current(folder, stamp):
+            print("pictoon: converting the landmark model for fast loading (once, 15-30 s)",
                   file=sys.stderr)
             folder = convert(source)
         return cls(**{n: np.load(folder / f"{n}.npy", mmap_mode="r") for n in ARRAYS})

@@ -125,3 +125,21 @@ def test_a_face_blazeface_misses_is_found_by_dlibs_detector(tmp_path):
     det = LandmarkDetector()
     found = det.find(photo)
     assert det.last_detector == "hog" and 900 < found.points[30, 0] < 1020
+
+
+def test_the_converted_copy_is_named_by_the_models_content(tmp_path):
+    """The same model in another virtual environment (another path, another time) finds the
+    same converted copy; a changed model gets its own."""
+    import shutil
+
+    from pictoon.generator.predictor import converted_dir
+
+    copy = tmp_path / model_path().name
+    shutil.copyfile(model_path(), copy)
+    assert converted_dir(copy) == converted_dir(model_path())
+    with copy.open("r+b") as f:
+        f.seek(-1, 2)
+        last = f.read(1)
+        f.seek(-1, 2)
+        f.write(bytes([last[0] ^ 1]))
+    assert converted_dir(copy) != converted_dir(model_path())
