@@ -25,18 +25,19 @@ from pictoon.protocol.errors import PictoonError
 from pictoon.protocol.face import eye_centres, interocular
 
 BOX_FROM_EYES = (-0.006, 0.467, 2.294)
-"""dlib's HOG box from BlazeFace's eye keypoints, in the face's frame (x along the eyes) and
-in eye distances: the box centre's offset from the eyes' midpoint (across, down) and the box
-side. Fitted on the default style's 41 training portraits (never the test ones) by
+"""dlib's HOG box from BlazeFace's eye keypoints, in the face's frame and in eye distances:
+the box centre's offset from the eyes' midpoint along the eye axis and across it (down the
+face), and the box side. Fitted on the default style's 41 training portraits (never the test ones) by
 `fit_box_map`: the mean of the HOG boxes so expressed (a box term or the mouth keypoint
 did not fit the held-out boxes better; HOG's boxes come in scale steps of 1.2)."""
 AGREEMENT = 0.25
 """BlazeFace's eye and nose-tip keypoints and the landmarks placed in its box must lie within
 this many eye distances of each other (eye centres, landmark 30), or the face is left to
-dlib's HOG detector. Two separately trained models agreeing means a face is there: on 348
-real faces (the training, unreviewed and glasses portraits, every third FS2K photo) the
-largest gap was 0.20; scikit-image's cameraman (a profile behind a camera, which HOG does
-not take for a face) gives 0.40, the predictor drawing a mean-like face where there is none."""
+dlib's HOG detector. Two separately trained models agreeing means a face is there: on 355
+real frontal faces (the training, unreviewed and glasses portraits; every third FS2K photo
+flagged frontal) the largest gap was 0.20; scikit-image's cameraman (a profile behind a
+camera, which HOG does not take for a face) gives 0.40, the predictor drawing a mean-like
+face where there is none."""
 PASSES = ((640, 0), (640, 1), (640, 2))
 """Detector passes (long side the photo is scaled to, upsampling), tried until one finds a
 face: HOG time grows with area, and most photos need only the first."""
