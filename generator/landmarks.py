@@ -90,9 +90,10 @@ def model_path(name: str = "shape_predictor_68_face_landmarks.dat") -> Path:
 class LandmarkDetector:
     """The face detectors and the 68-point predictor, loaded once; `find` per image.
 
-    `light=False` keeps to dlib's HOG detector alone (the path before BlazeFace, for
-    comparisons); `dlib_predictor=True` runs the predictor in dlib instead of NumPy (the
-    same landmarks; 0.5 s more to load)."""
+    `light=False` keeps to dlib's HOG detector alone: the path before BlazeFace, which the
+    tools that remake committed data (`make drawings`, `make shape-model`) keep so that
+    their output stays the same, and the benchmark's baseline. `dlib_predictor=True` runs
+    the predictor in dlib instead of NumPy (the same landmarks; 0.5 s more to load)."""
 
     def __init__(self, light: bool = True, dlib_predictor: bool = False):
         self.light = light
