@@ -1,15 +1,20 @@
 """Photo → vector cartoon, the paper's six steps (section 1).
 
-1. landmarks (dlib), judged by the shape model; 2. warp to the style's mean shape;
-3. non-parametric sampling gives the expected sketch T'; 4. template matching on T' gives the
-vector lines; 5. the lines are warped back to the photo; 6. the hair contour is added.
+1. landmarks (BlazeFace's box, dlib's 68-point model), judged by the shape model; 2. warp to
+the style's mean shape; 3. non-parametric sampling gives the expected sketch T'; 4. template
+matching on T' gives the vector lines; 5. the lines are warped back to the photo; 6. the hair
+contour is added (on a second thread, beside steps 2-5).
 The cartoon lives in the photo's pixel frame and keeps the 68 landmarks.
 """
 
 from __future__ import annotations
 
+import threading
 import time
+from collections.abc import Callable
+from concurrent.futures import Future
 from dataclasses import dataclass, field, replace
+from typing import TypeVar
 
 import numpy as np
 
@@ -21,9 +26,15 @@ from .landmarks import Face, LandmarkDetector, default_detector
 from .shape_model import ShapeModel, default_shape_model
 from .style import Style
 
-HAIR_IOD = 120.0
+T = TypeVar("T")
+
+HAIR_IOD = 80.0
 """Inter-ocular pixels the hair is segmented at: a bigger face is shrunk to it first (at a
-16-megapixel photo's working size the hair took seconds; its outline gains nothing)."""
+16-megapixel photo's working size the hair took seconds; its outline gains nothing). 80
+rather than 120 halves the hair's time on a 512 x 512 selfie (0.115 to 0.057 s of CPU); on
+the 45 held-out and long-hair portraits enlarged 2.5 times (120 px between the eyes) the
+filled head against the person mask is unchanged (median IoU 0.905 either way, p10 0.852 and
+0.851) and the two heads agree at IoU 0.995 (min 0.972)."""
 
 
 @dataclass
@@ -47,13 +58,14 @@ class Cartoonizer:
         self.style = style
         self.detector = detector or default_detector()
         self.shape_model = shape_model or default_shape_model()
-        _ = style.aligner, style.sampler, style.template_priors  # per-style set-up, done here once
+        # the per-style set-up (the warp's tables, the sampler's layout: a fifth of a second)
+        # is done once, on a second thread, while the caller reads the photo and the face is
+        # found; the first call waits for it where it needs it
+        self._setup = _in_background(lambda: (style.aligner, style.sampler, style.template_priors))
 
     def __call__(self, photo: np.ndarray, scale: float = 1.0) -> Result:
         """Cartoonize an upright RGB photo. `scale` is how much it was shrunk on reading
         (`photo.load_photo`): the cartoon is written in the original photo's pixel frame."""
-        from . import matching
-
         t = {"start": time.perf_counter()}
         face = self.detector.find(photo)
         notes = []
@@ -61,6 +73,35 @@ class Cartoonizer:
             notes.append(f"{face.n_faces} faces found; cartoonized the largest")
         self.shape_model.check(face.points)
         t["landmarks"] = time.perf_counter()
+        # the hair needs only the photo and the landmarks: it runs on a second thread while
+        # this one samples and matches (both spend their time in NumPy and OpenCV, which let
+        # go of the GIL), so on two cores its time mostly disappears from the command's
+        hair_job = _in_background(lambda: self._hair(photo, face.points))
+        self._setup.result()
+        parts, parts_aligned, aligned, t_prime = self._lines(photo, face, t)
+        hair, colours = hair_job.result()
+        if hair is not None:
+            parts = {"hair": hair, **parts}
+        t["hair"] = time.perf_counter()  # what was left of the hair once the lines were done
+        h, w, style = photo.shape[0], photo.shape[1], self.style
+        meta = {"title": "pictoon cartoon", "faces_found": face.n_faces,
+                MEAN_FACE: mean_face_meta(style.name, style.mean_shape)}  # for caricatures
+        if colours:
+            meta["colours"] = colours
+        cartoon = Cartoon(w, h, parts, landmarks=face.points, style=style.name,
+                          generator="pictoon.generator", meta=meta)
+        if scale != 1.0:
+            cartoon = rescale(cartoon, 1.0 / scale, (round(w / scale), round(h / scale)))
+        names = list(t)
+        timings = {n: t[n] - t[p] for p, n in zip(names, names[1:])}
+        return Result(cartoon, face, aligned, t_prime, parts_aligned, notes, timings)
+
+    def _lines(self, photo: np.ndarray, face: Face, t: dict[str, float]
+               ) -> tuple[dict[str, Part], dict[str, Part], np.ndarray, np.ndarray]:
+        """Steps 2-5: the face's lines in the photo's frame and in the aligned one, the
+        aligned photo and the expected sketch; `t` gets each step's end time."""
+        from . import matching
+
         style, aligner = self.style, self.style.aligner
         aligned = aligner.to_aligned(photo, face.points)
         query = sampling.normalise(sampling.to_gray(aligned), style.face_mask)
@@ -76,22 +117,7 @@ class Cartoonizer:
         mouth = parts["mouth"]  # rests on this face's own lips (the style's are a mean's)
         parts["mouth"] = Part("mouth", mouth.lines, line_template.neutral_lip(face.points),
                               mouth.fill)
-        hair, colours = self._hair(photo, face.points)
-        if hair is not None:
-            parts = {"hair": hair, **parts}
-        t["hair"] = time.perf_counter()
-        h, w = photo.shape[:2]
-        meta = {"title": "pictoon cartoon", "faces_found": face.n_faces,
-                MEAN_FACE: mean_face_meta(style.name, style.mean_shape)}  # for caricatures
-        if colours:
-            meta["colours"] = colours
-        cartoon = Cartoon(w, h, parts, landmarks=face.points, style=style.name,
-                          generator="pictoon.generator", meta=meta)
-        if scale != 1.0:
-            cartoon = rescale(cartoon, 1.0 / scale, (round(w / scale), round(h / scale)))
-        names = list(t)
-        timings = {n: t[n] - t[p] for p, n in zip(names, names[1:])}
-        return Result(cartoon, face, aligned, t_prime, parts_aligned, notes, timings)
+        return parts, parts_aligned, aligned, t_prime
 
     def _hair(self, photo: np.ndarray, landmarks: np.ndarray
               ) -> tuple[Part | None, dict[str, str]]:
@@ -116,6 +142,21 @@ class Cartoonizer:
             part = line_template.warp_parts({"hair": part},
                                             lambda q: (q + 0.5) / ratio - 0.5, 1.0 / k)["hair"]
         return part, photo_colours(photo, seg, landmarks)
+
+
+def _in_background(work: Callable[[], T]) -> Future[T]:
+    """`work()` started on a thread of its own (a daemon: an error elsewhere that ends the
+    process does not wait for it); its result, or its exception, comes from the future."""
+    future: Future[T] = Future()
+
+    def run() -> None:
+        try:
+            future.set_result(work())
+        except BaseException as exc:  # handed to whoever asks for the result
+            future.set_exception(exc)
+
+    threading.Thread(target=run, daemon=True).start()
+    return future
 
 
 def rescale(cartoon: Cartoon, k: float, size: tuple[int, int]) -> Cartoon:

@@ -1,8 +1,9 @@
 """Turn a frontal face photo into a personal vector cartoon in a learned style.
 
-The photo's face and 68 landmarks are found (dlib), the face is warped to the style's mean
-shape, the expected sketch is sampled from the style's training pairs, the style's line
-template is matched to it, and the lines are warped back and joined by the hair contour.
+The photo's face and 68 landmarks are found (BlazeFace, dlib's model), the face is warped to
+the style's mean shape, the expected sketch is sampled from the style's training pairs, the
+style's line template is matched to it, and the lines are warped back and joined by the hair
+contour.
 The cartoon (`*.toon.json`) is in the photo's pixel frame and keeps the 68 landmarks.
 
 Examples:
@@ -53,32 +54,35 @@ def _beside(output: Path, value, suffix: str) -> Path | None:
 
 
 def run(args) -> int:
-    import numpy as np
-
+    """Cartoonize, then write every output. Only what the asked-for outputs need is imported
+    (the SVG writer, the PNG encoder, OpenGL): the command's time is mostly its start-up."""
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.photo import load_photo
     from pictoon.generator.style import resolve_style
     from pictoon.protocol.atomic import write_atomic
-    from pictoon.protocol.svg import to_svg
-    from pictoon.render.sinks import png_bytes
 
     output = Path(args.output)
     svg_path = _beside(output, args.svg, ".svg")
     png_path = _beside(output, args.png, ".png")
+    make = Cartoonizer(resolve_style(args.style))  # its set-up goes on while the photo is read
     photo, scale = load_photo(args.photo)
-    style = resolve_style(args.style)
-    result = Cartoonizer(style)(photo, scale)
+    result = make(photo, scale)
     cartoon = result.cartoon
     cartoon.meta["strokes"] = args.strokes
     cartoon.meta["source"] = Path(args.photo).name
     # make every output first, then write them all: an error leaves nothing half-written
     files: list[tuple[Path, bytes]] = [(output, (cartoon.dumps() + "\n").encode())]
     if svg_path:
+        from pictoon.protocol.svg import to_svg
         files.append((svg_path, to_svg(cartoon, theme=args.theme, strokes=args.strokes).encode()))
     if png_path:
         from pictoon.render.gl import render_image
+        from pictoon.render.sinks import png_bytes
         files.append((png_path, png_bytes(render_image(cartoon, None, args.strokes, args.theme))))
     if args.sketch:
+        import numpy as np
+
+        from pictoon.render.sinks import png_bytes
         files.append((Path(args.sketch),
                       png_bytes(np.round(255 * (1 - result.t_prime)).astype(np.uint8))))
     for note in result.notes:
