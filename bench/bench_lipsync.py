@@ -87,7 +87,7 @@ def grid_clips() -> list[dict]:
     from pictoon.daemon.lipspace import tracked_opening
     from pictoon.generator.landmarks import LandmarkDetector
 
-    detector = LandmarkDetector()
+    detector = LandmarkDetector(light=False, dlib_predictor=True)  # the truth as before
     out = []
     for path in sorted(GRID.glob("*.mpg")):
         tr = read_video(path, detector)

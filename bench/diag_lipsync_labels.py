@@ -107,7 +107,7 @@ def main() -> int:
     from pictoon.daemon.lipspace import canonical_track, inner_gap
     from pictoon.generator.landmarks import LandmarkDetector
 
-    detector, rows = LandmarkDetector(), []
+    detector, rows = LandmarkDetector(light=False, dlib_predictor=True), []
     for path in sorted(GRID.glob("*.mpg")):
         track = read_video(path, detector)
         tracked = inner_gap(canonical_track(track.faces))

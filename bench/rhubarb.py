@@ -97,7 +97,7 @@ def clips(s1_count: int):
 
     from bench_lipsync import GRID
 
-    detector = LandmarkDetector()
+    detector = LandmarkDetector(light=False, dlib_predictor=True)
     for path in sorted(GRID.glob("*.mpg")):
         tr = read_video(path, detector)
         yield "grid", path.stem, tr.audio, tr.rate, tracked_opening(tr.faces)

@@ -49,7 +49,7 @@ def grid_tracks():
     from pictoon.commands.train_lips import read_video
     from pictoon.generator.landmarks import LandmarkDetector
 
-    detector = LandmarkDetector()
+    detector = LandmarkDetector(light=False, dlib_predictor=True)  # tracks as the figures were made
     return {name: read_video(GRID / f"{name}.mpg", detector) for name in CLIPS}
 
 

@@ -177,7 +177,7 @@ def _from_video(args, name: str):
         if not v.is_file():
             raise PictoonError(f"{v}: no such file")
     base = LipModel.load(args.base)
-    detector = LandmarkDetector()
+    detector = LandmarkDetector(dlib_predictor=True)  # per video frame dlib is 5x quicker
     recordings = [read_video(v, detector, progress=True) for v in args.video]
     frames = int(sum(r.found.sum() for r in recordings))
     if frames < 25:
