@@ -92,10 +92,12 @@ class LipSubscriber:
 
     With `conflate=True` only the newest lip frame is kept (what a renderer wants: the latest
     pose, never a backlog); otherwise up to `hwm` messages queue (what a recorder wants).
+    `lips=False` connects without subscribing to lip frames, until `follow(True)`.
     """
 
     def __init__(self, endpoint: str = DEFAULT_ENDPOINT, conflate: bool = False,
-                 status: bool = True, hwm: int = 1000, context: zmq.Context | None = None):
+                 status: bool = True, hwm: int = 1000, context: zmq.Context | None = None,
+                 lips: bool = True):
         self._ctx = context or zmq.Context.instance()
         self.socket = self._ctx.socket(zmq.SUB)
         self.socket.setsockopt(zmq.LINGER, 0)
@@ -106,7 +108,9 @@ class LipSubscriber:
             status = False
         else:
             self.socket.setsockopt(zmq.RCVHWM, hwm)
-        self.socket.setsockopt(zmq.SUBSCRIBE, TOPIC_LIP)
+        self.following = lips  # subscribed to lip frames
+        if lips:
+            self.socket.setsockopt(zmq.SUBSCRIBE, TOPIC_LIP)
         if status:
             self.socket.setsockopt(zmq.SUBSCRIBE, TOPIC_STATUS)
         try:
@@ -137,6 +141,13 @@ class LipSubscriber:
             msg = self._accept(await self.socket.recv())
             if msg is not None:
                 return msg
+
+    def follow(self, lips: bool) -> None:
+        """Subscribe to lip frames, or unsubscribe: the publisher then sends this subscriber
+        none (`lips=False` at construction connects without subscribing)."""
+        if lips != self.following:
+            self.socket.setsockopt(zmq.SUBSCRIBE if lips else zmq.UNSUBSCRIBE, TOPIC_LIP)
+            self.following = lips
 
     def pending(self) -> bool:
         """Whether another message is already waiting (the last one taken is not the newest)."""

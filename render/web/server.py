@@ -30,7 +30,7 @@ from typing import Callable
 from urllib.parse import parse_qs, urlsplit
 
 import numpy as np
-import zmq.asyncio
+import zmq
 from websockets.asyncio.server import ServerConnection, broadcast, serve
 from websockets.datastructures import Headers
 from websockets.exceptions import ConnectionClosed
@@ -95,6 +95,7 @@ class WebServer:
         self._last_frame = -float("inf")
         self._shown: Cartoon | None = None  # the pose the pages have (life's head apart)
         self._head: list[float] | None = None  # ... and its head transform (SVG's a…f)
+        self._watched = asyncio.Event()  # some page or /lips client is connected
 
     # -- running ---------------------------------------------------------------------------
     async def run(self, stop: asyncio.Event, ready: Callable[[str], None] | None = None) -> None:
@@ -129,27 +130,69 @@ class WebServer:
                 pass
 
     async def _follow(self) -> None:
-        """Take every lip frame from the stream (a restarted daemon is picked up again)."""
-        context = zmq.asyncio.Context()
-        sub = LipSubscriber(self.endpoint, status=False, hwm=100, context=context)
+        """Take every lip frame from the stream (a restarted daemon is picked up again) while
+        some page or /lips client is connected; with none, unsubscribe, so the daemon sends
+        this server nothing and it does nothing per frame.
+
+        A plain ZeroMQ socket whose descriptor the loop watches: a frame costs one `recv`, not
+        the futures of `zmq.asyncio`. The descriptor only says "look again" and stays readable
+        until the socket's events are read, so the watcher reads them (and wakes this loop
+        only for a message), and the socket is drained until it reports nothing."""
+        context = zmq.Context()
+        sub = LipSubscriber(self.endpoint, status=False, hwm=100, context=context, lips=False)
+        ready = asyncio.Event()
+        loop = asyncio.get_running_loop()
+        fd = sub.socket.getsockopt(zmq.FD)
+
+        def readable() -> None:
+            if sub.pending():
+                ready.set()
+
+        loop.add_reader(fd, readable)
         try:
             behind = 0  # frames taken in a row with another already waiting
             while True:
-                msg = await sub.arecv()
+                if not self._watched.is_set():
+                    await self._unwatched(sub)
+                    behind = 0
+                msg = sub.recv(timeout=0)
+                if msg is None:
+                    ready.clear()
+                    if not sub.pending():
+                        await ready.wait()
+                    continue
                 behind = behind + 1 if sub.pending() else 0
                 if isinstance(msg, LipFrame):
                     self._guarded(self._on_frame, msg, behind <= MAX_BACKLOG)
-                # a message already queued is returned without yielding: let the pages, the
-                # ticker and new connections in between frames, or a backlog starves them
-                await asyncio.sleep(0)
+                if behind:  # a backlog is taken without waiting: let the pages, the ticker
+                    await asyncio.sleep(0)  # and new connections in between its frames
         finally:
+            loop.remove_reader(fd)
             sub.close()
             context.term()
 
+    async def _unwatched(self, sub: LipSubscriber) -> None:
+        """Unsubscribed until a page or /lips client connects; then subscribed again, and
+        what was queued before is dropped (it is from before anyone watched)."""
+        sub.follow(False)
+        await self._watched.wait()
+        sub.follow(True)
+        while sub.recv(timeout=0) is not None:
+            pass
+
+    def _watching(self) -> None:
+        """Note whether anyone is connected (pages or /lips): the stream is followed and the
+        ticker runs only then."""
+        if self.channels or self.lip_clients:
+            self._watched.set()
+        else:
+            self._watched.clear()
+
     async def _tick(self) -> None:
-        """Every 40 ms: ease the mouth shut when the stream is quiet, follow expression
-        ramps, and catch up pages that fell behind."""
+        """Every 40 ms while anyone watches: ease the mouth shut when the stream is quiet,
+        follow expression ramps, and catch up pages that fell behind."""
         while True:
+            await self._watched.wait()
             await asyncio.sleep(FRAME_SECONDS)
             self._guarded(self._step)
 
@@ -254,6 +297,8 @@ class WebServer:
 
     # -- WebSocket clients -----------------------------------------------------------------
     async def _connection(self, ws: ServerConnection) -> None:
+        if ws.request is None:  # the handler runs only after a handshake, which set it
+            return
         url = urlsplit(ws.request.path)
         limit_kernel_buffer(ws)
         try:
@@ -274,6 +319,7 @@ class WebServer:
                 self._shown = self.pose.pose(time.perf_counter(), self._target, move_head=False)
                 self._head = self._head_matrix()
             ch = self.channels[key] = Channel(pl, picture, self._shown, self._head)
+            self._watching()
         try:
             ch.add(ws, {"seq": None})
             async for message in ws:
@@ -282,6 +328,7 @@ class WebServer:
             ch.drop(ws)
             if not ch.clients and self.channels.get(key) is ch:
                 del self.channels[key]
+                self._watching()
 
     def _page_message(self, ws: ServerConnection, ch: Channel, message: str | bytes) -> None:
         """From the page: `{"got": n}`, how many messages it has taken, or `{"key": 0-9}`,
@@ -309,11 +356,13 @@ class WebServer:
 
     async def _lips_client(self, ws: ServerConnection) -> None:
         self.lip_clients.add(ws)
+        self._watching()
         try:
             async for _ in ws:
                 self._bad(ws, "/lips takes no messages")
         finally:
             self.lip_clients.discard(ws)
+            self._watching()
 
     def _bad(self, ws: ServerConnection, why: str) -> None:
         self.bad_messages += 1
