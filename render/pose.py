@@ -11,7 +11,7 @@ brows on top of the expressions and moves the finished head as one transform.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import Callable
 
@@ -29,6 +29,12 @@ calibrated so its openings span a tracked speaker's (`daemon/learn.py`), so the 
 much as the speaker's; a user who wants a bolder cartoon raises it. The neutral mouth stays as
 drawn whatever the gain."""
 
+LIFE_STEPS = 100
+"""Life's blink and brow weights are laid on in steps of 1/100: a full brow raise moves a brow
+a few percent of the face height, so one step is well under a pixel at any picture size
+(and the web page glides between frames)."""
+MAX_FEATURED = 1024  # stepped (blink, brow) results kept for one expressed cartoon
+
 
 @dataclass
 class Pose:
@@ -39,6 +45,9 @@ class Pose:
     lip_gain: float = LIP_GAIN
     life: Life | None = None
     state: LifeState | None = field(default=None, init=False)  # life at the last pose
+    _featured_from: Cartoon | None = field(default=None, init=False, repr=False)
+    _featured: dict[tuple[int, int], Cartoon] = field(default_factory=dict, init=False,
+                                                       repr=False)
 
     def feed(self, t: float, scalars: dict[str, float]) -> None:
         """A lip frame's scalars, in effect from time `t`, for life (nothing without one)."""
@@ -50,6 +59,24 @@ class Pose:
         """The head's pivot and size, from the base cartoon (an expression does not move it)."""
         return HeadFrame.of(self.base)
 
+    def _features(self, cartoon: Cartoon, state: LifeState) -> Cartoon:
+        """Life's blink and brows laid onto `cartoon`, their weights in steps of 1/LIFE_STEPS.
+
+        Laying a template on costs more than the rest of a pose, and the brows follow the
+        voice on every frame: the result for each stepped (blink, brow) pair is kept for the
+        cartoon the expressions last gave (the base itself when none run), so a weight seen
+        before costs a look-up, and a part whose stepped weight did not change is the very
+        same object (the web server then knows it unchanged without comparing points)."""
+        assert self.life is not None
+        key = (round(state.blink * LIFE_STEPS), round(state.brow * LIFE_STEPS))
+        if self._featured_from is not cartoon or len(self._featured) >= MAX_FEATURED:
+            self._featured_from, self._featured = cartoon, {}
+        out = self._featured.get(key)
+        if out is None:
+            stepped = replace(state, blink=key[0] / LIFE_STEPS, brow=key[1] / LIFE_STEPS)
+            out = self._featured[key] = self.life.features(cartoon, self.base, stepped)
+        return out
+
     def pose(self, t: float, lip: np.ndarray | None = None, move_head: bool = True) -> Cartoon:
         """The cartoon at time `t` with the canonical lip frame `lip` (None: as drawn);
         `move_head=False` leaves life's head transform (`head_matrix(self.state, self.head)`)
@@ -57,7 +84,7 @@ class Pose:
         cartoon = self.base if self.expressions is None else self.expressions(self.base, t)
         if self.life is not None:
             self.state = self.life.at(t)
-            cartoon = self.life.features(cartoon, self.base, self.state)
+            cartoon = self._features(cartoon, self.state)
         if lip is not None and cartoon.mouth is not None and cartoon.mouth.lip is not None:
             cartoon = cartoon.with_lip(onto_mouth(lip, cartoon.mouth.lip, self.lip_gain))
         if self.state is not None and move_head:
