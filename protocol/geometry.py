@@ -61,7 +61,34 @@ class Strokes:
     def ribbon(self, k: int) -> "Ribbon":
         """Stroke k as fold-free pieces and discs (the outline form SVG needs)."""
         a, b = self.start[k], self.start[k + 1]
-        left, right, n = self.left[a:b], self.right[a:b], b - a
+        pieces, discs = self._layout(k)
+        left, right = self.left[a:b], self.right[a:b]
+        idx = np.asarray(discs, dtype=int) + a
+        return Ribbon([(left[sel], right[sel]) for sel in pieces],
+                      np.column_stack([self.path[idx], self.half[idx]]).reshape(-1, 3))
+
+    def outline_polygons(self, disc_sides: int = 16) -> list[list[np.ndarray]]:
+        """`polygons(self.ribbon(k), disc_sides)` for every stroke k, the discs of all strokes
+        in one step (what a page sent every frame's outlines needs, and SVG)."""
+        layouts = [self._layout(k) for k in range(self.count)]
+        starts = [int(a) for a in self.start[:-1]]
+        idx = np.array([a + d for a, (_, discs) in zip(starts, layouts) for d in discs], dtype=int)
+        discs = self.path[idx][:, None, :] + np.abs(self.half[idx])[:, None, None] \
+            * disc_ring(disc_sides)
+        out, used = [], 0
+        for a, b, (pieces, at) in zip(starts, self.start[1:], layouts):
+            left, right = self.left[a:b], self.right[a:b]
+            polys = [_positive(np.concatenate([left[sel], right[sel][::-1]])) for sel in pieces]
+            polys.extend(discs[used:used + len(at)])
+            used += len(at)
+            out.append(polys)
+        return out
+
+    def _layout(self, k: int) -> tuple[list[slice | np.ndarray], list[int]]:
+        """Where stroke k is cut into fold-free pieces (selections of its samples) and where
+        its discs go (sample numbers within it)."""
+        a, b = self.start[k], self.start[k + 1]
+        n = int(b - a)
         cuts = [int(c) for c in np.flatnonzero(self.fold[a:b])]
         if self.closed[k]:
             discs = cuts
@@ -69,16 +96,13 @@ class Strokes:
                 cuts = [0, n // 2]
             elif len(cuts) == 1:
                 cuts.append((cuts[0] + n // 2) % n)
-            pieces = []
-            for s, e in zip(cuts, cuts[1:] + [cuts[0] + n]):
-                sel = np.arange(s, e + 1) % n
-                pieces.append((left[sel], right[sel]))
+            pieces: list[slice | np.ndarray] = [
+                np.arange(s, e + 1) % n for s, e in zip(cuts, cuts[1:] + [cuts[0] + n])]
         else:
             bounds = [0, *cuts, n - 1]
-            pieces = [(left[s:e + 1], right[s:e + 1]) for s, e in zip(bounds, bounds[1:]) if e > s]
+            pieces = [slice(s, e + 1) for s, e in zip(bounds, bounds[1:]) if e > s]
             discs = [0, *cuts, n - 1]
-        idx = np.asarray(discs, dtype=int) + a
-        return Ribbon(pieces, np.column_stack([self.path[idx], self.half[idx]]).reshape(-1, 3))
+        return pieces, discs
 
 
 @dataclass(frozen=True)
@@ -254,24 +278,12 @@ def _sample(ctrl: list[np.ndarray], closed: np.ndarray, samples: int | None = 12
     same curve as Barry and Goldman's pyramid, with tangents from the knot spacing), so all
     segments of all strokes are evaluated in one vectorised step.
     """
-    # each stroke's control points with one more at each end: the neighbours across the
-    # join for a closed stroke, reflections of the end segments for an open one
-    n = np.array([len(p) for p in ctrl])
+    plan = _sample_plan(tuple(len(p) for p in ctrl), np.asarray(closed, bool).tobytes())
     pts = np.concatenate(ctrl)
-    first = np.cumsum(n) - n
-    size = n + 2 + closed  # a closed stroke also repeats its second point (one more segment)
-    sid = np.repeat(np.arange(len(n)), size)
-    j = np.arange(size.sum()) - np.repeat(np.cumsum(size) - size, size) - 1
-    nk, cl = n[sid], closed[sid]
-    e = pts[first[sid] + np.where(cl, j % nk, np.clip(j, 0, nk - 1))]
-    for end, inner in ((~cl & (j < 0), 1), (~cl & (j >= nk), -1)):  # open ends: reflect
-        e[end] = 2 * e[end] - pts[first[sid[end]] + np.where(inner > 0, 1, nk[end] - 2)]
-    n_seg = size - 3
-    seg_sid = np.repeat(np.arange(len(n)), n_seg)
-    i = (np.repeat(np.cumsum(size) - size, n_seg)
-         + np.arange(n_seg.sum()) - np.repeat(np.cumsum(n_seg) - n_seg, n_seg))
-    last_open = ~closed[seg_sid] & (i == np.repeat(np.cumsum(size) - 4, n_seg))
-    p0, p1, p2, p3 = e[i], e[i + 1], e[i + 2], e[i + 3]
+    e = pts[plan.source]
+    e[plan.reflect] = 2 * e[plan.reflect] - pts[plan.mirror]
+    p0, p1, p2, p3 = e[plan.quad]
+    last_open, seg_sid = plan.last_open, plan.seg_sid
     k01 = np.maximum(np.hypot(*(p1 - p0).T), 1e-9) ** alpha
     k12 = np.maximum(np.hypot(*(p2 - p1).T), 1e-9) ** alpha
     k23 = np.maximum(np.hypot(*(p3 - p2).T), 1e-9) ** alpha
@@ -283,16 +295,58 @@ def _sample(ctrl: list[np.ndarray], closed: np.ndarray, samples: int | None = 12
         chord = np.hypot(*(p2 - p1).T)
         counts = np.clip(np.ceil(chord / max(spacing, 1e-6)), 2, MAX_SAMPLES).astype(int)
     else:
-        counts = np.full(len(i), int(samples))
+        counts = np.full(len(seg_sid), int(samples))
     rows = counts + last_open  # an open stroke's last segment also takes its end point
-    seg = np.repeat(np.arange(len(i)), rows)
+    seg = np.repeat(np.arange(len(seg_sid)), rows)
     first = np.cumsum(rows) - rows
     u = ((np.arange(len(seg)) - first[seg]) / counts[seg])[:, None]
     u2, u3 = u * u, u * u * u
     path = ((2 * u3 - 3 * u2 + 1) * p1[seg] + (u3 - 2 * u2 + u) * m1[seg]
             + (3 * u2 - 2 * u3) * p2[seg] + (u3 - u2) * m2[seg])
-    start = np.concatenate([[0], np.cumsum(np.bincount(seg_sid, rows, len(n)).astype(int))])
+    start = np.concatenate([[0], np.cumsum(np.bincount(seg_sid, rows, plan.count).astype(int))])
     return path, start, counts
+
+
+@dataclass(frozen=True)
+class _SamplePlan:
+    """The index work of `_sample` for one batch shape (points per stroke, closed flags)."""
+
+    count: int            # strokes
+    source: np.ndarray    # (E,) the control point each extended point copies ...
+    reflect: np.ndarray   # ... except these rows, an open stroke's ends: 2 * copied - mirror
+    mirror: np.ndarray
+    quad: np.ndarray      # (4, G) the extended points p0..p3 of each segment
+    seg_sid: np.ndarray   # (G,) the stroke of each segment
+    last_open: np.ndarray  # (G,) an open stroke's last segment (it also takes its end point)
+
+
+@functools.lru_cache(maxsize=256)
+def _sample_plan(n_points: tuple[int, ...], closed_bytes: bytes) -> _SamplePlan:
+    """Everything of `_sample` that depends on the batch's shape alone, computed once per
+    shape: a face animated frame by frame keeps its shape, so each frame only does arithmetic.
+
+    Each stroke's control points get one more at each end: the neighbours across the join
+    for a closed stroke, reflections of the end segments for an open one."""
+    n = np.array(n_points)
+    closed = np.frombuffer(closed_bytes, dtype=bool)
+    first = np.cumsum(n) - n
+    size = n + 2 + closed  # a closed stroke also repeats its second point (one more segment)
+    sid = np.repeat(np.arange(len(n)), size)
+    j = np.arange(size.sum()) - np.repeat(np.cumsum(size) - size, size) - 1
+    nk, cl = n[sid], closed[sid]
+    source = first[sid] + np.where(cl, j % nk, np.clip(j, 0, nk - 1))
+    head, tail = ~cl & (j < 0), ~cl & (j >= nk)  # open ends: reflected about their neighbour
+    reflect = np.concatenate([np.flatnonzero(head), np.flatnonzero(tail)])
+    mirror = np.concatenate([first[sid[head]] + 1, first[sid[tail]] + nk[tail] - 2])
+    n_seg = size - 3
+    seg_sid = np.repeat(np.arange(len(n)), n_seg)
+    i = (np.repeat(np.cumsum(size) - size, n_seg)
+         + np.arange(n_seg.sum()) - np.repeat(np.cumsum(n_seg) - n_seg, n_seg))
+    last_open = ~closed[seg_sid] & (i == np.repeat(np.cumsum(size) - 4, n_seg))
+    quad = i[None, :] + np.arange(4)[:, None]
+    for a in (source, reflect, mirror, quad, seg_sid, last_open):
+        a.flags.writeable = False  # shared by every call of this shape
+    return _SamplePlan(len(n), source, reflect, mirror, quad, seg_sid, last_open)
 
 
 def _neighbours(start: np.ndarray, closed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

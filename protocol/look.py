@@ -11,6 +11,7 @@ from __future__ import annotations
 import re
 import zlib
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Mapping
 
 import numpy as np
@@ -18,7 +19,7 @@ import numpy as np
 from .cartoon import Cartoon, Line
 from .errors import PictoonError
 from .face import eye_centres, interocular
-from .geometry import Strokes, catmull_rom, polygons, signed_area, split_strokes, strokes
+from .geometry import Strokes, catmull_rom, signed_area, split_strokes, strokes
 
 FILL_ORDER = ("skin", "hair", "lips", "mouth")
 """Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part)."""
@@ -149,7 +150,12 @@ class Drawing:
         """Every stroke of drawn line `index` as closed polygons (fold-free pieces and discs,
         one winding): the outline SVG and the web page fill, nonzero."""
         return [p for k in np.flatnonzero(self.stroke_line == index)
-                for p in polygons(self.strokes.ribbon(int(k)))]
+                for p in self._stroke_polygons[k]]
+
+    @cached_property
+    def _stroke_polygons(self) -> list[list[np.ndarray]]:
+        """Every stroke's polygons, computed together the first time a line's are asked."""
+        return self.strokes.outline_polygons()
 
 
 def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1.5,
