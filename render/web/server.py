@@ -95,11 +95,17 @@ class WebServer:
         self._last_frame = -float("inf")
         self._shown: Cartoon | None = None  # the pose the pages have (life's head apart)
         self._head: list[float] | None = None  # ... and its head transform (SVG's a…f)
-        self._watched = asyncio.Event()  # some page or /lips client is connected
+        self._loop: asyncio.AbstractEventLoop | None = None
+        self._sub: LipSubscriber | None = None  # the lip stream, while running
+        self._behind = 0  # frames taken in a row with another already waiting
+        self._ticker: asyncio.TimerHandle | None = None  # the quiet-stream timer
 
     # -- running ---------------------------------------------------------------------------
     async def run(self, stop: asyncio.Event, ready: Callable[[str], None] | None = None) -> None:
         """Serve until `stop` is set; `ready(url)` is called once the socket listens."""
+        context = zmq.Context()
+        self._sub = sub = LipSubscriber(self.endpoint, status=False, hwm=100, context=context,
+                                        lips=False)
         try:
             server = await serve(self._connection, self.host, self.port,
                                  process_request=self._http, compression=None,
@@ -107,12 +113,17 @@ class WebServer:
                                  logger=logging.getLogger("pictoon.render.web.ws"),
                                  server_header=None, close_timeout=1)
         except OSError as exc:
+            self._sub = None
+            sub.close()
+            context.term()
             raise PictoonError(f"cannot listen on {self.host}:{self.port}: "
                                f"{exc.strerror or exc}") from None
         port = server.sockets[0].getsockname()[1]
         host = f"[{self.host}]" if ":" in self.host else self.host
         self.url = f"http://{host}:{port}/" + (f"?token={self.token}" if self.token else "")
-        tasks = [asyncio.create_task(self._follow()), asyncio.create_task(self._tick())]
+        self._loop = asyncio.get_running_loop()
+        fd = sub.socket.getsockopt(zmq.FD)
+        self._loop.add_reader(fd, self._take)
         try:
             if ready is not None:
                 ready(self.url)
@@ -120,81 +131,73 @@ class WebServer:
             self._publish(time.perf_counter(), NEUTRAL_LIP.copy(), max(self.motion.ease, 0.04),
                           {"seq": None})  # pages left open show a closed mouth
         finally:
-            for task in tasks:
-                task.cancel()
-            await asyncio.gather(*tasks, return_exceptions=True)
+            self._quiet(None)
+            self._loop.remove_reader(fd)
+            self._sub = None
+            sub.close()
+            context.term()
             server.close()
             try:  # a browser's idle pre-connections would hold this for the whole open_timeout
                 await asyncio.wait_for(server.wait_closed(), 1.0)
             except TimeoutError:
                 pass
 
-    async def _follow(self) -> None:
-        """Take every lip frame from the stream (a restarted daemon is picked up again) while
-        some page or /lips client is connected; with none, unsubscribe, so the daemon sends
-        this server nothing and it does nothing per frame.
+    # -- the lip stream --------------------------------------------------------------------
+    # A plain ZeroMQ socket whose descriptor the loop watches, and a timer for the quiet
+    # stream: a lip frame costs one callback and one `recv`, with no task to wake (on a busy
+    # machine each wake-up of the loop costs about as much as the frame's own work).
 
-        A plain ZeroMQ socket whose descriptor the loop watches: a frame costs one `recv`, not
-        the futures of `zmq.asyncio`. The descriptor only says "look again" and stays readable
-        until the socket's events are read, so the watcher reads them (and wakes this loop
-        only for a message), and the socket is drained until it reports nothing."""
-        context = zmq.Context()
-        sub = LipSubscriber(self.endpoint, status=False, hwm=100, context=context, lips=False)
-        ready = asyncio.Event()
-        loop = asyncio.get_running_loop()
-        fd = sub.socket.getsockopt(zmq.FD)
-
-        def readable() -> None:
-            if sub.pending():
-                ready.set()
-
-        loop.add_reader(fd, readable)
-        try:
-            behind = 0  # frames taken in a row with another already waiting
-            while True:
-                if not self._watched.is_set():
-                    await self._unwatched(sub)
-                    behind = 0
-                msg = sub.recv(timeout=0)
-                if msg is None:
-                    ready.clear()
-                    if not sub.pending():
-                        await ready.wait()
-                    continue
-                behind = behind + 1 if sub.pending() else 0
-                if isinstance(msg, LipFrame):
-                    self._guarded(self._on_frame, msg, behind <= MAX_BACKLOG)
-                if behind:  # a backlog is taken without waiting: let the pages, the ticker
-                    await asyncio.sleep(0)  # and new connections in between its frames
-        finally:
-            loop.remove_reader(fd)
-            sub.close()
-            context.term()
-
-    async def _unwatched(self, sub: LipSubscriber) -> None:
-        """Unsubscribed until a page or /lips client connects; then subscribed again, and
-        what was queued before is dropped (it is from before anyone watched)."""
-        sub.follow(False)
-        await self._watched.wait()
-        sub.follow(True)
-        while sub.recv(timeout=0) is not None:
-            pass
+    def _take(self) -> None:
+        """Take the next lip frame, if any: called when the socket's descriptor fires, and
+        again right after whatever else is due while a backlog lasts. The descriptor only
+        says "look again" and stays readable until the socket's events are read, so they
+        are read on every call."""
+        sub = self._sub
+        if sub is None:
+            return
+        if not sub.following:
+            sub.pending()  # nothing subscribed: this only reads the events
+            return
+        msg = sub.recv(timeout=0)
+        if msg is None:
+            return
+        self._behind = self._behind + 1 if sub.pending() else 0  # in a row with more waiting
+        if isinstance(msg, LipFrame):
+            self._guarded(self._on_frame, msg, self._behind <= MAX_BACKLOG)
+        if self._behind and self._loop is not None:  # let the pages and new connections in
+            self._loop.call_soon(self._take)
 
     def _watching(self) -> None:
-        """Note whether anyone is connected (pages or /lips): the stream is followed and the
-        ticker runs only then."""
-        if self.channels or self.lip_clients:
-            self._watched.set()
-        else:
-            self._watched.clear()
+        """Follow the stream while some page or /lips client is connected; with none,
+        unsubscribe, so the daemon sends this server nothing and it does nothing per frame.
+        On subscribing again what was queued before is dropped (from before anyone
+        watched)."""
+        watched = bool(self.channels or self.lip_clients)
+        sub = self._sub
+        if sub is not None and watched != sub.following:
+            sub.follow(watched)
+            if watched:
+                while sub.recv(timeout=0) is not None:
+                    pass
+                self._behind = 0
+        self._quiet(FRAME_SECONDS if watched else None)
 
-    async def _tick(self) -> None:
-        """Every 40 ms while anyone watches: ease the mouth shut when the stream is quiet,
-        follow expression ramps, and catch up pages that fell behind."""
-        while True:
-            await self._watched.wait()
-            await asyncio.sleep(FRAME_SECONDS)
-            self._guarded(self._step)
+    def _quiet(self, after: float | None) -> None:
+        """(Re)arm the quiet-stream timer to fire `after` seconds from now (None: disarm)."""
+        if self._ticker is not None:
+            self._ticker.cancel()
+            self._ticker = None
+        if after is not None and self._loop is not None:
+            self._ticker = self._loop.call_later(after, self._tick)
+
+    def _tick(self) -> None:
+        """The stream has been quiet for a frame and a half: every 40 ms while anyone
+        watches, ease the mouth shut, follow expression ramps and life, and catch up pages
+        that fell behind (while it talks, each lip frame does)."""
+        self._ticker = None
+        self._guarded(self._step)
+        if self.channels or self.lip_clients:
+            self._quiet(FRAME_SECONDS)
 
     def _guarded(self, step, *args) -> None:
         try:
@@ -221,6 +224,9 @@ class WebServer:
         self.pose.feed(now, frame.scalars)
         self.frames += 1
         self._last_frame = now
+        self._quiet(1.5 * FRAME_SECONDS)
+        for ch in self.channels.values():
+            ch.resync({"seq": None})
         if not publish:
             self.dropped += 1
             return
@@ -229,8 +235,7 @@ class WebServer:
                       {"seq": frame.seq, "stream": frame.stream_id, "t_wall": frame.t_wall})
 
     def _step(self) -> None:
-        """Every 40 ms: while the stream is quiet, ease the mouth shut and follow expression
-        ramps and life (while it talks, each lip frame does)."""
+        """While the stream is quiet: ease the mouth shut, follow expression ramps and life."""
         now = time.perf_counter()
         if now - self._last_frame > 1.5 * FRAME_SECONDS:
             self._publish(now, self.motion.at(now + FRAME_SECONDS), FRAME_SECONDS,
