@@ -18,8 +18,9 @@
                  applied: [], drawn: [], bad: 0};
   window.pictoon = stats;
   let pending = [];  // frames taken since the last animation frame: [stream, seq, t_wall, t]
-  const ACK_EVERY = 10;  // messages between two {"got": n}
-  let ws = null, retry = 250, resizeTimer = null, taken = 0;
+  const ACK_EVERY = 25;  // messages between two {"got": n} (a second of frames), and ...
+  const ACK_IDLE = 200;  // ... ms without a message: a page the server skips says it caught up
+  let ws = null, retry = 250, resizeTimer = null, taken = 0, acked = 0, idleTimer = null;
 
   const wallNow = () => (performance.timeOrigin + performance.now()) / 1000;
   const keep = (list, item) => { list.push(item); if (list.length > KEEP) list.shift(); };
@@ -126,13 +127,20 @@
     }
     if (h.type === "scene") scene(h); else frame(h, t);
     taken++;
-    if (taken % ACK_EVERY === 0 && ws && ws.readyState === WebSocket.OPEN) {
-      ws.send(JSON.stringify({got: taken}));  // lets the server skip us while we lag
-    }
+    if (taken % ACK_EVERY === 0) ack();
+    clearTimeout(idleTimer);
+    idleTimer = setTimeout(ack, ACK_IDLE);
     if (h.seq !== null && h.seq !== undefined) {
       stats.frames++;
       keep(stats.applied, [h.stream, h.seq, h.t_wall, wallNow()]);
       pending.push([h.stream, h.seq, h.t_wall]);
+    }
+  }
+
+  function ack() {  // lets the server skip us while we lag, and catch us up after
+    if (taken !== acked && ws && ws.readyState === WebSocket.OPEN) {
+      ws.send(JSON.stringify({got: taken}));
+      acked = taken;
     }
   }
 
@@ -159,7 +167,7 @@
 
   function connect() {
     ws = new WebSocket(socketURL());
-    taken = 0;
+    taken = acked = 0;
     ws.binaryType = "arraybuffer";
     ws.onopen = () => { stats.connected = true; stats.connects++; retry = 250; };
     ws.onmessage = onMessage;
