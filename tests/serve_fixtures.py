@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 import re
 import socket
 import subprocess
@@ -78,6 +79,39 @@ class Server:
 
     def __exit__(self, *exc) -> None:
         self.stop()
+
+
+class InProcess:
+    """A `WebServer` run on its own asyncio loop in a thread of the test, so a test can look
+    inside it (its counters, what it computes) while real clients talk to it."""
+
+    def __init__(self, server, timeout: float = 10.0):
+        self.server = server
+        self._loop: asyncio.AbstractEventLoop | None = None
+        self._stop: asyncio.Event | None = None
+        started = threading.Event()
+
+        async def main() -> None:
+            self._loop, self._stop = asyncio.get_running_loop(), asyncio.Event()
+            await server.run(self._stop, lambda url: started.set())
+
+        self._thread = threading.Thread(target=asyncio.run, args=(main(),), daemon=True)
+        self._thread.start()
+        if not started.wait(timeout):
+            raise RuntimeError("the in-process server did not start")
+        self.port = int(re.search(r":(\d+)/", server.url).group(1))
+
+    def ws(self, path: str, **params: str) -> str:
+        from urllib.parse import urlencode
+        return f"ws://127.0.0.1:{self.port}{path}" + ("?" + urlencode(params) if params else "")
+
+    def __enter__(self) -> "InProcess":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        assert self._loop is not None and self._stop is not None
+        self._loop.call_soon_threadsafe(self._stop.set)
+        self._thread.join(15)
 
 
 class Daemon:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import socket
+from contextlib import ExitStack
 import subprocess
 import threading
 import time
@@ -21,10 +22,10 @@ from pictoon.protocol.client import LipPublisher
 from pictoon.protocol.errors import PictoonError, ProtocolError
 from pictoon.protocol.mouth import INNER_LOWER, NEUTRAL_LIP
 from pictoon.protocol.svg import to_svg
-from pictoon.protocol.wire import SCALAR_NAMES, LipFrame
+from pictoon.protocol.wire import SCALAR_NAMES, TOPIC_LIP, LipFrame
 from pictoon.render.web.channel import MAX_IN_FLIGHT
 from pictoon.render.web.query import page_look
-from serve_fixtures import BIN, SAMPLE, Daemon, Server, endpoint, wait_until
+from serve_fixtures import BIN, SAMPLE, Daemon, InProcess, Server, endpoint, wait_until
 
 
 def get(url: str) -> tuple[int, str]:
@@ -218,3 +219,54 @@ def test_bad_and_slow_clients_hold_up_nobody():
             slow.send(json.dumps({"got": len(kinds) + 5}))  # more than it was sent: ignored
         assert server.process.poll() is None
         assert get(server.url)[0] == 200
+
+
+# -- no page, no work; many pages, one message ----------------------------------------------
+def unsubscribed(publisher: LipPublisher, timeout: float = 10.0) -> bool:
+    """Whether the publisher hears its last subscriber leave the lip topic."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if publisher.socket.poll(100) and publisher.socket.recv() == b"\x00" + TOPIC_LIP:
+            return True
+    return False
+
+
+def test_no_page_means_no_stream_and_pages_share_each_message(sample, monkeypatch):
+    """With no page connected the server is not even subscribed (the daemon sends it nothing,
+    so it does nothing per frame); three pages of one look get every frame as the very same
+    bytes, encoded once for all three; when they leave it unsubscribes again."""
+    from pictoon.render.lips import LipMotion
+    from pictoon.render.pose import Pose
+    from pictoon.render.web.server import WebServer
+
+    encoded = []
+    encode = outlines.encode
+    monkeypatch.setattr(outlines, "encode", lambda *a: encoded.append(1) or encode(*a))
+    publisher = LipPublisher(endpoint())
+    # the mouth holds its last pose (no easing shut mid-test): every message is a lip frame's
+    server = WebServer(Pose(sample), publisher.endpoint, LipMotion(hold=60.0), port=0)
+    with publisher, InProcess(server) as running:
+        assert not publisher.wait_for_subscriber(1.0), "subscribed with no page connected"
+        assert server.frames == 0
+        with ExitStack() as opened:
+            pages = [opened.enter_context(connect(running.ws("/ws", size="128"), open_timeout=10))
+                     for _ in range(3)]
+            scenes = [page.recv(timeout=10) for page in pages]
+            assert len(set(scenes)) == 1, "pages of one look got different scenes"
+            assert publisher.wait_for_subscriber(10), "a page connected, yet no subscription"
+            encoded.clear()
+            count = 20
+            for k in range(count):
+                publisher.send(LipFrame(k, k * 0.04, talking_lip(k), {"open": 0.1}, [1.0],
+                                        t_wall=time.time()))
+                time.sleep(0.01)
+            got = [[page.recv(timeout=10) for _ in range(count)] for page in pages]
+        seqs = [outlines.decode(m)[0]["seq"] for m in got[0]]
+        assert seqs == list(range(count))
+        assert got[1] == got[0] and got[2] == got[0], "pages got different bytes"
+        assert len(encoded) == count, f"{len(encoded)} encodings for {count} frames, 3 pages"
+        assert unsubscribed(publisher), "still subscribed after the last page left"
+        for k in range(count, count + 10):  # nobody watches: the server never sees these
+            publisher.send(LipFrame(k, k * 0.04, talking_lip(k), {"open": 0.1}, [1.0]))
+        time.sleep(0.3)
+        assert server.frames == count
