@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import json
 import socket
-from contextlib import ExitStack
 import subprocess
 import threading
 import time
 import urllib.error
 import urllib.request
+from contextlib import ExitStack
 
 import numpy as np
 import pytest
