@@ -8,8 +8,11 @@ pages. `lipsyncd --wav --loop` on a GRID sentence feeds a real `pictoon serve`; 
 headless Chromium shows the pages. Clocks: the daemon stamps each frame with the wall-clock
 time of its last captured sample (`t_wall`, a little *before* it is published, so the figures
 are upper bounds); the page stamps with `performance.timeOrigin + now()`, the same system clock.
-Baselines from the same run: a Python subscriber on the same stream (capture → received), and
-the same server following the stream with no page at all.
+Baselines from the same run: a Python subscriber on the same stream (capture → received); for
+the server's CPU, twenty Python clients on it and on a bare `websockets` broadcast of messages
+of the same size on the same stream (serve_baseline.py: the least a server of this design can
+cost), and in-process the work per frame against resolving the whole face each frame. The
+machine is shared: its load averages are printed with the figures.
 
     .venv/bin/python bench/bench_serve.py [--seconds 20]
 """
@@ -31,10 +34,9 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))  # the Chromium driver and server helpers the tests use
 
 from cdp import Browser  # noqa: E402
-from serve_fixtures import Daemon, Server, endpoint  # noqa: E402
-
 from pictoon.protocol.client import LipSubscriber  # noqa: E402
 from pictoon.protocol.wire import LipFrame  # noqa: E402
+from serve_fixtures import Daemon, Server, endpoint, free_port  # noqa: E402
 
 TICK = os.sysconf("SC_CLK_TCK")
 
@@ -53,14 +55,18 @@ def speech(folder: Path) -> Path:
     return out
 
 
-def subscriber_latency(bind: str, seconds: float, out: list[float]) -> None:
-    """Baseline: capture → received by a plain Python subscriber, milliseconds."""
+def subscriber_latency(bind: str, seconds: float, out: list[float],
+                       frames: list[LipFrame] | None = None) -> None:
+    """Baseline: capture → received by a plain Python subscriber, milliseconds (and the
+    frames themselves into `frames`, if given)."""
     with LipSubscriber(bind, status=False) as sub:
         end = time.monotonic() + seconds
         while time.monotonic() < end:
             msg = sub.recv(timeout=0.5)
             if isinstance(msg, LipFrame):
                 out.append(1000 * (time.time() - msg.t_wall))
+                if frames is not None:
+                    frames.append(msg)
 
 
 def figures(name: str, ms: list[float]) -> str:
@@ -114,69 +120,122 @@ def measure(browser: Browser, server: Server, bind: str, pages: int, seconds: fl
             "applied": applied, "fps": fps, "cpu": cpu}
 
 
-def frame_work(rounds: int = 5, frames: int = 100) -> dict[str, float]:
-    """Milliseconds of server work per talking lip frame, in this process, best of `rounds`
-    (the share of the CPU a loaded machine leaves hardly touches it): pose, the mouth's
-    outlines, the message. Baseline: the whole face resolved and encoded, what a server that
-    re-sent everything would do."""
+def replay(frames: list[LipFrame], size: int) -> tuple[float, float]:
+    """Thread CPU milliseconds per lip frame of `WebServer._on_frame` (the pose with life,
+    the parts that changed, their outlines, the message) and the mean message size, the
+    daemon's frames replayed in this process at their own pace (40 ms apart, so caches are
+    as cold as in the server), one page look of `size` px that keeps what it is sent."""
+    from pictoon.editor.expressions import make_life
+    from pictoon.protocol.sample import sample_cartoon
+    from pictoon.render.lips import LipMotion
+    from pictoon.render.pose import Pose
+    from pictoon.render.web.channel import Channel
+    from pictoon.render.web.query import page_look
+    from pictoon.render.web.server import WebServer
+
+    server = WebServer(Pose(sample_cartoon(), life=make_life(0)), "ipc://unused", LipMotion())
+    look = page_look({"size": [str(size)]})
+    shown = server.pose.pose(time.perf_counter(), None, move_head=False)
+    server._shown, server._head = shown, server._head_matrix()
+    channel = Channel(look, look.picture(shown, None), shown, server._head)
+    sent: list[bytes] = []
+    channel.send = sent.append  # type: ignore[method-assign]
+    server.channels[("bench",)] = channel
+    cpu = 0.0
+    for frame in frames:
+        t0, c0 = time.perf_counter(), time.thread_time()
+        server._on_frame(frame)
+        cpu += time.thread_time() - c0
+        time.sleep(max(0.0, 0.04 - (time.perf_counter() - t0)))
+    return 1000 * cpu / len(frames), float(np.mean([len(m) for m in sent]))
+
+
+def whole_face(frames: list[LipFrame], size: int) -> float:
+    """Baseline: thread CPU milliseconds per frame to resolve and encode the whole face (what
+    a server that re-sent everything would do), paced the same way."""
     from pictoon.protocol import outlines
-    from pictoon.protocol.mouth import INNER_LOWER, NEUTRAL_LIP
     from pictoon.protocol.sample import sample_cartoon
     from pictoon.render.pose import Pose
     from pictoon.render.web.channel import Channel
     from pictoon.render.web.query import page_look
 
     cartoon = sample_cartoon()
-    pose = Pose(cartoon)
-    look = page_look({"size": ["512"], "theme": ["colour"]})
+    pose, look = Pose(cartoon), page_look({"size": [str(size)]})
     channel = Channel(look, look.picture(cartoon, None), cartoon)
+    cpu = 0.0
+    for frame in frames:
+        t0, c0 = time.perf_counter(), time.thread_time()
+        outlines.encode({"type": "frame"}, channel._resolve(pose.pose(0.0, frame.points)))
+        cpu += time.thread_time() - c0
+        time.sleep(max(0.0, 0.04 - (time.perf_counter() - t0)))
+    return 1000 * cpu / len(frames)
 
-    def lip(k: int):
-        out = NEUTRAL_LIP.copy()
-        out[list(INNER_LOWER), 1] += 0.15 * abs(np.sin(k * 0.3))
-        return out
 
-    def mouth(k: int) -> bytes:
-        return channel.update(pose.pose(0.0, lip(k)), {"mouth"}, {"seq": k})
+def python_pages(bind: str, seconds: float, cmd: list[str] | None = None,
+                 pages: int = 20) -> float:
+    """Server CPU (fraction of a core) of `pictoon serve` (or `cmd`) with `pages` Python
+    WebSocket clients of a 160 px page on it (serve_baseline.py pages), the daemon's stream
+    at `bind`."""
+    with Server(connect=bind, cmd=cmd) as server:
+        url = server.base.replace("http://", "ws://") + "ws?size=160"
+        clients = subprocess.Popen([sys.executable, str(ROOT / "bench" / "serve_baseline.py"),
+                                    "pages", url, str(pages), str(seconds + 4)])
+        time.sleep(3.0)
+        cpu0, t0 = cpu_seconds(server.process.pid), time.monotonic()
+        time.sleep(seconds)
+        cpu = (cpu_seconds(server.process.pid) - cpu0) / (time.monotonic() - t0)
+        clients.wait(30)
+    return cpu
 
-    def whole(k: int) -> bytes:
-        return outlines.encode({"type": "frame"}, channel._resolve(pose.pose(0.0, lip(k))))
 
-    out = {}
-    for name, step in (("mouth", mouth), ("whole", whole)):
-        best = float("inf")
-        for _ in range(rounds):
-            t = time.perf_counter()
-            for k in range(frames):
-                step(k)
-            best = min(best, (time.perf_counter() - t) / frames)
-        out[name] = 1000 * best
-    return out
+def load() -> str:
+    """The machine's load averages (1, 5, 15 minutes): the machine is shared."""
+    return " ".join(Path("/proc/loadavg").read_text().split()[:3])
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=20.0, help="length of each measurement")
     args = ap.parse_args()
+    loads = [load()]
     with tempfile.TemporaryDirectory() as tmp:
         wav = speech(Path(tmp))
         bind = endpoint()
         with Daemon(wav, bind, "--loop"), Server(connect=bind) as server:
             time.sleep(4.0)  # the daemon loads its model
+            recorded: list[LipFrame] = []
+            probe = threading.Thread(target=subscriber_latency, args=(bind, 12.0, [], recorded))
+            probe.start()
             cpu0, t0 = cpu_seconds(server.process.pid), time.monotonic()
             time.sleep(args.seconds)
             idle = (cpu_seconds(server.process.pid) - cpu0) / (time.monotonic() - t0)
+            probe.join()
             with Browser() as browser:
                 one = measure(browser, server, bind, 1, args.seconds)
             # twenty pages drawing at 60 fps take both cores: that browser runs below the
             # server and the daemon (nice 10), as a streaming machine's would not need to
             with Browser(nice=10) as browser:
                 many = measure(browser, server, bind, 20, args.seconds)
-    work = frame_work()
-    print(f"== pictoon serve, GRID speech looped, {args.seconds:g} s per figure")
-    print(f"server work per talking lip frame (512 px page, in-process, best of 5): "
-          f"{work['mouth']:.2f} ms = {2.5 * work['mouth']:.1f} % of a core at 25 fps "
-          f"(baseline, the whole face each frame: {work['whole']:.2f} ms)")
+            loads.append(load())
+        with Daemon(wav, bind, "--loop"):
+            time.sleep(4.0)
+            work = {size: replay(recorded, size) for size in (512, 160)}
+            whole = whole_face(recorded, 512)
+            served = python_pages(bind, args.seconds)
+            size = int(work[160][1])
+            bare = python_pages(bind, args.seconds, [
+                sys.executable, str(ROOT / "bench" / "serve_baseline.py"), "bare", bind,
+                str(free_port()), str(size)])
+    loads.append(load())
+    print(f"== pictoon serve, GRID speech looped, {args.seconds:g} s per figure; "
+          f"load average (1, 5, 15 min) at the start, after the pages, at the end: "
+          + "; ".join(loads))
+    print(f"server work per lip frame, in-process, the daemon's {len(recorded)} frames replayed "
+          f"40 ms apart (thread CPU): 512 px page {work[512][0]:.2f} ms = "
+          f"{2.5 * work[512][0]:.1f} % of a core at 25 fps, 160 px {work[160][0]:.2f} ms; "
+          f"messages {work[512][1]:.0f} / {work[160][1]:.0f} bytes on average "
+          f"(baseline, the whole face each frame at 512 px: {whole:.2f} ms)")
+    print(f"-- no page: server CPU {100 * idle:.1f} % of a core (it is not subscribed)")
     for label, r in (("1 page (512 px)", one), ("20 pages (160 px, browser at nice 10)", many)):
         print(f"-- {label}")
         print("  " + figures("baseline: capture -> Python subscriber", r["base"]))
@@ -185,8 +244,10 @@ def main() -> None:
         print(f"  frames applied {r['applied']}, skipped {r['skipped']}")
         print(f"  requestAnimationFrame: min {min(r['fps']):.1f} fps, "
               f"median {np.median(r['fps']):.1f} fps over {len(r['fps'])} page(s)")
-        print(f"  server CPU: {100 * r['cpu']:.1f} % of a core "
-              f"(baseline, no page: {100 * idle:.1f} %)")
+        print(f"  server CPU: {100 * r['cpu']:.1f} % of a core")
+    print(f"-- 20 Python clients (160 px): server CPU {100 * served:.1f} % of a core "
+          f"(baseline, a bare websockets broadcast of {size}-byte messages on the same stream "
+          f"to the same clients: {100 * bare:.1f} %)")
     print("targets: DOM median <= 15 ms, p99 <= 40 ms; no frame skipped; rAF >= 50 fps; "
           "server < 5 % of a core with 20 pages")
 

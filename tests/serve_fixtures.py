@@ -31,13 +31,15 @@ def free_port() -> int:
 
 
 class Server:
-    """`pictoon serve` in a subprocess; `url` is the address it printed (token included)."""
+    """`pictoon serve` in a subprocess; `url` is the address it printed (token included).
+    `cmd` runs another server in its place (a benchmark's baseline that prints the same
+    line)."""
 
     def __init__(self, *args: str, cartoon: Path = SAMPLE, port: int = 0, connect: str = "",
-                 timeout: float = 30.0):
+                 timeout: float = 30.0, cmd: list[str] | None = None):
         self.connect = connect or endpoint()
-        cmd = [str(BIN / "pictoon"), "serve", str(cartoon), "--connect", self.connect,
-               "--port", str(port), *args]
+        cmd = cmd or [str(BIN / "pictoon"), "serve", str(cartoon), "--connect", self.connect,
+                      "--port", str(port), *args]
         self.process = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True)
         self.lines: list[str] = []
         self.url = ""
