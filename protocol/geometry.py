@@ -180,13 +180,13 @@ def strokes(controls: Sequence[np.ndarray], width: Sequence[float] | np.ndarray,
     ctrl = [np.asarray(c, dtype=np.float64).reshape(-1, 2) for c in controls]
     cls = np.array([bool(c) and len(p) > 2 for c, p in zip(closed, ctrl)], dtype=bool)
     path, start, counts = _sample(ctrl, cls, samples, spacing, alpha)
-    width = np.broadcast_to(np.asarray(width, dtype=np.float64), cls.shape)
-    taper = np.broadcast_to(np.asarray(taper, dtype=np.float64).reshape(-1, 2), (len(cls), 2))
+    width = _per_stroke(width, cls.shape)
+    taper = _per_stroke(np.asarray(taper, dtype=np.float64).reshape(-1, 2), (len(cls), 2))
     taper = np.where(cls[:, None], 0.0, taper)
     prv, nxt = _neighbours(start, cls)
     d_in, d_out = _directions(path, prv, nxt)
     arc, length = _arc(path, start, prv, cls)
-    amp = np.broadcast_to(np.asarray(wobble, dtype=np.float64), cls.shape)
+    amp = _per_stroke(wobble, cls.shape)
     if np.any(amp > 0):
         path = path + _normals(d_in, d_out) * _wave(arc, start, amp, seed, period)[:, None]
         d_in, d_out = _directions(path, prv, nxt)
@@ -293,7 +293,7 @@ def _sample(ctrl: list[np.ndarray], closed: np.ndarray, samples: int | None = 12
           + (p3 - p2) / k23[:, None]) * k12[:, None]
     if samples is None:
         chord = np.hypot(*(p2 - p1).T)
-        counts = np.clip(np.ceil(chord / max(spacing, 1e-6)), 2, MAX_SAMPLES).astype(int)
+        counts = _clip(np.ceil(chord / max(spacing, 1e-6)), 2, MAX_SAMPLES).astype(int)
     else:
         counts = np.full(len(seg_sid), int(samples))
     rows = counts + last_open  # an open stroke's last segment also takes its end point
@@ -393,7 +393,7 @@ def _profile(arc: np.ndarray, length: np.ndarray, taper: np.ndarray) -> np.ndarr
     length = np.maximum(length, 1e-9)
     profile = np.ones_like(arc)
     for frac, dist in ((taper[:, 0], arc), (taper[:, 1], length - arc)):
-        u = np.where(frac > 0, np.clip(dist / np.maximum(frac * length, 1e-12), 0.0, 1.0), 1.0)
+        u = np.where(frac > 0, _clip(dist / np.maximum(frac * length, 1e-12), 0.0, 1.0), 1.0)
         profile = np.minimum(profile, MIN_TIP + (1 - MIN_TIP) * np.sin(u * np.pi / 2) ** 0.7)
     return profile
 
@@ -401,7 +401,7 @@ def _profile(arc: np.ndarray, length: np.ndarray, taper: np.ndarray) -> np.ndarr
 def _offset(path, half, d_in, d_out, nxt):
     tangent = _unit(d_in + d_out)
     normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
-    cos_half = np.clip(np.einsum("ij,ij->i", tangent, d_out), 0.5, 1.0)  # miter limit 2
+    cos_half = _clip(np.einsum("ij,ij->i", tangent, d_out), 0.5, 1.0)  # miter limit 2
     offset = normal * (half / cos_half)[:, None]
     # A sample is a fold where the turn is so sharp against the width that an edge would run
     # backwards; the ribbon is cut there and the joint covered by a disc.
@@ -421,6 +421,17 @@ def _wave(arc: np.ndarray, start: np.ndarray, amp: np.ndarray, seed, period: flo
     k = 2 * np.pi / period
     w = 0.75 * np.sin(arc * k + ph[:, 0]) + 0.25 * np.sin(arc * (2.3 * k) + ph[:, 1])
     return amp[sid] * w
+
+
+def _clip(x: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    """`np.clip` without its dispatch (a few microseconds a call, on arrays this small)."""
+    return np.minimum(np.maximum(x, lo), hi)
+
+
+def _per_stroke(values, shape: tuple[int, ...]) -> np.ndarray:
+    """`values` as floats of `shape` (one per stroke), broadcast only when they are not."""
+    out = np.asarray(values, dtype=np.float64)
+    return out if out.shape == shape else np.broadcast_to(out, shape)
 
 
 def _positive(poly: np.ndarray) -> np.ndarray:
