@@ -30,9 +30,9 @@ much as the speaker's; a user who wants a bolder cartoon raises it. The neutral 
 drawn whatever the gain."""
 
 LIFE_STEPS = 100
-"""Life's blink and brow weights are laid on in steps of 1/100: a full brow raise moves a brow
-a few percent of the face height, so one step is well under a pixel at any picture size
-(and the web page glides between frames)."""
+"""Life's blink and brow weights are laid on in steps of 1/100: a full brow raise moves the
+sample cartoon's brows 19 px of its 512, so a step is 0.2 px at 512 px and 0.4 px at 1080 (and
+the window and the web page glide between frames)."""
 MAX_FEATURED = 1024  # stepped (blink, brow) results kept for one expressed cartoon
 
 
