@@ -14,7 +14,8 @@ once per look, the same bytes to every page of that look, and life's head motion
 as one transform the page puts on the whole drawing. A page or client that falls behind is
 skipped, never waited for (see `channel.py`). When the stream goes quiet the server eases the
 mouth shut through `LipMotion`, the window's own mouth timing, and goes on sending life's
-blinks and sway every 40 ms.
+blinks and sway every 40 ms. With no page and no /lips client it is not subscribed to the
+stream at all, and does nothing per frame.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ from typing import Callable
 from urllib.parse import parse_qs, urlsplit
 
 import numpy as np
-import zmq.asyncio
+import zmq
 from websockets.asyncio.server import ServerConnection, broadcast, serve
 from websockets.datastructures import Headers
 from websockets.exceptions import ConnectionClosed
@@ -95,10 +96,17 @@ class WebServer:
         self._last_frame = -float("inf")
         self._shown: Cartoon | None = None  # the pose the pages have (life's head apart)
         self._head: list[float] | None = None  # ... and its head transform (SVG's a…f)
+        self._loop: asyncio.AbstractEventLoop | None = None
+        self._sub: LipSubscriber | None = None  # the lip stream, while running
+        self._behind = 0  # frames taken in a row with another already waiting
+        self._ticker: asyncio.TimerHandle | None = None  # the quiet-stream timer
 
     # -- running ---------------------------------------------------------------------------
     async def run(self, stop: asyncio.Event, ready: Callable[[str], None] | None = None) -> None:
         """Serve until `stop` is set; `ready(url)` is called once the socket listens."""
+        context = zmq.Context()
+        self._sub = sub = LipSubscriber(self.endpoint, status=False, hwm=100, context=context,
+                                        lips=False)
         try:
             server = await serve(self._connection, self.host, self.port,
                                  process_request=self._http, compression=None,
@@ -106,12 +114,17 @@ class WebServer:
                                  logger=logging.getLogger("pictoon.render.web.ws"),
                                  server_header=None, close_timeout=1)
         except OSError as exc:
+            self._sub = None
+            sub.close()
+            context.term()
             raise PictoonError(f"cannot listen on {self.host}:{self.port}: "
                                f"{exc.strerror or exc}") from None
         port = server.sockets[0].getsockname()[1]
         host = f"[{self.host}]" if ":" in self.host else self.host
         self.url = f"http://{host}:{port}/" + (f"?token={self.token}" if self.token else "")
-        tasks = [asyncio.create_task(self._follow()), asyncio.create_task(self._tick())]
+        self._loop = asyncio.get_running_loop()
+        fd = sub.socket.getsockopt(zmq.FD)
+        self._loop.add_reader(fd, self._take)
         try:
             if ready is not None:
                 ready(self.url)
@@ -119,39 +132,73 @@ class WebServer:
             self._publish(time.perf_counter(), NEUTRAL_LIP.copy(), max(self.motion.ease, 0.04),
                           {"seq": None})  # pages left open show a closed mouth
         finally:
-            for task in tasks:
-                task.cancel()
-            await asyncio.gather(*tasks, return_exceptions=True)
+            self._quiet(None)
+            self._loop.remove_reader(fd)
+            self._sub = None
+            sub.close()
+            context.term()
             server.close()
             try:  # a browser's idle pre-connections would hold this for the whole open_timeout
                 await asyncio.wait_for(server.wait_closed(), 1.0)
             except TimeoutError:
                 pass
 
-    async def _follow(self) -> None:
-        """Take every lip frame from the stream (a restarted daemon is picked up again)."""
-        context = zmq.asyncio.Context()
-        sub = LipSubscriber(self.endpoint, status=False, hwm=100, context=context)
-        try:
-            behind = 0  # frames taken in a row with another already waiting
-            while True:
-                msg = await sub.arecv()
-                behind = behind + 1 if sub.pending() else 0
-                if isinstance(msg, LipFrame):
-                    self._guarded(self._on_frame, msg, behind <= MAX_BACKLOG)
-                # a message already queued is returned without yielding: let the pages, the
-                # ticker and new connections in between frames, or a backlog starves them
-                await asyncio.sleep(0)
-        finally:
-            sub.close()
-            context.term()
+    # -- the lip stream --------------------------------------------------------------------
+    # A plain ZeroMQ socket whose descriptor the loop watches, and a timer for the quiet
+    # stream: a lip frame costs one callback and one `recv`, with no task to wake (on a busy
+    # machine each wake-up of the loop costs some 0.15 ms, a tenth of the frame's own work).
 
-    async def _tick(self) -> None:
-        """Every 40 ms: ease the mouth shut when the stream is quiet, follow expression
-        ramps, and catch up pages that fell behind."""
-        while True:
-            await asyncio.sleep(FRAME_SECONDS)
-            self._guarded(self._step)
+    def _take(self) -> None:
+        """Take the next lip frame, if any: called when the socket's descriptor fires, and
+        again right after whatever else is due while a backlog lasts. The descriptor only
+        says "look again" and stays readable until the socket's events are read, so they
+        are read on every call."""
+        sub = self._sub
+        if sub is None:
+            return
+        if not sub.following:
+            sub.pending()  # nothing subscribed: this only reads the events
+            return
+        msg = sub.recv(timeout=0)
+        if msg is None:
+            return
+        self._behind = self._behind + 1 if sub.pending() else 0  # in a row with more waiting
+        if isinstance(msg, LipFrame):
+            self._guarded(self._on_frame, msg, self._behind <= MAX_BACKLOG)
+        if self._behind and self._loop is not None:  # let the pages and new connections in
+            self._loop.call_soon(self._take)
+
+    def _watching(self) -> None:
+        """Follow the stream while some page or /lips client is connected; with none,
+        unsubscribe, so the daemon sends this server nothing and it does nothing per frame.
+        On subscribing again what was queued before is dropped (from before anyone
+        watched)."""
+        watched = bool(self.channels or self.lip_clients)
+        sub = self._sub
+        if sub is not None and watched != sub.following:
+            sub.follow(watched)
+            if watched:
+                while sub.recv(timeout=0) is not None:
+                    pass
+                self._behind = 0
+        self._quiet(FRAME_SECONDS if watched else None)
+
+    def _quiet(self, after: float | None) -> None:
+        """(Re)arm the quiet-stream timer to fire `after` seconds from now (None: disarm)."""
+        if self._ticker is not None:
+            self._ticker.cancel()
+            self._ticker = None
+        if after is not None and self._loop is not None:
+            self._ticker = self._loop.call_later(after, self._tick)
+
+    def _tick(self) -> None:
+        """The stream has been quiet for a frame and a half: every 40 ms while anyone
+        watches, ease the mouth shut, follow expression ramps and life, and catch up pages
+        that fell behind (while it talks, each lip frame does)."""
+        self._ticker = None
+        self._guarded(self._step)
+        if self.channels or self.lip_clients:
+            self._quiet(FRAME_SECONDS)
 
     def _guarded(self, step, *args) -> None:
         try:
@@ -178,6 +225,9 @@ class WebServer:
         self.pose.feed(now, frame.scalars)
         self.frames += 1
         self._last_frame = now
+        self._quiet(1.5 * FRAME_SECONDS)
+        for ch in self.channels.values():
+            ch.resync({"seq": None})
         if not publish:
             self.dropped += 1
             return
@@ -186,8 +236,7 @@ class WebServer:
                       {"seq": frame.seq, "stream": frame.stream_id, "t_wall": frame.t_wall})
 
     def _step(self) -> None:
-        """Every 40 ms: while the stream is quiet, ease the mouth shut and follow expression
-        ramps and life (while it talks, each lip frame does)."""
+        """While the stream is quiet: ease the mouth shut, follow expression ramps and life."""
         now = time.perf_counter()
         if now - self._last_frame > 1.5 * FRAME_SECONDS:
             self._publish(now, self.motion.at(now + FRAME_SECONDS), FRAME_SECONDS,
@@ -254,6 +303,8 @@ class WebServer:
 
     # -- WebSocket clients -----------------------------------------------------------------
     async def _connection(self, ws: ServerConnection) -> None:
+        if ws.request is None:  # the handler runs only after a handshake, which set it
+            return
         url = urlsplit(ws.request.path)
         limit_kernel_buffer(ws)
         try:
@@ -274,6 +325,7 @@ class WebServer:
                 self._shown = self.pose.pose(time.perf_counter(), self._target, move_head=False)
                 self._head = self._head_matrix()
             ch = self.channels[key] = Channel(pl, picture, self._shown, self._head)
+            self._watching()
         try:
             ch.add(ws, {"seq": None})
             async for message in ws:
@@ -282,6 +334,7 @@ class WebServer:
             ch.drop(ws)
             if not ch.clients and self.channels.get(key) is ch:
                 del self.channels[key]
+                self._watching()
 
     def _page_message(self, ws: ServerConnection, ch: Channel, message: str | bytes) -> None:
         """From the page: `{"got": n}`, how many messages it has taken, or `{"key": 0-9}`,
@@ -309,11 +362,13 @@ class WebServer:
 
     async def _lips_client(self, ws: ServerConnection) -> None:
         self.lip_clients.add(ws)
+        self._watching()
         try:
             async for _ in ws:
                 self._bad(ws, "/lips takes no messages")
         finally:
             self.lip_clients.discard(ws)
+            self._watching()
 
     def _bad(self, ws: ServerConnection, why: str) -> None:
         self.bad_messages += 1
