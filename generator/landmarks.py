@@ -13,16 +13,16 @@ keeps one for the process.
 
 from __future__ import annotations
 
-import importlib.util
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from functools import lru_cache
-from pathlib import Path
 
 import numpy as np
 
-from pictoon.protocol.errors import PictoonError
 from pictoon.protocol.face import eye_centres, interocular
+
+from .errors import FaceError, NoFaceError
+from .predictor import model_path  # noqa: F401  (where the models are: callers ask here)
 
 BOX_FROM_EYES = (-0.006, 0.467, 2.294)
 """dlib's HOG box from BlazeFace's eye keypoints, in the face's frame and in eye distances:
@@ -47,14 +47,6 @@ MIN_INTEROCULAR = 12.0
 """Eye centres closer than this many pixels: too few pixels to draw a face from."""
 
 
-class FaceError(PictoonError):
-    """No usable face in the photo (none found, too small, cut by the border...)."""
-
-
-class NoFaceError(FaceError):
-    """The detector found no frontal face."""
-
-
 @dataclass(frozen=True)
 class Face:
     """One detected face: 68 landmarks (x, y pixels, iBUG order), its box, faces in the photo."""
@@ -71,20 +63,6 @@ class Face:
     @property
     def interocular(self) -> float:
         return interocular(self.points)
-
-
-def model_path(name: str = "shape_predictor_68_face_landmarks.dat") -> Path:
-    """Path of a model file inside `face_recognition_models`, found without importing it
-    (its `__init__` needs `pkg_resources`, which new setuptools no longer ships)."""
-    spec = importlib.util.find_spec("face_recognition_models")
-    if spec is None or not spec.submodule_search_locations:
-        raise PictoonError("the face-recognition-models package is not installed "
-                           "(pip install face-recognition-models)")
-    for root in spec.submodule_search_locations:
-        path = Path(root) / "models" / name
-        if path.is_file():
-            return path
-    raise PictoonError(f"face-recognition-models has no models/{name}")
 
 
 class LandmarkDetector:

@@ -20,6 +20,7 @@ shape deltas), then the feature pixels' anchor landmarks and offsets.
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
 import os
@@ -157,15 +158,29 @@ def _stamp(source: Path) -> dict:
 
 
 def converted_dir(source: Path, stamp: dict | None = None) -> Path:
+    """The cache folder of `source`'s converted arrays, named by its size and a hash of 16 of its
+    slices, so that another copy of the same model (another virtual environment) shares it."""
     stamp = stamp or _stamp(source)
     return cache_dir() / f"{source.stem}-{stamp['sample_sha256'][:16]}.npy"
+
+
+def model_path(name: str = "shape_predictor_68_face_landmarks.dat") -> Path:
+    """Path of a model file inside `face_recognition_models`, found without importing it
+    (its `__init__` needs `pkg_resources`, which new setuptools no longer ships)."""
+    spec = importlib.util.find_spec("face_recognition_models")
+    if spec is None or not spec.submodule_search_locations:
+        raise PictoonError("the face-recognition-models package is not installed "
+                           "(pip install face-recognition-models)")
+    for root in spec.submodule_search_locations:
+        path = Path(root) / "models" / name
+        if path.is_file():
+            return path
+    raise PictoonError(f"face-recognition-models has no models/{name}")
 
 
 def convert_installed() -> Path:
     """Convert the installed 68-point model (`make setup` runs this once, so that the first
     `pictoon cartoonize` does not)."""
-    from .landmarks import model_path
-
     return convert(model_path())
 
 

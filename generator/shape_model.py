@@ -19,7 +19,7 @@ import numpy as np
 from pictoon.protocol.face import eye_centres
 
 from . import align
-from .landmarks import FaceError
+from .errors import FaceError
 
 SCHEMA = "pictoon.shape-model"
 VERSION = 1
