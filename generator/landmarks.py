@@ -62,6 +62,7 @@ class Face:
 
     @property
     def interocular(self) -> float:
+        """Pixels between the eye centres: the face's own unit of length."""
         return interocular(self.points)
 
 

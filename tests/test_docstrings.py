@@ -15,9 +15,8 @@ PACKAGES = {"protocol": "pictoon.protocol", "generator": "pictoon.generator",
             "daemon": "pictoon.daemon", "render": "pictoon.render", "editor": "pictoon.editor",
             "cli": "pictoon"}
 NOT_YET = {  # modules still to document (issue 13); take one off once it passes
-    "pictoon.commands.cartoonize", "pictoon.commands.serve", "pictoon.daemon.features",
+    "pictoon.daemon.features",
     "pictoon.daemon.lipsyncd", "pictoon.daemon.prosody", "pictoon.daemon.stream",
-    "pictoon.generator.landmarks", "pictoon.render.web.channel",
 }
 
 

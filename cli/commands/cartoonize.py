@@ -22,6 +22,7 @@ from pathlib import Path
 
 
 def add_arguments(parser) -> None:
+    """The options of `pictoon cartoonize` on `parser` (its argparse sub-parser)."""
     from pictoon.protocol.look import STROKES, THEMES
 
     parser.add_argument("photo", metavar="PHOTO", help="a photo (JPEG, PNG, ...) of a frontal face")

@@ -29,6 +29,7 @@ import sys
 
 
 def add_arguments(parser) -> None:
+    """The options of `pictoon serve` on `parser` (its argparse sub-parser)."""
     from pictoon.commands.render import add_expression_arguments, add_life_arguments
     from pictoon.protocol.client import DEFAULT_ENDPOINT
 
@@ -50,6 +51,8 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    """Serve the page and `/lips` until interrupted, with the parsed `args`; returns the exit
+    code (2 and one line for a cartoon that does not load or a token rule broken)."""
     from pictoon.protocol.cartoon import load
     from pictoon.protocol.errors import PictoonError
     from pictoon.render.lips import LipMotion

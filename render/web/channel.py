@@ -137,5 +137,6 @@ class Channel:
             self._deliver(ws, self.scene(info))
 
     def drop(self, ws: ServerConnection) -> None:
+        """Forget page `ws` (it left): nothing more is sent to it or waited for."""
         self.clients.pop(ws, None)
         self.stale.discard(ws)
