@@ -3,11 +3,16 @@ fan-out to 100 subscribers, and how fast it stops. Prints figures and ratios aga
 baselines measured in the same run.
 
   .venv/bin/python bench/bench_daemon.py [--seconds 30] [--fanout-seconds 60] [--subscribers 100]
+      [--parts latency,against,fanout,stop] [--against REV] [--rounds 3]
 
 1. Processing latency: the daemon's own worker (the code `lipsyncd --mic` runs) on a PulseAudio
    virtual microphone fed with speech; per frame, from the capture of the last sample of the
    40 ms block that completed it (the PortAudio callback) to the message leaving the socket.
    Baseline: the lip model's step alone (inside that latency).
+1b. The same latency against an earlier revision (`--against`, default the commit before prosody
+   joined the step): both trees exported and pip-installed into a temporary folder, each run in
+   a child process with its install first on PYTHONPATH, runs alternated on one virtual
+   microphone; medians and p99 side by side, and their ratio.
 2. Delivery: from the send to receipt in a subscriber in another process, joined by sequence
    number. Baseline: bare pyzmq PUB → SUB of messages of the same size at the same rate.
 3. Fan-out: `lipsyncd --wav --loop` (real time) to N subscriber sockets in two processes for a
@@ -18,8 +23,10 @@ baselines measured in the same run.
 from __future__ import annotations
 
 import argparse
+import json
 import multiprocessing as mp
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -104,18 +111,57 @@ def receive_many(address: str, n: int, seconds: float, queue) -> None:
 
 # -- 1 + 2: latency on the microphone path ------------------------------------------------
 
+class MicRun:
+    """The daemon's own worker (what `lipsyncd --mic` runs) on the virtual microphone.
+
+    Built from whichever `pictoon` is importable, so the same code measures this tree and, in a
+    child process with another revision's install first on PYTHONPATH, that revision: only
+    the classes both share (MicSource, SampleRing, LipSync, StreamPublisher, Worker) are used.
+    """
+
+    def __init__(self, folder: Path, rate: int | None, publisher=None):
+        from pictoon.daemon import sources
+        from pictoon.daemon.lipsyncd import Worker
+        from pictoon.daemon.model import LipModel
+        from pictoon.daemon.publishers import Percentiles, StreamPublisher
+        from pictoon.daemon.ring import SampleRing
+        from pictoon.daemon.stream import LipSync
+
+        sources._sounddevice()._terminate()  # a fresh PortAudio that sees this run's server
+        sources._sounddevice()._initialize()
+        self.source = sources.MicSource(None, rate)
+        self.lipsync = LipSync(LipModel.load(), self.source.rate)
+        self.pub = (publisher or StreamPublisher)(f"ipc://{folder}/latency.sock",
+                                                  model_id=self.lipsync.model_id)
+        self.worker = Worker(self.source, SampleRing(self.source.rate * 10), self.lipsync,
+                             self.pub)
+        self.worker.latency, self.worker.model_time = Percentiles(10 ** 6), Percentiles(10 ** 6)
+
+    def run(self, play, seconds: float) -> tuple[list[float], list[float]]:
+        """Speech played (`play(wav)` → a process) for `seconds` after a second's warm-up:
+        (capture → sent, lip model step) per frame, in seconds."""
+        self.source.start(self.worker.ring)
+        thread = threading.Thread(target=self.worker.run)
+        thread.start()
+        time.sleep(1.0)
+        # counted, not cleared: the worker's heartbeat reads these in its own thread
+        skip = len(self.worker.latency.values), len(self.worker.model_time.values)
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            play().wait()
+        self.worker.stop.set()
+        thread.join()
+        self.source.stop()
+        return (list(self.worker.latency.values)[skip[0]:],
+                list(self.worker.model_time.values)[skip[1]:])
+
+
 def bench_latency(folder: Path, wav: Path, seconds: float, rate: int | None) -> None:
     from virtual_mic import PulseServer
 
     pulse = PulseServer(folder / "pulse").start()
     os.environ.update(pulse.env)  # before PortAudio starts, so that it finds this server
-    from pictoon.daemon import sources
-    from pictoon.daemon.lipsyncd import Worker
-    from pictoon.daemon.model import LipModel
-    from pictoon.daemon.publishers import Percentiles, StreamPublisher
-    from pictoon.daemon.ring import SampleRing
-    from pictoon.daemon.sources import MicSource
-    from pictoon.daemon.stream import LipSync
+    from pictoon.daemon.publishers import StreamPublisher
 
     sent: dict[int, float] = {}
 
@@ -126,44 +172,22 @@ def bench_latency(folder: Path, wav: Path, seconds: float, rate: int | None) -> 
             sent[seq] = before
             return t
 
-    address = f"ipc://{folder}/latency.sock"
-    sources._sounddevice()._terminate()  # a fresh PortAudio that sees this run's server
-    sources._sounddevice()._initialize()
-    source = MicSource(None, rate)
-    lipsync = LipSync(LipModel.load(), source.rate)
-    ring = SampleRing(source.rate * 10)
-    pub = Recording(address, model_id=lipsync.model_id)
-    worker = Worker(source, ring, lipsync, pub)
-    worker.latency, worker.model_time = Percentiles(10 ** 6), Percentiles(10 ** 6)
+    mic = MicRun(folder, rate, Recording)
     ctx = mp.get_context("spawn")
     queue, stop = ctx.Queue(), ctx.Event()
-    sub = ctx.Process(target=receive_seqs, args=(address, stop, queue))
+    sub = ctx.Process(target=receive_seqs, args=(f"ipc://{folder}/latency.sock", stop, queue))
     sub.start()
     time.sleep(2.0)
-    source.start(ring)
-    thread = threading.Thread(target=worker.run)
-    thread.start()
-    players, deadline = [], time.monotonic() + seconds
-    time.sleep(1.0)
-    worker.latency.values.clear()
-    worker.model_time.values.clear()
-    while time.monotonic() < deadline:
-        players.append(pulse.play(wav))
-        players[-1].wait()
-    worker.stop.set()
-    thread.join()
-    source.stop()
+    lat, model = mic.run(lambda: pulse.play(wav), seconds)
     time.sleep(0.5)
     stop.set()
     got = queue.get(timeout=30)
     sub.join()
-    pub.close()
+    mic.pub.close()
     pulse.cleanup()
 
-    lat = list(worker.latency.values)
-    model = list(worker.model_time.values)
     how = "the device's own rate" if rate is None else "PulseAudio resampling"
-    print(f"\n== 1. processing latency, mic path: PulseAudio → PortAudio at {source.rate} Hz "
+    print(f"\n== 1. processing latency, mic path: PulseAudio → PortAudio at {mic.source.rate} Hz "
           f"({how}), {len(lat)} frames")
     print(f"  capture → sent        {pct(lat)}")
     print(f"  of which lip model    {pct(model)}")
@@ -176,12 +200,113 @@ def bench_latency(folder: Path, wav: Path, seconds: float, rate: int | None) -> 
     baseline = bare_zmq(folder, 25.0, 10.0, 300)
     print(f"  baseline bare pyzmq   {pct(baseline)}")
     print(f"  ratio (p99)           {np.percentile(delivery, 99) / np.percentile(baseline, 99):.2f}")
+    lipsync = mic.lipsync
     k = lipsync.kernel[::-1]  # newest frame first: offsets 0, 1, 2… frames in the past
     delay = float(np.dot(np.arange(len(k)) - lipsync.lookahead, k)) * 40
     print(f"\n== algorithmic latency: a frame is published once its 40 ms of audio are complete "
           f"(its centre is 20 ms old); the causal smoothing adds a group delay of {delay:.1f} ms "
           f"(look-ahead {lipsync.lookahead} frames) → {20 + delay:.1f} ms from the frame centre, "
           f"{40 + delay:.1f} ms from its start")
+
+
+# -- 1b: the same latency against an earlier revision, runs alternated ----------------------
+
+def export(rev: str | None, dest: Path) -> str:
+    """The tree of `rev` (or, for None, this working tree's tracked and unignored files, edits
+    included) installed under dest/site the way pip installs pictoon (pyproject's package-dir
+    mapping), without dependencies: the venv's NumPy, SciPy, ZeroMQ serve both. Returns what
+    was exported, as a short description."""
+    src = dest / "src"
+    src.mkdir(parents=True)
+    if rev is None:
+        names = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT,
+                               check=True, capture_output=True).stdout.decode().split("\0")
+        for name in filter(None, names):
+            if (ROOT / name).is_file():
+                (src / name).parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(ROOT / name, src / name)
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=ROOT, capture_output=True, text=True).stdout.strip()
+        what = _describe("HEAD") + (" + uncommitted edits" if dirty else "")
+    else:
+        archive = subprocess.run(["git", "archive", rev], cwd=ROOT, check=True,
+                                 capture_output=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(src)], input=archive, check=True)
+        what = _describe(rev)
+    subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-index",
+                    "--no-build-isolation", "--target", str(dest / "site"), str(src)],
+                   check=True, capture_output=True)
+    return what
+
+
+def _describe(rev: str) -> str:
+    return subprocess.run(["git", "log", "-1", "--format=%h %s", rev], cwd=ROOT, check=True,
+                          capture_output=True, text=True).stdout.strip()[:72]
+
+
+def child_latency(folder: Path, wav: Path, seconds: float, rate: int | None, out: Path) -> None:
+    """In a child process (PYTHONPATH: one revision's install; environment: the parent's
+    PulseAudio server): one MicRun, its figures to `out` as JSON."""
+    import pictoon.daemon.stream as stream
+    from virtual_mic import PulseServer
+
+    pulse = PulseServer(folder / "pulse")  # the running server's client side: env and play
+    mic = MicRun(folder, rate)
+    lat, model = mic.run(lambda: pulse.play(wav), seconds)
+    mic.pub.close()
+    out.write_text(json.dumps({"latency": lat, "model": model, "rate": mic.source.rate,
+                               "module": stream.__file__}))
+
+
+def bench_against(folder: Path, wav: Path, rev: str, seconds: float, rounds: int,
+                  rates: list[int | None]) -> None:
+    """Alternate (ABBA) runs of this tree's and `rev`'s worker on one virtual microphone and
+    print both side by side: "latency unchanged" measured in one run, not against old docs."""
+    from virtual_mic import PulseServer
+
+    trees = {}
+    for label, r in (("this tree", None), (rev, rev)):
+        dest = folder / ("new" if r is None else "old")
+        trees[label] = (export(r, dest), dest / "site")
+    pulse = PulseServer(folder / "pulse").start()
+    print(f"\n== 1b. capture → sent against {rev}, {rounds} rounds of {seconds:.0f} s, runs "
+          f"alternated (old/new, then new/old); load {os.getloadavg()[0]:.2f}")
+    for label, (what, _) in trees.items():
+        print(f"  {label:<10} {what}")
+    try:
+        for rate in rates:
+            runs: dict[str, list[dict]] = {label: [] for label in trees}
+            for i in range(rounds):
+                order = list(trees) if i % 2 else list(trees)[::-1]
+                for label in order:
+                    out = folder / f"run-{label.replace(' ', '_').replace('^', '_')}.json"
+                    env = {**pulse.env, "PYTHONPATH": str(trees[label][1]),
+                           "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+                    subprocess.run([sys.executable, __file__, "--child", str(folder), str(wav),
+                                    str(seconds), str(rate or 0), str(out)], env=env, check=True)
+                    runs[label].append(json.loads(out.read_text()))
+            print_against(runs, rate)
+    finally:
+        pulse.cleanup()
+
+
+def print_against(runs: dict[str, list[dict]], rate: int | None) -> None:
+    device = next(iter(runs.values()))[0]["rate"]
+    how = "the device's own rate" if rate is None else "PulseAudio resampling"
+    print(f"\n  at {device} Hz ({how}); pooled over the runs, in ms (per-run medians in brackets)")
+    pooled = {}
+    for label, rs in runs.items():
+        lat = np.concatenate([r["latency"] for r in rs])
+        model = np.concatenate([r["model"] for r in rs])
+        pooled[label] = (lat, model)
+        per_run = ", ".join(f"{1000 * np.median(r['latency']):.2f}" for r in rs)
+        print(f"  {label:<10} capture → sent {pct(lat)} ({per_run}; {lat.size} frames)")
+        print(f"  {'':<10} of which lip model  {pct(model)}")
+    (new_lat, new_model), (old_lat, old_model) = pooled.values()
+    print(f"  ratio this tree / old: capture → sent median "
+          f"{np.median(new_lat) / np.median(old_lat):.2f}, p99 "
+          f"{np.percentile(new_lat, 99) / np.percentile(old_lat, 99):.2f}; lip model median "
+          f"{np.median(new_model) / np.median(old_model):.2f}", flush=True)
 
 
 def bare_zmq(folder: Path, fps: float, seconds: float, size: int) -> list[float]:
@@ -291,8 +416,20 @@ def main() -> int:
     p.add_argument("--seconds", type=float, default=30.0, help="latency run (default 30)")
     p.add_argument("--fanout-seconds", type=float, default=60.0, help="fan-out run (default 60)")
     p.add_argument("--subscribers", type=int, default=100)
-    p.add_argument("--parts", default="latency,fanout,stop",
-                   help="which benchmarks to run (default all: latency,fanout,stop)")
+    p.add_argument("--parts", default="latency,against,fanout,stop",
+                   help="which benchmarks to run (default all: latency,against,fanout,stop)")
+    p.add_argument("--against", default="c7f6618^", metavar="REV",
+                   help="the revision the 'against' part compares with (default c7f6618^, "
+                        "the commit before prosody joined the lip step)")
+    p.add_argument("--rounds", type=int, default=3,
+                   help="'against': rounds, each one run of either tree (default 3)")
+    p.add_argument("--against-rates", default="device,16000",
+                   help="'against': capture rates, 'device' for the device's own (default "
+                        "device,16000)")
+    if sys.argv[1:2] == ["--child"]:  # one run of `against`, in the revision's environment
+        folder, wav, seconds, rate, out = sys.argv[2:7]
+        child_latency(Path(folder), Path(wav), float(seconds), int(rate) or None, Path(out))
+        return 0
     args = p.parse_args()
     parts = set(args.parts.split(","))
     print(f"lipsyncd benchmarks on {os.cpu_count()} CPUs, load {os.getloadavg()[0]:.2f}")
@@ -302,6 +439,9 @@ def main() -> int:
         if "latency" in parts:
             bench_latency(folder, wav, args.seconds, None)
             bench_latency(folder, wav, args.seconds, 16000)
+        if "against" in parts:
+            rates = [None if r == "device" else int(r) for r in args.against_rates.split(",")]
+            bench_against(folder, wav, args.against, args.seconds, args.rounds, rates)
         if "fanout" in parts:
             bench_fanout(folder, wav, args.subscribers, args.fanout_seconds)
         if "stop" in parts:

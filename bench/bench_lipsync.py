@@ -215,8 +215,8 @@ def figures(model, clips: list[dict], results: dict, folder: Path) -> None:
 
 def languages(model, renditions: int) -> dict:
     from pictoon.daemon.articulation import ShapeBank
-    from pictoon.daemon.espeak_recipe import TRACKS, CorpusRecipe, build_corpus
     from pictoon.daemon.corpus import HELD_OUT_LANGUAGES
+    from pictoon.daemon.espeak_recipe import TRACKS, CorpusRecipe, build_corpus
     from pictoon.daemon.lipspace import load_tracks
     from pictoon.daemon.stream import LipSync
 
@@ -262,8 +262,8 @@ def silence(model) -> dict:
 
 
 def speed(model) -> dict:
-    from pictoon.daemon.stream import LipSync
     from pictoon.daemon.features import FeatureStream
+    from pictoon.daemon.stream import LipSync
 
     rng = np.random.default_rng(0)
     seconds = 120
