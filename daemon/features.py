@@ -3,8 +3,9 @@
 The paper's α is "18 dimensions of MFCC plus delta coefficients"; here that is 9 static
 coefficients and their 9 deltas (`FeatureConfig`):
 
-* audio is resampled to 16 kHz, high-passed at 60 Hz (removes DC offset and rumble) and
-  pre-emphasised (0.97), all with state kept across chunks;
+* audio is high-passed at 60 Hz (removes DC offset and rumble) and resampled to 16 kHz (the
+  high-pass runs in the anti-alias filter's cascade, at the input rate), then pre-emphasised
+  (0.97), all with state kept across chunks;
 * each 40 ms frame holds four 25 ms Hamming windows with a 10 ms hop, the last ending at the
   frame's end (so a frame looks 15 ms into the previous one and never into the next);
 * per window, python_speech_features' mel filterbank (26 bands, 100–4000 Hz) gives log band
@@ -34,10 +35,15 @@ from scipy.ndimage import minimum_filter1d
 
 from pictoon.protocol.errors import PictoonError
 
-from .audio import Resampler, SosFilter, to_mono_float
+from .audio import Resampler, to_mono_float
 
 _FLOOR = 1e-10  # band-energy floor (about −100 dBFS), so digital silence stays finite
 _DITHER = 1e-9 * np.array([1.0, 1.0, -1.0, -1.0])
+# A long input (a file) is filtered and resampled _PIECE samples at a time and its features made
+# _GROUP frames at a time: the same numbers as in one go (nothing here depends on chunking), but
+# working sets of a few hundred kB that stay in cache instead of arrays of tens of MB
+_PIECE = 1 << 15
+_GROUP = 128
 
 
 @dataclass(frozen=True)
@@ -98,6 +104,15 @@ class FeatureBatch:
     def __len__(self) -> int:
         return len(self.raw)
 
+    @classmethod
+    def join(cls, batches: list["FeatureBatch"]) -> "FeatureBatch":
+        """Consecutive batches as one."""
+        samples = [b.samples for b in batches if b.samples is not None]
+        return cls(np.concatenate([b.raw for b in batches]),
+                   np.concatenate([b.level for b in batches]),
+                   np.concatenate([b.voice for b in batches]),
+                   np.concatenate(samples) if samples else None)
+
 
 class FeatureStream:
     """Samples at any rate in, whole frames' features out; holds the partial frame.
@@ -113,39 +128,47 @@ class FeatureStream:
         self.cfg = config
         self.keep_samples = samples
         self.maps = FeatureMaps.of(config)
-        self.resampler = Resampler(rate, config.rate)
-        self.highpass = SosFilter(signal.butter(2, config.highpass, "highpass", fs=config.rate,
-                                                output="sos"))
+        # the 60 Hz high-pass runs in the resampler's anti-alias cascade, at the higher rate
+        self.resampler = Resampler(rate, config.rate, highpass=config.highpass)
         self.win = round(config.winlen * config.rate)
         self.hop = round(config.winstep * config.rate)
         self.per_frame = config.frame_len // self.hop
+        self.padded = np.zeros((self.per_frame, config.nfft))  # frames' windows, FFT-sized
         # high-passed tail of the last frame: the pre-emphasised history the first window needs
         self.tail = np.zeros(self.win - self.hop + 1)
         self.pending = np.zeros(0)
         self.samples_in = 0
         self.prev_logs: np.ndarray | None = None  # the two previous frames' log band energies
         self.levels = np.zeros(0)  # recent frame levels, for the noise floor
-        self.dither = np.tile(_DITHER, 2 ** 14)
+        self.dither = np.tile(_DITHER, _PIECE // 4 + 1)  # a piece's worth, at any phase
 
     def push(self, samples: np.ndarray) -> FeatureBatch:
         x = np.asarray(samples)
-        if x.dtype != np.float32 or x.ndim != 1 or not math.isfinite(x.sum()):
+        if x.dtype != np.float32 or x.ndim != 1 or not math.isfinite(np.add.reduce(x)):
             x = to_mono_float(x)  # (finite mono float32, the daemon's blocks, is that already)
+        if x.size > _PIECE:  # a file: in pieces whose arrays stay in cache; the same numbers
+            x = np.concatenate([self._audio(x[i:i + _PIECE]) for i in range(0, x.size, _PIECE)])
+        else:
+            x = self._audio(x)
+        if self.pending.size:
+            x = np.concatenate((self.pending, x))
+        n, size = x.size // self.cfg.frame_len, self.cfg.frame_len
+        self.pending = x[n * size:]
+        if n <= _GROUP:
+            return self._frames(x[:n * size])
+        return FeatureBatch.join([self._frames(x[i * size:min(i + _GROUP, n) * size])
+                                  for i in range(0, n, _GROUP)])
+
+    def _audio(self, x: np.ndarray) -> np.ndarray:
+        """One piece of finite mono float32 input → 16 kHz, high-passed float64 samples."""
         # A −180 dBFS pattern keeps the filters' states out of subnormal numbers after
         # digital silence (which would make them ~50× slower); far below every feature floor.
         phase = self.samples_in % 4
-        dither = (self.dither if x.size + 4 <= self.dither.size
-                  else np.tile(_DITHER, x.size // 4 + 2))[phase:phase + x.size]
-        x = np.add(np.clip(x, -1.0, 1.0), dither)  # float32 + float64 → a new float64 array
+        # clipped in float32 (clip's own SIMD loop: twice as fast here as maximum/minimum into
+        # float64), then float32 + float64 → a new float64 array
+        y = np.add(x.clip(-1.0, 1.0), self.dither[phase:phase + x.size])
         self.samples_in += x.size
-        x = self.resampler.push(x, overwrite=True)
-        if x.size:
-            x = self.highpass(x, overwrite=True)
-        if self.pending.size:
-            x = np.concatenate((self.pending, x))
-        n = x.size // self.cfg.frame_len
-        self.pending = x[n * self.cfg.frame_len:]
-        return self._frames(x[:n * self.cfg.frame_len])
+        return self.resampler.push(y, overwrite=True)
 
     def flush(self) -> FeatureBatch:
         """Complete the partial last frame with silence."""
@@ -166,9 +189,13 @@ class FeatureStream:
         ext = np.concatenate((self.tail, x))
         self.tail = ext[ext.size - self.tail.size:]
         emph = ext[1:] - cfg.preemph * ext[:-1]
-        windows = np.ndarray((n * self.per_frame, self.win), np.float64, emph,
-                             strides=(8 * self.hop, 8)) * maps.window
-        spec = np.fft.rfft(windows, cfg.nfft).view(np.float64)[:, maps.bins]
+        rows = n * self.per_frame  # windowed straight into zero-padded FFT rows (no copies),
+        if rows > len(self.padded):  # kept between calls: their padding stays zero
+            self.padded = np.zeros((rows, cfg.nfft))
+        padded = self.padded[:rows]
+        np.multiply(np.ndarray((rows, self.win), np.float64, emph, strides=(8 * self.hop, 8)),
+                    maps.window, out=padded[:, :self.win])
+        spec = np.fft.rfft(padded).view(np.float64)[:, maps.bins]
         bands = np.square(spec, out=spec) @ maps.power_bank  # (matmul: BLAS; einsum is not)
         logs = np.empty((n + 2, maps.log_width))  # the two previous frames, then these
         width = cfg.nfilt + 1
@@ -189,14 +216,16 @@ class FeatureStream:
         cfg = self.cfg
         keep = max(round(cfg.floor_window / cfg.frame) - 1, 0)
         ext = np.concatenate((self.levels, band_db))
-        if band_db.size == 1:  # the stream's usual step: the minimum of the window is all
-            floor = ext.min(keepdims=True)
-        else:
-            pad = np.concatenate((np.full(keep, np.inf), ext))
-            floor = minimum_filter1d(pad, keep + 1, origin=keep // 2, mode="nearest")[keep:]
-            floor = floor[self.levels.size:]
+        before = self.levels.size
         self.levels = ext[ext.size - min(keep, ext.size):]
         s = cfg.voice_slope
+        if band_db.size == 1:  # the stream's usual step: one minimum, the rest in floats
+            floor = float(np.minimum.reduce(ext))
+            band, lvl = float(band_db[0]), float(level[0])
+            return np.array([0.25 * (1.0 + math.tanh(0.5 * (band - floor - cfg.voice_snr) / s))
+                             * (1.0 + math.tanh(0.5 * (lvl - cfg.voice_abs) / s))])
+        pad = np.concatenate((np.full(keep, np.inf), ext))
+        floor = minimum_filter1d(pad, keep + 1, origin=keep // 2, mode="nearest")[keep + before:]
         return (_sigmoid((band_db - floor - cfg.voice_snr) / s)
                 * _sigmoid((level - cfg.voice_abs) / s))
 

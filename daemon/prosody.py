@@ -15,9 +15,10 @@ frame never looks into the next one), pairs of samples averaged to 8 kHz: the au
 at every lag of the range, computed directly (`np.correlate`, about 65,000 products: a quarter
 less time than an rfft/irfft pair took here), both energies from one cumulative sum, then the
 cumulative-mean-normalised difference, the first dip below `threshold` walked down to its
-minimum, and a parabola through it. The energies and the normalisation work on all the frames
-of a batch at once; the correlation, the pick, the running median and the accent's running
-level are a loop over frames (one C call and a few scalar operations each).
+minimum, and a parabola through it. The energies, the normalisation and (for more than one
+frame) the pick work on all the frames of a batch at once; the correlation, the running median
+and the accent's running level are a loop over frames (one C call and a few scalar operations
+each).
 """
 
 from __future__ import annotations
@@ -120,11 +121,33 @@ class PitchTracker:
     def push(self, frames: np.ndarray) -> Pitch:
         frames = np.asarray(frames, dtype=np.float64).reshape(-1, self.cfg.frame)
         x = self.windows(frames)
-        f0, ap = np.zeros(len(x)), np.ones(len(x))
-        if len(x):
-            for i, row in enumerate(self.normalised_difference(x)):
-                f0[i], ap[i] = self.pick(row)
-        return Pitch(f0, ap)
+        if not len(x):
+            return Pitch(np.zeros(0), np.ones(0))
+        return Pitch(*self.picks(self.normalised_difference(x)))
+
+    def picks(self, dn: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """`pick` for every row of d' (N, hi + 1) at once, the same numbers: (f0, aperiodicity).
+        A batch (a file) costs a few array operations instead of a Python loop per frame; one
+        frame (the stream's step) goes through `pick`, which makes fewer calls."""
+        if len(dn) == 1:
+            f0, ap = self.pick(dn[0])
+            return np.array([f0]), np.array([ap])
+        lo, hi, thr = self.lo - 1, self.hi - 1, self.cfg.threshold
+        seg = dn[:, lo:hi + 1]
+        below = seg < thr
+        first = below.argmax(axis=1)  # the first dip below the threshold …
+        downhill = np.arange(seg.shape[1] - 1) >= first[:, None]
+        stop = downhill & (seg[:, 1:] >= seg[:, :-1])  # … walked down until the next rises
+        walked = np.where(stop.any(axis=1), stop.argmax(axis=1), seg.shape[1] - 1)
+        t = lo + np.where(below.any(axis=1), walked, seg.argmin(axis=1))
+        rows = np.arange(len(dn))
+        a, b, c = dn[rows, t - 1], dn[rows, t], dn[rows, t + 1]
+        den = a - 2.0 * b + c
+        curved = den > 1e-12
+        shift = np.zeros(len(dn))
+        shift[curved] = np.clip(0.5 * (a - c)[curved] / den[curved], -0.5, 0.5)
+        return (self.cfg.yin_rate / (t + 1 + shift),
+                np.clip(b - 0.25 * (a - c) * shift, 0.0, 1.0))
 
     def pick(self, dn: np.ndarray) -> tuple[float, float]:
         """(f0, aperiodicity) from one frame's d': YIN's first dip below the threshold in the
@@ -167,17 +190,17 @@ class Prosody:
         if active:  # the rest have voiced < min_voice: 0
             dn = self.tracker.normalised_difference(x if len(active) == n else x[active])
             voices, levels = np.asarray(voice).tolist(), np.asarray(level).tolist()
-            for i, row in zip(active, dn):
-                f0, rows[i] = self._frame(row, voices[i], levels[i])
-                f0s[i] = f0
+            picked = zip(*(a.tolist() for a in self.tracker.picks(dn)))
+            for i, (f0, ap) in zip(active, picked):
+                f0s[i], rows[i] = self._frame(f0, ap, voices[i], levels[i])
         self.f0 = np.array(f0s)
         return np.array(rows).reshape(n, 3)
 
-    def _frame(self, dn: np.ndarray, voice: float, level: float) -> tuple[float, list[float]]:
-        """One analysed frame: (f0 or 0, [pitch, voiced, accent]); voiced frames update the
-        running median and level."""
+    def _frame(self, f0: float, ap: float, voice: float, level: float
+               ) -> tuple[float, list[float]]:
+        """One analysed frame, from its pitch pick (f0, aperiodicity): (f0 or 0, [pitch,
+        voiced, accent]); voiced frames update the running median and level."""
         cfg = self.cfg
-        f0, ap = self.tracker.pick(dn)
         (ap_lo, ap_hi), (p_lo, p_hi), (l_lo, l_hi) = cfg.periodic, cfg.accent_pitch, \
             cfg.accent_level
         voiced = min(max((ap_lo - ap) / (ap_lo - ap_hi), 0.0), 1.0) * voice

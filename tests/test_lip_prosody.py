@@ -131,6 +131,23 @@ def test_the_tracker_is_causal_and_cut_anywhere_the_same():
     np.testing.assert_array_equal(PitchTracker().push(changed).f0[:20], whole.f0[:20])
 
 
+def test_a_batch_picks_what_frame_by_frame_picks():
+    """A file's frames are picked all at once (`picks`), the stream's one by one (`pick`): the
+    same f0 and aperiodicity, to the bit, on voiced frames, noise (no dip below the
+    threshold: the range's lowest point) and silence (a flat d')."""
+    rng = np.random.default_rng(1)
+    x = np.concatenate((bursts([95.0, 210.0, 380.0]), rng.normal(0, 0.1, 6400),
+                        np.zeros(3200))).astype(np.float64)
+    frames = x[:len(x) // 640 * 640].reshape(-1, 640)
+    tracker = PitchTracker()
+    dn = tracker.normalised_difference(tracker.windows(frames))
+    f0, ap = tracker.picks(dn)
+    one = np.array([tracker.pick(row) for row in dn])
+    np.testing.assert_array_equal(f0, one[:, 0])
+    np.testing.assert_array_equal(ap, one[:, 1])
+    assert (ap < 0.2).sum() > 10 and (ap > 0.5).sum() > 5  # both kinds of frame were there
+
+
 def test_prosody_scalars_are_in_every_frame_in_order():
     from pictoon.daemon.model import LipModel
     from pictoon.daemon.stream import LipSync
