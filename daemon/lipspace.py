@@ -73,8 +73,9 @@ def lip_measures(lips: np.ndarray) -> dict[str, np.ndarray]:
 def measures_of(linear: np.ndarray) -> dict[str, np.ndarray]:
     """Open, width, round from the lips' `MEASURE_MAP` values (N, 3)."""
     width = np.hypot(linear[:, 1], linear[:, 2])
+    rounded = (1.0 - width) / 0.3  # clipped to 0…1 by bare ufuncs: np.clip is dearer per call
     return {"open": np.maximum(linear[:, 0], 0.0), "width": width,
-            "round": np.clip((1.0 - width) / 0.3, 0.0, 1.0)}
+            "round": np.minimum(np.maximum(rounded, 0.0, out=rounded), 1.0, out=rounded)}
 
 
 def canonical_track(faces: np.ndarray, rest_fraction: float = 0.1) -> np.ndarray:

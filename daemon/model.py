@@ -74,6 +74,10 @@ class VoiceGate:
     def __call__(self, voice: np.ndarray) -> np.ndarray:
         return np.clip((voice - self.low) / (self.high - self.low), 0.0, 1.0)
 
+    def one(self, voice: float) -> float:
+        """The same for one frame's voice, in floats (the stream's step)."""
+        return min(max((voice - self.low) / (self.high - self.low), 0.0), 1.0)
+
 
 @dataclass
 class LipModel:

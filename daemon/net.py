@@ -51,6 +51,36 @@ class PosteriorNet:
         return cls(context, a["net_w1"], a["net_b1"], a["net_w2"], a["net_b2"])
 
 
+class NetStep:
+    """`PosteriorNet.posterior` for the stream's usual step, one frame, in fewer array calls
+    (each costs several times its tight-loop price when the step runs once every 40 ms):
+
+    * the biases ride in the products: the input row ends in a constant 1 (`row`, which the
+      caller fills: inputs, then 1) and so does the hidden row, whose `tanh` is written in place;
+    * the softmax skips subtracting the largest logit: with tanh in −1…1 no logit can exceed
+      Σ|w2| + |b2| (checked once, here), far inside exp's range, so exp cannot overflow and
+      the quotient is the same to rounding.
+    """
+
+    def __init__(self, net: PosteriorNet):
+        hidden = net.w1.shape[1]
+        self.w1 = np.vstack((net.w1, net.b1))  # (inputs + 1, hidden)
+        self.w2 = np.vstack((net.w2, net.b2))  # (hidden + 1, classes)
+        self.row = np.zeros((1, net.w1.shape[0] + 1))
+        self.row[0, -1] = 1.0
+        self.hidden = np.ones((1, hidden + 1))
+        self.bounded = float(np.abs(net.w2).sum(axis=0).max() + np.abs(net.b2).max()) < 600.0
+
+    def __call__(self) -> np.ndarray:
+        """Posteriors (1, classes) of the inputs in `row`."""
+        np.tanh(self.row @ self.w1, out=self.hidden[:, :-1])
+        z = self.hidden @ self.w2
+        if not self.bounded:  # pragma: no cover - no trained network comes near it
+            z -= z.max()
+        e = np.exp(z, out=z)
+        return np.divide(e, np.add.reduce(e, axis=1, keepdims=True), out=e)
+
+
 def ensemble(nets: list[PosteriorNet]) -> PosteriorNet:
     """Networks trained from different seeds as one: the mean of their logits is a network
     whose hidden layer holds all of theirs side by side. One seed's network is a draw; their

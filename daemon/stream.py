@@ -22,7 +22,7 @@ from pictoon.protocol.wire import FRAME_SECONDS, PROSODY_SCALARS, SCALAR_NAMES, 
 from .features import FeatureBatch, FeatureStream, RunningNorm
 from .lipspace import MEASURE_MAP, measures_of
 from .model import LIP_POINTS, LipModel, ModelError
-from .net import frame_inputs, stack_context
+from .net import NetStep, frame_inputs, stack_context
 from .prosody import Prosody
 
 
@@ -47,7 +47,8 @@ class LipSync:
             raise ModelError(f"{model.model_id}: has no posterior network (use 'paper')")
         self.net = model.net if posterior == "net" else None
         if self.net is not None:  # the newest frame's inputs, then the past; before: zeros
-            self.context = np.zeros((1, (self.net.context + 1) * self.net.per_frame))
+            self.step = NetStep(self.net)
+            self.context = self.step.row  # and a constant 1 (the step's bias) at its end
         self.features = FeatureStream(cfg, rate, samples=True)
         self.norm = RunningNorm.for_config(cfg, model.norm_mean, model.norm_var)
         self.lookahead = model.smoothing.lookahead if lookahead is None else int(lookahead)
@@ -87,16 +88,20 @@ class LipSync:
             w = self.model.posterior(feats)
         elif len(batch) == 1:  # the stream's usual step: the past moves one frame back
             row, d = self.context, self.net.per_frame
-            row[0, d:] = row[0, :-d]
+            row[0, d:-1] = row[0, :-d - 1]
             row[0, :d - 1] = feats[0]
             row[0, d - 1] = batch.voice[0]
-            w = self.net.posterior(row)
+            w = self.step()
+            one = self.model.gate.one(float(batch.voice[0]))  # w' = g·w + (1 − g)·e_rest
+            w *= one
+            w[0, self.model.rest] += 1.0 - one
+            return w
         else:
             d = self.net.per_frame
-            history = self.context[0, :-d].reshape(self.net.context, d)[::-1]  # oldest first
+            history = self.context[0, :-d - 1].reshape(self.net.context, d)[::-1]  # oldest first
             stacked = stack_context(frame_inputs(feats, batch.voice), self.net.context, history)
             w = self.net.posterior(stacked)
-            self.context = stacked[-1:].copy()
+            self.context[0, :-1] = stacked[-1]
         g = self.model.gate(batch.voice)[:, None]
         return g * w + (1.0 - g) * self.rest
 
@@ -106,7 +111,7 @@ class LipSync:
             self.voice = np.concatenate((self.voice, batch.voice))
             pros = (self.prosody.push(batch.samples, batch.voice, batch.level)
                     if batch.samples is not None else np.zeros((len(batch), self.pros.shape[1])))
-            self.pros = np.vstack((self.pros, pros))  # (features made elsewhere: no audio)
+            self.pros = np.concatenate((self.pros, pros))  # (features made elsewhere: no audio)
         if final and self.lookahead and self.voice.size:  # the future ends as it was
             self.buf = np.vstack((self.buf, np.repeat(self.buf[-1:], self.lookahead, axis=0)))
         k, n_classes = len(self.kernel), self.model.n_classes
@@ -120,7 +125,10 @@ class LipSync:
         self.buf, self.voice, self.pros = self.buf[n_out:], self.voice[n_out:], self.pros[n_out:]
         lips_end = n_classes + 2 * LIP_POINTS  # then the measures' linear part
         m = measures_of(out[:, lips_end:])
-        scalars = np.column_stack((m["open"], m["width"], m["round"], voice, pros)).tolist()
+        table = np.empty((n_out, 4 + pros.shape[1]))  # the scalars, in SCALAR_NAMES order
+        table[:, 0], table[:, 1], table[:, 2], table[:, 3] = m["open"], m["width"], m["round"], voice
+        table[:, 4:] = pros
+        scalars = table.tolist()
         out32 = out.astype(np.float32)
         seq = self.seq
         self.seq += n_out
