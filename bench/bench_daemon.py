@@ -26,7 +26,6 @@ import argparse
 import json
 import multiprocessing as mp
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -36,6 +35,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from revisions import export
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))  # the PulseAudio virtual microphone the tests use
@@ -210,39 +210,6 @@ def bench_latency(folder: Path, wav: Path, seconds: float, rate: int | None) -> 
 
 
 # -- 1b: the same latency against an earlier revision, runs alternated ----------------------
-
-def export(rev: str | None, dest: Path) -> str:
-    """The tree of `rev` (or, for None, this working tree's tracked and unignored files, edits
-    included) installed under dest/site the way pip installs pictoon (pyproject's package-dir
-    mapping), without dependencies: the venv's NumPy, SciPy, ZeroMQ serve both. Returns what
-    was exported, as a short description."""
-    src = dest / "src"
-    src.mkdir(parents=True)
-    if rev is None:
-        names = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT,
-                               check=True, capture_output=True).stdout.decode().split("\0")
-        for name in filter(None, names):
-            if (ROOT / name).is_file():
-                (src / name).parent.mkdir(parents=True, exist_ok=True)
-                shutil.copy2(ROOT / name, src / name)
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               cwd=ROOT, capture_output=True, text=True).stdout.strip()
-        what = _describe("HEAD") + (" + uncommitted edits" if dirty else "")
-    else:
-        archive = subprocess.run(["git", "archive", rev], cwd=ROOT, check=True,
-                                 capture_output=True).stdout
-        subprocess.run(["tar", "-x", "-C", str(src)], input=archive, check=True)
-        what = _describe(rev)
-    subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-index",
-                    "--no-build-isolation", "--target", str(dest / "site"), str(src)],
-                   check=True, capture_output=True)
-    return what
-
-
-def _describe(rev: str) -> str:
-    return subprocess.run(["git", "log", "-1", "--format=%h %s", rev], cwd=ROOT, check=True,
-                          capture_output=True, text=True).stdout.strip()[:72]
-
 
 def child_latency(folder: Path, wav: Path, seconds: float, rate: int | None, out: Path) -> None:
     """In a child process (PYTHONPATH: one revision's install; environment: the parent's

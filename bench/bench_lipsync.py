@@ -262,6 +262,9 @@ def silence(model) -> dict:
 
 
 def speed(model) -> dict:
+    """Offline real-time factors (CPU time of this process, best of 3: what the work costs one
+    core, not how long the shared machine's other jobs kept it waiting) and the tight
+    streaming step (wall clock)."""
     from pictoon.daemon.features import FeatureStream
     from pictoon.daemon.stream import LipSync
 
@@ -273,19 +276,19 @@ def speed(model) -> dict:
         x *= (np.sin(np.arange(x.size) / rate * 2 * np.pi * 2) > 0)  # talk-pause pattern
         best = np.inf
         for _ in range(3):
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             sync = LipSync(model, rate=rate)
             sync.push(x)
             sync.flush()
-            best = min(best, time.perf_counter() - t0)
-        t0 = time.perf_counter()
+            best = min(best, time.process_time() - t0)
+        t0 = time.process_time()
         log_rms(x, rate, len(x) // round(rate * 0.04))
-        base = time.perf_counter() - t0
+        base = time.process_time() - t0
         feat = np.inf
         for _ in range(3):
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             FeatureStream(model.features, rate).push(x)
-            feat = min(feat, time.perf_counter() - t0)
+            feat = min(feat, time.process_time() - t0)
         out[f"offline_x_realtime_{rate // 1000}k"] = seconds / best
         out[f"log_rms_x_realtime_{rate // 1000}k"] = seconds / base
         out[f"features_share_{rate // 1000}k"] = feat / best
@@ -333,6 +336,77 @@ def cold_step(model, rate: int, blocks: int = 150) -> dict:
             "meter_cold_median": float(np.median(meter))}
 
 
+def speed_figures(model) -> dict:
+    """`speed` and the cold step at 16, 44.1 and 48 kHz, in one dict (JSON-able)."""
+    out: dict = speed(model)
+    for rate in (16000, 44100, 48000):
+        out[f"cold_{rate}"] = cold_step(model, rate)
+    return out
+
+
+def print_speed(sp: dict) -> None:
+    for rate in ("48k", "16k"):
+        print(f"  offline {rate}: {sp[f'offline_x_realtime_{rate}']:.0f}x real time "
+              f"(features {sp[f'features_share_{rate}']:.0%} of it; log-RMS baseline "
+              f"{sp[f'log_rms_x_realtime_{rate}']:.0f}x)   target >= 500x")
+    print(f"  streaming step (40 ms block at 48 kHz): median {sp['step_median_ms']:.3f} ms, "
+          f"p99 {sp['step_p99_ms']:.3f} ms   targets <= 0.5 / 2 ms")
+    for rate in (16000, 44100, 48000):
+        c = sp[f"cold_{rate}"]
+        print(f"  step, one block every 40 ms at {rate / 1000:g} kHz: cold median "
+              f"{c['cold_median']:.3f} ms, p99 {c['cold_p99']:.3f} ms   (tight loop baseline "
+              f"{c['tight_median']:.3f} / {c['tight_p99']:.3f} ms: cold x"
+              f"{c['cold_median'] / c['tight_median']:.1f}; log-RMS meter woken alike "
+              f"{c['meter_cold_median']:.3f} ms)")
+
+
+def speed_against(rev: str, rounds: int) -> None:
+    """The speed figures of this tree and of `rev` (each installed into a temporary folder by
+    `revisions.export`), measured in child processes alternated ABBA, side by side: on a
+    shared machine only a same-run comparison says whether a change made the step faster."""
+    import json
+    import subprocess
+    import tempfile
+
+    from revisions import export
+
+    with tempfile.TemporaryDirectory(prefix="bench-lipsync-") as tmp:
+        folder = Path(tmp)
+        trees = {"this tree": export(None, folder / "new"), rev: export(rev, folder / "old")}
+        sites = {"this tree": folder / "new" / "site", rev: folder / "old" / "site"}
+        runs: dict[str, list[dict]] = {label: [] for label in trees}
+        load = [os.getloadavg()[0]]
+        for i in range(rounds):
+            for label in (list(trees) if i % 2 else list(trees)[::-1]):
+                out = folder / "speed.json"
+                env = {**os.environ, "PYTHONPATH": str(sites[label])}
+                subprocess.run([sys.executable, __file__, "--child-speed", str(out)], env=env,
+                               check=True)
+                runs[label].append(json.loads(out.read_text()))
+                load.append(os.getloadavg()[0])
+    print(f"\n== Speed against {rev}: {rounds} rounds, runs alternated, load "
+          f"{min(load):.2f}-{max(load):.2f}; each figure the range over the runs")
+    for label, what in trees.items():
+        print(f"  {label:<10} {what}")
+    rows = [("offline 48 kHz, x real time", lambda f: f["offline_x_realtime_48k"], "{:.0f}"),
+            ("offline 16 kHz, x real time", lambda f: f["offline_x_realtime_16k"], "{:.0f}"),
+            ("tight step 48 kHz median, ms", lambda f: f["step_median_ms"], "{:.3f}"),
+            ("tight step 48 kHz p99, ms", lambda f: f["step_p99_ms"], "{:.3f}")]
+    for rate in (16000, 44100, 48000):
+        rows += [(f"cold step {rate / 1000:g} kHz median, ms",
+                  lambda f, r=rate: f[f"cold_{r}"]["cold_median"], "{:.3f}"),
+                 (f"cold step {rate / 1000:g} kHz p99, ms",
+                  lambda f, r=rate: f[f"cold_{r}"]["cold_p99"], "{:.3f}"),
+                 (f"log-RMS meter woken alike {rate / 1000:g} kHz, ms",
+                  lambda f, r=rate: f[f"cold_{r}"]["meter_cold_median"], "{:.3f}")]
+    new, old = runs.values()
+    print(f"  {'':<36} {'this tree':>15} {rev:>15}   ratio of medians")
+    for name, get, fmt in rows:
+        a, b = [get(f) for f in new], [get(f) for f in old]
+        span = [f"{fmt.format(min(v))}-{fmt.format(max(v))}" for v in (a, b)]
+        print(f"  {name:<36} {span[0]:>15} {span[1]:>15}   {np.median(a) / np.median(b):.2f}")
+
+
 def report(title: str, clips: list[dict], results: dict, words: bool) -> None:
     print(f"\n== {title}: r(open, tracked opening) at lag 0, {len(clips)} clips")
     for name, res in results.items():
@@ -357,8 +431,24 @@ def main() -> int:
                    help="also run Rhubarb Lip Sync (after `make rhubarb`; slow: ~3 s a clip)")
     p.add_argument("--figures", type=Path, default=None, metavar="DIR",
                    help="also draw the basic lip shapes and the GRID comparison there")
+    p.add_argument("--against", metavar="REV", default=None,
+                   help="also time the speed section for this tree and REV (e.g. c7f6618^), "
+                        "in child processes, runs alternated")
+    p.add_argument("--rounds", type=int, default=2, help="--against: rounds (default 2)")
+    p.add_argument("--speed-only", action="store_true",
+                   help="skip the accuracy sections: speed (and --against) only")
+    if sys.argv[1:2] == ["--child-speed"]:  # one run of --against, in that tree's install
+        import json
+        Path(sys.argv[2]).write_text(json.dumps(speed_figures(LipModel.load())))
+        return 0
     args = p.parse_args()
     model = LipModel.load(args.model)
+    if args.speed_only:
+        print("\n== Speed (one core)")
+        print_speed(speed_figures(model))
+        if args.against:
+            speed_against(args.against, args.rounds)
+        return 0
     corpus = model.meta.get("corpus", {})
     print(f"model {model.model_id}: {model.n_classes} basic lip shapes "
           f"({model.meta.get('lip_shapes', {}).get('order_selection', '?')}), "
@@ -395,20 +485,9 @@ def main() -> int:
         print(f"  {name}: {share:.3f}")
 
     print("\n== Speed (one core)")
-    sp = speed(model)
-    for rate in ("48k", "16k"):
-        print(f"  offline {rate}: {sp[f'offline_x_realtime_{rate}']:.0f}x real time "
-              f"(features {sp[f'features_share_{rate}']:.0%} of it; log-RMS baseline "
-              f"{sp[f'log_rms_x_realtime_{rate}']:.0f}x)   target >= 500x")
-    print(f"  streaming step (40 ms block at 48 kHz): median {sp['step_median_ms']:.3f} ms, "
-          f"p99 {sp['step_p99_ms']:.3f} ms   targets <= 0.5 / 2 ms")
-    for rate in (16000, 44100, 48000):
-        c = cold_step(model, rate)
-        print(f"  step, one block every 40 ms at {rate / 1000:g} kHz: cold median "
-              f"{c['cold_median']:.3f} ms, p99 {c['cold_p99']:.3f} ms   (tight loop baseline "
-              f"{c['tight_median']:.3f} / {c['tight_p99']:.3f} ms: cold x"
-              f"{c['cold_median'] / c['tight_median']:.1f}; log-RMS meter woken alike "
-              f"{c['meter_cold_median']:.3f} ms)")
+    print_speed(speed_figures(model))
+    if args.against:
+        speed_against(args.against, args.rounds)
     return 0
 
 
