@@ -184,8 +184,11 @@ class FeatureStream:
             return FeatureBatch(np.zeros((0, cfg.dim)), np.zeros(0), np.zeros(0),
                                 np.zeros((0, cfg.frame_len)) if self.keep_samples else None)
         frames = x.reshape(n, -1)
-        power = np.einsum("ij,ij->i", frames, frames) / cfg.frame_len
-        level = 10 * np.log10(np.maximum(power, 1e-10))
+        if n == 1:  # the stream's usual step: one dot product, the rest in floats
+            level = np.array([10 * math.log10(max(float(np.dot(x, x)) / cfg.frame_len, 1e-10))])
+        else:
+            power = np.einsum("ij,ij->i", frames, frames) / cfg.frame_len
+            level = 10 * np.log10(np.maximum(power, 1e-10))
         ext = np.concatenate((self.tail, x))
         self.tail = ext[ext.size - self.tail.size:]
         emph = ext[1:] - cfg.preemph * ext[:-1]

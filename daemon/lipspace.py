@@ -8,6 +8,7 @@ speaker's own rest mouth (the median of the track's most closed frames) and laid
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -70,12 +71,22 @@ def lip_measures(lips: np.ndarray) -> dict[str, np.ndarray]:
     return measures_of(lips.reshape(len(lips), -1) @ MEASURE_MAP)
 
 
+ROUND_SPAN = 0.3  # width below neutral (1) at which `round` reaches 1 (protocol.mouth's rule)
+
+
 def measures_of(linear: np.ndarray) -> dict[str, np.ndarray]:
     """Open, width, round from the lips' `MEASURE_MAP` values (N, 3)."""
     width = np.hypot(linear[:, 1], linear[:, 2])
-    rounded = (1.0 - width) / 0.3  # clipped to 0…1 by bare ufuncs: np.clip is dearer per call
+    rounded = (1.0 - width) / ROUND_SPAN  # clipped to 0…1 by bare ufuncs (np.clip: dearer)
     return {"open": np.maximum(linear[:, 0], 0.0), "width": width,
             "round": np.minimum(np.maximum(rounded, 0.0, out=rounded), 1.0, out=rounded)}
+
+
+def measures_one(gap: float, dx: float, dy: float) -> tuple[float, float, float]:
+    """`measures_of` for one frame, in floats (the stream's step: no array calls):
+    (open, width, round)."""
+    width = math.hypot(dx, dy)
+    return max(gap, 0.0), width, min(max((1.0 - width) / ROUND_SPAN, 0.0), 1.0)
 
 
 def canonical_track(faces: np.ndarray, rest_fraction: float = 0.1) -> np.ndarray:

@@ -112,11 +112,11 @@ class PitchTracker:
             self.padded[:w] = row
             r[i] = np.correlate(self.padded, row, "valid")
         q = x * x
-        both = np.cumsum(q + q[:, ::-1], axis=1)
+        both = np.add.accumulate(q + q[:, ::-1], axis=1)  # (np.cumsum: a Python call more)
         # d(τ) = Σ_{j<w−τ} (x_j − x_{j+τ})² = Σ_{j<w−τ} x_j² + Σ_{j≥τ} x_j² − 2 r(τ): the two
         # energies are one cumulative sum of x² + its mirror, read backwards; per product
         d = (both[:, w - 2:w - h - 2:-1] - 2.0 * r[:, 1:h + 1] + self.floor) * self.per_term
-        return d * (self.lags / np.cumsum(d, axis=1))
+        return d * (self.lags / np.add.accumulate(d, axis=1))
 
     def push(self, frames: np.ndarray) -> Pitch:
         frames = np.asarray(frames, dtype=np.float64).reshape(-1, self.cfg.frame)
@@ -154,13 +154,15 @@ class PitchTracker:
         lag range walked down to its bottom (else the range's lowest point), refined by a
         parabola."""
         lo, hi, thr = self.lo - 1, self.hi - 1, self.cfg.threshold  # d'[i] is τ = i + 1
-        t = lo + int(np.argmax(dn[lo:hi + 1] < thr))
-        if dn[t] < thr:
-            while t < hi and dn[t + 1] < dn[t]:
+        v = dn.tolist()  # in floats: one call, then a Python loop that a cold cache barely slows
+        t = next((i for i in range(lo, hi + 1) if v[i] < thr), None)
+        if t is not None:
+            while t < hi and v[t + 1] < v[t]:
                 t += 1
         else:
-            t = lo + int(np.argmin(dn[lo:hi + 1]))
-        a, b, c = float(dn[t - 1]), float(dn[t]), float(dn[t + 1])
+            span = v[lo:hi + 1]
+            t = lo + span.index(min(span))
+        a, b, c = v[t - 1], v[t], v[t + 1]
         den = a - 2.0 * b + c
         shift = min(max(0.5 * (a - c) / den, -0.5), 0.5) if den > 1e-12 else 0.0
         return (self.cfg.yin_rate / (t + 1 + shift),

@@ -20,7 +20,7 @@ import numpy as np
 from pictoon.protocol.wire import FRAME_SECONDS, PROSODY_SCALARS, SCALAR_NAMES, LipFrame
 
 from .features import FeatureBatch, FeatureStream, RunningNorm
-from .lipspace import MEASURE_MAP, measures_of
+from .lipspace import MEASURE_MAP, measures_of, measures_one
 from .model import LIP_POINTS, LipModel, ModelError
 from .net import NetStep, frame_inputs, stack_context
 from .prosody import Prosody
@@ -124,11 +124,15 @@ class LipSync:
         voice, pros = self.voice[:n_out], self.pros[:n_out]
         self.buf, self.voice, self.pros = self.buf[n_out:], self.voice[n_out:], self.pros[n_out:]
         lips_end = n_classes + 2 * LIP_POINTS  # then the measures' linear part
-        m = measures_of(out[:, lips_end:])
-        table = np.empty((n_out, 4 + pros.shape[1]))  # the scalars, in SCALAR_NAMES order
-        table[:, 0], table[:, 1], table[:, 2], table[:, 3] = m["open"], m["width"], m["round"], voice
-        table[:, 4:] = pros
-        scalars = table.tolist()
+        if n_out == 1:  # the stream's usual step: the scalars in floats
+            scalars = [[*measures_one(*out[0, lips_end:].tolist()), float(voice[0]),
+                        *pros[0].tolist()]]
+        else:
+            m = measures_of(out[:, lips_end:])
+            table = np.empty((n_out, 4 + pros.shape[1]))  # the scalars, in SCALAR_NAMES order
+            table[:, 0], table[:, 1], table[:, 2] = m["open"], m["width"], m["round"]
+            table[:, 3], table[:, 4:] = voice, pros
+            scalars = table.tolist()
         out32 = out.astype(np.float32)
         seq = self.seq
         self.seq += n_out
