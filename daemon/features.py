@@ -70,17 +70,21 @@ class FeatureConfig:
 
     @property
     def dim(self) -> int:
+        """Features per frame: the cepstra and as many deltas."""
         return 2 * self.numcep
 
     @property
     def frame_len(self) -> int:
+        """Samples in one 40 ms frame at the feature rate."""
         return round(self.frame * self.rate)
 
     def to_dict(self) -> dict:
+        """The configuration as plain JSON values, as a model file stores it."""
         return asdict(self)
 
     @classmethod
     def from_dict(cls, d: dict) -> "FeatureConfig":
+        """The configuration a model file stored; unknown keys are refused (a newer file)."""
         names = {f.name for f in fields(cls)}
         unknown = set(d) - names
         if unknown:
@@ -143,6 +147,8 @@ class FeatureStream:
         self.dither = np.tile(_DITHER, _PIECE // 4 + 1)  # a piece's worth, at any phase
 
     def push(self, samples: np.ndarray) -> FeatureBatch:
+        """Features of every frame `samples` (N,) complete, at the stream's input rate, any
+        dtype or channel layout `to_mono_float` takes; a partial frame waits for the next push."""
         x = np.asarray(samples)
         if x.dtype != np.float32 or x.ndim != 1 or not math.isfinite(np.add.reduce(x)):
             x = to_mono_float(x)  # (finite mono float32, the daemon's blocks, is that already)
@@ -255,10 +261,12 @@ class FeatureMaps:
 
     @property
     def log_width(self) -> int:
+        """Columns of one frame's log bands (four windows of bands and their sums)."""
         return self.cepstra.shape[0] // 3
 
     @classmethod
     def of(cls, cfg: FeatureConfig) -> "FeatureMaps":
+        """The fixed matrices of configuration `cfg`, made once per stream."""
         win, hop = round(cfg.winlen * cfg.rate), round(cfg.winstep * cfg.rate)
         per_frame = cfg.frame_len // hop
         fbank = psf.get_filterbanks(cfg.nfilt, cfg.nfft, cfg.rate, cfg.lowfreq, cfg.highfreq)
@@ -293,6 +301,8 @@ class RunningNorm:
 
     @classmethod
     def for_config(cls, cfg: FeatureConfig, mean: np.ndarray, var: np.ndarray) -> "RunningNorm":
+        """A normaliser starting from a model's training `mean` and `var` (dim,), adapting with
+        the half-life of `cfg`."""
         return cls(mean, var, 1.0 - 0.5 ** (cfg.frame / cfg.norm_halflife))
 
     def push(self, raw: np.ndarray, active: np.ndarray) -> np.ndarray:

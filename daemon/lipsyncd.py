@@ -58,6 +58,7 @@ class Worker:
         self.shapes = lipsync.model.basic_shapes()  # the class weights' meaning, in order
 
     def run(self) -> None:
+        """Process the ring's blocks until stopped, with a heartbeat every second."""
         beat = time.monotonic() + 1.0
         while not self.stop.is_set():
             if self.ring.wait(timeout=min(0.1, max(0.0, beat - time.monotonic()))):
@@ -80,6 +81,8 @@ class Worker:
                     "error": repr(exc), "errors": self.errors}})
 
     def process(self, chunk) -> None:
+        """One captured block: its level, the lip frames it completes, published (a bad block
+        raising is logged and counted by `run`, never the end of the daemon)."""
         self.level.add(chunk.samples)
         start = time.perf_counter()
         frames = self.lipsync.push(chunk.samples)
@@ -95,6 +98,7 @@ class Worker:
         self.heartbeat()
 
     def publish(self, frame) -> None:
+        """Send `frame`, stamped with its capture time, and record its latency."""
         # t_wall: when the frame's last sample was captured. Latency: from the capture of the
         # sample that let the model emit it (the look-ahead's last) to the send.
         end = math.ceil((frame.t + frame.duration) * self.rate - 1e-6)
@@ -108,6 +112,7 @@ class Worker:
             self.osc.send(frame.scalars, frame.t)
 
     def info(self) -> dict:
+        """The status message's body: state, input, counts, latency percentiles, model."""
         return {"state": self.source.state, "source": self.source.name, "rate": self.rate,
                 "frames": self.publisher.seq, "dropped": self.ring.dropped,
                 "overflows": self.source.overflows, "errors": self.errors,
@@ -119,6 +124,7 @@ class Worker:
                 "shapes": self.shapes}
 
     def heartbeat(self) -> None:
+        """Publish the status (and print the `--stats` line when asked)."""
         info = self.info()
         self.publisher.heartbeat(info)
         if self.stats:
@@ -126,6 +132,7 @@ class Worker:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The `lipsyncd` command line."""
     p = argparse.ArgumentParser(prog="lipsyncd", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     src = p.add_argument_group("input (choose one)").add_mutually_exclusive_group()
@@ -178,6 +185,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def make_source(args):
+    """The audio source the arguments ask for: microphone, file or standard input."""
     from . import sources
 
     if args.mic:
@@ -189,6 +197,7 @@ def make_source(args):
 
 
 def check_args(parser: argparse.ArgumentParser, args) -> None:
+    """Refuse contradictory or missing options through `parser.error` (exit 2, one line)."""
     if not (args.mic or args.wav or args.stdin or args.list_devices):
         parser.error("choose an input: --mic, --wav FILE or --stdin (or --list-devices)")
     if (args.fast or args.loop) and not args.wav:
@@ -204,6 +213,7 @@ def check_args(parser: argparse.ArgumentParser, args) -> None:
 
 
 def serve(args) -> int:
+    """Run the daemon until SIGINT/SIGTERM or the end of a file; returns the exit code."""
     from pictoon.protocol.life import Life
 
     from .model import LipModel
@@ -252,6 +262,7 @@ def serve(args) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """`lipsyncd` on `argv` (default: sys.argv); returns the exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
     check_args(parser, args)

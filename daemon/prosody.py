@@ -54,6 +54,7 @@ class ProsodyConfig:
 
     @property
     def yin_rate(self) -> float:
+        """The rate YIN runs at: the feature rate decimated (8 kHz by default)."""
         return self.rate / self.decimate
 
     @property
@@ -119,6 +120,8 @@ class PitchTracker:
         return d * (self.lags / np.add.accumulate(d, axis=1))
 
     def push(self, frames: np.ndarray) -> Pitch:
+        """Pitch of each frame of 16 kHz samples (N, frame) or (N * frame,), its windows
+        continuing the previous push's."""
         frames = np.asarray(frames, dtype=np.float64).reshape(-1, self.cfg.frame)
         x = self.windows(frames)
         if not len(x):
@@ -183,6 +186,8 @@ class Prosody:
         self.f0 = np.zeros(0)  # Hz per frame of the last push, 0 where not voiced (to measure)
 
     def push(self, frames: np.ndarray, voice: np.ndarray, level: np.ndarray) -> np.ndarray:
+        """The scalars (N, 3) — pitch in semitones against the running median, voiced, accent —
+        of frames (N, frame) with their voice probability (N,) and level in dBFS (N,)."""
         cfg = self.cfg
         frames = np.asarray(frames, dtype=np.float64).reshape(-1, cfg.frame)
         x = self.tracker.windows(frames)

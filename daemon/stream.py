@@ -70,6 +70,7 @@ class LipSync:
         self.readout = np.vstack([w * per_frame for w in self.kernel])
 
     def push(self, samples: np.ndarray) -> list[LipFrame]:
+        """Lip frames of every frame `samples` (N,) complete (and look-ahead allows), in order."""
         return self._emit(self.features.push(samples), final=False)
 
     def push_features(self, batch: FeatureBatch) -> list[LipFrame]:

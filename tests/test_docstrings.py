@@ -14,10 +14,7 @@ ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = {"protocol": "pictoon.protocol", "generator": "pictoon.generator",
             "daemon": "pictoon.daemon", "render": "pictoon.render", "editor": "pictoon.editor",
             "cli": "pictoon"}
-NOT_YET = {  # modules still to document (issue 13); take one off once it passes
-    "pictoon.daemon.features",
-    "pictoon.daemon.lipsyncd", "pictoon.daemon.prosody", "pictoon.daemon.stream",
-}
+NOT_YET: set[str] = set()  # modules still to document: take one off once it passes
 
 
 def module_names(folder: str) -> list[str]:
