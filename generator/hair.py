@@ -35,6 +35,7 @@ CENTRE = np.array([0.0, 0.35])
 DEFAULT_RADII = (1.4, 2.3)  # untrained model: an ellipse, half-width and height
 WIDTH = 0.045  # hair stroke width, inter-ocular distances
 SPUR = 0.15  # outline spikes with an edge shorter than this (iods) are spurs
+NEAR = 0.15  # hair pieces this close (iods) to the hair joined to the crown are the same hair
 TOLERANCE = 0.045  # Douglas-Peucker tolerance (iods)
 CORNER = np.deg2rad(55)  # turns sharper than this split the outline into strokes
 MIN_EXTRA = 1.0  # a line's further pieces shorter than this (iods) are dropped: notches,
@@ -382,7 +383,12 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     skinlike = _attached(_open((person & ~near) | face, frame, 0.06), face)
     hair = person & ~face & ~neck & (near | (head & ~skinlike)) & (head | low)
     hair = _hanging(_open(hair, frame, 0.06), int(np.ceil(frame.lm[8, 1])))
-    hair = _fill_holes(_keep_component(hair, frame))
+    main = _keep_component(hair, frame)
+    near = _pieces_near(hair & ~main, main, frame)
+    if near.any():  # bridged to the hair by the person's pixels beside the face, one piece
+        hair = main | near | (_close(main | near, frame, NEAR) & person & ~face)
+        main = _keep_component(hair, frame)
+    hair = _fill_holes(main)
     if hair.sum() < (0.25 * frame.iod) ** 2:
         return np.zeros_like(head), True
     return hair, False
@@ -422,6 +428,13 @@ def _open(mask: np.ndarray, frame: FaceFrame, size: float = 0.04) -> np.ndarray:
     return cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, k).astype(bool)
 
 
+def _close(mask: np.ndarray, frame: FaceFrame, size: float) -> np.ndarray:
+    """Morphological closing by a disc of radius `size` iods: gaps narrower than it bridged."""
+    r = max(1, int(round(size * frame.iod)))
+    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
+    return cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_CLOSE, k).astype(bool)
+
+
 def _keep_component(mask: np.ndarray, frame: FaceFrame) -> np.ndarray:
     """The largest connected piece that reaches above the brows."""
     n, lab, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
@@ -431,6 +444,21 @@ def _keep_component(mask: np.ndarray, frame: FaceFrame) -> np.ndarray:
         if stats[i, cv2.CC_STAT_TOP] < brow_y and stats[i, cv2.CC_STAT_AREA] > size:
             best, size = i, stats[i, cv2.CC_STAT_AREA]
     return lab == best if best else np.zeros_like(mask, dtype=bool)
+
+
+def _pieces_near(pieces: np.ndarray, main: np.ndarray, frame: FaceFrame) -> np.ndarray:
+    """The pieces of `pieces` (not tiny) within `NEAR` iods of `main`: a lock hanging beside
+    the jaw that the face's outline and the opening cut from the hair above by a few pixels
+    (the jaw landmarks move that much with the face's box) is still the same hair."""
+    r = max(1, int(round(NEAR * frame.iod)))
+    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
+    reach = cv2.dilate(main.astype(np.uint8), k).astype(bool)
+    n, cc, stats, _ = cv2.connectedComponentsWithStats(pieces.astype(np.uint8), connectivity=8)
+    near = np.zeros(n, bool)
+    near[np.unique(cc[reach & pieces])] = True
+    near &= stats[:, cv2.CC_STAT_AREA] >= (0.1 * frame.iod) ** 2
+    near[0] = False
+    return near[cc]
 
 
 def _hanging(mask: np.ndarray, top: int) -> np.ndarray:

@@ -13,8 +13,8 @@ from pictoon.generator import hair
 from pictoon.generator.line_template import FaceFrame
 from pictoon.protocol.geometry import arc_lengths
 
-from gen_b_fixtures import (above_chin, backdrop_mask, drawings, filled, hog_detector, iou,
-                             landmarks, photo, portrait_lists)
+from gen_b_fixtures import (above_chin, backdrop_mask, drawings, filled, iou, landmarks,
+                             photo, portrait_lists)
 
 
 def jagged_square(rng, spur_at: int = 70, spur_len: float = 4.0) -> np.ndarray:
@@ -258,10 +258,31 @@ def test_long_hair_is_kept_whole_and_filled(trained, pid):
     assert iou(filled(cartoon, ("hair",)), seg.hair) > 0.9  # the fill is the hair, below the chin too
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.style import resolve_style
-    # the fixture's detector: the landmarks `lm` came from (this tests the hair, not the box)
-    head = filled(Cartoonizer(resolve_style(None), hog_detector())(rgb).cartoon)
+    head = filled(Cartoonizer(resolve_style(None))(rgb).cartoon)
     keep = above_chin((h, w), lm)
     assert iou(head & keep, backdrop_mask(rgb) & keep) > 0.9
+
+
+@pytest.mark.parametrize("light", [True, False])
+def test_a_lock_beside_the_jaw_stays_with_the_hair(trained, light):
+    """B001228's lock on the image's left hangs beside her jaw, joined to the hair above by a
+    few pixels: BlazeFace's box moves the jaw landmarks two or three pixels, which cut it off
+    (the hair was drawn down one side only). On either detector's landmarks it hangs on both
+    sides, and the outline, drawn from one piece, takes both."""
+    from pictoon.generator.landmarks import LandmarkDetector
+    from pictoon.protocol.cartoon import Cartoon
+
+    model, _ = trained
+    rgb = photo("B001228")
+    lm = LandmarkDetector(light=light).find(rgb).points
+    seg = hair.segment(rgb, lm, model)
+    frame = FaceFrame.of(lm)
+    hang = seg.hair & (hair._face_y(frame, rgb.shape[:2]) > hair.to_face(frame, lm[8])[1] + 0.3)
+    xs = hair.to_face(frame, np.stack(np.nonzero(hang)[::-1], axis=1))[:, 0]
+    assert (xs < -0.5).sum() > 0.1 * frame.iod ** 2 and (xs > 0.5).sum() > 0.1 * frame.iod ** 2
+    h, w = rgb.shape[:2]
+    cartoon = Cartoon(w, h, {"hair": hair.outline_part(seg, lm)}, landmarks=lm)
+    assert iou(filled(cartoon, ("hair",)), seg.hair) > 0.9
 
 
 def test_bangs_are_drawn_as_bangs(trained):
