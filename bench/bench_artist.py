@@ -287,6 +287,7 @@ def run(styles: list[str | None], sheet: Path | None, limit: int | None, on: str
     for s in styles:
         style = resolve_style(s)
         makers.append((style, Cartoonizer(style, detector)))
+    off = Method(f"cartoon, style {makers[0][0].name}, strands off")
     methods = ([Method(f"cartoon, style {st.name}") for st, _ in makers]
                + [Method(f"template at means, style {st.name}") for st, _ in makers]
                + [Method("Canny edges of the photo"),
@@ -301,7 +302,7 @@ def run(styles: list[str | None], sheet: Path | None, limit: int | None, on: str
         try:
             lm = detector.find(photo).points
         except PictoonError:
-            for m in methods:
+            for m in [*methods, off]:
                 m.add_failure()
             continue
         tol = TOLERANCE * interocular(lm)
@@ -330,11 +331,14 @@ def run(styles: list[str | None], sheet: Path | None, limit: int | None, on: str
         if cartoons[0] is None:
             methods[-2].add_failure()
             methods[-1].add_failure()
+            off.add_failure()
         else:
+            before = cartoon_lines(strands_off(cartoons[0]), shape)
+            off.add(before, art, tol, region, face)
             hair = hair_fill(cartoons[0], shape, tol)
             strands = canny_lines(photo, hair_sigma) & hair
-            methods[-2].add(maps[0] | strands, art, tol, region, face)
-            methods[-1].add(maps[0] | stripes_like(strands, hair), art, tol, region, face)
+            methods[-2].add(before | strands, art, tol, region, face)
+            methods[-1].add(before | stripes_like(strands, hair), art, tol, region, face)
         if sheet and len(examples) < 6 and k % 5 == 0 and all(m is not None for m in maps):
             examples.append((photo, art, maps, region, tol))
         print(f"\r  {k + 1}/{len(test)} pairs, {time.perf_counter() - t0:.0f} s", end="",
@@ -342,7 +346,16 @@ def run(styles: list[str | None], sheet: Path | None, limit: int | None, on: str
     print(file=sys.stderr)
     if sheet:
         write_sheet(sheet, examples, [st.name for st, _ in makers])
-    return methods
+    return methods[:len(makers)] + [off] + methods[len(makers):]
+
+
+def strands_off(cartoon):
+    """The cartoon with its hair strands switched off (the document's own switch): the hair
+    as it was drawn before strands, scored in the same run."""
+    from pictoon.editor.ops import set_part_on
+    from pictoon.generator.strands import PART
+
+    return set_part_on(cartoon, PART, False) if PART in cartoon.parts else cartoon
 
 
 def coloured(ours: np.ndarray, art: np.ndarray, region: np.ndarray, tol: float) -> np.ndarray:

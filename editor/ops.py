@@ -147,6 +147,16 @@ def set_line_on(cartoon: Cartoon, part: str, line: str, on: bool) -> Cartoon:
     return with_part(cartoon, p)
 
 
+def set_part_on(cartoon: Cartoon, part: str, on: bool) -> Cartoon:
+    """`cartoon` with every line of `part` drawn or not (`on`): one switch for a line set such
+    as `hair_strands`, whose lines are many and alike; the lines stay in the cartoon, each
+    with its own switch."""
+    p = get_part(cartoon, part).copy()
+    for ln in p.lines:
+        ln.on = bool(on)
+    return with_part(cartoon, p)
+
+
 def transform_part(cartoon: Cartoon, part: str, matrix: np.ndarray,
                    about: np.ndarray | None = None,
                    shift: np.ndarray | None = None) -> Cartoon:

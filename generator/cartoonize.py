@@ -77,8 +77,7 @@ class Cartoonizer:
         parts["mouth"] = Part("mouth", mouth.lines, line_template.neutral_lip(face.points),
                               mouth.fill)
         hair, colours = self._hair(photo, face.points)
-        if hair is not None:
-            parts = {"hair": hair, **parts}
+        parts = {**hair, **parts}
         t["hair"] = time.perf_counter()
         h, w = photo.shape[:2]
         meta = {"title": "pictoon cartoon", "faces_found": face.n_faces,
@@ -94,9 +93,9 @@ class Cartoonizer:
         return Result(cartoon, face, aligned, t_prime, parts_aligned, notes, timings)
 
     def _hair(self, photo: np.ndarray, landmarks: np.ndarray
-              ) -> tuple[Part | None, dict[str, str]]:
-        """The hair part (None without a hair model or hair) and the photo's hair and skin
-        colours for the cartoon's fills."""
+              ) -> tuple[dict[str, Part], dict[str, str]]:
+        """The hair's parts by name (`hair`, its `hair_strands`; none without a hair model or
+        hair) and the photo's hair and skin colours for the cartoon's fills."""
         from . import hair
         from .colours import photo_colours
 
@@ -111,11 +110,10 @@ class Cartoonizer:
             ratio = np.array([size[0] / w, size[1] / h])
             landmarks = (landmarks + 0.5) * ratio - 0.5  # pixel centres onto pixel centres
         seg = None if model is None else hair.segment(photo, landmarks, model)
-        part = None if seg is None else hair.outline_part(seg, landmarks)
-        if part is not None and k < 1.0:
-            part = line_template.warp_parts({"hair": part},
-                                            lambda q: (q + 0.5) / ratio - 0.5, 1.0 / k)["hair"]
-        return part, photo_colours(photo, seg, landmarks)
+        parts = {} if seg is None else hair.hair_parts(photo, seg, landmarks)
+        if parts and k < 1.0:
+            parts = line_template.warp_parts(parts, lambda q: (q + 0.5) / ratio - 0.5, 1.0 / k)
+        return parts, photo_colours(photo, seg, landmarks)
 
 
 def rescale(cartoon: Cartoon, k: float, size: tuple[int, int]) -> Cartoon:

@@ -10,6 +10,7 @@ examples:
   pictoon edit me.toon.json
   pictoon edit me.toon.json --apply smile:0.7 --apply fat:0.4 -o me-happy.toon.json
   pictoon edit me.toon.json --scale eye_left:1.2 --off eye_left.iris -o odd.svg
+  pictoon edit me.toon.json --off hair_strands -o outline-only.svg
 """
 
 from __future__ import annotations
@@ -31,10 +32,11 @@ def add_arguments(parser) -> None:
                         help="scale a part about its centre (FACTOR or SX,SY)")
     parser.add_argument("--rotate", action="append", default=[], metavar="PART:DEGREES",
                         help="turn a part about its centre (clockwise on screen)")
-    parser.add_argument("--off", action="append", default=[], metavar="PART.LINE",
-                        help="switch a line off (kept, not drawn)")
-    parser.add_argument("--on", action="append", default=[], metavar="PART.LINE",
-                        help="switch a line on")
+    parser.add_argument("--off", action="append", default=[], metavar="PART[.LINE]",
+                        help="switch a line off (kept, not drawn), or every line of a part, "
+                             "e.g. --off hair_strands")
+    parser.add_argument("--on", action="append", default=[], metavar="PART[.LINE]",
+                        help="switch a line (or every line of a part) on")
     parser.add_argument("--delete", action="append", default=[], metavar="PART.LINE",
                         help="delete a line")
     parser.add_argument("-o", "--out", metavar="OUT",
@@ -80,7 +82,10 @@ def scripted_edits(args) -> list:
         steps.append((ops.rotate_part, (part, math.radians(_number(value, f"--rotate {item}")))))
     for flag, on in (("off", False), ("on", True)):
         for item in getattr(args, flag):
-            steps.append((ops.set_line_on, (*_split(item, ".", "PART.LINE"), on)))
+            if "." in item:
+                steps.append((ops.set_line_on, (*_split(item, ".", "PART.LINE"), on)))
+            else:
+                steps.append((ops.set_part_on, (item, on)))
     for item in args.delete:
         steps.append((ops.delete_line, _split(item, ".", "PART.LINE")))
     return steps
