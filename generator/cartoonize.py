@@ -2,7 +2,8 @@
 
 1. landmarks (dlib), judged by the shape model; 2. warp to the style's mean shape;
 3. non-parametric sampling gives the expected sketch T'; 4. template matching on T' gives the
-vector lines; 5. the lines are warped back to the photo; 6. the hair contour is added.
+vector lines; 5. the lines are warped back to the photo; 6. the hair contour is added, and
+strands inside the hair along its flow (`strands.py`).
 The cartoon lives in the photo's pixel frame and keeps the 68 landmarks.
 """
 

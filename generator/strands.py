@@ -46,25 +46,22 @@ class StrandParams:
     a strand's length bounds; `coherence`: where the flow is less sure than this a strand
     stops; `max_turn`: the sharpest turn (degrees) per `step`; `count`: at most this many;
     `width`: stroke width (IOD); `taper`: thinning fraction at each end; `point_step`: the
-    control points' spacing along a strand (Catmull-Rom through them); `texture`: a seed's
-    gradient energy must be this many times the skin's (the cheeks' and forehead's) -- a
-    bald crown the segmentation took for hair is as smooth as skin, hair is not."""
+    control points' spacing along a strand (Catmull-Rom through them)."""
 
     min_area: float = 1.0
     derivative: float = 0.015
-    window: float = 0.08
+    window: float = 0.16
     margin: float = 0.08
     spacing: float = 0.14
     step: float = 0.02
     min_length: float = 0.45
-    max_length: float = 1.6
+    max_length: float = 2.5
     coherence: float = 0.25
     max_turn: float = 12.0
-    count: int = 24
+    count: int = 32
     width: float = 0.03
     taper: float = 0.45
     point_step: float = 0.15
-    texture: float = 3.0
 
 
 DEFAULT = StrandParams()
@@ -171,14 +168,12 @@ def _resample(pts: np.ndarray, spacing: float) -> np.ndarray:
     return np.stack([np.interp(t, s, pts[:, 0]), np.interp(t, s, pts[:, 1])], axis=1)
 
 
-def _seeds(flow: Flow, iod: float, floor: float, params: StrandParams) -> np.ndarray:
-    """Candidate seeds (k, 2): a grid `params.spacing` IOD apart over the hair where the
-    gradient energy reaches `floor`, strongest oriented texture first (coherence times the
-    root of the gradient energy)."""
+def _seeds(flow: Flow, iod: float, params: StrandParams) -> np.ndarray:
+    """Candidate seeds (k, 2): a grid `params.spacing` IOD apart over the hair, strongest
+    oriented texture first (coherence times the root of the gradient energy)."""
     g = max(2, int(round(params.spacing * iod)))
     ys, xs = np.mgrid[g // 2:flow.inside.shape[0]:g, g // 2:flow.inside.shape[1]:g]
-    ok = (flow.inside[ys, xs] & (flow.coherence[ys, xs] >= 1.5 * params.coherence)
-          & (flow.energy[ys, xs] >= floor))
+    ok = flow.inside[ys, xs] & (flow.coherence[ys, xs] >= 1.5 * params.coherence)
     xs, ys = xs[ok], ys[ok]
     strength = flow.coherence[ys, xs] * np.sqrt(flow.energy[ys, xs])
     order = np.argsort(-strength, kind="stable")
@@ -186,26 +181,20 @@ def _seeds(flow: Flow, iod: float, floor: float, params: StrandParams) -> np.nda
 
 
 def find_strands(grey: np.ndarray, hair: np.ndarray, keep_out: np.ndarray, iod: float,
-                 skin: np.ndarray | None = None, params: StrandParams = DEFAULT
-                 ) -> list[np.ndarray]:
+                 params: StrandParams = DEFAULT) -> list[np.ndarray]:
     """Strand centre lines (each (n, 2), photo pixels) in the hair mask `hair` (h, w) of the grey
     photo `grey` (h, w), none within `keep_out` (h, w bool: the face), for a face `iod` pixels
     between the eyes: streamlines from the strongest seeds, each at least
     `params.spacing` / 2 IOD from every other, the longest `params.count` of those at least
-    `params.min_length` long. Seeds need `params.texture` times the median gradient energy
-    of the `skin` mask (h, w; None: no such floor). None when the hair is under
-    `params.min_area` IOD²."""
+    `params.min_length` long. None when the hair is under `params.min_area` IOD²."""
     if hair.sum() < params.min_area * iod * iod:
         return []
-    floor = 0.0
-    if skin is not None and skin.any():
-        floor = params.texture * float(np.median(hair_flow(grey, skin, iod, params).energy[skin]))
     flow = hair_flow(grey, hair, iod, params)
     flow.inside &= ~keep_out
     taken = np.zeros(hair.shape, bool)
     gap = _disc(0.5 * params.spacing * iod)
     found: list[np.ndarray] = []
-    for seed in _seeds(flow, iod, floor, params)[: 8 * params.count]:
+    for seed in _seeds(flow, iod, params)[: 8 * params.count]:
         if taken[int(seed[1]), int(seed[0])]:
             continue
         pts = trace(flow, seed, taken, iod, params)
@@ -227,11 +216,8 @@ def strand_part(photo: np.ndarray, hair: np.ndarray, landmarks: np.ndarray,
     short hair, no oriented texture)."""
     frame = FaceFrame.of(landmarks)
     grey = cv2.cvtColor(np.ascontiguousarray(photo), cv2.COLOR_RGB2GRAY).astype(np.float32) / 255
-    from .hair import _skin_sample
-
     keep_out = _face(frame, hair.shape, params.margin)
-    skin = _skin_sample(frame, hair.shape) & ~hair.astype(bool)
-    found = find_strands(grey, hair.astype(bool), keep_out, frame.iod, skin, params)
+    found = find_strands(grey, hair.astype(bool), keep_out, frame.iod, params)
     lines = [Line(f"strand_{i + 1}", _resample(pts, params.point_step * frame.iod),
                   width=params.width * frame.iod, taper=(params.taper, params.taper))
              for i, pts in enumerate(found)]

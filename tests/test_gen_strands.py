@@ -59,7 +59,7 @@ def test_strands_follow_a_known_flow_and_stay_inside_and_apart():
         assert np.mean(d < 0.25 * strands.DEFAULT.spacing * IOD) < 0.1
 
 
-def test_strands_keep_out_of_the_face_and_need_texture():
+def test_strands_keep_out_of_the_face_and_need_a_flow():
     grey, mask, centre = swirl()
     face = np.zeros_like(mask)
     face[:, :200] = True  # the left half is "face"
@@ -67,12 +67,6 @@ def test_strands_keep_out_of_the_face_and_need_texture():
     assert found and all((pts[:, 0] > 200 - 1).all() for pts in found)
     flat = np.full_like(grey, 0.5)  # no texture at all: no flow to follow
     assert strands.find_strands(flat, mask, np.zeros_like(mask), IOD) == []
-    # a crown as smooth as the skin beside it is no hair (the texture floor)
-    skin = np.zeros_like(mask)
-    skin[:50, :50] = True
-    smooth = grey.copy()
-    smooth[mask] = 0.5
-    assert strands.find_strands(smooth, mask, np.zeros_like(mask), IOD, skin) == []
 
 
 def test_tiny_hair_gets_no_strands():
