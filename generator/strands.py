@@ -85,6 +85,18 @@ def _disc(radius: float) -> np.ndarray:
     return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
 
 
+def _blur(a: np.ndarray, sigma: float) -> np.ndarray:
+    """`a` (h, w, float32) Gaussian-blurred by `sigma` pixels; a wide blur is done at a quarter
+    of the pixels and scaled back (the same field within a fraction of a pixel, a quarter
+    of the time)."""
+    if sigma < 6:
+        return cv2.GaussianBlur(a, (0, 0), sigma)
+    h, w = a.shape
+    small = cv2.resize(a, ((w + 1) // 2, (h + 1) // 2), interpolation=cv2.INTER_AREA)
+    return cv2.resize(cv2.GaussianBlur(small, (0, 0), sigma / 2), (w, h),
+                      interpolation=cv2.INTER_LINEAR)
+
+
 def hair_flow(grey: np.ndarray, hair: np.ndarray, iod: float,
               params: StrandParams = DEFAULT) -> Flow:
     """The orientation field of the grey image `grey` (h, w, float) inside the mask `hair` (h, w)
@@ -98,8 +110,8 @@ def hair_flow(grey: np.ndarray, hair: np.ndarray, iod: float,
     core = cv2.erode(m, _disc(max(1.0, 2 * params.derivative * iod)))
     gx, gy = gx * core, gy * core
     s = max(1.0, params.window * iod)
-    norm = np.maximum(cv2.GaussianBlur(core, (0, 0), s), 1e-6)
-    jxx, jxy, jyy = (cv2.GaussianBlur(a, (0, 0), s) / norm for a in (gx * gx, gx * gy, gy * gy))
+    norm = np.maximum(_blur(core, s), 1e-6)
+    jxx, jxy, jyy = (_blur(a, s) / norm for a in (gx * gx, gx * gy, gy * gy))
     trace = jxx + jyy
     diff = np.sqrt((jxx - jyy) ** 2 + 4 * jxy ** 2)
     coherence = np.where(trace > 1e-9, diff / np.maximum(trace, 1e-9), 0.0)
@@ -110,50 +122,59 @@ def hair_flow(grey: np.ndarray, hair: np.ndarray, iod: float,
     return Flow(direction, coherence.astype(np.float64), trace.astype(np.float64), inside)
 
 
-def _sample(field: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """`field` (h, w[, c]) at the pixel nearest point `p` (x, y)."""
-    h, w = field.shape[:2]
-    x = min(max(int(round(p[0])), 0), w - 1)
-    y = min(max(int(round(p[1])), 0), h - 1)
-    return field[y, x]
-
-
-def _trace_half(flow: Flow, start: np.ndarray, heading: np.ndarray, taken: np.ndarray,
-                step: float, max_steps: int, params: StrandParams) -> list[np.ndarray]:
-    """Points from `start` along the flow, first `heading` (2,), each `step` pixels on (midpoint
-    rule, the field's sign turned to the heading), until it leaves `flow.inside`, meets `taken`
-    (h, w bool: near a strand already drawn), the coherence falls under `params.coherence`, it
-    turns more than `params.max_turn` degrees in a step, or `max_steps` are taken."""
-    cos_turn = np.cos(np.deg2rad(params.max_turn))
-    pts, p, d = [], start.astype(np.float64), heading
-    h, w = taken.shape
+def _trace_half(direction: np.ndarray, free: np.ndarray, start: tuple[float, float],
+                heading: tuple[float, float], step: float, max_steps: int, cos_turn: float
+                ) -> list[tuple[float, float]]:
+    """Points from `start` (x, y) along the field `direction` (h, w, 2), first `heading`, each
+    `step` pixels on (midpoint rule, the field's sign turned to the heading each time), while
+    they land on `free` (h, w bool: inside the hair, coherent, not near a strand already
+    drawn) and turn by less than arccos(`cos_turn`) a step; at most `max_steps`. (Plain floats:
+    this loop is most of the strands' time.)"""
+    h, w = free.shape
+    pts: list[tuple[float, float]] = []
+    (x, y), (dx, dy) = start, heading
     for _ in range(max_steps):
-        v = _sample(flow.direction, p)
-        v = v if v @ d >= 0 else -v
-        mid = p + 0.5 * step * v
-        v2 = _sample(flow.direction, mid)
-        v2 = v2 if v2 @ v >= 0 else -v2
-        q = p + step * v2
-        if not (0 <= q[0] < w and 0 <= q[1] < h) or v2 @ d < cos_turn:
+        vx, vy = direction[min(max(int(y + 0.5), 0), h - 1), min(max(int(x + 0.5), 0), w - 1)]
+        if vx * dx + vy * dy < 0:
+            vx, vy = -vx, -vy
+        mx, my = x + 0.5 * step * vx, y + 0.5 * step * vy
+        ux, uy = direction[min(max(int(my + 0.5), 0), h - 1), min(max(int(mx + 0.5), 0), w - 1)]
+        if ux * vx + uy * vy < 0:
+            ux, uy = -ux, -uy
+        qx, qy = x + step * ux, y + step * uy
+        if (not (0 <= qx < w - 0.5 and 0 <= qy < h - 0.5) or ux * dx + uy * dy < cos_turn
+                or not free[int(qy + 0.5), int(qx + 0.5)]):
             break
-        if (not _sample(flow.inside, q) or _sample(taken, q)
-                or _sample(flow.coherence, q) < params.coherence):
-            break
-        pts.append(q)
-        p, d = q, v2
+        pts.append((qx, qy))
+        x, y, dx, dy = qx, qy, float(ux), float(uy)
     return pts
 
 
 def trace(flow: Flow, seed: np.ndarray, taken: np.ndarray, iod: float,
           params: StrandParams = DEFAULT) -> np.ndarray:
-    """The streamline (n, 2) through the point `seed` (x, y), traced both ways along `flow`
-    (see `_trace_half`), at most `params.max_length` IOD long in all."""
+    """The streamline (n, 2) through the point `seed` (x, y), traced both ways along `flow` until
+    it leaves `flow.inside`, meets `taken` (h, w, nonzero near a strand already drawn), the
+    coherence falls under `params.coherence`, it turns more than `params.max_turn` degrees in
+    a step of `params.step` IOD, or it is `params.max_length` IOD long in all."""
+    return _trace(flow.direction, _free(flow, taken, params), seed, iod, params)
+
+
+def _free(flow: Flow, taken: np.ndarray, params: StrandParams) -> np.ndarray:
+    """Where a strand may run: inside the hair, coherent, not near one already drawn."""
+    return flow.inside & (flow.coherence >= params.coherence) & ~taken.astype(bool)
+
+
+def _trace(direction: np.ndarray, free: np.ndarray, seed: np.ndarray, iod: float,
+           params: StrandParams) -> np.ndarray:
     step = max(0.5, params.step * iod)
     half = int(np.ceil(params.max_length * iod / step / 2))
-    d = _sample(flow.direction, seed)
-    fwd = _trace_half(flow, seed, d, taken, step, half, params)
-    back = _trace_half(flow, seed, -d, taken, step, half, params)
-    return np.array(back[::-1] + [np.asarray(seed, np.float64)] + fwd)
+    cos_turn = float(np.cos(np.deg2rad(params.max_turn)))
+    x, y = float(seed[0]), float(seed[1])
+    h, w = free.shape
+    dx, dy = (float(v) for v in direction[min(int(y + 0.5), h - 1), min(int(x + 0.5), w - 1)])
+    fwd = _trace_half(direction, free, (x, y), (dx, dy), step, half, cos_turn)
+    back = _trace_half(direction, free, (x, y), (-dx, -dy), step, half, cos_turn)
+    return np.array(back[::-1] + [(x, y)] + fwd, np.float64)
 
 
 def _length(pts: np.ndarray) -> float:
@@ -189,21 +210,26 @@ def find_strands(grey: np.ndarray, hair: np.ndarray, keep_out: np.ndarray, iod: 
     `params.min_length` long. None when the hair is under `params.min_area` IOD²."""
     if hair.sum() < params.min_area * iod * iod:
         return []
-    flow = hair_flow(grey, hair, iod, params)
-    flow.inside &= ~keep_out
-    taken = np.zeros(hair.shape, bool)
-    gap = _disc(0.5 * params.spacing * iod)
+    # the hair's bounding box, padded by the tensor's reach: the filters' work is the hair's
+    ys, xs = np.nonzero(hair)
+    pad = int(np.ceil(3 * params.window * iod)) + 2
+    y0, x0 = max(0, ys.min() - pad), max(0, xs.min() - pad)
+    box = np.s_[y0:ys.max() + pad + 1, x0:xs.max() + pad + 1]
+    flow = hair_flow(grey[box], hair[box], iod, params)
+    flow.inside &= ~keep_out[box]
+    taken = np.zeros(flow.inside.shape, np.uint8)  # 1 within spacing / 2 of a strand
+    gap = 2 * max(1, int(round(0.5 * params.spacing * iod))) - 1  # OpenCV draws 2 px wider
     found: list[np.ndarray] = []
+    free = _free(flow, taken, params)
     for seed in _seeds(flow, iod, params)[: 8 * params.count]:
-        if taken[int(seed[1]), int(seed[0])]:
+        if not free[int(seed[1]), int(seed[0])]:
             continue
-        pts = trace(flow, seed, taken, iod, params)
+        pts = _trace(flow.direction, free, seed, iod, params)
         if _length(pts) < params.min_length * iod:
             continue
-        found.append(pts)
-        line = np.zeros(hair.shape, np.uint8)
-        cv2.polylines(line, [np.round(pts).astype(np.int32)], False, 1, 1)
-        taken |= cv2.dilate(line, gap) > 0
+        found.append(pts + [x0, y0])
+        cv2.polylines(taken, [np.round(pts).astype(np.int32)], False, 1, gap)
+        free &= taken == 0
     found.sort(key=_length, reverse=True)
     return found[: params.count]
 
