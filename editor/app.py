@@ -53,7 +53,7 @@ HELP = [
     ("1 .. 9", "preview palette template 1..9"),
     ("Tab", "next part"),
     ("+ - [ ] arrows", "scale, turn, move the selected part"),
-    ("o", "switch the selected line on/off"),
+    ("o", "switch the selected line (or the part's lines) on/off"),
     ("Delete / x", "delete the selected line"),
     ("a", "add a line: click its points, Enter to finish"),
     ("ctrl-z / ctrl-y", "undo / redo (also z / y)"),

@@ -311,14 +311,20 @@ class Editor:
         self.select(names[(i + step) % len(names)])
 
     def toggle_line(self) -> None:
-        """Switch the selected line on or off (one undo step)."""
+        """Switch the selected line on or off; with a part selected and no line, every line of
+        the part (off if any is on: one key for a set such as `hair_strands`). One undo step."""
         if self.part and self.line:
             on = self.cartoon.parts[self.part].line(self.line).on
             self.do(ops.set_line_on, self.part, self.line, not on,
                     label=f"{'off' if on else 'on'} {self.line}")
             self.say(f"{self.part}.{self.line} {'off' if on else 'on'}")
+        elif self.part:
+            on = any(ln.on for ln in self.cartoon.parts[self.part].lines)
+            self.do(ops.set_part_on, self.part, not on,
+                    label=f"{'off' if on else 'on'} {self.part}")
+            self.say(f"{self.part}: every line {'off' if on else 'on'}")
         else:
-            self.say("select a line first (click on it)")
+            self.say("select a part or a line first (click on it)")
 
     def delete_line(self) -> None:
         """Delete the selected line (one undo step)."""

@@ -148,3 +148,21 @@ def test_edit_switches_the_strands_off_from_the_command_line(cartoon, tmp_path):
     cartoon.save(src)
     assert main(["edit", str(src), "--off", strands.PART, "-o", str(out)]) == 0
     assert not any(ln.on for ln in load(out).parts[strands.PART].lines)
+
+
+def test_the_editor_switches_the_selected_part_off_and_on_again(cartoon, tmp_path):
+    """In the editor (no window): `o` with the part selected and no line switches every
+    strand, one undo step; with a strand selected, that strand alone."""
+    from pictoon.editor.session import Editor
+
+    path = tmp_path / "a.toon.json"
+    cartoon.save(path)
+    ed = Editor(path)
+    ed.select(strands.PART)
+    ed.toggle_line()
+    assert not any(ln.on for ln in ed.cartoon.parts[strands.PART].lines)
+    ed.undo()
+    assert all(ln.on for ln in ed.cartoon.parts[strands.PART].lines)
+    ed.select(strands.PART, "strand_2")
+    ed.toggle_line()
+    assert [ln.on for ln in ed.cartoon.parts[strands.PART].lines][:3] == [True, False, True]
