@@ -127,6 +127,25 @@ def test_the_switch_removes_the_strands_from_every_picture(cartoon):
     assert cartoon.parts[strands.PART].lines[0].on  # the input is untouched
 
 
+def test_the_rendered_picture_shows_the_strands_in_the_hair(cartoon):
+    """OpenGL's picture: where only a strand's ribbon lies the picture is darker than with the
+    strands switched off, and away from the strands the two pictures are the same."""
+    import cv2
+
+    from pictoon.editor.ops import set_part_on
+    from pictoon.generator.draw import ink
+    from pictoon.render import render_image
+
+    on = render_image(cartoon, None, "ink", "paper").mean(axis=2)
+    off = render_image(set_part_on(cartoon, strands.PART, False), None, "ink", "paper").mean(axis=2)
+    mine = ink({strands.PART: cartoon.parts[strands.PART]}, on.shape)
+    others = ink({k: p for k, p in cartoon.parts.items() if k != strands.PART}, on.shape)
+    only = (mine > 0.5) & (others < 0.05)
+    assert only.sum() > 100 and (off - on)[only].mean() > 60
+    far = cv2.dilate((mine > 0).astype(np.uint8), np.ones((5, 5), np.uint8)) == 0
+    assert np.abs(off - on)[far].max() < 8
+
+
 def test_documents_with_and_without_strands_load(cartoon, tmp_path):
     from pictoon.protocol.cartoon import load, loads
 
