@@ -29,8 +29,10 @@ the photo (OpenCV, sigma 1.5, thresholds 0.66 / 1.33 x the median grey, thinned)
 style's line template at its prior means warped onto the landmarks (the cartoon without
 looking at the photo beyond its landmarks). A photo that gives no cartoon scores 0.
 
-An experiment (not what cartoonize draws): the default style's cartoon plus the photo's fine
-Canny edges (sigma 0.5, chosen on 20 training pairs with `--on train`: median F 0.473 at
+Also the default style's cartoon with its hair strands switched off (`generator.strands`; the
+document's own switch): the hair as its outline alone, as drawn before strands, scored in
+the same run. An experiment (not what cartoonize draws): that strands-off cartoon plus the
+photo's fine Canny edges (sigma 0.5, chosen on 20 training pairs with `--on train`: median F 0.473 at
 1.5, 0.490 at 1.0, 0.499 at 0.7, 0.506 at 0.5) inside its hair fill shrunk by the tolerance
 -- what strands drawn inside the hair mass might buy; and its control: as many pixels of
 horizontal stripes inside the same hair, lines that follow nothing. Where the control scores
@@ -287,7 +289,7 @@ def run(styles: list[str | None], sheet: Path | None, limit: int | None, on: str
     for s in styles:
         style = resolve_style(s)
         makers.append((style, Cartoonizer(style, detector)))
-    off = Method(f"cartoon, style {makers[0][0].name}, strands off")
+    off = Method(f"cartoon, style {makers[0][0].name}, strands off")  # the hair's outline alone
     methods = ([Method(f"cartoon, style {st.name}") for st, _ in makers]
                + [Method(f"template at means, style {st.name}") for st, _ in makers]
                + [Method("Canny edges of the photo"),
