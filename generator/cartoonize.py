@@ -3,7 +3,8 @@
 1. landmarks (BlazeFace's box, dlib's 68-point model), judged by the shape model; 2. warp to
 the style's mean shape; 3. non-parametric sampling gives the expected sketch T'; 4. template
 matching on T' gives the vector lines; 5. the lines are warped back to the photo; 6. the hair
-contour is added (on a second thread, beside steps 2-5).
+contour is added, and strands inside the hair along its flow (`strands.py`; on a second
+thread, beside steps 2-5).
 The cartoon lives in the photo's pixel frame and keeps the 68 landmarks.
 """
 
@@ -80,8 +81,7 @@ class Cartoonizer:
         self._setup.result()
         parts, parts_aligned, aligned, t_prime = self._lines(photo, face, t)
         hair, colours = hair_job.result()
-        if hair is not None:
-            parts = {"hair": hair, **parts}
+        parts = {**hair, **parts}
         t["hair"] = time.perf_counter()  # what was left of the hair once the lines were done
         h, w, style = photo.shape[0], photo.shape[1], self.style
         meta = {"title": "pictoon cartoon", "faces_found": face.n_faces,
@@ -120,9 +120,9 @@ class Cartoonizer:
         return parts, parts_aligned, aligned, t_prime
 
     def _hair(self, photo: np.ndarray, landmarks: np.ndarray
-              ) -> tuple[Part | None, dict[str, str]]:
-        """The hair part (None without a hair model or hair) and the photo's hair and skin
-        colours for the cartoon's fills."""
+              ) -> tuple[dict[str, Part], dict[str, str]]:
+        """The hair's parts by name (`hair`, its `hair_strands`; none without a hair model or
+        hair) and the photo's hair and skin colours for the cartoon's fills."""
         from . import hair
         from .colours import photo_colours
 
@@ -137,11 +137,10 @@ class Cartoonizer:
             ratio = np.array([size[0] / w, size[1] / h])
             landmarks = (landmarks + 0.5) * ratio - 0.5  # pixel centres onto pixel centres
         seg = None if model is None else hair.segment(photo, landmarks, model)
-        part = None if seg is None else hair.outline_part(seg, landmarks)
-        if part is not None and k < 1.0:
-            part = line_template.warp_parts({"hair": part},
-                                            lambda q: (q + 0.5) / ratio - 0.5, 1.0 / k)["hair"]
-        return part, photo_colours(photo, seg, landmarks)
+        parts = {} if seg is None else hair.hair_parts(photo, seg, landmarks)
+        if parts and k < 1.0:
+            parts = line_template.warp_parts(parts, lambda q: (q + 0.5) / ratio - 0.5, 1.0 / k)
+        return parts, photo_colours(photo, seg, landmarks)
 
 
 def _in_background(work: Callable[[], T]) -> Future[T]:
