@@ -43,13 +43,18 @@ class Strokes:
         return len(self.closed)
 
     def stroke_index(self) -> np.ndarray:
-        """(N,) the stroke each sample belongs to."""
-        return np.repeat(np.arange(self.count), np.diff(self.start))
+        """(N,) the stroke each sample belongs to (read-only: shared by batches of a shape)."""
+        return self._rows.sid
 
     def next_index(self) -> np.ndarray:
         """(N,) the following sample of the same stroke (a closed stroke wraps; an open one
-        points its last sample at itself)."""
-        return _neighbours(self.start, self.closed)[1]
+        points its last sample at itself; read-only)."""
+        return self._rows.nxt
+
+    @property
+    def _rows(self) -> "_RowPlan":
+        return _row_plan(np.asarray(self.start, dtype=np.int64).tobytes(),
+                         np.asarray(self.closed, dtype=bool).tobytes())
 
     def disc_index(self) -> np.ndarray:
         """Samples that get a round disc: both ends of an open stroke and every fold."""
@@ -69,17 +74,31 @@ class Strokes:
                       np.column_stack([self.path[idx], self.half[idx]]).reshape(-1, 3))
 
     def outline_polygons(self, disc_sides: int = 16) -> list[list[np.ndarray]]:
-        """`polygons(self.ribbon(k), disc_sides)` for every stroke k, the discs of all strokes
-        in one step (what a page sent every frame's outlines needs, and SVG)."""
-        layouts = [self._layout(k) for k in range(self.count)]
+        """`polygons(self.ribbon(k), disc_sides)` for every stroke k (what a page sent every
+        frame's outlines needs, and SVG), all at once: the discs of all strokes in one step,
+        and every open stroke that does not fold (most of them; the whole ribbon is its one
+        piece) outlined and wound in one step too."""
+        rows = self._rows
+        simple = ~self.closed & ~np.logical_or.reduceat(self.fold, self.start[:-1])
+        layouts = [((slice(None),), [0, int(b - a) - 1]) if plain else self._layout(k)
+                   for k, (plain, a, b) in enumerate(zip(simple, self.start[:-1], self.start[1:]))]
         starts = [int(a) for a in self.start[:-1]]
         idx = np.array([a + d for a, (_, discs) in zip(starts, layouts) for d in discs], dtype=int)
         discs = self.path[idx][:, None, :] + np.abs(self.half[idx])[:, None, None] \
             * disc_ring(disc_sides)
+        edges = np.concatenate([self.left, self.right])[rows.outline]  # (2N, 2)
+        x, y = edges[:, 0], edges[:, 1]
+        area = np.add.reduceat(x * y[rows.outline_next] - y * x[rows.outline_next],
+                               2 * self.start[:-1])
         out, used = [], 0
-        for a, b, (pieces, at) in zip(starts, self.start[1:], layouts):
-            left, right = self.left[a:b], self.right[a:b]
-            polys = [_positive(np.concatenate([left[sel], right[sel][::-1]])) for sel in pieces]
+        for k, (a, b, (pieces, at)) in enumerate(zip(starts, self.start[1:], layouts)):
+            if simple[k]:
+                ring = edges[2 * a:2 * b]
+                polys = [ring if area[k] >= 0 else ring[::-1]]
+            else:
+                left, right = self.left[a:b], self.right[a:b]
+                polys = [_positive(np.concatenate([left[sel], right[sel][::-1]]))
+                         for sel in pieces]
             polys.extend(discs[used:used + len(at)])
             used += len(at)
             out.append(polys)
@@ -180,23 +199,19 @@ def strokes(controls: Sequence[np.ndarray], width: Sequence[float] | np.ndarray,
     (0.5: centripetal, no cusps)."""
     ctrl = [np.asarray(c, dtype=np.float64).reshape(-1, 2) for c in controls]
     cls = np.array([bool(c) and len(p) > 2 for c, p in zip(closed, ctrl)], dtype=bool)
-    path, start, counts = _sample(ctrl, cls, samples, spacing, alpha)
+    path, start, _ = _sample(ctrl, cls, samples, spacing, alpha)
+    rows = _row_plan(start.tobytes(), cls.tobytes())
     width = _per_stroke(width, cls.shape)
     taper = _per_stroke(np.asarray(taper, dtype=np.float64).reshape(-1, 2), (len(cls), 2))
-    taper = np.where(cls[:, None], 0.0, taper)
-    prv, nxt = _neighbours(start, cls)
-    d_in, d_out = _directions(path, prv, nxt)
-    arc, length = _arc(path, start, prv, cls)
+    d_in, d_out, step = _directions(path, rows)
+    arc, length = _arc(step, rows)
     amp = _per_stroke(wobble, cls.shape)
     if np.any(amp > 0):
-        path = path + _normals(d_in, d_out) * _wave(arc, start, amp, seed, period)[:, None]
-        d_in, d_out = _directions(path, prv, nxt)
-        arc, length = _arc(path, start, prv, cls)
-    sid = np.repeat(np.arange(len(cls)), np.diff(start))
-    half = 0.5 * width[sid] * _profile(arc, length[sid], taper[sid])
-    left, right, fold = _offset(path, half, d_in, d_out, nxt)
-    fold[start[:-1][~cls]] = False
-    fold[start[1:][~cls] - 1] = False
+        path = path + _normals(d_in, d_out) * _wave(arc, rows.sid, amp, seed, period)[:, None]
+        d_in, d_out, step = _directions(path, rows)
+        arc, length = _arc(step, rows)
+    half = _half_widths(arc, length, width, taper, cls, rows.sid)
+    left, right, fold = _offset(path, half, d_in, d_out, step, rows)
     return Strokes(path, half, left, right, arc, fold, start, cls, length)
 
 
@@ -207,8 +222,9 @@ def taper_widths(path: np.ndarray, width: float, taper: tuple[float, float]) -> 
     `taper` gives, for the start and the end, the fraction of the stroke's length over which it
     thins; 0 leaves that end blunt (it still gets a round cap)."""
     s = arc_lengths(path)
-    length = np.full_like(s, max(s[-1], 1e-9))
-    return width * _profile(s, length, np.broadcast_to(np.asarray(taper, float), (len(s), 2)))
+    return 2 * _half_widths(s, np.array([max(s[-1], 1e-9)]), np.array([float(width)]),
+                            np.asarray(taper, float).reshape(1, 2), np.zeros(1, bool),
+                            np.zeros(len(s), int))
 
 
 def ribbon(path: np.ndarray, widths: np.ndarray, closed: bool = False) -> Ribbon:
@@ -223,12 +239,10 @@ def ribbon(path: np.ndarray, widths: np.ndarray, closed: bool = False) -> Ribbon
         return Ribbon([], np.array([[*path[0], half[0]]]) if n else np.zeros((0, 3)))
     closed = bool(closed and n > 2)
     start, cls = np.array([0, n]), np.array([closed])
-    prv, nxt = _neighbours(start, cls)
-    d_in, d_out = _directions(path, prv, nxt)
-    left, right, fold = _offset(path, half, d_in, d_out, nxt)
-    if not closed:
-        fold[0] = fold[-1] = False
-    arc, length = _arc(path, start, prv, cls)
+    rows = _row_plan(start.tobytes(), cls.tobytes())
+    d_in, d_out, step = _directions(path, rows)
+    left, right, fold = _offset(path, half, d_in, d_out, step, rows)
+    arc, length = _arc(step, rows)
     return Strokes(path, half, left, right, arc, fold, start, cls, length).ribbon(0)
 
 
@@ -284,6 +298,12 @@ def signed_area(poly: np.ndarray) -> float:
 
 
 # -- the batched steps ---------------------------------------------------------------------
+# A frame of an animated face keeps its shape: the same strokes, with the same control points,
+# and (sampled by spacing) mostly the same samples per segment as some frame before. So all
+# the index work lives in plans cached by shape (`_sample_plan`, `_segment_basis`,
+# `_row_plan`), and a call does only arithmetic on whole arrays: some seventy numpy calls
+# whatever the number of strokes.
+
 def _sample(ctrl: list[np.ndarray], closed: np.ndarray, samples: int | None = 12,
             spacing: float = 2.0, alpha: float = 0.5) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Sample every stroke's curve; returns the flat path, stroke starts and per-segment counts.
@@ -292,33 +312,26 @@ def _sample(ctrl: list[np.ndarray], closed: np.ndarray, samples: int | None = 12
     same curve as Barry and Goldman's pyramid, with tangents from the knot spacing), so all
     segments of all strokes are evaluated in one vectorised step.
     """
-    plan = _sample_plan(tuple(len(p) for p in ctrl), np.asarray(closed, bool).tobytes())
+    shape = tuple(len(p) for p in ctrl), np.asarray(closed, bool).tobytes()
+    plan = _sample_plan(*shape)
     pts = np.concatenate(ctrl)
-    e = pts[plan.source]
-    e[plan.reflect] = 2 * e[plan.reflect] - pts[plan.mirror]
-    p0, p1, p2, p3 = e[plan.quad]
-    last_open, seg_sid = plan.last_open, plan.seg_sid
-    k01 = np.maximum(np.hypot(*(p1 - p0).T), 1e-9) ** alpha
-    k12 = np.maximum(np.hypot(*(p2 - p1).T), 1e-9) ** alpha
-    k23 = np.maximum(np.hypot(*(p3 - p2).T), 1e-9) ** alpha
-    m1 = ((p1 - p0) / k01[:, None] - (p2 - p0) / (k01 + k12)[:, None]
-          + (p2 - p1) / k12[:, None]) * k12[:, None]
-    m2 = ((p2 - p1) / k12[:, None] - (p3 - p1) / (k12 + k23)[:, None]
-          + (p3 - p2) / k23[:, None]) * k12[:, None]
+    q = pts[plan.quad]  # (4, G, 2): p0..p3 of every segment
+    if len(plan.reflect):  # an open stroke's ends: its end segment reflected
+        flat = q.reshape(-1, 2)
+        flat[plan.reflect] = 2 * flat[plan.reflect] - pts[plan.mirror]
+    d = q[1:] - q[:-1]  # p1 - p0, p2 - p1, p3 - p2
+    chord = np.hypot(d[..., 0], d[..., 1])
+    k = np.maximum(chord, 1e-9) ** alpha  # the knot steps k01, k12, k23
+    dk = d / k[..., None]
+    # the tangents m1 (at p1) and m2 (at p2), both at once
+    m = (dk[:2] - (q[2:] - q[:2]) / (k[:2] + k[1:])[..., None] + dk[1:]) * k[1][:, None]
     if samples is None:
-        chord = np.hypot(*(p2 - p1).T)
-        counts = _clip(np.ceil(chord / max(spacing, 1e-6)), 2, MAX_SAMPLES).astype(int)
+        counts = _clip(np.ceil(chord[1] / max(spacing, 1e-6)), 2, MAX_SAMPLES).astype(np.int64)
     else:
-        counts = np.full(len(seg_sid), int(samples))
-    rows = counts + last_open  # an open stroke's last segment also takes its end point
-    seg = np.repeat(np.arange(len(seg_sid)), rows)
-    first = np.cumsum(rows) - rows
-    u = ((np.arange(len(seg)) - first[seg]) / counts[seg])[:, None]
-    u2, u3 = u * u, u * u * u
-    path = ((2 * u3 - 3 * u2 + 1) * p1[seg] + (u3 - 2 * u2 + u) * m1[seg]
-            + (3 * u2 - 2 * u3) * p2[seg] + (u3 - u2) * m2[seg])
-    start = np.concatenate([[0], np.cumsum(np.bincount(seg_sid, rows, plan.count).astype(int))])
-    return path, start, counts
+        counts = np.full(len(plan.seg_sid), int(samples), dtype=np.int64)
+    basis = _segment_basis(*shape, counts.tobytes())
+    hermite = np.concatenate([q[1], m[0], q[2], m[1]])[basis.terms]  # (4, R, 2)
+    return (basis.weights * hermite).sum(axis=0), basis.start, counts
 
 
 @dataclass(frozen=True)
@@ -326,10 +339,9 @@ class _SamplePlan:
     """The index work of `_sample` for one batch shape (points per stroke, closed flags)."""
 
     count: int            # strokes
-    source: np.ndarray    # (E,) the control point each extended point copies ...
-    reflect: np.ndarray   # ... except these rows, an open stroke's ends: 2 * copied - mirror
-    mirror: np.ndarray
-    quad: np.ndarray      # (4, G) the extended points p0..p3 of each segment
+    quad: np.ndarray      # (4, G) the control point copied as p0..p3 of each segment ...
+    reflect: np.ndarray   # ... except these of quad.ravel(), an open stroke's ends:
+    mirror: np.ndarray    # 2 * copied - mirror
     seg_sid: np.ndarray   # (G,) the stroke of each segment
     last_open: np.ndarray  # (G,) an open stroke's last segment (it also takes its end point)
 
@@ -337,7 +349,7 @@ class _SamplePlan:
 @functools.lru_cache(maxsize=256)
 def _sample_plan(n_points: tuple[int, ...], closed_bytes: bytes) -> _SamplePlan:
     """Everything of `_sample` that depends on the batch's shape alone, computed once per
-    shape: a face animated frame by frame keeps its shape, so each frame only does arithmetic.
+    shape.
 
     Each stroke's control points get one more at each end: the neighbours across the join
     for a closed stroke, reflections of the end segments for an open one."""
@@ -350,87 +362,175 @@ def _sample_plan(n_points: tuple[int, ...], closed_bytes: bytes) -> _SamplePlan:
     nk, cl = n[sid], closed[sid]
     source = first[sid] + np.where(cl, j % nk, np.clip(j, 0, nk - 1))
     head, tail = ~cl & (j < 0), ~cl & (j >= nk)  # open ends: reflected about their neighbour
-    reflect = np.concatenate([np.flatnonzero(head), np.flatnonzero(tail)])
-    mirror = np.concatenate([first[sid[head]] + 1, first[sid[tail]] + nk[tail] - 2])
+    mirror = np.zeros(len(j), dtype=int)
+    mirror[head] = first[sid[head]] + 1
+    mirror[tail] = first[sid[tail]] + nk[tail] - 2
     n_seg = size - 3
     seg_sid = np.repeat(np.arange(len(n)), n_seg)
     i = (np.repeat(np.cumsum(size) - size, n_seg)
          + np.arange(n_seg.sum()) - np.repeat(np.cumsum(n_seg) - n_seg, n_seg))
     last_open = ~closed[seg_sid] & (i == np.repeat(np.cumsum(size) - 4, n_seg))
-    quad = i[None, :] + np.arange(4)[:, None]
-    for a in (source, reflect, mirror, quad, seg_sid, last_open):
+    extended = (i[None, :] + np.arange(4)[:, None]).ravel()  # rows of the extended points
+    reflect = np.flatnonzero((head | tail)[extended])
+    plan = _SamplePlan(len(n), source[extended].reshape(4, -1), reflect,
+                       mirror[extended[reflect]], seg_sid, last_open)
+    for a in (plan.quad, plan.reflect, plan.mirror, plan.seg_sid, plan.last_open):
         a.flags.writeable = False  # shared by every call of this shape
-    return _SamplePlan(len(n), source, reflect, mirror, quad, seg_sid, last_open)
+    return plan
 
 
-def _neighbours(start: np.ndarray, closed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Previous and next sample of each sample within its stroke (ends: wrap, or itself)."""
-    n = start[-1]
+@dataclass(frozen=True)
+class _SegmentBasis:
+    """Where `_sample`'s rows come from for one shape and samples per segment."""
+
+    terms: np.ndarray    # (4, R) the rows of p1, m1, p2, m2 (stacked) that each row weighs
+    weights: np.ndarray  # (4, R, 1) their Hermite weights at each row's u
+    start: np.ndarray    # (S + 1,) each stroke's first row
+
+
+@functools.lru_cache(maxsize=1024)
+def _segment_basis(n_points: tuple[int, ...], closed_bytes: bytes,
+                   counts_bytes: bytes) -> _SegmentBasis:
+    """The rows of a batch of one shape sampled `counts` (int64) times per segment, computed
+    once per such pair: a face's mouth, sampled by spacing, comes back to a few dozen count
+    patterns as it talks."""
+    plan = _sample_plan(n_points, closed_bytes)
+    counts = np.frombuffer(counts_bytes, dtype=np.int64)
+    rows = counts + plan.last_open  # an open stroke's last segment also takes its end point
+    seg = np.repeat(np.arange(len(plan.seg_sid)), rows)
+    first = np.cumsum(rows) - rows
+    u = ((np.arange(len(seg)) - first[seg]) / counts[seg])[:, None]
+    u2, u3 = u * u, u * u * u
+    weights = np.stack([2 * u3 - 3 * u2 + 1, u3 - 2 * u2 + u, 3 * u2 - 2 * u3, u3 - u2])
+    start = np.concatenate([[0], np.cumsum(np.bincount(plan.seg_sid, rows, plan.count))])
+    terms = np.arange(4)[:, None] * len(plan.seg_sid) + seg
+    basis = _SegmentBasis(terms, weights, start.astype(np.int64))
+    for a in (basis.terms, basis.weights, basis.start):
+        a.flags.writeable = False
+    return basis
+
+
+@dataclass(frozen=True)
+class _RowPlan:
+    """Each sample's neighbours within its stroke, for one layout of rows (stroke starts and
+    closed flags)."""
+
+    sid: np.ndarray       # (N,) the stroke of each sample
+    prv: np.ndarray       # (N,) the previous sample (a closed stroke wraps; an open start: itself)
+    nxt: np.ndarray       # (N,) the next one (an open end: itself)
+    into: np.ndarray      # (N,) the sample whose step (from its previous one) enters this one:
+    out_of: np.ndarray    # itself, or its next at an open start; and the one leaving it
+    first: np.ndarray     # (S,) each stroke's first sample, and its last
+    last: np.ndarray
+    begun: np.ndarray     # (N,) 0.0 at a stroke's first sample, else 1.0
+    own_first: np.ndarray  # (N,) the first sample of each sample's stroke
+    inner: np.ndarray     # (N,) bool: not an open stroke's end (only there can a ribbon fold)
+    outline: np.ndarray   # (2N,) each stroke's left edge, then its right edge backwards, as
+                          # rows of the edges stacked (left, then right): its ribbon's outline
+    outline_next: np.ndarray  # (2N,) the next row of the same outline (wrapping round)
+
+
+@functools.lru_cache(maxsize=1024)
+def _row_plan(start_bytes: bytes, closed_bytes: bytes) -> _RowPlan:
+    """The neighbour indices of a batch whose strokes start at `start` (int64) and are
+    `closed`, computed once per such layout."""
+    start = np.frombuffer(start_bytes, dtype=np.int64)
+    closed = np.frombuffer(closed_bytes, dtype=bool)
+    n = int(start[-1])
     idx = np.arange(n)
-    prv, nxt = idx - 1, idx + 1
     first, last = start[:-1], start[1:] - 1
+    prv, nxt = idx - 1, idx + 1
     prv[first] = np.where(closed, last, first)
     nxt[last] = np.where(closed, first, last)
-    return prv, nxt
+    into, out_of = idx.copy(), nxt.copy()
+    into[prv == idx] = nxt[prv == idx]  # an open end borrows its one neighbour's direction
+    out_of[nxt == idx] = idx[nxt == idx]
+    begun = np.ones(n)
+    begun[first] = 0.0
+    sid = np.repeat(np.arange(len(closed)), np.diff(start))
+    inner = np.ones(n, dtype=bool)
+    inner[first[~closed]] = inner[last[~closed]] = False
+    rank = idx - first[sid]  # each sample's place in its stroke
+    count = np.diff(start)[sid]
+    outline = np.empty(2 * n, dtype=int)
+    at = first[sid] + idx  # stroke k's outline takes rows 2 a .. 2 b of the (2N,) outline
+    outline[at] = idx
+    outline[at + count] = n + first[sid] + count - 1 - rank
+    following = np.arange(2 * n) + 1
+    following[2 * start[1:] - 1] = 2 * first
+    plan = _RowPlan(sid, prv, nxt, into, out_of, first.copy(), last, begun, first[sid], inner,
+                    outline, following)
+    for a in (plan.sid, plan.prv, plan.nxt, plan.into, plan.out_of, plan.first, plan.last,
+              plan.begun, plan.own_first, plan.inner, plan.outline, plan.outline_next):
+        a.flags.writeable = False
+    return plan
 
 
-def _directions(path: np.ndarray, prv: np.ndarray, nxt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unit directions into and out of each sample; an open end borrows its one neighbour's."""
-    raw_in = path - path[prv]
-    raw_out = path[nxt] - path
-    own_in = prv == np.arange(len(path))
-    own_out = nxt == np.arange(len(path))
-    raw_in[own_in] = raw_out[own_in]
-    raw_out[own_out] = raw_in[own_out]
-    return _unit(raw_in), _unit(raw_out)
+def _directions(path: np.ndarray, rows: _RowPlan) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Unit directions into and out of each sample (an open end borrows its one neighbour's)
+    and the length of the step from the previous sample (0 at an open start)."""
+    raw = path - path[rows.prv]
+    step = np.hypot(raw[:, 0], raw[:, 1])
+    unit = raw / np.maximum(step, 1e-12)[:, None]
+    return unit[rows.into], unit[rows.out_of], step
 
 
 def _normals(d_in: np.ndarray, d_out: np.ndarray) -> np.ndarray:
     t = _unit(d_in + d_out)
-    return np.stack([-t[:, 1], t[:, 0]], axis=1)
+    return t[:, ::-1] * _LEFT
 
 
-def _arc(path: np.ndarray, start: np.ndarray, prv: np.ndarray,
-         closed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    step = np.hypot(*(path - path[prv]).T)
-    first = start[:-1]
-    closing = step[first].copy()  # a closed stroke's first step is its closing arc
-    step[first] = 0.0
-    cum = np.cumsum(step)
-    arc = cum - np.repeat(cum[first], np.diff(start))
-    length = arc[start[1:] - 1] + np.where(closed, closing, 0.0)
-    return arc, length
+_LEFT = np.array([-1.0, 1.0])  # (y, x) * _LEFT: a direction turned a quarter
 
 
-def _profile(arc: np.ndarray, length: np.ndarray, taper: np.ndarray) -> np.ndarray:
-    """Relative width along each stroke: 1, easing down to MIN_TIP over each tapered end."""
+def _arc(step: np.ndarray, rows: _RowPlan) -> tuple[np.ndarray, np.ndarray]:
+    """Arc length from each stroke's start, and each stroke's length (a closed one's includes
+    its closing step, the step into its first sample)."""
+    cum = np.cumsum(step * rows.begun)
+    arc = cum - cum[rows.own_first]
+    return arc, arc[rows.last] + step[rows.first]
+
+
+def _half_widths(arc: np.ndarray, length: np.ndarray, width: np.ndarray, taper: np.ndarray,
+                 closed: np.ndarray, sid: np.ndarray) -> np.ndarray:
+    """Half the width along each stroke: `width` / 2, easing down to MIN_TIP of it over each
+    tapered end (`taper` (S, 2) fractions of the length; a closed stroke has no ends)."""
     length = np.maximum(length, 1e-9)
-    profile = np.ones_like(arc)
-    for frac, dist in ((taper[:, 0], arc), (taper[:, 1], length - arc)):
-        u = np.where(frac > 0, _clip(dist / np.maximum(frac * length, 1e-12), 0.0, 1.0), 1.0)
-        profile = np.minimum(profile, MIN_TIP + (1 - MIN_TIP) * np.sin(u * np.pi / 2) ** 0.7)
-    return profile
+    frac = np.where(closed[:, None], 0.0, taper)
+    # per stroke: where each end's distance starts (an untapered end infinitely far, so its
+    # ease is 1), how far the taper reaches, half the width; then gathered for every sample
+    far = np.where(frac > 0, 0.0, np.inf)
+    table = np.column_stack([far[:, 0], length + far[:, 1], np.maximum(frac * length[:, None],
+                                                                       1e-12), 0.5 * width])
+    row = table[sid]
+    u = _clip((arc[:, None] * _FROM_EACH_END + row[:, :2]) / row[:, 2:4], 0.0, 1.0)
+    ease = MIN_TIP + (1 - MIN_TIP) * np.sin(u * (np.pi / 2)) ** 0.7
+    return row[:, 4] * np.minimum(np.minimum(1.0, ease[:, 0]), ease[:, 1])
 
 
-def _offset(path, half, d_in, d_out, nxt):
+_FROM_EACH_END = np.array([1.0, -1.0])  # the arc from the start, and (added to the length) to the end
+
+
+def _offset(path: np.ndarray, half: np.ndarray, d_in: np.ndarray, d_out: np.ndarray,
+            step: np.ndarray, rows: _RowPlan) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The two edges `half` away on either side, mitred (limit 2), and where the ribbon folds."""
     tangent = _unit(d_in + d_out)
-    normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+    normal = tangent[:, ::-1] * _LEFT
     cos_half = _clip(np.einsum("ij,ij->i", tangent, d_out), 0.5, 1.0)  # miter limit 2
     offset = normal * (half / cos_half)[:, None]
     # A sample is a fold where the turn is so sharp against the width that an edge would run
     # backwards; the ribbon is cut there and the joint covered by a disc.
     turn = np.einsum("ij,ij->i", d_in, d_out)
-    seg_len = np.hypot(*(path[nxt] - path).T)
-    fold = (turn < 0.5) | (half > 0.9 * seg_len) & (turn < 0.95)
+    seg_len = step[rows.nxt]
+    fold = ((turn < 0.5) | (half > 0.9 * seg_len) & (turn < 0.95)) & rows.inner
     return path + offset, path - offset, fold
 
 
-def _wave(arc: np.ndarray, start: np.ndarray, amp: np.ndarray, seed, period: float) -> np.ndarray:
+def _wave(arc: np.ndarray, sid: np.ndarray, amp: np.ndarray, seed, period: float) -> np.ndarray:
     """A smooth sideways wander per stroke: two incommensurate sines with seeded phases."""
     n = len(amp)
     seeds = np.arange(n) if seed is None else np.asarray(seed, dtype=np.int64)
     phase = (np.outer(seeds, [0.618034, 0.414214]) % 1.0) * 2 * np.pi
-    sid = np.repeat(np.arange(n), np.diff(start))
     ph = phase[sid]
     k = 2 * np.pi / period
     w = 0.75 * np.sin(arc * k + ph[:, 0]) + 0.25 * np.sin(arc * (2.3 * k) + ph[:, 1])

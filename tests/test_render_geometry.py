@@ -6,8 +6,8 @@ import numpy as np
 
 import pytest
 
-from pictoon.protocol.geometry import (catmull_rom, line_ribbons, signed_area, split_strokes,
-                                       strokes)
+from pictoon.protocol.geometry import (catmull_rom, line_ribbons, polygons, signed_area,
+                                       split_strokes, strokes)
 from pictoon.protocol.look import resolve
 
 
@@ -32,6 +32,26 @@ def test_a_batch_equals_its_strokes_one_by_one(sample):
             np.testing.assert_allclose(mine.discs, rib.discs)
             k += 1
     assert k == batch.count
+
+
+def test_outlines_of_a_batch_are_its_ribbons_polygons():
+    """`outline_polygons` outlines every open stroke that does not fold in one step; it must
+    give what each stroke's ribbon gives, one by one (closed strokes and folds included)."""
+    rng = np.random.default_rng(3)
+    ctrl = [rng.normal(0, 30, (n, 2)) for n in (2, 3, 5, 8, 4, 6, 3)]
+    ctrl.append(np.array([[20, 20], [60, 60], [100, 20]], float))  # a hairpin: it folds
+    closed = [False, False, True, False, True, False, False, False]
+    width = [9, 2, 12, 5, 30, 4, 6, 40]
+    for samples in (12, None):
+        st = strokes(ctrl, width, [(0.3, 0.2)] * 8, closed, samples=samples, spacing=2.0)
+        assert st.fold.any() and (~st.closed & ~np.logical_or.reduceat(
+            st.fold, st.start[:-1])).sum() >= 4  # both paths are taken
+        got = st.outline_polygons()
+        for k in range(st.count):
+            want = polygons(st.ribbon(k))
+            assert len(got[k]) == len(want)
+            for a, b in zip(got[k], want):
+                np.testing.assert_array_equal(a, b)
 
 
 def test_spacing_samples_by_chord_length():
