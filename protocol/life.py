@@ -171,8 +171,8 @@ class Life:
         norm = math.hypot(dx, dy)
         if norm > MAX_SHIFT:
             dx, dy = dx * MAX_SHIFT / norm, dy * MAX_SHIFT / norm
-        return LifeState(blink, self._brow, float(np.clip(self._nod, 0.0, 1.0)),
-                         float(np.clip(tilt, -MAX_TILT, MAX_TILT)), (dx, dy), yaw)
+        return LifeState(blink, self._brow, min(max(float(self._nod), 0.0), 1.0),
+                         min(max(float(tilt), -MAX_TILT), MAX_TILT), (dx, dy), yaw)
 
     # -- the dynamics ----------------------------------------------------------------------------
     def _sync(self, t: float) -> None:

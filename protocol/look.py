@@ -16,7 +16,7 @@ from typing import Mapping
 
 import numpy as np
 
-from .cartoon import Cartoon, Line
+from .cartoon import Cartoon, Line, Part
 from .errors import PictoonError
 from .face import eye_centres, interocular
 from .geometry import Strokes, catmull_rom, signed_area, split_strokes, strokes
@@ -167,7 +167,6 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
 
     `spacing` is the curve sampling step in canvas units (smaller for a bigger picture)."""
     st = stroke_look(look)
-    unit = face_unit(cartoon)
     lines, ctrl, width, wobble, taper, closed, seed, owner = [], [], [], [], [], [], [], []
     for part, line in cartoon.lines():
         if not line.on or len(line.points) < 2:
@@ -190,12 +189,20 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
     if not ctrl:
         empty = strokes([np.zeros((2, 2))], [0.0], [(0.0, 0.0)], [False])
         return Drawing(empty, np.zeros(0, int), [], [], own_colours(cartoon))
+    period = 90.0 * face_unit(cartoon) if st.wobble else 90.0  # (only a wobble has a period)
     sk = strokes(ctrl, width, taper, closed, samples=None, spacing=spacing,
-                 wobble=np.asarray(wobble), seed=seed, period=90.0 * unit)
+                 wobble=np.asarray(wobble), seed=seed, period=period)
     drawing = Drawing(sk, np.asarray(owner), lines, [], own_colours(cartoon))
     if fills:
         drawing.fills.extend(_fills(cartoon, drawing))
     return drawing
+
+
+def self_contained(part: Part) -> bool:
+    """Whether `part` resolves the same whatever else the cartoon holds: its lines always do,
+    and so do its fills, except a face's skin (closed over by the hair) and the hair (laid
+    round the head's centre)."""
+    return part.fill not in ("skin", "hair")
 
 
 # -- fill regions ---------------------------------------------------------------------------
@@ -205,11 +212,10 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
         name, line = drawing.lines[drawing.stroke_line[k]]
         by_part.setdefault(name, []).append((line, drawing.stroke_path(k),
                                              bool(drawing.strokes.closed[k])))
-    centre = _head_centre(cartoon, by_part)
     hair = None  # the outline of the head over the face, and the hair region
     for part in cartoon.parts.values():
         if part.fill == "hair" and by_part.get(part.name):
-            hair = _hair_region(by_part[part.name], centre)
+            hair = _hair_region(by_part[part.name], _head_centre(cartoon, by_part))
     out = []
     for part in cartoon.parts.values():
         if part.fill not in FILL_ORDER:

@@ -62,6 +62,45 @@ def test_outline_layers_are_the_svg_paths_and_survive_the_wire(sample):
             outlines.decode(broken)
 
 
+def test_frames_bring_the_pages_to_the_whole_pose_resolved_afresh(sample):
+    """A look's frames carry only the parts that moved, some of them layers kept from an
+    earlier frame (life's brows at a weight seen before): layers updated frame by frame must
+    be, to float noise, what resolving the whole posed cartoon from nothing gives."""
+    from pictoon.editor.expressions import make_life
+    from pictoon.render.pose import Pose
+    from pictoon.render.web.channel import Channel
+    from pictoon.render.web.server import _same_part
+
+    pose = Pose(sample, life=make_life(seed=3))
+    lk = page_look({"size": ["256"], "theme": ["colour"]})
+    shown = pose.pose(0.0, None, move_head=False)
+    channel = Channel(lk, lk.picture(shown, None), shown)
+    pages = {ly.id: ly.polys for ly in channel.layers.values()}
+    kept = frames = 0
+    for k in range(150):
+        t = 0.04 * (k + 1)
+        pose.feed(t, {"voice": 1.0, "voiced": 1.0, "accent": float(k % 20 < 4),
+                      "pitch": 6.0 * np.sin(k / 7)})
+        cartoon = pose.pose(t, talking_lip(k), move_head=False)
+        moved = {n for n, p in cartoon.parts.items() if not _same_part(p, shown.parts[n])}
+        kept += len(channel._kept)
+        header, got = outlines.decode(channel.update(cartoon, moved, {"seq": k}))
+        if header["type"] == "scene":  # a blink switched lines off or on: all is sent anew
+            pages = got
+        frames += header["type"] == "frame"
+        pages.update(got)
+        shown = cartoon
+        if k % 10 == 9:
+            whole = outlines.layers(look.resolve(cartoon, lk.strokes, spacing=channel.spacing,
+                                                 fills=channel.fills), lk.theme)
+            assert list(pages) == [ly.id for ly in whole]
+            for ly in whole:
+                assert len(pages[ly.id]) == len(ly.polys)
+                for a, b in zip(pages[ly.id], ly.polys):
+                    assert np.abs(a - b).max() < 1e-3  # f32 on the wire
+    assert kept and frames > 100, "no part's layers were kept to send again"
+
+
 def test_page_look_reads_the_url_and_refuses_bad_values():
     pl = page_look({"strokes": ["pencil"], "theme": ["night"], "fill": ["0"], "size": ["320x240"],
                     "bg": ["transparent"]})

@@ -16,7 +16,7 @@ from dataclasses import replace
 from websockets.asyncio.server import ServerConnection, broadcast
 
 from pictoon.protocol import look, outlines
-from pictoon.protocol.cartoon import Cartoon
+from pictoon.protocol.cartoon import Cartoon, Part
 from pictoon.protocol.outlines import Layer
 
 from .query import PageLook, spacing
@@ -24,6 +24,7 @@ from .query import PageLook, spacing
 WRITE_LIMIT = 256 * 1024  # bytes queued for one page before it counts as slow
 MAX_IN_FLIGHT = 50  # messages a page may have been sent and not yet taken (2 s of frames)
 SEND_BUFFER = 128 * 1024  # the kernel's share per socket: a stalled page shows up soon
+MAX_KEPT = 512  # parts whose layers a look keeps, to send again when the very part comes back
 
 
 def limit_kernel_buffer(ws: ServerConnection) -> None:
@@ -57,6 +58,7 @@ class Channel:
         self.clients: dict[ServerConnection, list[int]] = {}  # messages [sent, taken]
         self.stale: set[ServerConnection] = set()
         self.layers: dict[str, Layer] = {ly.id: ly for ly in self._resolve(cartoon)}
+        self._kept: dict[int, tuple[Part, list[Layer]]] = {}  # layers of parts seen, by id
 
     def _resolve(self, cartoon: Cartoon) -> list[Layer]:
         drawing = look.resolve(cartoon, self.look.strokes, spacing=self.spacing, fills=self.fills)
@@ -87,15 +89,39 @@ class Channel:
             new = self._resolve(cartoon)
             same = [ly.id for ly in new] == list(self.layers)
         else:
-            new = self._resolve(replace(cartoon, parts={k: v for k, v in cartoon.parts.items()
-                                                        if k in parts}))
-            same = [ly.id for ly in new] == [k for k, ly in self.layers.items()
-                                             if ly.part in parts]
+            new, same = self._moved(cartoon, parts)
         if not same:
             self.layers = {ly.id: ly for ly in self._resolve(cartoon)}
             return self.scene(info)
         self.layers.update((ly.id, ly) for ly in new)
         return outlines.encode({"type": "frame", **info}, new)
+
+    def _moved(self, cartoon: Cartoon, parts: set[str]) -> tuple[list[Layer], bool]:
+        """The layers of `parts` in the order the pages have them, and whether they are the
+        layers the pages have (the same ids).
+
+        A part that resolves on its own (`look.self_contained`) and is the very object it was
+        on a frame before (a life pose's brows at a stepped weight seen before) takes that
+        frame's layers; the rest are resolved together."""
+        fresh = {k: v for k, v in cartoon.parts.items() if k in parts}
+        got: dict[str, Layer] = {}
+        for name in list(fresh):
+            kept = self._kept.get(id(fresh[name]))
+            if kept is not None and kept[0] is fresh[name]:
+                got.update((ly.id, ly) for ly in kept[1])
+                del fresh[name]
+        if fresh:
+            if len(self._kept) >= MAX_KEPT:
+                self._kept.clear()
+            for ly in self._resolve(replace(cartoon, parts=fresh)):
+                got[ly.id] = ly
+                part = fresh[ly.part]
+                if look.self_contained(part):
+                    self._kept.setdefault(id(part), (part, []))[1].append(ly)
+        want = [k for k, ly in self.layers.items() if ly.part in parts]
+        if set(got) != set(want):
+            return list(got.values()), False
+        return [got[k] for k in want], True
 
     def add(self, ws: ServerConnection, info: dict) -> None:
         """A new page: it gets the whole current scene."""
