@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import math
 import os
+from copy import copy as shallow
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable
@@ -53,8 +54,11 @@ class Line:
             self.lip_indices = tuple(int(i) for i in self.lip_indices)
 
     def copy(self) -> "Line":
-        """A copy whose points can change without changing this line's."""
-        return replace(self, points=self.points.copy())
+        """A copy whose points can change without changing this line's (its other fields are
+        immutable and already normalised, so they are shared: a lip frame copies lines)."""
+        out = shallow(self)
+        out.points = self.points.copy()
+        return out
 
 
 def follow_lips(points: np.ndarray, lip: np.ndarray, moved: np.ndarray) -> np.ndarray:
@@ -92,7 +96,8 @@ class Part:
         lines take the points, and the mouth's other lines (a template's teeth or tongue) move
         with the lips nearest them, so they open and close with the speaking mouth."""
         lip = np.asarray(lip, dtype=np.float64).reshape(LIP_COUNT, 2)
-        lines = [ln.copy() for ln in self.lines]
+        # a lip line takes new points from the new lip (`_sync_lip_lines`): none to copy
+        lines = [ln.copy() if ln.lip_indices is None else shallow(ln) for ln in self.lines]
         if self.lip is not None:
             for line in lines:
                 if line.lip_indices is None and len(line.points):

@@ -151,8 +151,15 @@ class Drawing:
     def line_polygons(self, index: int) -> list[np.ndarray]:
         """Every stroke of drawn line `index` as closed polygons (fold-free pieces and discs,
         one winding): the outline SVG and the web page fill, nonzero."""
-        return [p for k in np.flatnonzero(self.stroke_line == index)
-                for p in self._stroke_polygons[k]]
+        return [p for k in self._line_strokes[index] for p in self._stroke_polygons[k]]
+
+    @cached_property
+    def _line_strokes(self) -> list[list[int]]:
+        """The strokes of each drawn line."""
+        out: list[list[int]] = [[] for _ in self.lines]
+        for k, index in enumerate(self.stroke_line.tolist()):
+            out[index].append(k)
+        return out
 
     @cached_property
     def _stroke_polygons(self) -> list[list[np.ndarray]]:
