@@ -27,6 +27,7 @@ import tempfile
 import threading
 import time
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -120,11 +121,13 @@ def measure(browser: Browser, server: Server, bind: str, pages: int, seconds: fl
             "applied": applied, "fps": fps, "cpu": cpu}
 
 
-def replay(frames: list[LipFrame], size: int) -> tuple[float, float]:
+def replay(frames: list[LipFrame], size: int, pace: float = 0.04,
+           watch: Callable[[], None] | None = None) -> tuple[float, float]:
     """Thread CPU milliseconds per lip frame of `WebServer._on_frame` (the pose with life,
     the parts that changed, their outlines, the message) and the mean message size, the
-    daemon's frames replayed in this process at their own pace (40 ms apart, so caches are
-    as cold as in the server), one page look of `size` px that keeps what it is sent."""
+    daemon's frames replayed in this process at their own pace (`pace` 40 ms apart, so
+    caches are as cold as in the server; 0: a hot loop), one page look of `size` px that
+    keeps what it is sent. `watch` is called around the frames alone (profiling)."""
     from pictoon.editor.expressions import make_life
     from pictoon.protocol.sample import sample_cartoon
     from pictoon.render.lips import LipMotion
@@ -144,10 +147,35 @@ def replay(frames: list[LipFrame], size: int) -> tuple[float, float]:
     cpu = 0.0
     for frame in frames:
         t0, c0 = time.perf_counter(), time.thread_time()
+        if watch is not None:
+            watch()
         server._on_frame(frame)
+        if watch is not None:
+            watch()
         cpu += time.thread_time() - c0
-        time.sleep(max(0.0, 0.04 - (time.perf_counter() - t0)))
+        if pace:
+            time.sleep(max(0.0, pace - (time.perf_counter() - t0)))
     return 1000 * cpu / len(frames), float(np.mean([len(m) for m in sent]))
+
+
+def calls_per_frame(frames: list[LipFrame], size: int) -> tuple[float, float]:
+    """(NumPy calls, Python calls) per lip frame of `replay`, counted by `sys.setprofile`:
+    NumPy's functions and array methods (a ufunc called as an operator is no call to it, so
+    this is a floor), and every Python function call."""
+    counts = [0, 0]
+
+    def hook(_frame, event: str, arg) -> None:
+        if event == "call":
+            counts[1] += 1
+        elif event == "c_call":
+            owner = getattr(arg, "__module__", None) or type(getattr(arg, "__self__", None)).__module__
+            counts[0] += "numpy" in str(owner)
+
+    def watch() -> None:
+        sys.setprofile(None if sys.getprofile() else hook)
+
+    replay(frames, size, pace=0.0, watch=watch)
+    return counts[0] / len(frames), counts[1] / len(frames)
 
 
 def whole_face(frames: list[LipFrame], size: int) -> float:
@@ -220,6 +248,9 @@ def main() -> None:
         with Daemon(wav, bind, "--loop"):
             time.sleep(4.0)
             work = {size: replay(recorded, size) for size in (512, 160)}
+            hot = {size: min(replay(recorded, size, pace=0.0)[0] for _ in range(7))
+                   for size in (512, 160)}
+            numpy_calls, python_calls = calls_per_frame(recorded, 160)
             whole = whole_face(recorded, 512)
             served = python_pages(bind, args.seconds)
             size = int(work[160][1])
@@ -234,7 +265,10 @@ def main() -> None:
           f"40 ms apart (thread CPU): 512 px page {work[512][0]:.2f} ms = "
           f"{2.5 * work[512][0]:.1f} % of a core at 25 fps, 160 px {work[160][0]:.2f} ms; "
           f"messages {work[512][1]:.0f} / {work[160][1]:.0f} bytes on average "
-          f"(baseline, the whole face each frame at 512 px: {whole:.2f} ms)")
+          f"(baseline, the whole face each frame at 512 px: {whole:.2f} ms); in a hot loop "
+          f"(least of 7 passes) {hot[512]:.2f} / {hot[160]:.2f} ms; per frame at 160 px "
+          f"{numpy_calls:.0f} NumPy calls (functions and array methods) and {python_calls:.0f} "
+          f"Python calls")
     print(f"-- no page: server CPU {100 * idle:.1f} % of a core (it is not subscribed)")
     for label, r in (("1 page (512 px)", one), ("20 pages (160 px, browser at nice 10)", many)):
         print(f"-- {label}")
