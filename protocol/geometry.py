@@ -20,6 +20,7 @@ import numpy as np
 
 MIN_TIP = 0.12  # relative width kept at a tapered tip so the tip stays visible
 MAX_SAMPLES = 64  # per curve segment, when sampling by spacing
+PLANS = 128  # row layouts, and sample patterns, whose index work is kept (see _row_plan)
 
 
 @dataclass(frozen=True)
@@ -301,8 +302,9 @@ def signed_area(poly: np.ndarray) -> float:
 # A frame of an animated face keeps its shape: the same strokes, with the same control points,
 # and (sampled by spacing) mostly the same samples per segment as some frame before. So all
 # the index work lives in plans cached by shape (`_sample_plan`, `_segment_basis`,
-# `_row_plan`), and a call does only arithmetic on whole arrays: some seventy numpy calls
-# whatever the number of strokes.
+# `_row_plan`), and a call does only arithmetic on whole arrays: the same few dozen numpy
+# calls whatever the number of strokes. The caches are small (a plan of a whole face drawn
+# large holds some hundreds of KB): a mouth's few dozen sample patterns fit.
 
 def _sample(ctrl: list[np.ndarray], closed: np.ndarray, samples: int | None = 12,
             spacing: float = 2.0, alpha: float = 0.5) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -388,7 +390,7 @@ class _SegmentBasis:
     start: np.ndarray    # (S + 1,) each stroke's first row
 
 
-@functools.lru_cache(maxsize=1024)
+@functools.lru_cache(maxsize=PLANS)
 def _segment_basis(n_points: tuple[int, ...], closed_bytes: bytes,
                    counts_bytes: bytes) -> _SegmentBasis:
     """The rows of a batch of one shape sampled `counts` (int64) times per segment, computed
@@ -430,7 +432,7 @@ class _RowPlan:
     outline_next: np.ndarray  # (2N,) the next row of the same outline (wrapping round)
 
 
-@functools.lru_cache(maxsize=1024)
+@functools.lru_cache(maxsize=PLANS)
 def _row_plan(start_bytes: bytes, closed_bytes: bytes) -> _RowPlan:
     """The neighbour indices of a batch whose strokes start at `start` (int64) and are
     `closed`, computed once per such layout."""
