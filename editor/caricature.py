@@ -30,6 +30,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from pictoon.protocol.cartoon import Cartoon, Part
+from pictoon.protocol.geometry import catmull_rom, polylines_cross
 
 from .ops import EditError
 
@@ -145,6 +146,77 @@ def _affine(pts: np.ndarray, shift: np.ndarray) -> np.ndarray:
     return design @ np.linalg.lstsq(design, shift, rcond=None)[0]
 
 
+def _moved(part: Part, shift: np.ndarray) -> Part:
+    """`part` with its own points (its lines', then its lip's) moved by `shift` (N, 2)."""
+    lines, k = [], 0
+    for ln in part.lines:
+        if ln.lip_indices is None:
+            ln = replace(ln, points=ln.points + shift[k:k + len(ln.points)])
+            k += len(ln.points)
+        lines.append(ln.copy())
+    lip = None if part.lip is None else part.lip + shift[k:]
+    return Part(part.name, lines, lip, part.fill)
+
+
+def _curves(part: Part) -> list[tuple[np.ndarray, float]]:
+    """The drawn lines of `part` as polylines (6 samples a segment) with their widths."""
+    return [(catmull_rom(ln.points, ln.closed, 6), ln.width) for ln in part.lines
+            if ln.on and len(ln.points) >= 2]
+
+
+def _crossed(mine: list[tuple[np.ndarray, float]], others: list[tuple[np.ndarray, float]],
+             which=None) -> set[int]:
+    """Which of `others` (or of their indices `which`) a line of `mine` crosses: only those
+    whose boxes overlap are looked at closely."""
+    if not others:
+        return set()
+    lo = np.array([b.min(0) for b, _ in others])
+    hi = np.array([b.max(0) for b, _ in others])
+    keep = np.zeros(len(others), bool)
+    keep[list(range(len(others)) if which is None else which)] = True
+    out = set()
+    for a, _ in mine:
+        near = keep & (a.max(0) >= lo).all(1) & (hi >= a.min(0)).all(1)
+        out |= {i for i in np.flatnonzero(near).tolist() if polylines_cross(a, others[i][0])}
+    return out
+
+
+def _touched(mine: list[tuple[np.ndarray, float]], others: list[tuple[np.ndarray, float]],
+             which: set[int]) -> set[int]:
+    """Which of `others` at indices `which` a line of `mine` crosses or comes within the sum
+    of their widths of (drawn as joined: an ear on the contour, a fringe on a brow)."""
+    out = _crossed(mine, others, which)
+    for a, wa in mine:
+        for i in which - out:
+            b, wb = others[i]
+            if (np.sqrt(((a[:, None] - b[None]) ** 2).sum(-1)) < wa + wb).any():
+                out.add(i)
+    return out
+
+
+def _keep_apart(before: dict[str, Part], after: dict[str, Part],
+                shifts: dict[str, np.ndarray]) -> None:
+    """Pull back, in `after`, an inner part that now crosses a line it did not cross or touch
+    before: its shift halved, then quartered, then none (a brow's tip that sat beside the
+    contour at the temple, both pushed outwards, must not cut through it)."""
+    curves = {n: _curves(p) for n, p in after.items()}
+    for name in RIGID:
+        if name not in after:
+            continue
+        rest = [n for n in after if n != name]
+        new = [c for n in rest for c in curves[n]]
+        bad = _crossed(curves[name], new)
+        if bad:  # the lines it crossed or touched before may go on doing so
+            bad -= _touched(_curves(before[name]),
+                            [c for n in rest for c in _curves(before[n])], bad)
+        for factor in (0.5, 0.25, 0.0):
+            if not bad:
+                break
+            after[name] = _moved(before[name], factor * shifts[name])
+            curves[name] = _curves(after[name])
+            bad = _crossed(curves[name], new, bad)
+
+
 def caricature(cartoon: Cartoon, mean: np.ndarray, saliency: float) -> Cartoon:
     """`cartoon` with every part moved `saliency` times its deviation from `mean` further
     (a new cartoon; 0 leaves it as it is)."""
@@ -160,19 +232,13 @@ def caricature(cartoon: Cartoon, mean: np.ndarray, saliency: float) -> Cartoon:
              + ([] if part.lip is None else [part.lip]) for name, part in cartoon.parts.items()}
     every = np.vstack([p for pts in owned.values() for p in pts] + [cartoon.landmarks])
     shift = saliency * field(every)
-    parts, at = {}, 0
+    parts, shifts, at = {}, {}, 0
     for name, part in cartoon.parts.items():
         n = sum(len(p) for p in owned[name])
         mine = shift[at:at + n]
         if name in RIGID and n >= 3:
             mine = _affine(every[at:at + n], mine)
         at += n
-        lines, k = [], 0
-        for ln in part.lines:
-            if ln.lip_indices is None:
-                ln = replace(ln, points=ln.points + mine[k:k + len(ln.points)])
-                k += len(ln.points)
-            lines.append(ln.copy())
-        lip = None if part.lip is None else part.lip + mine[k:]
-        parts[name] = Part(name, lines, lip, part.fill)
+        parts[name], shifts[name] = _moved(part, mine), mine
+    _keep_apart(cartoon.parts, parts, shifts)
     return replace(cartoon, parts=parts, landmarks=cartoon.landmarks + shift[at:])

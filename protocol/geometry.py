@@ -557,3 +557,26 @@ def _positive(poly: np.ndarray) -> np.ndarray:
 def _unit(v: np.ndarray) -> np.ndarray:
     norm = np.hypot(v[:, 0], v[:, 1])[:, None]
     return v / np.maximum(norm, 1e-12)
+
+
+def polylines_cross(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether polylines `a` (N, 2) and `b` (M, 2) cross or touch (a segment of each meets)."""
+    lo, hi = np.maximum(a.min(0), b.min(0)), np.minimum(a.max(0), b.max(0))
+    if (lo > hi).any():
+        return False
+    a0, a1, b0, b1 = a[:-1], a[1:], b[:-1], b[1:]
+    # only the segments that reach into the boxes' overlap can meet
+    ka = ((np.maximum(a0, a1) >= lo) & (np.minimum(a0, a1) <= hi)).all(1)
+    kb = ((np.maximum(b0, b1) >= lo) & (np.minimum(b0, b1) <= hi)).all(1)
+    if not ka.any() or not kb.any():
+        return False
+    p, r = a0[ka][:, None], (a1 - a0)[ka][:, None]
+    q, t = b0[kb][None], (b1 - b0)[kb][None]
+
+    def cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+    den = cross(r, t)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u, v = cross(q - p, t) / den, cross(q - p, r) / den
+    return bool(np.any((den != 0) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1)))

@@ -14,7 +14,7 @@ from pictoon.editor.caricature import FEATURES, deviation, symmetric_mean
 from pictoon.editor.templates import apply_all, library
 from pictoon.main import main
 from pictoon.protocol.cartoon import MEAN_FACE, load, mean_face_meta, mean_face_of
-from pictoon.protocol.geometry import catmull_rom
+from pictoon.protocol.geometry import catmull_rom, polylines_cross
 
 GROUPS = {"face": range(0, 17), "brows": range(17, 27), "nose": range(27, 36),
           "eyes": range(36, 48), "mouth": range(48, 60)}  # each part's feature landmarks
@@ -71,8 +71,10 @@ def test_distances_from_the_mean_face_grow_linearly(held_out, caricature, style)
             out = caricature.apply(c, s)
             np.testing.assert_allclose(part_distances(out, style.mean_shape), (1 + s) * base,
                                        rtol=1e-6)
-            np.testing.assert_allclose(points(out) - points(c), s * (full - points(c)),
-                                       atol=1e-6)  # every point moves linearly in s
+            if s <= 1.0:  # every point moves linearly in s (past 1, a part pulled back
+                # from a line it would cut through moves less: `_keep_apart`)
+                np.testing.assert_allclose(points(out) - points(c), s * (full - points(c)),
+                                           atol=1e-6)
 
 
 def test_caricatures_of_caricatures_multiply_the_deviation(held_out, caricature):
@@ -87,17 +89,7 @@ def _polylines(c):
             for p, ln in c.lines() if ln.on and len(ln.points) >= 2]
 
 
-def _crosses(a: np.ndarray, b: np.ndarray) -> bool:
-    """Whether two polylines cross (or touch)."""
-    if (a.max(0) < b.min(0)).any() or (b.max(0) < a.min(0)).any():
-        return False
-    p, r = a[:-1, None], (a[1:] - a[:-1])[:, None]
-    q, t = b[None, :-1], (b[1:] - b[:-1])[None]
-    cross = lambda u, v: u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]  # noqa: E731
-    den = cross(r, t)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u, v = cross(q - p, t) / den, cross(q - p, r) / den
-    return bool(np.any((den != 0) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1)))
+_crosses = polylines_cross  # (tested in tests/test_geometry.py)
 
 
 def crossing_pairs(c, touching: bool = False) -> set[tuple[str, str]]:

@@ -92,3 +92,13 @@ def test_along_reads_a_polyline_by_arc_length():
     np.testing.assert_allclose(arc_params(square, closed=True), [0, 0.25, 0.5, 0.75])
     np.testing.assert_allclose(along(square, [0.875, 0.999999], closed=True), [[0, 0.5], [0, 0]],
                                atol=1e-5)
+
+
+def test_polylines_cross_finds_crossings_and_touches_only():
+    from pictoon.protocol.geometry import polylines_cross
+
+    a = np.array([[0.0, 0.0], [2.0, 2.0]])
+    assert polylines_cross(a, np.array([[0.0, 2.0], [2.0, 0.0]]))  # an X
+    assert polylines_cross(a, np.array([[1.0, 1.0], [3.0, 0.0]]))  # touching at an end
+    assert not polylines_cross(a, np.array([[0.0, 1.0], [1.0, 2.0]]))  # parallel beside it
+    assert not polylines_cross(a, np.array([[3.0, 0.0], [4.0, 5.0]]))  # boxes apart
