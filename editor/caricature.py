@@ -15,11 +15,14 @@ landmarks and the average face is the style's mean shape (`meta.mean_face`, reco
    closed whatever the photo's mouth did);
 4. the face's lines (contour, ears, folds — whatever the style drew) and the hair move point
    by point by saliency × the field, the landmarks too; the inner parts (mouth, nose, eyes,
-   brows) each move by the field's best affine map over their points (`RIGID`).
+   brows) each move by the field's best affine map over their points (`RIGID`);
+5. an inner part that would now cut through a line it neither crossed nor touched before (a
+   brow's tip beside the temple, pushed out with the contour) is pulled back: its shift
+   halved, quartered, or dropped (`_keep_apart`).
 
 So at saliency s each landmark's deviation from the mean face is (1 + s) times what it was
-(s = 1 doubles it), every point moves linearly in s, and neighbouring lines move alike, so they
-keep their order. The deviations are orthogonal to every similarity of the symmetric mean, so
+(s = 1 doubles it), every point moves linearly in s (but a part pulled back in step 5), and
+neighbouring lines move alike, so they keep their order. The deviations are orthogonal to every similarity of the symmetric mean, so
 the mean face fitted to a caricature is the one fitted to the face.
 """
 
