@@ -22,8 +22,9 @@ landmarks and the average face is the style's mean shape (`meta.mean_face`, reco
 
 So at saliency s each landmark's deviation from the mean face is (1 + s) times what it was
 (s = 1 doubles it), every point moves linearly in s (but a part pulled back in step 5), and
-neighbouring lines move alike, so they keep their order. The deviations are orthogonal to every similarity of the symmetric mean, so
-the mean face fitted to a caricature is the one fitted to the face.
+neighbouring lines move alike, so they keep their order. The deviations are orthogonal to
+every similarity of the symmetric mean, so the mean face fitted to a caricature is the one
+fitted to the face.
 """
 
 from __future__ import annotations
