@@ -26,6 +26,7 @@ import numpy as np
 from pictoon.protocol.cartoon import Line, Part
 from pictoon.protocol.geometry import arc_lengths
 
+from . import strands
 from .line_template import FaceFrame
 
 ANGLES = np.deg2rad(np.linspace(-25, 205, 47))
@@ -423,16 +424,14 @@ def _side_hair(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np.nd
 def _open(mask: np.ndarray, frame: FaceFrame, size: float = 0.04) -> np.ndarray:
     """Morphological opening by a disc of radius `size` iods: specks and hair-thin spurs
     (or bridges) go before the outline is traced."""
-    r = max(1, int(round(size * frame.iod)))
-    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
-    return cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, k).astype(bool)
+    return cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN,
+                            strands.disc(size * frame.iod)).astype(bool)
 
 
 def _close(mask: np.ndarray, frame: FaceFrame, size: float) -> np.ndarray:
     """Morphological closing by a disc of radius `size` iods: gaps narrower than it bridged."""
-    r = max(1, int(round(size * frame.iod)))
-    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
-    return cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_CLOSE, k).astype(bool)
+    return cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_CLOSE,
+                            strands.disc(size * frame.iod)).astype(bool)
 
 
 def _keep_component(mask: np.ndarray, frame: FaceFrame) -> np.ndarray:
@@ -450,9 +449,7 @@ def _pieces_near(pieces: np.ndarray, main: np.ndarray, frame: FaceFrame) -> np.n
     """The pieces of `pieces` (not tiny) within `NEAR` iods of `main`: a lock hanging beside
     the jaw that the face's outline and the opening cut from the hair above by a few pixels
     (the jaw landmarks move that much with the face's box) is still the same hair."""
-    r = max(1, int(round(NEAR * frame.iod)))
-    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
-    reach = cv2.dilate(main.astype(np.uint8), k).astype(bool)
+    reach = cv2.dilate(main.astype(np.uint8), strands.disc(NEAR * frame.iod)).astype(bool)
     n, cc, stats, _ = cv2.connectedComponentsWithStats(pieces.astype(np.uint8), connectivity=8)
     near = np.zeros(n, bool)
     near[np.unique(cc[reach & pieces])] = True
@@ -779,7 +776,6 @@ def hair_parts(photo_rgb: np.ndarray, seg: Segmentation, landmarks: np.ndarray
     with face `landmarks` (68, 2): `hair` (its outline, `outline_part`) and, where the head
     has hair big enough to hold them, `hair_strands` (`strands.strand_part`: strokes inside the
     mass along its flow). Empty when no hair outline is found."""
-    from . import strands
 
     part = outline_part(seg, landmarks)
     if part is None:

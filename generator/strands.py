@@ -80,7 +80,8 @@ class Flow:
     inside: np.ndarray
 
 
-def _disc(radius: float) -> np.ndarray:
+def disc(radius: float) -> np.ndarray:
+    """A disc-shaped morphology kernel of `radius` pixels (at least 1), for OpenCV."""
     r = max(1, int(round(radius)))
     return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
 
@@ -107,7 +108,7 @@ def hair_flow(grey: np.ndarray, hair: np.ndarray, iod: float,
     m = hair.astype(np.float32)
     g = cv2.GaussianBlur(grey.astype(np.float32), (0, 0), max(0.5, params.derivative * iod))
     gx, gy = cv2.Sobel(g, cv2.CV_32F, 1, 0, ksize=3), cv2.Sobel(g, cv2.CV_32F, 0, 1, ksize=3)
-    core = cv2.erode(m, _disc(max(1.0, 2 * params.derivative * iod)))
+    core = cv2.erode(m, disc(max(1.0, 2 * params.derivative * iod)))
     gx, gy = gx * core, gy * core
     s = max(1.0, params.window * iod)
     norm = np.maximum(_blur(core, s), 1e-6)
@@ -118,7 +119,7 @@ def hair_flow(grey: np.ndarray, hair: np.ndarray, iod: float,
     across = 0.5 * np.arctan2(2 * jxy, jxx - jyy)  # the gradient's (major) axis
     along = across + np.pi / 2
     direction = np.stack([np.cos(along), np.sin(along)], axis=-1)
-    inside = cv2.erode(hair.astype(np.uint8), _disc(params.margin * iod)) > 0
+    inside = cv2.erode(hair.astype(np.uint8), disc(params.margin * iod)) > 0
     return Flow(direction, coherence.astype(np.float64), trace.astype(np.float64), inside)
 
 
@@ -257,4 +258,4 @@ def _face(frame: FaceFrame, shape: tuple[int, int], margin: float) -> np.ndarray
     brows = lm[17:27] - 0.05 * frame.iod * frame.ey
     mask = np.zeros(shape, np.uint8)
     cv2.fillPoly(mask, [np.round(np.vstack([lm[0:17], brows[::-1]])).astype(np.int32)], 1)
-    return cv2.dilate(mask, _disc(margin * frame.iod)) > 0
+    return cv2.dilate(mask, disc(margin * frame.iod)) > 0
