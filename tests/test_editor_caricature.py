@@ -89,9 +89,6 @@ def _polylines(c):
             for p, ln in c.lines() if ln.on and len(ln.points) >= 2]
 
 
-_crosses = polylines_cross  # (tested in tests/test_geometry.py)
-
-
 def crossing_pairs(c, touching: bool = False) -> set[tuple[str, str]]:
     """Pairs of drawn lines that cross; with `touching`, also those whose strokes come closer
     than the sum of their widths (an ear on the contour, a fringe on a brow: drawn as joined)."""
@@ -100,7 +97,7 @@ def crossing_pairs(c, touching: bool = False) -> set[tuple[str, str]]:
     for i, (na, a, wa) in enumerate(lines):
         for nb, b, wb in lines[i + 1:]:
             near = touching and np.sqrt(((a[:, None] - b[None]) ** 2).sum(-1)).min() < wa + wb
-            if near or _crosses(a, b):
+            if near or polylines_cross(a, b):
                 out.add((na, nb))
     return out
 
