@@ -1,10 +1,11 @@
-"""The cartoon's own fill colours, sampled from the photo: hair and skin.
+"""The cartoon's own fill colours, sampled from the photo: hair, skin and a hat.
 
 The median colour (CIE Lab) inside the segmented hair and over the cheeks and forehead is
 what the person looks like; a flat cartoon fill of exactly that colour looks dull (the
 photo's shading pulls it down), so each is lifted the way an illustrator's palette is: skin
 lighter and a little less red, hair a little lighter and richer, but grey or white hair
 stays grey or white (its chroma is kept small) and dark skin stays dark relative to light.
+A hat (`headwear`) keeps its median colour as it is: it is cloth, not shaded skin or hair.
 Stored as `Cartoon.meta["colours"]` (`{"hair": "#rrggbb", "skin": ...}`), used by themes that
 take the cartoon's own colours (`colour`).
 """
@@ -61,9 +62,19 @@ def photo_colours(rgb: np.ndarray, seg: Segmentation | None, landmarks: np.ndarr
     if skin.sum() >= 20:
         out["skin"] = _hex(skin_tone(np.median(lab[skin], axis=0)))
     if seg is not None and seg.hair.any():
-        r = max(1, int(round(0.05 * frame.iod)))  # away from the outline's mixed pixels
-        inner = cv2.erode(seg.hair.astype(np.uint8), np.ones((2 * r + 1, 2 * r + 1), np.uint8))
-        hair = inner.astype(bool) if inner.sum() >= 20 else seg.hair
+        hair = _inner(seg.hair, frame)
         if hair.sum() >= 20:
             out["hair"] = _hex(hair_tone(np.median(lab[hair], axis=0)))
+    if seg is not None and seg.headwear is not None:  # a hat keeps its own colour
+        hat = _inner(seg.headwear, frame)
+        if hat.sum() >= 20:
+            out["headwear"] = _hex(np.median(lab[hat], axis=0))
     return out
+
+
+def _inner(mask: np.ndarray, frame: FaceFrame) -> np.ndarray:
+    """`mask` (h, w bool) shrunk away from its outline's mixed pixels (the mask itself where
+    that leaves too little)."""
+    r = max(1, int(round(0.05 * frame.iod)))
+    inner = cv2.erode(mask.astype(np.uint8), np.ones((2 * r + 1, 2 * r + 1), np.uint8))
+    return inner.astype(bool) if inner.sum() >= 20 else mask

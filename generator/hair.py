@@ -27,6 +27,7 @@ from pictoon.protocol.cartoon import Line, Part
 from pictoon.protocol.geometry import arc_lengths
 
 from . import strands
+from .headwear import headwear_part
 from .line_template import FaceFrame
 
 ANGLES = np.deg2rad(np.linspace(-25, 205, 47))
@@ -172,6 +173,7 @@ class Segmentation:
     back: np.ndarray
     bald: bool
     person: np.ndarray | None = None  # the whole person (None: the head alone)
+    headwear: np.ndarray | None = None  # a hat's pixels, not in `hair` (None: no hat)
 
 
 def _poly_mask(shape: tuple[int, int], pts: np.ndarray) -> np.ndarray:
@@ -313,7 +315,16 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
         radii_to_points(np.maximum(radii + 0.1, 0.3)), [[-2.0, 3.0], [2.0, 3.0]]])))
     hair, bald = _hair_in_head(lab, frame, person, upper & skull, radii,
                                _backdrop(lab, frame, person))
-    return Segmentation((upper & skull) | hair, hair, back, bald, person)
+    hat = None
+    if not bald:  # a hat is told from the hair it was taken for; the hair keeps the rest
+        from .headwear import find
+
+        hat = find(lab, frame, hair, person, _band(frame, upper & skull, radii, 40, 140),
+                   _face_xy(frame, (h, w)))
+        hair &= ~hat
+        hat = hat if hat.any() else None
+    head = (upper & skull) | hair | (False if hat is None else hat)
+    return Segmentation(head, hair, back, bald, person, hat)
 
 
 def _cut(frame: FaceFrame) -> float:
@@ -679,6 +690,8 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
     (where hair meets the forehead and temples), or round a bald crown `side_left` and
     `side_right` (where each side's patch meets the face)."""
     frame = FaceFrame.of(landmarks)
+    if seg.headwear is not None:
+        return _under_hat(seg, frame)
     if not seg.bald and seg.person is not None:
         arcs = _hair_arcs(seg, frame)
         if arcs and (_spans_crown(arcs[0].points, frame) or not _one_sided(seg, frame)):
@@ -710,6 +723,32 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
         if name.startswith("side"):  # not round the ears: the face's own lines draw them
             skin &= to_face(frame, hl)[:, 1] < SIDE_HAIRLINE
         lines += _strokes(hl, skin, name, frame, 0.8 * WIDTH)
+    return Part("hair", lines, fill="hair") if lines else None
+
+
+def _under_hat(seg: Segmentation, frame: FaceFrame) -> Part | None:
+    """The hair left round a hat: each piece (not tiny) outlined as a head of hair is, its
+    `back` against the backdrop and its inner line where it meets the face, the clothes and
+    the hat, named `side_left*`/`side_right*` (the image's) for a piece on one side (so each
+    fills its own region) or `fringe` for one across the face. None without such hair: the
+    hat and the face alone, no bald head drawn under the hat."""
+    n, cc, stats, _ = cv2.connectedComponentsWithStats(seg.hair.astype(np.uint8), connectivity=8)
+    lines: list[Line] = []
+    backs = 0
+    for i in np.argsort(-stats[:, cv2.CC_STAT_AREA]):
+        if i == 0 or stats[i, cv2.CC_STAT_AREA] < (0.25 * frame.iod) ** 2:
+            continue
+        piece = cc == i
+        arcs = _hair_arcs(replace(seg, hair=piece), frame)
+        if not arcs:
+            continue
+        x = to_face(frame, np.stack(np.nonzero(piece)[::-1], axis=1))[:, 0]
+        inner = "fringe" if x.min() < -0.5 and x.max() > 0.5 else (
+            "side_left" if x.mean() < 0 else "side_right")
+        taken = sum(ln.name.startswith(inner) for ln in lines)
+        backs += 1
+        lines += [replace(arcs[0], name="back" if backs == 1 else f"back_{backs}"),
+                  replace(arcs[1], name=inner if not taken else f"{inner}_{taken + 1}")]
     return Part("hair", lines, fill="hair") if lines else None
 
 
@@ -775,13 +814,15 @@ def hair_parts(photo_rgb: np.ndarray, seg: Segmentation, landmarks: np.ndarray
     """The cartoon's hair parts by name for the photo `photo_rgb` (H, W, 3) segmented as `seg`
     with face `landmarks` (68, 2): `hair` (its outline, `outline_part`) and, where the head
     has hair big enough to hold them, `hair_strands` (`strands.strand_part`: strokes inside the
-    mass along its flow). Empty when no hair outline is found."""
-
+    mass along its flow), and `headwear` (`headwear.headwear_part`) where a hat was told from
+    the hair. Empty when neither hair nor a hat is found."""
     part = outline_part(seg, landmarks)
-    if part is None:
-        return {}
-    out = {"hair": part}
-    lines = None if seg.bald else strands.strand_part(photo_rgb, seg.hair, landmarks)
+    out = {} if part is None else {"hair": part}
+    lines = None if seg.bald or part is None else strands.strand_part(photo_rgb, seg.hair,
+                                                                      landmarks)
     if lines is not None:
         out[strands.PART] = lines
+    hat = None if seg.headwear is None else headwear_part(seg.headwear, landmarks)
+    if hat is not None:
+        out[hat.name] = hat
     return out

@@ -21,8 +21,9 @@ from .errors import PictoonError
 from .face import eye_centres, interocular
 from .geometry import Strokes, catmull_rom, signed_area, split_strokes, strokes
 
-FILL_ORDER = ("skin", "hair", "lips", "mouth")
-"""Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part)."""
+FILL_ORDER = ("skin", "hair", "headwear", "lips", "mouth")
+"""Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part); a
+hat (`headwear`) over the hair and the skin it covers."""
 _HEX = re.compile(r"#[0-9a-fA-F]{6}")
 REFERENCE_EYES = 120.0
 """Inter-ocular distance (canvas units) at which stroke-look lengths (wobble, grain) are given."""
@@ -73,14 +74,17 @@ STROKES: dict[str, StrokeLook] = {s.name: s for s in (
 
 THEMES: dict[str, Theme] = {t.name: t for t in (
     Theme("paper", "dark ink on white paper, lines only", "#1a1a1a", "#ffffff"),
-    Theme("colour", "warm ink and paper with skin, hair and lip fills (the photo's own hair "
-          "and skin colours where the cartoon keeps them)", "#2b1d16", "#fbf6ee",
-          {"skin": "#f5d6bb", "hair": "#6b4630", "lips": "#d77f7c", "mouth": "#6a2a2e"},
+    Theme("colour", "warm ink and paper with skin, hair, hat and lip fills (the photo's own "
+          "hair, skin and hat colours where the cartoon keeps them)", "#2b1d16", "#fbf6ee",
+          {"skin": "#f5d6bb", "hair": "#6b4630", "lips": "#d77f7c", "mouth": "#6a2a2e",
+           "headwear": "#58708a"},
           personal=True),
     Theme("sepia", "brown ink on cream, soft fills", "#4a3426", "#f3e7d0",
-          {"skin": "#ecd5b2", "hair": "#8a6446", "lips": "#c98f76", "mouth": "#5b3a2b"}),
+          {"skin": "#ecd5b2", "hair": "#8a6446", "lips": "#c98f76", "mouth": "#5b3a2b",
+           "headwear": "#7d6e58"}),
     Theme("night", "pale lines on midnight blue, muted fills", "#e9e6f2", "#1d2233",
-          {"skin": "#353c5a", "hair": "#13151f", "lips": "#8b4c66", "mouth": "#0b0c12"}),
+          {"skin": "#353c5a", "hair": "#13151f", "lips": "#8b4c66", "mouth": "#0b0c12",
+           "headwear": "#262c44"}),
 )}
 
 
@@ -220,9 +224,12 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
         by_part.setdefault(name, []).append((line, drawing.stroke_path(k),
                                              bool(drawing.strokes.closed[k])))
     hair = None  # the outline of the head over the face, and the hair region
+    hat = None  # a hat's outline: the skin runs up under it where no hair does
     for part in cartoon.parts.values():
         if part.fill == "hair" and by_part.get(part.name):
             hair = _hair_region(by_part[part.name], _head_centre(cartoon, by_part))
+        if part.fill == "headwear" and by_part.get(part.name):
+            hat = _chain([(p, c) for _, p, c in by_part[part.name]])
     out = []
     for part in cartoon.parts.values():
         if part.fill not in FILL_ORDER:
@@ -237,8 +244,8 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
                         else catmull_rom(part.lip[12:], closed=True, samples=8)))
         elif paths and part.fill == "skin":
             jaw = _chain(_longest_line(paths))
-            out.append((part.name, "skin", _close_over(jaw, hair[0]) if hair is not None
-                        else _dome(jaw)))
+            head = hair[0] if hair is not None else None if hat is None else _underside(hat, jaw)
+            out.append((part.name, "skin", _dome(jaw) if head is None else _close_over(jaw, head)))
             out += [(part.name, "skin", p) for ln, p, c in paths  # an ear: closed by its chord
                     if ln.name.startswith("ear") and not c]
         elif paths and part.fill == "hair":
@@ -338,6 +345,17 @@ def _close_over(jaw: np.ndarray, head: np.ndarray) -> np.ndarray:
     if np.hypot(*(head[0] - jaw[-1])) > np.hypot(*(head[-1] - jaw[-1])):
         head = head[::-1]
     return np.vstack([jaw, head])
+
+
+def _underside(hat: np.ndarray, jaw: np.ndarray) -> np.ndarray:
+    """The stretch of a closed `hat` outline between its points nearest the `jaw`'s two ends that
+    faces the jaw (the brim's underside, not the crown)."""
+    i, j = (int(np.argmin(np.hypot(*(hat - end).T))) for end in (jaw[-1], jaw[0]))
+    n = len(hat)
+    one, other = hat[(i + np.arange((j - i) % n + 1)) % n], hat[(j + np.arange((i - j) % n + 1)) % n]
+    centre = jaw.mean(axis=0)
+    near = min((one, other[::-1]), key=lambda a: float(np.hypot(*(a - centre).T).mean()))
+    return near
 
 
 def _covering(paths, need: set[int], allowed: set[int]) -> list[tuple[np.ndarray, bool]]:

@@ -1,0 +1,147 @@
+"""Head-wear: a hat, cap or headscarf told from the hair it sits on, drawn as a part of its own.
+
+The hair step (`hair.py`) takes the person above and around the face minus skin for hair, so a
+hat was hair: hair fill, hair strands, hair outline. Here the crown band (just inside the
+head's top contour, where a hat is surest) is judged by three cues, each a property hair does
+not have:
+
+- *not a hair colour*: its chroma is beyond any natural hair's (a red, blue or green cap);
+- *a white, smooth material*: near-white with hardly any fine texture (white hair shows its
+  strands; a white cap or cowboy hat is smooth cloth or felt);
+- *a brim*: the person's silhouette sticks out past the head at both sides above the eyes and
+  draws back in below (a hat's brim; hair falls, it is widest at or below the ears).
+
+Where one holds, the head-wear is the person's hair-mask pixels above the eyes whose colour is
+nearer the crown band's than the hair's below the ears (or, with no hair there, near the crown
+band's at all), the piece joined to the band, its gaps closed, with what is left of the hair
+above the eyes that does not hang down past them (a band, a badge, a brim of another colour).
+The hair keeps the rest: hair
+under the hat stays hair, and a hat never leaves a bald patch. The part is `headwear`, one
+closed outline line with a fill of kind `headwear` (the photo's own colour in the `colour`
+theme), switchable off like any part (`pictoon edit --off headwear`).
+
+Colours are OpenCV's 8-bit CIE Lab; lengths in inter-ocular distances (iods), the face frame of
+`line_template.FaceFrame` (x along the eyes, y down, origin between the eyes).
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from pictoon.protocol.cartoon import Line, Part
+
+from . import strands
+from .line_template import FaceFrame
+
+PART = "headwear"
+"""The head-wear's part name and fill kind."""
+HAT_CHROMA = 40.0
+"""Least chroma (Lab a, b distance from grey) of a crown that is not hair: on the 81 Congress
+portraits (train and test) the most colourful hair measured 32 (red-blond), and natural hair
+stays below it; a red or blue cap measures 45 and up."""
+WHITE = 200.0
+"""Least lightness of a white crown (8-bit L): white hair lit from the front measures 200-230."""
+SMOOTH = 3.0
+"""Most fine texture (RMS grey levels of the photo less its blur at `GRAIN` iods) of a white
+crown that is cloth, not hair: white and blond hair show strands at 5 and up."""
+GRAIN = 0.05
+"""The texture's scale (iods): about a strand's width on a face 60-120 pixels between the eyes."""
+BRIM = 0.4
+"""Least overhang (iods) of the silhouette above the eyes over its width at the eyes, at both
+sides, that is a brim: hair measured at most 0.35 (big hair over the temples)."""
+REACH = 3.0
+"""Chi-square (3 degrees of freedom) bound on a pixel's distance to the crown's colour for it to
+be the hat's where no hair below the ears gives a second colour to compare with."""
+
+
+def _crown_texture(grey: np.ndarray, band: np.ndarray, iod: float) -> float:
+    """RMS fine texture (grey levels) of the photo `grey` (h, w) inside `band` (h, w bool)."""
+    hp = grey - cv2.GaussianBlur(grey, (0, 0), max(0.7, GRAIN * iod))
+    return float(np.sqrt(np.median(hp[band] ** 2)))
+
+
+def _overhang(person: np.ndarray, f: np.ndarray) -> float:
+    """How far (iods) the silhouette `person` (h, w) above the eyes sticks out past its width at
+    the eyes, the smaller of the two sides; `f` (h, w, 2) is each pixel's face-frame place."""
+    x, y = f[..., 0], f[..., 1]
+    out = []
+    for side in (-1, 1):
+        def half(lo: float, hi: float, side: int = side) -> float:
+            m = person & (y >= lo) & (y < hi) & (np.sign(x) == side)
+            return float(np.abs(x[m]).max()) if m.any() else 0.0
+        top = max(half(v, v + 0.1) for v in np.arange(-1.6, -0.5, 0.1))
+        eye = min(half(v, v + 0.1) for v in np.arange(-0.3, 0.4, 0.1))
+        out.append(top - eye)
+    return min(out)
+
+
+def cue(lab: np.ndarray, band: np.ndarray, person: np.ndarray, frame: FaceFrame,
+        f: np.ndarray) -> str | None:
+    """Which cue (`colour`, `white`, `brim`) says the crown `band` (h, w bool) of the photo `lab`
+    (h, w, 3, 8-bit Lab) is head-wear, None when none does. `person` (h, w bool) is the person's
+    silhouette, `f` (h, w, 2) each pixel's face-frame place."""
+    if band.sum() < 10:
+        return None
+    mid = np.median(lab[band], axis=0)
+    if np.hypot(mid[1] - 128.0, mid[2] - 128.0) >= HAT_CHROMA:
+        return "colour"
+    if mid[0] >= WHITE and _crown_texture(lab[..., 0], band, frame.iod) < SMOOTH:
+        return "white"
+    if _overhang(person, f) >= BRIM:
+        return "brim"
+    return None
+
+
+def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray,
+         band: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """The head-wear mask (h, w bool; empty when there is none) within the hair mask `hair` of the
+    photo `lab` (h, w, 3, 8-bit Lab): `band` (h, w bool) is the crown band, `person` the
+    person's silhouette, `f` (h, w, 2) each pixel's face-frame place (see the module's
+    docstring for the rule)."""
+    from .hair import _Gauss, _fill_holes
+
+    empty = np.zeros(hair.shape, bool)
+    band = band & hair
+    if cue(lab, band, person, frame, f) is None:
+        return empty
+    crown = _Gauss(lab[band])
+    y = f[..., 1]
+    below = hair & (y > -0.15) & ~band  # hair beside and below the ears: the hair's own colour
+    if below.sum() >= (0.2 * frame.iod) ** 2:
+        near = crown.loglik(lab) > _Gauss(lab[below]).loglik(lab)
+    else:
+        near = crown.maha2(lab) < REACH ** 2 * 3
+    cand = hair & near & (y < 0.0)
+    cand = cv2.morphologyEx(cand.astype(np.uint8), cv2.MORPH_CLOSE,
+                            strands.disc(0.1 * frame.iod)) & hair.astype(np.uint8)
+    cand = cv2.morphologyEx(cand, cv2.MORPH_OPEN, strands.disc(0.05 * frame.iod)).astype(bool)
+    n, cc = cv2.connectedComponents(cand.astype(np.uint8), connectivity=8)
+    keep = np.unique(cc[cand & band])
+    mask = np.isin(cc, keep[keep > 0])
+    if mask.sum() < (0.5 * frame.iod) ** 2:
+        return empty
+    # what is left of the hair above the eyes, not hanging down beside the face, is the hat's
+    # band, badge or brim in another colour: hair under a hat falls past the ears
+    n, cc = cv2.connectedComponents((hair & ~mask).astype(np.uint8), connectivity=8)
+    low = np.unique(cc[(y >= 0.0) & (cc > 0)])
+    mask |= (cc > 0) & ~np.isin(cc, low)
+    return _fill_holes(mask) & hair
+
+
+def headwear_part(mask: np.ndarray, landmarks: np.ndarray) -> Part | None:
+    """The `headwear` part for the head-wear `mask` (h, w bool) of the face with `landmarks`
+    (68, 2): its outline as one closed line, simplified as the hair's is, filled with kind
+    `headwear`; None for an empty mask."""
+    from .hair import SPUR, WIDTH, _outline, corner_splits, simplify
+
+    c = _outline(mask)
+    if c is None or len(c) < 8:
+        return None
+    frame = FaceFrame.of(landmarks)
+    pts = simplify(np.vstack([c, c[:1]]), frame.iod)[:-1]
+    if len(pts) < 3:
+        return None
+    line = Line("outline", pts, width=WIDTH * frame.iod, taper=(0.0, 0.0), closed=True,
+                splits=corner_splits(pts, SPUR * frame.iod))
+    return Part(PART, [line], fill=PART)
