@@ -57,6 +57,13 @@ HAIR_CONTRAST = 5.3
 """Least `contrast` between the crown band and the skin (and the backdrop) that reads as
 hair: on the colour portraits not trained on, the 10 bald crowns measured 2.7-4.9, the
 faintest hair (blond, grey, white, a fringe over the forehead) 5.8, then 6.2 and up."""
+SHOULDERS = 2.2
+"""Least distance (iods) from the face's midline of the shoulders' outer ends, where the clothes
+are sampled: hair over the shoulders hangs nearer the face."""
+CLOTHES = 25.0
+"""Least Lab distance (8-bit units, lightness counted) of the shoulders' colour from the crown's
+for them to be taken as clothes: a dark jacket under grey or brown hair differs by 40 and
+more, while the shoulders of hair hanging over them are the hair's colour."""
 SHADE = 12.0
 """Lightness counts 1/SHADE as much as colour in `contrast`: a bald crown's rim is shaded
 (up to 47 levels darker than the cheeks) but keeps the skin's hue."""
@@ -386,9 +393,11 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     f = _face_xy(frame, shape)
     low = f[..., 1] >= _cut(frame)
     chin = to_face(frame, frame.lm[8])[1]
-    clothes = person & (f[..., 1] > chin + 0.8) & (np.abs(f[..., 0]) < 1.0)
-    if clothes.sum() >= 20:
-        near &= ~low | (hair_ll > _Gauss(lab[clothes]).loglik(lab))
+    front, ends = _clothes(lab, frame, person, f, np.median(lab[band], axis=0))
+    if front is not None:
+        near &= ~low | (hair_ll > _Gauss(lab[front]).loglik(lab))
+    if ends is not None:  # a jacket, below the chin only: hair beside the jaw stays
+        near &= (f[..., 1] <= chin) | (hair_ll > _Gauss(lab[ends]).loglik(lab))
     jaw = to_face(frame, frame.lm[[5, 11]])[:, 0]
     neck = low & (f[..., 0] > jaw[0] + 0.1) & (f[..., 0] < jaw[1] - 0.1)
     face = _face_region(frame, shape)
@@ -404,6 +413,20 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     if hair.sum() < (0.25 * frame.iod) ** 2:
         return np.zeros_like(head), True
     return hair, False
+
+
+def _clothes(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, f: np.ndarray,
+             hair: np.ndarray) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """Samples (h, w bool masks) of the clothes below the chin of the photo `lab` (h, w, 3), whose
+    face-frame places are `f` (h, w, 2): the front (a shirt, a blouse) and, where they differ
+    from the crown's colour `hair` (3,) by `CLOTHES` in Lab, the shoulders' outer ends (a
+    jacket, which the front's shirt does not stand for); None for one with under 20 pixels."""
+    chin = to_face(frame, frame.lm[8])[1]
+    below = person & (f[..., 1] > chin + 0.5)
+    front = below & (f[..., 1] > chin + 0.8) & (np.abs(f[..., 0]) < 1.0)
+    ends = below & (np.abs(f[..., 0]) > SHOULDERS)
+    jacket = ends.sum() >= 20 and np.linalg.norm(np.median(lab[ends], axis=0) - hair) >= CLOTHES
+    return front if front.sum() >= 20 else None, ends if jacket else None
 
 
 def _side_hair(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np.ndarray,
