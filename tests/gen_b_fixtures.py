@@ -90,8 +90,8 @@ def above_chin(shape: tuple[int, int], landmarks: np.ndarray) -> np.ndarray:
     return (np.stack([xs, ys], -1) - f.lm[8]) @ f.ey < 0
 
 
-def filled(cartoon, kinds: tuple[str, ...] = ("skin", "hair")) -> np.ndarray:
-    """The cartoon's fills of these kinds (the filled head: skin and hair), rasterised in
+def filled(cartoon, kinds: tuple[str, ...] = ("skin", "hair", "headwear")) -> np.ndarray:
+    """The cartoon's fills of these kinds (the filled head: skin, hair and a hat), rasterised in
     its canvas."""
     import cv2
     from pictoon.protocol.look import resolve
