@@ -320,16 +320,21 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
     back = radii_to_points(np.maximum(radii, 0.3))
     skull = _poly_mask((h, w), to_photo(frame, np.vstack([
         radii_to_points(np.maximum(radii + 0.1, 0.3)), [[-2.0, 3.0], [2.0, 3.0]]])))
-    hair, bald = _hair_in_head(lab, frame, person, upper & skull, radii,
-                               _backdrop(lab, frame, person))
+    backdrop = _backdrop(lab, frame, person)
+    hair, bald = _hair_in_head(lab, frame, person, upper & skull, radii, backdrop)
     hat = None
     if not bald:  # a hat is told from the hair it was taken for; the hair keeps the rest
         from .headwear import find
 
         hat = find(lab, frame, hair, person, _band(frame, upper & skull, radii, 40, 140),
                    _face_xy(frame, (h, w)))
-        hair &= ~hat
         hat = hat if hat.any() else None
+    if hat is not None:  # the hair was the hat's colour: the hair showing below it is found
+        skin_s = _skin_sample(frame, (h, w)) & upper & skull  # as round a bald crown
+        if skin_s.sum() >= 10:
+            hair |= _side_hair(lab, frame, upper & skull & ~hat, radii, skin_s,
+                               np.median(lab[skin_s], axis=0), backdrop)
+        hair &= ~hat
     head = (upper & skull) | hair | (False if hat is None else hat)
     return Segmentation(head, hair, back, bald, person, hat)
 

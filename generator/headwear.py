@@ -12,9 +12,10 @@ not have:
   draws back in below (a hat's brim; hair falls, it is widest at or below the ears).
 
 Where one holds, the head-wear is the person's hair-mask pixels above the eyes whose colour is
-nearer the crown band's than the hair's below the ears (or, with no hair there, near the crown
-band's at all), the piece joined to the band, its gaps closed, with what is left of the hair
-above the eyes that does not hang down past them (a band, a badge, a brim of another colour).
+near the crown band's (and nearer it than the hair's below the ears, where there is such
+hair), the piece joined to the band, its gaps closed, with the small pieces of the hair left
+mostly inside the hat's convex hull and above the eyes (a band, a badge, a visor of another
+colour).
 The hair keeps the rest: hair
 under the hat stays hair, and a hat never leaves a bald patch. The part is `headwear`, one
 closed outline line with a fill of kind `headwear` (the photo's own colour in the `colour`
@@ -51,8 +52,8 @@ BRIM = 0.4
 """Least overhang (iods) of the silhouette above the eyes over its width at the eyes, at both
 sides, that is a brim: hair measured at most 0.35 (big hair over the temples)."""
 REACH = 3.0
-"""Chi-square (3 degrees of freedom) bound on a pixel's distance to the crown's colour for it to
-be the hat's where no hair below the ears gives a second colour to compare with."""
+"""A pixel is near the crown's colour within REACH standard deviations on each of the three
+Lab axes together (Mahalanobis distance squared below 3 REACH²)."""
 
 
 def _crown_texture(grey: np.ndarray, band: np.ndarray, iod: float) -> float:
@@ -108,10 +109,9 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
     crown = _Gauss(lab[band])
     y = f[..., 1]
     below = hair & (y > -0.15) & ~band  # hair beside and below the ears: the hair's own colour
+    near = crown.maha2(lab) < REACH ** 2 * 3
     if below.sum() >= (0.2 * frame.iod) ** 2:
-        near = crown.loglik(lab) > _Gauss(lab[below]).loglik(lab)
-    else:
-        near = crown.maha2(lab) < REACH ** 2 * 3
+        near &= crown.loglik(lab) > _Gauss(lab[below]).loglik(lab)
     cand = hair & near & (y < 0.0)
     cand = cv2.morphologyEx(cand.astype(np.uint8), cv2.MORPH_CLOSE,
                             strands.disc(0.1 * frame.iod)) & hair.astype(np.uint8)
@@ -121,12 +121,15 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
     mask = np.isin(cc, keep[keep > 0])
     if mask.sum() < (0.5 * frame.iod) ** 2:
         return empty
-    # what is left of the hair above the eyes, not hanging down beside the face, is the hat's
-    # band, badge or brim in another colour: hair under a hat falls past the ears
+    # what is left of the hair mostly inside the hat's convex hull is its band, badge or brim in
+    # another colour: hair under a hat shows below its edge and beside it
+    hull = np.zeros(hair.shape, np.uint8)
+    cv2.fillPoly(hull, [cv2.convexHull(np.argwhere(mask)[:, ::-1].astype(np.int32))], 1)
     n, cc = cv2.connectedComponents((hair & ~mask).astype(np.uint8), connectivity=8)
-    low = np.unique(cc[(y >= 0.0) & (cc > 0)])
-    mask |= (cc > 0) & ~np.isin(cc, low)
-    return _fill_holes(mask) & hair
+    size = np.bincount(cc.ravel(), minlength=n)
+    inside = (np.bincount(cc[hull > 0], minlength=n) > 0.5 * size) & (size < 0.25 * mask.sum())
+    inside[np.unique(cc[y >= 0.0])] = False  # hanging past the eyes: hair
+    return _fill_holes(mask | inside[cc]) & hair
 
 
 def headwear_part(mask: np.ndarray, landmarks: np.ndarray) -> Part | None:

@@ -224,7 +224,7 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
         by_part.setdefault(name, []).append((line, drawing.stroke_path(k),
                                              bool(drawing.strokes.closed[k])))
     hair = None  # the outline of the head over the face, and the hair region
-    hat = None  # a hat's outline: the skin runs up under it where no hair does
+    hat = None  # a hat's outline: the skin runs up to its underside (the hair lies over it)
     for part in cartoon.parts.values():
         if part.fill == "hair" and by_part.get(part.name):
             hair = _hair_region(by_part[part.name], _head_centre(cartoon, by_part))
@@ -244,7 +244,7 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
                         else catmull_rom(part.lip[12:], closed=True, samples=8)))
         elif paths and part.fill == "skin":
             jaw = _chain(_longest_line(paths))
-            head = hair[0] if hair is not None else None if hat is None else _underside(hat, jaw)
+            head = _underside(hat, jaw) if hat is not None else None if hair is None else hair[0]
             out.append((part.name, "skin", _dome(jaw) if head is None else _close_over(jaw, head)))
             out += [(part.name, "skin", p) for ln, p, c in paths  # an ear: closed by its chord
                     if ln.name.startswith("ear") and not c]

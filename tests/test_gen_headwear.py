@@ -1,0 +1,162 @@
+"""Head-wear: a hat painted over a public-domain portrait's crown is told from the hair, drawn
+as a part of its own (outline, fill in its own colour, its switch) and leaves the hair under it
+hair; portraits without hats get none; a dark jacket under grey hair is not hair."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from pictoon.generator import hair, headwear
+from pictoon.generator.line_template import FaceFrame
+
+from gen_b_fixtures import filled, iou, landmarks, photo, portrait_lists
+
+FS2K = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "fs2k_train" / "photo"
+RED, BROWN, WHITE = (200, 30, 40), (90, 70, 50), (240, 238, 232)
+
+
+def painted_hat(pid: str, colour: tuple[int, int, int], brim: float = 1.3
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The portrait `pid` (photo (h, w, 3), landmarks (68, 2)) with a hat painted over its crown:
+    a dome from 0.8 iods above the eyes to 2 iods, and a brim 0.3 iods thick `brim` iods to each
+    side, in
+    `colour` shaded from the top down as cloth is; and the painted mask (h, w)."""
+    rgb, lm = photo(pid).copy(), landmarks(pid)
+    frame = FaceFrame.of(lm)
+    t = np.linspace(0, np.pi, 40)
+    dome = np.stack([1.25 * np.cos(t), -0.8 - 1.2 * np.sin(t)], axis=1)
+    rim = np.array([[-brim, -0.95], [brim, -0.95], [brim, -0.65], [-brim, -0.65]])
+    mask = np.zeros(rgb.shape[:2], np.uint8)
+    for poly in (dome, rim):
+        cv2.fillPoly(mask, [np.round(hair.to_photo(frame, poly)).astype(np.int32)], 1)
+    y = hair._face_y(frame, rgb.shape[:2])
+    shade = np.clip(1.0 + 0.08 * (y + 1.4), 0.85, 1.1)[..., None]  # lit from above
+    grain = np.random.default_rng(0).normal(0, 2.0, rgb.shape)
+    hat = np.clip(np.array(colour, float) * shade + grain, 0, 255).astype(np.uint8)
+    on = mask.astype(bool)
+    rgb[on] = hat[on]
+    return rgb, lm, on
+
+
+@pytest.fixture(scope="module")
+def model():
+    from pictoon.generator.style import resolve_style
+
+    return resolve_style(None).hair_model
+
+
+@pytest.mark.parametrize("colour, cue", [(RED, "colour"), (WHITE, "white")])
+def test_a_painted_hat_is_headwear_and_the_hair_under_it_stays_hair(model, colour, cue):
+    """B001239 (short hair, held out) with a red cap and a white one: each is found by its own
+    cue, the head-wear mask is the painted hat, the hair mask keeps the hair showing below it
+    at both sides and holds no pixel of the hat."""
+    rgb, lm, painted = painted_hat("B001239", colour)
+    frame = FaceFrame.of(lm)
+    seg = hair.segment(rgb, lm, model)
+    assert seg.headwear is not None
+    f = hair._face_xy(frame, rgb.shape[:2])
+    band = hair._band(frame, seg.head, hair.points_to_radii(seg.back), 40, 140)
+    assert headwear.cue(cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).astype(float), band, seg.person,
+                        frame, f) == cue
+    assert iou(seg.headwear, painted & seg.person) > 0.85
+    assert not (seg.hair & seg.headwear).any()
+    assert (seg.hair & painted).sum() < 0.02 * painted.sum()
+    beside = seg.hair & (f[..., 1] > -0.7) & (np.abs(f[..., 0]) > 0.8)
+    for side in (-1, 1):  # the hair under the hat, above the ears at both sides, is still hair
+        assert (beside & (np.sign(f[..., 0]) == side)).sum() > 0.02 * frame.iod ** 2, side
+
+
+def test_the_hat_is_drawn_as_its_own_part_in_its_colour_and_switches_off(model, tmp_path):
+    """The red cap's cartoon: a `headwear` part (a closed outline, fill `headwear`), no strand
+    inside the hat, no hair fill over it, the colour theme paints it the hat's own red, the
+    filled head (skin, hair and hat) covers the person above the chin as well as without a
+    hat, and `pictoon edit --off headwear` takes it away (lines and fill)."""
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.style import resolve_style
+    from pictoon.protocol.cartoon import load
+    from pictoon.protocol.look import resolve
+    from pictoon.render import render_image
+
+    rgb, lm, painted = painted_hat("B001239", RED)
+    result = Cartoonizer(resolve_style(None))(rgb)
+    cartoon = result.cartoon
+    assert "headwear" in cartoon.parts
+    part = cartoon.parts["headwear"]
+    assert part.fill == "headwear" and all(ln.closed for ln in part.lines)
+    fills = resolve(cartoon).fills
+    hat = [poly for _, kind, poly in fills if kind == "headwear"]
+    assert len(hat) == 1
+    drawn = np.zeros(painted.shape, np.uint8)
+    cv2.fillPoly(drawn, [np.round(hat[0]).astype(np.int32)], 1)
+    assert iou(drawn.astype(bool), painted) > 0.8
+    hair_fill = filled(cartoon, ("hair",))
+    assert (hair_fill & painted).sum() < 0.05 * painted.sum()
+    inside = cv2.erode(painted.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
+    for ln in cartoon.parts.get("hair_strands", None).lines if "hair_strands" in cartoon.parts \
+            else []:
+        p = np.round(ln.points).astype(int)
+        assert not inside[p[:, 1], p[:, 0]].any(), ln.name
+    own = cartoon.meta["colours"]["headwear"]
+    got = np.array([int(own[i:i + 2], 16) for i in (1, 3, 5)])
+    assert np.abs(got - RED).max() < 25  # its own photo colour, not the hair's
+    image = render_image(cartoon, None, "ink", "colour")
+    core = cv2.erode(painted.astype(np.uint8), np.ones((9, 9), np.uint8)).astype(bool)
+    assert (np.abs(image[core].astype(int) - got).max(axis=1) <= 3).mean() > 0.8
+    src, out = tmp_path / "hat.toon.json", tmp_path / "off.toon.json"
+    cartoon.save(src)
+    from pictoon.main import main
+
+    assert main(["edit", str(src), "--off", "headwear", "-o", str(out)]) == 0
+    off = load(out)
+    assert not any(ln.on for ln in off.parts["headwear"].lines)
+    assert not any(kind == "headwear" for _, kind, _ in resolve(off).fills)
+
+
+def test_portraits_without_hats_get_none(model):
+    """The held-out portraits (short, long, white, blond and bald heads; none wears a hat): no
+    head-wear, the hair as it was."""
+    for pid in portrait_lists()["test"]:
+        seg = hair.segment(photo(pid), landmarks(pid), model)
+        assert seg.headwear is None, pid
+
+
+@pytest.mark.skipif(not FS2K.is_dir(), reason="FS2K (research use) is not here")
+@pytest.mark.parametrize("name", ["image0188", "image0327"])
+def test_real_caps_are_headwear(model, name):
+    """Two FS2K photos (research use, read at run time, nothing kept): a red cap and a white
+    one, each found above the brows and over the crown, with no hair strands drawn in it."""
+    from pictoon.generator.landmarks import default_detector
+    from pictoon.generator.photo import load_photo
+
+    rgb = load_photo(FS2K / f"{name}.jpg")[0]
+    lm = default_detector().find(rgb).points
+    seg = hair.segment(rgb, lm, model)
+    assert seg.headwear is not None
+    frame = FaceFrame.of(lm)
+    y = hair._face_y(frame, rgb.shape[:2])
+    assert (seg.headwear & (y < -1.0)).sum() > 0.5 * frame.iod ** 2
+    assert not (seg.headwear & (y > 0.0)).any()
+    parts = hair.hair_parts(rgb, seg, lm)
+    assert "headwear" in parts
+
+
+@pytest.mark.skipif(not FS2K.is_dir(), reason="FS2K (research use) is not here")
+def test_a_dark_jacket_under_grey_hair_is_not_hair(model):
+    """FS2K's image0305 (research use, read at run time): grey hair, a black suit. The jacket on
+    the image's left shoulder was hair (filled and stranded as hair down to the photo's
+    bottom); now the hair ends where the hair does, and the hair above the chin is kept."""
+    from pictoon.generator.landmarks import default_detector
+    from pictoon.generator.photo import load_photo
+
+    rgb = load_photo(FS2K / "image0305.jpg")[0]
+    lm = default_detector().find(rgb).points
+    seg = hair.segment(rgb, lm, model)
+    frame = FaceFrame.of(lm)
+    f = hair._face_xy(frame, rgb.shape[:2])
+    chin = hair.to_face(frame, lm[8])[1]
+    assert (seg.hair & (f[..., 1] > chin + 0.3)).sum() < 0.05 * frame.iod ** 2
+    assert (seg.hair & (f[..., 1] < -1.0)).sum() > frame.iod ** 2
