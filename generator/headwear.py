@@ -100,7 +100,7 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
     photo `lab` (h, w, 3, 8-bit Lab): `band` (h, w bool) is the crown band, `person` the
     person's silhouette, `f` (h, w, 2) each pixel's face-frame place (see the module's
     docstring for the rule)."""
-    from .hair import _Gauss, _fill_holes
+    from .hair import _fill_holes, _Gauss
 
     empty = np.zeros(hair.shape, bool)
     band = band & hair

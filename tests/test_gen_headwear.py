@@ -72,9 +72,8 @@ def test_a_painted_hat_is_headwear_and_the_hair_under_it_stays_hair(model, colou
 
 def test_the_hat_is_drawn_as_its_own_part_in_its_colour_and_switches_off(model, tmp_path):
     """The red cap's cartoon: a `headwear` part (a closed outline, fill `headwear`), no strand
-    inside the hat, no hair fill over it, the colour theme paints it the hat's own red, the
-    filled head (skin, hair and hat) covers the person above the chin as well as without a
-    hat, and `pictoon edit --off headwear` takes it away (lines and fill)."""
+    inside the hat, no hair fill over it, the colour theme paints it the hat's own red, and
+    `pictoon edit --off headwear` takes it away (lines and fill)."""
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.style import resolve_style
     from pictoon.protocol.cartoon import load
@@ -96,8 +95,8 @@ def test_the_hat_is_drawn_as_its_own_part_in_its_colour_and_switches_off(model, 
     hair_fill = filled(cartoon, ("hair",))
     assert (hair_fill & painted).sum() < 0.05 * painted.sum()
     inside = cv2.erode(painted.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
-    for ln in cartoon.parts.get("hair_strands", None).lines if "hair_strands" in cartoon.parts \
-            else []:
+    strands = cartoon.parts["hair_strands"].lines if "hair_strands" in cartoon.parts else []
+    for ln in strands:
         p = np.round(ln.points).astype(int)
         assert not inside[p[:, 1], p[:, 0]].any(), ln.name
     own = cartoon.meta["colours"]["headwear"]
@@ -114,6 +113,24 @@ def test_the_hat_is_drawn_as_its_own_part_in_its_colour_and_switches_off(model, 
     off = load(out)
     assert not any(ln.on for ln in off.parts["headwear"].lines)
     assert not any(kind == "headwear" for _, kind, _ in resolve(off).fills)
+
+
+def test_a_brim_is_where_the_silhouette_sticks_out_above_the_eyes():
+    """The brim cue on a drawn silhouette: a head (an ellipse 1.2 iods wide each side) with a
+    bar 2 iods to each side at the brows' height overhangs by 0.85 iods (the head is 1.15 wide at
+    the nose's tip); the head alone, or with hair falling wider below than above, does not."""
+    lm = landmarks("B001239")
+    frame = FaceFrame.of(lm)
+    shape = photo("B001239").shape[:2]
+    f = hair._face_xy(frame, shape)
+    x, y = f[..., 0], f[..., 1]
+    head = (x / 1.2) ** 2 + ((y + 0.2) / 2.0) ** 2 < 1
+    brim = (np.abs(x) < 2.0) & (np.abs(y + 0.8) < 0.15)
+    falling = (np.abs(x) < 1.2 + 0.4 * np.clip(y + 0.5, 0, None)) & (y > -2.2) & (y < 1.0)
+    assert headwear._overhang(head | brim, f) == pytest.approx(0.85, abs=0.05)
+    assert headwear._overhang(head | brim, f) >= headwear.BRIM
+    assert headwear._overhang(head, f) < 0.1
+    assert headwear._overhang(head | falling, f) < headwear.BRIM
 
 
 def test_portraits_without_hats_get_none(model):
