@@ -2,14 +2,17 @@
 
 The hair step (`hair.py`) takes the person above and around the face minus skin for hair, so a
 hat was hair: hair fill, hair strands, hair outline. Here the crown band (just inside the
-head's top contour, where a hat is surest) is judged by three cues, each a property hair does
-not have:
+head's top contour, where a hat is surest) and the hair's lower edge are judged by four cues,
+each a property hair does not have:
 
 - *not a hair colour*: its chroma is beyond any natural hair's (a red, blue or green cap);
 - *a white, smooth material*: near-white with hardly any fine texture (white hair shows its
   strands; a white cap or cowboy hat is smooth cloth or felt);
 - *a brim*: the person's silhouette sticks out past the head at both sides above the eyes and
-  draws back in below (a hat's brim; hair falls, it is widest at or below the ears).
+  draws back in below (a hat's brim; hair falls, it is widest at or below the ears);
+- *a band's edge*: the lower edge over the forehead is a straight line and the temples below it
+  are bare (a cap or beanie hides the hair there; hair arches, recedes or comes down as
+  sideburns).
 
 Where one holds, the head-wear is the person's hair-mask pixels above the eyes whose colour is
 near the crown band's (and nearer it than the hair's below the ears, where there is such
@@ -51,6 +54,14 @@ GRAIN = 0.05
 BRIM = 0.4
 """Least overhang (iods) of the silhouette above the eyes over its width at the eyes, at both
 sides, that is a brim: hair measured at most 0.35 (big hair over the temples)."""
+STRAIGHT = 0.2
+"""Most departure (iods) of the crown's lower edge over the forehead (0.9 iods each side of the
+middle) from a straight line, for a hat's edge: a hairline arches, recedes at the temples or
+dips to a widow's peak; a cap's or beanie's band runs straight across."""
+BARE = 0.1
+"""Most share of the person below that edge and beside the temples (up to the ears' middle)
+that is hair, for a hat: a hat hides the hair there, while every one of the 81 Congress
+portraits (train and test) shows 40% or more (sideburns, hair over the temples)."""
 REACH = 3.0
 """A pixel is near the crown's colour within REACH standard deviations on each of the three
 Lab axes together (Mahalanobis distance squared below 3 REACH²)."""
@@ -78,10 +89,11 @@ def _overhang(person: np.ndarray, f: np.ndarray) -> float:
 
 
 def cue(lab: np.ndarray, band: np.ndarray, person: np.ndarray, frame: FaceFrame,
-        f: np.ndarray) -> str | None:
-    """Which cue (`colour`, `white`, `brim`) says the crown `band` (h, w bool) of the photo `lab`
-    (h, w, 3, 8-bit Lab) is head-wear, None when none does. `person` (h, w bool) is the person's
-    silhouette, `f` (h, w, 2) each pixel's face-frame place."""
+        f: np.ndarray, hair: np.ndarray | None = None) -> str | None:
+    """Which cue (`colour`, `white`, `brim`, `edge`) says the crown `band` (h, w bool) of the photo
+    `lab` (h, w, 3, 8-bit Lab) is head-wear, None when none does. `person` (h, w bool) is the
+    person's silhouette, `f` (h, w, 2) each pixel's face-frame place, `hair` (h, w bool; None:
+    no `edge` cue) the hair mask the hat was taken into."""
     if band.sum() < 10:
         return None
     mid = np.median(lab[band], axis=0)
@@ -91,7 +103,29 @@ def cue(lab: np.ndarray, band: np.ndarray, person: np.ndarray, frame: FaceFrame,
         return "white"
     if _overhang(person, f) >= BRIM:
         return "brim"
+    if hair is not None and _edge(hair, person, f) == (True, True):
+        return "edge"
     return None
+
+
+def _edge(hair: np.ndarray, person: np.ndarray, f: np.ndarray) -> tuple[bool, bool]:
+    """Whether the hair mask's lower edge over the forehead is straight (within `STRAIGHT` of a
+    line) and whether the temples below it are bare (hair at most `BARE` of the person there),
+    for the masks `hair`, `person` (h, w bool) and each pixel's face-frame place `f` (h, w, 2)."""
+    x, y = f[..., 0], f[..., 1]
+    cols = np.arange(-0.9, 0.91, 0.1)
+    low = np.full(len(cols), np.nan)
+    for i, c in enumerate(cols):
+        m = hair & (np.abs(x - c) < 0.05) & (y < 0.0)
+        if m.any():
+            low[i] = y[m].max()
+    ok = np.isfinite(low)
+    if ok.mean() < 0.7:
+        return False, False
+    line = np.polyval(np.polyfit(cols[ok], low[ok], 1), cols[ok])
+    win = (np.abs(x) > 0.95) & (np.abs(x) < 1.5) & (y > np.nanmean(low) + 0.25) & (y < 0.2) & person
+    bare = (hair & win).sum() <= BARE * max(win.sum(), 1)
+    return bool(np.abs(low[ok] - line).max() <= STRAIGHT), bool(bare)
 
 
 def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray,
@@ -104,7 +138,7 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
 
     empty = np.zeros(hair.shape, bool)
     band = band & hair
-    if cue(lab, band, person, frame, f) is None:
+    if cue(lab, band, person, frame, f, hair) is None:
         return empty
     crown = _Gauss(lab[band])
     y = f[..., 1]
