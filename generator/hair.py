@@ -1,5 +1,5 @@
 """Hair: the person's segmentation, a shape model of the head's back contour, colour
-classification, and a simplified outline.
+classification, and a simplified outline (`masks.py`); a hat is told from it (`headwear.py`).
 
 Hair varies too much for the example-based sketch, so it has its own algorithm (paper,
 section 1). A trained segmentation model (`person.py`) gives the person; the head's back
@@ -24,22 +24,18 @@ import cv2
 import numpy as np
 
 from pictoon.protocol.cartoon import Line, Part
-from pictoon.protocol.geometry import arc_lengths
 
 from . import strands
 from .headwear import headwear_part
 from .line_template import FaceFrame
+from .masks import SPUR, WIDTH, Gauss, corner_splits, fill_holes, outline, simplify
 
 ANGLES = np.deg2rad(np.linspace(-25, 205, 47))
 """Directions of the back contour's radii, image right (0) over the crown (90) to the left."""
 CENTRE = np.array([0.0, 0.35])
 """The radii's origin in the face frame: a little below the eyes, near the head's middle."""
 DEFAULT_RADII = (1.4, 2.3)  # untrained model: an ellipse, half-width and height
-WIDTH = 0.045  # hair stroke width, inter-ocular distances
-SPUR = 0.15  # outline spikes with an edge shorter than this (iods) are spurs
 NEAR = 0.15  # hair pieces this close (iods) to the hair joined to the crown are the same hair
-TOLERANCE = 0.045  # Douglas-Peucker tolerance (iods)
-CORNER = np.deg2rad(55)  # turns sharper than this split the outline into strokes
 MIN_EXTRA = 1.0  # a line's further pieces shorter than this (iods) are dropped: notches,
                  # curls and earrings along the hairline, which would end in small loops
 EARS = -0.15
@@ -207,24 +203,6 @@ def _skin_sample(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
     return mask | _poly_mask(shape, forehead)
 
 
-class _Gauss:
-    """A Gaussian colour model (CIE Lab) of a pixel sample."""
-
-    def __init__(self, sample: np.ndarray, floor: float = 9.0):
-        self.mu = sample.mean(axis=0)
-        cov = np.cov(sample, rowvar=False) if len(sample) > 3 else np.eye(3)
-        self.cov = cov + np.eye(3) * floor
-        self.inv = np.linalg.inv(self.cov)
-        self.logdet = float(np.log(np.linalg.det(self.cov)))
-
-    def maha2(self, pix: np.ndarray) -> np.ndarray:
-        d = pix - self.mu
-        return np.einsum("...i,ij,...j->...", d, self.inv, d)
-
-    def loglik(self, pix: np.ndarray) -> np.ndarray:
-        return -0.5 * (self.maha2(pix) + self.logdet)
-
-
 def _backdrop(lab: np.ndarray, frame: FaceFrame, person: np.ndarray) -> np.ndarray:
     """The backdrop's median colour: what is not the person, above the mouth (the photo's
     top rows where the person fills the picture)."""
@@ -310,7 +288,7 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
     lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).astype(np.float64)
     face = _face_region(frame, (h, w))
     person = _open(segment_person(rgb, head_box(landmarks)) >= 0.5, frame) | face
-    person = _fill_holes(_keep_component(person, frame))
+    person = fill_holes(_keep_component(person, frame))
     upper = person & (_face_y(frame, (h, w)) < _cut(frame))
     measured = _ray_radii(upper, frame, model.mean)
     fitted = fit_back(model, measured)
@@ -393,16 +371,16 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     skin = np.median(lab[skin_s], axis=0)
     if not _is_hair(lab, band, skin, None):
         return _side_hair(lab, frame, head, radii, skin_s, skin, backdrop), True
-    hair_ll = _Gauss(lab[band]).loglik(lab)
-    near = hair_ll > _Gauss(lab[skin_s]).loglik(lab)
+    hair_ll = Gauss(lab[band]).loglik(lab)
+    near = hair_ll > Gauss(lab[skin_s]).loglik(lab)
     f = _face_xy(frame, shape)
     low = f[..., 1] >= _cut(frame)
     chin = to_face(frame, frame.lm[8])[1]
     front, ends = _clothes(lab, frame, person, f, np.median(lab[band], axis=0))
     if front is not None:
-        near &= ~low | (hair_ll > _Gauss(lab[front]).loglik(lab))
+        near &= ~low | (hair_ll > Gauss(lab[front]).loglik(lab))
     if ends is not None:  # a jacket, below the chin only: hair beside the jaw stays
-        near &= (f[..., 1] <= chin) | (hair_ll > _Gauss(lab[ends]).loglik(lab))
+        near &= (f[..., 1] <= chin) | (hair_ll > Gauss(lab[ends]).loglik(lab))
     jaw = to_face(frame, frame.lm[[5, 11]])[:, 0]
     neck = low & (f[..., 0] > jaw[0] + 0.1) & (f[..., 0] < jaw[1] - 0.1)
     face = _face_region(frame, shape)
@@ -414,7 +392,7 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     if near.any():  # bridged to the hair by the person's pixels beside the face, one piece
         hair = main | near | (_close(main | near, frame, NEAR) & person & ~face)
         main = _keep_component(hair, frame)
-    hair = _fill_holes(main)
+    hair = fill_holes(main)
     if hair.sum() < (0.25 * frame.iod) ** 2:
         return np.zeros_like(head), True
     return hair, False
@@ -446,17 +424,17 @@ def _side_hair(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np.nd
     out = np.zeros(shape, bool)
     if not all(_is_hair(lab, b, skin, backdrop) for b in bands):
         return out
-    skin_g = _Gauss(lab[skin_s])
+    skin_g = Gauss(lab[skin_s])
     ys, xs = np.mgrid[:shape[0], :shape[1]]
     ang = np.degrees(angles_of(to_face(frame, np.stack([xs, ys], axis=-1))))
     for band, side in zip(bands, (ang < 70, ang > 110)):
-        near = _Gauss(lab[band]).loglik(lab) > skin_g.loglik(lab)
+        near = Gauss(lab[band]).loglik(lab) > skin_g.loglik(lab)
         patch = _open(candidates & side & near, frame)
         n, lab_cc = cv2.connectedComponents(patch.astype(np.uint8), connectivity=8)
         touching = np.bincount(lab_cc[band & patch], minlength=n)
         touching[0] = 0
         if touching.max() > 0:
-            out |= _fill_holes(lab_cc == int(np.argmax(touching)))
+            out |= fill_holes(lab_cc == int(np.argmax(touching)))
     return out if out.sum() >= (0.25 * frame.iod) ** 2 else np.zeros(shape, bool)
 
 
@@ -516,77 +494,6 @@ def _attached(mask: np.ndarray, seed: np.ndarray) -> np.ndarray:
     return np.isin(cc, keep[keep > 0])
 
 
-def _fill_holes(mask: np.ndarray) -> np.ndarray:
-    contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL,
-                                   cv2.CHAIN_APPROX_NONE)
-    out = np.zeros(mask.shape, np.uint8)
-    cv2.drawContours(out, contours, -1, 1, thickness=cv2.FILLED)
-    return out.astype(bool)
-
-
-# -- outline simplification ------------------------------------------------------------------
-def douglas_peucker(pts: np.ndarray, tol: float) -> np.ndarray:
-    """The open polyline `pts` (n, 2) simplified within `tol` pixels, keeping both ends (OpenCV's
-    `approxPolyDP`, which also drops a kept vertex that lies within `tol` of its neighbours'
-    chord)."""
-    pts = np.asarray(pts, np.float64)
-    if len(pts) < 3:
-        return pts.copy()
-    out = cv2.approxPolyDP(pts.reshape(-1, 1, 2).astype(np.float32), float(tol), False)
-    return out.reshape(-1, 2).astype(np.float64)
-
-
-def turn_angles(pts: np.ndarray) -> np.ndarray:
-    """The turn (n,) at each interior vertex of `pts` (n, 2) (0 straight, pi a full reversal); ends
-    get 0."""
-    if len(pts) < 3:
-        return np.zeros(len(pts))
-    a, b = pts[1:-1] - pts[:-2], pts[2:] - pts[1:-1]
-    cos = np.einsum("ij,ij->i", a, b) / np.maximum(np.hypot(*a.T) * np.hypot(*b.T), 1e-12)
-    return np.concatenate([[0.0], np.arccos(np.clip(cos, -1, 1)), [0.0]])
-
-
-def remove_spurs(pts: np.ndarray, spur: float, sharp: float = np.deg2rad(100)) -> np.ndarray:
-    """`pts` (n, 2) without spike vertices: a turn sharper than `sharp` radians with an adjacent
-    edge shorter than `spur`. A large corner (long edges both sides) stays, however sharp."""
-    pts = np.asarray(pts, np.float64)
-    while len(pts) > 3:
-        turn = turn_angles(pts)
-        edge = np.hypot(*np.diff(pts, axis=0).T)
-        short = np.zeros(len(pts))
-        short[1:-1] = np.minimum(edge[:-1], edge[1:])
-        bad = np.flatnonzero((turn > sharp) & (short < spur))
-        if not len(bad):
-            break
-        pts = np.delete(pts, bad[np.argmax(turn[bad])], axis=0)
-    return pts
-
-
-def simplify(pts: np.ndarray, iod: float) -> np.ndarray:
-    """The outline `pts` (n, 2) with small spurs gone and large corners kept, tolerances in units of
-    `iod`: Douglas-Peucker, then the spur rule, then Douglas-Peucker again on what the spurs
-    left."""
-    out = douglas_peucker(pts, TOLERANCE * iod)
-    out = remove_spurs(out, SPUR * iod)
-    return douglas_peucker(out, TOLERANCE * iod)
-
-
-def corner_splits(pts: np.ndarray, curl: float) -> tuple[int, ...]:
-    """Control-point indices of the outline `pts` (n, 2) where it turns more than `CORNER`: stroke
-    ends. Of corners closer than `curl` pixels along the outline (a curl), the sharpest is kept:
-    no stub strokes. (By length, not by points: the simplified outline keeps no vertex on a
-    straight side, so two corners of a square are neighbours.)"""
-    turn = turn_angles(pts)
-    at = arc_lengths(pts)
-    kept: list[int] = []
-    for i in np.argsort(-turn):
-        if turn[i] <= CORNER:
-            break
-        if all(abs(at[i] - at[k]) >= curl for k in kept):
-            kept.append(int(i))
-    return tuple(sorted(kept))
-
-
 # -- the hair part ---------------------------------------------------------------------------
 def _runs(flags: np.ndarray) -> list[tuple[int, int]]:
     """(start, end) index pairs of True runs of a cyclic flag array, end exclusive (may
@@ -607,14 +514,6 @@ def _runs(flags: np.ndarray) -> list[tuple[int, int]]:
         else:
             i += 1
     return out
-
-
-def _outline(mask: np.ndarray) -> np.ndarray | None:
-    contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL,
-                                   cv2.CHAIN_APPROX_NONE)
-    if not contours:
-        return None
-    return max(contours, key=cv2.contourArea)[:, 0, :].astype(np.float64)
 
 
 def _normals(c: np.ndarray, mask: np.ndarray) -> np.ndarray:
@@ -684,7 +583,7 @@ def _hair_arcs(seg: Segmentation, frame: FaceFrame) -> list[Line]:
     the chin. Two arcs of one
     outline: however long the hair, its fill is exactly the hair (empty when the outline
     has no such stretch)."""
-    c = _outline(seg.hair)
+    c = outline(seg.hair)
     person = seg.head if seg.person is None else seg.person
     if c is None or len(c) < 8:
         return []
@@ -729,7 +628,7 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
     lines: list[Line] = []
     h, w = seg.head.shape
     cut = _cut(frame) - 1.5 / frame.iod
-    sil = _outline(seg.head)
+    sil = outline(seg.head)
     if sil is not None:
         probe_in = _probe(sil, seg.head, -max(2.0, 0.06 * frame.iod))
         hair_inside = seg.hair[probe_in[:, 1], probe_in[:, 0]] & ~seg.bald
@@ -738,7 +637,7 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
         drawn = ((yf < EARS) | hair_inside) & ((yf < cut) | low & ~_inward(frame, sil, seg.head))
         lines += _strokes(_past_border(sil, (h, w), frame), drawn, "back", frame, WIDTH)
     for name, patch in _patches(seg, frame):
-        hl = _outline(patch)
+        hl = outline(patch)
         if hl is None:  # pragma: no cover - a patch is a non-empty mask, so it has an outline
             continue
         probe = _probe(hl, patch, max(2.0, 0.06 * frame.iod))
@@ -791,7 +690,7 @@ def _spans_crown(back: np.ndarray, frame: FaceFrame) -> bool:
 def _one_sided(seg: Segmentation, frame: FaceFrame, bare: float = 0.3) -> bool:
     """Whether hair lines the inside of the head's silhouette on one upper side (30-70 or
     110-150 degrees round the face) and hardly at all (< `bare`) on the other."""
-    sil = _outline(seg.head)
+    sil = outline(seg.head)
     if sil is None:
         return False
     xf = to_face(frame, sil)

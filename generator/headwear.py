@@ -37,6 +37,7 @@ from pictoon.protocol.cartoon import Line, Part
 
 from . import strands
 from .line_template import FaceFrame
+from .masks import WIDTH, Gauss, fill_holes, outline, simplify
 
 PART = "headwear"
 """The head-wear's part name and fill kind."""
@@ -134,18 +135,16 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
     photo `lab` (h, w, 3, 8-bit Lab): `band` (h, w bool) is the crown band, `person` the
     person's silhouette, `f` (h, w, 2) each pixel's face-frame place (see the module's
     docstring for the rule)."""
-    from .hair import _fill_holes, _Gauss
-
     empty = np.zeros(hair.shape, bool)
     band = band & hair
     if cue(lab, band, person, frame, f, hair) is None:
         return empty
-    crown = _Gauss(lab[band])
+    crown = Gauss(lab[band])
     y = f[..., 1]
     below = hair & (y > -0.15) & ~band  # hair beside and below the ears: the hair's own colour
     near = crown.maha2(lab) < REACH ** 2 * 3
     if below.sum() >= (0.2 * frame.iod) ** 2:
-        near &= crown.loglik(lab) > _Gauss(lab[below]).loglik(lab)
+        near &= crown.loglik(lab) > Gauss(lab[below]).loglik(lab)
     cand = hair & near & (y < 0.0)
     cand = cv2.morphologyEx(cand.astype(np.uint8), cv2.MORPH_CLOSE,
                             strands.disc(0.1 * frame.iod)) & hair.astype(np.uint8)
@@ -163,22 +162,19 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
     size = np.bincount(cc.ravel(), minlength=n)
     inside = (np.bincount(cc[hull > 0], minlength=n) > 0.5 * size) & (size < 0.25 * mask.sum())
     inside[np.unique(cc[y >= 0.0])] = False  # hanging past the eyes: hair
-    return _fill_holes(mask | inside[cc]) & hair
+    return fill_holes(mask | inside[cc]) & hair
 
 
 def headwear_part(mask: np.ndarray, landmarks: np.ndarray) -> Part | None:
     """The `headwear` part for the head-wear `mask` (h, w bool) of the face with `landmarks`
     (68, 2): its outline as one closed line, simplified as the hair's is, filled with kind
     `headwear`; None for an empty mask."""
-    from .hair import SPUR, WIDTH, _outline, corner_splits, simplify
-
-    c = _outline(mask)
+    c = outline(mask)
     if c is None or len(c) < 8:
         return None
     frame = FaceFrame.of(landmarks)
     pts = simplify(np.vstack([c, c[:1]]), frame.iod)[:-1]
     if len(pts) < 3:
         return None
-    line = Line("outline", pts, width=WIDTH * frame.iod, taper=(0.0, 0.0), closed=True,
-                splits=corner_splits(pts, SPUR * frame.iod))
+    line = Line("outline", pts, width=WIDTH * frame.iod, taper=(0.0, 0.0), closed=True)
     return Part(PART, [line], fill=PART)

@@ -246,6 +246,8 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
             jaw = _chain(_longest_line(paths))
             head = _underside(hat, jaw) if hat is not None else None if hair is None else hair[0]
             out.append((part.name, "skin", _dome(jaw) if head is None else _close_over(jaw, head)))
+            if hat is None and head is not None and "headwear" in cartoon.parts:  # switched off:
+                out.append((part.name, "skin", _dome(jaw)))  # the crown it hid, not a gap
             out += [(part.name, "skin", p) for ln, p, c in paths  # an ear: closed by its chord
                     if ln.name.startswith("ear") and not c]
         elif paths and part.fill == "hair":

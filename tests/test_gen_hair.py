@@ -9,7 +9,7 @@ import cv2
 import numpy as np
 import pytest
 
-from pictoon.generator import hair
+from pictoon.generator import hair, masks
 from pictoon.generator.line_template import FaceFrame
 from pictoon.protocol.geometry import arc_lengths
 
@@ -42,8 +42,8 @@ def test_simplification_drops_spurs_and_keeps_large_corners():
     assert len(splits) == 2  # the outline is cut into three strokes at the two corners
     # a long, sharp corner is not a spur
     wedge = np.array([[0.0, 0], [20, -30], [40, 0]])
-    assert len(hair.remove_spurs(wedge, 6.0)) == 3
-    assert len(hair.remove_spurs(np.array([[0.0, 0], [20, 0], [21, -5], [22, 0], [40, 0]]), 6.0)) == 4
+    assert len(masks.remove_spurs(wedge, 6.0)) == 3
+    assert len(masks.remove_spurs(np.array([[0.0, 0], [20, 0], [21, -5], [22, 0], [40, 0]]), 6.0)) == 4
 
 
 def test_radii_round_trip_and_model_serialises():
