@@ -37,7 +37,7 @@ from pictoon.protocol.cartoon import Line, Part
 
 from . import strands
 from .line_template import FaceFrame
-from .masks import WIDTH, Gauss, fill_holes, outline, simplify
+from .masks import TOLERANCE, WIDTH, Gauss, fill_holes, outline
 
 PART = "headwear"
 """The head-wear's part name and fill kind."""
@@ -173,7 +173,8 @@ def headwear_part(mask: np.ndarray, landmarks: np.ndarray) -> Part | None:
     if c is None or len(c) < 8:
         return None
     frame = FaceFrame.of(landmarks)
-    pts = simplify(np.vstack([c, c[:1]]), frame.iod)[:-1]
+    tol = float(TOLERANCE * frame.iod)
+    pts = cv2.approxPolyDP(c.reshape(-1, 1, 2).astype(np.float32), tol, True).reshape(-1, 2)
     if len(pts) < 3:
         return None
     line = Line("outline", pts, width=WIDTH * frame.iod, taper=(0.0, 0.0), closed=True)
