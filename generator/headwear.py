@@ -43,13 +43,14 @@ PART = "headwear"
 """The head-wear's part name and fill kind."""
 HAT_CHROMA = 40.0
 """Least chroma (Lab a, b distance from grey) of a crown that is not hair: on the 81 Congress
-portraits (train and test) the most colourful hair measured 32 (red-blond), and natural hair
-stays below it; a red or blue cap measures 45 and up."""
+portraits (train and test) the most colourful hair measured 32 (red-blond); a saturated red,
+blue or green cloth is far above it (the tests' painted red: 75)."""
 WHITE = 200.0
 """Least lightness of a white crown (8-bit L): white hair lit from the front measures 200-230."""
 SMOOTH = 3.0
 """Most fine texture (RMS grey levels of the photo less its blur at `GRAIN` iods) of a white
-crown that is cloth, not hair: white and blond hair show strands at 5 and up."""
+crown that is cloth, not hair: white hair shows its strands (5.0 on the one white-crowned
+portrait of the 81, D000388)."""
 GRAIN = 0.05
 """The texture's scale (iods): about a strand's width on a face 60-120 pixels between the eyes."""
 BRIM = 0.4
@@ -62,7 +63,8 @@ dips to a widow's peak; a cap's or beanie's band runs straight across."""
 BARE = 0.1
 """Most share of the person below that edge and beside the temples (up to the ears' middle)
 that is hair, for a hat: a hat hides the hair there, while every one of the 81 Congress
-portraits (train and test) shows 40% or more (sideburns, hair over the temples)."""
+portraits (train and test) with hair on its crown shows 40% or more (sideburns, hair over
+the temples)."""
 REACH = 3.0
 """A pixel is near the crown's colour within REACH standard deviations on each of the three
 Lab axes together (Mahalanobis distance squared below 3 REACH²)."""
