@@ -26,6 +26,7 @@ import numpy as np
 from pictoon.protocol.cartoon import Line, Part
 
 from . import strands
+from .headwear import find as find_headwear
 from .headwear import headwear_part
 from .line_template import FaceFrame
 from .masks import SPUR, WIDTH, Gauss, corner_splits, fill_holes, outline, simplify
@@ -279,7 +280,9 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
     The person comes from the segmentation model (`person.py`); the head is that person above the
     jaw's middle, its back contour the radii where it ends (gaps bridged by the shape `model`); hair
     is the person outside the face whose colour is nearer the crown band's than the skin's (and,
-    below the jaw, than the clothes'), however far down it hangs."""
+    below the jaw, than the clothes'), however far down it hangs; a hat found in it
+    (`headwear.find`) is taken out of it into `headwear`, and the hair showing below the hat is
+    found as round a bald crown."""
     from .person import head_box, segment_person
 
     model = model or HairModel.untrained()
@@ -302,9 +305,7 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
     hair, bald = _hair_in_head(lab, frame, person, upper & skull, radii, backdrop)
     hat = None
     if not bald:  # a hat is told from the hair it was taken for; the hair keeps the rest
-        from .headwear import find
-
-        hat = find(lab, frame, hair, person, _band(frame, upper & skull, radii, 40, 140),
+        hat = find_headwear(lab, frame, hair, person, _band(frame, upper & skull, radii, 40, 140),
                    _face_xy(frame, (h, w)))
         hat = hat if hat.any() else None
     if hat is not None:  # the hair was the hat's colour: the hair showing below it is found
