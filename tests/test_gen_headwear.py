@@ -115,6 +115,18 @@ def test_the_hat_is_drawn_as_its_own_part_in_its_colour_and_switches_off(model, 
     assert not any(kind == "headwear" for _, kind, _ in resolve(off).fills)
 
 
+@pytest.mark.parametrize("pid", ["S001184", "R000587"])
+def test_a_hat_on_a_bald_head_leaves_no_bald_patches(model, pid):
+    """Held-out shaved and bald heads (bald without the hat) with the red cap: the crown is the
+    hat's, not bald, and nothing is drawn as hair or as a bald head's outline under it: the
+    parts are the hat alone."""
+    rgb, lm, painted = painted_hat(pid, RED)
+    seg = hair.segment(rgb, lm, model)
+    assert not seg.bald and seg.headwear is not None
+    assert iou(seg.headwear, painted & seg.person) > 0.9
+    assert list(hair.hair_parts(rgb, seg, lm)) == ["headwear"]
+
+
 def test_a_brim_is_where_the_silhouette_sticks_out_above_the_eyes():
     """The brim cue on a drawn silhouette: a head (an ellipse 1.2 iods wide each side) with a
     bar 2 iods to each side at the brows' height overhangs by 0.85 iods (the head is 1.15 wide at
