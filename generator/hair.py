@@ -29,7 +29,7 @@ from . import strands
 from .headwear import find as find_headwear
 from .headwear import headwear_part
 from .line_template import FaceFrame
-from .masks import SPUR, WIDTH, Gauss, corner_splits, fill_holes, outline, simplify
+from .masks import SPUR, WIDTH, Gauss, corner_splits, fill_holes, outline, past_border, simplify
 
 ANGLES = np.deg2rad(np.linspace(-25, 205, 47))
 """Directions of the back contour's radii, image right (0) over the crown (90) to the left."""
@@ -604,8 +604,8 @@ def _hair_arcs(seg: Segmentation, frame: FaceFrame) -> list[Line]:
     if b - a < 1.0 * frame.iod or len(c) - (b - a) < 0.5 * frame.iod:
         return []
     shape = (h, w)
-    back = _past_border(c[np.arange(a, b + 1) % len(c)], shape, frame)
-    fringe = _past_border(c[np.arange(b, a + len(c) + 1) % len(c)], shape, frame)
+    back = past_border(c[np.arange(a, b + 1) % len(c)], shape, frame.iod)
+    fringe = past_border(c[np.arange(b, a + len(c) + 1) % len(c)], shape, frame.iod)
     # the fringe winds down and back up round hanging hair: one stroke, so the fill's ring
     # (which orders strokes by their angle round the head) takes it whole
     return [_line("back", back, frame, WIDTH),
@@ -636,7 +636,7 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
         yf = to_face(frame, sil)[:, 1]
         low = (yf >= cut) & hair_inside
         drawn = ((yf < EARS) | hair_inside) & ((yf < cut) | low & ~_inward(frame, sil, seg.head))
-        lines += _strokes(_past_border(sil, (h, w), frame), drawn, "back", frame, WIDTH)
+        lines += _strokes(past_border(sil, (h, w), frame.iod), drawn, "back", frame, WIDTH)
     for name, patch in _patches(seg, frame):
         hl = outline(patch)
         if hl is None:  # pragma: no cover - a patch is a non-empty mask, so it has an outline
@@ -647,7 +647,7 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
         # above the jaw, where hair meets skin; from a little above it down, its inner side
         # and its ends
         skin = np.where(yf < cut, skin, False) | (_inward(frame, hl, patch) & (yf > cut - 0.3))
-        hl = _past_border(hl, (h, w), frame)
+        hl = past_border(hl, (h, w), frame.iod)
         if name.startswith("side"):  # not round the ears: the face's own lines draw them
             skin &= to_face(frame, hl)[:, 1] < SIDE_HAIRLINE
         lines += _strokes(hl, skin, name, frame, 0.8 * WIDTH)
@@ -703,17 +703,6 @@ def _one_sided(seg: Segmentation, frame: FaceFrame, bare: float = 0.3) -> bool:
         band = (ang > lo) & (ang < lo + 40)
         cover.append(float(inside[band].mean()) if band.any() else 0.0)
     return min(cover) < bare <= max(cover)
-
-
-def _past_border(c: np.ndarray, shape: tuple[int, int], frame: FaceFrame) -> np.ndarray:
-    """An outline with its points on the photo's border moved a stroke's width beyond it:
-    hair cut by the picture's edge is not outlined there, yet its line still closes the
-    hair's fill region."""
-    h, w = shape
-    m = 1.5 * WIDTH * frame.iod
-    x = np.where(c[:, 0] <= 0.5, -m, np.where(c[:, 0] >= w - 1.5, w - 1 + m, c[:, 0]))
-    y = np.where(c[:, 1] <= 0.5, -m, np.where(c[:, 1] >= h - 1.5, h - 1 + m, c[:, 1]))
-    return np.stack([x, y], axis=1)
 
 
 def _patches(seg: Segmentation, frame: FaceFrame) -> list[tuple[str, np.ndarray]]:

@@ -37,7 +37,7 @@ from pictoon.protocol.cartoon import Line, Part
 
 from . import strands
 from .line_template import FaceFrame
-from .masks import TOLERANCE, WIDTH, Gauss, fill_holes, outline
+from .masks import TOLERANCE, WIDTH, Gauss, fill_holes, outline, past_border
 
 PART = "headwear"
 """The head-wear's part name and fill kind."""
@@ -169,7 +169,9 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
 
 def headwear_part(mask: np.ndarray, landmarks: np.ndarray) -> Part | None:
     """The `headwear` part for the head-wear `mask` (h, w bool) of the face with `landmarks`
-    (68, 2): its outline as one closed line, simplified as the hair's is, filled with kind
+    (68, 2): its outline as one closed line (one stroke), simplified within the hair's tolerance
+    as a closed polygon, its spikes kept (a brim's tips are the hat's, not noise), moved past the
+    photo's border where the hat is cut by it (not outlined there), filled with kind
     `headwear`; None for an empty mask."""
     c = outline(mask)
     if c is None or len(c) < 8:
@@ -177,6 +179,7 @@ def headwear_part(mask: np.ndarray, landmarks: np.ndarray) -> Part | None:
     frame = FaceFrame.of(landmarks)
     tol = float(TOLERANCE * frame.iod)
     pts = cv2.approxPolyDP(c.reshape(-1, 1, 2).astype(np.float32), tol, True).reshape(-1, 2)
+    pts = past_border(pts.astype(np.float64), mask.shape, frame.iod)
     if len(pts) < 3:
         return None
     line = Line("outline", pts, width=WIDTH * frame.iod, taper=(0.0, 0.0), closed=True)

@@ -57,6 +57,17 @@ def outline(mask: np.ndarray) -> np.ndarray | None:
     return max(contours, key=cv2.contourArea)[:, 0, :].astype(np.float64)
 
 
+def past_border(c: np.ndarray, shape: tuple[int, int], iod: float) -> np.ndarray:
+    """The outline `c` (n, 2) with its points on the border of a photo of `shape` (h, w) moved a
+    stroke's width (`WIDTH` of `iod`) beyond it: hair or a hat cut by the picture's edge is not
+    outlined there, yet its line still closes its fill region."""
+    h, w = shape
+    m = 1.5 * WIDTH * iod
+    x = np.where(c[:, 0] <= 0.5, -m, np.where(c[:, 0] >= w - 1.5, w - 1 + m, c[:, 0]))
+    y = np.where(c[:, 1] <= 0.5, -m, np.where(c[:, 1] >= h - 1.5, h - 1 + m, c[:, 1]))
+    return np.stack([x, y], axis=1)
+
+
 def douglas_peucker(pts: np.ndarray, tol: float) -> np.ndarray:
     """The open polyline `pts` (n, 2) simplified within `tol` pixels, keeping both ends (OpenCV's
     `approxPolyDP`, which also drops a kept vertex that lies within `tol` of its neighbours'
