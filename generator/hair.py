@@ -1,5 +1,5 @@
 """Hair: the person's segmentation, a shape model of the head's back contour, colour
-classification, and a simplified outline.
+classification, and a simplified outline (`masks.py`); a hat is told from it (`headwear.py`).
 
 Hair varies too much for the example-based sketch, so it has its own algorithm (paper,
 section 1). A trained segmentation model (`person.py`) gives the person; the head's back
@@ -24,21 +24,19 @@ import cv2
 import numpy as np
 
 from pictoon.protocol.cartoon import Line, Part
-from pictoon.protocol.geometry import arc_lengths
 
 from . import strands
+from .headwear import find as find_headwear
+from .headwear import headwear_part
 from .line_template import FaceFrame
+from .masks import SPUR, WIDTH, Gauss, corner_splits, fill_holes, outline, past_border, simplify
 
 ANGLES = np.deg2rad(np.linspace(-25, 205, 47))
 """Directions of the back contour's radii, image right (0) over the crown (90) to the left."""
 CENTRE = np.array([0.0, 0.35])
 """The radii's origin in the face frame: a little below the eyes, near the head's middle."""
 DEFAULT_RADII = (1.4, 2.3)  # untrained model: an ellipse, half-width and height
-WIDTH = 0.045  # hair stroke width, inter-ocular distances
-SPUR = 0.15  # outline spikes with an edge shorter than this (iods) are spurs
 NEAR = 0.15  # hair pieces this close (iods) to the hair joined to the crown are the same hair
-TOLERANCE = 0.045  # Douglas-Peucker tolerance (iods)
-CORNER = np.deg2rad(55)  # turns sharper than this split the outline into strokes
 MIN_EXTRA = 1.0  # a line's further pieces shorter than this (iods) are dropped: notches,
                  # curls and earrings along the hairline, which would end in small loops
 EARS = -0.15
@@ -56,6 +54,13 @@ HAIR_CONTRAST = 5.3
 """Least `contrast` between the crown band and the skin (and the backdrop) that reads as
 hair: on the colour portraits not trained on, the 10 bald crowns measured 2.7-4.9, the
 faintest hair (blond, grey, white, a fringe over the forehead) 5.8, then 6.2 and up."""
+SHOULDERS = 2.2
+"""Least distance (iods) from the face's midline of the shoulders' outer ends, where the clothes
+are sampled: hair over the shoulders hangs nearer the face."""
+CLOTHES = 25.0
+"""Least Lab distance (8-bit units, lightness counted) of the shoulders' colour from the crown's
+for them to be taken as clothes: a dark jacket under grey or brown hair differs by 40 and
+more, while the shoulders of hair hanging over them are the hair's colour."""
 SHADE = 12.0
 """Lightness counts 1/SHADE as much as colour in `contrast`: a bald crown's rim is shaded
 (up to 47 levels darker than the cheeks) but keeps the skin's hue."""
@@ -172,6 +177,7 @@ class Segmentation:
     back: np.ndarray
     bald: bool
     person: np.ndarray | None = None  # the whole person (None: the head alone)
+    headwear: np.ndarray | None = None  # a hat's pixels, not in `hair` (None: no hat)
 
 
 def _poly_mask(shape: tuple[int, int], pts: np.ndarray) -> np.ndarray:
@@ -196,24 +202,6 @@ def _skin_sample(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
     brow = lm[[19, 24]]
     forehead = np.vstack([brow - 0.12 * frame.iod * frame.ey, (brow - 0.3 * frame.iod * frame.ey)[::-1]])
     return mask | _poly_mask(shape, forehead)
-
-
-class _Gauss:
-    """A Gaussian colour model (CIE Lab) of a pixel sample."""
-
-    def __init__(self, sample: np.ndarray, floor: float = 9.0):
-        self.mu = sample.mean(axis=0)
-        cov = np.cov(sample, rowvar=False) if len(sample) > 3 else np.eye(3)
-        self.cov = cov + np.eye(3) * floor
-        self.inv = np.linalg.inv(self.cov)
-        self.logdet = float(np.log(np.linalg.det(self.cov)))
-
-    def maha2(self, pix: np.ndarray) -> np.ndarray:
-        d = pix - self.mu
-        return np.einsum("...i,ij,...j->...", d, self.inv, d)
-
-    def loglik(self, pix: np.ndarray) -> np.ndarray:
-        return -0.5 * (self.maha2(pix) + self.logdet)
 
 
 def _backdrop(lab: np.ndarray, frame: FaceFrame, person: np.ndarray) -> np.ndarray:
@@ -292,7 +280,9 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
     The person comes from the segmentation model (`person.py`); the head is that person above the
     jaw's middle, its back contour the radii where it ends (gaps bridged by the shape `model`); hair
     is the person outside the face whose colour is nearer the crown band's than the skin's (and,
-    below the jaw, than the clothes'), however far down it hangs."""
+    below the jaw, than the clothes'), however far down it hangs; a hat found in it
+    (`headwear.find`) is taken out of it into `headwear`, and the hair showing below the hat is
+    found as round a bald crown."""
     from .person import head_box, segment_person
 
     model = model or HairModel.untrained()
@@ -301,7 +291,7 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
     lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).astype(np.float64)
     face = _face_region(frame, (h, w))
     person = _open(segment_person(rgb, head_box(landmarks)) >= 0.5, frame) | face
-    person = _fill_holes(_keep_component(person, frame))
+    person = fill_holes(_keep_component(person, frame))
     upper = person & (_face_y(frame, (h, w)) < _cut(frame))
     measured = _ray_radii(upper, frame, model.mean)
     fitted = fit_back(model, measured)
@@ -311,9 +301,21 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
     back = radii_to_points(np.maximum(radii, 0.3))
     skull = _poly_mask((h, w), to_photo(frame, np.vstack([
         radii_to_points(np.maximum(radii + 0.1, 0.3)), [[-2.0, 3.0], [2.0, 3.0]]])))
-    hair, bald = _hair_in_head(lab, frame, person, upper & skull, radii,
-                               _backdrop(lab, frame, person))
-    return Segmentation((upper & skull) | hair, hair, back, bald, person)
+    backdrop = _backdrop(lab, frame, person)
+    hair, bald = _hair_in_head(lab, frame, person, upper & skull, radii, backdrop)
+    hat = None
+    if not bald:  # a hat is told from the hair it was taken for; the hair keeps the rest
+        hat = find_headwear(lab, frame, hair, person, _band(frame, upper & skull, radii, 40, 140),
+                   _face_xy(frame, (h, w)))
+        hat = hat if hat.any() else None
+    if hat is not None:  # the hair was the hat's colour: the hair showing below it is found
+        skin_s = _skin_sample(frame, (h, w)) & upper & skull  # as round a bald crown
+        if skin_s.sum() >= 10:
+            hair |= _side_hair(lab, frame, upper & skull & ~hat, radii, skin_s,
+                               np.median(lab[skin_s], axis=0), backdrop)
+        hair &= ~hat
+    head = (upper & skull) | hair | (False if hat is None else hat)
+    return Segmentation(head, hair, back, bald, person, hat)
 
 
 def _cut(frame: FaceFrame) -> float:
@@ -370,14 +372,16 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     skin = np.median(lab[skin_s], axis=0)
     if not _is_hair(lab, band, skin, None):
         return _side_hair(lab, frame, head, radii, skin_s, skin, backdrop), True
-    hair_ll = _Gauss(lab[band]).loglik(lab)
-    near = hair_ll > _Gauss(lab[skin_s]).loglik(lab)
+    hair_ll = Gauss(lab[band]).loglik(lab)
+    near = hair_ll > Gauss(lab[skin_s]).loglik(lab)
     f = _face_xy(frame, shape)
     low = f[..., 1] >= _cut(frame)
     chin = to_face(frame, frame.lm[8])[1]
-    clothes = person & (f[..., 1] > chin + 0.8) & (np.abs(f[..., 0]) < 1.0)
-    if clothes.sum() >= 20:
-        near &= ~low | (hair_ll > _Gauss(lab[clothes]).loglik(lab))
+    front, ends = _clothes(lab, frame, person, f, np.median(lab[band], axis=0))
+    if front is not None:
+        near &= ~low | (hair_ll > Gauss(lab[front]).loglik(lab))
+    if ends is not None:  # a jacket, below the chin only: hair beside the jaw stays
+        near &= (f[..., 1] <= chin) | (hair_ll > Gauss(lab[ends]).loglik(lab))
     jaw = to_face(frame, frame.lm[[5, 11]])[:, 0]
     neck = low & (f[..., 0] > jaw[0] + 0.1) & (f[..., 0] < jaw[1] - 0.1)
     face = _face_region(frame, shape)
@@ -389,10 +393,24 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     if near.any():  # bridged to the hair by the person's pixels beside the face, one piece
         hair = main | near | (_close(main | near, frame, NEAR) & person & ~face)
         main = _keep_component(hair, frame)
-    hair = _fill_holes(main)
+    hair = fill_holes(main)
     if hair.sum() < (0.25 * frame.iod) ** 2:
         return np.zeros_like(head), True
     return hair, False
+
+
+def _clothes(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, f: np.ndarray,
+             hair: np.ndarray) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """Samples (h, w bool masks) of the clothes below the chin of the photo `lab` (h, w, 3), whose
+    face-frame places are `f` (h, w, 2): the front (a shirt, a blouse) and, where they differ
+    from the crown's colour `hair` (3,) by `CLOTHES` in Lab, the shoulders' outer ends (a
+    jacket, which the front's shirt does not stand for); None for one with under 20 pixels."""
+    chin = to_face(frame, frame.lm[8])[1]
+    below = person & (f[..., 1] > chin + 0.5)
+    front = below & (f[..., 1] > chin + 0.8) & (np.abs(f[..., 0]) < 1.0)
+    ends = below & (np.abs(f[..., 0]) > SHOULDERS)
+    jacket = ends.sum() >= 20 and np.linalg.norm(np.median(lab[ends], axis=0) - hair) >= CLOTHES
+    return front if front.sum() >= 20 else None, ends if jacket else None
 
 
 def _side_hair(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np.ndarray,
@@ -407,17 +425,17 @@ def _side_hair(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np.nd
     out = np.zeros(shape, bool)
     if not all(_is_hair(lab, b, skin, backdrop) for b in bands):
         return out
-    skin_g = _Gauss(lab[skin_s])
+    skin_g = Gauss(lab[skin_s])
     ys, xs = np.mgrid[:shape[0], :shape[1]]
     ang = np.degrees(angles_of(to_face(frame, np.stack([xs, ys], axis=-1))))
     for band, side in zip(bands, (ang < 70, ang > 110)):
-        near = _Gauss(lab[band]).loglik(lab) > skin_g.loglik(lab)
+        near = Gauss(lab[band]).loglik(lab) > skin_g.loglik(lab)
         patch = _open(candidates & side & near, frame)
         n, lab_cc = cv2.connectedComponents(patch.astype(np.uint8), connectivity=8)
         touching = np.bincount(lab_cc[band & patch], minlength=n)
         touching[0] = 0
         if touching.max() > 0:
-            out |= _fill_holes(lab_cc == int(np.argmax(touching)))
+            out |= fill_holes(lab_cc == int(np.argmax(touching)))
     return out if out.sum() >= (0.25 * frame.iod) ** 2 else np.zeros(shape, bool)
 
 
@@ -477,77 +495,6 @@ def _attached(mask: np.ndarray, seed: np.ndarray) -> np.ndarray:
     return np.isin(cc, keep[keep > 0])
 
 
-def _fill_holes(mask: np.ndarray) -> np.ndarray:
-    contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL,
-                                   cv2.CHAIN_APPROX_NONE)
-    out = np.zeros(mask.shape, np.uint8)
-    cv2.drawContours(out, contours, -1, 1, thickness=cv2.FILLED)
-    return out.astype(bool)
-
-
-# -- outline simplification ------------------------------------------------------------------
-def douglas_peucker(pts: np.ndarray, tol: float) -> np.ndarray:
-    """The open polyline `pts` (n, 2) simplified within `tol` pixels, keeping both ends (OpenCV's
-    `approxPolyDP`, which also drops a kept vertex that lies within `tol` of its neighbours'
-    chord)."""
-    pts = np.asarray(pts, np.float64)
-    if len(pts) < 3:
-        return pts.copy()
-    out = cv2.approxPolyDP(pts.reshape(-1, 1, 2).astype(np.float32), float(tol), False)
-    return out.reshape(-1, 2).astype(np.float64)
-
-
-def turn_angles(pts: np.ndarray) -> np.ndarray:
-    """The turn (n,) at each interior vertex of `pts` (n, 2) (0 straight, pi a full reversal); ends
-    get 0."""
-    if len(pts) < 3:
-        return np.zeros(len(pts))
-    a, b = pts[1:-1] - pts[:-2], pts[2:] - pts[1:-1]
-    cos = np.einsum("ij,ij->i", a, b) / np.maximum(np.hypot(*a.T) * np.hypot(*b.T), 1e-12)
-    return np.concatenate([[0.0], np.arccos(np.clip(cos, -1, 1)), [0.0]])
-
-
-def remove_spurs(pts: np.ndarray, spur: float, sharp: float = np.deg2rad(100)) -> np.ndarray:
-    """`pts` (n, 2) without spike vertices: a turn sharper than `sharp` radians with an adjacent
-    edge shorter than `spur`. A large corner (long edges both sides) stays, however sharp."""
-    pts = np.asarray(pts, np.float64)
-    while len(pts) > 3:
-        turn = turn_angles(pts)
-        edge = np.hypot(*np.diff(pts, axis=0).T)
-        short = np.zeros(len(pts))
-        short[1:-1] = np.minimum(edge[:-1], edge[1:])
-        bad = np.flatnonzero((turn > sharp) & (short < spur))
-        if not len(bad):
-            break
-        pts = np.delete(pts, bad[np.argmax(turn[bad])], axis=0)
-    return pts
-
-
-def simplify(pts: np.ndarray, iod: float) -> np.ndarray:
-    """The outline `pts` (n, 2) with small spurs gone and large corners kept, tolerances in units of
-    `iod`: Douglas-Peucker, then the spur rule, then Douglas-Peucker again on what the spurs
-    left."""
-    out = douglas_peucker(pts, TOLERANCE * iod)
-    out = remove_spurs(out, SPUR * iod)
-    return douglas_peucker(out, TOLERANCE * iod)
-
-
-def corner_splits(pts: np.ndarray, curl: float) -> tuple[int, ...]:
-    """Control-point indices of the outline `pts` (n, 2) where it turns more than `CORNER`: stroke
-    ends. Of corners closer than `curl` pixels along the outline (a curl), the sharpest is kept:
-    no stub strokes. (By length, not by points: the simplified outline keeps no vertex on a
-    straight side, so two corners of a square are neighbours.)"""
-    turn = turn_angles(pts)
-    at = arc_lengths(pts)
-    kept: list[int] = []
-    for i in np.argsort(-turn):
-        if turn[i] <= CORNER:
-            break
-        if all(abs(at[i] - at[k]) >= curl for k in kept):
-            kept.append(int(i))
-    return tuple(sorted(kept))
-
-
 # -- the hair part ---------------------------------------------------------------------------
 def _runs(flags: np.ndarray) -> list[tuple[int, int]]:
     """(start, end) index pairs of True runs of a cyclic flag array, end exclusive (may
@@ -568,14 +515,6 @@ def _runs(flags: np.ndarray) -> list[tuple[int, int]]:
         else:
             i += 1
     return out
-
-
-def _outline(mask: np.ndarray) -> np.ndarray | None:
-    contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL,
-                                   cv2.CHAIN_APPROX_NONE)
-    if not contours:
-        return None
-    return max(contours, key=cv2.contourArea)[:, 0, :].astype(np.float64)
 
 
 def _normals(c: np.ndarray, mask: np.ndarray) -> np.ndarray:
@@ -645,7 +584,7 @@ def _hair_arcs(seg: Segmentation, frame: FaceFrame) -> list[Line]:
     the chin. Two arcs of one
     outline: however long the hair, its fill is exactly the hair (empty when the outline
     has no such stretch)."""
-    c = _outline(seg.hair)
+    c = outline(seg.hair)
     person = seg.head if seg.person is None else seg.person
     if c is None or len(c) < 8:
         return []
@@ -665,8 +604,8 @@ def _hair_arcs(seg: Segmentation, frame: FaceFrame) -> list[Line]:
     if b - a < 1.0 * frame.iod or len(c) - (b - a) < 0.5 * frame.iod:
         return []
     shape = (h, w)
-    back = _past_border(c[np.arange(a, b + 1) % len(c)], shape, frame)
-    fringe = _past_border(c[np.arange(b, a + len(c) + 1) % len(c)], shape, frame)
+    back = past_border(c[np.arange(a, b + 1) % len(c)], shape, frame.iod)
+    fringe = past_border(c[np.arange(b, a + len(c) + 1) % len(c)], shape, frame.iod)
     # the fringe winds down and back up round hanging hair: one stroke, so the fill's ring
     # (which orders strokes by their angle round the head) takes it whole
     return [_line("back", back, frame, WIDTH),
@@ -679,6 +618,8 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
     (where hair meets the forehead and temples), or round a bald crown `side_left` and
     `side_right` (where each side's patch meets the face)."""
     frame = FaceFrame.of(landmarks)
+    if seg.headwear is not None:
+        return _under_hat(seg, frame)
     if not seg.bald and seg.person is not None:
         arcs = _hair_arcs(seg, frame)
         if arcs and (_spans_crown(arcs[0].points, frame) or not _one_sided(seg, frame)):
@@ -688,16 +629,16 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
     lines: list[Line] = []
     h, w = seg.head.shape
     cut = _cut(frame) - 1.5 / frame.iod
-    sil = _outline(seg.head)
+    sil = outline(seg.head)
     if sil is not None:
         probe_in = _probe(sil, seg.head, -max(2.0, 0.06 * frame.iod))
         hair_inside = seg.hair[probe_in[:, 1], probe_in[:, 0]] & ~seg.bald
         yf = to_face(frame, sil)[:, 1]
         low = (yf >= cut) & hair_inside
         drawn = ((yf < EARS) | hair_inside) & ((yf < cut) | low & ~_inward(frame, sil, seg.head))
-        lines += _strokes(_past_border(sil, (h, w), frame), drawn, "back", frame, WIDTH)
+        lines += _strokes(past_border(sil, (h, w), frame.iod), drawn, "back", frame, WIDTH)
     for name, patch in _patches(seg, frame):
-        hl = _outline(patch)
+        hl = outline(patch)
         if hl is None:  # pragma: no cover - a patch is a non-empty mask, so it has an outline
             continue
         probe = _probe(hl, patch, max(2.0, 0.06 * frame.iod))
@@ -706,10 +647,36 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
         # above the jaw, where hair meets skin; from a little above it down, its inner side
         # and its ends
         skin = np.where(yf < cut, skin, False) | (_inward(frame, hl, patch) & (yf > cut - 0.3))
-        hl = _past_border(hl, (h, w), frame)
+        hl = past_border(hl, (h, w), frame.iod)
         if name.startswith("side"):  # not round the ears: the face's own lines draw them
             skin &= to_face(frame, hl)[:, 1] < SIDE_HAIRLINE
         lines += _strokes(hl, skin, name, frame, 0.8 * WIDTH)
+    return Part("hair", lines, fill="hair") if lines else None
+
+
+def _under_hat(seg: Segmentation, frame: FaceFrame) -> Part | None:
+    """The hair left round a hat: each piece (not tiny) outlined as a head of hair is, its
+    `back` against the backdrop and its inner line where it meets the face, the clothes and
+    the hat, named `side_left*`/`side_right*` (the image's) for a piece on one side (so each
+    fills its own region) or `fringe` for one across the face. None without such hair: the
+    hat and the face alone, no bald head drawn under the hat."""
+    n, cc, stats, _ = cv2.connectedComponentsWithStats(seg.hair.astype(np.uint8), connectivity=8)
+    lines: list[Line] = []
+    backs = 0
+    for i in np.argsort(-stats[:, cv2.CC_STAT_AREA]):
+        if i == 0 or stats[i, cv2.CC_STAT_AREA] < (0.25 * frame.iod) ** 2:
+            continue
+        piece = cc == i
+        arcs = _hair_arcs(replace(seg, hair=piece), frame)
+        if not arcs:
+            continue
+        x = to_face(frame, np.stack(np.nonzero(piece)[::-1], axis=1))[:, 0]
+        inner = "fringe" if x.min() < -0.5 and x.max() > 0.5 else (
+            "side_left" if x.mean() < 0 else "side_right")
+        taken = sum(ln.name.startswith(inner) for ln in lines)
+        backs += 1
+        lines += [replace(arcs[0], name="back" if backs == 1 else f"back_{backs}"),
+                  replace(arcs[1], name=inner if not taken else f"{inner}_{taken + 1}")]
     return Part("hair", lines, fill="hair") if lines else None
 
 
@@ -724,7 +691,7 @@ def _spans_crown(back: np.ndarray, frame: FaceFrame) -> bool:
 def _one_sided(seg: Segmentation, frame: FaceFrame, bare: float = 0.3) -> bool:
     """Whether hair lines the inside of the head's silhouette on one upper side (30-70 or
     110-150 degrees round the face) and hardly at all (< `bare`) on the other."""
-    sil = _outline(seg.head)
+    sil = outline(seg.head)
     if sil is None:
         return False
     xf = to_face(frame, sil)
@@ -736,17 +703,6 @@ def _one_sided(seg: Segmentation, frame: FaceFrame, bare: float = 0.3) -> bool:
         band = (ang > lo) & (ang < lo + 40)
         cover.append(float(inside[band].mean()) if band.any() else 0.0)
     return min(cover) < bare <= max(cover)
-
-
-def _past_border(c: np.ndarray, shape: tuple[int, int], frame: FaceFrame) -> np.ndarray:
-    """An outline with its points on the photo's border moved a stroke's width beyond it:
-    hair cut by the picture's edge is not outlined there, yet its line still closes the
-    hair's fill region."""
-    h, w = shape
-    m = 1.5 * WIDTH * frame.iod
-    x = np.where(c[:, 0] <= 0.5, -m, np.where(c[:, 0] >= w - 1.5, w - 1 + m, c[:, 0]))
-    y = np.where(c[:, 1] <= 0.5, -m, np.where(c[:, 1] >= h - 1.5, h - 1 + m, c[:, 1]))
-    return np.stack([x, y], axis=1)
 
 
 def _patches(seg: Segmentation, frame: FaceFrame) -> list[tuple[str, np.ndarray]]:
@@ -775,13 +731,15 @@ def hair_parts(photo_rgb: np.ndarray, seg: Segmentation, landmarks: np.ndarray
     """The cartoon's hair parts by name for the photo `photo_rgb` (H, W, 3) segmented as `seg`
     with face `landmarks` (68, 2): `hair` (its outline, `outline_part`) and, where the head
     has hair big enough to hold them, `hair_strands` (`strands.strand_part`: strokes inside the
-    mass along its flow). Empty when no hair outline is found."""
-
+    mass along its flow), and `headwear` (`headwear.headwear_part`) where a hat was told from
+    the hair. Empty when neither hair nor a hat is found."""
     part = outline_part(seg, landmarks)
-    if part is None:
-        return {}
-    out = {"hair": part}
-    lines = None if seg.bald else strands.strand_part(photo_rgb, seg.hair, landmarks)
+    out = {} if part is None else {"hair": part}
+    lines = None if seg.bald or part is None else strands.strand_part(photo_rgb, seg.hair,
+                                                                      landmarks)
     if lines is not None:
         out[strands.PART] = lines
+    hat = None if seg.headwear is None else headwear_part(seg.headwear, landmarks)
+    if hat is not None:
+        out[hat.name] = hat
     return out

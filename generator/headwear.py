@@ -1,0 +1,186 @@
+"""Head-wear: a hat, cap or headscarf told from the hair it sits on, drawn as a part of its own.
+
+The hair step (`hair.py`) takes the person above and around the face minus skin for hair, so a
+hat was hair: hair fill, hair strands, hair outline. Here the crown band (just inside the
+head's top contour, where a hat is surest) and the hair's lower edge are judged by four cues,
+each a property hair does not have:
+
+- *not a hair colour*: its chroma is beyond any natural hair's (a red, blue or green cap);
+- *a white, smooth material*: near-white with hardly any fine texture (white hair shows its
+  strands; a white cap or cowboy hat is smooth cloth or felt);
+- *a brim*: the person's silhouette sticks out past the head at both sides above the eyes and
+  draws back in below (a hat's brim; hair falls, it is widest at or below the ears);
+- *a band's edge*: the lower edge over the forehead is a straight line and the temples below it
+  are bare (a cap or beanie hides the hair there; hair arches, recedes or comes down as
+  sideburns).
+
+Where one holds, the head-wear is the person's hair-mask pixels above the eyes whose colour is
+near the crown band's (and nearer it than the hair's below the ears, where there is such
+hair), the piece joined to the band, its gaps closed, with the small pieces of the hair left
+mostly inside the hat's convex hull and above the eyes (a band, a badge, a visor of another
+colour).
+The hair keeps the rest: hair
+under the hat stays hair, and a hat never leaves a bald patch. The part is `headwear`, one
+closed outline line with a fill of kind `headwear` (the photo's own colour in the `colour`
+theme), switchable off like any part (`pictoon edit --off headwear`).
+
+Colours are OpenCV's 8-bit CIE Lab; lengths in inter-ocular distances (iods), the face frame of
+`line_template.FaceFrame` (x along the eyes, y down, origin between the eyes).
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from pictoon.protocol.cartoon import Line, Part
+
+from . import strands
+from .line_template import FaceFrame
+from .masks import TOLERANCE, WIDTH, Gauss, fill_holes, outline, past_border
+
+PART = "headwear"
+"""The head-wear's part name and fill kind."""
+HAT_CHROMA = 40.0
+"""Least chroma (Lab a, b distance from grey) of a crown that is not hair: on the 81 Congress
+portraits (train and test) the most colourful hair measured 32 (red-blond); a saturated red,
+blue or green cloth is far above it (the tests' painted red: 75)."""
+WHITE = 200.0
+"""Least lightness of a white crown (8-bit L): white hair lit from the front measures 200-230."""
+SMOOTH = 3.0
+"""Most fine texture (RMS grey levels of the photo less its blur at `GRAIN` iods) of a white
+crown that is cloth, not hair: white hair shows its strands (5.0 on the one white-crowned
+portrait of the 81, D000388)."""
+GRAIN = 0.05
+"""The texture's scale (iods): about a strand's width on a face 60-120 pixels between the eyes."""
+BRIM = 0.4
+"""Least overhang (iods) of the silhouette above the eyes over its width at the eyes, at both
+sides, that is a brim: hair measured at most 0.35 (big hair over the temples)."""
+STRAIGHT = 0.2
+"""Most departure (iods) of the crown's lower edge over the forehead (0.9 iods each side of the
+middle) from a straight line, for a hat's edge: a hairline arches, recedes at the temples or
+dips to a widow's peak; a cap's or beanie's band runs straight across."""
+BARE = 0.1
+"""Most share of the person below that edge and beside the temples (up to the ears' middle)
+that is hair, for a hat: a hat hides the hair there, while every one of the 81 Congress
+portraits (train and test) with hair on its crown shows 40% or more (sideburns, hair over
+the temples)."""
+REACH = 3.0
+"""A pixel is near the crown's colour within REACH standard deviations on each of the three
+Lab axes together (Mahalanobis distance squared below 3 REACH²)."""
+
+
+def _crown_texture(grey: np.ndarray, band: np.ndarray, iod: float) -> float:
+    """RMS fine texture (grey levels) of the photo `grey` (h, w) inside `band` (h, w bool)."""
+    hp = grey - cv2.GaussianBlur(grey, (0, 0), max(0.7, GRAIN * iod))
+    return float(np.sqrt(np.median(hp[band] ** 2)))
+
+
+def _overhang(person: np.ndarray, f: np.ndarray) -> float:
+    """How far (iods) the silhouette `person` (h, w) above the eyes sticks out past its width at
+    the eyes, the smaller of the two sides; `f` (h, w, 2) is each pixel's face-frame place."""
+    x, y = f[..., 0], f[..., 1]
+    out = []
+    for side in (-1, 1):
+        def half(lo: float, hi: float, side: int = side) -> float:
+            m = person & (y >= lo) & (y < hi) & (np.sign(x) == side)
+            return float(np.abs(x[m]).max()) if m.any() else 0.0
+        top = max(half(v, v + 0.1) for v in np.arange(-1.6, -0.5, 0.1))
+        eye = min(half(v, v + 0.1) for v in np.arange(-0.3, 0.4, 0.1))
+        out.append(top - eye)
+    return min(out)
+
+
+def cue(lab: np.ndarray, band: np.ndarray, person: np.ndarray, frame: FaceFrame,
+        f: np.ndarray, hair: np.ndarray | None = None) -> str | None:
+    """Which cue (`colour`, `white`, `brim`, `edge`) says the crown `band` (h, w bool) of the photo
+    `lab` (h, w, 3, 8-bit Lab) is head-wear, None when none does. `person` (h, w bool) is the
+    person's silhouette, `f` (h, w, 2) each pixel's face-frame place, `hair` (h, w bool; None:
+    no `edge` cue) the hair mask the hat was taken into."""
+    if band.sum() < 10:
+        return None
+    mid = np.median(lab[band], axis=0)
+    if np.hypot(mid[1] - 128.0, mid[2] - 128.0) >= HAT_CHROMA:
+        return "colour"
+    if mid[0] >= WHITE and _crown_texture(lab[..., 0], band, frame.iod) < SMOOTH:
+        return "white"
+    if _overhang(person, f) >= BRIM:
+        return "brim"
+    if hair is not None and _edge(hair, person, f) == (True, True):
+        return "edge"
+    return None
+
+
+def _edge(hair: np.ndarray, person: np.ndarray, f: np.ndarray) -> tuple[bool, bool]:
+    """Whether the hair mask's lower edge over the forehead is straight (within `STRAIGHT` of a
+    line) and whether the temples below it are bare (hair at most `BARE` of the person there),
+    for the masks `hair`, `person` (h, w bool) and each pixel's face-frame place `f` (h, w, 2)."""
+    x, y = f[..., 0], f[..., 1]
+    cols = np.arange(-0.9, 0.91, 0.1)
+    low = np.full(len(cols), np.nan)
+    for i, c in enumerate(cols):
+        m = hair & (np.abs(x - c) < 0.05) & (y < 0.0)
+        if m.any():
+            low[i] = y[m].max()
+    ok = np.isfinite(low)
+    if ok.mean() < 0.7:
+        return False, False
+    line = np.polyval(np.polyfit(cols[ok], low[ok], 1), cols[ok])
+    win = (np.abs(x) > 0.95) & (np.abs(x) < 1.5) & (y > np.nanmean(low) + 0.25) & (y < 0.2) & person
+    bare = (hair & win).sum() <= BARE * max(win.sum(), 1)
+    return bool(np.abs(low[ok] - line).max() <= STRAIGHT), bool(bare)
+
+
+def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray,
+         band: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """The head-wear mask (h, w bool; empty when there is none) within the hair mask `hair` of the
+    photo `lab` (h, w, 3, 8-bit Lab): `band` (h, w bool) is the crown band, `person` the
+    person's silhouette, `f` (h, w, 2) each pixel's face-frame place (see the module's
+    docstring for the rule)."""
+    empty = np.zeros(hair.shape, bool)
+    band = band & hair
+    if cue(lab, band, person, frame, f, hair) is None:
+        return empty
+    crown = Gauss(lab[band])
+    y = f[..., 1]
+    below = hair & (y > -0.15) & ~band  # hair beside and below the ears: the hair's own colour
+    near = crown.maha2(lab) < REACH ** 2 * 3
+    if below.sum() >= (0.2 * frame.iod) ** 2:
+        near &= crown.loglik(lab) > Gauss(lab[below]).loglik(lab)
+    cand = hair & near & (y < 0.0)
+    cand = cv2.morphologyEx(cand.astype(np.uint8), cv2.MORPH_CLOSE,
+                            strands.disc(0.1 * frame.iod)) & hair.astype(np.uint8)
+    cand = cv2.morphologyEx(cand, cv2.MORPH_OPEN, strands.disc(0.05 * frame.iod)).astype(bool)
+    n, cc = cv2.connectedComponents(cand.astype(np.uint8), connectivity=8)
+    keep = np.unique(cc[cand & band])
+    mask = np.isin(cc, keep[keep > 0])
+    if mask.sum() < (0.5 * frame.iod) ** 2:
+        return empty
+    # what is left of the hair mostly inside the hat's convex hull is its band, badge or brim in
+    # another colour: hair under a hat shows below its edge and beside it
+    hull = np.zeros(hair.shape, np.uint8)
+    cv2.fillPoly(hull, [cv2.convexHull(np.argwhere(mask)[:, ::-1].astype(np.int32))], 1)
+    n, cc = cv2.connectedComponents((hair & ~mask).astype(np.uint8), connectivity=8)
+    size = np.bincount(cc.ravel(), minlength=n)
+    inside = (np.bincount(cc[hull > 0], minlength=n) > 0.5 * size) & (size < 0.25 * mask.sum())
+    inside[np.unique(cc[y >= 0.0])] = False  # hanging past the eyes: hair
+    return fill_holes(mask | inside[cc]) & hair
+
+
+def headwear_part(mask: np.ndarray, landmarks: np.ndarray) -> Part | None:
+    """The `headwear` part for the head-wear `mask` (h, w bool) of the face with `landmarks`
+    (68, 2): its outline as one closed line (one stroke), simplified within the hair's tolerance
+    as a closed polygon, its spikes kept (a brim's tips are the hat's, not noise), moved past the
+    photo's border where the hat is cut by it (not outlined there), filled with kind
+    `headwear`; None for an empty mask."""
+    c = outline(mask)
+    if c is None or len(c) < 8:
+        return None
+    frame = FaceFrame.of(landmarks)
+    tol = float(TOLERANCE * frame.iod)
+    pts = cv2.approxPolyDP(c.reshape(-1, 1, 2).astype(np.float32), tol, True).reshape(-1, 2)
+    pts = past_border(pts.astype(np.float64), mask.shape, frame.iod)
+    if len(pts) < 3:
+        return None
+    line = Line("outline", pts, width=WIDTH * frame.iod, taper=(0.0, 0.0), closed=True)
+    return Part(PART, [line], fill=PART)
