@@ -125,6 +125,7 @@ class Cartoonizer:
         hair) and the photo's hair and skin colours for the cartoon's fills."""
         from . import hair
         from .colours import photo_colours
+        from .facial_hair import FILL, facial_hair_parts
 
         model = self.style.hair_model
         k = min(1.0, HAIR_IOD / interocular(landmarks))
@@ -138,9 +139,12 @@ class Cartoonizer:
             landmarks = (landmarks + 0.5) * ratio - 0.5  # pixel centres onto pixel centres
         seg = None if model is None else hair.segment(photo, landmarks, model)
         parts = {} if seg is None else hair.hair_parts(photo, seg, landmarks)
+        beard, beard_colour = facial_hair_parts(photo, landmarks)
+        parts.update(beard)
         if parts and k < 1.0:
             parts = line_template.warp_parts(parts, lambda q: (q + 0.5) / ratio - 0.5, 1.0 / k)
-        return parts, photo_colours(photo, seg, landmarks)
+        colours = photo_colours(photo, seg, landmarks)
+        return parts, colours | ({FILL: beard_colour} if colours and beard_colour else {})
 
 
 def _in_background(work: Callable[[], T]) -> Future[T]:

@@ -21,8 +21,10 @@ from .errors import PictoonError
 from .face import eye_centres, interocular
 from .geometry import Strokes, catmull_rom, signed_area, split_strokes, strokes
 
-FILL_ORDER = ("skin", "hair", "lips", "mouth")
-"""Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part)."""
+FILL_ORDER = ("skin", "hair", "beard", "lips", "mouth")
+"""Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part);
+`beard` (a beard's or moustache's region, its closed outline) lies over the skin, under the
+lips."""
 _HEX = re.compile(r"#[0-9a-fA-F]{6}")
 REFERENCE_EYES = 120.0
 """Inter-ocular distance (canvas units) at which stroke-look lengths (wobble, grain) are given."""
@@ -75,12 +77,12 @@ THEMES: dict[str, Theme] = {t.name: t for t in (
     Theme("paper", "dark ink on white paper, lines only", "#1a1a1a", "#ffffff"),
     Theme("colour", "warm ink and paper with skin, hair and lip fills (the photo's own hair "
           "and skin colours where the cartoon keeps them)", "#2b1d16", "#fbf6ee",
-          {"skin": "#f5d6bb", "hair": "#6b4630", "lips": "#d77f7c", "mouth": "#6a2a2e"},
+          {"skin": "#f5d6bb", "hair": "#6b4630", "beard": "#6b4630", "lips": "#d77f7c", "mouth": "#6a2a2e"},
           personal=True),
     Theme("sepia", "brown ink on cream, soft fills", "#4a3426", "#f3e7d0",
-          {"skin": "#ecd5b2", "hair": "#8a6446", "lips": "#c98f76", "mouth": "#5b3a2b"}),
+          {"skin": "#ecd5b2", "hair": "#8a6446", "beard": "#8a6446", "lips": "#c98f76", "mouth": "#5b3a2b"}),
     Theme("night", "pale lines on midnight blue, muted fills", "#e9e6f2", "#1d2233",
-          {"skin": "#353c5a", "hair": "#13151f", "lips": "#8b4c66", "mouth": "#0b0c12"}),
+          {"skin": "#353c5a", "hair": "#13151f", "beard": "#13151f", "lips": "#8b4c66", "mouth": "#0b0c12"}),
 )}
 
 
@@ -243,6 +245,8 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
                     if ln.name.startswith("ear") and not c]
         elif paths and part.fill == "hair":
             out += [(part.name, "hair", region) for region in hair[1]] if hair else []
+        elif part.fill == "beard":  # its closed outline; the strokes inside are no border
+            out += [(part.name, "beard", p) for _, p, c in paths if c]
         elif paths:
             out.append((part.name, part.fill, _chain([(p, c) for _, p, c in paths])))
     rank = {k: i for i, k in enumerate(FILL_ORDER)}

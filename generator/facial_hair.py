@@ -1,0 +1,237 @@
+"""Beard and moustache: found from the photo and the 68 landmarks, drawn as parts of their own.
+
+Artists draw facial hair; a cartoon without it misses what most tells some men apart (issue
+#12, item 4), but a false beard on a clean-shaven face is worse than none, so the rule is
+strict. Facial hair is told from skin by two things at once, both against this face's own
+skin (the upper cheeks beside the nose, above where any beard grows): its colour (darker,
+or for grey and white hair, less red) and its texture (hair is fine, high-frequency grain;
+shaven skin, a shadow under the lip or the jaw's shading is smooth). A pixel is hair-like
+when both hold; the hair-like pixels of the zones where facial hair grows (under the nose
+above the lip; round the mouth, the chin and along the jaw) are closed into regions, and a
+zone holds facial hair only where a large share of it is hair-like.
+
+A region joined to the chin's zone is a `beard` (a full beard takes its moustache with it), one
+under the nose alone a `moustache`. Each part is the region's simplified outline (a closed
+line) and a few tapered strokes inside it that follow the hair's flow (`strands.find_strands`,
+the hair strands' tracing at the beard's scale), each line with its own on/off switch; the
+part's fill kind `beard` paints the region in the beard's own colour (`beard_colour`).
+Lengths are in inter-ocular distances (IOD), measured in the face's own frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from pictoon.protocol.cartoon import Line, Part
+from pictoon.protocol.geometry import along, arc_lengths
+
+from . import strands
+from .hair import simplify, to_face
+from .line_template import FaceFrame
+
+BEARD, MOUSTACHE = "beard", "moustache"
+"""The parts' names (lines `outline`, `strand_1`, `strand_2`, ...)."""
+FILL = "beard"
+"""The parts' fill kind (`protocol.look`): the region in the beard's colour."""
+
+
+@dataclass(frozen=True)
+class FacialHairParams:
+    """How facial hair is found and drawn; lengths in inter-ocular distances (IOD).
+
+    `grain`: the texture measure's scale (`texture`); `texture`: least texture (L levels) of a
+    hair-like pixel; `dark`: least share of the skin's lightness a hair-like pixel is darker
+    by, `pale`: or least loss of redness (a*) for grey and white hair (then not brighter than
+    three `dark`s); `chin_share`/`moustache_share`: least share of hair-like pixels under the
+    lower lip / between nose and lip for the zone to hold a beard / moustache (on the
+    calibration portraits: beards 0.41-0.89 against at most 0.33 clean-shaven, moustaches
+    0.54-1.0 against at most 0.37); `close`/`open_`/`smooth`: the region's closing, opening
+    and smoothing radii; `min_area`: the least region (IOD²); `width`: the outline's stroke
+    width; `strands`: the strokes inside (the hair strands' tracing at a beard's scale)."""
+
+    grain: float = 0.03
+    texture: float = 8.0
+    dark: float = 0.15
+    pale: float = 8.0
+    chin_share: float = 0.37
+    moustache_share: float = 0.5
+    close: float = 0.07
+    open_: float = 0.04
+    smooth: float = 0.04
+    min_area: float = 0.04
+    width: float = 0.035
+    strands: strands.StrandParams = strands.StrandParams(
+        min_area=0.05, derivative=0.01, window=0.07, margin=0.03, spacing=0.09, step=0.015,
+        min_length=0.16, max_length=0.6, coherence=0.3, max_turn=15.0, count=10, width=0.02,
+        taper=0.5, point_step=0.08)
+
+
+DEFAULT = FacialHairParams()
+
+
+@dataclass
+class FacialHair:
+    """What was found in a photo (all masks (h, w) bool in the photo's pixels): the beard and
+    the moustache regions (either may be empty), the hair-like pixels they came from, and each
+    zone's share of hair-like pixels (`shares`: name -> share in [0, 1])."""
+
+    beard: np.ndarray
+    moustache: np.ndarray
+    hairlike: np.ndarray
+    shares: dict[str, float]
+
+
+def _poly(shape: tuple[int, int], pts: np.ndarray) -> np.ndarray:
+    mask = np.zeros(shape, np.uint8)
+    cv2.fillPoly(mask, [np.round(pts).astype(np.int32)], 1)
+    return mask.astype(bool)
+
+
+def zones(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
+    """Where facial hair grows and where the skin is sampled, masks (h, w) by name: `moustache`
+    (under the nose to the upper lip, a little past the mouth's corners), `beard` (the face
+    below the nose less the moustache's zone: round the mouth, the chin and along the jaw, a
+    little past the jaw line), `lips` (never hair) and `skin` (the upper cheeks beside the
+    nose, under the eyes)."""
+    lm, ey, ex, iod = frame.lm, frame.ey, frame.ex, frame.iod
+    lips = _poly(shape, lm[48:60])
+    lips = cv2.dilate(lips.astype(np.uint8), strands.disc(0.05 * iod)) > 0
+    out = 0.12 * iod * ex
+    nose = lm[31:36] + 0.04 * iod * ey
+    upper = np.vstack([lm[54] + out + 0.04 * iod * ey, lm[54:47:-1], lm[48] - out + 0.04 * iod * ey])
+    moustache = _poly(shape, np.vstack([lm[31] - 0.08 * iod * ex, nose, lm[35] + 0.08 * iod * ex,
+                                        upper])) & ~lips
+    xy = to_face(frame, np.stack(np.mgrid[:shape[0], :shape[1]][::-1], axis=-1))
+    below_nose = xy[..., 1] > to_face(frame, lm[33])[1]
+    beard = _poly(shape, lm[0:17]) & below_nose & ~moustache & ~lips
+    chin = beard & (xy[..., 1] > to_face(frame, lm[57])[1] + 0.05)
+    skin = np.zeros(shape, bool)
+    for idx in ([1, 2, 31, 40, 41], [15, 14, 35, 47, 46]):
+        skin |= _poly(shape, lm[idx] + 0.06 * iod * ey * np.array([[0], [0], [0], [1], [1]]))
+    return {"moustache": moustache, "beard": beard, "chin": chin, "lips": lips,
+            "skin": skin & ~beard}
+
+
+def texture(lightness: np.ndarray, iod: float, grain: float = 0.03) -> np.ndarray:
+    """The fine texture (h, w) of the lightness `lightness` (h, w, float, OpenCV's 8-bit L):
+    the root mean square of L minus its blur at `grain` IOD, averaged over 1.3 times that.
+    Hair's grain is strong (a moustache 10-20 levels), shaven skin and soft shading weak
+    (3-6); in L's own units, as the skin's own texture is no steady yardstick (glasses, pores
+    and JPEG blocks change it more than they change hair)."""
+    s = max(0.7, grain * iod)
+    band = lightness - cv2.GaussianBlur(lightness, (0, 0), s)
+    return np.sqrt(cv2.GaussianBlur(band * band, (0, 0), 1.3 * s))
+
+
+def find(photo: np.ndarray, landmarks: np.ndarray, params: FacialHairParams = DEFAULT
+         ) -> FacialHair:
+    """The beard and moustache regions of the RGB `photo` (h, w, 3) with face `landmarks`
+    (68, 2): hair-like pixels (textured like hair and darker or less red than the skin sample)
+    closed into regions; a region is kept where its share of hair-like pixels and its median
+    texture are a beard's."""
+    frame = FaceFrame.of(landmarks)
+    shape = photo.shape[:2]
+    z = zones(frame, shape)
+    empty = np.zeros(shape, bool)
+    if z["skin"].sum() < 20:
+        return FacialHair(empty, empty.copy(), empty.copy(), {})
+    lab = cv2.cvtColor(np.ascontiguousarray(photo), cv2.COLOR_RGB2LAB).astype(np.float32)
+    tex = texture(lab[..., 0], frame.iod, params.grain)
+    skin_l, skin_a = np.median(lab[z["skin"]][:, :2], axis=0)
+    darker = (skin_l - lab[..., 0]) / max(float(skin_l), 1.0)
+    coloured = (darker >= params.dark) | ((skin_a - lab[..., 1] >= params.pale)
+                                           & (darker > -3 * params.dark))
+    hairlike = coloured & (tex >= params.texture) & ~z["lips"]
+    shares = {k: float(hairlike[z[k]].mean()) if z[k].any() else 0.0
+              for k in ("beard", "chin", "moustache")}
+    gated = (z["beard"] if shares["chin"] >= params.chin_share else empty) | (
+        z["moustache"] if shares["moustache"] >= params.moustache_share else empty)
+    mask = cv2.morphologyEx((hairlike & gated).astype(np.uint8), cv2.MORPH_CLOSE,
+                            strands.disc(params.close * frame.iod))
+    mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, strands.disc(params.open_ * frame.iod))
+    # smoothed (a blur's half level) so the outline is a shape, not the pixels' staircase
+    soft = cv2.GaussianBlur(_fill_holes(mask > 0).astype(np.float32), (0, 0), params.smooth * frame.iod)
+    mask = soft >= 0.5
+    beard, moustache = (_pieces(mask & gated & z[k], params.min_area * frame.iod ** 2)
+                        for k in ("beard", "moustache"))
+    return FacialHair(beard, moustache, hairlike, shares)
+
+
+def _pieces(mask: np.ndarray, least: float) -> np.ndarray:
+    """`mask` (h, w bool) without its pieces smaller than `least` pixels."""
+    n, cc, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
+    keep = np.flatnonzero(stats[:, cv2.CC_STAT_AREA] >= least)
+    return np.isin(cc, keep[keep > 0])
+
+
+def _fill_holes(mask: np.ndarray) -> np.ndarray:
+    """`mask` (h, w bool) with its holes filled (the regions' outer contours filled)."""
+    out = np.zeros(mask.shape, np.uint8)
+    contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    cv2.drawContours(out, contours, -1, 1, thickness=cv2.FILLED)
+    return out > 0
+
+
+def beard_colour(photo: np.ndarray, found: FacialHair) -> str | None:
+    """The facial hair's colour `#rrggbb`: the median of the RGB `photo` (h, w, 3) over the
+    hair-like pixels of the regions in `found`; None without facial hair."""
+    where = (found.beard | found.moustache) & found.hairlike
+    if where.sum() < 10:
+        return None
+    r, g, b = (int(v) for v in np.median(photo[where], axis=0))
+    return f"#{r:02x}{g:02x}{b:02x}"
+
+
+def _outline(mask: np.ndarray, iod: float) -> np.ndarray | None:
+    """The largest region's outer contour (n, 2), simplified as the hair's is; None if none."""
+    contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    if not contours:
+        return None
+    c = max(contours, key=cv2.contourArea).reshape(-1, 2).astype(np.float64)
+    pts = simplify(c, iod)
+    return pts if len(pts) >= 4 else None
+
+
+def _resample(pts: np.ndarray, spacing: float) -> np.ndarray:
+    """`pts` (n, 2) as points about `spacing` pixels apart along it, both ends kept."""
+    n = max(2, int(round(arc_lengths(pts)[-1] / spacing)) + 1)
+    return along(pts, np.linspace(0.0, 1.0, n))
+
+
+def part_of(name: str, photo: np.ndarray, mask: np.ndarray, keep_out: np.ndarray,
+            frame: FaceFrame, params: FacialHairParams = DEFAULT) -> Part | None:
+    """The part `name` for the region `mask` (h, w) of the RGB `photo` (h, w, 3): its outline (a
+    closed line `outline`) and strokes inside along its flow (`strand_k`), none within
+    `keep_out` (h, w bool: the lips); None for an empty region."""
+    if not mask.any():
+        return None
+    outline = _outline(mask, frame.iod)
+    if outline is None:
+        return None
+    lines = [Line("outline", outline, width=params.width * frame.iod, taper=(0.0, 0.0),
+                  closed=True)]
+    grey = cv2.cvtColor(np.ascontiguousarray(photo), cv2.COLOR_RGB2GRAY).astype(np.float32) / 255
+    sp = params.strands
+    for i, pts in enumerate(strands.find_strands(grey, mask, keep_out, frame.iod, sp)):
+        lines.append(Line(f"strand_{i + 1}", _resample(pts, sp.point_step * frame.iod),
+                          width=sp.width * frame.iod, taper=(sp.taper, sp.taper)))
+    return Part(name, lines, fill=FILL)
+
+
+def facial_hair_parts(photo: np.ndarray, landmarks: np.ndarray,
+                      params: FacialHairParams = DEFAULT) -> tuple[dict[str, Part], str | None]:
+    """The cartoon's facial hair for the RGB `photo` (h, w, 3) with face `landmarks` (68, 2): the
+    parts by name (`beard`, `moustache`; none for a clean-shaven face) and the beard's colour
+    (None without one)."""
+    found = find(photo, landmarks, params)
+    frame = FaceFrame.of(landmarks)
+    lips = zones(frame, photo.shape[:2])["lips"]
+    parts = {}
+    for name, mask in ((BEARD, found.beard), (MOUSTACHE, found.moustache)):
+        part = part_of(name, photo, mask, lips, frame, params)
+        if part is not None:
+            parts[name] = part
+    return parts, beard_colour(photo, found) if parts else None
