@@ -124,6 +124,7 @@ class Cartoonizer:
         """The hair's parts by name (`hair`, its `hair_strands`; none without a hair model or
         hair) and the photo's hair and skin colours for the cartoon's fills."""
         from . import hair
+        from .age_lines import age_part
         from .colours import photo_colours
         from .facial_hair import FILL, facial_hair_parts
 
@@ -141,6 +142,8 @@ class Cartoonizer:
         parts = {} if seg is None else hair.hair_parts(photo, seg, landmarks)
         beard, beard_colour = facial_hair_parts(photo, landmarks)
         parts.update(beard)
+        age = age_part(photo, landmarks, None if seg is None else seg.hair)
+        parts.update({} if age is None else {age.name: age})
         if parts and k < 1.0:
             parts = line_template.warp_parts(parts, lambda q: (q + 0.5) / ratio - 0.5, 1.0 / k)
         colours = photo_colours(photo, seg, landmarks)
