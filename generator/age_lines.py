@@ -22,8 +22,8 @@ import numpy as np
 from pictoon.protocol.cartoon import Line, Part
 
 from .hair import to_face, to_photo
-from .strands import disc
 from .line_template import FaceFrame
+from .strands import disc
 
 PART = "age_lines"
 """The part's name (lines `forehead_1`, `crow_left_1`, `under_eye_right_1`, ...)."""
