@@ -50,7 +50,8 @@ class FacialHairParams:
     calibration portraits beards 0.41-0.89 against at most 0.33 clean-shaven, a woman of
     FS2K's training pairs 0.38; moustaches 0.54-1.0 against at most 0.37);
     `close`/`open_`/`smooth`: the region's closing, opening and smoothing radii; `min_area`:
-    the least region (IOD²); `width`: the outline's stroke width; `strands`: the strokes inside (the hair strands' tracing at a beard's scale)."""
+    the least region (IOD²); `width`: the outline's stroke width; `strands`: the strokes inside (the hair
+    strands' tracing at a beard's scale)."""
 
     grain: float = 0.03
     texture: float = 8.0
