@@ -21,10 +21,14 @@ from .errors import PictoonError
 from .face import eye_centres, interocular
 from .geometry import Strokes, catmull_rom, signed_area, split_strokes, strokes
 
-FILL_ORDER = ("skin", "hair", "beard", "lips", "mouth")
+FILL_ORDER = ("skin", "hair", "hair_shade", "beard", "beard_shade", "lips", "mouth")
 """Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part);
 `beard` (a beard's or moustache's region, its closed outline) lies over the skin, under the
-lips."""
+lips; a `*_shade` is the strands drawn inside that fill (`SHADED`)."""
+SHADED = {"hair_strands": "hair", "beard": "beard", "moustache": "beard"}
+"""Parts whose `strand_*` lines lie inside a fill (part name -> fill kind): where the theme
+fills, they are painted as that fill's `*_shade` (`shade`), not in ink, which on dark hair
+hardly shows (the lines' geometry is the same)."""
 _HEX = re.compile(r"#[0-9a-fA-F]{6}")
 REFERENCE_EYES = 120.0
 """Inter-ocular distance (canvas units) at which stroke-look lengths (wobble, grain) are given."""
@@ -58,7 +62,11 @@ class Theme:
 
     def fill(self, kind: str, own: Mapping[str, str] | None = None) -> str | None:
         """The colour of a fill kind (None: not filled): the cartoon's own colour where this
-        theme takes it and the cartoon has one, else the theme's."""
+        theme takes it and the cartoon has one, else the theme's; a `*_shade` is its fill's
+        colour shaded (`shade`)."""
+        if kind.endswith("_shade"):
+            base = self.fill(kind[:-len("_shade")], own)
+            return None if base is None else shade(base)
         if kind not in self.fills:
             return None
         return (own or {}).get(kind, self.fills[kind]) if self.personal else self.fills[kind]
@@ -113,6 +121,15 @@ def own_colours(cartoon: Cartoon) -> dict[str, str]:
         return {}
     return {k: v for k, v in given.items()
             if k in FILL_ORDER and isinstance(v, str) and _HEX.fullmatch(v)}
+
+
+def shade(colour: str) -> str:
+    """A shade of the `#rrggbb` `colour` that shows on it: a dark colour lightened 45 % of the
+    way to white, a light one darkened to 60 % (strands on dark or on blond hair)."""
+    r, g, b = rgb(colour)
+    light = 0.2126 * r + 0.7152 * g + 0.0722 * b
+    mixed = [c + 0.45 * (1 - c) if light < 0.45 else 0.6 * c for c in (r, g, b)]
+    return "#" + "".join(f"{round(255 * c):02x}" for c in mixed)
 
 
 def rgb(colour: str) -> tuple[float, float, float]:
@@ -177,8 +194,12 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
     `spacing` is the curve sampling step in canvas units (smaller for a bigger picture)."""
     st = stroke_look(look)
     lines, ctrl, width, wobble, taper, closed, seed, owner = [], [], [], [], [], [], [], []
+    shaded: list[tuple[str, Line]] = []
     for part, line in cartoon.lines():
         if not line.on or len(line.points) < 2:
+            continue
+        if fills and part.name in SHADED and line.name.startswith("strand"):
+            shaded.append((part.name, line))
             continue
         pieces = [s for s in split_strokes(line.points, line.closed, line.splits) if len(s) >= 2]
         if not pieces:
@@ -204,7 +225,23 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
     drawing = Drawing(sk, np.asarray(owner), lines, [], own_colours(cartoon))
     if fills:
         drawing.fills.extend(_fills(cartoon, drawing))
+        drawing.fills.extend(_shades(shaded, st, spacing))
+        rank = {k: i for i, k in enumerate(FILL_ORDER)}
+        drawing.fills.sort(key=lambda f: rank[f[1]])
     return drawing
+
+
+def _shades(shaded: list[tuple[str, Line]], st: StrokeLook, spacing: float
+            ) -> list[tuple[str, str, np.ndarray]]:
+    """The (part, line) pairs `shaded` (strands inside a fill) as fills of their `*_shade`
+    kind: each stroke's outline polygons, in the stroke look `st`'s width and taper."""
+    if not shaded:
+        return []
+    sk = strokes([ln.points for _, ln in shaded], [ln.width * st.width for _, ln in shaded],
+                 [tuple(min(1.0, t * st.taper) for t in ln.taper) for _, ln in shaded],
+                 [ln.closed for _, ln in shaded], samples=None, spacing=spacing)
+    return [(part, SHADED[part] + "_shade", poly)
+            for (part, _), polys in zip(shaded, sk.outline_polygons()) for poly in polys]
 
 
 def self_contained(part: Part) -> bool:
