@@ -1,0 +1,124 @@
+"""Beard and moustache (`generator/facial_hair.py`): on the held-out portraits (never used to
+set its thresholds) the three men with facial hair get it and every clean-shaven face gets
+none; the parts lie on the lower face, switch off in the document and from `pictoon edit`,
+and the colour theme fills them in the beard's colour and shades their strands."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import cv2
+import numpy as np
+import pytest
+
+from pictoon.generator import facial_hair as fh
+from pictoon.generator.line_template import FaceFrame
+
+from gen_b_fixtures import landmarks, photo, portrait_lists
+
+BEARDED = {"H000324": {"beard", "moustache"}, "C001049": {"moustache"}, "C001061": {"moustache"}}
+"""The held-out portraits with facial hair (found by looking at all 45 of them)."""
+
+
+def held_out() -> list[str]:
+    lists = portrait_lists()
+    return lists["test"] + lists["test_hard"]
+
+
+def test_bearded_held_out_portraits_get_their_facial_hair():
+    for pid, want in BEARDED.items():
+        parts, colour = fh.facial_hair_parts(photo(pid), landmarks(pid))
+        assert set(parts) == want, pid
+        assert colour is not None and colour.startswith("#")
+        for part in parts.values():
+            assert part.lines[0].name == "outline" and part.lines[0].closed
+            assert part.fill == fh.FILL
+
+
+def test_clean_shaven_held_out_portraits_get_none():
+    clean = [p for p in held_out() if p not in BEARDED]
+    assert len(clean) >= 40
+    false = [p for p in clean if fh.facial_hair_parts(photo(p), landmarks(p))[0]]
+    assert false == []
+
+
+def test_facial_hair_lies_on_the_lower_face():
+    pid = "H000324"
+    lm = landmarks(pid)
+    frame = FaceFrame.of(lm)
+    parts, _ = fh.facial_hair_parts(photo(pid), lm)
+    jaw = np.zeros(photo(pid).shape[:2], np.uint8)
+    cv2.fillPoly(jaw, [np.round(lm[0:17]).astype(np.int32)], 1)
+    near = cv2.dilate(jaw, np.ones((5, 5), np.uint8))
+    for part in parts.values():
+        for line in part.lines:
+            xy = np.round(line.points).astype(int)
+            assert near[xy[:, 1], xy[:, 0]].all(), (part.name, line.name)
+            below_eyes = (line.points - frame.mid) @ frame.ey / frame.iod
+            assert below_eyes.min() > 0.6, (part.name, line.name)  # under the nose, not on it
+    assert len(parts["beard"].lines) >= 3  # an outline and strands along the beard
+
+
+def test_a_zone_needs_hair_like_texture():
+    """The same face with its lower half smoothed flat (a shave) loses its beard."""
+    pid = "H000324"
+    img = photo(pid).copy()
+    lm = landmarks(pid)
+    zones = fh.zones(FaceFrame.of(lm), img.shape[:2])
+    skin = np.median(img[zones["skin"]], axis=0)
+    shaved = zones["beard"] | zones["moustache"]
+    img[shaved] = skin
+    img = cv2.GaussianBlur(img, (0, 0), 0.6)
+    assert fh.facial_hair_parts(img, lm)[0] == {}
+
+
+@pytest.fixture(scope="module")
+def bearded_cartoon(tmp_path_factory):
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.style import resolve_style
+    cartoon = Cartoonizer(resolve_style(None))(photo("H000324")).cartoon
+    path = tmp_path_factory.mktemp("beard") / "h.toon.json"
+    cartoon.save(path)
+    return cartoon, path
+
+
+def test_cartoonize_adds_the_parts_and_their_colour(bearded_cartoon):
+    from pictoon.protocol import look
+
+    cartoon, _ = bearded_cartoon
+    assert {"beard", "moustache"} <= set(cartoon.parts)
+    assert look.own_colours(cartoon)["beard"] == cartoon.meta["colours"]["beard"]
+    drawing = look.resolve(cartoon)
+    kinds = [k for _, k, _ in drawing.fills]
+    assert "beard" in kinds and "beard_shade" in kinds
+    rank = [look.FILL_ORDER.index(k) for k in kinds]
+    assert rank == sorted(rank) and kinds[-1] in ("lips", "mouth")  # the mouth over the beard
+    colour = look.THEMES["colour"]
+    assert drawing.colour(colour, "beard") == cartoon.meta["colours"]["beard"]
+    assert drawing.colour(colour, "beard_shade") == look.shade(cartoon.meta["colours"]["beard"])
+    # without fills (the paper theme) strands are ink lines like any other
+    inked = {(p, ln.name) for p, ln in look.resolve(cartoon, fills=False).lines}
+    assert ("beard", "strand_1") in inked and ("beard", "strand_1") not in {
+        (p, ln.name) for p, ln in drawing.lines}
+
+
+def test_switches_in_the_document_and_the_editor(bearded_cartoon, tmp_path):
+    from pictoon.editor.ops import set_line_on
+    from pictoon.protocol import look
+
+    cartoon, path = bearded_cartoon
+    one = set_line_on(cartoon, "beard", "outline", False)
+    drawn = {(p, ln.name) for p, ln in look.resolve(one, fills=False).lines}
+    assert ("beard", "outline") not in drawn and ("beard", "strand_1") in drawn
+    fills = {(p, k) for p, k, _ in look.resolve(one).fills}
+    assert ("beard", "beard") not in fills and ("moustache", "beard") in fills  # no outline, no fill
+    out = tmp_path / "shaved.toon.json"
+    subprocess.run([sys.executable, "-m", "pictoon", "edit", str(path), "--off", "beard",
+                    "--off", "moustache.outline", "-o", str(out)], check=True, timeout=120)
+    doc = json.loads(out.read_text())
+    parts = {p["name"]: p for p in doc["parts"]} if isinstance(doc["parts"], list) else doc["parts"]
+    assert not any(ln["on"] for ln in parts["beard"]["lines"])
+    moustache = {ln["name"]: ln["on"] for ln in parts["moustache"]["lines"]}
+    assert moustache["outline"] is False and all(v for k, v in moustache.items() if k != "outline")
