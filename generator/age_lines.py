@@ -76,9 +76,10 @@ def regions(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
     `forehead` (above the brows, within their span), `crow_left`/`crow_right` (beside the eyes'
     outer corners), `under_eye_left`/`under_eye_right` (under the lower lids)."""
     f = lambda i: to_face(frame, frame.lm[i])  # noqa: E731
-    face = np.zeros(shape, np.uint8)  # inside the jaw and brows, less a margin: no outline
-    cv2.fillPoly(face, [np.round(np.vstack([frame.lm[:17], frame.lm[17:27][::-1]])).astype(np.int32)], 1)
-    face = cv2.erode(face, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (9, 9))) > 0
+    outline = np.zeros(shape, np.uint8)  # inside the jaw and brows, less a margin: no outline
+    cv2.fillPoly(outline, [np.round(np.vstack([frame.lm[:17], frame.lm[17:27][::-1]]))
+                           .astype(np.int32)], 1)
+    face = cv2.erode(outline, disc(0.06 * frame.iod)) > 0
     brow_top = min(f(i)[1] for i in range(17, 27))
     bx0, bx1 = f(17)[0], f(26)[0]
     out = {"forehead": _region(frame, shape, np.array(

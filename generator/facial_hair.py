@@ -105,7 +105,8 @@ def zones(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
     upper = np.vstack([lm[54] + out + 0.04 * iod * ey, lm[54:47:-1], lm[48] - out + 0.04 * iod * ey])
     moustache = _poly(shape, np.vstack([lm[31] - 0.08 * iod * ex, nose, lm[35] + 0.08 * iod * ex,
                                         upper])) & ~lips
-    xy = to_face(frame, np.stack(np.mgrid[:shape[0], :shape[1]][::-1], axis=-1))
+    ys, xs = np.mgrid[:shape[0], :shape[1]]
+    xy = to_face(frame, np.stack([xs, ys], axis=-1))
     below_nose = xy[..., 1] > to_face(frame, lm[33])[1]
     beard = _poly(shape, lm[0:17]) & below_nose & ~moustache & ~lips
     chin = beard & (xy[..., 1] > to_face(frame, lm[57])[1] + 0.05)
@@ -154,9 +155,9 @@ def find(photo: np.ndarray, landmarks: np.ndarray, params: FacialHairParams = DE
                             strands.disc(params.close * frame.iod))
     mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, strands.disc(params.open_ * frame.iod))
     # smoothed (a blur's half level) so the outline is a shape, not the pixels' staircase
-    soft = cv2.GaussianBlur(_fill_holes(mask > 0).astype(np.float32), (0, 0), params.smooth * frame.iod)
-    mask = soft >= 0.5
-    beard, moustache = (_pieces(mask & gated & z[k], params.min_area * frame.iod ** 2)
+    soft = cv2.GaussianBlur(_fill_holes(mask > 0).astype(np.float32), (0, 0),
+                            params.smooth * frame.iod)
+    beard, moustache = (_pieces((soft >= 0.5) & gated & z[k], params.min_area * frame.iod ** 2)
                         for k in ("beard", "moustache"))
     return FacialHair(beard, moustache, hairlike, shares)
 

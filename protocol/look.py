@@ -238,7 +238,8 @@ def _shades(shaded: list[tuple[str, Line]], st: StrokeLook, spacing: float
     if not shaded:
         return []
     sk = strokes([ln.points for _, ln in shaded], [ln.width * st.width for _, ln in shaded],
-                 [tuple(min(1.0, t * st.taper) for t in ln.taper) for _, ln in shaded],
+                 [(min(1.0, ln.taper[0] * st.taper), min(1.0, ln.taper[1] * st.taper))
+                  for _, ln in shaded],
                  [ln.closed for _, ln in shaded], samples=None, spacing=spacing)
     return [(part, SHADED[part] + "_shade", poly)
             for (part, _), polys in zip(shaded, sk.outline_polygons()) for poly in polys]
