@@ -117,11 +117,13 @@ def test_the_switch_removes_the_strands_from_every_picture(cartoon):
     from pictoon.protocol.look import resolve
     from pictoon.protocol.svg import to_svg
 
-    drawn = {name for name, _ in resolve(cartoon).lines}
+    drawn = {name for name, _ in resolve(cartoon, fills=False).lines}
+    shaded = {name for name, _, _ in resolve(cartoon).fills}  # filled themes: the hair's shade
     svg = to_svg(cartoon)
     assert strands.PART in drawn and 'id="hair_strands"' in svg and 'data-line="strand_1"' in svg
     off = set_part_on(cartoon, strands.PART, False)
-    assert strands.PART not in {name for name, _ in resolve(off).lines}
+    assert strands.PART in shaded and strands.PART not in {n for n, _, _ in resolve(off).fills}
+    assert strands.PART not in {name for name, _ in resolve(off, fills=False).lines}
     assert 'id="hair_strands"' not in to_svg(off)
     assert len(off.parts[strands.PART].lines) == len(cartoon.parts[strands.PART].lines)  # kept
     assert cartoon.parts[strands.PART].lines[0].on  # the input is untouched
