@@ -45,7 +45,8 @@ class FacialHairParams:
     `grain`: the texture measure's scale (`texture`); `texture`: least texture (L levels) of a
     hair-like pixel; `dark`: least share of the skin's lightness a hair-like pixel is darker
     by, `pale`: or least loss of redness (a*) for grey and white hair (then not brighter than
-    three `dark`s); `chin_share`/`moustache_share`: least share of hair-like pixels under the
+    three `dark`s); `black`: darker than this share of the skin's lightness, a pixel is
+    hair-like however smooth; `chin_share`/`moustache_share`: least share of hair-like pixels under the
     lower lip / between nose and lip for the zone to hold a beard / moustache (on the
     calibration portraits beards 0.41-0.89 against at most 0.33 clean-shaven, a woman of
     FS2K's training pairs 0.38; moustaches 0.54-1.0 against at most 0.37);
@@ -57,6 +58,7 @@ class FacialHairParams:
     texture: float = 8.0
     dark: float = 0.15
     pale: float = 8.0
+    black: float = 0.45
     chin_share: float = 0.39
     moustache_share: float = 0.5
     close: float = 0.07
@@ -95,14 +97,15 @@ def zones(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
     """Where facial hair grows and where the skin is sampled, masks (h, w) by name: `moustache`
     (under the nose to the upper lip, a little past the mouth's corners), `beard` (the face
     below the nose less the moustache's zone: round the mouth, the chin and along the jaw, a
-    little past the jaw line), `lips` (never hair) and `skin` (the upper cheeks beside the
+    little past the jaw line), `lips` (the lower lip and the open mouth: never hair) and `skin` (the upper cheeks beside the
     nose, under the eyes)."""
     lm, ey, ex, iod = frame.lm, frame.ey, frame.ex, frame.iod
-    lips = _poly(shape, lm[48:60])
-    lips = cv2.dilate(lips.astype(np.uint8), strands.disc(0.05 * iod)) > 0
+    # the lower lip and the mouth's opening: a moustache may cover the upper lip
+    lips = _poly(shape, lm[[48, 60, 61, 62, 63, 64, 54, 55, 56, 57, 58, 59]])
+    lips = cv2.dilate(lips.astype(np.uint8), strands.disc(0.04 * iod)) > 0
     out = 0.12 * iod * ex
     nose = lm[31:36] + 0.04 * iod * ey
-    upper = np.vstack([lm[54] + out + 0.04 * iod * ey, lm[54:47:-1], lm[48] - out + 0.04 * iod * ey])
+    upper = np.vstack([lm[54] + out + 0.04 * iod * ey, lm[[54, 64, 63, 62, 61, 60, 48]], lm[48] - out + 0.04 * iod * ey])
     moustache = _poly(shape, np.vstack([lm[31] - 0.08 * iod * ex, nose, lm[35] + 0.08 * iod * ex,
                                         upper])) & ~lips
     ys, xs = np.mgrid[:shape[0], :shape[1]]
@@ -146,7 +149,8 @@ def find(photo: np.ndarray, landmarks: np.ndarray, params: FacialHairParams = DE
     darker = (skin_l - lab[..., 0]) / max(float(skin_l), 1.0)
     coloured = (darker >= params.dark) | ((skin_a - lab[..., 1] >= params.pale)
                                            & (darker > -3 * params.dark))
-    hairlike = coloured & (tex >= params.texture) & ~z["lips"]
+    # hair far darker than the skin is hair however smooth (a black moustache's inside)
+    hairlike = ((coloured & (tex >= params.texture)) | (darker >= params.black)) & ~z["lips"]
     shares = {k: float(hairlike[z[k]].mean()) if z[k].any() else 0.0
               for k in ("beard", "chin", "moustache")}
     gated = (z["beard"] if shares["chin"] >= params.chin_share else empty) | (
