@@ -97,15 +97,16 @@ def zones(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
     """Where facial hair grows and where the skin is sampled, masks (h, w) by name: `moustache`
     (under the nose to the upper lip, a little past the mouth's corners), `beard` (the face
     below the nose less the moustache's zone: round the mouth, the chin and along the jaw, a
-    little past the jaw line), `lips` (the lower lip and the open mouth: never hair) and `skin` (the upper cheeks beside the
-    nose, under the eyes)."""
+    little past the jaw line), `lips` (the lower lip and the open mouth: never hair) and
+    `skin` (the upper cheeks beside the nose, under the eyes)."""
     lm, ey, ex, iod = frame.lm, frame.ey, frame.ex, frame.iod
     # the lower lip and the mouth's opening: a moustache may cover the upper lip
     lips = _poly(shape, lm[[48, 60, 61, 62, 63, 64, 54, 55, 56, 57, 58, 59]])
     lips = cv2.dilate(lips.astype(np.uint8), strands.disc(0.04 * iod)) > 0
     out = 0.12 * iod * ex
     nose = lm[31:36] + 0.04 * iod * ey
-    upper = np.vstack([lm[54] + out + 0.04 * iod * ey, lm[[54, 64, 63, 62, 61, 60, 48]], lm[48] - out + 0.04 * iod * ey])
+    upper = np.vstack([lm[54] + out + 0.04 * iod * ey, lm[[54, 64, 63, 62, 61, 60, 48]],
+                       lm[48] - out + 0.04 * iod * ey])
     moustache = _poly(shape, np.vstack([lm[31] - 0.08 * iod * ex, nose, lm[35] + 0.08 * iod * ex,
                                         upper])) & ~lips
     ys, xs = np.mgrid[:shape[0], :shape[1]]
