@@ -128,7 +128,9 @@ def find_lines(photo: np.ndarray, landmarks: np.ndarray, keep_out: np.ndarray | 
     region; round the eyes none behind glasses."""
     frame = FaceFrame.of(landmarks)
     k = params.work_iod / frame.iod  # the filter at a fixed scale: resample the face's box
-    lm_box = np.vstack([frame.lm.min(0) - frame.iod, frame.lm.max(0) + frame.iod])
+    lm = frame.lm  # the box of the regions: the brows' span, a forehead up, down to the nose
+    lm_box = np.array([[lm[:, 0].min() - 0.2 * frame.iod, lm[17:27, 1].min() - frame.iod],
+                       [lm[:, 0].max() + 0.2 * frame.iod, lm[33, 1] + 0.2 * frame.iod]])
     x0, y0 = np.maximum(np.floor(lm_box[0]), 0).astype(int)
     x1, y1 = np.minimum(np.ceil(lm_box[1]), photo.shape[1::-1]).astype(int)
     crop = np.ascontiguousarray(photo[y0:y1, x0:x1])

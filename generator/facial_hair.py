@@ -93,6 +93,13 @@ def _poly(shape: tuple[int, int], pts: np.ndarray) -> np.ndarray:
     return mask.astype(bool)
 
 
+def _lips(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
+    """The lower lip and the mouth's opening, widened a little (h, w): never facial hair (a
+    moustache may cover the upper lip)."""
+    lips = _poly(shape, frame.lm[[48, 60, 61, 62, 63, 64, 54, 55, 56, 57, 58, 59]])
+    return cv2.dilate(lips.astype(np.uint8), strands.disc(0.04 * frame.iod)) > 0
+
+
 def zones(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
     """Where facial hair grows and where the skin is sampled, masks (h, w) by name: `moustache`
     (under the nose to the upper lip, a little past the mouth's corners), `beard` (the face
@@ -100,9 +107,7 @@ def zones(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
     little past the jaw line), `lips` (the lower lip and the open mouth: never hair) and
     `skin` (the upper cheeks beside the nose, under the eyes)."""
     lm, ey, ex, iod = frame.lm, frame.ey, frame.ex, frame.iod
-    # the lower lip and the mouth's opening: a moustache may cover the upper lip
-    lips = _poly(shape, lm[[48, 60, 61, 62, 63, 64, 54, 55, 56, 57, 58, 59]])
-    lips = cv2.dilate(lips.astype(np.uint8), strands.disc(0.04 * iod)) > 0
+    lips = _lips(frame, shape)
     out = 0.12 * iod * ex
     nose = lm[31:36] + 0.04 * iod * ey
     upper = np.vstack([lm[54] + out + 0.04 * iod * ey, lm[[54, 64, 63, 62, 61, 60, 48]],
@@ -136,8 +141,23 @@ def find(photo: np.ndarray, landmarks: np.ndarray, params: FacialHairParams = DE
          ) -> FacialHair:
     """The beard and moustache regions of the RGB `photo` (h, w, 3) with face `landmarks`
     (68, 2): hair-like pixels (textured like hair and darker or less red than the skin sample)
-    closed into regions; a region is kept where its share of hair-like pixels and its median
-    texture are a beard's."""
+    closed into regions, in the zones whose share of hair-like pixels is a beard's or a
+    moustache's. The work is done on the lower face's box alone (a third of a portrait)."""
+    frame = FaceFrame.of(landmarks)
+    lm, pad = frame.lm, 0.3 * frame.iod
+    h, w = photo.shape[:2]
+    x0, y0 = (max(0, int(v)) for v in np.floor([lm[:, 0].min() - pad, lm[36:48, 1].min()]))
+    x1, y1 = min(w, int(np.ceil(lm[:, 0].max() + pad))), min(h, int(np.ceil(lm[:, 1].max() + pad)))
+    box = np.s_[y0:y1, x0:x1]
+    found = _find(np.ascontiguousarray(photo[box]), lm - [x0, y0], params)
+    out = FacialHair(*(np.zeros((h, w), bool) for _ in range(3)), found.shares)
+    out.beard[box], out.moustache[box], out.hairlike[box] = (
+        found.beard, found.moustache, found.hairlike)
+    return out
+
+
+def _find(photo: np.ndarray, landmarks: np.ndarray, params: FacialHairParams) -> FacialHair:
+    """`find` in the frame of `photo` (h, w, 3) as it is."""
     frame = FaceFrame.of(landmarks)
     shape = photo.shape[:2]
     z = zones(frame, shape)
@@ -235,7 +255,7 @@ def facial_hair_parts(photo: np.ndarray, landmarks: np.ndarray,
     (None without one)."""
     found = find(photo, landmarks, params)
     frame = FaceFrame.of(landmarks)
-    lips = zones(frame, photo.shape[:2])["lips"]
+    lips = _lips(frame, photo.shape[:2])
     parts = {}
     for name, mask in ((BEARD, found.beard), (MOUSTACHE, found.moustache)):
         part = part_of(name, photo, mask, lips, frame, params)
