@@ -29,6 +29,8 @@ the photo (OpenCV, sigma 1.5, thresholds 0.66 / 1.33 x the median grey, thinned)
 style's line template at its prior means warped onto the landmarks (the cartoon without
 looking at the photo beyond its landmarks). A photo that gives no cartoon scores 0.
 
+Each style's cartoon is also scored with its beard, moustache and age lines switched off
+(`NEW_PARTS`, the document's own switches): the same cartoons as drawn before those parts.
 Also the default style's cartoon with its hair strands switched off (`generator.strands`; the
 document's own switch): the hair as its outline alone, as drawn before strands, scored in
 the same run. An experiment (not what cartoonize draws): that strands-off cartoon plus the
@@ -290,6 +292,7 @@ def run(styles: list[str | None], sheet: Path | None, limit: int | None, on: str
         style = resolve_style(s)
         makers.append((style, Cartoonizer(style, detector)))
     off = Method(f"cartoon, style {makers[0][0].name}, strands off")  # the hair's outline alone
+    bare = [Method(f"cartoon, style {st.name}, no beard/age lines") for st, _ in makers]
     methods = ([Method(f"cartoon, style {st.name}") for st, _ in makers]
                + [Method(f"template at means, style {st.name}") for st, _ in makers]
                + [Method("Canny edges of the photo"),
@@ -304,7 +307,7 @@ def run(styles: list[str | None], sheet: Path | None, limit: int | None, on: str
         try:
             lm = detector.find(photo).points
         except PictoonError:
-            for m in [*methods, off]:
+            for m in [*methods, off, *bare]:
                 m.add_failure()
             continue
         tol = TOLERANCE * interocular(lm)
@@ -320,12 +323,14 @@ def run(styles: list[str | None], sheet: Path | None, limit: int | None, on: str
             if cartoon is None:
                 methods[i].add_failure()
                 methods[len(makers) + i].add_failure()
+                bare[i].add_failure()
                 maps.append(None)
                 cartoons.append(None)
                 continue
             maps.append(cartoon_lines(cartoon, shape))
             cartoons.append(cartoon)
             methods[i].add(maps[-1], art, tol, region, face)
+            bare[i].add(cartoon_lines(parts_off(cartoon, NEW_PARTS), shape), art, tol, region, face)
             plain = cartoon_lines(template_at_means(style, cartoon, lm), shape)
             methods[len(makers) + i].add(plain, art, tol, region, face)
         edges = canny_lines(photo)
@@ -348,7 +353,21 @@ def run(styles: list[str | None], sheet: Path | None, limit: int | None, on: str
     print(file=sys.stderr)
     if sheet:
         write_sheet(sheet, examples, [st.name for st, _ in makers])
-    return methods[:len(makers)] + [off] + methods[len(makers):]
+    return methods[:len(makers)] + bare + [off] + methods[len(makers):]
+
+
+NEW_PARTS = ("beard", "moustache", "age_lines")
+"""Parts whose gain is scored in the same run (`generator.facial_hair`, `generator.age_lines`)."""
+
+
+def parts_off(cartoon, names):
+    """The cartoon with the parts `names` switched off (the document's own switches)."""
+    from pictoon.editor.ops import set_part_on
+
+    for name in names:
+        if name in cartoon.parts:
+            cartoon = set_part_on(cartoon, name, False)
+    return cartoon
 
 
 def strands_off(cartoon):
