@@ -21,7 +21,7 @@ import numpy as np
 
 from pictoon.protocol.cartoon import Line, Part
 
-from .hair import to_face, to_photo
+from .hair import _poly_mask, to_face, to_photo
 from .line_template import FaceFrame
 from .strands import disc
 
@@ -66,9 +66,7 @@ DEFAULT = AgeParams()
 
 def _region(frame: FaceFrame, shape: tuple[int, int], corners: np.ndarray) -> np.ndarray:
     """The mask (h, w) of the quadrilateral with face-frame `corners` (4, 2)."""
-    mask = np.zeros(shape, np.uint8)
-    cv2.fillPoly(mask, [np.round(to_photo(frame, corners)).astype(np.int32)], 1)
-    return mask > 0
+    return _poly_mask(shape, to_photo(frame, corners))
 
 
 def regions(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
@@ -76,10 +74,8 @@ def regions(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
     `forehead` (above the brows, within their span), `crow_left`/`crow_right` (beside the eyes'
     outer corners), `under_eye_left`/`under_eye_right` (under the lower lids)."""
     f = lambda i: to_face(frame, frame.lm[i])  # noqa: E731
-    outline = np.zeros(shape, np.uint8)  # inside the jaw and brows, less a margin: no outline
-    cv2.fillPoly(outline, [np.round(np.vstack([frame.lm[:17], frame.lm[17:27][::-1]]))
-                           .astype(np.int32)], 1)
-    face = cv2.erode(outline, disc(0.06 * frame.iod)) > 0
+    outline = _poly_mask(shape, np.vstack([frame.lm[:17], frame.lm[17:27][::-1]]))
+    face = cv2.erode(outline.astype(np.uint8), disc(0.06 * frame.iod)) > 0  # not on the outline
     brow_top = min(f(i)[1] for i in range(17, 27))
     bx0, bx1 = f(17)[0], f(26)[0]
     out = {"forehead": _region(frame, shape, np.array(

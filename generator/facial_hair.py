@@ -10,11 +10,12 @@ when both hold; the hair-like pixels of the zones where facial hair grows (under
 above the lip; round the mouth, the chin and along the jaw) are closed into regions, and a
 zone holds facial hair only where a large share of it is hair-like.
 
-A region joined to the chin's zone is a `beard` (a full beard takes its moustache with it), one
-under the nose alone a `moustache`. Each part is the region's simplified outline (a closed
-line) and a few tapered strokes inside it that follow the hair's flow (`strands.find_strands`,
-the hair strands' tracing at the beard's scale), each line with its own on/off switch; the
-part's fill kind `beard` paints the region in the beard's own colour (`beard_colour`).
+What lies in the beard's zone is the `beard`, what lies between nose and lip the `moustache`
+(a full beard gets both, cut where the zones meet, so the lips show between them). Each part
+is its regions' simplified outlines (closed lines) and a few tapered strokes inside that
+follow the hair's flow (`strands.find_strands`, the hair strands' tracing at the beard's
+scale), each line with its own on/off switch; the part's fill kind `beard` paints the
+regions in the beard's own colour (`beard_colour`).
 Lengths are in inter-ocular distances (IOD), measured in the face's own frame.
 """
 
@@ -29,7 +30,7 @@ from pictoon.protocol.cartoon import Line, Part
 from pictoon.protocol.geometry import along, arc_lengths
 
 from . import strands
-from .hair import simplify, to_face
+from .hair import _fill_holes, _poly_mask, simplify, to_face
 from .line_template import FaceFrame
 
 BEARD, MOUSTACHE = "beard", "moustache"
@@ -87,16 +88,10 @@ class FacialHair:
     shares: dict[str, float]
 
 
-def _poly(shape: tuple[int, int], pts: np.ndarray) -> np.ndarray:
-    mask = np.zeros(shape, np.uint8)
-    cv2.fillPoly(mask, [np.round(pts).astype(np.int32)], 1)
-    return mask.astype(bool)
-
-
 def _lips(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
     """The lower lip and the mouth's opening, widened a little (h, w): never facial hair (a
     moustache may cover the upper lip)."""
-    lips = _poly(shape, frame.lm[[48, 60, 61, 62, 63, 64, 54, 55, 56, 57, 58, 59]])
+    lips = _poly_mask(shape, frame.lm[[48, 60, 61, 62, 63, 64, 54, 55, 56, 57, 58, 59]])
     return cv2.dilate(lips.astype(np.uint8), strands.disc(0.04 * frame.iod)) > 0
 
 
@@ -112,16 +107,16 @@ def zones(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
     nose = lm[31:36] + 0.04 * iod * ey
     upper = np.vstack([lm[54] + out + 0.04 * iod * ey, lm[[54, 64, 63, 62, 61, 60, 48]],
                        lm[48] - out + 0.04 * iod * ey])
-    moustache = _poly(shape, np.vstack([lm[31] - 0.08 * iod * ex, nose, lm[35] + 0.08 * iod * ex,
+    moustache = _poly_mask(shape, np.vstack([lm[31] - 0.08 * iod * ex, nose, lm[35] + 0.08 * iod * ex,
                                         upper])) & ~lips
     ys, xs = np.mgrid[:shape[0], :shape[1]]
     xy = to_face(frame, np.stack([xs, ys], axis=-1))
     below_nose = xy[..., 1] > to_face(frame, lm[33])[1]
-    beard = _poly(shape, lm[0:17]) & below_nose & ~moustache & ~lips
+    beard = _poly_mask(shape, lm[0:17]) & below_nose & ~moustache & ~lips
     chin = beard & (xy[..., 1] > to_face(frame, lm[57])[1] + 0.05)
     skin = np.zeros(shape, bool)
     for idx in ([1, 2, 31, 40, 41], [15, 14, 35, 47, 46]):
-        skin |= _poly(shape, lm[idx] + 0.06 * iod * ey * np.array([[0], [0], [0], [1], [1]]))
+        skin |= _poly_mask(shape, lm[idx] + 0.06 * iod * ey * np.array([[0], [0], [0], [1], [1]]))
     return {"moustache": moustache, "beard": beard, "chin": chin, "lips": lips,
             "skin": skin & ~beard}
 
@@ -194,14 +189,6 @@ def _pieces(mask: np.ndarray, least: float) -> np.ndarray:
     return np.isin(cc, keep[keep > 0])
 
 
-def _fill_holes(mask: np.ndarray) -> np.ndarray:
-    """`mask` (h, w bool) with its holes filled (the regions' outer contours filled)."""
-    out = np.zeros(mask.shape, np.uint8)
-    contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    cv2.drawContours(out, contours, -1, 1, thickness=cv2.FILLED)
-    return out > 0
-
-
 def beard_colour(photo: np.ndarray, found: FacialHair) -> str | None:
     """The facial hair's colour `#rrggbb`: the median of the RGB `photo` (h, w, 3) over the
     hair-like pixels of the regions in `found`; None without facial hair."""
@@ -212,14 +199,12 @@ def beard_colour(photo: np.ndarray, found: FacialHair) -> str | None:
     return f"#{r:02x}{g:02x}{b:02x}"
 
 
-def _outline(mask: np.ndarray, iod: float) -> np.ndarray | None:
-    """The largest region's outer contour (n, 2), simplified as the hair's is; None if none."""
+def _outlines(mask: np.ndarray, iod: float) -> list[np.ndarray]:
+    """Each region's outer contour (n, 2), simplified as the hair's is, largest first."""
     contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    if not contours:
-        return None
-    c = max(contours, key=cv2.contourArea).reshape(-1, 2).astype(np.float64)
-    pts = simplify(c, iod)
-    return pts if len(pts) >= 4 else None
+    out = [simplify(c.reshape(-1, 2).astype(np.float64), iod)
+           for c in sorted(contours, key=cv2.contourArea, reverse=True)]
+    return [pts for pts in out if len(pts) >= 4]
 
 
 def _resample(pts: np.ndarray, spacing: float) -> np.ndarray:
@@ -230,16 +215,14 @@ def _resample(pts: np.ndarray, spacing: float) -> np.ndarray:
 
 def part_of(name: str, photo: np.ndarray, mask: np.ndarray, keep_out: np.ndarray,
             frame: FaceFrame, params: FacialHairParams = DEFAULT) -> Part | None:
-    """The part `name` for the region `mask` (h, w) of the RGB `photo` (h, w, 3): its outline (a
-    closed line `outline`) and strokes inside along its flow (`strand_k`), none within
-    `keep_out` (h, w bool: the lips); None for an empty region."""
-    if not mask.any():
+    """The part `name` for the regions `mask` (h, w) of the RGB `photo` (h, w, 3): their outlines
+    (closed lines `outline`, `outline_2`, ...) and strokes inside along their flow
+    (`strand_k`), none within `keep_out` (h, w bool: the lips); None for an empty mask."""
+    outlines = _outlines(mask, frame.iod) if mask.any() else []
+    if not outlines:
         return None
-    outline = _outline(mask, frame.iod)
-    if outline is None:
-        return None
-    lines = [Line("outline", outline, width=params.width * frame.iod, taper=(0.0, 0.0),
-                  closed=True)]
+    lines = [Line("outline" if i == 0 else f"outline_{i + 1}", pts, width=params.width * frame.iod,
+                  taper=(0.0, 0.0), closed=True) for i, pts in enumerate(outlines)]
     grey = cv2.cvtColor(np.ascontiguousarray(photo), cv2.COLOR_RGB2GRAY).astype(np.float32) / 255
     sp = params.strands
     for i, pts in enumerate(strands.find_strands(grey, mask, keep_out, frame.iod, sp)):
