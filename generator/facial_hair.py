@@ -145,10 +145,13 @@ def find(photo: np.ndarray, landmarks: np.ndarray, params: FacialHairParams = DE
     x1, y1 = min(w, int(np.ceil(lm[:, 0].max() + pad))), min(h, int(np.ceil(lm[:, 1].max() + pad)))
     box = np.s_[y0:y1, x0:x1]
     found = _find(np.ascontiguousarray(photo[box]), lm - [x0, y0], params)
-    out = FacialHair(*(np.zeros((h, w), bool) for _ in range(3)), found.shares)
-    out.beard[box], out.moustache[box], out.hairlike[box] = (
-        found.beard, found.moustache, found.hairlike)
-    return out
+    def whole(a: np.ndarray) -> np.ndarray:
+        out = np.zeros((h, w), bool)
+        out[box] = a
+        return out
+
+    return FacialHair(whole(found.beard), whole(found.moustache), whole(found.hairlike),
+                      found.shares)
 
 
 def _find(photo: np.ndarray, landmarks: np.ndarray, params: FacialHairParams) -> FacialHair:
