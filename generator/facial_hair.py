@@ -105,8 +105,10 @@ def zones(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
     lips = _lips(frame, shape)
     out = 0.12 * iod * ex
     nose = lm[31:36] + 0.04 * iod * ey
-    upper = np.vstack([lm[54] + out + 0.04 * iod * ey, lm[[54, 64, 63, 62, 61, 60, 48]],
-                       lm[48] - out + 0.04 * iod * ey])
+    # down to midway between the upper lip's outer and inner lines: over the lip, off the
+    # lip line (the mouth's own line, which a caricature moves as a whole)
+    lip = (lm[[54, 53, 52, 51, 50, 49, 48]] + lm[[54, 64, 63, 62, 61, 60, 48]]) / 2
+    upper = np.vstack([lm[54] + out + 0.04 * iod * ey, lip, lm[48] - out + 0.04 * iod * ey])
     moustache = _poly_mask(shape, np.vstack([lm[31] - 0.08 * iod * ex, nose, lm[35] + 0.08 * iod * ex,
                                         upper])) & ~lips
     ys, xs = np.mgrid[:shape[0], :shape[1]]
@@ -220,7 +222,8 @@ def part_of(name: str, photo: np.ndarray, mask: np.ndarray, keep_out: np.ndarray
             frame: FaceFrame, params: FacialHairParams = DEFAULT) -> Part | None:
     """The part `name` for the regions `mask` (h, w) of the RGB `photo` (h, w, 3): their outlines
     (closed lines `outline`, `outline_2`, ...) and strokes inside along their flow
-    (`strand_k`), none within `keep_out` (h, w bool: the lips); None for an empty mask."""
+    (`strand_k`), none within `keep_out` (h, w bool: the lips, the jaw's line); None for an
+    empty mask."""
     outlines = _outlines(mask, frame.iod) if mask.any() else []
     if not outlines:
         return None
@@ -241,10 +244,14 @@ def facial_hair_parts(photo: np.ndarray, landmarks: np.ndarray,
     (None without one)."""
     found = find(photo, landmarks, params)
     frame = FaceFrame.of(landmarks)
-    lips = _lips(frame, photo.shape[:2])
+    # strands keep off the lips and the jaw's line (the face's contour lies along it)
+    jaw = np.zeros(photo.shape[:2], np.uint8)
+    cv2.polylines(jaw, [np.round(landmarks[:17]).astype(np.int32)], False, 1,
+                  max(1, int(round(0.12 * frame.iod))))
+    keep_out = _lips(frame, photo.shape[:2]) | (jaw > 0)
     parts = {}
     for name, mask in ((BEARD, found.beard), (MOUSTACHE, found.moustache)):
-        part = part_of(name, photo, mask, lips, frame, params)
+        part = part_of(name, photo, mask, keep_out, frame, params)
         if part is not None:
             parts[name] = part
     return parts, beard_colour(photo, found) if parts else None
