@@ -21,9 +21,15 @@ from .errors import PictoonError
 from .face import eye_centres, interocular
 from .geometry import Strokes, catmull_rom, signed_area, split_strokes, strokes
 
-FILL_ORDER = ("skin", "hair", "headwear", "lips", "mouth")
+FILL_ORDER = ("skin", "hair", "hair_shade", "headwear", "beard", "beard_shade", "lips", "mouth")
 """Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part); a
-hat (`headwear`) over the hair and the skin it covers."""
+hat (`headwear`) over the hair and the skin it covers; `beard` (a beard's or moustache's
+region, its closed outline) lies over the skin, under the lips; a `*_shade` is the strands
+drawn inside that fill (`SHADED`)."""
+SHADED = {"hair_strands": "hair", "beard": "beard", "moustache": "beard"}
+"""Parts whose `strand_*` lines lie inside a fill (part name -> fill kind): where the theme
+fills, they are painted as that fill's `*_shade` (`shade`), not in ink, which on dark hair
+hardly shows (the lines' geometry is the same)."""
 _HEX = re.compile(r"#[0-9a-fA-F]{6}")
 REFERENCE_EYES = 120.0
 """Inter-ocular distance (canvas units) at which stroke-look lengths (wobble, grain) are given."""
@@ -57,7 +63,11 @@ class Theme:
 
     def fill(self, kind: str, own: Mapping[str, str] | None = None) -> str | None:
         """The colour of a fill kind (None: not filled): the cartoon's own colour where this
-        theme takes it and the cartoon has one, else the theme's."""
+        theme takes it and the cartoon has one, else the theme's; a `*_shade` is its fill's
+        colour shaded (`shade`)."""
+        if kind.endswith("_shade"):
+            base = self.fill(kind[:-len("_shade")], own)
+            return None if base is None else shade(base)
         if kind not in self.fills:
             return None
         return (own or {}).get(kind, self.fills[kind]) if self.personal else self.fills[kind]
@@ -76,15 +86,15 @@ THEMES: dict[str, Theme] = {t.name: t for t in (
     Theme("paper", "dark ink on white paper, lines only", "#1a1a1a", "#ffffff"),
     Theme("colour", "warm ink and paper with skin, hair, hat and lip fills (the photo's own "
           "hair, skin and hat colours where the cartoon keeps them)", "#2b1d16", "#fbf6ee",
-          {"skin": "#f5d6bb", "hair": "#6b4630", "lips": "#d77f7c", "mouth": "#6a2a2e",
-           "headwear": "#58708a"},
+          {"skin": "#f5d6bb", "hair": "#6b4630", "beard": "#6b4630", "lips": "#d77f7c",
+           "mouth": "#6a2a2e", "headwear": "#58708a"},
           personal=True),
     Theme("sepia", "brown ink on cream, soft fills", "#4a3426", "#f3e7d0",
-          {"skin": "#ecd5b2", "hair": "#8a6446", "lips": "#c98f76", "mouth": "#5b3a2b",
-           "headwear": "#7d6e58"}),
+          {"skin": "#ecd5b2", "hair": "#8a6446", "beard": "#8a6446", "lips": "#c98f76",
+           "mouth": "#5b3a2b", "headwear": "#7d6e58"}),
     Theme("night", "pale lines on midnight blue, muted fills", "#e9e6f2", "#1d2233",
-          {"skin": "#353c5a", "hair": "#13151f", "lips": "#8b4c66", "mouth": "#0b0c12",
-           "headwear": "#262c44"}),
+          {"skin": "#353c5a", "hair": "#13151f", "beard": "#13151f", "lips": "#8b4c66",
+           "mouth": "#0b0c12", "headwear": "#262c44"}),
 )}
 
 
@@ -115,6 +125,15 @@ def own_colours(cartoon: Cartoon) -> dict[str, str]:
         return {}
     return {k: v for k, v in given.items()
             if k in FILL_ORDER and isinstance(v, str) and _HEX.fullmatch(v)}
+
+
+def shade(colour: str) -> str:
+    """A shade of the `#rrggbb` `colour` that shows on it: a dark colour lightened 45 % of the
+    way to white, a light one darkened to 60 % (strands on dark or on blond hair)."""
+    r, g, b = rgb(colour)
+    light = 0.2126 * r + 0.7152 * g + 0.0722 * b
+    mixed = [c + 0.45 * (1 - c) if light < 0.45 else 0.6 * c for c in (r, g, b)]
+    return "#" + "".join(f"{round(255 * c):02x}" for c in mixed)
 
 
 def rgb(colour: str) -> tuple[float, float, float]:
@@ -179,8 +198,12 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
     `spacing` is the curve sampling step in canvas units (smaller for a bigger picture)."""
     st = stroke_look(look)
     lines, ctrl, width, wobble, taper, closed, seed, owner = [], [], [], [], [], [], [], []
+    shaded: list[tuple[str, Line]] = []
     for part, line in cartoon.lines():
         if not line.on or len(line.points) < 2:
+            continue
+        if fills and part.name in SHADED and line.name.startswith("strand"):
+            shaded.append((part.name, line))
             continue
         pieces = [s for s in split_strokes(line.points, line.closed, line.splits) if len(s) >= 2]
         if not pieces:
@@ -206,7 +229,24 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
     drawing = Drawing(sk, np.asarray(owner), lines, [], own_colours(cartoon))
     if fills:
         drawing.fills.extend(_fills(cartoon, drawing))
+        drawing.fills.extend(_shades(shaded, st, spacing))
+        rank = {k: i for i, k in enumerate(FILL_ORDER)}
+        drawing.fills.sort(key=lambda f: rank[f[1]])
     return drawing
+
+
+def _shades(shaded: list[tuple[str, Line]], st: StrokeLook, spacing: float
+            ) -> list[tuple[str, str, np.ndarray]]:
+    """The (part, line) pairs `shaded` (strands inside a fill) as fills of their `*_shade`
+    kind: each stroke's outline polygons, in the stroke look `st`'s width and taper."""
+    if not shaded:
+        return []
+    sk = strokes([ln.points for _, ln in shaded], [ln.width * st.width for _, ln in shaded],
+                 [(min(1.0, ln.taper[0] * st.taper), min(1.0, ln.taper[1] * st.taper))
+                  for _, ln in shaded],
+                 [ln.closed for _, ln in shaded], samples=None, spacing=spacing)
+    return [(part, SHADED[part] + "_shade", poly)
+            for (part, _), polys in zip(shaded, sk.outline_polygons()) for poly in polys]
 
 
 def self_contained(part: Part) -> bool:
@@ -252,6 +292,8 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
                     if ln.name.startswith("ear") and not c]
         elif paths and part.fill == "hair":
             out += [(part.name, "hair", region) for region in hair[1]] if hair else []
+        elif part.fill == "beard":  # its closed outline; the strokes inside are no border
+            out += [(part.name, "beard", p) for _, p, c in paths if c]
         elif paths:
             out.append((part.name, part.fill, _chain([(p, c) for _, p, c in paths])))
     rank = {k: i for i, k in enumerate(FILL_ORDER)}

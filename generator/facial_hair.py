@@ -1,0 +1,258 @@
+"""Beard and moustache: found from the photo and the 68 landmarks, drawn as parts of their own.
+
+Artists draw facial hair; a cartoon without it misses what most tells some men apart (issue
+#12, item 4), but a false beard on a clean-shaven face is worse than none, so the rule is
+strict. Facial hair is told from skin by two things at once, both against this face's own
+skin (the upper cheeks beside the nose, above where any beard grows): its colour (darker,
+or for grey and white hair, less red) and its texture (hair is fine, high-frequency grain;
+shaven skin, a shadow under the lip or the jaw's shading is smooth). A pixel is hair-like
+when both hold; the hair-like pixels of the zones where facial hair grows (under the nose
+above the lip; round the mouth, the chin and along the jaw) are closed into regions, and a
+zone holds facial hair only where a large share of it is hair-like.
+
+What lies in the beard's zone is the `beard`, what lies between nose and lip the `moustache`
+(a full beard gets both, cut where the zones meet, so the lips show between them). Each part
+is its regions' simplified outlines (closed lines) and a few tapered strokes inside that
+follow the hair's flow (`strands.find_strands`, the hair strands' tracing at the beard's
+scale), each line with its own on/off switch; the part's fill kind `beard` paints the
+regions in the beard's own colour (`beard_colour`).
+Lengths are in inter-ocular distances (IOD), measured in the face's own frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from pictoon.protocol.cartoon import Line, Part
+from pictoon.protocol.geometry import along, arc_lengths
+
+from . import strands
+from .hair import _poly_mask, to_face
+from .line_template import FaceFrame
+from .masks import fill_holes, simplify
+
+BEARD, MOUSTACHE = "beard", "moustache"
+"""The parts' names (lines `outline`, `strand_1`, `strand_2`, ...)."""
+FILL = "beard"
+"""The parts' fill kind (`protocol.look`): the region in the beard's colour."""
+
+
+@dataclass(frozen=True)
+class FacialHairParams:
+    """How facial hair is found and drawn; lengths in inter-ocular distances (IOD).
+
+    `grain`: the texture measure's scale (`texture`); `texture`: least texture (L levels) of a
+    hair-like pixel; `dark`: least share of the skin's lightness a hair-like pixel is darker
+    by, `pale`: or least loss of redness (a*) for grey and white hair (then not brighter than
+    three `dark`s); `black`: darker than this share of the skin's lightness, a pixel is
+    hair-like however smooth; `chin_share`/`moustache_share`: least share of hair-like pixels under the
+    lower lip / between nose and lip for the zone to hold a beard / moustache (on the
+    calibration portraits beards 0.41-0.89 against at most 0.33 clean-shaven, a woman of
+    FS2K's training pairs 0.38; moustaches 0.54-1.0 against at most 0.37);
+    `close`/`open_`/`smooth`: the region's closing, opening and smoothing radii; `min_area`:
+    the least region (IOD²); `width`: the outline's stroke width; `strands`: the strokes inside (the hair
+    strands' tracing at a beard's scale)."""
+
+    grain: float = 0.03
+    texture: float = 8.0
+    dark: float = 0.15
+    pale: float = 8.0
+    black: float = 0.45
+    chin_share: float = 0.39
+    moustache_share: float = 0.5
+    close: float = 0.07
+    open_: float = 0.04
+    smooth: float = 0.04
+    min_area: float = 0.04
+    width: float = 0.035
+    strands: strands.StrandParams = strands.StrandParams(
+        min_area=0.05, derivative=0.01, window=0.07, margin=0.03, spacing=0.09, step=0.015,
+        min_length=0.16, max_length=0.6, coherence=0.3, max_turn=15.0, count=10, width=0.02,
+        taper=0.5, point_step=0.08)
+
+
+DEFAULT = FacialHairParams()
+
+
+@dataclass
+class FacialHair:
+    """What was found in a photo (all masks (h, w) bool in the photo's pixels): the beard and
+    the moustache regions (either may be empty), the hair-like pixels they came from, and each
+    zone's share of hair-like pixels (`shares`: name -> share in [0, 1])."""
+
+    beard: np.ndarray
+    moustache: np.ndarray
+    hairlike: np.ndarray
+    shares: dict[str, float]
+
+
+def _lips(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
+    """The lower lip and the mouth's opening, widened a little (h, w): never facial hair (a
+    moustache may cover the upper lip)."""
+    lips = _poly_mask(shape, frame.lm[[48, 60, 61, 62, 63, 64, 54, 55, 56, 57, 58, 59]])
+    return cv2.dilate(lips.astype(np.uint8), strands.disc(0.04 * frame.iod)) > 0
+
+
+def zones(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
+    """Where facial hair grows and where the skin is sampled, masks (h, w) by name: `moustache`
+    (under the nose to the upper lip, a little past the mouth's corners), `beard` (the face
+    below the nose less the moustache's zone: round the mouth, the chin and along the jaw, a
+    little past the jaw line), `lips` (the lower lip and the open mouth: never hair) and
+    `skin` (the upper cheeks beside the nose, under the eyes)."""
+    lm, ey, ex, iod = frame.lm, frame.ey, frame.ex, frame.iod
+    lips = _lips(frame, shape)
+    out = 0.12 * iod * ex
+    nose = lm[31:36] + 0.04 * iod * ey
+    # down to midway between the upper lip's outer and inner lines: over the lip, off the
+    # lip line (the mouth's own line, which a caricature moves as a whole)
+    lip = (lm[[54, 53, 52, 51, 50, 49, 48]] + lm[[54, 64, 63, 62, 61, 60, 48]]) / 2
+    upper = np.vstack([lm[54] + out + 0.04 * iod * ey, lip, lm[48] - out + 0.04 * iod * ey])
+    moustache = _poly_mask(shape, np.vstack([lm[31] - 0.08 * iod * ex, nose, lm[35] + 0.08 * iod * ex,
+                                        upper])) & ~lips
+    ys, xs = np.mgrid[:shape[0], :shape[1]]
+    xy = to_face(frame, np.stack([xs, ys], axis=-1))
+    below_nose = xy[..., 1] > to_face(frame, lm[33])[1]
+    beard = _poly_mask(shape, lm[0:17]) & below_nose & ~moustache & ~lips
+    chin = beard & (xy[..., 1] > to_face(frame, lm[57])[1] + 0.05)
+    skin = np.zeros(shape, bool)
+    for idx in ([1, 2, 31, 40, 41], [15, 14, 35, 47, 46]):
+        skin |= _poly_mask(shape, lm[idx] + 0.06 * iod * ey * np.array([[0], [0], [0], [1], [1]]))
+    return {"moustache": moustache, "beard": beard, "chin": chin, "lips": lips,
+            "skin": skin & ~beard}
+
+
+def texture(lightness: np.ndarray, iod: float, grain: float = 0.03) -> np.ndarray:
+    """The fine texture (h, w) of the lightness `lightness` (h, w, float, OpenCV's 8-bit L):
+    the root mean square of L minus its blur at `grain` IOD, averaged over 1.3 times that.
+    Hair's grain is strong (a moustache 10-20 levels), shaven skin and soft shading weak
+    (3-6); in L's own units, as the skin's own texture is no steady yardstick (glasses, pores
+    and JPEG blocks change it more than they change hair)."""
+    s = max(0.7, grain * iod)
+    band = lightness - cv2.GaussianBlur(lightness, (0, 0), s)
+    return np.sqrt(cv2.GaussianBlur(band * band, (0, 0), 1.3 * s))
+
+
+def find(photo: np.ndarray, landmarks: np.ndarray, params: FacialHairParams = DEFAULT
+         ) -> FacialHair:
+    """The beard and moustache regions of the RGB `photo` (h, w, 3) with face `landmarks`
+    (68, 2): hair-like pixels (textured like hair and darker or less red than the skin sample)
+    closed into regions, in the zones whose share of hair-like pixels is a beard's or a
+    moustache's. The work is done on the lower face's box alone (a third of a portrait)."""
+    frame = FaceFrame.of(landmarks)
+    lm, pad = frame.lm, 0.3 * frame.iod
+    h, w = photo.shape[:2]
+    x0, y0 = (max(0, int(v)) for v in np.floor([lm[:, 0].min() - pad, lm[36:48, 1].min()]))
+    x1, y1 = min(w, int(np.ceil(lm[:, 0].max() + pad))), min(h, int(np.ceil(lm[:, 1].max() + pad)))
+    box = np.s_[y0:y1, x0:x1]
+    found = _find(np.ascontiguousarray(photo[box]), lm - [x0, y0], params)
+    def whole(a: np.ndarray) -> np.ndarray:
+        out = np.zeros((h, w), bool)
+        out[box] = a
+        return out
+
+    return FacialHair(whole(found.beard), whole(found.moustache), whole(found.hairlike),
+                      found.shares)
+
+
+def _find(photo: np.ndarray, landmarks: np.ndarray, params: FacialHairParams) -> FacialHair:
+    """`find` in the frame of `photo` (h, w, 3) as it is."""
+    frame = FaceFrame.of(landmarks)
+    shape = photo.shape[:2]
+    z = zones(frame, shape)
+    empty = np.zeros(shape, bool)
+    if z["skin"].sum() < 20:
+        return FacialHair(empty, empty.copy(), empty.copy(), {})
+    lab = cv2.cvtColor(np.ascontiguousarray(photo), cv2.COLOR_RGB2LAB).astype(np.float32)
+    tex = texture(lab[..., 0], frame.iod, params.grain)
+    skin_l, skin_a = np.median(lab[z["skin"]][:, :2], axis=0)
+    darker = (skin_l - lab[..., 0]) / max(float(skin_l), 1.0)
+    coloured = (darker >= params.dark) | ((skin_a - lab[..., 1] >= params.pale)
+                                           & (darker > -3 * params.dark))
+    # hair far darker than the skin is hair however smooth (a black moustache's inside)
+    hairlike = ((coloured & (tex >= params.texture)) | (darker >= params.black)) & ~z["lips"]
+    shares = {k: float(hairlike[z[k]].mean()) if z[k].any() else 0.0
+              for k in ("beard", "chin", "moustache")}
+    gated = (z["beard"] if shares["chin"] >= params.chin_share else empty) | (
+        z["moustache"] if shares["moustache"] >= params.moustache_share else empty)
+    mask = cv2.morphologyEx((hairlike & gated).astype(np.uint8), cv2.MORPH_CLOSE,
+                            strands.disc(params.close * frame.iod))
+    mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, strands.disc(params.open_ * frame.iod))
+    # smoothed (a blur's half level) so the outline is a shape, not the pixels' staircase
+    soft = cv2.GaussianBlur(fill_holes(mask > 0).astype(np.float32), (0, 0),
+                            params.smooth * frame.iod)
+    beard, moustache = (_pieces((soft >= 0.5) & gated & z[k], params.min_area * frame.iod ** 2)
+                        for k in ("beard", "moustache"))
+    return FacialHair(beard, moustache, hairlike, shares)
+
+
+def _pieces(mask: np.ndarray, least: float) -> np.ndarray:
+    """`mask` (h, w bool) without its pieces smaller than `least` pixels."""
+    n, cc, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
+    keep = np.flatnonzero(stats[:, cv2.CC_STAT_AREA] >= least)
+    return np.isin(cc, keep[keep > 0])
+
+
+def beard_colour(photo: np.ndarray, found: FacialHair) -> str | None:
+    """The facial hair's colour `#rrggbb`: the median of the RGB `photo` (h, w, 3) over the
+    hair-like pixels of the regions in `found`; None without facial hair."""
+    where = (found.beard | found.moustache) & found.hairlike
+    if where.sum() < 10:
+        return None
+    r, g, b = (int(v) for v in np.median(photo[where], axis=0))
+    return f"#{r:02x}{g:02x}{b:02x}"
+
+
+def _outlines(mask: np.ndarray, iod: float) -> list[np.ndarray]:
+    """Each region's outer contour (n, 2), simplified as the hair's is, largest first."""
+    contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    out = [simplify(c.reshape(-1, 2).astype(np.float64), iod)
+           for c in sorted(contours, key=cv2.contourArea, reverse=True)]
+    return [pts for pts in out if len(pts) >= 4]
+
+
+def _resample(pts: np.ndarray, spacing: float) -> np.ndarray:
+    """`pts` (n, 2) as points about `spacing` pixels apart along it, both ends kept."""
+    n = max(2, int(round(arc_lengths(pts)[-1] / spacing)) + 1)
+    return along(pts, np.linspace(0.0, 1.0, n))
+
+
+def part_of(name: str, photo: np.ndarray, mask: np.ndarray, keep_out: np.ndarray,
+            frame: FaceFrame, params: FacialHairParams = DEFAULT) -> Part | None:
+    """The part `name` for the regions `mask` (h, w) of the RGB `photo` (h, w, 3): their outlines
+    (closed lines `outline`, `outline_2`, ...) and strokes inside along their flow
+    (`strand_k`), none within `keep_out` (h, w bool: the lips, the jaw's line); None for an
+    empty mask."""
+    outlines = _outlines(mask, frame.iod) if mask.any() else []
+    if not outlines:
+        return None
+    lines = [Line("outline" if i == 0 else f"outline_{i + 1}", pts, width=params.width * frame.iod,
+                  taper=(0.0, 0.0), closed=True) for i, pts in enumerate(outlines)]
+    grey = cv2.cvtColor(np.ascontiguousarray(photo), cv2.COLOR_RGB2GRAY).astype(np.float32) / 255
+    sp = params.strands
+    for i, pts in enumerate(strands.find_strands(grey, mask, keep_out, frame.iod, sp)):
+        lines.append(Line(f"strand_{i + 1}", _resample(pts, sp.point_step * frame.iod),
+                          width=sp.width * frame.iod, taper=(sp.taper, sp.taper)))
+    return Part(name, lines, fill=FILL)
+
+
+def facial_hair_parts(photo: np.ndarray, landmarks: np.ndarray,
+                      params: FacialHairParams = DEFAULT) -> tuple[dict[str, Part], str | None]:
+    """The cartoon's facial hair for the RGB `photo` (h, w, 3) with face `landmarks` (68, 2): the
+    parts by name (`beard`, `moustache`; none for a clean-shaven face) and the beard's colour
+    (None without one)."""
+    found = find(photo, landmarks, params)
+    frame = FaceFrame.of(landmarks)
+    # strands keep off the lips and the jaw's line (the face's contour lies along it)
+    jaw = np.zeros(photo.shape[:2], np.uint8)
+    cv2.polylines(jaw, [np.round(landmarks[:17]).astype(np.int32)], False, 1,
+                  max(1, int(round(0.12 * frame.iod))))
+    keep_out = _lips(frame, photo.shape[:2]) | (jaw > 0)
+    parts = {}
+    for name, mask in ((BEARD, found.beard), (MOUSTACHE, found.moustache)):
+        part = part_of(name, photo, mask, keep_out, frame, params)
+        if part is not None:
+            parts[name] = part
+    return parts, beard_colour(photo, found) if parts else None
