@@ -101,6 +101,30 @@ def test_frames_bring_the_pages_to_the_whole_pose_resolved_afresh(sample):
     assert kept and frames > 100, "no part's layers were kept to send again"
 
 
+def test_a_face_that_moves_without_its_hair_keeps_the_skin_under_the_hair(sample):
+    """The skin's fill is closed over by the hair's outline (`look.self_contained`): a frame
+    where the face moved (a jaw drop) and the hair did not must still give the skin the pages
+    would get from the whole cartoon resolved, not the face's own dome."""
+    from dataclasses import replace
+
+    from pictoon.render.web.channel import Channel
+
+    lk = page_look({"size": ["256"], "theme": ["colour"]})
+    channel = Channel(lk, lk.picture(sample, None), sample)
+    face = sample.parts["face"].copy()
+    face.lines[0].points[8:, 1] += 6.0  # the jaw drops; the hair stays where it was
+    cartoon = replace(sample, parts={**sample.parts, "face": face})
+    header, got = outlines.decode(channel.update(cartoon, {"face"}, {"seq": 1}))
+    whole = outlines.layers(look.resolve(cartoon, lk.strokes, spacing=channel.spacing,
+                                         fills=channel.fills), lk.theme)
+    skins = [ly for ly in whole if ly.part == "face" and ly.kind == "skin"]
+    assert skins and header["type"] == "frame"
+    for ly in skins:
+        assert len(got[ly.id]) == len(ly.polys)
+        for a, b in zip(got[ly.id], ly.polys):
+            assert a.shape == b.shape and np.abs(a - b).max() < 1e-3
+
+
 def test_page_look_reads_the_url_and_refuses_bad_values():
     pl = page_look({"strokes": ["pencil"], "theme": ["night"], "fill": ["0"], "size": ["320x240"],
                     "bg": ["transparent"]})
