@@ -64,8 +64,9 @@ def test_outline_layers_are_the_svg_paths_and_survive_the_wire(sample):
 
 def test_frames_bring_the_pages_to_the_whole_pose_resolved_afresh(sample):
     """A look's frames carry only the parts that moved, some of them layers kept from an
-    earlier frame (life's brows at a weight seen before): layers updated frame by frame must
-    be, to float noise, what resolving the whole posed cartoon from nothing gives."""
+    earlier frame (life's brows at a weight seen before), and a line a blink switches off as
+    an empty layer (no scene): layers updated frame by frame must be, to float noise, what
+    resolving the whole posed cartoon from nothing gives."""
     from pictoon.editor.expressions import make_life
     from pictoon.render.pose import Pose
     from pictoon.render.web.channel import Channel
@@ -76,7 +77,7 @@ def test_frames_bring_the_pages_to_the_whole_pose_resolved_afresh(sample):
     shown = pose.pose(0.0, None, move_head=False)
     channel = Channel(lk, lk.picture(shown, None), shown)
     pages = {ly.id: ly.polys for ly in channel.layers.values()}
-    kept = frames = 0
+    kept = frames = switched_off = 0
     for k in range(150):
         t = 0.04 * (k + 1)
         pose.feed(t, {"voice": 1.0, "voiced": 1.0, "accent": float(k % 20 < 4),
@@ -85,20 +86,22 @@ def test_frames_bring_the_pages_to_the_whole_pose_resolved_afresh(sample):
         moved = {n for n, p in cartoon.parts.items() if not _same_part(p, shown.parts[n])}
         kept += len(channel._kept)
         header, got = outlines.decode(channel.update(cartoon, moved, {"seq": k}))
-        if header["type"] == "scene":  # a blink switched lines off or on: all is sent anew
-            pages = got
-        frames += header["type"] == "frame"
+        assert header["type"] == "frame", "a scene where only known layers came and went"
+        frames += 1
+        off = sum(not polys and bool(pages[key]) for key, polys in got.items())
+        switched_off += off
         pages.update(got)
         shown = cartoon
-        if k % 10 == 9:
+        if k % 10 == 9 or off:
             whole = outlines.layers(look.resolve(cartoon, lk.strokes, spacing=channel.spacing,
                                                  fills=channel.fills), lk.theme)
-            assert list(pages) == [ly.id for ly in whole]
+            assert [key for key, polys in pages.items() if polys] == [ly.id for ly in whole]
             for ly in whole:
                 assert len(pages[ly.id]) == len(ly.polys)
                 for a, b in zip(pages[ly.id], ly.polys):
                     assert np.abs(a - b).max() < 1e-3  # f32 on the wire
-    assert kept and frames > 100, "no part's layers were kept to send again"
+    assert kept and frames == 150, "no part's layers were kept to send again"
+    assert switched_off, "no blink switched a line off: the test saw no layer go"
 
 
 def test_a_face_that_moves_without_its_hair_keeps_the_skin_under_the_hair(sample):

@@ -78,31 +78,35 @@ class Channel:
                head: list[float] | None = None) -> bytes:
         """Bring the layers up to `cartoon` (and the drawing's transform to `head`) and return
         the message that does the same for the pages: a frame of the layers of `parts` (None:
-        all), or a scene where the set of layers itself changed (a line switched off, a fill
-        appeared)."""
+        all) that changed, or a scene where a layer the pages never had appeared (a line
+        switched on that was off when they connected, a part that came)."""
         if head != self.head:
             self.head = head
             info = {**info, "head": head}
         if parts is not None and not parts:  # no part moved: the frame still counts
             return outlines.encode({"type": "frame", **info}, [])
-        if parts is None:
-            new = self._resolve(cartoon)
-            same = [ly.id for ly in new] == list(self.layers)
-        else:
-            new, same = self._moved(cartoon, parts)
+        moved = self._moved(cartoon, parts) if parts is not None else None
+        if moved is not None:
+            self.layers.update((ly.id, ly) for ly in moved)
+            return outlines.encode({"type": "frame", **info}, moved)
+        layers = self._merged(cartoon, self._resolve(cartoon))
+        same = list(layers) == list(self.layers)
+        self.layers = layers
         if not same:
-            self.layers = {ly.id: ly for ly in self._resolve(cartoon)}
             return self.scene(info)
-        self.layers.update((ly.id, ly) for ly in new)
-        return outlines.encode({"type": "frame", **info}, new)
+        return outlines.encode({"type": "frame", **info}, list(layers.values()))
 
-    def _moved(self, cartoon: Cartoon, parts: set[str]) -> tuple[list[Layer], bool]:
-        """The layers of `parts` in the order the pages have them, and whether they are the
-        layers the pages have (the same ids).
+    def _moved(self, cartoon: Cartoon, parts: set[str]) -> list[Layer] | None:
+        """The layers of `parts` that changed, in the order the pages have them, or None where
+        a layer the pages never had appeared (it needs its place in the painting order: a
+        scene). A layer the pages have that is now switched off (an iris in a blink) is sent
+        empty and kept so, so a blink costs no scene.
 
         A part that resolves on its own (`look.self_contained`) and is the very object it was
         on a frame before (a life pose's brows at a stepped weight seen before) takes that
-        frame's layers; the rest are resolved together."""
+        frame's layers; the rest are resolved together, with the parts that are not self-
+        contained (the skin is closed over by the hair, the hair laid round the face) whenever
+        one of them moved."""
         fresh = {k: v for k, v in cartoon.parts.items() if k in parts}
         got: dict[str, Layer] = {}
         for name in list(fresh):
@@ -113,15 +117,39 @@ class Channel:
         if fresh:
             if len(self._kept) >= MAX_KEPT:
                 self._kept.clear()
-            for ly in self._resolve(replace(cartoon, parts=fresh)):
+            together = fresh
+            if not all(look.self_contained(part) for part in fresh.values()):
+                together = {k: v for k, v in cartoon.parts.items()
+                            if k in fresh or not look.self_contained(v)}
+            for ly in self._resolve(replace(cartoon, parts=together)):
+                part = fresh.get(ly.part)
+                if part is None:
+                    continue
                 got[ly.id] = ly
-                part = fresh[ly.part]
                 if look.self_contained(part):
                     self._kept.setdefault(id(part), (part, []))[1].append(ly)
         want = [k for k, ly in self.layers.items() if ly.part in parts]
-        if set(got) != set(want):
-            return list(got.values()), False
-        return [got[k] for k in want], True
+        if not got.keys() <= set(want):
+            return None
+        return [got.get(k) or replace(self.layers[k], polys=[]) for k in want
+                if k in got or self.layers[k].polys]
+
+    def _merged(self, cartoon: Cartoon, new: list[Layer]) -> dict[str, Layer]:
+        """The layers of a whole resolve, with those the pages had that are switched off now
+        kept, empty, after the layer they followed (so they come back without a scene)."""
+        present = {ly.id: ly for ly in new}
+        after: dict[str | None, list[Layer]] = {}
+        last = None
+        for key, ly in self.layers.items():
+            if key in present:
+                last = key
+            elif ly.part in cartoon.parts:
+                after.setdefault(last, []).append(replace(ly, polys=[]))
+        out = {ly.id: ly for ly in after.get(None, [])}
+        for key, ly in present.items():
+            out[key] = ly
+            out.update((off.id, off) for off in after.get(key, []))
+        return out
 
     def add(self, ws: ServerConnection, info: dict) -> None:
         """A new page: it gets the whole current scene."""
