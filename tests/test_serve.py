@@ -300,14 +300,19 @@ def unsubscribed(publisher: LipPublisher, timeout: float = 10.0) -> bool:
 def test_no_page_means_no_stream_and_pages_share_each_message(sample, monkeypatch):
     """With no page connected the server is not even subscribed (the daemon sends it nothing,
     so it does nothing per frame); three pages of one look get every frame as the very same
-    bytes, encoded once for all three; when they leave it unsubscribes again."""
+    bytes, encoded and framed once for all three; when they leave it unsubscribes again."""
     from pictoon.render.lips import LipMotion
     from pictoon.render.pose import Pose
     from pictoon.render.web.server import WebServer
 
-    encoded = []
-    encode = outlines.encode
+    from pictoon.render.web import channel
+
+    encoded, framed = [], []
+    encode, frame = outlines.encode, channel.framed
     monkeypatch.setattr(outlines, "encode", lambda *a: encoded.append(1) or encode(*a))
+    monkeypatch.setattr(channel, "framed", lambda m: framed.append(1) or frame(m))
+    slow = []  # websockets' own broadcast, for a connection mid-way through something else
+    monkeypatch.setattr(channel, "broadcast", lambda *a: slow.append(1))
     publisher = LipPublisher(endpoint())
     # the mouth holds its last pose (no easing shut mid-test): every message is a lip frame's
     server = WebServer(Pose(sample), publisher.endpoint, LipMotion(hold=60.0), port=0)
@@ -321,6 +326,7 @@ def test_no_page_means_no_stream_and_pages_share_each_message(sample, monkeypatc
             assert len(set(scenes)) == 1, "pages of one look got different scenes"
             assert publisher.wait_for_subscriber(10), "a page connected, yet no subscription"
             encoded.clear()
+            framed.clear()
             count = 20
             for k in range(count):
                 publisher.send(LipFrame(k, k * 0.04, talking_lip(k), {"open": 0.1}, [1.0],
@@ -331,6 +337,8 @@ def test_no_page_means_no_stream_and_pages_share_each_message(sample, monkeypatc
         assert seqs == list(range(count))
         assert got[1] == got[0] and got[2] == got[0], "pages got different bytes"
         assert len(encoded) == count, f"{len(encoded)} encodings for {count} frames, 3 pages"
+        assert len(framed) == count, f"{len(framed)} WebSocket framings for {count} frames"
+        assert not slow, "frames went through websockets' broadcast, framed once per page"
         assert unsubscribed(publisher), "still subscribed after the last page left"
         for k in range(count, count + 10):  # nobody watches: the server never sees these
             publisher.send(LipFrame(k, k * 0.04, talking_lip(k), {"open": 0.1}, [1.0]))

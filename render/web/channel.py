@@ -12,8 +12,11 @@ from __future__ import annotations
 
 import socket
 from dataclasses import replace
+from typing import Iterable
 
 from websockets.asyncio.server import ServerConnection, broadcast
+from websockets.frames import Frame, Opcode
+from websockets.protocol import State
 
 from pictoon.protocol import look, outlines
 from pictoon.protocol.cartoon import Cartoon, Part
@@ -42,6 +45,28 @@ def queued(ws: ServerConnection) -> float:
     if transport is None or transport.is_closing():
         return float("inf")
     return transport.get_write_buffer_size()
+
+
+def framed(message: bytes) -> bytes:
+    """`message` as the one binary WebSocket frame a server sends it in (unmasked, with no
+    extension: compression is off), the same bytes for every page."""
+    return Frame(Opcode.BINARY, message).serialize(mask=False, extensions=[])
+
+
+def write(clients: Iterable[ServerConnection], message: bytes, frame: bytes) -> None:
+    """Hand `frame` (`framed(message)`) to each open client's transport: one write a page,
+    where `websockets.broadcast` would frame the message again for each. A connection that
+    is mid-way through anything else (a fragmented send, data of its own not yet written,
+    an extension) gets `message` through `broadcast`, which knows what it must do."""
+    for ws in clients:
+        protocol = ws.protocol
+        if protocol.state is not State.OPEN:
+            continue
+        if (protocol.extensions or protocol.expect_continuation_frame
+                or getattr(protocol, "writes", True) or getattr(ws, "send_in_progress", None)):
+            broadcast([ws], message)
+        else:
+            ws.transport.write(frame)
 
 
 class Channel:
@@ -170,10 +195,11 @@ class Channel:
 
     def _deliver(self, ws: ServerConnection, message: bytes) -> None:
         self.clients[ws][0] += 1
-        broadcast([ws], message)
+        write([ws], message, framed(message))
 
     def send(self, message: bytes) -> None:
-        """Queue `message` for every page that keeps up; mark the others stale."""
+        """Queue `message` for every page that keeps up, framed once for all; mark the others
+        stale."""
         ready = []
         for ws, books in self.clients.items():
             if ws in self.stale or self._lagging(ws, MAX_IN_FLIGHT):
@@ -181,7 +207,7 @@ class Channel:
             else:
                 books[0] += 1
                 ready.append(ws)
-        broadcast(ready, message)
+        write(ready, message, framed(message))
 
     def resync(self, info: dict) -> None:
         """Give each stale page that has caught up with what it was sent the whole current
