@@ -324,6 +324,7 @@ def test_no_page_means_no_stream_and_pages_share_each_message(sample, monkeypatc
                      for _ in range(3)]
             scenes = [page.recv(timeout=10) for page in pages]
             assert len(set(scenes)) == 1, "pages of one look got different scenes"
+            assert len(encoded) == 1, "the scene was encoded again for each page that joined"
             assert publisher.wait_for_subscriber(10), "a page connected, yet no subscription"
             encoded.clear()
             framed.clear()

@@ -84,6 +84,7 @@ class Channel:
         self.stale: set[ServerConnection] = set()
         self.layers: dict[str, Layer] = {ly.id: ly for ly in self._resolve(cartoon)}
         self._kept: dict[int, tuple[Part, list[Layer]]] = {}  # layers of parts seen, by id
+        self._caught_up: tuple[bytes, bytes] | None = None  # the scene for pages that lagged
 
     def _resolve(self, cartoon: Cartoon) -> list[Layer]:
         drawing = look.resolve(cartoon, self.look.strokes, spacing=self.spacing, fills=self.fills)
@@ -105,6 +106,7 @@ class Channel:
         the message that does the same for the pages: a frame of the layers of `parts` (None:
         all) that changed, or a scene where a layer the pages never had appeared (a line
         switched on that was off when they connected, a part that came)."""
+        self._caught_up = None
         if head != self.head:
             self.head = head
             info = {**info, "head": head}
@@ -176,10 +178,18 @@ class Channel:
             out.update((off.id, off) for off in after.get(key, []))
         return out
 
-    def add(self, ws: ServerConnection, info: dict) -> None:
+    def add(self, ws: ServerConnection) -> None:
         """A new page: it gets the whole current scene."""
         self.clients[ws] = [0, 0]
-        self._deliver(ws, self.scene(info))
+        self._deliver(ws, *self._current())
+
+    def _current(self) -> tuple[bytes, bytes]:
+        """The current scene (no lip frame's number) and its WebSocket frame, made once for
+        all the pages that join or catch up before the next change."""
+        if self._caught_up is None:
+            message = self.scene({"seq": None})
+            self._caught_up = message, framed(message)
+        return self._caught_up
 
     def acked(self, ws: ServerConnection, count: int) -> bool:
         """The page says it has taken `count` messages; False if that cannot be true."""
@@ -193,9 +203,9 @@ class Channel:
         sent, taken = self.clients[ws]
         return sent - taken > allowed or queued(ws) > WRITE_LIMIT * allowed / MAX_IN_FLIGHT
 
-    def _deliver(self, ws: ServerConnection, message: bytes) -> None:
+    def _deliver(self, ws: ServerConnection, message: bytes, frame: bytes) -> None:
         self.clients[ws][0] += 1
-        write([ws], message, framed(message))
+        write([ws], message, frame)
 
     def send(self, message: bytes) -> None:
         """Queue `message` for every page that keeps up, framed once for all; mark the others
@@ -209,12 +219,12 @@ class Channel:
                 ready.append(ws)
         write(ready, message, framed(message))
 
-    def resync(self, info: dict) -> None:
+    def resync(self) -> None:
         """Give each stale page that has caught up with what it was sent the whole current
         scene."""
         for ws in [ws for ws in self.stale if not self._lagging(ws, 2)]:
             self.stale.discard(ws)
-            self._deliver(ws, self.scene(info))
+            self._deliver(ws, *self._current())
 
     def drop(self, ws: ServerConnection) -> None:
         """Forget page `ws` (it left): nothing more is sent to it or waited for."""

@@ -227,7 +227,7 @@ class WebServer:
         self._last_frame = now
         self._quiet(1.5 * FRAME_SECONDS)
         for ch in self.channels.values():
-            ch.resync({"seq": None})
+            ch.resync()
         if not publish:
             self.dropped += 1
             return
@@ -242,7 +242,7 @@ class WebServer:
             self._publish(now, self.motion.at(now + FRAME_SECONDS), FRAME_SECONDS,
                           {"seq": None})
         for ch in self.channels.values():
-            ch.resync({"seq": None})
+            ch.resync()
 
     def _publish(self, now: float, target: np.ndarray | None, glide: float, info: dict) -> None:
         """Send every page what changed in the pose with lip `target`, to glide to over
@@ -327,7 +327,7 @@ class WebServer:
             ch = self.channels[key] = Channel(pl, picture, self._shown, self._head)
             self._watching()
         try:
-            ch.add(ws, {"seq": None})
+            ch.add(ws)
             async for message in ws:
                 self._page_message(ws, ch, message)
         finally:
