@@ -207,7 +207,7 @@ def strokes(controls: Sequence[np.ndarray], width: Sequence[float] | np.ndarray,
     d_in, d_out, step = _directions(path, rows)
     arc, length = _arc(step, rows)
     amp = _per_stroke(wobble, cls.shape)
-    if np.any(amp > 0):
+    if (amp > 0).any():
         path = path + _normals(d_in, d_out) * _wave(arc, rows.sid, amp, seed, period)[:, None]
         d_in, d_out, step = _directions(path, rows)
         arc, length = _arc(step, rows)
@@ -333,7 +333,8 @@ def _sample(ctrl: list[np.ndarray], closed: np.ndarray, samples: int | None = 12
         counts = np.full(len(plan.seg_sid), int(samples), dtype=np.int64)
     basis = _segment_basis(*shape, counts.tobytes())
     hermite = np.concatenate([q[1], m[0], q[2], m[1]])[basis.terms]  # (4, R, 2)
-    return (basis.weights * hermite).sum(axis=0), basis.start, counts
+    w = basis.weights * hermite
+    return w[0] + w[1] + w[2] + w[3], basis.start, counts  # (a reduction costs more to call)
 
 
 @dataclass(frozen=True)
@@ -502,12 +503,15 @@ def _half_widths(arc: np.ndarray, length: np.ndarray, width: np.ndarray, taper: 
     # per stroke: where each end's distance starts (an untapered end infinitely far, so its
     # ease is 1), how far the taper reaches, half the width; then gathered for every sample
     far = np.where(frac > 0, 0.0, np.inf)
-    table = np.column_stack([far[:, 0], length + far[:, 1], np.maximum(frac * length[:, None],
-                                                                       1e-12), 0.5 * width])
+    far[:, 1] += length
+    table = np.concatenate([far, np.maximum(frac * length[:, None], 1e-12),
+                            0.5 * width[:, None]], axis=1)
     row = table[sid]
-    u = _clip((arc[:, None] * _FROM_EACH_END + row[:, :2]) / row[:, 2:4], 0.0, 1.0)
+    reach = (arc[:, None] * _FROM_EACH_END + row[:, :2]) / row[:, 2:4]
+    # the ease rises with u, so the nearer end's is the smaller: one ease a sample, not two
+    u = _clip(np.minimum(reach[:, 0], reach[:, 1]), 0.0, 1.0)
     ease = MIN_TIP + (1 - MIN_TIP) * np.sin(u * (np.pi / 2)) ** 0.7
-    return row[:, 4] * np.minimum(np.minimum(1.0, ease[:, 0]), ease[:, 1])
+    return row[:, 4] * np.minimum(1.0, ease)
 
 
 _FROM_EACH_END = np.array([1.0, -1.0])  # the arc from the start, and (added to the length) to the end
@@ -518,11 +522,11 @@ def _offset(path: np.ndarray, half: np.ndarray, d_in: np.ndarray, d_out: np.ndar
     """The two edges `half` away on either side, mitred (limit 2), and where the ribbon folds."""
     tangent = _unit(d_in + d_out)
     normal = tangent[:, ::-1] * _LEFT
-    cos_half = _clip(np.einsum("ij,ij->i", tangent, d_out), 0.5, 1.0)  # miter limit 2
+    cos_half = _clip(_dot(tangent, d_out), 0.5, 1.0)  # miter limit 2
     offset = normal * (half / cos_half)[:, None]
     # A sample is a fold where the turn is so sharp against the width that an edge would run
     # backwards; the ribbon is cut there and the joint covered by a disc.
-    turn = np.einsum("ij,ij->i", d_in, d_out)
+    turn = _dot(d_in, d_out)
     seg_len = step[rows.nxt]
     fold = ((turn < 0.5) | (half > 0.9 * seg_len) & (turn < 0.95)) & rows.inner
     return path + offset, path - offset, fold
@@ -537,6 +541,12 @@ def _wave(arc: np.ndarray, sid: np.ndarray, amp: np.ndarray, seed, period: float
     k = 2 * np.pi / period
     w = 0.75 * np.sin(arc * k + ph[:, 0]) + 0.25 * np.sin(arc * (2.3 * k) + ph[:, 1])
     return amp[sid] * w
+
+
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise dot products of (n, 2) `a` and `b` (`np.einsum` costs more in its dispatch,
+    on arrays this small, than the arithmetic)."""
+    return a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]
 
 
 def _clip(x: np.ndarray, lo: float, hi: float) -> np.ndarray:
