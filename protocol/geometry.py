@@ -80,19 +80,20 @@ class Strokes:
         and every open stroke that does not fold (most of them; the whole ribbon is its one
         piece) outlined and wound in one step too."""
         rows = self._rows
-        simple = ~self.closed & ~np.logical_or.reduceat(self.fold, self.start[:-1])
-        layouts = [((slice(None),), [0, int(b - a) - 1]) if plain else self._layout(k)
-                   for k, (plain, a, b) in enumerate(zip(simple, self.start[:-1], self.start[1:]))]
-        starts = [int(a) for a in self.start[:-1]]
+        simple = (~self.closed & ~np.logical_or.reduceat(self.fold, self.start[:-1])).tolist()
+        bounds = self.start.tolist()  # Python numbers: the loops below index them one by one
+        starts, ends = bounds[:-1], bounds[1:]
+        layouts = [((slice(None),), [0, b - a - 1]) if plain else self._layout(k)
+                   for k, (plain, a, b) in enumerate(zip(simple, starts, ends))]
         idx = np.array([a + d for a, (_, discs) in zip(starts, layouts) for d in discs], dtype=int)
         discs = self.path[idx][:, None, :] + np.abs(self.half[idx])[:, None, None] \
             * disc_ring(disc_sides)
         edges = np.concatenate([self.left, self.right])[rows.outline]  # (2N, 2)
         x, y = edges[:, 0], edges[:, 1]
         area = np.add.reduceat(x * y[rows.outline_next] - y * x[rows.outline_next],
-                               2 * self.start[:-1])
+                               2 * self.start[:-1]).tolist()
         out, used = [], 0
-        for k, (a, b, (pieces, at)) in enumerate(zip(starts, self.start[1:], layouts)):
+        for k, (a, b, (pieces, at)) in enumerate(zip(starts, ends, layouts)):
             if simple[k]:
                 ring = edges[2 * a:2 * b]
                 polys = [ring if area[k] >= 0 else ring[::-1]]

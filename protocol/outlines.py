@@ -22,6 +22,7 @@ from .errors import ProtocolError
 from .look import Drawing, StrokeLook, Theme
 
 _LENGTH = struct.Struct("<I")
+_JSON = json.JSONEncoder(separators=(",", ":"))  # made once (`json.dumps` makes one a call)
 
 
 @dataclass(frozen=True)
@@ -76,11 +77,11 @@ def encode(header: dict, body: list[Layer]) -> bytes:
         raise ProtocolError("outline header: one entry per layer expected")
     head = dict(header, layers=[{"id": ly.id, "sizes": ly.sizes, **ex}
                                 for ly, ex in zip(body, extras)])
-    text = json.dumps(head, separators=(",", ":")).encode("utf-8")
+    text = _JSON.encode(head).encode("utf-8")
     text += b" " * (-len(text) % 4)
     polys = [p for ly in body for p in ly.polys]
-    points = np.concatenate(polys).astype("<f4").tobytes() if polys else b""
-    return _LENGTH.pack(len(text)) + text + points
+    points = np.concatenate(polys, dtype="<f4").tobytes() if polys else b""
+    return b"".join((_LENGTH.pack(len(text)), text, points))
 
 
 def decode(data: bytes) -> tuple[dict, dict[str, list[np.ndarray]]]:
