@@ -44,8 +44,7 @@ TICK = os.sysconf("SC_CLK_TCK")
 
 def cpu_seconds(pid: int) -> float:
     """User + system CPU time of a process so far."""
-    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / TICK
+    return cpu_of(Path(f"/proc/{pid}/stat"))
 
 
 def speech(folder: Path) -> Path:
@@ -216,6 +215,78 @@ def python_pages(bind: str, seconds: float, cmd: list[str] | None = None,
     return cpu
 
 
+STAGES = (  # (label, module, owner, method): the server's parts, outermost first
+    ("the whole frame (from the socket's callback)", "pictoon.render.web.server", "WebServer",
+     "_take"),
+    ("  the lip frame received and decoded", "pictoon.protocol.client", "LipSubscriber", "recv"),
+    ("  the pose (expressions, life, the lips)", "pictoon.render.pose", "Pose", "pose"),
+    ("    life's features (a new stepped blink, brow)", "pictoon.protocol.life", "Life",
+     "features"),
+    ("  the moved parts resolved (look.resolve)", "pictoon.protocol.look", None, "resolve"),
+    ("  ... as outline layers", "pictoon.protocol.outlines", None, "layers"),
+    ("  the message encoded", "pictoon.protocol.outlines", None, "encode"),
+    ("  the message written to every page", "pictoon.render.web.channel", "Channel", "send"),
+)
+
+
+def stages(bind: str, seconds: float, pages: int = 20) -> tuple[float, int, list[float]]:
+    """Where the server's CPU goes: a `WebServer` (life on, as `pictoon serve` runs it) on
+    its own loop thread in this process, `pages` Python clients of a 160 px page on it (the
+    daemon's stream at `bind`), each of `STAGES` wrapped to sum its thread CPU. Returns the
+    loop thread's CPU (fraction of a core), the lip frames it took and each stage's
+    milliseconds per frame, over `seconds` after as long again to warm life's caches."""
+    import importlib
+
+    from pictoon.editor.expressions import make_life
+    from pictoon.render.lips import LipMotion
+    from pictoon.render.pose import Pose
+    from pictoon.render.web.server import WebServer
+    from pictoon.protocol.sample import sample_cartoon
+    from serve_fixtures import InProcess
+
+    spent = [0] * len(STAGES)
+    restore = []
+    for i, (_, module, owner, name) in enumerate(STAGES):
+        where = importlib.import_module(module)
+        holder = getattr(where, owner) if owner else where
+        inner = getattr(holder, name)
+
+        def timed(*args, _inner=inner, _i=i, **kwargs):
+            t0 = time.thread_time_ns()
+            try:
+                return _inner(*args, **kwargs)
+            finally:
+                spent[_i] += time.thread_time_ns() - t0
+
+        setattr(holder, name, timed)  # the server calls each through its module or class
+        restore.append((holder, name, inner))
+    try:
+        server = WebServer(Pose(sample_cartoon(), life=make_life(None)), bind, LipMotion(0.3, 0.4),
+                           port=0)
+        with InProcess(server) as running:
+            clients = subprocess.Popen([sys.executable, str(ROOT / "bench" / "serve_baseline.py"),
+                                        "pages", running.ws("/ws", size="160"), str(pages),
+                                        str(2 * seconds + 4)])
+            time.sleep(2.0 + seconds)
+            task = Path(f"/proc/self/task/{running._thread.native_id}/stat")
+            cpu0, t0, n0 = cpu_of(task), time.monotonic(), server.frames
+            before = list(spent)
+            time.sleep(seconds)
+            cpu, frames = (cpu_of(task) - cpu0) / (time.monotonic() - t0), server.frames - n0
+            per = [(b - a) / 1e6 / max(frames, 1) for a, b in zip(before, spent)]
+            clients.wait(30)
+    finally:
+        for holder, name, inner in reversed(restore):
+            setattr(holder, name, inner)
+    return cpu, frames, per
+
+
+def cpu_of(stat: Path) -> float:
+    """User + system CPU seconds of a process or thread from its /proc stat file."""
+    fields = stat.read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / TICK
+
+
 def load() -> str:
     """The machine's load averages (1, 5, 15 minutes): the machine is shared."""
     return " ".join(Path("/proc/loadavg").read_text().split()[:3])
@@ -253,6 +324,7 @@ def main() -> None:
             numpy_calls, python_calls = calls_per_frame(recorded, 160)
             whole = whole_face(recorded, 512)
             served = python_pages(bind, args.seconds)
+            loop_cpu, loop_frames, per_stage = stages(bind, args.seconds)
             size = int(work[160][1])
             bare = python_pages(bind, args.seconds, [
                 sys.executable, str(ROOT / "bench" / "serve_baseline.py"), "bare", bind,
@@ -282,6 +354,11 @@ def main() -> None:
     print(f"-- 20 Python clients (160 px): server CPU {100 * served:.1f} % of a core "
           f"(baseline, a bare websockets broadcast of {size}-byte messages on the same stream "
           f"to the same clients: {100 * bare:.1f} %)")
+    print(f"-- where it goes: the server in-process with 20 Python clients (160 px), life on, "
+          f"{loop_frames} lip frames: its loop thread {100 * loop_cpu:.1f} % of a core = "
+          f"{1000 * loop_cpu / 25:.2f} ms a frame at 25 fps; thread CPU per lip frame:")
+    for (label, *_), ms in zip(STAGES, per_stage):
+        print(f"  {label:48s} {ms:.3f} ms")
     print("targets: DOM median <= 15 ms, p99 <= 40 ms; no frame skipped; rAF >= 50 fps; "
           "server < 5 % of a core with 20 pages")
 
