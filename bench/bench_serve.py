@@ -238,10 +238,10 @@ def stages(bind: str, seconds: float, pages: int = 20) -> tuple[float, int, list
     import importlib
 
     from pictoon.editor.expressions import make_life
+    from pictoon.protocol.sample import sample_cartoon
     from pictoon.render.lips import LipMotion
     from pictoon.render.pose import Pose
     from pictoon.render.web.server import WebServer
-    from pictoon.protocol.sample import sample_cartoon
     from serve_fixtures import InProcess
 
     spent = [0] * len(STAGES)
