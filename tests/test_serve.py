@@ -128,6 +128,44 @@ def test_a_face_that_moves_without_its_hair_keeps_the_skin_under_the_hair(sample
             assert a.shape == b.shape and np.abs(a - b).max() < 1e-3
 
 
+def test_a_line_the_pages_never_had_brings_a_scene_that_keeps_the_switched_off_ones(sample):
+    """A page that connected mid-blink has no iris: when the eyes open the server sends a
+    scene in painting order, which keeps (empty) the layers switched off since, in their
+    place; switched off and on again later, they need no scene."""
+    from dataclasses import replace
+
+    from pictoon.render.web.channel import Channel
+
+    def eyes(open_: bool, lids: bool = True):
+        parts = dict(sample.parts)
+        for name in ("eye_left", "eye_right"):
+            part = parts[name].copy()
+            for ln in part.lines:
+                ln.on = open_ if ln.name == "iris" else lids if ln.name == "lower_lid" else True
+            parts[name] = part
+        return replace(sample, parts=parts)
+
+    def drawn(pages: dict) -> list[str]:
+        return [key for key, polys in pages.items() if polys]
+
+    def whole(cartoon) -> list[str]:
+        return [ly.id for ly in outlines.layers(look.resolve(
+            cartoon, lk.strokes, spacing=channel.spacing, fills=channel.fills), lk.theme)]
+
+    lk = page_look({"size": ["256"], "theme": ["colour"]})
+    shut = eyes(False)
+    channel = Channel(lk, lk.picture(shut, None), shut)
+    pages = outlines.decode(channel.scene({"seq": None}))[1]
+    assert "eye_left/iris" not in pages
+    steps = [(eyes(True, lids=False), "scene"), (eyes(False), "frame"), (eyes(True), "frame"),
+             (eyes(False, lids=False), "frame"), (eyes(True), "frame")]
+    for cartoon, kind in steps:
+        header, got = outlines.decode(channel.update(cartoon, {"eye_left", "eye_right"}, {}))
+        assert header["type"] == kind
+        pages = got if kind == "scene" else {**pages, **got}
+        assert drawn(pages) == whole(cartoon)
+
+
 def test_page_look_reads_the_url_and_refuses_bad_values():
     pl = page_look({"strokes": ["pencil"], "theme": ["night"], "fill": ["0"], "size": ["320x240"],
                     "bg": ["transparent"]})
