@@ -131,9 +131,9 @@ class Channel:
 
         A part that resolves on its own (`look.self_contained`) and is the very object it was
         on a frame before (a life pose's brows at a stepped weight seen before) takes that
-        frame's layers; the rest are resolved together, with the parts that are not self-
-        contained (the skin is closed over by the hair, the hair laid round the face) whenever
-        one of them moved."""
+        frame's layers; the rest are resolved together, and with every part that has a fill
+        when one of them is not self-contained (the skin is closed over by the hair or a hat,
+        the hair laid round the face)."""
         fresh = {k: v for k, v in cartoon.parts.items() if k in parts}
         got: dict[str, Layer] = {}
         for name in list(fresh):
@@ -147,7 +147,7 @@ class Channel:
             together = fresh
             if not all(look.self_contained(part) for part in fresh.values()):
                 together = {k: v for k, v in cartoon.parts.items()
-                            if k in fresh or not look.self_contained(v)}
+                            if k in fresh or v.fill is not None}
             for ly in self._resolve(replace(cartoon, parts=together)):
                 part = fresh.get(ly.part)
                 if part is None:
