@@ -64,8 +64,9 @@ def test_outline_layers_are_the_svg_paths_and_survive_the_wire(sample):
 
 def test_frames_bring_the_pages_to_the_whole_pose_resolved_afresh(sample):
     """A look's frames carry only the parts that moved, some of them layers kept from an
-    earlier frame (life's brows at a weight seen before): layers updated frame by frame must
-    be, to float noise, what resolving the whole posed cartoon from nothing gives."""
+    earlier frame (life's brows at a weight seen before), and a line a blink switches off as
+    an empty layer (no scene): layers updated frame by frame must be, to float noise, what
+    resolving the whole posed cartoon from nothing gives."""
     from pictoon.editor.expressions import make_life
     from pictoon.render.pose import Pose
     from pictoon.render.web.channel import Channel
@@ -76,7 +77,7 @@ def test_frames_bring_the_pages_to_the_whole_pose_resolved_afresh(sample):
     shown = pose.pose(0.0, None, move_head=False)
     channel = Channel(lk, lk.picture(shown, None), shown)
     pages = {ly.id: ly.polys for ly in channel.layers.values()}
-    kept = frames = 0
+    kept = frames = switched_off = 0
     for k in range(150):
         t = 0.04 * (k + 1)
         pose.feed(t, {"voice": 1.0, "voiced": 1.0, "accent": float(k % 20 < 4),
@@ -85,20 +86,84 @@ def test_frames_bring_the_pages_to_the_whole_pose_resolved_afresh(sample):
         moved = {n for n, p in cartoon.parts.items() if not _same_part(p, shown.parts[n])}
         kept += len(channel._kept)
         header, got = outlines.decode(channel.update(cartoon, moved, {"seq": k}))
-        if header["type"] == "scene":  # a blink switched lines off or on: all is sent anew
-            pages = got
-        frames += header["type"] == "frame"
+        assert header["type"] == "frame", "a scene where only known layers came and went"
+        frames += 1
+        off = sum(not polys and bool(pages[key]) for key, polys in got.items())
+        switched_off += off
         pages.update(got)
         shown = cartoon
-        if k % 10 == 9:
+        if k % 10 == 9 or off:
             whole = outlines.layers(look.resolve(cartoon, lk.strokes, spacing=channel.spacing,
                                                  fills=channel.fills), lk.theme)
-            assert list(pages) == [ly.id for ly in whole]
+            assert [key for key, polys in pages.items() if polys] == [ly.id for ly in whole]
             for ly in whole:
                 assert len(pages[ly.id]) == len(ly.polys)
                 for a, b in zip(pages[ly.id], ly.polys):
                     assert np.abs(a - b).max() < 1e-3  # f32 on the wire
-    assert kept and frames > 100, "no part's layers were kept to send again"
+    assert kept and frames == 150, "no part's layers were kept to send again"
+    assert switched_off, "no blink switched a line off: the test saw no layer go"
+
+
+def test_a_face_that_moves_without_its_hair_keeps_the_skin_under_the_hair(sample):
+    """The skin's fill is closed over by the hair's outline (`look.self_contained`): a frame
+    where the face moved (a jaw drop) and the hair did not must still give the skin the pages
+    would get from the whole cartoon resolved, not the face's own dome."""
+    from dataclasses import replace
+
+    from pictoon.render.web.channel import Channel
+
+    lk = page_look({"size": ["256"], "theme": ["colour"]})
+    channel = Channel(lk, lk.picture(sample, None), sample)
+    face = sample.parts["face"].copy()
+    face.lines[0].points[8:, 1] += 6.0  # the jaw drops; the hair stays where it was
+    cartoon = replace(sample, parts={**sample.parts, "face": face})
+    header, got = outlines.decode(channel.update(cartoon, {"face"}, {"seq": 1}))
+    whole = outlines.layers(look.resolve(cartoon, lk.strokes, spacing=channel.spacing,
+                                         fills=channel.fills), lk.theme)
+    skins = [ly for ly in whole if ly.part == "face" and ly.kind == "skin"]
+    assert skins and header["type"] == "frame"
+    for ly in skins:
+        assert len(got[ly.id]) == len(ly.polys)
+        for a, b in zip(got[ly.id], ly.polys):
+            assert a.shape == b.shape and np.abs(a - b).max() < 1e-3
+
+
+def test_a_line_the_pages_never_had_brings_a_scene_that_keeps_the_switched_off_ones(sample):
+    """A page that connected mid-blink has no iris: when the eyes open the server sends a
+    scene in painting order, which keeps (empty) the layers switched off since, in their
+    place; switched off and on again later, they need no scene."""
+    from dataclasses import replace
+
+    from pictoon.render.web.channel import Channel
+
+    def eyes(open_: bool, lids: bool = True):
+        parts = dict(sample.parts)
+        for name in ("eye_left", "eye_right"):
+            part = parts[name].copy()
+            for ln in part.lines:
+                ln.on = open_ if ln.name == "iris" else lids if ln.name == "lower_lid" else True
+            parts[name] = part
+        return replace(sample, parts=parts)
+
+    def drawn(pages: dict) -> list[str]:
+        return [key for key, polys in pages.items() if polys]
+
+    def whole(cartoon) -> list[str]:
+        return [ly.id for ly in outlines.layers(look.resolve(
+            cartoon, lk.strokes, spacing=channel.spacing, fills=channel.fills), lk.theme)]
+
+    lk = page_look({"size": ["256"], "theme": ["colour"]})
+    shut = eyes(False)
+    channel = Channel(lk, lk.picture(shut, None), shut)
+    pages = outlines.decode(channel.scene({"seq": None}))[1]
+    assert "eye_left/iris" not in pages
+    steps = [(eyes(True, lids=False), "scene"), (eyes(False), "frame"), (eyes(True), "frame"),
+             (eyes(False, lids=False), "frame"), (eyes(True), "frame")]
+    for cartoon, kind in steps:
+        header, got = outlines.decode(channel.update(cartoon, {"eye_left", "eye_right"}, {}))
+        assert header["type"] == kind
+        pages = got if kind == "scene" else {**pages, **got}
+        assert drawn(pages) == whole(cartoon)
 
 
 def test_page_look_reads_the_url_and_refuses_bad_values():
@@ -273,14 +338,19 @@ def unsubscribed(publisher: LipPublisher, timeout: float = 10.0) -> bool:
 def test_no_page_means_no_stream_and_pages_share_each_message(sample, monkeypatch):
     """With no page connected the server is not even subscribed (the daemon sends it nothing,
     so it does nothing per frame); three pages of one look get every frame as the very same
-    bytes, encoded once for all three; when they leave it unsubscribes again."""
+    bytes, encoded and framed once for all three; when they leave it unsubscribes again."""
     from pictoon.render.lips import LipMotion
     from pictoon.render.pose import Pose
     from pictoon.render.web.server import WebServer
 
-    encoded = []
-    encode = outlines.encode
+    from pictoon.render.web import channel
+
+    encoded, framed = [], []
+    encode, frame = outlines.encode, channel.framed
     monkeypatch.setattr(outlines, "encode", lambda *a: encoded.append(1) or encode(*a))
+    monkeypatch.setattr(channel, "framed", lambda m: framed.append(1) or frame(m))
+    slow = []  # websockets' own broadcast, for a connection mid-way through something else
+    monkeypatch.setattr(channel, "broadcast", lambda *a: slow.append(1))
     publisher = LipPublisher(endpoint())
     # the mouth holds its last pose (no easing shut mid-test): every message is a lip frame's
     server = WebServer(Pose(sample), publisher.endpoint, LipMotion(hold=60.0), port=0)
@@ -292,8 +362,10 @@ def test_no_page_means_no_stream_and_pages_share_each_message(sample, monkeypatc
                      for _ in range(3)]
             scenes = [page.recv(timeout=10) for page in pages]
             assert len(set(scenes)) == 1, "pages of one look got different scenes"
+            assert len(encoded) == 1, "the scene was encoded again for each page that joined"
             assert publisher.wait_for_subscriber(10), "a page connected, yet no subscription"
             encoded.clear()
+            framed.clear()
             count = 20
             for k in range(count):
                 publisher.send(LipFrame(k, k * 0.04, talking_lip(k), {"open": 0.1}, [1.0],
@@ -304,6 +376,8 @@ def test_no_page_means_no_stream_and_pages_share_each_message(sample, monkeypatc
         assert seqs == list(range(count))
         assert got[1] == got[0] and got[2] == got[0], "pages got different bytes"
         assert len(encoded) == count, f"{len(encoded)} encodings for {count} frames, 3 pages"
+        assert len(framed) == count, f"{len(framed)} WebSocket framings for {count} frames"
+        assert not slow, "frames went through websockets' broadcast, framed once per page"
         assert unsubscribed(publisher), "still subscribed after the last page left"
         for k in range(count, count + 10):  # nobody watches: the server never sees these
             publisher.send(LipFrame(k, k * 0.04, talking_lip(k), {"open": 0.1}, [1.0]))

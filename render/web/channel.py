@@ -12,8 +12,11 @@ from __future__ import annotations
 
 import socket
 from dataclasses import replace
+from typing import Iterable
 
 from websockets.asyncio.server import ServerConnection, broadcast
+from websockets.frames import Frame, Opcode
+from websockets.protocol import State
 
 from pictoon.protocol import look, outlines
 from pictoon.protocol.cartoon import Cartoon, Part
@@ -44,6 +47,28 @@ def queued(ws: ServerConnection) -> float:
     return transport.get_write_buffer_size()
 
 
+def framed(message: bytes) -> bytes:
+    """`message` as the one binary WebSocket frame a server sends it in (unmasked, with no
+    extension: compression is off), the same bytes for every page."""
+    return Frame(Opcode.BINARY, message).serialize(mask=False, extensions=[])
+
+
+def write(clients: Iterable[ServerConnection], message: bytes, frame: bytes) -> None:
+    """Hand `frame` (`framed(message)`) to each open client's transport: one write a page,
+    where `websockets.broadcast` would frame the message again for each. A connection that
+    is mid-way through anything else (a fragmented send, data of its own not yet written,
+    an extension) gets `message` through `broadcast`, which knows what it must do."""
+    for ws in clients:
+        protocol = ws.protocol
+        if protocol.state is not State.OPEN:
+            continue
+        if (protocol.extensions or protocol.expect_continuation_frame
+                or getattr(protocol, "writes", True) or getattr(ws, "send_in_progress", None)):
+            broadcast([ws], message)
+        else:
+            ws.transport.write(frame)
+
+
 class Channel:
     """One look (strokes, theme, fills, picture size, background) and the pages showing it."""
 
@@ -59,6 +84,7 @@ class Channel:
         self.stale: set[ServerConnection] = set()
         self.layers: dict[str, Layer] = {ly.id: ly for ly in self._resolve(cartoon)}
         self._kept: dict[int, tuple[Part, list[Layer]]] = {}  # layers of parts seen, by id
+        self._caught_up: tuple[bytes, bytes] | None = None  # the scene for pages that lagged
 
     def _resolve(self, cartoon: Cartoon) -> list[Layer]:
         drawing = look.resolve(cartoon, self.look.strokes, spacing=self.spacing, fills=self.fills)
@@ -78,31 +104,36 @@ class Channel:
                head: list[float] | None = None) -> bytes:
         """Bring the layers up to `cartoon` (and the drawing's transform to `head`) and return
         the message that does the same for the pages: a frame of the layers of `parts` (None:
-        all), or a scene where the set of layers itself changed (a line switched off, a fill
-        appeared)."""
+        all) that changed, or a scene where a layer the pages never had appeared (a line
+        switched on that was off when they connected, a part that came)."""
+        self._caught_up = None
         if head != self.head:
             self.head = head
             info = {**info, "head": head}
         if parts is not None and not parts:  # no part moved: the frame still counts
             return outlines.encode({"type": "frame", **info}, [])
-        if parts is None:
-            new = self._resolve(cartoon)
-            same = [ly.id for ly in new] == list(self.layers)
-        else:
-            new, same = self._moved(cartoon, parts)
+        moved = self._moved(cartoon, parts) if parts is not None else None
+        if moved is not None:
+            self.layers.update((ly.id, ly) for ly in moved)
+            return outlines.encode({"type": "frame", **info}, moved)
+        layers = self._merged(cartoon, self._resolve(cartoon))
+        same = list(layers) == list(self.layers)
+        self.layers = layers
         if not same:
-            self.layers = {ly.id: ly for ly in self._resolve(cartoon)}
             return self.scene(info)
-        self.layers.update((ly.id, ly) for ly in new)
-        return outlines.encode({"type": "frame", **info}, new)
+        return outlines.encode({"type": "frame", **info}, list(layers.values()))
 
-    def _moved(self, cartoon: Cartoon, parts: set[str]) -> tuple[list[Layer], bool]:
-        """The layers of `parts` in the order the pages have them, and whether they are the
-        layers the pages have (the same ids).
+    def _moved(self, cartoon: Cartoon, parts: set[str]) -> list[Layer] | None:
+        """The layers of `parts` that changed, in the order the pages have them, or None where
+        a layer the pages never had appeared (it needs its place in the painting order: a
+        scene). A layer the pages have that is now switched off (an iris in a blink) is sent
+        empty and kept so, so a blink costs no scene.
 
         A part that resolves on its own (`look.self_contained`) and is the very object it was
         on a frame before (a life pose's brows at a stepped weight seen before) takes that
-        frame's layers; the rest are resolved together."""
+        frame's layers; the rest are resolved together, and with every part that has a fill
+        when one of them is not self-contained (the skin is closed over by the hair or a hat,
+        the hair laid round the face)."""
         fresh = {k: v for k, v in cartoon.parts.items() if k in parts}
         got: dict[str, Layer] = {}
         for name in list(fresh):
@@ -113,20 +144,52 @@ class Channel:
         if fresh:
             if len(self._kept) >= MAX_KEPT:
                 self._kept.clear()
-            for ly in self._resolve(replace(cartoon, parts=fresh)):
+            together = fresh
+            if not all(look.self_contained(part) for part in fresh.values()):
+                together = {k: v for k, v in cartoon.parts.items()
+                            if k in fresh or v.fill is not None}
+            for ly in self._resolve(replace(cartoon, parts=together)):
+                part = fresh.get(ly.part)
+                if part is None:
+                    continue
                 got[ly.id] = ly
-                part = fresh[ly.part]
                 if look.self_contained(part):
                     self._kept.setdefault(id(part), (part, []))[1].append(ly)
         want = [k for k, ly in self.layers.items() if ly.part in parts]
-        if set(got) != set(want):
-            return list(got.values()), False
-        return [got[k] for k in want], True
+        if not got.keys() <= set(want):
+            return None
+        return [got.get(k) or replace(self.layers[k], polys=[]) for k in want
+                if k in got or self.layers[k].polys]
 
-    def add(self, ws: ServerConnection, info: dict) -> None:
+    def _merged(self, cartoon: Cartoon, new: list[Layer]) -> dict[str, Layer]:
+        """The layers of a whole resolve, with those the pages had that are switched off now
+        kept, empty, after the layer they followed (so they come back without a scene)."""
+        present = {ly.id: ly for ly in new}
+        after: dict[str | None, list[Layer]] = {}
+        last = None
+        for key, ly in self.layers.items():
+            if key in present:
+                last = key
+            elif ly.part in cartoon.parts:
+                after.setdefault(last, []).append(replace(ly, polys=[]))
+        out = {ly.id: ly for ly in after.get(None, [])}
+        for key, ly in present.items():
+            out[key] = ly
+            out.update((off.id, off) for off in after.get(key, []))
+        return out
+
+    def add(self, ws: ServerConnection) -> None:
         """A new page: it gets the whole current scene."""
         self.clients[ws] = [0, 0]
-        self._deliver(ws, self.scene(info))
+        self._deliver(ws, *self._current())
+
+    def _current(self) -> tuple[bytes, bytes]:
+        """The current scene (no lip frame's number) and its WebSocket frame, made once for
+        all the pages that join or catch up before the next change."""
+        if self._caught_up is None:
+            message = self.scene({"seq": None})
+            self._caught_up = message, framed(message)
+        return self._caught_up
 
     def acked(self, ws: ServerConnection, count: int) -> bool:
         """The page says it has taken `count` messages; False if that cannot be true."""
@@ -140,12 +203,13 @@ class Channel:
         sent, taken = self.clients[ws]
         return sent - taken > allowed or queued(ws) > WRITE_LIMIT * allowed / MAX_IN_FLIGHT
 
-    def _deliver(self, ws: ServerConnection, message: bytes) -> None:
+    def _deliver(self, ws: ServerConnection, message: bytes, frame: bytes) -> None:
         self.clients[ws][0] += 1
-        broadcast([ws], message)
+        write([ws], message, frame)
 
     def send(self, message: bytes) -> None:
-        """Queue `message` for every page that keeps up; mark the others stale."""
+        """Queue `message` for every page that keeps up, framed once for all; mark the others
+        stale."""
         ready = []
         for ws, books in self.clients.items():
             if ws in self.stale or self._lagging(ws, MAX_IN_FLIGHT):
@@ -153,14 +217,14 @@ class Channel:
             else:
                 books[0] += 1
                 ready.append(ws)
-        broadcast(ready, message)
+        write(ready, message, framed(message))
 
-    def resync(self, info: dict) -> None:
+    def resync(self) -> None:
         """Give each stale page that has caught up with what it was sent the whole current
         scene."""
         for ws in [ws for ws in self.stale if not self._lagging(ws, 2)]:
             self.stale.discard(ws)
-            self._deliver(ws, self.scene(info))
+            self._deliver(ws, *self._current())
 
     def drop(self, ws: ServerConnection) -> None:
         """Forget page `ws` (it left): nothing more is sent to it or waited for."""
