@@ -4,14 +4,15 @@
 
 On FS2K's 57 held-out test pairs (`bench/fs2k.py`; research use only: print figures, write
 pictures only outside the repository or into git-ignored folders), each cartoon is scored
-against the artist's drawing of the same photo the way edge benchmarks (BSDS) score line maps:
+against the artist's drawing of the same photo the way edge benchmarks (BSDS) score line maps
+(`generator/line_score.py`, the scoring `train-style` also fits hair strands with):
 
 - **ours**: every drawn stroke's centre line (`protocol.look.resolve`, the sampled paths the
   renderers draw) rasterised 1 px wide at the photo's size;
 - **artist's**: the pencil drawing's ink past the paper's grain (`generator.drawing_ink`),
   hysteresis-thresholded (ink > 0.12 joined to ink > 0.3, so faint strokes that continue
   firm ones count and paper grain does not), specks under 12 px dropped, holes under 16 px
-  filled (pencil texture inside a hair stroke), then skeletonised;
+  filled (pencil texture inside a hair stroke), then thinned (Zhang-Suen);
 - **the region**: the head above the chin: MediaPipe's person mask (`generator.person`, the
   same for every style and baseline, independent of the lines being scored) above landmark
   8's height, widened by the tolerance so a silhouette's own line counts;
@@ -53,101 +54,15 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import fs2k  # noqa: E402  (bench/fs2k.py: the split)
 
-TOLERANCE = 0.06   # inter-ocular distances
-INK_LOW, INK_HIGH = 0.12, 0.3
-MIN_SPECK, MAX_HOLE = 12, 16
-BINS = 12          # line directions for matching along: 15 degree bins, one bin either side
-
-
-@dataclass(frozen=True)
-class Score:
-    precision: float
-    recall: float
-
-    @property
-    def f(self) -> float:
-        p, r = self.precision, self.recall
-        return 0.0 if p + r == 0 else 2 * p * r / (p + r)
-
-
-def line_directions(lines: np.ndarray) -> np.ndarray:
-    """Each pixel's line direction in [0, pi) from the map's structure tensor (sigma 1.5 px):
-    across a line its gradient turns, along it the direction holds."""
-    import cv2
-
-    m = cv2.GaussianBlur(lines.astype(np.float32), (0, 0), 1.0)
-    gx, gy = cv2.Sobel(m, cv2.CV_32F, 1, 0), cv2.Sobel(m, cv2.CV_32F, 0, 1)
-    j = [cv2.GaussianBlur(a, (0, 0), 1.5) for a in (gx * gx, gx * gy, gy * gy)]
-    across = 0.5 * np.arctan2(2 * j[1], j[0] - j[2])
-    return np.mod(across + np.pi / 2, np.pi)
-
-
-def _near(lines: np.ndarray, tolerance: float) -> np.ndarray:
-    import cv2
-
-    if not lines.any():
-        return np.zeros(lines.shape, bool)
-    return cv2.distanceTransform((~lines).astype(np.uint8), cv2.DIST_L2, 5) <= tolerance
-
-
-def _near_along(lines: np.ndarray, tolerance: float) -> np.ndarray:
-    """(BINS, h, w): near a line pixel of `lines` whose direction is within one bin of the
-    bin's (bins of 180 / BINS degrees)."""
-    k = (line_directions(lines) / np.pi * BINS).astype(int) % BINS
-    near = np.stack([_near(lines & (k == b), tolerance) for b in range(BINS)])
-    return near | np.roll(near, 1, axis=0) | np.roll(near, -1, axis=0)
-
-
-def _matched(a: np.ndarray, b: np.ndarray, tolerance: float, along: bool) -> int:
-    """Pixels of `a` with a pixel of `b` within `tolerance` (and, `along`, of its direction)."""
-    if not along:
-        return int((_near(b, tolerance) & a).sum())
-    k = (line_directions(a) / np.pi * BINS).astype(int) % BINS
-    near = _near_along(b, tolerance)
-    ys, xs = np.nonzero(a)
-    return int(near[k[ys, xs], ys, xs].sum())
-
-
-def score(ours: np.ndarray, artist: np.ndarray, tolerance: float,
-          region: np.ndarray | None = None, along: bool = False) -> Score:
-    """P/R of two thin boolean line maps: a pixel of one counts as matched when the other has
-    a line pixel within `tolerance` pixels (Euclidean) -- with `along`, one running the same
-    way (directions within 180 / BINS to 2 x 180 / BINS degrees); only pixels in `region`
-    count. An empty map has precision (or recall) 0."""
-    if region is not None:
-        ours, artist = ours & region, artist & region
-    n_ours, n_art = int(ours.sum()), int(artist.sum())
-    p = _matched(ours, artist, tolerance, along) / n_ours if n_ours else 0.0
-    r = _matched(artist, ours, tolerance, along) / n_art if n_art else 0.0
-    return Score(float(p), float(r))
-
-
-def artist_lines(drawing_rgb: np.ndarray) -> np.ndarray:
-    """The artist's thinned line map (see the module docstring)."""
-    from skimage.filters import apply_hysteresis_threshold
-    from skimage.morphology import remove_small_holes, remove_small_objects, skeletonize
-
-    from pictoon.generator.drawing_ink import drawing_ink
-
-    solid = apply_hysteresis_threshold(drawing_ink(drawing_rgb), INK_LOW, INK_HIGH)
-    solid = remove_small_objects(solid, max_size=MIN_SPECK)
-    solid = remove_small_holes(solid, max_size=MAX_HOLE)
-    return skeletonize(solid)
-
-
-def cartoon_lines(cartoon, shape: tuple[int, int]) -> np.ndarray:
-    """Every drawn stroke's centre line, 1 px wide, in the cartoon's (the photo's) frame."""
-    import cv2
-
-    from pictoon.protocol.look import resolve
-
-    drawing = resolve(cartoon, "ink", spacing=0.5, fills=False)
-    img = np.zeros(shape, np.uint8)
-    for k in range(drawing.strokes.count):
-        path = np.round(drawing.stroke_path(k) * 16).astype(np.int32)
-        if len(path) >= 2:
-            cv2.polylines(img, [path], bool(drawing.strokes.closed[k]), 255, 1, cv2.LINE_8, 4)
-    return img > 0
+from pictoon.generator.drawing_ink import drawing_ink  # noqa: E402
+from pictoon.generator.line_score import (  # noqa: E402  (the scoring, shared with train-style)
+    TOLERANCE,
+    Score,
+    artist_lines,
+    cartoon_lines,
+    near,
+    score,
+)
 
 
 def _disc(radius: float) -> np.ndarray:
@@ -299,7 +214,7 @@ def run(styles: list[str | None], sheet: Path | None, limit: int | None, on: str
     for k, pair in enumerate(test):
         photo, _ = load_photo(pair.photo)
         drawing, _ = load_photo(pair.drawing)
-        art = artist_lines(drawing)
+        art = artist_lines(drawing_ink(drawing))
         shape = photo.shape[:2]
         try:
             lm = detector.find(photo).points
@@ -363,13 +278,12 @@ def strands_off(cartoon):
 def coloured(ours: np.ndarray, art: np.ndarray, region: np.ndarray, tol: float) -> np.ndarray:
     """Our lines over the artist's: green matched, red ours unmatched, grey the artist's
     missed; the region outside the head dimmed."""
-    near = lambda m: _near(m, tol)  # noqa: E731
     img = np.full(ours.shape + (3,), 255, np.uint8)
     img[~region] = (235, 235, 235)
-    img[art & region & ~near(ours)] = (150, 150, 150)
-    img[art & region & near(ours)] = (120, 170, 240)
-    img[ours & region & near(art)] = (0, 150, 0)
-    img[ours & region & ~near(art)] = (220, 0, 0)
+    img[art & region & ~near(ours, tol)] = (150, 150, 150)
+    img[art & region & near(ours, tol)] = (120, 170, 240)
+    img[ours & region & near(art, tol)] = (0, 150, 0)
+    img[ours & region & ~near(art, tol)] = (220, 0, 0)
     return img
 
 

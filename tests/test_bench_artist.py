@@ -80,14 +80,16 @@ def test_cartoon_lines_are_one_pixel_centre_lines_of_the_strokes():
 
 @needs_fs2k
 def test_the_artists_line_map_is_thin_and_keeps_the_lines_not_the_paper():
-    from skimage.morphology import skeletonize
-
     from pictoon.generator.drawing_ink import drawing_ink
     from pictoon.generator.photo import load_photo
     pair = next(p for p in fs2k.pairs() if p.name == "image0111")
     drawing, _ = load_photo(pair.drawing)
-    lines = bench.artist_lines(drawing)
-    assert (skeletonize(lines) == lines).all()          # already thin
+    lines = bench.artist_lines(drawing_ink(drawing))
+    blocks = lines[:-1, :-1] & lines[1:, :-1] & lines[:-1, 1:] & lines[1:, 1:]
+    assert blocks.sum() < 0.002 * lines.sum()            # thin: hardly a 2 x 2 block of ink
+    cross = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
+    inside = cv2.erode(lines.astype(np.uint8), cross)     # all four neighbours ink: a crossing
+    assert inside.sum() < 0.002 * lines.sum()
     assert 1000 < lines.sum() < 0.1 * lines.size
     ink = drawing_ink(drawing)
     assert (ink[lines] > 0.12).mean() > 0.9             # on the pencil (filled holes aside)
