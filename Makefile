@@ -99,7 +99,8 @@ FS2K_STYLE := build/fs2k.style.npz
 
 style-fs2k: $(FS2K_STYLE)
 
-$(FS2K_STYLE): bench/fs2k.py generator/train.py generator/drawing_ink.py | setup
+$(FS2K_STYLE): bench/fs2k.py generator/train.py generator/drawing_ink.py generator/strand_fit.py \
+		generator/strands.py generator/line_score.py | setup
 	$(PY) bench/fs2k.py --link build/fs2k/train
 	$(VENV)/bin/pictoon train-style --pairs build/fs2k/train -o $(FS2K_STYLE) --name fs2k \
 		--report build/fs2k.report.png

@@ -137,7 +137,8 @@ class Cartoonizer:
             ratio = np.array([size[0] / w, size[1] / h])
             landmarks = (landmarks + 0.5) * ratio - 0.5  # pixel centres onto pixel centres
         seg = None if model is None else hair.segment(photo, landmarks, model)
-        parts = {} if seg is None else hair.hair_parts(photo, seg, landmarks)
+        parts = ({} if seg is None
+                 else hair.hair_parts(photo, seg, landmarks, self.style.strand_params))
         if parts and k < 1.0:
             parts = line_template.warp_parts(parts, lambda q: (q + 0.5) / ratio - 0.5, 1.0 / k)
         return parts, photo_colours(photo, seg, landmarks)

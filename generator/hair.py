@@ -770,18 +770,20 @@ def hair_part(photo_rgb: np.ndarray, landmarks: np.ndarray, hair_model: HairMode
     return outline_part(segment(photo_rgb, landmarks, hair_model), landmarks)
 
 
-def hair_parts(photo_rgb: np.ndarray, seg: Segmentation, landmarks: np.ndarray
-               ) -> dict[str, Part]:
+def hair_parts(photo_rgb: np.ndarray, seg: Segmentation, landmarks: np.ndarray,
+               strand_params: strands.StrandParams = strands.DEFAULT) -> dict[str, Part]:
     """The cartoon's hair parts by name for the photo `photo_rgb` (H, W, 3) segmented as `seg`
     with face `landmarks` (68, 2): `hair` (its outline, `outline_part`) and, where the head
-    has hair big enough to hold them, `hair_strands` (`strands.strand_part`: strokes inside the
-    mass along its flow). Empty when no hair outline is found."""
+    has hair big enough to hold them, `hair_strands` (`strands.strand_part` with the style's
+    `strand_params`: strokes inside the mass along its flow). Empty when no hair outline is
+    found."""
 
     part = outline_part(seg, landmarks)
     if part is None:
         return {}
     out = {"hair": part}
-    lines = None if seg.bald else strands.strand_part(photo_rgb, seg.hair, landmarks)
+    lines = None if seg.bald else strands.strand_part(photo_rgb, seg.hair, landmarks,
+                                                     strand_params)
     if lines is not None:
         out[strands.PART] = lines
     return out

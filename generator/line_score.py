@@ -105,17 +105,28 @@ def _bigger_than(mask: np.ndarray, size: int) -> np.ndarray:
     return keep[labels]
 
 
-def artist_lines(ink: np.ndarray) -> np.ndarray:
-    """The artist's thinned line map (h, w bool) of a drawing's ink `ink` (h, w, in [0, 1], as
-    `drawing_ink` gives it; see the module docstring)."""
+def artist_ink(ink: np.ndarray) -> np.ndarray:
+    """The artist's strokes (h, w bool) in a drawing's ink `ink` (h, w, in [0, 1], as
+    `drawing_ink` gives it): hysteresis-thresholded, specks dropped, holes filled (see the
+    module docstring), before thinning."""
     n, labels = cv2.connectedComponents((ink > INK_LOW).astype(np.uint8), connectivity=4)
     firm = np.zeros(n, bool)
     firm[labels[ink > INK_HIGH]] = True
     firm[0] = False
     solid = _bigger_than(firm[labels], MIN_SPECK)
-    solid = ~_bigger_than(~solid, MAX_HOLE)
+    return ~_bigger_than(~solid, MAX_HOLE)
+
+
+def thin(solid: np.ndarray) -> np.ndarray:
+    """The 1 px centre lines (h, w bool) of the strokes `solid` (h, w bool), Zhang-Suen."""
     return cv2.ximgproc.thinning(solid.astype(np.uint8) * 255,
                                  thinningType=cv2.ximgproc.THINNING_ZHANGSUEN) > 0
+
+
+def artist_lines(ink: np.ndarray) -> np.ndarray:
+    """The artist's thinned line map (h, w bool) of a drawing's ink `ink` (h, w, in [0, 1], as
+    `drawing_ink` gives it; see the module docstring)."""
+    return thin(artist_ink(ink))
 
 
 def cartoon_lines(cartoon: Cartoon, shape: tuple[int, int]) -> np.ndarray:

@@ -22,7 +22,8 @@ small to hold strands gets no part at all.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, fields
+from typing import Any, Mapping
 
 import cv2
 import numpy as np
@@ -62,6 +63,25 @@ class StrandParams:
     width: float = 0.03
     taper: float = 0.45
     point_step: float = 0.15
+
+    def to_dict(self) -> dict[str, Any]:
+        """The parameters as a JSON object (the style file's `strands`)."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "StrandParams":
+        """Parameters from the JSON object `d`; a name it lacks keeps its default (a style
+        written before that parameter existed), one this pictoon does not know, or a value
+        that is not a positive number, raises ValueError naming it."""
+        known = {f.name: f for f in fields(cls)}
+        out: dict[str, Any] = {}
+        for key, value in d.items():
+            if key not in known:
+                raise ValueError(f"unknown strand parameter {key!r}")
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+                raise ValueError(f"strand parameter {key!r}: expected a positive number")
+            out[key] = int(value) if key == "count" else float(value)
+        return cls(**out)
 
 
 DEFAULT = StrandParams()
@@ -202,15 +222,25 @@ def _seeds(flow: Flow, iod: float, params: StrandParams) -> np.ndarray:
     return np.stack([xs[order], ys[order]], axis=1).astype(np.float64)
 
 
-def find_strands(grey: np.ndarray, hair: np.ndarray, keep_out: np.ndarray, iod: float,
-                 params: StrandParams = DEFAULT) -> list[np.ndarray]:
-    """Strand centre lines (each (n, 2), photo pixels) in the hair mask `hair` (h, w) of the grey
-    photo `grey` (h, w), none within `keep_out` (h, w bool: the face), for a face `iod` pixels
-    between the eyes: streamlines from the strongest seeds, each at least
-    `params.spacing` / 2 IOD from every other, the longest `params.count` of those at least
-    `params.min_length` long. None when the hair is under `params.min_area` IOD²."""
+@dataclass
+class HairField:
+    """What strands are traced in, computed once per photo and reused for any tracing
+    parameters (`train-style` tries many): the `flow` over the hair's bounding box (padded by
+    the tensor's reach, its `inside` already off the face), the box's top-left `offset` (x, y)
+    in the photo, and the face's `iod` in pixels."""
+
+    flow: Flow
+    offset: tuple[int, int]
+    iod: float
+
+
+def hair_field(grey: np.ndarray, hair: np.ndarray, keep_out: np.ndarray, iod: float,
+               params: StrandParams = DEFAULT) -> HairField | None:
+    """The flow of the grey photo `grey` (h, w) in the hair mask `hair` (h, w), off `keep_out`
+    (h, w bool: the face), for a face `iod` pixels between the eyes, at `params`' flow scales
+    (`derivative`, `window`, `margin`); None when the hair is under `params.min_area` IOD²."""
     if hair.sum() < params.min_area * iod * iod:
-        return []
+        return None
     # the hair's bounding box, padded by the tensor's reach: the filters' work is the hair's
     ys, xs = np.nonzero(hair)
     pad = int(np.ceil(3 * params.window * iod)) + 2
@@ -218,6 +248,14 @@ def find_strands(grey: np.ndarray, hair: np.ndarray, keep_out: np.ndarray, iod: 
     box = np.s_[y0:ys.max() + pad + 1, x0:xs.max() + pad + 1]
     flow = hair_flow(grey[box], hair[box], iod, params)
     flow.inside &= ~keep_out[box]
+    return HairField(flow, (int(x0), int(y0)), iod)
+
+
+def follow(field: HairField, params: StrandParams = DEFAULT) -> list[np.ndarray]:
+    """Strand centre lines (each (n, 2), photo pixels) traced in `field`: streamlines from the
+    strongest seeds, each at least `params.spacing` / 2 IOD from every other, the longest
+    `params.count` of those at least `params.min_length` long."""
+    flow, iod = field.flow, field.iod
     taken = np.zeros(flow.inside.shape, np.uint8)  # 1 within spacing / 2 of a strand
     gap = 2 * max(1, int(round(0.5 * params.spacing * iod))) - 1  # OpenCV draws 2 px wider
     found: list[np.ndarray] = []
@@ -228,32 +266,55 @@ def find_strands(grey: np.ndarray, hair: np.ndarray, keep_out: np.ndarray, iod: 
         pts = _trace(flow.direction, free, seed, iod, params)
         if _length(pts) < params.min_length * iod:
             continue
-        found.append(pts + [x0, y0])
+        found.append(pts + field.offset)
         cv2.polylines(taken, [np.round(pts).astype(np.int32)], False, 1, gap)
         free &= taken == 0
     found.sort(key=_length, reverse=True)
     return found[: params.count]
 
 
+def find_strands(grey: np.ndarray, hair: np.ndarray, keep_out: np.ndarray, iod: float,
+                 params: StrandParams = DEFAULT) -> list[np.ndarray]:
+    """Strand centre lines (each (n, 2), photo pixels) in the hair mask `hair` (h, w) of the grey
+    photo `grey` (h, w), none within `keep_out` (h, w bool: the face), for a face `iod` pixels
+    between the eyes: `follow` in its `hair_field`. None when the hair is under
+    `params.min_area` IOD²."""
+    field = hair_field(grey, hair, keep_out, iod, params)
+    return [] if field is None else follow(field, params)
+
+
+def photo_field(photo: np.ndarray, hair: np.ndarray, landmarks: np.ndarray,
+                params: StrandParams = DEFAULT) -> HairField | None:
+    """The `hair_field` of the RGB `photo` (H, W, 3) with hair mask `hair` (H, W) and face
+    `landmarks` (68, 2), kept off the face below the brows."""
+    frame = FaceFrame.of(landmarks)
+    grey = cv2.cvtColor(np.ascontiguousarray(photo), cv2.COLOR_RGB2GRAY).astype(np.float32) / 255
+    keep_out = face_mask(frame, hair.shape, params.margin)
+    return hair_field(grey, hair.astype(bool), keep_out, frame.iod, params)
+
+
+def strand_lines(field: HairField | None, params: StrandParams = DEFAULT) -> list[Line]:
+    """The strands `follow` finds in `field` as tapered lines `strand_1`, ... (Catmull-Rom
+    control points every `params.point_step` IOD, width `params.width` IOD)."""
+    if field is None:
+        return []
+    return [Line(f"strand_{i + 1}", _resample(pts, params.point_step * field.iod),
+                 width=params.width * field.iod, taper=(params.taper, params.taper))
+            for i, pts in enumerate(follow(field, params))]
+
+
 def strand_part(photo: np.ndarray, hair: np.ndarray, landmarks: np.ndarray,
                 params: StrandParams = DEFAULT) -> Part | None:
     """The `hair_strands` part for the RGB `photo` (H, W, 3) whose hair mask is `hair` (H, W) and
-    face `landmarks` (68, 2): one tapered line a strand, Catmull-Rom control points every
-    `params.point_step` IOD, each switchable on its own; None without strands (a bald head,
-    short hair, no oriented texture)."""
-    frame = FaceFrame.of(landmarks)
-    grey = cv2.cvtColor(np.ascontiguousarray(photo), cv2.COLOR_RGB2GRAY).astype(np.float32) / 255
-    keep_out = _face(frame, hair.shape, params.margin)
-    found = find_strands(grey, hair.astype(bool), keep_out, frame.iod, params)
-    lines = [Line(f"strand_{i + 1}", _resample(pts, params.point_step * frame.iod),
-                  width=params.width * frame.iod, taper=(params.taper, params.taper))
-             for i, pts in enumerate(found)]
+    face `landmarks` (68, 2): one tapered line a strand (`strand_lines`), each switchable on
+    its own; None without strands (a bald head, short hair, no oriented texture)."""
+    lines = strand_lines(photo_field(photo, hair, landmarks, params), params)
     return Part(PART, lines) if lines else None
 
 
-def _face(frame: FaceFrame, shape: tuple[int, int], margin: float) -> np.ndarray:
-    """The face below the brows (jaw and brows, landmarks 0-26) widened by `margin` IOD: no
-    strand crosses it."""
+def face_mask(frame: FaceFrame, shape: tuple[int, int], margin: float) -> np.ndarray:
+    """(h, w) = `shape` bool: the face of `frame` below the brows (jaw and brows, landmarks
+    0-26) widened by `margin` IOD: no strand crosses it."""
     lm = frame.lm
     brows = lm[17:27] - 0.05 * frame.iod * frame.ey
     mask = np.zeros(shape, np.uint8)

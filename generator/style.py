@@ -2,9 +2,11 @@
 
 It holds the mean shape of the training faces (the aligned frame), the aligned training
 photos and their rasterised drawings (the samples of the non-parametric sampler), the line
-template priors and the hair model (JSON, from `line_template.py` and `hair.py`), and the stroke
-look per line. One numpy `.npz` (no pickles): arrays plus a JSON header with a schema name
-and version; `load_style` checks every piece and names what is wrong.
+template priors and the hair model (JSON, from `line_template.py` and `hair.py`), the stroke
+look per line, and the hair strands' parameters (`strands.StrandParams`; a file without them,
+written before they were learnt, draws the hand-set ones). One numpy `.npz` (no pickles):
+arrays plus a JSON header with a schema name and version; `load_style` checks every piece and
+names what is wrong.
 """
 
 from __future__ import annotations
@@ -47,6 +49,8 @@ class Style:
     strokes: dict[str, dict[str, Any]] = field(default_factory=dict)
     """Stroke look per line key 'part.name': width in inter-ocular distances, taper, splits."""
     info: dict[str, Any] = field(default_factory=dict)  # training pairs, date, pictoon version
+    strands: dict[str, Any] | None = None
+    """The hair strands' parameters (`StrandParams.to_dict()`); None: the hand-set defaults."""
 
     @property
     def n_pairs(self) -> int:
@@ -91,13 +95,19 @@ class Style:
         from .hair import HairModel
         return HairModel.from_dict(self.hair)
 
+    @cached_property
+    def strand_params(self):
+        """The hair strands' parameters, parsed once from `strands` (the defaults without)."""
+        from .strands import DEFAULT, StrandParams
+        return DEFAULT if self.strands is None else StrandParams.from_dict(self.strands)
+
     # -- file ------------------------------------------------------------------------------
     def header(self) -> dict[str, Any]:
         """The style file's JSON header (everything but the image arrays)."""
         return {"schema": SCHEMA, "version": VERSION, "name": self.name,
                 "mean_shape": np.round(self.mean_shape, 4).tolist(), "priors": self.priors,
                 "hair": self.hair, "strokes": self.strokes, "info": self.info,
-                "size": align.SIZE, "iod": align.IOD}
+                "strands": self.strands, "size": align.SIZE, "iod": align.IOD}
 
     def save(self, path: str | os.PathLike) -> None:
         """Write the style to `path` atomically."""
@@ -158,12 +168,15 @@ def _from_arrays(arrays: dict[str, np.ndarray]) -> Style:
             raise StyleError(f"header.{key}: expected {'a string' if kind is str else 'an object'}")
     if head.get("hair") is not None and not isinstance(head["hair"], dict):
         raise StyleError("header.hair: expected an object or null")
+    if head.get("strands") is not None and not isinstance(head["strands"], dict):
+        raise StyleError("header.strands: expected an object or null")
     style = Style(head["name"], mean, photos, drawings, head["priors"], head.get("hair"),
-                  head["strokes"], head["info"])
-    try:
-        _ = style.template_priors, style.hair_model  # parsed now: a damaged header fails here
+                  head["strokes"], head["info"], head.get("strands"))
+    try:  # parsed now: a damaged header fails here
+        _ = style.template_priors, style.hair_model, style.strand_params
     except (KeyError, ValueError, TypeError, IndexError, AttributeError) as exc:
-        raise StyleError(f"header: damaged priors or hair model ({type(exc).__name__}: {exc})") from None
+        raise StyleError(f"header: damaged priors, hair model or strands ({type(exc).__name__}: "
+                         f"{exc})") from None
     return style
 
 

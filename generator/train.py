@@ -5,8 +5,9 @@ a cartoon in the photo's pixel frame) or `NAME.drawing.png|jpg` (a raster line d
 on light paper, in the photo's pixel frame; its ink is read past the paper's grain by
 `drawing_ink`, and the line template is fitted to it). Training finds the
 landmarks, the mean shape, warps photos and drawings to it, learns the template priors and
-the hair model, calibrates the on/off decisions on leave-one-out expected sketches, and
-writes a style file and a report image.
+the hair model, calibrates the on/off decisions on leave-one-out expected sketches, fits the
+hair strands to the raster drawings' hair strokes (`strand_fit`), and writes a style file
+and a report image.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from pictoon.protocol.cartoon import load as load_cartoon
 from pictoon.protocol.errors import PictoonError
 from pictoon.protocol.face import interocular
 
-from . import align, draw, line_template, sampling
+from . import align, draw, line_template, sampling, strand_fit
 from .drawing_ink import drawing_ink
 from .landmarks import LandmarkDetector
 from .photo import load_photo
@@ -162,7 +163,27 @@ def train_style(pairs: list[Pair], name: str, detector: LandmarkDetector | None 
     style.priors = priors.to_dict()
     style.hair = _hair_model(read)
     style.strokes = stroke_look(priors)
+    fit = _fit_strands(read, style.hair, bar)
+    style.strands = None if fit is None else fit.params.to_dict()
+    style.info["strands"] = ("hand-set: no raster drawing shows hair strokes to fit them to"
+                             if fit is None else fit.summary())
     return style
+
+
+def _fit_strands(pairs: list[ReadPair], hair_dict: dict | None,
+                 bar: Callable[[Iterable, str, int], Iterable]) -> strand_fit.StrandFit | None:
+    """The hair strands fitted to the raster `pairs`' drawings (at most
+    `strand_fit.MAX_PAIRS` of them, evenly spread) with the hair model `hair_dict`; None
+    without raster drawings of hair that holds strands (vector drawings carry the
+    generator's own strands: `strand_fit`'s docstring)."""
+    from . import hair
+
+    model = None if hair_dict is None else hair.HairModel.from_dict(hair_dict)
+    raster = strand_fit.spread([p for p in pairs if p.raster is not None])
+    samples = [strand_fit.sample(p.photo, p.landmarks, p.raster, model)
+               for p in bar(raster, "reading hair strokes", len(raster))]
+    kept = [s for s in samples if s is not None]
+    return strand_fit.fit_strands(kept, progress=bar) if kept else None
 
 
 def _hair_model(pairs: list[ReadPair]) -> dict | None:

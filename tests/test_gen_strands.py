@@ -105,7 +105,7 @@ def test_a_head_of_hair_gets_strands_inside_its_hair_and_off_the_face(cartoon, m
     rgb, lm = photo("K000367"), landmarks("K000367")
     seg = hair.segment(rgb, lm, model)
     frame = FaceFrame.of(lm)
-    face = strands._face(frame, seg.hair.shape, 0.0)
+    face = strands.face_mask(frame, seg.hair.shape, 0.0)
     for ln in part.lines:
         assert ln.on and ln.name.startswith("strand_") and ln.taper[0] > 0.3
         x, y = np.round(ln.points).astype(int).T
