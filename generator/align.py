@@ -11,7 +11,8 @@ weighted sum and one `cv2.remap`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import InitVar, dataclass, field
+from typing import Mapping
 
 import numpy as np
 
@@ -112,14 +113,26 @@ class Aligner:
     mean: np.ndarray
     vertices: np.ndarray = field(init=False, repr=False)
     triangles: np.ndarray = field(init=False, repr=False)
+    tables: InitVar[Mapping[str, np.ndarray] | None] = None
+    """The warp tables of this mean shape kept from before (`grid_tables`), or None: built."""
 
-    def __post_init__(self) -> None:
+    def __post_init__(self, tables: Mapping[str, np.ndarray] | None) -> None:
         self.mean = np.asarray(self.mean, dtype=np.float64).reshape(68, 2)
         anchors = _anchors(self.mean)
         self._anchors = anchors
         self.vertices = np.vstack([self.mean[WARP_LANDMARKS], anchors])
-        self.triangles = delaunay(self.vertices)
-        self._grid_simplex, self._grid_bary = _grid_barycentric(self.vertices[self.triangles])
+        if tables is None:
+            self.triangles = delaunay(self.vertices)
+            self._grid_simplex, self._grid_bary = _grid_barycentric(self.vertices[self.triangles])
+        else:
+            self.triangles = np.asarray(tables["triangles"])
+            self._grid_simplex, self._grid_bary = tables["grid_simplex"], tables["grid_bary"]
+
+    def grid_tables(self) -> dict[str, np.ndarray]:
+        """The warp's tables, to keep (`setup_cache`): the triangles (T, 3), and per aligned
+        pixel its triangle (SIZE², ) and barycentric weights (SIZE², 3)."""
+        return {"triangles": self.triangles, "grid_simplex": self._grid_simplex,
+                "grid_bary": self._grid_bary}
 
     # -- vertices of a face ----------------------------------------------------------------
     def photo_vertices(self, landmarks: np.ndarray) -> np.ndarray:

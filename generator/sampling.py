@@ -15,7 +15,7 @@ training photos are one box filter over a stack; the K nearest are an `argpartit
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, Mapping
 
 import numpy as np
 
@@ -78,9 +78,13 @@ class Sampler:
     patch is a row of a table, so the K winners of each position are gathered row by row.
     """
 
+    LAYOUT = ("_stack", "_table")
+    """What `layout` keeps: the photos' stack and the drawing patches' table."""
+
     def __init__(self, photos: np.ndarray, drawings: np.ndarray,
                  params: SamplingParams = SamplingParams(),
-                 roi: tuple[int, int, int, int] | None = None):
+                 roi: tuple[int, int, int, int] | None = None,
+                 layout: Mapping[str, np.ndarray] | None = None):
         photos = np.asarray(photos, dtype=np.float32)
         draw = np.asarray(drawings)
         draw = draw if draw.dtype == np.uint8 else np.round(np.clip(draw, 0, 1) * 255).astype(np.uint8)
@@ -103,13 +107,19 @@ class Sampler:
 
         e = r + m
         self._block = (rh + 2 * e, rw + 2 * e)  # one training photo's block in the stack
-        stack = self._crop(photos, e, "reflect")
-        self._stack = np.ascontiguousarray(stack.reshape(-1, stack.shape[2]))
         hb, wb = self._block
         self._view = (n * hb - 2 * r, wb - 2 * r)  # rows/cols of one offset's view
         starts = np.arange(n)[:, None] * hb + self.cy[None] + m  # centre rows in a view
         self._rows = starts.ravel()
         self._cols = self.cx + m
+        if layout is not None:  # kept from before (`setup_cache`): the same arrays
+            self._stack, self._table = layout["_stack"], layout["_table"]
+            if self._stack.shape != (n * hb, wb) or self._table.shape != (
+                    len(self.offsets) * n * len(self.cy) * len(self.cx), p * p):
+                raise ValueError("the kept layout is not this training set's")
+            return
+        stack = self._crop(photos, e, "reflect")
+        self._stack = np.ascontiguousarray(stack.reshape(-1, stack.shape[2]))
 
         q = r + p // 2
         dp = self._crop(draw, q, "constant")  # (n, rh + 2q, rw + 2q)
@@ -120,6 +130,11 @@ class Sampler:
             blocks = blocks.reshape(n, len(self.cy), p, len(self.cx), p)
             table[j] = blocks.transpose(0, 1, 3, 2, 4).reshape(n, nc, p * p)
         self._table = table.reshape(-1, p * p)
+
+    def layout(self) -> dict[str, np.ndarray]:
+        """The laid-out arrays (`LAYOUT`) to keep, so the same training set is not laid out
+        again: the photos' stack (rows, cols) float32 and the patch table (samples, 9) uint8."""
+        return {k: getattr(self, k) for k in self.LAYOUT}
 
     def _crop(self, images: np.ndarray, pad: int, mode: Literal["reflect", "constant"]
               ) -> np.ndarray:

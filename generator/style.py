@@ -51,6 +51,9 @@ class Style:
     info: dict[str, Any] = field(default_factory=dict)  # training pairs, date, pictoon version
     strands: dict[str, Any] | None = None
     """The hair strands' parameters (`StrandParams.to_dict()`); None: the hand-set defaults."""
+    setup_key: str | None = field(default=None, compare=False, repr=False)
+    """`setup_cache.style_key` of the file it was read from (None: made in this process), under
+    which its aligner's and sampler's tables are kept."""
 
     @property
     def n_pairs(self) -> int:
@@ -59,15 +62,30 @@ class Style:
 
     @cached_property
     def aligner(self) -> align.Aligner:
-        """The aligner into this style's frame (its mean shape)."""
-        return align.Aligner(self.mean_shape)
+        """The aligner into this style's frame (its mean shape); its warp tables are kept on
+        disk for a style read from a file (`setup_cache`)."""
+        from . import setup_cache
+        return setup_cache.kept(self.setup_key, "aligner", lambda: align.Aligner(self.mean_shape),
+                                align.Aligner.grid_tables,
+                                lambda t: align.Aligner(self.mean_shape, tables=t))
 
     @cached_property
     def sampler(self):
-        """The training pairs laid out for the non-parametric sampler, once per loaded style."""
+        """The training pairs laid out for the non-parametric sampler, once per loaded style
+        (and kept on disk for a style read from a file, `setup_cache`)."""
+        from . import setup_cache
         from .sampling import Sampler, normalise
-        return Sampler(np.stack([normalise(p, self.face_mask) for p in self.photos]),
-                       self.drawings, roi=align.face_box(self.mean_shape))
+
+        roi = align.face_box(self.mean_shape)
+
+        def build() -> Sampler:
+            return Sampler(np.stack([normalise(p, self.face_mask) for p in self.photos]),
+                           self.drawings, roi=roi)
+
+        return setup_cache.kept(
+            self.setup_key, "sampler", build,
+            lambda s: {"photos": s._photos_full, **s.layout()},
+            lambda t: Sampler(t["photos"], self.drawings, roi=roi, layout=t))
 
     @cached_property
     def face_mask(self) -> np.ndarray:
@@ -128,9 +146,12 @@ def load_style(path: str | os.PathLike) -> Style:
     except Exception as exc:  # zip, npy and pickle refusals all mean: not a style file
         raise StyleError(f"{p}: not a pictoon style file ({type(exc).__name__})") from None
     try:
-        return _from_arrays(arrays)
+        style = _from_arrays(arrays)
     except StyleError as exc:
         raise StyleError(f"{p}: {exc}") from None
+    from .setup_cache import style_key
+    style.setup_key = style_key(p)
+    return style
 
 
 def _from_arrays(arrays: dict[str, np.ndarray]) -> Style:
