@@ -9,9 +9,11 @@ hair the way `bench/bench_artist.py` scores whole cartoons (`line_score`: F with
 (`strands.hair_field`) is computed once a pair, so a candidate costs its tracing alone.
 
 The stroke width is measured, not searched (a centre-line score cannot see it): the artist's
-strokes' thickness inside the hair, its lower quartile (pencil hair is strokes merged into
-masses, whose thickness is no stroke's), the median over the pairs. The flow's scales (`derivative`,
-`window`, `margin`), `max_turn`, `taper` and `point_step` keep their hand-set values.
+line weight, the median thickness of all its strokes at their centre lines. And the search
+keeps to strands that leave paper between them (`MIN_PAPER`): the nearest-pixel score keeps
+rising as strands crowd (the artist's hair masses thin to a dense mesh of centre lines, see
+`bench/bench_artist.py`'s stripes control), and left free it filled FS2K's hair solid black
+(spacing 0.05 IOD, 128 strands of 0.057 IOD: a blonde's hair drawn as a black cap).
 Vector drawings (`NAME.toon.json`) are the generator's own cartoons corrected in the editor,
 so their strands are the generator's: they are not fitted, and a style trained on them alone
 keeps the hand-set strands. Training photos are read at their own size (cartoonize finds
@@ -48,7 +50,10 @@ MAX_PAIRS = 60
 """At most this many pairs (evenly spread, `spread`) are searched on: enough to pick from tens
 of candidates, a minute or two on one core."""
 WIDTH_RANGE = (0.012, 0.06)
-"""A measured stroke width (IOD) is kept within this: pencil smudges merge strokes."""
+"""A measured stroke width (IOD) is kept within this."""
+MIN_PAPER = 0.5
+"""The paper left between two neighbouring strands at their nearest (half the spacing less a
+stroke width), in stroke widths: a candidate with less is not tried."""
 
 T = TypeVar("T")
 Progress = Callable[[Iterable, str, int], Iterable]
@@ -59,8 +64,8 @@ class Sample:
     """One training pair readied for the search: its hair's `field` (the flow, computed
     once), the artist's thinned lines `artist` (h, w bool), our hair outline's centre lines
     `outline` (h, w bool), the `region` (h, w bool: the hair widened by the tolerance, off the
-    face) that is scored, the `tolerance` in pixels and the artist's stroke width `width`
-    there (IOD; NaN without strokes)."""
+    face) that is scored, the `tolerance` in pixels and the artist's line weight `width`
+    (IOD, its strokes' median thickness; NaN without strokes)."""
 
     field: strands.HairField
     artist: np.ndarray
@@ -97,17 +102,17 @@ def sample(photo: np.ndarray, landmarks: np.ndarray, ink: np.ndarray,
     solid = artist_ink(ink)
     artist = thin(solid)
     return Sample(field, artist, part_lines([outline], shape), region, tol,
-                  stroke_width(solid, artist & seg.hair, iod))
+                  stroke_width(solid, artist, iod))
 
 
 def stroke_width(solid: np.ndarray, centre: np.ndarray, iod: float) -> float:
-    """The lower quartile of the thickness (IOD) of the strokes `solid` (h, w bool) at their
-    centre-line pixels `centre` (h, w bool): twice the distance to the paper, less the
-    centre pixel; NaN without centre pixels."""
+    """The median thickness (IOD) of the strokes `solid` (h, w bool) at their centre-line
+    pixels `centre` (h, w bool): twice the distance to the paper, less the centre pixel;
+    NaN without centre pixels."""
     if not centre.any():
         return float("nan")
     dist = cv2.distanceTransform(solid.astype(np.uint8), cv2.DIST_L2, 5)
-    return float(np.percentile(2 * dist[centre] - 1, 25)) / iod
+    return float(np.median(2 * dist[centre] - 1)) / iod
 
 
 def mean_f(samples: list[Sample], params: strands.StrandParams) -> float:
@@ -135,11 +140,15 @@ class StrandFit:
 
 def fit_strands(samples: list[Sample], start: strands.StrandParams = strands.DEFAULT,
                 progress: Progress | None = None) -> StrandFit:
-    """`start` with `SEARCH`'s parameters chosen one at a time, `ROUNDS` times over, each the
-    candidate of highest `mean_f` over `samples` (ties keep the current value), and the
-    width the median of the samples' measured ones; `progress(items, what, total)` wraps
-    the loop over candidates."""
+    """`start` with its width the median of the samples' measured ones, then `SEARCH`'s
+    parameters chosen one at a time, `ROUNDS` times over, each the candidate of highest
+    `mean_f` over `samples` (ties keep the current value) among those that leave
+    `MIN_PAPER` between strands; `progress(items, what, total)` wraps the loop over
+    candidates."""
     bar = progress or (lambda it, desc, total: it)
+    widths = [s.width for s in samples if np.isfinite(s.width)]
+    if widths:
+        start = replace(start, width=round(float(np.clip(np.median(widths), *WIDTH_RANGE)), 4))
     tried: dict[str, float] = {}
 
     def f_of(p: strands.StrandParams) -> float:
@@ -154,13 +163,15 @@ def fit_strands(samples: list[Sample], start: strands.StrandParams = strands.DEF
     for key, value in bar(steps, "fitting strands", len(steps)):
         change: dict[str, Any] = {key: int(value) if key == "count" else float(value)}
         candidate = replace(best, **change)
-        if f_of(candidate) > f_of(best):
+        if paper(candidate) >= MIN_PAPER and f_of(candidate) > f_of(best):
             best = candidate
-    f_fit = f_of(best)
-    widths = [s.width for s in samples if np.isfinite(s.width)]
-    if widths:
-        best = replace(best, width=round(float(np.clip(np.median(widths), *WIDTH_RANGE)), 4))
-    return StrandFit(best, f_start, f_fit, len(samples), len(tried))
+    return StrandFit(best, f_start, f_of(best), len(samples), len(tried))
+
+
+def paper(params: strands.StrandParams) -> float:
+    """The paper between two neighbouring strands of `params` at their nearest, in stroke
+    widths (strands keep `spacing` / 2 apart, centre line to centre line)."""
+    return (params.spacing / 2 - params.width) / params.width
 
 
 def spread(items: list[T], n: int = MAX_PAIRS) -> list[T]:

@@ -41,18 +41,25 @@ def _synthetic(drawn_by: strands.StrandParams) -> strand_fit.Sample:
     assert field is not None
     artist = part_lines([Part(strands.PART, strands.strand_lines(field, drawn_by))], mask.shape)
     none = np.zeros_like(mask)
-    return strand_fit.Sample(field, artist, none, mask, strand_fit.TOLERANCE * IOD, 0.04)
+    return strand_fit.Sample(field, artist, none, mask, strand_fit.TOLERANCE * IOD, 0.025)
 
 
 def test_the_search_keeps_strands_the_drawing_agrees_with_and_moves_off_others():
     same = strand_fit.fit_strands([_synthetic(strands.DEFAULT)])
     assert same.f_start == pytest.approx(1.0) and replace(same.params, width=0.03) == strands.DEFAULT
-    assert same.params.width == 0.04  # measured, not searched
+    assert same.params.width == 0.025  # measured, not searched
     for drawn_by in (replace(strands.DEFAULT, spacing=0.2, count=16),
                      replace(strands.DEFAULT, spacing=0.2, count=8, min_length=1.0)):
         fit = strand_fit.fit_strands([_synthetic(drawn_by)])
         assert fit.f_fit > fit.f_start + 0.1, drawn_by
         assert replace(fit.params, width=0.03) != strands.DEFAULT
+
+
+def test_the_search_leaves_paper_between_strands():
+    """Left free, the score kept rising as strands crowded until they filled the hair."""
+    fit = strand_fit.fit_strands([_synthetic(replace(strands.DEFAULT, spacing=0.05, count=128))])
+    assert strand_fit.paper(fit.params) >= strand_fit.MIN_PAPER
+    assert fit.params.spacing >= 2 * (1 + strand_fit.MIN_PAPER) * fit.params.width
 
 
 @pytest.mark.skipif(not FS2K.is_dir(), reason="no ../shared/data/fs2k_train")
