@@ -17,7 +17,9 @@ distances (IOD), so a strand is as long on a passport photo as on a phone's. The
 strands are kept first: fewer, longer strokes read as a cartoonist's hair, many short ones
 as noise. Each strand is a line of its own part, `hair_strands` (no fill), with its own
 on/off switch, so the editor can switch any or all of them off; a bald head or hair too
-small to hold strands gets no part at all.
+small to hold strands gets no part at all. The parameters (`StrandParams`) are the style's
+(`Style.strand_params`): `train-style` fits them to an artist's drawings (`strand_fit.py`);
+`DEFAULT` holds the hand-set ones.
 """
 
 from __future__ import annotations

@@ -9,6 +9,10 @@
 and the photo NAME.jpg / NAME.png beside it (or in --photos DIR). Photos should be frontal,
 without glasses or hats, and the drawings unexaggerated (the paper used 40 pairs).
 
+Raster drawings also teach the style its hair strands: how densely, how long and how
+thick the artist strokes hair (a search against the drawings' ink inside the hair, on at
+most 60 pairs; a minute or more). Vector drawings keep the hand-set strands.
+
 Writes the style (load it with 'pictoon cartoonize --style STYLE') and a report picture with
 the mean shape, the line priors and a few training pairs.
 
