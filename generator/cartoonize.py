@@ -139,7 +139,8 @@ class Cartoonizer:
             ratio = np.array([size[0] / w, size[1] / h])
             landmarks = (landmarks + 0.5) * ratio - 0.5  # pixel centres onto pixel centres
         seg = None if model is None else hair.segment(photo, landmarks, model)
-        parts = {} if seg is None else hair.hair_parts(photo, seg, landmarks)
+        parts = ({} if seg is None
+                 else hair.hair_parts(photo, seg, landmarks, self.style.strand_params))
         beard, beard_colour = facial_hair_parts(photo, landmarks)
         parts.update(beard)
         age = age_part(photo, landmarks, None if seg is None else seg.hair)
