@@ -47,6 +47,10 @@ head's (a hand, a shoulder, someone beside): the fit stands in for it."""
 SIDE_HAIRLINE = EARS - 0.15
 """The hairline of the hair round a bald crown is drawn above this height: its region then
 closes above the ear, where the head's outline turns out round it."""
+UNDER_HAT = 0.3
+"""Least length (iods) of a piece of hair's outline against the backdrop for it to be outlined
+below a hat: hair between a brim and the ear shows there for less than an iod (a whole head's
+`back` runs over the crown, an iod and more)."""
 SIDES = ((15, 50), (130, 165))
 """Angles (degrees) of the side bands, above the ears on the image's right and left: where
 a balding head keeps its hair."""
@@ -577,13 +581,12 @@ def _line(name: str, pts: np.ndarray, frame: FaceFrame, width: float, split: boo
                 splits=corner_splits(pts, SPUR * frame.iod) if split else ())
 
 
-def _hair_arcs(seg: Segmentation, frame: FaceFrame) -> list[Line]:
+def _hair_arcs(seg: Segmentation, frame: FaceFrame, least: float = 1.0) -> list[Line]:
     """A head of hair as its own outline cut in two: `back`, the longest stretch above the
     chin against the backdrop (or past the photo's top and sides), and `fringe`, the rest —
     where it meets the forehead, the cheeks, the neck and the clothes, and what hangs below
-    the chin. Two arcs of one
-    outline: however long the hair, its fill is exactly the hair (empty when the outline
-    has no such stretch)."""
+    the chin. Two arcs of one outline: however long the hair, its fill is exactly the hair
+    (empty when the outline has no such stretch `least` iods long)."""
     c = outline(seg.hair)
     person = seg.head if seg.person is None else seg.person
     if c is None or len(c) < 8:
@@ -601,7 +604,7 @@ def _hair_arcs(seg: Segmentation, frame: FaceFrame) -> list[Line]:
     if not runs:
         return []
     a, b = max(runs, key=lambda r: r[1] - r[0])
-    if b - a < 1.0 * frame.iod or len(c) - (b - a) < 0.5 * frame.iod:
+    if b - a < least * frame.iod or len(c) - (b - a) < 0.5 * frame.iod:
         return []
     shape = (h, w)
     back = past_border(c[np.arange(a, b + 1) % len(c)], shape, frame.iod)
@@ -667,7 +670,7 @@ def _under_hat(seg: Segmentation, frame: FaceFrame) -> Part | None:
         if i == 0 or stats[i, cv2.CC_STAT_AREA] < (0.25 * frame.iod) ** 2:
             continue
         piece = cc == i
-        arcs = _hair_arcs(replace(seg, hair=piece), frame)
+        arcs = _hair_arcs(replace(seg, hair=piece), frame, UNDER_HAT)
         if not arcs:
             continue
         x = to_face(frame, np.stack(np.nonzero(piece)[::-1], axis=1))[:, 0]

@@ -131,6 +131,16 @@ def _edge(hair: np.ndarray, person: np.ndarray, f: np.ndarray) -> tuple[bool, bo
     return bool(np.abs(low[ok] - line).max() <= STRAIGHT), bool(bare)
 
 
+def _main_colour(sample: np.ndarray) -> Gauss:
+    """A Gaussian of the main colour of the pixel `sample` (n, 3, Lab): seeded by the half of it
+    nearest its median and refitted on all of it within `REACH` of the seed. The crown band
+    runs over the hair beside a hat as well (a third of it on a brown-haired head under a white
+    hat); one Gaussian of it all spans white to brown and takes that hair into the hat."""
+    d = np.linalg.norm(sample - np.median(sample, axis=0), axis=1)
+    seed = Gauss(sample[d <= np.median(d)])
+    return Gauss(sample[seed.maha2(sample) < REACH ** 2 * 3])
+
+
 def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray,
          band: np.ndarray, f: np.ndarray) -> np.ndarray:
     """The head-wear mask (h, w bool; empty when there is none) within the hair mask `hair` of the
@@ -141,7 +151,7 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
     band = band & hair
     if cue(lab, band, person, frame, f, hair) is None:
         return empty
-    crown = Gauss(lab[band])
+    crown = _main_colour(lab[band])
     y = f[..., 1]
     below = hair & (y > -0.15) & ~band  # hair beside and below the ears: the hair's own colour
     near = crown.maha2(lab) < REACH ** 2 * 3
