@@ -225,11 +225,14 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
                                              bool(drawing.strokes.closed[k])))
     hair = None  # the outline of the head over the face, and the hair region
     hat = None  # a hat's outline: the skin runs up to its underside (the hair lies over it)
+    hidden = None  # a switched-off hat's points: the skin still runs up to where it was
     for part in cartoon.parts.values():
         if part.fill == "hair" and by_part.get(part.name):
             hair = _hair_region(by_part[part.name], _head_centre(cartoon, by_part))
         if part.fill == "headwear" and by_part.get(part.name):
             hat = _chain([(p, c) for _, p, c in by_part[part.name]])
+        elif part.fill == "headwear" and part.lines:  # switched off: the hair round it is
+            hidden = np.vstack([ln.points for ln in part.lines])  # pieces, not a head's outline
     out = []
     for part in cartoon.parts.values():
         if part.fill not in FILL_ORDER:
@@ -244,10 +247,11 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
                         else catmull_rom(part.lip[12:], closed=True, samples=8)))
         elif paths and part.fill == "skin":
             jaw = _chain(_longest_line(paths))
-            head = _underside(hat, jaw) if hat is not None else None if hair is None else hair[0]
+            top = hat if hat is not None else hidden
+            head = _underside(top, jaw) if top is not None else None if hair is None else hair[0]
             out.append((part.name, "skin", _dome(jaw) if head is None else _close_over(jaw, head)))
-            if hat is None and head is not None and "headwear" in cartoon.parts:  # switched off:
-                out.append((part.name, "skin", _dome(jaw)))  # the crown it hid, not a gap
+            if hat is None and hidden is not None:  # switched off: the crown it hid, not a gap
+                out.append((part.name, "skin", _dome(jaw)))
             out += [(part.name, "skin", p) for ln, p, c in paths  # an ear: closed by its chord
                     if ln.name.startswith("ear") and not c]
         elif paths and part.fill == "hair":

@@ -145,6 +145,24 @@ def test_the_hat_is_drawn_as_its_own_part_in_its_colour_and_switches_off(model, 
     assert not any(kind == "headwear" for _, kind, _ in resolve(off).fills)
 
 
+@pytest.mark.parametrize("pid, colour", [("C001035", WHITE), ("B001239", RED)])
+def test_a_hat_switched_off_leaves_its_skin_and_the_crown_it_hid(model, pid, colour):
+    """The figure's two cases with `headwear` off: the skin the hat's underside bounded stays,
+    and what is added is the crown the hat hid, not a wedge closed over the pieces of hair
+    beside it (the skin ran from the hair's top on one side to the strip on the other)."""
+    from pictoon.editor import ops
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.style import resolve_style
+
+    rgb, lm, painted = painted_hat(pid, colour)
+    cartoon = Cartoonizer(resolve_style(None))(rgb).cartoon
+    on = filled(cartoon, ("skin",))
+    off = filled(ops.set_part_on(cartoon, "headwear", False), ("skin",))
+    hat = cv2.dilate(painted.astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
+    assert not (on & ~off).any()
+    assert (off & ~on & ~hat).sum() < 0.15 * painted.sum()
+
+
 @pytest.mark.parametrize("pid", ["S001184", "R000587"])
 def test_a_hat_on_a_bald_head_leaves_no_bald_patches(model, pid):
     """Held-out shaved and bald heads (bald without the hat) with the red cap: the crown is the
