@@ -49,8 +49,9 @@ SIDE_HAIRLINE = EARS - 0.15
 closes above the ear, where the head's outline turns out round it."""
 UNDER_HAT = 0.3
 """Least length (iods) of a piece of hair's outline against the backdrop for it to be outlined
-below a hat: hair between a brim and the ear shows there for less than an iod (a whole head's
-`back` runs over the crown, an iod and more)."""
+below a hat on one side of the face: hair between a brim and the ear shows there for less than
+an iod. A piece across the face needs an iod, as a whole head's `back` does (a visor's shadow
+over the brows is no fringe)."""
 SIDES = ((15, 50), (130, 165))
 """Angles (degrees) of the side bands, above the ears on the image's right and left: where
 a balding head keeps its hair."""
@@ -658,10 +659,11 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
 
 
 def _under_hat(seg: Segmentation, frame: FaceFrame) -> Part | None:
-    """The hair left round a hat: each piece (not tiny) outlined as a head of hair is, its
-    `back` against the backdrop and its inner line where it meets the face, the clothes and
-    the hat, named `side_left*`/`side_right*` (the image's) for a piece on one side (so each
-    fills its own region) or `fringe` for one across the face. None without such hair: the
+    """The hair left round a hat: each piece (not tiny, and its `back` at least `UNDER_HAT` long
+    beside the face, an iod across it) outlined as a head of hair is, its `back` against the
+    backdrop and its inner line where it meets the face, the clothes and the hat, named
+    `side_left*`/`side_right*` (the image's) for a piece on one side (so each fills its own
+    region) or `fringe` for one across the face. None without such hair: the
     hat and the face alone, no bald head drawn under the hat."""
     n, cc, stats, _ = cv2.connectedComponentsWithStats(seg.hair.astype(np.uint8), connectivity=8)
     lines: list[Line] = []
@@ -670,12 +672,12 @@ def _under_hat(seg: Segmentation, frame: FaceFrame) -> Part | None:
         if i == 0 or stats[i, cv2.CC_STAT_AREA] < (0.25 * frame.iod) ** 2:
             continue
         piece = cc == i
-        arcs = _hair_arcs(replace(seg, hair=piece), frame, UNDER_HAT)
-        if not arcs:
-            continue
         x = to_face(frame, np.stack(np.nonzero(piece)[::-1], axis=1))[:, 0]
         inner = "fringe" if x.min() < -0.5 and x.max() > 0.5 else (
             "side_left" if x.mean() < 0 else "side_right")
+        arcs = _hair_arcs(replace(seg, hair=piece), frame, 1.0 if inner == "fringe" else UNDER_HAT)
+        if not arcs:
+            continue
         taken = sum(ln.name.startswith(inner) for ln in lines)
         backs += 1
         lines += [replace(arcs[0], name="back" if backs == 1 else f"back_{backs}"),

@@ -131,14 +131,19 @@ def _edge(hair: np.ndarray, person: np.ndarray, f: np.ndarray) -> tuple[bool, bo
     return bool(np.abs(low[ok] - line).max() <= STRAIGHT), bool(bare)
 
 
-def _main_colour(sample: np.ndarray) -> Gauss:
-    """A Gaussian of the main colour of the pixel `sample` (n, 3, Lab): seeded by the half of it
-    nearest its median and refitted on all of it within `REACH` of the seed. The crown band
-    runs over the hair beside a hat as well (a third of it on a brown-haired head under a white
-    hat); one Gaussian of it all spans white to brown and takes that hair into the hat."""
-    d = np.linalg.norm(sample - np.median(sample, axis=0), axis=1)
-    seed = Gauss(sample[d <= np.median(d)])
-    return Gauss(sample[seed.maha2(sample) < REACH ** 2 * 3])
+def _hat_pixels(pix: np.ndarray, kind: str) -> np.ndarray:
+    """The crown band's colours `pix` (n, 3, Lab) that are the hat by the cue `kind` that found it:
+    beyond hair's chroma (`colour`) or white (`white`); all of them for a shape cue (`brim`,
+    `edge`), which says nothing of colour. The band runs over the hair beside a hat too (a third
+    of it on a brown-haired head under a white hat): one Gaussian of it all spans white to brown
+    and takes that hair into the hat."""
+    if kind == "colour":
+        keep = np.hypot(pix[:, 1] - 128.0, pix[:, 2] - 128.0) >= HAT_CHROMA
+    elif kind == "white":
+        keep = pix[:, 0] >= WHITE
+    else:
+        return pix
+    return pix[keep] if keep.sum() >= 10 else pix
 
 
 def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray,
@@ -149,9 +154,10 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
     docstring for the rule)."""
     empty = np.zeros(hair.shape, bool)
     band = band & hair
-    if cue(lab, band, person, frame, f, hair) is None:
+    kind = cue(lab, band, person, frame, f, hair)
+    if kind is None:
         return empty
-    crown = _main_colour(lab[band])
+    crown = Gauss(_hat_pixels(lab[band], kind))
     y = f[..., 1]
     below = hair & (y > -0.15) & ~band  # hair beside and below the ears: the hair's own colour
     near = crown.maha2(lab) < REACH ** 2 * 3
