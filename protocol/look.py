@@ -294,8 +294,9 @@ def _hair_region(paths, centre: np.ndarray) -> tuple[np.ndarray, list[np.ndarray
     the strokes come in; a small piece whose span another piece already covers (a notch in
     the hairline, a curl) is drawn but left out of the region. Round a bald crown, each
     side's hairline (`side_left*`, `side_right*`) closes its own region with the outer
-    strokes over its span alone. Hair given as closed lines, or without `back` strokes, is
-    its lines chained end to end."""
+    strokes from its span's top down to their end on that side: the hairline stops above the
+    ear, and a patch wide at the temple cut at its angle left a wedge of skin in the hair.
+    Hair given as closed lines, or without `back` strokes, is its lines chained end to end."""
     outer = [(p, c) for ln, p, c in paths if ln.name.startswith("back") and not c]
     if not outer or any(c for _, _, c in paths):
         whole = _chain([(p, c) for _, p, c in paths])
@@ -309,9 +310,10 @@ def _hair_region(paths, centre: np.ndarray) -> tuple[np.ndarray, list[np.ndarray
     regions = []
     for side, inner in groups.items():
         ring = _ring(inner, centre, rising=False)
-        if side:  # the rim over this side's span only
+        if side:  # the rim from this side's span on down to its end
             a, span = _angles(rim, centre), _angles(ring, centre)
-            regions.append(np.vstack([rim[(a >= span.min()) & (a <= span.max())], ring]))
+            low = a >= span.min() if side == "side_left" else a <= span.max()
+            regions.append(np.vstack([rim[low], ring]))
         else:
             regions.append(np.vstack([rim, ring]))
     return rim, regions

@@ -327,3 +327,26 @@ def test_loading_the_segmentation_model_prints_nothing(capfd):
     assert person._model()(np.zeros((256, 256, 3), np.uint8)).shape == (256, 256)
     out, err = capfd.readouterr()
     assert out == "" and err == ""
+
+
+@pytest.mark.parametrize("pid", ["A000014", "C001088", "H000324"])
+def test_the_hair_round_a_bald_crown_is_filled_down_its_sides(pid):
+    """Balding portraits drawn with side hair (A000014's on one side): the hair the segmentation
+    finds above the side hairline's end is filled as hair on each side. The fill ran the head's
+    outline over the hairline's angles only, so where a patch is wide at the temple it was cut
+    by a chord from the hairline's end and the rest was skin (A000014: 57% of his hair filled, a
+    wedge of skin in it)."""
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.style import resolve_style
+
+    style = resolve_style(None)
+    rgb = photo(pid)
+    result = Cartoonizer(style)(rgb)
+    lm = result.face.points
+    seg = hair.segment(rgb, lm, style.hair_model)
+    assert any(ln.name.startswith("side") for ln in result.cartoon.parts["hair"].lines)
+    f = hair._face_xy(FaceFrame.of(lm), rgb.shape[:2])
+    fill = filled(result.cartoon, ("hair",))
+    for side in (-1, 1):
+        ref = seg.hair & (np.sign(f[..., 0]) == side) & (f[..., 1] < hair.SIDE_HAIRLINE)
+        assert (fill & ref).sum() >= 0.8 * ref.sum(), side
