@@ -15,14 +15,13 @@ each a property hair does not have:
   sideburns).
 
 Where one holds, the head-wear is the person's hair-mask pixels above the eyes whose colour is
-near the crown band's (and nearer it than the hair's below the ears, where there is such
-hair), the piece joined to the band, its gaps closed, with the small pieces of the hair left
-mostly inside the hat's convex hull and above the eyes (a band, a badge, a visor of another
-colour).
-The hair keeps the rest: hair
-under the hat stays hair, and a hat never leaves a bald patch. The part is `headwear`, one
-closed outline line with a fill of kind `headwear` (the photo's own colour in the `colour`
-theme), switchable off like any part (`pictoon edit --off headwear`).
+near that of the band's pixels the cue vouches for (beyond hair's chroma, or white; the whole
+band for a shape cue) and nearer it than the hair's below the ears, where there is such hair;
+the piece joined to the band, its gaps closed, with the small pieces of the hair left mostly
+inside the hat's convex hull and above the eyes (a band, a badge, a visor of another colour).
+The hair keeps the rest: hair under the hat stays hair, and a hat never leaves a bald patch.
+The part is `headwear`, one closed outline line with a fill of kind `headwear` (the photo's
+own colour in the `colour` theme), switchable off like any part (`pictoon edit --off headwear`).
 
 Colours are OpenCV's 8-bit CIE Lab; lengths in inter-ocular distances (iods), the face frame of
 `line_template.FaceFrame` (x along the eyes, y down, origin between the eyes).
