@@ -15,14 +15,13 @@ each a property hair does not have:
   sideburns).
 
 Where one holds, the head-wear is the person's hair-mask pixels above the eyes whose colour is
-near the crown band's (and nearer it than the hair's below the ears, where there is such
-hair), the piece joined to the band, its gaps closed, with the small pieces of the hair left
-mostly inside the hat's convex hull and above the eyes (a band, a badge, a visor of another
-colour).
-The hair keeps the rest: hair
-under the hat stays hair, and a hat never leaves a bald patch. The part is `headwear`, one
-closed outline line with a fill of kind `headwear` (the photo's own colour in the `colour`
-theme), switchable off like any part (`pictoon edit --off headwear`).
+near that of the band's pixels the cue vouches for (beyond hair's chroma, or white; the whole
+band for a shape cue) and nearer it than the hair's below the ears, where there is such hair;
+the piece joined to the band, its gaps closed, with the small pieces of the hair left mostly
+inside the hat's convex hull and above the eyes (a band, a badge, a visor of another colour).
+The hair keeps the rest: hair under the hat stays hair, and a hat never leaves a bald patch.
+The part is `headwear`, one closed outline line with a fill of kind `headwear` (the photo's
+own colour in the `colour` theme), switchable off like any part (`pictoon edit --off headwear`).
 
 Colours are OpenCV's 8-bit CIE Lab; lengths in inter-ocular distances (iods), the face frame of
 `line_template.FaceFrame` (x along the eyes, y down, origin between the eyes).
@@ -131,6 +130,21 @@ def _edge(hair: np.ndarray, person: np.ndarray, f: np.ndarray) -> tuple[bool, bo
     return bool(np.abs(low[ok] - line).max() <= STRAIGHT), bool(bare)
 
 
+def _hat_pixels(pix: np.ndarray, kind: str) -> np.ndarray:
+    """The crown band's colours `pix` (n, 3, Lab) that are the hat by the cue `kind` that found it:
+    beyond hair's chroma (`colour`) or white (`white`); all of them for a shape cue (`brim`,
+    `edge`), which says nothing of colour. The band runs over the hair beside a hat too (a third
+    of it on a brown-haired head under a white hat): one Gaussian of it all spans white to brown
+    and takes that hair into the hat."""
+    if kind == "colour":
+        keep = np.hypot(pix[:, 1] - 128.0, pix[:, 2] - 128.0) >= HAT_CHROMA
+    elif kind == "white":
+        keep = pix[:, 0] >= WHITE
+    else:
+        return pix
+    return pix[keep] if keep.sum() >= 10 else pix
+
+
 def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray,
          band: np.ndarray, f: np.ndarray) -> np.ndarray:
     """The head-wear mask (h, w bool; empty when there is none) within the hair mask `hair` of the
@@ -139,9 +153,10 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
     docstring for the rule)."""
     empty = np.zeros(hair.shape, bool)
     band = band & hair
-    if cue(lab, band, person, frame, f, hair) is None:
+    kind = cue(lab, band, person, frame, f, hair)
+    if kind is None:
         return empty
-    crown = Gauss(lab[band])
+    crown = Gauss(_hat_pixels(lab[band], kind))
     y = f[..., 1]
     below = hair & (y > -0.15) & ~band  # hair beside and below the ears: the hair's own colour
     near = crown.maha2(lab) < REACH ** 2 * 3
