@@ -159,7 +159,8 @@ class _Reader:
         return self.take(1)[0]
 
     def floats(self, n: int) -> np.ndarray:
-        return np.frombuffer(self.take(4 * n), dtype="<f4").astype(np.float32)
+        self.take(4 * n)  # bounds checked; the numbers are read in place, then copied once
+        return np.frombuffer(self.data, "<f4", n, self.pos - 4 * n).astype(np.float32)
 
     def text(self) -> str:
         raw = self.take(self.byte())
@@ -215,14 +216,13 @@ def _decode_lip(msg: bytes) -> LipFrame:
     n_points, n_scalars, n_weights, _ = r.take(4)
     points = r.floats(2 * n_points).reshape(-1, 2)
     names = [r.text() for _ in range(n_scalars)]
-    values = r.floats(n_scalars)
-    weights = r.floats(n_weights)
+    tail = r.floats(n_scalars + n_weights)  # the scalars' values, then the weights
     r.end()
     if len(set(names)) != len(names):
         raise ProtocolError("lip frame: repeated scalar name")
-    _finite("lip frame", points, values, weights)
-    return LipFrame(seq=seq, t=t, points=points, scalars=dict(zip(names, map(float, values))),
-                    weights=weights, t_wall=t_wall, duration=duration, model_id=model_id,
+    _finite("lip frame", points, tail)
+    return LipFrame(seq=seq, t=t, points=points, scalars=dict(zip(names, tail[:n_scalars].tolist())),
+                    weights=tail[n_scalars:], t_wall=t_wall, duration=duration, model_id=model_id,
                     stream_id=stream_id)
 
 
