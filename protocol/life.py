@@ -23,7 +23,7 @@ daemon's VMC sender turns it into `Blink_L`/`Blink_R` and the `Head` bone.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 from typing import Callable
 
 import numpy as np
@@ -269,13 +269,50 @@ class Life:
     # -- onto a cartoon ------------------------------------------------------------------------
     def features(self, expressed: Cartoon, base: Cartoon, state: LifeState) -> Cartoon:
         """Blink and brows of `state` laid onto `expressed`, the cartoon the expressions made of
-        `base`; no blink while an expression has shut the eyes already (a wink, sleepy lids)."""
-        out = expressed
-        if self.shut is not None and state.blink > 0 and not eyes_closed_by(expressed, base):
-            out = self.shut(out, state.blink)
-        if self.raise_brows is not None and state.brow > 1e-3:
-            out = self.raise_brows(out, state.brow)
-        return out
+        `base`: `merged(eyes_shut(...), brows_raised(...))`, each laid onto `expressed` alone, so a
+        caller can keep either result apart from the other (`Pose` does)."""
+        return self.merged(self.eyes_shut(expressed, base, state.blink),
+                           self.brows_raised(expressed, state.brow), expressed, state.brow)
+
+    def eyes_shut(self, expressed: Cartoon, base: Cartoon, blink: float) -> Cartoon:
+        """The eyes of `expressed` (made of `base`) shut by `blink` in [0, 1]; no blink while an
+        expression has shut the eyes already (a wink, sleepy lids)."""
+        if self.shut is not None and blink > 0 and not eyes_closed_by(expressed, base):
+            return self.shut(expressed, blink)
+        return expressed
+
+    def brows_raised(self, expressed: Cartoon, brow: float) -> Cartoon:
+        """The brows of `expressed` raised by `brow` (0: at rest)."""
+        if self.raise_brows is not None and brow > 1e-3:
+            return self.raise_brows(expressed, brow)
+        return expressed
+
+    def merged(self, blinked: Cartoon, browed: Cartoon, expressed: Cartoon, brow: float) -> Cartoon:
+        """`blinked` with the parts `browed` changed from `expressed` put in: the brows laid on
+        after the blink. Their templates touch different parts, and a template's frame turns
+        with the landmarks, not the lids (`editor.ops.face_angle`), so this is the cartoon that
+        raising `blinked`'s brows by `brow` gives; that is done instead for a cartoon without
+        landmarks (its frame turns with the eyes), or where both changed one part or the brows
+        changed more than parts."""
+        if browed is expressed or blinked is expressed:
+            return browed if blinked is expressed else blinked
+        ours = expressed.parts
+        changed = {n: p for n, p in browed.parts.items() if ours.get(n) is not p}
+        if (expressed.landmarks is None or browed.parts.keys() != ours.keys()
+                or changed.keys() & {n for n, p in blinked.parts.items() if ours.get(n) is not p}
+                or not _same_but_parts(browed, expressed)):
+            return self.brows_raised(blinked, brow)
+        return replace(blinked, parts={**blinked.parts, **changed})
+
+
+def _same_but_parts(a: Cartoon, b: Cartoon) -> bool:
+    """Whether cartoons `a` and `b` agree in everything but their parts (arrays by value)."""
+    for f in fields(Cartoon):
+        x, y = getattr(a, f.name), getattr(b, f.name)
+        if f.name != "parts" and x is not y and not (
+                isinstance(x, np.ndarray) and isinstance(y, np.ndarray) and np.array_equal(x, y)):
+            return False
+    return True
 
 
 # -- geometry ----------------------------------------------------------------------------------

@@ -11,7 +11,7 @@ brows on top of the expressions and moves the finished head as one transform.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Callable
 
@@ -33,7 +33,7 @@ LIFE_STEPS = 100
 """Life's blink and brow weights are laid on in steps of 1/100: a full brow raise moves the
 sample cartoon's brows 19 px of its 512, so a step is 0.2 px at 512 px and 0.4 px at 1080 (and
 the window and the web page glide between frames)."""
-MAX_FEATURED = 1024  # stepped (blink, brow) results kept for one expressed cartoon
+MAX_FEATURED = 1024  # stepped results kept for one expressed cartoon, of each kind
 
 
 @dataclass
@@ -46,6 +46,8 @@ class Pose:
     life: Life | None = None
     state: LifeState | None = field(default=None, init=False)  # life at the last pose
     _featured_from: Cartoon | None = field(default=None, init=False, repr=False)
+    _blinked: dict[int, Cartoon] = field(default_factory=dict, init=False, repr=False)
+    _browed: dict[int, Cartoon] = field(default_factory=dict, init=False, repr=False)
     _featured: dict[tuple[int, int], Cartoon] = field(default_factory=dict, init=False,
                                                        repr=False)
 
@@ -63,18 +65,24 @@ class Pose:
         """Life's blink and brows laid onto `cartoon`, their weights in steps of 1/LIFE_STEPS.
 
         Laying a template on costs more than the rest of a pose, and the brows follow the
-        voice on every frame: the result for each stepped (blink, brow) pair is kept for the
-        cartoon the expressions last gave (the base itself when none run), so a weight seen
-        before costs a look-up, and a part whose stepped weight did not change is the very
-        same object (the web server then knows it unchanged without comparing points)."""
+        voice on every frame: for the cartoon the expressions last gave (the base itself when
+        none run) the shut eyes are kept per stepped blink, the raised brows per stepped brow
+        and the two merged per pair (`Life.merged`), so a new pair lays on one template at
+        most (a cartoon without landmarks: the brows again after a new blink), and a part
+        whose stepped weight did not change is the very same object (the web server then
+        knows it unchanged without comparing points)."""
         assert self.life is not None
-        key = (round(state.blink * LIFE_STEPS), round(state.brow * LIFE_STEPS))
+        blink, brow = round(state.blink * LIFE_STEPS), round(state.brow * LIFE_STEPS)
         if self._featured_from is not cartoon or len(self._featured) >= MAX_FEATURED:
-            self._featured_from, self._featured = cartoon, {}
-        out = self._featured.get(key)
+            self._featured_from, self._featured, self._blinked, self._browed = cartoon, {}, {}, {}
+        out = self._featured.get((blink, brow))
         if out is None:
-            stepped = replace(state, blink=key[0] / LIFE_STEPS, brow=key[1] / LIFE_STEPS)
-            out = self._featured[key] = self.life.features(cartoon, self.base, stepped)
+            life = self.life
+            eyes = _kept(self._blinked, blink, lambda: life.eyes_shut(cartoon, self.base,
+                                                                      blink / LIFE_STEPS))
+            brows = _kept(self._browed, brow, lambda: life.brows_raised(cartoon, brow / LIFE_STEPS))
+            out = self._featured[(blink, brow)] = life.merged(eyes, brows, cartoon,
+                                                              brow / LIFE_STEPS)
         return out
 
     def pose(self, t: float, lip: np.ndarray | None = None, move_head: bool = True) -> Cartoon:
@@ -90,3 +98,11 @@ class Pose:
         if self.state is not None and move_head:
             cartoon = head_transform(cartoon, self.state, self.head)
         return cartoon
+
+
+def _kept(kept: dict[int, Cartoon], key: int, make: Callable[[], Cartoon]) -> Cartoon:
+    """`kept[key]`, made by `make()` and kept the first time it is asked for."""
+    out = kept.get(key)
+    if out is None:
+        out = kept[key] = make()
+    return out

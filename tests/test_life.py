@@ -204,7 +204,7 @@ def test_vmc_receiver_gets_blinks_and_the_head_bone():
 def test_the_served_page_is_sent_blinks_and_head_motion():
     """`pictoon serve` (a real server process, a real lip stream, the page's WebSocket): with
     life the lip frames bring the head's transform (it moves, by at most 4 degrees), the eyes'
-    outlines when they blink (their irises leave the scene) and no outlines of what did not
+    outlines when they blink (their irises' layers are sent empty) and no outlines of what did not
     move (the nose rides on the transform); with --still only the mouth, and no transform."""
     from websockets.sync.client import connect
 
@@ -241,12 +241,13 @@ def test_the_served_page_is_sent_blinks_and_head_motion():
     heads = np.array([h["head"] for h, _ in alive if h.get("head") is not None])
     noses = [h for h, body in alive[1:] if h["type"] == "frame" and "nose/tip" in body]
     irises = ["eye_left/iris" in body for h, body in alive if h["type"] == "scene"]
+    shut = [h for h, body in alive[1:] if body.get("eye_left/iris", [0]) == []]  # emptied
     assert kinds.count("frame") > 60 and len(heads) > 60
     tilt = np.degrees(np.arctan2(heads[:, 1], heads[:, 0]))
     assert 0.05 < np.ptp(tilt) and np.abs(tilt).max() <= 4.0  # the head turned, a little
     assert np.ptp(heads[:, 4:], axis=0).max() > 0.5  # and moved (canvas pixels)
     assert not noses  # the nose moves with the transform: its outline is never re-sent
-    assert irises[0] and not all(irises)  # a blink took the iris out of a scene
+    assert irises[0] and shut  # a blink took the iris out (sent as frames, its layer empty)
     still = watch("--still", seconds=1.5)
     layers = {ly for h, _ in still[1:] for ly in (e["id"] for e in h.get("layers", []))}
     assert layers and all(ly.startswith("mouth") for ly in layers)
@@ -319,3 +320,48 @@ def test_render_connect_follows_life_from_a_live_stream(sample, tmp_path):
                       for f in sorted((tmp_path / "f").glob("*.png"))])
     assert len(shots) == 100
     assert np.abs(shots - shots[0]).mean(axis=(1, 2, 3)).max() > 1.0
+
+
+class _Scripted(Life):
+    """Life that is at the (blink, brow) pair a test names, the head at rest."""
+
+    def at(self, t: float) -> LifeState:
+        return LifeState(blink=self.script[t][0], brow=self.script[t][1])
+
+
+def _points(cartoon) -> list:
+    return [(name, ln.name, ln.on, ln.points.tolist()) for name, part in cartoon.parts.items()
+            for ln in part.lines]
+
+
+@pytest.mark.parametrize("landmarks", [True, False])
+def test_the_pose_keeps_blinks_and_brows_apart_and_draws_what_both_templates_draw(landmarks):
+    """The pose keeps the shut eyes per blink and the raised brows per brow: whatever order the
+    pairs come in (the blink changing alone, the brow alone, both, pairs seen before) and
+    when an expression changes the cartoon under them, each pose is the cartoon the blink
+    template then the brows template make of it, and the brows are the same objects while only
+    the blink changes on a cartoon with landmarks (the server's cue that they did not move)."""
+    from dataclasses import replace
+
+    from pictoon.render.pose import Pose
+
+    base = sample_cartoon()
+    base = base if landmarks else replace(base, landmarks=None)
+    from pictoon.editor.expressions import life_template
+
+    blink, brows, smile = life_template("blink"), life_template("brows_up"), library()["smile"]
+    life = _Scripted(shut=blink.apply, raise_brows=brows.apply)
+    pairs = [(0, 0), (0.5, 0), (0.5, 0.3), (1.0, 0.3), (1.0, 0.6), (0, 0.6), (0.5, 0.6),
+             (0.5, 0.3), (0, 0), (1.0, 0.6)]
+    life.script = {float(i): pair for i, pair in enumerate(pairs + pairs)}
+    smiling, smiled = len(pairs), smile.apply(base, 0.8)  # an expression's cartoon, kept
+    pose = Pose(base, lambda c, t: c if t < smiling else smiled, life=life)
+    shown = None
+    for t, (b, w) in life.script.items():
+        got = pose.pose(t, move_head=False)
+        expressed = base if t < smiling else smiled
+        want = brows.apply(blink.apply(expressed, b), w)
+        assert _points(got) == _points(want), (t, b, w)
+        if landmarks and shown is not None and w == life.script[t - 1][1] and t != smiling:
+            assert got.parts["brow_left"] is shown.parts["brow_left"], (t, b, w)
+        shown = got
