@@ -32,7 +32,7 @@ from pictoon.protocol.geometry import along, arc_lengths
 from . import strands
 from .hair import _poly_mask, to_face
 from .line_template import FaceFrame
-from .masks import fill_holes, simplify
+from .masks import Gauss, fill_holes, simplify
 
 BEARD, MOUSTACHE = "beard", "moustache"
 """The parts' names (lines `outline`, `strand_1`, `strand_2`, ...)."""
@@ -52,8 +52,11 @@ class FacialHairParams:
     lower lip / between nose and lip for the zone to hold a beard / moustache (on the
     calibration portraits beards 0.41-0.89 against at most 0.33 clean-shaven, a woman of
     FS2K's training pairs 0.38; moustaches 0.54-1.0 against at most 0.37);
-    `close`/`open_`/`smooth`: the region's closing, opening and smoothing radii; `min_area`:
-    the least region (IOD²); `width`: the outline's stroke width; `strands`: the strokes inside (the hair
+    `spread`/`density`: a gated zone's hair is where the local share of its hair pixels (a
+    blur at `spread` IOD, within the zone) reaches `density`; `close`/`smooth`: that mass's
+    closing and smoothing radii (one region a cartoonist would draw, not the hair's blobs);
+    `min_area`: the least region (IOD²); `width`: the outline's stroke width; `strands`: the
+    strokes inside (the hair
     strands' tracing at a beard's scale)."""
 
     grain: float = 0.03
@@ -63,9 +66,10 @@ class FacialHairParams:
     black: float = 0.45
     chin_share: float = 0.39
     moustache_share: float = 0.5
-    close: float = 0.07
-    open_: float = 0.04
-    smooth: float = 0.04
+    spread: float = 0.06
+    density: float = 0.35
+    close: float = 0.1
+    smooth: float = 0.06
     min_area: float = 0.04
     width: float = 0.035
     strands: strands.StrandParams = strands.StrandParams(
@@ -175,24 +179,52 @@ def _find(photo: np.ndarray, landmarks: np.ndarray, params: FacialHairParams) ->
     hairlike = ((coloured & (tex >= params.texture)) | (darker >= params.black)) & ~z["lips"]
     shares = {k: float(hairlike[z[k]].mean()) if z[k].any() else 0.0
               for k in ("beard", "chin", "moustache")}
-    gated = (z["beard"] if shares["chin"] >= params.chin_share else empty) | (
-        z["moustache"] if shares["moustache"] >= params.moustache_share else empty)
-    mask = cv2.morphologyEx((hairlike & gated).astype(np.uint8), cv2.MORPH_CLOSE,
-                            strands.disc(params.close * frame.iod))
-    mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, strands.disc(params.open_ * frame.iod))
-    # smoothed (a blur's half level) so the outline is a shape, not the pixels' staircase
-    soft = cv2.GaussianBlur(fill_holes(mask > 0).astype(np.float32), (0, 0),
-                            params.smooth * frame.iod)
-    beard, moustache = (_pieces((soft >= 0.5) & gated & z[k], params.min_area * frame.iod ** 2)
-                        for k in ("beard", "moustache"))
-    return FacialHair(beard, moustache, hairlike, shares)
+    found = {}
+    skin = Gauss(lab[z["skin"]])
+    for k, least in (("beard", params.chin_share), ("moustache", params.moustache_share)):
+        gate = "chin" if k == "beard" else k
+        found[k] = (_mass(_zone_hair(lab, hairlike, z[k] & ~z["lips"], skin), z[k], frame.iod,
+                          params) if shares[gate] >= least else empty)
+    return FacialHair(found["beard"], found["moustache"], hairlike, shares)
 
 
-def _pieces(mask: np.ndarray, least: float) -> np.ndarray:
-    """`mask` (h, w bool) without its pieces smaller than `least` pixels."""
+def _zone_hair(lab: np.ndarray, hairlike: np.ndarray, zone: np.ndarray, skin: Gauss
+               ) -> np.ndarray:
+    """The hair (h, w bool) of a `zone` (h, w bool) that holds facial hair, judged on the zone
+    as a whole: its hair-like pixels (`hairlike`, h, w) and every pixel of the Lab image `lab`
+    (h, w, 3) whose colour is nearer the zone's hair (a Gaussian of its hair-like pixels) than
+    the `skin`'s. A white or grey beard's smooth, bright strands lack hair's grain and are
+    lighter than the skin, yet are its colour: without this they are the beard's holes."""
+    own = hairlike & zone
+    if own.sum() < 10:
+        return own
+    return own | ((Gauss(lab[own]).loglik(lab) > skin.loglik(lab)) & zone)
+
+
+def _mass(hair: np.ndarray, zone: np.ndarray, iod: float, params: FacialHairParams
+          ) -> np.ndarray:
+    """The one region (h, w bool) a cartoonist draws for the `hair` (h, w bool) of a `zone`
+    (h, w bool): where the local share of hair pixels within the zone reaches `density`,
+    closed and its holes filled, only the largest piece (the beard's main mass: no islands),
+    its outline smoothed (a blur's half level) and kept in the zone; empty when under
+    `min_area`."""
+    z = zone.astype(np.float32)
+    s = params.spread * iod
+    local = cv2.GaussianBlur(hair * z, (0, 0), s) / np.maximum(cv2.GaussianBlur(z, (0, 0), s), 1e-3)
+    mass = cv2.morphologyEx(((local >= params.density) & zone).astype(np.uint8), cv2.MORPH_CLOSE,
+                            strands.disc(params.close * iod))
+    mass = _largest(fill_holes(_largest(mass > 0)))
+    soft = cv2.GaussianBlur(mass.astype(np.float32), (0, 0), params.smooth * iod)
+    mass = _largest((soft >= 0.5) & zone)
+    return mass if mass.sum() >= params.min_area * iod ** 2 else np.zeros_like(mass)
+
+
+def _largest(mask: np.ndarray) -> np.ndarray:
+    """The largest 8-connected piece of `mask` (h, w bool); all False when it is empty."""
     n, cc, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
-    keep = np.flatnonzero(stats[:, cv2.CC_STAT_AREA] >= least)
-    return np.isin(cc, keep[keep > 0])
+    if n <= 1:
+        return np.zeros(mask.shape, bool)
+    return cc == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
 
 
 def beard_colour(photo: np.ndarray, found: FacialHair) -> str | None:

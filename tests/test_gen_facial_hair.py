@@ -44,6 +44,21 @@ def test_clean_shaven_held_out_portraits_get_none():
     assert false == []
 
 
+@pytest.mark.parametrize("pid", ["H000324", "A000014"])
+def test_a_white_beard_is_one_whole_region(pid):
+    """A white beard's smooth, bright strands are its colour though not hair's grain: the beard
+    is one region over most of its zone with one outline, not blobs with holes and bites
+    (H000324 held out; A000014 a calibration portrait, three blobs over 0.58 of it before)."""
+    img, lm = photo(pid), landmarks(pid)
+    found = fh.find(img, lm)
+    zone = fh.zones(FaceFrame.of(lm), img.shape[:2])["beard"]
+    assert cv2.connectedComponents(found.beard.astype(np.uint8), connectivity=8)[0] == 2
+    assert found.beard[zone].mean() > 0.8
+    parts, _ = fh.facial_hair_parts(img, lm)
+    for part in parts.values():
+        assert [ln.name for ln in part.lines if ln.name.startswith("outline")] == ["outline"]
+
+
 def test_facial_hair_lies_on_the_lower_face():
     pid = "H000324"
     lm = landmarks(pid)
