@@ -55,6 +55,8 @@ class FacialHairParams:
     `spread`/`density`: a gated zone's hair is where the local share of its hair pixels (a
     blur at `spread` IOD, within the zone) reaches `density`; `close`/`smooth`: that mass's
     closing and smoothing radii (one region a cartoonist would draw, not the hair's blobs);
+    `margin`: how far the beard keeps off the lower lip (which caricatures move);
+    `moustache_close`/`moustache_open`/`moustache_smooth`: the moustache's radii (`_shape`);
     `min_area`: the least region (IOD²); `width`: the outline's stroke width; `strands`: the
     strokes inside (the hair
     strands' tracing at a beard's scale)."""
@@ -70,6 +72,10 @@ class FacialHairParams:
     density: float = 0.35
     close: float = 0.1
     smooth: float = 0.06
+    margin: float = 0.06
+    moustache_close: float = 0.07
+    moustache_open: float = 0.04
+    moustache_smooth: float = 0.04
     min_area: float = 0.04
     width: float = 0.035
     strands: strands.StrandParams = strands.StrandParams(
@@ -181,11 +187,29 @@ def _find(photo: np.ndarray, landmarks: np.ndarray, params: FacialHairParams) ->
               for k in ("beard", "chin", "moustache")}
     found = {}
     skin = Gauss(lab[z["skin"]])
-    for k, least in (("beard", params.chin_share), ("moustache", params.moustache_share)):
-        gate = "chin" if k == "beard" else k
-        found[k] = (_mass(_zone_hair(lab, hairlike, z[k] & ~z["lips"], skin), z[k], frame.iod,
-                          params) if shares[gate] >= least else empty)
-    return FacialHair(found["beard"], found["moustache"], hairlike, shares)
+    # the beard keeps off the lower lip, which a caricature moves (widens, lowers)
+    off = cv2.dilate(z["lips"].astype(np.uint8), strands.disc(params.margin * frame.iod)) > 0
+    zone = z["beard"] & ~off
+    beard = (_mass(_zone_hair(lab, hairlike, zone, skin), zone, frame.iod, params)
+             if shares["chin"] >= params.chin_share else empty)
+    moustache = (_shape(hairlike & z["moustache"], z["moustache"], frame.iod, params)
+                 if shares["moustache"] >= params.moustache_share else empty)
+    return FacialHair(beard, moustache, hairlike, shares)
+
+
+def _shape(hair: np.ndarray, zone: np.ndarray, iod: float, params: FacialHairParams
+           ) -> np.ndarray:
+    """The moustache's one shape (h, w bool) from its `hair` (h, w bool) in its `zone` (h, w
+    bool): closed, opened (its ends rounded, off the nose's wings), holes filled, smoothed,
+    the largest piece; empty when under `min_area`. (A moustache is hair-like nearly
+    throughout: the beard's density and colour steps would only square it to its zone.)"""
+    mask = cv2.morphologyEx(hair.astype(np.uint8), cv2.MORPH_CLOSE,
+                            strands.disc(params.moustache_close * iod))
+    mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, strands.disc(params.moustache_open * iod))
+    soft = cv2.GaussianBlur(fill_holes(mask > 0).astype(np.float32), (0, 0),
+                            params.moustache_smooth * iod)
+    mask = _largest((soft >= 0.5) & zone)
+    return mask if mask.sum() >= params.min_area * iod ** 2 else np.zeros_like(mask)
 
 
 def _zone_hair(lab: np.ndarray, hairlike: np.ndarray, zone: np.ndarray, skin: Gauss
@@ -198,7 +222,10 @@ def _zone_hair(lab: np.ndarray, hairlike: np.ndarray, zone: np.ndarray, skin: Ga
     own = hairlike & zone
     if own.sum() < 10:
         return own
-    return own | ((Gauss(lab[own]).loglik(lab) > skin.loglik(lab)) & zone)
+    pix = lab[zone]
+    out = own.copy()
+    out[zone] |= Gauss(lab[own]).loglik(pix) > skin.loglik(pix)
+    return out
 
 
 def _mass(hair: np.ndarray, zone: np.ndarray, iod: float, params: FacialHairParams
