@@ -47,11 +47,17 @@ def test_clean_shaven_held_out_portraits_get_none():
 @pytest.mark.parametrize("pid", ["H000324", "A000014"])
 def test_a_white_beard_is_one_whole_region(pid):
     """A white beard's smooth, bright strands are its colour though not hair's grain: the beard
-    is one region over most of its zone with one outline, not blobs with holes and bites
-    (H000324 held out; A000014 a calibration portrait, three blobs over 0.58 of it before)."""
+    is one region over most of its zone (off the lower lip) with one outline, not blobs with
+    holes and bites (H000324 held out, 0.72 of it before; A000014 a calibration portrait,
+    three blobs over 0.59 of it before)."""
+    from pictoon.generator.strands import disc
+
     img, lm = photo(pid), landmarks(pid)
     found = fh.find(img, lm)
-    zone = fh.zones(FaceFrame.of(lm), img.shape[:2])["beard"]
+    frame = FaceFrame.of(lm)
+    zones = fh.zones(frame, img.shape[:2])
+    lips = cv2.dilate(zones["lips"].astype(np.uint8), disc(fh.DEFAULT.margin * frame.iod)) > 0
+    zone = zones["beard"] & ~lips
     assert cv2.connectedComponents(found.beard.astype(np.uint8), connectivity=8)[0] == 2
     assert found.beard[zone].mean() > 0.8
     parts, _ = fh.facial_hair_parts(img, lm)
