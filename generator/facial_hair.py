@@ -6,9 +6,12 @@ strict. Facial hair is told from skin by two things at once, both against this f
 skin (the upper cheeks beside the nose, above where any beard grows): its colour (darker,
 or for grey and white hair, less red) and its texture (hair is fine, high-frequency grain;
 shaven skin, a shadow under the lip or the jaw's shading is smooth). A pixel is hair-like
-when both hold; the hair-like pixels of the zones where facial hair grows (under the nose
-above the lip; round the mouth, the chin and along the jaw) are closed into regions, and a
-zone holds facial hair only where a large share of it is hair-like.
+when both hold; a zone where facial hair grows (under the nose above the lip; round the
+mouth, the chin and along the jaw) holds facial hair only where a large share of it is
+hair-like. A cartoonist then draws a beard as one smooth region and a moustache as one shape,
+not the hair's blobs: a beard's hair is judged on its zone as a whole (a white beard's smooth
+strands are its colour, not hair's grain), its dense part closed, filled and smoothed, the
+main mass alone kept.
 
 What lies in the beard's zone is the `beard`, what lies between nose and lip the `moustache`
 (a full beard gets both, cut where the zones meet, so the lips show between them). Each part
@@ -185,7 +188,6 @@ def _find(photo: np.ndarray, landmarks: np.ndarray, params: FacialHairParams) ->
     hairlike = ((coloured & (tex >= params.texture)) | (darker >= params.black)) & ~z["lips"]
     shares = {k: float(hairlike[z[k]].mean()) if z[k].any() else 0.0
               for k in ("beard", "chin", "moustache")}
-    found = {}
     skin = Gauss(lab[z["skin"]])
     # the beard keeps off the lower lip, which a caricature moves (widens, lowers)
     off = cv2.dilate(z["lips"].astype(np.uint8), strands.disc(params.margin * frame.iod)) > 0
