@@ -57,3 +57,23 @@ def xvfb():
     server = Xvfb().start()
     yield server
     server.stop()
+
+
+@pytest.fixture(scope="session")
+def pencil_style(tmp_path_factory) -> Path:
+    """`pictoon train-style` run once on `gen_fixtures.FS2K_PAIRS` (photos with their artist's pencil
+    drawings, named `<photo>.drawing.jpg`): the style file it wrote."""
+    fs2k = SHARED / "data" / "fs2k_train"
+    if not fs2k.is_dir():
+        pytest.skip(f"no {fs2k}")
+    from gen_fixtures import FS2K_PAIRS
+    from pictoon.main import main
+    tmp = tmp_path_factory.mktemp("pencil_style")
+    pairs = tmp / "pairs"
+    pairs.mkdir()
+    for n in FS2K_PAIRS:
+        (pairs / f"{n}.jpg").symlink_to(fs2k / "photo" / f"{n}.jpg")
+        (pairs / f"{n}.drawing.jpg").symlink_to(fs2k / "drawing" / f"{n}.jpg")
+    out = tmp / "fs2k.style.npz"
+    assert main(["train-style", "--pairs", str(pairs), "-o", str(out), "--no-calibrate"]) == 0
+    return out

@@ -18,6 +18,10 @@ HELD_OUT = SPLIT["test"]
 TRAIN = SPLIT["train"]
 
 
+FS2K_PAIRS = ("image0112", "image0113", "image0114", "image0116")
+"""The FS2K photo/pencil-drawing pairs the train-style tests learn from (`pencil_style`;
+research use: read at run time, nothing kept)."""
+
 def portrait(name: str) -> Path:
     return PORTRAITS / f"{name}.jpg"
 

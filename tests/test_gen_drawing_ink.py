@@ -3,17 +3,14 @@ drawings (read from ../shared/data; the style is written to a temporary folder o
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from pictoon.generator.drawing_ink import drawing_ink
-from pictoon.main import main
 
-FS2K = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "fs2k_train"
-PAIRS = ("image0112", "image0113", "image0114")
+from gen_fixtures import FS2K_PAIRS
+
 
 
 def test_paper_grain_is_no_ink_and_strokes_are_full_ink():
@@ -38,18 +35,11 @@ def test_a_clean_drawing_keeps_its_ink():
     assert ink.sum() == pytest.approx(50 + 50 * ink[10, 5])
 
 
-@pytest.mark.skipif(not FS2K.is_dir(), reason="no ../shared/data/fs2k_train")
-def test_train_style_learns_from_pencil_drawings_named_drawing_jpg(tmp_path):
-    pairs = tmp_path / "pairs"
-    pairs.mkdir()
-    for n in PAIRS:
-        os.symlink(FS2K / "photo" / f"{n}.jpg", pairs / f"{n}.jpg")
-        os.symlink(FS2K / "drawing" / f"{n}.jpg", pairs / f"{n}.drawing.jpg")
-    out = tmp_path / "fs2k.style.npz"
-    assert main(["train-style", "--pairs", str(pairs), "-o", str(out), "--no-calibrate"]) == 0
+def test_train_style_learns_from_pencil_drawings_named_drawing_jpg(pencil_style):
+    out = pencil_style
     from pictoon.generator.style import load_style
     s = load_style(out)
-    assert s.info["drawings"] == ["raster"] and sorted(s.info["pairs"]) == list(PAIRS)
+    assert s.info["drawings"] == ["raster"] and sorted(s.info["pairs"]) == list(FS2K_PAIRS)
     face = s.face_mask
     # the paper's grain is gone: most of the face is bare, the lines are there
     for ink in s.drawings:

@@ -7,9 +7,7 @@ a style with other strand parameters draws other strands."""
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,14 +16,11 @@ from pictoon.generator import strand_fit, strands
 from pictoon.generator.line_score import part_lines
 from pictoon.generator.style import Style, StyleError, load_style, resolve_style
 from pictoon.generator.train import Pair, train_style
-from pictoon.main import main
 from pictoon.protocol.cartoon import Part
 
 from gen_b_fixtures import PORTRAITS, TRAINING, landmarks, photo, portrait_lists
 from test_gen_strands import IOD, swirl
 
-FS2K = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "fs2k_train"
-PAIRS = ("image0112", "image0113", "image0114", "image0116")
 DENSE = replace(strands.DEFAULT, spacing=0.06, count=96, min_length=0.2, width=0.045)
 
 
@@ -62,15 +57,8 @@ def test_the_search_leaves_paper_between_strands():
     assert fit.params.spacing >= 2 * (1 + strand_fit.MIN_PAPER) * fit.params.width
 
 
-@pytest.mark.skipif(not FS2K.is_dir(), reason="no ../shared/data/fs2k_train")
-def test_train_style_on_pencil_drawings_writes_fitted_strands(tmp_path):
-    pairs = tmp_path / "pairs"
-    pairs.mkdir()
-    for n in PAIRS:
-        os.symlink(FS2K / "photo" / f"{n}.jpg", pairs / f"{n}.jpg")
-        os.symlink(FS2K / "drawing" / f"{n}.jpg", pairs / f"{n}.drawing.jpg")
-    out = tmp_path / "fs2k.style.npz"
-    assert main(["train-style", "--pairs", str(pairs), "-o", str(out), "--no-calibrate"]) == 0
+def test_train_style_on_pencil_drawings_writes_fitted_strands(pencil_style):
+    out = pencil_style
     head = json.loads(str(np.load(out)["header"]))
     assert isinstance(head["strands"], dict) and set(head["strands"]) == set(
         strands.DEFAULT.to_dict())
