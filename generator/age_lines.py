@@ -14,6 +14,8 @@ with its own on/off switch, of the part `age_lines`. Lengths in inter-ocular dis
 
 from __future__ import annotations
 
+import functools
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -95,10 +97,20 @@ def regions(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
 
 def ridges(grey: np.ndarray, sigma: float) -> np.ndarray:
     """The dark-ridge response (h, w) of the grey image `grey` (h, w, float in [0, 1]) at the
-    scale `sigma` pixels (Sato's tubeness of black ridges)."""
-    from skimage.filters import sato
+    scale `sigma` pixels: Sato's tubeness of black ridges at one scale, as scikit-image's
+    `filters.sato` computes it (the Hessian from Gaussian first derivatives at sigma / sqrt 2
+    taken twice; its larger eigenvalue clipped at 0, times sigma squared). Written out because
+    importing scikit-image costs a command 0.6-1 s; the tests hold it equal to `sato`."""
+    from scipy import ndimage
 
-    return sato(grey, sigmas=[sigma], black_ridges=True, mode="reflect")
+    image = grey.astype(np.float32 if grey.dtype == np.float32 else np.float64, copy=False)
+    gauss = functools.partial(ndimage.gaussian_filter, sigma=sigma / math.sqrt(2),
+                              mode="reflect", truncate=8 if sigma > 1 else 100)
+    d_row, d_col = gauss(image, order=(1, 0)), gauss(image, order=(0, 1))
+    h_rr, h_rc, h_cc = gauss(d_row, order=(1, 0)), gauss(d_row, order=(0, 1)), \
+        gauss(d_col, order=(0, 1))
+    larger = (h_rr + h_cc) / 2 + np.sqrt(((h_rr - h_cc) / 2) ** 2 + h_rc ** 2)
+    return sigma ** 2 * np.maximum(larger, 0)
 
 
 def _fit(xy: np.ndarray, frame: FaceFrame) -> tuple[np.ndarray, float, float]:

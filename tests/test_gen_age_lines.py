@@ -70,3 +70,16 @@ def test_the_part_switches_off():
     cartoon = Cartoon(img.shape[1], img.shape[0], {al.PART: part}, landmarks=lm)
     assert len(resolve(cartoon, fills=False).lines) == 1
     assert resolve(set_part_on(cartoon, al.PART, False), fills=False).lines == []
+
+
+def test_the_ridge_filter_is_scikit_images_sato():
+    """`ridges` stands in for `skimage.filters.sato` (too slow to import per command)."""
+    from skimage.filters import sato
+
+    from pictoon.generator.age_lines import ridges
+
+    rng = np.random.default_rng(3)
+    grey = cv2.GaussianBlur(rng.random((70, 90)), (0, 0), 1.0)
+    for sigma in (1.2, 2.2):
+        want = sato(grey, sigmas=[sigma], black_ridges=True, mode="reflect")
+        assert np.allclose(ridges(grey, sigma), want, rtol=1e-6, atol=1e-9)
