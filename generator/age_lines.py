@@ -23,8 +23,9 @@ import numpy as np
 
 from pictoon.protocol.cartoon import Line, Part
 
-from .hair import _poly_mask, to_face, to_photo
+from .hair import to_face, to_photo
 from .line_template import FaceFrame
+from .masks import poly_mask
 from .strands import disc
 
 PART = "age_lines"
@@ -68,7 +69,7 @@ DEFAULT = AgeParams()
 
 def _region(frame: FaceFrame, shape: tuple[int, int], corners: np.ndarray) -> np.ndarray:
     """The mask (h, w) of the quadrilateral with face-frame `corners` (4, 2)."""
-    return _poly_mask(shape, to_photo(frame, corners))
+    return poly_mask(shape, to_photo(frame, corners))
 
 
 def regions(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
@@ -76,7 +77,7 @@ def regions(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
     `forehead` (above the brows, within their span), `crow_left`/`crow_right` (beside the eyes'
     outer corners), `under_eye_left`/`under_eye_right` (under the lower lids)."""
     f = lambda i: to_face(frame, frame.lm[i])  # noqa: E731
-    outline = _poly_mask(shape, np.vstack([frame.lm[:17], frame.lm[17:27][::-1]]))
+    outline = poly_mask(shape, np.vstack([frame.lm[:17], frame.lm[17:27][::-1]]))
     face = cv2.erode(outline.astype(np.uint8), disc(0.06 * frame.iod)) > 0  # not on the outline
     brow_top = min(f(i)[1] for i in range(17, 27))
     bx0, bx1 = f(17)[0], f(26)[0]

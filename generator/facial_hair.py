@@ -33,9 +33,9 @@ from pictoon.protocol.cartoon import Line, Part
 from pictoon.protocol.geometry import along, arc_lengths
 
 from . import strands
-from .hair import _poly_mask, to_face
+from .hair import to_face
 from .line_template import FaceFrame
-from .masks import Gauss, fill_holes, simplify
+from .masks import Gauss, fill_holes, poly_mask, simplify
 
 BEARD, MOUSTACHE = "beard", "moustache"
 """The parts' names (lines `outline`, `strand_1`, `strand_2`, ...)."""
@@ -105,7 +105,7 @@ class FacialHair:
 def _lips(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
     """The lower lip and the mouth's opening, widened a little (h, w): never facial hair (a
     moustache may cover the upper lip)."""
-    lips = _poly_mask(shape, frame.lm[[48, 60, 61, 62, 63, 64, 54, 55, 56, 57, 58, 59]])
+    lips = poly_mask(shape, frame.lm[[48, 60, 61, 62, 63, 64, 54, 55, 56, 57, 58, 59]])
     return cv2.dilate(lips.astype(np.uint8), strands.disc(0.04 * frame.iod)) > 0
 
 
@@ -123,16 +123,16 @@ def zones(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
     # lip line (the mouth's own line, which a caricature moves as a whole)
     lip = (lm[[54, 53, 52, 51, 50, 49, 48]] + lm[[54, 64, 63, 62, 61, 60, 48]]) / 2
     upper = np.vstack([lm[54] + out + 0.04 * iod * ey, lip, lm[48] - out + 0.04 * iod * ey])
-    moustache = _poly_mask(shape, np.vstack([lm[31] - 0.08 * iod * ex, nose, lm[35] + 0.08 * iod * ex,
+    moustache = poly_mask(shape, np.vstack([lm[31] - 0.08 * iod * ex, nose, lm[35] + 0.08 * iod * ex,
                                         upper])) & ~lips
     ys, xs = np.mgrid[:shape[0], :shape[1]]
     xy = to_face(frame, np.stack([xs, ys], axis=-1))
     below_nose = xy[..., 1] > to_face(frame, lm[33])[1]
-    beard = _poly_mask(shape, lm[0:17]) & below_nose & ~moustache & ~lips
+    beard = poly_mask(shape, lm[0:17]) & below_nose & ~moustache & ~lips
     chin = beard & (xy[..., 1] > to_face(frame, lm[57])[1] + 0.05)
     skin = np.zeros(shape, bool)
     for idx in ([1, 2, 31, 40, 41], [15, 14, 35, 47, 46]):
-        skin |= _poly_mask(shape, lm[idx] + 0.06 * iod * ey * np.array([[0], [0], [0], [1], [1]]))
+        skin |= poly_mask(shape, lm[idx] + 0.06 * iod * ey * np.array([[0], [0], [0], [1], [1]]))
     return {"moustache": moustache, "beard": beard, "chin": chin, "lips": lips,
             "skin": skin & ~beard}
 

@@ -29,7 +29,7 @@ from . import strands
 from .headwear import find as find_headwear
 from .headwear import headwear_part
 from .line_template import FaceFrame
-from .masks import SPUR, WIDTH, Gauss, corner_splits, fill_holes, outline, past_border, simplify
+from .masks import SPUR, WIDTH, Gauss, corner_splits, fill_holes, outline, past_border, poly_mask, simplify
 
 ANGLES = np.deg2rad(np.linspace(-25, 205, 47))
 """Directions of the back contour's radii, image right (0) over the crown (90) to the left."""
@@ -185,17 +185,11 @@ class Segmentation:
     headwear: np.ndarray | None = None  # a hat's pixels, not in `hair` (None: no hat)
 
 
-def _poly_mask(shape: tuple[int, int], pts: np.ndarray) -> np.ndarray:
-    mask = np.zeros(shape, np.uint8)
-    cv2.fillPoly(mask, [np.round(pts).astype(np.int32)], 1)
-    return mask.astype(bool)
-
-
 def _face_region(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
     """The face below the brows (from the landmarks): surely not hair."""
     lm = frame.lm
     brows = lm[17:27] + 0.05 * frame.iod * frame.ey
-    return _poly_mask(shape, np.vstack([lm[0:17], brows[::-1]]))
+    return poly_mask(shape, np.vstack([lm[0:17], brows[::-1]]))
 
 
 def _skin_sample(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
@@ -203,10 +197,10 @@ def _skin_sample(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
     lm = frame.lm
     mask = np.zeros(shape, bool)
     for idx in ([1, 41, 31, 48, 4], [15, 46, 35, 54, 12]):
-        mask |= _poly_mask(shape, lm[idx])
+        mask |= poly_mask(shape, lm[idx])
     brow = lm[[19, 24]]
     forehead = np.vstack([brow - 0.12 * frame.iod * frame.ey, (brow - 0.3 * frame.iod * frame.ey)[::-1]])
-    return mask | _poly_mask(shape, forehead)
+    return mask | poly_mask(shape, forehead)
 
 
 def _backdrop(lab: np.ndarray, frame: FaceFrame, person: np.ndarray) -> np.ndarray:
@@ -304,7 +298,7 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
     # the model's outline stands in for the measured one
     radii = np.where(np.abs(np.nan_to_num(measured, nan=np.inf) - fitted) < SKULL, measured, fitted)
     back = radii_to_points(np.maximum(radii, 0.3))
-    skull = _poly_mask((h, w), to_photo(frame, np.vstack([
+    skull = poly_mask((h, w), to_photo(frame, np.vstack([
         radii_to_points(np.maximum(radii + 0.1, 0.3)), [[-2.0, 3.0], [2.0, 3.0]]])))
     backdrop = _backdrop(lab, frame, person)
     hair, bald = _hair_in_head(lab, frame, person, upper & skull, radii, backdrop)
@@ -342,7 +336,7 @@ def _band(frame: FaceFrame, head: np.ndarray, radii: np.ndarray, lo: float, hi: 
     up = (ANGLES > np.deg2rad(lo)) & (ANGLES < np.deg2rad(hi))
     outer = to_photo(frame, radii_to_points(np.maximum(radii - 0.06, 0.3)))
     inner = to_photo(frame, radii_to_points(np.maximum(radii - 0.3, 0.2)))
-    return _poly_mask(head.shape, np.vstack([outer[up], inner[up][::-1]])) & head
+    return poly_mask(head.shape, np.vstack([outer[up], inner[up][::-1]])) & head
 
 
 def _is_hair(lab: np.ndarray, band: np.ndarray, skin: np.ndarray, backdrop: np.ndarray | None

@@ -17,6 +17,13 @@ TOLERANCE = 0.045  # Douglas-Peucker tolerance (iods)
 CORNER = np.deg2rad(55)  # turns sharper than this split the outline into strokes
 
 
+
+def poly_mask(shape: tuple[int, int], pts: np.ndarray) -> np.ndarray:
+    """(h, w) = `shape` bool: inside the polygon `pts` (n, 2), pixel coordinates x, y."""
+    mask = np.zeros(shape, np.uint8)
+    cv2.fillPoly(mask, [np.round(pts).astype(np.int32)], 1)
+    return mask.astype(bool)
+
 class Gauss:
     """A Gaussian colour model (CIE Lab) of a pixel `sample` (n, 3), its covariance widened by
     `floor` on each axis (a flat sample is not a point)."""
