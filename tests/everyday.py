@@ -191,3 +191,58 @@ def backdrop(s: Sample, package: str, path: str) -> Sample:
 
 OPS = {"roll": roll, "crop": crop, "jpeg": jpeg, "low_light": low_light, "backdrop": backdrop}
 """The operations `photos.json`'s variants name, each (Sample, *arguments) -> Sample."""
+
+
+@dataclass(frozen=True)
+class Measured:
+    """What a user would check on one photo's cartoon: `head_iou` (the filled head, skin, hair and
+    hat, against the expected head, above the reference chin), `eye_error` and `mouth_error`
+    (inter-ocular distances: each drawn eye's lid centre from the reference eye's, each end of
+    the drawn lip line from the reference mouth corner; the worse of the two each), `in_bounds`
+    (every lid and lip point within 0.15 inter-ocular distances of the reference eye's and
+    mouth's landmark box), `hair_on_hat` (share of the expected hat under the hair fill; None
+    without a hat) and `headwear` (whether the cartoon has a `headwear` part)."""
+
+    head_iou: float
+    eye_error: float
+    mouth_error: float
+    in_bounds: bool
+    hair_on_hat: float | None
+    headwear: bool
+
+
+def measure(cartoon, s: Sample) -> Measured:
+    """`cartoon` (a Cartoon of `s.rgb`) measured against the expectations of `s`."""
+    from gen_b_fixtures import above_chin, filled, iou
+
+    from pictoon.protocol.face import interocular
+
+    lm = s.landmarks
+    iod = interocular(lm)
+    keep = above_chin(s.person.shape, lm)
+    head_iou = iou(filled(cartoon) & keep, s.head())
+
+    def pts(part: str, names: tuple[str, ...]) -> np.ndarray:
+        return np.vstack([np.asarray(ln.points, float) for ln in cartoon.parts[part].lines
+                          if ln.name in names])
+
+    def inside(p: np.ndarray, ref: np.ndarray) -> bool:
+        lo, hi = ref.min(0) - 0.15 * iod, ref.max(0) + 0.15 * iod
+        return bool(((p >= lo) & (p <= hi)).all())
+
+    lids = ("upper_lid", "lower_lid")
+    eyes = [pts("eye_left", lids), pts("eye_right", lids)]
+    refs = [lm[36:42], lm[42:48]]
+    if abs(eyes[0].mean(0)[0] - refs[0].mean(0)[0]) > abs(eyes[0].mean(0)[0] - refs[1].mean(0)[0]):
+        refs = refs[::-1]  # the cartoon names the eyes from the sitter's side
+    eye_error = max(float(np.hypot(*(e.mean(0) - r.mean(0)))) for e, r in zip(eyes, refs)) / iod
+    lip = np.asarray(next(ln for ln in cartoon.parts["mouth"].lines if ln.name == "lip_line").points)
+    ends = sorted([lip[0], lip[-1]], key=lambda p: p[0])
+    mouth_error = max(float(np.hypot(*(e - lm[i]))) for e, i in zip(ends, (48, 54))) / iod
+    mouth = np.vstack([np.asarray(ln.points, float) for ln in cartoon.parts["mouth"].lines])
+    in_bounds = all(inside(e, r) for e, r in zip(eyes, refs)) and inside(mouth, lm[48:68])
+    hair_on_hat = None
+    if s.hat is not None:
+        hair_on_hat = float((filled(cartoon, ("hair",)) & s.hat).sum() / max(s.hat.sum(), 1))
+    return Measured(head_iou, eye_error, mouth_error, in_bounds, hair_on_hat,
+                    "headwear" in cartoon.parts)
