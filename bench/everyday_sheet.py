@@ -90,8 +90,9 @@ def write(path: str, rgb: np.ndarray, quality: int) -> None:
 
 
 def main() -> int:
-    import everyday
+    import cv2
 
+    import everyday
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.style import resolve_style
     from pictoon.protocol.errors import PictoonError
@@ -116,7 +117,6 @@ def main() -> int:
         m = everyday.measure(cartoon, s)
         rows.append(m)
         drawn = render_image(cartoon, None, "ink", "colour")[..., :3]
-        import cv2
         drawn = cv2.resize(drawn, s.rgb.shape[1::-1], interpolation=cv2.INTER_AREA)
         how = "synthetic: " + s.synthetic.split(",")[0].split(":")[0] if s.synthetic else "real photo"
         text = [name, how[:60], f"head IoU {m.head_iou:.2f}  eyes {m.eye_error:.3f}  mouth "

@@ -214,7 +214,6 @@ class Measured:
 def measure(cartoon, s: Sample) -> Measured:
     """`cartoon` (a Cartoon of `s.rgb`) measured against the expectations of `s`."""
     from gen_b_fixtures import above_chin, filled, iou
-
     from pictoon.protocol.face import interocular
 
     lm = s.landmarks

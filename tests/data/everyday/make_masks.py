@@ -7,15 +7,17 @@ For each real photo of `photos.json` (variants are made from these by `tests/eve
 
 1. **landmarks**: dlib's HOG detector and dlib's own 68-point predictor (the path the committed
    drawings use, not the cartoonizer's BlazeFace box and NumPy cascade);
-2. **person**: on the GRID frames a chroma key of the blue backdrop (hue 72-115 of 180,
-   saturation >= 45, value >= 35, and the frame's dark top line: backdrop; the person is what is left joined to the bottom,
-   holes filled, a 3 x 3 opening); on the other photos MediaPipe's selfie segmentation of the
-   whole photo squeezed to 256 x 256 (as MediaPipe runs it; the cartoonizer runs the same model
-   on a head crop), probability >= 0.5;
-3. **not head**: the neck and the clothes: person below the jaw line (landmarks 2-14, pushed
-   0.03 inter-ocular distances down) whose colour is likelier the cheeks' skin or the clothes'
-   (the person's bottom rows, less what is within 3 sd of the crown's colour: hair hanging
-   there) than the crown's (Lab, a diagonal Gaussian each);
+2. **person**: on the GRID frames a chroma key of the blue backdrop (backdrop: hue 72-115 of
+   180, saturation >= 45, value >= 35, and the frame's dark top line), a 3 x 3 opening, the
+   parts joined to the photo's bottom edge, holes filled; on the other photos MediaPipe's
+   selfie segmentation of the whole photo squeezed to 256 x 256 (as MediaPipe runs it; the
+   cartoonizer runs the same model on a head crop), probability >= 0.5, holes filled;
+3. **not head** (the neck, the clothes): the person below the jaw line (landmarks 2-14 pushed
+   0.03 inter-ocular distances down; from 4 and 12, below the ears, drawn on sideways to the
+   photo's edges) whose colour is likelier (Lab, a diagonal Gaussian each) the cheeks' skin or
+   the clothes' (the person in the bottom 8 % of rows, less what lies within about 3 standard
+   deviations of the crown's colour: hair hanging there) than the crown's (the top 0.35
+   inter-ocular distances of the person over the face);
 4. **corrections** (`corrections.json`, drawn by hand after looking at the pictures): polygons
    added to or taken from the person and the neck, and a hat's outline.
 
@@ -72,12 +74,11 @@ def fill_holes(mask: np.ndarray) -> np.ndarray:
 
 def neck(rgb: np.ndarray, person: np.ndarray, lm: np.ndarray) -> np.ndarray:
     """What of the person (h, w) bool below the jaw line (landmarks 2-14 of `lm` (68, 2), and
-    from 4 and 12, below the ears, on sideways to the photo's edges) is not hair:
-    each pixel goes to the most likely (Lab, a diagonal Gaussian each) of three colour
-    samples: the cheeks' skin, the crown (the top 0.35 inter-ocular distances of the person over
-    the face) and the clothes (the person in the photo's bottom 8 % of rows, less what lies within about 3
-    standard deviations of the crown's colour: hair hanging there); skin and clothes
-    are not head."""
+    from 4 and 12, below the ears, on sideways to the photo's edges) is not hair: each pixel
+    goes to the likeliest (Lab, a diagonal Gaussian each) of three colour samples: the cheeks'
+    skin, the crown (the top 0.35 inter-ocular distances of the person over the face) and the
+    clothes (the person in the bottom 8 % of rows, less what lies within about 3 standard
+    deviations of the crown's colour: hair hanging there); skin and clothes are not head."""
     from pictoon.generator.line_template import FaceFrame
 
     f = FaceFrame.of(lm)
