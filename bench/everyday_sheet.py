@@ -1,13 +1,16 @@
 """The everyday photos' contact sheets (`tests/data/everyday/`: public-domain portraits from the
 registries' packages, GRID video frames, CC BY 4.0, and synthetic variants of them).
 
-    .venv/bin/python bench/everyday_sheet.py docs/img/everyday_sheet.jpg docs/img/everyday_faces.jpg
+    .venv/bin/python bench/everyday_sheet.py docs/img/everyday_sheet.jpg docs/img/everyday_faces.jpg \
+        --steps docs/img/everyday_steps.jpg --cartoons /tmp/everyday-cartoons
 
 The first (docs/generator.md): per photo, the photo | the cartoon in the `colour` theme | the
 check: the cartoon's filled head against the expected head above the chin (white: both, red:
 the cartoon's alone, blue: the expected alone), with the name, how a variant was made and the
 figures `tests/test_gen_everyday.py` asserts. The second (the README): each real photo and its
-cartoon side by side. Both are written atomically; refused photos are drawn as such. It prints
+cartoon side by side. `--steps`: the paper's steps (`generator.report.pipeline_strip`) for two
+of the GRID frames; `--cartoons DIR`: every cartoon as `DIR/NAME.toon.json` (for `pictoon
+templates --sheet`). All are written atomically; refused photos are drawn as such. It prints
 the figures per photo and their median, lowest and p90.
 """
 
@@ -20,6 +23,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
+STEPS = ("grid-lrwp9a", "grid-lbax4n")  # long hair, talking; glasses, talking
 
 
 def label(img: np.ndarray, lines: list[str]) -> np.ndarray:
@@ -90,21 +94,29 @@ def write(path: str, rgb: np.ndarray, quality: int) -> None:
 
 
 def main() -> int:
+    import argparse
+
     import cv2
 
     import everyday
     from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.report import pipeline_strip
     from pictoon.generator.style import resolve_style
     from pictoon.protocol.errors import PictoonError
     from pictoon.render import render_image
 
-    sheet_path, faces_path = sys.argv[1], sys.argv[2]
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("sheet", help="the contact sheet with the head check (JPEG)")
+    ap.add_argument("faces", help="the real photos and their cartoons (JPEG)")
+    ap.add_argument("--steps", help="also the paper's steps for two GRID frames (JPEG)")
+    ap.add_argument("--cartoons", type=Path, help="also save every cartoon here as NAME.toon.json")
+    args = ap.parse_args()
     cartoonize = Cartoonizer(resolve_style(None))
-    big, small, rows = [], [], []
+    big, small, rows, steps = [], [], [], []
     for name in everyday.names():
         s = everyday.sample(name)
         try:
-            cartoon = cartoonize(s.rgb).cartoon
+            result = cartoonize(s.rgb)
         except PictoonError as e:
             print(f"{name}: refused ({e})")
             photo, = head_crop(s, s.rgb)
@@ -114,6 +126,10 @@ def main() -> int:
             if not s.synthetic:
                 small.append(np.hstack([fit(photo, 180), fit(blank, 180)]))
             continue
+        cartoon = result.cartoon
+        if args.cartoons:
+            args.cartoons.mkdir(parents=True, exist_ok=True)
+            cartoon.save(args.cartoons / f"{name}.toon.json")
         m = everyday.measure(cartoon, s)
         rows.append(m)
         drawn = render_image(cartoon, None, "ink", "colour")[..., :3]
@@ -126,10 +142,15 @@ def main() -> int:
         big.append(label(np.hstack([fit(p, 200) for p in (photo, drawn, checked)]), text))
         if not s.synthetic:
             small.append(np.hstack([fit(photo, 180), fit(drawn, 180)]))
+        if name in STEPS:
+            paper = render_image(cartoon, None, "ink", "paper")[..., :3]
+            steps.append(pipeline_strip(s.rgb, result, paper, 200))
         print(f"{name:16s} head IoU {m.head_iou:.3f}  eyes {m.eye_error:.3f}  mouth {m.mouth_error:.3f}"
               f"  in bounds {m.in_bounds}  hair on hat {m.hair_on_hat}  headwear {m.headwear}")
-    write(sheet_path, grid(big, 2), 88)
-    write(faces_path, grid(small, 3), 85)
+    write(args.sheet, grid(big, 2), 88)
+    write(args.faces, grid(small, 3), 85)
+    if args.steps:
+        write(args.steps, grid(steps, 1), 88)
     v = np.array([m.head_iou for m in rows])
     e = np.array([m.eye_error for m in rows])
     mo = np.array([m.mouth_error for m in rows])
