@@ -58,6 +58,13 @@ def names() -> list[str]:
     return [p["name"] for p in m["photos"]] + [v["name"] for v in m["variants"]]
 
 
+def has_hat(name: str) -> bool:
+    """Whether the photo `name` (real or a variant) has a hat's outline in `masks.json` (cheap:
+    no photo is read)."""
+    variant = next((v for v in manifest()["variants"] if v["name"] == name), None)
+    return bool(_masks()[variant["of"] if variant else name].get("hat"))
+
+
 def source_file(entry: dict) -> Path:
     """The file a real photo `entry` (of `photos.json`) is read from: inside an installed package
     (`package`, `path` below the package's folder) or beside this data (`file`)."""

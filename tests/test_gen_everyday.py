@@ -17,7 +17,7 @@ import everyday
 pytestmark = pytest.mark.slow
 
 NAMES = everyday.names()
-HATS = [n for n in NAMES if everyday.sample(n).hat is not None]
+HATS = [n for n in NAMES if everyday.has_hat(n)]
 
 
 @pytest.fixture(scope="module")
