@@ -63,6 +63,34 @@ def test_the_set_is_what_it_says():
             assert (s.hat & s.person).sum() == s.hat.sum(), name
 
 
+def test_the_expected_masks_are_what_the_documented_procedure_makes():
+    """`masks.json` is what `tests/data/everyday/make_masks.py` makes from the photos and the
+    hand-drawn corrections (so the procedure the docs describe is the one behind the figures):
+    each real photo's expected head agrees at IoU >= 0.99 (polygons against pixels), the hats
+    likewise, the landmarks as stored (rounded to 0.1 px)."""
+    import importlib.util
+
+    from gen_b_fixtures import iou
+    from pictoon.generator.landmarks import LandmarkDetector
+
+    spec = importlib.util.spec_from_file_location("make_masks", everyday.DATA / "make_masks.py")
+    assert spec is not None and spec.loader is not None
+    make_masks = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(make_masks)
+    detector = LandmarkDetector(light=False, dlib_predictor=True)
+    fixes = make_masks.corrections()
+    for entry in everyday.manifest()["photos"]:
+        stored = everyday.real(entry["name"])
+        _, person, not_head, hat, lm = make_masks.expected(entry, fixes.get(entry["name"], {}),
+                                                           detector)
+        assert np.abs(lm - stored.landmarks).max() <= 0.051, entry["name"]
+        made = everyday.Sample(entry["name"], stored.rgb, person, not_head, hat, lm)
+        assert iou(made.head(), stored.head()) >= 0.99, entry["name"]
+        assert (hat is None) == (stored.hat is None), entry["name"]
+        if hat is not None and stored.hat is not None:
+            assert iou(hat, stored.hat) >= 0.99, entry["name"]
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_a_cartoon_with_the_photos_head_eyes_and_mouth(cartoons, measured, name, tmp_path):
     """The photo gives a cartoon that saves and loads, with the paper's parts and hair; its filled

@@ -170,23 +170,35 @@ def picture(rgb: np.ndarray, person, not_head, hat, lm, path: Path) -> None:
     cv2.imwrite(str(path), big[..., ::-1])
 
 
+def expected(entry: dict, fix: dict, detector) -> tuple[np.ndarray, ...]:
+    """The procedure above for one real photo `entry` of `photos.json` with its corrections
+    `fix`: (rgb (h, w, 3), person, not_head, hat or None (h, w) bool, landmarks (68, 2)), the
+    landmarks from `detector` (a `LandmarkDetector(light=False, dlib_predictor=True)`)."""
+    rgb = everyday.read_photo(entry)
+    lm = detector.find(rgb).points
+    person = chroma_person(rgb) if entry["name"].startswith("grid-") else model_person(rgb)
+    person = correct(person, fix, "person")
+    not_head = correct(neck(rgb, person, lm), fix, "not_head") & person
+    hat = everyday.polygons_mask(person.shape, fix["hat"]) & person if fix.get("hat") else None
+    return rgb, person, not_head, hat, lm
+
+
+def corrections() -> dict:
+    """`corrections.json`: photo name -> its hand-drawn corrections."""
+    return json.loads((HERE / "corrections.json").read_text())
+
+
 def main() -> int:
     from pictoon.generator.landmarks import LandmarkDetector
     from pictoon.protocol.atomic import atomic_path
 
     out_dir = Path(sys.argv[1] if len(sys.argv) > 1 else "/tmp/everyday-masks")
-    fixes = json.loads((HERE / "corrections.json").read_text())
+    fixes = corrections()
     detector = LandmarkDetector(light=False, dlib_predictor=True)
     result = {}
     for entry in everyday.manifest()["photos"]:
         name = entry["name"]
-        rgb = everyday.read_photo(entry)
-        lm = detector.find(rgb).points
-        person = chroma_person(rgb) if name.startswith("grid-") else model_person(rgb)
-        fix = fixes.get(name, {})
-        person = correct(person, fix, "person")
-        not_head = correct(neck(rgb, person, lm), fix, "not_head") & person
-        hat = everyday.polygons_mask(person.shape, fix["hat"]) & person if fix.get("hat") else None
+        rgb, person, not_head, hat, lm = expected(entry, fixes.get(name, {}), detector)
         result[name] = {"landmarks": np.round(lm, 1).tolist(), "person": polygons(person),
                         "not_head": polygons(not_head),
                         "hat": polygons(hat) if hat is not None else []}
