@@ -134,8 +134,9 @@ def main() -> int:
         rows.append(m)
         drawn = render_image(cartoon, None, "ink", "colour")[..., :3]
         drawn = cv2.resize(drawn, s.rgb.shape[1::-1], interpolation=cv2.INTER_AREA)
-        how = "synthetic: " + s.synthetic.split(",")[0].split(":")[0] if s.synthetic else "real photo"
-        text = [name, how[:60], f"head IoU {m.head_iou:.2f}  eyes {m.eye_error:.3f}  mouth "
+        how = "synthetic: " + s.synthetic.split(",")[0].split(" (")[0] if s.synthetic else "real photo"
+        how = how if len(how) <= 60 else how[:how.rindex(" ", 0, 58)] + " ..."
+        text = [name, how, f"head IoU {m.head_iou:.2f}  eyes {m.eye_error:.3f}  mouth "
                 f"{m.mouth_error:.3f}" + ("" if m.hair_on_hat is None else
                                           f"  hair on hat {m.hair_on_hat:.2f}")]
         photo, drawn, checked = head_crop(s, s.rgb, drawn, check(cartoon, s))
