@@ -69,7 +69,8 @@ def test_wheel_installs_and_runs_in_a_clean_venv(tmp_path):
     import zipfile
     with zipfile.ZipFile(wheels[0]) as whl:
         names = set(whl.namelist())
-    shipped = {n for n in files.stdout.decode().split("\0") if "/data/" in n or "/shaders/" in n}
+    shipped = {n for n in files.stdout.decode().split("\0")
+               if ("/data/" in n or "/shaders/" in n) and not n.startswith("tests/")}
     mapped = {f"pictoon/{n}" for n in shipped}
     assert mapped <= names, sorted(mapped - names)  # every tracked data file ships
     assert not any(n.startswith(("pictoon/tools/", "tools/")) for n in names)
