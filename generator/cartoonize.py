@@ -4,7 +4,7 @@
 the style's mean shape; 3. non-parametric sampling gives the expected sketch T'; 4. template
 matching on T' gives the vector lines; 5. the lines are warped back to the photo; 6. the hair
 contour is added, and strands inside the hair along its flow (`strands.py`; on a second
-thread, beside steps 2-5).
+thread, beside steps 2-5); glasses, where the photo shows them, over the eyes (`glasses.py`).
 The cartoon lives in the photo's pixel frame and keeps the 68 landmarks.
 """
 
@@ -81,7 +81,7 @@ class Cartoonizer:
         self._setup.result()
         parts, parts_aligned, aligned, t_prime = self._lines(photo, face, t)
         hair, colours = hair_job.result()
-        parts = {**hair, **parts}
+        parts = {**hair, **parts, **_glasses(photo, face.points, parts)}  # over eyes, brows
         t["hair"] = time.perf_counter()  # what was left of the hair once the lines were done
         h, w, style = photo.shape[0], photo.shape[1], self.style
         meta = {"title": "pictoon cartoon", "faces_found": face.n_faces,
@@ -149,6 +149,17 @@ class Cartoonizer:
             parts = line_template.warp_parts(parts, lambda q: (q + 0.5) / ratio - 0.5, 1.0 / k)
         colours = photo_colours(photo, seg, landmarks)
         return parts, colours | ({FILL: beard_colour} if colours and beard_colour else {})
+
+
+def _glasses(photo: np.ndarray, landmarks: np.ndarray, parts: dict[str, Part]
+             ) -> dict[str, Part]:
+    """The `glasses` part of the RGB `photo` (h, w, 3) with face `landmarks` (68, 2) by name
+    (none where no glasses are found), its lines a little heavier than the eyes' in `parts`."""
+    from .glasses import glasses_part
+
+    lids = [ln.width for n in ("eye_left", "eye_right") if n in parts for ln in parts[n].lines]
+    part = glasses_part(photo, landmarks, max(lids, default=0.02 * interocular(landmarks)))
+    return {} if part is None else {part.name: part}
 
 
 def _in_background(work: Callable[[], T]) -> Future[T]:

@@ -1,0 +1,68 @@
+"""The glasses figure of docs/generator.md (public domain: Congress portraits, Grace Hopper).
+
+    .venv/bin/python bench/glasses_sheet.py docs/img/generator-glasses.jpg
+
+Rows of photo | cartoon in the `pencil` stroke look on paper | in the `colour` theme, two to a
+row: held-out portraits with glasses (`generator/training/glasses/labels.json`'s test set, never
+used to choose a threshold) and matplotlib's Grace Hopper, each cell cropped to the head and the
+whole scaled by 3/4.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "tests"))
+
+PORTRAITS = ("H001034", "I000023", "K000220", "L000491", "M000388", "S000018", "W000215")
+"""Held-out test portraits with glasses, in reading order; then Hopper."""
+ROWS = slice(15, 250)
+"""The rows of a 225 x 275 portrait each cell keeps: the head."""
+
+
+def _hopper() -> np.ndarray:
+    """Grace Hopper's photo cut and scaled to a portrait's 225 x 275 frame, head centred."""
+    import cv2
+
+    import everyday
+
+    rgb = everyday.sample("hopper").rgb
+    h, w = rgb.shape[:2]
+    crop = rgb[: min(h, round(w * 275 / 225))]
+    return cv2.resize(crop, (225, 275), interpolation=cv2.INTER_AREA)
+
+
+def main() -> int:
+    import cv2
+
+    from gen_b_fixtures import photo
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.style import resolve_style
+    from pictoon.protocol.atomic import atomic_path
+    from pictoon.render import render_image
+
+    if len(sys.argv) != 2:
+        print("usage: glasses_sheet.py OUT.jpg", file=sys.stderr)
+        return 2
+    cartoonize = Cartoonizer(resolve_style(None))
+    cells = []
+    for rgb in [photo(pid) for pid in PORTRAITS] + [_hopper()]:
+        cartoon = cartoonize(rgb).cartoon
+        size = rgb.shape[1::-1]
+        drawn = [render_image(cartoon, size, theme="paper", strokes="pencil")[..., :3],
+                 render_image(cartoon, size, theme="colour")[..., :3]]
+        cells.append(np.hstack([rgb, *drawn])[ROWS])
+    sheet = np.vstack([np.hstack(cells[i:i + 2]) for i in range(0, len(cells), 2)])
+    sheet = cv2.resize(sheet, None, fx=0.75, fy=0.75, interpolation=cv2.INTER_AREA)
+    out = Path(sys.argv[1])
+    with atomic_path(out, out.suffix) as tmp:
+        cv2.imwrite(str(tmp), cv2.cvtColor(sheet, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 85])
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

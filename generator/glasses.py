@@ -1,0 +1,288 @@
+"""Glasses: found from the photo and drawn as the cartoon's own lines, a part of their own.
+
+Glasses are one of the strongest cues of who someone is, and the paper's training faces had
+none. A frame is a thin dark ridge of the grey image (the ridge filter `age_lines.ridges`), so
+glasses are told by two things a bare face lacks: a ridge across the nose's bridge between the
+eyes, and ridges ringing each eye beyond its lids (below the lower lid, beside the corners),
+not on the brows. Each eye is searched along rays from its centre over an ellipse's ring
+(`RING`); the strongest ridge on each ray is the rim there. A face has glasses when the
+bridge's peak and the share of rays that meet a rim both pass their thresholds (chosen on
+the calibration portraits of `training/glasses/labels.json` only: docs/generator.md,
+"Glasses"); rimless glasses may be missed.
+
+Drawn: each rim as a smooth closed Catmull-Rom outline (the rays' radii smoothed by a few
+Fourier terms, so a missed ray follows its neighbours), the bridge across the nose, and the
+temples' stubs towards the ears where a ridge runs there; lengths in inter-ocular distances
+(IOD), in the face's own frame (`line_template.FaceFrame`).
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from pictoon.protocol.cartoon import Line, Part
+
+from .age_lines import ridges
+from .hair import to_face, to_photo
+from .line_template import FaceFrame
+from .masks import poly_mask
+from .strands import disc
+
+PART = "glasses"
+"""The part's name; its lines `rim_left`, `rim_right`, `bridge`, `temple_left`, `temple_right`."""
+
+RING = (0.42, 0.3)
+"""The half-axes (IOD) of the ellipse about each eye's centre that the rays are scaled to: a
+lens is about 0.8 IOD wide and 0.6 high."""
+
+RAYS = 48
+"""Rays per eye."""
+
+
+@dataclass(frozen=True)
+class GlassesParams:
+    """How glasses are found and drawn; lengths in IOD.
+
+    `work_iod`: the IOD the face is resampled to first (the filter's scale is then fixed
+    pixels); `sigma`: the ridge filter's scale (pixels at `work_iod`); `near`, `far`: the rays
+    run from `near` to `far` times the `RING` ellipse; `lid`, `brow`: how far round the eye's
+    and the brows' landmark outlines the rays see nothing (a lid or a brow is no rim);
+    `rim`: a ray meets the rim where its peak passes this; `bridge`: the bridge's peak that
+    says glasses; `ring`: the share of both eyes' rays that must meet a rim; `temple`: the
+    share of a temple's path that must pass `rim`; `harmonics`: Fourier terms of the rim's
+    radii; `heavier`: the lines' width over the lids'."""
+
+    work_iod: float = 64.0
+    sigma: float = 1.2
+    near: float = 0.55
+    far: float = 1.35
+    lid: float = 0.05
+    brow: float = 0.06
+    rim: float = 0.03
+    bridge: float = 0.031
+    ring: float = 0.15
+    temple: float = 0.6
+    harmonics: int = 3
+    heavier: float = 1.3
+
+
+DEFAULT = GlassesParams()
+
+
+@dataclass(frozen=True)
+class Found:
+    """What the search saw, in the face frame (IOD): `bridge` the bridge region's peak ridge
+    response and `bridge_at` (2,) where; `ring` the share of rays (both eyes) meeting a rim;
+    `rims` per eye ("left", "right") the rays' radii (RAYS,) as multiples of `RING` and their
+    peaks (RAYS,); `temples` per side the share of the temple's path past `params.rim`, and
+    its path's ends (2, 2); `glasses` the verdict."""
+
+    bridge: float
+    bridge_at: np.ndarray
+    ring: float
+    rims: dict[str, tuple[np.ndarray, np.ndarray]]
+    temples: dict[str, tuple[float, np.ndarray]]
+    glasses: bool
+
+
+@dataclass(frozen=True)
+class _Crop:
+    """The face's eye band resampled to `work_iod`: its grey ridge response `resp` (h, w), its
+    response to ridges along the eye line only `across` (h, w), the landmarks' face frame in
+    its pixels (`frame`) and the map back to the photo (`scale` (2,), `origin` (2,))."""
+
+    resp: np.ndarray
+    across: np.ndarray
+    frame: FaceFrame
+    scale: np.ndarray
+    origin: np.ndarray
+
+    def to_photo(self, pts: np.ndarray) -> np.ndarray:
+        """Face-frame points (..., 2) of the crop in the photo's pixels."""
+        return (to_photo(self.frame, pts) + 0.5) / self.scale - 0.5 + self.origin
+
+
+def _crop(photo: np.ndarray, landmarks: np.ndarray, params: GlassesParams) -> _Crop:
+    """The eye band of the RGB `photo` (h, w, 3) (the face's width, the brows to the nose's
+    tip) at `params.work_iod` pixels between the eyes, and its ridge response."""
+    frame = FaceFrame.of(landmarks)
+    lm, iod = frame.lm, frame.iod
+    lo = np.array([lm[:, 0].min() - 0.3 * iod, lm[17:27, 1].min() - 0.4 * iod])
+    hi = np.array([lm[:, 0].max() + 0.3 * iod, lm[33, 1] + 0.2 * iod])
+    x0, y0 = np.maximum(np.floor(lo), 0).astype(int)
+    x1, y1 = np.minimum(np.ceil(hi), photo.shape[1::-1]).astype(int)
+    k = params.work_iod / iod
+    size = (max(2, round((x1 - x0) * k)), max(2, round((y1 - y0) * k)))
+    grey = cv2.cvtColor(cv2.resize(np.ascontiguousarray(photo[y0:y1, x0:x1]), size,
+                                   interpolation=cv2.INTER_AREA), cv2.COLOR_RGB2GRAY)
+    scale = np.array([size[0] / (x1 - x0), size[1] / (y1 - y0)])
+    local = FaceFrame.of((lm - [x0, y0] + 0.5) * scale - 0.5)
+    grey = grey.astype(np.float64) / 255
+    return _Crop(ridges(grey, params.sigma), _across(grey, local, params.sigma), local, scale,
+                 np.array([x0, y0], float))
+
+
+def _across(grey: np.ndarray, frame: FaceFrame, sigma: float) -> np.ndarray:
+    """The response (h, w) of the grey image `grey` (h, w) to dark ridges running along the
+    face's eye line: its second derivative across that line (Gaussian, scale `sigma` pixels),
+    clipped at 0, times sigma squared (as `ridges` scales). A frame's bridge runs so; the
+    creases between the brows and the nose's sides run up and down."""
+    from scipy import ndimage
+
+    g = functools.partial(ndimage.gaussian_filter, grey, sigma, mode="reflect")
+    ey = frame.ey  # the second derivative along the unit ey, from the Hessian's terms
+    h_rr, h_rc, h_cc = g(order=(2, 0)), g(order=(1, 1)), g(order=(0, 2))
+    return sigma ** 2 * np.maximum(ey[1] ** 2 * h_rr + 2 * ey[0] * ey[1] * h_rc
+                                   + ey[0] ** 2 * h_cc, 0)
+
+
+def _blind(frame: FaceFrame, shape: tuple[int, int], params: GlassesParams) -> np.ndarray:
+    """Where the rays see nothing (h, w) bool: the eyes' and brows' outlines, widened."""
+    out = np.zeros(shape, bool)
+    for idx, pad in ((range(36, 42), params.lid), (range(42, 48), params.lid),
+                     (range(17, 22), params.brow), (range(22, 27), params.brow)):
+        pts = frame.lm[list(idx)]
+        hull = cv2.convexHull(pts.astype(np.float32)).reshape(-1, 2)
+        out |= cv2.dilate(poly_mask(shape, hull).astype(np.uint8),
+                          disc(pad * frame.iod)) > 0
+    return out
+
+
+def _sample(resp: np.ndarray, frame: FaceFrame, pts: np.ndarray) -> np.ndarray:
+    """The response `resp` (h, w) at face-frame points `pts` (..., 2), bilinearly (0 outside)."""
+    xy = to_photo(frame, pts).astype(np.float32)
+    flat = xy.reshape(-1, 1, 2)
+    out = cv2.remap(resp.astype(np.float32), flat[..., 0], flat[..., 1], cv2.INTER_LINEAR,
+                    borderMode=cv2.BORDER_CONSTANT, borderValue=0.0)
+    return out.reshape(pts.shape[:-1])
+
+
+def _directions() -> np.ndarray:
+    """The rays' unit directions (RAYS, 2) scaled to the `RING` ellipse, from image-right
+    counter-clockwise (y down)."""
+    a = 2 * np.pi * np.arange(RAYS) / RAYS
+    return np.stack([RING[0] * np.cos(a), -RING[1] * np.sin(a)], axis=1)
+
+
+def _eye_centre(frame: FaceFrame, side: str) -> np.ndarray:
+    """An eye's centre (2,) in the face frame (its six landmarks' mean)."""
+    idx = slice(36, 42) if side == "left" else slice(42, 48)
+    return to_face(frame, frame.lm[idx].mean(axis=0))
+
+
+def _rays(resp: np.ndarray, frame: FaceFrame, side: str, params: GlassesParams
+          ) -> tuple[np.ndarray, np.ndarray]:
+    """One eye's rays: the radius (RAYS,) of each ray's strongest ridge, in multiples of
+    the `RING` ellipse, and its peak (RAYS,); a ray stops at the face's midline."""
+    rho = np.linspace(params.near, params.far, 24)
+    centre = _eye_centre(frame, side)
+    pts = centre + rho[None, :, None] * _directions()[:, None, :]  # (RAYS, 24, 2)
+    vals = _sample(resp, frame, pts)
+    s = -1.0 if side == "left" else 1.0
+    vals[s * pts[..., 0] < 0.04] = 0.0  # past the midline: the other lens, the bridge
+    best = vals.argmax(axis=1)
+    return rho[best], vals[np.arange(RAYS), best]
+
+
+def _bridge(across: np.ndarray, frame: FaceFrame) -> tuple[float, np.ndarray]:
+    """How the bridge region (between the inner eye corners, from a quarter IOD above them to
+    a twentieth below) holds a ridge along the eye line all the way across: each column's
+    peak of `across` (h, w), their fifth-lowest of 13 (a crease or a spot spans a few
+    columns, a bridge all); and where the bridge runs (2,), face frame."""
+    c = to_face(frame, frame.lm[[39, 42]].mean(axis=0))
+    xs, ys = np.linspace(c[0] - 0.12, c[0] + 0.12, 13), np.linspace(c[1] - 0.35, c[1] + 0.05, 21)
+    grid = np.stack(np.meshgrid(xs, ys), axis=-1)  # (16, 13, 2): rows of y, columns of x
+    vals = _sample(across, frame, grid)
+    peaks = vals.max(axis=0)
+    y = float(np.median(ys[vals.argmax(axis=0)]))
+    return float(np.sort(peaks)[4]), np.array([c[0], y])
+
+
+def _temple(resp: np.ndarray, frame: FaceFrame, side: str, start: np.ndarray,
+            params: GlassesParams) -> tuple[float, np.ndarray]:
+    """A temple's path from the rim's outer point `start` (2,) to the face's outline at that
+    height (landmark 0 or 16 side): the share of its points whose strongest ridge within a
+    tenth of an IOD up or down passes `params.rim`, and its ends (2, 2)."""
+    edge = to_face(frame, frame.lm[0 if side == "left" else 16])
+    end = np.array([edge[0], start[1]])
+    if abs(end[0]) <= abs(start[0]) + 0.05:
+        return 0.0, np.stack([start, end])
+    t = np.linspace(0.15, 0.9, 12)
+    path = start + t[:, None] * (end - start)
+    near = path[:, None, :] + np.stack([np.zeros(9), np.linspace(-0.1, 0.1, 9)], axis=1)[None]
+    vals = _sample(resp, frame, near).max(axis=1)
+    return float((vals >= params.rim).mean()), np.stack([start, end])
+
+
+def _rim_radii(radius: np.ndarray, peak: np.ndarray, params: GlassesParams) -> np.ndarray:
+    """The rim's radii (RAYS,) smoothed by the first `params.harmonics` Fourier terms, fitted
+    weighted by each ray's peak (a ray that met no rim counts little)."""
+    a = 2 * np.pi * np.arange(RAYS) / RAYS
+    cols = [np.ones(RAYS)] + [f(k * a) for k in range(1, params.harmonics + 1)
+                              for f in (np.cos, np.sin)]
+    basis = np.stack(cols, axis=1)
+    w = np.sqrt(np.clip(peak / params.rim, 0.05, 1.0))
+    coef = np.linalg.lstsq(basis * w[:, None], radius * w, rcond=None)[0]
+    return np.clip(basis @ coef, params.near, params.far)
+
+
+def find(photo: np.ndarray, landmarks: np.ndarray, params: GlassesParams = DEFAULT) -> Found:
+    """Search the RGB `photo` (h, w, 3) with face `landmarks` (68, 2) for glasses."""
+    crop = _crop(photo, landmarks, params)
+    resp = np.where(_blind(crop.frame, crop.resp.shape, params), 0.0, crop.resp)
+    rims = {side: _rays(resp, crop.frame, side, params) for side in ("left", "right")}
+    bridge, bridge_at = _bridge(crop.across, crop.frame)
+    ring = float(np.mean([(peak >= params.rim).mean() for _, peak in rims.values()]))
+    temples = {}
+    for side, (radius, peak) in rims.items():
+        smooth = _rim_radii(radius, peak, params)
+        outline = _eye_centre(crop.frame, side) + smooth[:, None] * _directions()
+        upper = outline[outline[:, 1] <= _eye_centre(crop.frame, side)[1]]
+        start = upper[np.argmax(np.abs(upper[:, 0]))]
+        temples[side] = _temple(resp, crop.frame, side, start, params)
+    glasses = bridge >= params.bridge and ring >= params.ring
+    return Found(bridge, bridge_at, ring, rims, temples, glasses)
+
+
+def glasses_part(photo: np.ndarray, landmarks: np.ndarray, lid_width: float,
+                 params: GlassesParams = DEFAULT) -> Part | None:
+    """The `glasses` part of the RGB `photo` (h, w, 3) with face `landmarks` (68, 2), or None
+    where no glasses are found: two closed rims, the bridge, the temples' stubs where they
+    show, each a switchable line `params.heavier` times `lid_width` (px) wide."""
+    found = find(photo, landmarks, params)
+    if not found.glasses:
+        return None
+    return Part(PART, drawn_lines(photo, landmarks, found, lid_width, params))
+
+
+def drawn_lines(photo: np.ndarray, landmarks: np.ndarray, found: Found, lid_width: float,
+                params: GlassesParams = DEFAULT) -> list[Line]:
+    """The lines (photo pixels) of the glasses `found` in the RGB `photo` (h, w, 3) with face
+    `landmarks` (68, 2): the rims (10 control points each, closed), the bridge (3 points), and
+    a temple's stub (3 points) where its path showed; `lid_width` as in `glasses_part`."""
+    crop = _crop(photo, landmarks, params)
+    width = params.heavier * lid_width
+    lines, rims = [], {}
+    for side, (radius, peak) in found.rims.items():
+        smooth = _rim_radii(radius, peak, params)
+        outline = _eye_centre(crop.frame, side) + smooth[:, None] * _directions()
+        rims[side] = outline
+        ctrl = outline[:: RAYS // 12]
+        lines.append(Line(f"rim_{side}", crop.to_photo(ctrl), width=width, taper=(0.0, 0.0),
+                          closed=True))
+    y = found.bridge_at[1]
+    ends = [rims[side][np.argmin(np.abs(rims[side][:, 1] - y) + 3 * np.abs(rims[side][:, 0]))]
+            for side in ("left", "right")]
+    mid = np.array([(ends[0][0] + ends[1][0]) / 2, y])
+    lines.append(Line("bridge", crop.to_photo(np.stack([ends[0], mid, ends[1]])), width=width,
+                      taper=(0.0, 0.0)))
+    for side, (share, path) in found.temples.items():
+        if share >= params.temple:
+            pts = np.stack([path[0], path[0] + 0.5 * (path[1] - path[0]), path[1]])
+            lines.append(Line(f"temple_{side}", crop.to_photo(pts), width=width,
+                              taper=(0.0, 0.5)))
+    return lines
