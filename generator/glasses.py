@@ -194,7 +194,7 @@ def _bridge(across: np.ndarray, frame: FaceFrame) -> tuple[float, np.ndarray]:
     peak of `across` (h, w), their fifth-lowest of 13 (a crease or a spot spans a few
     columns, a bridge all); and where the bridge runs (2,), face frame."""
     c = to_face(frame, frame.lm[[39, 42]].mean(axis=0))
-    xs, ys = np.linspace(c[0] - 0.12, c[0] + 0.12, 13), np.linspace(c[1] - 0.35, c[1] + 0.05, 21)
+    xs, ys = np.linspace(c[0] - 0.12, c[0] + 0.12, 13), np.linspace(c[1] - 0.25, c[1] + 0.05, 16)
     grid = np.stack(np.meshgrid(xs, ys), axis=-1)  # (16, 13, 2): rows of y, columns of x
     vals = _sample(across, frame, grid)
     peaks = vals.max(axis=0)

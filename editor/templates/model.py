@@ -10,6 +10,7 @@ import numpy as np
 from pictoon.protocol.cartoon import Cartoon, mean_face_of
 
 from ..caricature import caricature
+from ..follow import follow
 from ..ops import face_angle, part_frame, with_part
 from .apply import apply_part
 from .spec import PartSpec, TemplateError, check_saliency
@@ -31,7 +32,8 @@ class Template:
     def apply(self, cartoon: Cartoon, saliency: float = 1.0) -> Cartoon:
         """This template applied to `cartoon` with the given saliency (in [0, MAX_SALIENCY]);
         a new cartoon, or `cartoon` itself at saliency 0. Parts the cartoon lacks are passed
-        over; a caricature uses the cartoon's own mean face when it records one."""
+        over; a caricature uses the cartoon's own mean face when it records one. Parts that
+        ride on others (the glasses on the eyes: `follow`) go where those went."""
         s = check_saliency(saliency)
         if s == 0:
             return cartoon
@@ -40,7 +42,7 @@ class Template:
             mean = self.mean_face if mean is None else mean
             if mean is None:
                 raise TemplateError(f"template {self.name!r}: a caricature needs a mean face")
-            return caricature(cartoon, mean, s)
+            return follow(cartoon, caricature(cartoon, mean, s))
         angle = face_angle(cartoon)
         out = cartoon
         for name, spec in self.parts.items():
@@ -48,7 +50,7 @@ class Template:
             if part is not None:
                 frame = part_frame(cartoon, name, angle)
                 out = with_part(out, apply_part(part, spec, frame, s, self.mode))
-        return out
+        return follow(cartoon, out)  # the glasses stay on the eyes
 
     def summary(self) -> str:
         """One line for `pictoon templates`: name, mode, parts (left/right pairs joined)."""

@@ -1,0 +1,84 @@
+"""Parts that ride on others: the glasses (generator/glasses.py) sit on the eyes.
+
+A template or a caricature moves the parts it names; the glasses are no part of theirs, yet
+must not be torn from the eyes. So, after any such edit, each rim goes where its eye went:
+the similarity (turn, scale, shift) that takes the eye's two corners before the edit onto
+its corners after (a lid that shuts or opens leaves the corners, and so the glasses, where
+they were; bigger eyes widen their rims); a line named `*_left` or `*_right` (a rim, a
+temple) takes its own eye's map, the others (the bridge) blend the two eyes' maps by where
+they lie along the eye line.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from pictoon.protocol.cartoon import Cartoon, Part
+
+RIDERS = {"glasses": ("eye_left", "eye_right")}
+"""A riding part -> the two parts (image-left, image-right) it follows."""
+
+
+def _corners(part: Part, axis: np.ndarray) -> np.ndarray:
+    """A part's two ends along the unit `axis` (2,): its points least and most far along it
+    (2, 2)."""
+    pts = np.vstack([ln.points for ln in part.lines])
+    along = pts @ axis
+    return pts[[int(along.argmin()), int(along.argmax())]]
+
+
+def _similarity(src: np.ndarray, dst: np.ndarray):
+    """The map (a function of points (n, 2)) turning, scaling and shifting the two points
+    `src` (2, 2) onto `dst` (2, 2), as complex numbers: z -> a z + b."""
+    s, d = src[:, 0] + 1j * src[:, 1], dst[:, 0] + 1j * dst[:, 1]
+    a = (d[1] - d[0]) / (s[1] - s[0]) if abs(s[1] - s[0]) > 1e-9 else 1.0
+    b = d[0] - a * s[0]
+
+    def move(p: np.ndarray) -> np.ndarray:
+        z = a * (p[:, 0] + 1j * p[:, 1]) + b
+        return np.stack([z.real, z.imag], axis=1)
+
+    return move
+
+
+def _ride(part: Part, sides: list[tuple[Part, Part]]) -> Part | None:
+    """`part` moved as the two parts `sides` (each (before, after), image-left first) moved;
+    None where neither moved."""
+    centres = [np.vstack([ln.points for ln in a.lines]).mean(axis=0) for a, _ in sides]
+    span = centres[1] - centres[0]
+    reach = max(float(np.hypot(*span)), 1e-9)
+    axis = span / reach
+    src = [_corners(a, axis) for a, _ in sides]
+    dst = [_corners(b, axis) for _, b in sides]
+    if all(np.array_equal(s, d) for s, d in zip(src, dst)):
+        return None
+    maps = [_similarity(s, d) for s, d in zip(src, dst)]
+
+    def move(name: str, p: np.ndarray) -> np.ndarray:
+        if name.endswith(("_left", "_right")):  # a rim, a temple: its own eye's map
+            return maps[name.endswith("_right")](p)
+        w = np.clip((p - centres[0]) @ axis / reach, 0.0, 1.0)[:, None]
+        return (1 - w) * maps[0](p) + w * maps[1](p)
+
+    lines = [replace(ln.copy(), points=move(ln.name, ln.points)) for ln in part.lines]
+    return Part(part.name, lines, part.lip, part.fill)
+
+
+def follow(before: Cartoon, after: Cartoon) -> Cartoon:
+    """`after` (an edit of `before`) with each riding part (`RIDERS`) moved as the parts it
+    follows moved from `before` to `after`; unchanged where they did not move (or are
+    missing, or the rider is)."""
+    parts = dict(after.parts)
+    for rider, names in RIDERS.items():
+        part = before.parts.get(rider)
+        pairs = [(before.parts.get(n), after.parts.get(n)) for n in names]
+        sides = [(a, b) for a, b in pairs if a is not None and b is not None and a.lines
+                 and b.lines]
+        if part is None or rider not in parts or len(sides) != 2:
+            continue
+        moved = _ride(part, sides)
+        if moved is not None:
+            parts[rider] = moved
+    return replace(after, parts=parts)
