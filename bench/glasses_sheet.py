@@ -25,15 +25,19 @@ ROWS = slice(15, 250)
 
 
 def _hopper() -> np.ndarray:
-    """Grace Hopper's photo cut and scaled to a portrait's 225 x 275 frame, head centred."""
+    """Grace Hopper's photo cut round her head as a portrait frames one (the face half
+    the width, the eyes 45 % down) and scaled to 225 x 275."""
     import cv2
 
     import everyday
 
-    rgb = everyday.sample("hopper").rgb
-    h, w = rgb.shape[:2]
-    crop = rgb[: min(h, round(w * 275 / 225))]
-    return cv2.resize(crop, (225, 275), interpolation=cv2.INTER_AREA)
+    s = everyday.sample("hopper")
+    lm = s.landmarks
+    cx, w = lm[:, 0].mean(), 2.0 * np.ptp(lm[:, 0])
+    top = lm[36:48, 1].mean() - 0.45 * w * 275 / 225
+    x0, y0 = max(0, round(cx - w / 2)), max(0, round(top))
+    crop = s.rgb[y0:y0 + round(w * 275 / 225), x0:x0 + round(w)]
+    return cv2.resize(np.ascontiguousarray(crop), (225, 275), interpolation=cv2.INTER_AREA)
 
 
 def main() -> int:

@@ -51,10 +51,15 @@ class GlassesParams:
     pixels); `sigma`: the ridge filter's scale (pixels at `work_iod`); `near`, `far`: the rays
     run from `near` to `far` times the `RING` ellipse; `lid`, `brow`: how far round the eye's
     and the brows' landmark outlines the rays see nothing (a lid or a brow is no rim);
-    `rim`: a ray meets the rim where its peak passes this; `bridge`: the bridge's peak that
-    says glasses; `ring`: the share of both eyes' rays that must meet a rim; `temple`: the
-    share of a temple's path that must pass `rim`; `harmonics`: Fourier terms of the rim's
-    radii; `heavier`: the lines' width over the lids'."""
+    `rim`: a ray meets the rim where its peak passes this; `bridge`: the bridge's score
+    (`_bridge`) that says glasses; `ring`: the share of both eyes' rays that must meet a rim
+    as well; `temple`: the share of a temple's path that must pass `rim`; `harmonics`: Fourier
+    terms of the rim's radii, `stray`: how far off their first fit a ray is left out (in
+    `RING` multiples); `heavier`: the lines' width over the lids'.
+    `bridge` and `ring` were chosen on the calibration portraits of `training/glasses/
+    labels.json` only: bridge scores 0.003-0.026 on the 42 bare faces, 0.037-0.109 on 30 of
+    the 33 with glasses (three thin frames 0.022-0.029); `ring` just under the least of the
+    glasses' (0.17), a guard against a lone horizontal crease."""
 
     work_iod: float = 64.0
     sigma: float = 1.2
@@ -67,7 +72,8 @@ class GlassesParams:
     ring: float = 0.15
     temple: float = 0.6
     harmonics: int = 3
-    heavier: float = 1.3
+    stray: float = 0.12
+    heavier: float = 1.15
 
 
 DEFAULT = GlassesParams()
@@ -220,14 +226,17 @@ def _temple(resp: np.ndarray, frame: FaceFrame, side: str, start: np.ndarray,
 
 def _rim_radii(radius: np.ndarray, peak: np.ndarray, params: GlassesParams) -> np.ndarray:
     """The rim's radii (RAYS,) smoothed by the first `params.harmonics` Fourier terms, fitted
-    weighted by each ray's peak (a ray that met no rim counts little)."""
+    weighted by each ray's peak (a ray that met no rim counts little), then again without the
+    rays more than `params.stray` off the first fit (a brow's edge, a crease: a bump)."""
     a = 2 * np.pi * np.arange(RAYS) / RAYS
     cols = [np.ones(RAYS)] + [f(k * a) for k in range(1, params.harmonics + 1)
                               for f in (np.cos, np.sin)]
     basis = np.stack(cols, axis=1)
     w = np.sqrt(np.clip(peak / params.rim, 0.05, 1.0))
-    coef = np.linalg.lstsq(basis * w[:, None], radius * w, rcond=None)[0]
-    return np.clip(basis @ coef, params.near, params.far)
+    fit = basis @ np.linalg.lstsq(basis * w[:, None], radius * w, rcond=None)[0]
+    w = np.where(np.abs(radius - fit) > params.stray, 0.05 * w, w)
+    fit = basis @ np.linalg.lstsq(basis * w[:, None], radius * w, rcond=None)[0]
+    return np.clip(fit, params.near, params.far)
 
 
 def find(photo: np.ndarray, landmarks: np.ndarray, params: GlassesParams = DEFAULT) -> Found:
