@@ -35,6 +35,10 @@ from .strands import disc
 PART = "glasses"
 """The part's name; its lines `rim_left`, `rim_right`, `bridge`, `temple_left`, `temple_right`."""
 
+FILL = "lens"
+"""The part's fill kind: each rim's inside, the skin faintly tinted where a theme fills
+(`protocol.look.tint`)."""
+
 RING = (0.42, 0.3)
 """The half-axes (IOD) of the ellipse about each eye's centre that the rays are scaled to: a
 lens is about 0.8 IOD wide and 0.6 high."""
@@ -261,11 +265,12 @@ def glasses_part(photo: np.ndarray, landmarks: np.ndarray, lid_width: float,
                  params: GlassesParams = DEFAULT) -> Part | None:
     """The `glasses` part of the RGB `photo` (h, w, 3) with face `landmarks` (68, 2), or None
     where no glasses are found: two closed rims, the bridge, the temples' stubs where they
-    show, each a switchable line `params.heavier` times `lid_width` (px) wide."""
+    show, each a switchable line `params.heavier` times `lid_width` (px) wide; its fill kind
+    `lens` tints the rims' insides where a theme fills."""
     found = find(photo, landmarks, params)
     if not found.glasses:
         return None
-    return Part(PART, drawn_lines(photo, landmarks, found, lid_width, params))
+    return Part(PART, drawn_lines(photo, landmarks, found, lid_width, params), fill=FILL)
 
 
 def drawn_lines(photo: np.ndarray, landmarks: np.ndarray, found: Found, lid_width: float,

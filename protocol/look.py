@@ -21,11 +21,13 @@ from .errors import PictoonError
 from .face import eye_centres, interocular
 from .geometry import Strokes, catmull_rom, signed_area, split_strokes, strokes
 
-FILL_ORDER = ("skin", "hair", "hair_shade", "headwear", "beard", "beard_shade", "lips", "mouth")
+FILL_ORDER = ("skin", "hair", "hair_shade", "headwear", "beard", "beard_shade", "lips", "mouth",
+              "lens")
 """Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part); a
 hat (`headwear`) over the hair and the skin it covers; `beard` (a beard's or moustache's
 region, its closed outline) lies over the skin, under the lips; a `*_shade` is the strands
-drawn inside that fill (`SHADED`)."""
+drawn inside that fill (`SHADED`); `lens` is a glasses rim's inside, the skin faintly
+tinted (`tint`)."""
 SHADED = {"hair_strands": "hair", "beard": "beard", "moustache": "beard"}
 """Parts whose `strand_*` lines lie inside a fill (part name -> fill kind): where the theme
 fills, they are painted as that fill's `*_shade` (`shade`), not in ink, which on dark hair
@@ -68,6 +70,9 @@ class Theme:
         if kind.endswith("_shade"):
             base = self.fill(kind[:-len("_shade")], own)
             return None if base is None else shade(base)
+        if kind == "lens":
+            base = self.fill("skin", own)
+            return None if base is None else tint(base)
         if kind not in self.fills:
             return None
         return (own or {}).get(kind, self.fills[kind]) if self.personal else self.fills[kind]
@@ -133,6 +138,12 @@ def shade(colour: str) -> str:
     r, g, b = rgb(colour)
     light = 0.2126 * r + 0.7152 * g + 0.0722 * b
     mixed = [c + 0.45 * (1 - c) if light < 0.45 else 0.6 * c for c in (r, g, b)]
+    return "#" + "".join(f"{round(255 * c):02x}" for c in mixed)
+
+
+def tint(colour: str) -> str:
+    """The `#rrggbb` `colour` seen through a faint glass: 25 % of the way to a pale blue-grey."""
+    mixed = [c + 0.25 * (g - c) for c, g in zip(rgb(colour), (0.72, 0.82, 0.9))]
     return "#" + "".join(f"{round(255 * c):02x}" for c in mixed)
 
 
@@ -296,8 +307,8 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
                     if ln.name.startswith("ear") and not c]
         elif paths and part.fill == "hair":
             out += [(part.name, "hair", region) for region in hair[1]] if hair else []
-        elif part.fill == "beard":  # its closed outline; the strokes inside are no border
-            out += [(part.name, "beard", p) for _, p, c in paths if c]
+        elif part.fill in ("beard", "lens"):  # each closed outline (a beard's, a rim's); the
+            out += [(part.name, part.fill, p) for _, p, c in paths if c]  # rest no border
         elif paths:
             out.append((part.name, part.fill, _chain([(p, c) for _, p, c in paths])))
     rank = {k: i for i, k in enumerate(FILL_ORDER)}

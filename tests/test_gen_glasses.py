@@ -173,3 +173,29 @@ def test_life_moves_the_glasses_with_the_head(glasses_cartoon):
             assert np.allclose(after.points, before.points @ m[:, :2].T + m[:, 2])
     assert not np.allclose(moved.parts[gl.PART].lines[0].points,
                            cartoon.parts[gl.PART].lines[0].points, atol=1.0)
+
+
+def test_the_colour_themes_tint_the_lenses(glasses_cartoon):
+    from pictoon.editor.ops import set_line_on
+    from pictoon.protocol import look
+
+    cartoon, _ = glasses_cartoon
+    drawing = look.resolve(cartoon)
+    lenses = [poly for part, kind, poly in drawing.fills if kind == "lens"]
+    assert [p for p, k, _ in drawing.fills if k == "lens"] == [gl.PART, gl.PART]  # two rims
+    colour = look.THEMES["colour"]
+    skin = drawing.colour(colour, "skin")
+    assert skin is not None and drawing.colour(colour, "lens") == look.tint(skin) != skin
+    assert drawing.colour(look.THEMES["paper"], "lens") is None  # lines only
+    eye = np.vstack([ln.points for ln in cartoon.parts["eye_left"].lines]).mean(axis=0)
+    assert any(cv2_inside(poly, eye) for poly in lenses)
+    off = look.resolve(set_line_on(cartoon, gl.PART, "rim_left", False))
+    assert len([k for _, k, _ in off.fills if k == "lens"]) == 1  # no rim, no lens
+
+
+def cv2_inside(poly: np.ndarray, point: np.ndarray) -> bool:
+    """Whether `point` (2,) lies inside the polygon `poly` (n, 2)."""
+    import cv2
+
+    return cv2.pointPolygonTest(poly.astype(np.float32), (float(point[0]), float(point[1])),
+                                False) > 0
