@@ -10,15 +10,14 @@ import json
 import subprocess
 import sys
 from functools import lru_cache
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from gen_b_fixtures import photo
+from gen_b_fixtures import ROOT, photo
 from pictoon.generator import glasses as gl
 
-LABELS = Path(gl.__file__).resolve().parent / "training" / "glasses" / "labels.json"
+LABELS = ROOT / "generator" / "training" / "glasses" / "labels.json"
 
 
 @lru_cache(maxsize=1)
