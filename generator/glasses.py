@@ -245,20 +245,31 @@ def _rim_radii(radius: np.ndarray, peak: np.ndarray, params: GlassesParams) -> n
 
 def find(photo: np.ndarray, landmarks: np.ndarray, params: GlassesParams = DEFAULT) -> Found:
     """Search the RGB `photo` (h, w, 3) with face `landmarks` (68, 2) for glasses."""
-    crop = _crop(photo, landmarks, params)
+    return _find(_crop(photo, landmarks, params), params)
+
+
+def _find(crop: _Crop, params: GlassesParams) -> Found:
+    """`find` on the eye band `crop`."""
     resp = np.where(_blind(crop.frame, crop.resp.shape, params), 0.0, crop.resp)
     rims = {side: _rays(resp, crop.frame, side, params) for side in ("left", "right")}
     bridge, bridge_at = _bridge(crop.across, crop.frame)
     ring = float(np.mean([(peak >= params.rim).mean() for _, peak in rims.values()]))
     temples = {}
     for side, (radius, peak) in rims.items():
-        smooth = _rim_radii(radius, peak, params)
-        outline = _eye_centre(crop.frame, side) + smooth[:, None] * _directions()
+        outline = _outline(crop.frame, side, radius, peak, params)
         upper = outline[outline[:, 1] <= _eye_centre(crop.frame, side)[1]]
         start = upper[np.argmax(np.abs(upper[:, 0]))]
         temples[side] = _temple(resp, crop.frame, side, start, params)
     glasses = bridge >= params.bridge and ring >= params.ring
     return Found(bridge, bridge_at, ring, rims, temples, glasses)
+
+
+def _outline(frame: FaceFrame, side: str, radius: np.ndarray, peak: np.ndarray,
+             params: GlassesParams) -> np.ndarray:
+    """One rim's smoothed outline (RAYS, 2), face frame, from its rays' `radius` and `peak`
+    (RAYS,) (`_rays`)."""
+    smooth = _rim_radii(radius, peak, params)
+    return _eye_centre(frame, side) + smooth[:, None] * _directions()
 
 
 def glasses_part(photo: np.ndarray, landmarks: np.ndarray, lid_width: float,
@@ -267,27 +278,22 @@ def glasses_part(photo: np.ndarray, landmarks: np.ndarray, lid_width: float,
     where no glasses are found: two closed rims, the bridge, the temples' stubs where they
     show, each a switchable line `params.heavier` times `lid_width` (px) wide; its fill kind
     `lens` tints the rims' insides where a theme fills."""
-    found = find(photo, landmarks, params)
+    crop = _crop(photo, landmarks, params)
+    found = _find(crop, params)
     if not found.glasses:
         return None
-    return Part(PART, drawn_lines(photo, landmarks, found, lid_width, params), fill=FILL)
+    return Part(PART, _lines(crop, found, params.heavier * lid_width, params), fill=FILL)
 
 
-def drawn_lines(photo: np.ndarray, landmarks: np.ndarray, found: Found, lid_width: float,
-                params: GlassesParams = DEFAULT) -> list[Line]:
-    """The lines (photo pixels) of the glasses `found` in the RGB `photo` (h, w, 3) with face
-    `landmarks` (68, 2): the rims (10 control points each, closed), the bridge (3 points), and
-    a temple's stub (3 points) where its path showed; `lid_width` as in `glasses_part`."""
-    crop = _crop(photo, landmarks, params)
-    width = params.heavier * lid_width
+def _lines(crop: _Crop, found: Found, width: float, params: GlassesParams) -> list[Line]:
+    """The lines (photo pixels, `width` px wide) of the glasses `found` in the eye band
+    `crop`: the rims (12 control points each, closed), the bridge (3 points), and a temple's
+    stub (3 points) where its path showed."""
     lines, rims = [], {}
     for side, (radius, peak) in found.rims.items():
-        smooth = _rim_radii(radius, peak, params)
-        outline = _eye_centre(crop.frame, side) + smooth[:, None] * _directions()
-        rims[side] = outline
-        ctrl = outline[:: RAYS // 12]
-        lines.append(Line(f"rim_{side}", crop.to_photo(ctrl), width=width, taper=(0.0, 0.0),
-                          closed=True))
+        rims[side] = outline = _outline(crop.frame, side, radius, peak, params)
+        lines.append(Line(f"rim_{side}", crop.to_photo(outline[:: RAYS // 12]), width=width,
+                          taper=(0.0, 0.0), closed=True))
     y = found.bridge_at[1]
     ends = [rims[side][np.argmin(np.abs(rims[side][:, 1] - y) + 3 * np.abs(rims[side][:, 0]))]
             for side in ("left", "right")]
