@@ -5,8 +5,8 @@ must not be torn from the eyes. So, after any such edit, each rim goes where its
 the similarity (turn, scale, shift) that takes the eye's two corners before the edit onto
 its corners after (a lid that shuts or opens leaves the corners, and so the glasses, where
 they were; bigger eyes widen their rims); a line named `*_left` or `*_right` (a rim, a
-temple) takes its own eye's map, the others (the bridge) blend the two eyes' maps by where
-they lie along the eye line.
+temple) takes its own eye's map, the others (the bridge) blend the two eyes' maps along their
+own length, so that each end stays on the rim it joins.
 """
 
 from __future__ import annotations
@@ -59,7 +59,8 @@ def _ride(part: Part, sides: list[tuple[Part, Part]]) -> Part | None:
     def move(name: str, p: np.ndarray) -> np.ndarray:
         if name.endswith(("_left", "_right")):  # a rim, a temple: its own eye's map
             return maps[name.endswith("_right")](p)
-        w = np.clip((p - centres[0]) @ axis / reach, 0.0, 1.0)[:, None]
+        along = p @ axis  # the bridge: its ends take the maps of the rims they join
+        w = ((along - along.min()) / max(float(np.ptp(along)), 1e-9))[:, None]
         return (1 - w) * maps[0](p) + w * maps[1](p)
 
     lines = [replace(ln.copy(), points=move(ln.name, ln.points)) for ln in part.lines]
