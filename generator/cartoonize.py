@@ -21,8 +21,9 @@ import numpy as np
 
 from pictoon.protocol.cartoon import MEAN_FACE, Cartoon, Part, mean_face_meta
 from pictoon.protocol.face import interocular
+from pictoon.protocol.mouth import PHOTO_MOUTH
 
-from . import align, line_template, sampling
+from . import align, line_template, sampling, teeth
 from .landmarks import Face, LandmarkDetector, default_detector
 from .shape_model import ShapeModel, default_shape_model
 from .style import Style
@@ -80,12 +81,16 @@ class Cartoonizer:
         hair_job = _in_background(lambda: self._hair(photo, face.points))
         self._setup.result()
         parts, parts_aligned, aligned, t_prime = self._lines(photo, face, t)
+        # the mouth is this face's own lips (the style's are a mean's), as the photo shows it
+        parts["mouth"], photo_mouth = teeth.photo_mouth(parts["mouth"], face.points,
+                                                        teeth.read_mouth(photo, face.points))
         hair, colours = hair_job.result()
         parts = {**hair, **parts}
         t["hair"] = time.perf_counter()  # what was left of the hair once the lines were done
         h, w, style = photo.shape[0], photo.shape[1], self.style
         meta = {"title": "pictoon cartoon", "faces_found": face.n_faces,
-                MEAN_FACE: mean_face_meta(style.name, style.mean_shape)}  # for caricatures
+                MEAN_FACE: mean_face_meta(style.name, style.mean_shape),  # for caricatures
+                PHOTO_MOUTH: photo_mouth}  # how far lip sync closes the drawn mouth
         if colours:
             meta["colours"] = colours
         cartoon = Cartoon(w, h, parts, landmarks=face.points, style=style.name,
@@ -114,9 +119,6 @@ class Cartoonizer:
         parts = line_template.warp_parts(parts_aligned,
                                          lambda q: aligner.points_to_photo(q, face.points),
                                          iod / align.IOD)
-        mouth = parts["mouth"]  # rests on this face's own lips (the style's are a mean's)
-        parts["mouth"] = Part("mouth", mouth.lines, line_template.neutral_lip(face.points),
-                              mouth.fill)
         return parts, parts_aligned, aligned, t_prime
 
     def _hair(self, photo: np.ndarray, landmarks: np.ndarray

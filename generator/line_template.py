@@ -239,31 +239,19 @@ def spec(key: str) -> LineSpec:
     raise KeyError(f"the template has no line {key!r}")
 
 
-UPPER_LIP = (1, 2, 3, 4, 5, 13, 14, 15)
-"""The upper lip's points between the corners (landmarks 49-53 and 61-63)."""
-LOWER_LIP = (7, 8, 9, 10, 11, 17, 18, 19)
-"""The lower lip's points between the corners (landmarks 55-59 and 65-67)."""
-
-
 def neutral_lip(landmarks: np.ndarray, halfway: bool = False) -> np.ndarray:
-    """The 20 lip points of these landmarks with the mouth closed: each lip moved towards
-    the other by half the gap between them, the corners kept, so each lip keeps its own
-    thickness and the mouth stays where it is (portraits smile with teeth; lip-sync opens
-    the mouth from this rest). `halfway` moves only the inner edges to meet halfway, which
-    gave every open-mouthed face a thick upper lip: the committed training drawings were made
-    so, and reproduce."""
+    """The 20 lip points of these landmarks (68, 2) with the mouth closed (`mouth.closed_lip`):
+    each lip moved towards the other by half the gap between them, the corners kept, so each
+    lip keeps its own thickness and the mouth stays where it is; lip sync rests on it, and a
+    photo's open mouth is drawn open over it (`teeth.photo_mouth`). `halfway` moves only the
+    inner edges to meet halfway, which gave every open-mouthed face a thick upper lip: the
+    committed training drawings were made so, and reproduce."""
     lip = np.asarray(landmarks, dtype=np.float64).reshape(68, 2)[48:68].copy()
-    up, lo = list(m.INNER_UPPER), list(m.INNER_LOWER)
     if halfway:
+        up, lo = list(m.INNER_UPPER), list(m.INNER_LOWER)
         lip[up] = lip[lo] = (lip[up] + lip[lo]) / 2
         return lip
-    across = lip[6] - lip[0]
-    down = np.array([-across[1], across[0]]) / max(float(np.hypot(*across)), 1e-9)
-    gap = max(float(((lip[lo] - lip[up]) @ down).mean()), 0.0)
-    lip[list(UPPER_LIP)] += 0.5 * gap * down
-    lip[list(LOWER_LIP)] -= 0.5 * gap * down
-    lip[up] = lip[lo] = (lip[up] + lip[lo]) / 2
-    return lip
+    return m.closed_lip(lip)
 
 
 def build_lines(landmarks: np.ndarray) -> dict[str, Part]:

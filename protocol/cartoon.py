@@ -61,10 +61,22 @@ class Line:
         return out
 
 
-def follow_lips(points: np.ndarray, lip: np.ndarray, moved: np.ndarray) -> np.ndarray:
-    """Displacements (N, 2) for `points` when the lip control points go from `lip` to `moved`:
-    each lip point's displacement, weighted by inverse distance to the fourth power, so a point
-    moves with the lip it lies against (teeth under the upper lip, a tongue over the lower)."""
+UPPER_LIP_POINTS = (0, 1, 2, 3, 4, 5, 6, 12, 13, 14, 15, 16)
+"""The lip points of the upper lip, corners included (landmarks 48-54 and 60-64)."""
+TEETH = "teeth"
+"""A mouth line of this name (points of its own) is the upper teeth's lower edge: it rides the
+upper lip alone, the opening above it is the `teeth` fill, and only its stretch inside the
+opening is drawn (`mouth.teeth_shape`)."""
+
+
+def follow_lips(points: np.ndarray, lip: np.ndarray, moved: np.ndarray,
+                of: tuple[int, ...] | None = None) -> np.ndarray:
+    """Displacements (N, 2) for `points` when the lip control points go from `lip` to `moved`
+    (20, 2 each): each lip point's displacement (only those in `of`, when given), weighted by
+    inverse distance to the fourth power, so a point moves with the lip it lies against (a
+    tongue over the lower lip; the upper teeth, `of` the upper lip, however wide it opens)."""
+    if of is not None:
+        lip, moved = lip[list(of)], moved[list(of)]
     size = max(float(np.ptp(lip[:, 0])), 1e-9)
     d2 = ((points[:, None, :] - lip[None]) ** 2).sum(axis=-1) + (0.02 * size) ** 2
     w = 1.0 / d2 ** 2
@@ -101,7 +113,8 @@ class Part:
         if self.lip is not None:
             for line in lines:
                 if line.lip_indices is None and len(line.points):
-                    line.points = line.points + follow_lips(line.points, self.lip, lip)
+                    of = UPPER_LIP_POINTS if line.name == TEETH else None
+                    line.points = line.points + follow_lips(line.points, self.lip, lip, of)
         return Part(self.name, lines, lip, self.fill)
 
     def line(self, name: str) -> Line:

@@ -16,13 +16,16 @@ from typing import Mapping
 
 import numpy as np
 
+from . import mouth
 from .cartoon import Cartoon, Line, Part
 from .errors import PictoonError
 from .face import eye_centres, interocular
 from .geometry import Strokes, catmull_rom, signed_area, split_strokes, strokes
 
-FILL_ORDER = ("skin", "hair", "hair_shade", "headwear", "beard", "beard_shade", "lips", "mouth")
-"""Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part); a
+FILL_ORDER = ("skin", "hair", "hair_shade", "headwear", "beard", "beard_shade", "lips", "mouth",
+              "teeth")
+"""Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part),
+`teeth` the opening above its `teeth` line (`mouth.teeth_shape`: nothing while it is shut); a
 hat (`headwear`) over the hair and the skin it covers; `beard` (a beard's or moustache's
 region, its closed outline) lies over the skin, under the lips; a `*_shade` is the strands
 drawn inside that fill (`SHADED`)."""
@@ -87,14 +90,14 @@ THEMES: dict[str, Theme] = {t.name: t for t in (
     Theme("colour", "warm ink and paper with skin, hair, hat and lip fills (the photo's own "
           "hair, skin and hat colours where the cartoon keeps them)", "#2b1d16", "#fbf6ee",
           {"skin": "#f5d6bb", "hair": "#6b4630", "beard": "#6b4630", "lips": "#d77f7c",
-           "mouth": "#6a2a2e", "headwear": "#58708a"},
+           "mouth": "#6a2a2e", "teeth": "#fffcf4", "headwear": "#58708a"},
           personal=True),
     Theme("sepia", "brown ink on cream, soft fills", "#4a3426", "#f3e7d0",
           {"skin": "#ecd5b2", "hair": "#8a6446", "beard": "#8a6446", "lips": "#c98f76",
-           "mouth": "#5b3a2b", "headwear": "#7d6e58"}),
+           "mouth": "#5b3a2b", "teeth": "#fbf4e4", "headwear": "#7d6e58"}),
     Theme("night", "pale lines on midnight blue, muted fills", "#e9e6f2", "#1d2233",
           {"skin": "#353c5a", "hair": "#13151f", "beard": "#13151f", "lips": "#8b4c66",
-           "mouth": "#0b0c12", "headwear": "#262c44"}),
+           "mouth": "#0b0c12", "teeth": "#b9b6c8", "headwear": "#262c44"}),
 )}
 
 
@@ -205,7 +208,8 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
         if fills and part.name in SHADED and line.name.startswith("strand"):
             shaded.append((part.name, line))
             continue
-        pieces = [s for s in split_strokes(line.points, line.closed, line.splits) if len(s) >= 2]
+        pieces = [s for s in (_teeth(part, line)[1] if _is_teeth(part, line) else
+                              split_strokes(line.points, line.closed, line.splits)) if len(s) >= 2]
         if not pieces:
             continue
         lines.append((part.name, line))
@@ -285,6 +289,8 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
                 out.append((part.name, "lips", _chain(outer)))
             out.append((part.name, "mouth", _chain(inner) if inner
                         else catmull_rom(part.lip[12:], closed=True, samples=8)))
+            out += [(part.name, "teeth", _teeth(part, ln)[0]) for ln in part.lines
+                    if ln.on and _is_teeth(part, ln)]
         elif paths and part.fill == "skin":
             jaw = _chain(_longest_line(paths))
             top = hat if hat is not None else hidden
@@ -302,6 +308,18 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
             out.append((part.name, part.fill, _chain([(p, c) for _, p, c in paths])))
     rank = {k: i for i, k in enumerate(FILL_ORDER)}
     return sorted((f for f in out if len(f[2]) >= 3), key=lambda f: rank[f[1]])
+
+
+def _is_teeth(part: Part, line: Line) -> bool:
+    """Whether `line` is a mouth's teeth line (drawn only inside the opening)."""
+    return line.name == mouth.TEETH and line.lip_indices is None and part.lip is not None
+
+
+def _teeth(part: Part, line: Line) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The teeth fill and the visible pieces of the teeth `line` of the mouth `part`."""
+    assert part.lip is not None
+    width = max(float(np.hypot(*(part.lip[6] - part.lip[0]))), 1e-9)
+    return mouth.teeth_shape(part.lip, line.points, margin=line.width / width)
 
 
 def _head_centre(cartoon: Cartoon, by_part) -> np.ndarray:

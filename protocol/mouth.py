@@ -14,6 +14,9 @@ from importlib import resources
 
 import numpy as np
 
+from .cartoon import TEETH  # noqa: F401  (the teeth line's name, `teeth_shape`'s)
+from .geometry import catmull_rom
+
 LEFT_CORNER, RIGHT_CORNER = 0, 6  # landmarks 48 and 54
 INNER_UPPER = (13, 14, 15)  # landmarks 61-63
 INNER_LOWER = (19, 18, 17)  # landmarks 67-65, facing INNER_UPPER pairwise
@@ -106,3 +109,107 @@ def lip_scalars(canon: np.ndarray) -> dict[str, float]:
         "width": width,
         "round": float(np.clip((1.0 - width) / 0.3, 0.0, 1.0)),
     }
+
+
+# -- the mouth at rest and the teeth ----------------------------------------------------------
+UPPER_LIP = (1, 2, 3, 4, 5, 13, 14, 15)
+"""The upper lip's points between the corners (landmarks 49-53 and 61-63)."""
+LOWER_LIP = (7, 8, 9, 10, 11, 17, 18, 19)
+"""The lower lip's points between the corners (landmarks 55-59 and 65-67)."""
+PHOTO_MOUTH = "photo_mouth"
+"""`meta.photo_mouth`: how far the photo's own mouth was open, `{"gaps": [g, g, g], "teeth":
+bool}`, the gaps between facing inner lip points (61/67, 62/66, 63/65) in mouth widths. The
+cartoon draws the photo's mouth as it is; `rest_lip` takes that opening out again, so lip
+sync speaks from a closed mouth (and an expression's own opening stays)."""
+
+
+def _down(lip: np.ndarray) -> np.ndarray:
+    """The unit vector across the mouth from its upper lip to its lower, for lip points (20, 2)."""
+    across = lip[RIGHT_CORNER] - lip[LEFT_CORNER]
+    return np.array([-across[1], across[0]]) / max(float(np.hypot(*across)), 1e-9)
+
+
+def inner_gaps(lip: np.ndarray) -> np.ndarray:
+    """The gaps (3,) between the facing inner lip points of the 20 lip points `lip` (20, 2), along
+    the mouth's down axis, in mouth widths (negative where the lips cross)."""
+    lip = np.asarray(lip, dtype=np.float64).reshape(20, 2)
+    width = max(float(np.hypot(*(lip[RIGHT_CORNER] - lip[LEFT_CORNER]))), 1e-9)
+    return (lip[list(INNER_LOWER)] - lip[list(INNER_UPPER)]) @ _down(lip) / width
+
+
+def closed_lip(lip: np.ndarray, gaps: np.ndarray | None = None) -> np.ndarray:
+    """The 20 lip points `lip` (20, 2) with the opening `gaps` (3, mouth widths; default: all of
+    its own) taken out: each lip moved towards the other by half the mean gap, the corners kept,
+    so each lip keeps its own thickness and the mouth stays where it is; then each facing pair
+    of inner points closes by its own gap. An opening beyond `gaps` (an expression's) stays."""
+    lip = np.asarray(lip, dtype=np.float64).reshape(20, 2).copy()
+    now = inner_gaps(lip)
+    take = np.clip(now if gaps is None else np.asarray(gaps, dtype=np.float64), 0.0, None)
+    width = max(float(np.hypot(*(lip[RIGHT_CORNER] - lip[LEFT_CORNER]))), 1e-9)
+    down = _down(lip)
+    shift = 0.5 * width * min(float(take.mean()), max(float(now.mean()), 0.0))
+    lip[list(UPPER_LIP)] += shift * down
+    lip[list(LOWER_LIP)] -= shift * down
+    up, lo = list(INNER_UPPER), list(INNER_LOWER)
+    middle = (lip[up] + lip[lo]) / 2  # each facing pair round its midpoint, `target` apart
+    half = 0.5 * np.maximum(now - take, 0.0)[:, None] * width * down
+    lip[up], lip[lo] = middle - half, middle + half
+    return lip
+
+
+def rest_lip(lip: np.ndarray, meta: dict) -> np.ndarray:
+    """The mouth lip sync rests on, for a cartoon mouth drawn with lip points `lip` (20, 2) and
+    the cartoon's `meta`: the photo's opening (`meta.photo_mouth`) closed, else `lip` itself."""
+    entry = meta.get(PHOTO_MOUTH)
+    gaps = entry.get("gaps") if isinstance(entry, dict) else None
+    try:
+        g = np.asarray(gaps, dtype=np.float64).reshape(3)
+    except (TypeError, ValueError):
+        return np.asarray(lip, dtype=np.float64)
+    return closed_lip(lip, g) if np.isfinite(g).all() else np.asarray(lip, dtype=np.float64)
+
+
+INNER_UPPER_CHAIN = (LEFT_CORNER, *INNER_UPPER_LINE, RIGHT_CORNER)
+INNER_LOWER_CHAIN = (RIGHT_CORNER, *INNER_LOWER_LINE, LEFT_CORNER)
+
+
+def _across(frame: MouthFrame, points: np.ndarray, xs: np.ndarray) -> np.ndarray:
+    """The canonical height, at canonical positions `xs` (k,), of the curve through `points` (n, 2,
+    canvas) read across the mouth (left to right), as the mouth's strokes draw it."""
+    c = frame.to_canonical(catmull_rom(points, samples=8))
+    order = np.argsort(c[:, 0], kind="stable")
+    return np.interp(xs, c[order, 0], c[order, 1])
+
+
+def teeth_shape(lip: np.ndarray, edge: np.ndarray, margin: float = 0.01, samples: int = 32
+                ) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Where teeth whose lower edge runs through `edge` (n, 2) show in the mouth `lip` (20, 2):
+    the fill polygon (m, 2), the opening from the upper inner lip down to the edge or the lower
+    lip, whichever is higher (empty when the mouth is shut), and the edge's pieces (k, 2 each)
+    that lie inside the opening by `margin` (mouth widths). All canvas points."""
+    lip = np.asarray(lip, dtype=np.float64).reshape(20, 2)
+    frame = MouthFrame.of(lip)
+    ce = frame.to_canonical(np.asarray(edge, dtype=np.float64).reshape(-1, 2))
+    lo, hi = max(float(ce[:, 0].min()), -0.5), min(float(ce[:, 0].max()), 0.5)
+    if hi - lo < 1e-6:
+        return np.zeros((0, 2)), []
+    xs = np.linspace(lo, hi, samples)
+    top = _across(frame, lip[list(INNER_UPPER_CHAIN)], xs)
+    low = _across(frame, lip[list(INNER_LOWER_CHAIN)], xs)
+    low = np.maximum(low, top)
+    bottom = np.clip(_across(frame, edge, xs), top, low)
+    if float((bottom - top).max()) < 1e-4:
+        return np.zeros((0, 2)), []
+    poly = frame.from_canonical(np.vstack([np.stack([xs, top], 1),
+                                           np.stack([xs, bottom], 1)[::-1]]))
+    inside = (bottom - top > margin) & (low - bottom > margin)
+    pieces, run = [], []
+    for i in range(samples + 1):
+        if i < samples and inside[i]:
+            run.append(i)
+        elif len(run) >= 2:
+            pieces.append(frame.from_canonical(np.stack([xs[run], bottom[run]], 1)))
+            run = []
+        else:
+            run = []
+    return poly, pieces

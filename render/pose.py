@@ -19,7 +19,7 @@ import numpy as np
 
 from pictoon.protocol.cartoon import Cartoon
 from pictoon.protocol.life import HeadFrame, Life, LifeState, head_transform
-from pictoon.protocol.mouth import onto_mouth
+from pictoon.protocol.mouth import onto_mouth, rest_lip
 
 Expression = Callable[[Cartoon, float], Cartoon]
 
@@ -94,7 +94,8 @@ class Pose:
             self.state = self.life.at(t)
             cartoon = self._features(cartoon, self.state)
         if lip is not None and cartoon.mouth is not None and cartoon.mouth.lip is not None:
-            cartoon = cartoon.with_lip(onto_mouth(lip, cartoon.mouth.lip, self.lip_gain))
+            rest = rest_lip(cartoon.mouth.lip, cartoon.meta)  # the photo's opening closed
+            cartoon = cartoon.with_lip(onto_mouth(lip, rest, self.lip_gain))
         if self.state is not None and move_head:
             cartoon = head_transform(cartoon, self.state, self.head)
         return cartoon
