@@ -180,6 +180,6 @@ def photo_mouth(mouth: Part, landmarks: np.ndarray, reading: MouthReading
     teeth = Line(m.TEETH, edge, on=on, width=TEETH_WIDTH * interocular(lm), taper=(0.3, 0.3))
     lines = [ln for ln in mouth.lines if ln.name != m.TEETH] + [teeth]
     gaps = m.inner_gaps(photo_lip) if reading.open else np.zeros(3)
-    entry = {"gaps": [round(float(g), 4) for g in np.clip(gaps, 0.0, None)],
+    entry = {"gaps": [round(float(g), 6) for g in np.clip(gaps, 0.0, None)],
              "teeth": reading.teeth}
     return Part(mouth.name, lines, lip, mouth.fill), entry

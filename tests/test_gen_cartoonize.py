@@ -76,8 +76,11 @@ def test_lines_follow_the_face_in_the_photo(tmp_path):
     assert cartoonize(tmp_path / "moved.jpg", tmp_path / "b.toon.json") == 0
     a, b = load(tmp_path / "a.toon.json"), load(tmp_path / "b.toon.json")
     from pictoon.generator.line_template import neutral_lip
-    for c in (a, b):  # the mouth rests on the face's own lips, closed
-        np.testing.assert_allclose(c.parts["mouth"].lip, neutral_lip(c.landmarks), atol=0.01)
+    from pictoon.protocol.mouth import rest_lip
+    for c in (a, b):  # the mouth is the face's own lips; lip sync rests on them closed
+        mouth = c.parts["mouth"]
+        np.testing.assert_allclose(rest_lip(mouth.lip, c.meta), neutral_lip(c.landmarks),
+                                   atol=0.01)
     for part in ("eye_left", "nose", "mouth"):
         pa = a.parts[part].control_points().mean(axis=0)
         pb = b.parts[part].control_points().mean(axis=0)
