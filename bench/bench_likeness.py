@@ -13,6 +13,10 @@ without looking at the photo beyond its landmarks.
 
 The cartoon is built on these same landmarks, so this measures how much of the face's
 geometry survives into the lines, not agreement with an independent truth.
+
+The mouth's state too: drawn open and with teeth where the eye saw lips apart and teeth
+(`generator/training/default/mouths.json`, labels of the held-out portraits; the thresholds
+were set on the calibration ones), and the drawn inner-lip gap against the photo's landmarks'.
 """
 
 from __future__ import annotations
@@ -27,6 +31,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 PORTRAITS = ROOT.parent / "shared" / "data" / "portraits"
 SPLIT = json.loads((ROOT / "generator" / "training" / "default" / "portraits.json").read_text())
+MOUTHS = json.loads((ROOT / "generator" / "training" / "default" / "mouths.json").read_text())
+"""The portraits' mouths labelled by eye (teeth or closed; `generator/teeth.py`'s calibration
+and the held-out test set)."""
 
 MEASURES = ("eye aspect ratio", "mouth width / face width", "upper lip thickness (IOD)",
             "lower lip thickness (IOD)", "brow to eye (IOD)", "face width / height")
@@ -70,12 +77,12 @@ def cartoon_measures(cartoon) -> list[float]:
     for side in ("eye_left", "eye_right"):
         lids = np.vstack([line(side, "upper_lid"), line(side, "lower_lid")])
         ears.append(_extent(lids, 1) / _extent(lids, 0))
-    top, mid, bottom = (line("mouth", n) for n in ("upper_lip", "lip_line", "lower_lip"))
+    top, mid, inner, bottom = (line("mouth", n) for n in ("upper_lip", "lip_line", "inner_lower",
+                                                          "lower_lip"))
     centre = top[:, 0].mean()
     near = lambda p: p[np.abs(p[:, 0] - centre) < 0.1 * _extent(top, 0)]  # noqa: E731
-    line_y = near(mid)[:, 1].mean()
-    upper = line_y - near(top)[:, 1].min()
-    lower = near(bottom)[:, 1].max() - line_y
+    upper = near(mid)[:, 1].mean() - near(top)[:, 1].min()
+    lower = near(bottom)[:, 1].max() - near(inner)[:, 1].mean()  # an open mouth's gap is no lip
     contour = line("face", "contour")
     mouth = _extent(top, 0) / _extent(contour, 0)
     brows = [line(b, "brow") for b in ("brow_left", "brow_right")]
@@ -84,6 +91,18 @@ def cartoon_measures(cartoon) -> list[float]:
     brow_top = min(b[:, 1].min() for b in brows)
     shape = _extent(contour, 0) / (contour[:, 1].max() - brow_top)
     return [float(np.mean(ears)), mouth, upper, lower, brow, shape]
+
+
+def mouth_measures(cartoon, name: str) -> list[float]:
+    """The mouth's state: photo's inner gap (landmarks), the drawn mouth's, whether it is drawn
+    open and with teeth, and the eye's label (1 teeth, 0 closed) for portrait `name`."""
+    from pictoon.protocol import mouth as m
+
+    mouth = cartoon.parts["mouth"]
+    drawn = float(m.inner_gaps(mouth.lip).mean())
+    teeth = bool(cartoon.meta.get(m.PHOTO_MOUTH, {}).get("teeth"))
+    return [float(m.inner_gaps(cartoon.landmarks[48:68]).mean()), drawn, float(drawn > 1e-6),
+            float(teeth), float(MOUTHS["test"][name] == "teeth")]
 
 
 def measure(names: list[str]) -> dict[str, np.ndarray]:
@@ -98,7 +117,7 @@ def measure(names: list[str]) -> dict[str, np.ndarray]:
     style = resolve_style(None)
     cz = Cartoonizer(style)
     priors = style.template_priors
-    rows = {"photo": [], "ours": [], "baseline": []}
+    rows: dict[str, list] = {"photo": [], "ours": [], "baseline": [], "mouth": []}
     for k, name in enumerate(names):
         photo, scale = load_photo(PORTRAITS / f"{name}.jpg")
         res = cz(photo, scale)
@@ -110,6 +129,7 @@ def measure(names: list[str]) -> dict[str, np.ndarray]:
         rows["photo"].append(photo_measures(lm))
         rows["ours"].append(cartoon_measures(res.cartoon))
         rows["baseline"].append(cartoon_measures(base))
+        rows["mouth"].append(mouth_measures(res.cartoon, name))
         print(f"\r  {k + 1}/{len(names)} portraits", end="", file=sys.stderr, flush=True)
     print(file=sys.stderr)
     return {k: np.array(v) for k, v in rows.items()}
@@ -152,6 +172,23 @@ def main() -> int:
     for i, m in enumerate(MEASURES):
         print(f"  {m:30s} {r['ours'][i]:8.2f} {r['baseline'][i]:18.2f}"
               f"   {'met' if r['ours'][i] >= 0.8 else 'NOT met'}")
+    mouths = rows["mouth"]
+    eye, opened, teeth = mouths[:, 4] > 0, mouths[:, 2] > 0, mouths[:, 3] > 0
+    n = len(names)
+    print(f"\n== The mouth as the photo shows it, {n} held-out portraits labelled by eye "
+          f"({int(eye.sum())} teeth, {int((~eye).sum())} closed)")
+    print(f"  drawn open where the eye sees lips apart   {int((opened == eye).sum())}/{n}   "
+          f"(the closed rest mouth of before: {int((~eye).sum())}/{n})")
+    print(f"  teeth drawn where the eye sees teeth       {int((teeth == eye).sum())}/{n}   "
+          f"(before: {int((~eye).sum())}/{n}); missed {int((eye & ~teeth).sum())}, "
+          f"false {int((teeth & ~eye).sum())}")
+    print("  disagreeing: " + ", ".join(
+        f"{name} ({'teeth' if e else 'closed'} by eye, drawn {'open' if o else 'closed'}"
+        f"{' with teeth' if t else ''})" for name, e, o, t in zip(names, eye, opened, teeth)
+        if t != e or o != e))
+    gap_r = np.corrcoef(mouths[:, 0], mouths[:, 1])[0, 1]
+    print(f"  inner-lip gap, cartoon vs photo landmarks  r {gap_r:.2f}   (before: the mouth was "
+          "always closed, gap 0, no correlation)")
     if args.plot:
         plot(rows, r, args.plot)
         print(f"  plot: {args.plot}")
