@@ -23,7 +23,7 @@ OPEN_GAP = 0.03
 showing, or from `WIDE_GAP` without. On the calibration portraits labelled by eye (training,
 glasses-or-hat, 30 unreviewed ones with parted lips) any value from 0.015 to 0.03 agrees
 best; the higher keeps full closed lips, whose inner landmarks lie apart, closed."""
-WIDE_GAP = 0.10
+WIDE_GAP = 0.25
 """Mean inner-lip gap (mouth widths) from which a mouth without teeth is drawn open (a dark
 opening): the calibration portraits have no such mouth, so it is set high, at a tenth of the
 mouth's width, where a closed mouth's inner landmarks do not reach."""

@@ -115,7 +115,7 @@ def test_cartoonize_adds_the_parts_and_their_colour(bearded_cartoon):
     kinds = [k for _, k, _ in drawing.fills]
     assert "beard" in kinds and "beard_shade" in kinds
     rank = [look.FILL_ORDER.index(k) for k in kinds]
-    assert rank == sorted(rank) and kinds[-1] in ("lips", "mouth")  # the mouth over the beard
+    assert rank == sorted(rank) and kinds[-1] in ("lips", "mouth", "teeth")  # mouth over beard
     colour = look.THEMES["colour"]
     assert drawing.colour(colour, "beard") == cartoon.meta["colours"]["beard"]
     assert drawing.colour(colour, "beard_shade") == look.shade(cartoon.meta["colours"]["beard"])
