@@ -25,8 +25,10 @@ glasses-or-hat, 30 unreviewed ones with parted lips) any value from 0.015 to 0.0
 best; the higher keeps full closed lips, whose inner landmarks lie apart, closed."""
 WIDE_GAP = 0.25
 """Mean inner-lip gap (mouth widths) from which a mouth without teeth is drawn open (a dark
-opening): the calibration portraits have no such mouth, so it is set high, at a tenth of the
-mouth's width, where a closed mouth's inner landmarks do not reach."""
+opening). The calibration portraits have no such mouth, so it could not be calibrated; it is
+set to a plainly open mouth, a quarter of its width, because closed full lips, lipstick and
+lips under a beard put the landmarks' inner lips up to a fifth of the width apart (seen on
+FS2K photos, a development look: at 0.10, 8 of the 11 mouths it opened were closed)."""
 TEETH_LIGHTER = 0.0
 """A pixel between the inner lips is a tooth when its lightness (CIE L*) is this much above
 the lips' median (the cavity is darker than the lips, teeth lighter) ..."""
