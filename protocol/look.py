@@ -202,13 +202,14 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
     st = stroke_look(look)
     lines, ctrl, width, wobble, taper, closed, seed, owner = [], [], [], [], [], [], [], []
     shaded: list[tuple[str, Line]] = []
+    teeth = {id(ln): _teeth(part, ln) for part, ln in cartoon.lines() if ln.on and _is_teeth(part, ln)}
     for part, line in cartoon.lines():
         if not line.on or len(line.points) < 2:
             continue
         if fills and part.name in SHADED and line.name.startswith("strand"):
             shaded.append((part.name, line))
             continue
-        pieces = [s for s in (_teeth(part, line)[1] if _is_teeth(part, line) else
+        pieces = [s for s in (teeth[id(line)][1] if id(line) in teeth else
                               split_strokes(line.points, line.closed, line.splits)) if len(s) >= 2]
         if not pieces:
             continue
@@ -232,7 +233,7 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
                  wobble=np.asarray(wobble), seed=seed, period=period)
     drawing = Drawing(sk, np.asarray(owner), lines, [], own_colours(cartoon))
     if fills:
-        drawing.fills.extend(_fills(cartoon, drawing))
+        drawing.fills.extend(_fills(cartoon, drawing, teeth))
         drawing.fills.extend(_shades(shaded, st, spacing))
         rank = {k: i for i, k in enumerate(FILL_ORDER)}
         drawing.fills.sort(key=lambda f: rank[f[1]])
@@ -261,7 +262,8 @@ def self_contained(part: Part) -> bool:
 
 
 # -- fill regions ---------------------------------------------------------------------------
-def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarray]]:
+def _fills(cartoon: Cartoon, drawing: Drawing, teeth: dict[int, tuple[np.ndarray, list]]
+           ) -> list[tuple[str, str, np.ndarray]]:
     by_part: dict[str, list[tuple[Line, np.ndarray, bool]]] = {}
     for k in range(drawing.strokes.count):
         name, line = drawing.lines[drawing.stroke_line[k]]
@@ -289,8 +291,8 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
                 out.append((part.name, "lips", _chain(outer)))
             out.append((part.name, "mouth", _chain(inner) if inner
                         else catmull_rom(part.lip[12:], closed=True, samples=8)))
-            out += [(part.name, "teeth", _teeth(part, ln)[0]) for ln in part.lines
-                    if ln.on and _is_teeth(part, ln)]
+            out += [(part.name, "teeth", teeth[id(ln)][0]) for ln in part.lines
+                    if ln.on and id(ln) in teeth]
         elif paths and part.fill == "skin":
             jaw = _chain(_longest_line(paths))
             top = hat if hat is not None else hidden
@@ -316,7 +318,8 @@ def _is_teeth(part: Part, line: Line) -> bool:
 
 
 def _teeth(part: Part, line: Line) -> tuple[np.ndarray, list[np.ndarray]]:
-    """The teeth fill and the visible pieces of the teeth `line` of the mouth `part`."""
+    """The teeth fill and the visible pieces of the teeth `line` of the mouth `part` (once per
+    `resolve`: the pieces are stroked, the fill painted)."""
     assert part.lip is not None
     width = max(float(np.hypot(*(part.lip[6] - part.lip[0]))), 1e-9)
     return mouth.teeth_shape(part.lip, line.points, margin=line.width / width)
