@@ -32,13 +32,16 @@ FS2K photos, a development look: at 0.10, 8 of the 11 mouths it opened were clos
 TEETH_LIGHTER = 0.0
 """A pixel between the inner lips is a tooth when its lightness (CIE L*) is this much above
 the lips' median (the cavity is darker than the lips, teeth lighter) ..."""
-TEETH_REDDER = 0.8
-"""... and its redness (CIE a*) at most this share of the lips' (a lip's highlight is light
-but red, a tooth is nearly grey)."""
+TEETH_REDDER = 0.6
+"""... and its redness (CIE a*) at most this share of the lips' median (a lip's highlight is
+light but red, a tooth nearly grey). 0.6 to 1 agree alike on the calibration portraits (98 and
+99 of 105), which hold only two closed mouths whose landmarks part the lips, too few to count
+false teeth; the strictest of them is taken (at 1, lipstick and light closed lips read as
+teeth on FS2K photos, a development look)."""
 TEETH_SHARE = 0.05
 """An open mouth shows teeth when this share of the opening's pixels (middle 80 % of its
 width) are teeth. These three were picked together on the calibration portraits (lightness
-0-8 above the lips, redness 0.4-1 of theirs, shares 0.05-0.2): 99 of 105 agree with the eye,
+0-8 above the lips, redness 0.4-1 of theirs, shares 0.05-0.2): 98 of 105 agree with the eye,
 the misses faint teeth in shade."""
 REST_TEETH = 0.07
 """Height (mouth widths) of the upper teeth under the lip of a mouth the photo shows closed:
