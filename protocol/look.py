@@ -16,14 +16,16 @@ from typing import Mapping
 
 import numpy as np
 
+from . import mouth
 from .cartoon import Cartoon, Line, Part
 from .errors import PictoonError
 from .face import eye_centres, interocular
 from .geometry import Strokes, catmull_rom, signed_area, split_strokes, strokes
 
 FILL_ORDER = ("skin", "hair", "hair_shade", "headwear", "beard", "beard_shade", "lips", "mouth",
-              "lens")
-"""Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part); a
+              "teeth", "lens")
+"""Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part),
+`teeth` the opening above its `teeth` line (`mouth.teeth_shape`: nothing while it is shut); a
 hat (`headwear`) over the hair and the skin it covers; `beard` (a beard's or moustache's
 region, its closed outline) lies over the skin, under the lips; a `*_shade` is the strands
 drawn inside that fill (`SHADED`); `lens` is a glasses rim's inside, the skin faintly
@@ -92,14 +94,14 @@ THEMES: dict[str, Theme] = {t.name: t for t in (
     Theme("colour", "warm ink and paper with skin, hair, hat and lip fills (the photo's own "
           "hair, skin and hat colours where the cartoon keeps them)", "#2b1d16", "#fbf6ee",
           {"skin": "#f5d6bb", "hair": "#6b4630", "beard": "#6b4630", "lips": "#d77f7c",
-           "mouth": "#6a2a2e", "headwear": "#58708a"},
+           "mouth": "#6a2a2e", "teeth": "#fffcf4", "headwear": "#58708a"},
           personal=True),
     Theme("sepia", "brown ink on cream, soft fills", "#4a3426", "#f3e7d0",
           {"skin": "#ecd5b2", "hair": "#8a6446", "beard": "#8a6446", "lips": "#c98f76",
-           "mouth": "#5b3a2b", "headwear": "#7d6e58"}),
+           "mouth": "#5b3a2b", "teeth": "#fbf4e4", "headwear": "#7d6e58"}),
     Theme("night", "pale lines on midnight blue, muted fills", "#e9e6f2", "#1d2233",
           {"skin": "#353c5a", "hair": "#13151f", "beard": "#13151f", "lips": "#8b4c66",
-           "mouth": "#0b0c12", "headwear": "#262c44"}),
+           "mouth": "#0b0c12", "teeth": "#b9b6c8", "headwear": "#262c44"}),
 )}
 
 
@@ -210,13 +212,15 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
     st = stroke_look(look)
     lines, ctrl, width, wobble, taper, closed, seed, owner = [], [], [], [], [], [], [], []
     shaded: list[tuple[str, Line]] = []
+    teeth = {id(ln): _teeth(part, ln) for part, ln in cartoon.lines() if ln.on and _is_teeth(part, ln)}
     for part, line in cartoon.lines():
         if not line.on or len(line.points) < 2:
             continue
         if fills and part.name in SHADED and line.name.startswith("strand"):
             shaded.append((part.name, line))
             continue
-        pieces = [s for s in split_strokes(line.points, line.closed, line.splits) if len(s) >= 2]
+        pieces = [s for s in (teeth[id(line)][1] if id(line) in teeth else
+                              split_strokes(line.points, line.closed, line.splits)) if len(s) >= 2]
         if not pieces:
             continue
         lines.append((part.name, line))
@@ -239,7 +243,7 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
                  wobble=np.asarray(wobble), seed=seed, period=period)
     drawing = Drawing(sk, np.asarray(owner), lines, [], own_colours(cartoon))
     if fills:
-        drawing.fills.extend(_fills(cartoon, drawing))
+        drawing.fills.extend(_fills(cartoon, drawing, teeth))
         drawing.fills.extend(_shades(shaded, st, spacing))
         rank = {k: i for i, k in enumerate(FILL_ORDER)}
         drawing.fills.sort(key=lambda f: rank[f[1]])
@@ -268,7 +272,8 @@ def self_contained(part: Part) -> bool:
 
 
 # -- fill regions ---------------------------------------------------------------------------
-def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarray]]:
+def _fills(cartoon: Cartoon, drawing: Drawing, teeth: dict[int, tuple[np.ndarray, list]]
+           ) -> list[tuple[str, str, np.ndarray]]:
     by_part: dict[str, list[tuple[Line, np.ndarray, bool]]] = {}
     for k in range(drawing.strokes.count):
         name, line = drawing.lines[drawing.stroke_line[k]]
@@ -296,6 +301,8 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
                 out.append((part.name, "lips", _chain(outer)))
             out.append((part.name, "mouth", _chain(inner) if inner
                         else catmull_rom(part.lip[12:], closed=True, samples=8)))
+            out += [(part.name, "teeth", teeth[id(ln)][0]) for ln in part.lines
+                    if ln.on and id(ln) in teeth]
         elif paths and part.fill == "skin":
             jaw = _chain(_longest_line(paths))
             top = hat if hat is not None else hidden
@@ -313,6 +320,19 @@ def _fills(cartoon: Cartoon, drawing: Drawing) -> list[tuple[str, str, np.ndarra
             out.append((part.name, part.fill, _chain([(p, c) for _, p, c in paths])))
     rank = {k: i for i, k in enumerate(FILL_ORDER)}
     return sorted((f for f in out if len(f[2]) >= 3), key=lambda f: rank[f[1]])
+
+
+def _is_teeth(part: Part, line: Line) -> bool:
+    """Whether `line` is a mouth's teeth line (drawn only inside the opening)."""
+    return line.name == mouth.TEETH and line.lip_indices is None and part.lip is not None
+
+
+def _teeth(part: Part, line: Line) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The teeth fill and the visible pieces of the teeth `line` of the mouth `part` (once per
+    `resolve`: the pieces are stroked, the fill painted)."""
+    assert part.lip is not None
+    width = max(float(np.hypot(*(part.lip[6] - part.lip[0]))), 1e-9)
+    return mouth.teeth_shape(part.lip, line.points, margin=line.width / width)
 
 
 def _head_centre(cartoon: Cartoon, by_part) -> np.ndarray:
