@@ -56,6 +56,9 @@ BROW_ACCENT, BROW_PITCH = 0.8, 0.06  # brow raise per unit accent, per semitone 
 BROW_UP, BROW_DOWN = 0.06, 0.3       # seconds: brows rise fast and settle slowly
 EYES_SHUT_BY_EXPRESSION = 0.6  # an expression leaving less of an eye open than this: no blinks
 CATCH_UP = 1.0           # seconds: a longer gap (nobody asked, or the clock went back) restarts
+_NOD_RATE = 1.0 / NOD_TIME  # the nod follower's rate, 1/s, and the tilt kick's
+_KICK_RATE = _NOD_RATE / 2.0
+_BROW_RISE, _BROW_SETTLE = 1.0 - math.exp(-STEP / BROW_UP), 1.0 - math.exp(-STEP / BROW_DOWN)
 
 
 @dataclass(frozen=True)
@@ -144,6 +147,7 @@ class Life:
         self._kick_side = 1.0
         self._brow = 0.0
         self._accent_on = False
+        self._inputs = (0.0, 0.0, 0.0, 0.0)  # voice, pitch, accent, voiced, bounded (`_take`)
         self.blinked = 0  # blinks begun (a double blink counts two)
 
     # -- input ---------------------------------------------------------------------------------
@@ -192,7 +196,7 @@ class Life:
         the next blink comes afresh."""
         due = [q for q in self._queue if q[0] <= t]
         if due:
-            self._input = due[-1][1]
+            self._take(due[-1][1])
         self._queue = [q for q in self._queue if q[0] > t]
         self._t = float(t)
         self._nod = self._nod_v = self._kick = self._kick_v = self._brow = self._talk = 0.0
@@ -203,10 +207,8 @@ class Life:
         self._t += STEP
         now = self._t
         while self._queue and self._queue[0][0] <= now + 1e-9:
-            self._input = self._queue.pop(0)[1]
-        voice, pitch = self._scalar("voice"), min(max(self._scalar("pitch"), -24.0), 24.0)
-        accent = min(max(self._scalar("accent"), 0.0), 1.0)
-        voiced = min(max(self._scalar("voiced"), 0.0), 1.0)
+            self._take(self._queue.pop(0)[1])
+        voice, pitch, accent, voiced = self._inputs
         # blinks: a phrase end (voice stopping after talk) may bring the next one forward
         if voice >= 0.5:
             self._talk += STEP
@@ -217,9 +219,11 @@ class Life:
             self._talk = 0.0
         if now >= self._next:
             self._blink(now)
-        self.blinks = [(s, n) for s, n in self.blinks if s + n > now - 2.0]
+        blinks = self.blinks  # in order of their ends: only the first can be the next to go
+        if blinks and blinks[0][0] + blinks[0][1] <= now - 2.0:
+            self.blinks = [(s, n) for s, n in blinks if s + n > now - 2.0]
         # nod: a critically damped follower of the accent; an accent onset kicks a tilt
-        w = 1.0 / NOD_TIME
+        w = _NOD_RATE
         self._nod_v += STEP * (w * w * (accent - self._nod) - 2.0 * w * self._nod_v)
         self._nod += STEP * self._nod_v
         onset = accent > 0.5
@@ -227,13 +231,20 @@ class Life:
             self._kick_side = float(self._rng.choice([-1.0, 1.0]))
         self._accent_on = onset
         kick_target = accent if onset else 0.0
-        wk = w / 2.0
+        wk = _KICK_RATE
         self._kick_v += STEP * (wk * wk * (kick_target - self._kick) - 2.0 * wk * self._kick_v)
         self._kick += STEP * self._kick_v
         # brows: up with the accent and with pitch above the median while voiced
         target = min(1.0, BROW_ACCENT * accent + BROW_PITCH * max(pitch, 0.0) * voiced)
-        tau = BROW_UP if target > self._brow else BROW_DOWN
-        self._brow += (target - self._brow) * (1.0 - math.exp(-STEP / tau))
+        self._brow += (target - self._brow) * (_BROW_RISE if target > self._brow
+                                               else _BROW_SETTLE)
+
+    def _take(self, scalars: dict) -> None:
+        """Make `scalars` the input: its four numbers are read once here, not on every step."""
+        self._input = scalars
+        self._inputs = (self._scalar("voice"), min(max(self._scalar("pitch"), -24.0), 24.0),
+                        min(max(self._scalar("accent"), 0.0), 1.0),
+                        min(max(self._scalar("voiced"), 0.0), 1.0))
 
     def _scalar(self, name: str) -> float:
         """The input's scalar `name`; absent or not a finite number reads 0."""

@@ -131,7 +131,8 @@ class Channel:
 
         A part that resolves on its own (`look.self_contained`) and is the very object it was
         on a frame before (a life pose's brows at a stepped weight seen before) takes that
-        frame's layers; the rest are resolved together, and with every part that has a fill
+        frame's layers (the mouth, posed anew by every lip frame, is never kept: it would only
+        push the brows out); the rest are resolved together, and with every part that has a fill
         when one of them is not self-contained (the skin is closed over by the hair or a hat,
         the hair laid round the face)."""
         fresh = {k: v for k, v in cartoon.parts.items() if k in parts}
@@ -153,7 +154,7 @@ class Channel:
                 if part is None:
                     continue
                 got[ly.id] = ly
-                if look.self_contained(part):
+                if look.self_contained(part) and part.lip is None:
                     self._kept.setdefault(id(part), (part, []))[1].append(ly)
         want = [k for k, ly in self.layers.items() if ly.part in parts]
         if not got.keys() <= set(want):
