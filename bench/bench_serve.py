@@ -15,11 +15,20 @@ cost), and in-process the work per frame against resolving the whole face each f
 machine is shared: its load averages are printed with the figures.
 
     .venv/bin/python bench/bench_serve.py [--seconds 20]
+    .venv/bin/python bench/bench_serve.py --against main [--rounds 3] [--seconds 10]
+
+`--against REV` measures this tree and revision REV alternately in one run (this machine is
+shared, so figures move by half from one run to the next): both trees are exported and
+installed beside each other (`revisions.export`), and each round runs each tree's `pictoon
+serve` on one daemon (ABBA order): 20 Python clients (and the bare broadcast, the floor, in
+the same round), one Chromium page (latency, frames applied, rAF), 20 Chromium pages (nice 10)
+and the in-process stage figures in a child process of that tree.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import subprocess
 import sys
@@ -33,6 +42,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))  # the Chromium driver and server helpers the tests use
+
+from revisions import export  # noqa: E402
 
 from cdp import Browser  # noqa: E402
 from pictoon.protocol.client import LipSubscriber  # noqa: E402
@@ -215,6 +226,103 @@ def python_pages(bind: str, seconds: float, cmd: list[str] | None = None,
     return cpu
 
 
+def serve_cmd(site: Path, bind: str) -> list[str]:
+    """`pictoon serve` of the sample cartoon from the tree installed at `site`, on `bind`."""
+    from serve_fixtures import SAMPLE
+    return ["env", f"PYTHONPATH={site}", sys.executable, "-m", "pictoon", "serve", str(SAMPLE),
+            "--connect", bind, "--port", "0"]
+
+
+def against(rev: str, rounds: int, seconds: float) -> None:
+    """Alternate (ABBA) rounds of this tree and `rev` on one daemon; print each round's figures
+    and both trees' ranges side by side."""
+    loads = [load()]
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        trees = {label: (export(r, folder / label), folder / label / "site")
+                 for label, r in (("this tree", None), (rev, rev))}
+        wav = speech(folder)
+        bind = endpoint()
+        runs: dict[str, list[dict]] = {label: [] for label in trees}
+        with Daemon(wav, bind, "--loop"):
+            time.sleep(4.0)
+            for i in range(rounds):
+                order = list(trees) if i % 2 == 0 else list(trees)[::-1]
+                for label in order:
+                    site = trees[label][1]
+                    r: dict = {"load": load()}
+                    r["clients"] = python_pages(bind, seconds, serve_cmd(site, bind))
+                    with Server(connect=bind, cmd=serve_cmd(site, bind)) as server:
+                        with Browser() as browser:
+                            r["one"] = measure(browser, server, bind, 1, seconds)
+                        with Browser(nice=10) as browser:
+                            r["many"] = measure(browser, server, bind, 20, seconds)
+                    out = folder / "stages.json"
+                    subprocess.run(["env", f"PYTHONPATH={site}", sys.executable, __file__,
+                                    "--stages", str(seconds), bind, str(out)], check=True)
+                    r["stages"] = json.loads(out.read_text())
+                    runs[label].append(r)
+                    print_round(i, label, r, flush=True)
+                size = 3400
+                bare = python_pages(bind, seconds, [
+                    sys.executable, str(ROOT / "bench" / "serve_baseline.py"), "bare", bind,
+                    str(free_port()), str(size)])
+                for label in trees:
+                    runs[label][-1]["bare"] = bare
+                print(f"   round {i + 1}: bare broadcast of {size}-byte messages to 20 Python "
+                      f"clients {100 * bare:.1f} % of a core", flush=True)
+        loads.append(load())
+    print(f"\n== pictoon serve, this tree against {rev}, {rounds} rounds of {seconds:g} s per "
+          f"figure, alternated; load average (1, 5, 15 min) at the start and the end: "
+          + "; ".join(loads))
+    for label, (what, _) in trees.items():
+        print(f"  {label:<10} {what}")
+    for label, rs in runs.items():
+        print(f"-- {label} ({len(rs)} runs; ranges over the runs)")
+        print_ranges(rs)
+
+
+def span(values: list[float], fmt: str = "{:.1f}") -> str:
+    """`lo-hi` of `values` in `fmt`."""
+    lo, hi = min(values), max(values)
+    return fmt.format(lo) if fmt.format(lo) == fmt.format(hi) else f"{fmt.format(lo)}-{fmt.format(hi)}"
+
+
+def print_round(i: int, label: str, r: dict, flush: bool = False) -> None:
+    one, many = r["one"], r["many"]
+    print(f"   round {i + 1}, {label} (load {r['load']}): 20 Python clients "
+          f"{100 * r['clients']:.1f} %; 20 pages {100 * many['cpu']:.1f} %, applied "
+          f"{many['applied']}; 1 page DOM median {np.median(one['taken']):.1f} ms, p99 "
+          f"{np.percentile(one['taken'], 99):.1f} ms, applied {one['applied']}, skipped "
+          f"{one['skipped']}, rAF {min(one['fps']):.1f} fps; in-process frame "
+          f"{r['stages']['frame']:.2f} ms", flush=flush)
+
+
+def print_ranges(rs: list[dict]) -> None:
+    one = [r["one"] for r in rs]
+    many = [r["many"] for r in rs]
+    print(f"  server CPU, 20 Python clients (160 px): {span([100 * r['clients'] for r in rs])} % "
+          f"of a core (the bare broadcast in the same rounds: "
+          f"{span([100 * r['bare'] for r in rs])} %)")
+    print(f"  server CPU, 20 Chromium pages (160 px, nice 10): "
+          f"{span([100 * m['cpu'] for m in many])} %; frames applied "
+          f"{span([m['applied'] for m in many], '{:.0f}')}; DOM median "
+          f"{span([float(np.median(m['taken'])) for m in many if m['taken']])} ms; rAF "
+          f"{span([float(np.median(m['fps'])) for m in many])} fps")
+    print(f"  1 page (512 px): DOM median {span([float(np.median(o['taken'])) for o in one])} ms, "
+          f"p99 {span([float(np.percentile(o['taken'], 99)) for o in one])} ms (the Python "
+          f"subscriber: {span([float(np.median(o['base'])) for o in one])} / "
+          f"{span([float(np.percentile(o['base'], 99)) for o in one])} ms); applied "
+          f"{span([o['applied'] for o in one], '{:.0f}')}, skipped "
+          f"{span([o['skipped'] for o in one], '{:.0f}')}; rAF "
+          f"{span([min(o['fps']) for o in one])} fps")
+    st = [r["stages"] for r in rs]
+    print(f"  in-process, 20 Python clients: loop thread {span([100 * s['cpu'] for s in st])} % "
+          f"of a core; per lip frame (ms):")
+    for k, (label, *_) in enumerate(STAGES):
+        print(f"    {label:48s} {span([s['per'][k] for s in st], '{:.2f}')}")
+
+
 STAGES = (  # (label, module, owner, method): the server's parts, outermost first
     ("the whole frame (from the socket's callback)", "pictoon.render.web.server", "WebServer",
      "_take"),
@@ -295,7 +403,19 @@ def load() -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=20.0, help="length of each measurement")
+    ap.add_argument("--against", metavar="REV", help="alternate rounds of this tree and REV")
+    ap.add_argument("--rounds", type=int, default=3, help="rounds of --against (default 3)")
+    ap.add_argument("--stages", nargs=3, metavar=("SECONDS", "ENDPOINT", "OUT"),
+                    help=argparse.SUPPRESS)  # a child of --against: stages() as JSON to OUT
     args = ap.parse_args()
+    if args.stages:
+        cpu, frames, per = stages(args.stages[1], float(args.stages[0]))
+        Path(args.stages[2]).write_text(json.dumps({"cpu": cpu, "frames": frames, "per": per,
+                                                    "frame": per[0]}))
+        return
+    if args.against:
+        against(args.against, args.rounds, args.seconds)
+        return
     loads = [load()]
     with tempfile.TemporaryDirectory() as tmp:
         wav = speech(Path(tmp))

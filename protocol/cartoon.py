@@ -60,6 +60,13 @@ class Line:
         out.points = self.points.copy()
         return out
 
+    def __copy__(self) -> "Line":
+        """A shallow copy, made directly (`copy.copy`'s generic way, through `__reduce_ex__`,
+        cost four times as much, and every lip frame copies the mouth's lines)."""
+        out = object.__new__(type(self))
+        out.__dict__.update(self.__dict__)
+        return out
+
 
 def follow_lips(points: np.ndarray, lip: np.ndarray, moved: np.ndarray) -> np.ndarray:
     """Displacements (N, 2) for `points` when the lip control points go from `lip` to `moved`:
@@ -88,8 +95,8 @@ class Part:
     def _sync_lip_lines(self) -> None:
         assert self.lip is not None
         for line in self.lines:
-            if line.lip_indices is not None:
-                line.points = self.lip[list(line.lip_indices)].copy()
+            if line.lip_indices is not None:  # (indexing by a list makes a new array)
+                line.points = self.lip[list(line.lip_indices)]
 
     def with_lip(self, lip: np.ndarray) -> "Part":
         """A copy of this mouth with new lip control points, its lines following them: lip

@@ -383,10 +383,21 @@ class HeadFrame:
 def head_matrix(state: LifeState, head: HeadFrame) -> np.ndarray:
     """The head's one transform for `state` in the frame `head`, as a 2×3 matrix [[a, c, e], [b, d,
     f]] (x' = a x + c y + e, y' = b x + d y + f): the tilt about the pivot, then the shift."""
-    a = math.radians(state.tilt)
-    rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
-    shift = np.asarray(state.shift, dtype=np.float64) * head.height
-    return np.hstack([rot, (head.pivot - rot @ head.pivot + shift)[:, None]])
+    a, b, c, d, e, f = head_affine(state, head)
+    return np.array([[a, c, e], [b, d, f]])
+
+
+def head_affine(state: LifeState, head: HeadFrame) -> tuple[float, float, float, float, float,
+                                                              float]:
+    """`head_matrix` as the six numbers (a, b, c, d, e, f) of SVG's matrix(a b c d e f), in
+    plain floats: the web server sends it every frame, and a 2×2 product in NumPy costs more
+    to call than to compute."""
+    t = math.radians(state.tilt)
+    cos, sin = math.cos(t), math.sin(t)
+    px, py = head.pivot.tolist()
+    dx, dy = state.shift
+    return (cos, sin, -sin, cos, px - (cos * px - sin * py) + dx * head.height,
+            py - (sin * px + cos * py) + dy * head.height)
 
 
 def head_transform(cartoon: Cartoon, state: LifeState, head: HeadFrame | None = None) -> Cartoon:

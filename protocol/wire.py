@@ -215,15 +215,32 @@ def _decode_lip(msg: bytes) -> LipFrame:
     model_id = r.text()
     n_points, n_scalars, n_weights, _ = r.take(4)
     points = r.floats(2 * n_points).reshape(-1, 2)
-    names = [r.text() for _ in range(n_scalars)]
+    names = _names(r, n_scalars)
     tail = r.floats(n_scalars + n_weights)  # the scalars' values, then the weights
     r.end()
-    if len(set(names)) != len(names):
-        raise ProtocolError("lip frame: repeated scalar name")
     _finite("lip frame", points, tail)
     return LipFrame(seq=seq, t=t, points=points, scalars=dict(zip(names, tail[:n_scalars].tolist())),
                     weights=tail[n_scalars:], t_wall=t_wall, duration=duration, model_id=model_id,
                     stream_id=stream_id)
+
+
+_last_names: list = [b"", ()]  # the scalar names' bytes last read, and the names
+
+
+def _names(r: _Reader, count: int) -> tuple[str, ...]:
+    """The `count` scalar names at `r`'s position, checked (UTF-8, none repeated). A stream
+    sends the same names in every frame: the bytes last read, found again, are not parsed
+    again."""
+    block, names = _last_names
+    if len(names) == count and r.data.startswith(block, r.pos):
+        r.pos += len(block)
+        return names
+    start = r.pos
+    names = tuple(r.text() for _ in range(count))
+    if len(set(names)) != len(names):
+        raise ProtocolError("lip frame: repeated scalar name")
+    _last_names[:] = [r.data[start:r.pos], names]
+    return names
 
 
 def _decode_status(msg: bytes) -> Status:

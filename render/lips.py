@@ -76,7 +76,7 @@ class LipMotion:
         w = min(max((now - self._t0) / self._glide, 0.0), 1.0)  # linear: no pulsing at 25 Hz
         lip = self._from + (self._to - self._from) * w
         close = smoothstep((now - self._t0 - self._glide - self.hold) / max(self.ease, 1e-6))
-        return lip + (NEUTRAL_LIP - lip) * close
+        return lip + (NEUTRAL_LIP - lip) * close if close else lip  # (while it talks: 0)
 
     def silent(self, now: float) -> bool:
         """True once the mouth has eased shut after the last frame, at time `now`."""

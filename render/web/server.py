@@ -40,7 +40,7 @@ from websockets.http11 import Request, Response
 from pictoon.protocol.cartoon import Cartoon, Part
 from pictoon.protocol.client import LipSubscriber
 from pictoon.protocol.errors import PictoonError
-from pictoon.protocol.life import head_matrix
+from pictoon.protocol.life import head_affine
 from pictoon.protocol.mouth import NEUTRAL_LIP
 from pictoon.protocol.svg import to_svg
 from pictoon.protocol.wire import FRAME_SECONDS, LipFrame
@@ -270,7 +270,7 @@ class WebServer:
         state = self.pose.state
         if state is None:
             return None
-        return [round(float(v), 5) for v in head_matrix(state, self.pose.head).T.ravel()]
+        return [round(v, 5) for v in head_affine(state, self.pose.head)]
 
     # -- HTTP ------------------------------------------------------------------------------
     def _http(self, connection: ServerConnection, request: Request) -> Response | None:
