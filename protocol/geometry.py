@@ -178,7 +178,7 @@ def along(points: np.ndarray, t: np.ndarray, closed: bool = False) -> np.ndarray
 
 def split_strokes(points: np.ndarray, closed: bool, splits: Sequence[int]) -> list[np.ndarray]:
     """Control points of each stroke of a line cut at its `splits` (a closed line is never cut)."""
-    pts = np.asarray(points, dtype=np.float64)
+    pts = _points(points)
     if closed or not splits:
         return [pts]
     cut = [0, *sorted(i for i in set(splits) if 0 < i < len(pts) - 1), len(pts) - 1]
@@ -199,7 +199,7 @@ def strokes(controls: Sequence[np.ndarray], width: Sequence[float] | np.ndarray,
     along a smooth wave of about `period` units seeded by `seed[k]`: the slight unsteadiness of a
     hand-drawn pencil line, identical on every frame. `alpha` is the Catmull-Rom parameterisation
     (0.5: centripetal, no cusps)."""
-    ctrl = [np.asarray(c, dtype=np.float64).reshape(-1, 2) for c in controls]
+    ctrl = [_points(c) for c in controls]
     cls = np.array([bool(c) and len(p) > 2 for c, p in zip(closed, ctrl)], dtype=bool)
     path, start, _ = _sample(ctrl, cls, samples, spacing, alpha)
     rows = _row_plan(start.tobytes(), cls.tobytes())
@@ -553,6 +553,16 @@ def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def _clip(x: np.ndarray, lo: float, hi: float) -> np.ndarray:
     """`np.clip` without its dispatch (a few microseconds a call, on arrays this small)."""
     return np.minimum(np.maximum(x, lo), hi)
+
+
+def _points(points) -> np.ndarray:
+    """`points` as an (n, 2) float array: a cartoon's lines already are, and are passed on
+    without a call (a frame of the mouth tessellates a few lines; each call costs more than
+    its work)."""
+    if type(points) is np.ndarray and points.dtype == np.float64 and points.ndim == 2 \
+            and points.shape[1] == 2:
+        return points
+    return np.asarray(points, dtype=np.float64).reshape(-1, 2)
 
 
 def _per_stroke(values, shape: tuple[int, ...]) -> np.ndarray:
