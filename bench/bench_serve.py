@@ -35,6 +35,7 @@ import sys
 import tempfile
 import threading
 import time
+from contextlib import ExitStack
 from pathlib import Path
 from typing import Callable
 
@@ -226,6 +227,28 @@ def python_pages(bind: str, seconds: float, cmd: list[str] | None = None,
     return cpu
 
 
+def side_by_side(bind: str, seconds: float, cmds: list[list[str]], pages: int = 20
+                 ) -> list[float]:
+    """Server CPU (fraction of a core) of each of the servers `cmds`, all running at once on
+    the daemon's stream at `bind`, each with its own `pages` Python clients of a 160 px page:
+    measured over the same seconds, so the machine's load (shared, and moving by half from
+    one minute to the next) weighs on each alike."""
+    with ExitStack() as stack:
+        servers = [stack.enter_context(Server(connect=bind, cmd=cmd)) for cmd in cmds]
+        clients = [subprocess.Popen([sys.executable, str(ROOT / "bench" / "serve_baseline.py"),
+                                     "pages", server.base.replace("http://", "ws://")
+                                     + "ws?size=160", str(pages), str(seconds + 4)])
+                   for server in servers]
+        time.sleep(3.0)
+        cpu0, t0 = [cpu_seconds(s.process.pid) for s in servers], time.monotonic()
+        time.sleep(seconds)
+        spent = [cpu_seconds(s.process.pid) - c for s, c in zip(servers, cpu0)]
+        wall = time.monotonic() - t0
+        for c in clients:
+            c.wait(30)
+    return [c / wall for c in spent]
+
+
 def serve_cmd(site: Path, bind: str) -> list[str]:
     """`pictoon serve` of the sample cartoon from the tree installed at `site`, on `bind`."""
     from serve_fixtures import SAMPLE
@@ -248,9 +271,18 @@ def against(rev: str, rounds: int, seconds: float) -> None:
             time.sleep(4.0)
             for i in range(rounds):
                 order = list(trees) if i % 2 == 0 else list(trees)[::-1]
+                size = 3400  # bytes: this server's 160 px messages (docs/obs.md)
+                bare_cmd = [sys.executable, str(ROOT / "bench" / "serve_baseline.py"), "bare",
+                            bind, str(free_port()), str(size)]
+                together = side_by_side(bind, seconds, [serve_cmd(trees[label][1], bind)
+                                                        for label in order] + [bare_cmd])
+                print(f"   round {i + 1}, side by side (load {load()}): 20 Python clients each, "
+                      + ", ".join(f"{label} {100 * c:.1f} %" for label, c
+                                  in zip([*order, "bare broadcast"], together)), flush=True)
                 for label in order:
                     site = trees[label][1]
-                    r: dict = {"load": load()}
+                    r: dict = {"load": load(), "together": together[order.index(label)],
+                               "together_bare": together[-1]}
                     r["clients"] = python_pages(bind, seconds, serve_cmd(site, bind))
                     with Server(connect=bind, cmd=serve_cmd(site, bind)) as server:
                         with Browser() as browser:
@@ -263,10 +295,7 @@ def against(rev: str, rounds: int, seconds: float) -> None:
                     r["stages"] = json.loads(out.read_text())
                     runs[label].append(r)
                     print_round(i, label, r, flush=True)
-                size = 3400
-                bare = python_pages(bind, seconds, [
-                    sys.executable, str(ROOT / "bench" / "serve_baseline.py"), "bare", bind,
-                    str(free_port()), str(size)])
+                bare = python_pages(bind, seconds, bare_cmd)
                 for label in trees:
                     runs[label][-1]["bare"] = bare
                 print(f"   round {i + 1}: bare broadcast of {size}-byte messages to 20 Python "
@@ -301,6 +330,9 @@ def print_round(i: int, label: str, r: dict, flush: bool = False) -> None:
 def print_ranges(rs: list[dict]) -> None:
     one = [r["one"] for r in rs]
     many = [r["many"] for r in rs]
+    print(f"  server CPU, 20 Python clients each, both trees and the bare broadcast running at "
+          f"once: {span([100 * r['together'] for r in rs])} % of a core (bare "
+          f"{span([100 * r['together_bare'] for r in rs])} %)")
     print(f"  server CPU, 20 Python clients (160 px): {span([100 * r['clients'] for r in rs])} % "
           f"of a core (the bare broadcast in the same rounds: "
           f"{span([100 * r['bare'] for r in rs])} %)")

@@ -35,7 +35,7 @@ def valid_lip(points) -> np.ndarray | None:
         p = np.asarray(points, dtype=np.float64).reshape(NEUTRAL_LIP.shape)
     except (ValueError, TypeError):
         return None
-    if not np.isfinite(p).all() or np.abs(p).max() > MAX_CANONICAL:
+    if not np.abs(p).max() <= MAX_CANONICAL:  # (NaN is not <=: one test for both)
         return None
     return p
 

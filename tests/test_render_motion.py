@@ -67,6 +67,43 @@ def test_malformed_frames_are_ignored():
     assert np.allclose(m.at(0.1), NEUTRAL_LIP) and m.frames == 0
 
 
+def test_a_lip_frame_copies_the_mouth_and_shares_nothing_it_changes(sample):
+    """`with_lip` copies the mouth's lines directly (`Line.__copy__`) and gathers the lip
+    lines' points from the new lip: the cartoon it came from keeps its own, and the copy
+    is every field of the line."""
+    import copy
+
+    line = sample.parts["mouth"].lines[0]
+    twin = copy.copy(line)
+    assert twin is not line and twin == line and twin.points is line.points
+    before = [ln.points.copy() for ln in sample.parts["mouth"].lines]
+    lip = opened(0.2) * 40 + 200
+    moved = sample.with_lip(lip)
+    for ln in moved.parts["mouth"].lines:
+        if ln.lip_indices is not None:
+            np.testing.assert_array_equal(ln.points, lip[list(ln.lip_indices)])
+        ln.points += 1.0  # in place: must not reach the cartoon it came from
+    moved.parts["mouth"].lip[:] = 0.0
+    for ln, old in zip(sample.parts["mouth"].lines, before):
+        np.testing.assert_array_equal(ln.points, old)
+
+
+def test_head_affine_is_head_matrix_in_svg_order(sample):
+    from pictoon.protocol.life import HeadFrame, LifeState, head_affine, head_matrix
+
+    head = HeadFrame.of(sample)
+    for tilt, shift in ((0.0, (0.0, 0.0)), (3.5, (0.01, -0.02)), (-4.0, (-0.03, 0.0))):
+        state = LifeState(tilt=tilt, shift=shift)
+        m = head_matrix(state, head)
+        np.testing.assert_allclose(head_affine(state, head), m.T.ravel(), rtol=0, atol=1e-9)
+        p = np.array([[100.0, 50.0], [300.0, 400.0]])
+        turned = p @ m[:, :2].T + m[:, 2]  # the tilt keeps distances, the pivot stays put
+        assert np.hypot(*(turned[1] - turned[0])) == pytest.approx(np.hypot(*(p[1] - p[0])))
+        pivot = head.pivot @ m[:, :2].T + m[:, 2]
+        np.testing.assert_allclose(pivot - head.pivot, np.asarray(shift) * head.height,
+                                   atol=1e-9)
+
+
 def test_pose_applies_the_lip_onto_the_mouth_expressions_left(sample):
     def smile(cartoon, t):
         mouth = cartoon.mouth

@@ -102,6 +102,8 @@ def test_frames_bring_the_pages_to_the_whole_pose_resolved_afresh(sample):
                     assert np.abs(a - b).max() < 1e-3  # f32 on the wire
     assert kept and frames == 150, "no part's layers were kept to send again"
     assert switched_off, "no blink switched a line off: the test saw no layer go"
+    assert not [p for p, _ in channel._kept.values() if p.lip is not None], \
+        "the mouth, posed anew every frame, was kept: it only pushes the brows' layers out"
 
 
 def test_a_face_that_moves_without_its_hair_keeps_the_skin_under_the_hair(sample):

@@ -108,3 +108,26 @@ def test_header_layout_matches_the_spec():
     model_len = msg[40]
     assert msg[41:41 + model_len] == b"default-1"
     assert tuple(msg[41 + model_len:45 + model_len]) == (20, 4, 15, 0)
+
+
+def test_scalar_names_read_again_from_the_same_bytes_are_the_names_parsed():
+    """A stream's frames repeat their names, so the decoder keeps the bytes it last parsed
+    them from: frames that alternate names (same count, other bytes; other counts; a repeat
+    in one frame) must each decode to their own names, as a fresh parse gives."""
+    base = make_frame()
+    variants = [{"open": 0.1, "width": 1.0, "round": 0.0, "voice": 0.5},
+                {"opem": 0.1, "width": 1.0, "round": 0.0, "voice": 0.5},
+                {"open": 0.1, "width": 1.0},
+                {},
+                {"open": 0.1, "width": 1.0, "round": 0.0, "voice": 0.5, "pitch": 2.0}]
+    for scalars in variants * 2 + variants[::-1]:
+        f = LipFrame(base.seq, base.t, base.points, scalars, base.weights, model_id="m")
+        got = decode(encode_lip(f))
+        assert isinstance(got, LipFrame)
+        assert got.scalars == {k: float(np.float32(v)) for k, v in scalars.items()}
+    twice = bytearray(encode_lip(LipFrame(1, 0.0, base.points, {"open": 0.1, "opem": 0.2},
+                                          base.weights)))
+    twice[twice.index(b"opem") + 3] = ord("n")  # the second name spelled as the first
+    decode(encode_lip(LipFrame(1, 0.0, base.points, {"open": 0.1, "opem": 0.2}, base.weights)))
+    with pytest.raises(ProtocolError, match="repeated"):
+        decode(bytes(twice))
