@@ -396,4 +396,5 @@ def _same_part(a: Part, b: Part | None) -> bool:
         return True
     return (len(a.lines) == len(b.lines) and a.fill == b.fill and all(
         x.name == y.name and x.on == y.on and x.width == y.width and x.taper == y.taper
-        and np.array_equal(x.points, y.points) for x, y in zip(a.lines, b.lines)))
+        and x.points.shape == y.points.shape and bool((x.points == y.points).all())
+        for x, y in zip(a.lines, b.lines)))  # (np.array_equal, less its conversions)
