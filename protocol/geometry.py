@@ -523,11 +523,14 @@ def _offset(path: np.ndarray, half: np.ndarray, d_in: np.ndarray, d_out: np.ndar
     """The two edges `half` away on either side, mitred (limit 2), and where the ribbon folds."""
     tangent = _unit(d_in + d_out)
     normal = tangent[:, ::-1] * _LEFT
-    cos_half = _clip(_dot(tangent, d_out), 0.5, 1.0)  # miter limit 2
+    # both row dots with d_out at once (the tangent's, and the turn's: d_in's)
+    prod = np.concatenate([tangent, d_in]).reshape(2, -1, 2) * d_out
+    dots = prod[..., 0] + prod[..., 1]
+    cos_half = _clip(dots[0], 0.5, 1.0)  # miter limit 2
     offset = normal * (half / cos_half)[:, None]
     # A sample is a fold where the turn is so sharp against the width that an edge would run
     # backwards; the ribbon is cut there and the joint covered by a disc.
-    turn = _dot(d_in, d_out)
+    turn = dots[1]
     seg_len = step[rows.nxt]
     fold = ((turn < 0.5) | (half > 0.9 * seg_len) & (turn < 0.95)) & rows.inner
     return path + offset, path - offset, fold
@@ -542,12 +545,6 @@ def _wave(arc: np.ndarray, sid: np.ndarray, amp: np.ndarray, seed, period: float
     k = 2 * np.pi / period
     w = 0.75 * np.sin(arc * k + ph[:, 0]) + 0.25 * np.sin(arc * (2.3 * k) + ph[:, 1])
     return amp[sid] * w
-
-
-def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise dot products of (n, 2) `a` and `b` (`np.einsum` costs more in its dispatch,
-    on arrays this small, than the arithmetic)."""
-    return a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]
 
 
 def _clip(x: np.ndarray, lo: float, hi: float) -> np.ndarray:
