@@ -139,7 +139,8 @@ class Life:
     def __post_init__(self) -> None:
         self._rng = np.random.default_rng(self.seed)
         # sway: three sines per axis, periods 5-15 s, phases from the seed
-        self._sway = self._rng.uniform([5.0, 0.0], [15.0, 2 * math.pi], size=(3, 3, 2))
+        self._sines = self._rng.uniform([5.0, 0.0], [15.0, 2 * math.pi],
+                                        size=(3, 3, 2)).tolist()  # plain floats: every pose
         self._next = math.inf
         self._talk = 0.0
         self._nod = self._nod_v = 0.0
@@ -272,8 +273,9 @@ class Life:
 
     def _sway_at(self, t: float) -> tuple[float, float, float, float]:
         """The slow sway: tilt (degrees), x and y shift (face heights), yaw (degrees)."""
-        wave = [sum(math.sin(2 * math.pi * t / period + phase) for period, phase in axis) / 3
-                for axis in self._sway]
+        wave = [(math.sin(2 * math.pi * t / p0 + f0) + math.sin(2 * math.pi * t / p1 + f1)
+                 + math.sin(2 * math.pi * t / p2 + f2)) / 3
+                for (p0, f0), (p1, f1), (p2, f2) in self._sines]
         return SWAY_TILT * wave[0], SWAY_SHIFT * wave[1], 0.5 * SWAY_SHIFT * wave[2], \
             2.0 * wave[1]
 
