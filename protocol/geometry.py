@@ -178,7 +178,7 @@ def along(points: np.ndarray, t: np.ndarray, closed: bool = False) -> np.ndarray
 
 def split_strokes(points: np.ndarray, closed: bool, splits: Sequence[int]) -> list[np.ndarray]:
     """Control points of each stroke of a line cut at its `splits` (a closed line is never cut)."""
-    pts = np.asarray(points, dtype=np.float64)
+    pts = _points(points)
     if closed or not splits:
         return [pts]
     cut = [0, *sorted(i for i in set(splits) if 0 < i < len(pts) - 1), len(pts) - 1]
@@ -199,7 +199,7 @@ def strokes(controls: Sequence[np.ndarray], width: Sequence[float] | np.ndarray,
     along a smooth wave of about `period` units seeded by `seed[k]`: the slight unsteadiness of a
     hand-drawn pencil line, identical on every frame. `alpha` is the Catmull-Rom parameterisation
     (0.5: centripetal, no cusps)."""
-    ctrl = [np.asarray(c, dtype=np.float64).reshape(-1, 2) for c in controls]
+    ctrl = [_points(c) for c in controls]
     cls = np.array([bool(c) and len(p) > 2 for c, p in zip(closed, ctrl)], dtype=bool)
     path, start, _ = _sample(ctrl, cls, samples, spacing, alpha)
     rows = _row_plan(start.tobytes(), cls.tobytes())
@@ -523,11 +523,14 @@ def _offset(path: np.ndarray, half: np.ndarray, d_in: np.ndarray, d_out: np.ndar
     """The two edges `half` away on either side, mitred (limit 2), and where the ribbon folds."""
     tangent = _unit(d_in + d_out)
     normal = tangent[:, ::-1] * _LEFT
-    cos_half = _clip(_dot(tangent, d_out), 0.5, 1.0)  # miter limit 2
+    # both row dots with d_out at once (the tangent's, and the turn's: d_in's)
+    prod = np.concatenate([tangent, d_in]).reshape(2, -1, 2) * d_out
+    dots = prod[..., 0] + prod[..., 1]
+    cos_half = _clip(dots[0], 0.5, 1.0)  # miter limit 2
     offset = normal * (half / cos_half)[:, None]
     # A sample is a fold where the turn is so sharp against the width that an edge would run
     # backwards; the ribbon is cut there and the joint covered by a disc.
-    turn = _dot(d_in, d_out)
+    turn = dots[1]
     seg_len = step[rows.nxt]
     fold = ((turn < 0.5) | (half > 0.9 * seg_len) & (turn < 0.95)) & rows.inner
     return path + offset, path - offset, fold
@@ -544,15 +547,19 @@ def _wave(arc: np.ndarray, sid: np.ndarray, amp: np.ndarray, seed, period: float
     return amp[sid] * w
 
 
-def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise dot products of (n, 2) `a` and `b` (`np.einsum` costs more in its dispatch,
-    on arrays this small, than the arithmetic)."""
-    return a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]
-
-
 def _clip(x: np.ndarray, lo: float, hi: float) -> np.ndarray:
     """`np.clip` without its dispatch (a few microseconds a call, on arrays this small)."""
     return np.minimum(np.maximum(x, lo), hi)
+
+
+def _points(points) -> np.ndarray:
+    """`points` as an (n, 2) float array: a cartoon's lines already are, and are passed on
+    without a call (a frame of the mouth tessellates a few lines; each call costs more than
+    its work)."""
+    if type(points) is np.ndarray and points.dtype == np.float64 and points.ndim == 2 \
+            and points.shape[1] == 2:
+        return points
+    return np.asarray(points, dtype=np.float64).reshape(-1, 2)
 
 
 def _per_stroke(values, shape: tuple[int, ...]) -> np.ndarray:

@@ -40,7 +40,7 @@ from websockets.http11 import Request, Response
 from pictoon.protocol.cartoon import Cartoon, Part
 from pictoon.protocol.client import LipSubscriber
 from pictoon.protocol.errors import PictoonError
-from pictoon.protocol.life import head_matrix
+from pictoon.protocol.life import head_affine
 from pictoon.protocol.mouth import NEUTRAL_LIP
 from pictoon.protocol.svg import to_svg
 from pictoon.protocol.wire import FRAME_SECONDS, LipFrame
@@ -270,7 +270,7 @@ class WebServer:
         state = self.pose.state
         if state is None:
             return None
-        return [round(float(v), 5) for v in head_matrix(state, self.pose.head).T.ravel()]
+        return [round(v, 5) for v in head_affine(state, self.pose.head)]
 
     # -- HTTP ------------------------------------------------------------------------------
     def _http(self, connection: ServerConnection, request: Request) -> Response | None:
@@ -396,4 +396,5 @@ def _same_part(a: Part, b: Part | None) -> bool:
         return True
     return (len(a.lines) == len(b.lines) and a.fill == b.fill and all(
         x.name == y.name and x.on == y.on and x.width == y.width and x.taper == y.taper
-        and np.array_equal(x.points, y.points) for x, y in zip(a.lines, b.lines)))
+        and x.points.shape == y.points.shape and bool((x.points == y.points).all())
+        for x, y in zip(a.lines, b.lines)))  # (np.array_equal, less its conversions)
