@@ -103,6 +103,36 @@ def test_lip_sync_rests_on_the_closed_mouth_and_opens_with_teeth():
         assert edge[:, 1].mean() < upper[:, 1].mean() + 0.2 * m.MouthFrame.of(opened.mouth.lip).width
 
 
+def _hang(cartoon) -> float:
+    """How far the teeth line hangs below the upper inner lip (mean over the middle half of the
+    mouth), in pixels."""
+    mouth = cartoon.parts["mouth"]
+    frame = m.MouthFrame.of(mouth.lip)
+    edge = frame.to_canonical(mouth.line(m.TEETH).points)
+    top = m._across(frame, mouth.lip[list(m.INNER_UPPER_CHAIN)], edge[:, 0])
+    mid = np.abs(edge[:, 0]) < 0.25
+    return float(((edge[:, 1] - top) * frame.width)[mid].mean())
+
+
+def test_templates_carry_the_teeth_on_the_upper_lip():
+    """Surprise drops the jaw into an O: the teeth go up with the upper lip, hanging as far
+    below it as before (the teeth left where they were filled a third of the O more: a white
+    band), and fill less than half the O; a template that adds teeth (grin) switches the
+    mouth's own on, one row, on an open mouth with teeth and on a closed one."""
+    from pictoon.editor.templates import library
+
+    lib = library()
+    smile = _cartoon(OPEN_TEETH)
+    o = lib["surprise"].apply(smile, 1.0)
+    assert _hang(o) == pytest.approx(_hang(smile), rel=0.3)
+    assert _fills(o, "teeth") < 0.45 * abs(signed_area(o.parts["mouth"].lip[12:]))
+    for grin in (lib["grin"].apply(_cartoon(pid), 1.0) for pid in (OPEN_TEETH, CLOSED)):
+        rows = [ln for ln in grin.parts["mouth"].lines if ln.name == m.TEETH]
+        assert len(rows) == 1 and rows[0].on
+        assert 0 < _hang(grin) < 0.2 * m.MouthFrame.of(grin.parts["mouth"].lip).width
+        assert _fills(grin, "teeth") > 0
+
+
 def test_rest_takes_out_only_the_photos_opening():
     """`closed_lip` with the photo's gaps closes the photo's mouth, keeps an expression's extra
     opening, and a cartoon without `meta.photo_mouth` rests on its mouth as drawn."""

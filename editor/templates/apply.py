@@ -7,7 +7,11 @@
   template's as s goes 0 → 1; lines only one side has swap at s = SWAP_AT.
 
 Added lines grow out of the chord between their ends as s rises (a tongue slides out); lines
-switch off, on or go once s reaches their threshold.
+switch off, on or go once s reaches their threshold. A mouth's own teeth line (the person's
+upper teeth, `cartoon.TEETH`) is no line a template moves: in both modes it rides the upper lip
+as lip sync moves it (`Part.with_lip`), so an opened mouth shows the teeth under its upper lip,
+not where they were; a template that adds teeth switches the mouth's own on instead of drawing
+a second row.
 """
 
 from __future__ import annotations
@@ -16,7 +20,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from pictoon.protocol.cartoon import Line, Part
+from pictoon.protocol.cartoon import TEETH, UPPER_LIP_POINTS, Line, Part, follow_lips
 from pictoon.protocol.geometry import arc_params
 
 from ..ops import Frame
@@ -91,15 +95,48 @@ def _targets(part: Part, frame: Frame) -> list[Target]:
     return [(ln.name, frame.to_canonical(ln.points), ln.closed) for ln in part.lines]
 
 
+def _is_teeth(part: Part, line: Line) -> bool:
+    """Whether `line` is the mouth `part`'s own teeth line (riding its upper lip)."""
+    return line.name == TEETH and line.lip_indices is None and part.lip is not None
+
+
+def _teeth(line: Line, part: Part, lip: np.ndarray | None) -> Line:
+    """The mouth `part`'s teeth `line` moved as its upper lip moved to `lip` (20, 2), as lip sync
+    moves it (`Part.with_lip`): however the template opens the mouth, the teeth hang from the
+    upper lip."""
+    new = line.copy()
+    if lip is not None and part.lip is not None and len(new.points):
+        new.points = new.points + follow_lips(new.points, part.lip, lip, UPPER_LIP_POINTS)
+    return new
+
+
+def _added(spec_lines: list[Line], part: Part, lines: list[Line], frame: Frame, s: float,
+           lip: np.ndarray | None) -> list[Line]:
+    """`lines` (the part's, changed) with the template lines `spec_lines` grown at `s` added,
+    but for teeth where the mouth has its own (`_teeth`): those are switched on instead."""
+    own = [ln for ln in lines if _is_teeth(part, ln)]
+    for a in spec_lines:
+        if a.name == TEETH and own:
+            for ln in own:
+                ln.on = True
+        elif (g := _grown(a, frame, s, lip)) is not None:
+            lines.append(g)
+    return lines
+
+
 def _apply_change(part: Part, spec: PartSpec, frame: Frame, s: float) -> Part:
     lip = part.lip
     if spec.lip is not None and lip is not None:
         lip = lip + s * _vec(frame, spec.lip)
-    free = [i for i, ln in enumerate(part.lines) if ln.lip_indices is None]
+    free = [i for i, ln in enumerate(part.lines) if ln.lip_indices is None
+            and not _is_teeth(part, ln)]
     targets = _targets(part, frame)
     keys = _matched(spec, free, targets)
     lines = []
     for i, ln in enumerate(part.lines):
+        if _is_teeth(part, ln):
+            lines.append(_teeth(ln, part, lip))
+            continue
         new = ln.copy()
         key, rev = keys.get(i, (ln.name, False))
         move = spec.moves.get(key) if i in keys else None
@@ -114,8 +151,7 @@ def _apply_change(part: Part, spec: PartSpec, frame: Frame, s: float) -> Part:
         kept = _switch(new, key, spec, s)
         if kept is not None:
             lines.append(kept)
-    lines += [g for a in spec.add if (g := _grown(a, frame, s, lip)) is not None]
-    return Part(part.name, lines, lip, part.fill)
+    return Part(part.name, _added(spec.add, part, lines, frame, s, lip), lip, part.fill)
 
 
 def _field(spec: PartSpec, pts: np.ndarray) -> np.ndarray:
@@ -141,10 +177,15 @@ def _apply_replace(part: Part, spec: PartSpec, frame: Frame, s: float) -> Part:
     if spec.lip is not None and lip is not None:
         lip = lip + s * (frame.from_canonical(spec.lip) - lip)
     shapes = {ln.name: ln for ln in spec.lines}
-    matched = match(_targets(part, frame), spec.shapes)
+    targets = _targets(part, frame)
+    free = [i for i, ln in enumerate(part.lines) if not _is_teeth(part, ln)]
+    matched = {free[j]: v for j, v in match([targets[i] for i in free], spec.shapes).items()}
     swap = s >= SWAP_AT
     lines, used = [], set()
     for i, ln in enumerate(part.lines):
+        if _is_teeth(part, ln):
+            lines.append(_teeth(ln, part, lip))
+            continue
         if i not in matched:
             if not swap:
                 lines.append(ln.copy())
@@ -163,6 +204,5 @@ def _apply_replace(part: Part, spec: PartSpec, frame: Frame, s: float) -> Part:
         else:
             new = ln.copy()
         lines.append(new)
-    lines += [g for a in spec.lines if a.name not in used
-              and (g := _grown(a, frame, s, lip)) is not None]
-    return Part(part.name, lines, lip, part.fill)
+    added = [a for a in spec.lines if a.name not in used]
+    return Part(part.name, _added(added, part, lines, frame, s, lip), lip, part.fill)
