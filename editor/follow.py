@@ -1,17 +1,18 @@
 """Parts that ride on others: the glasses (generator/glasses.py) sit on the eyes.
 
-A template or a caricature moves the parts it names; the glasses are no part of theirs, yet
-must not be torn from the eyes. So, after any such edit, each rim goes where its eye went:
-the similarity (turn, scale, shift) that takes the eye's two corners before the edit onto
-its corners after (a lid that shuts or opens leaves the corners, and so the glasses, where
-they were; bigger eyes widen their rims); a line named `*_left` or `*_right` (a rim, a
-temple) takes its own eye's map, the others (the bridge) blend the two eyes' maps along their
-own length, so that each end stays on the rim it joins.
+A template, a caricature or a drag in the editor (`carried`) moves the parts it names; the
+glasses are no part of theirs, yet must not be torn from the eyes. So, after any such edit,
+each rim goes where its eye went: the similarity (turn, scale, shift) that takes the eye's two
+corners before the edit onto its corners after (a lid that shuts or opens leaves the corners,
+and so the glasses, where they were; bigger eyes widen their rims); a line named `*_left` or
+`*_right` (a rim, a temple) takes its own eye's map, the others (the bridge) blend the two
+eyes' maps along their own length, so that each end stays on the rim it joins.
 """
 
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import Callable
 
 import numpy as np
 
@@ -70,7 +71,7 @@ def _ride(part: Part, sides: list[tuple[Part, Part]]) -> Part | None:
 def follow(before: Cartoon, after: Cartoon) -> Cartoon:
     """`after` (an edit of `before`) with each riding part (`RIDERS`) moved as the parts it
     follows moved from `before` to `after`; unchanged where they did not move (or are
-    missing, or the rider is)."""
+    missing, or the rider is): `after` itself when no rider moved."""
     parts = dict(after.parts)
     for rider, names in RIDERS.items():
         part = before.parts.get(rider)
@@ -82,4 +83,18 @@ def follow(before: Cartoon, after: Cartoon) -> Cartoon:
         moved = _ride(part, sides)
         if moved is not None:
             parts[rider] = moved
-    return replace(after, parts=parts)
+    same = all(parts[k] is after.parts[k] for k in parts)
+    return after if same else replace(after, parts=parts)
+
+
+def carried(op: Callable[..., Cartoon]) -> Callable[..., Cartoon]:
+    """The edit `op(cartoon, *args)` (an `ops` operation) with the riding parts carried along
+    (`follow`): the editor's drags, nudges and wheel scales of an eye take its glasses, and, one
+    step each, undo and redo take them back. Not inside `ops` itself: a part moved there alone
+    (framing every part in turn) would move the glasses twice."""
+
+    def run(cartoon: Cartoon, *args, **kw) -> Cartoon:
+        return follow(cartoon, op(cartoon, *args, **kw))
+
+    run.__name__ = getattr(op, "__name__", "edit")
+    return run

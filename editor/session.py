@@ -21,6 +21,7 @@ from pictoon.protocol.cartoon import Cartoon, Line, load
 from pictoon.protocol.errors import PictoonError
 
 from . import ops
+from .follow import carried, follow
 from .history import Document
 from .pointer import (
     HANDLE_PICK,
@@ -105,10 +106,11 @@ class Editor:
 
     def do(self, op, *args, label: str | None = None) -> None:
         """Apply the part operation `op(cartoon, *args)` as one undo step called `label`, keeping
-        any open step first; an edit the cartoon refuses is said, not raised."""
+        any open step first; an edit the cartoon refuses is said, not raised. Parts riding on
+        the edited ones (the glasses on the eyes) are carried along (`follow.carried`)."""
         self.settle()
         try:
-            self.doc.do(op, *args, label=label)
+            self.doc.do(carried(op), *args, label=label)
         except PictoonError as exc:
             self.say(str(exc))
 
@@ -359,7 +361,8 @@ class Editor:
             self.doc.begin(f"scale {self.part}")
             self._wheel_part, self._wheel = self.part, 1.0
         self._wheel *= 1.04 ** notches
-        self.doc.preview(ops.scale_part(self.doc.base, self.part, self._wheel))
+        base = self.doc.base
+        self.doc.preview(follow(base, ops.scale_part(base, self.part, self._wheel)))
 
     def start_line(self) -> None:
         """Start adding a line: presses on the canvas become its points until `finish_line`."""
@@ -398,8 +401,9 @@ class Editor:
 
     def drag_to(self, xy: np.ndarray, view: View) -> None:
         """The pointer, held down since `press`, is now at canvas pixel `xy` (2,) (the cartoon shown
-        through `view`): the drag's part shown changed that far from where it started (nothing
-        when no drag is on)."""
+        through `view`): the drag's part shown changed that far from where it started, the
+        parts riding on it with it (`follow`: the glasses on a dragged eye); nothing when no
+        drag is on."""
         d, part = self.drag, self.part
         if d is None or part is None:
             return
@@ -415,7 +419,7 @@ class Editor:
             a0 = math.atan2(*(d.start - d.centre)[::-1])
             a1 = math.atan2(*(here - d.centre)[::-1])
             shown = ops.rotate_part(base, part, a1 - a0, about=d.centre)
-        self.doc.preview(shown)
+        self.doc.preview(follow(base, shown))
 
     def release(self) -> None:
         """The button is up: a drag in progress becomes one undo step."""

@@ -31,12 +31,12 @@ def others_same(a, b, part: str) -> bool:
     return all(np.array_equal(points(a, n), points(b, n)) for n in a.parts if n != part)
 
 
-def drag(ed: Editor, src, dst, steps: int = 6) -> None:
+def drag(ed: Editor, src, dst, steps: int = 6, view: View = VIEW) -> None:
     """Press at cartoon point `src`, move to `dst` in steps as a hand does, release."""
-    a, b = VIEW.to_screen(src), VIEW.to_screen(dst)
-    ed.press(a, VIEW)
+    a, b = view.to_screen(src), view.to_screen(dst)
+    ed.press(a, view)
     for t in np.linspace(0, 1, steps)[1:]:
-        ed.drag_to(a + t * (b - a), VIEW)
+        ed.drag_to(a + t * (b - a), view)
     ed.release()
     assert ed.drag is None and not ed.doc.stepping  # the release closed the step
 
@@ -46,18 +46,18 @@ def click(ed: Editor, xy) -> None:
     ed.release()
 
 
-def empty_spot_in_box(ed: Editor) -> np.ndarray:
+def empty_spot_in_box(ed: Editor, view: View = VIEW) -> np.ndarray:
     """A cartoon point inside the selected part's box, far from every stroke, point and
     handle."""
-    box = part_box(ed.cartoon.parts[ed.part], VIEW)
+    box = part_box(ed.cartoon.parts[ed.part], view)
     knobs = np.array(list(handles(box).values()))
     lo, hi = box
     for x in np.linspace(lo[0] + 1, hi[0] - 1, 25):
         for y in np.linspace(lo[1] + 1, hi[1] - 1, 25):
             s = np.array([x, y])
-            if (nearest_line(s, ed.cartoon.parts.values(), VIEW)[0] > 2 * PICK
+            if (nearest_line(s, ed.cartoon.parts.values(), view)[0] > 2 * PICK
                     and np.hypot(*(knobs - s).T).min() > 2 * PICK):
-                return VIEW.to_cartoon(s)
+                return view.to_cartoon(s)
     raise AssertionError("no empty spot in the box")
 
 
@@ -171,3 +171,56 @@ def test_adding_a_line_takes_the_presses_as_its_points(ed, sample):
     added = ed.cartoon.parts["nose"].lines[-1]
     np.testing.assert_allclose(added.points, [[100, 100], [120, 90], [140, 100]], atol=1e-9)
     assert ed.line == added.name and ed.doc.can_undo
+
+
+@pytest.fixture(scope="module")
+def glasses_path(tmp_path_factory):
+    """A cartoon with glasses (a held-out portrait's), saved."""
+    from gen_b_fixtures import photo
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.style import resolve_style
+
+    path = tmp_path_factory.mktemp("glasses") / "g.toon.json"
+    Cartoonizer(resolve_style(None))(photo("H001034")).cartoon.save(path)
+    return path
+
+
+def lines(cartoon, part: str) -> dict[str, np.ndarray]:
+    return {ln.name: ln.points for ln in cartoon.parts[part].lines}
+
+
+def test_the_glasses_ride_a_dragged_eye_and_come_back_with_undo(glasses_path, tmp_path,
+                                                                monkeypatch):
+    """Dragging the left eye moves its rim and temple as far (the rim stays round the eye),
+    the bridge's left end with them and its right end not, the other rim not at all; undo puts
+    the glasses back exactly, redo moves them again; scaling the right eye widens its rim."""
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
+    monkeypatch.setenv("PICTOON_TEMPLATES", "")
+    ed = Editor(glasses_path)
+    start = ed.cartoon
+    assert "glasses" in start.parts
+    ed.select("eye_left")
+    close = View(6.0, (40.0, 12.0))  # a small eye, zoomed in on as a user would
+    spot, shift = empty_spot_in_box(ed, close), np.array([6.0, -4.0])
+    drag(ed, spot, spot + shift, view=close)
+    moved, before = lines(ed.cartoon, "glasses"), lines(start, "glasses")
+    np.testing.assert_allclose(points(ed.cartoon, "eye_left"), points(start, "eye_left") + shift)
+    for name in before:
+        if name.endswith("_left"):
+            np.testing.assert_allclose(moved[name], before[name] + shift, atol=1e-9)
+        elif name.endswith("_right"):
+            np.testing.assert_array_equal(moved[name], before[name])
+    bridge = before["bridge"]
+    ends = bridge[:, 0].argmin(), bridge[:, 0].argmax()
+    np.testing.assert_allclose(moved["bridge"][ends[0]], bridge[ends[0]] + shift, atol=1e-9)
+    np.testing.assert_allclose(moved["bridge"][ends[1]], bridge[ends[1]], atol=1e-9)
+    ed.undo()
+    for name, pts in lines(ed.cartoon, "glasses").items():
+        np.testing.assert_array_equal(pts, before[name])
+    ed.redo()
+    for name, pts in lines(ed.cartoon, "glasses").items():
+        np.testing.assert_array_equal(pts, moved[name])
+    ed.select("eye_right")
+    ed.nudge(scale=1.2)
+    old, new = (np.ptp(lines(c, "glasses")["rim_right"][:, 0]) for c in (start, ed.cartoon))
+    assert new == pytest.approx(1.2 * old, rel=0.02)
