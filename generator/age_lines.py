@@ -25,7 +25,7 @@ from pictoon.protocol.cartoon import Line, Part
 
 from .hair import to_face, to_photo
 from .line_template import FaceFrame
-from .masks import poly_mask
+from .masks import face_crop, poly_mask
 from .strands import disc
 
 PART = "age_lines"
@@ -135,22 +135,10 @@ def find_lines(photo: np.ndarray, landmarks: np.ndarray, keep_out: np.ndarray | 
     the hair: its edge is a ridge too).
     Ridges past `params.weak` joined to ones past `params.strong`, long enough for their
     region; round the eyes none behind glasses."""
-    frame = FaceFrame.of(landmarks)
-    k = params.work_iod / frame.iod  # the filter at a fixed scale: resample the face's box
-    lm = frame.lm  # the box of the regions: the brows' span, a forehead up, down to the nose
-    lm_box = np.array([[lm[:, 0].min() - 0.2 * frame.iod, lm[17:27, 1].min() - frame.iod],
-                       [lm[:, 0].max() + 0.2 * frame.iod, lm[33, 1] + 0.2 * frame.iod]])
-    x0, y0 = np.maximum(np.floor(lm_box[0]), 0).astype(int)
-    x1, y1 = np.minimum(np.ceil(lm_box[1]), photo.shape[1::-1]).astype(int)
-    crop = np.ascontiguousarray(photo[y0:y1, x0:x1])
-    size = (max(2, round((x1 - x0) * k)), max(2, round((y1 - y0) * k)))
-    grey = cv2.cvtColor(cv2.resize(crop, size, interpolation=cv2.INTER_AREA),
-                        cv2.COLOR_RGB2GRAY).astype(np.float64) / 255
-    local = FaceFrame.of((frame.lm - [x0, y0] + 0.5) * [size[0] / (x1 - x0), size[1] / (y1 - y0)]
-                         - 0.5)
-    out = None if keep_out is None else cv2.dilate(cv2.resize(  # widened: the hairline
-        keep_out[y0:y1, x0:x1].astype(np.uint8), size, interpolation=cv2.INTER_NEAREST),
-        disc(params.margin * params.work_iod)) > 0
+    crop = face_crop(photo, landmarks, 0.2, 1.0, params.work_iod)  # a forehead up
+    grey, local = crop.grey, crop.frame
+    out = None if keep_out is None else cv2.dilate(  # widened: the hairline
+        crop.cut(keep_out), disc(params.margin * params.work_iod)) > 0
     zones = regions(local, grey.shape)
     eyes = ridges(grey, params.sigma)
     glasses = _glasses(local, eyes, params)
@@ -176,19 +164,27 @@ def find_lines(photo: np.ndarray, landmarks: np.ndarray, keep_out: np.ndarray | 
             if (length < least or (not forehead and length > 2.5 * least)  # a frame
                     or (not name.startswith("crow") and tilt > params.max_tilt)):
                 continue
-            photo_pts = (pts + 0.5) / [size[0] / (x1 - x0), size[1] / (y1 - y0)] - 0.5 + [x0, y0]
-            found.setdefault(name, []).append(photo_pts)
+            found.setdefault(name, []).append(crop.to_photo(pts))
     return found
 
 
-def _glasses(frame: FaceFrame, resp: np.ndarray, params: AgeParams) -> bool:
-    """Whether the ridge response `resp` (h, w) is a glasses frame's across the nose's bridge:
-    past `params.glasses` (on the calibration portraits 0.08-0.12 with frames, at most 0.056
-    without; rimless ones can be missed, then `params.frame` drops their rims)."""
+def bridge_box(frame: FaceFrame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The nose's bridge, where a glasses frame crosses it: from the inner eye corners'
+    midpoint `c` (2,) 0.12 IOD either side, from a quarter IOD above it to a twentieth below;
+    `c` and the box's corners `lo`, `hi` (2,), in the face `frame` (IOD). The age lines' glasses
+    test and the glasses' bridge (`glasses._bridge`) look there."""
     c = to_face(frame, frame.lm[[39, 42]].mean(axis=0))
-    bridge = _region(frame, resp.shape, np.array(
-        [[c[0] - 0.12, c[1] - 0.25], [c[0] + 0.12, c[1] - 0.25],
-         [c[0] + 0.12, c[1] + 0.05], [c[0] - 0.12, c[1] + 0.05]]))
+    return c, np.array([c[0] - 0.12, c[1] - 0.25]), np.array([c[0] + 0.12, c[1] + 0.05])
+
+
+def _glasses(frame: FaceFrame, resp: np.ndarray, params: AgeParams) -> bool:
+    """Whether the ridge response `resp` (h, w) is a glasses frame's across the nose's bridge
+    (`bridge_box`): past `params.glasses` (on the calibration portraits 0.08-0.12 with frames,
+    at most 0.056 without; rimless ones can be missed, then `params.frame` drops their rims).
+    The older test, kept as it was so the age lines stay as they were: `glasses.find` judges
+    the same box by a ridge running all the way across it."""
+    _, lo, hi = bridge_box(frame)
+    bridge = _region(frame, resp.shape, np.array([lo, [hi[0], lo[1]], hi, [lo[0], hi[1]]]))
     return bool(bridge.any() and resp[bridge].max() >= params.glasses)
 
 

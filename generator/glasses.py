@@ -26,10 +26,10 @@ import numpy as np
 
 from pictoon.protocol.cartoon import Line, Part
 
-from .age_lines import ridges
+from .age_lines import bridge_box, ridges
 from .hair import to_face, to_photo
 from .line_template import FaceFrame
-from .masks import poly_mask
+from .masks import FaceCrop, face_crop, poly_mask
 from .strands import disc
 
 PART = "glasses"
@@ -101,39 +101,30 @@ class Found:
 
 @dataclass(frozen=True)
 class _Crop:
-    """The face's eye band resampled to `work_iod`: its grey ridge response `resp` (h, w), its
-    response to ridges along the eye line only `across` (h, w), the landmarks' face frame in
-    its pixels (`frame`) and the map back to the photo (`scale` (2,), `origin` (2,))."""
+    """The face's eye band resampled to `work_iod` (`face`, `masks.FaceCrop`): its grey ridge
+    response `resp` (h, w) and its response to ridges along the eye line only `across`
+    (h, w)."""
 
+    face: FaceCrop
     resp: np.ndarray
     across: np.ndarray
-    frame: FaceFrame
-    scale: np.ndarray
-    origin: np.ndarray
+
+    @property
+    def frame(self) -> FaceFrame:
+        """The landmarks' face frame in the crop's pixels."""
+        return self.face.frame
 
     def to_photo(self, pts: np.ndarray) -> np.ndarray:
         """Face-frame points (..., 2) of the crop in the photo's pixels."""
-        return (to_photo(self.frame, pts) + 0.5) / self.scale - 0.5 + self.origin
+        return self.face.to_photo(to_photo(self.frame, pts))
 
 
 def _crop(photo: np.ndarray, landmarks: np.ndarray, params: GlassesParams) -> _Crop:
     """The eye band of the RGB `photo` (h, w, 3) (the face's width, the brows to the nose's
     tip) at `params.work_iod` pixels between the eyes, and its ridge response."""
-    frame = FaceFrame.of(landmarks)
-    lm, iod = frame.lm, frame.iod
-    lo = np.array([lm[:, 0].min() - 0.3 * iod, lm[17:27, 1].min() - 0.4 * iod])
-    hi = np.array([lm[:, 0].max() + 0.3 * iod, lm[33, 1] + 0.2 * iod])
-    x0, y0 = np.maximum(np.floor(lo), 0).astype(int)
-    x1, y1 = np.minimum(np.ceil(hi), photo.shape[1::-1]).astype(int)
-    k = params.work_iod / iod
-    size = (max(2, round((x1 - x0) * k)), max(2, round((y1 - y0) * k)))
-    grey = cv2.cvtColor(cv2.resize(np.ascontiguousarray(photo[y0:y1, x0:x1]), size,
-                                   interpolation=cv2.INTER_AREA), cv2.COLOR_RGB2GRAY)
-    scale = np.array([size[0] / (x1 - x0), size[1] / (y1 - y0)])
-    local = FaceFrame.of((lm - [x0, y0] + 0.5) * scale - 0.5)
-    grey = grey.astype(np.float64) / 255
-    return _Crop(ridges(grey, params.sigma), _across(grey, local, params.sigma), local, scale,
-                 np.array([x0, y0], float))
+    face = face_crop(photo, landmarks, 0.3, 0.4, params.work_iod)
+    return _Crop(face, ridges(face.grey, params.sigma),
+                 _across(face.grey, face.frame, params.sigma))
 
 
 def _across(grey: np.ndarray, frame: FaceFrame, sigma: float) -> np.ndarray:
@@ -203,8 +194,8 @@ def _bridge(across: np.ndarray, frame: FaceFrame) -> tuple[float, np.ndarray]:
     a twentieth below) holds a ridge along the eye line all the way across: each column's
     peak of `across` (h, w), their fifth-lowest of 13 (a crease or a spot spans a few
     columns, a bridge all); and where the bridge runs (2,), face frame."""
-    c = to_face(frame, frame.lm[[39, 42]].mean(axis=0))
-    xs, ys = np.linspace(c[0] - 0.12, c[0] + 0.12, 13), np.linspace(c[1] - 0.25, c[1] + 0.05, 16)
+    c, lo, hi = bridge_box(frame)
+    xs, ys = np.linspace(lo[0], hi[0], 13), np.linspace(lo[1], hi[1], 16)
     grid = np.stack(np.meshgrid(xs, ys), axis=-1)  # (16, 13, 2): rows of y, columns of x
     vals = _sample(across, frame, grid)
     peaks = vals.max(axis=0)

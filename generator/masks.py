@@ -2,14 +2,19 @@
 holes and outline, and an outline simplified so small spurs go and large corners stay.
 
 Lengths are in units of the face's inter-ocular distance (`iod`) where a function takes one.
+At the end, the face crop the age lines and the glasses share (`face_crop`).
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import cv2
 import numpy as np
 
 from pictoon.protocol.geometry import arc_lengths
+
+from .line_template import FaceFrame
 
 WIDTH = 0.045  # an outline's stroke width (the hair's, a hat's), inter-ocular distances
 SPUR = 0.15  # outline spikes with an edge shorter than this (iods) are spurs
@@ -135,3 +140,54 @@ def corner_splits(pts: np.ndarray, curl: float) -> tuple[int, ...]:
         if all(abs(at[i] - at[k]) >= curl for k in kept):
             kept.append(int(i))
     return tuple(sorted(kept))
+
+
+@dataclass(frozen=True)
+class FaceCrop:
+    """A box of a photo about the face, resampled to a fixed inter-ocular distance so that a
+    filter of a fixed pixel scale fits every face (the age lines', the glasses'): `grey` (h, w)
+    float64 in [0, 1], `frame` the landmarks' face frame in its pixels, `box` (x0, y0, x1, y1)
+    the photo pixels it covers."""
+
+    grey: np.ndarray
+    frame: FaceFrame
+    box: tuple[int, int, int, int]
+
+    @property
+    def scale(self) -> np.ndarray:
+        """Crop pixels per photo pixel (2,), across and down."""
+        x0, y0, x1, y1 = self.box
+        h, w = self.grey.shape
+        return np.array([w / (x1 - x0), h / (y1 - y0)])
+
+    def to_photo(self, pts: np.ndarray) -> np.ndarray:
+        """Crop pixel points `pts` (..., 2) in the photo's pixels."""
+        return (pts + 0.5) / self.scale - 0.5 + np.array(self.box[:2], float)
+
+    def cut(self, mask: np.ndarray) -> np.ndarray:
+        """A photo-sized mask (h, w) cut to the box and resampled to the crop (nearest),
+        uint8 (h', w')."""
+        x0, y0, x1, y1 = self.box
+        h, w = self.grey.shape
+        return cv2.resize(mask[y0:y1, x0:x1].astype(np.uint8), (w, h),
+                          interpolation=cv2.INTER_NEAREST)
+
+
+def face_crop(photo: np.ndarray, landmarks: np.ndarray, side: float, above: float,
+              work_iod: float) -> FaceCrop:
+    """The RGB `photo` (h, w, 3) about the face of `landmarks` (68, 2) at `work_iod` pixels
+    between the eyes, grey: the landmarks' width and `side` IOD either side, from `above` IOD
+    over the brows' top to a fifth of one under the nose's tip; the box kept in the photo."""
+    frame = FaceFrame.of(landmarks)
+    lm, iod = frame.lm, frame.iod
+    lo = np.array([lm[:, 0].min() - side * iod, lm[17:27, 1].min() - above * iod])
+    hi = np.array([lm[:, 0].max() + side * iod, lm[33, 1] + 0.2 * iod])
+    x0, y0 = np.maximum(np.floor(lo), 0).astype(int)
+    x1, y1 = np.minimum(np.ceil(hi), photo.shape[1::-1]).astype(int)
+    k = work_iod / iod
+    size = (max(2, round((x1 - x0) * k)), max(2, round((y1 - y0) * k)))
+    grey = cv2.cvtColor(cv2.resize(np.ascontiguousarray(photo[y0:y1, x0:x1]), size,
+                                   interpolation=cv2.INTER_AREA), cv2.COLOR_RGB2GRAY)
+    scale = np.array([size[0] / (x1 - x0), size[1] / (y1 - y0)])
+    local = FaceFrame.of((lm - [x0, y0] + 0.5) * scale - 0.5)
+    return FaceCrop(grey.astype(np.float64) / 255, local, (int(x0), int(y0), int(x1), int(y1)))

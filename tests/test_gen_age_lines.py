@@ -83,3 +83,23 @@ def test_the_ridge_filter_is_scikit_images_sato():
     for sigma in (1.2, 2.2):
         want = sato(grey, sigmas=[sigma], black_ridges=True, mode="reflect")
         assert np.allclose(ridges(grey, sigma), want, rtol=1e-6, atol=1e-9)
+
+
+def test_the_face_crop_maps_back_onto_the_photo():
+    """`masks.face_crop` (the age lines' and the glasses' resampled face box): the landmarks'
+    frame in the crop maps back onto the photo's landmarks, the box stays in the photo, and the
+    crop is at the asked inter-ocular distance; a mask cut to it keeps where it lies."""
+    from pictoon.generator.masks import face_crop
+
+    pid = "A000361"
+    rgb, lm = photo(pid), landmarks(pid)
+    crop = face_crop(rgb, lm, 0.2, 1.0, 64.0)
+    np.testing.assert_allclose(crop.to_photo(crop.frame.lm), lm, atol=1e-9)
+    x0, y0, x1, y1 = crop.box
+    assert 0 <= x0 < x1 <= rgb.shape[1] and 0 <= y0 < y1 <= rgb.shape[0]
+    assert abs(crop.frame.iod - 64.0) < 1.5
+    mask = np.zeros(rgb.shape[:2], bool)
+    mask[: round(lm[27, 1])] = True  # above the nose's top
+    cut = crop.cut(mask)
+    assert cut.shape == crop.grey.shape
+    assert cut[0].all() and not cut[-1].any()
