@@ -179,3 +179,19 @@ def test_teeth_switch_off_from_the_editor(tmp_path):
     before, after = load(src), load(out)
     assert _fills(before, "teeth") > 0 and _fills(after, "teeth") == 0
     assert _fills(after, "mouth") > 0
+
+
+def test_a_template_switches_the_teeth_off():
+    """A template saying `off: {"teeth": s}` switches the mouth's own teeth off from `s` (they
+    ride the upper lip, but its switches still hold)."""
+    from dataclasses import replace
+
+    from pictoon.editor.templates import library
+
+    grin = library()["grin"]
+    spec = replace(grin.parts["mouth"], add=[], off={m.TEETH: 0.5})
+    bare = replace(grin, parts={"mouth": spec})
+    smile = _cartoon(OPEN_TEETH)
+    assert bare.apply(smile, 0.4).parts["mouth"].line(m.TEETH).on
+    assert not bare.apply(smile, 0.6).parts["mouth"].line(m.TEETH).on
+    assert _fills(bare.apply(smile, 0.6), "teeth") == 0

@@ -134,10 +134,8 @@ def _apply_change(part: Part, spec: PartSpec, frame: Frame, s: float) -> Part:
     keys = _matched(spec, free, targets)
     lines = []
     for i, ln in enumerate(part.lines):
-        if _is_teeth(part, ln):
-            lines.append(_teeth(ln, part, lip))
-            continue
-        new = ln.copy()
+        teeth = _is_teeth(part, ln)  # unmatched: it rides the upper lip, switched as told
+        new = _teeth(ln, part, lip) if teeth else ln.copy()
         key, rev = keys.get(i, (ln.name, False))
         move = spec.moves.get(key) if i in keys else None
         if move is not None:
@@ -146,7 +144,7 @@ def _apply_change(part: Part, spec: PartSpec, frame: Frame, s: float) -> Part:
                 t = (1.0 - t) % 1.0 if move.closed else 1.0 - t
             delta = _interp(arc_params(move.source, move.closed), move.delta, t, move.closed)
             new.points = ln.points + s * _vec(frame, delta)
-        elif ln.lip_indices is None and spec.moves:
+        elif ln.lip_indices is None and spec.moves and not teeth:
             new.points = ln.points + s * _vec(frame, _field(spec, targets[i][1]))
         kept = _switch(new, key, spec, s)
         if kept is not None:
