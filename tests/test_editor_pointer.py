@@ -224,3 +224,19 @@ def test_the_glasses_ride_a_dragged_eye_and_come_back_with_undo(glasses_path, tm
     ed.nudge(scale=1.2)
     old, new = (np.ptp(lines(c, "glasses")["rim_right"][:, 0]) for c in (start, ed.cartoon))
     assert new == pytest.approx(1.2 * old, rel=0.02)
+
+
+def test_the_command_line_scale_and_rotate_carry_the_glasses(glasses_path, tmp_path):
+    """`pictoon edit --scale eye_right:1.2 --rotate eye_left:10`: the right rim widens as its
+    eye, the left rim turns with its eye, as in the window."""
+    from pictoon.main import main
+    from pictoon.protocol.cartoon import load
+
+    out = tmp_path / "edited.toon.json"
+    assert main(["edit", str(glasses_path), "--scale", "eye_right:1.2",
+                 "--rotate", "eye_left:10", "-o", str(out)]) == 0
+    start, edited = load(glasses_path), load(out)
+    old, new = (np.ptp(lines(c, "glasses")["rim_right"][:, 0]) for c in (start, edited))
+    assert new == pytest.approx(1.2 * old, rel=0.02)
+    turned = lines(edited, "glasses")["rim_left"] - lines(start, "glasses")["rim_left"]
+    assert np.abs(turned).max() > 0.5  # the rim went with its eye; without carrying: 0

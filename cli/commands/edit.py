@@ -71,15 +71,16 @@ def scripted_edits(args) -> list:
     import math
 
     from pictoon.editor import ops
+    from pictoon.editor.follow import carried
 
     steps: list[tuple[Callable[..., Any], tuple]] = []
     for item in args.scale:
         part, value = _split(item, ":", "PART:FACTOR")
         factors = [_number(v, f"--scale {item}") for v in value.split(",")]
-        steps.append((ops.scale_part, (part, *factors[:2])))
+        steps.append((carried(ops.scale_part), (part, *factors[:2])))
     for item in args.rotate:
         part, value = _split(item, ":", "PART:DEGREES")
-        steps.append((ops.rotate_part, (part, math.radians(_number(value, f"--rotate {item}")))))
+        steps.append((carried(ops.rotate_part), (part, math.radians(_number(value, f"--rotate {item}")))))
     for flag, on in (("off", False), ("on", True)):
         for item in getattr(args, flag):
             if "." in item:
