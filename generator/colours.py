@@ -15,8 +15,9 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from .hair import Segmentation, _skin_sample
+from .hair import Segmentation
 from .line_template import FaceFrame
+from .masks import skin_sample
 
 GREY_PHOTO = 2.5
 """Mean Lab chroma below which a photo counts as greyscale: no colours are taken from it."""
@@ -56,7 +57,7 @@ def photo_colours(rgb: np.ndarray, seg: Segmentation | None, landmarks: np.ndarr
         return {}
     frame = FaceFrame.of(landmarks)
     out = {}
-    skin = _skin_sample(frame, rgb.shape[:2])
+    skin = skin_sample(frame, rgb.shape[:2])
     if seg is not None:
         skin &= seg.head
     if skin.sum() >= 20:

@@ -29,7 +29,18 @@ from . import strands
 from .headwear import find as find_headwear
 from .headwear import headwear_part
 from .line_template import FaceFrame
-from .masks import SPUR, WIDTH, Gauss, corner_splits, fill_holes, outline, past_border, poly_mask, simplify
+from .masks import (
+    SPUR,
+    WIDTH,
+    Gauss,
+    corner_splits,
+    fill_holes,
+    outline,
+    past_border,
+    poly_mask,
+    simplify,
+    skin_sample,
+)
 
 ANGLES = np.deg2rad(np.linspace(-25, 205, 47))
 """Directions of the back contour's radii, image right (0) over the crown (90) to the left."""
@@ -192,17 +203,6 @@ def _face_region(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
     return poly_mask(shape, np.vstack([lm[0:17], brows[::-1]]))
 
 
-def _skin_sample(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
-    """Cheeks and the middle of the forehead just above the brows."""
-    lm = frame.lm
-    mask = np.zeros(shape, bool)
-    for idx in ([1, 41, 31, 48, 4], [15, 46, 35, 54, 12]):
-        mask |= poly_mask(shape, lm[idx])
-    brow = lm[[19, 24]]
-    forehead = np.vstack([brow - 0.12 * frame.iod * frame.ey, (brow - 0.3 * frame.iod * frame.ey)[::-1]])
-    return mask | poly_mask(shape, forehead)
-
-
 def _backdrop(lab: np.ndarray, frame: FaceFrame, person: np.ndarray) -> np.ndarray:
     """The backdrop's median colour: what is not the person, above the mouth (the photo's
     top rows where the person fills the picture)."""
@@ -308,7 +308,7 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
                    _face_xy(frame, (h, w)))
         hat = hat if hat.any() else None
     if hat is not None:  # the hair was the hat's colour: the hair showing below it is found
-        skin_s = _skin_sample(frame, (h, w)) & upper & skull  # as round a bald crown
+        skin_s = skin_sample(frame, (h, w)) & upper & skull  # as round a bald crown
         if skin_s.sum() >= 10:
             hair |= _side_hair(lab, frame, upper & skull & ~hat, radii, skin_s,
                                np.median(lab[skin_s], axis=0), backdrop)
@@ -365,7 +365,7 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     differ from the backdrop too)."""
     shape = head.shape
     band = _band(frame, head, radii, 40, 140)
-    skin_s = _skin_sample(frame, shape) & head
+    skin_s = skin_sample(frame, shape) & head
     if band.sum() < 10 or skin_s.sum() < 10:
         return np.zeros_like(head), True
     skin = np.median(lab[skin_s], axis=0)

@@ -1,5 +1,6 @@
-"""Mask helpers the hair and the head-wear share: a colour model of a pixel sample, a mask's
-holes and outline, and an outline simplified so small spurs go and large corners stay.
+"""Mask helpers the hair, beards, strands and the head-wear share: a polygon's mask, the face's
+skin sample, a colour model of a pixel sample, a mask's holes and outline, and an outline
+simplified so small spurs go and large corners stay.
 
 Lengths are in units of the face's inter-ocular distance (`iod`) where a function takes one.
 """
@@ -10,6 +11,8 @@ import cv2
 import numpy as np
 
 from pictoon.protocol.geometry import arc_lengths
+
+from .line_template import FaceFrame
 
 WIDTH = 0.045  # an outline's stroke width (the hair's, a hat's), inter-ocular distances
 SPUR = 0.15  # outline spikes with an edge shorter than this (iods) are spurs
@@ -23,6 +26,20 @@ def poly_mask(shape: tuple[int, int], pts: np.ndarray) -> np.ndarray:
     mask = np.zeros(shape, np.uint8)
     cv2.fillPoly(mask, [np.round(pts).astype(np.int32)], 1)
     return mask.astype(bool)
+
+
+def skin_sample(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
+    """(h, w) = `shape` bool: the face's surest skin from its landmarks (`frame`), the cheeks
+    and the middle of the forehead just above the brows, where no hair, beard or shadow of the
+    nose lies; the hair is told from it, and the skin's colour is its median."""
+    lm = frame.lm
+    mask = np.zeros(shape, bool)
+    for idx in ([1, 41, 31, 48, 4], [15, 46, 35, 54, 12]):
+        mask |= poly_mask(shape, lm[idx])
+    brow = lm[[19, 24]]
+    forehead = np.vstack([brow - 0.12 * frame.iod * frame.ey, (brow - 0.3 * frame.iod * frame.ey)[::-1]])
+    return mask | poly_mask(shape, forehead)
+
 
 class Gauss:
     """A Gaussian colour model (CIE Lab) of a pixel `sample` (n, 3), its covariance widened by

@@ -29,6 +29,7 @@ import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable, Mapping
 
 import numpy as np
 
@@ -185,31 +186,38 @@ def convert_installed() -> Path:
 
 
 def convert(source: Path) -> Path:
-    """Convert `source` into the cache (atomically: a folder written aside, then renamed) and
-    return the folder; an up-to-date one is kept as it is."""
+    """Convert `source` into the cache (atomically: `write_folder`) and return the folder; an
+    up-to-date one is kept as it is."""
     stamp = _stamp(source)
     target = converted_dir(source, stamp)
     if _is_current(target, stamp):
         return target
-    arrays = parse(source.read_bytes())
+    write_folder(target, parse(source.read_bytes()), ("meta.json", json.dumps(stamp)),
+                 lambda folder: _is_current(folder, stamp))
+    return target
+
+
+def write_folder(target: Path, arrays: Mapping[str, np.ndarray], index: tuple[str, str],
+                 whole: Callable[[Path], bool]) -> None:
+    """Write `arrays` (name -> array, any shape) as `NAME.npy` files and the file `index`
+    (name, text) into a folder beside `target`, then rename it into place: a reader never sees
+    half a folder. A copy at `target` that `whole` rejects (one cut off) is replaced; a whole
+    one another process renamed there meanwhile is kept. OSError is the caller's."""
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=target.name + ".", dir=target.parent))
     try:
         for name, a in arrays.items():
-            np.save(tmp / f"{name}.npy", a)
-        (tmp / "meta.json").write_text(json.dumps(stamp))
-        if target.exists():  # a broken copy (a conversion cut off)
+            np.save(tmp / f"{name}.npy", np.asarray(a))
+        (tmp / index[0]).write_text(index[1])
+        if target.exists() and not whole(target):
             shutil.rmtree(target, ignore_errors=True)
         try:
             os.replace(tmp, target)
-        except OSError:  # another process converted it at the same time: use theirs
-            if not _is_current(target, stamp):
+        except OSError:  # another process's copy got there first: keep it if it is whole
+            if not whole(target):
                 raise
-            shutil.rmtree(tmp, ignore_errors=True)
-    except BaseException:
+    finally:
         shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return target
 
 
 def _is_current(folder: Path, stamp: dict) -> bool:

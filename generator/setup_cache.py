@@ -17,13 +17,12 @@ import hashlib
 import json
 import os
 import shutil
-import tempfile
 from pathlib import Path
 from typing import Callable, TypeVar
 
 import numpy as np
 
-from .predictor import cache_dir
+from .predictor import cache_dir, write_folder
 
 T = TypeVar("T")
 
@@ -57,24 +56,13 @@ def load(key: str, what: str) -> dict[str, np.ndarray] | None:
 
 def save(key: str, what: str, arrays: dict[str, np.ndarray]) -> None:
     """Keep `arrays` (name -> array) as the tables `what` of the style `key`: written to a
-    folder aside, then renamed into place; where the cache cannot be written, nothing is."""
-    target = _folder(key, what)
+    folder aside, then renamed into place (`predictor.write_folder`); where the cache cannot be
+    written, nothing is."""
     try:
-        target.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=target.name + ".", dir=target.parent))
-    except OSError:
-        return
-    try:
-        for name, a in arrays.items():
-            np.save(tmp / f"{name}.npy", np.asarray(a))
-        (tmp / "arrays.json").write_text(json.dumps(sorted(arrays)))
-        if target.exists() and load(key, what) is None:  # a copy cut off half-written
-            shutil.rmtree(target, ignore_errors=True)
-        os.replace(tmp, target)  # another process's whole copy already there: keep theirs
+        write_folder(_folder(key, what), arrays, ("arrays.json", json.dumps(sorted(arrays))),
+                     lambda _: load(key, what) is not None)
     except OSError:
         pass
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def kept(key: str | None, what: str, build: Callable[[], T],

@@ -33,6 +33,7 @@ import numpy as np
 from pictoon.protocol.cartoon import Line, Part
 
 from .line_template import FaceFrame
+from .masks import poly_mask
 
 PART = "hair_strands"
 """The strands' part name in the cartoon document (lines `strand_1`, `strand_2`, ...)."""
@@ -319,6 +320,5 @@ def face_mask(frame: FaceFrame, shape: tuple[int, int], margin: float) -> np.nda
     0-26) widened by `margin` IOD: no strand crosses it."""
     lm = frame.lm
     brows = lm[17:27] - 0.05 * frame.iod * frame.ey
-    mask = np.zeros(shape, np.uint8)
-    cv2.fillPoly(mask, [np.round(np.vstack([lm[0:17], brows[::-1]])).astype(np.int32)], 1)
+    mask = poly_mask(shape, np.vstack([lm[0:17], brows[::-1]])).astype(np.uint8)
     return cv2.dilate(mask, disc(margin * frame.iod)) > 0

@@ -66,3 +66,12 @@ def test_the_colour_theme_paints_the_cartoons_own_colours(sample):
     image = render_image(sample, None, "ink", "colour")
     np.testing.assert_allclose(image[70, 256], [192, 192, 192], atol=3)
     assert 'data-fill="hair" fill="#c0c0c0"' in to_svg(sample, theme="colour")
+
+
+def test_the_skin_sample_is_one_public_helper():
+    """The hair and the colours take the face's skin from one helper (`masks.skin_sample`), not
+    from hair's private function."""
+    from pictoon.generator import colours, hair, masks
+
+    assert colours.skin_sample is masks.skin_sample is hair.skin_sample
+    assert not hasattr(hair, "_skin_sample")

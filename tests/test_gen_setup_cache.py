@@ -83,3 +83,23 @@ def test_an_unwritable_cache_only_costs_the_rebuild(tmp_path, monkeypatch):
     monkeypatch.setenv("PICTOON_CACHE", str(blocked / "cache"))
     style = load_style(default_style_path())
     assert style.sampler.n == style.n_pairs and style.aligner.triangles.shape[1] == 3
+
+
+def test_one_folder_writer_serves_the_tables_and_the_converted_predictor(tmp_path):
+    """`predictor.write_folder` writes both caches (`setup_cache.save`, `predictor.convert`): a
+    cut-off copy is replaced, a whole one already there is kept, nothing is left aside."""
+    import inspect
+
+    from pictoon.generator import predictor
+
+    for fn in (setup_cache.save, predictor.convert):
+        assert "write_folder(" in inspect.getsource(fn) and "mkdtemp" not in inspect.getsource(fn)
+    target = tmp_path / "style-x-sampler"
+    target.mkdir()
+    (target / "a.npy").write_bytes(b"cut off")  # no index: not whole
+    whole = lambda folder: (folder / "index.json").exists()  # noqa: E731
+    predictor.write_folder(target, {"a": np.arange(3)}, ("index.json", "[\"a\"]"), whole)
+    np.testing.assert_array_equal(np.load(target / "a.npy"), np.arange(3))
+    predictor.write_folder(target, {"a": np.zeros(5)}, ("index.json", "[\"a\"]"), whole)
+    np.testing.assert_array_equal(np.load(target / "a.npy"), np.arange(3))  # theirs kept
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["style-x-sampler"]
