@@ -23,7 +23,8 @@ GREY_PHOTO = 2.5
 """Mean Lab chroma below which a photo counts as greyscale: no colours are taken from it."""
 
 
-def _hex(lab: np.ndarray) -> str:
+def lab_hex(lab: np.ndarray) -> str:
+    """`#rrggbb` of the CIE Lab colour `lab` (3,), L 0-100 (OpenCV's float scale)."""
     rgb = cv2.cvtColor(np.asarray(lab, np.float32).reshape(1, 1, 3), cv2.COLOR_LAB2RGB)[0, 0]
     return "#" + "".join(f"{round(255 * float(np.clip(c, 0, 1))):02x}" for c in rgb)
 
@@ -61,15 +62,15 @@ def photo_colours(rgb: np.ndarray, seg: Segmentation | None, landmarks: np.ndarr
     if seg is not None:
         skin &= seg.head
     if skin.sum() >= 20:
-        out["skin"] = _hex(skin_tone(np.median(lab[skin], axis=0)))
+        out["skin"] = lab_hex(skin_tone(np.median(lab[skin], axis=0)))
     if seg is not None and seg.hair.any():
         hair = _inner(seg.hair, frame)
         if hair.sum() >= 20:
-            out["hair"] = _hex(hair_tone(np.median(lab[hair], axis=0)))
+            out["hair"] = lab_hex(hair_tone(np.median(lab[hair], axis=0)))
     if seg is not None and seg.headwear is not None:  # a hat keeps its own colour
         hat = _inner(seg.headwear, frame)
         if hat.sum() >= 20:
-            out["headwear"] = _hex(np.median(lab[hat], axis=0))
+            out["headwear"] = lab_hex(np.median(lab[hat], axis=0))
     return out
 
 

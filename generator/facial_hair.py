@@ -33,6 +33,7 @@ from pictoon.protocol.cartoon import Line, Part
 from pictoon.protocol.geometry import along, arc_lengths
 
 from . import strands
+from .colours import lab_hex
 from .hair import to_face
 from .line_template import FaceFrame
 from .masks import Gauss, fill_holes, poly_mask, simplify
@@ -41,6 +42,12 @@ BEARD, MOUSTACHE = "beard", "moustache"
 """The parts' names (lines `outline`, `strand_1`, `strand_2`, ...)."""
 FILL = "beard"
 """The parts' fill kind (`protocol.look`): the region in the beard's colour."""
+LIGHT_TOP = 0.1
+"""The share of a light beard's pixels, its lightest, whose median is its colour: the tops of
+its strands, least mixed with the skin between them."""
+LIGHT_CHROMA = 0.5
+"""What a light beard's colour keeps of its lightest strands' chroma (picked by eye on the
+calibration portraits A000014 and B001279: grey and white hair has little colour of its own)."""
 
 
 @dataclass(frozen=True)
@@ -256,12 +263,24 @@ def _largest(mask: np.ndarray) -> np.ndarray:
     return cc == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
 
 
-def beard_colour(photo: np.ndarray, found: FacialHair) -> str | None:
-    """The facial hair's colour `#rrggbb`: the median of the RGB `photo` (h, w, 3) over the
-    hair-like pixels of the regions in `found`; None without facial hair."""
-    where = (found.beard | found.moustache) & found.hairlike
+def beard_colour(photo: np.ndarray, found: FacialHair, landmarks: np.ndarray) -> str | None:
+    """The facial hair's colour `#rrggbb` from the RGB `photo` (h, w, 3), the regions `found` and
+    the face's `landmarks` (68, 2); None without facial hair. A dark beard's is the median of
+    its regions' hair-like pixels. A light one (most of its regions lighter than the skin: grey
+    or white) is not: its hair-like pixels are the shadows between its strands, and their
+    median painted a white beard greyish-brown. Its colour is its lightest strands' (the
+    median of the lightest `LIGHT_TOP` of its regions), their chroma cut to `LIGHT_CHROMA`,
+    as what colour they show there is mostly the skin between them."""
+    regions = found.beard | found.moustache
+    where = regions & found.hairlike
     if where.sum() < 10:
         return None
+    lab = cv2.cvtColor(photo.astype(np.float32) / 255.0, cv2.COLOR_RGB2LAB)
+    skin = zones(FaceFrame.of(landmarks), photo.shape[:2])["skin"]
+    pix = lab[regions]
+    if skin.sum() >= 20 and (pix[:, 0] > np.median(lab[skin][:, 0])).mean() >= 0.5:
+        top = pix[pix[:, 0] >= np.quantile(pix[:, 0], 1.0 - LIGHT_TOP)]
+        return lab_hex(np.median(top, axis=0) * [1.0, LIGHT_CHROMA, LIGHT_CHROMA])
     r, g, b = (int(v) for v in np.median(photo[where], axis=0))
     return f"#{r:02x}{g:02x}{b:02x}"
 
@@ -316,4 +335,4 @@ def facial_hair_parts(photo: np.ndarray, landmarks: np.ndarray,
         part = part_of(name, photo, mask, keep_out, frame, params)
         if part is not None:
             parts[name] = part
-    return parts, beard_colour(photo, found) if parts else None
+    return parts, beard_colour(photo, found, landmarks) if parts else None

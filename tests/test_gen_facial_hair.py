@@ -65,6 +65,30 @@ def test_a_white_beard_is_one_whole_region(pid):
         assert [ln.name for ln in part.lines if ln.name.startswith("outline")] == ["outline"]
 
 
+def _lab(hex_colour: str) -> np.ndarray:
+    rgb = np.array([[[int(hex_colour[i:i + 2], 16) for i in (1, 3, 5)]]], np.float32) / 255
+    return cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB)[0, 0]
+
+
+@pytest.mark.parametrize("pid, light", [("H000324", True), ("A000014", True), ("L000553", False),
+                                        ("E000179", False), ("C001049", False)])
+def test_the_beard_is_filled_in_its_own_photo_colour(pid, light):
+    """A white beard is painted light and grey (its hair-like pixels are the shadows between its
+    strands: H000324 came out #a68766 and A000014 #bba287, greyish-brown, not lighter than
+    the skin by 10); a dark beard or moustache keeps its dark hair's colour, darker than the
+    skin."""
+    img, lm = photo(pid), landmarks(pid)
+    _, colour = fh.facial_hair_parts(img, lm)
+    assert colour is not None
+    beard = _lab(colour)
+    skin_mask = fh.zones(FaceFrame.of(lm), img.shape[:2])["skin"]
+    skin = np.median(cv2.cvtColor(img.astype(np.float32) / 255, cv2.COLOR_RGB2LAB)[skin_mask], axis=0)
+    if light:
+        assert beard[0] > skin[0] + 10 and np.hypot(beard[1], beard[2]) < 12, colour
+    else:
+        assert beard[0] < skin[0] - 10, colour
+
+
 def test_facial_hair_lies_on_the_lower_face():
     pid = "H000324"
     lm = landmarks(pid)
