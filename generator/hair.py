@@ -26,8 +26,8 @@ import numpy as np
 from pictoon.protocol.cartoon import Line, Part
 
 from . import strands
+from .headwear import GRAIN, headwear_part
 from .headwear import find as find_headwear
-from .headwear import headwear_part
 from .line_template import FaceFrame
 from .masks import (
     SPUR,
@@ -35,6 +35,7 @@ from .masks import (
     Gauss,
     corner_splits,
     fill_holes,
+    fine_texture,
     outline,
     past_border,
     poly_mask,
@@ -70,6 +71,11 @@ HAIR_CONTRAST = 5.3
 """Least `contrast` between the crown band and the skin (and the backdrop) that reads as
 hair: on the colour portraits not trained on, the 10 bald crowns measured 2.7-4.9, the
 faintest hair (blond, grey, white, a fringe over the forehead) 5.8, then 6.2 and up."""
+SIDE_GRAIN = 1.0
+"""Least fine texture of each side band, in units of the skin sample's (`masks.fine_texture` at
+`headwear.GRAIN`), for it to be side hair: hair is never smoother than the cheeks, while a bald
+crown's shaded rim is skin. On the calibration portraits the side bands of real side hair measured
+1.13 (W000215's fainter side) to 4.0, the shaded temples of the shaved S001184 0.61 and 0.88."""
 SHOULDERS = 2.2
 """Least distance (iods) from the face's midline of the shoulders' outer ends, where the clothes
 are sampled: hair over the shoulders hangs nearer the face."""
@@ -417,13 +423,18 @@ def _side_hair(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np.nd
     """Hair round a bald crown: a patch at each side, each the pixels nearer its side band's
     colour than the skin's on that side of the head (within 20 degrees of straight up; the
     piece touching the band). None unless both bands read as hair: one dark band alone is
-    the shaded rim of a bald head, and side hair grows on both sides."""
+    the shaded rim of a bald head, and side hair grows on both sides; nor where either band is
+    smoother than the skin (`SIDE_GRAIN`): a rim shaded on both sides (H000324's reddish
+    patches up the crown, S001184's temples under a cap)."""
     shape = head.shape
     candidates = head & ~_face_region(frame, shape)
     bands = [_band(frame, candidates, radii, lo, hi) for lo, hi in SIDES]
     out = np.zeros(shape, bool)
     if not all(_is_hair(lab, b, skin, backdrop) for b in bands):
         return out
+    grain = fine_texture(lab[..., 0], skin_s, frame.iod, GRAIN)
+    if min(fine_texture(lab[..., 0], b, frame.iod, GRAIN) for b in bands) < SIDE_GRAIN * grain:
+        return out  # a shaded rim, as smooth as the skin
     skin_g = Gauss(lab[skin_s])
     ys, xs = np.mgrid[:shape[0], :shape[1]]
     ang = np.degrees(angles_of(to_face(frame, np.stack([xs, ys], axis=-1))))

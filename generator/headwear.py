@@ -36,7 +36,7 @@ from pictoon.protocol.cartoon import Line, Part
 
 from . import strands
 from .line_template import FaceFrame
-from .masks import TOLERANCE, WIDTH, Gauss, fill_holes, outline, past_border
+from .masks import TOLERANCE, WIDTH, Gauss, fill_holes, fine_texture, outline, past_border
 
 PART = "headwear"
 """The head-wear's part name and fill kind."""
@@ -69,12 +69,6 @@ REACH = 3.0
 Lab axes together (Mahalanobis distance squared below 3 REACH²)."""
 
 
-def _crown_texture(grey: np.ndarray, band: np.ndarray, iod: float) -> float:
-    """RMS fine texture (grey levels) of the photo `grey` (h, w) inside `band` (h, w bool)."""
-    hp = grey - cv2.GaussianBlur(grey, (0, 0), max(0.7, GRAIN * iod))
-    return float(np.sqrt(np.median(hp[band] ** 2)))
-
-
 def _overhang(person: np.ndarray, f: np.ndarray) -> float:
     """How far (iods) the silhouette `person` (h, w) above the eyes sticks out past its width at
     the eyes, the smaller of the two sides; `f` (h, w, 2) is each pixel's face-frame place."""
@@ -101,7 +95,7 @@ def cue(lab: np.ndarray, band: np.ndarray, person: np.ndarray, frame: FaceFrame,
     mid = np.median(lab[band], axis=0)
     if np.hypot(mid[1] - 128.0, mid[2] - 128.0) >= HAT_CHROMA:
         return "colour"
-    if mid[0] >= WHITE and _crown_texture(lab[..., 0], band, frame.iod) < SMOOTH:
+    if mid[0] >= WHITE and fine_texture(lab[..., 0], band, frame.iod, GRAIN) < SMOOTH:
         return "white"
     if _overhang(person, f) >= BRIM:
         return "brim"

@@ -41,6 +41,15 @@ def skin_sample(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
     return mask | poly_mask(shape, forehead)
 
 
+def fine_texture(grey: np.ndarray, region: np.ndarray, iod: float, grain: float) -> float:
+    """RMS fine texture (grey levels) of the photo `grey` (h, w; e.g. Lab's L) inside `region`
+    (h, w bool): the photo less its blur at `grain` iods (`iod` pixels each), the median of its
+    square's root. Hair shows its strands at about `grain`; cloth, skin and shading are
+    smoother."""
+    hp = grey - cv2.GaussianBlur(grey, (0, 0), max(0.7, grain * iod))
+    return float(np.sqrt(np.median(hp[region] ** 2)))
+
+
 class Gauss:
     """A Gaussian colour model (CIE Lab) of a pixel `sample` (n, 3), its covariance widened by
     `floor` on each axis (a flat sample is not a point)."""

@@ -329,7 +329,7 @@ def test_loading_the_segmentation_model_prints_nothing(capfd):
     assert out == "" and err == ""
 
 
-@pytest.mark.parametrize("pid", ["A000014", "C001088", "H000324"])
+@pytest.mark.parametrize("pid", ["A000014", "C001088"])
 def test_the_hair_round_a_bald_crown_is_filled_down_its_sides(pid):
     """Balding portraits drawn with side hair (A000014's on one side): the hair the segmentation
     finds above the side hairline's end is filled as hair on each side. The fill ran the head's
@@ -350,3 +350,14 @@ def test_the_hair_round_a_bald_crown_is_filled_down_its_sides(pid):
     for side in (-1, 1):
         ref = seg.hair & (np.sign(f[..., 0]) == side) & (f[..., 1] < hair.SIDE_HAIRLINE)
         assert (fill & ref).sum() >= 0.8 * ref.sum(), side
+
+
+def test_a_bald_crowns_shaded_rim_is_no_side_hair(trained):
+    """H000324 (held out): the bald crown's rim, shaded darker and redder at both sides, read as
+    hair by its colour and was drawn as two reddish-brown patches up the crown; it is as smooth
+    as the skin, so the head is bald without side hair. Real side hair (C001088, held out; the
+    calibration portraits R000587, W000215) is rougher than the skin and stays."""
+    model, _ = trained
+    for pid, sides in (("H000324", False), ("C001088", True), ("R000587", True), ("W000215", True)):
+        seg = hair.segment(photo(pid), landmarks(pid), model)
+        assert seg.bald and seg.hair.any() == sides, pid

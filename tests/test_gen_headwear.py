@@ -168,13 +168,15 @@ def test_a_hat_on_a_bald_head_leaves_no_bald_patches(model, pid):
     """Held-out shaved and bald heads (bald without the hat) with the red cap: the crown is the
     hat's, not bald, and nothing is drawn under it as hair or as a bald head's outline: no hair
     fill or hair line over the hat, what hair is drawn is beside the face below the brim
-    (R000587's own side hair; S001184's shaded temples are taken for it too)."""
+    (R000587's own side hair); S001184's shaded temples, smoother than the skin, are no hair
+    (they were drawn as two small patches)."""
     rgb, lm, painted = painted_hat(pid, RED)
     seg = hair.segment(rgb, lm, model)
     assert not seg.bald and seg.headwear is not None
     assert iou(seg.headwear, painted & seg.person) > 0.9
     parts = hair.hair_parts(rgb, seg, lm)
     assert "headwear" in parts and set(parts) <= {"headwear", "hair"}
+    assert ("hair" in parts) == (pid == "R000587")
     if "hair" in parts:
         frame = FaceFrame.of(lm)
         inside = cv2.erode(painted.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
