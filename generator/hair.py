@@ -359,8 +359,9 @@ def _is_hair(lab: np.ndarray, band: np.ndarray, skin: np.ndarray, backdrop: np.n
 def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: np.ndarray,
                   radii: np.ndarray, backdrop: np.ndarray) -> tuple[np.ndarray, bool]:
     """Hair pixels of the person: nearer the crown band's colour than the skin's (below the
-    jaw also than the clothes', and never in front of the neck), the piece joined to the
-    hair above the brows.
+    jaw's middle also than the clothes' — the chest's and, where they differ from the crown's,
+    the shoulders' — and never in front of the neck), the piece joined to the hair above the
+    brows.
 
     The head is bald when the band's median colour is hardly different from the skin's (a
     bald crown, its rim shaded darker): medians in fixed units, not the skin's own spread,
@@ -385,8 +386,12 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     front, ends = _clothes(lab, frame, person, f, np.median(lab[band], axis=0))
     if front is not None:
         near &= ~low | (hair_ll > Gauss(lab[front]).loglik(lab))
-    if ends is not None:  # a jacket, below the chin only: hair beside the jaw stays
-        near &= (f[..., 1] <= chin) | (hair_ll > Gauss(lab[ends]).loglik(lab))
+    if ends is not None:  # a jacket below the chin; a dark one from the jaw's middle down,
+        # where it sits beside a bearded jaw (A000014): hair beside the jaw lighter than the
+        # jacket (a lock over a light blouse, B001228) stays
+        dark = np.median(lab[ends][:, 0]) < np.median(lab[band][:, 0])
+        near &= (f[..., 1] <= (_cut(frame) if dark else chin)) | (
+            hair_ll > Gauss(lab[ends]).loglik(lab))
     jaw = to_face(frame, frame.lm[[5, 11]])[:, 0]
     neck = low & (f[..., 0] > jaw[0] + 0.1) & (f[..., 0] < jaw[1] - 0.1)
     face = _face_region(frame, shape)

@@ -250,3 +250,18 @@ def test_a_dark_jacket_under_grey_hair_is_not_hair(model):
     chin = hair.to_face(frame, lm[8])[1]
     assert (seg.hair & (f[..., 1] > chin + 0.3)).sum() < 0.05 * frame.iod ** 2
     assert (seg.hair & (f[..., 1] < -1.0)).sum() > frame.iod ** 2
+
+
+def test_a_dark_jacket_beside_a_bearded_jaw_is_not_hair(model):
+    """A000014 (calibration portrait): a beard puts his chin low, and the dark jacket on the
+    image's left, beside the jaw above the chin's height, was hair (0.46 iod² of it), so the side
+    hair ran down onto the shoulder and its fill was the jacket's near-black. Clothes are told
+    from the jaw's middle down; his grey side hair above stays."""
+    pid = "A000014"
+    rgb, lm = photo(pid), landmarks(pid)
+    seg = hair.segment(rgb, lm, model)
+    frame = FaceFrame.of(lm)
+    f = hair._face_xy(frame, rgb.shape[:2])
+    jacket = (f[..., 1] > hair._cut(frame) + 0.4) & (f[..., 0] < -1.0)  # his side hair ends above
+    assert (seg.hair & jacket).sum() < 0.1 * frame.iod ** 2
+    assert (seg.hair & (f[..., 1] < 0.5) & (f[..., 0] < -1.0)).sum() > 0.5 * frame.iod ** 2
