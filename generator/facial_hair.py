@@ -58,26 +58,35 @@ class FacialHairParams:
     hair-like pixel; `dark`: least share of the skin's lightness a hair-like pixel is darker
     by, `pale`: or least loss of redness (a*) for grey and white hair (then not brighter than
     three `dark`s); `black`: darker than this share of the skin's lightness, a pixel is
-    hair-like however smooth; `chin_share`/`moustache_share`: least share of hair-like pixels under the
-    lower lip / between nose and lip for the zone to hold a beard / moustache (on the
+    hair-like however smooth; `white`/`white_pale`: lighter than the skin by this share of its
+    lightness and less red by `white_pale` a*, a pixel is white hair, hair-like however smooth
+    (a white goatee's strands); `chin_share`/`moustache_share`: least share of hair-like pixels
+    under the lower lip / between nose and lip for the zone to hold a beard / moustache (on the
     calibration portraits beards 0.41-0.89 against at most 0.33 clean-shaven, a woman of
-    FS2K's training pairs 0.38; moustaches 0.54-1.0 against at most 0.37);
+    FS2K's training pairs 0.38; moustaches 0.54-1.0 against at most 0.37); `goatee_share`: or
+    the share of white hair under the lower lip between the mouth's corners (B001279's white
+    goatee and A000014's beard 0.25, the clean-shaven calibration portraits at most 0.035);
+    `beard_moustache`: the moustache's least share beside a beard found (a full beard's
+    moustache: L000553's 0.38; the calibration portraits with a beard all have one);
     `spread`/`density`: a gated zone's hair is where the local share of its hair pixels (a
     blur at `spread` IOD, within the zone) reaches `density`; `close`/`smooth`: that mass's
     closing and smoothing radii (one region a cartoonist would draw, not the hair's blobs);
     `margin`: how far the beard keeps off the lower lip (which caricatures move);
     `moustache_close`/`moustache_open`/`moustache_smooth`: the moustache's radii (`_shape`);
     `min_area`: the least region (IOD²); `width`: the outline's stroke width; `strands`: the
-    strokes inside (the hair
-    strands' tracing at a beard's scale)."""
+    strokes inside (the hair strands' tracing at a beard's scale)."""
 
     grain: float = 0.03
     texture: float = 8.0
     dark: float = 0.15
     pale: float = 8.0
     black: float = 0.45
+    white: float = 0.15
+    white_pale: float = 12.0
     chin_share: float = 0.39
     moustache_share: float = 0.5
+    goatee_share: float = 0.15
+    beard_moustache: float = 0.3
     spread: float = 0.06
     density: float = 0.35
     close: float = 0.1
@@ -120,7 +129,8 @@ def zones(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
     """Where facial hair grows and where the skin is sampled, masks (h, w) by name: `moustache`
     (under the nose to the upper lip, a little past the mouth's corners), `beard` (the face
     below the nose less the moustache's zone: round the mouth, the chin and along the jaw, a
-    little past the jaw line), `lips` (the lower lip and the open mouth: never hair) and
+    little past the jaw line), `chin` (the beard's zone under the lower lip), `goatee` (the
+    chin's between the mouth's corners), `lips` (the lower lip and the open mouth: never hair) and
     `skin` (the upper cheeks beside the nose, under the eyes)."""
     lm, ey, ex, iod = frame.lm, frame.ey, frame.ex, frame.iod
     lips = _lips(frame, shape)
@@ -137,10 +147,12 @@ def zones(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
     below_nose = xy[..., 1] > to_face(frame, lm[33])[1]
     beard = poly_mask(shape, lm[0:17]) & below_nose & ~moustache & ~lips
     chin = beard & (xy[..., 1] > to_face(frame, lm[57])[1] + 0.05)
+    corners = to_face(frame, lm[[48, 54]])[:, 0]
+    goatee = chin & (xy[..., 0] > corners.min()) & (xy[..., 0] < corners.max())
     skin = np.zeros(shape, bool)
     for idx in ([1, 2, 31, 40, 41], [15, 14, 35, 47, 46]):
         skin |= poly_mask(shape, lm[idx] + 0.06 * iod * ey * np.array([[0], [0], [0], [1], [1]]))
-    return {"moustache": moustache, "beard": beard, "chin": chin, "lips": lips,
+    return {"moustache": moustache, "beard": beard, "chin": chin, "goatee": goatee, "lips": lips,
             "skin": skin & ~beard}
 
 
@@ -191,18 +203,22 @@ def _find(photo: np.ndarray, landmarks: np.ndarray, params: FacialHairParams) ->
     darker = (skin_l - lab[..., 0]) / max(float(skin_l), 1.0)
     coloured = (darker >= params.dark) | ((skin_a - lab[..., 1] >= params.pale)
                                            & (darker > -3 * params.dark))
-    # hair far darker than the skin is hair however smooth (a black moustache's inside)
-    hairlike = ((coloured & (tex >= params.texture)) | (darker >= params.black)) & ~z["lips"]
+    # hair far darker than the skin is hair however smooth (a black moustache's inside), and
+    # so is white hair, far lighter and less red (a white goatee's smooth strands)
+    white = (-darker >= params.white) & (skin_a - lab[..., 1] >= params.white_pale)
+    hairlike = ((coloured & (tex >= params.texture)) | (darker >= params.black) | white) & ~z["lips"]
     shares = {k: float(hairlike[z[k]].mean()) if z[k].any() else 0.0
               for k in ("beard", "chin", "moustache")}
+    shares["white_goatee"] = float(white[z["goatee"]].mean()) if z["goatee"].any() else 0.0
     skin = Gauss(lab[z["skin"]])
     # the beard keeps off the lower lip, which a caricature moves (widens, lowers)
     off = cv2.dilate(z["lips"].astype(np.uint8), strands.disc(params.margin * frame.iod)) > 0
     zone = z["beard"] & ~off
-    beard = (_mass(_zone_hair(lab, hairlike, zone, skin), zone, frame.iod, params)
-             if shares["chin"] >= params.chin_share else empty)
+    bearded = shares["chin"] >= params.chin_share or shares["white_goatee"] >= params.goatee_share
+    beard = _mass(_zone_hair(lab, hairlike, zone, skin), zone, frame.iod, params) if bearded else empty
+    least = params.beard_moustache if beard.any() else params.moustache_share
     moustache = (_shape(hairlike & z["moustache"], z["moustache"], frame.iod, params)
-                 if shares["moustache"] >= params.moustache_share else empty)
+                 if shares["moustache"] >= least else empty)
     return FacialHair(beard, moustache, hairlike, shares)
 
 

@@ -89,6 +89,19 @@ def test_the_beard_is_filled_in_its_own_photo_colour(pid, light):
         assert beard[0] < skin[0] - 10, colour
 
 
+def test_a_white_goatee_and_a_full_beards_moustache_are_found():
+    """Calibration portraits the rule missed: B001279's white goatee (smooth, far lighter and less
+    red than the skin: white hair, 0.25 of the zone between the mouth's corners) and L000553's
+    moustache above his full beard (0.38 of its zone, under the 0.5 a moustache alone needs)."""
+    for pid in ("B001279", "L000553"):
+        parts, _ = fh.facial_hair_parts(photo(pid), landmarks(pid))
+        assert set(parts) == {"beard", "moustache"}, pid
+    img, lm = photo("B001279"), landmarks("B001279")
+    found = fh.find(img, lm)
+    goatee = fh.zones(FaceFrame.of(lm), img.shape[:2])["goatee"]
+    assert found.beard[goatee].mean() > 0.5
+
+
 def test_facial_hair_lies_on_the_lower_face():
     pid = "H000324"
     lm = landmarks(pid)
