@@ -216,9 +216,12 @@ def _find(photo: np.ndarray, landmarks: np.ndarray, params: FacialHairParams) ->
     zone = z["beard"] & ~off
     bearded = shares["chin"] >= params.chin_share or shares["white_goatee"] >= params.goatee_share
     beard = _mass(_zone_hair(lab, hairlike, zone, skin), zone, frame.iod, params) if bearded else empty
-    least = params.beard_moustache if beard.any() else params.moustache_share
     moustache = (_shape(hairlike & z["moustache"], z["moustache"], frame.iod, params)
-                 if shares["moustache"] >= least else empty)
+                 if shares["moustache"] >= params.moustache_share else empty)
+    if not moustache.any() and beard.any() and shares["moustache"] >= params.beard_moustache:
+        # a full beard's moustache, patchier than one alone: judged as the beard is
+        moustache = _mass(_zone_hair(lab, hairlike, z["moustache"], skin), z["moustache"],
+                          frame.iod, params)
     return FacialHair(beard, moustache, hairlike, shares)
 
 
