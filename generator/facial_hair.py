@@ -219,9 +219,12 @@ def _find(photo: np.ndarray, landmarks: np.ndarray, params: FacialHairParams) ->
     moustache = (_shape(hairlike & z["moustache"], z["moustache"], frame.iod, params)
                  if shares["moustache"] >= params.moustache_share else empty)
     if not moustache.any() and beard.any() and shares["moustache"] >= params.beard_moustache:
-        # a full beard's moustache, patchier than one alone: judged as the beard is
+        # a full beard's moustache, patchier than one alone: judged as the beard is, and kept
+        # only where it grows on both sides of the lip's middle (not a shadow on one side)
         moustache = _mass(_zone_hair(lab, hairlike, z["moustache"], skin), z["moustache"],
                           frame.iod, params)
+        if not _both_sides(moustache, frame):
+            moustache = empty
     return FacialHair(beard, moustache, hairlike, shares)
 
 
@@ -272,6 +275,16 @@ def _mass(hair: np.ndarray, zone: np.ndarray, iod: float, params: FacialHairPara
     soft = cv2.GaussianBlur(mass.astype(np.float32), (0, 0), params.smooth * iod)
     mass = _largest((soft >= 0.5) & zone)
     return mass if mass.sum() >= params.min_area * iod ** 2 else np.zeros_like(mass)
+
+
+def _both_sides(mask: np.ndarray, frame: FaceFrame, least: float = 0.3) -> bool:
+    """Whether at least `least` of the region `mask` (h, w bool) lies on each side of the
+    face's midline (`frame`'s nose line: the face frame's x = 0)."""
+    ys, xs = np.nonzero(mask)
+    if not len(xs):
+        return False
+    left = float((to_face(frame, np.stack([xs, ys], axis=1))[:, 0] < 0).mean())
+    return min(left, 1.0 - left) >= least
 
 
 def _largest(mask: np.ndarray) -> np.ndarray:
