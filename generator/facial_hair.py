@@ -2,16 +2,17 @@
 
 Artists draw facial hair; a cartoon without it misses what most tells some men apart (issue
 #12, item 4), but a false beard on a clean-shaven face is worse than none, so the rule is
-strict. Facial hair is told from skin by two things at once, both against this face's own
-skin (the upper cheeks beside the nose, above where any beard grows): its colour (darker,
-or for grey and white hair, less red) and its texture (hair is fine, high-frequency grain;
-shaven skin, a shadow under the lip or the jaw's shading is smooth). A pixel is hair-like
-when both hold; a zone where facial hair grows (under the nose above the lip; round the
-mouth, the chin and along the jaw) holds facial hair only where a large share of it is
-hair-like. A cartoonist then draws a beard as one smooth region and a moustache as one shape,
-not the hair's blobs: a beard's hair is judged on its zone as a whole (a white beard's smooth
-strands are its colour, not hair's grain), its dense part closed, filled and smoothed, the
-main mass alone kept.
+strict. Facial hair is told from skin by two things at once, both against this face's own skin
+(the upper cheeks beside the nose, above where any beard grows): its colour (darker, or for
+grey and white hair, less red) and its texture (hair is fine, high-frequency grain; shaven
+skin, a shadow under the lip or the jaw's shading is smooth). A pixel is hair-like when both
+hold, or when it is far darker than the skin (a black moustache's inside) or far lighter and
+less red (white hair's smooth strands); a zone where facial hair grows (under the nose above
+the lip; round the mouth, the chin and along the jaw) holds facial hair only where a large
+share of it is hair-like. A cartoonist then draws a beard as one smooth region and a moustache
+as one shape, not the hair's blobs: a beard's hair is judged on its zone as a whole (a white
+beard's smooth strands are its colour, not hair's grain), its dense part closed, filled and
+smoothed, the main mass alone kept.
 
 What lies in the beard's zone is the `beard`, what lies between nose and lip the `moustache`
 (a full beard gets both, cut where the zones meet, so the lips show between them). Each part
