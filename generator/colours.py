@@ -15,14 +15,16 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from .hair import Segmentation, _skin_sample
+from .hair import Segmentation
 from .line_template import FaceFrame
+from .masks import skin_sample
 
 GREY_PHOTO = 2.5
 """Mean Lab chroma below which a photo counts as greyscale: no colours are taken from it."""
 
 
-def _hex(lab: np.ndarray) -> str:
+def lab_hex(lab: np.ndarray) -> str:
+    """`#rrggbb` of the CIE Lab colour `lab` (3,), L 0-100 (OpenCV's float scale)."""
     rgb = cv2.cvtColor(np.asarray(lab, np.float32).reshape(1, 1, 3), cv2.COLOR_LAB2RGB)[0, 0]
     return "#" + "".join(f"{round(255 * float(np.clip(c, 0, 1))):02x}" for c in rgb)
 
@@ -56,19 +58,19 @@ def photo_colours(rgb: np.ndarray, seg: Segmentation | None, landmarks: np.ndarr
         return {}
     frame = FaceFrame.of(landmarks)
     out = {}
-    skin = _skin_sample(frame, rgb.shape[:2])
+    skin = skin_sample(frame, rgb.shape[:2])
     if seg is not None:
         skin &= seg.head
     if skin.sum() >= 20:
-        out["skin"] = _hex(skin_tone(np.median(lab[skin], axis=0)))
+        out["skin"] = lab_hex(skin_tone(np.median(lab[skin], axis=0)))
     if seg is not None and seg.hair.any():
         hair = _inner(seg.hair, frame)
         if hair.sum() >= 20:
-            out["hair"] = _hex(hair_tone(np.median(lab[hair], axis=0)))
+            out["hair"] = lab_hex(hair_tone(np.median(lab[hair], axis=0)))
     if seg is not None and seg.headwear is not None:  # a hat keeps its own colour
         hat = _inner(seg.headwear, frame)
         if hat.sum() >= 20:
-            out["headwear"] = _hex(np.median(lab[hat], axis=0))
+            out["headwear"] = lab_hex(np.median(lab[hat], axis=0))
     return out
 
 

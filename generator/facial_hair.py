@@ -2,16 +2,17 @@
 
 Artists draw facial hair; a cartoon without it misses what most tells some men apart (issue
 #12, item 4), but a false beard on a clean-shaven face is worse than none, so the rule is
-strict. Facial hair is told from skin by two things at once, both against this face's own
-skin (the upper cheeks beside the nose, above where any beard grows): its colour (darker,
-or for grey and white hair, less red) and its texture (hair is fine, high-frequency grain;
-shaven skin, a shadow under the lip or the jaw's shading is smooth). A pixel is hair-like
-when both hold; a zone where facial hair grows (under the nose above the lip; round the
-mouth, the chin and along the jaw) holds facial hair only where a large share of it is
-hair-like. A cartoonist then draws a beard as one smooth region and a moustache as one shape,
-not the hair's blobs: a beard's hair is judged on its zone as a whole (a white beard's smooth
-strands are its colour, not hair's grain), its dense part closed, filled and smoothed, the
-main mass alone kept.
+strict. Facial hair is told from skin by two things at once, both against this face's own skin
+(the upper cheeks beside the nose, above where any beard grows): its colour (darker, or for
+grey and white hair, less red) and its texture (hair is fine, high-frequency grain; shaven
+skin, a shadow under the lip or the jaw's shading is smooth). A pixel is hair-like when both
+hold, or when it is far darker than the skin (a black moustache's inside) or far lighter and
+less red (white hair's smooth strands); a zone where facial hair grows (under the nose above
+the lip; round the mouth, the chin and along the jaw) holds facial hair only where a large
+share of it is hair-like. A cartoonist then draws a beard as one smooth region and a moustache
+as one shape, not the hair's blobs: a beard's hair is judged on its zone as a whole (a white
+beard's smooth strands are its colour, not hair's grain), its dense part closed, filled and
+smoothed, the main mass alone kept.
 
 What lies in the beard's zone is the `beard`, what lies between nose and lip the `moustache`
 (a full beard gets both, cut where the zones meet, so the lips show between them). Each part
@@ -33,6 +34,7 @@ from pictoon.protocol.cartoon import Line, Part
 from pictoon.protocol.geometry import along, arc_lengths
 
 from . import strands
+from .colours import lab_hex
 from .hair import to_face
 from .line_template import FaceFrame
 from .masks import Gauss, fill_holes, poly_mask, simplify
@@ -41,6 +43,12 @@ BEARD, MOUSTACHE = "beard", "moustache"
 """The parts' names (lines `outline`, `strand_1`, `strand_2`, ...)."""
 FILL = "beard"
 """The parts' fill kind (`protocol.look`): the region in the beard's colour."""
+LIGHT_TOP = 0.1
+"""The share of a light beard's pixels, its lightest, whose median is its colour: the tops of
+its strands, least mixed with the skin between them."""
+LIGHT_CHROMA = 0.5
+"""What a light beard's colour keeps of its lightest strands' chroma (picked by eye on the
+calibration portraits A000014 and B001279: grey and white hair has little colour of its own)."""
 
 
 @dataclass(frozen=True)
@@ -51,26 +59,35 @@ class FacialHairParams:
     hair-like pixel; `dark`: least share of the skin's lightness a hair-like pixel is darker
     by, `pale`: or least loss of redness (a*) for grey and white hair (then not brighter than
     three `dark`s); `black`: darker than this share of the skin's lightness, a pixel is
-    hair-like however smooth; `chin_share`/`moustache_share`: least share of hair-like pixels under the
-    lower lip / between nose and lip for the zone to hold a beard / moustache (on the
+    hair-like however smooth; `white`/`white_pale`: lighter than the skin by this share of its
+    lightness and less red by `white_pale` a*, a pixel is white hair, hair-like however smooth
+    (a white goatee's strands); `chin_share`/`moustache_share`: least share of hair-like pixels
+    under the lower lip / between nose and lip for the zone to hold a beard / moustache (on the
     calibration portraits beards 0.41-0.89 against at most 0.33 clean-shaven, a woman of
-    FS2K's training pairs 0.38; moustaches 0.54-1.0 against at most 0.37);
+    FS2K's training pairs 0.38; moustaches 0.54-1.0 against at most 0.37); `goatee_share`: or
+    the share of white hair under the lower lip between the mouth's corners (B001279's white
+    goatee and A000014's beard 0.25, the clean-shaven calibration portraits at most 0.035);
+    `beard_moustache`: the moustache's least share beside a beard found (a full beard's
+    moustache: L000553's 0.38; the calibration portraits with a beard all have one);
     `spread`/`density`: a gated zone's hair is where the local share of its hair pixels (a
     blur at `spread` IOD, within the zone) reaches `density`; `close`/`smooth`: that mass's
     closing and smoothing radii (one region a cartoonist would draw, not the hair's blobs);
     `margin`: how far the beard keeps off the lower lip (which caricatures move);
     `moustache_close`/`moustache_open`/`moustache_smooth`: the moustache's radii (`_shape`);
     `min_area`: the least region (IOD²); `width`: the outline's stroke width; `strands`: the
-    strokes inside (the hair
-    strands' tracing at a beard's scale)."""
+    strokes inside (the hair strands' tracing at a beard's scale)."""
 
     grain: float = 0.03
     texture: float = 8.0
     dark: float = 0.15
     pale: float = 8.0
     black: float = 0.45
+    white: float = 0.15
+    white_pale: float = 12.0
     chin_share: float = 0.39
     moustache_share: float = 0.5
+    goatee_share: float = 0.15
+    beard_moustache: float = 0.3
     spread: float = 0.06
     density: float = 0.35
     close: float = 0.1
@@ -113,7 +130,8 @@ def zones(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
     """Where facial hair grows and where the skin is sampled, masks (h, w) by name: `moustache`
     (under the nose to the upper lip, a little past the mouth's corners), `beard` (the face
     below the nose less the moustache's zone: round the mouth, the chin and along the jaw, a
-    little past the jaw line), `lips` (the lower lip and the open mouth: never hair) and
+    little past the jaw line), `chin` (the beard's zone under the lower lip), `goatee` (the
+    chin's between the mouth's corners), `lips` (the lower lip and the open mouth: never hair) and
     `skin` (the upper cheeks beside the nose, under the eyes)."""
     lm, ey, ex, iod = frame.lm, frame.ey, frame.ex, frame.iod
     lips = _lips(frame, shape)
@@ -130,10 +148,12 @@ def zones(frame: FaceFrame, shape: tuple[int, int]) -> dict[str, np.ndarray]:
     below_nose = xy[..., 1] > to_face(frame, lm[33])[1]
     beard = poly_mask(shape, lm[0:17]) & below_nose & ~moustache & ~lips
     chin = beard & (xy[..., 1] > to_face(frame, lm[57])[1] + 0.05)
+    corners = to_face(frame, lm[[48, 54]])[:, 0]
+    goatee = chin & (xy[..., 0] > corners.min()) & (xy[..., 0] < corners.max())
     skin = np.zeros(shape, bool)
     for idx in ([1, 2, 31, 40, 41], [15, 14, 35, 47, 46]):
         skin |= poly_mask(shape, lm[idx] + 0.06 * iod * ey * np.array([[0], [0], [0], [1], [1]]))
-    return {"moustache": moustache, "beard": beard, "chin": chin, "lips": lips,
+    return {"moustache": moustache, "beard": beard, "chin": chin, "goatee": goatee, "lips": lips,
             "skin": skin & ~beard}
 
 
@@ -184,18 +204,28 @@ def _find(photo: np.ndarray, landmarks: np.ndarray, params: FacialHairParams) ->
     darker = (skin_l - lab[..., 0]) / max(float(skin_l), 1.0)
     coloured = (darker >= params.dark) | ((skin_a - lab[..., 1] >= params.pale)
                                            & (darker > -3 * params.dark))
-    # hair far darker than the skin is hair however smooth (a black moustache's inside)
-    hairlike = ((coloured & (tex >= params.texture)) | (darker >= params.black)) & ~z["lips"]
+    # hair far darker than the skin is hair however smooth (a black moustache's inside), and
+    # so is white hair, far lighter and less red (a white goatee's smooth strands)
+    white = (-darker >= params.white) & (skin_a - lab[..., 1] >= params.white_pale)
+    hairlike = ((coloured & (tex >= params.texture)) | (darker >= params.black) | white) & ~z["lips"]
     shares = {k: float(hairlike[z[k]].mean()) if z[k].any() else 0.0
               for k in ("beard", "chin", "moustache")}
+    shares["white_goatee"] = float(white[z["goatee"]].mean()) if z["goatee"].any() else 0.0
     skin = Gauss(lab[z["skin"]])
     # the beard keeps off the lower lip, which a caricature moves (widens, lowers)
     off = cv2.dilate(z["lips"].astype(np.uint8), strands.disc(params.margin * frame.iod)) > 0
     zone = z["beard"] & ~off
-    beard = (_mass(_zone_hair(lab, hairlike, zone, skin), zone, frame.iod, params)
-             if shares["chin"] >= params.chin_share else empty)
+    bearded = shares["chin"] >= params.chin_share or shares["white_goatee"] >= params.goatee_share
+    beard = _mass(_zone_hair(lab, hairlike, zone, skin), zone, frame.iod, params) if bearded else empty
     moustache = (_shape(hairlike & z["moustache"], z["moustache"], frame.iod, params)
                  if shares["moustache"] >= params.moustache_share else empty)
+    if not moustache.any() and beard.any() and shares["moustache"] >= params.beard_moustache:
+        # a full beard's moustache, patchier than one alone: judged as the beard is, and kept
+        # only where it grows on both sides of the lip's middle (not a shadow on one side)
+        moustache = _mass(_zone_hair(lab, hairlike, z["moustache"], skin), z["moustache"],
+                          frame.iod, params)
+        if not _both_sides(moustache, frame):
+            moustache = empty
     return FacialHair(beard, moustache, hairlike, shares)
 
 
@@ -248,6 +278,16 @@ def _mass(hair: np.ndarray, zone: np.ndarray, iod: float, params: FacialHairPara
     return mass if mass.sum() >= params.min_area * iod ** 2 else np.zeros_like(mass)
 
 
+def _both_sides(mask: np.ndarray, frame: FaceFrame, least: float = 0.3) -> bool:
+    """Whether at least `least` of the region `mask` (h, w bool) lies on each side of the
+    face's midline (`frame`'s nose line: the face frame's x = 0)."""
+    ys, xs = np.nonzero(mask)
+    if not len(xs):
+        return False
+    left = float((to_face(frame, np.stack([xs, ys], axis=1))[:, 0] < 0).mean())
+    return min(left, 1.0 - left) >= least
+
+
 def _largest(mask: np.ndarray) -> np.ndarray:
     """The largest 8-connected piece of `mask` (h, w bool); all False when it is empty."""
     n, cc, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
@@ -256,12 +296,24 @@ def _largest(mask: np.ndarray) -> np.ndarray:
     return cc == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
 
 
-def beard_colour(photo: np.ndarray, found: FacialHair) -> str | None:
-    """The facial hair's colour `#rrggbb`: the median of the RGB `photo` (h, w, 3) over the
-    hair-like pixels of the regions in `found`; None without facial hair."""
-    where = (found.beard | found.moustache) & found.hairlike
+def beard_colour(photo: np.ndarray, found: FacialHair, landmarks: np.ndarray) -> str | None:
+    """The facial hair's colour `#rrggbb` from the RGB `photo` (h, w, 3), the regions `found` and
+    the face's `landmarks` (68, 2); None without facial hair. A dark beard's is the median of
+    its regions' hair-like pixels. A light one (most of its regions lighter than the skin: grey
+    or white) is not: its hair-like pixels are the shadows between its strands, and their
+    median painted a white beard greyish-brown. Its colour is its lightest strands' (the
+    median of the lightest `LIGHT_TOP` of its regions), their chroma cut to `LIGHT_CHROMA`,
+    as what colour they show there is mostly the skin between them."""
+    regions = found.beard | found.moustache
+    where = regions & found.hairlike
     if where.sum() < 10:
         return None
+    lab = cv2.cvtColor(photo.astype(np.float32) / 255.0, cv2.COLOR_RGB2LAB)
+    skin = zones(FaceFrame.of(landmarks), photo.shape[:2])["skin"]
+    pix = lab[regions]
+    if skin.sum() >= 20 and (pix[:, 0] > np.median(lab[skin][:, 0])).mean() >= 0.5:
+        top = pix[pix[:, 0] >= np.quantile(pix[:, 0], 1.0 - LIGHT_TOP)]
+        return lab_hex(np.median(top, axis=0) * [1.0, LIGHT_CHROMA, LIGHT_CHROMA])
     r, g, b = (int(v) for v in np.median(photo[where], axis=0))
     return f"#{r:02x}{g:02x}{b:02x}"
 
@@ -316,4 +368,4 @@ def facial_hair_parts(photo: np.ndarray, landmarks: np.ndarray,
         part = part_of(name, photo, mask, keep_out, frame, params)
         if part is not None:
             parts[name] = part
-    return parts, beard_colour(photo, found) if parts else None
+    return parts, beard_colour(photo, found, landmarks) if parts else None

@@ -26,10 +26,22 @@ import numpy as np
 from pictoon.protocol.cartoon import Line, Part
 
 from . import strands
+from .headwear import GRAIN, headwear_part
 from .headwear import find as find_headwear
-from .headwear import headwear_part
 from .line_template import FaceFrame
-from .masks import SPUR, WIDTH, Gauss, corner_splits, fill_holes, outline, past_border, poly_mask, simplify
+from .masks import (
+    SPUR,
+    WIDTH,
+    Gauss,
+    corner_splits,
+    fill_holes,
+    fine_texture,
+    outline,
+    past_border,
+    poly_mask,
+    simplify,
+    skin_sample,
+)
 
 ANGLES = np.deg2rad(np.linspace(-25, 205, 47))
 """Directions of the back contour's radii, image right (0) over the crown (90) to the left."""
@@ -59,6 +71,11 @@ HAIR_CONTRAST = 5.3
 """Least `contrast` between the crown band and the skin (and the backdrop) that reads as
 hair: on the colour portraits not trained on, the 10 bald crowns measured 2.7-4.9, the
 faintest hair (blond, grey, white, a fringe over the forehead) 5.8, then 6.2 and up."""
+SIDE_GRAIN = 1.0
+"""Least fine texture of each side band, in units of the skin sample's (`masks.fine_texture` at
+`headwear.GRAIN`), for it to be side hair: hair is never smoother than the cheeks, while a bald
+crown's shaded rim is skin. On the calibration portraits the side bands of real side hair measured
+1.13 (W000215's fainter side) to 4.0, the shaded temples of the shaved S001184 0.61 and 0.88."""
 SHOULDERS = 2.2
 """Least distance (iods) from the face's midline of the shoulders' outer ends, where the clothes
 are sampled: hair over the shoulders hangs nearer the face."""
@@ -192,17 +209,6 @@ def _face_region(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
     return poly_mask(shape, np.vstack([lm[0:17], brows[::-1]]))
 
 
-def _skin_sample(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
-    """Cheeks and the middle of the forehead just above the brows."""
-    lm = frame.lm
-    mask = np.zeros(shape, bool)
-    for idx in ([1, 41, 31, 48, 4], [15, 46, 35, 54, 12]):
-        mask |= poly_mask(shape, lm[idx])
-    brow = lm[[19, 24]]
-    forehead = np.vstack([brow - 0.12 * frame.iod * frame.ey, (brow - 0.3 * frame.iod * frame.ey)[::-1]])
-    return mask | poly_mask(shape, forehead)
-
-
 def _backdrop(lab: np.ndarray, frame: FaceFrame, person: np.ndarray) -> np.ndarray:
     """The backdrop's median colour: what is not the person, above the mouth (the photo's
     top rows where the person fills the picture)."""
@@ -308,7 +314,7 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
                    _face_xy(frame, (h, w)))
         hat = hat if hat.any() else None
     if hat is not None:  # the hair was the hat's colour: the hair showing below it is found
-        skin_s = _skin_sample(frame, (h, w)) & upper & skull  # as round a bald crown
+        skin_s = skin_sample(frame, (h, w)) & upper & skull  # as round a bald crown
         if skin_s.sum() >= 10:
             hair |= _side_hair(lab, frame, upper & skull & ~hat, radii, skin_s,
                                np.median(lab[skin_s], axis=0), backdrop)
@@ -353,8 +359,9 @@ def _is_hair(lab: np.ndarray, band: np.ndarray, skin: np.ndarray, backdrop: np.n
 def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: np.ndarray,
                   radii: np.ndarray, backdrop: np.ndarray) -> tuple[np.ndarray, bool]:
     """Hair pixels of the person: nearer the crown band's colour than the skin's (below the
-    jaw also than the clothes', and never in front of the neck), the piece joined to the
-    hair above the brows.
+    jaw's middle also than the clothes' — the chest's and, where they differ from the crown's,
+    the shoulders' — and never in front of the neck), the piece joined to the hair above the
+    brows.
 
     The head is bald when the band's median colour is hardly different from the skin's (a
     bald crown, its rim shaded darker): medians in fixed units, not the skin's own spread,
@@ -365,7 +372,7 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     differ from the backdrop too)."""
     shape = head.shape
     band = _band(frame, head, radii, 40, 140)
-    skin_s = _skin_sample(frame, shape) & head
+    skin_s = skin_sample(frame, shape) & head
     if band.sum() < 10 or skin_s.sum() < 10:
         return np.zeros_like(head), True
     skin = np.median(lab[skin_s], axis=0)
@@ -379,8 +386,12 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     front, ends = _clothes(lab, frame, person, f, np.median(lab[band], axis=0))
     if front is not None:
         near &= ~low | (hair_ll > Gauss(lab[front]).loglik(lab))
-    if ends is not None:  # a jacket, below the chin only: hair beside the jaw stays
-        near &= (f[..., 1] <= chin) | (hair_ll > Gauss(lab[ends]).loglik(lab))
+    if ends is not None:  # a jacket below the chin; a dark one from the jaw's middle down,
+        # where it sits beside a bearded jaw (A000014): hair beside the jaw lighter than the
+        # jacket (a lock over a light blouse, B001228) stays
+        dark = np.median(lab[ends][:, 0]) < np.median(lab[band][:, 0])
+        near &= (f[..., 1] <= (_cut(frame) if dark else chin)) | (
+            hair_ll > Gauss(lab[ends]).loglik(lab))
     jaw = to_face(frame, frame.lm[[5, 11]])[:, 0]
     neck = low & (f[..., 0] > jaw[0] + 0.1) & (f[..., 0] < jaw[1] - 0.1)
     face = _face_region(frame, shape)
@@ -417,13 +428,18 @@ def _side_hair(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np.nd
     """Hair round a bald crown: a patch at each side, each the pixels nearer its side band's
     colour than the skin's on that side of the head (within 20 degrees of straight up; the
     piece touching the band). None unless both bands read as hair: one dark band alone is
-    the shaded rim of a bald head, and side hair grows on both sides."""
+    the shaded rim of a bald head, and side hair grows on both sides; nor where either band is
+    smoother than the skin (`SIDE_GRAIN`): a rim shaded on both sides (H000324's reddish
+    patches up the crown, S001184's temples under a cap)."""
     shape = head.shape
     candidates = head & ~_face_region(frame, shape)
     bands = [_band(frame, candidates, radii, lo, hi) for lo, hi in SIDES]
     out = np.zeros(shape, bool)
     if not all(_is_hair(lab, b, skin, backdrop) for b in bands):
         return out
+    grain = fine_texture(lab[..., 0], skin_s, frame.iod, GRAIN)
+    if min(fine_texture(lab[..., 0], b, frame.iod, GRAIN) for b in bands) < SIDE_GRAIN * grain:
+        return out  # a shaded rim, as smooth as the skin
     skin_g = Gauss(lab[skin_s])
     ys, xs = np.mgrid[:shape[0], :shape[1]]
     ang = np.degrees(angles_of(to_face(frame, np.stack([xs, ys], axis=-1))))

@@ -1,5 +1,6 @@
-"""Mask helpers the hair and the head-wear share: a colour model of a pixel sample, a mask's
-holes and outline, and an outline simplified so small spurs go and large corners stay.
+"""Mask helpers the hair, beards, strands and the head-wear share: a polygon's mask, the face's
+skin sample, a colour model of a pixel sample, a mask's holes and outline, and an outline
+simplified so small spurs go and large corners stay.
 
 Lengths are in units of the face's inter-ocular distance (`iod`) where a function takes one.
 At the end, the face crop the age lines and the glasses share (`face_crop`).
@@ -28,6 +29,29 @@ def poly_mask(shape: tuple[int, int], pts: np.ndarray) -> np.ndarray:
     mask = np.zeros(shape, np.uint8)
     cv2.fillPoly(mask, [np.round(pts).astype(np.int32)], 1)
     return mask.astype(bool)
+
+
+def skin_sample(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
+    """(h, w) = `shape` bool: the face's surest skin from its landmarks (`frame`), the cheeks
+    and the middle of the forehead just above the brows, where no hair, beard or shadow of the
+    nose lies; the hair is told from it, and the skin's colour is its median."""
+    lm = frame.lm
+    mask = np.zeros(shape, bool)
+    for idx in ([1, 41, 31, 48, 4], [15, 46, 35, 54, 12]):
+        mask |= poly_mask(shape, lm[idx])
+    brow = lm[[19, 24]]
+    forehead = np.vstack([brow - 0.12 * frame.iod * frame.ey, (brow - 0.3 * frame.iod * frame.ey)[::-1]])
+    return mask | poly_mask(shape, forehead)
+
+
+def fine_texture(grey: np.ndarray, region: np.ndarray, iod: float, grain: float) -> float:
+    """RMS fine texture (grey levels) of the photo `grey` (h, w; e.g. Lab's L) inside `region`
+    (h, w bool): the photo less its blur at `grain` iods (`iod` pixels each), the median of its
+    square's root. Hair shows its strands at about `grain`; cloth, skin and shading are
+    smoother."""
+    hp = grey - cv2.GaussianBlur(grey, (0, 0), max(0.7, grain * iod))
+    return float(np.sqrt(np.median(hp[region] ** 2)))
+
 
 class Gauss:
     """A Gaussian colour model (CIE Lab) of a pixel `sample` (n, 3), its covariance widened by
