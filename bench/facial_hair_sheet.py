@@ -17,6 +17,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
+from sheets import grid, write  # noqa: E402  (bench/, beside this script)
 
 PORTRAITS = ("H000324", "C001049", "C001061", "F000043", "L000553", "A000014", "E000179", "O000007")
 """In reading order; the first three are held out (`tests/test_gen_facial_hair.py`)."""
@@ -25,11 +26,9 @@ ROWS = slice(15, 250)
 
 
 def main() -> int:
-    import cv2
     from gen_b_fixtures import photo
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.style import resolve_style
-    from pictoon.protocol.atomic import atomic_path
     from pictoon.render import render_image
 
     if len(sys.argv) != 2:
@@ -43,11 +42,7 @@ def main() -> int:
         size = rgb.shape[1::-1]
         drawn = [render_image(cartoon, size, theme=theme)[..., :3] for theme in ("paper", "colour")]
         cells.append(np.hstack([rgb, *drawn])[ROWS])
-    sheet = np.vstack([np.hstack(cells[i:i + 2]) for i in range(0, len(cells), 2)])
-    sheet = cv2.resize(sheet, None, fx=0.75, fy=0.75, interpolation=cv2.INTER_AREA)
-    out = Path(sys.argv[1])
-    with atomic_path(out, out.suffix) as tmp:
-        cv2.imwrite(str(tmp), cv2.cvtColor(sheet, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 85])
+    write(sys.argv[1], grid(cells, 2), scale=0.75)
     return 0
 
 

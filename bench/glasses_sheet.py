@@ -17,6 +17,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
+from sheets import grid, write  # noqa: E402  (bench/, beside this script)
 
 PORTRAITS = ("H001034", "I000023", "K000220", "L000491", "M000388", "S000018", "W000215")
 """Held-out test portraits with glasses, in reading order; then Hopper."""
@@ -41,12 +42,9 @@ def _hopper() -> np.ndarray:
 
 
 def main() -> int:
-    import cv2
-
     from gen_b_fixtures import photo
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.style import resolve_style
-    from pictoon.protocol.atomic import atomic_path
     from pictoon.render import render_image
 
     if len(sys.argv) != 2:
@@ -60,11 +58,7 @@ def main() -> int:
         drawn = [render_image(cartoon, size, theme="paper", strokes="pencil")[..., :3],
                  render_image(cartoon, size, theme="colour")[..., :3]]
         cells.append(np.hstack([rgb, *drawn])[ROWS])
-    sheet = np.vstack([np.hstack(cells[i:i + 2]) for i in range(0, len(cells), 2)])
-    sheet = cv2.resize(sheet, None, fx=0.75, fy=0.75, interpolation=cv2.INTER_AREA)
-    out = Path(sys.argv[1])
-    with atomic_path(out, out.suffix) as tmp:
-        cv2.imwrite(str(tmp), cv2.cvtColor(sheet, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 85])
+    write(sys.argv[1], grid(cells, 2), scale=0.75)
     return 0
 
 

@@ -18,6 +18,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
+from sheets import write  # noqa: E402  (bench/, beside this script)
 
 PORTRAITS = ("A000361", "C001067", "H000324", "D000619", "B001289", "G000445", "B001239",
              "C001073", "B000911", "C000380", "B001264")
@@ -42,10 +43,10 @@ def _crop(img: np.ndarray, lip: np.ndarray) -> np.ndarray:
 
 def main() -> int:
     import cv2
+
     from gen_b_fixtures import photo
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.style import resolve_style
-    from pictoon.protocol.atomic import atomic_path
     from pictoon.protocol.mouth import LOWER_LIP, NEUTRAL_LIP
     from pictoon.render.gl import Renderer
     from pictoon.render.pose import Pose
@@ -76,10 +77,7 @@ def main() -> int:
         cv2.putText(row, pid, (4, 14), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (30, 30, 30), 1,
                     cv2.LINE_AA)
         rows.append(row)
-    sheet = np.vstack(rows)
-    out = Path(sys.argv[1])
-    with atomic_path(out, out.suffix) as tmp:
-        cv2.imwrite(str(tmp), cv2.cvtColor(sheet, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 85])
+    write(sys.argv[1], np.vstack(rows))
     return 0
 
 
