@@ -282,9 +282,11 @@ def _fills(cartoon: Cartoon, drawing: Drawing, teeth: dict[int, tuple[np.ndarray
     hair = None  # the outline of the head over the face, and the hair region
     hat = None  # a hat's outline: the skin runs up to its underside (the hair lies over it)
     hidden = None  # a switched-off hat's points: the skin still runs up to where it was
+    centre = np.zeros(2)  # the head's centre, where there is hair
     for part in cartoon.parts.values():
         if part.fill == "hair" and by_part.get(part.name):
-            hair = _hair_region(by_part[part.name], _head_centre(cartoon, by_part))
+            centre = _head_centre(cartoon, by_part)
+            hair = _hair_region(by_part[part.name], centre)
         if part.fill == "headwear" and by_part.get(part.name):
             hat = _chain([(p, c) for _, p, c in by_part[part.name]])
         elif part.fill == "headwear" and part.lines:  # switched off: the hair round it is
@@ -307,6 +309,8 @@ def _fills(cartoon: Cartoon, drawing: Drawing, teeth: dict[int, tuple[np.ndarray
             jaw = _chain(_longest_line(paths))
             top = hat if hat is not None else hidden
             head = _underside(top, jaw) if top is not None else None if hair is None else hair[0]
+            if top is None and hair is not None and not _spans(hair[0], jaw, centre):
+                head = _inner_edge(np.vstack(hair[1]), centre)  # the rim is one side only
             out.append((part.name, "skin", _dome(jaw) if head is None else _close_over(jaw, head)))
             if hat is None and hidden is not None:  # switched off: the crown it hid, not a gap
                 out.append((part.name, "skin", _dome(jaw)))
@@ -426,6 +430,29 @@ def _close_over(jaw: np.ndarray, head: np.ndarray) -> np.ndarray:
     if np.hypot(*(head[0] - jaw[-1])) > np.hypot(*(head[-1] - jaw[-1])):
         head = head[::-1]
     return np.vstack([jaw, head])
+
+
+def _spans(rim: np.ndarray, jaw: np.ndarray, centre: np.ndarray, slack: float = 20.0) -> bool:
+    """Whether the head's outline `rim` (n, 2) runs over the crown from the `jaw`'s (m, 2) one end
+    to the other, round `centre` (2,), within `slack` degrees of each. The hair's split into
+    `back` and `fringe` strokes can leave the outer strokes one side only (a busy backdrop's
+    spike: `back` from the crown down the left, `fringe` all the rest); the jaw closed over
+    that alone stopped the skin at a chord at eye level, the forehead and eyes left unfilled."""
+    a, ends = _angles(rim, centre), _angles(jaw[[0, -1]], centre)
+    return bool(a.min() <= ends.min() + slack and a.max() >= ends.max() - slack)
+
+
+def _inner_edge(points: np.ndarray, centre: np.ndarray, step: float = 3.0) -> np.ndarray:
+    """The nearest of `points` (n, 2) to `centre` (2,) in each `step`-degree sector, in angle
+    order (rising, as `_angles` counts): the hair's whole inner edge over the face, whichever of
+    its strokes draw it, so a skin fill closed over it runs up to where the hair begins (the
+    farthest points, its outer edge, let skin show in the notch beside a spike)."""
+    a = _angles(points, centre)
+    r = np.hypot(*(points - centre).T)
+    sector = np.floor(a / step).astype(int)
+    order = np.lexsort((r, sector))  # by sector, the nearest first
+    first = np.r_[True, np.diff(sector[order]) != 0]
+    return points[order[first]]
 
 
 def _underside(hat: np.ndarray, jaw: np.ndarray) -> np.ndarray:

@@ -148,3 +148,21 @@ def test_no_hair_is_drawn_over_a_hat(cartoons, measured, name):
     part, and the hair fill covers under 5 % of the hat."""
     m = measured[name]
     assert m.headwear and m.hair_on_hat is not None and m.hair_on_hat < 0.05, m
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_the_forehead_and_eyes_are_filled_whatever_the_hairs_split(cartoons, name):
+    """The cartoon's fills (skin, hair, hat) cover the face between the brows and the eyes (the
+    reference landmarks' brows, eyes and nose bridge, 17-47). On `sbia1a-busy` the hair's `back`
+    stroke ran down the left side only and the skin, closed over it, stopped at a chord at eye
+    level: the forehead and the eyes were left unfilled (51 % of this region covered)."""
+    import cv2
+    from gen_b_fixtures import filled
+
+    s, cartoon = cartoons[name]
+    region = np.zeros(s.rgb.shape[:2], np.uint8)
+    cv2.fillConvexPoly(region, np.round(cv2.convexHull(s.landmarks[17:48].astype(np.float32))
+                                        ).astype(np.int32), 1)
+    fill = filled(cartoon)[: region.shape[0], : region.shape[1]]
+    covered = (fill & region.astype(bool)).sum() / region.sum()
+    assert covered >= 0.98, covered
