@@ -309,9 +309,10 @@ def _fills(cartoon: Cartoon, drawing: Drawing, teeth: dict[int, tuple[np.ndarray
             jaw = _chain(_longest_line(paths))
             top = hat if hat is not None else hidden
             head = _underside(top, jaw) if top is not None else None if hair is None else hair[0]
-            if top is None and hair is not None and not _spans(hair[0], jaw, centre):
-                head = _inner_edge(np.vstack(hair[1]), centre)  # the rim is one side only
             out.append((part.name, "skin", _dome(jaw) if head is None else _close_over(jaw, head)))
+            if top is None and hair is not None and not _spans(hair[0], jaw, centre):
+                edge = _inner_edge(np.vstack(hair[1]), centre)  # the rim is one side only
+                out.append((part.name, "skin", _close_over(jaw, edge)))
             if hat is None and hidden is not None:  # switched off: the crown it hid, not a gap
                 out.append((part.name, "skin", _dome(jaw)))
             out += [(part.name, "skin", p) for ln, p, c in paths  # an ear: closed by its chord
@@ -437,7 +438,8 @@ def _spans(rim: np.ndarray, jaw: np.ndarray, centre: np.ndarray, slack: float = 
     to the other, round `centre` (2,), within `slack` degrees of each. The hair's split into
     `back` and `fringe` strokes can leave the outer strokes one side only (a busy backdrop's
     spike: `back` from the crown down the left, `fringe` all the rest); the jaw closed over
-    that alone stopped the skin at a chord at eye level, the forehead and eyes left unfilled."""
+    that alone stopped the skin at a chord at eye level, the forehead and eyes left unfilled,
+    so there the skin is also closed over the hair's inner edge (`_inner_edge`)."""
     a, ends = _angles(rim, centre), _angles(jaw[[0, -1]], centre)
     return bool(a.min() <= ends.min() + slack and a.max() >= ends.max() - slack)
 
