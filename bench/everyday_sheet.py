@@ -23,6 +23,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
+from sheets import grid, write  # noqa: E402  (bench/, beside this script)
+
 STEPS = ("grid-lrwp9a", "grid-lbax4n")  # long hair, talking; glasses, talking
 
 
@@ -71,26 +73,6 @@ def check(cartoon, s) -> np.ndarray:
     out[head & ~want] = (230, 40, 40)
     out[~head & want] = (40, 90, 240)
     return out
-
-
-def grid(cells: list[np.ndarray], columns: int) -> np.ndarray:
-    """`cells` of one height laid out `columns` to a row, padded white."""
-    w = max(c.shape[1] for c in cells)
-    cells = [np.pad(c, ((0, 0), (0, w - c.shape[1]), (0, 0)), constant_values=255) for c in cells]
-    while len(cells) % columns:
-        cells.append(np.full_like(cells[0], 255))
-    rows = [np.hstack(cells[i:i + columns]) for i in range(0, len(cells), columns)]
-    return np.vstack(rows)
-
-
-def write(path: str, rgb: np.ndarray, quality: int) -> None:
-    """`rgb` saved to `path` (JPEG of `quality` or PNG, by its suffix), atomically."""
-    import cv2
-
-    from pictoon.protocol.atomic import atomic_path
-
-    with atomic_path(path) as tmp:
-        cv2.imwrite(str(tmp), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, quality])
 
 
 def main() -> int:
