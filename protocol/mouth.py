@@ -88,11 +88,29 @@ NEUTRAL_LIP = _closed(to_canonical(MEAN_FACE[48:68]))
 
 
 def onto_mouth(canon: np.ndarray, mouth_lip: np.ndarray, gain: float = 1.0) -> np.ndarray:
-    """Map a canonical lip frame onto a cartoon whose neutral mouth is `mouth_lip`; `gain`
-    scales the deformation (above 1 a cartoon mouth speaks more boldly than the speaker)."""
-    frame = MouthFrame.of(mouth_lip)
-    deformation = (np.asarray(canon, dtype=np.float64) - NEUTRAL_LIP) * (frame.width * gain)
-    return np.asarray(mouth_lip, dtype=np.float64) + deformation @ frame.rotation().T
+    """Map a canonical lip frame `canon` (20, 2) onto a cartoon whose neutral mouth is
+    `mouth_lip` (20, 2); `gain` scales the deformation (above 1 a cartoon mouth speaks more
+    boldly than the speaker). The mouth's frame is kept while `mouth_lip` holds the same
+    values (every lip frame of a talk maps onto one rest mouth)."""
+    rest, scale, turn = _mapping(np.asarray(mouth_lip, dtype=np.float64), gain)
+    deformation = (np.asarray(canon, dtype=np.float64) - NEUTRAL_LIP) * scale
+    return rest + deformation @ turn
+
+
+_MAPPED: list[tuple] = [(b"", 0.0, None, 0.0, None)]
+"""The last mouth `onto_mouth` mapped onto: (its bytes, gain, points, scale, turn), one tuple
+swapped whole (so threads never see half of one)."""
+
+
+def _mapping(mouth_lip: np.ndarray, gain: float) -> tuple[np.ndarray, float, np.ndarray]:
+    """`onto_mouth`'s mouth `mouth_lip` (20, 2, float64), its deformation scale (the frame's
+    width times `gain`) and its transposed rotation (2, 2), from the last call when the
+    values and the gain are the same."""
+    key, last = mouth_lip.tobytes(), _MAPPED[0]
+    if last[0] != key or last[1] != gain:
+        frame = MouthFrame.of(mouth_lip)
+        last = _MAPPED[0] = (key, gain, mouth_lip.copy(), frame.width * gain, frame.rotation().T)
+    return last[2], last[3], last[4]
 
 
 def lip_scalars(canon: np.ndarray) -> dict[str, float]:

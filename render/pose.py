@@ -19,7 +19,7 @@ import numpy as np
 
 from pictoon.protocol.cartoon import Cartoon
 from pictoon.protocol.life import HeadFrame, Life, LifeState, head_transform
-from pictoon.protocol.mouth import onto_mouth, rest_lip
+from pictoon.protocol.mouth import PHOTO_MOUTH, onto_mouth, rest_lip
 
 Expression = Callable[[Cartoon, float], Cartoon]
 
@@ -50,6 +50,8 @@ class Pose:
     _browed: dict[int, Cartoon] = field(default_factory=dict, init=False, repr=False)
     _featured: dict[tuple[int, int], Cartoon] = field(default_factory=dict, init=False,
                                                        repr=False)
+    _rested: tuple[tuple[bytes, str], np.ndarray] | None = field(default=None, init=False,
+                                                                 repr=False)
 
     def feed(self, t: float, scalars: dict[str, float]) -> None:
         """A lip frame's scalars, in effect from time `t`, for life (nothing without one)."""
@@ -85,6 +87,16 @@ class Pose:
                                                               brow / LIFE_STEPS)
         return out
 
+    def _rest(self, cartoon: Cartoon) -> np.ndarray:
+        """The mouth (20, 2) lip sync rests on in `cartoon` (`rest_lip`: the photo's opening
+        closed), kept while its mouth's points and `meta.photo_mouth` are the same: every lip
+        frame of a talk would close the same opening again."""
+        assert cartoon.mouth is not None and cartoon.mouth.lip is not None
+        key = (np.asarray(cartoon.mouth.lip).tobytes(), repr(cartoon.meta.get(PHOTO_MOUTH)))
+        if self._rested is None or self._rested[0] != key:
+            self._rested = key, rest_lip(cartoon.mouth.lip, cartoon.meta)
+        return self._rested[1]
+
     def pose(self, t: float, lip: np.ndarray | None = None, move_head: bool = True) -> Cartoon:
         """The cartoon at time `t` with the canonical lip frame `lip` (None: as drawn);
         `move_head=False` leaves life's head transform (`head_matrix(self.state, self.head)`)
@@ -94,8 +106,7 @@ class Pose:
             self.state = self.life.at(t)
             cartoon = self._features(cartoon, self.state)
         if lip is not None and cartoon.mouth is not None and cartoon.mouth.lip is not None:
-            rest = rest_lip(cartoon.mouth.lip, cartoon.meta)  # the photo's opening closed
-            cartoon = cartoon.with_lip(onto_mouth(lip, rest, self.lip_gain))
+            cartoon = cartoon.with_lip(onto_mouth(lip, self._rest(cartoon), self.lip_gain))
         if self.state is not None and move_head:
             cartoon = head_transform(cartoon, self.state, self.head)
         return cartoon
