@@ -128,7 +128,18 @@ class LipSubscriber:
         self._stream_id: int | None = None
 
     def recv(self, timeout: float | None = None) -> LipFrame | Status | None:
-        """The next valid message, or None once `timeout` seconds pass without one."""
+        """The next valid message, or None once `timeout` seconds pass without one. With
+        `timeout=0` (a loop whose descriptor fired) it only tries to take one, with no poll
+        before: the poll cost as much as the receive."""
+        if timeout == 0:
+            while True:
+                try:
+                    data = self.socket.recv(zmq.NOBLOCK)
+                except zmq.Again:
+                    return None
+                msg = self._accept(data)
+                if msg is not None:
+                    return msg
         deadline = None if timeout is None else time.monotonic() + timeout
         while True:
             wait = None if deadline is None else max(0.0, deadline - time.monotonic())

@@ -385,3 +385,23 @@ def test_no_page_means_no_stream_and_pages_share_each_message(sample, monkeypatc
             publisher.send(LipFrame(k, k * 0.04, talking_lip(k), {"open": 0.1}, [1.0]))
         time.sleep(0.3)
         assert server.frames == count
+
+
+def test_a_subscriber_takes_what_is_waiting_without_waiting():
+    """`recv(timeout=0)`, the server's take when its descriptor fires, tries the socket once
+    with no poll before: None when nothing waits, else the next valid message in order, a
+    malformed one skipped and counted."""
+    from pictoon.protocol.client import LipSubscriber
+
+    publisher = LipPublisher(endpoint())
+    with publisher, LipSubscriber(publisher.endpoint, status=False) as sub:
+        assert publisher.wait_for_subscriber(10)
+        assert sub.recv(timeout=0) is None
+        publisher.socket.send(TOPIC_LIP + b"not a lip frame")
+        for k in range(3):
+            publisher.send(LipFrame(k, k * 0.04, talking_lip(k), {"open": 0.1}, [1.0]))
+        wait_until(sub.pending, "nothing arrived", 10.0)
+        time.sleep(0.2)  # all four in
+        got = [sub.recv(timeout=0) for _ in range(4)]
+        assert [m.seq for m in got[:3]] == [0, 1, 2] and got[3] is None
+        assert sub.bad_messages == 1
