@@ -149,6 +149,16 @@ def catmull_rom(points: np.ndarray, closed: bool = False, samples: int = 12,
     return np.vstack([path, path[:1]]) if closed and len(p) > 2 else path
 
 
+def catmull_roms(curves: Sequence[np.ndarray], samples: int = 12, alpha: float = 0.5
+                 ) -> list[np.ndarray]:
+    """`catmull_rom` of each open curve of `curves` ((n_i, 2) each, n_i >= 2), all sampled in
+    one batch (a mouth's few curves cost one call's overhead, not one each)."""
+    ctrl = [np.asarray(p, dtype=np.float64) for p in curves]
+    path, start, _ = _sample(ctrl, np.zeros(len(ctrl), bool), samples=samples, alpha=alpha)
+    bounds = start.tolist()
+    return [path[a:b] for a, b in zip(bounds[:-1], bounds[1:])]
+
+
 def arc_lengths(points: np.ndarray) -> np.ndarray:
     """Length along the polyline through (n, 2) points up to each of them: (n,), from 0."""
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)

@@ -15,7 +15,7 @@ from importlib import resources
 import numpy as np
 
 from .cartoon import TEETH  # noqa: F401  (the teeth line's name, `teeth_shape`'s)
-from .geometry import catmull_rom
+from .geometry import catmull_roms
 
 LEFT_CORNER, RIGHT_CORNER = 0, 6  # landmarks 48 and 54
 INNER_UPPER = (13, 14, 15)  # landmarks 61-63
@@ -191,12 +191,16 @@ INNER_UPPER_CHAIN = (LEFT_CORNER, *INNER_UPPER_LINE, RIGHT_CORNER)
 INNER_LOWER_CHAIN = (RIGHT_CORNER, *INNER_LOWER_LINE, LEFT_CORNER)
 
 
-def _across(frame: MouthFrame, points: np.ndarray, xs: np.ndarray) -> np.ndarray:
-    """The canonical height, at canonical positions `xs` (k,), of the curve through `points` (n, 2,
-    canvas) read across the mouth (left to right), as the mouth's strokes draw it."""
-    c = frame.to_canonical(catmull_rom(points, samples=8))
-    order = np.argsort(c[:, 0], kind="stable")
-    return np.interp(xs, c[order, 0], c[order, 1])
+def _across(frame: MouthFrame, curves: list[np.ndarray], xs: np.ndarray) -> list[np.ndarray]:
+    """The canonical heights, at canonical positions `xs` (k,), of each curve through points
+    (n, 2, canvas) of `curves` read across the mouth (left to right), as the mouth's strokes
+    draw them: all sampled at once, one (k,) array a curve."""
+    out = []
+    for path in catmull_roms(curves, samples=8):
+        c = frame.to_canonical(path)
+        order = np.argsort(c[:, 0], kind="stable")
+        out.append(np.interp(xs, c[order, 0], c[order, 1]))
+    return out
 
 
 def teeth_shape(lip: np.ndarray, edge: np.ndarray, margin: float = 0.01, samples: int = 32
@@ -212,10 +216,10 @@ def teeth_shape(lip: np.ndarray, edge: np.ndarray, margin: float = 0.01, samples
     if hi - lo < 1e-6:
         return np.zeros((0, 2)), []
     xs = np.linspace(lo, hi, samples)
-    top = _across(frame, lip[list(INNER_UPPER_CHAIN)], xs)
-    low = _across(frame, lip[list(INNER_LOWER_CHAIN)], xs)
+    top, low, bottom = _across(frame, [lip[list(INNER_UPPER_CHAIN)], lip[list(INNER_LOWER_CHAIN)],
+                                       np.asarray(edge, dtype=np.float64).reshape(-1, 2)], xs)
     low = np.maximum(low, top)
-    bottom = np.clip(_across(frame, edge, xs), top, low)
+    bottom = np.clip(bottom, top, low)
     if float((bottom - top).max()) < 1e-4:
         return np.zeros((0, 2)), []
     poly = frame.from_canonical(np.vstack([np.stack([xs, top], 1),
