@@ -62,11 +62,29 @@ def test_outline_layers_are_the_svg_paths_and_survive_the_wire(sample):
             outlines.decode(broken)
 
 
-def test_frames_bring_the_pages_to_the_whole_pose_resolved_afresh(sample):
+@pytest.fixture(scope="module")
+def teeth_cartoon():
+    """A cartoon whose mouth has teeth: a held-out portrait smiling with them (as in
+    tests/test_gen_teeth.py), made at run time."""
+    from gen_b_fixtures import photo
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.style import resolve_style
+
+    cartoon = Cartoonizer(resolve_style(None))(photo("A000361")).cartoon
+    assert cartoon.meta["photo_mouth"]["teeth"] is True
+    return cartoon
+
+
+@pytest.mark.parametrize("which", ["sample", "teeth"])
+def test_frames_bring_the_pages_to_the_whole_pose_resolved_afresh(which, request):
     """A look's frames carry only the parts that moved, some of them layers kept from an
     earlier frame (life's brows at a weight seen before), and a line a blink switches off as
     an empty layer (no scene): layers updated frame by frame must be, to float noise, what
-    resolving the whole posed cartoon from nothing gives."""
+    resolving the whole posed cartoon from nothing gives. The mouth alone is resolved on a
+    lip frame: on every frame its layers (lips, the opening, the teeth and their line) are
+    the whole cartoon's to 1e-9 px (the batch a stroke is sampled in moves its last bits), on
+    the sample and on a cartoon with teeth."""
+    sample = request.getfixturevalue("sample" if which == "sample" else "teeth_cartoon")
     from pictoon.editor.expressions import make_life
     from pictoon.render.pose import Pose
     from pictoon.render.web.channel import Channel
@@ -77,7 +95,7 @@ def test_frames_bring_the_pages_to_the_whole_pose_resolved_afresh(sample):
     shown = pose.pose(0.0, None, move_head=False)
     channel = Channel(lk, lk.picture(shown, None), shown)
     pages = {ly.id: ly.polys for ly in channel.layers.values()}
-    kept = frames = switched_off = 0
+    kept = frames = switched_off = teeth = scenes = 0
     for k in range(150):
         t = 0.04 * (k + 1)
         pose.feed(t, {"voice": 1.0, "voiced": 1.0, "accent": float(k % 20 < 4),
@@ -85,23 +103,37 @@ def test_frames_bring_the_pages_to_the_whole_pose_resolved_afresh(sample):
         cartoon = pose.pose(t, talking_lip(k), move_head=False)
         moved = {n for n, p in cartoon.parts.items() if not _same_part(p, shown.parts[n])}
         kept += len(channel._kept)
+        had = set(channel.layers)
         header, got = outlines.decode(channel.update(cartoon, moved, {"seq": k}))
+        if header["type"] == "scene" and set(channel.layers) - had == {"mouth/teeth"}:
+            # the teeth line, hidden as drawn, shows the first time: its layer's one scene
+            scenes += 1
+            pages = {ly.id: ly.polys for ly in channel.layers.values()}
+            shown = cartoon
+            continue
         assert header["type"] == "frame", "a scene where only known layers came and went"
         frames += 1
         off = sum(not polys and bool(pages[key]) for key, polys in got.items())
         switched_off += off
         pages.update(got)
         shown = cartoon
+        whole = outlines.layers(look.resolve(cartoon, lk.strokes, spacing=channel.spacing,
+                                             fills=channel.fills), lk.theme)
+        for ly in whole:
+            if ly.part == "mouth":
+                mine = channel.layers[ly.id].polys
+                assert len(mine) == len(ly.polys) and all(
+                    np.abs(a - b).max() < 1e-9 for a, b in zip(mine, ly.polys)), ly.id
+                teeth += ly.id.endswith("teeth") and bool(ly.polys)
         if k % 10 == 9 or off:
-            whole = outlines.layers(look.resolve(cartoon, lk.strokes, spacing=channel.spacing,
-                                                 fills=channel.fills), lk.theme)
             assert [key for key, polys in pages.items() if polys] == [ly.id for ly in whole]
             for ly in whole:
                 assert len(pages[ly.id]) == len(ly.polys)
                 for a, b in zip(pages[ly.id], ly.polys):
                     assert np.abs(a - b).max() < 1e-3  # f32 on the wire
-    assert kept and frames == 150, "no part's layers were kept to send again"
+    assert scenes <= 1 and kept and frames + scenes == 150, "no part's layers were kept to send again"
     assert switched_off, "no blink switched a line off: the test saw no layer go"
+    assert (teeth > 10) == (which == "teeth"), f"teeth showed on {teeth} frames"
     assert not [p for p, _ in channel._kept.values() if p.lip is not None], \
         "the mouth, posed anew every frame, was kept: it only pushes the brows' layers out"
 
