@@ -151,8 +151,9 @@ def catmull_rom(points: np.ndarray, closed: bool = False, samples: int = 12,
 
 def catmull_roms(curves: Sequence[np.ndarray], samples: int = 12, alpha: float = 0.5
                  ) -> list[np.ndarray]:
-    """`catmull_rom` of each open curve of `curves` ((n_i, 2) each, n_i >= 2), all sampled in
-    one batch (a mouth's few curves cost one call's overhead, not one each)."""
+    """`catmull_rom` of each open curve of `curves` ((n_i, 2) each, n_i >= 2), `samples` points
+    a segment, `alpha` as there: all sampled in one batch (a mouth's few curves cost one
+    call's overhead, not one each). One (m_i, 2) path a curve."""
     ctrl = [np.asarray(p, dtype=np.float64) for p in curves]
     path, start, _ = _sample(ctrl, np.zeros(len(ctrl), bool), samples=samples, alpha=alpha)
     bounds = start.tolist()
