@@ -15,7 +15,7 @@ from importlib import resources
 import numpy as np
 
 from .cartoon import TEETH  # noqa: F401  (the teeth line's name, `teeth_shape`'s)
-from .geometry import catmull_rom
+from .geometry import catmull_roms
 
 LEFT_CORNER, RIGHT_CORNER = 0, 6  # landmarks 48 and 54
 INNER_UPPER = (13, 14, 15)  # landmarks 61-63
@@ -88,11 +88,29 @@ NEUTRAL_LIP = _closed(to_canonical(MEAN_FACE[48:68]))
 
 
 def onto_mouth(canon: np.ndarray, mouth_lip: np.ndarray, gain: float = 1.0) -> np.ndarray:
-    """Map a canonical lip frame onto a cartoon whose neutral mouth is `mouth_lip`; `gain`
-    scales the deformation (above 1 a cartoon mouth speaks more boldly than the speaker)."""
-    frame = MouthFrame.of(mouth_lip)
-    deformation = (np.asarray(canon, dtype=np.float64) - NEUTRAL_LIP) * (frame.width * gain)
-    return np.asarray(mouth_lip, dtype=np.float64) + deformation @ frame.rotation().T
+    """Map a canonical lip frame `canon` (20, 2) onto a cartoon whose neutral mouth is
+    `mouth_lip` (20, 2); `gain` scales the deformation (above 1 a cartoon mouth speaks more
+    boldly than the speaker). The mouth's frame is kept while `mouth_lip` holds the same
+    values (every lip frame of a talk maps onto one rest mouth)."""
+    rest, scale, turn = _mapping(np.asarray(mouth_lip, dtype=np.float64), gain)
+    deformation = (np.asarray(canon, dtype=np.float64) - NEUTRAL_LIP) * scale
+    return rest + deformation @ turn
+
+
+_MAPPED: list[tuple] = [(b"", 0.0, None, 0.0, None)]
+"""The last mouth `onto_mouth` mapped onto: (its bytes, gain, points, scale, turn), one tuple
+swapped whole (so threads never see half of one)."""
+
+
+def _mapping(mouth_lip: np.ndarray, gain: float) -> tuple[np.ndarray, float, np.ndarray]:
+    """`onto_mouth`'s mouth `mouth_lip` (20, 2, float64), its deformation scale (the frame's
+    width times `gain`) and its transposed rotation (2, 2), from the last call when the
+    values and the gain are the same."""
+    key, last = mouth_lip.tobytes(), _MAPPED[0]
+    if last[0] != key or last[1] != gain:
+        frame = MouthFrame.of(mouth_lip)
+        last = _MAPPED[0] = (key, gain, mouth_lip.copy(), frame.width * gain, frame.rotation().T)
+    return last[2], last[3], last[4]
 
 
 def lip_scalars(canon: np.ndarray) -> dict[str, float]:
@@ -173,12 +191,16 @@ INNER_UPPER_CHAIN = (LEFT_CORNER, *INNER_UPPER_LINE, RIGHT_CORNER)
 INNER_LOWER_CHAIN = (RIGHT_CORNER, *INNER_LOWER_LINE, LEFT_CORNER)
 
 
-def _across(frame: MouthFrame, points: np.ndarray, xs: np.ndarray) -> np.ndarray:
-    """The canonical height, at canonical positions `xs` (k,), of the curve through `points` (n, 2,
-    canvas) read across the mouth (left to right), as the mouth's strokes draw it."""
-    c = frame.to_canonical(catmull_rom(points, samples=8))
-    order = np.argsort(c[:, 0], kind="stable")
-    return np.interp(xs, c[order, 0], c[order, 1])
+def _across(frame: MouthFrame, curves: list[np.ndarray], xs: np.ndarray) -> list[np.ndarray]:
+    """The canonical heights, at canonical positions `xs` (k,), of each curve through points
+    (n, 2, canvas) of `curves` read across the mouth (left to right), as the mouth's strokes
+    draw them: all sampled at once, one (k,) array a curve."""
+    out = []
+    for path in catmull_roms(curves, samples=8):
+        c = frame.to_canonical(path)
+        order = np.argsort(c[:, 0], kind="stable")
+        out.append(np.interp(xs, c[order, 0], c[order, 1]))
+    return out
 
 
 def teeth_shape(lip: np.ndarray, edge: np.ndarray, margin: float = 0.01, samples: int = 32
@@ -194,10 +216,10 @@ def teeth_shape(lip: np.ndarray, edge: np.ndarray, margin: float = 0.01, samples
     if hi - lo < 1e-6:
         return np.zeros((0, 2)), []
     xs = np.linspace(lo, hi, samples)
-    top = _across(frame, lip[list(INNER_UPPER_CHAIN)], xs)
-    low = _across(frame, lip[list(INNER_LOWER_CHAIN)], xs)
+    top, low, bottom = _across(frame, [lip[list(INNER_UPPER_CHAIN)], lip[list(INNER_LOWER_CHAIN)],
+                                       np.asarray(edge, dtype=np.float64).reshape(-1, 2)], xs)
     low = np.maximum(low, top)
-    bottom = np.clip(_across(frame, edge, xs), top, low)
+    bottom = np.clip(bottom, top, low)
     if float((bottom - top).max()) < 1e-4:
         return np.zeros((0, 2)), []
     poly = frame.from_canonical(np.vstack([np.stack([xs, top], 1),
