@@ -50,6 +50,15 @@ def photo(pid: str) -> np.ndarray:
     return load_photo(PORTRAITS / f"{pid}.jpg")[0]
 
 
+def cartoon_of(pid: str):
+    """The default style's cartoon of portrait `pid` (a held-out one in the tests that use
+    this: one with glasses, a beard, teeth or a full head of hair), made at run time."""
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.style import resolve_style
+
+    return Cartoonizer(resolve_style(None))(photo(pid)).cartoon
+
+
 @lru_cache(maxsize=16)
 def landmarks(pid: str) -> np.ndarray:
     """The 68 landmarks the committed drawings were made from: dlib's HOG box (the

@@ -176,12 +176,10 @@ def test_adding_a_line_takes_the_presses_as_its_points(ed, sample):
 @pytest.fixture(scope="module")
 def glasses_path(tmp_path_factory):
     """A cartoon with glasses (a held-out portrait's), saved."""
-    from gen_b_fixtures import photo
-    from pictoon.generator.cartoonize import Cartoonizer
-    from pictoon.generator.style import resolve_style
+    from gen_b_fixtures import cartoon_of
 
     path = tmp_path_factory.mktemp("glasses") / "g.toon.json"
-    Cartoonizer(resolve_style(None))(photo("H001034")).cartoon.save(path)
+    cartoon_of("H001034").save(path)
     return path
 
 

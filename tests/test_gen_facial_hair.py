@@ -16,7 +16,7 @@ import pytest
 from pictoon.generator import facial_hair as fh
 from pictoon.generator.line_template import FaceFrame
 
-from gen_b_fixtures import landmarks, photo, portrait_lists
+from gen_b_fixtures import cartoon_of, landmarks, photo, portrait_lists
 
 BEARDED = {"H000324": {"beard", "moustache"}, "C001049": {"moustache"}, "C001061": {"moustache"}}
 """The held-out portraits with facial hair (found by looking at all 45 of them)."""
@@ -134,9 +134,7 @@ def test_a_zone_needs_hair_like_texture():
 
 @pytest.fixture(scope="module")
 def bearded_cartoon(tmp_path_factory):
-    from pictoon.generator.cartoonize import Cartoonizer
-    from pictoon.generator.style import resolve_style
-    cartoon = Cartoonizer(resolve_style(None))(photo("H000324")).cartoon
+    cartoon = cartoon_of("H000324")
     path = tmp_path_factory.mktemp("beard") / "h.toon.json"
     cartoon.save(path)
     return cartoon, path

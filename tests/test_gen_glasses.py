@@ -14,7 +14,7 @@ from functools import lru_cache
 import numpy as np
 import pytest
 
-from gen_b_fixtures import ROOT, photo
+from gen_b_fixtures import ROOT, cartoon_of, photo
 from pictoon.generator import glasses as gl
 
 LABELS = ROOT / "generator" / "training" / "glasses" / "labels.json"
@@ -68,10 +68,7 @@ def test_everyday_photos():
 
 @pytest.fixture(scope="module")
 def glasses_cartoon(tmp_path_factory):
-    from pictoon.generator.cartoonize import Cartoonizer
-    from pictoon.generator.style import resolve_style
-
-    cartoon = Cartoonizer(resolve_style(None))(photo("H001034")).cartoon
+    cartoon = cartoon_of("H001034")
     path = tmp_path_factory.mktemp("glasses") / "g.toon.json"
     cartoon.save(path)
     return cartoon, path

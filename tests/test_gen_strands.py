@@ -12,7 +12,7 @@ import pytest
 from pictoon.generator import hair, strands
 from pictoon.generator.line_template import FaceFrame
 
-from gen_b_fixtures import landmarks, photo
+from gen_b_fixtures import cartoon_of, landmarks, photo
 
 IOD = 60.0
 
@@ -93,10 +93,7 @@ def test_a_bald_head_gets_no_strands(model, pid):
 @pytest.fixture(scope="module")
 def cartoon():
     """A held-out portrait with a full head of hair, cartoonized."""
-    from pictoon.generator.cartoonize import Cartoonizer
-    from pictoon.generator.style import resolve_style
-
-    return Cartoonizer(resolve_style(None))(photo("K000367")).cartoon
+    return cartoon_of("K000367")
 
 
 def test_a_head_of_hair_gets_strands_inside_its_hair_and_off_the_face(cartoon, model):

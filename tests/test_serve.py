@@ -66,11 +66,9 @@ def test_outline_layers_are_the_svg_paths_and_survive_the_wire(sample):
 def teeth_cartoon():
     """A cartoon whose mouth has teeth: a held-out portrait smiling with them (as in
     tests/test_gen_teeth.py), made at run time."""
-    from gen_b_fixtures import photo
-    from pictoon.generator.cartoonize import Cartoonizer
-    from pictoon.generator.style import resolve_style
+    from gen_b_fixtures import cartoon_of
 
-    cartoon = Cartoonizer(resolve_style(None))(photo("A000361")).cartoon
+    cartoon = cartoon_of("A000361")
     assert cartoon.meta["photo_mouth"]["teeth"] is True
     return cartoon
 
