@@ -109,7 +109,7 @@ def _hang(cartoon) -> float:
     mouth = cartoon.parts["mouth"]
     frame = m.MouthFrame.of(mouth.lip)
     edge = frame.to_canonical(mouth.line(m.TEETH).points)
-    top = m._across(frame, mouth.lip[list(m.INNER_UPPER_CHAIN)], edge[:, 0])
+    top = m._across(frame, [mouth.lip[list(m.INNER_UPPER_CHAIN)]], edge[:, 0])[0]
     mid = np.abs(edge[:, 0]) < 0.25
     return float(((edge[:, 1] - top) * frame.width)[mid].mean())
 
