@@ -90,27 +90,32 @@ NEUTRAL_LIP = _closed(to_canonical(MEAN_FACE[48:68]))
 def onto_mouth(canon: np.ndarray, mouth_lip: np.ndarray, gain: float = 1.0) -> np.ndarray:
     """Map a canonical lip frame `canon` (20, 2) onto a cartoon whose neutral mouth is
     `mouth_lip` (20, 2); `gain` scales the deformation (above 1 a cartoon mouth speaks more
-    boldly than the speaker). The mouth's frame is kept while `mouth_lip` holds the same
-    values (every lip frame of a talk maps onto one rest mouth)."""
-    rest, scale, turn = _mapping(np.asarray(mouth_lip, dtype=np.float64), gain)
-    deformation = (np.asarray(canon, dtype=np.float64) - NEUTRAL_LIP) * scale
-    return rest + deformation @ turn
+    boldly than the speaker)."""
+    return MouthMap.of(mouth_lip, gain).onto(canon)
 
 
-_MAPPED: list[tuple] = [(b"", 0.0, None, 0.0, None)]
-"""The last mouth `onto_mouth` mapped onto: (its bytes, gain, points, scale, turn), one tuple
-swapped whole (so threads never see half of one)."""
+@dataclass(frozen=True)
+class MouthMap:
+    """What `onto_mouth` needs of a cartoon's neutral mouth, worked out once: its points
+    `rest` (20, 2), the deformation's `scale` (the mouth's width times the gain) and its
+    transposed rotation `turn` (2, 2). A renderer keeps one for a whole talk (every lip frame
+    maps onto the same rest mouth)."""
 
+    rest: np.ndarray
+    scale: float
+    turn: np.ndarray
 
-def _mapping(mouth_lip: np.ndarray, gain: float) -> tuple[np.ndarray, float, np.ndarray]:
-    """`onto_mouth`'s mouth `mouth_lip` (20, 2, float64), its deformation scale (the frame's
-    width times `gain`) and its transposed rotation (2, 2), from the last call when the
-    values and the gain are the same."""
-    key, last = mouth_lip.tobytes(), _MAPPED[0]
-    if last[0] != key or last[1] != gain:
-        frame = MouthFrame.of(mouth_lip)
-        last = _MAPPED[0] = (key, gain, mouth_lip.copy(), frame.width * gain, frame.rotation().T)
-    return last[2], last[3], last[4]
+    @classmethod
+    def of(cls, mouth_lip: np.ndarray, gain: float = 1.0) -> "MouthMap":
+        """The map onto the neutral mouth `mouth_lip` (20, 2) with deformation gain `gain`."""
+        rest = np.asarray(mouth_lip, dtype=np.float64)
+        frame = MouthFrame.of(rest)
+        return cls(rest, frame.width * gain, frame.rotation().T)
+
+    def onto(self, canon: np.ndarray) -> np.ndarray:
+        """The canonical lip frame `canon` (20, 2) on this mouth: (20, 2) points."""
+        deformation = (np.asarray(canon, dtype=np.float64) - NEUTRAL_LIP) * self.scale
+        return self.rest + deformation @ self.turn
 
 
 def lip_scalars(canon: np.ndarray) -> dict[str, float]:

@@ -4,7 +4,8 @@ the resulting mouth → life's head motion.
 An expression hook is any `Callable[[Cartoon, float], Cartoon]` (the editor's templates and key
 frames supply one): it gets the base cartoon and the animation time in seconds and returns the
 cartoon as it should look then, smiling, frowning, raising brows. The lip frame is applied
-onto the mouth the expressions left, with `onto_mouth`: so the lips speak within a smile. A
+onto the mouth the expressions left, with `onto_mouth` (its `MouthMap` kept for a whole
+talk): so the lips speak within a smile. A
 `Life` (`protocol/life.py`), fed the lip frames' scalars through `feed`, blinks and raises the
 brows on top of the expressions and moves the finished head as one transform.
 """
@@ -19,7 +20,7 @@ import numpy as np
 
 from pictoon.protocol.cartoon import Cartoon
 from pictoon.protocol.life import HeadFrame, Life, LifeState, head_transform
-from pictoon.protocol.mouth import PHOTO_MOUTH, onto_mouth, rest_lip
+from pictoon.protocol.mouth import PHOTO_MOUTH, MouthMap, rest_lip
 
 Expression = Callable[[Cartoon, float], Cartoon]
 
@@ -50,8 +51,8 @@ class Pose:
     _browed: dict[int, Cartoon] = field(default_factory=dict, init=False, repr=False)
     _featured: dict[tuple[int, int], Cartoon] = field(default_factory=dict, init=False,
                                                        repr=False)
-    _rested: tuple[tuple[bytes, str], np.ndarray] | None = field(default=None, init=False,
-                                                                 repr=False)
+    _rested: tuple[tuple[bytes, str, float], MouthMap] | None = field(default=None, init=False,
+                                                                       repr=False)
 
     def feed(self, t: float, scalars: dict[str, float]) -> None:
         """A lip frame's scalars, in effect from time `t`, for life (nothing without one)."""
@@ -87,14 +88,17 @@ class Pose:
                                                               brow / LIFE_STEPS)
         return out
 
-    def _rest(self, cartoon: Cartoon) -> np.ndarray:
-        """The mouth (20, 2) lip sync rests on in `cartoon` (`rest_lip`: the photo's opening
-        closed), kept while its mouth's points and `meta.photo_mouth` are the same: every lip
-        frame of a talk would close the same opening again."""
+    def _rest(self, cartoon: Cartoon) -> MouthMap:
+        """The map of lip frames onto the mouth lip sync rests on in `cartoon` (`rest_lip`: the
+        photo's opening closed), kept while its mouth's points, `meta.photo_mouth` and the
+        gain are the same: every lip frame of a talk would close the same opening and work
+        out the same mouth frame again."""
         assert cartoon.mouth is not None and cartoon.mouth.lip is not None
-        key = (np.asarray(cartoon.mouth.lip).tobytes(), repr(cartoon.meta.get(PHOTO_MOUTH)))
+        key = (np.asarray(cartoon.mouth.lip).tobytes(), repr(cartoon.meta.get(PHOTO_MOUTH)),
+               self.lip_gain)
         if self._rested is None or self._rested[0] != key:
-            self._rested = key, rest_lip(cartoon.mouth.lip, cartoon.meta)
+            self._rested = key, MouthMap.of(rest_lip(cartoon.mouth.lip, cartoon.meta),
+                                            self.lip_gain)
         return self._rested[1]
 
     def pose(self, t: float, lip: np.ndarray | None = None, move_head: bool = True) -> Cartoon:
@@ -106,7 +110,7 @@ class Pose:
             self.state = self.life.at(t)
             cartoon = self._features(cartoon, self.state)
         if lip is not None and cartoon.mouth is not None and cartoon.mouth.lip is not None:
-            cartoon = cartoon.with_lip(onto_mouth(lip, self._rest(cartoon), self.lip_gain))
+            cartoon = cartoon.with_lip(self._rest(cartoon).onto(lip))
         if self.state is not None and move_head:
             cartoon = head_transform(cartoon, self.state, self.head)
         return cartoon
