@@ -88,13 +88,15 @@ class Found:
     """What the search saw, in the face frame (IOD): `bridge` the bridge region's peak ridge
     response and `bridge_at` (2,) where; `ring` the share of rays (both eyes) meeting a rim;
     `rims` per eye ("left", "right") the rays' radii (RAYS,) as multiples of `RING` and their
-    peaks (RAYS,); `temples` per side the share of the temple's path past `params.rim`, and
-    its path's ends (2, 2); `glasses` the verdict."""
+    peaks (RAYS,), and `outlines` per eye its rim's smoothed outline (RAYS, 2); `temples` per
+    side the share of the temple's path past `params.rim`, and its path's ends (2, 2);
+    `glasses` the verdict."""
 
     bridge: float
     bridge_at: np.ndarray
     ring: float
     rims: dict[str, tuple[np.ndarray, np.ndarray]]
+    outlines: dict[str, np.ndarray]
     temples: dict[str, tuple[float, np.ndarray]]
     glasses: bool
 
@@ -245,14 +247,14 @@ def _find(crop: _Crop, params: GlassesParams) -> Found:
     rims = {side: _rays(resp, crop.frame, side, params) for side in ("left", "right")}
     bridge, bridge_at = _bridge(crop.across, crop.frame)
     ring = float(np.mean([(peak >= params.rim).mean() for _, peak in rims.values()]))
-    temples = {}
+    temples, outlines = {}, {}
     for side, (radius, peak) in rims.items():
-        outline = _outline(crop.frame, side, radius, peak, params)
+        outline = outlines[side] = _outline(crop.frame, side, radius, peak, params)
         upper = outline[outline[:, 1] <= _eye_centre(crop.frame, side)[1]]
         start = upper[np.argmax(np.abs(upper[:, 0]))]
         temples[side] = _temple(resp, crop.frame, side, start, params)
     glasses = bridge >= params.bridge and ring >= params.ring
-    return Found(bridge, bridge_at, ring, rims, temples, glasses)
+    return Found(bridge, bridge_at, ring, rims, outlines, temples, glasses)
 
 
 def _outline(frame: FaceFrame, side: str, radius: np.ndarray, peak: np.ndarray,
@@ -280,9 +282,8 @@ def _lines(crop: _Crop, found: Found, width: float, params: GlassesParams) -> li
     """The lines (photo pixels, `width` px wide) of the glasses `found` in the eye band
     `crop`: the rims (12 control points each, closed), the bridge (3 points), and a temple's
     stub (3 points) where its path showed."""
-    lines, rims = [], {}
-    for side, (radius, peak) in found.rims.items():
-        rims[side] = outline = _outline(crop.frame, side, radius, peak, params)
+    lines, rims = [], found.outlines
+    for side, outline in rims.items():
         lines.append(Line(f"rim_{side}", crop.to_photo(outline[:: RAYS // 12]), width=width,
                           taper=(0.0, 0.0), closed=True))
     y = found.bridge_at[1]
