@@ -30,6 +30,7 @@ hat (`headwear`) over the hair and the skin it covers; `beard` (a beard's or mou
 region, its closed outline) lies over the skin, under the lips; a `*_shade` is the strands
 drawn inside that fill (`SHADED`); `lens` is a glasses rim's inside, the skin faintly
 tinted (`tint`)."""
+_RANK = {kind: i for i, kind in enumerate(FILL_ORDER)}
 SHADED = {"hair_strands": "hair", "beard": "beard", "moustache": "beard"}
 """Parts whose `strand_*` lines lie inside a fill (part name -> fill kind): where the theme
 fills, they are painted as that fill's `*_shade` (`shade`), not in ink, which on dark hair
@@ -245,8 +246,7 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
     if fills:
         drawing.fills.extend(_fills(cartoon, drawing, teeth))
         drawing.fills.extend(_shades(shaded, st, spacing))
-        rank = {k: i for i, k in enumerate(FILL_ORDER)}
-        drawing.fills.sort(key=lambda f: rank[f[1]])
+        drawing.fills.sort(key=lambda f: _RANK[f[1]])  # stable: a kind keeps its parts' order
     return drawing
 
 
@@ -274,6 +274,8 @@ def self_contained(part: Part) -> bool:
 # -- fill regions ---------------------------------------------------------------------------
 def _fills(cartoon: Cartoon, drawing: Drawing, teeth: dict[int, tuple[np.ndarray, list]]
            ) -> list[tuple[str, str, np.ndarray]]:
+    """The fill regions (part, kind, polygon (n, 2)) of `cartoon` drawn as `drawing`, with the
+    mouths' `teeth` shapes, in the parts' order (`resolve` sorts them by `FILL_ORDER`)."""
     by_part: dict[str, list[tuple[Line, np.ndarray, bool]]] = {}
     for k in range(drawing.strokes.count):
         name, line = drawing.lines[drawing.stroke_line[k]]
@@ -323,8 +325,7 @@ def _fills(cartoon: Cartoon, drawing: Drawing, teeth: dict[int, tuple[np.ndarray
             out += [(part.name, part.fill, p) for _, p, c in paths if c]  # rest no border
         elif paths:
             out.append((part.name, part.fill, _chain([(p, c) for _, p, c in paths])))
-    rank = {k: i for i, k in enumerate(FILL_ORDER)}
-    return sorted((f for f in out if len(f[2]) >= 3), key=lambda f: rank[f[1]])
+    return [f for f in out if len(f[2]) >= 3]
 
 
 def _is_teeth(part: Part, line: Line) -> bool:
