@@ -337,8 +337,7 @@ def _teeth(part: Part, line: Line) -> tuple[np.ndarray, list[np.ndarray]]:
     """The teeth fill and the visible pieces of the teeth `line` of the mouth `part` (once per
     `resolve`: the pieces are stroked, the fill painted)."""
     assert part.lip is not None
-    width = max(float(np.hypot(*(part.lip[6] - part.lip[0]))), 1e-9)
-    return mouth.teeth_shape(part.lip, line.points, margin=line.width / width)
+    return mouth.teeth_shape(part.lip, line.points, margin=line.width / mouth.mouth_width(part.lip))
 
 
 def _head_centre(cartoon: Cartoon, by_part) -> np.ndarray:

@@ -146,17 +146,22 @@ cartoon draws the photo's mouth as it is; `rest_lip` takes that opening out agai
 sync speaks from a closed mouth (and an expression's own opening stays)."""
 
 
+def mouth_width(lip: np.ndarray) -> float:
+    """The distance (> 0) between the mouth corners of the 20 lip points `lip` (20, 2)."""
+    return max(float(np.hypot(*(lip[RIGHT_CORNER] - lip[LEFT_CORNER]))), 1e-9)
+
+
 def _down(lip: np.ndarray) -> np.ndarray:
     """The unit vector across the mouth from its upper lip to its lower, for lip points (20, 2)."""
     across = lip[RIGHT_CORNER] - lip[LEFT_CORNER]
-    return np.array([-across[1], across[0]]) / max(float(np.hypot(*across)), 1e-9)
+    return np.array([-across[1], across[0]]) / mouth_width(lip)
 
 
 def inner_gaps(lip: np.ndarray) -> np.ndarray:
     """The gaps (3,) between the facing inner lip points of the 20 lip points `lip` (20, 2), along
     the mouth's down axis, in mouth widths (negative where the lips cross)."""
     lip = np.asarray(lip, dtype=np.float64).reshape(20, 2)
-    width = max(float(np.hypot(*(lip[RIGHT_CORNER] - lip[LEFT_CORNER]))), 1e-9)
+    width = mouth_width(lip)
     return (lip[list(INNER_LOWER)] - lip[list(INNER_UPPER)]) @ _down(lip) / width
 
 
@@ -168,7 +173,7 @@ def closed_lip(lip: np.ndarray, gaps: np.ndarray | None = None) -> np.ndarray:
     lip = np.asarray(lip, dtype=np.float64).reshape(20, 2).copy()
     now = inner_gaps(lip)
     take = np.clip(now if gaps is None else np.asarray(gaps, dtype=np.float64), 0.0, None)
-    width = max(float(np.hypot(*(lip[RIGHT_CORNER] - lip[LEFT_CORNER]))), 1e-9)
+    width = mouth_width(lip)
     down = _down(lip)
     shift = 0.5 * width * min(float(take.mean()), max(float(now.mean()), 0.0))
     lip[list(UPPER_LIP)] += shift * down
