@@ -76,6 +76,12 @@ upper lip alone, the opening above it is the `teeth` fill, and only its stretch 
 opening is drawn (`mouth.teeth_shape`)."""
 
 
+def is_teeth(part: "Part", line: "Line") -> bool:
+    """Whether `line` is the mouth `part`'s own teeth line (`TEETH`): points of its own in a part
+    with lips, riding the upper lip."""
+    return line.name == TEETH and line.lip_indices is None and part.lip is not None
+
+
 def follow_lips(points: np.ndarray, lip: np.ndarray, moved: np.ndarray,
                 of: tuple[int, ...] | None = None) -> np.ndarray:
     """Displacements (N, 2) for `points` when the lip control points go from `lip` to `moved`
@@ -120,7 +126,7 @@ class Part:
         if self.lip is not None:
             for line in lines:
                 if line.lip_indices is None and len(line.points):
-                    of = UPPER_LIP_POINTS if line.name == TEETH else None
+                    of = UPPER_LIP_POINTS if is_teeth(self, line) else None
                     line.points = line.points + follow_lips(line.points, self.lip, lip, of)
         return Part(self.name, lines, lip, self.fill)
 

@@ -17,7 +17,7 @@ from typing import Mapping
 import numpy as np
 
 from . import mouth
-from .cartoon import Cartoon, Line, Part
+from .cartoon import Cartoon, Line, Part, is_teeth
 from .errors import PictoonError
 from .face import eye_centres, interocular
 from .geometry import Strokes, catmull_rom, signed_area, split_strokes, strokes
@@ -213,7 +213,7 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
     st = stroke_look(look)
     lines, ctrl, width, wobble, taper, closed, seed, owner = [], [], [], [], [], [], [], []
     shaded: list[tuple[str, Line]] = []
-    teeth = {id(ln): _teeth(part, ln) for part, ln in cartoon.lines() if ln.on and _is_teeth(part, ln)}
+    teeth = {id(ln): _teeth(part, ln) for part, ln in cartoon.lines() if ln.on and is_teeth(part, ln)}
     for part, line in cartoon.lines():
         if not line.on or len(line.points) < 2:
             continue
@@ -326,11 +326,6 @@ def _fills(cartoon: Cartoon, drawing: Drawing, teeth: dict[int, tuple[np.ndarray
         elif paths:
             out.append((part.name, part.fill, _chain([(p, c) for _, p, c in paths])))
     return [f for f in out if len(f[2]) >= 3]
-
-
-def _is_teeth(part: Part, line: Line) -> bool:
-    """Whether `line` is a mouth's teeth line (drawn only inside the opening)."""
-    return line.name == mouth.TEETH and line.lip_indices is None and part.lip is not None
 
 
 def _teeth(part: Part, line: Line) -> tuple[np.ndarray, list[np.ndarray]]:

@@ -20,7 +20,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from pictoon.protocol.cartoon import TEETH, UPPER_LIP_POINTS, Line, Part, follow_lips
+from pictoon.protocol.cartoon import TEETH, UPPER_LIP_POINTS, Line, Part, follow_lips, is_teeth
 from pictoon.protocol.geometry import arc_params
 
 from ..ops import Frame
@@ -95,11 +95,6 @@ def _targets(part: Part, frame: Frame) -> list[Target]:
     return [(ln.name, frame.to_canonical(ln.points), ln.closed) for ln in part.lines]
 
 
-def _is_teeth(part: Part, line: Line) -> bool:
-    """Whether `line` is the mouth `part`'s own teeth line (riding its upper lip)."""
-    return line.name == TEETH and line.lip_indices is None and part.lip is not None
-
-
 def _teeth(line: Line, part: Part, lip: np.ndarray | None) -> Line:
     """The mouth `part`'s teeth `line` moved as its upper lip moved to `lip` (20, 2), as lip sync
     moves it (`Part.with_lip`): however the template opens the mouth, the teeth hang from the
@@ -114,7 +109,7 @@ def _added(spec_lines: list[Line], part: Part, lines: list[Line], frame: Frame, 
            lip: np.ndarray | None) -> list[Line]:
     """`lines` (the part's, changed) with the template lines `spec_lines` grown at `s` added,
     but for teeth where the mouth has its own (`_teeth`): those are switched on instead."""
-    own = [ln for ln in lines if _is_teeth(part, ln)]
+    own = [ln for ln in lines if is_teeth(part, ln)]
     for a in spec_lines:
         if a.name == TEETH and own:
             for ln in own:
@@ -129,12 +124,12 @@ def _apply_change(part: Part, spec: PartSpec, frame: Frame, s: float) -> Part:
     if spec.lip is not None and lip is not None:
         lip = lip + s * _vec(frame, spec.lip)
     free = [i for i, ln in enumerate(part.lines) if ln.lip_indices is None
-            and not _is_teeth(part, ln)]
+            and not is_teeth(part, ln)]
     targets = _targets(part, frame)
     keys = _matched(spec, free, targets)
     lines = []
     for i, ln in enumerate(part.lines):
-        teeth = _is_teeth(part, ln)  # unmatched: it rides the upper lip, switched as told
+        teeth = is_teeth(part, ln)  # unmatched: it rides the upper lip, switched as told
         new = _teeth(ln, part, lip) if teeth else ln.copy()
         key, rev = keys.get(i, (ln.name, False))
         move = spec.moves.get(key) if i in keys else None
@@ -176,12 +171,12 @@ def _apply_replace(part: Part, spec: PartSpec, frame: Frame, s: float) -> Part:
         lip = lip + s * (frame.from_canonical(spec.lip) - lip)
     shapes = {ln.name: ln for ln in spec.lines}
     targets = _targets(part, frame)
-    free = [i for i, ln in enumerate(part.lines) if not _is_teeth(part, ln)]
+    free = [i for i, ln in enumerate(part.lines) if not is_teeth(part, ln)]
     matched = {free[j]: v for j, v in match([targets[i] for i in free], spec.shapes).items()}
     swap = s >= SWAP_AT
     lines, used = [], set()
     for i, ln in enumerate(part.lines):
-        if _is_teeth(part, ln):
+        if is_teeth(part, ln):
             lines.append(_teeth(ln, part, lip))
             continue
         if i not in matched:
