@@ -6,9 +6,12 @@ glasses are told by two things a bare face lacks: a ridge across the nose's brid
 eyes, and ridges ringing each eye beyond its lids (below the lower lid, beside the corners),
 not on the brows. Each eye is searched along rays from its centre over an ellipse's ring
 (`RING`); the strongest ridge on each ray is the rim there. A face has glasses when the
-bridge's peak and the share of rays that meet a rim both pass their thresholds (chosen on
-the calibration portraits of `training/glasses/labels.json` only: docs/generator.md,
-"Glasses"); rimless glasses may be missed.
+bridge's peak and the share of rays that meet a rim both pass their thresholds, or, for thin
+and rimless frames whose bridge is faint, where a fainter bridge comes with a closed *loop*: the
+rays' ridges lie on the smoothed rim, beyond the lids, all round the eye below the brows
+(`_loop`). The thresholds were chosen on the calibration portraits of
+`training/glasses/labels.json` and FS2K's development photos only (docs/generator.md,
+"Glasses"); the faintest frames may still be missed.
 
 Drawn: each rim as a smooth closed Catmull-Rom outline (the rays' radii smoothed by a few
 Fourier terms, so a missed ray follows its neighbours), the bridge across the nose, and the
@@ -63,7 +66,15 @@ class GlassesParams:
     `bridge` and `ring` were chosen on the calibration portraits of `training/glasses/
     labels.json` only: bridge scores 0.003-0.026 on the 42 bare faces, 0.037-0.109 on 30 of
     the 33 with glasses (three thin frames 0.022-0.029); `ring` just under the least of the
-    glasses' (0.17), a guard against a lone horizontal crease."""
+    glasses' (0.17), a guard against a lone horizontal crease.
+    The thin frames' route: `loop_fit`, `loop_near`: a ray's ridge counts for the loop where it
+    passes `rim` within `loop_fit` (`RING` multiples) of the smoothed rim, at `loop_near` or
+    more (the folds and the socket just outside the lids hug `near`); `thin_bridge`,
+    `thin_loop`: a bridge of `thin_bridge` or more with a loop (`_loop`) of `thin_loop` or more
+    says glasses too. Chosen on the 75 calibration portraits and FS2K's 356 photos (labelled by
+    eye outside git): bare faces whose bridge reaches 0.019 loop at most 0.23, bare faces whose
+    loop reaches 0.24 have bridges of at most 0.017; three of the six frames the first rule
+    missed loop at 0.30-0.38 over bridges of 0.022-0.029."""
 
     work_iod: float = 64.0
     sigma: float = 1.2
@@ -78,6 +89,10 @@ class GlassesParams:
     harmonics: int = 3
     stray: float = 0.12
     heavier: float = 1.15
+    loop_fit: float = 0.08
+    loop_near: float = 0.8
+    thin_bridge: float = 0.019
+    thin_loop: float = 0.26
 
 
 DEFAULT = GlassesParams()
@@ -88,13 +103,14 @@ class Found:
     """What the search saw, in the face frame (IOD): `bridge` the bridge region's peak ridge
     response and `bridge_at` (2,) where; `ring` the share of rays (both eyes) meeting a rim;
     `rims` per eye ("left", "right") the rays' radii (RAYS,) as multiples of `RING` and their
-    peaks (RAYS,), and `outlines` per eye its rim's smoothed outline (RAYS, 2); `temples` per
-    side the share of the temple's path past `params.rim`, and its path's ends (2, 2);
-    `glasses` the verdict."""
+    peaks (RAYS,), and `outlines` per eye its rim's smoothed outline (RAYS, 2); `loop` how
+    closed the rims' ridges run round the eyes (`_loop`); `temples` per side the share of the
+    temple's path past `params.rim`, and its path's ends (2, 2); `glasses` the verdict."""
 
     bridge: float
     bridge_at: np.ndarray
     ring: float
+    loop: float
     rims: dict[str, tuple[np.ndarray, np.ndarray]]
     outlines: dict[str, np.ndarray]
     temples: dict[str, tuple[float, np.ndarray]]
@@ -247,22 +263,43 @@ def _find(crop: _Crop, params: GlassesParams) -> Found:
     rims = {side: _rays(resp, crop.frame, side, params) for side in ("left", "right")}
     bridge, bridge_at = _bridge(crop.across, crop.frame)
     ring = float(np.mean([(peak >= params.rim).mean() for _, peak in rims.values()]))
-    temples, outlines = {}, {}
+    temples, outlines, smooth = {}, {}, {}
     for side, (radius, peak) in rims.items():
-        outline = outlines[side] = _outline(crop.frame, side, radius, peak, params)
+        smooth[side] = _rim_radii(radius, peak, params)
+        outline = outlines[side] = _eye_centre(crop.frame, side) + smooth[side][:, None] * \
+            _directions()
         upper = outline[outline[:, 1] <= _eye_centre(crop.frame, side)[1]]
         start = upper[np.argmax(np.abs(upper[:, 0]))]
         temples[side] = _temple(resp, crop.frame, side, start, params)
-    glasses = bridge >= params.bridge and ring >= params.ring
-    return Found(bridge, bridge_at, ring, rims, outlines, temples, glasses)
+    loop = _loop(rims, smooth, params)
+    glasses = (bridge >= params.bridge and ring >= params.ring) or \
+        (bridge >= params.thin_bridge and loop >= params.thin_loop)
+    return Found(bridge, bridge_at, ring, loop, rims, outlines, temples, glasses)
 
 
-def _outline(frame: FaceFrame, side: str, radius: np.ndarray, peak: np.ndarray,
-             params: GlassesParams) -> np.ndarray:
-    """One rim's smoothed outline (RAYS, 2), face frame, from its rays' `radius` and `peak`
-    (RAYS,) (`_rays`)."""
-    smooth = _rim_radii(radius, peak, params)
-    return _eye_centre(frame, side) + smooth[:, None] * _directions()
+def _sectors(side: str) -> list[np.ndarray]:
+    """The rays (RAYS,) bool of one eye's outer side (towards its ear), its lower side and its
+    inner side (towards the nose): 80 degrees each, round image-right, down and image-left."""
+    deg = np.degrees(2 * np.pi * np.arange(RAYS) / RAYS)
+    right, down, left = (deg < 40) | (deg > 320), (deg > 230) & (deg < 310), \
+        (deg > 140) & (deg < 220)
+    return [right, down, left] if side == "right" else [left, down, right]
+
+
+def _loop(rims: dict[str, tuple[np.ndarray, np.ndarray]], smooth: dict[str, np.ndarray],
+          params: GlassesParams) -> float:
+    """How closed a rim runs round the eyes: per eye ("left", "right") and per sector beside
+    and below it (`_sectors`; above, the brows blind the rays) the share of rays whose ridge
+    (`rims`: radii and peaks (RAYS,)) passes `params.rim` within `params.loop_fit` of the
+    smoothed rim `smooth` (RAYS,), at `params.loop_near` or beyond; their mean. A frame's
+    lens edge rings the eye at one distance, however thin; a bare face's creases gather in
+    one sector (crow's feet, bags) or scatter off any one smooth ring."""
+    shares = []
+    for side, (radius, peak) in rims.items():
+        on = (peak >= params.rim) & (np.abs(radius - smooth[side]) <= params.loop_fit) & \
+            (radius >= params.loop_near)
+        shares += [float(on[m].mean()) for m in _sectors(side)]
+    return float(np.mean(shares))
 
 
 def glasses_part(photo: np.ndarray, landmarks: np.ndarray, lid_width: float,

@@ -1,8 +1,9 @@
-"""Glasses (`generator/glasses.py`): found on the held-out portraits labelled with glasses and on
-Grace Hopper, on no bare face (held-out portraits, everyday photos); the part is drawn over the
-eyes and brows, each line switches off (in the document and from `pictoon edit`), and it stays
-on the eyes under a template, a caricature and life's head motion. The labels are
-`generator/training/glasses/labels.json`; its test set never chose a threshold."""
+"""Glasses (`generator/glasses.py`): found on the held-out portraits labelled with glasses (thin
+frames by their rims' loop) and on Grace Hopper, on no bare face (held-out portraits, everyday
+photos); the part is drawn over the eyes and brows, each line switches off (in the document
+and from `pictoon edit`), and it stays on the eyes under a template, a caricature and life's
+head motion. The labels are `generator/training/glasses/labels.json`; its test set never
+chose a threshold."""
 
 from __future__ import annotations
 
@@ -39,11 +40,45 @@ def test_the_labels_keep_calibration_and_test_apart():
 
 
 def test_held_out_portraits_with_glasses_get_them():
-    """29 of the 34 are found (the misses: thin or rimless frames, a faint bridge)."""
+    """32 of the 34 are found (29 before the thin frames' loop; the two misses are thin frames
+    with a faint bridge and a broken loop)."""
     test = json.loads(LABELS.read_text())["test"]
     wearing = [p for p, g in test.items() if g]
     hits = sum(found(photo(p)) for p in wearing)
-    assert hits >= 29, f"{hits} of {len(wearing)}"
+    assert hits >= 32, f"{hits} of {len(wearing)}"
+
+
+def test_thin_frames_are_found_by_their_loop():
+    """Two calibration portraits with thin metal frames (A000069, H000666) have bridges under
+    the first rule's threshold; their rims' closed loop round the eyes finds them, and without
+    the loop they would be missed (so the test fails if the loop breaks)."""
+    from dataclasses import replace
+
+    no_loop = replace(gl.DEFAULT, thin_loop=2.0)  # a share never reaches 2: the first rule only
+    for pid in ("A000069", "H000666"):
+        rgb = photo(pid)
+        points = detector().find(rgb).points
+        f = gl.find(rgb, points)
+        assert f.bridge < gl.DEFAULT.bridge and f.loop >= gl.DEFAULT.thin_loop and f.glasses, pid
+        assert not gl.find(rgb, points, no_loop).glasses, pid
+
+
+def test_the_loop_is_a_ring_at_one_distance_beside_and_below_the_eyes():
+    """`_loop` counts rays whose ridge lies on the smoothed rim beyond the lids: a ring of
+    strong ridges at the lens's distance scores 1, the same ridges hugging the lids (the folds
+    and the socket, at `near`) 0, weak ones 0, and one sector alone (crow's feet) a third."""
+    p = gl.DEFAULT
+    ring = np.full(gl.RAYS, 1.0)
+    strong, weak = np.full(gl.RAYS, 2 * p.rim), np.full(gl.RAYS, 0.5 * p.rim)
+    both = lambda radius, peak: {s: (radius, peak) for s in ("left", "right")}  # noqa: E731
+    smooth = {s: ring for s in ("left", "right")}
+    assert gl._loop(both(ring, strong), smooth, p) == 1.0
+    hug = np.full(gl.RAYS, p.near)
+    assert gl._loop(both(hug, strong), {s: hug for s in ("left", "right")}, p) == 0.0
+    assert gl._loop(both(ring, weak), smooth, p) == 0.0
+    outer = {s: np.where(gl._sectors(s)[0], 2 * p.rim, 0.0) for s in ("left", "right")}
+    share = gl._loop({s: (ring, outer[s]) for s in ("left", "right")}, smooth, p)
+    assert abs(share - 1 / 3) < 1e-9
 
 
 def test_no_bare_held_out_portrait_gets_glasses():
