@@ -19,8 +19,10 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 from sheets import grid, write  # noqa: E402  (bench/, beside this script)
 
-PORTRAITS = ("H001034", "I000023", "K000220", "L000491", "M000388", "S000018", "W000215")
-"""Held-out test portraits with glasses, in reading order; then Hopper."""
+PORTRAITS = ("H001034", "I000023", "K000220", "L000491", "M000388", "S000018", "W000215",
+             "K000008", "M000725", "N000185")
+"""Held-out test portraits with glasses, in reading order (the last three thin frames, found
+by their rims' loop: every held-out portrait it adds); then Hopper."""
 ROWS = slice(15, 250)
 """The rows of a 225 x 275 portrait each cell keeps: the head."""
 
