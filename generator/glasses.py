@@ -73,7 +73,7 @@ class GlassesParams:
     `thin_loop`: a bridge of `thin_bridge` or more with a loop (`_loop`) of `thin_loop` or more
     says glasses too. Chosen on the 75 calibration portraits and FS2K's 356 photos (labelled by
     eye outside git): bare faces whose bridge reaches 0.019 loop at most 0.23, bare faces whose
-    loop reaches 0.24 have bridges of at most 0.017; three of the six frames the first rule
+    loop reaches 0.24 have bridges of at most 0.017; four of the six frames the first rule
     missed loop at 0.30-0.38 over bridges of 0.022-0.029."""
 
     work_iod: float = 64.0
