@@ -402,13 +402,13 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     face = _face_region(frame, shape)
     skinlike = _attached(_open((person & ~near) | face, frame, 0.06), face)
     hair = person & ~face & ~neck & (near | (head & ~skinlike)) & (head | low)
-    hair = _hanging(_open(hair, frame, 0.06), int(np.ceil(frame.lm[8, 1])))
-    main = _keep_component(hair, frame)
-    near = _pieces_near(hair & ~main, main, frame)
+    pieces = _hanging(_open(hair, frame, 0.06), int(np.ceil(frame.lm[8, 1])))
+    main = _keep_component(pieces, frame)
+    near = _pieces_near(pieces & ~main, main, frame)
     if near.any():  # bridged to the hair by the person's pixels beside the face, one piece
         hair = main | near | (_close(main | near, frame, NEAR) & person & ~face)
         main = _keep_component(hair, frame)
-    beside = _beside_face(hair & ~main, main, person & ~face, frame)
+    beside = _beside_face(pieces & ~main, main, person & ~face, frame)
     if beside.any():
         main = _keep_component(main | beside, frame)
     hair = fill_holes(main)
