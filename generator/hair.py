@@ -503,9 +503,10 @@ def _beside_face(pieces: np.ndarray, main: np.ndarray, around: np.ndarray, frame
                  ) -> np.ndarray:
     """The pieces of `pieces` (h, w bool; not tiny) joined to the hair `main` (h, w) through
     `around` (h, w: the person outside the face) within `RIM` of the face's outline above the
-    jaw's middle, with that rim's stretch between the two on the piece's side: long hair hanging
-    beside the cheeks and the neck, which touches the head's side above the jaw and which the
-    face region cuts from the crown's hair over the cheek, is the same hair. Below the jaw's
+    jaw's middle, and hanging past the chin, with that rim's stretch between the two on the
+    piece's side: long hair hanging beside the cheeks and the neck, which touches the head's
+    side above the jaw and which the face region cuts from the crown's hair over the cheek, is
+    the same hair. Below the jaw's
     middle the rim would run on round the neck (and clothes touch it); there it joins nothing."""
     shape = main.shape
     f = _face_xy(frame, shape)
@@ -517,11 +518,12 @@ def _beside_face(pieces: np.ndarray, main: np.ndarray, around: np.ndarray, frame
     _, joined = cv2.connectedComponents((rim | main | pieces).astype(np.uint8), connectivity=8)
     ours = np.unique(joined[main])
     touch = cv2.dilate(rim.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+    chin = to_face(frame, frame.lm[8])[1]
     out = np.zeros(shape, bool)
     for i in range(1, n):
         piece = cc == i
-        if not big[i] or not np.isin(joined[piece & touch], ours).any():
-            continue
+        if not big[i] or f[piece, 1].max() < chin or not np.isin(joined[piece & touch], ours).any():
+            continue  # tiny, not hanging past the chin (a shadow by the jaw), or not joined
         side = np.sign(f[..., 0]) == np.sign(np.median(f[piece][:, 0]))
         top = f[piece & touch & side, 1]
         low = f[main & touch & side, 1]
