@@ -49,11 +49,6 @@ CENTRE = np.array([0.0, 0.35])
 """The radii's origin in the face frame: a little below the eyes, near the head's middle."""
 DEFAULT_RADII = (1.4, 2.3)  # untrained model: an ellipse, half-width and height
 NEAR = 0.15  # hair pieces this close (iods) to the hair joined to the crown are the same hair
-RIM = 0.1
-"""Width (iods) of the rim of person round the face's outline, above the jaw's middle, through
-which hair hanging beside the cheeks is joined to the crown's: the face is never hair, so long
-hair that frames it thinly over the cheek (or runs behind an ear) falls apart into pieces there,
-while the person round the face's side stays one."""
 MIN_EXTRA = 1.0  # a line's further pieces shorter than this (iods) are dropped: notches,
                  # curls and earrings along the hairline, which would end in small loops
 EARS = -0.15
@@ -402,15 +397,12 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     face = _face_region(frame, shape)
     skinlike = _attached(_open((person & ~near) | face, frame, 0.06), face)
     hair = person & ~face & ~neck & (near | (head & ~skinlike)) & (head | low)
-    pieces = _hanging(_open(hair, frame, 0.06), int(np.ceil(frame.lm[8, 1])))
-    main = _keep_component(pieces, frame)
-    near = _pieces_near(pieces & ~main, main, frame)
+    hair = _hanging(_open(hair, frame, 0.06), int(np.ceil(frame.lm[8, 1])))
+    main = _keep_component(hair, frame)
+    near = _pieces_near(hair & ~main, main, frame)
     if near.any():  # bridged to the hair by the person's pixels beside the face, one piece
         hair = main | near | (_close(main | near, frame, NEAR) & person & ~face)
         main = _keep_component(hair, frame)
-    beside = _beside_face(pieces & ~main, main, person & ~face, frame)
-    if beside.any():
-        main = _keep_component(main | beside, frame)
     hair = fill_holes(main)
     if hair.sum() < (0.25 * frame.iod) ** 2:
         return np.zeros_like(head), True
@@ -497,41 +489,6 @@ def _pieces_near(pieces: np.ndarray, main: np.ndarray, frame: FaceFrame) -> np.n
     near &= stats[:, cv2.CC_STAT_AREA] >= (0.1 * frame.iod) ** 2
     near[0] = False
     return near[cc]
-
-
-def _beside_face(pieces: np.ndarray, main: np.ndarray, around: np.ndarray, frame: FaceFrame
-                 ) -> np.ndarray:
-    """The pieces of `pieces` (h, w bool; not tiny) joined to the hair `main` (h, w) through
-    `around` (h, w: the person outside the face) within `RIM` of the face's outline above the
-    jaw's middle, and hanging past the chin, with that rim's stretch between the two on the
-    piece's side: long hair hanging beside the cheeks and the neck, which touches the head's
-    side above the jaw and which the face region cuts from the crown's hair over the cheek, is
-    the same hair. Below the jaw's
-    middle the rim would run on round the neck (and clothes touch it); there it joins nothing."""
-    shape = main.shape
-    f = _face_xy(frame, shape)
-    face = _face_region(frame, shape).astype(np.uint8)
-    rim = around & cv2.dilate(face, strands.disc(RIM * frame.iod)).astype(bool) & (
-        f[..., 1] < _cut(frame))
-    n, cc, stats, _ = cv2.connectedComponentsWithStats(pieces.astype(np.uint8), connectivity=8)
-    big = stats[:, cv2.CC_STAT_AREA] >= (0.1 * frame.iod) ** 2
-    _, joined = cv2.connectedComponents((rim | main | pieces).astype(np.uint8), connectivity=8)
-    ours = np.unique(joined[main])
-    touch = cv2.dilate(rim.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
-    chin = to_face(frame, frame.lm[8])[1]
-    out = np.zeros(shape, bool)
-    for i in range(1, n):
-        piece = cc == i
-        if not big[i] or f[piece, 1].max() < chin or not np.isin(joined[piece & touch], ours).any():
-            continue  # tiny, not hanging past the chin (a shadow by the jaw), or not joined
-        side = np.sign(f[..., 0]) == np.sign(np.median(f[piece][:, 0]))
-        top = f[piece & touch & side, 1]
-        low = f[main & touch & side, 1]
-        if not len(top) or not len(low):
-            continue  # joined only round the face's other side: not hanging from this one
-        lo, hi = sorted((float(low.max()), float(top.min())))
-        out |= piece | (rim & side & (f[..., 1] >= lo - RIM) & (f[..., 1] <= hi + RIM))
-    return out
 
 
 def _hanging(mask: np.ndarray, top: int) -> np.ndarray:

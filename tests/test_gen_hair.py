@@ -361,3 +361,33 @@ def test_a_bald_crowns_shaded_rim_is_no_side_hair(trained):
     for pid, sides in (("H000324", False), ("C001088", True), ("R000587", True), ("W000215", True)):
         seg = hair.segment(photo(pid), landmarks(pid), model)
         assert seg.bald and seg.hair.any() == sides, pid
+
+
+
+def _hanging_beside(seg_hair: np.ndarray, lm: np.ndarray) -> tuple[float, float]:
+    """Hair (iod²) of the mask `seg_hair` (h, w) hanging past the chin of the face with landmarks
+    `lm` (68, 2), beside the neck (0.5 iods or more from the midline), on the image's left and
+    right."""
+    frame = FaceFrame.of(lm)
+    f = hair._face_xy(frame, seg_hair.shape)
+    hang = seg_hair & (f[..., 1] > hair.to_face(frame, lm[8])[1] + 0.3)
+    left, right = ((hang & (s * f[..., 0] > 0.5)).sum() / frame.iod ** 2 for s in (-1, 1))
+    return float(left), float(right)
+
+
+@pytest.mark.xfail(strict=True, reason="known defect (docs/generator.md, Everyday photos): the "
+                   "hair hanging beside the neck is a piece of its own, cut from the crown's hair "
+                   "by the face region over the cheek, and no cue tried tells it from dark clothes")
+@pytest.mark.parametrize("name", ["grid-brbk7n", "grid-lrwp9a"])
+def test_long_hair_beside_the_neck_is_kept_on_both_sides(trained, name):
+    """Everyday photos (test set) of long hair hanging beside the neck on both sides
+    (`grid-lrwp9a`'s right and both sides of `grid-brbk7n` are lost): the hair mask should hang
+    past the chin on both sides, as on the long-haired portraits."""
+    import everyday
+    from pictoon.generator.landmarks import default_detector
+
+    model, _ = trained
+    s = everyday.sample(name)
+    lm = default_detector().find(s.rgb).points
+    left, right = _hanging_beside(hair.segment(s.rgb, lm, model).hair, lm)
+    assert min(left, right) > 0.1, (left, right)
