@@ -85,7 +85,9 @@ class Cartoonizer:
         parts["mouth"], photo_mouth = teeth.photo_mouth(parts["mouth"], face.points,
                                                         teeth.read_mouth(photo, face.points))
         hair, colours = hair_job.result()
-        parts = {**hair, **parts, **_glasses(photo, face.points, parts)}  # over eyes, brows
+        glasses, frame_colours = _glasses(photo, face.points, parts)
+        parts = {**hair, **parts, **glasses}  # over the eyes and brows
+        colours = colours | frame_colours
         t["hair"] = time.perf_counter()  # what was left of the hair once the lines were done
         h, w, style = photo.shape[0], photo.shape[1], self.style
         meta = {"title": "pictoon cartoon", "faces_found": face.n_faces,
@@ -154,14 +156,15 @@ class Cartoonizer:
 
 
 def _glasses(photo: np.ndarray, landmarks: np.ndarray, parts: dict[str, Part]
-             ) -> dict[str, Part]:
+             ) -> tuple[dict[str, Part], dict[str, str]]:
     """The `glasses` part of the RGB `photo` (h, w, 3) with face `landmarks` (68, 2) by name
-    (none where no glasses are found), its lines a little heavier than the eyes' in `parts`."""
-    from .glasses import glasses_part
+    (none where no glasses are found), its lines as heavy as its frame over the eyes' lines in
+    `parts`, and its frame's and dark lenses' colours (`glasses.colours`)."""
+    from .glasses import colours, glasses_part
 
     lids = [ln.width for n in ("eye_left", "eye_right") if n in parts for ln in parts[n].lines]
-    part = glasses_part(photo, landmarks, max(lids, default=0.02 * interocular(landmarks)))
-    return {} if part is None else {part.name: part}
+    got = glasses_part(photo, landmarks, max(lids, default=0.02 * interocular(landmarks)))
+    return ({}, {}) if got is None else ({got[0].name: got[0]}, colours(got[1]))
 
 
 def _in_background(work: Callable[[], T]) -> Future[T]:

@@ -30,6 +30,7 @@ import numpy as np
 from pictoon.protocol.cartoon import Line, Part
 
 from .age_lines import bridge_box, ridges
+from .glasses_look import KINDS, LOOK, FrameLook, LookParams, Profiles, measure, to_lab
 from .hair import to_face, to_photo
 from .line_template import FaceFrame
 from .masks import FaceCrop, face_crop, poly_mask
@@ -62,7 +63,7 @@ class GlassesParams:
     (`_bridge`) that says glasses; `ring`: the share of both eyes' rays that must meet a rim
     as well; `temple`: the share of a temple's path that must pass `rim`; `harmonics`: Fourier
     terms of the rim's radii, `stray`: how far off their first fit a ray is left out (in
-    `RING` multiples); `heavier`: the lines' width over the lids'.
+    `RING` multiples).
     `bridge` and `ring` were chosen on the calibration portraits of `training/glasses/
     labels.json` only: bridge scores 0.003-0.026 on the 42 bare faces, 0.037-0.109 on 30 of
     the 33 with glasses (three thin frames 0.022-0.029); `ring` just under the least of the
@@ -88,7 +89,6 @@ class GlassesParams:
     temple: float = 0.6
     harmonics: int = 3
     stray: float = 0.12
-    heavier: float = 1.15
     loop_fit: float = 0.08
     loop_near: float = 0.8
     thin_bridge: float = 0.019
@@ -303,26 +303,96 @@ def _loop(rims: dict[str, tuple[np.ndarray, np.ndarray]], smooth: dict[str, np.n
 
 
 def glasses_part(photo: np.ndarray, landmarks: np.ndarray, lid_width: float,
-                 params: GlassesParams = DEFAULT) -> Part | None:
-    """The `glasses` part of the RGB `photo` (h, w, 3) with face `landmarks` (68, 2), or None
-    where no glasses are found: two closed rims, the bridge, the temples' stubs where they
-    show, each a switchable line `params.heavier` times `lid_width` (px) wide; its fill kind
-    `lens` tints the rims' insides where a theme fills."""
+                 params: GlassesParams = DEFAULT, look: LookParams = LOOK
+                 ) -> tuple[Part, FrameLook] | None:
+    """The `glasses` part of the RGB `photo` (h, w, 3) with face `landmarks` (68, 2) and how
+    its frame looks (`glasses_look.measure`), or None where no glasses are found: two rims
+    (closed where framed, a faint open lens edge where rimless), the bridge, the temples'
+    stubs where they show, each a switchable line its kind's weight (`look.weights`) times
+    `lid_width` (px) wide; its fill kind `lens` tints the rims' insides where a theme fills."""
+    crop, found, frame = _search(photo, landmarks, params, look)
+    if frame is None:
+        return None
+    width = look.weights[KINDS.index(frame.kind)] * lid_width
+    return Part(PART, _lines(crop, found, width, frame.kind == "rimless", params),
+                fill=FILL), frame
+
+
+def frame_look(photo: np.ndarray, landmarks: np.ndarray, params: GlassesParams = DEFAULT,
+               look: LookParams = LOOK) -> FrameLook | None:
+    """How the glasses on the RGB `photo` (h, w, 3) with face `landmarks` (68, 2) look
+    (`glasses_look.measure`), None where none are found (for the figures)."""
+    return _search(photo, landmarks, params, look)[2]
+
+
+def _search(photo: np.ndarray, landmarks: np.ndarray, params: GlassesParams, look: LookParams
+            ) -> tuple[_Crop, Found, FrameLook | None]:
+    """The eye band of the RGB `photo` (h, w, 3) with face `landmarks` (68, 2), what the search
+    found there and, where it found glasses, how they look."""
     crop = _crop(photo, landmarks, params)
     found = _find(crop, params)
-    if not found.glasses:
-        return None
-    return Part(PART, _lines(crop, found, params.heavier * lid_width, params), fill=FILL)
+    frame = measure(_profiles(photo, crop, found, params), found.loop, look) \
+        if found.glasses else None
+    return crop, found, frame
 
 
-def _lines(crop: _Crop, found: Found, width: float, params: GlassesParams) -> list[Line]:
+def colours(frame: FrameLook) -> dict[str, str]:
+    """The cartoon's own colours (`meta["colours"]`) for the glasses' `frame`: the frame's
+    (`frame`, what the colour themes paint its lines in) and a dark lens's (`lens`)."""
+    return {"frame": frame.colour} | ({} if frame.lens is None else {"lens": frame.lens})
+
+
+def _profiles(photo: np.ndarray, crop: _Crop, found: Found, params: GlassesParams) -> Profiles:
+    """The grey and colour profiles across the rims `found` in the eye band `crop` of the RGB
+    `photo` (h, w, 3), on the rays that met the rim on its smoothed outline, and the greys
+    inside and outside the lenses below the eyes (`glasses_look.Profiles`)."""
+    dirs = _directions()
+    lower = np.abs(np.degrees(2 * np.pi * np.arange(RAYS) / RAYS) - 270) < 45
+    grey, step, pts, inside, outside = [], [], [], [], []
+    for side, (radius, peak) in found.rims.items():
+        c = _eye_centre(crop.frame, side)
+        smooth = np.linalg.norm(found.outlines[side] - c, axis=1) / np.linalg.norm(dirs, axis=1)
+        on = (peak >= params.rim) & (np.abs(radius - smooth) <= params.loop_fit)
+        rho = smooth[on, None] + np.linspace(-0.3, 0.3, 61)[None, :]
+        across = c + rho[..., None] * dirs[on, None, :]  # (n, 61, 2)
+        grey.append(_sample(crop.face.grey, crop.frame, across))
+        step.append(0.01 * np.linalg.norm(dirs[on], axis=1))
+        pts.append(across)
+        t = np.linspace(0, 1, 5)[None, :, None]
+        d, r = dirs[lower, None, :], smooth[lower, None, None]
+        inside.append(c + (0.65 + t * (r - 0.77)) * d)
+        outside.append(c + (r + 0.12 + t * 0.18) * d)
+    ins = np.concatenate([p.reshape(-1, 2) for p in inside])
+    outs = np.concatenate([p.reshape(-1, 2) for p in outside])
+    across = np.concatenate(pts)
+    return Profiles(np.concatenate(grey), np.concatenate(step),
+                    to_lab(_photo_at(photo, crop.to_photo(across))),
+                    _sample(crop.face.grey, crop.frame, ins),
+                    _sample(crop.face.grey, crop.frame, outs),
+                    to_lab(_photo_at(photo, crop.to_photo(ins))))
+
+
+def _photo_at(photo: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """The RGB `photo` (h, w, 3) at pixel points `xy` (..., 2), bilinearly, edges repeated."""
+    flat = xy.reshape(-1, 1, 2).astype(np.float32)
+    out = cv2.remap(np.ascontiguousarray(photo), flat[..., 0], flat[..., 1], cv2.INTER_LINEAR,
+                    borderMode=cv2.BORDER_REPLICATE)
+    return out.reshape(*xy.shape[:-1], 3)
+
+
+def _lines(crop: _Crop, found: Found, width: float, rimless: bool, params: GlassesParams
+           ) -> list[Line]:
     """The lines (photo pixels, `width` px wide) of the glasses `found` in the eye band
-    `crop`: the rims (12 control points each, closed), the bridge (3 points), and a temple's
-    stub (3 points) where its path showed."""
+    `crop`: the rims (12 control points each, closed; for `rimless` lenses an open lens edge
+    without its top quarter, under the brow, thinning at both ends), the bridge (3 points), and
+    a temple's stub (3 points) where its path showed."""
     lines, rims = [], found.outlines
     for side, outline in rims.items():
-        lines.append(Line(f"rim_{side}", crop.to_photo(outline[:: RAYS // 12]), width=width,
-                          taper=(0.0, 0.0), closed=True))
+        pts = outline[:: RAYS // 12]
+        if rimless:  # 12 points from image-right, 30 degrees apart: 150 round the bottom to 30
+            pts = np.roll(pts, -5, axis=0)[:9]
+        lines.append(Line(f"rim_{side}", crop.to_photo(pts), width=width,
+                          taper=(0.3, 0.3) if rimless else (0.0, 0.0), closed=not rimless))
     y = found.bridge_at[1]
     ends = [rims[side][np.argmin(np.abs(rims[side][:, 1] - y) + 3 * np.abs(rims[side][:, 0]))]
             for side in ("left", "right")]

@@ -23,18 +23,24 @@ from .face import eye_centres, interocular
 from .geometry import Strokes, catmull_rom, signed_area, split_strokes, strokes
 
 FILL_ORDER = ("skin", "hair", "hair_shade", "headwear", "beard", "beard_shade", "lips", "mouth",
-              "teeth", "lens")
+              "teeth", "lens", "frame")
 """Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part),
 `teeth` the opening above its `teeth` line (`mouth.teeth_shape`: nothing while it is shut); a
 hat (`headwear`) over the hair and the skin it covers; `beard` (a beard's or moustache's
 region, its closed outline) lies over the skin, under the lips; a `*_shade` is the strands
 drawn inside that fill (`SHADED`); `lens` is a glasses rim's inside, the skin faintly
-tinted (`tint`)."""
+tinted (`tint`) or a sunglass's dark glass, and `frame` the glasses' lines (`FRAMED`)."""
 _RANK = {kind: i for i, kind in enumerate(FILL_ORDER)}
 SHADED = {"hair_strands": "hair", "beard": "beard", "moustache": "beard"}
 """Parts whose `strand_*` lines lie inside a fill (part name -> fill kind): where the theme
 fills, they are painted as that fill's `*_shade` (`shade`), not in ink, which on dark hair
 hardly shows (the lines' geometry is the same)."""
+FRAMED = "lens"
+"""Parts of this fill kind (glasses) are painted, where the theme fills, as fills alone: each
+rim's inside as `lens` (a rimless pair's open lens edge closed by its chord), then every line's
+stroke as `frame`, in the frame's own colour (`meta["colours"]["frame"]`, sampled on the
+photo's rims; else the theme's ink), so a gold or tortoiseshell frame is not drawn black. Lines
+only, every line is ink, as before."""
 _HEX = re.compile(r"#[0-9a-fA-F]{6}")
 REFERENCE_EYES = 120.0
 """Inter-ocular distance (canvas units) at which stroke-look lengths (wobble, grain) are given."""
@@ -73,9 +79,15 @@ class Theme:
         if kind.endswith("_shade"):
             base = self.fill(kind[:-len("_shade")], own)
             return None if base is None else shade(base)
-        if kind == "lens":
+        if kind == "lens":  # clear glass over the skin, or a sunglass's own dark glass
             base = self.fill("skin", own)
-            return None if base is None else tint(base)
+            dark = (own or {}).get("lens")
+            if base is None or dark is None:
+                return None if base is None else tint(base)
+            return dark if self.personal else dim(tint(base))
+        if kind == "frame":
+            return (own or {}).get("frame", self.ink) if self.personal else \
+                self.fills.get("frame", self.ink)
         if kind not in self.fills:
             return None
         return (own or {}).get(kind, self.fills[kind]) if self.personal else self.fills[kind]
@@ -150,6 +162,11 @@ def tint(colour: str) -> str:
     return "#" + "".join(f"{round(255 * c):02x}" for c in mixed)
 
 
+def dim(colour: str, k: float = 0.3) -> str:
+    """The `#rrggbb` `colour` darkened to `k` of its brightness: dark glass over it."""
+    return "#" + "".join(f"{round(255 * k * c):02x}" for c in rgb(colour))
+
+
 def rgb(colour: str) -> tuple[float, float, float]:
     """The `#rrggbb` `colour` as floats (r, g, b) in [0, 1]."""
     c = colour.lstrip("#")
@@ -212,13 +229,16 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
     `spacing` is the curve sampling step in canvas units (smaller for a bigger picture)."""
     st = stroke_look(look)
     lines, ctrl, width, wobble, taper, closed, seed, owner = [], [], [], [], [], [], [], []
-    shaded: list[tuple[str, Line]] = []
+    shaded: list[tuple[str, Line, str]] = []  # (part, line, fill kind) painted as fills
     teeth = {id(ln): _teeth(part, ln) for part, ln in cartoon.lines() if ln.on and is_teeth(part, ln)}
     for part, line in cartoon.lines():
         if not line.on or len(line.points) < 2:
             continue
         if fills and part.name in SHADED and line.name.startswith("strand"):
-            shaded.append((part.name, line))
+            shaded.append((part.name, line, SHADED[part.name] + "_shade"))
+            continue
+        if fills and part.fill == FRAMED:
+            shaded.append((part.name, line, "frame"))
             continue
         pieces = [s for s in (teeth[id(line)][1] if id(line) in teeth else
                               split_strokes(line.points, line.closed, line.splits)) if len(s) >= 2]
@@ -250,18 +270,22 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
     return drawing
 
 
-def _shades(shaded: list[tuple[str, Line]], st: StrokeLook, spacing: float
+def _shades(shaded: list[tuple[str, Line, str]], st: StrokeLook, spacing: float
             ) -> list[tuple[str, str, np.ndarray]]:
-    """The (part, line) pairs `shaded` (strands inside a fill) as fills of their `*_shade`
-    kind: each stroke's outline polygons, in the stroke look `st`'s width and taper."""
+    """The (part, line, kind) triples `shaded` (strands inside a fill, glasses' lines) as
+    fills of their kind: each stroke's outline polygons, in the stroke look `st`'s width and
+    taper; and a glasses rim's (`FRAMED`) centre path, closed, as its `lens`."""
     if not shaded:
         return []
-    sk = strokes([ln.points for _, ln in shaded], [ln.width * st.width for _, ln in shaded],
+    sk = strokes([ln.points for _, ln, _ in shaded], [ln.width * st.width for _, ln, _ in shaded],
                  [(min(1.0, ln.taper[0] * st.taper), min(1.0, ln.taper[1] * st.taper))
-                  for _, ln in shaded],
-                 [ln.closed for _, ln in shaded], samples=None, spacing=spacing)
-    return [(part, SHADED[part] + "_shade", poly)
-            for (part, _), polys in zip(shaded, sk.outline_polygons()) for poly in polys]
+                  for _, ln, _ in shaded],
+                 [ln.closed for _, ln, _ in shaded], samples=None, spacing=spacing)
+    lenses = [(part, FRAMED, sk.path[sk.start[k]:sk.start[k + 1]])
+              for k, (part, ln, kind) in enumerate(shaded)
+              if kind == "frame" and ln.name.startswith("rim")]
+    return lenses + [(part, kind, poly) for (part, _, kind), polys
+                     in zip(shaded, sk.outline_polygons()) for poly in polys]
 
 
 def self_contained(part: Part) -> bool:
@@ -321,8 +345,8 @@ def _fills(cartoon: Cartoon, drawing: Drawing, teeth: dict[int, tuple[np.ndarray
                     if ln.name.startswith("ear") and not c]
         elif paths and part.fill == "hair":
             out += [(part.name, "hair", region) for region in hair[1]] if hair else []
-        elif part.fill in ("beard", "lens"):  # each closed outline (a beard's, a rim's); the
-            out += [(part.name, part.fill, p) for _, p, c in paths if c]  # rest no border
+        elif part.fill == "beard":  # each closed outline (a beard's); the rest no border
+            out += [(part.name, part.fill, p) for _, p, c in paths if c]
         elif paths:
             out.append((part.name, part.fill, _chain([(p, c) for _, p, c in paths])))
     return [f for f in out if len(f[2]) >= 3]
