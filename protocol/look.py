@@ -256,9 +256,10 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
             closed.append(line.closed)
             seed.append(h + i)
             owner.append(len(lines) - 1)
-    if not ctrl:
+    if not ctrl:  # (lines painted as fills alone, the glasses', may still be drawn)
         empty = strokes([np.zeros((2, 2))], [0.0], [(0.0, 0.0)], [False])
-        return Drawing(empty, np.zeros(0, int), [], [], own_colours(cartoon))
+        alone = sorted(_shades(shaded, st, spacing), key=lambda f: _RANK[f[1]])
+        return Drawing(empty, np.zeros(0, int), [], alone, own_colours(cartoon))
     period = 90.0 * face_unit(cartoon) if st.wobble else 90.0  # (only a wobble has a period)
     sk = strokes(ctrl, width, taper, closed, samples=None, spacing=spacing,
                  wobble=np.asarray(wobble), seed=seed, period=period)

@@ -121,9 +121,9 @@ def test_the_part_rings_the_eyes_over_the_eyes_and_brows(glasses_cartoon):
     names = [ln.name for ln in part.lines]
     assert names[:3] == ["rim_left", "rim_right", "bridge"]
     lid = max(ln.width for ln in cartoon.parts["eye_left"].lines)
-    for side in ("left", "right"):
+    for side in ("left", "right"):  # H001034's thin metal frame: closed, lighter than the lids
         rim = part.line(f"rim_{side}")
-        assert rim.closed and rim.width > lid
+        assert rim.closed and rim.width < lid
         assert _rings(cartoon, side)
     bridge = part.line("bridge").points
     assert part.line("rim_left").points[:, 0].max() <= bridge[1, 0] <= \
@@ -230,3 +230,133 @@ def cv2_inside(poly: np.ndarray, point: np.ndarray) -> bool:
 
     return cv2.pointPolygonTest(poly.astype(np.float32), (float(point[0]), float(point[1])),
                                 False) > 0
+
+
+# -- the frame as the photo shows it (`glasses_look`) -----------------------------------------
+@lru_cache(maxsize=4)
+def kinds_cartoon(pid: str):
+    """A calibration portrait's cartoon (`F000455`: thick dark plastic; `B000410`: thin metal;
+    `B001234`: rimless lenses; labelled so in labels.json's `frames`)."""
+    return cartoon_of(pid)
+
+
+def _weight(cartoon) -> float:
+    """The rims' width over the lids' widest line."""
+    lid = max(ln.width for ln in cartoon.parts["eye_left"].lines)
+    return cartoon.parts[gl.PART].line("rim_left").width / lid
+
+
+def test_the_labelled_kinds_are_the_drawn_ones():
+    labels = json.loads(LABELS.read_text())["frames"]
+    for pid in ("F000455", "B000410", "B001234"):
+        rgb = photo(pid)
+        assert gl.frame_look(rgb, detector().find(rgb).points).kind == labels[pid], pid
+
+
+def test_a_thin_frame_draws_a_lighter_rim_than_a_thick_one():
+    """Widths from the frame's weight, and ink on the page: the thick frame's rims put more
+    ink round its eyes (per IOD squared) than the thin frame's."""
+    from pictoon.protocol.face import interocular
+    from pictoon.render import render_image
+
+    thick, thin = kinds_cartoon("F000455"), kinds_cartoon("B000410")
+    assert _weight(thick) > 1.2 > _weight(thin) > 0.5
+    ink = []
+    for cartoon in (thick, thin):
+        rims = [ln for ln in cartoon.parts[gl.PART].lines if ln.name.startswith("rim")]
+        only = _only(cartoon, gl.PART)
+        img = render_image(only, (cartoon.width, cartoon.height), theme="paper")[..., :3]
+        dark = (img.mean(axis=2) < 128).sum()
+        ink.append(dark / interocular(cartoon.landmarks) ** 2)
+        assert all(ln.closed for ln in rims)
+    assert ink[0] > 1.5 * ink[1]
+
+
+def _only(cartoon, name: str):
+    """The cartoon with only the part `name` (to render its ink alone)."""
+    from dataclasses import replace
+
+    return replace(cartoon, parts={name: cartoon.parts[name]})
+
+
+def test_a_rimless_pair_has_no_closed_dark_rim():
+    """Rimless lenses: each rim a faint open lens edge (no top, thinner than a thin frame's
+    rim), the bridge kept, the lenses still tinted in the colour theme."""
+    from pictoon.protocol import look
+
+    cartoon = kinds_cartoon("B001234")
+    part = cartoon.parts[gl.PART]
+    assert "bridge" in [ln.name for ln in part.lines]
+    eye_top = cartoon.landmarks[36:48, 1].min()
+    for side in ("left", "right"):
+        rim = part.line(f"rim_{side}")
+        assert not rim.closed and rim.taper[0] > 0
+        top = rim.points[:, 1].min()
+        assert top > eye_top - 0.25 * np.ptp(rim.points[:, 1])  # the top quarter is left out
+    assert _weight(cartoon) < 0.5 < _weight(kinds_cartoon("B000410"))
+    drawing = look.resolve(cartoon)
+    assert [k for _, k, _ in drawing.fills].count("lens") == 2
+    assert not any(p == gl.PART for p, _ in drawing.lines)  # painted as fills, not ink
+
+
+def test_the_frame_colour_paints_the_lines_in_the_colour_themes():
+    """The thick dark frame's colour is stored with the other fill colours; the colour theme
+    paints the glasses' lines in it (a `frame` fill over the lenses), the paper theme in ink;
+    the renderer, the SVG and the serve page's layers all show it."""
+    from pictoon.protocol import look, outlines, svg
+    from pictoon.render import render_image
+
+    cartoon = kinds_cartoon("F000455")
+    frame = cartoon.meta["colours"]["frame"]
+    assert sum(look.rgb(frame)) < 0.6  # a dark frame
+    colour, paper = look.THEMES["colour"], look.THEMES["paper"]
+    drawing = look.resolve(cartoon)
+    kinds = [k for p, k, _ in drawing.fills if p == gl.PART]
+    assert "frame" in kinds and kinds.index("lens") < kinds.index("frame")
+    assert drawing.colour(colour, "frame") == frame
+    assert drawing.colour(look.THEMES["sepia"], "frame") == look.THEMES["sepia"].ink
+    assert (gl.PART, "rim_left") in {(p, ln.name) for p, ln in look.resolve(cartoon, fills=False)
+                                     .lines}
+    assert f'data-fill="frame" fill="{frame}"' in svg.to_svg(cartoon, theme="colour")
+    assert 'data-fill="frame"' not in svg.to_svg(cartoon, theme=paper)
+    layers = [ly for ly in outlines.layers(drawing, colour) if ly.kind == "frame"]
+    assert layers and outlines.paint(layers[0], colour, look.stroke_look("ink"),
+                                     look.own_colours(cartoon))["fill"] == frame
+    img = render_image(_only(cartoon, gl.PART), (cartoon.width, cartoon.height),
+                       theme="colour")[..., :3].astype(float)
+    want = np.array(look.rgb(frame)) * 255
+    near = np.abs(img - want).max(axis=2) < 24
+    assert near.sum() > 0.02 * np.hypot(cartoon.width, cartoon.height) ** 1.5
+
+
+def test_dark_lenses_and_old_documents():
+    """A sunglass's dark lens colour is the `lens` fill in the personal theme and the skin's
+    tint darkened in the others; a document without the glasses' colours (written before
+    them) draws clear lenses and an ink frame."""
+    from pictoon.protocol import look
+
+    own = {"skin": "#f0c8a8", "lens": "#202020", "frame": "#8a5a20"}
+    colour, sepia = look.THEMES["colour"], look.THEMES["sepia"]
+    assert colour.fill("lens", own) == "#202020"
+    assert sepia.fill("lens", own) == look.dim(look.tint(sepia.fills["skin"]))
+    assert sum(look.rgb(sepia.fill("lens", own))) < 0.5 * sum(look.rgb(sepia.fills["skin"]))
+    old = {"skin": "#f0c8a8"}
+    assert colour.fill("lens", old) == look.tint("#f0c8a8")
+    assert colour.fill("frame", old) == colour.ink and colour.fill("frame", own) == "#8a5a20"
+
+
+def test_the_document_round_trips(tmp_path):
+    from pictoon.protocol import look
+    from pictoon.protocol.cartoon import load
+
+    for pid in ("F000455", "B001234"):
+        cartoon = kinds_cartoon(pid)
+        path = tmp_path / f"{pid}.toon.json"
+        cartoon.save(path)
+        back = load(path)
+        assert back.meta["colours"] == cartoon.meta["colours"]
+        for a, b in zip(cartoon.parts[gl.PART].lines, back.parts[gl.PART].lines):
+            assert (a.name, a.closed, a.taper) == (b.name, b.closed, b.taper)
+            assert abs(a.width - b.width) < 1e-3 and np.allclose(a.points, b.points, atol=1e-3)
+        kinds = lambda c: [(p, k) for p, k, _ in look.resolve(c).fills]  # noqa: E731
+        assert kinds(back) == kinds(cartoon)
