@@ -2,14 +2,18 @@
 
     .venv/bin/python bench/glasses_sheet.py docs/img/generator-glasses.jpg
 
-Rows of photo | cartoon in the `pencil` stroke look on paper | in the `colour` theme, two to a
-row: held-out portraits with glasses (`generator/training/glasses/labels.json`'s test set, never
-used to choose a threshold) and matplotlib's Grace Hopper, each cell cropped to the head and the
-whole scaled by 3/4.
+Every pair of glasses on the held-out portraits (`generator/training/glasses/labels.json`'s
+test set, never used to choose a cut) and on Grace Hopper (matplotlib's photo, an everyday test
+photo), each as photo | cartoon in the `pencil` stroke look on paper | in the `colour` theme,
+three pairs to a row, grouped by the frame as drawn: thick, thin, rimless, then the pairs not
+found; each photo captioned with the frame the eye sees (labels.json's `frames`) and the one
+drawn. The first row is three calibration portraits (where the cuts were chosen), one of each
+kind side by side. Each cell is cropped to the face and the whole scaled by 3/4.
 """
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
@@ -19,12 +23,12 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 from sheets import grid, write  # noqa: E402  (bench/, beside this script)
 
-PORTRAITS = ("H001034", "I000023", "K000220", "L000491", "M000388", "S000018", "W000215",
-             "K000008", "M000725", "N000185")
-"""Held-out test portraits with glasses, in reading order (the last three thin frames, found
-by their rims' loop: every held-out portrait it adds); then Hopper."""
-ROWS = slice(15, 250)
-"""The rows of a 225 x 275 portrait each cell keeps: the head."""
+LABELS = ROOT / "generator" / "training" / "glasses" / "labels.json"
+ROWS = slice(40, 215)
+"""The rows of a 225 x 275 portrait each cell keeps: the face, brows to chin."""
+ORDER = ("thick", "thin", "rimless", "not found")
+CALIBRATION = ("F000455", "B000410", "B001234")
+"""Calibration portraits with a thick, a thin and a rimless pair: the first row."""
 
 
 def _hopper() -> np.ndarray:
@@ -43,24 +47,46 @@ def _hopper() -> np.ndarray:
     return cv2.resize(np.ascontiguousarray(crop), (225, 275), interpolation=cv2.INTER_AREA)
 
 
+def _caption(rgb: np.ndarray, text: str) -> np.ndarray:
+    """`rgb` with `text` on a dark strip along its bottom."""
+    import cv2
+
+    out = rgb.copy()
+    out[-16:] = (out[-16:] * 0.35).astype(np.uint8)
+    cv2.putText(out, text, (3, out.shape[0] - 4), cv2.FONT_HERSHEY_SIMPLEX, 0.38,
+                (255, 255, 255), 1, cv2.LINE_AA)
+    return out
+
+
 def main() -> int:
     from gen_b_fixtures import photo
     from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.glasses import PART, frame_look
     from pictoon.generator.style import resolve_style
     from pictoon.render import render_image
 
     if len(sys.argv) != 2:
         print("usage: glasses_sheet.py OUT.jpg", file=sys.stderr)
         return 2
+    labels = json.loads(LABELS.read_text())
+    seen = labels["frames"]
+    faces = [(pid, photo(pid)) for pid, wears in labels["test"].items() if wears]
     cartoonize = Cartoonizer(resolve_style(None))
-    cells = []
-    for rgb in [photo(pid) for pid in PORTRAITS] + [_hopper()]:
-        cartoon = cartoonize(rgb).cartoon
+    rows: list[tuple[int, np.ndarray]] = []
+    first = [(f"{pid} (cal.)", photo(pid)) for pid in CALIBRATION]
+    for pid, rgb in first + faces + [("hopper", _hopper())]:
+        result = cartoonize(rgb)
+        cartoon = result.cartoon
+        look = frame_look(rgb, result.face.points) if PART in cartoon.parts else None
+        drawn = "not found" if look is None else look.kind
         size = rgb.shape[1::-1]
-        drawn = [render_image(cartoon, size, theme="paper", strokes="pencil")[..., :3],
-                 render_image(cartoon, size, theme="colour")[..., :3]]
-        cells.append(np.hstack([rgb, *drawn])[ROWS])
-    write(sys.argv[1], grid(cells, 2), scale=0.75)
+        name = pid.split()[0]
+        cells = [_caption(rgb[ROWS], f"{pid}: {seen.get(name, '?')} -> {drawn}"),
+                 render_image(cartoon, size, theme="paper", strokes="pencil")[..., :3][ROWS],
+                 render_image(cartoon, size, theme="colour")[..., :3][ROWS]]
+        rows.append((-1 if name != pid else ORDER.index(drawn), np.hstack(cells)))
+    rows.sort(key=lambda r: r[0])  # stable: the labels' order within a kind
+    write(sys.argv[1], grid([cell for _, cell in rows], 3), scale=0.75)
     return 0
 
 

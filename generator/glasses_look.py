@@ -37,14 +37,15 @@ class LookParams:
     dark (sunglasses); `push`: how far the frame's colour is taken from the skin's beside it,
     past the dips' (a blurred thin frame's pixels are partly skin); `weights`: each kind's line
     width over the lids'. The cuts were read off the calibration portraits and FS2K's photos
-    with glasses (45, labelled thick 10, thin 24, rimless 11 by eye): rimless pairs loop 0.05-0.27
-    with dips 0.13-0.22 deep, thin frames loop 0.09-0.85 with dips 0.15-0.34; thick frames' mass
-    is 0.014-0.039, thin ones' 0.008-0.021; the two sunglasses' insides are 0.12 and 0.17 against
-    0.37 or more for clear lenses."""
+    with glasses (45, labelled thick 10, thin 24, rimless 11 by eye): rimless pairs loop
+    0.05-0.27 with dips 0.13-0.22 deep, thin frames loop 0.09-0.85 with dips 0.15-0.34; a
+    frame drawn heavier than it is reads worst, so `thick_mass` lies just above every lighter
+    frame's mass there (at most 0.0215; the thick frames' 0.019-0.034, six of ten above it);
+    the two sunglasses' insides are 0.12 and 0.17 against 0.37 or more for clear lenses."""
 
     rimless_loop: float = 0.24
     rimless_depth: float = 0.2
-    thick_mass: float = 0.0185
+    thick_mass: float = 0.0218
     dark_lens: float = 0.3
     lens_ratio: float = 0.7
     push: float = 1.0

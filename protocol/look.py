@@ -286,7 +286,7 @@ def _shades(shaded: list[tuple[str, Line, str]], st: StrokeLook, spacing: float
               for k, (part, ln, kind) in enumerate(shaded)
               if kind == "frame" and ln.name.startswith("rim")]
     return lenses + [(part, kind, poly) for (part, _, kind), polys
-                     in zip(shaded, sk.outline_polygons()) for poly in polys]
+                     in zip(shaded, sk.outline_polygons()) for poly in polys if len(poly) >= 3]
 
 
 def self_contained(part: Part) -> bool:
