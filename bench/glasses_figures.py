@@ -14,7 +14,8 @@ median of `glasses.find` over the set's faces (landmarks found before the clock 
 For every pair found it prints how the frame is drawn (`glasses.frame_look`: thick, thin or
 rimless, the dips' depth and width, the frame's colour and shade, a dark lens), and a table of
 the drawn kind against the kind the eye sees (labels.json's `frames`; for FS2K `--frames FILE`,
-a JSON {photo stem: thick|thin|rimless} kept outside git).
+a JSON {photo stem: thick|thin|rimless} kept outside git), and of the frame's colour drawn
+against the one seen on the calibration portraits (labels.json's `shades`).
 """
 
 from __future__ import annotations
@@ -81,7 +82,9 @@ def main() -> None:
     labels = json.loads(args.labels.read_text()) if args.labels else None
     seen = json.loads(args.frames.read_text()) if args.frames else \
         json.loads(LABELS.read_text())["frames"]
+    shades = json.loads(LABELS.read_text())["shades"]
     table: dict[tuple[str, str], int] = {}
+    tones: dict[tuple[str, str], int] = {}
     det = default_detector()
     found = false = n_glasses = n_bare = 0
     hits, times = [], []
@@ -103,6 +106,8 @@ def main() -> None:
         look = frame_look(rgb, points) if f.glasses else None
         if look is not None and name in seen:
             table[seen[name], look.kind] = table.get((seen[name], look.kind), 0) + 1
+        if look is not None and name in shades:
+            tones[shades[name], look.shade] = tones.get((shades[name], look.shade), 0) + 1
         if not args.quiet:
             label = "?" if wears is None else int(wears)
             drawn = "" if look is None else (
@@ -119,6 +124,11 @@ def main() -> None:
         print("seen \\ drawn " + " ".join(f"{k:>8}" for k in KINDS))
         for k in KINDS:
             print(f"{k:<12} " + " ".join(f"{table.get((k, d), 0):>8}" for d in KINDS))
+    if tones:
+        names = ("dark", "light metal", "coloured")
+        print("colour seen \\ drawn " + " ".join(f"{k:>11}" for k in names))
+        for k in names:
+            print(f"{k:<19} " + " ".join(f"{tones.get((k, d), 0):>11}" for d in names))
     print(f"glasses.find: median {1000 * float(np.median(times)):.1f} ms a face "
           f"({len(times)} faces)")
 

@@ -34,20 +34,27 @@ class LookParams:
     and whose dips are shallower than the second (grey, 0-1) is rimless; `thick_mass`: a framed
     pair whose dips' depth times width (IOD) reaches this is thick; `dark_lens`, `lens_ratio`:
     lenses darker inside (grey) than the first and than the second times the cheek outside are
-    dark (sunglasses); `push`: how far the frame's colour is taken from the skin's beside it,
-    past the dips' (a blurred thin frame's pixels are partly skin); `weights`: each kind's line
-    width over the lids'. The cuts were read off the calibration portraits and FS2K's photos
+    dark (sunglasses); `dark`, `coloured`: a frame whose dips are at most `dark` of the skin's
+    lightness beside them is dark, one whose dips' chroma passes the skin's by `coloured` is
+    coloured, the rest light metal; `push`: how far a dark or coloured frame's colour is taken
+    from the skin's beside it, past the dips' (a blurred thin frame's pixels are partly skin);
+    `weights`: each kind's line width over the lids'. The cuts were read off the calibration portraits and FS2K's photos
     with glasses (45, labelled thick 10, thin 24, rimless 11 by eye): rimless pairs loop
     0.05-0.27 with dips 0.13-0.22 deep, thin frames loop 0.09-0.85 with dips 0.15-0.34; a
     frame drawn heavier than it is reads worst, so `thick_mass` lies just above every lighter
     frame's mass there (at most 0.0215; the thick frames' 0.019-0.034, six of ten above it);
-    the two sunglasses' insides are 0.12 and 0.17 against 0.37 or more for clear lenses."""
+    the two sunglasses' insides are 0.12 and 0.17 against 0.37 or more for clear lenses; dark
+    frames' dips are 0.05-0.60 of the skin's lightness (nine of 15 at most 0.5), light metal
+    ones' 0.50-0.74; coloured frames hardly differ from the skin in chroma (the one past it,
+    by 5.4, a light brown plastic), so most of them read light metal."""
 
     rimless_loop: float = 0.24
     rimless_depth: float = 0.2
     thick_mass: float = 0.0218
     dark_lens: float = 0.3
     lens_ratio: float = 0.7
+    dark: float = 0.5
+    coloured: float = 4.0
     push: float = 1.0
     weights: tuple[float, float, float] = (1.5, 0.7, 0.4)
 
@@ -128,27 +135,35 @@ def measure(profiles: Profiles, loop: float, params: LookParams = LOOK) -> Frame
         kind = "rimless"
     else:
         kind = "thick" if d * w >= params.thick_mass else "thin"
-    colour, shade = _colour(profiles.lab, at, ok, params.push)
+    colour, shade = _colour(profiles.lab, at, ok, params)
     inside = float(np.median(profiles.inside)) if len(profiles.inside) else 1.0
     outside = float(np.median(profiles.outside)) if len(profiles.outside) else 1.0
     dark = inside < params.dark_lens and inside < params.lens_ratio * outside
     return FrameLook(kind, d, w, colour, shade, _lens(profiles) if dark else None)
 
 
-def _colour(lab: np.ndarray, at: np.ndarray, ok: np.ndarray, push: float) -> tuple[str, str]:
+def _colour(lab: np.ndarray, at: np.ndarray, ok: np.ndarray, params: LookParams
+            ) -> tuple[str, str]:
     """The frame's colour and shade from the profiles' Lab colours `lab` (n, k, 3) at their dips
-    `at` (n,), the rays `ok` (n,) only: the dips' median taken `push` times its distance from the
-    skin's median beside them further from it; "dark" under L 40, "coloured" from chroma 25."""
+    `at` (n,), the rays `ok` (n,) only, against the skin's beside them: "dark" where the dips'
+    median is at most `params.dark` of the skin's lightness (drawn as that median taken
+    `params.push` times its distance from the skin further from it), "coloured" where its
+    chroma passes the skin's by `params.coloured` (drawn so too), else "light metal" (the
+    dips' own lightness, its colour mostly taken out: silver, steel, pale gold)."""
     if not ok.any():
         return lab_hex(np.array([20.0, 0.0, 0.0])), "dark"
     rows = np.flatnonzero(ok)
     rim = np.median(lab[rows, at[rows]], axis=0)
     k = lab.shape[1]
     skin = np.median(lab[rows][:, [0, 1, k - 2, k - 1]].reshape(-1, 3), axis=0)
-    c = rim + push * (rim - skin)
-    c = np.array([np.clip(c[0], 5.0, 90.0), *np.clip(c[1:], -60.0, 60.0)])
-    shade = "dark" if c[0] < 40 else "coloured" if np.hypot(c[1], c[2]) >= 25 else "light metal"
-    return lab_hex(c), shade
+    if rim[0] <= params.dark * skin[0]:
+        shade = "dark"
+    elif np.hypot(*rim[1:]) >= np.hypot(*skin[1:]) + params.coloured:
+        shade = "coloured"
+    else:
+        return lab_hex(np.array([rim[0], *(0.4 * rim[1:])])), "light metal"
+    c = rim + params.push * (rim - skin)
+    return lab_hex(np.array([np.clip(c[0], 5.0, 90.0), *np.clip(c[1:], -60.0, 60.0)])), shade
 
 
 def _lens(profiles: Profiles) -> str:
