@@ -38,15 +38,15 @@ class LookParams:
     lightness beside them is dark, one whose dips' chroma passes the skin's by `coloured` is
     coloured, the rest light metal; `push`: how far a dark or coloured frame's colour is taken
     from the skin's beside it, past the dips' (a blurred thin frame's pixels are partly skin);
-    `weights`: each kind's line width over the lids'. The cuts were read off the calibration portraits and FS2K's photos
-    with glasses (45, labelled thick 10, thin 24, rimless 11 by eye): rimless pairs loop
-    0.05-0.27 with dips 0.13-0.22 deep, thin frames loop 0.09-0.85 with dips 0.15-0.34; a
-    frame drawn heavier than it is reads worst, so `thick_mass` lies just above every lighter
-    frame's mass there (at most 0.0215; the thick frames' 0.019-0.034, six of ten above it);
-    the two sunglasses' insides are 0.12 and 0.17 against 0.37 or more for clear lenses; dark
-    frames' dips are 0.05-0.60 of the skin's lightness (nine of 15 at most 0.5), light metal
-    ones' 0.50-0.74; coloured frames hardly differ from the skin in chroma (the one past it,
-    by 5.4, a light brown plastic), so most of them read light metal."""
+    `weights`: each kind's line width over the lids'. The cuts were read off the calibration
+    portraits and FS2K's photos with glasses (45, labelled thick 10, thin 24, rimless 11 by
+    eye): rimless pairs loop 0.05-0.27 with dips 0.13-0.22 deep, thin frames loop 0.09-0.85
+    with dips 0.15-0.34; a frame drawn heavier than it is reads worst, so `thick_mass` lies
+    just above every lighter frame's mass there (at most 0.0215; the thick frames' 0.019-0.034,
+    six of ten above it); the two sunglasses' insides are 0.12 and 0.17 against 0.37 or more
+    for clear lenses; dark frames' dips are 0.05-0.60 of the skin's lightness (nine of 15 at
+    most 0.5), light metal ones' 0.50-0.74; coloured frames hardly differ from the skin in
+    chroma (the one past it, by 5.4, a light brown plastic), so most of them read light metal."""
 
     rimless_loop: float = 0.24
     rimless_depth: float = 0.2
