@@ -15,7 +15,9 @@ rays' ridges lie on the smoothed rim, beyond the lids, all round the eye below t
 
 Drawn: each rim as a smooth closed Catmull-Rom outline (the rays' radii smoothed by a few
 Fourier terms, so a missed ray follows its neighbours), the bridge across the nose, and the
-temples' stubs towards the ears where a ridge runs there; lengths in inter-ocular distances
+temples' stubs towards the ears where a ridge runs there, as heavy as the frame the photo
+shows (`glasses_look`: thick, thin, or rimless, whose rims are a faint open lens edge), its
+colour and a dark lens's stored with the cartoon's colours; lengths in inter-ocular distances
 (IOD), in the face's own frame (`line_template.FaceFrame`).
 """
 

@@ -360,3 +360,56 @@ def test_the_document_round_trips(tmp_path):
             assert abs(a.width - b.width) < 1e-3 and np.allclose(a.points, b.points, atol=1e-3)
         kinds = lambda c: [(p, k) for p, k, _ in look.resolve(c).fills]  # noqa: E731
         assert kinds(back) == kinds(cartoon)
+
+
+def test_the_serve_page_scene_paints_the_frame():
+    """The browser source's scene (`pictoon serve`, colour theme): the glasses' lenses and
+    frame as layers of their own, the frame in its colour; with fills off, ink lines."""
+    from pictoon.protocol import outlines
+    from pictoon.render.web.channel import Channel
+    from pictoon.render.web.query import page_look
+
+    cartoon = kinds_cartoon("F000455")
+    for fill, want in (("1", {"lens", "frame"}), ("0", {"line"})):
+        lk = page_look({"size": ["256"], "theme": ["colour"], "fill": [fill]})
+        channel = Channel(lk, lk.picture(cartoon, None), cartoon)
+        header, polys = outlines.decode(channel.scene({}))
+        mine = [(ly, ex) for ly, ex in zip(channel.layers.values(), header["layers"])
+                if ly.part == gl.PART]
+        assert {ly.kind for ly, _ in mine} == want and all(polys[ly.id] for ly, _ in mine)
+        if fill == "1":
+            assert {ex["fill"] for ly, ex in mine if ly.kind == "frame"} == \
+                {cartoon.meta["colours"]["frame"]}
+
+
+def test_an_old_document_draws_an_ink_frame_and_clear_lenses(tmp_path):
+    """A cartoon written before the glasses' colours (its `frame` and `lens` taken out of the
+    file) loads and draws: the colour theme paints its frame in ink and its lenses clear."""
+    from pictoon.protocol import look
+    from pictoon.protocol.cartoon import load
+
+    path = tmp_path / "old.toon.json"
+    kinds_cartoon("F000455").save(path)
+    doc = json.loads(path.read_text())
+    for k in ("frame", "lens"):
+        doc["meta"]["colours"].pop(k, None)
+    path.write_text(json.dumps(doc))
+    old = load(path)
+    colour = look.THEMES["colour"]
+    drawing = look.resolve(old)
+    assert "frame" in [k for _, k, _ in drawing.fills]
+    assert drawing.colour(colour, "frame") == colour.ink
+    assert drawing.colour(colour, "lens") == look.tint(drawing.colour(colour, "skin"))
+
+
+def test_a_rimless_pair_rides_the_eyes_too():
+    """Its open lens edges follow the eyes under a template as closed rims do."""
+    from pictoon.editor.templates.library import parse_use
+
+    cartoon = kinds_cartoon("B001234")
+    template, s = parse_use("big_eyes:1")
+    edited = template.apply(cartoon, s)
+    for side in ("left", "right"):
+        assert abs(_gap(edited, side) - _gap(cartoon, side)) < 0.05, side
+    width = lambda c: np.ptp(c.parts[gl.PART].line("rim_left").points[:, 0])  # noqa: E731
+    assert width(edited) > 1.05 * width(cartoon)
