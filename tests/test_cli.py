@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -47,3 +48,17 @@ def test_demo_writes_the_sample(tmp_path):
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "out" / "cartoon.svg").read_text().startswith("<?xml")
     assert str(tmp_path / "out") in r.stdout
+
+
+def test_cartoonize_imports_only_what_it_needs(tmp_path):
+    """The command's time is mostly its start-up: SciPy (0.35-0.45 s to import), scikit-image,
+    dlib, matplotlib, ZeroMQ, asyncio and OpenGL stay out of a plain `pictoon cartoonize`."""
+    photo = Path(__file__).resolve().parent.parent / "editor" / "data" / "demo" / "portrait.jpg"
+    code = ("import sys; from pictoon.main import main; "
+            f"rc = main(['cartoonize', {str(photo)!r}, '-o', {str(tmp_path / 'a.toon.json')!r}]); "
+            "print(rc, ' '.join(sorted({m.split('.')[0] for m in sys.modules})))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    rc, modules = r.stdout.split(maxsplit=1)
+    assert rc == "0", r.stderr
+    heavy = {"scipy", "skimage", "dlib", "matplotlib", "zmq", "asyncio", "OpenGL"}
+    assert not heavy & set(modules.split())
