@@ -150,9 +150,9 @@ def _across(grey: np.ndarray, frame: FaceFrame, sigma: float) -> np.ndarray:
     face's eye line: its second derivative across that line (Gaussian, scale `sigma` pixels),
     clipped at 0, times sigma squared (as `ridges` scales). A frame's bridge runs so; the
     creases between the brows and the nose's sides run up and down."""
-    from scipy import ndimage
+    from .gauss import gaussian_filter  # SciPy's, without SciPy's 0.4 s import
 
-    g = functools.partial(ndimage.gaussian_filter, grey, sigma, mode="reflect")
+    g = functools.partial(gaussian_filter, grey, sigma)
     ey = frame.ey  # the second derivative along the unit ey, from the Hessian's terms
     h_rr, h_rc, h_cc = g(order=(2, 0)), g(order=(1, 1)), g(order=(0, 2))
     return sigma ** 2 * np.maximum(ey[1] ** 2 * h_rr + 2 * ey[0] * ey[1] * h_rc
