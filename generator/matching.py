@@ -79,19 +79,39 @@ def curve_basis(n: int, closed: bool = False, samples: int = SAMPLES) -> np.ndar
     return np.array(rows)
 
 
-def sample_image(img: np.ndarray, pts: np.ndarray) -> np.ndarray:
-    """Bilinear values of `img` at `pts` (..., 2), zero outside."""
-    h, w = img.shape
+def bilinear(shape: tuple[int, int], pts: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """Where and how much the bilinear value at `pts` (..., 2; x, y) of an image of `shape`
+    (h, w) reads: four flat indices into the image padded by one zero pixel each side (so a
+    point off the image reads 0) and four weights, each (...). Worked out once, it serves
+    every image of that shape sampled at the same points (`gather`)."""
+    h, w = shape
     x, y = pts[..., 0], pts[..., 1]
     x0, y0 = np.floor(x).astype(np.int64), np.floor(y).astype(np.int64)
     fx, fy = x - x0, y - y0
-    out = np.zeros(x.shape, np.float64)
-    for dx, dy, wt in ((0, 0, (1 - fx) * (1 - fy)), (1, 0, fx * (1 - fy)),
-                       (0, 1, (1 - fx) * fy), (1, 1, fx * fy)):
-        xi, yi = x0 + dx, y0 + dy
-        ok = (xi >= 0) & (xi < w) & (yi >= 0) & (yi < h)
-        out += np.where(ok, img[np.clip(yi, 0, h - 1), np.clip(xi, 0, w - 1)], 0.0) * wt
+    # columns x0, x0 + 1 and rows y0, y0 + 1 in the padded frame, held in the zero border
+    cols = [np.minimum(np.maximum(x0 + d, 0), w + 1) for d in (1, 2)]
+    rows = [np.minimum(np.maximum(y0 + d, 0), h + 1) * (w + 2) for d in (1, 2)]
+    index = [rows[0] + cols[0], rows[0] + cols[1], rows[1] + cols[0], rows[1] + cols[1]]
+    weights = [(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy]
+    return index, weights
+
+
+def gather(img: np.ndarray, where: tuple[list[np.ndarray], list[np.ndarray]]) -> np.ndarray:
+    """The bilinear values of `img` (h, w) at the points `bilinear` worked out `where`, (...)."""
+    h, w = img.shape
+    padded = np.zeros((h + 2, w + 2), img.dtype)
+    padded[1:-1, 1:-1] = img
+    flat = padded.ravel()
+    index, weights = where
+    out = np.zeros(index[0].shape, np.float64)
+    for i, wt in zip(index, weights):
+        out += flat[i] * wt
     return out
+
+
+def sample_image(img: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Bilinear values of `img` (h, w) at `pts` (..., 2; x, y), zero outside; (...)."""
+    return gather(img, bilinear(img.shape, pts))
 
 
 def curve_scores(img: np.ndarray, thetas: np.ndarray, closed: bool = False,
@@ -104,10 +124,11 @@ def curve_scores(img: np.ndarray, thetas: np.ndarray, closed: bool = False,
     nothing from it."""
     basis = curve_basis(thetas.shape[1], closed)
     curves = np.einsum("mn,knd->kmd", basis, thetas)
-    values = sample_image(img, curves)
+    where = bilinear(img.shape, curves)
+    values = gather(img, where)
     if claimed is None:
         return values.mean(axis=1)
-    free = 1.0 - sample_image(claimed, curves)
+    free = 1.0 - gather(claimed, where)
     return (values * free).sum(axis=1) / np.maximum(free.sum(axis=1), 0.5 * curves.shape[1])
 
 

@@ -106,3 +106,27 @@ def test_mouth_keeps_the_lip_and_calibration_learns_score_models(priors):
     cal = matching.calibrate(line_template.TemplatePriors.from_dict(priors.to_dict()), pairs)
     lid = cal["eye_left.upper_lid"]
     assert lid.score_on[0] > 0.3 and lid.score_on != priors["eye_left.upper_lid"].score_on
+
+
+def test_bilinear_sampling_reads_zero_off_the_image_and_serves_two_images():
+    """`sample_image` against the textbook formula, point by point: inside, across the last row
+    and column (the far neighbour is off the image and reads 0) and far outside; one
+    `bilinear` lookup gathers two images as two lookups would."""
+    rng = np.random.default_rng(3)
+    img = rng.random((7, 9)).astype(np.float32)
+    pts = np.concatenate([rng.uniform(-3, 12, (200, 2)), [[8.5, 6.5], [0, 0], [-0.5, 3], [40, -9]]])
+
+    def at(x: int, y: int) -> float:
+        return float(img[y, x]) if 0 <= x < 9 and 0 <= y < 7 else 0.0
+
+    want = []
+    for x, y in pts:
+        x0, y0 = int(np.floor(x)), int(np.floor(y))
+        fx, fy = x - x0, y - y0
+        want.append(at(x0, y0) * (1 - fx) * (1 - fy) + at(x0 + 1, y0) * fx * (1 - fy)
+                    + at(x0, y0 + 1) * (1 - fx) * fy + at(x0 + 1, y0 + 1) * fx * fy)
+    assert np.allclose(matching.sample_image(img, pts), want, rtol=0, atol=1e-12)
+    other = rng.random((7, 9)) > 0.5
+    where = matching.bilinear(img.shape, pts.reshape(4, 51, 2))
+    assert np.array_equal(matching.gather(other, where),
+                          matching.sample_image(other, pts.reshape(4, 51, 2)))
