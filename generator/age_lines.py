@@ -102,9 +102,9 @@ def ridges(grey: np.ndarray, sigma: float) -> np.ndarray:
     scale `sigma` pixels: Sato's tubeness of black ridges at one scale, as scikit-image's
     `filters.sato` computes it (the Hessian from Gaussian first derivatives at sigma / sqrt 2
     taken twice; its larger eigenvalue clipped at 0, times sigma squared). Written out because
-    importing scikit-image costs a command 0.6-1 s, and SciPy's filter is `gauss`'s (SciPy's
-    import costs 0.35-0.45 s); the tests hold it equal to `sato`."""
-    image = grey.astype(np.float32 if grey.dtype == np.float32 else np.float64, copy=False)
+    importing scikit-image costs a command 0.6-1 s, with SciPy's Gaussian derivatives done by
+    OpenCV (`gauss`: importing SciPy costs 0.35-0.45 s); the tests hold it equal to `sato`."""
+    image = np.asarray(grey, np.float64)
     gauss = functools.partial(gaussian_filter, sigma=sigma / math.sqrt(2),
                               truncate=8 if sigma > 1 else 100)
     d_row, d_col = gauss(image, order=(1, 0)), gauss(image, order=(0, 1))

@@ -150,7 +150,7 @@ def _across(grey: np.ndarray, frame: FaceFrame, sigma: float) -> np.ndarray:
     face's eye line: its second derivative across that line (Gaussian, scale `sigma` pixels),
     clipped at 0, times sigma squared (as `ridges` scales). A frame's bridge runs so; the
     creases between the brows and the nose's sides run up and down."""
-    from .gauss import gaussian_filter  # SciPy's, without SciPy's 0.4 s import
+    from .gauss import gaussian_filter  # SciPy's filter by OpenCV: no 0.4 s SciPy import
 
     g = functools.partial(gaussian_filter, grey, sigma)
     ey = frame.ey  # the second derivative along the unit ey, from the Hessian's terms
