@@ -15,11 +15,15 @@ separately trained 5-point model, the mouth (and eyes again) from the 68 landmar
 
     .venv/bin/python bench/bench_generator.py --process [--runs N]
 
+    .venv/bin/python bench/bench_generator.py --process --against main [--runs N]
+
 Per command: `pictoon cartoonize` as a whole process (start, imports, model loads, writing the
 cartoon) on a 512 x 512 photo and a 16-megapixel one (targets: median 1.0 s; 2 s and 500 MB
 peak memory), with two baselines timed in the same run, interleaved: a process that only
 imports NumPy and OpenCV, and the previous path (dlib's HOG detector and dlib's own predictor
-load) in the same command. Bytecode is cached as in an installed package.
+load) in the same command. `--against REV` replaces the second by the same command from
+revision REV, installed beside this tree (`revisions.py`; this tree is installed the same
+way), the two alternated run by run. Bytecode is cached as in an installed package.
 
 Head silhouette: the cartoon's filled head (skin and hair fills) against a person mask,
 above the chin, as IoU, on the held-out test portraits and on FS2K photos (research use:
@@ -229,7 +233,10 @@ def _run_process(cmd: list[str], env: dict) -> tuple[float, float, float]:
     return elapsed, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024
 
 
-def bench_process(runs: int) -> None:
+def bench_process(runs: int, against: str | None = None) -> None:
+    """Print the whole-process timings of `pictoon cartoonize` (`runs` runs of each command,
+    interleaved) beside the baselines: NumPy and OpenCV's import, and dlib's path or, with
+    `against`, the same command from that revision."""
     import os
     import tempfile
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
@@ -238,20 +245,35 @@ def bench_process(runs: int) -> None:
     with tempfile.TemporaryDirectory(prefix="pictoon-bench-") as d:
         tmp = Path(d)
         photos = process_photos(tmp)
-        cmds = {"python -c 'import numpy, cv2'": [py, "-c", "import numpy, cv2"]}
+        envs = {"": env}
+        if against:
+            sys.path.insert(0, str(ROOT / "bench"))
+            from revisions import export
+            for tag, rev in (("this tree", None), (against, against)):
+                print(f"  {tag}: {export(rev, tmp / tag.replace(' ', '_'))}")
+                site = tmp / tag.replace(" ", "_") / "site"
+                envs[tag] = {**env, "PYTHONPATH": str(site)}
+        cmds: dict[str, tuple[list[str], dict]] = {
+            "python -c 'import numpy, cv2'": ([py, "-c", "import numpy, cv2"], env)}
         for label, photo in photos.items():
             out = str(tmp / "out.toon.json")
-            cmds[f"cartoonize {label}"] = [py, "-m", "pictoon", "cartoonize", str(photo), "-o", out]
-            cmds[f"  previous path (dlib), {label}"] = [py, "-c", OLD_PATH, "cartoonize", str(photo),
-                                                        "-o", out]
-        for cmd in cmds.values():  # warm: bytecode written, files in the page cache
-            _run_process(cmd, env)
+            command = [py, "-m", "pictoon", "cartoonize", str(photo), "-o", out]
+            if against:
+                cmds[f"cartoonize {label}, this tree"] = (command, envs["this tree"])
+                cmds[f"cartoonize {label}, {against}"] = (command, envs[against])
+            else:
+                cmds[f"cartoonize {label}"] = (command, env)
+                cmds[f"  previous path (dlib), {label}"] = (
+                    [py, "-c", OLD_PATH, "cartoonize", str(photo), "-o", out], env)
+        for cmd, e in cmds.values():  # warm: bytecode written, files in the page cache
+            _run_process(cmd, e)
         times: dict[str, list[float]] = {k: [] for k in cmds}
         cpu: dict[str, list[float]] = {k: [] for k in cmds}
         peaks: dict[str, float] = {k: 0.0 for k in cmds}
-        for _ in range(runs):  # interleaved, so that a change of load hits every row alike
-            for label, cmd in cmds.items():
-                t, c, mb = _run_process(cmd, env)
+        for i in range(runs):  # interleaved, so that a change of load hits every row alike
+            for label in list(cmds) if i % 2 == 0 else list(cmds)[::-1]:
+                cmd, e = cmds[label]
+                t, c, mb = _run_process(cmd, e)
                 times[label].append(t)
                 cpu[label].append(c)
                 peaks[label] = max(peaks[label], mb)
@@ -395,9 +417,11 @@ def main() -> int:
     ap.add_argument("--fs2k", type=int, default=120, help="FS2K photos for --head")
     ap.add_argument("--process", action="store_true", help="whole-process command timings only")
     ap.add_argument("--runs", type=int, default=10, help="runs of each command for --process")
+    ap.add_argument("--against", metavar="REV", help="--process: compare with revision REV's "
+                                                     "command instead of dlib's path")
     args = ap.parse_args()
     if args.process:
-        bench_process(args.runs)
+        bench_process(args.runs, args.against)
         return 0
     sys.path.insert(0, str(ROOT))
     from pictoon.generator.cartoonize import Cartoonizer
