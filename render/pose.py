@@ -53,6 +53,8 @@ class Pose:
                                                        repr=False)
     _rested: tuple[tuple[bytes, str, float], MouthMap] | None = field(default=None, init=False,
                                                                        repr=False)
+    _lipped: tuple[Cartoon, bytes, float, Cartoon] | None = field(default=None, init=False,
+                                                                  repr=False)
 
     def feed(self, t: float, scalars: dict[str, float]) -> None:
         """A lip frame's scalars, in effect from time `t`, for life (nothing without one)."""
@@ -101,6 +103,19 @@ class Pose:
                                             self.lip_gain)
         return self._rested[1]
 
+    def _with_lip(self, cartoon: Cartoon, lip: np.ndarray) -> Cartoon:
+        """`cartoon` with the canonical lip `lip` (20, 2) on its mouth; the very same object
+        as last time when the cartoon and the lip are (a silent stream repeats one neutral
+        frame: then nothing is posed again, and the web server sees the mouth unchanged
+        without comparing its points)."""
+        key = np.asarray(lip, dtype=np.float64).tobytes()
+        last = self._lipped
+        if last is not None and last[0] is cartoon and last[1] == key and last[2] == self.lip_gain:
+            return last[3]
+        out = cartoon.with_lip(self._rest(cartoon).onto(lip))
+        self._lipped = cartoon, key, self.lip_gain, out
+        return out
+
     def pose(self, t: float, lip: np.ndarray | None = None, move_head: bool = True) -> Cartoon:
         """The cartoon at time `t` with the canonical lip frame `lip` (None: as drawn);
         `move_head=False` leaves life's head transform (`head_matrix(self.state, self.head)`)
@@ -110,7 +125,7 @@ class Pose:
             self.state = self.life.at(t)
             cartoon = self._features(cartoon, self.state)
         if lip is not None and cartoon.mouth is not None and cartoon.mouth.lip is not None:
-            cartoon = cartoon.with_lip(self._rest(cartoon).onto(lip))
+            cartoon = self._with_lip(cartoon, lip)
         if self.state is not None and move_head:
             cartoon = head_transform(cartoon, self.state, self.head)
         return cartoon
