@@ -12,6 +12,7 @@ layer the header lists, in its order. The header is `{"type": "scene" | "frame",
 
 from __future__ import annotations
 
+import functools
 import json
 import struct
 from dataclasses import dataclass
@@ -72,16 +73,31 @@ def encode(header: dict, body: list[Layer]) -> bytes:
     """One message: `header` plus the `sizes` of each of `body`'s layers, then their points.
 
     `header["layers"]` (if given) holds per-layer extras in `body`'s order, e.g. colours."""
-    extras = header.get("layers") or [{}] * len(body)
-    if len(extras) != len(body):
-        raise ProtocolError("outline header: one entry per layer expected")
-    head = dict(header, layers=[{"id": ly.id, "sizes": ly.sizes, **ex}
-                                for ly, ex in zip(body, extras)])
-    text = _JSON.encode(head).encode("utf-8")
-    text += b" " * (-len(text) % 4)
+    extras = header.get("layers")
+    if extras is None and "layers" not in header:  # a frame: its entries written directly
+        text = _JSON.encode(header)
+        sizes = [",".join([str(len(p)) for p in ly.polys]) for ly in body]
+        entries = ",".join([f'{{"id":{_quoted(ly.id)},"sizes":[{n}]}}' for ly, n in zip(body, sizes)])
+        data = f'{text[:-1]},"layers":[{entries}]}}' if header else f'{{"layers":[{entries}]}}'
+        text_bytes = data.encode("utf-8")
+    else:
+        extras = extras or [{}] * len(body)
+        if len(extras) != len(body):
+            raise ProtocolError("outline header: one entry per layer expected")
+        head = dict(header, layers=[{"id": ly.id, "sizes": ly.sizes, **ex}
+                                    for ly, ex in zip(body, extras)])
+        text_bytes = _JSON.encode(head).encode("utf-8")
+    text_bytes += b" " * (-len(text_bytes) % 4)
     polys = [p for ly in body for p in ly.polys]
     points = np.concatenate(polys, dtype="<f4").tobytes() if polys else b""
-    return b"".join((_LENGTH.pack(len(text)), text, points))
+    return b"".join((_LENGTH.pack(len(text_bytes)), text_bytes, points))
+
+
+@functools.lru_cache(maxsize=1024)
+def _quoted(text: str) -> str:
+    """`text` as a JSON string, as `_JSON` writes it (a frame's layer ids: the same few, every
+    frame)."""
+    return _JSON.encode(text)
 
 
 def decode(data: bytes) -> tuple[dict, dict[str, list[np.ndarray]]]:

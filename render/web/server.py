@@ -227,7 +227,8 @@ class WebServer:
         self._last_frame = now
         self._quiet(1.5 * FRAME_SECONDS)
         for ch in self.channels.values():
-            ch.resync()
+            if ch.stale:
+                ch.resync()
         if not publish:
             self.dropped += 1
             return
