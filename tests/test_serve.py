@@ -62,6 +62,52 @@ def test_outline_layers_are_the_svg_paths_and_survive_the_wire(sample):
             outlines.decode(broken)
 
 
+def test_a_frame_message_is_its_header_and_layers_as_json_writes_them(sample):
+    """A frame's header is written without the JSON encoder's per-layer dicts: the bytes are
+    still exactly `json.dumps` of the header with its layers' ids and sizes (ids that need
+    escaping, an empty header and an empty frame included)."""
+    drawing = look.resolve(sample, "ink", fills=True)
+    body = outlines.layers(drawing, look.theme("colour"))[:5]
+    body[1] = outlines.Layer('odd "id" \\ é', "x", "line", body[1].polys)
+    for header in ({"type": "frame", "seq": 7, "t_wall": 1766025600.123456, "glide": 0.04,
+                    "head": [1.0, 0.00123, -0.00123, 1.0, 0.5, -0.25]}, {}):
+        for layers in (body, []):
+            data = outlines.encode(header, layers)
+            (n,) = np.frombuffer(data[:4], "<u4")
+            text = json.dumps({**header, "layers": [{"id": ly.id, "sizes": ly.sizes}
+                                                    for ly in layers]}, separators=(",", ":"))
+            assert data[4:4 + n].rstrip(b" ") == text.encode() and n % 4 == 0
+            got_header, got = outlines.decode(data)
+            assert list(got) == [ly.id for ly in layers]
+
+
+def test_a_repeated_lip_frame_poses_nothing_again(sample):
+    """Silence repeats one lip frame: on the same expressed cartoon the pose is the very same
+    object (nothing posed again, and the server sees the mouth unchanged by identity, so the
+    pages get an empty frame); a different lip, or a different gain, poses anew."""
+    from pictoon.render.pose import Pose
+    from pictoon.render.web.channel import Channel
+    from pictoon.render.web.server import _same_part
+
+    pose = Pose(sample)
+    first = pose.pose(0.0, talking_lip(3))
+    assert pose.pose(0.04, talking_lip(3)) is first
+    assert pose.pose(0.08, talking_lip(3).astype(np.float32).astype(np.float64)) is not first
+    other = pose.pose(0.12, talking_lip(4))
+    assert other is not first and not _same_part(other.mouth, first.mouth)
+    again = pose.pose(0.16, talking_lip(4))
+    assert again is other
+    pose.lip_gain = 1.5
+    bolder = pose.pose(0.2, talking_lip(4))
+    assert bolder is not other and not _same_part(bolder.mouth, other.mouth)
+    lk = page_look({"size": ["128"]})
+    channel = Channel(lk, lk.picture(bolder, None), bolder)
+    moved = {n for n, part in pose.pose(0.24, talking_lip(4)).parts.items()
+             if not _same_part(part, bolder.parts[n])}
+    header, got = outlines.decode(channel.update(bolder, moved, {"seq": 1}))
+    assert not moved and header["type"] == "frame" and not got
+
+
 @pytest.fixture(scope="module")
 def teeth_cartoon():
     """A cartoon whose mouth has teeth: a held-out portrait smiling with them (as in
