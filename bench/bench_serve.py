@@ -36,6 +36,7 @@ import tempfile
 import threading
 import time
 from contextlib import ExitStack
+from dataclasses import replace
 from pathlib import Path
 from typing import Callable
 
@@ -167,6 +168,14 @@ def replay(frames: list[LipFrame], size: int, pace: float = 0.04,
         if pace:
             time.sleep(max(0.0, pace - (time.perf_counter() - t0)))
     return 1000 * cpu / len(frames), float(np.mean([len(m) for m in sent]))
+
+
+def silence(frames: list[LipFrame]) -> list[LipFrame]:
+    """As many frames of silence as `frames`: the stream's first frame that repeats the one
+    before it (the daemon holds one neutral frame while nobody speaks), sent again and again."""
+    quiet = next((b for a, b in zip(frames, frames[1:]) if np.array_equal(a.points, b.points)),
+                 frames[0])
+    return [replace(quiet, seq=quiet.seq + i) for i in range(len(frames))]
 
 
 def calls_per_frame(frames: list[LipFrame], size: int) -> tuple[float, float]:
@@ -324,7 +333,9 @@ def print_round(i: int, label: str, r: dict, flush: bool = False) -> None:
           f"{many['applied']}; 1 page DOM median {np.median(one['taken']):.1f} ms, p99 "
           f"{np.percentile(one['taken'], 99):.1f} ms, applied {one['applied']}, skipped "
           f"{one['skipped']}, rAF {min(one['fps']):.1f} fps; in-process frame "
-          f"{r['stages']['frame']:.2f} ms", flush=flush)
+          f"{r['stages']['frame']:.2f} ms; replayed 40 ms apart: speech "
+          f"{r['stages']['talk']:.2f} ms, silence {r['stages']['quiet']:.2f} ms a frame",
+          flush=flush)
 
 
 def print_ranges(rs: list[dict]) -> None:
@@ -353,6 +364,9 @@ def print_ranges(rs: list[dict]) -> None:
           f"of a core; per lip frame (ms):")
     for k, (label, *_) in enumerate(STAGES):
         print(f"    {label:48s} {span([s['per'][k] for s in st], '{:.2f}')}")
+    print(f"  in-process, `WebServer._on_frame` of the stream's frames replayed 40 ms apart (one "
+          f"160 px look, thread CPU): speech {span([s['talk'] for s in st], '{:.2f}')} ms a "
+          f"frame, silence (one frame repeated) {span([s['quiet'] for s in st], '{:.2f}')} ms")
 
 
 STAGES = (  # (label, module, owner, method): the server's parts, outermost first
@@ -442,8 +456,12 @@ def main() -> None:
     args = ap.parse_args()
     if args.stages:
         cpu, frames, per = stages(args.stages[1], float(args.stages[0]))
+        recorded: list[LipFrame] = []
+        subscriber_latency(args.stages[1], 8.0, [], recorded)
+        talk, quiet = (replay(f, 160)[0] for f in (recorded, silence(recorded)))
         Path(args.stages[2]).write_text(json.dumps({"cpu": cpu, "frames": frames, "per": per,
-                                                    "frame": per[0]}))
+                                                    "frame": per[0], "talk": talk,
+                                                    "quiet": quiet}))
         return
     if args.against:
         against(args.against, args.rounds, args.seconds)

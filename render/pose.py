@@ -108,7 +108,9 @@ class Pose:
         as last time when the cartoon and the lip are (a silent stream repeats one neutral
         frame: then nothing is posed again, and the web server sees the mouth unchanged
         without comparing its points)."""
-        key = np.asarray(lip, dtype=np.float64).tobytes()
+        if type(lip) is not np.ndarray or lip.dtype != np.float64:  # (LipMotion's already is)
+            lip = np.asarray(lip, dtype=np.float64)
+        key = lip.tobytes()
         last = self._lipped
         if last is not None and last[0] is cartoon and last[1] == key and last[2] == self.lip_gain:
             return last[3]
