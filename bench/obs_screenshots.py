@@ -1,6 +1,6 @@
 """Make docs/obs.md's pictures: the live page mid-speech, and the transparent page as an
 overlay over a slide and over a game scene, composited by headless Chromium the way OBS's
-Browser Source composites it (there is no OBS on this machine).
+Browser Source composites it (Debian's OBS Studio has no Browser Source to take them in).
 
     .venv/bin/python bench/obs_screenshots.py [--out docs/img]
 """
