@@ -15,6 +15,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from . import light
 from .hair import Segmentation
 from .line_template import FaceFrame
 from .masks import skin_sample
@@ -48,14 +49,16 @@ def hair_tone(lab: np.ndarray) -> np.ndarray:
     return np.array([np.clip(light, 18.0, 92.0), rich * a, rich * b])
 
 
-def photo_colours(rgb: np.ndarray, seg: Segmentation | None, landmarks: np.ndarray
-                  ) -> dict[str, str]:
+def photo_colours(rgb: np.ndarray, seg: Segmentation | None, landmarks: np.ndarray,
+                  correction: light.Correction | None = None) -> dict[str, str]:
     """`{"skin": ..., "hair": ...}` as `#rrggbb` from the photo `rgb` (H, W, 3), its segmentation
-    `seg` and face `landmarks` (68, 2) (hair only where the head has hair; nothing from a
+    `seg` and face `landmarks` (68, 2), sampled under `correction` (default: the one that undoes
+    the photo's own light, `light.measure`) (hair only where the head has hair; nothing from a
     greyscale photo, whose hues are unknown)."""
     lab = cv2.cvtColor(rgb.astype(np.float32) / 255.0, cv2.COLOR_RGB2LAB)
     if np.hypot(lab[..., 1], lab[..., 2]).mean() < GREY_PHOTO:
         return {}
+    lab = (correction or light.measure(rgb)).lab(rgb)
     frame = FaceFrame.of(landmarks)
     out = {}
     skin = skin_sample(frame, rgb.shape[:2])

@@ -1,0 +1,213 @@
+"""How near the cartoon's fills stay to the person's colours under everyday light (issue #12).
+
+    .venv/bin/python bench/bench_colours.py --set train [--seed 1]        # calibration
+    .venv/bin/python bench/bench_colours.py --set test --seed 2 --sheet /tmp/colours.png
+    .venv/bin/python bench/bench_colours.py --set everyday
+
+Each portrait is seen under the everyday lights of `tests/photo_light.py` (dark, very dark and
+noisy, bright, very bright, tungsten, shade, fluorescent, two gammas, a dim tungsten room; the
+strengths drawn by `--seed`), built here at run time and not kept. Each photo goes through the
+cartoon's own steps (landmarks, segmentation, `photo_colours`); its skin and hair fills are
+compared, as CIE Delta E 2000, with the fills today's code gives the *original* photo: before
+(today's code, no correction) and after (`light.measure`'s correction). The originals' own
+shift is reported too (a good photo should keep its fills), and the skin across skin tones
+(the portraits' thirds by the original's skin lightness). `--set everyday` compares each
+variant of the everyday test photos with its real photo. `--sheet` draws photo | before | after
+(the original's cartoon in the `colour` theme with each fill) for a few portraits and lights.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "bench"))
+import photo_light  # noqa: E402  (tests/)
+from sheets import grid, write  # noqa: E402
+
+from pictoon.generator import hair, light  # noqa: E402
+from pictoon.generator.colours import photo_colours  # noqa: E402
+from pictoon.generator.landmarks import default_detector  # noqa: E402
+from pictoon.generator.style import resolve_style  # noqa: E402
+
+NONE = light.Correction()
+
+
+def hex_lab(colour: str) -> np.ndarray:
+    """CIE Lab of `#rrggbb`."""
+    c = np.array([[[int(colour[i:i + 2], 16) for i in (1, 3, 5)]]], np.float32) / 255
+    return cv2.cvtColor(c, cv2.COLOR_RGB2LAB)[0, 0].astype(float)
+
+
+def delta_e(a: str | None, b: str | None) -> float:
+    """CIE Delta E 2000 between two `#rrggbb` (nan where either is missing)."""
+    from skimage.color import deltaE_ciede2000
+
+    if a is None or b is None:
+        return float("nan")
+    return float(deltaE_ciede2000(hex_lab(a), hex_lab(b)))
+
+
+class Fills:
+    """The fills of photos by the cartoon's own steps, before and after the correction."""
+
+    def __init__(self) -> None:
+        self.model, self.detector = resolve_style(None).hair_model, default_detector()
+
+    def __call__(self, rgb: np.ndarray) -> tuple[dict, dict] | None:
+        """(before, after) fills of `rgb`, or None where no face is found."""
+        try:
+            lm = self.detector.find(rgb).points
+        except Exception:  # the detector's refusals: counted as a lost photo
+            return None
+        seg = hair.segment(rgb, lm, self.model)
+        return photo_colours(rgb, seg, lm, NONE), photo_colours(rgb, seg, lm)
+
+
+def portrait_rows(names: list[str], seed: int, fills: Fills) -> list[dict]:
+    """One row per portrait and light: its fills and the reference (today's on the original)."""
+    from gen_fixtures import rgb
+
+    rows = []
+    for name in names:
+        photo = rgb(name)
+        ref = fills(photo)
+        if ref is None:
+            continue
+        rows.append(dict(name=name, light="original", ref=ref[0], before=ref[0], after=ref[1]))
+        for lt in photo_light.variants(seed):
+            got = fills(lt.apply(photo))
+            rows.append(dict(name=name, light=lt.name, ref=ref[0],
+                             before=None if got is None else got[0],
+                             after=None if got is None else got[1]))
+    return rows
+
+
+def everyday_rows(fills: Fills) -> list[dict]:
+    """One row per everyday photo and variant, the variant against its real photo."""
+    import everyday
+
+    m = everyday.manifest()
+    refs = {p["name"]: fills(everyday.sample(p["name"]).rgb) for p in m["photos"]}
+    rows = []
+    for name, ref in refs.items():
+        if ref is not None:
+            rows.append(dict(name=name, light="original", ref=ref[0], before=ref[0], after=ref[1]))
+    for v in m["variants"]:
+        ref = refs.get(v["of"])
+        if ref is None:
+            continue
+        got = fills(everyday.sample(v["name"]).rgb)
+        rows.append(dict(name=v["name"], light=v["name"], ref=ref[0],
+                         before=None if got is None else got[0],
+                         after=None if got is None else got[1]))
+    return rows
+
+
+def _stats(values: list[float]) -> str:
+    v = [x for x in values if x == x]
+    if not v:
+        return "      -      "
+    return f"{statistics.median(v):5.1f} / {np.percentile(v, 90):5.1f}"
+
+
+def report(rows: list[dict]) -> None:
+    """Delta E 2000 median / p90 per light and in all, skin and hair, before and after."""
+    lights = list(dict.fromkeys(r["light"] for r in rows))
+    print(f"{'light':16s} {'n':>3s}  {'skin before':>13s}  {'skin after':>13s}  "
+          f"{'hair before':>13s}  {'hair after':>13s}  lost")
+    for group in lights + ["all variants"]:
+        sel = [r for r in rows if (r["light"] == group) or (group == "all variants"
+                                                              and r["light"] != "original")]
+        lost = sum(r["before"] is None for r in sel)
+        cols = []
+        for part in ("skin", "hair"):
+            for when in ("before", "after"):
+                cols.append(_stats([delta_e(r["ref"].get(part), (r[when] or {}).get(part))
+                                    for r in sel]))
+        print(f"{group:16s} {len(sel):3d}  " + "  ".join(cols) + f"  {lost}")
+
+
+def tones(rows: list[dict]) -> None:
+    """The skin by thirds of the originals' skin lightness: Delta E and the lightness shift."""
+    ref_l = {r["name"]: hex_lab(r["ref"]["skin"])[0] for r in rows
+             if r["light"] == "original" and "skin" in r["ref"]}
+    cuts = np.percentile(list(ref_l.values()), [100 / 3, 200 / 3])
+    print(f"\nskin tones (original's skin fill L; thirds at {cuts[0]:.1f}, {cuts[1]:.1f}):")
+    for i, label in enumerate(("darkest third", "middle third", "lightest third")):
+        names = {n for n, lum in ref_l.items() if np.searchsorted(cuts, lum) == i}
+        sel = [r for r in rows if r["name"] in names and r["light"] != "original" and r["before"]]
+        for when in ("before", "after"):
+            de = [delta_e(r["ref"].get("skin"), r[when].get("skin")) for r in sel]
+            dl = [hex_lab(r[when]["skin"])[0] - ref_l[r["name"]] for r in sel if "skin" in r[when]]
+            print(f"  {label:15s} {when:6s} n={len(sel):3d}  dE {_stats(de)}  "
+                  f"L shift median {statistics.median(dl):+5.1f}  p10 {np.percentile(dl, 10):+5.1f}"
+                  f"  p90 {np.percentile(dl, 90):+5.1f}")
+        orig = [delta_e(r["ref"].get("skin"), r["after"].get("skin")) for r in rows
+                if r["name"] in names and r["light"] == "original"]
+        print(f"  {label:15s} original after: dE {_stats(orig)}")
+
+
+def sheet(path: str, names: list[str], seed: int, fills: Fills) -> None:
+    """photo | before | after for each of `names` under a few lights (the original's cartoon
+    repainted with each light's fills, so only the colours differ)."""
+    from dataclasses import replace
+
+    from gen_fixtures import rgb
+
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.render import render_image
+
+    make = Cartoonizer(resolve_style(None))
+    keep = {"original", "very-dark", "dim-tungsten", "very-bright", "shade"}
+    cells = []
+    for name in names:
+        photo = rgb(name)
+        cartoon = make(photo).cartoon
+        size = photo.shape[1::-1]
+        for lt in [photo_light.Light("original")] + photo_light.variants(seed):
+            if lt.name not in keep:
+                continue
+            shown = lt.apply(photo)
+            got = fills(shown)
+            row = [shown]
+            for k in (0, 1):
+                fill = {} if got is None else got[k]
+                c = replace(cartoon, meta={**cartoon.meta, "colours": fill})
+                row.append(cv2.resize(render_image(c, None, "ink", "colour"), size))
+            cells.append(np.hstack(row))
+    write(path, grid(cells, 5), scale=0.5)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--set", choices=("train", "test", "everyday"), default="train")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--limit", type=int, default=0, help="only the first N portraits")
+    ap.add_argument("--sheet", help="write photo | before | after to this picture")
+    ap.add_argument("--sheet-names", default="", help="comma-separated portraits for the sheet")
+    a = ap.parse_args()
+    from gen_fixtures import HELD_OUT, TRAIN
+
+    fills = Fills()
+    if a.set == "everyday":
+        rows = everyday_rows(fills)
+    else:
+        names = TRAIN if a.set == "train" else HELD_OUT
+        rows = portrait_rows(names[: a.limit or None], a.seed, fills)
+    report(rows)
+    if a.set != "everyday":
+        tones(rows)
+    if a.sheet:
+        sheet(a.sheet, a.sheet_names.split(","), a.seed, fills)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,82 @@
+"""The photo's light, undone for the colours: exposure and white balance from the whole photo.
+
+Everyday photos are under- or over-exposed and tinted (tungsten, shade, a phone's white
+balance), and the cartoon's fills would carry that: a dark grey-brown skin from a dim room.
+The correction is judged from cues of the whole picture, never from the face alone (a dark face
+on a bright backdrop stays dark): the exposure from its brightest pixels (a shirt, the whites of
+the eyes, a lit backdrop: a well-exposed photo has some near white) or, where those are clipped,
+from how much of it is clipped white (over-exposure clips more); the white balance from its
+mean colour (grey-world over the unclipped pixels). Each acts only past the range the calibration
+portraits span, so a good photo is left as it is. It is applied to the colour sampling alone:
+the line drawing sees the photo unchanged.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+BRIGHT = 99.9
+"""Percentile of the photo's linear luminance read as its white (the brightest surfaces)."""
+WHITE_LOW = 0.7
+"""Linear white below which the photo counts as under-exposed (lifted until its white is this)."""
+CLIP_FREE = 0.05
+"""Share of clipped pixels (a channel at white) the calibration portraits reach as they are
+(at most 0.051): more is over-exposure."""
+CLIP_SLOPE = 7.3
+"""Over-exposure per share of clipped pixels past `CLIP_FREE` (the exposure is divided by
+1 + slope x excess; on the calibration portraits made 1.8 and 2.2 times brighter)."""
+MAX_GAIN = 8.0
+"""Most the exposure is lifted (a near-black photo is noise, not a face to recover)."""
+NEUTRAL = (0.227, 0.011)
+"""The calibration portraits' median grey-world chromaticity (log red / green, log blue / green
+of the photo's mean linear colour): what a photo under daylight white balance averages to."""
+CAST_FREE = (0.17, 0.12)
+"""How far (same units) the calibration portraits' own grey-world strays from `NEUTRAL` (their
+5-95 % range): only a cast beyond it is corrected."""
+
+
+@dataclass(frozen=True)
+class Correction:
+    """A correction of linear RGB: per-channel `gains` (exposure times white balance)."""
+
+    gains: tuple[float, float, float] = (1.0, 1.0, 1.0)
+
+    def lab(self, rgb: np.ndarray) -> np.ndarray:
+        """CIE Lab (float32, L 0-100) of the uint8 RGB photo `rgb` (h, w, 3) under this correction
+        (clipped at white: the photo's highlights hold no more)."""
+        if self.gains == (1.0, 1.0, 1.0):  # as it is, exactly
+            return cv2.cvtColor(rgb.astype(np.float32) / 255.0, cv2.COLOR_RGB2LAB)
+        lin = (rgb.astype(np.float32) / 255.0) ** 2.2 * np.asarray(self.gains, np.float32)
+        enc = np.clip(lin, 0.0, 1.0) ** (1 / 2.2)
+        return cv2.cvtColor(enc.astype(np.float32), cv2.COLOR_RGB2LAB)
+
+
+def _luminance(lin: np.ndarray) -> np.ndarray:
+    return lin @ np.array([0.2126, 0.7152, 0.0722], np.float32)
+
+
+def measure(rgb: np.ndarray) -> Correction:
+    """The correction that undoes the everyday light of the photo `rgb` (h, w, 3 uint8)."""
+    small = rgb[:: max(1, rgb.shape[0] // 160), :: max(1, rgb.shape[1] // 160)]
+    lin = (small.reshape(-1, 3).astype(np.float32) / 255.0) ** 2.2
+    y = _luminance(lin)
+    white = float(np.percentile(y, BRIGHT))
+    clipped = float(np.mean(lin.max(1) >= 0.98))
+    gain = 1.0
+    if white < WHITE_LOW:
+        gain = min(MAX_GAIN, WHITE_LOW / max(white, 1e-4))
+    elif clipped > CLIP_FREE:
+        gain = 1.0 / (1.0 + CLIP_SLOPE * (clipped - CLIP_FREE))
+    unclipped = lin[lin.max(1) < 0.98]
+    balance = np.ones(3)
+    if len(unclipped) >= 20:
+        mean = unclipped.mean(0) + 1e-6
+        cast = np.log(mean[[0, 2]] / mean[1]) - np.asarray(NEUTRAL)
+        excess = np.sign(cast) * np.maximum(np.abs(cast) - np.asarray(CAST_FREE), 0.0)
+        balance = np.exp(-np.array([excess[0], 0.0, excess[1]]))
+        balance /= float(_luminance(balance.astype(np.float32)[None])[0])  # white balance keeps Y
+    g = gain * balance
+    return Correction((float(g[0]), float(g[1]), float(g[2])))
