@@ -58,7 +58,7 @@ def photo_colours(rgb: np.ndarray, seg: Segmentation | None, landmarks: np.ndarr
     lab = cv2.cvtColor(rgb.astype(np.float32) / 255.0, cv2.COLOR_RGB2LAB)
     if np.hypot(lab[..., 1], lab[..., 2]).mean() < GREY_PHOTO:
         return {}
-    lab = (correction or light.measure(rgb)).lab(rgb)
+    lab = (correction or light.measure(rgb, landmarks)).lab(rgb)
     frame = FaceFrame.of(landmarks)
     out = {}
     skin = skin_sample(frame, rgb.shape[:2])

@@ -2,13 +2,14 @@
 
 Everyday photos are under- or over-exposed and tinted (tungsten, shade, a phone's white
 balance), and the cartoon's fills would carry that: a dark grey-brown skin from a dim room.
-The correction is judged from cues of the whole picture, never from the face alone (a dark face
-on a bright backdrop stays dark): the exposure from its brightest pixels (a shirt, the whites of
-the eyes, a lit backdrop: a well-exposed photo has some near white) or, where those are clipped,
-from how much of it is clipped white (over-exposure clips more); the white balance from its
-mean colour (grey-world over the unclipped pixels). Each acts only past the range the calibration
-portraits span, so a good photo is left as it is. It is applied to the colour sampling alone:
-the line drawing sees the photo unchanged.
+The correction is judged from cues of the whole picture, never from the face's skin (a dark
+face on a bright backdrop stays dark, a dark backdrop is not a dim room): the exposure from its
+brightest pixels (a shirt, a lit backdrop: a well-exposed photo has some near white) or, where
+those are clipped, from how much of it is clipped white (over-exposure clips more), each only
+where the whites of the eyes agree; the white balance from its mean colour (grey-world over the
+unclipped pixels). Each acts only past the range the calibration portraits span, so a good
+photo is left as it is. It is applied to the colour sampling alone: the line drawing sees the
+photo unchanged.
 """
 
 from __future__ import annotations
@@ -21,13 +22,21 @@ import numpy as np
 BRIGHT = 99.9
 """Percentile of the photo's linear luminance read as its white (the brightest surfaces)."""
 WHITE_LOW = 0.7
-"""Linear white below which the photo counts as under-exposed (lifted until its white is this)."""
+"""Linear white below which the photo counts as under-exposed: a dim photo is lifted only into
+the range the calibration portraits span, its white to this and its eyes to `EYES_DARK`
+(whichever asks less)."""
 CLIP_FREE = 0.05
 """Share of clipped pixels (a channel at white) the calibration portraits reach as they are
 (at most 0.051): more is over-exposure."""
 CLIP_SLOPE = 7.3
 """Over-exposure per share of clipped pixels past `CLIP_FREE` (the exposure is divided by
 1 + slope x excess; on the calibration portraits made 1.8 and 2.2 times brighter)."""
+EYES_DARK = 0.175
+"""Linear luminance of the whites of the eyes (their 90th percentile) below every calibration
+portrait's (0.175 the lowest): only then is a photo lifted (its white alone cannot tell a dim
+room from a dark backdrop, nor a dark face from a dim one)."""
+EYES_BRIGHT = 0.49
+"""The same above every calibration portrait's (0.49 the highest): only then is it darkened."""
 MAX_GAIN = 8.0
 """Most the exposure is lifted (a near-black photo is noise, not a face to recover)."""
 NEUTRAL = (0.227, 0.011)
@@ -58,17 +67,31 @@ def _luminance(lin: np.ndarray) -> np.ndarray:
     return lin @ np.array([0.2126, 0.7152, 0.0722], np.float32)
 
 
-def measure(rgb: np.ndarray) -> Correction:
-    """The correction that undoes the everyday light of the photo `rgb` (h, w, 3 uint8)."""
+def _eye_whites(rgb: np.ndarray, landmarks: np.ndarray) -> float:
+    """Linear luminance of the whites of the eyes: the 90th percentile inside both eyes' outlines
+    of the photo `rgb` with face `landmarks` (68, 2) (nan where the eyes hold no pixel)."""
+    from .masks import poly_mask
+
+    eyes = poly_mask(rgb.shape[:2], landmarks[36:42]) | poly_mask(rgb.shape[:2], landmarks[42:48])
+    if not eyes.any():
+        return float("nan")
+    return float(np.percentile(_luminance((rgb[eyes] / 255.0).astype(np.float32) ** 2.2), 90))
+
+
+def measure(rgb: np.ndarray, landmarks: np.ndarray) -> Correction:
+    """The correction that undoes the everyday light of the photo `rgb` (h, w, 3 uint8) with face
+    `landmarks` (68, 2): changed exposure only where the photo's white (or its clipped share)
+    and the whites of the eyes agree."""
     small = rgb[:: max(1, rgb.shape[0] // 160), :: max(1, rgb.shape[1] // 160)]
     lin = (small.reshape(-1, 3).astype(np.float32) / 255.0) ** 2.2
     y = _luminance(lin)
     white = float(np.percentile(y, BRIGHT))
     clipped = float(np.mean(lin.max(1) >= 0.98))
+    eyes = _eye_whites(rgb, landmarks)
     gain = 1.0
-    if white < WHITE_LOW:
-        gain = min(MAX_GAIN, WHITE_LOW / max(white, 1e-4))
-    elif clipped > CLIP_FREE:
+    if white < WHITE_LOW and eyes < EYES_DARK:
+        gain = min(MAX_GAIN, WHITE_LOW / max(white, 1e-4), EYES_DARK / max(eyes, 1e-4))
+    elif clipped > CLIP_FREE and eyes > EYES_BRIGHT:
         gain = 1.0 / (1.0 + CLIP_SLOPE * (clipped - CLIP_FREE))
     unclipped = lin[lin.max(1) < 0.98]
     balance = np.ones(3)
