@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from gen_fixtures import rgb
-from pictoon.generator import hair
+from photo_light import CASTS, Light
+from pictoon.generator import hair, light
 from pictoon.generator.colours import photo_colours
 from pictoon.generator.landmarks import default_detector
 from pictoon.generator.style import resolve_style
@@ -44,6 +45,57 @@ def test_dark_skin_stays_brown_and_light_skin_light(colours):
     assert dark[0] < 68 and light[0] > 85 and light[0] - dark[0] > 20, (dark, light)
     # not orange: no more yellow than the photo's own skin has relative to its red
     assert dark[2] < 1.5 * dark[1] + 8, dark
+
+
+def _delta_e(a: str, b: str) -> float:
+    from skimage.color import deltaE_ciede2000
+
+    return float(deltaE_ciede2000(_lab(a).astype(float), _lab(b).astype(float)))
+
+
+DIM = Light("dim room", gain=0.2, noise=3.0, seed=5)
+"""A fifth of the light and sensor noise: today's fill of such a copy was 24 Delta E off."""
+TUNGSTEN = Light("tungsten", cast=CASTS["tungsten"])
+
+
+@pytest.mark.parametrize("name", ["A000367", "B000461"])  # held-out portraits
+def test_a_darkened_copy_gives_nearly_the_originals_fills(colours, name):
+    """Under a fifth of the light (and noise) the skin comes within 12 Delta E 2000 of the
+    original's fill (it was 24 off without the correction, the shade of a dim room)."""
+    photo = rgb(name)
+    original, dim = colours(photo), colours(DIM.apply(photo))
+    assert _delta_e(original["skin"], dim["skin"]) < 12, (original, dim)
+    assert _lab(dim["skin"])[0] <= _lab(original["skin"])[0] + 2  # lifted, never past it
+
+
+def test_a_dark_skinned_portrait_is_not_lightened(colours):
+    """Dark skin on a dark backdrop (held-out C001067: its brightest pixels are dim) is not a dim
+    room: its fill stays within 2 L of today's uncorrected fill, and its dimmed and tinted copies
+    come out no more than 3 L lighter than that."""
+    photo = rgb("C001067")
+    seg_lm = default_detector().find(photo).points
+    seg = hair.segment(photo, seg_lm, resolve_style(None).hair_model)
+    as_is = _lab(photo_colours(photo, seg, seg_lm, light.Correction())["skin"])[0]
+    assert abs(_lab(colours(photo)["skin"])[0] - as_is) < 2
+    for lt in (DIM, TUNGSTEN):
+        assert _lab(colours(lt.apply(photo))["skin"])[0] < as_is + 3, lt.name
+
+
+@pytest.mark.parametrize("name", ["A000367", "B000461"])
+def test_a_tinted_copys_skin_is_not_tinted(colours, name):
+    """Under tungsten light (a daylight white balance) the skin's yellow stays within 5 b* of the
+    original's (it was 13-17 more) and its hue within 10 Delta E."""
+    photo = rgb(name)
+    original, warm = _lab(colours(photo)["skin"]), _lab(colours(TUNGSTEN.apply(photo))["skin"])
+    assert warm[2] < original[2] + 5, (original, warm)
+    assert _delta_e(colours(photo)["skin"], colours(TUNGSTEN.apply(photo))["skin"]) < 10
+
+
+def test_a_good_photo_is_left_as_it_is():
+    """A well-exposed photo under daylight white balance gets no correction at all."""
+    photo = rgb("B000461")
+    lm = default_detector().find(photo).points
+    assert light.measure(photo, lm) == light.Correction()
 
 
 def test_a_greyscale_photo_gives_no_colours(colours):
