@@ -22,9 +22,9 @@ import numpy as np
 BRIGHT = 99.9
 """Percentile of the photo's linear luminance read as its white (the brightest surfaces)."""
 WHITE_LOW = 0.7
-"""Linear white below which the photo counts as under-exposed (where its eyes agree, `EYES_DARK`);
-the lift grows with the distance past this edge and past the eyes' (`LIFT`), so a photo just
-outside the calibration portraits' range (a dark backdrop) is hardly changed."""
+"""Linear white below which the photo counts as under-exposed: a dim photo is lifted only into
+the range the calibration portraits span, its white to this and its eyes to `EYES_DARK`
+(whichever asks less)."""
 CLIP_FREE = 0.05
 """Share of clipped pixels (a channel at white) the calibration portraits reach as they are
 (at most 0.051): more is over-exposure."""
@@ -37,10 +37,6 @@ portrait's (0.175 the lowest): only then is a photo lifted (its white alone cann
 room from a dark backdrop, nor a dark face from a dim one)."""
 EYES_BRIGHT = 0.49
 """The same above every calibration portrait's (0.49 the highest): only then is it darkened."""
-LIFT = 1.5
-"""How steeply a photo darker than that range is lifted: (edge / its value) ** LIFT, the lesser
-of the two (1.5 on the calibration variants: 1 lifts a very dark photo too little, 2 a dim one
-too much)."""
 MAX_GAIN = 8.0
 """Most the exposure is lifted (a near-black photo is noise, not a face to recover)."""
 NEUTRAL = (0.227, 0.011)
@@ -94,7 +90,7 @@ def measure(rgb: np.ndarray, landmarks: np.ndarray) -> Correction:
     eyes = _eye_whites(rgb, landmarks)
     gain = 1.0
     if white < WHITE_LOW and eyes < EYES_DARK:
-        gain = min(MAX_GAIN, (WHITE_LOW / max(white, 1e-4)) ** LIFT, (EYES_DARK / max(eyes, 1e-4)) ** LIFT)
+        gain = min(MAX_GAIN, WHITE_LOW / max(white, 1e-4), EYES_DARK / max(eyes, 1e-4))
     elif clipped > CLIP_FREE and eyes > EYES_BRIGHT:
         gain = 1.0 / (1.0 + CLIP_SLOPE * (clipped - CLIP_FREE))
     unclipped = lin[lin.max(1) < 0.98]
