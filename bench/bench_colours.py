@@ -29,9 +29,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "bench"))
-import photo_light  # noqa: E402  (tests/)
 from sheets import grid, write  # noqa: E402
 
+import photo_light  # noqa: E402  (tests/)
 from pictoon.generator import hair, light  # noqa: E402
 from pictoon.generator.colours import photo_colours  # noqa: E402
 from pictoon.generator.landmarks import default_detector  # noqa: E402
@@ -155,35 +155,54 @@ def tones(rows: list[dict]) -> None:
         print(f"  {label:15s} original after: dE {_stats(orig)}")
 
 
-def sheet(path: str, names: list[str], seed: int, fills: Fills) -> None:
-    """photo | before | after for each of `names` under a few lights (the original's cartoon
-    repainted with each light's fills, so only the colours differ)."""
-    from dataclasses import replace
+SHEET_LIGHTS = ("original", "very-dark", "very-bright", "shade", "dim-tungsten")
+"""The lights the sheet shows of each portrait."""
 
-    from gen_fixtures import rgb
+
+def sheet(path: str, photos: list[list[np.ndarray]], fills: Fills) -> None:
+    """photo | before | after for every photo of each row of `photos` (a row: one person, its
+    original first, whose cartoon is repainted with each photo's fills, so only colours differ)."""
+    from dataclasses import replace
 
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.render import render_image
 
     make = Cartoonizer(resolve_style(None))
-    keep = {"original", "very-dark", "dim-tungsten", "very-bright", "shade"}
     cells = []
-    for name in names:
-        photo = rgb(name)
-        cartoon = make(photo).cartoon
-        size = photo.shape[1::-1]
-        for lt in [photo_light.Light("original")] + photo_light.variants(seed):
-            if lt.name not in keep:
-                continue
-            shown = lt.apply(photo)
+    for row in photos:
+        cartoon = make(row[0]).cartoon
+        for shown in row:
             got = fills(shown)
-            row = [shown]
+            cell = [shown]
             for k in (0, 1):
-                fill = {} if got is None else got[k]
-                c = replace(cartoon, meta={**cartoon.meta, "colours": fill})
-                row.append(cv2.resize(render_image(c, None, "ink", "colour"), size))
-            cells.append(np.hstack(row))
-    write(path, grid(cells, 5), scale=0.5)
+                c = replace(cartoon, meta={**cartoon.meta, "colours": {} if got is None else got[k]})
+                cell.append(cv2.resize(render_image(c, None, "ink", "colour"), row[0].shape[1::-1]))
+            cells.append(np.hstack(cell))
+    write(path, grid(cells, max(len(r) for r in photos)), scale=0.5)
+
+
+def portrait_sheet(path: str, names: list[str], seed: int, fills: Fills) -> None:
+    """The sheet of `names` under the `SHEET_LIGHTS` of `seed`."""
+    from gen_fixtures import rgb
+
+    lights = [photo_light.Light("original")] + photo_light.variants(seed)
+    shown = [lt for lt in lights if lt.name in SHEET_LIGHTS]
+    sheet(path, [[lt.apply(rgb(n)) for lt in shown] for n in names], fills)
+
+
+def everyday_sheet(path: str, fills: Fills) -> None:
+    """The sheet of the everyday photos: each real photo (cropped to its head) alone, in rows."""
+    import everyday
+
+    cells = []
+    for n in everyday.names():
+        s = everyday.sample(n)
+        lm = s.landmarks
+        c, iod = lm[27:36].mean(0), float(np.linalg.norm(lm[36:42].mean(0) - lm[42:48].mean(0)))
+        x0, y0 = (max(0, int(v - 2.2 * iod)) for v in c)
+        box = s.rgb[y0:int(c[1] + 2.2 * iod), x0:int(c[0] + 2.2 * iod)]
+        cells.append([cv2.resize(box, (220, 220), interpolation=cv2.INTER_AREA)])
+    sheet(path, cells, fills)
 
 
 def main() -> None:
@@ -205,8 +224,10 @@ def main() -> None:
     report(rows)
     if a.set != "everyday":
         tones(rows)
-    if a.sheet:
-        sheet(a.sheet, a.sheet_names.split(","), a.seed, fills)
+    if a.sheet and a.set == "everyday":
+        everyday_sheet(a.sheet, fills)
+    elif a.sheet:
+        portrait_sheet(a.sheet, a.sheet_names.split(","), a.seed, fills)
 
 
 if __name__ == "__main__":

@@ -7,9 +7,9 @@ face on a bright backdrop stays dark, a dark backdrop is not a dim room): the ex
 brightest pixels (a shirt, a lit backdrop: a well-exposed photo has some near white) or, where
 those are clipped, from how much of it is clipped white (over-exposure clips more), each only
 where the whites of the eyes agree; the white balance from its mean colour (grey-world over the
-unclipped pixels). Each acts only past the range the calibration portraits span, so a good
-photo is left as it is. It is applied to the colour sampling alone: the line drawing sees the
-photo unchanged.
+whole photo) where the whites of the eyes show the same cast. Each acts only past the range
+the calibration portraits span, so a good photo is left as it is. It is applied to the colour
+sampling alone: the line drawing sees the photo unchanged.
 """
 
 from __future__ import annotations
@@ -39,9 +39,15 @@ EYES_BRIGHT = 0.49
 """The same above every calibration portrait's (0.49 the highest): only then is it darkened."""
 MAX_GAIN = 8.0
 """Most the exposure is lifted (a near-black photo is noise, not a face to recover)."""
-NEUTRAL = (0.227, 0.011)
+NEUTRAL = (0.23, 0.009)
 """The calibration portraits' median grey-world chromaticity (log red / green, log blue / green
 of the photo's mean linear colour): what a photo under daylight white balance averages to."""
+EYES_NEUTRAL = (0.467, -0.231)
+"""The calibration portraits' median chromaticity of the whites of the eyes (`EyeWhites`)."""
+EYES_FREE = (0.25, 0.25)
+"""How far the calibration portraits' eye whites stray from `EYES_NEUTRAL` (half their 5-95 %
+range: small eyes mix in iris and lid): a cast must lie past this too (a red backdrop is no
+tungsten light, and the eyes do not turn red with it)."""
 CAST_FREE = (0.17, 0.12)
 """How far (same units) the calibration portraits' own grey-world strays from `NEUTRAL` (their
 5-95 % range): only a cast beyond it is corrected."""
@@ -67,39 +73,59 @@ def _luminance(lin: np.ndarray) -> np.ndarray:
     return lin @ np.array([0.2126, 0.7152, 0.0722], np.float32)
 
 
-def _eye_whites(rgb: np.ndarray, landmarks: np.ndarray) -> float:
-    """Linear luminance of the whites of the eyes: the 90th percentile inside both eyes' outlines
-    of the photo `rgb` with face `landmarks` (68, 2) (nan where the eyes hold no pixel)."""
-    from .masks import poly_mask
+@dataclass(frozen=True)
+class EyeWhites:
+    """The whites of the eyes: their linear luminance (the 90th percentile inside both eyes'
+    outlines) and chromaticity (log red / green, log blue / green of the brightest quarter's mean;
+    nan where the eyes hold no pixel)."""
 
-    eyes = poly_mask(rgb.shape[:2], landmarks[36:42]) | poly_mask(rgb.shape[:2], landmarks[42:48])
-    if not eyes.any():
-        return float("nan")
-    return float(np.percentile(_luminance((rgb[eyes] / 255.0).astype(np.float32) ** 2.2), 90))
+    luminance: float
+    chroma: np.ndarray
+
+    @classmethod
+    def of(cls, rgb: np.ndarray, landmarks: np.ndarray) -> EyeWhites:
+        """The eye whites of the photo `rgb` (h, w, 3 uint8) with face `landmarks` (68, 2)."""
+        from .masks import poly_mask
+
+        shape = rgb.shape[:2]
+        eyes = poly_mask(shape, landmarks[36:42]) | poly_mask(shape, landmarks[42:48])
+        if not eyes.any():
+            return cls(float("nan"), np.zeros(2))
+        lin = (rgb[eyes] / 255.0).astype(np.float32) ** 2.2
+        y = _luminance(lin)
+        mean = lin[y >= np.percentile(y, 75)].mean(0) + 1e-6
+        return cls(float(np.percentile(y, 90)), np.log(mean[[0, 2]] / mean[1]))
+
+
+def _excess(cast: np.ndarray, free: tuple[float, float]) -> np.ndarray:
+    """How far each of `cast` (2,) lies past +-`free`, signed (0 inside)."""
+    return np.sign(cast) * np.maximum(np.abs(cast) - np.asarray(free), 0.0)
 
 
 def measure(rgb: np.ndarray, landmarks: np.ndarray) -> Correction:
     """The correction that undoes the everyday light of the photo `rgb` (h, w, 3 uint8) with face
     `landmarks` (68, 2): changed exposure only where the photo's white (or its clipped share)
-    and the whites of the eyes agree."""
+    and the whites of the eyes agree, and a cast only where its grey-world and the whites of the
+    eyes both lie past the calibration portraits' range, by the lesser of the two."""
     small = rgb[:: max(1, rgb.shape[0] // 160), :: max(1, rgb.shape[1] // 160)]
     lin = (small.reshape(-1, 3).astype(np.float32) / 255.0) ** 2.2
     y = _luminance(lin)
     white = float(np.percentile(y, BRIGHT))
     clipped = float(np.mean(lin.max(1) >= 0.98))
-    eyes = _eye_whites(rgb, landmarks)
+    eyes = EyeWhites.of(rgb, landmarks)
     gain = 1.0
-    if white < WHITE_LOW and eyes < EYES_DARK:
-        gain = min(MAX_GAIN, WHITE_LOW / max(white, 1e-4), EYES_DARK / max(eyes, 1e-4))
-    elif clipped > CLIP_FREE and eyes > EYES_BRIGHT:
+    if white < WHITE_LOW and eyes.luminance < EYES_DARK:
+        gain = min(MAX_GAIN, WHITE_LOW / max(white, 1e-4), EYES_DARK / max(eyes.luminance, 1e-4))
+    elif clipped > CLIP_FREE and eyes.luminance > EYES_BRIGHT:
         gain = 1.0 / (1.0 + CLIP_SLOPE * (clipped - CLIP_FREE))
-    unclipped = lin[lin.max(1) < 0.98]
-    balance = np.ones(3)
-    if len(unclipped) >= 20:
-        mean = unclipped.mean(0) + 1e-6
-        cast = np.log(mean[[0, 2]] / mean[1]) - np.asarray(NEUTRAL)
-        excess = np.sign(cast) * np.maximum(np.abs(cast) - np.asarray(CAST_FREE), 0.0)
-        balance = np.exp(-np.array([excess[0], 0.0, excess[1]]))
-        balance /= float(_luminance(balance.astype(np.float32)[None])[0])  # white balance keeps Y
+    # clipped pixels count as the white they show (left out, an over-exposed photo's grey-world
+    # is its coloured backdrop's alone)
+    mean = lin.mean(0) + 1e-6
+    world = _excess(np.log(mean[[0, 2]] / mean[1]) - np.asarray(NEUTRAL), CAST_FREE)
+    seen = _excess(eyes.chroma - np.asarray(EYES_NEUTRAL), EYES_FREE)
+    cast = np.where(np.sign(world) == np.sign(seen), np.sign(world) * np.minimum(
+        np.abs(world), np.abs(seen)), 0.0)
+    balance = np.exp(-np.array([cast[0], 0.0, cast[1]]))
+    balance /= float(_luminance(balance.astype(np.float32)[None])[0])  # white balance keeps Y
     g = gain * balance
     return Correction((float(g[0]), float(g[1]), float(g[2])))
