@@ -55,18 +55,29 @@ CAST_FREE = (0.17, 0.12)
 
 @dataclass(frozen=True)
 class Correction:
-    """A correction of linear RGB: per-channel `gains` (exposure times white balance)."""
+    """A correction of linear RGB: per-channel white-balance `gains` (keeping luminance) and an
+    `exposure` gain."""
 
     gains: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    exposure: float = 1.0
 
     def lab(self, rgb: np.ndarray) -> np.ndarray:
         """CIE Lab (float32, L 0-100) of the uint8 RGB photo `rgb` (h, w, 3) under this correction
-        (clipped at white: the photo's highlights hold no more)."""
-        if self.gains == (1.0, 1.0, 1.0):  # as it is, exactly
+        (clipped at white: the photo's highlights hold no more). Darkened, a pixel keeps the
+        colour (a, b) it shows white-balanced: clipped highlights hold no hue to darken, and
+        darkening them alone would grey a washed-out face."""
+        if self == Correction():  # as it is, exactly
             return cv2.cvtColor(rgb.astype(np.float32) / 255.0, cv2.COLOR_RGB2LAB)
         lin = (rgb.astype(np.float32) / 255.0) ** 2.2 * np.asarray(self.gains, np.float32)
-        enc = np.clip(lin, 0.0, 1.0) ** (1 / 2.2)
-        return cv2.cvtColor(enc.astype(np.float32), cv2.COLOR_RGB2LAB)
+        out = _lab(lin * self.exposure)
+        if self.exposure < 1.0:
+            out[..., 1:] = _lab(lin)[..., 1:]
+        return out
+
+
+def _lab(lin: np.ndarray) -> np.ndarray:
+    """CIE Lab of linear RGB `lin` (clipped to white)."""
+    return cv2.cvtColor((np.clip(lin, 0.0, 1.0) ** (1 / 2.2)).astype(np.float32), cv2.COLOR_RGB2LAB)
 
 
 def _luminance(lin: np.ndarray) -> np.ndarray:
@@ -127,5 +138,4 @@ def measure(rgb: np.ndarray, landmarks: np.ndarray) -> Correction:
         np.abs(world), np.abs(seen)), 0.0)
     balance = np.exp(-np.array([cast[0], 0.0, cast[1]]))
     balance /= float(_luminance(balance.astype(np.float32)[None])[0])  # white balance keeps Y
-    g = gain * balance
-    return Correction((float(g[0]), float(g[1]), float(g[2])))
+    return Correction((float(balance[0]), float(balance[1]), float(balance[2])), float(gain))
