@@ -44,10 +44,10 @@ NEUTRAL = (0.23, 0.009)
 of the photo's mean linear colour): what a photo under daylight white balance averages to."""
 EYES_NEUTRAL = (0.467, -0.231)
 """The calibration portraits' median chromaticity of the whites of the eyes (`EyeWhites`)."""
-EYES_FREE = (0.25, 0.25)
-"""How far the calibration portraits' eye whites stray from `EYES_NEUTRAL` (half their 5-95 %
-range: small eyes mix in iris and lid): a cast must lie past this too (a red backdrop is no
-tungsten light, and the eyes do not turn red with it)."""
+EYES_FREE = (0.12, 0.12)
+"""How far the eye whites' cast must lie from `EYES_NEUTRAL` too (a red backdrop is no tungsten
+light: the eyes do not turn red with it). On the calibration variants 0.12 leaves the originals
+as they are (0.25, half the originals' 5-95 % range, undid only half of a tungsten cast)."""
 CAST_FREE = (0.17, 0.12)
 """How far (same units) the calibration portraits' own grey-world strays from `NEUTRAL` (their
 5-95 % range): only a cast beyond it is corrected."""

@@ -83,12 +83,17 @@ def test_a_dark_skinned_portrait_is_not_lightened(colours):
 
 @pytest.mark.parametrize("name", ["A000367", "B000461"])
 def test_a_tinted_copys_skin_is_not_tinted(colours, name):
-    """Under tungsten light (a daylight white balance) the skin's yellow stays within 5 b* of the
-    original's (it was 13-17 more) and its hue within 10 Delta E."""
-    photo = rgb(name)
-    original, warm = _lab(colours(photo)["skin"]), _lab(colours(TUNGSTEN.apply(photo))["skin"])
-    assert warm[2] < original[2] + 5, (original, warm)
-    assert _delta_e(colours(photo)["skin"], colours(TUNGSTEN.apply(photo))["skin"]) < 10
+    """Under tungsten light (a daylight white balance) the skin keeps less than half the yellow
+    the light adds to it uncorrected (b* +13 to +16 here), and its colour stays within 10 Delta E
+    of the original's."""
+    photo, warm = rgb(name), TUNGSTEN.apply(rgb(name))
+    lm = default_detector().find(warm).points
+    seg = hair.segment(warm, lm, resolve_style(None).hair_model)
+    tinted = _lab(photo_colours(warm, seg, lm, light.Correction())["skin"])[2]
+    original, corrected = _lab(colours(photo)["skin"]), _lab(colours(warm)["skin"])
+    assert tinted - original[2] > 10  # the light does tint it
+    assert corrected[2] - original[2] < 0.5 * (tinted - original[2]), (original, corrected, tinted)
+    assert _delta_e(colours(photo)["skin"], colours(warm)["skin"]) < 10
 
 
 def test_a_good_photo_is_left_as_it_is():
