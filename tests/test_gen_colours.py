@@ -96,6 +96,16 @@ def test_a_tinted_copys_skin_is_not_tinted(colours, name):
     assert _delta_e(colours(photo)["skin"], colours(warm)["skin"]) < 10
 
 
+def test_the_everyday_dark_frames_colours_are_the_frames(colours):
+    """The everyday set's `grid-brbk7n-dark` (exposure x 0.12 and noise: a dark grey-brown skin
+    before, 31 Delta E off) gives skin and hair within 10 Delta E of the real frame's."""
+    import everyday
+
+    real, dark = colours(everyday.sample("grid-brbk7n").rgb), colours(everyday.sample("brbk7n-dark").rgb)
+    for part in ("skin", "hair"):
+        assert _delta_e(real[part], dark[part]) < 10, (part, real, dark)
+
+
 def test_a_good_photo_is_left_as_it_is():
     """A well-exposed photo under daylight white balance gets no correction at all."""
     photo = rgb("B000461")
