@@ -13,7 +13,8 @@ compared, as CIE Delta E 2000, with the fills today's code gives the *original* 
 shift is reported too (a good photo should keep its fills), and the skin across skin tones
 (the portraits' thirds by the original's skin lightness). `--set everyday` compares each
 variant of the everyday test photos with its real photo. `--sheet` draws photo | before | after
-(the original's cartoon in the `colour` theme with each fill) for a few portraits and lights.
+(the original's cartoon in the `colour` theme with each fill) for the `--sheet-names` portraits
+under a few lights, or (`--set everyday`) for every everyday photo, its head cropped.
 """
 
 from __future__ import annotations
