@@ -33,9 +33,11 @@ from .masks import (
     SPUR,
     WIDTH,
     Gauss,
+    cheek_sample,
     corner_splits,
     fill_holes,
     fine_texture,
+    forehead_sample,
     outline,
     past_border,
     poly_mask,
@@ -372,7 +374,7 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     differ from the backdrop too)."""
     shape = head.shape
     band = _band(frame, head, radii, 40, 140)
-    skin_s = skin_sample(frame, shape) & head
+    skin_s = _skin_sample(lab, frame, head, band)
     if band.sum() < 10 or skin_s.sum() < 10:
         return np.zeros_like(head), True
     skin = np.median(lab[skin_s], axis=0)
@@ -407,6 +409,24 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     if hair.sum() < (0.25 * frame.iod) ** 2:
         return np.zeros_like(head), True
     return hair, False
+
+
+def _skin_sample(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, band: np.ndarray
+                 ) -> np.ndarray:
+    """The skin sample (`masks.skin_sample`) within `head`, less its forehead strip where that
+    strip reads as a fringe: its median colour nearer the crown `band`'s than the cheeks', and
+    no smoother than the cheeks (`SIDE_GRAIN`: a bare forehead under grey hair is nearer the
+    grey than the ruddier cheeks, but as smooth as they are). A fringe taken for skin made
+    the skin's colour model span the hair, and the fringe was then skin."""
+    cheeks = cheek_sample(frame, head.shape) & head
+    fore = forehead_sample(frame, head.shape) & head
+    if band.sum() < 10 or cheeks.sum() < 10 or fore.sum() < 10:
+        return cheeks | fore
+    mid = np.median(lab[fore], axis=0)
+    nearer = np.linalg.norm(mid - np.median(lab[band], axis=0)) < np.linalg.norm(
+        mid - np.median(lab[cheeks], axis=0))
+    grain = [fine_texture(lab[..., 0], m, frame.iod, GRAIN) for m in (fore, cheeks)]
+    return cheeks if nearer and grain[0] >= SIDE_GRAIN * grain[1] else cheeks | fore
 
 
 def _clothes(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, f: np.ndarray,

@@ -35,13 +35,24 @@ def skin_sample(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
     """(h, w) = `shape` bool: the face's surest skin from its landmarks (`frame`), the cheeks
     and the middle of the forehead just above the brows, where no hair, beard or shadow of the
     nose lies; the hair is told from it, and the skin's colour is its median."""
-    lm = frame.lm
+    return cheek_sample(frame, shape) | forehead_sample(frame, shape)
+
+
+def cheek_sample(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
+    """(h, w) = `shape` bool: the cheeks between the eyes, the nose and the mouth's corners (from
+    the landmarks of `frame`): skin that a fringe never covers."""
     mask = np.zeros(shape, bool)
     for idx in ([1, 41, 31, 48, 4], [15, 46, 35, 54, 12]):
-        mask |= poly_mask(shape, lm[idx])
-    brow = lm[[19, 24]]
-    forehead = np.vstack([brow - 0.12 * frame.iod * frame.ey, (brow - 0.3 * frame.iod * frame.ey)[::-1]])
-    return mask | poly_mask(shape, forehead)
+        mask |= poly_mask(shape, frame.lm[idx])
+    return mask
+
+
+def forehead_sample(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
+    """(h, w) = `shape` bool: the middle of the forehead 0.12-0.3 iods above the brows: skin,
+    unless a fringe hangs over it."""
+    brow = frame.lm[[19, 24]]
+    return poly_mask(shape, np.vstack([brow - 0.12 * frame.iod * frame.ey,
+                                       (brow - 0.3 * frame.iod * frame.ey)[::-1]]))
 
 
 def fine_texture(grey: np.ndarray, region: np.ndarray, iod: float, grain: float) -> float:
