@@ -374,14 +374,14 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     differ from the backdrop too)."""
     shape = head.shape
     band = _band(frame, head, radii, 40, 140)
-    skin_s = _skin_sample(lab, frame, head, band)
+    skin_s = skin_sample(frame, shape) & head
     if band.sum() < 10 or skin_s.sum() < 10:
         return np.zeros_like(head), True
     skin = np.median(lab[skin_s], axis=0)
     if not _is_hair(lab, band, skin, None):
         return _side_hair(lab, frame, head, radii, skin_s, skin, backdrop), True
     hair_ll = Gauss(lab[band]).loglik(lab)
-    near = hair_ll > Gauss(lab[skin_s]).loglik(lab)
+    near = hair_ll > Gauss(lab[_skin_sample(lab, frame, head, band)]).loglik(lab)
     f = _face_xy(frame, shape)
     low = f[..., 1] >= _cut(frame)
     chin = to_face(frame, frame.lm[8])[1]
@@ -417,7 +417,8 @@ def _skin_sample(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, band: np.n
     strip reads as a fringe: its median colour nearer the crown `band`'s than the cheeks', and
     no smoother than the cheeks (`SIDE_GRAIN`: a bare forehead under grey hair is nearer the
     grey than the ruddier cheeks, but as smooth as they are). A fringe taken for skin made
-    the skin's colour model span the hair, and the fringe was then skin."""
+    the skin's colour model span the hair, and the fringe was then skin. Only that model
+    leaves it out: whether the crown is bald is judged on the whole sample, as calibrated."""
     cheeks = cheek_sample(frame, head.shape) & head
     fore = forehead_sample(frame, head.shape) & head
     if band.sum() < 10 or cheeks.sum() < 10 or fore.sum() < 10:
