@@ -33,9 +33,11 @@ from .masks import (
     SPUR,
     WIDTH,
     Gauss,
+    cheek_sample,
     corner_splits,
     fill_holes,
     fine_texture,
+    forehead_sample,
     outline,
     past_border,
     poly_mask,
@@ -379,7 +381,7 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     if not _is_hair(lab, band, skin, None):
         return _side_hair(lab, frame, head, radii, skin_s, skin, backdrop), True
     hair_ll = Gauss(lab[band]).loglik(lab)
-    near = hair_ll > Gauss(lab[skin_s]).loglik(lab)
+    near = hair_ll > Gauss(lab[_skin_sample(lab, frame, head, band)]).loglik(lab)
     f = _face_xy(frame, shape)
     low = f[..., 1] >= _cut(frame)
     chin = to_face(frame, frame.lm[8])[1]
@@ -407,6 +409,25 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     if hair.sum() < (0.25 * frame.iod) ** 2:
         return np.zeros_like(head), True
     return hair, False
+
+
+def _skin_sample(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, band: np.ndarray
+                 ) -> np.ndarray:
+    """The skin sample (`masks.skin_sample`) within `head`, less its forehead strip where that
+    strip reads as a fringe: its median colour nearer the crown `band`'s than the cheeks', and
+    no smoother than the cheeks (`SIDE_GRAIN`: a bare forehead under grey hair is nearer the
+    grey than the ruddier cheeks, but as smooth as they are). A fringe taken for skin made
+    the skin's colour model span the hair, and the fringe was then skin. Only that model
+    leaves it out: whether the crown is bald is judged on the whole sample, as calibrated."""
+    cheeks = cheek_sample(frame, head.shape) & head
+    fore = forehead_sample(frame, head.shape) & head
+    if band.sum() < 10 or cheeks.sum() < 10 or fore.sum() < 10:
+        return cheeks | fore
+    mid = np.median(lab[fore], axis=0)
+    nearer = np.linalg.norm(mid - np.median(lab[band], axis=0)) < np.linalg.norm(
+        mid - np.median(lab[cheeks], axis=0))
+    grain = [fine_texture(lab[..., 0], m, frame.iod, GRAIN) for m in (fore, cheeks)]
+    return cheeks if nearer and grain[0] >= SIDE_GRAIN * grain[1] else cheeks | fore
 
 
 def _clothes(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, f: np.ndarray,
