@@ -13,7 +13,7 @@ flat numpy arrays, which is what keeps tessellating a cartoon for every video fr
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
@@ -37,6 +37,10 @@ class Strokes:
     start: np.ndarray   # (S + 1,)
     closed: np.ndarray  # (S,) bool
     length: np.ndarray  # (S,) arc length of each stroke (a closed one includes its closing arc)
+    # what `strokes` already knows, so `outline_polygons` needs no lookup or stacking: the
+    # rows' plan, and left then right stacked as (2N, 2) (`left` and `right` are its halves)
+    _plan: "_RowPlan | None" = field(default=None, repr=False, compare=False)
+    _sides: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     @property
     def count(self) -> int:
@@ -54,6 +58,8 @@ class Strokes:
 
     @property
     def _rows(self) -> "_RowPlan":
+        if self._plan is not None:
+            return self._plan
         return _row_plan(np.asarray(self.start, dtype=np.int64).tobytes(),
                          np.asarray(self.closed, dtype=bool).tobytes())
 
@@ -78,31 +84,38 @@ class Strokes:
         """`polygons(self.ribbon(k), disc_sides)` for every stroke k (what a page sent every
         frame's outlines needs, and SVG), all at once: the discs of all strokes in one step,
         and every open stroke that does not fold (most of them; the whole ribbon is its one
-        piece) outlined and wound in one step too."""
+        piece) outlined and wound in one step too. Where nothing folds (a talking mouth's
+        usual frame) the discs' rows and which strokes are simple come from the row plan."""
         rows = self._rows
-        simple = (~self.closed & ~np.logical_or.reduceat(self.fold, self.start[:-1])).tolist()
-        bounds = self.start.tolist()  # Python numbers: the loops below index them one by one
-        starts, ends = bounds[:-1], bounds[1:]
-        layouts = [((slice(None),), [0, b - a - 1]) if plain else self._layout(k)
-                   for k, (plain, a, b) in enumerate(zip(simple, starts, ends))]
-        idx = np.array([a + d for a, (_, discs) in zip(starts, layouts) for d in discs], dtype=int)
+        starts, ends = rows.bounds[:-1], rows.bounds[1:]
+        if self.fold.any():
+            simple = (~self.closed & ~np.logical_or.reduceat(self.fold, self.start[:-1])).tolist()
+            layouts = [((slice(None),), [0, b - a - 1]) if plain else self._layout(k)
+                       for k, (plain, a, b) in enumerate(zip(simple, starts, ends))]
+            idx = np.array([a + d for a, (_, at) in zip(starts, layouts) for d in at], dtype=int)
+        else:  # an open stroke: its ends' discs; a closed one: its two halves, no disc
+            simple, layouts, idx = rows.open_list, None, rows.open_ends
         discs = self.path[idx][:, None, :] + np.abs(self.half[idx])[:, None, None] \
             * disc_ring(disc_sides)
-        edges = np.concatenate([self.left, self.right])[rows.outline]  # (2N, 2)
-        x, y = edges[:, 0], edges[:, 1]
-        area = np.add.reduceat(x * y[rows.outline_next] - y * x[rows.outline_next],
-                               2 * self.start[:-1]).tolist()
+        sides = np.concatenate([self.left, self.right]) if self._sides is None else self._sides
+        edges = sides[rows.outline]  # (2N, 2): every stroke's ribbon outline
+        # the shoelace terms x y' - y x' with (y', x') of each row's next outline row
+        prod = edges * sides.reshape(-1)[rows.outline_after]
+        area = np.add.reduceat(prod[:, 0] - prod[:, 1], rows.outline_start).tolist()
         out, used = [], 0
-        for k, (a, b, (pieces, at)) in enumerate(zip(starts, ends, layouts)):
+        for k, (a, b) in enumerate(zip(starts, ends)):
             if simple[k]:
                 ring = edges[2 * a:2 * b]
                 polys = [ring if area[k] >= 0 else ring[::-1]]
+                n_discs = 2
             else:
+                pieces, at = self._layout(k) if layouts is None else layouts[k]
                 left, right = self.left[a:b], self.right[a:b]
                 polys = [_positive(np.concatenate([left[sel], right[sel][::-1]]))
                          for sel in pieces]
-            polys.extend(discs[used:used + len(at)])
-            used += len(at)
+                n_discs = len(at)
+            polys.extend(discs[used:used + n_discs])
+            used += n_discs
             out.append(polys)
         return out
 
@@ -145,7 +158,7 @@ def catmull_rom(points: np.ndarray, closed: bool = False, samples: int = 12,
     p = np.asarray(points, dtype=np.float64)
     if len(p) < 2:
         return p.copy()
-    path, _, _ = _sample([p], np.array([closed and len(p) > 2]), samples=samples, alpha=alpha)
+    path, _ = _sample([p], (bool(closed and len(p) > 2),), samples=samples, alpha=alpha)
     return np.vstack([path, path[:1]]) if closed and len(p) > 2 else path
 
 
@@ -155,8 +168,8 @@ def catmull_roms(curves: Sequence[np.ndarray], samples: int = 12, alpha: float =
     a segment, `alpha` as there: all sampled in one batch (a mouth's few curves cost one
     call's overhead, not one each). One (m_i, 2) path a curve."""
     ctrl = [np.asarray(p, dtype=np.float64) for p in curves]
-    path, start, _ = _sample(ctrl, np.zeros(len(ctrl), bool), samples=samples, alpha=alpha)
-    bounds = start.tolist()
+    path, basis = _sample(ctrl, (False,) * len(ctrl), samples=samples, alpha=alpha)
+    bounds = basis.rows.bounds
     return [path[a:b] for a, b in zip(bounds[:-1], bounds[1:])]
 
 
@@ -199,7 +212,8 @@ def split_strokes(points: np.ndarray, closed: bool, splits: Sequence[int]) -> li
 def strokes(controls: Sequence[np.ndarray], width: Sequence[float] | np.ndarray,
             taper: Sequence[tuple[float, float]] | np.ndarray, closed: Sequence[bool] | np.ndarray,
             samples: int | None = 12, spacing: float = 2.0,
-            wobble: np.ndarray | float = 0.0, seed: Sequence[int] | np.ndarray | None = None,
+            wobble: Sequence[float] | np.ndarray | float = 0.0,
+            seed: Sequence[int] | np.ndarray | None = None,
             period: float = 90.0, alpha: float = 0.5) -> Strokes:
     """Tessellate many strokes at once.
 
@@ -211,11 +225,13 @@ def strokes(controls: Sequence[np.ndarray], width: Sequence[float] | np.ndarray,
     hand-drawn pencil line, identical on every frame. `alpha` is the Catmull-Rom parameterisation
     (0.5: centripetal, no cusps)."""
     ctrl = [_points(c) for c in controls]
-    cls = np.array([bool(c) and len(p) > 2 for c, p in zip(closed, ctrl)], dtype=bool)
-    path, start, _ = _sample(ctrl, cls, samples, spacing, alpha)
-    rows = _row_plan(start.tobytes(), cls.tobytes())
+    path, basis = _sample(ctrl, tuple([bool(c) and len(p) > 2 for c, p in zip(closed, ctrl)]),
+                          samples, spacing, alpha)
+    rows, start = basis.rows, basis.start
+    cls = rows.closed
     width = _per_stroke(width, cls.shape)
-    taper = _per_stroke(np.asarray(taper, dtype=np.float64).reshape(-1, 2), (len(cls), 2))
+    taper = np.asarray(taper, dtype=np.float64)
+    taper = _per_stroke(taper if taper.ndim == 2 else taper.reshape(-1, 2), (len(cls), 2))
     d_in, d_out, step = _directions(path, rows)
     arc, length = _arc(step, rows)
     amp = _per_stroke(wobble, cls.shape)
@@ -224,8 +240,9 @@ def strokes(controls: Sequence[np.ndarray], width: Sequence[float] | np.ndarray,
         d_in, d_out, step = _directions(path, rows)
         arc, length = _arc(step, rows)
     half = _half_widths(arc, length, width, taper, cls, rows.sid)
-    left, right, fold = _offset(path, half, d_in, d_out, step, rows)
-    return Strokes(path, half, left, right, arc, fold, start, cls, length)
+    sides, fold = _offset(path, half, d_in, d_out, step, rows)
+    return Strokes(path, half, sides[0], sides[1], arc, fold, start, cls, length, rows,
+                   sides.reshape(-1, 2))
 
 
 def taper_widths(path: np.ndarray, width: float, taper: tuple[float, float]) -> np.ndarray:
@@ -254,9 +271,9 @@ def ribbon(path: np.ndarray, widths: np.ndarray, closed: bool = False) -> Ribbon
     start, cls = np.array([0, n]), np.array([closed])
     rows = _row_plan(start.tobytes(), cls.tobytes())
     d_in, d_out, step = _directions(path, rows)
-    left, right, fold = _offset(path, half, d_in, d_out, step, rows)
+    sides, fold = _offset(path, half, d_in, d_out, step, rows)
     arc, length = _arc(step, rows)
-    return Strokes(path, half, left, right, arc, fold, start, cls, length).ribbon(0)
+    return Strokes(path, half, sides[0], sides[1], arc, fold, start, cls, length, rows).ribbon(0)
 
 
 def line_ribbons(points: np.ndarray, width: float, taper: tuple[float, float],
@@ -318,15 +335,16 @@ def signed_area(poly: np.ndarray) -> float:
 # calls whatever the number of strokes. The caches are small (a plan of a whole face drawn
 # large holds some hundreds of KB): a mouth's few dozen sample patterns fit.
 
-def _sample(ctrl: list[np.ndarray], closed: np.ndarray, samples: int | None = 12,
-            spacing: float = 2.0, alpha: float = 0.5) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Sample every stroke's curve; returns the flat path, stroke starts and per-segment counts.
+def _sample(ctrl: list[np.ndarray], closed: tuple[bool, ...], samples: int | None = 12,
+            spacing: float = 2.0, alpha: float = 0.5) -> tuple[np.ndarray, "_SegmentBasis"]:
+    """Sample every stroke's curve; returns the flat path and the rows' basis (stroke starts,
+    row plan). `closed` is a tuple (a cache key as it is: no array made and turned to bytes).
 
     Each segment p1→p2 is the cubic Hermite form of the centripetal Catmull-Rom curve (the
     same curve as Barry and Goldman's pyramid, with tangents from the knot spacing), so all
     segments of all strokes are evaluated in one vectorised step.
     """
-    shape = tuple(len(p) for p in ctrl), np.asarray(closed, bool).tobytes()
+    shape = tuple([len(p) for p in ctrl]), closed  # (a comprehension: one call, not one each)
     plan = _sample_plan(*shape)
     pts = np.concatenate(ctrl)
     q = pts[plan.quad]  # (4, G, 2): p0..p3 of every segment
@@ -346,7 +364,7 @@ def _sample(ctrl: list[np.ndarray], closed: np.ndarray, samples: int | None = 12
     basis = _segment_basis(*shape, counts.tobytes())
     hermite = np.concatenate([q[1], m[0], q[2], m[1]])[basis.terms]  # (4, R, 2)
     w = basis.weights * hermite
-    return w[0] + w[1] + w[2] + w[3], basis.start, counts  # (a reduction costs more to call)
+    return w[0] + w[1] + w[2] + w[3], basis  # (a reduction costs more to call)
 
 
 @dataclass(frozen=True)
@@ -362,14 +380,14 @@ class _SamplePlan:
 
 
 @functools.lru_cache(maxsize=256)
-def _sample_plan(n_points: tuple[int, ...], closed_bytes: bytes) -> _SamplePlan:
+def _sample_plan(n_points: tuple[int, ...], closed_flags: tuple[bool, ...]) -> _SamplePlan:
     """Everything of `_sample` that depends on the batch's shape alone, computed once per
     shape.
 
     Each stroke's control points get one more at each end: the neighbours across the join
     for a closed stroke, reflections of the end segments for an open one."""
     n = np.array(n_points)
-    closed = np.frombuffer(closed_bytes, dtype=bool)
+    closed = np.array(closed_flags, dtype=bool).reshape(-1)
     first = np.cumsum(n) - n
     size = n + 2 + closed  # a closed stroke also repeats its second point (one more segment)
     sid = np.repeat(np.arange(len(n)), size)
@@ -401,15 +419,16 @@ class _SegmentBasis:
     terms: np.ndarray    # (4, R) the rows of p1, m1, p2, m2 (stacked) that each row weighs
     weights: np.ndarray  # (4, R, 1) their Hermite weights at each row's u
     start: np.ndarray    # (S + 1,) each stroke's first row
+    rows: "_RowPlan"     # the plan of these rows (`_row_plan`)
 
 
 @functools.lru_cache(maxsize=PLANS)
-def _segment_basis(n_points: tuple[int, ...], closed_bytes: bytes,
+def _segment_basis(n_points: tuple[int, ...], closed_flags: tuple[bool, ...],
                    counts_bytes: bytes) -> _SegmentBasis:
     """The rows of a batch of one shape sampled `counts` (int64) times per segment, computed
     once per such pair: a face's mouth, sampled by spacing, comes back to a few dozen count
     patterns as it talks."""
-    plan = _sample_plan(n_points, closed_bytes)
+    plan = _sample_plan(n_points, closed_flags)
     counts = np.frombuffer(counts_bytes, dtype=np.int64)
     rows = counts + plan.last_open  # an open stroke's last segment also takes its end point
     seg = np.repeat(np.arange(len(plan.seg_sid)), rows)
@@ -419,7 +438,9 @@ def _segment_basis(n_points: tuple[int, ...], closed_bytes: bytes,
     weights = np.stack([2 * u3 - 3 * u2 + 1, u3 - 2 * u2 + u, 3 * u2 - 2 * u3, u3 - u2])
     start = np.concatenate([[0], np.cumsum(np.bincount(plan.seg_sid, rows, plan.count))])
     terms = np.arange(4)[:, None] * len(plan.seg_sid) + seg
-    basis = _SegmentBasis(terms, weights, start.astype(np.int64))
+    start = start.astype(np.int64)
+    rows_plan = _row_plan(start.tobytes(), np.array(closed_flags, dtype=bool).reshape(-1).tobytes())
+    basis = _SegmentBasis(terms, weights, start, rows_plan)
     for a in (basis.terms, basis.weights, basis.start):
         a.flags.writeable = False
     return basis
@@ -442,7 +463,13 @@ class _RowPlan:
     inner: np.ndarray     # (N,) bool: not an open stroke's end (only there can a ribbon fold)
     outline: np.ndarray   # (2N,) each stroke's left edge, then its right edge backwards, as
                           # rows of the edges stacked (left, then right): its ribbon's outline
-    outline_next: np.ndarray  # (2N,) the next row of the same outline (wrapping round)
+    outline_after: np.ndarray  # (2N, 2) of the stacked edges' flat (x, y) numbers: the next
+                               # outline row's y and x (a shoelace term's other factors)
+    outline_start: np.ndarray  # (S,) each stroke's first outline row
+    closed: np.ndarray    # (S,) bool, as the batch gave it
+    bounds: list[int]     # `start` as Python numbers, and (every stroke that does not fold)
+    open_list: list[bool]  # which strokes are open: a fold-free open ribbon is one piece
+    open_ends: np.ndarray  # the samples of both ends of each open stroke, in stroke order
 
 
 @functools.lru_cache(maxsize=PLANS)
@@ -473,12 +500,19 @@ def _row_plan(start_bytes: bytes, closed_bytes: bytes) -> _RowPlan:
     outline[at + count] = n + first[sid] + count - 1 - rank
     following = np.arange(2 * n) + 1
     following[2 * start[1:] - 1] = 2 * first
+    after = 2 * outline[following][:, None] + _SWAPPED  # its y, then its x
+    ends = np.stack([first, last], axis=1)[~closed].reshape(-1)
     plan = _RowPlan(sid, prv, nxt, into, out_of, first.copy(), last, begun, first[sid], inner,
-                    outline, following)
+                    outline, after, 2 * first, closed.copy(), start.tolist(),
+                    (~closed).tolist(), ends)
     for a in (plan.sid, plan.prv, plan.nxt, plan.into, plan.out_of, plan.first, plan.last,
-              plan.begun, plan.own_first, plan.inner, plan.outline, plan.outline_next):
+              plan.begun, plan.own_first, plan.inner, plan.outline, plan.outline_after,
+              plan.outline_start, plan.closed, plan.open_ends):
         a.flags.writeable = False
     return plan
+
+
+_SWAPPED = np.array([1, 0])  # (x, y) rows of a flat (2N, 2): y first, then x
 
 
 def _directions(path: np.ndarray, rows: _RowPlan) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -530,8 +564,9 @@ _FROM_EACH_END = np.array([1.0, -1.0])  # the arc from the start, and (added to 
 
 
 def _offset(path: np.ndarray, half: np.ndarray, d_in: np.ndarray, d_out: np.ndarray,
-            step: np.ndarray, rows: _RowPlan) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The two edges `half` away on either side, mitred (limit 2), and where the ribbon folds."""
+            step: np.ndarray, rows: _RowPlan) -> tuple[np.ndarray, np.ndarray]:
+    """The two edges `half` away on either side, mitred (limit 2), stacked (2, N, 2): left
+    (path + offset), right (path - offset); and where the ribbon folds."""
     tangent = _unit(d_in + d_out)
     normal = tangent[:, ::-1] * _LEFT
     # both row dots with d_out at once (the tangent's, and the turn's: d_in's)
@@ -544,7 +579,10 @@ def _offset(path: np.ndarray, half: np.ndarray, d_in: np.ndarray, d_out: np.ndar
     turn = dots[1]
     seg_len = step[rows.nxt]
     fold = ((turn < 0.5) | (half > 0.9 * seg_len) & (turn < 0.95)) & rows.inner
-    return path + offset, path - offset, fold
+    return path + offset * _SIDES, fold
+
+
+_SIDES = np.array([1.0, -1.0])[:, None, None]  # x - y is x + (-y) exactly: the same bits
 
 
 def _wave(arc: np.ndarray, sid: np.ndarray, amp: np.ndarray, seed, period: float) -> np.ndarray:

@@ -245,7 +245,7 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
         if not pieces:
             continue
         lines.append((part.name, line))
-        tp = tuple(min(1.0, t * st.taper) for t in line.taper)
+        tp = (min(1.0, line.taper[0] * st.taper), min(1.0, line.taper[1] * st.taper))
         wander = 0.0 if line.lip_indices is not None else st.wobble * line.width * st.width
         h = zlib.crc32(f"{part.name}/{line.name}".encode())
         for i, s in enumerate(pieces):
@@ -262,7 +262,7 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
         return Drawing(empty, np.zeros(0, int), [], alone, own_colours(cartoon))
     period = 90.0 * face_unit(cartoon) if st.wobble else 90.0  # (only a wobble has a period)
     sk = strokes(ctrl, width, taper, closed, samples=None, spacing=spacing,
-                 wobble=np.asarray(wobble), seed=seed, period=period)
+                 wobble=wobble, seed=seed, period=period)
     drawing = Drawing(sk, np.asarray(owner), lines, [], own_colours(cartoon))
     if fills:
         drawing.fills.extend(_fills(cartoon, drawing, teeth))
