@@ -347,10 +347,10 @@ def _sample(ctrl: list[np.ndarray], closed: tuple[bool, ...], samples: int | Non
     shape = tuple([len(p) for p in ctrl]), closed  # (a comprehension: one call, not one each)
     plan = _sample_plan(*shape)
     pts = np.concatenate(ctrl)
+    if plan.reflected:  # an open stroke's ends: its end point reflected about its neighbour
+        ends = pts[plan.ends]
+        pts = np.concatenate([pts, 2 * ends[:plan.reflected] - ends[plan.reflected:]])
     q = pts[plan.quad]  # (4, G, 2): p0..p3 of every segment
-    if len(plan.reflect):  # an open stroke's ends: its end segment reflected
-        flat = q.reshape(-1, 2)
-        flat[plan.reflect] = 2 * flat[plan.reflect] - pts[plan.mirror]
     d = q[1:] - q[:-1]  # p1 - p0, p2 - p1, p3 - p2
     chord = np.hypot(d[..., 0], d[..., 1])
     k = np.maximum(chord, 1e-9) ** alpha  # the knot steps k01, k12, k23
@@ -362,7 +362,7 @@ def _sample(ctrl: list[np.ndarray], closed: tuple[bool, ...], samples: int | Non
     else:
         counts = np.full(len(plan.seg_sid), int(samples), dtype=np.int64)
     basis = _segment_basis(*shape, counts.tobytes())
-    hermite = np.concatenate([q[1], m[0], q[2], m[1]])[basis.terms]  # (4, R, 2)
+    hermite = np.concatenate([q, m]).reshape(-1, 2)[basis.terms]  # (4, R, 2): p1, m1, p2, m2
     w = basis.weights * hermite
     return w[0] + w[1] + w[2] + w[3], basis  # (a reduction costs more to call)
 
@@ -372,9 +372,10 @@ class _SamplePlan:
     """The index work of `_sample` for one batch shape (points per stroke, closed flags)."""
 
     count: int            # strokes
-    quad: np.ndarray      # (4, G) the control point copied as p0..p3 of each segment ...
-    reflect: np.ndarray   # ... except these of quad.ravel(), an open stroke's ends:
-    mirror: np.ndarray    # 2 * copied - mirror
+    quad: np.ndarray      # (4, G) the point copied as p0..p3 of each segment: a control point,
+                          # or past them, an open end's reflection (2 * end - its neighbour)
+    reflected: int        # how many such reflections (E) ...
+    ends: np.ndarray      # (2E,) ... of these control points: the ends, then their neighbours
     seg_sid: np.ndarray   # (G,) the stroke of each segment
     last_open: np.ndarray  # (G,) an open stroke's last segment (it also takes its end point)
 
@@ -404,12 +405,17 @@ def _sample_plan(n_points: tuple[int, ...], closed_flags: tuple[bool, ...]) -> _
          + np.arange(n_seg.sum()) - np.repeat(np.cumsum(n_seg) - n_seg, n_seg))
     last_open = ~closed[seg_sid] & (i == np.repeat(np.cumsum(size) - 4, n_seg))
     extended = (i[None, :] + np.arange(4)[:, None]).ravel()  # rows of the extended points
-    reflect = np.flatnonzero((head | tail)[extended])
-    plan = _SamplePlan(len(n), source[extended].reshape(4, -1), reflect,
-                       mirror[extended[reflect]], seg_sid, last_open)
-    for a in (plan.quad, plan.reflect, plan.mirror, plan.seg_sid, plan.last_open):
+    outer = head | tail
+    copied = source.copy()  # the reflections follow the control points
+    copied[outer] = int(n.sum()) + np.arange(int(outer.sum()))
+    plan = _SamplePlan(len(n), copied[extended].reshape(4, -1), int(outer.sum()),
+                       np.concatenate([source[outer], mirror[outer]]), seg_sid, last_open)
+    for a in (plan.quad, plan.ends, plan.seg_sid, plan.last_open):
         a.flags.writeable = False  # shared by every call of this shape
     return plan
+
+
+_HERMITE_ROWS = np.array([1, 4, 2, 5])  # p1, m1, p2, m2 of `_sample`'s q and m stacked
 
 
 @dataclass(frozen=True)
@@ -437,7 +443,7 @@ def _segment_basis(n_points: tuple[int, ...], closed_flags: tuple[bool, ...],
     u2, u3 = u * u, u * u * u
     weights = np.stack([2 * u3 - 3 * u2 + 1, u3 - 2 * u2 + u, 3 * u2 - 2 * u3, u3 - u2])
     start = np.concatenate([[0], np.cumsum(np.bincount(plan.seg_sid, rows, plan.count))])
-    terms = np.arange(4)[:, None] * len(plan.seg_sid) + seg
+    terms = _HERMITE_ROWS[:, None] * len(plan.seg_sid) + seg  # of [p0, p1, p2, p3, m1, m2]
     start = start.astype(np.int64)
     rows_plan = _row_plan(start.tobytes(), np.array(closed_flags, dtype=bool).reshape(-1).tobytes())
     basis = _SegmentBasis(terms, weights, start, rows_plan)

@@ -503,12 +503,13 @@ def _chain(paths: list[tuple[np.ndarray, bool]]) -> np.ndarray:
     if not open_:
         return max((p for p, _ in paths), key=lambda p: abs(signed_area(p)))
     chain = [open_.pop(0)]
-    while open_:
+    while open_:  # (each distance once: a mouth's two lips join on every lip frame)
         end = chain[-1][-1]
-        dist = [min(np.hypot(*(p[0] - end)), np.hypot(*(p[-1] - end))) for p in open_]
-        p = open_.pop(int(np.argmin(dist)))
-        chain.append(p if np.hypot(*(p[0] - end)) <= np.hypot(*(p[-1] - end)) else p[::-1])
-    return np.vstack(chain)
+        near = [(np.hypot(*(p[0] - end)), np.hypot(*(p[-1] - end))) for p in open_]
+        i = int(np.argmin([min(a, b) for a, b in near])) if len(near) > 1 else 0
+        p, (head, tail) = open_.pop(i), near[i]
+        chain.append(p if head <= tail else p[::-1])
+    return np.concatenate(chain)
 
 
 def _dome(poly: np.ndarray, samples: int = 24) -> np.ndarray:
