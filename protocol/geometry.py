@@ -462,6 +462,7 @@ class _RowPlan:
     nxt: np.ndarray       # (N,) the next one (an open end: itself)
     into: np.ndarray      # (N,) the sample whose step (from its previous one) enters this one:
     out_of: np.ndarray    # itself, or its next at an open start; and the one leaving it
+    into_out: np.ndarray  # (2, N) the two stacked
     first: np.ndarray     # (S,) each stroke's first sample, and its last
     last: np.ndarray
     begun: np.ndarray     # (N,) 0.0 at a stroke's first sample, else 1.0
@@ -508,11 +509,11 @@ def _row_plan(start_bytes: bytes, closed_bytes: bytes) -> _RowPlan:
     following[2 * start[1:] - 1] = 2 * first
     after = 2 * outline[following][:, None] + _SWAPPED  # its y, then its x
     ends = np.stack([first, last], axis=1)[~closed].reshape(-1)
-    plan = _RowPlan(sid, prv, nxt, into, out_of, first.copy(), last, begun, first[sid], inner,
+    plan = _RowPlan(sid, prv, nxt, into, out_of, np.stack([into, out_of]), first.copy(), last, begun, first[sid], inner,
                     outline, after, 2 * first, closed.copy(), start.tolist(),
                     (~closed).tolist(), ends)
-    for a in (plan.sid, plan.prv, plan.nxt, plan.into, plan.out_of, plan.first, plan.last,
-              plan.begun, plan.own_first, plan.inner, plan.outline, plan.outline_after,
+    for a in (plan.sid, plan.prv, plan.nxt, plan.into, plan.out_of, plan.into_out, plan.first,
+              plan.last, plan.begun, plan.own_first, plan.inner, plan.outline, plan.outline_after,
               plan.outline_start, plan.closed, plan.open_ends):
         a.flags.writeable = False
     return plan
@@ -527,7 +528,8 @@ def _directions(path: np.ndarray, rows: _RowPlan) -> tuple[np.ndarray, np.ndarra
     raw = path - path[rows.prv]
     step = np.hypot(raw[:, 0], raw[:, 1])
     unit = raw / np.maximum(step, 1e-12)[:, None]
-    return unit[rows.into], unit[rows.out_of], step
+    both = unit[rows.into_out]  # (one gather for the two)
+    return both[0], both[1], step
 
 
 def _normals(d_in: np.ndarray, d_out: np.ndarray) -> np.ndarray:
@@ -541,7 +543,7 @@ _LEFT = np.array([-1.0, 1.0])  # (y, x) * _LEFT: a direction turned a quarter
 def _arc(step: np.ndarray, rows: _RowPlan) -> tuple[np.ndarray, np.ndarray]:
     """Arc length from each stroke's start, and each stroke's length (a closed one's includes
     its closing step, the step into its first sample)."""
-    cum = np.cumsum(step * rows.begun)
+    cum = (step * rows.begun).cumsum()  # (the method: `np.cumsum` is a Python wrapper of it)
     arc = cum - cum[rows.own_first]
     return arc, arc[rows.last] + step[rows.first]
 
