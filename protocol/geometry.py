@@ -509,8 +509,8 @@ def _row_plan(start_bytes: bytes, closed_bytes: bytes) -> _RowPlan:
     following[2 * start[1:] - 1] = 2 * first
     after = 2 * outline[following][:, None] + _SWAPPED  # its y, then its x
     ends = np.stack([first, last], axis=1)[~closed].reshape(-1)
-    plan = _RowPlan(sid, prv, nxt, into, out_of, np.stack([into, out_of]), first.copy(), last, begun, first[sid], inner,
-                    outline, after, 2 * first, closed.copy(), start.tolist(),
+    plan = _RowPlan(sid, prv, nxt, into, out_of, np.stack([into, out_of]), first.copy(), last,
+                    begun, first[sid], inner, outline, after, 2 * first, closed.copy(), start.tolist(),
                     (~closed).tolist(), ends)
     for a in (plan.sid, plan.prv, plan.nxt, plan.into, plan.out_of, plan.into_out, plan.first,
               plan.last, plan.begun, plan.own_first, plan.inner, plan.outline, plan.outline_after,
