@@ -6,8 +6,8 @@ import numpy as np
 
 import pytest
 
-from pictoon.protocol.geometry import (catmull_rom, line_ribbons, polygons, signed_area,
-                                       split_strokes, strokes)
+from pictoon.protocol.geometry import (Strokes, catmull_rom, line_ribbons, polygons,
+                                       signed_area, split_strokes, strokes)
 from pictoon.protocol.look import resolve
 
 
@@ -52,6 +52,57 @@ def test_outlines_of_a_batch_are_its_ribbons_polygons():
             assert len(got[k]) == len(want)
             for a, b in zip(got[k], want):
                 np.testing.assert_array_equal(a, b)
+
+
+def test_outlines_where_nothing_folds_are_the_ribbons_polygons():
+    """A batch where nothing folds (a talking mouth's usual frame) takes its discs and simple
+    strokes from the row plan, and its edges as `strokes` stacked them: the polygons must be
+    each stroke's ribbon's, bit for bit, and those of the same arrays given without them."""
+    def arc(n, radius, span, x):
+        a = np.linspace(0.0, span, n)
+        return np.stack([x + radius * np.cos(a), radius * np.sin(a)], axis=1)
+
+    ring = 2 * np.pi
+    ctrl = [arc(2, 40, 1.0, 0), arc(4, 40, ring * 3 / 4, 100), arc(7, 60, 2.0, 200),
+            arc(3, 30, ring * 2 / 3, 300), arc(5, 50, 1.5, 400)]
+    closed = [False, True, False, True, False]
+    for samples in (12, None):
+        st = strokes(ctrl, [0.5, 1.0, 0.8, 0.3, 1.2], [(0.3, 0.2)] * 5, closed, samples=samples)
+        assert not st.fold.any() and st.closed.any() and not st.closed.all()
+        bare = Strokes(st.path, st.half, st.left.copy(), st.right.copy(), st.arc, st.fold,
+                       st.start, st.closed, st.length)  # no plan or stacked edges kept
+        got, again = st.outline_polygons(), bare.outline_polygons(12)
+        for k in range(st.count):
+            want, want12 = polygons(st.ribbon(k)), polygons(st.ribbon(k), 12)
+            assert [len(p) for p in got[k]] == [len(p) for p in want]
+            assert len(want) == (2 if st.closed[k] else 3)  # closed: two halves; open: one, two discs
+            for a, b in zip(got[k] + again[k], want + want12):
+                np.testing.assert_array_equal(a, b)
+
+
+def test_open_ends_are_the_centripetal_curve_through_reflected_points():
+    """An open curve's end segments run as if one more point lay beyond each end, the end
+    point's neighbour reflected through it (Barry and Goldman's pyramid, computed here)."""
+    def pyramid(p0, p1, p2, p3, u, alpha=0.5):
+        t1 = np.hypot(*(p1 - p0)) ** alpha
+        t2 = t1 + np.hypot(*(p2 - p1)) ** alpha
+        t3 = t2 + np.hypot(*(p3 - p2)) ** alpha
+        t = t1 + u * (t2 - t1)
+
+        def lerp(a, b, ta, tb):
+            return (tb - t) / (tb - ta) * a + (t - ta) / (tb - ta) * b
+
+        a1, a2, a3 = lerp(p0, p1, 0.0, t1), lerp(p1, p2, t1, t2), lerp(p2, p3, t2, t3)
+        return lerp(lerp(a1, a2, 0.0, t2), lerp(a2, a3, t1, t3), t1, t2)
+
+    pts = np.array([[0.0, 0.0], [30.0, 12.0], [45.0, 50.0], [90.0, 40.0]])
+    curve = catmull_rom(pts, samples=6)
+    u = np.arange(6) / 6
+    first = np.array([pyramid(2 * pts[0] - pts[1], pts[0], pts[1], pts[2], x) for x in u])
+    last = np.array([pyramid(pts[1], pts[2], pts[3], 2 * pts[3] - pts[2], x) for x in u])
+    np.testing.assert_allclose(curve[:6], first, atol=1e-9)
+    np.testing.assert_allclose(curve[12:18], last, atol=1e-9)
+    np.testing.assert_allclose(curve[-1], pts[-1], atol=1e-12)
 
 
 def test_spacing_samples_by_chord_length():
