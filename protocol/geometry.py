@@ -13,6 +13,7 @@ flat numpy arrays, which is what keeps tessellating a cartoon for every video fr
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass, field
 from typing import Sequence
 
@@ -552,15 +553,19 @@ def _half_widths(arc: np.ndarray, length: np.ndarray, width: np.ndarray, taper: 
                  closed: np.ndarray, sid: np.ndarray) -> np.ndarray:
     """Half the width along each stroke: `width` / 2, easing down to MIN_TIP of it over each
     tapered end (`taper` (S, 2) fractions of the length; a closed stroke has no ends)."""
-    length = np.maximum(length, 1e-9)
-    frac = np.where(closed[:, None], 0.0, taper)
     # per stroke: where each end's distance starts (an untapered end infinitely far, so its
-    # ease is 1), how far the taper reaches, half the width; then gathered for every sample
-    far = np.where(frac > 0, 0.0, np.inf)
-    far[:, 1] += length
-    table = np.concatenate([far, np.maximum(frac * length[:, None], 1e-12),
-                            0.5 * width[:, None]], axis=1)
-    row = table[sid]
+    # ease is 1), how far the taper reaches, half the width; then gathered for every sample.
+    # The few strokes' numbers are Python floats (the same IEEE arithmetic as NumPy's, without
+    # a call per step on arrays of a handful)
+    table = []
+    for ln, w, (start, end), shut in zip(length.tolist(), width.tolist(), taper.tolist(),
+                                          closed.tolist()):
+        ln = max(ln, 1e-9)
+        if shut:
+            start = end = 0.0
+        table.append((0.0 if start > 0 else math.inf, (0.0 if end > 0 else math.inf) + ln,
+                      max(start * ln, 1e-12), max(end * ln, 1e-12), 0.5 * w))
+    row = np.array(table).reshape(-1, 5)[sid]  # (S, 5), even for no strokes
     reach = (arc[:, None] * _FROM_EACH_END + row[:, :2]) / row[:, 2:4]
     # the ease rises with u, so the nearer end's is the smaller: one ease a sample, not two
     u = _clip(np.minimum(reach[:, 0], reach[:, 1]), 0.0, 1.0)
