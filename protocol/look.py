@@ -245,7 +245,7 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
         if not pieces:
             continue
         lines.append((part.name, line))
-        tp = tuple(min(1.0, t * st.taper) for t in line.taper)
+        tp = (min(1.0, line.taper[0] * st.taper), min(1.0, line.taper[1] * st.taper))
         wander = 0.0 if line.lip_indices is not None else st.wobble * line.width * st.width
         h = zlib.crc32(f"{part.name}/{line.name}".encode())
         for i, s in enumerate(pieces):
@@ -262,7 +262,7 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
         return Drawing(empty, np.zeros(0, int), [], alone, own_colours(cartoon))
     period = 90.0 * face_unit(cartoon) if st.wobble else 90.0  # (only a wobble has a period)
     sk = strokes(ctrl, width, taper, closed, samples=None, spacing=spacing,
-                 wobble=np.asarray(wobble), seed=seed, period=period)
+                 wobble=wobble, seed=seed, period=period)
     drawing = Drawing(sk, np.asarray(owner), lines, [], own_colours(cartoon))
     if fills:
         drawing.fills.extend(_fills(cartoon, drawing, teeth))
@@ -503,12 +503,13 @@ def _chain(paths: list[tuple[np.ndarray, bool]]) -> np.ndarray:
     if not open_:
         return max((p for p, _ in paths), key=lambda p: abs(signed_area(p)))
     chain = [open_.pop(0)]
-    while open_:
+    while open_:  # (each distance once: a mouth's two lips join on every lip frame)
         end = chain[-1][-1]
-        dist = [min(np.hypot(*(p[0] - end)), np.hypot(*(p[-1] - end))) for p in open_]
-        p = open_.pop(int(np.argmin(dist)))
-        chain.append(p if np.hypot(*(p[0] - end)) <= np.hypot(*(p[-1] - end)) else p[::-1])
-    return np.vstack(chain)
+        near = [(np.hypot(*(p[0] - end)), np.hypot(*(p[-1] - end))) for p in open_]
+        i = int(np.argmin([min(a, b) for a, b in near])) if len(near) > 1 else 0
+        p, (head, tail) = open_.pop(i), near[i]
+        chain.append(p if head <= tail else p[::-1])
+    return np.concatenate(chain)
 
 
 def _dome(poly: np.ndarray, samples: int = 24) -> np.ndarray:
