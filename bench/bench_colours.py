@@ -7,7 +7,7 @@
 Each portrait is seen under the everyday lights of `tests/photo_light.py` (dark, very dark and
 noisy, bright, very bright, tungsten, shade, fluorescent, two gammas, a dim tungsten room; the
 strengths drawn by `--seed`), built here at run time and not kept. Each photo goes through the
-cartoon's own steps (landmarks, segmentation, `photo_colours`); its skin and hair fills are
+cartoon's own steps (landmarks, segmentation, `photo_colours`); its skin, hair and beard fills are
 compared, as CIE Delta E 2000, with the fills today's code gives the *original* photo: before
 (today's code, no correction) and after (`light.measure`'s correction). The originals' own
 shift is reported too (a good photo should keep its fills), and the skin across skin tones
@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 from sheets import grid, write  # noqa: E402
 
 import photo_light  # noqa: E402  (tests/)
-from pictoon.generator import hair, light  # noqa: E402
+from pictoon.generator import facial_hair, hair, light  # noqa: E402
 from pictoon.generator.colours import photo_colours  # noqa: E402
 from pictoon.generator.landmarks import default_detector  # noqa: E402
 from pictoon.generator.style import resolve_style  # noqa: E402
@@ -69,7 +69,13 @@ class Fills:
         except Exception:  # the detector's refusals: counted as a lost photo
             return None
         seg = hair.segment(rgb, lm, self.model)
-        return photo_colours(rgb, seg, lm, NONE), photo_colours(rgb, seg, lm)
+        found = facial_hair.find(rgb, lm)
+        fills = []
+        for correction in (NONE, light.measure(rgb, lm)):
+            got = photo_colours(rgb, seg, lm, correction)
+            beard = facial_hair.beard_colour(rgb, found, lm, correction)
+            fills.append(got | ({"beard": beard} if got and beard else {}))
+        return fills[0], fills[1]
 
 
 def portrait_rows(names: list[str], seed: int, fills: Fills) -> list[dict]:
@@ -119,17 +125,21 @@ def _stats(values: list[float]) -> str:
     return f"{statistics.median(v):5.1f} / {np.percentile(v, 90):5.1f}"
 
 
+PARTS = ("skin", "hair", "beard")
+"""The fills compared (a beard only where the face has facial hair)."""
+
+
 def report(rows: list[dict]) -> None:
-    """Delta E 2000 median / p90 per light and in all, skin and hair, before and after."""
+    """Delta E 2000 median / p90 per light and in all, per fill of `PARTS`, before and after."""
     lights = list(dict.fromkeys(r["light"] for r in rows))
-    print(f"{'light':16s} {'n':>3s}  {'skin before':>13s}  {'skin after':>13s}  "
-          f"{'hair before':>13s}  {'hair after':>13s}  lost")
+    print(f"{'light':16s} {'n':>3s}  " + "  ".join(f"{p + ' ' + w:>13s}" for p in PARTS
+                                                 for w in ("before", "after")) + "  lost")
     for group in lights + ["all variants"]:
         sel = [r for r in rows if (r["light"] == group) or (group == "all variants"
                                                               and r["light"] != "original")]
         lost = sum(r["before"] is None for r in sel)
         cols = []
-        for part in ("skin", "hair"):
+        for part in PARTS:
             for when in ("before", "after"):
                 cols.append(_stats([delta_e(r["ref"].get(part), (r[when] or {}).get(part))
                                     for r in sel]))

@@ -127,7 +127,7 @@ class Cartoonizer:
               ) -> tuple[dict[str, Part], dict[str, str]]:
         """The hair's parts by name (`hair`, its `hair_strands`; none without a hair model or
         hair) and the photo's hair and skin colours for the cartoon's fills."""
-        from . import hair
+        from . import hair, light
         from .age_lines import age_part
         from .colours import photo_colours
         from .facial_hair import FILL, facial_hair_parts
@@ -145,13 +145,14 @@ class Cartoonizer:
         seg = None if model is None else hair.segment(photo, landmarks, model)
         parts = ({} if seg is None
                  else hair.hair_parts(photo, seg, landmarks, self.style.strand_params))
-        beard, beard_colour = facial_hair_parts(photo, landmarks)
+        correction = light.measure(photo, landmarks)  # one light for every fill
+        beard, beard_colour = facial_hair_parts(photo, landmarks, correction=correction)
         parts.update(beard)
         age = age_part(photo, landmarks, None if seg is None else seg.hair)
         parts.update({} if age is None else {age.name: age})
         if parts and k < 1.0:
             parts = line_template.warp_parts(parts, lambda q: (q + 0.5) / ratio - 0.5, 1.0 / k)
-        colours = photo_colours(photo, seg, landmarks)
+        colours = photo_colours(photo, seg, landmarks, correction)
         return parts, colours | ({FILL: beard_colour} if colours and beard_colour else {})
 
 

@@ -33,7 +33,7 @@ import numpy as np
 from pictoon.protocol.cartoon import Line, Part
 from pictoon.protocol.geometry import along, arc_lengths
 
-from . import strands
+from . import light, strands
 from .colours import lab_hex
 from .hair import to_face
 from .line_template import FaceFrame
@@ -296,9 +296,12 @@ def _largest(mask: np.ndarray) -> np.ndarray:
     return cc == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
 
 
-def beard_colour(photo: np.ndarray, found: FacialHair, landmarks: np.ndarray) -> str | None:
+def beard_colour(photo: np.ndarray, found: FacialHair, landmarks: np.ndarray,
+                 correction: light.Correction | None = None) -> str | None:
     """The facial hair's colour `#rrggbb` from the RGB `photo` (h, w, 3), the regions `found` and
-    the face's `landmarks` (68, 2); None without facial hair. A dark beard's is the median of
+    the face's `landmarks` (68, 2), sampled under `correction` (default: the one that undoes the
+    photo's own light, `light.measure`, as the hair's is: a dim or tungsten photo's beard would
+    be another colour than its hair); None without facial hair. A dark beard's is the median of
     its regions' hair-like pixels. A light one (most of its regions lighter than the skin: grey
     or white) is not: its hair-like pixels are the shadows between its strands, and their
     median painted a white beard greyish-brown. Its colour is its lightest strands' (the
@@ -308,14 +311,13 @@ def beard_colour(photo: np.ndarray, found: FacialHair, landmarks: np.ndarray) ->
     where = regions & found.hairlike
     if where.sum() < 10:
         return None
-    lab = cv2.cvtColor(photo.astype(np.float32) / 255.0, cv2.COLOR_RGB2LAB)
+    lab = (correction or light.measure(photo, landmarks)).lab(photo)
     skin = zones(FaceFrame.of(landmarks), photo.shape[:2])["skin"]
     pix = lab[regions]
     if skin.sum() >= 20 and (pix[:, 0] > np.median(lab[skin][:, 0])).mean() >= 0.5:
         top = pix[pix[:, 0] >= np.quantile(pix[:, 0], 1.0 - LIGHT_TOP)]
         return lab_hex(np.median(top, axis=0) * [1.0, LIGHT_CHROMA, LIGHT_CHROMA])
-    r, g, b = (int(v) for v in np.median(photo[where], axis=0))
-    return f"#{r:02x}{g:02x}{b:02x}"
+    return lab_hex(np.median(lab[where], axis=0))
 
 
 def _outlines(mask: np.ndarray, iod: float) -> list[np.ndarray]:
@@ -351,11 +353,12 @@ def part_of(name: str, photo: np.ndarray, mask: np.ndarray, keep_out: np.ndarray
     return Part(name, lines, fill=FILL)
 
 
-def facial_hair_parts(photo: np.ndarray, landmarks: np.ndarray,
-                      params: FacialHairParams = DEFAULT) -> tuple[dict[str, Part], str | None]:
+def facial_hair_parts(photo: np.ndarray, landmarks: np.ndarray, params: FacialHairParams = DEFAULT,
+                      correction: light.Correction | None = None
+                      ) -> tuple[dict[str, Part], str | None]:
     """The cartoon's facial hair for the RGB `photo` (h, w, 3) with face `landmarks` (68, 2): the
     parts by name (`beard`, `moustache`; none for a clean-shaven face) and the beard's colour
-    (None without one)."""
+    (None without one) under the light `correction` (`beard_colour`)."""
     found = find(photo, landmarks, params)
     frame = FaceFrame.of(landmarks)
     # strands keep off the lips and the jaw's line (the face's contour lies along it)
@@ -368,4 +371,4 @@ def facial_hair_parts(photo: np.ndarray, landmarks: np.ndarray,
         part = part_of(name, photo, mask, keep_out, frame, params)
         if part is not None:
             parts[name] = part
-    return parts, beard_colour(photo, found, landmarks) if parts else None
+    return parts, beard_colour(photo, found, landmarks, correction) if parts else None

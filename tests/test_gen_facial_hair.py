@@ -178,3 +178,26 @@ def test_switches_in_the_document_and_the_editor(bearded_cartoon, tmp_path):
     assert not any(ln["on"] for ln in parts["beard"]["lines"])
     moustache = {ln["name"]: ln["on"] for ln in parts["moustache"]["lines"]}
     assert moustache["outline"] is False and all(v for k, v in moustache.items() if k != "outline")
+
+
+@pytest.mark.parametrize("pid", ["C001061", "E000179"])  # held out; a calibration portrait
+def test_a_dimmed_copys_beard_keeps_the_originals_colour(pid):
+    """Under a fifth of the light (and noise) the beard's colour is sampled with the photo's light
+    undone, as the hair's is: within 7 Delta E 2000 of the original's (12 and 11 off as the dim
+    photo shows it, a beard of another colour than the hair)."""
+    from skimage.color import deltaE_ciede2000
+
+    from photo_light import Light
+    from pictoon.generator import light
+    from pictoon.generator.landmarks import default_detector
+
+    img = photo(pid)
+    original = fh.facial_hair_parts(img, landmarks(pid))[1]
+    dim = Light("dim room", gain=0.2, noise=3.0, seed=5).apply(img)
+    lm = default_detector().find(dim).points
+    found = fh.find(dim, lm)
+    as_shown, corrected = (fh.beard_colour(dim, found, lm, c) for c in (light.Correction(), None))
+    assert original and as_shown and corrected
+    de = [float(deltaE_ciede2000(_lab(original).astype(float), _lab(c).astype(float)))
+          for c in (as_shown, corrected)]
+    assert de[0] > 9 and de[1] < 7, (original, as_shown, corrected)
