@@ -216,6 +216,61 @@ def everyday_sheet(path: str, fills: Fills) -> None:
     sheet(path, cells, fills)
 
 
+LOOKS = {"train": {"H000067": 90, "B000611": 80, "G000566": 85, "B001285": 80, "B001276": 80},
+         "test": {"A000361": 85, "B000711": 80, "B001258": 80, "B001289": 90, "D000388": 90,
+                  "G000021": 80, "G000445": 75, "G000563": 90},
+         "everyday": {"astronaut": 75, "grid-brbk7n": 75, "grid-lbax4n": 70, "grid-lrwp9a": 70,
+                      "grid-sbia1a": 60}}
+"""How the hair looks, picked by eye: for each photo whose hair is blond, grey or white (and the
+everyday photos' light-brown heads), the band of its hair's lightness percentiles (+-5) whose
+median colour, as a swatch beside the photo, matched the hair (bald crowns whose mask is
+skin and a cap's mix of cloth and hair left out)."""
+
+
+def look_rows(which: str, fills: Fills) -> list[dict]:
+    """Per photo of `LOOKS[which]`: its hair's look (the picked band's median Lab), and the hair
+    fill before (the median, lifted) and after (`lit_strands` too)."""
+    from gen_fixtures import rgb
+    from pictoon.generator import colours
+    from pictoon.generator.line_template import FaceFrame
+
+    rows = []
+    for name, band in LOOKS[which].items():
+        if which == "everyday":
+            import everyday
+
+            photo = everyday.sample(name).rgb
+        else:
+            photo = rgb(name)
+        lm = fills.detector.find(photo).points
+        seg = hair.segment(photo, lm, fills.model)
+        pix = light.measure(photo, lm).lab(photo)[colours.inner(seg.hair, FaceFrame.of(lm))]
+        lum = pix[:, 0]
+        lo, hi = np.percentile(lum, [band - 5, min(100, band + 5)])
+        look = np.median(pix[(lum >= lo) & (lum <= hi)], axis=0)
+        median = np.median(pix, axis=0)
+        rows.append(dict(name=name, band=band, look=colours.lab_hex(look), median=float(median[0]),
+                         before=colours.lab_hex(colours.hair_tone(median)),
+                         after=colours.lab_hex(colours.hair_tone(median, colours.lit_strands(pix)))))
+    return rows
+
+
+def report_looks(rows: list[dict]) -> None:
+    """Each photo's hair fill against the look, before and after: Delta E 2000 and L difference."""
+    print(f"{'photo':12s} {'band':>4s} {'med L':>5s} {'look L':>6s}  {'before dE / dL':>15s}  "
+          f"{'after dE / dL':>15s}")
+    de: dict[str, list[float]] = {"before": [], "after": []}
+    for r in rows:
+        look = hex_lab(r["look"])
+        cols = []
+        for when in ("before", "after"):
+            de[when].append(delta_e(r["look"], r[when]))
+            cols.append(f"{de[when][-1]:6.1f} / {hex_lab(r[when])[0] - look[0]:+5.1f}")
+        print(f"{r['name']:12s} {r['band']:4d} {r['median']:5.1f} {look[0]:6.1f}  "
+              + "  ".join(f"{c:>15s}" for c in cols))
+    print(f"{'median dE':29s}" + "  ".join(f"{statistics.median(de[w]):15.1f}" for w in de))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--set", choices=("train", "test", "everyday"), default="train")
@@ -223,10 +278,15 @@ def main() -> None:
     ap.add_argument("--limit", type=int, default=0, help="only the first N portraits")
     ap.add_argument("--sheet", help="write photo | before | after to this picture")
     ap.add_argument("--sheet-names", default="", help="comma-separated portraits for the sheet")
+    ap.add_argument("--looks", action="store_true",
+                    help="the hair fills of the set's light heads against how they look (LOOKS)")
     a = ap.parse_args()
     from gen_fixtures import HELD_OUT, TRAIN
 
     fills = Fills()
+    if a.looks:
+        report_looks(look_rows(a.set, fills))
+        return
     if a.set == "everyday":
         rows = everyday_rows(fills)
     else:

@@ -22,6 +22,15 @@ from .masks import skin_sample
 
 GREY_PHOTO = 2.5
 """Mean Lab chroma below which a photo counts as greyscale: no colours are taken from it."""
+SHADED = 0.6
+"""The share of the hair's pixels, its darkest, that `lit_strands` leaves out: by eye a light
+head looks like its 80-90th lightness percentile (five blond and grey calibration portraits),
+and the median of the rest is the 80th."""
+LIT_FROM, LIT_SPAN = 35.0, 10.0
+"""Median hair L from which hair counts as light (fully from 45; the blond calibration portrait
+B001276's is 39). Darker hair keeps its fill: lifted, its median is already as light as its lit
+strands (the calibration portraits' dark heads: L 31.9 against 31.2, medians), and where its
+mask takes in some bright backdrop (B000243, 33.4) the lit strands are the backdrop's."""
 
 
 def lab_hex(lab: np.ndarray) -> str:
@@ -38,15 +47,26 @@ def skin_tone(lab: np.ndarray) -> np.ndarray:
     return np.array([np.clip(84.0 + 0.9 * (lum - 65.0), 40.0, 93.0), 0.7 * a, 0.95 * b])
 
 
-def hair_tone(lab: np.ndarray) -> np.ndarray:
+def hair_tone(lab: np.ndarray, lit: np.ndarray | None = None) -> np.ndarray:
     """A photo's median hair colour `lab` (3,) Lab → the cartoon's: a little lighter and richer in
     colour; light hair of little colour (grey, silver, white, which the photo's shading greys
-    down) lighter still and kept grey."""
+    down) lighter still and kept grey. Light hair (its median past `LIT_FROM` in L) is never
+    darker than its `lit` strands (`lit_strands`): a blond head's median is mostly its shaded
+    strands, and the fill came out darker than the hair looks."""
     lum, a, b = lab
     grey = np.clip((12.0 - np.hypot(a, b)) / 6.0, 0, 1) * np.clip((lum - 40.0) / 15.0, 0, 1)
     light = (1 - grey) * (12.0 + 0.95 * lum) + grey * (18.0 + 1.1 * lum)
+    if lit is not None:
+        light += np.clip((lum - LIT_FROM) / LIT_SPAN, 0, 1) * max(0.0, lit[0] - light)
     rich = 1.3 - 0.6 * grey
     return np.array([np.clip(light, 18.0, 92.0), rich * a, rich * b])
+
+
+def lit_strands(lab: np.ndarray) -> np.ndarray:
+    """The median Lab colour (3,) of the hair's pixels `lab` (n, 3) left when its darkest
+    `SHADED` share (the strands in shade) is left out: how light the hair looks."""
+    lum = lab[:, 0]
+    return np.median(lab[lum >= np.quantile(lum, SHADED)], axis=0)
 
 
 def photo_colours(rgb: np.ndarray, seg: Segmentation | None, landmarks: np.ndarray,
@@ -67,17 +87,17 @@ def photo_colours(rgb: np.ndarray, seg: Segmentation | None, landmarks: np.ndarr
     if skin.sum() >= 20:
         out["skin"] = lab_hex(skin_tone(np.median(lab[skin], axis=0)))
     if seg is not None and seg.hair.any():
-        hair = _inner(seg.hair, frame)
+        hair = inner(seg.hair, frame)
         if hair.sum() >= 20:
-            out["hair"] = lab_hex(hair_tone(np.median(lab[hair], axis=0)))
+            out["hair"] = lab_hex(hair_tone(np.median(lab[hair], axis=0), lit_strands(lab[hair])))
     if seg is not None and seg.headwear is not None:  # a hat keeps its own colour
-        hat = _inner(seg.headwear, frame)
+        hat = inner(seg.headwear, frame)
         if hat.sum() >= 20:
             out["headwear"] = lab_hex(np.median(lab[hat], axis=0))
     return out
 
 
-def _inner(mask: np.ndarray, frame: FaceFrame) -> np.ndarray:
+def inner(mask: np.ndarray, frame: FaceFrame) -> np.ndarray:
     """`mask` (h, w bool) shrunk away from its outline's mixed pixels (the mask itself where
     that leaves too little)."""
     r = max(1, int(round(0.05 * frame.iod)))

@@ -113,6 +113,40 @@ def test_a_good_photo_is_left_as_it_is():
     assert light.measure(photo, lm) == light.Correction()
 
 
+def _hair_pixels(photo: np.ndarray) -> np.ndarray:
+    """The Lab pixels `photo_colours` samples the hair from."""
+    from pictoon.generator.colours import inner
+    from pictoon.generator.line_template import FaceFrame
+
+    lm = default_detector().find(photo).points
+    seg = hair.segment(photo, lm, resolve_style(None).hair_model)
+    return light.measure(photo, lm).lab(photo)[inner(seg.hair, FaceFrame.of(lm))]
+
+
+def test_a_blond_heads_fill_is_as_light_as_its_lit_strands(colours):
+    """Held-out B000711's blond hair: its median is mostly the shaded strands, and the fill made
+    from it alone was 5 L darker than the hair looks (by eye its 80th lightness percentile); the
+    fill is now lighter than that by more than 3 L and no darker than the lit strands."""
+    from pictoon.generator.colours import hair_tone, lit_strands
+
+    pix = _hair_pixels(rgb("B000711"))
+    fill = _lab(colours(rgb("B000711"))["hair"])[0]
+    assert fill > hair_tone(np.median(pix, axis=0))[0] + 3
+    assert fill >= lit_strands(pix)[0] - 1
+    assert fill > np.percentile(pix[:, 0], 80) - 2
+
+
+def test_a_dark_heads_fill_keeps_its_median():
+    """Dark hair (held-out A000367: some bright backdrop in its mask makes its lit strands L 46)
+    is filled from its median as before, not from the backdrop."""
+    from pictoon.generator.colours import hair_tone, lit_strands
+
+    pix = _hair_pixels(rgb("A000367"))
+    median = np.median(pix, axis=0)
+    assert lit_strands(pix)[0] > hair_tone(median)[0] + 5  # what would have lightened it
+    np.testing.assert_allclose(hair_tone(median, lit_strands(pix)), hair_tone(median))
+
+
 def test_a_greyscale_photo_gives_no_colours(colours):
     grey = np.repeat(cv2.cvtColor(rgb("A000367"), cv2.COLOR_RGB2GRAY)[..., None], 3, axis=2)
     assert colours(grey) == {}
