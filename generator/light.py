@@ -25,6 +25,8 @@ WHITE_LOW = 0.7
 """Linear white below which the photo counts as under-exposed: a dim photo is lifted only into
 the range the calibration portraits span, its white to this and its eyes to `EYES_DARK`
 (whichever asks less)."""
+CLIPPED = 0.98
+"""Linear value from which a channel counts as clipped white."""
 CLIP_FREE = 0.05
 """Share of clipped pixels (a channel at white) the calibration portraits reach as they are
 (at most 0.051): more is over-exposure."""
@@ -63,15 +65,18 @@ class Correction:
 
     def lab(self, rgb: np.ndarray) -> np.ndarray:
         """CIE Lab (float32, L 0-100) of the uint8 RGB photo `rgb` (h, w, 3) under this correction
-        (clipped at white: the photo's highlights hold no more). Darkened, a pixel keeps the
-        colour (a, b) it shows white-balanced: clipped highlights hold no hue to darken, and
-        darkening them alone would grey a washed-out face."""
+        (clipped at white: the photo's highlights hold no more). Darkened, a pixel with a channel
+        clipped keeps the colour (a, b) it shows white-balanced: it holds no hue to darken, and
+        darkening it alone would grey a washed-out face. The others are darkened as they are
+        (keeping their over-exposed a, b too turned a light face beige and silver hair brown)."""
         if self == Correction():  # as it is, exactly
             return cv2.cvtColor(rgb.astype(np.float32) / 255.0, cv2.COLOR_RGB2LAB)
-        lin = (rgb.astype(np.float32) / 255.0) ** 2.2 * np.asarray(self.gains, np.float32)
+        raw = (rgb.astype(np.float32) / 255.0) ** 2.2
+        lin = raw * np.asarray(self.gains, np.float32)
         out = _lab(lin * self.exposure)
         if self.exposure < 1.0:
-            out[..., 1:] = _lab(lin)[..., 1:]
+            clipped = raw.max(-1) >= CLIPPED
+            out[clipped, 1:] = _lab(lin[clipped][None])[0, :, 1:]
         return out
 
 
@@ -122,7 +127,7 @@ def measure(rgb: np.ndarray, landmarks: np.ndarray) -> Correction:
     lin = (small.reshape(-1, 3).astype(np.float32) / 255.0) ** 2.2
     y = _luminance(lin)
     white = float(np.percentile(y, BRIGHT))
-    clipped = float(np.mean(lin.max(1) >= 0.98))
+    clipped = float(np.mean(lin.max(1) >= CLIPPED))
     eyes = EyeWhites.of(rgb, landmarks)
     gain = 1.0
     if white < WHITE_LOW and eyes.luminance < EYES_DARK:

@@ -106,6 +106,17 @@ def test_the_everyday_dark_frames_colours_are_the_frames(colours):
         assert _delta_e(real[part], dark[part]) < 10, (part, real, dark)
 
 
+def test_an_over_exposed_copys_silver_hair_stays_grey(colours):
+    """Held-out A000361 made 2.2 times brighter: darkened back, its silver hair keeps a grey fill
+    (chroma under 12; keeping every pixel's over-exposed a, b gave a brownish 15.9) within
+    12 Delta E of the original's (16.3 before)."""
+    photo = rgb("A000361")
+    original, bright = colours(photo), colours(Light("very bright", gain=2.2).apply(photo))
+    lab = _lab(bright["hair"])
+    assert np.hypot(lab[1], lab[2]) < 12, bright
+    assert _delta_e(original["hair"], bright["hair"]) < 12, (original, bright)
+
+
 def test_a_good_photo_is_left_as_it_is():
     """A well-exposed photo under daylight white balance gets no correction at all."""
     photo = rgb("B000461")
