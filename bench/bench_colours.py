@@ -155,6 +155,8 @@ def tones(rows: list[dict]) -> None:
     for i, label in enumerate(("darkest third", "middle third", "lightest third")):
         names = {n for n, lum in ref_l.items() if np.searchsorted(cuts, lum) == i}
         sel = [r for r in rows if r["name"] in names and r["light"] != "original" and r["before"]]
+        if not sel:  # a short `--limit` run
+            continue
         for when in ("before", "after"):
             de = [delta_e(r["ref"].get("skin"), r[when].get("skin")) for r in sel]
             dl = [hex_lab(r[when]["skin"])[0] - ref_l[r["name"]] for r in sel if "skin" in r[when]]
