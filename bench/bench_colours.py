@@ -7,7 +7,7 @@
 Each portrait is seen under the everyday lights of `tests/photo_light.py` (dark, very dark and
 noisy, bright, very bright, tungsten, shade, fluorescent, two gammas, a dim tungsten room; the
 strengths drawn by `--seed`), built here at run time and not kept. Each photo goes through the
-cartoon's own steps (landmarks, segmentation, `photo_colours`); its skin and hair fills are
+cartoon's own steps (landmarks, segmentation, `photo_colours`); its skin, hair and beard fills are
 compared, as CIE Delta E 2000, with the fills today's code gives the *original* photo: before
 (today's code, no correction) and after (`light.measure`'s correction). The originals' own
 shift is reported too (a good photo should keep its fills), and the skin across skin tones
@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 from sheets import grid, write  # noqa: E402
 
 import photo_light  # noqa: E402  (tests/)
-from pictoon.generator import hair, light  # noqa: E402
+from pictoon.generator import facial_hair, hair, light  # noqa: E402
 from pictoon.generator.colours import photo_colours  # noqa: E402
 from pictoon.generator.landmarks import default_detector  # noqa: E402
 from pictoon.generator.style import resolve_style  # noqa: E402
@@ -69,7 +69,13 @@ class Fills:
         except Exception:  # the detector's refusals: counted as a lost photo
             return None
         seg = hair.segment(rgb, lm, self.model)
-        return photo_colours(rgb, seg, lm, NONE), photo_colours(rgb, seg, lm)
+        found = facial_hair.find(rgb, lm)
+        fills = []
+        for correction in (NONE, light.measure(rgb, lm)):
+            got = photo_colours(rgb, seg, lm, correction)
+            beard = facial_hair.beard_colour(rgb, found, lm, correction)
+            fills.append(got | ({"beard": beard} if got and beard else {}))
+        return fills[0], fills[1]
 
 
 def portrait_rows(names: list[str], seed: int, fills: Fills) -> list[dict]:
@@ -119,17 +125,21 @@ def _stats(values: list[float]) -> str:
     return f"{statistics.median(v):5.1f} / {np.percentile(v, 90):5.1f}"
 
 
+PARTS = ("skin", "hair", "beard")
+"""The fills compared (a beard only where the face has facial hair)."""
+
+
 def report(rows: list[dict]) -> None:
-    """Delta E 2000 median / p90 per light and in all, skin and hair, before and after."""
+    """Delta E 2000 median / p90 per light and in all, per fill of `PARTS`, before and after."""
     lights = list(dict.fromkeys(r["light"] for r in rows))
-    print(f"{'light':16s} {'n':>3s}  {'skin before':>13s}  {'skin after':>13s}  "
-          f"{'hair before':>13s}  {'hair after':>13s}  lost")
+    print(f"{'light':16s} {'n':>3s}  " + "  ".join(f"{p + ' ' + w:>13s}" for p in PARTS
+                                                 for w in ("before", "after")) + "  lost")
     for group in lights + ["all variants"]:
         sel = [r for r in rows if (r["light"] == group) or (group == "all variants"
                                                               and r["light"] != "original")]
         lost = sum(r["before"] is None for r in sel)
         cols = []
-        for part in ("skin", "hair"):
+        for part in PARTS:
             for when in ("before", "after"):
                 cols.append(_stats([delta_e(r["ref"].get(part), (r[when] or {}).get(part))
                                     for r in sel]))
@@ -145,6 +155,8 @@ def tones(rows: list[dict]) -> None:
     for i, label in enumerate(("darkest third", "middle third", "lightest third")):
         names = {n for n, lum in ref_l.items() if np.searchsorted(cuts, lum) == i}
         sel = [r for r in rows if r["name"] in names and r["light"] != "original" and r["before"]]
+        if not sel:  # a short `--limit` run
+            continue
         for when in ("before", "after"):
             de = [delta_e(r["ref"].get("skin"), r[when].get("skin")) for r in sel]
             dl = [hex_lab(r[when]["skin"])[0] - ref_l[r["name"]] for r in sel if "skin" in r[when]]
@@ -206,6 +218,61 @@ def everyday_sheet(path: str, fills: Fills) -> None:
     sheet(path, cells, fills)
 
 
+LOOKS = {"train": {"H000067": 90, "B000611": 80, "G000566": 85, "B001285": 80, "B001276": 80},
+         "test": {"A000361": 85, "B000711": 80, "B001258": 80, "B001289": 90, "D000388": 90,
+                  "G000021": 80, "G000445": 75, "G000563": 90},
+         "everyday": {"astronaut": 75, "grid-brbk7n": 75, "grid-lbax4n": 70, "grid-lrwp9a": 70,
+                      "grid-sbia1a": 60}}
+"""How the hair looks, picked by eye: for each photo whose hair is blond, grey or white (and the
+everyday photos' light-brown heads), the band of its hair's lightness percentiles (+-5) whose
+median colour, as a swatch beside the photo, matched the hair (bald crowns whose mask is
+skin and a cap's mix of cloth and hair left out)."""
+
+
+def look_rows(which: str, fills: Fills) -> list[dict]:
+    """Per photo of `LOOKS[which]`: its hair's look (the picked band's median Lab), and the hair
+    fill before (the median, lifted) and after (`lit_strands` too)."""
+    from gen_fixtures import rgb
+    from pictoon.generator import colours
+    from pictoon.generator.line_template import FaceFrame
+
+    rows = []
+    for name, band in LOOKS[which].items():
+        if which == "everyday":
+            import everyday
+
+            photo = everyday.sample(name).rgb
+        else:
+            photo = rgb(name)
+        lm = fills.detector.find(photo).points
+        seg = hair.segment(photo, lm, fills.model)
+        pix = light.measure(photo, lm).lab(photo)[colours.inner(seg.hair, FaceFrame.of(lm))]
+        lum = pix[:, 0]
+        lo, hi = np.percentile(lum, [band - 5, min(100, band + 5)])
+        look = np.median(pix[(lum >= lo) & (lum <= hi)], axis=0)
+        median = np.median(pix, axis=0)
+        rows.append(dict(name=name, band=band, look=colours.lab_hex(look), median=float(median[0]),
+                         before=colours.lab_hex(colours.hair_tone(median)),
+                         after=colours.lab_hex(colours.hair_tone(median, colours.lit_strands(pix)))))
+    return rows
+
+
+def report_looks(rows: list[dict]) -> None:
+    """Each photo's hair fill against the look, before and after: Delta E 2000 and L difference."""
+    print(f"{'photo':12s} {'band':>4s} {'med L':>5s} {'look L':>6s}  {'before dE / dL':>15s}  "
+          f"{'after dE / dL':>15s}")
+    de: dict[str, list[float]] = {"before": [], "after": []}
+    for r in rows:
+        look = hex_lab(r["look"])
+        cols = []
+        for when in ("before", "after"):
+            de[when].append(delta_e(r["look"], r[when]))
+            cols.append(f"{de[when][-1]:6.1f} / {hex_lab(r[when])[0] - look[0]:+5.1f}")
+        print(f"{r['name']:12s} {r['band']:4d} {r['median']:5.1f} {look[0]:6.1f}  "
+              + "  ".join(f"{c:>15s}" for c in cols))
+    print(f"{'median dE':29s}" + "  ".join(f"{statistics.median(de[w]):15.1f}" for w in de))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--set", choices=("train", "test", "everyday"), default="train")
@@ -213,10 +280,15 @@ def main() -> None:
     ap.add_argument("--limit", type=int, default=0, help="only the first N portraits")
     ap.add_argument("--sheet", help="write photo | before | after to this picture")
     ap.add_argument("--sheet-names", default="", help="comma-separated portraits for the sheet")
+    ap.add_argument("--looks", action="store_true",
+                    help="the hair fills of the set's light heads against how they look (LOOKS)")
     a = ap.parse_args()
     from gen_fixtures import HELD_OUT, TRAIN
 
     fills = Fills()
+    if a.looks:
+        report_looks(look_rows(a.set, fills))
+        return
     if a.set == "everyday":
         rows = everyday_rows(fills)
     else:
