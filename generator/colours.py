@@ -31,6 +31,11 @@ LIT_FROM, LIT_SPAN = 35.0, 10.0
 B001276's is 39). Darker hair keeps its fill: lifted, its median is already as light as its lit
 strands (the calibration portraits' dark heads: L 31.9 against 31.2, medians), and where its
 mask takes in some bright backdrop (B000243, 33.4) the lit strands are the backdrop's."""
+LIT_MOST = 12.0
+"""The most (L) the lit strands lift the fill past its median's: where a light head's mask takes in
+a bright backdrop or a scalp, its lit strands are theirs. On FS2K's web photos (development) the
+blond heads coming back to their look were lifted up to 10.9, the masks holding a white or
+beige backdrop, a hat's backdrop or a scalp 12.4-18.9."""
 
 
 def lab_hex(lab: np.ndarray) -> str:
@@ -51,13 +56,13 @@ def hair_tone(lab: np.ndarray, lit: np.ndarray | None = None) -> np.ndarray:
     """A photo's median hair colour `lab` (3,) Lab → the cartoon's: a little lighter and richer in
     colour; light hair of little colour (grey, silver, white, which the photo's shading greys
     down) lighter still and kept grey. Light hair (its median past `LIT_FROM` in L) is never
-    darker than its `lit` strands (`lit_strands`): a blond head's median is mostly its shaded
-    strands, and the fill came out darker than the hair looks."""
+    darker than its `lit` strands (`lit_strands`), up to `LIT_MOST` lighter: a blond head's
+    median is mostly its shaded strands, and the fill came out darker than the hair looks."""
     lum, a, b = lab
     grey = np.clip((12.0 - np.hypot(a, b)) / 6.0, 0, 1) * np.clip((lum - 40.0) / 15.0, 0, 1)
     light = (1 - grey) * (12.0 + 0.95 * lum) + grey * (18.0 + 1.1 * lum)
     if lit is not None:
-        light += np.clip((lum - LIT_FROM) / LIT_SPAN, 0, 1) * max(0.0, lit[0] - light)
+        light += np.clip((lum - LIT_FROM) / LIT_SPAN, 0, 1) * min(LIT_MOST, max(0.0, lit[0] - light))
     rich = 1.3 - 0.6 * grey
     return np.array([np.clip(light, 18.0, 92.0), rich * a, rich * b])
 
@@ -74,7 +79,8 @@ def photo_colours(rgb: np.ndarray, seg: Segmentation | None, landmarks: np.ndarr
     """`{"skin": ..., "hair": ...}` as `#rrggbb` from the photo `rgb` (H, W, 3), its segmentation
     `seg` and face `landmarks` (68, 2), sampled under `correction` (default: the one that undoes
     the photo's own light, `light.measure`) (hair only where the head has hair; nothing from a
-    greyscale photo, whose hues are unknown)."""
+    greyscale photo, whose hues are unknown). The hair round a bald crown takes no lit strands:
+    its lightest pixels are the scalp's."""
     lab = cv2.cvtColor(rgb.astype(np.float32) / 255.0, cv2.COLOR_RGB2LAB)
     if np.hypot(lab[..., 1], lab[..., 2]).mean() < GREY_PHOTO:
         return {}
@@ -89,7 +95,8 @@ def photo_colours(rgb: np.ndarray, seg: Segmentation | None, landmarks: np.ndarr
     if seg is not None and seg.hair.any():
         hair = inner(seg.hair, frame)
         if hair.sum() >= 20:
-            out["hair"] = lab_hex(hair_tone(np.median(lab[hair], axis=0), lit_strands(lab[hair])))
+            lit = None if seg.bald else lit_strands(lab[hair])
+            out["hair"] = lab_hex(hair_tone(np.median(lab[hair], axis=0), lit))
     if seg is not None and seg.headwear is not None:  # a hat keeps its own colour
         hat = inner(seg.headwear, frame)
         if hat.sum() >= 20:

@@ -158,6 +158,41 @@ def test_a_dark_heads_fill_keeps_its_median():
     np.testing.assert_allclose(hair_tone(median, lit_strands(pix)), hair_tone(median))
 
 
+def test_a_light_heads_backdrop_lifts_its_fill_at_most_lit_most():
+    """Held-out B000711's blond hair with a white backdrop taking in two fifths of its mask (as on
+    FS2K web photos, lifted up to 18.9 L): its lit strands are the backdrop's, and the fill rises
+    no more than `LIT_MOST` past its median's; the blond head alone keeps its lit strands."""
+    from pictoon.generator.colours import LIT_MOST, hair_tone, lit_strands
+
+    pix = _hair_pixels(rgb("B000711"))
+    white = np.tile([95.0, 0.0, 1.0], (int(0.4 * len(pix)), 1)).astype(pix.dtype)
+    mixed = np.vstack([pix, white])
+    median = np.median(mixed, axis=0)
+    assert lit_strands(mixed)[0] > hair_tone(median)[0] + LIT_MOST + 5  # what it would have been
+    assert hair_tone(median, lit_strands(mixed))[0] <= hair_tone(median)[0] + LIT_MOST + 1e-3
+    alone = np.median(pix, axis=0)  # lifted by its lit strands, under the cap
+    assert 3 < hair_tone(alone, lit_strands(pix))[0] - hair_tone(alone)[0] < LIT_MOST
+
+
+def test_the_hair_round_a_bald_crown_takes_no_lit_strands():
+    """Round a bald crown the hair mask's lightest pixels are the scalp's (an FS2K bald head's
+    fill came out as light as its skin): its fill is its median's, lifted. B000711's blond hair,
+    its segmentation marked bald, shows it (not bald, its lit strands lighten it)."""
+    from dataclasses import replace
+
+    from pictoon.generator.colours import hair_tone, inner, lab_hex
+    from pictoon.generator.line_template import FaceFrame
+
+    photo = rgb("B000711")
+    lm = default_detector().find(photo).points
+    seg = hair.segment(photo, lm, resolve_style(None).hair_model)
+    assert not seg.bald
+    pix = light.measure(photo, lm).lab(photo)[inner(seg.hair, FaceFrame.of(lm))]
+    plain = lab_hex(hair_tone(np.median(pix, axis=0)))
+    assert photo_colours(photo, seg, lm)["hair"] != plain
+    assert photo_colours(photo, replace(seg, bald=True), lm)["hair"] == plain
+
+
 def test_a_greyscale_photo_gives_no_colours(colours):
     grey = np.repeat(cv2.cvtColor(rgb("A000367"), cv2.COLOR_RGB2GRAY)[..., None], 3, axis=2)
     assert colours(grey) == {}
