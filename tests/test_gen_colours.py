@@ -216,9 +216,8 @@ def test_the_colour_theme_paints_the_cartoons_own_colours(sample):
 
 
 def test_the_skin_sample_is_one_public_helper():
-    """The hair and the colours take the face's skin from one helper (`masks.skin_sample`), not
-    from hair's private function."""
+    """The hair and the colours take the face's skin from one helper (`masks.skin_sample`) (the
+    hair's own `_skin_sample`, a fringe left out for its colour model, is another sample)."""
     from pictoon.generator import colours, hair, masks
 
     assert colours.skin_sample is masks.skin_sample is hair.skin_sample
-    assert not hasattr(hair, "_skin_sample")
