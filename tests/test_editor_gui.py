@@ -39,7 +39,7 @@ class Session:
             [sys.executable, "-m", "pictoon.main", "-v", "edit", str(self.path),
              "--stats", str(self.stats)],
             env=self.env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        self.wid = x.wait_window("pictoon edit")
+        self.wid = x.wait_window("pictoon edit", proc=self.proc)
         x.xdotool("windowmove", "--sync", self.wid, "0", "0")
         geo = dict(line.split("=") for line in
                    x.xdotool("getwindowgeometry", "--shell", self.wid).splitlines())

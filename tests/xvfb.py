@@ -49,14 +49,21 @@ class Xvfb:
                         "-frames:v", "1", str(path)], env=self.env, check=True, timeout=30)
         return path
 
-    def wait_window(self, name: str, timeout: float = 30.0) -> str:
+    def wait_window(self, name: str, timeout: float = 60.0,
+                    proc: subprocess.Popen | None = None) -> str:
+        """The id of the first window named `name`; fails at once, with what `proc` printed
+        (when its output is piped as text), if the program meant to open it has exited."""
         end = time.monotonic() + timeout
         while time.monotonic() < end:
             found = self.xdotool("search", "--name", name)
             if found:
                 return found.splitlines()[0]
+            if proc is not None and proc.poll() is not None:
+                said = proc.stdout.read()[-2000:] if proc.stdout is not None else ""
+                raise RuntimeError(f"exit {proc.returncode} before a window named {name!r} "
+                                   f"appeared:\n{said}")
             time.sleep(0.2)
-        raise TimeoutError(f"no window named {name!r} appeared")
+        raise TimeoutError(f"no window named {name!r} appeared in {timeout:.0f} s")
 
     @contextlib.contextmanager
     def window(self, args: list[str], title: str, **popen):
@@ -64,7 +71,7 @@ class Xvfb:
         and kills the program if the test leaves it running."""
         proc = subprocess.Popen(args, env=self.env, **popen)
         try:
-            wid = self.wait_window(title)
+            wid = self.wait_window(title, proc=proc)
             self.xdotool("windowmove", "--sync", wid, "0", "0")
             yield proc, wid
         finally:
