@@ -387,7 +387,7 @@ def test_bad_and_slow_clients_hold_up_nobody():
                 time.sleep(0.01)
             reader.join(30)
             assert seqs == list(range(FAST)), "the page that keeps up missed frames"
-            # the stalled page was skipped, not waited for: it was sent two seconds of frames
+            # the stalled page was skipped, not waited for: it was sent MAX_IN_FLIGHT frames at most
             kinds = []
             while True:
                 try:
