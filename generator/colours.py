@@ -81,10 +81,12 @@ def photo_colours(rgb: np.ndarray, seg: Segmentation | None, landmarks: np.ndarr
     the photo's own light, `light.measure`) (hair only where the head has hair; nothing from a
     greyscale photo, whose hues are unknown). The hair round a bald crown takes no lit strands:
     its lightest pixels are the scalp's."""
-    lab = cv2.cvtColor(rgb.astype(np.float32) / 255.0, cv2.COLOR_RGB2LAB)
+    lab = light.Correction().lab(rgb)  # the photo as it is
     if np.hypot(lab[..., 1], lab[..., 2]).mean() < GREY_PHOTO:
         return {}
-    lab = (correction or light.measure(rgb, landmarks)).lab(rgb)
+    correction = correction or light.measure(rgb, landmarks)
+    if correction != light.Correction():  # a good photo's Lab is the one just made
+        lab = correction.lab(rgb)
     frame = FaceFrame.of(landmarks)
     out = {}
     skin = skin_sample(frame, rgb.shape[:2])
