@@ -50,6 +50,12 @@ TEETH_WIDTH = 0.014
 """The teeth line's stroke width, inter-ocular distances (thinner than the lip lines)."""
 FULL_TEETH = 0.8
 """Teeth covering this share of the opening fill it (a dark sliver under them is not drawn)."""
+LIP_SHADOW = 2.5
+"""How far (photo pixels) below the upper inner lip's landmarks the teeth may begin and still be
+the upper teeth: the lip's shadow, its blurred edge and a landmark's pixel of error lie between
+(on a webcam's or a JPEG's small mouth that is two to five samples of the mouth's frame, which a
+tolerance in samples, two, missed, drawing seen teeth as an empty opening). At least two
+samples, on a large mouth."""
 PX = 96  # samples per mouth width in the mouth's frame
 _EDGE_POINTS = 7
 
@@ -90,8 +96,9 @@ def read_mouth(photo: np.ndarray, landmarks: np.ndarray) -> MouthReading:
     share, tooth, top, low, xs = _teeth_pixels(photo, lip)
     if share < TEETH_SHARE:
         return MouthReading(gaps, gap >= WIDE_GAP, share, None)
-    edge = _edge(tooth, top, low, xs)
-    return MouthReading(gaps, True, share, m.MouthFrame.of(lip).from_canonical(edge))
+    frame = m.MouthFrame.of(lip)
+    edge = _edge(tooth, top, low, xs, max(2, int(np.ceil(LIP_SHADOW * PX / frame.width))))
+    return MouthReading(gaps, True, share, frame.from_canonical(edge))
 
 
 def _teeth_pixels(photo: np.ndarray, lip: np.ndarray
@@ -126,11 +133,13 @@ def _teeth_pixels(photo: np.ndarray, lip: np.ndarray
     return float(tooth.sum() / inside.sum()), tooth, top, low, xs
 
 
-def _edge(tooth: np.ndarray, top: np.ndarray, low: np.ndarray, xs: np.ndarray) -> np.ndarray:
+def _edge(tooth: np.ndarray, top: np.ndarray, low: np.ndarray, xs: np.ndarray, lead: int
+          ) -> np.ndarray:
     """The upper teeth's lower edge (_EDGE_POINTS, 2), canonical, from the tooth mask (rows,
     columns) between the inner lips `top` and `low` (columns,) at positions `xs`. In each column
-    the teeth run down from the upper lip over gaps of at most two samples (a tooth's shading)
-    until the cavity or the lower lip; the edge keeps, from corner to corner, the median share of
+    the teeth run down from the upper lip (beginning at most `lead` samples below it: the lip's
+    shadow, `LIP_SHADOW`) over gaps of at most two samples (a tooth's shading) until the cavity
+    or the lower lip; the edge keeps, from corner to corner, the median share of
     the opening they cover (all of it from FULL_TEETH) in the columns that show teeth, so it
     follows the lips' curve, is not notched by one dark gap between two teeth, and the row
     tapers into the corners instead of ending square where the teeth fall into shade."""
@@ -140,7 +149,7 @@ def _edge(tooth: np.ndarray, top: np.ndarray, low: np.ndarray, xs: np.ndarray) -
         rows = np.flatnonzero(tooth[:, j])
         first = int(np.ceil((top[j] - ys0) * PX))
         run = rows[rows >= first]
-        if not len(run) or run[0] - first > 2:
+        if not len(run) or run[0] - first > lead:
             continue
         stop = np.flatnonzero(np.diff(run) > 3)
         last = run[stop[0]] if len(stop) else run[-1]

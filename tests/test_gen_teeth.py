@@ -80,6 +80,21 @@ def test_the_still_shows_the_photos_mouth_open_with_teeth():
     assert not [ln for name, ln in resolve(closed).lines if ln.name == m.TEETH]
 
 
+def test_small_webcam_teeth_below_the_lips_shadow_are_drawn():
+    """A webcam's small mouth (GRID lrwp9a, 44 pixels wide), rolled and saved as a JPEG: its teeth
+    begin two pixels below the upper lip's landmarks (its shadow, the JPEG's blur), five samples
+    of the mouth's frame. They are read as teeth and drawn as teeth, filling at least a quarter
+    of the opening (drawn as an empty dark opening when the teeth had to begin within two
+    samples of the lip), as on the photo as it is."""
+    import everyday
+
+    for name in ("grid-lrwp9a", "lrwp9a-rolled"):
+        cartoon = _maker()(everyday.sample(name).rgb).cartoon
+        assert cartoon.meta[m.PHOTO_MOUTH]["teeth"] is True, name
+        opening = abs(signed_area(cartoon.parts["mouth"].lip[12:]))
+        assert _fills(cartoon, "teeth") > 0.25 * opening, name
+
+
 def test_lip_sync_rests_on_the_closed_mouth_and_opens_with_teeth():
     """The renderer's pose in silence (the neutral lip frame) is the photo's mouth closed,
     exactly the rest mouth of before; an open lip frame opens it, and the upper teeth show
