@@ -38,12 +38,16 @@ class LookParams:
     lightness beside them is dark, one whose dips' chroma passes the skin's by `coloured` is
     coloured, the rest light metal; `push`: how far a dark or coloured frame's colour is taken
     from the skin's beside it, past the dips' (a blurred thin frame's pixels are partly skin);
-    `weights`: each kind's line width over the lids'. The cuts were read off the calibration
-    portraits and FS2K's photos with glasses (45, labelled thick 10, thin 24, rimless 11 by
+    `weights`: each kind's line width over the lids'; `bold`: below. The cuts were read off the
+    calibration portraits and FS2K's photos with glasses (45, labelled thick 10, thin 24, rimless 11 by
     eye): rimless pairs loop 0.05-0.27 with dips 0.13-0.22 deep, thin frames loop 0.09-0.85
     with dips 0.15-0.34; a frame drawn heavier than it is reads worst, so `thick_mass` lies
     just above every lighter frame's mass there (at most 0.0215; the thick frames' 0.019-0.034,
-    six of ten above it); the two sunglasses' insides are 0.12 and 0.17 against 0.37 or more
+    six of ten above it); a framed pair whose dips' median lightness is at most `bold` of the
+    skin's beside them is thick too, however narrow its dips measure (a frame a pixel or two wide
+    is blurred into the skin and never stays near-black: there thick frames' dips are 0.05-0.36
+    of the skin's lightness, five of ten, thin frames' 0.43 or more, rimless 0.59, so 0.4 sits in
+    the gap); the two sunglasses' insides are 0.12 and 0.17 against 0.37 or more
     for clear lenses; dark frames' dips are 0.05-0.60 of the skin's lightness (nine of 15 at
     most 0.5), light metal ones' 0.50-0.74; coloured frames hardly differ from the skin in
     chroma (the one past it, by 5.4, a light brown plastic), so most of them read light metal."""
@@ -51,6 +55,7 @@ class LookParams:
     rimless_loop: float = 0.24
     rimless_depth: float = 0.2
     thick_mass: float = 0.0218
+    bold: float = 0.4
     dark_lens: float = 0.3
     lens_ratio: float = 0.7
     dark: float = 0.5
@@ -134,7 +139,9 @@ def measure(profiles: Profiles, loop: float, params: LookParams = LOOK) -> Frame
     if loop < params.rimless_loop and d < params.rimless_depth:
         kind = "rimless"
     else:
-        kind = "thick" if d * w >= params.thick_mass else "thin"
+        medians = _rim_and_skin(profiles.lab, at, ok)
+        bold = medians is not None and medians[0][0] <= params.bold * medians[1][0]
+        kind = "thick" if d * w >= params.thick_mass or bold else "thin"
     colour, shade = _colour(profiles.lab, at, ok, params)
     inside = float(np.median(profiles.inside)) if len(profiles.inside) else 1.0
     outside = float(np.median(profiles.outside)) if len(profiles.outside) else 1.0
@@ -150,12 +157,10 @@ def _colour(lab: np.ndarray, at: np.ndarray, ok: np.ndarray, params: LookParams
     `params.push` times its distance from the skin further from it), "coloured" where its
     chroma passes the skin's by `params.coloured` (drawn so too), else "light metal" (the
     dips' own lightness, its colour mostly taken out: silver, steel, pale gold)."""
-    if not ok.any():
+    medians = _rim_and_skin(lab, at, ok)
+    if medians is None:
         return lab_hex(np.array([20.0, 0.0, 0.0])), "dark"
-    rows = np.flatnonzero(ok)
-    rim = np.median(lab[rows, at[rows]], axis=0)
-    k = lab.shape[1]
-    skin = np.median(lab[rows][:, [0, 1, k - 2, k - 1]].reshape(-1, 3), axis=0)
+    rim, skin = medians
     if rim[0] <= params.dark * skin[0]:
         shade = "dark"
     elif np.hypot(*rim[1:]) >= np.hypot(*skin[1:]) + params.coloured:
@@ -164,6 +169,19 @@ def _colour(lab: np.ndarray, at: np.ndarray, ok: np.ndarray, params: LookParams
         return lab_hex(np.array([rim[0], *(0.4 * rim[1:])])), "light metal"
     c = rim + params.push * (rim - skin)
     return lab_hex(np.array([np.clip(c[0], 5.0, 90.0), *np.clip(c[1:], -60.0, 60.0)])), shade
+
+
+def _rim_and_skin(lab: np.ndarray, at: np.ndarray, ok: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray] | None:
+    """The median Lab colours (3,) of the dips and of the skin beside them (the profiles' ends),
+    from the profiles' colours `lab` (n, k, 3) at their dips `at` (n,), the rays `ok` (n,) only
+    (None where no ray is)."""
+    if not ok.any():
+        return None
+    rows = np.flatnonzero(ok)
+    k = lab.shape[1]
+    return (np.median(lab[rows, at[rows]], axis=0),
+            np.median(lab[rows][:, [0, 1, k - 2, k - 1]].reshape(-1, 3), axis=0))
 
 
 def _lens(profiles: Profiles) -> str:

@@ -253,6 +253,23 @@ def test_the_labelled_kinds_are_the_drawn_ones():
         assert gl.frame_look(rgb, detector().find(rgb).points).kind == labels[pid], pid
 
 
+def test_narrow_bold_frames_are_drawn_thick():
+    """The held-out thick frames (K000220, L000579: black, but their dips measure narrow, so
+    their depth times width stays under the thick cut) are drawn thick: their dips are under
+    0.4 of the skin's lightness, which no thin or rimless frame of the calibration portraits
+    and FS2K's reaches (`LookParams.bold`); the held-out thin frames stay thin."""
+    labels = json.loads(LABELS.read_text())["frames"]
+    test = json.loads(LABELS.read_text())["test"]
+    for pid in ("K000220", "L000579"):
+        assert labels[pid] == "thick" and pid in test
+        rgb = photo(pid)
+        assert gl.frame_look(rgb, detector().find(rgb).points).kind == "thick", pid
+    for pid in [p for p in test if labels.get(p) == "thin"][:8]:
+        rgb = photo(pid)
+        look = gl.frame_look(rgb, detector().find(rgb).points)
+        assert look is None or look.kind != "thick", pid
+
+
 def test_a_thin_frame_draws_a_lighter_rim_than_a_thick_one():
     """Widths from the frame's weight, and ink on the page: the thick frame's rims put more
     ink round its eyes (per IOD squared) than the thin frame's."""
