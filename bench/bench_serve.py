@@ -258,6 +258,78 @@ def side_by_side(bind: str, seconds: float, cmds: list[list[str]], pages: int = 
     return [c / wall for c in spent]
 
 
+def lagging(bind: str, seconds: float, cmd: list[str] | None, slow: bool, pages: int = 5,
+            delay: float = 0.06) -> dict:
+    """A page that cannot keep up beside `pages` that can: server CPU (fraction of a core) of
+    `pictoon serve` (or `cmd`) with `pages` Python clients of a 160 px page and, if `slow`,
+    one more of the same look that takes a message every `delay` seconds (serve_baseline.py
+    slow: 1 / `delay` a second, under the stream's 25); what each client got (`Tally`)."""
+    base = [sys.executable, str(ROOT / "bench" / "serve_baseline.py")]
+    with tempfile.TemporaryDirectory() as tmp, Server(connect=bind, cmd=cmd) as server:
+        url = server.base.replace("http://", "ws://") + "ws?size=160"
+        out = Path(tmp)
+        clients = [subprocess.Popen([*base, "pages", url, str(pages), str(seconds + 4),
+                                     str(out / "pages.json")])]
+        if slow:
+            clients.append(subprocess.Popen([*base, "slow", url, str(seconds + 4), str(delay),
+                                             str(out / "slow.json")]))
+        time.sleep(3.0)
+        cpu0, t0 = cpu_seconds(server.process.pid), time.monotonic()
+        time.sleep(seconds)
+        cpu = (cpu_seconds(server.process.pid) - cpu0) / (time.monotonic() - t0)
+        for c in clients:
+            c.wait(30)
+        normal = json.loads((out / "pages.json").read_text())
+        lag = json.loads((out / "slow.json").read_text())[0] if slow else None
+    return {"cpu": cpu, "pages": normal, "slow": lag}
+
+
+def lagging_rounds(rev: str | None, rounds: int, seconds: float) -> None:
+    """Alternate (ABBA) this tree's `pictoon serve` (and `rev`'s, if given) with and without
+    a lagging page, on one daemon; print each round and the ranges."""
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        trees = {"this tree": (export(None, folder / "this"), folder / "this" / "site")}
+        if rev:
+            trees[rev] = (export(rev, folder / "rev"), folder / "rev" / "site")
+        wav = speech(folder)
+        bind = endpoint()
+        runs: dict[tuple[str, bool], list[dict]] = {}
+        loads = [load()]
+        with Daemon(wav, bind, "--loop"):
+            time.sleep(4.0)
+            for i in range(rounds):
+                cases = [(label, slow) for label in trees for slow in (True, False)]
+                for label, slow in cases if i % 2 == 0 else cases[::-1]:
+                    r = lagging(bind, seconds, serve_cmd(trees[label][1], bind), slow)
+                    runs.setdefault((label, slow), []).append(r)
+                    print(f"   round {i + 1}, {label}, {'a lagging page' if slow else 'no lagging page'}"
+                          f" (load {load()}): " + lag_line(r), flush=True)
+        loads.append(load())
+    print(f"\n== pictoon serve, a lagging page (takes a message every 60 ms) beside 5 that keep "
+          f"up (160 px, Python clients), {rounds} rounds of {seconds:g} s, alternated; load "
+          f"average at the start and the end: " + "; ".join(loads))
+    for label, (what, _) in trees.items():
+        print(f"  {label:<10} {what}")
+    for (label, slow), rs in runs.items():
+        print(f"-- {label}, {'with' if slow else 'without'} the lagging page: server CPU "
+              f"{span([100 * r['cpu'] for r in rs])} % of a core; " + "; ".join(
+                  lag_line(r) for r in rs))
+
+
+def lag_line(r: dict) -> str:
+    """One round of `lagging`, in words."""
+    normal = r["pages"]
+    text = (f"server {100 * r['cpu']:.1f} % of a core; the 5 pages: frames "
+            f"{span([p['frames'] for p in normal], '{:.0f}')}, lost "
+            f"{sum(p['lost'] for p in normal)}, scenes {sum(p['scenes'] for p in normal)}")
+    if r["slow"]:
+        s = r["slow"]
+        text += (f"; the lagging page: {s['messages']} messages ({s['bytes'] / 1024:.0f} KB), "
+                 f"{s['scenes']} scenes, {s['frames']} lip frames")
+    return text
+
+
 def serve_cmd(site: Path, bind: str) -> list[str]:
     """`pictoon serve` of the sample cartoon from the tree installed at `site`, on `bind`."""
     from serve_fixtures import SAMPLE
@@ -451,6 +523,9 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=20.0, help="length of each measurement")
     ap.add_argument("--against", metavar="REV", help="alternate rounds of this tree and REV")
     ap.add_argument("--rounds", type=int, default=3, help="rounds of --against (default 3)")
+    ap.add_argument("--lagging", action="store_true",
+                    help="only the lagging-page scenario: this tree (and --against REV), "
+                         "alternated, with and without one page that cannot keep up")
     ap.add_argument("--stages", nargs=3, metavar=("SECONDS", "ENDPOINT", "OUT"),
                     help=argparse.SUPPRESS)  # a child of --against: stages() as JSON to OUT
     args = ap.parse_args()
@@ -462,6 +537,9 @@ def main() -> None:
         Path(args.stages[2]).write_text(json.dumps({"cpu": cpu, "frames": frames, "per": per,
                                                     "frame": per[0], "talk": talk,
                                                     "quiet": quiet}))
+        return
+    if args.lagging:
+        lagging_rounds(args.against, args.rounds, args.seconds)
         return
     if args.against:
         against(args.against, args.rounds, args.seconds)
