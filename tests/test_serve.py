@@ -244,6 +244,66 @@ def test_a_line_the_pages_never_had_brings_a_scene_that_keeps_the_switched_off_o
         assert drawn(pages) == whole(cartoon)
 
 
+def test_a_page_that_lagged_catches_up_with_one_frame_of_what_it_lacks(sample, monkeypatch):
+    """A page skipped while the mouth talked gets, once it has taken what it was sent, one
+    frame of the layers that changed since its last message (no scene): after it, it shows
+    exactly what a page joining now would; where a scene went out while it was skipped (a
+    layer it never had appeared) it gets the scene."""
+    from dataclasses import replace
+
+    from pictoon.render.pose import Pose
+    from pictoon.render.web import channel as channel_module
+    from pictoon.render.web.channel import Channel
+
+    got: list[bytes] = []
+    monkeypatch.setattr(channel_module, "write", lambda clients, message, frame: got.extend(
+        message for _ in clients))
+    monkeypatch.setattr(channel_module, "queued", lambda ws: 0)
+
+    def shown(messages: list[bytes]) -> dict:  # what a page draws after taking `messages`
+        layers: dict = {}
+        for message in messages:
+            header, polys = outlines.decode(message)
+            layers = dict(polys) if header["type"] == "scene" else {**layers, **polys}
+        return layers
+
+    def same(a: dict, b: dict) -> bool:
+        return list(a) == list(b) and all(len(a[k]) == len(b[k]) and all(
+            np.array_equal(x, y) for x, y in zip(a[k], b[k])) for k in a)
+
+    parts = dict(sample.parts)
+    parts["nose"] = parts["nose"].copy()
+    parts["nose"].lines[0].on = False  # the tip: a layer the page will never have had
+    no_tip = replace(sample, parts=parts)
+    pose = Pose(no_tip)
+    lk = page_look({"size": ["256"]})
+    ch = Channel(lk, lk.picture(no_tip, None), no_tip)
+    page = object()
+    ch.add(page)  # type: ignore[arg-type]
+    for k in range(MAX_IN_FLIGHT + 20):  # the page takes nothing: skipped after MAX_IN_FLIGHT
+        ch.send(ch.update(pose.pose(0.04 * k, talking_lip(k)), {"mouth"}, {"seq": k}))
+    assert len(got) == MAX_IN_FLIGHT + 1 and page in ch.stale
+    ch.resync()
+    assert len(got) == MAX_IN_FLIGHT + 1, "caught up before it said it took what it was sent"
+    assert ch.acked(page, len(got))  # type: ignore[arg-type]
+    ch.resync()
+    header, polys = outlines.decode(got[-1])
+    assert (header["type"], header["seq"], header["glide"]) == ("frame", None, 0)
+    assert {ly.part for ly in ch.layers.values() if ly.id in polys} == {"mouth"}
+    assert same(shown(got), shown([ch.scene({"seq": None})]))
+    assert len(got[-1]) < len(ch.scene({"seq": None})) / 2
+    # skipped again, and while it is, a line it never had appears: the catch-up is a scene
+    for k in range(MAX_IN_FLIGHT + 5):
+        ch.send(ch.update(pose.pose(0.04 * k, talking_lip(k)), {"mouth"}, {"seq": 100 + k}))
+    assert page in ch.stale
+    ch.send(ch.update(replace(no_tip, parts={**no_tip.parts, "nose": sample.parts["nose"]}),
+                      {"nose"}, {"seq": 200}))
+    assert ch.acked(page, len(got))  # type: ignore[arg-type]
+    ch.resync()
+    assert outlines.decode(got[-1])[0]["type"] == "scene"
+    assert same(shown(got), shown([ch.scene({"seq": None})]))
+
+
 def test_page_look_reads_the_url_and_refuses_bad_values():
     pl = page_look({"strokes": ["pencil"], "theme": ["night"], "fill": ["0"], "size": ["320x240"],
                     "bg": ["transparent"]})
@@ -395,9 +455,11 @@ def test_bad_and_slow_clients_hold_up_nobody():
                 except TimeoutError:
                     break
             assert kinds[0] == "scene" and len(kinds) <= MAX_IN_FLIGHT + 2
-            # having taken them it says so, and catches up with the whole current scene
+            # having taken them it says so, and catches up with one frame of the newest mouth
             slow.send(json.dumps({"got": len(kinds)}))
-            assert outlines.decode(slow.recv(timeout=5))[0]["type"] == "scene"
+            header, _ = outlines.decode(slow.recv(timeout=5))
+            assert (header["type"], header["seq"], header["glide"]) == ("frame", None, 0)
+            assert {ly["id"].split("/")[0].split(":")[0] for ly in header["layers"]} == {"mouth"}
             slow.send(json.dumps({"got": len(kinds) + 5}))  # more than it was sent: ignored
         assert server.process.poll() is None
         assert get(server.url)[0] == 200
@@ -419,9 +481,8 @@ def test_no_page_means_no_stream_and_pages_share_each_message(sample, monkeypatc
     bytes, encoded and framed once for all three; when they leave it unsubscribes again."""
     from pictoon.render.lips import LipMotion
     from pictoon.render.pose import Pose
-    from pictoon.render.web.server import WebServer
-
     from pictoon.render.web import channel
+    from pictoon.render.web.server import WebServer
 
     encoded, framed = [], []
     encode, frame = outlines.encode, channel.framed

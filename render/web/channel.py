@@ -3,9 +3,12 @@
 Every page of a look gets the same bytes, computed once per change. A page tells how many
 messages it has taken (`{"got": n}`); one that is more than `MAX_IN_FLIGHT` messages behind,
 or whose socket has more than `WRITE_LIMIT` bytes queued, is slow: it is skipped (never waited
-for) until it has caught up with what it was sent, and then given the whole current scene. So
-a slow page shows the present a little less smoothly instead of the past ever later (the
-kernel's socket buffers alone could hold a minute of frames).
+for) until it has caught up with what it was sent, and then given one frame of the newest
+layers it lacks (those that changed since the last message it got: the mouth, as a rule), or
+the whole scene where the layers themselves changed meanwhile. So a slow page shows the
+present a little less smoothly instead of the past ever later (the kernel's socket buffers
+alone could hold a minute of frames), and catching up costs it and the server a frame's
+bytes, not a scene's.
 """
 
 from __future__ import annotations
@@ -83,11 +86,16 @@ class Channel:
         self.spacing = spacing(cartoon, picture)
         self.own = look.own_colours(cartoon)
         self.fills = page_look.fills and bool(page_look.theme.fills)
-        self.clients: dict[ServerConnection, list[int]] = {}  # messages [sent, taken]
+        # per page: messages [sent, taken, and the version of the layers it was last sent]
+        self.clients: dict[ServerConnection, list[int]] = {}
         self.stale: set[ServerConnection] = set()
         self.layers: dict[str, Layer] = {ly.id: ly for ly in self._resolve(cartoon)}
+        self.version = 0  # one more for each message `update` makes
+        self._changed: dict[str, int] = {}  # layer id -> the version that last changed it
+        self._scene_at = 0  # the version of the last scene (the layers' order changed)
         self._kept: dict[int, tuple[Part, list[Layer]]] = {}  # layers of parts seen, by id
-        self._caught_up: tuple[bytes, bytes] | None = None  # the scene for pages that lagged
+        self._caught_up: tuple[bytes, bytes] | None = None  # the scene for pages that join
+        self._catch_up: dict[int, tuple[bytes, bytes]] = {}  # version -> its catch-up frame
 
     def _resolve(self, cartoon: Cartoon) -> list[Layer]:
         drawing = look.resolve(cartoon, self.look.strokes, spacing=self.spacing, fills=self.fills)
@@ -110,6 +118,8 @@ class Channel:
         all) that changed, or a scene where a layer the pages never had appeared (a line
         switched on that was off when they connected, a part that came)."""
         self._caught_up = None
+        self._catch_up.clear()
+        self.version += 1
         if head != self.head:
             self.head = head
             info = {**info, "head": head}
@@ -118,12 +128,15 @@ class Channel:
         moved = self._moved(cartoon, parts) if parts is not None else None
         if moved is not None:
             self.layers.update((ly.id, ly) for ly in moved)
+            self._changed.update((ly.id, self.version) for ly in moved)
             return outlines.encode({"type": "frame", **info}, moved)
         layers = self._merged(cartoon, self._resolve(cartoon))
         same = list(layers) == list(self.layers)
         self.layers = layers
         if not same:
+            self._scene_at = self.version
             return self.scene(info)
+        self._changed.update((key, self.version) for key in layers)
         return outlines.encode({"type": "frame", **info}, list(layers.values()))
 
     def _moved(self, cartoon: Cartoon, parts: set[str]) -> list[Layer] | None:
@@ -184,8 +197,21 @@ class Channel:
 
     def add(self, ws: ServerConnection) -> None:
         """A new page: it gets the whole current scene."""
-        self.clients[ws] = [0, 0]
+        self.clients[ws] = [0, 0, self.version]
         self._deliver(ws, *self._current())
+
+    def _catching_up(self, since: int) -> tuple[bytes, bytes]:
+        """For a page last sent the layers of version `since` (and never a scene after it):
+        one frame of the current layers changed since, snapped to (no glide), with the head's
+        transform, and its WebSocket frame; made once per version for every page that stopped
+        there."""
+        made = self._catch_up.get(since)
+        if made is None:
+            body = [ly for key, ly in self.layers.items() if self._changed.get(key, 0) > since]
+            message = outlines.encode({"type": "frame", "seq": None, "glide": 0,
+                                       "head": self.head}, body)
+            made = self._catch_up[since] = message, framed(message)
+        return made
 
     def _current(self) -> tuple[bytes, bytes]:
         """The current scene (no lip frame's number) and its WebSocket frame, made once for
@@ -204,11 +230,13 @@ class Channel:
         return True
 
     def _lagging(self, ws: ServerConnection, allowed: float) -> bool:
-        sent, taken = self.clients[ws]
+        sent, taken, _ = self.clients[ws]
         return sent - taken > allowed or queued(ws) > WRITE_LIMIT * allowed / MAX_IN_FLIGHT
 
     def _deliver(self, ws: ServerConnection, message: bytes, frame: bytes) -> None:
-        self.clients[ws][0] += 1
+        books = self.clients[ws]
+        books[0] += 1
+        books[2] = self.version
         write([ws], message, frame)
 
     def send(self, message: bytes) -> None:
@@ -220,15 +248,19 @@ class Channel:
                 self.stale.add(ws)
             else:
                 books[0] += 1
+                books[2] = self.version
                 ready.append(ws)
         write(ready, message, framed(message))
 
     def resync(self) -> None:
-        """Give each stale page that has caught up with what it was sent the whole current
-        scene."""
+        """Bring each stale page that has caught up with what it was sent to the current
+        picture: a frame of the layers that changed since its last message, or the whole
+        scene where a scene went out while it was skipped."""
         for ws in [ws for ws in self.stale if not self._lagging(ws, 2)]:
             self.stale.discard(ws)
-            self._deliver(ws, *self._current())
+            since = self.clients[ws][2]
+            self._deliver(ws, *(self._current() if since < self._scene_at
+                                else self._catching_up(since)))
 
     def drop(self, ws: ServerConnection) -> None:
         """Forget page `ws` (it left): nothing more is sent to it or waited for."""
