@@ -12,6 +12,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 from PIL import Image
@@ -21,11 +22,11 @@ sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "bench"))
 
 from bench_serve import speech  # noqa: E402
-from cdp import Browser  # noqa: E402
-from serve_fixtures import Daemon, Server, endpoint  # noqa: E402
 
+from cdp import Browser  # noqa: E402
 from pictoon.protocol import look  # noqa: E402
 from pictoon.protocol.atomic import atomic_path  # noqa: E402
+from serve_fixtures import Daemon, Server, endpoint  # noqa: E402
 
 SLIDE = """<!doctype html><html><body style="margin:0;width:1280px;height:720px;
 font-family:DejaVu Sans,sans-serif;background:linear-gradient(#f7f9fc,#e4ebf5)">
@@ -58,13 +59,13 @@ def save(image: np.ndarray, path: Path) -> None:
     print(f"wrote {path}")
 
 
-def widest(page, shots: int = 40) -> np.ndarray:
-    """The screenshot, out of `shots`, whose mouth is open widest (the most pixels of the
-    colour theme's dark inside of the mouth)."""
+def widest(grab: Callable[[], np.ndarray], shots: int = 40) -> np.ndarray:
+    """The picture (h, w, 3) uint8, out of `shots` taken by `grab`, whose mouth is open widest
+    (the most pixels of the colour theme's dark inside of the mouth)."""
     inside = np.array(look.rgb(look.theme("colour").fills["mouth"])) * 255
     best, score = None, -1
     for _ in range(shots):
-        shot = page.screenshot()[..., :3]
+        shot = grab()[..., :3]
         n = int((np.abs(shot.astype(float) - inside).max(axis=2) < 40).sum())
         if n > score:
             best, score = shot, n
@@ -83,14 +84,14 @@ def main() -> None:
         with Daemon(wav, bind, "--loop"), Server(connect=bind) as server, Browser() as browser:
             page = browser.page(server.page(theme="colour", size="480"), 480, 480)
             page.wait_for("window.pictoon && pictoon.frames > 20", 60)
-            save(widest(page), args.out / "serve-page.png")
+            save(widest(page.screenshot), args.out / "serve-page.png")
             overlay = server.page(theme="colour", bg="transparent", size="400")
             for name, html in (("serve-overlay-slide.png", SLIDE), ("serve-overlay-game.png", GAME)):
                 scene = folder / name.replace(".png", ".html")
                 scene.write_text(html.replace("OVERLAY", overlay))
                 shot = browser.page(scene.as_uri(), 1280, 720)
                 time.sleep(3.0)  # the frame loads, connects and starts talking
-                save(widest(shot, 25), args.out / name)
+                save(widest(shot.screenshot, 25), args.out / name)
 
 
 if __name__ == "__main__":
