@@ -326,7 +326,8 @@ def lag_line(r: dict) -> str:
     if r["slow"]:
         s = r["slow"]
         text += (f"; the lagging page: {s['messages']} messages ({s['bytes'] / 1024:.0f} KB), "
-                 f"{s['scenes']} scenes, {s['frames']} lip frames")
+                 f"{s['scenes']} scenes, {s['frames']} lip frames, {s['catch_ups']} catch-ups "
+                 f"({s['catch_up_bytes'] / 1024 / max(s['catch_ups'], 1):.1f} KB each)")
     return text
 
 

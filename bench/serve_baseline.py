@@ -36,14 +36,17 @@ ACK_IDLE = 0.2  # seconds without a message before a page says what it took, as 
 
 @dataclass
 class Tally:
-    """What one client took: messages, bytes, scenes, lip frames, and the lip frames it never
-    got (gaps in a stream's `seq`)."""
+    """What one client took: messages, bytes, scenes, lip frames, the lip frames it never got
+    (gaps in a stream's `seq`), and the messages of no lip frame after the first (a skipped
+    page's catch-ups, and the server's own steps when the stream pauses) and their bytes."""
 
     messages: int = 0
     bytes: int = 0
     scenes: int = 0
     frames: int = 0
     lost: int = 0
+    catch_ups: int = 0
+    catch_up_bytes: int = 0
     _last: tuple | None = None  # (stream, seq) of the last lip frame
 
     def take(self, data: bytes) -> None:
@@ -53,6 +56,9 @@ class Tally:
         self.messages += 1
         self.bytes += len(data)
         self.scenes += header.get("type") == "scene"
+        if header.get("seq") is None and self.messages > 1:
+            self.catch_ups += 1
+            self.catch_up_bytes += len(data)
         if header.get("seq") is not None:
             self.frames += 1
             now = (header.get("stream"), header["seq"])
