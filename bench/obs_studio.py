@@ -4,10 +4,11 @@ Chromium window (`--app`, the page on a green key colour) taken in by a *Screen 
 game scene.
 
 Debian's OBS (29.0.2) has no Browser Source (its plugin needs CEF, which Debian does not
-package). Its *Window Capture (Xcomposite)* finds the window here (its log names it) but
-stays empty under Xvfb with Mesa's llvmpipe (OBS's `GetSourceScreenshot` of it fails, and
-nothing is logged), so these pictures use the screen capture, which copies pixels and works
-on any X server. Everything runs under a private Xvfb
+package). Its *Window Capture (Xcomposite)* finds the window here but stays empty under
+Xvfb with Mesa's llvmpipe, for any window: it takes the window in as an EGL image of its
+pixmap, which that driver refuses (`obs --verbose`: "Cannot create EGLImage: One or more
+argument values are invalid"), so these pictures use the screen capture, which copies pixels
+and works on any X server. Everything runs under a private Xvfb
 with Openbox; OBS gets a fresh HOME with its profile and a scene collection written here, so
 nothing is clicked by hand; its WebSocket server (obs-websocket 5, built in) switches scenes
 and opens the source's Properties and Filters dialogs. For docs only: `apt-get install
