@@ -1,6 +1,7 @@
-"""Make docs/obs.md's pictures: the live page mid-speech, and the transparent page as an
-overlay over a slide and over a game scene, composited by headless Chromium the way OBS's
-Browser Source composites it (Debian's OBS Studio has no Browser Source to take them in).
+"""Make docs/obs.md's Chromium pictures: the live page mid-speech, and the transparent page as
+an overlay over a slide and over a game scene, composited by headless Chromium the way OBS's
+Browser Source composites it (Debian's OBS Studio has no Browser Source to take them in; the
+real OBS screenshots, of the Debian route, are obs_studio.py's).
 
     .venv/bin/python bench/obs_screenshots.py [--out docs/img]
 """
