@@ -313,7 +313,7 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
     hat = None
     if not bald:  # a hat is told from the hair it was taken for; the hair keeps the rest
         hat = find_headwear(lab, frame, hair, person, _band(frame, upper & skull, radii, 40, 140),
-                   _face_xy(frame, (h, w)))
+                   _face_xy(frame, (h, w)), upper & skull)
         hat = hat if hat.any() else None
     if hat is not None:  # the hair was the hat's colour: the hair showing below it is found
         skin_s = skin_sample(frame, (h, w)) & upper & skull  # as round a bald crown
