@@ -50,6 +50,16 @@ SMOOTH = 3.0
 """Most fine texture (RMS grey levels of the photo less its blur at `GRAIN` iods) of a white
 crown that is cloth, not hair: white hair shows its strands (5.0 on the one white-crowned
 portrait of the 81, D000388)."""
+CLOTH = 2.0
+"""Most fine texture (as `SMOOTH`) of a crown of any colour that is cloth or felt, not hair, where
+it is not near-black (`DIM`)."""
+DIM = 30.0
+"""Least lightness (8-bit L) of a crown whose smoothness (`CLOTH`) says cloth: black hair reads as
+smooth too, its strands lost where the photo clips it to black."""
+CLIP = 254.0
+"""Least lightness (8-bit L) of a pixel the photo clipped to white: its texture is lost, so it says
+nothing of strands or cloth (an over-exposed copy of the white-haired D000388 clipped 70% of its
+crown flat and passed for a white hat; its unclipped 30% show strands at 9 or more)."""
 GRAIN = 0.05
 """The texture's scale (iods): about a strand's width on a face 60-120 pixels between the eyes."""
 BRIM = 0.4
@@ -64,6 +74,10 @@ BARE = 0.1
 that is hair, for a hat: a hat hides the hair there, while every one of the 81 Congress
 portraits (train and test) with hair on its crown shows 40% or more (sideburns, hair over
 the temples)."""
+PAST = -0.3
+"""Lowest face-frame height (iods; the brows are at about -0.35) of the person's pixels past the
+head's outline that may be the hat's: a brim or a crown reaching past the shape model's head;
+lower down, past the cheeks, are the neck, a collar, a hand."""
 REACH = 3.0
 """A pixel is near the crown's colour within REACH standard deviations on each of the three
 Lab axes together (Mahalanobis distance squared below 3 REACH²)."""
@@ -95,13 +109,26 @@ def cue(lab: np.ndarray, band: np.ndarray, person: np.ndarray, frame: FaceFrame,
     mid = np.median(lab[band], axis=0)
     if np.hypot(mid[1] - 128.0, mid[2] - 128.0) >= HAT_CHROMA:
         return "colour"
-    if mid[0] >= WHITE and fine_texture(lab[..., 0], band, frame.iod, GRAIN) < SMOOTH:
+    grain = _grain(lab[..., 0], band, frame.iod)
+    if grain is not None and mid[0] >= WHITE and grain < SMOOTH:
         return "white"
+    if grain is not None and mid[0] >= DIM and grain < CLOTH:
+        return "cloth"
     if _overhang(person, f) >= BRIM:
         return "brim"
     if hair is not None and _edge(hair, person, f) == (True, True):
         return "edge"
     return None
+
+
+def _grain(grey: np.ndarray, band: np.ndarray, iod: float) -> float | None:
+    """The fine texture (`masks.fine_texture` at `GRAIN`) of the crown `band` (h, w bool) in the
+    lightness `grey` (h, w), judged on its pixels below `CLIP` only (an over-exposed photo clips
+    white hair flat, smooth as cloth); None where hardly any are left."""
+    seen = band & (grey < CLIP)
+    if seen.sum() < 10:
+        return None
+    return fine_texture(grey, seen, iod, GRAIN)
 
 
 def _edge(hair: np.ndarray, person: np.ndarray, f: np.ndarray) -> tuple[bool, bool]:
@@ -140,11 +167,13 @@ def _hat_pixels(pix: np.ndarray, kind: str) -> np.ndarray:
 
 
 def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray,
-         band: np.ndarray, f: np.ndarray) -> np.ndarray:
+         band: np.ndarray, f: np.ndarray, head: np.ndarray | None = None) -> np.ndarray:
     """The head-wear mask (h, w bool; empty when there is none) within the hair mask `hair` of the
     photo `lab` (h, w, 3, 8-bit Lab): `band` (h, w bool) is the crown band, `person` the
-    person's silhouette, `f` (h, w, 2) each pixel's face-frame place (see the module's
-    docstring for the rule)."""
+    person's silhouette, `f` (h, w, 2) each pixel's face-frame place, `head` (h, w bool; None:
+    the hat stays within the hair) the head inside its outline, past which the person's pixels
+    above the brows may be the hat's too (a brim, a tall crown: the head's outline follows the
+    shape model there, and cut them off; see the module's docstring for the rule)."""
     empty = np.zeros(hair.shape, bool)
     band = band & hair
     kind = cue(lab, band, person, frame, f, hair)
@@ -156,9 +185,10 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
     near = crown.maha2(lab) < REACH ** 2 * 3
     if below.sum() >= (0.2 * frame.iod) ** 2:
         near &= crown.loglik(lab) > Gauss(lab[below]).loglik(lab)
-    cand = hair & near & (y < 0.0)
+    room = hair if head is None else hair | (person & ~head & (y < PAST))
+    cand = room & near & (y < 0.0)
     cand = cv2.morphologyEx(cand.astype(np.uint8), cv2.MORPH_CLOSE,
-                            strands.disc(0.1 * frame.iod)) & hair.astype(np.uint8)
+                            strands.disc(0.1 * frame.iod)) & room.astype(np.uint8)
     cand = cv2.morphologyEx(cand, cv2.MORPH_OPEN, strands.disc(0.05 * frame.iod)).astype(bool)
     n, cc = cv2.connectedComponents(cand.astype(np.uint8), connectivity=8)
     keep = np.unique(cc[cand & band])
@@ -173,7 +203,7 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
     size = np.bincount(cc.ravel(), minlength=n)
     inside = (np.bincount(cc[hull > 0], minlength=n) > 0.5 * size) & (size < 0.25 * mask.sum())
     inside[np.unique(cc[y >= 0.0])] = False  # hanging past the eyes: hair
-    return fill_holes(mask | inside[cc]) & hair
+    return fill_holes(mask | inside[cc]) & room
 
 
 def headwear_part(mask: np.ndarray, landmarks: np.ndarray) -> Part | None:

@@ -16,7 +16,7 @@ from pictoon.generator.line_template import FaceFrame
 from gen_b_fixtures import filled, iou, landmarks, photo, portrait_lists
 
 FS2K = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "fs2k_train" / "photo"
-RED, BROWN, WHITE = (200, 30, 40), (90, 70, 50), (240, 238, 232)
+RED, BROWN, WHITE, GREY = (200, 30, 40), (90, 70, 50), (240, 238, 232), (90, 92, 98)
 
 
 def painted_hat(pid: str, colour: tuple[int, int, int], brim: float = 1.3
@@ -49,10 +49,10 @@ def model():
     return resolve_style(None).hair_model
 
 
-@pytest.mark.parametrize("colour, cue", [(RED, "colour"), (WHITE, "white")])
+@pytest.mark.parametrize("colour, cue", [(RED, "colour"), (WHITE, "white"), (GREY, "cloth")])
 def test_a_painted_hat_is_headwear_and_the_hair_under_it_stays_hair(model, colour, cue):
-    """B001239 (short hair, held out) with a red cap and a white one: each is found by its own
-    cue, the head-wear mask is the painted hat, the hair mask keeps the hair showing below it
+    """B001239 (short hair, held out) with a red cap, a white one and a grey felt one (a colour
+    hair has, but smooth as no lit hair is): each is found by its own cue, the head-wear mask is the painted hat, the hair mask keeps the hair showing below it
     at both sides and holds no pixel of the hat."""
     rgb, lm, painted = painted_hat("B001239", colour)
     frame = FaceFrame.of(lm)
@@ -206,6 +206,24 @@ def test_a_brim_is_where_the_silhouette_sticks_out_above_the_eyes():
     assert headwear._overhang(head | falling, f) < headwear.BRIM
 
 
+def test_white_hair_clipped_by_over_exposure_is_no_white_hat(model):
+    """The held-out white-haired D000388 over-exposed (linear gain 2.3, `tests/photo_light.py`'s
+    very bright light): 70% of its crown is clipped flat, as smooth as cloth, but its unclipped
+    pixels show the strands, so no hat is found and the crown stays hair (it was taken for a
+    white hat, and only the shaded sides stayed hair, filled dark brown)."""
+    import photo_light
+
+    rgb = photo_light.Light("very-bright", gain=2.3).apply(photo("D000388"))
+    lm = landmarks("D000388")
+    frame = FaceFrame.of(lm)
+    seg = hair.segment(rgb, lm, model)
+    assert seg.headwear is None
+    band = hair._band(frame, seg.head, hair.points_to_radii(seg.back), 40, 140)
+    lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).astype(float)
+    assert (lab[band][:, 0] >= headwear.CLIP).mean() > 0.5  # the case: mostly clipped
+    assert (seg.hair & band).sum() > 0.8 * band.sum()
+
+
 def test_portraits_without_hats_get_none(model):
     """The held-out portraits (short, long, white, blond and bald heads; none wears a hat): no
     head-wear, the hair as it was."""
@@ -215,10 +233,10 @@ def test_portraits_without_hats_get_none(model):
 
 
 @pytest.mark.skipif(not FS2K.is_dir(), reason="FS2K (research use) is not here")
-@pytest.mark.parametrize("name", ["image0188", "image0327"])
+@pytest.mark.parametrize("name", ["image0188", "image0327", "image0162", "image1321"])
 def test_real_caps_are_headwear(model, name):
-    """Two FS2K photos (research use, read at run time, nothing kept): a red cap and a white
-    one, each found above the brows and over the crown, with no hair strands drawn in it."""
+    """Four FS2K photos (research use, read at run time, nothing kept): a red cap, a white
+    one, a black felt hat and a dark police cap (the two last by their smoothness, `cloth`), each found above the brows and over the crown, with no hair strands drawn in it."""
     from pictoon.generator.landmarks import default_detector
     from pictoon.generator.photo import load_photo
 
