@@ -78,6 +78,20 @@ PAST = -0.3
 """Lowest face-frame height (iods; the brows are at about -0.35) of the person's pixels past the
 head's outline that may be the hat's: a brim or a crown reaching past the shape model's head;
 lower down, past the cheeks, are the neck, a collar, a hand."""
+LOW = -0.75
+"""Highest mean face-frame height (iods; the brows are at about -0.35) of a hat's rim over the
+forehead: a beanie or cap sits on the brows, a receding hairline and a high forehead lie
+above it."""
+LEVEL = 0.3
+"""Most departure (iods) of a hat's rim from a straight line, measured as `STRAIGHT` is."""
+CLEAN = 0.04
+"""Most fine wobble (iods RMS, every 0.03 iods about a parabola) of a hat's rim: on FS2K
+(development) the caps' and beanies' rims measured 0.010-0.039, low straight fringes 0.053 and
+more except one blunt fringe (0.023) over long hair."""
+HANG = 0.4
+"""Most share of the person beside the face below the eyes that is hair, under a hat's rim: the
+FS2K caps and beanies measured 0.00-0.33 (a beanie's ear flaps), the low straight fringes 0.46
+and more (long hair hanging)."""
 REACH = 3.0
 """A pixel is near the crown's colour within REACH standard deviations on each of the three
 Lab axes together (Mahalanobis distance squared below 3 REACH²)."""
@@ -100,7 +114,7 @@ def _overhang(person: np.ndarray, f: np.ndarray) -> float:
 
 def cue(lab: np.ndarray, band: np.ndarray, person: np.ndarray, frame: FaceFrame,
         f: np.ndarray, hair: np.ndarray | None = None) -> str | None:
-    """Which cue (`colour`, `white`, `brim`, `edge`) says the crown `band` (h, w bool) of the photo
+    """Which cue (`colour`, `white`, `cloth`, `brim`, `edge`, `rim`) says the crown `band` (h, w bool) of the photo
     `lab` (h, w, 3, 8-bit Lab) is head-wear, None when none does. `person` (h, w bool) is the
     person's silhouette, `f` (h, w, 2) each pixel's face-frame place, `hair` (h, w bool; None:
     no `edge` cue) the hair mask the hat was taken into."""
@@ -118,6 +132,8 @@ def cue(lab: np.ndarray, band: np.ndarray, person: np.ndarray, frame: FaceFrame,
         return "brim"
     if hair is not None and _edge(hair, person, f) == (True, True):
         return "edge"
+    if hair is not None and _rim(hair, person, f):
+        return "rim"
     return None
 
 
@@ -131,24 +147,60 @@ def _grain(grey: np.ndarray, band: np.ndarray, iod: float) -> float | None:
     return fine_texture(grey, seen, iod, GRAIN)
 
 
+def _lower_edge(hair: np.ndarray, f: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
+    """The hair mask `hair` (h, w bool)'s lower edge over the forehead, above the eyes: columns
+    (n,) every `step` iods from -0.9 to 0.9 and the edge's height (n,) in each (NaN: no hair
+    there); `f` (h, w, 2) is each pixel's face-frame place."""
+    x, y = f[..., 0], f[..., 1]
+    cols = np.arange(-0.9, 0.9 + step / 2, step)
+    low = np.full(len(cols), np.nan)
+    for i, c in enumerate(cols):
+        m = hair & (np.abs(x - c) < step / 2) & (y < 0.0)
+        if m.any():
+            low[i] = y[m].max()
+    return cols, low
+
+
+def _departure(cols: np.ndarray, low: np.ndarray, degree: int) -> np.ndarray | None:
+    """How far (iods) each measured height of the edge `low` (n,) at `cols` (n,) lies from the
+    polynomial of `degree` through them; None where under 70% of the columns hold hair."""
+    ok = np.isfinite(low)
+    if ok.mean() < 0.7:
+        return None
+    return low[ok] - np.polyval(np.polyfit(cols[ok], low[ok], degree), cols[ok])
+
+
 def _edge(hair: np.ndarray, person: np.ndarray, f: np.ndarray) -> tuple[bool, bool]:
     """Whether the hair mask's lower edge over the forehead is straight (within `STRAIGHT` of a
     line) and whether the temples below it are bare (hair at most `BARE` of the person there),
     for the masks `hair`, `person` (h, w bool) and each pixel's face-frame place `f` (h, w, 2)."""
     x, y = f[..., 0], f[..., 1]
-    cols = np.arange(-0.9, 0.91, 0.1)
-    low = np.full(len(cols), np.nan)
-    for i, c in enumerate(cols):
-        m = hair & (np.abs(x - c) < 0.05) & (y < 0.0)
-        if m.any():
-            low[i] = y[m].max()
-    ok = np.isfinite(low)
-    if ok.mean() < 0.7:
+    cols, low = _lower_edge(hair, f, 0.1)
+    off = _departure(cols, low, 1)
+    if off is None:
         return False, False
-    line = np.polyval(np.polyfit(cols[ok], low[ok], 1), cols[ok])
     win = (np.abs(x) > 0.95) & (np.abs(x) < 1.5) & (y > np.nanmean(low) + 0.25) & (y < 0.2) & person
     bare = (hair & win).sum() <= BARE * max(win.sum(), 1)
-    return bool(np.abs(low[ok] - line).max() <= STRAIGHT), bool(bare)
+    return bool(np.abs(off).max() <= STRAIGHT), bool(bare)
+
+
+def _rim(hair: np.ndarray, person: np.ndarray, f: np.ndarray) -> bool:
+    """Whether the hair mask `hair` (h, w bool) ends over the forehead in a hat's rim: low (on
+    average below `LOW`), straight (within `LEVEL` of a line) and clean-cut (its fine wobble,
+    every 0.03 iods about a parabola, at most `CLEAN` RMS: a cap's visor arches, but smoothly),
+    with hardly any hair hanging beside the face below the eyes (at most `HANG` of the person
+    there, `person` (h, w bool)); `f` (h, w, 2) is each pixel's face-frame place. A fringe cut
+    straight across shows wisps at its ends and long hair below; a beanie or cap hides both."""
+    x, y = f[..., 0], f[..., 1]
+    cols, low = _lower_edge(hair, f, 0.1)
+    off = _departure(cols, low, 1)
+    if off is None or np.nanmean(low) < LOW or np.abs(off).max() > LEVEL:
+        return False
+    fine = _departure(*_lower_edge(hair, f, 0.03), 2)
+    if fine is None or np.sqrt(np.mean(fine ** 2)) > CLEAN:
+        return False
+    win = person & (np.abs(x) > 0.9) & (np.abs(x) < 1.8) & (y > 0.2) & (y < 1.2)
+    return bool((hair & win).sum() <= HANG * max(win.sum(), 1))
 
 
 def _hat_pixels(pix: np.ndarray, kind: str) -> np.ndarray:
@@ -161,7 +213,7 @@ def _hat_pixels(pix: np.ndarray, kind: str) -> np.ndarray:
         keep = np.hypot(pix[:, 1] - 128.0, pix[:, 2] - 128.0) >= HAT_CHROMA
     elif kind == "white":
         keep = pix[:, 0] >= WHITE
-    else:
+    else:  # cloth, brim, edge, rim
         return pix
     return pix[keep] if keep.sum() >= 10 else pix
 
