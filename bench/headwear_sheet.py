@@ -32,6 +32,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 def figure(path: str) -> None:
     """The docs' figure at `path`: the painted hats' rows."""
     import cv2
+
     from pictoon.editor import ops
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.style import resolve_style
@@ -57,6 +58,7 @@ def measure(photos: list[Path], sheet: str | None) -> None:
     the summary; the contact sheet at `sheet` (None: none)."""
     import cv2
     from bench_generator import person_reference
+
     from gen_b_fixtures import above_chin, filled, iou
     from pictoon.editor import ops
     from pictoon.generator import hair, headwear

@@ -2,7 +2,7 @@
 
 The hair step (`hair.py`) takes the person above and around the face minus skin for hair, so a
 hat was hair: hair fill, hair strands, hair outline. Here the crown band (just inside the
-head's top contour, where a hat is surest) and the hair's lower edge are judged by four cues,
+head's top contour, where a hat is surest) and the hair's lower edge are judged by six cues,
 each a property hair does not have:
 
 - *not a hair colour*: its chroma is beyond any natural hair's (a red, blue or green cap);
@@ -12,12 +12,18 @@ each a property hair does not have:
   draws back in below (a hat's brim; hair falls, it is widest at or below the ears);
 - *a band's edge*: the lower edge over the forehead is a straight line and the temples below it
   are bare (a cap or beanie hides the hair there; hair arches, recedes or comes down as
-  sideburns).
+  sideburns);
+- *cloth*: smooth as no lit hair is, in any colour but near-black (a felt hat, a uniform cap);
+  texture is judged on the pixels the photo did not clip to white (clipped white hair is flat);
+- *a rim*: the lower edge sits low over the brows, straight and clean-cut, with no hair hanging
+  beside the face below it (a beanie, a flat cap; a fringe cut straight shows wisps and long
+  hair).
 
 Where one holds, the head-wear is the person's hair-mask pixels above the eyes whose colour is
 near that of the band's pixels the cue vouches for (beyond hair's chroma, or white; the whole
-band for a shape cue) and nearer it than the hair's below the ears, where there is such hair;
-the piece joined to the band, its gaps closed, with the small pieces of the hair left mostly
+band for the other cues) and nearer it than the hair's below the ears, where there is such hair,
+with the person's pixels above the brows past the head's outline (a brim the shape model cut
+off); the piece joined to the band, its gaps closed, with the small pieces of the hair left mostly
 inside the hat's convex hull and above the eyes (a band, a badge, a visor of another colour).
 The hair keeps the rest: hair under the hat stays hair, and a hat never leaves a bald patch.
 The part is `headwear`, one closed outline line with a fill of kind `headwear` (the photo's
@@ -114,10 +120,10 @@ def _overhang(person: np.ndarray, f: np.ndarray) -> float:
 
 def cue(lab: np.ndarray, band: np.ndarray, person: np.ndarray, frame: FaceFrame,
         f: np.ndarray, hair: np.ndarray | None = None) -> str | None:
-    """Which cue (`colour`, `white`, `cloth`, `brim`, `edge`, `rim`) says the crown `band` (h, w bool) of the photo
-    `lab` (h, w, 3, 8-bit Lab) is head-wear, None when none does. `person` (h, w bool) is the
-    person's silhouette, `f` (h, w, 2) each pixel's face-frame place, `hair` (h, w bool; None:
-    no `edge` cue) the hair mask the hat was taken into."""
+    """Which cue (`colour`, `white`, `cloth`, `brim`, `edge`, `rim`) says the crown `band` (h, w
+    bool) of the photo `lab` (h, w, 3, 8-bit Lab) is head-wear, None when none does. `person`
+    (h, w bool) is the person's silhouette, `f` (h, w, 2) each pixel's face-frame place, `hair`
+    (h, w bool; None: no `edge` or `rim` cue) the hair mask the hat was taken into."""
     if band.sum() < 10:
         return None
     mid = np.median(lab[band], axis=0)

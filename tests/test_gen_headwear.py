@@ -224,6 +224,26 @@ def test_white_hair_clipped_by_over_exposure_is_no_white_hat(model):
     assert (seg.hair & band).sum() > 0.8 * band.sum()
 
 
+def test_a_rim_is_a_low_clean_straight_edge_with_no_hair_below():
+    """The rim cue on drawn masks: hair over the crown ending in a straight line 0.55 iods above
+    the eyes (a beanie's rim) is a rim; the same edge with wisps (a fringe's ends, 0.12 iods
+    every 0.1), with long hair hanging beside the face, or high on the forehead (a hairline
+    1.1 iods up) is not."""
+    lm = landmarks("B001239")
+    frame = FaceFrame.of(lm)
+    f = hair._face_xy(frame, photo("B001239").shape[:2])
+    x, y = f[..., 0], f[..., 1]
+    dome = (x / 1.3) ** 2 + ((y + 0.5) / 1.6) ** 2 < 1
+    person = dome | ((np.abs(x) < 1.6) & (y < 1.5))
+    rim = dome & (y < -0.55)
+    wisps = dome & (y < -0.55 + 0.12 * (np.round(x / 0.1) % 2))
+    hanging = rim | ((np.abs(x) > 1.0) & (np.abs(x) < 1.5) & (y < 1.3) & person)
+    assert headwear._rim(rim, person, f)
+    assert not headwear._rim(wisps, person, f)
+    assert not headwear._rim(hanging, person, f)
+    assert not headwear._rim(dome & (y < -1.1), person, f)
+
+
 def test_portraits_without_hats_get_none(model):
     """The held-out portraits (short, long, white, blond and bald heads; none wears a hat): no
     head-wear, the hair as it was."""
@@ -233,10 +253,12 @@ def test_portraits_without_hats_get_none(model):
 
 
 @pytest.mark.skipif(not FS2K.is_dir(), reason="FS2K (research use) is not here")
-@pytest.mark.parametrize("name", ["image0188", "image0327", "image0162", "image1321"])
+@pytest.mark.parametrize("name", ["image0188", "image0327", "image0162", "image1321", "image0332",
+                                  "image0128"])
 def test_real_caps_are_headwear(model, name):
-    """Four FS2K photos (research use, read at run time, nothing kept): a red cap, a white
-    one, a black felt hat and a dark police cap (the two last by their smoothness, `cloth`), each found above the brows and over the crown, with no hair strands drawn in it."""
+    """Six FS2K photos (research use, read at run time, nothing kept): a red cap, a white one, a
+    black felt hat and a dark police cap (by their smoothness, `cloth`), a knitted beanie and a
+    tweed flat cap (by their rims, `rim`), each found above the brows and over the crown, with no hair strands drawn in it."""
     from pictoon.generator.landmarks import default_detector
     from pictoon.generator.photo import load_photo
 
