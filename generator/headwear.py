@@ -58,7 +58,9 @@ crown that is cloth, not hair: white hair shows its strands (5.0 on the one whit
 portrait of the 81, D000388)."""
 CLOTH = 2.0
 """Most fine texture (as `SMOOTH`) of a crown of any colour that is cloth or felt, not hair, where
-it is not near-black (`DIM`)."""
+it is not near-black (`DIM`): on FS2K (development) and the 75 calibration portraits the
+smoothest such crown without a hat measured 2.4 (a bald one), a black felt hat and a police
+cap 1.75-1.8."""
 DIM = 30.0
 """Least lightness (8-bit L) of a crown whose smoothness (`CLOTH`) says cloth: black hair reads as
 smooth too, its strands lost where the photo clips it to black."""
