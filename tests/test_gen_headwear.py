@@ -42,6 +42,29 @@ def painted_hat(pid: str, colour: tuple[int, int, int], brim: float = 1.3
     return rgb, lm, on
 
 
+FLOWERS = [(230, 60, 120), (250, 210, 40), (240, 240, 235), (220, 40, 50), (250, 140, 180)]
+
+
+def painted_crown(pid: str, model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The portrait `pid` (photo (h, w, 3), landmarks (68, 2)) with a flower crown painted over
+    its hair: nine discs 0.28 iods across in pink, yellow, white and red, along the head's own
+    back contour (found without them) 0.03 iods inside it, from 25 to 155 degrees; and the
+    painted mask (h, w)."""
+    rgb, lm = photo(pid).copy(), landmarks(pid)
+    frame = FaceFrame.of(lm)
+    back = hair.points_to_radii(hair.segment(rgb, lm, model).back)
+    ang = np.deg2rad(np.linspace(25, 155, 9))
+    r = np.interp(ang, hair.ANGLES, back) - 0.03
+    at = hair.to_photo(frame, hair.CENTRE + r[:, None] * np.stack([np.cos(ang), -np.sin(ang)], 1))
+    mask = np.zeros(rgb.shape[:2], np.uint8)
+    for i, p in enumerate(at):
+        disc = np.zeros_like(mask)
+        cv2.circle(disc, (int(round(p[0])), int(round(p[1]))), int(0.28 * frame.iod), 1, -1)
+        rgb[disc > 0] = FLOWERS[i % len(FLOWERS)]
+        mask |= disc
+    return rgb, lm, mask.astype(bool)
+
+
 @pytest.fixture(scope="module")
 def model():
     from pictoon.generator.style import resolve_style
@@ -242,6 +265,24 @@ def test_a_rim_is_a_low_clean_straight_edge_with_no_hair_below():
     assert not headwear._rim(wisps, person, f)
     assert not headwear._rim(hanging, person, f)
     assert not headwear._rim(dome & (y < -1.1), person, f)
+
+
+@pytest.mark.xfail(strict=True, reason="a flower crown over the hair is taken for a hat covering "
+                   "the crown (headwear.py, hair.py's hair under a hat): reported, not fixed here")
+@pytest.mark.parametrize("pid", ["H000067", "B000611"])
+def test_a_flower_crown_leaves_the_hair_whole(model, pid):
+    """Calibration portraits (grey and white hair) with a flower crown painted over the crown:
+    the hair the flowers do not hide, above the eyes, is still filled as hair (was: taken for
+    a hat's crown, the hair under it bald)."""
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.style import resolve_style
+
+    rgb, lm, flowers = painted_crown(pid, model)
+    frame = FaceFrame.of(lm)
+    own = hair.segment(photo(pid), lm, model).hair & ~flowers
+    own &= hair._face_y(frame, rgb.shape[:2]) < -0.3
+    cartoon = Cartoonizer(resolve_style(None))(rgb).cartoon
+    assert (filled(cartoon, ("hair",)) & own).sum() > 0.8 * own.sum()
 
 
 def test_portraits_without_hats_get_none(model):
