@@ -2,7 +2,7 @@
 
 The hair step (`hair.py`) takes the person above and around the face minus skin for hair, so a
 hat was hair: hair fill, hair strands, hair outline. Here the crown band (just inside the
-head's top contour, where a hat is surest) and the hair's lower edge are judged by four cues,
+head's top contour, where a hat is surest) and the hair's lower edge are judged by six cues,
 each a property hair does not have:
 
 - *not a hair colour*: its chroma is beyond any natural hair's (a red, blue or green cap);
@@ -12,12 +12,18 @@ each a property hair does not have:
   draws back in below (a hat's brim; hair falls, it is widest at or below the ears);
 - *a band's edge*: the lower edge over the forehead is a straight line and the temples below it
   are bare (a cap or beanie hides the hair there; hair arches, recedes or comes down as
-  sideburns).
+  sideburns);
+- *cloth*: smooth as no lit hair is, in any colour but near-black (a felt hat, a uniform cap);
+  texture is judged on the pixels the photo did not clip to white (clipped white hair is flat);
+- *a rim*: the lower edge sits low over the brows, straight and clean-cut, with no hair hanging
+  beside the face below it (a beanie, a flat cap; a fringe cut straight shows wisps and long
+  hair).
 
 Where one holds, the head-wear is the person's hair-mask pixels above the eyes whose colour is
 near that of the band's pixels the cue vouches for (beyond hair's chroma, or white; the whole
-band for a shape cue) and nearer it than the hair's below the ears, where there is such hair;
-the piece joined to the band, its gaps closed, with the small pieces of the hair left mostly
+band for the other cues) and nearer it than the hair's below the ears, where there is such hair,
+with the person's pixels above the brows past the head's outline (a brim the shape model cut
+off); the piece joined to the band, its gaps closed, with the small pieces of the hair left mostly
 inside the hat's convex hull and above the eyes (a band, a badge, a visor of another colour).
 The hair keeps the rest: hair under the hat stays hair, and a hat never leaves a bald patch.
 The part is `headwear`, one closed outline line with a fill of kind `headwear` (the photo's
@@ -50,6 +56,18 @@ SMOOTH = 3.0
 """Most fine texture (RMS grey levels of the photo less its blur at `GRAIN` iods) of a white
 crown that is cloth, not hair: white hair shows its strands (5.0 on the one white-crowned
 portrait of the 81, D000388)."""
+CLOTH = 2.0
+"""Most fine texture (as `SMOOTH`) of a crown of any colour that is cloth or felt, not hair, where
+it is not near-black (`DIM`): on FS2K (development) and the 75 calibration portraits the
+smoothest such crown without a hat measured 2.4 (a bald one), a black felt hat and a police
+cap 1.75-1.8."""
+DIM = 30.0
+"""Least lightness (8-bit L) of a crown whose smoothness (`CLOTH`) says cloth: black hair reads as
+smooth too, its strands lost where the photo clips it to black."""
+CLIP = 254.0
+"""Least lightness (8-bit L) of a pixel the photo clipped to white: its texture is lost, so it says
+nothing of strands or cloth (an over-exposed copy of the white-haired D000388 clipped 70% of its
+crown flat and passed for a white hat; its unclipped 30% show strands at 9 or more)."""
 GRAIN = 0.05
 """The texture's scale (iods): about a strand's width on a face 60-120 pixels between the eyes."""
 BRIM = 0.4
@@ -64,6 +82,24 @@ BARE = 0.1
 that is hair, for a hat: a hat hides the hair there, while every one of the 81 Congress
 portraits (train and test) with hair on its crown shows 40% or more (sideburns, hair over
 the temples)."""
+PAST = -0.3
+"""Lowest face-frame height (iods; the brows are at about -0.35) of the person's pixels past the
+head's outline that may be the hat's: a brim or a crown reaching past the shape model's head;
+lower down, past the cheeks, are the neck, a collar, a hand."""
+LOW = -0.75
+"""Highest mean face-frame height (iods; the brows are at about -0.35) of a hat's rim over the
+forehead: a beanie or cap sits on the brows, a receding hairline and a high forehead lie
+above it."""
+LEVEL = 0.3
+"""Most departure (iods) of a hat's rim from a straight line, measured as `STRAIGHT` is."""
+CLEAN = 0.04
+"""Most fine wobble (iods RMS, every 0.03 iods about a parabola) of a hat's rim: on FS2K
+(development) the caps' and beanies' rims measured 0.010-0.039, low straight fringes 0.053 and
+more except one blunt fringe (0.023) over long hair."""
+HANG = 0.4
+"""Most share of the person beside the face below the eyes that is hair, under a hat's rim: the
+FS2K caps and beanies measured 0.00-0.33 (a beanie's ear flaps), the low straight fringes 0.46
+and more (long hair hanging)."""
 REACH = 3.0
 """A pixel is near the crown's colour within REACH standard deviations on each of the three
 Lab axes together (Mahalanobis distance squared below 3 REACH²)."""
@@ -86,22 +122,60 @@ def _overhang(person: np.ndarray, f: np.ndarray) -> float:
 
 def cue(lab: np.ndarray, band: np.ndarray, person: np.ndarray, frame: FaceFrame,
         f: np.ndarray, hair: np.ndarray | None = None) -> str | None:
-    """Which cue (`colour`, `white`, `brim`, `edge`) says the crown `band` (h, w bool) of the photo
-    `lab` (h, w, 3, 8-bit Lab) is head-wear, None when none does. `person` (h, w bool) is the
-    person's silhouette, `f` (h, w, 2) each pixel's face-frame place, `hair` (h, w bool; None:
-    no `edge` cue) the hair mask the hat was taken into."""
+    """Which cue (`colour`, `white`, `cloth`, `brim`, `edge`, `rim`) says the crown `band` (h, w
+    bool) of the photo `lab` (h, w, 3, 8-bit Lab) is head-wear, None when none does. `person`
+    (h, w bool) is the person's silhouette, `f` (h, w, 2) each pixel's face-frame place, `hair`
+    (h, w bool; None: no `edge` or `rim` cue) the hair mask the hat was taken into."""
     if band.sum() < 10:
         return None
     mid = np.median(lab[band], axis=0)
     if np.hypot(mid[1] - 128.0, mid[2] - 128.0) >= HAT_CHROMA:
         return "colour"
-    if mid[0] >= WHITE and fine_texture(lab[..., 0], band, frame.iod, GRAIN) < SMOOTH:
+    grain = _grain(lab[..., 0], band, frame.iod)
+    if grain is not None and mid[0] >= WHITE and grain < SMOOTH:
         return "white"
+    if grain is not None and mid[0] >= DIM and grain < CLOTH:
+        return "cloth"
     if _overhang(person, f) >= BRIM:
         return "brim"
     if hair is not None and _edge(hair, person, f) == (True, True):
         return "edge"
+    if hair is not None and _rim(hair, person, f):
+        return "rim"
     return None
+
+
+def _grain(grey: np.ndarray, band: np.ndarray, iod: float) -> float | None:
+    """The fine texture (`masks.fine_texture` at `GRAIN`) of the crown `band` (h, w bool) in the
+    lightness `grey` (h, w), judged on its pixels below `CLIP` only (an over-exposed photo clips
+    white hair flat, smooth as cloth); None where hardly any are left."""
+    seen = band & (grey < CLIP)
+    if seen.sum() < 10:
+        return None
+    return fine_texture(grey, seen, iod, GRAIN)
+
+
+def _lower_edge(hair: np.ndarray, f: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
+    """The hair mask `hair` (h, w bool)'s lower edge over the forehead, above the eyes: columns
+    (n,) every `step` iods from -0.9 to 0.9 and the edge's height (n,) in each (NaN: no hair
+    there); `f` (h, w, 2) is each pixel's face-frame place."""
+    x, y = f[..., 0], f[..., 1]
+    cols = np.arange(-0.9, 0.9 + step / 2, step)
+    low = np.full(len(cols), np.nan)
+    for i, c in enumerate(cols):
+        m = hair & (np.abs(x - c) < step / 2) & (y < 0.0)
+        if m.any():
+            low[i] = y[m].max()
+    return cols, low
+
+
+def _departure(cols: np.ndarray, low: np.ndarray, degree: int) -> np.ndarray | None:
+    """How far (iods) each measured height of the edge `low` (n,) at `cols` (n,) lies from the
+    polynomial of `degree` through them; None where under 70% of the columns hold hair."""
+    ok = np.isfinite(low)
+    if ok.mean() < 0.7:
+        return None
+    return low[ok] - np.polyval(np.polyfit(cols[ok], low[ok], degree), cols[ok])
 
 
 def _edge(hair: np.ndarray, person: np.ndarray, f: np.ndarray) -> tuple[bool, bool]:
@@ -109,19 +183,32 @@ def _edge(hair: np.ndarray, person: np.ndarray, f: np.ndarray) -> tuple[bool, bo
     line) and whether the temples below it are bare (hair at most `BARE` of the person there),
     for the masks `hair`, `person` (h, w bool) and each pixel's face-frame place `f` (h, w, 2)."""
     x, y = f[..., 0], f[..., 1]
-    cols = np.arange(-0.9, 0.91, 0.1)
-    low = np.full(len(cols), np.nan)
-    for i, c in enumerate(cols):
-        m = hair & (np.abs(x - c) < 0.05) & (y < 0.0)
-        if m.any():
-            low[i] = y[m].max()
-    ok = np.isfinite(low)
-    if ok.mean() < 0.7:
+    cols, low = _lower_edge(hair, f, 0.1)
+    off = _departure(cols, low, 1)
+    if off is None:
         return False, False
-    line = np.polyval(np.polyfit(cols[ok], low[ok], 1), cols[ok])
     win = (np.abs(x) > 0.95) & (np.abs(x) < 1.5) & (y > np.nanmean(low) + 0.25) & (y < 0.2) & person
     bare = (hair & win).sum() <= BARE * max(win.sum(), 1)
-    return bool(np.abs(low[ok] - line).max() <= STRAIGHT), bool(bare)
+    return bool(np.abs(off).max() <= STRAIGHT), bool(bare)
+
+
+def _rim(hair: np.ndarray, person: np.ndarray, f: np.ndarray) -> bool:
+    """Whether the hair mask `hair` (h, w bool) ends over the forehead in a hat's rim: low (on
+    average below `LOW`), straight (within `LEVEL` of a line) and clean-cut (its fine wobble,
+    every 0.03 iods about a parabola, at most `CLEAN` RMS: a cap's visor arches, but smoothly),
+    with hardly any hair hanging beside the face below the eyes (at most `HANG` of the person
+    there, `person` (h, w bool)); `f` (h, w, 2) is each pixel's face-frame place. A fringe cut
+    straight across shows wisps at its ends and long hair below; a beanie or cap hides both."""
+    x, y = f[..., 0], f[..., 1]
+    cols, low = _lower_edge(hair, f, 0.1)
+    off = _departure(cols, low, 1)
+    if off is None or np.nanmean(low) < LOW or np.abs(off).max() > LEVEL:
+        return False
+    fine = _departure(*_lower_edge(hair, f, 0.03), 2)
+    if fine is None or np.sqrt(np.mean(fine ** 2)) > CLEAN:
+        return False
+    win = person & (np.abs(x) > 0.9) & (np.abs(x) < 1.8) & (y > 0.2) & (y < 1.2)
+    return bool((hair & win).sum() <= HANG * max(win.sum(), 1))
 
 
 def _hat_pixels(pix: np.ndarray, kind: str) -> np.ndarray:
@@ -134,17 +221,19 @@ def _hat_pixels(pix: np.ndarray, kind: str) -> np.ndarray:
         keep = np.hypot(pix[:, 1] - 128.0, pix[:, 2] - 128.0) >= HAT_CHROMA
     elif kind == "white":
         keep = pix[:, 0] >= WHITE
-    else:
+    else:  # cloth, brim, edge, rim
         return pix
     return pix[keep] if keep.sum() >= 10 else pix
 
 
 def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray,
-         band: np.ndarray, f: np.ndarray) -> np.ndarray:
+         band: np.ndarray, f: np.ndarray, head: np.ndarray | None = None) -> np.ndarray:
     """The head-wear mask (h, w bool; empty when there is none) within the hair mask `hair` of the
     photo `lab` (h, w, 3, 8-bit Lab): `band` (h, w bool) is the crown band, `person` the
-    person's silhouette, `f` (h, w, 2) each pixel's face-frame place (see the module's
-    docstring for the rule)."""
+    person's silhouette, `f` (h, w, 2) each pixel's face-frame place, `head` (h, w bool; None:
+    the hat stays within the hair) the head inside its outline, past which the person's pixels
+    above the brows may be the hat's too (a brim, a tall crown: the head's outline follows the
+    shape model there, and cut them off; see the module's docstring for the rule)."""
     empty = np.zeros(hair.shape, bool)
     band = band & hair
     kind = cue(lab, band, person, frame, f, hair)
@@ -156,9 +245,10 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
     near = crown.maha2(lab) < REACH ** 2 * 3
     if below.sum() >= (0.2 * frame.iod) ** 2:
         near &= crown.loglik(lab) > Gauss(lab[below]).loglik(lab)
-    cand = hair & near & (y < 0.0)
+    room = hair if head is None else hair | (person & ~head & (y < PAST))
+    cand = room & near & (y < 0.0)
     cand = cv2.morphologyEx(cand.astype(np.uint8), cv2.MORPH_CLOSE,
-                            strands.disc(0.1 * frame.iod)) & hair.astype(np.uint8)
+                            strands.disc(0.1 * frame.iod)) & room.astype(np.uint8)
     cand = cv2.morphologyEx(cand, cv2.MORPH_OPEN, strands.disc(0.05 * frame.iod)).astype(bool)
     n, cc = cv2.connectedComponents(cand.astype(np.uint8), connectivity=8)
     keep = np.unique(cc[cand & band])
@@ -173,7 +263,7 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
     size = np.bincount(cc.ravel(), minlength=n)
     inside = (np.bincount(cc[hull > 0], minlength=n) > 0.5 * size) & (size < 0.25 * mask.sum())
     inside[np.unique(cc[y >= 0.0])] = False  # hanging past the eyes: hair
-    return fill_holes(mask | inside[cc]) & hair
+    return fill_holes(mask | inside[cc]) & room
 
 
 def headwear_part(mask: np.ndarray, landmarks: np.ndarray) -> Part | None:

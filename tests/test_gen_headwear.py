@@ -16,7 +16,7 @@ from pictoon.generator.line_template import FaceFrame
 from gen_b_fixtures import filled, iou, landmarks, photo, portrait_lists
 
 FS2K = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "fs2k_train" / "photo"
-RED, BROWN, WHITE = (200, 30, 40), (90, 70, 50), (240, 238, 232)
+RED, BROWN, WHITE, GREY = (200, 30, 40), (90, 70, 50), (240, 238, 232), (90, 92, 98)
 
 
 def painted_hat(pid: str, colour: tuple[int, int, int], brim: float = 1.3
@@ -42,6 +42,29 @@ def painted_hat(pid: str, colour: tuple[int, int, int], brim: float = 1.3
     return rgb, lm, on
 
 
+FLOWERS = [(230, 60, 120), (250, 210, 40), (240, 240, 235), (220, 40, 50), (250, 140, 180)]
+
+
+def painted_crown(pid: str, model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The portrait `pid` (photo (h, w, 3), landmarks (68, 2)) with a flower crown painted over
+    its hair: nine discs 0.28 iods across in pink, yellow, white and red, along the head's own
+    back contour (found without them) 0.03 iods inside it, from 25 to 155 degrees; and the
+    painted mask (h, w)."""
+    rgb, lm = photo(pid).copy(), landmarks(pid)
+    frame = FaceFrame.of(lm)
+    back = hair.points_to_radii(hair.segment(rgb, lm, model).back)
+    ang = np.deg2rad(np.linspace(25, 155, 9))
+    r = np.interp(ang, hair.ANGLES, back) - 0.03
+    at = hair.to_photo(frame, hair.CENTRE + r[:, None] * np.stack([np.cos(ang), -np.sin(ang)], 1))
+    mask = np.zeros(rgb.shape[:2], np.uint8)
+    for i, p in enumerate(at):
+        disc = np.zeros_like(mask)
+        cv2.circle(disc, (int(round(p[0])), int(round(p[1]))), int(0.28 * frame.iod), 1, -1)
+        rgb[disc > 0] = FLOWERS[i % len(FLOWERS)]
+        mask |= disc
+    return rgb, lm, mask.astype(bool)
+
+
 @pytest.fixture(scope="module")
 def model():
     from pictoon.generator.style import resolve_style
@@ -49,10 +72,10 @@ def model():
     return resolve_style(None).hair_model
 
 
-@pytest.mark.parametrize("colour, cue", [(RED, "colour"), (WHITE, "white")])
+@pytest.mark.parametrize("colour, cue", [(RED, "colour"), (WHITE, "white"), (GREY, "cloth")])
 def test_a_painted_hat_is_headwear_and_the_hair_under_it_stays_hair(model, colour, cue):
-    """B001239 (short hair, held out) with a red cap and a white one: each is found by its own
-    cue, the head-wear mask is the painted hat, the hair mask keeps the hair showing below it
+    """B001239 (short hair, held out) with a red cap, a white one and a grey felt one (a colour
+    hair has, but smooth as no lit hair is): each is found by its own cue, the head-wear mask is the painted hat, the hair mask keeps the hair showing below it
     at both sides and holds no pixel of the hat."""
     rgb, lm, painted = painted_hat("B001239", colour)
     frame = FaceFrame.of(lm)
@@ -206,6 +229,62 @@ def test_a_brim_is_where_the_silhouette_sticks_out_above_the_eyes():
     assert headwear._overhang(head | falling, f) < headwear.BRIM
 
 
+def test_white_hair_clipped_by_over_exposure_is_no_white_hat(model):
+    """The held-out white-haired D000388 over-exposed (linear gain 2.3, `tests/photo_light.py`'s
+    very bright light): 70% of its crown is clipped flat, as smooth as cloth, but its unclipped
+    pixels show the strands, so no hat is found and the crown stays hair (it was taken for a
+    white hat, and only the shaded sides stayed hair, filled dark brown)."""
+    import photo_light
+
+    rgb = photo_light.Light("very-bright", gain=2.3).apply(photo("D000388"))
+    lm = landmarks("D000388")
+    frame = FaceFrame.of(lm)
+    seg = hair.segment(rgb, lm, model)
+    assert seg.headwear is None
+    band = hair._band(frame, seg.head, hair.points_to_radii(seg.back), 40, 140)
+    lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).astype(float)
+    assert (lab[band][:, 0] >= headwear.CLIP).mean() > 0.5  # the case: mostly clipped
+    assert (seg.hair & band).sum() > 0.8 * band.sum()
+
+
+def test_a_rim_is_a_low_clean_straight_edge_with_no_hair_below():
+    """The rim cue on drawn masks: hair over the crown ending in a straight line 0.55 iods above
+    the eyes (a beanie's rim) is a rim; the same edge with wisps (a fringe's ends, 0.12 iods
+    every 0.1), with long hair hanging beside the face, or high on the forehead (a hairline
+    1.1 iods up) is not."""
+    lm = landmarks("B001239")
+    frame = FaceFrame.of(lm)
+    f = hair._face_xy(frame, photo("B001239").shape[:2])
+    x, y = f[..., 0], f[..., 1]
+    dome = (x / 1.3) ** 2 + ((y + 0.5) / 1.6) ** 2 < 1
+    person = dome | ((np.abs(x) < 1.6) & (y < 1.5))
+    rim = dome & (y < -0.55)
+    wisps = dome & (y < -0.55 + 0.12 * (np.round(x / 0.1) % 2))
+    hanging = rim | ((np.abs(x) > 1.0) & (np.abs(x) < 1.5) & (y < 1.3) & person)
+    assert headwear._rim(rim, person, f)
+    assert not headwear._rim(wisps, person, f)
+    assert not headwear._rim(hanging, person, f)
+    assert not headwear._rim(dome & (y < -1.1), person, f)
+
+
+@pytest.mark.xfail(strict=True, reason="a flower crown over the hair is taken for a hat covering "
+                   "the crown (headwear.py, hair.py's hair under a hat): reported, not fixed here")
+@pytest.mark.parametrize("pid", ["H000067", "B000611"])
+def test_a_flower_crown_leaves_the_hair_whole(model, pid):
+    """Calibration portraits (grey and white hair) with a flower crown painted over the crown:
+    the hair the flowers do not hide, above the eyes, is still filled as hair (was: taken for
+    a hat's crown, the hair under it bald)."""
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.style import resolve_style
+
+    rgb, lm, flowers = painted_crown(pid, model)
+    frame = FaceFrame.of(lm)
+    own = hair.segment(photo(pid), lm, model).hair & ~flowers
+    own &= hair._face_y(frame, rgb.shape[:2]) < -0.3
+    cartoon = Cartoonizer(resolve_style(None))(rgb).cartoon
+    assert (filled(cartoon, ("hair",)) & own).sum() > 0.8 * own.sum()
+
+
 def test_portraits_without_hats_get_none(model):
     """The held-out portraits (short, long, white, blond and bald heads; none wears a hat): no
     head-wear, the hair as it was."""
@@ -215,10 +294,12 @@ def test_portraits_without_hats_get_none(model):
 
 
 @pytest.mark.skipif(not FS2K.is_dir(), reason="FS2K (research use) is not here")
-@pytest.mark.parametrize("name", ["image0188", "image0327"])
+@pytest.mark.parametrize("name", ["image0188", "image0327", "image0162", "image1321", "image0332",
+                                  "image0128"])
 def test_real_caps_are_headwear(model, name):
-    """Two FS2K photos (research use, read at run time, nothing kept): a red cap and a white
-    one, each found above the brows and over the crown, with no hair strands drawn in it."""
+    """Six FS2K photos (research use, read at run time, nothing kept): a red cap, a white one, a
+    black felt hat and a dark police cap (by their smoothness, `cloth`), a knitted beanie and a
+    tweed flat cap (by their rims, `rim`), each found above the brows and over the crown, with no hair strands drawn in it."""
     from pictoon.generator.landmarks import default_detector
     from pictoon.generator.photo import load_photo
 
