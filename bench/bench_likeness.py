@@ -306,9 +306,9 @@ def report_faces(rows: Rows) -> None:
     """Print each face's measures, photo | cartoon (a small set's r is read off these)."""
     photo, ours = rows.array("photo"), rows.array("ours")
     short = ("eye", "mouth/face", "upper", "lower", "brow-eye", "face w/h")
-    print(f"  {'photo | cartoon':18s}" + "".join(f"{s:>14s}" for s in short))
+    print(f"  {'photo | cartoon':18s}" + "".join(f"{s:>15s}" for s in short))
     for k, name in enumerate(rows.names):
-        print(f"  {name:18s}" + "".join(f"{f'{a:.3f} | {b:.3f}':>14s}"
+        print(f"  {name:18s}" + "".join(f"{f'{a:.3f} | {b:.3f}':>15s}"
                                         for a, b in zip(photo[k], ours[k])))
 
 

@@ -39,16 +39,16 @@ def picks(pool: list[tuple[str, list[float]]]) -> list[tuple[str, str]]:
 
 def face_crop(rgb: np.ndarray, landmarks: np.ndarray, *images: np.ndarray) -> list[np.ndarray]:
     """`images` (each the size of `rgb`, (h, w, 3)) cut to one box round the face of
-    `landmarks` (68, 2): 3.4 x 4.0 inter-ocular distances from 1.7 above the eyes, made smaller
+    `landmarks` (68, 2): 3.6 x 4.5 inter-ocular distances from 2.1 above the eyes, made smaller
     (same shape) where the photo is, and moved inside it."""
     from pictoon.generator.line_template import FaceFrame
 
     f = FaceFrame.of(landmarks)
     h, w = rgb.shape[:2]
-    k = min(1.0, w / (3.4 * f.iod), h / (4.0 * f.iod))
-    bw, bh = int(3.4 * f.iod * k), int(4.0 * f.iod * k)
+    k = min(1.0, w / (3.6 * f.iod), h / (4.5 * f.iod))
+    bw, bh = int(3.6 * f.iod * k), int(4.5 * f.iod * k)
     x0 = int(np.clip(f.mid[0] - bw / 2, 0, w - bw))
-    y0 = int(np.clip(f.mid[1] - 1.7 * f.iod * k, 0, h - bh))
+    y0 = int(np.clip(f.mid[1] - 2.1 * f.iod * k, 0, h - bh))
     return [im[y0:y0 + bh, x0:x0 + bw] for im in images]
 
 
