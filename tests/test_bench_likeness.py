@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "bench"))
@@ -18,7 +19,8 @@ _spec = importlib.util.spec_from_file_location("bench_likeness",
 bench = importlib.util.module_from_spec(_spec)
 sys.modules["bench_likeness"] = bench  # dataclasses look their module up
 _spec.loader.exec_module(bench)
-import likeness_sheet  # noqa: E402  (bench/, on the path above)
+import likeness_lids  # noqa: E402  (bench/, on the path above)
+import likeness_sheet  # noqa: E402
 
 LANDMARKS = np.asarray(json.loads((ROOT / "tests" / "data" / "everyday" / "masks.json")
                                   .read_text())["astronaut"]["landmarks"], float)
@@ -53,18 +55,41 @@ def test_a_thicker_lower_lip_is_measured_as_one():
     assert abs(after[3] - before[3] - 0.05) < 0.01 and np.isclose(after[2], before[2])
 
 
-def test_the_cartoon_of_a_portrait_measures_close_to_its_photo():
+@pytest.fixture(scope="module")
+def made():
+    """(style, a held-out test portrait's cartoon)."""
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.photo import load_photo
     from pictoon.generator.style import resolve_style
 
+    style = resolve_style(None)
     face = bench.PORTRAITS / f"{bench.SPLIT['test'][0]}.jpg"
-    res = Cartoonizer(resolve_style(None))(*load_photo(face))
-    photo = bench.photo_measures(res.cartoon.landmarks)
-    drawn = bench.cartoon_measures(res.cartoon)
+    return style, Cartoonizer(style)(*load_photo(face)).cartoon
+
+
+def test_the_cartoon_of_a_portrait_measures_close_to_its_photo(made):
+    cartoon = made[1]
+    photo = bench.photo_measures(cartoon.landmarks)
+    drawn = bench.cartoon_measures(cartoon)
     assert abs(drawn[1] - photo[1]) < 0.02  # mouth width / face width
     assert abs(drawn[5] / photo[5] - 1) < 0.1  # face width / height
     assert 0.5 < drawn[0] / photo[0] < 1.2  # eye aspect: the lids are matched, not copied
+
+
+def test_lids_held_to_the_landmarks_move_the_lids_alone(made):
+    style, cartoon = made
+    plain = likeness_lids.template_at_means(style, cartoon, cartoon.landmarks)
+    same, moved = (likeness_lids.held(cartoon, plain, w) for w in (0.0, 1.0))
+    for side in ("eye_left", "eye_right"):
+        for line in cartoon.parts[side].lines:
+            want = (plain if line.name in likeness_lids.LIDS else cartoon).parts[side].line(line.name)
+            assert np.allclose(moved.parts[side].line(line.name).points, want.points)
+            assert np.allclose(same.parts[side].line(line.name).points, line.points)
+    assert np.allclose(moved.parts["mouth"].lip, cartoon.parts["mouth"].lip)
+    # the lids on the landmarks carry the photo's eye better than the matched ones do
+    ratio = [bench.cartoon_measures(c)[0] / bench.photo_measures(cartoon.landmarks)[0]
+             for c in (cartoon, moved)]
+    assert abs(ratio[1] - 1) < abs(ratio[0] - 1)
 
 
 def test_the_bootstrap_resamples_whole_groups():
