@@ -6,7 +6,8 @@ step starts from a trained person mask: MediaPipe's general selfie-segmentation 
 `@mediapipe/selfie_segmentation`), run by the `ai-edge-litert` runtime. It takes a 256 x 256
 RGB picture in [0, 1] and gives the probability of *person* per pixel; it was trained on
 head-and-shoulders selfies, so it is shown a crop of that framing round the face
-(`head_box`), squeezed to 256 x 256 as MediaPipe does, and its answer is stretched back.
+(`head_box`), squeezed to 256 x 256 as MediaPipe does, and its answer is stretched back; where
+that crop reaches past the photo, also the crop cut to the photo's frame (`segment_person`).
 """
 
 from __future__ import annotations
@@ -55,13 +56,32 @@ def head_box(landmarks: np.ndarray) -> tuple[float, float, float, float]:
 
 def segment_person(rgb: np.ndarray, box: tuple[float, float, float, float]) -> np.ndarray:
     """Probability of *person* (float32 (H, W), the size of `rgb` (H, W, 3)) from the model run on
-    `box` of the photo; the box's part outside the photo is shown black (as MediaPipe pads), and
-    the photo outside the box gets 0."""
-    import cv2
+    `box` of the photo; the photo outside the box gets 0.
 
+    Where the box reaches past the photo (a tight crop: the face fills it), the model is run on
+    two framings and a pixel is person only as far as both say so (the lower probability): the
+    box with black past the photo's border (as MediaPipe pads), and the box cut to the photo's
+    frame (only what the photo shows, squeezed as MediaPipe squeezes any picture). Each alone
+    takes a busy backdrop for the person where the other does not: black round a small photo
+    makes its whole rectangle read as the person, and a dark crowd filling a tight crop reads
+    as hair down to the shoulders."""
     h, w = rgb.shape[:2]
     x0, y0, x1, y1 = (int(round(v)) for v in box)
     x1, y1 = max(x1, x0 + 1), max(y1, y0 + 1)
+    cut = (max(x0, 0), max(y0, 0), min(x1, w), min(y1, h))
+    out = _framed(rgb, (x0, y0, x1, y1))
+    if cut != (x0, y0, x1, y1) and cut[2] > cut[0] and cut[3] > cut[1]:
+        out = np.minimum(out, _framed(rgb, cut))
+    return out
+
+
+def _framed(rgb: np.ndarray, box: tuple[int, int, int, int]) -> np.ndarray:
+    """The model's probability of *person* (float32, the size of `rgb` (H, W, 3)) on the integer
+    `box` (x0, y0, x1, y1) squeezed to `SIZE`; black past the photo's border, 0 outside the box."""
+    import cv2
+
+    h, w = rgb.shape[:2]
+    x0, y0, x1, y1 = box
     pad = (max(0, -y0), max(0, y1 - h), max(0, -x0), max(0, x1 - w))
     crop = rgb[max(y0, 0):min(y1, h), max(x0, 0):min(x1, w), :3]
     crop = cv2.copyMakeBorder(np.ascontiguousarray(crop), *pad, cv2.BORDER_CONSTANT, value=0)

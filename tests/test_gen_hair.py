@@ -237,6 +237,30 @@ def test_the_person_mask_agrees_with_the_studio_backdrop():
     assert prob[:y0].max() == 0 and prob[:, x1 + 1:].max() == 0 and prob[y0:y1, x0:x1].max() > 0.5
 
 
+def test_a_tight_crop_on_a_busy_backdrop_keeps_the_backdrop_out_of_the_person():
+    """The GRID frames (CC BY 4.0) laid over scikit-image's café photo (CC0) by their chroma-key
+    masks and cropped tight round the face, so the model's head-and-shoulders box reaches past
+    the photo on every side: the person mask keeps to the person above the chin (IoU 0.94-0.98).
+    Shown black past the border alone, the photo's rectangle read as the person (0.61-0.77)."""
+    import everyday
+    from pictoon.generator.person import head_box, segment_person
+    from pictoon.protocol.face import eye_centres, interocular
+
+    got = []
+    for name in ("grid-sbia1a", "grid-brbk7n", "grid-lbax4n", "grid-lrwp9a"):
+        s = everyday.backdrop(everyday.sample(name), "skimage", "data/coffee.png")
+        mid, d = np.mean(eye_centres(s.landmarks), axis=0), interocular(s.landmarks)
+        x0, y0 = (int(v) for v in np.maximum(mid - [2.0 * d, 2.2 * d], 0))
+        x1, y1 = (int(v) for v in mid + [2.0 * d, 2.2 * d])
+        rgb, lm = np.ascontiguousarray(s.rgb[y0:y1, x0:x1]), s.landmarks - [x0, y0]
+        box = head_box(lm)
+        assert box[0] < 0 and box[1] < 0 and box[2] > rgb.shape[1] and box[3] > rgb.shape[0]
+        keep = above_chin(rgb.shape[:2], lm)
+        person = segment_person(rgb, box) >= 0.5
+        got.append(iou(person & keep, s.person[y0:y1, x0:x1] & keep))
+    assert min(got) >= 0.90, got
+
+
 @pytest.mark.parametrize("pid", ["D000197", "B001228"])
 def test_long_hair_is_kept_whole_and_filled(trained, pid):
     """Long hair (held-out portraits) hangs below the chin in the hair mask, its fill in the
