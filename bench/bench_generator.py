@@ -295,8 +295,10 @@ def person_reference(photo: np.ndarray) -> np.ndarray:
     """The reference person mask: MediaPipe's selfie segmentation run on the whole photo
     (squeezed to 256 x 256, as MediaPipe does), threshold 0.5. It is the same model the hair
     step uses, on a different crop, so after the change the IoU measures how faithfully the
-    cartoon keeps the person's silhouette, not the model; on the studio portraits
-    `backdrop_mask` (no model) is a second, independent reference."""
+    cartoon keeps the person's silhouette, not the model (and where the head's box reaches past
+    the photo on every side, as on FS2K, the hair step's second framing is this very crop:
+    `person.segment_person`); on the studio portraits `backdrop_mask` (no model) is a second,
+    independent reference."""
     from pictoon.generator.person import segment_person
     h, w = photo.shape[:2]
     return segment_person(photo, (0, 0, w, h)) >= 0.5
