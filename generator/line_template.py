@@ -357,6 +357,19 @@ class LinePrior:
                    bool(d.get("detail", False)))
 
 
+LID_FOLLOW = 1.0
+"""The default share of the way the matched eyelids move to the template on the landmarks.
+Matching in the aligned frame, where every eye is warped onto the mean eye, flattens each
+eye by a share of its own unrelated to the photo's (docs/generator.md, Likeness); on the
+lids' landmarks the cartoon carries the person's eye. Chosen on development sets only
+(`bench/likeness_lids.py`): from w 0 to 1 the eye aspect's r rises 0.830 -> 0.951 on the 41
+training portraits and 0.877 -> 0.976 on FS2K's 269 frontal training pairs, whose artist F rises
+too (eyes 0.7130 -> 0.7261 mean, higher on 221 pairs, lower on 47; whole head 0.6033 -> 0.6047),
+each step of 0.25 higher than the last; the committed training drawings' lids lie closest at
+0.5 (0.0091 IOD, 0.0096 at 1, 0.0105 at 0), but those drawings are in the style's own sampler,
+which favours the lids as matched. `train-style` keeps this value (see docs/generator.md)."""
+
+
 @dataclass
 class TemplatePriors:
     """The priors of every line of a style, in its aligned frame (mean shape `mean_shape`)."""
@@ -366,6 +379,9 @@ class TemplatePriors:
     mean_shape: np.ndarray  # (68, 2)
     n_drawings: int = 0
     fills: dict[str, str] = field(default_factory=lambda: {"face": "skin", "mouth": "lips"})
+    lid_follow: float = LID_FOLLOW
+    """How far the matched eyelids are pulled to the template on the landmarks (their prior
+    means, which the warp lays on the photo's eye), 0 (as matched) to 1 (see `LID_FOLLOW`)."""
 
     @property
     def iod(self) -> float:
@@ -398,15 +414,20 @@ class TemplatePriors:
         """The priors as JSON (stored in a style's header)."""
         return {"lines": [lp.to_dict() for lp in self.lines], "lip": self.lip.tolist(),
                 "mean_shape": self.mean_shape.tolist(), "n_drawings": self.n_drawings,
-                "fills": dict(self.fills)}
+                "fills": dict(self.fills), "lid_follow": self.lid_follow}
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "TemplatePriors":
-        """The priors stored in a style's header `d`."""
+        """The priors stored in a style's header `d`; a style written before `lid_follow` was a
+        setting draws the eyes at today's `LID_FOLLOW` (its lids' flattening was no choice of
+        its artist's, see `LID_FOLLOW`). A share outside [0, 1] is a damaged header."""
+        follow = float(d.get("lid_follow", LID_FOLLOW))
+        if not 0.0 <= follow <= 1.0:
+            raise ValueError(f"lid_follow {follow} is outside [0, 1]")
         return cls([LinePrior.from_dict(x) for x in d["lines"]],
                    np.array(d["lip"], dtype=np.float64),
                    np.array(d["mean_shape"], dtype=np.float64), int(d.get("n_drawings", 0)),
-                   dict(d.get("fills", {"face": "skin", "mouth": "lips"})))
+                   dict(d.get("fills", {"face": "skin", "mouth": "lips"})), follow)
 
 
 MIN_SD = 0.012

@@ -216,8 +216,41 @@ def match_template(t_prime: np.ndarray, priors: TemplatePriors, seed: int = 0
     Returns protocol `Part`s in the aligned frame; the mouth keeps the style's neutral lip and its
     lines index it. Hair is not matched here (see `hair.py`)."""
     fits = match_lines(prepare(t_prime), priors, np.random.default_rng(seed))
-    return priors.parts({k: f.points for k, f in fits.items()},
-                        {k: f.on for k, f in fits.items()})
+    parts = priors.parts({k: f.points for k, f in fits.items()},
+                         {k: f.on for k, f in fits.items()})
+    return follow_lids(parts, priors, priors.lid_follow)
+
+
+EYES = ("eye_left", "eye_right")
+LIDS = ("upper_lid", "lower_lid")
+
+
+def follow_lids(parts: Mapping[str, Part], priors: TemplatePriors, share: float
+                ) -> dict[str, Part]:
+    """Copies of the aligned-frame `parts` whose eyelids have moved the `share` (0-1) of the way
+    from where they were matched to their prior means, the template the warp lays on the photo's
+    eye landmarks (`TemplatePriors.lid_follow`): matched on a sketch of the mean eye, the lids
+    flatten every eye by a share unrelated to the photo's. A drawn double eyelid moves as its
+    upper lid does on average, so the lid does not cross it."""
+    out = dict(parts)
+    if share == 0.0:
+        return out
+    for side in EYES:
+        if side not in parts:
+            continue
+        lines = {ln.name: ln for ln in parts[side].lines}
+        moved = {}
+        for name in LIDS:
+            if name in lines:
+                ln = lines[name]
+                mean = priors[f"{side}.{name}"].mean
+                moved[name] = replace(ln, points=ln.points + share * (mean - ln.points))
+        if "crease" in lines and "upper_lid" in moved:
+            shift = (moved["upper_lid"].points - lines["upper_lid"].points).mean(axis=0)
+            moved["crease"] = replace(lines["crease"], points=lines["crease"].points + shift)
+        part = parts[side]
+        out[side] = replace(part, lines=[moved.get(ln.name, ln) for ln in part.lines])
+    return out
 
 
 def match_lines(img: np.ndarray, priors: TemplatePriors, rng: np.random.Generator

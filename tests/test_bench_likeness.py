@@ -73,22 +73,33 @@ def test_the_cartoon_of_a_portrait_measures_close_to_its_photo(made):
     drawn = bench.cartoon_measures(cartoon)
     assert abs(drawn[1] - photo[1]) < 0.02  # mouth width / face width
     assert abs(drawn[5] / photo[5] - 1) < 0.1  # face width / height
-    assert 0.5 < drawn[0] / photo[0] < 1.2  # eye aspect: the lids are matched, not copied
+    assert 0.7 < drawn[0] / photo[0] < 1.2  # eye aspect: the lids follow the landmarks
 
 
-def test_lids_held_to_the_landmarks_move_the_lids_alone(made):
+def test_the_experiments_shares_redraw_the_eyes_as_cartoonize_draws_them(made):
+    """`likeness_lids.held` at a share gives the eyes `cartoonize` draws at that `lid_follow`,
+    and nothing else changes."""
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.photo import load_photo
+
     style, cartoon = made
-    plain = likeness_lids.template_at_means(style, cartoon, cartoon.landmarks)
-    same, moved = (likeness_lids.held(cartoon, plain, w) for w in (0.0, 1.0))
+    priors = style.template_priors
+    face = load_photo(bench.PORTRAITS / f"{bench.SPLIT['test'][0]}.jpg")
+    was, priors.lid_follow = priors.lid_follow, 0.0
+    try:
+        matched = Cartoonizer(style)(*face)
+    finally:
+        priors.lid_follow = was
+    same, shipped = (likeness_lids.held(style, matched, w) for w in (0.0, was))
     for side in ("eye_left", "eye_right"):
         for line in cartoon.parts[side].lines:
-            want = (plain if line.name in likeness_lids.LIDS else cartoon).parts[side].line(line.name)
-            assert np.allclose(moved.parts[side].line(line.name).points, want.points)
-            assert np.allclose(same.parts[side].line(line.name).points, line.points)
-    assert np.allclose(moved.parts["mouth"].lip, cartoon.parts["mouth"].lip)
-    # the lids on the landmarks carry the photo's eye better than the matched ones do
+            assert np.allclose(shipped.parts[side].line(line.name).points, line.points)
+            assert np.allclose(same.parts[side].line(line.name).points,
+                               matched.cartoon.parts[side].line(line.name).points)
+    assert np.allclose(shipped.parts["mouth"].lip, cartoon.parts["mouth"].lip)
+    # the lids that follow the landmarks carry the photo's eye better than the matched ones do
     ratio = [bench.cartoon_measures(c)[0] / bench.photo_measures(cartoon.landmarks)[0]
-             for c in (cartoon, moved)]
+             for c in (same, shipped)]
     assert abs(ratio[1] - 1) < abs(ratio[0] - 1)
 
 
