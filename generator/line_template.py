@@ -364,10 +364,11 @@ eye by a share of its own unrelated to the photo's (docs/generator.md, Likeness)
 lids' landmarks the cartoon carries the person's eye. Chosen on development sets only
 (`bench/likeness_lids.py`): from w 0 to 1 the eye aspect's r rises 0.830 -> 0.951 on the 41
 training portraits and 0.877 -> 0.976 on FS2K's 269 frontal training pairs, whose artist F rises
-too (eyes 0.7130 -> 0.7261 mean, higher on 221 pairs, lower on 47; whole head 0.6033 -> 0.6047),
-each step of 0.25 higher than the last; the committed training drawings' lids lie closest at
-0.5 (0.0091 IOD, 0.0096 at 1, 0.0105 at 0), but those drawings are in the style's own sampler,
-which favours the lids as matched. `train-style` keeps this value (see docs/generator.md)."""
+too (eyes 0.7130 -> 0.7261 mean, higher on 221 pairs, lower on 47; whole head 0.6033 ->
+0.6047), every step of 0.25 higher than the last (the means; no median falls); the committed
+training drawings' lids lie closest at 0.5 (0.0091 IOD, 0.0096 at 1, 0.0105 at 0), but those
+drawings are in the style's own sampler, which favours the lids as matched. `train-style`
+keeps this value (see docs/generator.md)."""
 
 
 @dataclass
