@@ -22,14 +22,16 @@ from .errors import PictoonError
 from .face import eye_centres, interocular
 from .geometry import Strokes, catmull_rom, signed_area, split_strokes, strokes
 
-FILL_ORDER = ("skin", "hair", "hair_shade", "headwear", "beard", "beard_shade", "lips", "mouth",
-              "teeth", "lens", "frame")
+FILL_ORDER = ("skin", "hair", "hair_shade", "headwear", "ornament", "beard", "beard_shade", "lips",
+              "mouth", "teeth", "lens", "frame")
 """Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part),
 `teeth` the opening above its `teeth` line (`mouth.teeth_shape`: nothing while it is shut); a
-hat (`headwear`) over the hair and the skin it covers; `beard` (a beard's or moustache's
-region, its closed outline) lies over the skin, under the lips; a `*_shade` is the strands
-drawn inside that fill (`SHADED`); `lens` is a glasses rim's inside, the skin faintly
-tinted (`tint`) or a sunglass's dark glass, and `frame` the glasses' lines (`FRAMED`)."""
+hat (`headwear`) over the hair and the skin it covers, an ornament worn on the hair
+(`ornament`: a flower crown, a headband; each closed outline, in the head-wear's colour) over
+the hair alone; `beard` (a beard's or moustache's region, its closed outline) lies over the
+skin, under the lips; a `*_shade` is the strands drawn inside that fill (`SHADED`); `lens` is a
+glasses rim's inside, the skin faintly tinted (`tint`) or a sunglass's dark glass, and `frame`
+the glasses' lines (`FRAMED`)."""
 _RANK = {kind: i for i, kind in enumerate(FILL_ORDER)}
 SHADED = {"hair_strands": "hair", "beard": "beard", "moustache": "beard"}
 """Parts whose `strand_*` lines lie inside a fill (part name -> fill kind): where the theme
@@ -88,6 +90,8 @@ class Theme:
         if kind == "frame":
             return (own or {}).get("frame", self.ink) if self.personal else \
                 self.fills.get("frame", self.ink)
+        if kind == "ornament":  # worn on the hair: the head-wear's colour
+            return self.fill("headwear", own)
         if kind not in self.fills:
             return None
         return (own or {}).get(kind, self.fills[kind]) if self.personal else self.fills[kind]
@@ -346,7 +350,7 @@ def _fills(cartoon: Cartoon, drawing: Drawing, teeth: dict[int, tuple[np.ndarray
                     if ln.name.startswith("ear") and not c]
         elif paths and part.fill == "hair":
             out += [(part.name, "hair", region) for region in hair[1]] if hair else []
-        elif part.fill == "beard":  # each closed outline (a beard's); the rest no border
+        elif part.fill in ("beard", "ornament"):  # each closed outline; the rest no border
             out += [(part.name, part.fill, p) for _, p, c in paths if c]
         elif paths:
             out.append((part.name, part.fill, _chain([(p, c) for _, p, c in paths])))
