@@ -127,7 +127,7 @@ class Cartoonizer:
               ) -> tuple[dict[str, Part], dict[str, str]]:
         """The hair's parts by name (`hair`, its `hair_strands`; none without a hair model or
         hair) and the photo's hair and skin colours for the cartoon's fills."""
-        from . import hair, light
+        from . import hair, light, ornament
         from .age_lines import age_part
         from .colours import photo_colours
         from .facial_hair import FILL, facial_hair_parts
@@ -143,6 +143,8 @@ class Cartoonizer:
             ratio = np.array([size[0] / w, size[1] / h])
             landmarks = (landmarks + 0.5) * ratio - 0.5  # pixel centres onto pixel centres
         seg = None if model is None else hair.segment(photo, landmarks, model)
+        if seg is not None:  # the hair whole under a flower crown, a headband
+            seg = ornament.rehair(photo, seg, landmarks, model)
         parts = ({} if seg is None
                  else hair.hair_parts(photo, seg, landmarks, self.style.strand_params))
         correction = light.measure(photo, landmarks)  # one light for every fill

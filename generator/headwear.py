@@ -42,10 +42,13 @@ from pictoon.protocol.cartoon import Line, Part
 
 from . import strands
 from .line_template import FaceFrame
-from .masks import TOLERANCE, WIDTH, Gauss, fill_holes, fine_texture, outline, past_border
+from .masks import TOLERANCE, WIDTH, Gauss, fill_holes, fine_texture, outline, past_border, skin_sample
 
 PART = "headwear"
-"""The head-wear's part name and fill kind."""
+"""The head-wear's part name and a hat's fill kind."""
+ORNAMENT = "ornament"
+"""An ornament's fill kind (`protocol/look.py` paints it over the hair, in the head-wear's
+colour, and runs the skin up to the hair, not to it)."""
 HAT_CHROMA = 40.0
 """Least chroma (Lab a, b distance from grey) of a crown that is not hair: on the 81 Congress
 portraits (train and test) the most colourful hair measured 32 (red-blond); a saturated red,
@@ -100,6 +103,19 @@ HANG = 0.4
 """Most share of the person beside the face below the eyes that is hair, under a hat's rim: the
 FS2K caps and beanies measured 0.00-0.33 (a beanie's ear flaps), the low straight fringes 0.46
 and more (long hair hanging)."""
+SOLID = 0.5
+"""Most share of its convex hull above the eyes that an ornament's colourful pixels fill
+(`ornament`), halfway between the development sets' crowns and hats: wreaths and flower crowns
+painted on calibration portraits filled 0.23-0.41, FS2K's red cap 0.62 (the one hat there the
+`colour` cue finds; the other cues' hats, filled whole, 0.65-0.98), red caps painted on the
+same calibration portraits 0.70-0.99."""
+VIVID = 0.5
+"""Least share of the crown band that is colourful (`_vivid`) for its colourful pixels to be
+weighed as an ornament whatever cue found them: flat-painted flowers of many colours pass
+`cloth` with their medians' chroma under `HAT_CHROMA` (a half crown on a calibration portrait,
+development: 0.9); FS2K's hats found by the other cues show at most 0.04."""
+UNLIKE = 30.0
+"""Least Lab distance from the skin's median of an ornament's colourful pixels (`_vivid`)."""
 REACH = 3.0
 """A pixel is near the crown's colour within REACH standard deviations on each of the three
 Lab axes together (Mahalanobis distance squared below 3 REACH²)."""
@@ -246,6 +262,13 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
     if below.sum() >= (0.2 * frame.iod) ** 2:
         near &= crown.loglik(lab) > Gauss(lab[below]).loglik(lab)
     room = hair if head is None else hair | (person & ~head & (y < PAST))
+    vivid = _vivid(lab, frame, person & (y < 0.0))
+    if kind == "colour" or (vivid & band).sum() >= VIVID * band.sum():
+        # flowers, a wreath, a headband: the colourful pixels alone, where worn on the hair
+        vivid = cv2.morphologyEx(vivid.astype(np.uint8), cv2.MORPH_OPEN,
+                                 strands.disc(0.03 * frame.iod)).astype(bool)
+        if vivid.sum() >= (0.5 * frame.iod) ** 2 and ornament(vivid, f):
+            return vivid
     cand = room & near & (y < 0.0)
     cand = cv2.morphologyEx(cand.astype(np.uint8), cv2.MORPH_CLOSE,
                             strands.disc(0.1 * frame.iod)) & room.astype(np.uint8)
@@ -255,10 +278,9 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
     mask = np.isin(cc, keep[keep > 0])
     if mask.sum() < (0.5 * frame.iod) ** 2:
         return empty
+    hull = _hull(mask)
     # what is left of the hair mostly inside the hat's convex hull is its band, badge or brim in
     # another colour: hair under a hat shows below its edge and beside it
-    hull = np.zeros(hair.shape, np.uint8)
-    cv2.fillPoly(hull, [cv2.convexHull(np.argwhere(mask)[:, ::-1].astype(np.int32))], 1)
     n, cc = cv2.connectedComponents((hair & ~mask).astype(np.uint8), connectivity=8)
     size = np.bincount(cc.ravel(), minlength=n)
     inside = (np.bincount(cc[hull > 0], minlength=n) > 0.5 * size) & (size < 0.25 * mask.sum())
@@ -266,20 +288,64 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
     return fill_holes(mask | inside[cc]) & room
 
 
-def headwear_part(mask: np.ndarray, landmarks: np.ndarray) -> Part | None:
+def _vivid(lab: np.ndarray, frame: FaceFrame, where: np.ndarray) -> np.ndarray:
+    """The pixels of `where` (h, w bool) in the photo `lab` (h, w, 3, 8-bit Lab) beyond hair's
+    chroma (`HAT_CHROMA`) and unlike the face's skin (Lab distance over `UNLIKE` from its
+    median: a ruddy forehead is as colourful as a flower)."""
+    out = where & (np.hypot(lab[..., 1] - 128.0, lab[..., 2] - 128.0) >= HAT_CHROMA)
+    skin = skin_sample(frame, where.shape) & ~out
+    if skin.sum() >= 10:
+        out &= np.linalg.norm(lab - np.median(lab[skin], axis=0), axis=-1) > UNLIKE
+    return out
+
+
+def _hull(mask: np.ndarray) -> np.ndarray:
+    """The convex hull (h, w bool) of the non-empty mask `mask` (h, w bool)."""
+    hull = np.zeros(mask.shape, np.uint8)
+    cv2.fillPoly(hull, [cv2.convexHull(np.argwhere(mask)[:, ::-1].astype(np.int32))], 1)
+    return hull > 0
+
+
+def ornament(wear: np.ndarray, f: np.ndarray) -> bool:
+    """Whether the head-wear `wear` (h, w bool) is an ornament worn on the hair - a flower
+    crown, a headband, a tiara - rather than a hat over the crown: it fills under `SOLID` of its
+    convex hull above the eyes (the hair shows between its pieces, or round its arc); a cap or
+    a hat is one solid piece. `f` (h, w, 2) is each pixel's face-frame place."""
+    above = f[..., 1] < 0.0
+    hull = _hull(wear) & above
+    return bool((wear & above).sum() < SOLID * max(hull.sum(), 1))
+
+
+def headwear_part(mask: np.ndarray, landmarks: np.ndarray, worn: bool = False) -> Part | None:
     """The `headwear` part for the head-wear `mask` (h, w bool) of the face with `landmarks`
-    (68, 2): its outline as one closed line (one stroke), simplified within the hair's tolerance
-    as a closed polygon, its spikes kept (a brim's tips are the hat's, not noise), moved past the
-    photo's border where the hat is cut by it (not outlined there), filled with kind
-    `headwear`; None for an empty mask."""
+    (68, 2): a hat's outline as one closed line (one stroke), filled with kind `headwear`; an
+    ornament's (`worn`: a flower crown, a headband) one closed line per piece (`outline`,
+    `outline_2`, ...; pieces under 0.1 iods across left out), filled with kind `ornament` over
+    the hair. Each is simplified within the hair's tolerance as a closed polygon, its spikes
+    kept (a brim's tips are the hat's, not noise), moved past the photo's border where the
+    photo cuts it (not outlined there); None for an empty mask."""
+    frame = FaceFrame.of(landmarks)
+    pieces = [mask]
+    if worn:
+        n, cc, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
+        pieces = [cc == i for i in np.argsort(-stats[:, cv2.CC_STAT_AREA])
+                  if i > 0 and stats[i, cv2.CC_STAT_AREA] >= (0.1 * frame.iod) ** 2]
+    lines: list[Line] = []
+    for piece in pieces:
+        pts = _closed_outline(piece, frame)
+        if pts is not None:
+            name = "outline" if not lines else f"outline_{len(lines) + 1}"
+            lines.append(Line(name, pts, width=WIDTH * frame.iod, taper=(0.0, 0.0), closed=True))
+    return Part(PART, lines, fill=ORNAMENT if worn else PART) if lines else None
+
+
+def _closed_outline(mask: np.ndarray, frame: FaceFrame) -> np.ndarray | None:
+    """The outline (n, 2) of the largest piece of `mask` (h, w bool), simplified and moved past
+    the photo's border as `headwear_part` says; None where it is too small to draw."""
     c = outline(mask)
     if c is None or len(c) < 8:
         return None
-    frame = FaceFrame.of(landmarks)
     tol = float(TOLERANCE * frame.iod)
     pts = cv2.approxPolyDP(c.reshape(-1, 1, 2).astype(np.float32), tol, True).reshape(-1, 2)
     pts = past_border(pts.astype(np.float64), mask.shape, frame.iod)
-    if len(pts) < 3:
-        return None
-    line = Line("outline", pts, width=WIDTH * frame.iod, taper=(0.0, 0.0), closed=True)
-    return Part(PART, [line], fill=PART)
+    return pts if len(pts) >= 3 else None
