@@ -26,7 +26,7 @@ import numpy as np
 from pictoon.protocol.cartoon import Line, Part
 
 from . import strands
-from .headwear import GRAIN, headwear_part
+from .headwear import GRAIN, headwear_part, ornament
 from .headwear import find as find_headwear
 from .line_template import FaceFrame
 from .masks import (
@@ -654,7 +654,9 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
     `side_right` (where each side's patch meets the face)."""
     frame = FaceFrame.of(landmarks)
     if seg.headwear is not None:
-        return _under_hat(seg, frame)
+        if not ornament(seg.headwear, _face_xy(frame, seg.head.shape)):
+            return _under_hat(seg, frame)
+        seg = replace(seg, hair=seg.hair | seg.headwear, headwear=None)  # the hair whole under it
     if not seg.bald and seg.person is not None:
         arcs = _hair_arcs(seg, frame)
         if arcs and (_spans_crown(arcs[0].points, frame) or not _one_sided(seg, frame)):
@@ -776,7 +778,9 @@ def hair_parts(photo_rgb: np.ndarray, seg: Segmentation, landmarks: np.ndarray,
         photo_rgb, seg.hair, landmarks, strand_params)
     if lines is not None:
         out[strands.PART] = lines
-    hat = None if seg.headwear is None else headwear_part(seg.headwear, landmarks)
+    hat = None if seg.headwear is None else headwear_part(
+        seg.headwear, landmarks,
+        ornament(seg.headwear, _face_xy(FaceFrame.of(landmarks), seg.headwear.shape)))
     if hat is not None:
         out[hat.name] = hat
     return out
