@@ -267,22 +267,30 @@ def test_a_rim_is_a_low_clean_straight_edge_with_no_hair_below():
     assert not headwear._rim(dome & (y < -1.1), person, f)
 
 
-@pytest.mark.xfail(strict=True, reason="a flower crown over the hair is taken for a hat covering "
-                   "the crown (headwear.py, hair.py's hair under a hat): reported, not fixed here")
 @pytest.mark.parametrize("pid", ["H000067", "B000611"])
 def test_a_flower_crown_leaves_the_hair_whole(model, pid):
-    """Calibration portraits (grey and white hair) with a flower crown painted over the crown:
-    the hair the flowers do not hide, above the eyes, is still filled as hair (was: taken for
-    a hat's crown, the hair under it bald)."""
+    """Calibration portraits (grey and white hair) with a flower crown painted over the crown
+    (kept out of choosing `headwear.SOLID`): the hair the flowers do not hide, above the eyes,
+    is still filled as hair (was: taken for a hat's crown, the hair under it bald), and the
+    crown is drawn over it as head-wear, its switch taking it away and leaving hair."""
+    from pictoon.editor import ops
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.style import resolve_style
 
     rgb, lm, flowers = painted_crown(pid, model)
     frame = FaceFrame.of(lm)
-    own = hair.segment(photo(pid), lm, model).hair & ~flowers
+    bare = hair.segment(photo(pid), lm, model).hair
+    own = bare & ~flowers
     own &= hair._face_y(frame, rgb.shape[:2]) < -0.3
     cartoon = Cartoonizer(resolve_style(None))(rgb).cartoon
     assert (filled(cartoon, ("hair",)) & own).sum() > 0.8 * own.sum()
+    assert "headwear" in cartoon.parts
+    worn = filled(cartoon, ("ornament",))
+    assert (worn & flowers).sum() > 0.5 * flowers.sum() and (worn & own).sum() < 0.1 * own.sum()
+    under = bare & flowers  # the hair the crown hides: hair under it too, no bald patch
+    off = ops.set_part_on(cartoon, "headwear", False)
+    assert (filled(off, ("hair",)) & under).sum() > 0.8 * under.sum()
+    assert not filled(off, ("ornament",)).any()
 
 
 def test_portraits_without_hats_get_none(model):
