@@ -26,6 +26,10 @@ with the person's pixels above the brows past the head's outline (a brim the sha
 off); the piece joined to the band, its gaps closed, with the small pieces of the hair left mostly
 inside the hat's convex hull and above the eyes (a band, a badge, a visor of another colour).
 The hair keeps the rest: hair under the hat stays hair, and a hat never leaves a bald patch.
+Colourful head-wear that fills under half its convex hull (`ornament`: a flower crown, a wreath,
+a headband, worn on the hair that shows between its pieces) is kept alone, with no hull filled
+in; `ornament.py` finds the hair under it again and it is drawn over that hair (fill kind
+`ornament`, one outline per piece).
 The part is `headwear`, one closed outline line with a fill of kind `headwear` (the photo's
 own colour in the `colour` theme), switchable off like any part (`pictoon edit --off headwear`).
 

@@ -293,6 +293,26 @@ def test_a_flower_crown_leaves_the_hair_whole(model, pid):
     assert not filled(off, ("ornament",)).any()
 
 
+def test_an_ornament_fills_little_of_its_hull_and_a_hat_much():
+    """The solidity rule on drawn masks: nine discs along an arc over the crown (a flower
+    crown) and a band along it (a headband) are ornaments; a dome over the crown (a cap) and the
+    same dome with a badge cut out are not."""
+    lm = landmarks("B001239")
+    frame = FaceFrame.of(lm)
+    f = hair._face_xy(frame, photo("B001239").shape[:2])
+    x, y = f[..., 0], f[..., 1]
+    ang = np.deg2rad(np.linspace(20, 160, 9))
+    discs = np.zeros(x.shape, bool)
+    for a in ang:
+        discs |= np.hypot(x - 1.4 * np.cos(a), y + 0.4 + 1.4 * np.sin(a)) < 0.25
+    r = np.hypot(x, y + 0.4)
+    band = (np.abs(r - 1.2) < 0.1) & (y < -0.5)
+    dome = (r < 1.4) & (y < -0.7)
+    badge = dome & ~((np.abs(x) < 0.2) & (np.abs(y + 1.2) < 0.2))
+    assert headwear.ornament(discs, f) and headwear.ornament(band, f)
+    assert not headwear.ornament(dome, f) and not headwear.ornament(badge, f)
+
+
 def test_portraits_without_hats_get_none(model):
     """The held-out portraits (short, long, white, blond and bald heads; none wears a hat): no
     head-wear, the hair as it was."""
