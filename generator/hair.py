@@ -656,7 +656,9 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
     if seg.headwear is not None:
         if not ornament(seg.headwear, _face_xy(frame, seg.head.shape)):
             return _under_hat(seg, frame)
-        seg = replace(seg, hair=seg.hair | seg.headwear, headwear=None)  # the hair whole under it
+        worn = cv2.morphologyEx((seg.hair | seg.headwear).astype(np.uint8), cv2.MORPH_CLOSE,
+                                strands.disc(0.15 * frame.iod)).astype(bool)
+        seg = replace(seg, hair=fill_holes(worn), headwear=None)  # the hair whole under it
     if not seg.bald and seg.person is not None:
         arcs = _hair_arcs(seg, frame)
         if arcs and (_spans_crown(arcs[0].points, frame) or not _one_sided(seg, frame)):
