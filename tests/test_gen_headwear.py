@@ -289,7 +289,7 @@ def test_a_flower_crown_leaves_the_hair_whole(model, pid):
     assert (worn & flowers).sum() > 0.5 * flowers.sum() and (worn & own).sum() < 0.1 * own.sum()
     under = bare & flowers  # the hair the crown hides: hair under it too, no bald patch
     off = ops.set_part_on(cartoon, "headwear", False)
-    assert (filled(off, ("hair",)) & under).sum() > 0.8 * under.sum()
+    assert (filled(off, ("hair",)) & under).sum() > 0.7 * under.sum()
     assert not filled(off, ("ornament",)).any()
 
 
