@@ -5,8 +5,10 @@ development measurement on photos with hats.
     .venv/bin/python bench/headwear_sheet.py --dev LIST [--sheet /tmp/hats.png]
 
 The figure: three held-out portraits with a hat painted over the crown (`tests/test_gen_headwear.py`'s
-`painted_hat`, the tests' own cases: a red cap, a white one, a grey felt one) - photo | cartoon in
-the `colour` theme | the same with the `headwear` part switched off (`pictoon edit --off headwear`).
+`painted_hat`, the tests' own cases: a red cap, a white one, a grey felt one) and a calibration
+portrait with the tests' flower crown (`painted_crown`, H000067: an ornament, drawn over the hair
+kept whole) - photo | cartoon in the `colour` theme | the same with the `headwear` part switched
+off (`pictoon edit --off headwear`).
 
 `--dev`: for each photo named in LIST (a text file, one photo path a line; FS2K's hat photos are
 named by eye and their list stays outside git, as FS2K's labels do), which cue finds a hat,
@@ -30,7 +32,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 
 def figure(path: str) -> None:
-    """The docs' figure at `path`: the painted hats' rows."""
+    """The docs' figure at `path`: the painted hats' rows and the flower crown's."""
     import cv2
 
     from pictoon.editor import ops
@@ -38,12 +40,14 @@ def figure(path: str) -> None:
     from pictoon.generator.style import resolve_style
     from pictoon.protocol.atomic import atomic_path
     from pictoon.render import render_image
-    from test_gen_headwear import GREY, RED, WHITE, painted_hat
+    from test_gen_headwear import GREY, RED, WHITE, painted_crown, painted_hat
 
     cartoonize = Cartoonizer(resolve_style(None))
+    photos = [painted_hat(pid, colour)[0]
+              for pid, colour in (("B001239", RED), ("C001035", WHITE), ("B001228", GREY))]
+    photos.append(painted_crown("H000067", cartoonize.style.hair_model)[0])
     rows = []
-    for pid, colour in (("B001239", RED), ("C001035", WHITE), ("B001228", GREY)):
-        rgb, _, _ = painted_hat(pid, colour)
+    for rgb in photos:
         cartoon = cartoonize(rgb).cartoon
         size = rgb.shape[1::-1]
         drawn = [cv2.resize(render_image(c, None, "ink", "colour")[..., :3], size)
