@@ -15,7 +15,7 @@ import time
 from collections.abc import Callable
 from concurrent.futures import Future
 from dataclasses import dataclass, field, replace
-from typing import TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
@@ -27,6 +27,9 @@ from . import align, line_template, sampling, teeth
 from .landmarks import Face, LandmarkDetector, default_detector
 from .shape_model import ShapeModel, default_shape_model
 from .style import Style
+
+if TYPE_CHECKING:
+    from .neck import NeckFit
 
 T = TypeVar("T")
 
@@ -84,9 +87,10 @@ class Cartoonizer:
         # the mouth is this face's own lips (the style's are a mean's), as the photo shows it
         parts["mouth"], photo_mouth = teeth.photo_mouth(parts["mouth"], face.points,
                                                         teeth.read_mouth(photo, face.points))
-        hair, colours = hair_job.result()
+        hair, colours, neck_fit = hair_job.result()
         glasses, frame_colours = _glasses(photo, face.points, parts)
-        parts = {**hair, **parts, **glasses}  # over the eyes and brows
+        neck = _neck(neck_fit, face.points, photo.shape[:2], parts, hair)
+        parts = {**neck, **hair, **parts, **glasses}  # behind the face; over the eyes and brows
         colours = colours | frame_colours
         t["hair"] = time.perf_counter()  # what was left of the hair once the lines were done
         h, w, style = photo.shape[0], photo.shape[1], self.style
@@ -124,13 +128,15 @@ class Cartoonizer:
         return parts, parts_aligned, aligned, t_prime
 
     def _hair(self, photo: np.ndarray, landmarks: np.ndarray
-              ) -> tuple[dict[str, Part], dict[str, str]]:
+              ) -> tuple[dict[str, Part], dict[str, str], NeckFit | None]:
         """The hair's parts by name (`hair`, its `hair_strands`; none without a hair model or
-        hair) and the photo's hair and skin colours for the cartoon's fills."""
+        hair), the photo's hair and skin colours for the cartoon's fills, and the neck's fit
+        from the person less the hair (None without a hair model: no person mask)."""
         from . import hair, light
         from .age_lines import age_part
         from .colours import photo_colours
         from .facial_hair import FILL, facial_hair_parts
+        from .neck import measure
 
         model = self.style.hair_model
         k = min(1.0, HAIR_IOD / interocular(landmarks))
@@ -153,7 +159,24 @@ class Cartoonizer:
         if parts and k < 1.0:
             parts = line_template.warp_parts(parts, lambda q: (q + 0.5) / ratio - 0.5, 1.0 / k)
         colours = photo_colours(photo, seg, landmarks, correction)
-        return parts, colours | ({FILL: beard_colour} if colours and beard_colour else {})
+        fit = None if seg is None or seg.person is None else measure(seg.person & ~seg.hair, landmarks)
+        return parts, colours | ({FILL: beard_colour} if colours and beard_colour else {}), fit
+
+
+def _neck(fit: NeckFit | None, landmarks: np.ndarray, shape: tuple[int, int],
+          lines: dict[str, Part], hair: dict[str, Part]) -> dict[str, Part]:
+    """The `neck` part by name (none without a `fit` or below the canvas) of a face with
+    `landmarks` (68, 2) in a photo of `shape` (h, w): stroked a little lighter than the face's
+    contour in `lines`, its stretch under the beard in `hair` covered."""
+    from .facial_hair import BEARD
+    from .neck import neck_part, under_beard
+
+    if fit is None:
+        return {}
+    face = lines.get("face")
+    width = 0.8 * max((ln.width for ln in face.lines), default=2.0) if face else 2.0
+    part = neck_part(fit, landmarks, shape, width)
+    return {} if part is None else {part.name: under_beard(part, hair.get(BEARD))}
 
 
 def _glasses(photo: np.ndarray, landmarks: np.ndarray, parts: dict[str, Part]

@@ -75,6 +75,11 @@ TEETH = "teeth"
 upper lip alone, the opening above it is the `teeth` fill, and only its stretch inside the
 opening is drawn (`mouth.teeth_shape`)."""
 
+NECK = "neck"
+"""The part of this name (fill `skin`, lines `left` and `right`: the neck's sides from under
+the jaw down) is filled between its two lines and a sag across their lower ends
+(`look.neck_fill`); older documents have none."""
+
 
 def is_teeth(part: "Part", line: "Line") -> bool:
     """Whether `line` is the mouth `part`'s own teeth line (`TEETH`): points of its own in a part

@@ -17,7 +17,7 @@ from typing import Mapping
 import numpy as np
 
 from . import mouth
-from .cartoon import Cartoon, Line, Part, is_teeth
+from .cartoon import NECK, Cartoon, Line, Part, is_teeth
 from .errors import PictoonError
 from .face import eye_centres, interocular
 from .geometry import Strokes, catmull_rom, signed_area, split_strokes, strokes
@@ -332,6 +332,9 @@ def _fills(cartoon: Cartoon, drawing: Drawing, teeth: dict[int, tuple[np.ndarray
                         else catmull_rom(part.lip[12:], closed=True, samples=8)))
             out += [(part.name, "teeth", teeth[id(ln)][0]) for ln in part.lines
                     if ln.on and id(ln) in teeth]
+        elif part.fill == "skin" and part.name == NECK:
+            if len(paths) == 2:  # (a side switched off leaves no region between)
+                out.append((part.name, "skin", neck_fill([p for _, p, _ in paths])))
         elif paths and part.fill == "skin":
             jaw = _chain(_longest_line(paths))
             top = hat if hat is not None else hidden
@@ -368,7 +371,7 @@ def _head_centre(cartoon: Cartoon, by_part) -> np.ndarray:
         d = right - left
         return (left + right) / 2 + 0.35 * np.array([-d[1], d[0]])
     for part in cartoon.parts.values():
-        if part.fill == "skin" and by_part.get(part.name):
+        if part.fill == "skin" and part.name != NECK and by_part.get(part.name):
             pts = np.vstack([p for _, p, _ in by_part[part.name]])
             return (pts.min(0) + pts.max(0)) / 2
     pts = np.vstack([p for paths in by_part.values() for _, p, _ in paths])
@@ -510,6 +513,26 @@ def _chain(paths: list[tuple[np.ndarray, bool]]) -> np.ndarray:
         p, (head, tail) = open_.pop(i), near[i]
         chain.append(p if head <= tail else p[::-1])
     return np.concatenate(chain)
+
+
+def neck_fill(sides: list[np.ndarray], samples: int = 12) -> np.ndarray:
+    """The neck's region (n, 2) between its two side paths (each (m, 2), from the jaw down): down
+    one side, across the lower ends by an arc sagging a quarter of their gap (a drawn neck's
+    base, not a cut), up the other side; closed over the jaw by the chord of their tops, which
+    the face's skin covers."""
+    a, b = sides
+    if a[0][1] > a[-1][1]:  # from the top down
+        a = a[::-1]
+    if np.hypot(*(b[-1] - a[-1])) > np.hypot(*(b[0] - a[-1])):
+        b = b[::-1]
+    end, start = a[-1], b[0]
+    gap = max(float(np.hypot(*(start - end))), 1e-9)
+    n = np.array([-(start - end)[1], (start - end)[0]]) / gap
+    if np.dot(n, (a[0] + b[-1]) / 2 - end) > 0:
+        n = -n
+    s = np.linspace(0.0, 1.0, samples)[1:-1, None]
+    arc = end + s * (start - end) + n * (0.25 * gap) * np.sin(np.pi * s)
+    return np.vstack([a, arc, b])
 
 
 def _dome(poly: np.ndarray, samples: int = 24) -> np.ndarray:

@@ -1,0 +1,196 @@
+"""The neck: two lines from under the jaw downwards, filled with the skin (a part of its own).
+
+A cartoon without a neck is a head floating over the collar, and the person's silhouette above
+the chin holds the neck beside the jaw. The neck's width and lean are read from the person
+mask below the jaw, less the hair hanging beside it: per row across the face's own axes, the
+run of person pixels under the chin; its narrowest width under the chin (rows smoothed over
+three, so one notch is not the neck) and a straight line through its centres. Where the mask
+is unsure (hair or a collar all round, the canvas ending at the chin, a beard wider than the
+neck) the width is held within priors from the jaw's width (`WIDTH`) and the lean within
+`LEAN`. The lines start on the jaw's outline, run down a little past the chin and flare a
+little at their ends, as a drawn neck turns into the shoulders, and fade out (`TAPER`); a
+beard covers their stretch inside its outline, as it covers the jaw's.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pictoon.protocol.cartoon import NECK, Line, Part
+
+from .hair import to_face, to_photo
+from .line_template import FaceFrame
+
+NAME = NECK
+WIDTH = (0.55, 0.85)
+"""The neck's width held within these fractions of the jaw's (landmarks 4 to 12, across the
+face): where the mask says less (a notch, hair over the neck) or more (a collar, hair all
+round), the nearer bound. Chosen on the training portraits and FS2K (development)."""
+PRIOR = 0.70
+"""The neck's width, as a fraction of the jaw's, where the mask shows no neck at all."""
+LEAN = 0.35
+"""The most the neck's centre line leans, in face widths sideways per face height down."""
+ROWS = (0.1, 0.8, 0.05)
+"""The rows read below the chin: from, to and step, in inter-ocular distances."""
+LENGTH = 0.75
+"""How far below the chin the neck lines end (inter-ocular distances), or the canvas's bottom."""
+FLARE = 0.12
+"""How far each line turns out at its end, as a fraction of the neck's width."""
+TAPER = (0.08, 0.55)
+"""A neck line's taper: sharp at the jaw, fading out at its end."""
+
+
+@dataclass(frozen=True)
+class NeckFit:
+    """The neck in the face frame (inter-ocular distances): its `width`, its centre's `x` at
+    the chin's height and its `lean` (sideways per unit down); `sure` when the person mask gave
+    the width within the priors (else it was held to them, or the prior taken)."""
+
+    width: float
+    x: float
+    lean: float
+    sure: bool
+
+
+def measure(person: np.ndarray, landmarks: np.ndarray) -> NeckFit:
+    """The neck's fit from the `person` mask (h, w bool; the hair beside the neck left out) of a
+    face with `landmarks` (68, 2): the narrowest person run under the chin, held within `WIDTH`
+    of the jaw's width, and the lean of the runs' centres within `LEAN`."""
+    frame = FaceFrame.of(landmarks)
+    f = to_face(frame, frame.lm)
+    jaw = float(f[12, 0] - f[4, 0])
+    chin_x, chin_y = f[8]
+    lo, hi = WIDTH[0] * jaw, WIDTH[1] * jaw
+    xs = np.arange(-3.0, 3.0 + 1e-9, 0.02)
+    rows = []
+    for t in np.arange(chin_y + ROWS[0], chin_y + ROWS[1] + 1e-9, ROWS[2]):
+        run = _run(person, frame, xs, float(t), chin_x)
+        if run is not None:
+            rows.append((float(t), *run))
+    if not rows:
+        return NeckFit(PRIOR * jaw, float(chin_x), 0.0, False)
+    r = np.array(rows)
+    width = r[:, 2] - r[:, 1]
+    smooth = np.array([np.median(width[max(0, i - 1):i + 2]) for i in range(len(width))])
+    narrow = float(smooth.min())
+    width_fit = float(np.clip(narrow, lo, hi))
+    centres = (r[:, 1] + r[:, 2]) / 2
+    good = (smooth >= lo) & (smooth <= 1.3 * hi)
+    if good.sum() >= 3:
+        lean, x0 = np.polyfit(r[good, 0] - chin_y, centres[good], 1)
+    elif good.any():
+        lean, x0 = 0.0, float(np.median(centres[good]))
+    else:
+        lean, x0 = 0.0, float(chin_x)
+    x0 = float(np.clip(x0, chin_x - 0.25 * jaw, chin_x + 0.25 * jaw))
+    return NeckFit(width_fit, x0, float(np.clip(lean, -LEAN, LEAN)), lo <= narrow <= hi)
+
+
+def _run(person: np.ndarray, frame: FaceFrame, xs: np.ndarray, t: float, x0: float
+         ) -> tuple[float, float] | None:
+    """The (left, right) face-frame ends of the run of `person` (h, w bool) pixels across the
+    row `t` (sampled at `xs`) that holds, or lies nearest, `x0`; None where the row leaves the
+    photo, holds no person near `x0`, or the run reaches the sampled row's ends (no edge seen)."""
+    h, w = person.shape
+    p = np.round(to_photo(frame, np.stack([xs, np.full_like(xs, t)], axis=-1))).astype(int)
+    inside = (p[:, 0] >= 0) & (p[:, 0] < w) & (p[:, 1] >= 0) & (p[:, 1] < h)
+    i0 = int(np.argmin(np.abs(xs - x0)))
+    if not inside[i0]:
+        return None
+    on = np.zeros(len(xs), bool)
+    on[inside] = person[p[inside, 1], p[inside, 0]]
+    near = np.flatnonzero(on & (np.abs(xs - x0) <= 0.3))
+    if not len(near):
+        return None
+    i = int(near[np.argmin(np.abs(near - i0))])
+    a, b = i, i
+    while a > 0 and on[a - 1]:
+        a -= 1
+    while b < len(xs) - 1 and on[b + 1]:
+        b += 1
+    if a == 0 or b == len(xs) - 1 or not inside[a - 1] or not inside[b + 1]:
+        return None  # the run meets the photo's border or the row's end: no edge seen
+    return float(xs[a]), float(xs[b])
+
+
+def neck_part(fit: NeckFit, landmarks: np.ndarray, shape: tuple[int, int], width: float
+              ) -> Part | None:
+    """The `neck` part (lines `left`, `right`, stroked `width` pixels, fill `skin`) of the face
+    with `landmarks` (68, 2) in a photo of `shape` (h, w), as `fit` says; None where the chin is
+    at the photo's bottom (no neck to draw)."""
+    frame = FaceFrame.of(landmarks)
+    f = to_face(frame, frame.lm)
+    chin_y = float(f[8, 1])
+    lines = []
+    for side, name in ((-1, "left"), (1, "right")):
+        pts = _side(fit, f, side, chin_y)
+        pts = _in_canvas(to_photo(frame, pts), shape)
+        if pts is None:
+            return None
+        lines.append(Line(name, pts, width=width, taper=TAPER))
+    return Part(NAME, lines, fill="skin")
+
+
+def _side(fit: NeckFit, f: np.ndarray, side: int, chin_y: float) -> np.ndarray:
+    """One neck line's points (n, 2) in the face frame (`f`: the landmarks there): from the jaw's
+    outline at the neck's edge down `LENGTH` past the chin, flaring at its end."""
+    jaw = f[3:9] if side < 0 else f[8:14]
+    order = np.argsort(jaw[:, 0])
+    edge0 = fit.x + side * fit.width / 2
+    top = float(np.interp(edge0, jaw[order, 0], jaw[order, 1]))
+    top = min(top, chin_y)
+    t = np.linspace(top, chin_y + LENGTH, 7)
+    down = (t - chin_y) / LENGTH
+    flare = FLARE * fit.width * np.clip(down, 0.0, None) ** 2
+    x = fit.x + fit.lean * (t - chin_y) + side * (fit.width / 2 + flare)
+    x[0] = edge0  # on the jaw itself
+    return np.stack([x, t], axis=-1)
+
+
+def _in_canvas(pts: np.ndarray, shape: tuple[int, int]) -> np.ndarray | None:
+    """`pts` (n, 2) down to where they leave the canvas of `shape` (h, w) at its bottom (the last
+    point on the border); None where fewer than two are left."""
+    h = shape[0]
+    out = [pts[0]]
+    for a, b in zip(pts, pts[1:]):
+        if b[1] > h - 1:
+            if a[1] < h - 1:
+                out.append(a + (b - a) * (h - 1 - a[1]) / (b[1] - a[1]))
+            break
+        out.append(b)
+    return np.array(out) if len(out) >= 2 and out[-1][1] - out[0][1] > 1.0 else None
+
+
+def under_beard(neck: Part, beard: Part | None) -> Part:
+    """`neck` with each line's stretch inside the `beard`'s closed outlines cut off (the beard
+    covers the neck as it covers the jaw); a line wholly inside is switched off."""
+    if beard is None:
+        return neck
+    import cv2
+
+    outlines = [np.asarray(ln.points, np.float32) for ln in beard.lines if ln.closed and ln.on]
+    if not outlines:
+        return neck
+    lines = []
+    for ln in neck.lines:
+        dense = _densify(ln.points)
+        inside = np.array([any(cv2.pointPolygonTest(o, (float(x), float(y)), False) >= 0
+                               for o in outlines) for x, y in dense])
+        keep = np.flatnonzero(~inside)
+        if len(keep) < 2:
+            lines.append(Line(ln.name, ln.points, on=False, width=ln.width, taper=ln.taper))
+            continue
+        first = int(keep[0])  # from the first point below the beard on
+        pts = dense[first:][::4] if len(dense[first:]) > 8 else dense[first:]
+        pts = np.vstack([pts, dense[-1:]]) if not np.allclose(pts[-1], dense[-1]) else pts
+        lines.append(Line(ln.name, pts, on=ln.on, width=ln.width, taper=ln.taper))
+    return Part(neck.name, lines, fill=neck.fill)
+
+
+def _densify(pts: np.ndarray, k: int = 4) -> np.ndarray:
+    """`pts` (n, 2) with `k - 1` points added evenly inside each segment ((n - 1) k + 1, 2)."""
+    s = np.linspace(0.0, 1.0, k, endpoint=False)[:, None]
+    seg = [a + s * (b - a) for a, b in zip(pts, pts[1:])]
+    return np.vstack(seg + [pts[-1:]])
