@@ -24,16 +24,31 @@ from .hair import to_face, to_photo
 from .line_template import FaceFrame
 
 NAME = NECK
-WIDTH = (0.55, 0.85)
+WIDTH = (0.55, 0.95)
 """The neck's width held within these fractions of the jaw's (landmarks 4 to 12, across the
-face): where the mask says less (a notch, hair over the neck) or more (a collar, hair all
-round), the nearer bound. Chosen on the training portraits and FS2K (development)."""
-PRIOR = 0.70
+face): where the mask says less (a notch, hair over the neck) or more (a collar, the far side of
+a turned head, hair all round), the nearer bound. Chosen on the training portraits and 80 FS2K
+photos (development): the silhouette's waist is at a median 1.07 (portraits) and 0.98 (FS2K)
+jaw widths; head IoU above the chin, median, upper bound 0.85 / 0.95 / 1.05: 0.922 / 0.930 / -
+(portraits), 0.928 / 0.936 / 0.936 (FS2K); wider than 0.95 reads as a pillar, not a neck."""
+PRIOR = 0.75
 """The neck's width, as a fraction of the jaw's, where the mask shows no neck at all."""
-LEAN = 0.35
-"""The most the neck's centre line leans, in face widths sideways per face height down."""
-ROWS = (0.1, 0.8, 0.05)
-"""The rows read below the chin: from, to and step, in inter-ocular distances."""
+LEAN = 0.15
+"""The most the neck's centre line leans (sideways per unit down, in the face's own axes)."""
+CENTRE = 0.1
+"""How far (in jaw widths) the mask may move the neck's centre off the jaw's middle (landmarks 4
+and 12): hair on one side or a turned head's far side move the silhouette's middle more."""
+INSET = 0.03
+"""How far inside the jaw's corners (in jaw widths) the neck's sides start at the most."""
+SPAN = 0.4
+"""The least height (inter-ocular distances) of the waist's rows a lean is fitted over."""
+ROWS = (0.8, 0.05)
+"""The rows read: from the jaw's corners' height (landmarks 4 and 12) down to this far below the
+chin, this far apart, in inter-ocular distances. On a portrait the shoulders start at the chin,
+so the neck shows in the silhouette beside the jaw, above it."""
+NEAR = 1.15
+"""Rows whose width is within this factor of the narrowest are the neck's waist, whose centres
+give its lean (the shoulders below lean as the body turns, not as the neck does)."""
 LENGTH = 0.75
 """How far below the chin the neck lines end (inter-ocular distances), or the canvas's bottom."""
 FLARE = 0.12
@@ -65,26 +80,27 @@ def measure(person: np.ndarray, landmarks: np.ndarray) -> NeckFit:
     lo, hi = WIDTH[0] * jaw, WIDTH[1] * jaw
     xs = np.arange(-3.0, 3.0 + 1e-9, 0.02)
     rows = []
-    for t in np.arange(chin_y + ROWS[0], chin_y + ROWS[1] + 1e-9, ROWS[2]):
+    for t in np.arange((f[4, 1] + f[12, 1]) / 2, chin_y + ROWS[0] + 1e-9, ROWS[1]):
         run = _run(person, frame, xs, float(t), chin_x)
         if run is not None:
             rows.append((float(t), *run))
     if not rows:
-        return NeckFit(PRIOR * jaw, float(chin_x), 0.0, False)
+        return NeckFit(PRIOR * jaw, float(f[4, 0] + f[12, 0]) / 2, 0.0, False)
     r = np.array(rows)
-    width = r[:, 2] - r[:, 1]
-    smooth = np.array([np.median(width[max(0, i - 1):i + 2]) for i in range(len(width))])
-    narrow = float(smooth.min())
+    left, right = float(r[:, 1].max()), float(r[:, 2].min())  # each side's innermost edge
+    narrow = right - left
     width_fit = float(np.clip(narrow, lo, hi))
+    middle = float(f[4, 0] + f[12, 0]) / 2  # under the jaw's middle (a turned chin is off it)
+    x0 = float(np.clip((left + right) / 2, middle - CENTRE * jaw, middle + CENTRE * jaw))
+    # both sides start on the jaw below its corners: a side beyond them hung from the ear
+    room = 2 * min(x0 - f[4, 0], f[12, 0] - x0) - 2 * INSET * jaw
+    width_fit = float(max(min(width_fit, room), lo))
     centres = (r[:, 1] + r[:, 2]) / 2
-    good = (smooth >= lo) & (smooth <= 1.3 * hi)
-    if good.sum() >= 3:
-        lean, x0 = np.polyfit(r[good, 0] - chin_y, centres[good], 1)
-    elif good.any():
-        lean, x0 = 0.0, float(np.median(centres[good]))
-    else:
-        lean, x0 = 0.0, float(chin_x)
-    x0 = float(np.clip(x0, chin_x - 0.25 * jaw, chin_x + 0.25 * jaw))
+    width = r[:, 2] - r[:, 1]
+    near = width <= NEAR * max(narrow, lo)  # the rows at the neck's waist, not the shoulders'
+    lean = 0.0
+    if near.sum() >= 3 and np.ptp(r[near, 0]) >= SPAN:  # (over fewer a slope is noise)
+        lean = float(np.polyfit(r[near, 0] - chin_y, centres[near], 1)[0])
     return NeckFit(width_fit, x0, float(np.clip(lean, -LEAN, LEAN)), lo <= narrow <= hi)
 
 
