@@ -53,6 +53,9 @@ LENGTH = 0.75
 """How far below the chin the neck lines end (inter-ocular distances), or the canvas's bottom."""
 FLARE = 0.12
 """How far each line turns out at its end, as a fraction of the neck's width."""
+SHORTEST = 0.15
+"""A neck line dropping less than this (inter-ocular distances) in the canvas is not drawn: the
+photo ends at the jaw."""
 TAPER = (0.08, 0.55)
 """A neck line's taper: sharp at the jaw, fading out at its end."""
 
@@ -134,15 +137,15 @@ def _run(person: np.ndarray, frame: FaceFrame, xs: np.ndarray, t: float, x0: flo
 def neck_part(fit: NeckFit, landmarks: np.ndarray, shape: tuple[int, int], width: float
               ) -> Part | None:
     """The `neck` part (lines `left`, `right`, stroked `width` pixels, fill `skin`) of the face
-    with `landmarks` (68, 2) in a photo of `shape` (h, w), as `fit` says; None where the chin is
-    at the photo's bottom (no neck to draw)."""
+    with `landmarks` (68, 2) in a photo of `shape` (h, w), as `fit` says; None where the photo
+    ends about where the neck starts (no neck to draw)."""
     frame = FaceFrame.of(landmarks)
     f = to_face(frame, frame.lm)
     chin_y = float(f[8, 1])
     lines = []
     for side, name in ((-1, "left"), (1, "right")):
         pts = _side(fit, f, side, chin_y)
-        pts = _in_canvas(to_photo(frame, pts), shape)
+        pts = _in_canvas(to_photo(frame, pts), shape, SHORTEST * frame.iod)
         if pts is None:
             return None
         lines.append(Line(name, pts, width=width, taper=TAPER))
@@ -165,9 +168,9 @@ def _side(fit: NeckFit, f: np.ndarray, side: int, chin_y: float) -> np.ndarray:
     return np.stack([x, t], axis=-1)
 
 
-def _in_canvas(pts: np.ndarray, shape: tuple[int, int]) -> np.ndarray | None:
+def _in_canvas(pts: np.ndarray, shape: tuple[int, int], least: float) -> np.ndarray | None:
     """`pts` (n, 2) down to where they leave the canvas of `shape` (h, w) at its bottom (the last
-    point on the border); None where fewer than two are left."""
+    point on the border); None where what is left drops less than `least` pixels."""
     h = shape[0]
     out = [pts[0]]
     for a, b in zip(pts, pts[1:]):
@@ -176,7 +179,7 @@ def _in_canvas(pts: np.ndarray, shape: tuple[int, int]) -> np.ndarray | None:
                 out.append(a + (b - a) * (h - 1 - a[1]) / (b[1] - a[1]))
             break
         out.append(b)
-    return np.array(out) if len(out) >= 2 and out[-1][1] - out[0][1] > 1.0 else None
+    return np.array(out) if len(out) >= 2 and out[-1][1] - out[0][1] >= least else None
 
 
 def under_beard(neck: Part, beard: Part | None) -> Part:

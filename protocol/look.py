@@ -523,7 +523,7 @@ def neck_fill(sides: list[np.ndarray], samples: int = 12) -> np.ndarray:
     a, b = sides
     if a[0][1] > a[-1][1]:  # from the top down
         a = a[::-1]
-    if np.hypot(*(b[-1] - a[-1])) > np.hypot(*(b[0] - a[-1])):
+    if np.hypot(*(b[-1] - a[-1])) < np.hypot(*(b[0] - a[-1])):  # up from its lower end
         b = b[::-1]
     end, start = a[-1], b[0]
     gap = max(float(np.hypot(*(start - end))), 1e-9)
