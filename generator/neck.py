@@ -144,11 +144,10 @@ def neck_part(fit: NeckFit, landmarks: np.ndarray, shape: tuple[int, int], width
     chin_y = float(f[8, 1])
     lines = []
     for side, name in ((-1, "left"), (1, "right")):
-        pts = _side(fit, f, side, chin_y)
-        pts = _in_canvas(to_photo(frame, pts), shape, SHORTEST * frame.iod)
-        if pts is None:
+        kept = _in_canvas(to_photo(frame, _side(fit, f, side, chin_y)), shape, SHORTEST * frame.iod)
+        if kept is None:
             return None
-        lines.append(Line(name, pts, width=width, taper=TAPER))
+        lines.append(Line(name, kept, width=width, taper=TAPER))
     return Part(NAME, lines, fill="skin")
 
 
