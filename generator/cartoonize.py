@@ -4,7 +4,8 @@
 the style's mean shape; 3. non-parametric sampling gives the expected sketch T'; 4. template
 matching on T' gives the vector lines; 5. the lines are warped back to the photo; 6. the hair
 contour is added, and strands inside the hair along its flow (`strands.py`; on a second
-thread, beside steps 2-5); glasses, where the photo shows them, over the eyes (`glasses.py`).
+thread, beside steps 2-5); glasses, where the photo shows them, over the eyes (`glasses.py`);
+the neck behind the face, read from the same person mask (`neck.py`).
 The cartoon lives in the photo's pixel frame and keeps the 68 landmarks.
 """
 

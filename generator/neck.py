@@ -2,14 +2,15 @@
 
 A cartoon without a neck is a head floating over the collar, and the person's silhouette above
 the chin holds the neck beside the jaw. The neck's width and lean are read from the person
-mask below the jaw, less the hair hanging beside it: per row across the face's own axes, the
-run of person pixels under the chin; its narrowest width under the chin (rows smoothed over
-three, so one notch is not the neck) and a straight line through its centres. Where the mask
-is unsure (hair or a collar all round, the canvas ending at the chin, a beard wider than the
-neck) the width is held within priors from the jaw's width (`WIDTH`) and the lean within
-`LEAN`. The lines start on the jaw's outline, run down a little past the chin and flare a
-little at their ends, as a drawn neck turns into the shoulders, and fade out (`TAPER`); a
-beard covers their stretch inside its outline, as it covers the jaw's.
+mask less the hair hanging beside it: per row across the face's own axes, from the jaw's
+corners to below the chin, the run of person pixels under the chin, and each side's innermost
+edge over those rows (on a portrait the shoulders start at the chin, so the neck shows beside
+the jaw, above it). Where the mask is unsure (hair or a collar all round, the far side of a
+turned head, a waist narrower than a neck) the width is held within priors from the jaw's
+width (`WIDTH`), the centre near the jaw's middle (`CENTRE`) and the lean within `LEAN`. The
+lines start on the jaw's outline below its corners, run down a little past the chin (or to the
+canvas's bottom), flare a little at their ends, as a drawn neck turns into the shoulders, and
+fade out (`TAPER`); a beard covers their stretch inside its outline, as it covers the jaw's.
 """
 
 from __future__ import annotations
@@ -74,8 +75,9 @@ class NeckFit:
 
 def measure(person: np.ndarray, landmarks: np.ndarray) -> NeckFit:
     """The neck's fit from the `person` mask (h, w bool; the hair beside the neck left out) of a
-    face with `landmarks` (68, 2): the narrowest person run under the chin, held within `WIDTH`
-    of the jaw's width, and the lean of the runs' centres within `LEAN`."""
+    face with `landmarks` (68, 2): the person's waist beside and under the jaw (each side's
+    innermost edge), held within `WIDTH` of the jaw's width and `CENTRE` of its middle, and the
+    lean of the waist rows' centres within `LEAN`."""
     frame = FaceFrame.of(landmarks)
     f = to_face(frame, frame.lm)
     jaw = float(f[12, 0] - f[4, 0])
