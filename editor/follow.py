@@ -6,7 +6,9 @@ each rim goes where its eye went: the similarity (turn, scale, shift) that takes
 corners before the edit onto its corners after (a lid that shuts or opens leaves the corners,
 and so the glasses, where they were; bigger eyes widen their rims); a line named `*_left` or
 `*_right` (a rim, a temple) takes its own eye's map, the others (the bridge) blend the two
-eyes' maps along their own length, so that each end stays on the rim it joins.
+eyes' maps along their own length, so that each end stays on the rim it joins. The neck
+(generator/neck.py) hangs from the jaw: each of its lines moves as the face's contour moved
+near its top, so a widened, dropped or thinned jaw keeps its neck under it.
 """
 
 from __future__ import annotations
@@ -16,10 +18,13 @@ from typing import Callable
 
 import numpy as np
 
-from pictoon.protocol.cartoon import Cartoon, Part
+from pictoon.protocol.cartoon import NECK, Cartoon, Part, follow_lips
 
 RIDERS = {"glasses": ("eye_left", "eye_right")}
 """A riding part -> the two parts (image-left, image-right) it follows."""
+HANGING = {NECK: ("face", "contour")}
+"""A hanging part -> the part and line its lines hang from: each line moves as the line's
+points nearest its top moved, so a neck stays on the jaw a template widens, drops or thins."""
 
 
 def _corners(part: Part, axis: np.ndarray) -> np.ndarray:
@@ -68,10 +73,26 @@ def _ride(part: Part, sides: list[tuple[Part, Part]]) -> Part | None:
     return Part(part.name, lines, part.lip, part.fill)
 
 
+def _hang(part: Part, before: Part, after: Part, line: str) -> Part | None:
+    """`part` with each line shifted as `line` of the part it hangs from moved near the line's
+    first point (`follow_lips`' inverse-distance weights; `before`, `after`: that part before
+    and after the edit); None where that line did not move or is missing."""
+    try:
+        a, b = before.line(line).points, after.line(line).points
+    except KeyError:
+        return None
+    if a.shape != b.shape or np.array_equal(a, b):
+        return None
+    lines = [replace(ln.copy(), points=ln.points + follow_lips(ln.points[:1], a, b))
+             for ln in part.lines]
+    return Part(part.name, lines, part.lip, part.fill)
+
+
 def follow(before: Cartoon, after: Cartoon) -> Cartoon:
     """`after` (an edit of `before`) with each riding part (`RIDERS`) moved as the parts it
-    follows moved from `before` to `after`; unchanged where they did not move (or are
-    missing, or the rider is): `after` itself when no rider moved."""
+    follows moved from `before` to `after`, and each hanging one (`HANGING`) as its line;
+    unchanged where they did not move (or are missing, or the rider is): `after` itself when no
+    rider moved."""
     parts = dict(after.parts)
     for rider, names in RIDERS.items():
         part = before.parts.get(rider)
@@ -83,6 +104,11 @@ def follow(before: Cartoon, after: Cartoon) -> Cartoon:
         moved = _ride(part, sides)
         if moved is not None:
             parts[rider] = moved
+    for name, (under, line) in HANGING.items():
+        part, a, b = before.parts.get(name), before.parts.get(under), after.parts.get(under)
+        if part is not None and name in parts and a is not None and b is not None:
+            hung = _hang(part, a, b, line)
+            parts[name] = parts[name] if hung is None else hung
     same = all(parts[k] is after.parts[k] for k in parts)
     return after if same else replace(after, parts=parts)
 

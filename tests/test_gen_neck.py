@@ -190,3 +190,31 @@ def test_the_fill_runs_between_the_sides_and_sags_below_their_ends():
     assert poly[:, 1].max() == pytest.approx(10.0 + 0.25 * 6.0, abs=0.05)
     inside = cv2.pointPolygonTest(poly.astype(np.float32), (3.0, 5.0), False)
     assert inside > 0
+
+
+def _to_polyline(p: np.ndarray, pts: np.ndarray) -> float:
+    """The distance of the point `p` (2,) from the polyline through `pts` (n, 2)."""
+    a, b = pts[:-1], pts[1:]
+    t = np.clip(((p - a) * (b - a)).sum(1) / np.maximum(((b - a) ** 2).sum(1), 1e-9), 0, 1)
+    return float(np.hypot(*(a + t[:, None] * (b - a) - p).T).min())
+
+
+def test_the_neck_hangs_from_the_jaw_an_edit_moves():
+    """Scaled up in the editor, the face takes its neck along: each line moves whole, its top
+    as near the moved jaw as it was to the jaw before (left behind, it would lie inside it)."""
+    from pictoon.editor.follow import follow
+    from pictoon.editor.ops import transform_part
+    from pictoon.protocol.face import interocular
+
+    c = _cartoon(SHORT)
+    after = transform_part(c, "face", np.eye(2) * 1.25)
+    moved = follow(c, after)
+    iod = interocular(c.landmarks)
+    jaw_a = c.parts["face"].line("contour").points
+    jaw_b = after.parts["face"].line("contour").points
+    for a, b in zip(c.parts[NECK].lines, moved.parts[NECK].lines):
+        shift = b.points - a.points
+        assert np.allclose(shift, shift[0]) and np.hypot(*shift[0]) > 0.05 * iod
+        before = _to_polyline(a.points[0], jaw_a)
+        assert _to_polyline(b.points[0], jaw_b) < before + 0.05 * iod
+        assert _to_polyline(a.points[0], jaw_b) > before + 0.1 * iod  # left behind
