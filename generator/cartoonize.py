@@ -70,9 +70,7 @@ class Cartoonizer:
         (`photo.load_photo`): the cartoon is written in the original photo's pixel frame."""
         t = {"start": time.perf_counter()}
         face = self.detector.find(photo)
-        notes = []
-        if face.n_faces > 1:
-            notes.append(f"{face.n_faces} faces found; cartoonized the largest")
+        notes = [] if face.n_faces < 2 else [several_faces_note(face, photo.shape[1])]
         self.shape_model.check(face.points)
         t["landmarks"] = time.perf_counter()
         # the hair needs only the photo and the landmarks: it runs on a second thread while
@@ -154,6 +152,15 @@ class Cartoonizer:
             parts = line_template.warp_parts(parts, lambda q: (q + 0.5) / ratio - 0.5, 1.0 / k)
         colours = photo_colours(photo, seg, landmarks, correction)
         return parts, colours | ({FILL: beard_colour} if colours and beard_colour else {})
+
+
+def several_faces_note(face: Face, width: int) -> str:
+    """What the user is told when the photo has several faces: which one was drawn (the
+    largest, and where it is across the photo `width` pixels wide), and how to pick another."""
+    x = (face.box[0] + face.box[2]) / 2 / width
+    where = "on the left" if x < 0.4 else "on the right" if x > 0.6 else "in the middle"
+    return (f"{face.n_faces} faces found; cartoonized the largest, {where} of the photo "
+            "(crop the photo to another face to draw that one)")
 
 
 def _glasses(photo: np.ndarray, landmarks: np.ndarray, parts: dict[str, Part]

@@ -34,6 +34,8 @@ def load_photo(path: str | os.PathLike, max_side: int | None = WORK_SIDE) -> tup
     from PIL import Image, ImageOps, UnidentifiedImageError
 
     p = Path(path)
+    if p.is_dir():
+        raise PhotoError(f"{p}: a folder, not a photo")
     if not p.is_file():
         raise PhotoError(f"{p}: no such file")
     try:

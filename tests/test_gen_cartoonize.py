@@ -22,6 +22,8 @@ def bad(tmp_path_factory):
     files["side_view"] = side_view(tmp)
     files["no_face"] = no_face(tmp)
     files["three_quarter_view"] = portrait("L000397")
+    files["folder"] = tmp / "photos.jpg"
+    files["folder"].mkdir()
     return files
 
 
@@ -95,7 +97,7 @@ def test_awkward_but_good_photos_give_a_cartoon(bad, key, tmp_path, capsys):
     assert max(eye_and_mouth_offsets(cartoon)) < 0.08
     err = capsys.readouterr().err
     if key == "two_faces":
-        assert "2 faces found; cartoonized the largest" in err
+        assert "2 faces found; cartoonized the largest, on the left of the photo" in err
         assert cartoon.landmarks[:, 0].max() < 225
     if key == "exif_rotated":  # drawn on the upright photo
         assert (cartoon.width, cartoon.height) == (225, 275)
@@ -110,6 +112,7 @@ def test_awkward_but_good_photos_give_a_cartoon(bad, key, tmp_path, capsys):
     ("three_quarter_view", "turned to the"),
     ("tiny_face", "too small"),
     ("cut_by_border", "cut by the image border"),
+    ("folder", "a folder, not a photo"),
 ])
 def test_bad_photos_exit_2_with_one_line_and_write_nothing(bad, key, message, tmp_path, capsys):
     out = tmp_path / "c.toon.json"
@@ -120,6 +123,17 @@ def test_bad_photos_exit_2_with_one_line_and_write_nothing(bad, key, message, tm
     assert len(err.strip().splitlines()) == 1 and message in err
     assert out.read_text() == "the previous cartoon\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.toon.json"]
+
+
+def test_the_note_on_several_faces_says_which_one_was_drawn():
+    from pictoon.generator.cartoonize import several_faces_note
+    from pictoon.generator.landmarks import Face
+
+    at = lambda x: Face(np.zeros((68, 2)), (x - 50, 100, x + 50, 200), n_faces=3)  # noqa: E731
+    assert several_faces_note(at(900), 1000).startswith(
+        "3 faces found; cartoonized the largest, on the right of the photo (crop")
+    assert "in the middle of the photo" in several_faces_note(at(500), 1000)
+    assert "on the left of the photo" in several_faces_note(at(100), 1000)
 
 
 def test_an_8000_pixel_photo_gives_a_cartoon_in_its_own_frame(tmp_path):
