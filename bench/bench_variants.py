@@ -14,8 +14,8 @@ variant's eye centres and mouth corners are compared with the reference's mapped
 chin with the reference head mapped the same way (IoU). Per variant the table gives the
 cartoon rate, the refusals with their message, placement median / p90 and head IoU median /
 share >= 0.70; for two faces, which one was drawn and whether a note said so. `--against REV`
-runs the sweep on REV and on this tree in child processes (`revisions.export`), one after the
-other, and prints both tables.
+runs the sweep on REV and on this tree in two child processes at once (`revisions.export`)
+and prints both tables.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import zlib
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -156,13 +157,22 @@ def v_mirror(rgb, lm, other, rng) -> Made:
                 np.array([[-1, 0, w - 1], [0, 1, 0]], float), mirrored=True)
 
 
+def smaller(lm: np.ndarray, other: tuple[np.ndarray, float], k: float = 0.8) -> np.ndarray:
+    """The other photo scaled so its face is `k` times as large as the one with `lm` (68, 2):
+    `other` is its RGB (h, w, 3) and eye distance."""
+    import cv2
+
+    f = k * frame(lm)[1] / other[1]
+    return cv2.resize(other[0], None, fx=f, fy=f, interpolation=cv2.INTER_AREA)
+
+
 def v_two(rgb, lm, other, rng) -> Made:
-    """Two photos joined side by side, the other person 0.8 times as large, on the right."""
+    """Two photos joined side by side, the other person's face 0.8 times as large, on the
+    right, bottoms aligned."""
     import cv2
 
     h = rgb.shape[0]
-    o = cv2.resize(other, None, fx=0.8 * h / other.shape[0], fy=0.8 * h / other.shape[0],
-                   interpolation=cv2.INTER_AREA)
+    o = smaller(lm, other)[-h:]
     o = cv2.copyMakeBorder(o, h - o.shape[0], 0, 0, 0, cv2.BORDER_REPLICATE)
     return Made(jpeg(np.hstack([rgb, o])), ".jpg", scale_shift(1, (0, 0)))
 
@@ -174,17 +184,15 @@ def v_q15(rgb, lm, other, rng) -> Made:
 
 def v_group(rgb, lm, other, rng) -> Made:
     """A wide group-like shot (1920 x 1080): the face 30 px between the eyes, between two
-    copies of another photo at 0.8 of its size."""
-    import cv2
-
+    copies of another photo, its face 0.8 times as large."""
     mid, iod, _ = frame(lm)
     w, h = 1920, 1080
     k = 30.0 / iod
     m = scale_shift(k, (w / 2 - k * mid[0], 0.4 * h - k * mid[1]))
     out = warp(rgb, m, (w, h))
-    o = cv2.resize(other, None, fx=0.8 * k, fy=0.8 * k, interpolation=cv2.INTER_AREA)
+    o = smaller(lm * k, other)
     oh, ow = o.shape[:2]
-    y = int(0.4 * h - 0.8 * k * other.shape[0] * 0.45)
+    y = int(0.4 * h - 0.45 * oh)
     for x in (int(w / 2 - k * mid[0] - 1.2 * ow), int(w / 2 + k * (rgb.shape[1] - mid[0]) + 0.2 * ow)):
         out[max(y, 0):y + oh, max(x, 0):x + ow] = o[max(-y, 0):h - y, max(-x, 0):w - x]
     return Made(jpeg(out, 85), ".jpg", m)
@@ -289,9 +297,13 @@ def sweep(sets: list[str], names: list[str], limit: int, sheet: str | None) -> d
                 continue
             ref_lm = ref.landmarks
             ref_head = head(ref, ref_lm)
-            other = load_photo(files[(i + 7) % len(files)])[0]
+            o_rgb = load_photo(files[(i + 7) % len(files)])[0]
+            try:
+                other = (o_rgb, make.detector.find(o_rgb).interocular)
+            except PictoonError:
+                other = (o_rgb, frame(ref_lm)[1])
             for n in names:
-                rng = np.random.default_rng(abs(hash((path.name, n))) % 2**32)
+                rng = np.random.default_rng(zlib.crc32(f"{path.name} {n}".encode()))
                 made = VARIANTS[n](rgb, ref_lm, other, rng)
                 f = Path(tmp) / f"v{made.suffix}"
                 f.write_bytes(made.data)
@@ -319,8 +331,8 @@ def sweep(sets: list[str], names: list[str], limit: int, sheet: str | None) -> d
 def _cell(photo, scale, cartoon, made, ref_lm, name, o) -> np.ndarray:
     """The variant photo and its cartoon (colour theme) side by side round the face, labelled."""
     import cv2
-
     from everyday_sheet import fit, label
+
     from pictoon.render import render_image
 
     drawn = render_image(cartoon, None, "ink", "colour")[..., :3]
@@ -378,17 +390,21 @@ def main() -> int:
     ap.add_argument("--against", metavar="REV", help="also run REV, in a child process, first")
     args = ap.parse_args()
     sets, names = args.sets or ["train"], args.variants or list(VARIANTS)
-    if args.against:
+    if args.against:  # both trees at once (the figures are no timings), printed in turn
         from revisions import export
 
         with tempfile.TemporaryDirectory() as tmp:
+            runs = []
             for label, rev in ((args.against, args.against), ("this tree", None)):
-                what = export(rev, Path(tmp) / label.replace(" ", "_"))
+                dest = Path(tmp) / label.replace(" ", "_").replace("/", "_")
+                what = export(rev, dest)
                 cmd = [sys.executable, __file__, "--limit", str(args.limit)]
                 cmd += [a for s in sets for a in ("--set", s)] + [a for n in names for a in ("--variant", n)]
-                env = {**os.environ, "PYTHONPATH": str(Path(tmp) / label.replace(" ", "_") / "site")}
-                print(f"== {label}: {what}", flush=True)
-                subprocess.run(cmd, env=env, check=True)
+                env = {**os.environ, "PYTHONPATH": str(dest / "site")}
+                runs.append((f"== {label}: {what}", subprocess.Popen(
+                    cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)))
+            for title, proc in runs:
+                print(title + "\n" + proc.communicate()[0], flush=True)
         return 0
     print(table(sweep(sets, names, args.limit, args.sheet)))
     return 0

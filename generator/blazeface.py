@@ -9,8 +9,9 @@ nose tip, the mouth, the ear tragions). Decoding follows MediaPipe's graph for t
 (`face_detection_short_range.pbtxt`: SSD anchors of strides 8, 16, 16, 16, two per cell and
 layer, fixed size; offsets / 128; sigmoid scores clipped at ±100, kept from 0.5; weighted
 non-maximum suppression at IoU 0.3). It was trained on faces within about 2 m of a phone
-camera, so a face under a tenth of the photo's side is not found: `landmarks.py` then asks
-dlib's HOG detector.
+camera, so a face under a tenth of the photo's side is not found on the whole photo:
+`detect_tiled` then looks in overlapping squares a third of the photo's short side (a group
+shot's faces), and `landmarks.py` asks dlib's HOG detector where neither finds one.
 """
 
 from __future__ import annotations
@@ -87,6 +88,39 @@ def detect(rgb: np.ndarray) -> list[Detection]:
     boxes = ((boxes.reshape(-1, 2, 2) - shift) * SIZE * to_px).reshape(-1, 4)
     points = (points - shift) * SIZE * to_px
     return _weighted_nms(boxes, points, score[keep])
+
+
+TILES = 3
+"""`detect_tiled`'s squares are the photo's short side over this: in a 1920 x 1080 group-like
+shot with 30 pixels between the eyes the whole photo finds no face, squares of a half find
+about half the faces, of a third all of them (FS2K development photos, bench_variants.py)."""
+
+
+def detect_tiled(rgb: np.ndarray) -> list[Detection]:
+    """Faces too small for the whole photo (h, w, 3) uint8, found in overlapping squares of a
+    `TILES`-th of its short side (each face of under half a square lies whole in one);
+    detections touching a square's inner edge (a face cut there) are dropped, the rest merged
+    as `detect` merges its own. Nothing for photos whose squares would be under `SIZE`."""
+    h, w = rgb.shape[:2]
+    side = min(h, w) // TILES
+    if side < SIZE:
+        return []
+    step = side // 2
+    boxes, points, scores = [], [], []
+    for y in sorted({*range(0, h - side, step), h - side}):
+        for x in sorted({*range(0, w - side, step), w - side}):
+            for d in detect(rgb[y:y + side, x:x + side]):
+                b = np.asarray(d.box)
+                inner = [(x > 0, b[0]), (y > 0, b[1]), (x + side < w, side - b[2]),
+                         (y + side < h, side - b[3])]
+                if any(cut and gap < 2 for cut, gap in inner):
+                    continue
+                boxes.append(b + [x, y, x, y])
+                points.append(d.keypoints + [x, y])
+                scores.append(d.score)
+    if not boxes:
+        return []
+    return _weighted_nms(np.array(boxes), np.array(points), np.array(scores))
 
 
 def _weighted_nms(boxes: np.ndarray, points: np.ndarray, scores: np.ndarray) -> list[Detection]:

@@ -5,7 +5,8 @@ the box dlib's HOG frontal-face detector would give (`BOX_FROM_EYES`), and dlib'
 shape predictor (shipped by the `face-recognition-models` package, trained on iBUG 300-W —
 non-commercial terms) places the landmarks in that box, its weights memory-mapped and its
 cascade run in NumPy (`predictor.py`: dlib's own numbers, without dlib's half-second parse).
-When BlazeFace finds no frontal face (small faces, odd photos) dlib's HOG detector is built
+BlazeFace looks at the whole photo, then, for faces too small for that, in overlapping squares
+of it (`blazeface.detect_tiled`). When it finds no frontal face (odd photos) dlib's HOG detector is built
 (a third of a second) and asked, as before, so no photo that dlib finds is refused. A
 `LandmarkDetector` is made once and reused (per photo, per video frame); `find_landmarks`
 keeps one for the process.
@@ -41,6 +42,11 @@ face where there is none."""
 PASSES = ((640, 0), (640, 1), (640, 2))
 """Detector passes (long side the photo is scaled to, upsampling), tried until one finds a
 face: HOG time grows with area, and most photos need only the first."""
+COMPARABLE = 0.5
+"""Faces under this fraction of the largest's eye distance are not counted among the faces the
+user is told of: no one takes them for the subject (a face in the background of a group, or a
+heavily compressed photo's blocks mistaken for a tiny face, as on one of 40 FS2K development
+photos at JPEG quality 15)."""
 FEATURES = np.r_[17:68]
 """Brows, eyes, nose and mouth: they must lie inside the photo to be drawn."""
 MIN_INTEROCULAR = 12.0
@@ -53,7 +59,7 @@ class Face:
 
     points: np.ndarray
     box: tuple[float, float, float, float]  # left, top, right, bottom
-    n_faces: int = 1
+    n_faces: int = 1  # faces at least COMPARABLE times its size, itself included
 
     @property
     def eye_centres(self) -> tuple[np.ndarray, np.ndarray]:
@@ -81,14 +87,19 @@ class LandmarkDetector:
         self.last_detector = ""  # "blazeface" or "hog": which one found the last faces
 
     def find_all(self, image: np.ndarray) -> list[Face]:
-        """Every face in an RGB (or gray) uint8 image, largest first."""
+        """Every face in an RGB (or gray) uint8 image (h, w[, 3]), largest first: by the
+        landmarks' eye distance, not the box (HOG's boxes come in steps of 1.2, so in a group
+        shot two faces of different sizes tied and either could be drawn). Each face's
+        `n_faces` counts the faces at least `COMPARABLE` times the largest's size."""
         gray = _gray(image)
         faces = self._light_faces(image, gray) if self.light else []
         self.last_detector = "blazeface" if faces else "hog"
         if not faces:
             boxes = self._detect(gray)
-            faces = [Face(self._predict(gray, box), box, len(boxes)) for box in boxes]
-        return sorted(faces, key=lambda f: -(f.box[2] - f.box[0]) * (f.box[3] - f.box[1]))
+            faces = [Face(self._predict(gray, box), box) for box in boxes]
+        faces = sorted(faces, key=lambda f: -f.interocular)
+        n = sum(f.interocular >= COMPARABLE * faces[0].interocular for f in faces) if faces else 0
+        return [replace(f, n_faces=n) for f in faces]
 
     def find(self, image: np.ndarray) -> Face:
         """The largest face (its `n_faces` says how many there were).
@@ -133,7 +144,7 @@ class LandmarkDetector:
         if rgb.ndim == 2:
             rgb = np.repeat(rgb[..., None], 3, axis=2)
         model, faces = default_shape_model(), []
-        for found in blazeface.detect(rgb):
+        for found in blazeface.detect(rgb) or blazeface.detect_tiled(rgb):
             box = box_from_eyes(found.keypoints)
             points = self._predict(gray, box)
             if keypoint_gap(found.keypoints, points) > AGREEMENT:
@@ -143,7 +154,7 @@ class LandmarkDetector:
             except FaceError:
                 continue
             faces.append(Face(points, box))
-        return [replace(f, n_faces=len(faces)) for f in faces]
+        return faces
 
     def _detect(self, gray: np.ndarray, passes: tuple[tuple[int, int], ...] | None = None
                 ) -> list[tuple[float, float, float, float]]:
