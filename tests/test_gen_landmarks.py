@@ -54,6 +54,38 @@ def test_two_faces_give_the_largest_and_say_how_many(detector, bad):
     assert len(detector.find_all(photo)) == 2
 
 
+def _shot(detector, faces: list[tuple[int, float]]) -> np.ndarray:
+    """A 1920 x 1080 shot of held-out portraits on a grey wall, one per (x centre, pixels
+    between its eyes) of `faces`."""
+    import cv2
+
+    shot = np.full((1080, 1920, 3), 150, np.uint8)
+    for (x, size), name in zip(faces, HELD_OUT[5:]):
+        img = rgb(name)
+        k = size / detector.find(img).interocular
+        small = cv2.resize(img, None, fx=k, fy=k, interpolation=cv2.INTER_AREA)
+        h, w = small.shape[:2]
+        shot[400:400 + h, x - w // 2:x - w // 2 + w] = small
+    return shot
+
+
+def test_a_group_shot_gives_its_largest_face_found_in_squares(detector):
+    from pictoon.generator import blazeface
+
+    shot = _shot(detector, [(560, 26.0), (960, 30.0), (1360, 26.0)])
+    assert blazeface.detect(shot) == []  # too small for the whole photo: the squares find them
+    faces = detector.find_all(shot)
+    assert detector.last_detector == "blazeface" and len(faces) == 3
+    assert abs(faces[0].points[27:36, 0].mean() - 960) < 15  # the middle one, the largest
+    assert faces[0].n_faces == 3
+
+
+def test_faces_under_half_the_largest_are_not_counted(detector):
+    faces = detector.find_all(_shot(detector, [(700, 70.0), (1300, 30.0)]))
+    assert len(faces) == 2 and abs(faces[0].points[27:36, 0].mean() - 700) < 15
+    assert faces[0].n_faces == 1 and faces[1].n_faces == 1
+
+
 def test_a_photo_without_a_face(detector, tmp_path):
     with pytest.raises(NoFaceError, match="no frontal face"):
         detector.find(load_photo(no_face(tmp_path))[0])
