@@ -92,11 +92,14 @@ class LandmarkDetector:
         shot two faces of different sizes tied and either could be drawn). Each face's
         `n_faces` counts the faces at least `COMPARABLE` times the largest's size."""
         gray = _gray(image)
-        faces = self._light_faces(image, gray) if self.light else []
+        faces, passed_over = self._light_faces(image, gray) if self.light else ([], 0.0)
         self.last_detector = "blazeface" if faces else "hog"
-        if not faces:
+        if not faces or passed_over > max(f.interocular for f in faces):
+            # none, or a larger face BlazeFace's box drew badly (a turned head beside a
+            # frontal one): dlib's detector draws it from its own box, as it would alone
             boxes = self._detect(gray)
-            faces = [Face(self._predict(gray, box), box) for box in boxes]
+            hog = [Face(self._predict(gray, box), box) for box in boxes]
+            faces += [f for f in hog if not any(_inside(f.points[30], g.box) for g in faces)]
         faces = sorted(faces, key=lambda f: -f.interocular)
         n = sum(f.interocular >= COMPARABLE * faces[0].interocular for f in faces) if faces else 0
         return [replace(f, n_faces=n) for f in faces]
@@ -129,10 +132,11 @@ class LandmarkDetector:
             points = self._predict(padded, box) - pad
             check_inside(points, gray.shape)
 
-    def _light_faces(self, image: np.ndarray, gray: np.ndarray) -> list[Face]:
+    def _light_faces(self, image: np.ndarray, gray: np.ndarray) -> tuple[list[Face], float]:
         """BlazeFace's faces, each given the dlib-convention box (`BOX_FROM_EYES`) and its
         landmarks, kept where the two agree (`AGREEMENT`) and the landmarks form a frontal
-        face by the shape model's test.
+        face by the shape model's test; and the largest eye distance (BlazeFace's) of those
+        passed over (0 for none).
 
         BlazeFace also finds profiles and the odd face-like thing, which dlib's frontal
         detector never returned: those are left to dlib's detector to find or not, so what
@@ -143,18 +147,19 @@ class LandmarkDetector:
         rgb = np.asarray(image)
         if rgb.ndim == 2:
             rgb = np.repeat(rgb[..., None], 3, axis=2)
-        model, faces = default_shape_model(), []
+        model, faces, passed_over = default_shape_model(), [], 0.0
         for found in blazeface.detect(rgb) or blazeface.detect_tiled(rgb):
             box = box_from_eyes(found.keypoints)
             points = self._predict(gray, box)
-            if keypoint_gap(found.keypoints, points) > AGREEMENT:
-                continue
             try:
+                if keypoint_gap(found.keypoints, points) > AGREEMENT:
+                    raise FaceError("the detectors disagree")
                 model.check(points)
             except FaceError:
+                passed_over = max(passed_over, _eye_frame(found.keypoints)[2])
                 continue
             faces.append(Face(points, box))
-        return faces
+        return faces, passed_over
 
     def _detect(self, gray: np.ndarray, passes: tuple[tuple[int, int], ...] | None = None
                 ) -> list[tuple[float, float, float, float]]:
@@ -280,6 +285,11 @@ def check_inside(points: np.ndarray, shape: tuple[int, ...]) -> None:
     if ((p[:, 0] < 0) | (p[:, 1] < 0) | (p[:, 0] > w - 1) | (p[:, 1] > h - 1)).any():
         raise FaceError("the face is cut by the image border (part of the eyes, brows, nose or "
                         "mouth is outside the photo); use a photo showing the whole face")
+
+
+def _inside(point: np.ndarray, box: tuple[float, float, float, float]) -> bool:
+    """Whether `point` (x, y) lies in `box` (left, top, right, bottom)."""
+    return box[0] <= point[0] <= box[2] and box[1] <= point[1] <= box[3]
 
 
 def _gray(image: np.ndarray) -> np.ndarray:

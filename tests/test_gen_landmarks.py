@@ -5,9 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gen_fixtures import HELD_OUT, make_bad_inputs, no_face, portrait, rgb, save, side_view
-from pictoon.generator.landmarks import (Face, FaceError, LandmarkDetector, NoFaceError,
-                                         default_detector, find_landmarks, model_path)
+from gen_fixtures import HELD_OUT, ROOT, make_bad_inputs, no_face, portrait, rgb, save, side_view
+from pictoon.generator.landmarks import (
+    Face,
+    FaceError,
+    LandmarkDetector,
+    NoFaceError,
+    default_detector,
+    find_landmarks,
+    model_path,
+)
 from pictoon.generator.photo import PhotoError, load_photo
 from pictoon.protocol.errors import PictoonError
 
@@ -84,6 +91,29 @@ def test_faces_under_half_the_largest_are_not_counted(detector):
     faces = detector.find_all(_shot(detector, [(700, 70.0), (1300, 30.0)]))
     assert len(faces) == 2 and abs(faces[0].points[27:36, 0].mean() - 700) < 15
     assert faces[0].n_faces == 1 and faces[1].n_faces == 1
+
+
+def test_a_turned_head_beside_a_smaller_frontal_one_is_still_the_one_drawn(detector):
+    """FS2K's image0279 (a head turned about 25 degrees; research use, read at run time only)
+    beside image0341 at 0.8 of its height: BlazeFace's box gives the turned head landmarks
+    the shape test refuses (dlib's box good ones) and accepts the smaller face, so dlib's
+    detector is asked for the larger one too."""
+    import cv2
+
+    from pictoon.generator.landmarks import _gray
+
+    photos = ROOT.parent / "shared" / "data" / "fs2k_train" / "photo"
+    turned, other = (load_photo(photos / f"image{n}.jpg")[0] for n in ("0279", "0341"))
+    big, h = detector.find(turned), turned.shape[0]
+    small = cv2.resize(other, None, fx=0.8 * h / other.shape[0], fy=0.8 * h / other.shape[0],
+                       interpolation=cv2.INTER_AREA)
+    joined = np.hstack([turned, cv2.copyMakeBorder(small, h - small.shape[0], 0, 0, 0,
+                                                   cv2.BORDER_REPLICATE)])
+    light, passed_over = detector._light_faces(joined, _gray(joined))
+    assert len(light) == 1 and passed_over > light[0].interocular  # what the test is about
+    face = detector.find(joined)
+    assert face.n_faces == 2
+    np.testing.assert_allclose(face.points[36:48], big.points[36:48], atol=0.1 * big.interocular)
 
 
 def test_a_photo_without_a_face(detector, tmp_path):

@@ -12,8 +12,15 @@ import pytest
 
 from gen_fixtures import HELD_OUT, TRAIN, rgb
 from pictoon.generator import blazeface
-from pictoon.generator.landmarks import (BOX_FROM_EYES, LandmarkDetector, _dlib_predictor, _gray,
-                                         box_from_eyes, fit_box_map, model_path)
+from pictoon.generator.landmarks import (
+    BOX_FROM_EYES,
+    LandmarkDetector,
+    _dlib_predictor,
+    _gray,
+    box_from_eyes,
+    fit_box_map,
+    model_path,
+)
 from pictoon.generator.photo import load_photo
 from pictoon.generator.predictor import ModelFileError, ShapePredictor, parse
 from pictoon.protocol.face import eye_centres, interocular
@@ -112,16 +119,17 @@ def test_the_light_detector_finds_the_portraits_and_hog_is_not_built():
 
 
 def test_a_face_blazeface_misses_is_found_by_dlibs_detector(tmp_path):
-    """A small face (about 50 px) in a wide photo: too small for the short-range model, found
-    by the HOG fallback as before."""
+    """A small face (about 50 px) in a wide strip of a photo: too small for the short-range
+    model, whole or in squares (a third of 360 px is under its input), found by the HOG
+    fallback as before."""
     from PIL import Image
 
     face = Image.fromarray(rgb(HELD_OUT[1])).resize((120, 147), Image.Resampling.LANCZOS)
-    canvas = Image.new("RGB", (1400, 700), (200, 205, 210))
-    canvas.paste(face, (900, 300))
+    canvas = Image.new("RGB", (1400, 360), (200, 205, 210))
+    canvas.paste(face, (900, 100))
     canvas.save(tmp_path / "small.jpg", quality=92)
     photo, _ = load_photo(tmp_path / "small.jpg")
-    assert not blazeface.detect(photo)
+    assert not blazeface.detect(photo) and not blazeface.detect_tiled(photo)
     det = LandmarkDetector()
     found = det.find(photo)
     assert det.last_detector == "hog" and 900 < found.points[30, 0] < 1020
