@@ -12,15 +12,8 @@ import pytest
 
 from gen_fixtures import HELD_OUT, TRAIN, rgb
 from pictoon.generator import blazeface
-from pictoon.generator.landmarks import (
-    BOX_FROM_EYES,
-    LandmarkDetector,
-    _dlib_predictor,
-    _gray,
-    box_from_eyes,
-    fit_box_map,
-    model_path,
-)
+from pictoon.generator.landmarks import (BOX_FROM_EYES, LandmarkDetector, _dlib_predictor, _gray,
+                                         box_from_eyes, fit_box_map, model_path)
 from pictoon.generator.photo import load_photo
 from pictoon.generator.predictor import ModelFileError, ShapePredictor, parse
 from pictoon.protocol.face import eye_centres, interocular
