@@ -6,15 +6,8 @@ import numpy as np
 import pytest
 
 from gen_fixtures import HELD_OUT, ROOT, make_bad_inputs, no_face, portrait, rgb, save, side_view
-from pictoon.generator.landmarks import (
-    Face,
-    FaceError,
-    LandmarkDetector,
-    NoFaceError,
-    default_detector,
-    find_landmarks,
-    model_path,
-)
+from pictoon.generator.landmarks import (Face, FaceError, LandmarkDetector, NoFaceError,
+                                         default_detector, find_landmarks, model_path)
 from pictoon.generator.photo import PhotoError, load_photo
 from pictoon.protocol.errors import PictoonError
 
