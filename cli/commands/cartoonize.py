@@ -11,7 +11,8 @@ Examples:
   pictoon cartoonize me.jpg -o me.toon.json --png me.png --strokes pencil --theme colour
   pictoon cartoonize me.jpg -o me.toon.json --style my-artist.style.npz --sketch sketch.png
 
-Two faces: the largest is drawn (and a note says so). No face, a face cut by the border, a
+Two faces: the largest is drawn (a note says so, and where it is: crop the photo to draw
+another). No face, a face cut by the border, a
 side view, or an unreadable file: exit code 2 and one line; nothing is written.
 """
 
