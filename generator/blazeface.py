@@ -91,9 +91,10 @@ def detect(rgb: np.ndarray) -> list[Detection]:
 
 
 TILES = 3
-"""`detect_tiled`'s squares are the photo's short side over this: in a 1920 x 1080 group-like
-shot with 30 pixels between the eyes the whole photo finds no face, squares of a half find
-about half the faces, of a third all of them (FS2K development photos, bench_variants.py)."""
+"""`detect_tiled`'s squares are the photo's short side over this: in 1920 x 1080 group-like
+shots of three training portraits (30 pixels between the eyes, bench_variants.py's
+`group-wide`, 11 of the 41) the whole photo finds no face; squares of a half of the short side
+find 30 of the 33 faces, of a third all 33 (a quarter too, with twice the squares)."""
 
 
 def detect_tiled(rgb: np.ndarray) -> list[Detection]:

@@ -45,8 +45,8 @@ face: HOG time grows with area, and most photos need only the first."""
 COMPARABLE = 0.5
 """Faces under this fraction of the largest's eye distance are not counted among the faces the
 user is told of: no one takes them for the subject (a face in the background of a group, or a
-heavily compressed photo's blocks mistaken for a tiny face, as on one of 40 FS2K development
-photos at JPEG quality 15)."""
+heavily compressed photo's blocks taken for a tiny face, as on a development photo at JPEG
+quality 15)."""
 FEATURES = np.r_[17:68]
 """Brows, eyes, nose and mouth: they must lie inside the photo to be drawn."""
 MIN_INTEROCULAR = 12.0
