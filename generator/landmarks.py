@@ -5,7 +5,8 @@ the box dlib's HOG frontal-face detector would give (`BOX_FROM_EYES`), and dlib'
 shape predictor (shipped by the `face-recognition-models` package, trained on iBUG 300-W —
 non-commercial terms) places the landmarks in that box, its weights memory-mapped and its
 cascade run in NumPy (`predictor.py`: dlib's own numbers, without dlib's half-second parse).
-When BlazeFace finds no frontal face (small faces, odd photos) dlib's HOG detector is built
+BlazeFace looks at the whole photo, then, for faces too small for that, in overlapping squares
+of it (`blazeface.detect_tiled`). When it finds no frontal face (odd photos) dlib's HOG detector is built
 (a third of a second) and asked, as before, so no photo that dlib finds is refused. A
 `LandmarkDetector` is made once and reused (per photo, per video frame); `find_landmarks`
 keeps one for the process.
@@ -41,6 +42,11 @@ face where there is none."""
 PASSES = ((640, 0), (640, 1), (640, 2))
 """Detector passes (long side the photo is scaled to, upsampling), tried until one finds a
 face: HOG time grows with area, and most photos need only the first."""
+COMPARABLE = 0.5
+"""Faces under this fraction of the largest's eye distance are not counted among the faces the
+user is told of: no one takes them for the subject (a face in the background of a group, or a
+heavily compressed photo's blocks taken for a tiny face, as on a development photo at JPEG
+quality 15)."""
 FEATURES = np.r_[17:68]
 """Brows, eyes, nose and mouth: they must lie inside the photo to be drawn."""
 MIN_INTEROCULAR = 12.0
@@ -53,7 +59,7 @@ class Face:
 
     points: np.ndarray
     box: tuple[float, float, float, float]  # left, top, right, bottom
-    n_faces: int = 1
+    n_faces: int = 1  # faces at least COMPARABLE times its size, itself included
 
     @property
     def eye_centres(self) -> tuple[np.ndarray, np.ndarray]:
@@ -81,14 +87,22 @@ class LandmarkDetector:
         self.last_detector = ""  # "blazeface" or "hog": which one found the last faces
 
     def find_all(self, image: np.ndarray) -> list[Face]:
-        """Every face in an RGB (or gray) uint8 image, largest first."""
+        """Every face in an RGB (or gray) uint8 image (h, w[, 3]), largest first: by the
+        landmarks' eye distance, not the box (HOG's boxes come in steps of 1.2, so in a group
+        shot two faces of different sizes tied and either could be drawn). Each face's
+        `n_faces` counts the faces at least `COMPARABLE` times the largest's size."""
         gray = _gray(image)
-        faces = self._light_faces(image, gray) if self.light else []
+        faces, passed_over = self._light_faces(image, gray) if self.light else ([], 0.0)
         self.last_detector = "blazeface" if faces else "hog"
-        if not faces:
+        if not faces or passed_over > max(f.interocular for f in faces):
+            # none, or a larger face BlazeFace's box drew badly (a turned head beside a
+            # frontal one): dlib's detector draws it from its own box, as it would alone
             boxes = self._detect(gray)
-            faces = [Face(self._predict(gray, box), box, len(boxes)) for box in boxes]
-        return sorted(faces, key=lambda f: -(f.box[2] - f.box[0]) * (f.box[3] - f.box[1]))
+            hog = [Face(self._predict(gray, box), box) for box in boxes]
+            faces += [f for f in hog if not any(_inside(f.points[30], g.box) for g in faces)]
+        faces = sorted(faces, key=lambda f: -f.interocular)
+        n = sum(f.interocular >= COMPARABLE * faces[0].interocular for f in faces) if faces else 0
+        return [replace(f, n_faces=n) for f in faces]
 
     def find(self, image: np.ndarray) -> Face:
         """The largest face (its `n_faces` says how many there were).
@@ -118,10 +132,11 @@ class LandmarkDetector:
             points = self._predict(padded, box) - pad
             check_inside(points, gray.shape)
 
-    def _light_faces(self, image: np.ndarray, gray: np.ndarray) -> list[Face]:
+    def _light_faces(self, image: np.ndarray, gray: np.ndarray) -> tuple[list[Face], float]:
         """BlazeFace's faces, each given the dlib-convention box (`BOX_FROM_EYES`) and its
         landmarks, kept where the two agree (`AGREEMENT`) and the landmarks form a frontal
-        face by the shape model's test.
+        face by the shape model's test; and the largest eye distance (BlazeFace's) of those
+        passed over (0 for none).
 
         BlazeFace also finds profiles and the odd face-like thing, which dlib's frontal
         detector never returned: those are left to dlib's detector to find or not, so what
@@ -132,18 +147,19 @@ class LandmarkDetector:
         rgb = np.asarray(image)
         if rgb.ndim == 2:
             rgb = np.repeat(rgb[..., None], 3, axis=2)
-        model, faces = default_shape_model(), []
-        for found in blazeface.detect(rgb):
+        model, faces, passed_over = default_shape_model(), [], 0.0
+        for found in blazeface.detect(rgb) or blazeface.detect_tiled(rgb):
             box = box_from_eyes(found.keypoints)
             points = self._predict(gray, box)
-            if keypoint_gap(found.keypoints, points) > AGREEMENT:
-                continue
             try:
+                if keypoint_gap(found.keypoints, points) > AGREEMENT:
+                    raise FaceError("the detectors disagree")
                 model.check(points)
             except FaceError:
+                passed_over = max(passed_over, _eye_frame(found.keypoints)[2])
                 continue
             faces.append(Face(points, box))
-        return [replace(f, n_faces=len(faces)) for f in faces]
+        return faces, passed_over
 
     def _detect(self, gray: np.ndarray, passes: tuple[tuple[int, int], ...] | None = None
                 ) -> list[tuple[float, float, float, float]]:
@@ -269,6 +285,11 @@ def check_inside(points: np.ndarray, shape: tuple[int, ...]) -> None:
     if ((p[:, 0] < 0) | (p[:, 1] < 0) | (p[:, 0] > w - 1) | (p[:, 1] > h - 1)).any():
         raise FaceError("the face is cut by the image border (part of the eyes, brows, nose or "
                         "mouth is outside the photo); use a photo showing the whole face")
+
+
+def _inside(point: np.ndarray, box: tuple[float, float, float, float]) -> bool:
+    """Whether `point` (x, y) lies in `box` (left, top, right, bottom)."""
+    return box[0] <= point[0] <= box[2] and box[1] <= point[1] <= box[3]
 
 
 def _gray(image: np.ndarray) -> np.ndarray:

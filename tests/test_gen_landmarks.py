@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gen_fixtures import HELD_OUT, make_bad_inputs, no_face, portrait, rgb, save, side_view
+from gen_fixtures import HELD_OUT, ROOT, make_bad_inputs, no_face, portrait, rgb, save, side_view
 from pictoon.generator.landmarks import (Face, FaceError, LandmarkDetector, NoFaceError,
                                          default_detector, find_landmarks, model_path)
 from pictoon.generator.photo import PhotoError, load_photo
@@ -52,6 +52,61 @@ def test_two_faces_give_the_largest_and_say_how_many(detector, bad):
     assert face.n_faces == 2
     assert face.points[:, 0].max() < 225  # the big one, on the left
     assert len(detector.find_all(photo)) == 2
+
+
+def _shot(detector, faces: list[tuple[int, float]]) -> np.ndarray:
+    """A 1920 x 1080 shot of held-out portraits on a grey wall, one per (x centre, pixels
+    between its eyes) of `faces`."""
+    import cv2
+
+    shot = np.full((1080, 1920, 3), 150, np.uint8)
+    for (x, size), name in zip(faces, HELD_OUT[5:]):
+        img = rgb(name)
+        k = size / detector.find(img).interocular
+        small = cv2.resize(img, None, fx=k, fy=k, interpolation=cv2.INTER_AREA)
+        h, w = small.shape[:2]
+        shot[400:400 + h, x - w // 2:x - w // 2 + w] = small
+    return shot
+
+
+def test_a_group_shot_gives_its_largest_face_found_in_squares(detector):
+    from pictoon.generator import blazeface
+
+    shot = _shot(detector, [(560, 26.0), (960, 30.0), (1360, 26.0)])
+    assert blazeface.detect(shot) == []  # too small for the whole photo: the squares find them
+    faces = detector.find_all(shot)
+    assert detector.last_detector == "blazeface" and len(faces) == 3
+    assert abs(faces[0].points[27:36, 0].mean() - 960) < 15  # the middle one, the largest
+    assert faces[0].n_faces == 3
+
+
+def test_faces_under_half_the_largest_are_not_counted(detector):
+    faces = detector.find_all(_shot(detector, [(700, 70.0), (1300, 30.0)]))
+    assert len(faces) == 2 and abs(faces[0].points[27:36, 0].mean() - 700) < 15
+    assert faces[0].n_faces == 1 and faces[1].n_faces == 1
+
+
+def test_a_turned_head_beside_a_smaller_frontal_one_is_still_the_one_drawn(detector):
+    """FS2K's image0279 (a head turned about 25 degrees; research use, read at run time only)
+    beside image0341 at 0.8 of its height: BlazeFace's box gives the turned head landmarks
+    the shape test refuses (dlib's box good ones) and accepts the smaller face, so dlib's
+    detector is asked for the larger one too."""
+    import cv2
+
+    from pictoon.generator.landmarks import _gray
+
+    photos = ROOT.parent / "shared" / "data" / "fs2k_train" / "photo"
+    turned, other = (load_photo(photos / f"image{n}.jpg")[0] for n in ("0279", "0341"))
+    big, h = detector.find(turned), turned.shape[0]
+    small = cv2.resize(other, None, fx=0.8 * h / other.shape[0], fy=0.8 * h / other.shape[0],
+                       interpolation=cv2.INTER_AREA)
+    joined = np.hstack([turned, cv2.copyMakeBorder(small, h - small.shape[0], 0, 0, 0,
+                                                   cv2.BORDER_REPLICATE)])
+    light, passed_over = detector._light_faces(joined, _gray(joined))
+    assert len(light) == 1 and passed_over > light[0].interocular  # what the test is about
+    face = detector.find(joined)
+    assert face.n_faces == 2
+    np.testing.assert_allclose(face.points[36:48], big.points[36:48], atol=0.1 * big.interocular)
 
 
 def test_a_photo_without_a_face(detector, tmp_path):
