@@ -32,7 +32,7 @@ def test_demo_makes_every_output(tmp_path):
     sheet = Image.open(out / "expressions.png")
     assert sheet.width > 1000 and sheet.height > 800
     probe = subprocess.run(["ffprobe", "-v", "error", "-show_entries",
-                            "stream=codec_type,codec_name,duration", "-of", "json",
+                            "stream=codec_type,codec_name,duration,width,height", "-of", "json",
                             str(out / "talk.mp4")], capture_output=True, text=True, check=True)
     streams = {s["codec_type"]: s for s in json.loads(probe.stdout)["streams"]}
     assert streams["video"]["codec_name"] == "h264" and streams["audio"]["codec_name"] == "aac"
@@ -40,7 +40,9 @@ def test_demo_makes_every_output(tmp_path):
     # the talking video blinks and moves its head: the eyes' ink drops in some frames (lids
     # shut over the irises) and the nose moves about (it nods too where the lip frames carry
     # the daemon's `accent`)
-    w, h = Image.open(out / "cartoon.png").size
+    # H.264 frames have even sides: an odd-sized picture (339 x 512) loses its last column
+    w, h = int(streams["video"]["width"]), int(streams["video"]["height"])
+    assert abs(w - png.shape[1]) <= 1 and abs(h - png.shape[0]) <= 1
     raw = subprocess.run(["ffmpeg", "-loglevel", "error", "-i", str(out / "talk.mp4"), "-f",
                           "rawvideo", "-pix_fmt", "gray", "-"], capture_output=True,
                          check=True).stdout

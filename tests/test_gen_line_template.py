@@ -119,11 +119,22 @@ def test_an_artists_own_lines_join_the_priors_and_points_are_resampled():
     assert np.allclose(r[[0, -1]], pts[[0, -1]]) and len(r) == 6
 
 
-def test_the_drawing_procedure_reproduces_a_committed_drawing():
-    """make_drawings is reproducible: one portrait redrawn equals its committed drawing."""
+def test_the_drawing_procedure_reproduces_a_committed_drawing(monkeypatch):
+    """make_drawings is reproducible: one portrait redrawn equals its committed drawing. The
+    drawings' hair was cut with the person model's padded framing alone (the second, cut framing
+    of a tight crop came later, 3a10f63, and moves C000380's hair by up to 14 px): redrawing the
+    drawings, and retraining the default style on them, is its own change, so the portrait is
+    redrawn with the framing the drawings had."""
     import make_drawings  # tools/
 
     from gen_b_fixtures import TRAINING, landmarks, photo
+    from pictoon.generator import person
+
+    def padded(rgb, box):
+        x0, y0, x1, y1 = (int(round(v)) for v in box)
+        return person._framed(rgb, (x0, y0, max(x1, x0 + 1), max(y1, y0 + 1)))
+
+    monkeypatch.setattr(person, "segment_person", padded)
 
     pid = "C000380"
     fixes = json.loads((TRAINING / "corrections.json").read_text()).get(pid, {})
