@@ -7,8 +7,8 @@ corners before the edit onto its corners after (a lid that shuts or opens leaves
 and so the glasses, where they were; bigger eyes widen their rims); a line named `*_left` or
 `*_right` (a rim, a temple) takes its own eye's map, the others (the bridge) blend the two
 eyes' maps along their own length, so that each end stays on the rim it joins. The neck
-(generator/neck.py) hangs from the jaw: each of its lines moves as the face's contour moved
-near its top, so a widened, dropped or thinned jaw keeps its neck under it.
+(generator/neck.py) hangs from the jaw: each of its lines moves as the face's drawn contour
+moved at its top, so a widened, dropped or thinned jaw keeps its neck under it.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ from typing import Callable
 import numpy as np
 
 from pictoon.protocol.cartoon import NECK, Cartoon, Part, follow_lips
+from pictoon.protocol.geometry import catmull_rom
 
 RIDERS = {"glasses": ("eye_left", "eye_right")}
 """A riding part -> the two parts (image-left, image-right) it follows."""
@@ -27,10 +28,18 @@ HANGING = {NECK: ("face", "contour")}
 points nearest its top moved, so a neck stays on the jaw a template widens, drops or thins."""
 
 
+CORNER_LINES = ("upper_lid", "lower_lid")
+"""The lines an eye's corners are read from: where its lids meet. A crease or an iris is no
+corner: the lids' follow (`generator.matching.follow_lids`) shifts a crease with its lid, so
+its end can stand past the lid's corner, and a template scaling lid and crease apart would
+swap which one is the eye's end (the glasses then jump)."""
+
+
 def _corners(part: Part, axis: np.ndarray) -> np.ndarray:
-    """A part's two ends along the unit `axis` (2,): its points least and most far along it
-    (2, 2)."""
-    pts = np.vstack([ln.points for ln in part.lines])
+    """A part's two ends along the unit `axis` (2,): the points of its lids (`CORNER_LINES`;
+    all its lines where it has none) least and most far along it (2, 2)."""
+    lids = [ln for ln in part.lines if ln.name in CORNER_LINES]
+    pts = np.vstack([ln.points for ln in (lids or part.lines)])
     along = pts @ axis
     return pts[[int(along.argmin()), int(along.argmax())]]
 
@@ -73,18 +82,53 @@ def _ride(part: Part, sides: list[tuple[Part, Part]]) -> Part | None:
     return Part(part.name, lines, part.lip, part.fill)
 
 
-def _hang(part: Part, before: Part, after: Part, line: str) -> Part | None:
-    """`part` with each line shifted as `line` of the part it hangs from moved near the line's
-    first point (`follow_lips`' inverse-distance weights; `before`, `after`: that part before
-    and after the edit); None where that line did not move or is missing."""
+HANG_SAMPLES = 16
+"""Samples a segment of the drawn curve a hanging line's top is found on."""
+HANG_EPS = 1e-3
+"""The step (pixels) of the curve's derivative in its control points."""
+
+
+def _hang(part: Part, before: Part, after: Part, line: str, edited: Part | None = None
+          ) -> Part | None:
+    """`part` with each line shifted as `line` of the part it hangs from moved at the line's
+    first point: by the drawn curve's (Catmull-Rom) move at its point nearest that top, to first
+    order in its control points' moves (`before`, `after`: that part before and after the
+    edit), so a top drawn on the jaw stays on it, on the same side, however the jaw bends. An
+    edit that moved the line itself (`edited`: the part after it; a caricature's field bends it
+    with the strands of hair beside it) keeps that shape, shifted so its top lands there too.
+    Control points' moves alone (`follow_lips`' weights) do not keep it there: the curve between
+    them bends with the neighbours too, and a top within a hair of it came out across it.
+    None where that line did not move or is missing."""
     try:
-        a, b = before.line(line).points, after.line(line).points
+        a_ln, b_ln = before.line(line), after.line(line)
     except KeyError:
         return None
+    a, b = a_ln.points, b_ln.points
     if a.shape != b.shape or np.array_equal(a, b):
         return None
-    lines = [replace(ln.copy(), points=ln.points + follow_lips(ln.points[:1], a, b))
-             for ln in part.lines]
+    ca = catmull_rom(a, a_ln.closed, HANG_SAMPLES)
+    if ca.shape != catmull_rom(b, a_ln.closed, HANG_SAMPLES).shape:  # not the same curve
+        lines = [replace(ln.copy(), points=ln.points + follow_lips(ln.points[:1], a, b))
+                 for ln in part.lines]
+        return Part(part.name, lines, part.lip, part.fill)
+    # the curve's move to first order in its control points' (the curve bent as before): so
+    # the top moves linearly with them, as a caricature's strength does
+    moves = np.zeros_like(ca)
+    for j, dj in np.ndindex(*a.shape):
+        step = np.zeros_like(a)
+        step[j, dj] = HANG_EPS
+        grad = (catmull_rom(a + step, a_ln.closed, HANG_SAMPLES)
+                - catmull_rom(a - step, a_ln.closed, HANG_SAMPLES)) / (2 * HANG_EPS)
+        moves += grad * (b[j, dj] - a[j, dj])
+    lines = []
+    for k, ln in enumerate(part.lines):
+        i = int(((ca - ln.points[0]) ** 2).sum(axis=1).argmin())
+        own = edited.lines[k] if edited is not None and len(edited.lines) == len(part.lines) \
+            else ln
+        if own.points.shape != ln.points.shape:
+            own = ln
+        lines.append(replace(own.copy(), points=own.points + moves[i]
+                             - (own.points[0] - ln.points[0])))
     return Part(part.name, lines, part.lip, part.fill)
 
 
@@ -107,7 +151,7 @@ def follow(before: Cartoon, after: Cartoon) -> Cartoon:
     for name, (under, line) in HANGING.items():
         part, a, b = before.parts.get(name), before.parts.get(under), after.parts.get(under)
         if part is not None and name in parts and a is not None and b is not None:
-            hung = _hang(part, a, b, line)
+            hung = _hang(part, a, b, line, parts[name])
             parts[name] = parts[name] if hung is None else hung
     same = all(parts[k] is after.parts[k] for k in parts)
     return after if same else replace(after, parts=parts)

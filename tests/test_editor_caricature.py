@@ -112,7 +112,11 @@ def test_no_line_crosses_another_at_full_strength_on_the_held_out_portraits(held
         if made:
             new[name] = sorted(made)
     assert len(held_out) == 40 and not new
-    assert crossed <= 10  # the lines that touched before and now cross by a hair are few
+    # the lines that touched before and now cross by a hair are few: 9 before the lids' follow
+    # and the neck; G000556's crease, followed up with its lid, touches its low thick brow, and
+    # B001228's neck line lies against a hair strand the field moves 1.7 px further (both
+    # touching before; the necks that crossed the contour they hang from no longer do)
+    assert crossed <= 11
 
 
 def test_the_cartoon_records_its_mean_face_and_old_ones_use_the_default(held_out, caricature,

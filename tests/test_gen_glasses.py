@@ -152,8 +152,12 @@ def test_each_line_switches_off(glasses_cartoon, tmp_path):
 
 def _gap(cartoon, side: str) -> complex:
     """The rim's centre less its eye's corners' midpoint, over the corner-to-corner vector (as
-    complex numbers): where the rim sits in the eye's own frame."""
-    eye = np.vstack([ln.points for ln in cartoon.parts[f"eye_{side}"].lines])
+    complex numbers): where the rim sits in the eye's own frame. The corners are the lids' ends
+    (`follow.CORNER_LINES`): the followed lids' crease can end past them."""
+    from pictoon.editor.follow import CORNER_LINES
+
+    eye = np.vstack([ln.points for ln in cartoon.parts[f"eye_{side}"].lines
+                     if ln.name in CORNER_LINES])
     a, b = eye[eye[:, 0].argmin()], eye[eye[:, 0].argmax()]
     d = _centre(cartoon.parts[gl.PART].line(f"rim_{side}").points) - (a + b) / 2
     return complex(*d) / complex(*(b - a))
