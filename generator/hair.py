@@ -280,8 +280,8 @@ def fit_back(model: "HairModel", radii: np.ndarray, iod_tol: float = 0.25) -> np
     return model.mean + b @ model.modes
 
 
-def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = None
-            ) -> Segmentation:
+def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = None,
+            both: bool = True) -> Segmentation:
     """Head and hair masks of the photo `rgb` (H, W, 3) with face `landmarks` (68, 2).
 
     The person comes from the segmentation model (`person.py`); the head is that person above the
@@ -289,7 +289,8 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
     is the person outside the face whose colour is nearer the crown band's than the skin's (and,
     below the jaw, than the clothes'), however far down it hangs; a hat found in it
     (`headwear.find`) is taken out of it into `headwear`, and the hair showing below the hat is
-    found as round a bald crown."""
+    found as round a bald crown. `both` False: the person from the model's first framing
+    alone (`person.segment_person`)."""
     from .person import head_box, segment_person
 
     model = model or HairModel.untrained()
@@ -297,7 +298,7 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
     h, w = rgb.shape[:2]
     lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).astype(np.float64)
     face = _face_region(frame, (h, w))
-    person = _open(segment_person(rgb, head_box(landmarks)) >= 0.5, frame) | face
+    person = _open(segment_person(rgb, head_box(landmarks), both) >= 0.5, frame) | face
     person = fill_holes(_keep_component(person, frame))
     upper = person & (_face_y(frame, (h, w)) < _cut(frame))
     measured = _ray_radii(upper, frame, model.mean)

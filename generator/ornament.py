@@ -7,6 +7,14 @@ flowers'. Here the photo is segmented again with the ornament painted out (OpenC
 inpainting from the hair and backdrop round it), so the hair is found as it is without it; the
 ornament stays head-wear, drawn over that hair (`hair.outline_part` outlines hair and ornament
 as one head of hair, never a bald patch under it).
+
+Where the person model's head-and-shoulders box reaches past the photo (a tight crop), its
+second framing (the box cut to the photo's frame, `person.segment_person`) leaves out much of
+an ornament atop the head at the photo's top: the person mask then ends below the flowers, and
+neither they nor the hair under them are found. There the ornament is looked for in the
+segmentation from the first framing alone, and the hair under it in the photo painted out
+the same way (painted out, its place reads as backdrop to the cut framing too); the person
+stays the one from both framings, with the ornament added.
 """
 
 from __future__ import annotations
@@ -20,6 +28,7 @@ import numpy as np
 from . import hair, strands
 from .headwear import ornament
 from .line_template import FaceFrame
+from .person import head_box
 
 if TYPE_CHECKING:
     from .hair import HairModel, Segmentation
@@ -42,13 +51,28 @@ def rehair(photo: np.ndarray, seg: "Segmentation", landmarks: np.ndarray,
     """`seg` (of the photo `photo` (h, w, 3) with `landmarks` (68, 2), by `hair.segment` with
     `model`) with the hair found again under an ornament, the ornament its head-wear; `seg`
     itself where there is no ornament."""
+    both = True  # the person from both of the model's framings
     if not worn_on_hair(seg, landmarks):
-        return seg
+        if seg.person is None or not _past_photo(photo.shape[:2], landmarks):
+            return seg
+        first = hair.segment(photo, landmarks, model, both=False)
+        if not worn_on_hair(first, landmarks):
+            return seg
+        assert first.headwear is not None
+        seg, both = replace(first, person=seg.person | first.headwear), False
     assert seg.headwear is not None and seg.person is not None
     iod = FaceFrame.of(landmarks).iod
     out = cv2.dilate(seg.headwear.astype(np.uint8), strands.disc(PAINT_OUT * iod))
+    # painted out, the ornament's place reads as backdrop to the cut framing as well
     again = hair.segment(cv2.inpaint(photo, out, max(3.0, 0.1 * iod), cv2.INPAINT_TELEA),
-                         landmarks, model)
+                         landmarks, model, both)
     rim = out > 0  # the hair's colour is sampled from the photo: off the ornament's rim too
     return replace(again, hair=again.hair & ~rim, headwear=seg.headwear, person=seg.person,
                    head=again.head | seg.headwear)
+
+
+def _past_photo(shape: tuple[int, int], landmarks: np.ndarray) -> bool:
+    """Whether the person model's box round the face with `landmarks` (68, 2) reaches past a
+    photo of `shape` (h, w): the model is shown two framings (`person.segment_person`)."""
+    x0, y0, x1, y1 = head_box(landmarks)
+    return x0 < 0 or y0 < 0 or x1 > shape[1] or y1 > shape[0]

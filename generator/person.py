@@ -54,7 +54,8 @@ def head_box(landmarks: np.ndarray) -> tuple[float, float, float, float]:
     return (mid[0] - half * iod, mid[1] + top * iod, mid[0] + half * iod, mid[1] + bottom * iod)
 
 
-def segment_person(rgb: np.ndarray, box: tuple[float, float, float, float]) -> np.ndarray:
+def segment_person(rgb: np.ndarray, box: tuple[float, float, float, float],
+                   both: bool = True) -> np.ndarray:
     """Probability of *person* (float32 (H, W), the size of `rgb` (H, W, 3)) from the model run on
     `box` of the photo; the photo outside the box gets 0.
 
@@ -64,13 +65,15 @@ def segment_person(rgb: np.ndarray, box: tuple[float, float, float, float]) -> n
     frame (only what the photo shows, squeezed as MediaPipe squeezes any picture). Each alone
     takes a busy backdrop for the person where the other does not: black round a small photo
     makes its whole rectangle read as the person, and a dark crowd filling a tight crop reads
-    as hair down to the shoulders."""
+    as hair down to the shoulders. The cut framing also leaves out things worn atop the head
+    at the photo's top (a flower crown: `ornament.rehair`); `both` False: the first framing
+    alone."""
     h, w = rgb.shape[:2]
     x0, y0, x1, y1 = (int(round(v)) for v in box)
     x1, y1 = max(x1, x0 + 1), max(y1, y0 + 1)
     cut = (max(x0, 0), max(y0, 0), min(x1, w), min(y1, h))
     out = _framed(rgb, (x0, y0, x1, y1))
-    if cut != (x0, y0, x1, y1) and cut[2] > cut[0] and cut[3] > cut[1]:
+    if both and cut != (x0, y0, x1, y1) and cut[2] > cut[0] and cut[3] > cut[1]:
         out = np.minimum(out, _framed(rgb, cut))
     return out
 
