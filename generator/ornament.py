@@ -26,13 +26,19 @@ import cv2
 import numpy as np
 
 from . import hair, strands
-from .headwear import ornament
+from .headwear import UNLIKE, _vivid, ornament
 from .line_template import FaceFrame
 from .person import head_box
 
 if TYPE_CHECKING:
     from .hair import HairModel, Segmentation
 
+CROWNED = 0.6
+"""Least area (iods squared) of the colourful pixels above the brows (`_crowned`) for a tight
+crop with no ornament found to be segmented again from the first framing alone: flower crowns
+painted on the 81 training and test portraits (the tests' nine discs) measured 1.04-1.58, the
+plain portraits at most 0.29; 27 of FS2K's 356 photos reach it (colourful hats and backdrops).
+Chosen without H000067 and B000611, the test's photos."""
 PAINT_OUT = 0.04
 """How far (iods) past the ornament's edge the photo is painted out too: its antialiased rim
 and shadow would otherwise seed the inpainting with its colours."""
@@ -53,7 +59,8 @@ def rehair(photo: np.ndarray, seg: "Segmentation", landmarks: np.ndarray,
     itself where there is no ornament."""
     both = True  # the person from both of the model's framings
     if not worn_on_hair(seg, landmarks):
-        if seg.person is None or not _past_photo(photo.shape[:2], landmarks):
+        if (seg.person is None or not _past_photo(photo.shape[:2], landmarks)
+                or not _crowned(photo, seg, landmarks)):
             return seg
         first = hair.segment(photo, landmarks, model, both=False)
         if not worn_on_hair(first, landmarks):
@@ -76,3 +83,21 @@ def _past_photo(shape: tuple[int, int], landmarks: np.ndarray) -> bool:
     photo of `shape` (h, w): the model is shown two framings (`person.segment_person`)."""
     x0, y0, x1, y1 = head_box(landmarks)
     return x0 < 0 or y0 < 0 or x1 > shape[1] or y1 > shape[0]
+
+
+def _crowned(photo: np.ndarray, seg: "Segmentation", landmarks: np.ndarray) -> bool:
+    """Whether the photo `photo` (h, w, 3) with `landmarks` (68, 2) and its segmentation `seg`
+    holds `CROWNED` iods squared of colourful pixels in the band above the brows round the
+    crown (0.4-3 iods above the eyes, 2 iods each side of the middle): beyond hair's chroma and
+    unlike the skin (`headwear._vivid`, as the ornament cue), and unlike the hair's own colour
+    there (Lab distance over `headwear.UNLIKE` from its median) - a cheap test on the photo
+    before segmenting it again."""
+    frame = FaceFrame.of(landmarks)
+    f = hair._face_xy(frame, photo.shape[:2])
+    lab = cv2.cvtColor(photo, cv2.COLOR_RGB2LAB).astype(np.float64)
+    band = (f[..., 1] < -0.4) & (f[..., 1] > -3.0) & (np.abs(f[..., 0]) < 2.0)
+    vivid = _vivid(lab, frame, band)
+    own = seg.hair & (f[..., 1] < -0.4)
+    if own.sum() >= 10:
+        vivid &= np.linalg.norm(lab - np.median(lab[own], axis=0), axis=-1) > UNLIKE
+    return bool(vivid.sum() >= CROWNED * frame.iod ** 2)
