@@ -7,6 +7,14 @@ flowers'. Here the photo is segmented again with the ornament painted out (OpenC
 inpainting from the hair and backdrop round it), so the hair is found as it is without it; the
 ornament stays head-wear, drawn over that hair (`hair.outline_part` outlines hair and ornament
 as one head of hair, never a bald patch under it).
+
+Where the person model's head-and-shoulders box reaches past the photo (a tight crop), its
+second framing (the box cut to the photo's frame, `person.segment_person`) leaves out much of
+an ornament atop the head at the photo's top: the person mask then ends below the flowers, and
+neither they nor the hair under them are found. There the ornament is looked for in the
+segmentation from the first framing alone, and the hair under it in the photo painted out
+the same way (painted out, its place reads as backdrop to the cut framing too); the person
+stays the one from both framings, with the ornament added.
 """
 
 from __future__ import annotations
@@ -18,12 +26,19 @@ import cv2
 import numpy as np
 
 from . import hair, strands
-from .headwear import ornament
+from .headwear import UNLIKE, _vivid, ornament
 from .line_template import FaceFrame
+from .person import head_box
 
 if TYPE_CHECKING:
     from .hair import HairModel, Segmentation
 
+CROWNED = 0.6
+"""Least area (iods squared) of the colourful pixels above the brows (`_crowned`) for a tight
+crop with no ornament found to be segmented again from the first framing alone: flower crowns
+painted on the 81 training and test portraits (the tests' nine discs) measured 1.04-1.58, the
+plain portraits at most 0.29; 27 of FS2K's 356 photos reach it (colourful hats and backdrops).
+Chosen without H000067 and B000611, the test's photos."""
 PAINT_OUT = 0.04
 """How far (iods) past the ornament's edge the photo is painted out too: its antialiased rim
 and shadow would otherwise seed the inpainting with its colours."""
@@ -42,13 +57,47 @@ def rehair(photo: np.ndarray, seg: "Segmentation", landmarks: np.ndarray,
     """`seg` (of the photo `photo` (h, w, 3) with `landmarks` (68, 2), by `hair.segment` with
     `model`) with the hair found again under an ornament, the ornament its head-wear; `seg`
     itself where there is no ornament."""
+    both = True  # the person from both of the model's framings
     if not worn_on_hair(seg, landmarks):
-        return seg
+        if (seg.person is None or not _past_photo(photo.shape[:2], landmarks)
+                or not _crowned(photo, seg, landmarks)):
+            return seg
+        first = hair.segment(photo, landmarks, model, both=False)
+        if not worn_on_hair(first, landmarks):
+            return seg
+        assert first.headwear is not None
+        seg, both = replace(first, person=seg.person | first.headwear), False
     assert seg.headwear is not None and seg.person is not None
     iod = FaceFrame.of(landmarks).iod
     out = cv2.dilate(seg.headwear.astype(np.uint8), strands.disc(PAINT_OUT * iod))
+    # painted out, the ornament's place reads as backdrop to the cut framing as well
     again = hair.segment(cv2.inpaint(photo, out, max(3.0, 0.1 * iod), cv2.INPAINT_TELEA),
-                         landmarks, model)
+                         landmarks, model, both)
     rim = out > 0  # the hair's colour is sampled from the photo: off the ornament's rim too
     return replace(again, hair=again.hair & ~rim, headwear=seg.headwear, person=seg.person,
                    head=again.head | seg.headwear)
+
+
+def _past_photo(shape: tuple[int, int], landmarks: np.ndarray) -> bool:
+    """Whether the person model's box round the face with `landmarks` (68, 2) reaches past a
+    photo of `shape` (h, w): the model is shown two framings (`person.segment_person`)."""
+    x0, y0, x1, y1 = head_box(landmarks)
+    return x0 < 0 or y0 < 0 or x1 > shape[1] or y1 > shape[0]
+
+
+def _crowned(photo: np.ndarray, seg: "Segmentation", landmarks: np.ndarray) -> bool:
+    """Whether the photo `photo` (h, w, 3) with `landmarks` (68, 2) and its segmentation `seg`
+    holds `CROWNED` iods squared of colourful pixels in the band above the brows round the
+    crown (0.4-3 iods above the eyes, 2 iods each side of the middle): beyond hair's chroma and
+    unlike the skin (`headwear._vivid`, as the ornament cue), and unlike the hair's own colour
+    there (Lab distance over `headwear.UNLIKE` from its median) - a cheap test on the photo
+    before segmenting it again."""
+    frame = FaceFrame.of(landmarks)
+    f = hair._face_xy(frame, photo.shape[:2])
+    lab = cv2.cvtColor(photo, cv2.COLOR_RGB2LAB).astype(np.float64)
+    band = (f[..., 1] < -0.4) & (f[..., 1] > -3.0) & (np.abs(f[..., 0]) < 2.0)
+    vivid = _vivid(lab, frame, band)
+    own = seg.hair & (f[..., 1] < -0.4)
+    if own.sum() >= 10:
+        vivid &= np.linalg.norm(lab - np.median(lab[own], axis=0), axis=-1) > UNLIKE
+    return bool(vivid.sum() >= CROWNED * frame.iod ** 2)
