@@ -130,11 +130,8 @@ def test_the_drawing_procedure_reproduces_a_committed_drawing(monkeypatch):
     from gen_b_fixtures import TRAINING, landmarks, photo
     from pictoon.generator import person
 
-    def padded(rgb, box):
-        x0, y0, x1, y1 = (int(round(v)) for v in box)
-        return person._framed(rgb, (x0, y0, max(x1, x0 + 1), max(y1, y0 + 1)))
-
-    monkeypatch.setattr(person, "segment_person", padded)
+    padded = person.segment_person
+    monkeypatch.setattr(person, "segment_person", lambda rgb, box, both=True: padded(rgb, box, False))
 
     pid = "C000380"
     fixes = json.loads((TRAINING / "corrections.json").read_text()).get(pid, {})
