@@ -85,7 +85,7 @@ def _ride(part: Part, sides: list[tuple[Part, Part]]) -> Part | None:
 HANG_SAMPLES = 16
 """Samples a segment of the drawn curve a hanging line's top is found on."""
 HANG_EPS = 1e-3
-"""The step (pixels) of the curve's derivative in its control points."""
+"""The largest step (pixels) of a control point in the curve's derivative along their move."""
 
 
 def _hang(part: Part, before: Part, after: Part, line: str, edited: Part | None = None
@@ -112,14 +112,12 @@ def _hang(part: Part, before: Part, after: Part, line: str, edited: Part | None 
                  for ln in part.lines]
         return Part(part.name, lines, part.lip, part.fill)
     # the curve's move to first order in its control points' (the curve bent as before): so
-    # the top moves linearly with them, as a caricature's strength does
-    moves = np.zeros_like(ca)
-    for j, dj in np.ndindex(*a.shape):
-        step = np.zeros_like(a)
-        step[j, dj] = HANG_EPS
-        grad = (catmull_rom(a + step, a_ln.closed, HANG_SAMPLES)
-                - catmull_rom(a - step, a_ln.closed, HANG_SAMPLES)) / (2 * HANG_EPS)
-        moves += grad * (b[j, dj] - a[j, dj])
+    # the top moves linearly with them, as a caricature's strength does. That is the curve's
+    # derivative along the control points' move, one central difference along it
+    d = b - a
+    t = HANG_EPS / float(np.abs(d).max())
+    moves = (catmull_rom(a + t * d, a_ln.closed, HANG_SAMPLES)
+             - catmull_rom(a - t * d, a_ln.closed, HANG_SAMPLES)) / (2 * t)
     lines = []
     for k, ln in enumerate(part.lines):
         i = int(((ca - ln.points[0]) ** 2).sum(axis=1).argmin())
