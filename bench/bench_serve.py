@@ -21,8 +21,8 @@ machine is shared: its load averages are printed with the figures.
 shared, so figures move by half from one run to the next): both trees are exported and
 installed beside each other (`revisions.export`), and each round runs each tree's `pictoon
 serve` on one daemon (ABBA order): 20 Python clients (and the bare broadcast, the floor, in
-the same round), one Chromium page (latency, frames applied, rAF), 20 Chromium pages (nice 10)
-and the in-process stage figures in a child process of that tree.
+the same round), one Chromium page (latency, frames applied, rAF), 20 Chromium pages (the
+browser in the idle scheduling class) and the in-process stage figures in a child process of that tree.
 """
 
 from __future__ import annotations
@@ -369,7 +369,7 @@ def against(rev: str, rounds: int, seconds: float) -> None:
                     with Server(connect=bind, cmd=serve_cmd(site, bind)) as server:
                         with Browser() as browser:
                             r["one"] = measure(browser, server, bind, 1, seconds)
-                        with Browser(nice=10) as browser:
+                        with Browser(idle=True) as browser:
                             r["many"] = measure(browser, server, bind, 20, seconds)
                     out = folder / "stages.json"
                     subprocess.run(["env", f"PYTHONPATH={site}", sys.executable, __file__,
@@ -420,7 +420,7 @@ def print_ranges(rs: list[dict]) -> None:
     print(f"  server CPU, 20 Python clients (160 px): {span([100 * r['clients'] for r in rs])} % "
           f"of a core (the bare broadcast in the same rounds: "
           f"{span([100 * r['bare'] for r in rs])} %)")
-    print(f"  server CPU, 20 Chromium pages (160 px, nice 10): "
+    print(f"  server CPU, 20 Chromium pages (160 px, browser idle class): "
           f"{span([100 * m['cpu'] for m in many])} %; frames applied "
           f"{span([m['applied'] for m in many], '{:.0f}')}; DOM median "
           f"{span([float(np.median(m['taken'])) for m in many if m['taken']])} ms; rAF "
@@ -561,8 +561,8 @@ def main() -> None:
             with Browser() as browser:
                 one = measure(browser, server, bind, 1, args.seconds)
             # twenty pages drawing at 60 fps take both cores: that browser runs below the
-            # server and the daemon (nice 10), as a streaming machine's would not need to
-            with Browser(nice=10) as browser:
+            # server and the daemon (the idle scheduling class), as a streaming machine's would not need to
+            with Browser(idle=True) as browser:
                 many = measure(browser, server, bind, 20, args.seconds)
             loads.append(load())
         with Daemon(wav, bind, "--loop"):
@@ -591,7 +591,7 @@ def main() -> None:
           f"{numpy_calls:.0f} NumPy calls (functions and array methods) and {python_calls:.0f} "
           f"Python calls")
     print(f"-- no page: server CPU {100 * idle:.1f} % of a core (it is not subscribed)")
-    for label, r in (("1 page (512 px)", one), ("20 pages (160 px, browser at nice 10)", many)):
+    for label, r in (("1 page (512 px)", one), ("20 pages (160 px, browser in the idle class)", many)):
         print(f"-- {label}")
         print("  " + figures("baseline: capture -> Python subscriber", r["base"]))
         print("  " + figures("capture -> applied in the page's DOM ", r["taken"]))

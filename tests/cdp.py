@@ -36,12 +36,13 @@ class CdpError(RuntimeError):
 class Browser:
     """A headless Chromium; `page(url, w, h)` opens a tab. Use as a context manager."""
 
-    def __init__(self, timeout: float = 30.0, nice: int = 0):
-        """`nice` lowers the browser's priority: many pages animating at 60 fps would take
-        both cores of this machine from the server and daemon a test measures."""
+    def __init__(self, timeout: float = 30.0, idle: bool = False):
+        """`idle` runs the browser under the idle scheduling class: many pages animating at
+        60 fps would take both cores of this machine from the server and daemon a test
+        measures. (`nice` does not hold: Chromium sets its own processes' nice values.)"""
         self._profile = tempfile.TemporaryDirectory(ignore_cleanup_errors=True)
         self.process = subprocess.Popen(
-            [*(["nice", "-n", str(nice)] if nice else []), chromium(), *CHROMIUM_FLAGS,
+            [*(["chrt", "--idle", "0"] if idle else []), chromium(), *CHROMIUM_FLAGS,
              *LIVE_FLAGS, f"--user-data-dir={self._profile.name}", "--remote-debugging-port=0",
              "about:blank"],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

@@ -129,7 +129,7 @@ def test_page_reconnects_after_the_server_restarts(browser, speech):
 def test_twenty_pages_get_every_frame(speech):
     # a browser of its own, below the server and daemon in priority: twenty pages drawing at
     # 60 fps would take both cores and starve what is being measured
-    with Browser(nice=10) as browser, Server() as server:
+    with Browser(idle=True) as browser, Server() as server:
         pages = [browser.page(server.page(size="96"), 96, 96) for _ in range(20)]
         for page in pages:
             page.wait_for("window.pictoon && pictoon.scenes > 0", 60)
