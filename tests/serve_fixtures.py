@@ -117,12 +117,30 @@ class InProcess:
 
 
 class Daemon:
-    """`lipsyncd --wav` publishing at `bind`."""
+    """`lipsyncd --wav` publishing at `bind`. With `--wait-subscriber` among `args` this
+    returns once the daemon has loaded and waits (its INFO line says so): on a loaded
+    machine its start-up takes seconds, which a subscriber's own clock should not count."""
 
-    def __init__(self, wav: Path, bind: str, *args: str):
+    def __init__(self, wav: Path, bind: str, *args: str, timeout: float = 60.0):
+        waits = "--wait-subscriber" in args
         self.process = subprocess.Popen([str(BIN / "lipsyncd"), "--wav", str(wav), "--bind", bind,
-                                         "-q", *args],
-                                        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+                                         *([] if waits else ["-q"]), *args],
+                                        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                        text=True)
+        self.lines: list[str] = []
+        ready = threading.Event()
+
+        def read() -> None:
+            for line in self.process.stderr:
+                self.lines.append(line)
+                if "waiting for a subscriber" in line:
+                    ready.set()
+            ready.set()
+
+        threading.Thread(target=read, daemon=True).start()
+        if waits and not ready.wait(timeout):
+            self.stop()
+            raise RuntimeError("lipsyncd did not start:\n" + "".join(self.lines))
 
     def wait(self, timeout: float = 60.0) -> int:
         return self.process.wait(timeout)

@@ -17,6 +17,7 @@ from skimage.io import imread
 
 from pictoon.protocol.sample import sample_cartoon
 from pictoon.render import render_image
+from serve_fixtures import Daemon
 
 pytestmark = pytest.mark.slow
 BIN = Path(sys.executable).parent
@@ -37,23 +38,22 @@ def speech(shared, tmp_path) -> Path:
 def test_lipsyncd_drives_the_rendered_mouth(speech, tmp_path):
     address = f"ipc:///tmp/pictoon-e2e-{uuid.uuid4().hex[:12]}"
     frames = tmp_path / "frames"
+    # the daemon loads first and waits for the renderer: the frames' clock starts with it
+    daemon = Daemon(speech, address, "--wait-subscriber")
     render = subprocess.Popen(
         [str(BIN / "pictoon"), "render", str(SAMPLE), "--connect", address, "--headless",
          "--frames", str(FRAMES), "--fps", str(FPS), "--out", str(frames), "--size", str(SIZE),
          "--still"],  # only the mouth moves: it is compared with the drawn face
         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    daemon = subprocess.Popen([str(BIN / "lipsyncd"), "--wav", str(speech), "--bind", address,
-                               "--wait-subscriber", "-q"],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     try:
-        assert daemon.wait(60) == 0, daemon.stderr.read().decode()
+        assert daemon.wait(60) == 0, "".join(daemon.lines)
         _, err = render.communicate(timeout=60)
         assert render.returncode == 0, err.decode()
     finally:
-        for p in (render, daemon):
-            if p.poll() is None:
-                p.kill()
-                p.wait()
+        daemon.stop()
+        if render.poll() is None:
+            render.kill()
+            render.wait()
     images = [imread(frames / f"frame_{k:05d}.png")[..., :3].astype(float) for k in range(FRAMES)]
     closed = render_image(sample_cartoon(), SIZE, supersample=1).astype(float)  # as live frames
     change = np.array([np.abs(im[MOUTH] - closed[MOUTH]).mean() for im in images])
