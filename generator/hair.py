@@ -221,7 +221,7 @@ def _backdrop(lab: np.ndarray, frame: FaceFrame, person: np.ndarray) -> np.ndarr
     return np.median(pix, axis=0)
 
 
-def _face_xy(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
+def face_xy(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
     """Each pixel's place in the face frame (h, w, 2): cuts along the face's own axes, so a
     rolled head is cut as an upright one."""
     ys, xs = np.mgrid[:shape[0], :shape[1]]
@@ -230,7 +230,7 @@ def _face_xy(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
 
 def _face_y(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
     """Each pixel's height in the face frame (inter-ocular distances below the eyes)."""
-    return _face_xy(frame, shape)[..., 1]
+    return face_xy(frame, shape)[..., 1]
 
 
 def _ray_radii(not_bg: np.ndarray, frame: FaceFrame, prior: np.ndarray) -> np.ndarray:
@@ -314,7 +314,7 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
     hat = None
     if not bald:  # a hat is told from the hair it was taken for; the hair keeps the rest
         hat = find_headwear(lab, frame, hair, person, _band(frame, upper & skull, radii, 40, 140),
-                   _face_xy(frame, (h, w)), upper & skull)
+                   face_xy(frame, (h, w)), upper & skull)
         hat = hat if hat.any() else None
     if hat is not None:  # the hair was the hat's colour: the hair showing below it is found
         skin_s = skin_sample(frame, (h, w)) & upper & skull  # as round a bald crown
@@ -383,7 +383,7 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
         return _side_hair(lab, frame, head, radii, skin_s, skin, backdrop), True
     hair_ll = Gauss(lab[band]).loglik(lab)
     near = hair_ll > Gauss(lab[_skin_sample(lab, frame, head, band)]).loglik(lab)
-    f = _face_xy(frame, shape)
+    f = face_xy(frame, shape)
     low = f[..., 1] >= _cut(frame)
     chin = to_face(frame, frame.lm[8])[1]
     front, ends = _clothes(lab, frame, person, f, np.median(lab[band], axis=0))
@@ -655,7 +655,7 @@ def outline_part(seg: Segmentation, landmarks: np.ndarray) -> Part | None:
     `side_right` (where each side's patch meets the face)."""
     frame = FaceFrame.of(landmarks)
     if seg.headwear is not None:
-        if not ornament(seg.headwear, _face_xy(frame, seg.head.shape)):
+        if not ornament(seg.headwear, face_xy(frame, seg.head.shape)):
             return _under_hat(seg, frame)
         worn = cv2.morphologyEx((seg.hair | seg.headwear).astype(np.uint8), cv2.MORPH_CLOSE,
                                 strands.disc(0.15 * frame.iod)).astype(bool)
@@ -783,7 +783,7 @@ def hair_parts(photo_rgb: np.ndarray, seg: Segmentation, landmarks: np.ndarray,
         out[strands.PART] = lines
     hat = None if seg.headwear is None else headwear_part(
         seg.headwear, landmarks,
-        ornament(seg.headwear, _face_xy(FaceFrame.of(landmarks), seg.headwear.shape)))
+        ornament(seg.headwear, face_xy(FaceFrame.of(landmarks), seg.headwear.shape)))
     if hat is not None:
         out[hat.name] = hat
     return out

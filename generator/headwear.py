@@ -114,12 +114,12 @@ painted on calibration portraits filled 0.23-0.41, FS2K's red cap 0.62 (the one 
 `colour` cue finds; the other cues' hats, filled whole, 0.65-0.98), red caps painted on the
 same calibration portraits 0.70-0.99."""
 VIVID = 0.5
-"""Least share of the crown band that is colourful (`_vivid`) for its colourful pixels to be
+"""Least share of the crown band that is colourful (`vivid_pixels`) for its colourful pixels to be
 weighed as an ornament whatever cue found them: flat-painted flowers of many colours pass
 `cloth` with their medians' chroma under `HAT_CHROMA` (a half crown on a calibration portrait,
 development: 0.9); FS2K's hats found by the other cues show at most 0.04."""
 UNLIKE = 30.0
-"""Least Lab distance from the skin's median of an ornament's colourful pixels (`_vivid`)."""
+"""Least Lab distance from the skin's median of an ornament's colourful pixels (`vivid_pixels`)."""
 REACH = 3.0
 """A pixel is near the crown's colour within REACH standard deviations on each of the three
 Lab axes together (Mahalanobis distance squared below 3 REACH²)."""
@@ -266,7 +266,7 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
     if below.sum() >= (0.2 * frame.iod) ** 2:
         near &= crown.loglik(lab) > Gauss(lab[below]).loglik(lab)
     room = hair if head is None else hair | (person & ~head & (y < PAST))
-    vivid = _vivid(lab, frame, person & (y < 0.0))
+    vivid = vivid_pixels(lab, frame, person & (y < 0.0))
     if kind == "colour" or (vivid & band).sum() >= VIVID * band.sum():
         # flowers, a wreath, a headband: the colourful pixels alone, where worn on the hair
         vivid = cv2.morphologyEx(vivid.astype(np.uint8), cv2.MORPH_OPEN,
@@ -292,7 +292,7 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
     return fill_holes(mask | inside[cc]) & room
 
 
-def _vivid(lab: np.ndarray, frame: FaceFrame, where: np.ndarray) -> np.ndarray:
+def vivid_pixels(lab: np.ndarray, frame: FaceFrame, where: np.ndarray) -> np.ndarray:
     """The pixels of `where` (h, w bool) in the photo `lab` (h, w, 3, 8-bit Lab) beyond hair's
     chroma (`HAT_CHROMA`) and unlike the face's skin (Lab distance over `UNLIKE` from its
     median: a ruddy forehead is as colourful as a flower)."""

@@ -25,9 +25,14 @@ from typing import TYPE_CHECKING
 import cv2
 import numpy as np
 
-from . import hair, strands
-from .headwear import UNLIKE, _vivid, ornament
+from pictoon.protocol.cartoon import Part
+from pictoon.protocol.look import ORNAMENT, piece_kind
+
+from . import hair, light, strands
+from .colours import inner, lab_hex
+from .headwear import UNLIKE, ornament, vivid_pixels
 from .line_template import FaceFrame
+from .masks import poly_mask, skin_sample
 from .person import head_box
 
 if TYPE_CHECKING:
@@ -49,7 +54,7 @@ def worn_on_hair(seg: "Segmentation", landmarks: np.ndarray) -> bool:
     is an ornament (`headwear.ornament`)."""
     if seg.headwear is None or seg.person is None:
         return False
-    return ornament(seg.headwear, hair._face_xy(FaceFrame.of(landmarks), seg.head.shape))
+    return ornament(seg.headwear, hair.face_xy(FaceFrame.of(landmarks), seg.head.shape))
 
 
 def rehair(photo: np.ndarray, seg: "Segmentation", landmarks: np.ndarray,
@@ -89,15 +94,25 @@ def _crowned(photo: np.ndarray, seg: "Segmentation", landmarks: np.ndarray) -> b
     """Whether the photo `photo` (h, w, 3) with `landmarks` (68, 2) and its segmentation `seg`
     holds `CROWNED` iods squared of colourful pixels in the band above the brows round the
     crown (0.4-3 iods above the eyes, 2 iods each side of the middle): beyond hair's chroma and
-    unlike the skin (`headwear._vivid`, as the ornament cue), and unlike the hair's own colour
+    unlike the skin (`headwear.vivid_pixels`, as the ornament cue), and unlike the hair's own colour
     there (Lab distance over `headwear.UNLIKE` from its median) - a cheap test on the photo
     before segmenting it again."""
     frame = FaceFrame.of(landmarks)
-    f = hair._face_xy(frame, photo.shape[:2])
-    lab = cv2.cvtColor(photo, cv2.COLOR_RGB2LAB).astype(np.float64)
+    f = hair.face_xy(frame, photo.shape[:2])
     band = (f[..., 1] < -0.4) & (f[..., 1] > -3.0) & (np.abs(f[..., 0]) < 2.0)
-    vivid = _vivid(lab, frame, band)
     own = seg.hair & (f[..., 1] < -0.4)
+    lab = _lab_of(photo, band | own | skin_sample(frame, band.shape))
+    vivid = vivid_pixels(lab, frame, band)
     if own.sum() >= 10:
         vivid &= np.linalg.norm(lab - np.median(lab[own], axis=0), axis=-1) > UNLIKE
     return bool(vivid.sum() >= CROWNED * frame.iod ** 2)
+
+
+def _lab_of(photo: np.ndarray, need: np.ndarray) -> np.ndarray:
+    """The photo `photo` (h, w, 3 RGB) in 8-bit Lab (h, w, 3 float), converted at the pixels
+    `need` (h, w bool) only, zero elsewhere: the gate runs on every tight crop, and most of the
+    photo (the backdrop, the clothes) is none of the band's, the hair's or the skin's."""
+    lab = np.zeros(photo.shape, np.float64)
+    if need.any():
+        lab[need] = cv2.cvtColor(photo[need].reshape(-1, 1, 3), cv2.COLOR_RGB2LAB).reshape(-1, 3)
+    return lab

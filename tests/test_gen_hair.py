@@ -369,7 +369,7 @@ def test_the_hair_round_a_bald_crown_is_filled_down_its_sides(pid):
     lm = result.face.points
     seg = hair.segment(rgb, lm, style.hair_model)
     assert any(ln.name.startswith("side") for ln in result.cartoon.parts["hair"].lines)
-    f = hair._face_xy(FaceFrame.of(lm), rgb.shape[:2])
+    f = hair.face_xy(FaceFrame.of(lm), rgb.shape[:2])
     fill = filled(result.cartoon, ("hair",))
     for side in (-1, 1):
         ref = seg.hair & (np.sign(f[..., 0]) == side) & (f[..., 1] < hair.SIDE_HAIRLINE)
@@ -393,7 +393,7 @@ def _hanging_beside(seg_hair: np.ndarray, lm: np.ndarray) -> tuple[float, float]
     `lm` (68, 2), beside the neck (0.5 iods or more from the midline), on the image's left and
     right."""
     frame = FaceFrame.of(lm)
-    f = hair._face_xy(frame, seg_hair.shape)
+    f = hair.face_xy(frame, seg_hair.shape)
     hang = seg_hair & (f[..., 1] > hair.to_face(frame, lm[8])[1] + 0.3)
     left, right = ((hang & (s * f[..., 0] > 0.5)).sum() / frame.iod ** 2 for s in (-1, 1))
     return float(left), float(right)
