@@ -103,6 +103,13 @@ CLEAN = 0.04
 """Most fine wobble (iods RMS, every 0.03 iods about a parabola) of a hat's rim: on FS2K
 (development) the caps' and beanies' rims measured 0.010-0.039, low straight fringes 0.053 and
 more except one blunt fringe (0.023) over long hair."""
+CAP_SPAN = 0.7
+"""Half-width (iods) of the forehead's middle over which a cap's rim is judged (`cap` cue) where
+the wearer's hair shows below it at the temples (`_hair_below`): there the hair mask's lower
+edge drops at +-0.9, and the straight rim holds only across the brows."""
+TWO_TONE = 25.0
+"""Least Lab distance between the medians of the cloth just above a cap's rim and the hair below
+it at the temples (`_hair_below`): a dark cap over grey or blond hair."""
 HANG = 0.4
 """Most share of the person beside the face below the eyes that is hair, under a hat's rim: the
 FS2K caps and beanies measured 0.00-0.33 (a beanie's ear flaps), the low straight fringes 0.46
@@ -162,6 +169,8 @@ def cue(lab: np.ndarray, band: np.ndarray, person: np.ndarray, frame: FaceFrame,
         return "edge"
     if hair is not None and _rim(hair, person, f):
         return "rim"
+    if hair is not None and _rim(hair, person, f, CAP_SPAN) and _hair_below(lab, hair, f):
+        return "cap"
     return None
 
 
@@ -175,12 +184,13 @@ def _grain(grey: np.ndarray, band: np.ndarray, iod: float) -> float | None:
     return fine_texture(grey, seen, iod, GRAIN)
 
 
-def _lower_edge(hair: np.ndarray, f: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
+def _lower_edge(hair: np.ndarray, f: np.ndarray, step: float, span: float = 0.9
+                ) -> tuple[np.ndarray, np.ndarray]:
     """The hair mask `hair` (h, w bool)'s lower edge over the forehead, above the eyes: columns
-    (n,) every `step` iods from -0.9 to 0.9 and the edge's height (n,) in each (NaN: no hair
-    there); `f` (h, w, 2) is each pixel's face-frame place."""
+    (n,) every `step` iods from -`span` to `span` and the edge's height (n,) in each (NaN: no
+    hair there); `f` (h, w, 2) is each pixel's face-frame place."""
     x, y = f[..., 0], f[..., 1]
-    cols = np.arange(-0.9, 0.9 + step / 2, step)
+    cols = np.arange(-span, span + step / 2, step)
     low = np.full(len(cols), np.nan)
     for i, c in enumerate(cols):
         m = hair & (np.abs(x - c) < step / 2) & (y < 0.0)
@@ -212,23 +222,42 @@ def _edge(hair: np.ndarray, person: np.ndarray, f: np.ndarray) -> tuple[bool, bo
     return bool(np.abs(off).max() <= STRAIGHT), bool(bare)
 
 
-def _rim(hair: np.ndarray, person: np.ndarray, f: np.ndarray) -> bool:
-    """Whether the hair mask `hair` (h, w bool) ends over the forehead in a hat's rim: low (on
-    average below `LOW`), straight (within `LEVEL` of a line) and clean-cut (its fine wobble,
-    every 0.03 iods about a parabola, at most `CLEAN` RMS: a cap's visor arches, but smoothly),
-    with hardly any hair hanging beside the face below the eyes (at most `HANG` of the person
-    there, `person` (h, w bool)); `f` (h, w, 2) is each pixel's face-frame place. A fringe cut
-    straight across shows wisps at its ends and long hair below; a beanie or cap hides both."""
+def _rim(hair: np.ndarray, person: np.ndarray, f: np.ndarray, span: float = 0.9) -> bool:
+    """Whether the hair mask `hair` (h, w bool) ends over the forehead (`span` iods each side of
+    the middle) in a hat's rim: low (on average below `LOW`), straight (within `LEVEL` of a
+    line) and clean-cut (its fine wobble, every 0.03 iods about a parabola, at most `CLEAN` RMS:
+    a cap's visor arches, but smoothly), with hardly any hair hanging beside the face below the
+    eyes (at most `HANG` of the person there, `person` (h, w bool)); `f` (h, w, 2) is each
+    pixel's face-frame place. A fringe cut straight across shows wisps at its ends and long
+    hair below; a beanie or cap hides both."""
     x, y = f[..., 0], f[..., 1]
-    cols, low = _lower_edge(hair, f, 0.1)
+    cols, low = _lower_edge(hair, f, 0.1, span)
     off = _departure(cols, low, 1)
     if off is None or np.nanmean(low) < LOW or np.abs(off).max() > LEVEL:
         return False
-    fine = _departure(*_lower_edge(hair, f, 0.03), 2)
+    fine = _departure(*_lower_edge(hair, f, 0.03, span), 2)
     if fine is None or np.sqrt(np.mean(fine ** 2)) > CLEAN:
         return False
     win = person & (np.abs(x) > 0.9) & (np.abs(x) < 1.8) & (y > 0.2) & (y < 1.2)
     return bool((hair & win).sum() <= HANG * max(win.sum(), 1))
+
+
+def _hair_below(lab: np.ndarray, hair: np.ndarray, f: np.ndarray) -> bool:
+    """Whether the hair mask `hair` (h, w bool) of the photo `lab` (h, w, 3, 8-bit Lab) holds, at
+    the temples below its lower edge over the forehead's middle (`CAP_SPAN`), hair of a colour
+    unlike the cloth just above that edge (Lab distance over `TWO_TONE` between their medians):
+    a cap's rim with the wearer's own hair showing below it at the sides; `f` (h, w, 2) is each
+    pixel's face-frame place. Hair whose fringe ends in a straight line comes down the temples
+    in its own colour."""
+    x, y = f[..., 0], f[..., 1]
+    cols, low = _lower_edge(hair, f, 0.1, CAP_SPAN)
+    line = np.polyval(np.polyfit(cols[np.isfinite(low)], low[np.isfinite(low)], 1), x)
+    cloth = hair & (np.abs(x) < CAP_SPAN) & (y <= line) & (y > line - 0.3)
+    below = hair & (np.abs(x) > CAP_SPAN) & (np.abs(x) < 1.2) & (y > line + 0.1) & (y < 0.2)
+    if cloth.sum() < 10 or below.sum() < 10:
+        return False
+    return bool(np.linalg.norm(np.median(lab[cloth], axis=0) - np.median(lab[below], axis=0))
+                > TWO_TONE)
 
 
 def _hat_pixels(pix: np.ndarray, kind: str) -> np.ndarray:
@@ -241,7 +270,7 @@ def _hat_pixels(pix: np.ndarray, kind: str) -> np.ndarray:
         keep = np.hypot(pix[:, 1] - 128.0, pix[:, 2] - 128.0) >= HAT_CHROMA
     elif kind == "white":
         keep = pix[:, 0] >= WHITE
-    else:  # cloth, brim, edge, rim
+    else:  # cloth, brim, edge, rim, cap
         return pix
     return pix[keep] if keep.sum() >= 10 else pix
 
