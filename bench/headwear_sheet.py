@@ -38,6 +38,7 @@ def figure(path: str) -> None:
     from pictoon.editor import ops
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.style import resolve_style
+    from pictoon.protocol import look
     from pictoon.protocol.atomic import atomic_path
     from pictoon.render import render_image
     from test_gen_headwear import GREY, RED, WHITE, painted_crown, painted_hat
@@ -49,12 +50,30 @@ def figure(path: str) -> None:
     rows = []
     for rgb in photos:
         cartoon = cartoonize(rgb).cartoon
-        size = rgb.shape[1::-1]
-        drawn = [cv2.resize(render_image(c, None, "ink", "colour")[..., :3], size)
+        top = _overshoot(cartoon)
+        drawn = [render_image(c.translated(0, top, cartoon.width, cartoon.height + top), None,
+                              "ink", "colour")[..., :3]
                  for c in (cartoon, ops.set_part_on(cartoon, "headwear", False))]
-        rows.append(np.hstack([rgb, *drawn]))
+        paper = np.array(look.rgb(look.theme("colour").paper)) * 255
+        above = np.broadcast_to(paper.astype(np.uint8), (top, rgb.shape[1], 3))
+        rows.append(np.hstack([np.vstack([above, rgb]), *drawn]))
+    width = max(r.shape[1] for r in rows)
+    rows = [np.pad(r, ((0, 0), (0, width - r.shape[1]), (0, 0)), constant_values=255) for r in rows]
     with atomic_path(path, ".png") as tmp:
         cv2.imwrite(str(tmp), cv2.cvtColor(np.vstack(rows), cv2.COLOR_RGB2BGR))
+
+
+def _overshoot(cartoon) -> int:
+    """How many pixels (>= 0) the drawn lines of `cartoon` reach above its canvas, and a margin
+    of 0.1 inter-ocular distances: a hat or a crown at the photo's top is outlined past it
+    (`masks.past_border`), and the figure's canvas holds it whole, the photo's top padded to
+    match."""
+    from pictoon.protocol.face import interocular
+
+    top = min(float(ln.points[:, 1].min()) for _, ln in cartoon.lines() if ln.on and len(ln.points))
+    if top >= 0:
+        return 0
+    return int(np.ceil(-top + 0.1 * interocular(cartoon.landmarks)))
 
 
 def measure(photos: list[Path], sheet: str | None) -> None:

@@ -157,9 +157,12 @@ class Cartoonizer:
         parts.update(beard)
         age = age_part(photo, landmarks, None if seg is None else seg.hair)
         parts.update({} if age is None else {age.name: age})
+        worn = {} if seg is None or "headwear" not in parts else ornament.piece_colours(
+            photo, seg, parts["headwear"], landmarks, correction)  # (before the parts move)
         if parts and k < 1.0:
             parts = line_template.warp_parts(parts, lambda q: (q + 0.5) / ratio - 0.5, 1.0 / k)
         colours = photo_colours(photo, seg, landmarks, correction)
+        colours |= worn if colours else {}  # (a greyscale photo has none)
         fit = None if seg is None or seg.person is None else measure(seg.person & ~seg.hair, landmarks)
         return parts, colours | ({FILL: beard_colour} if colours and beard_colour else {}), fit
 

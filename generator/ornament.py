@@ -83,6 +83,26 @@ def rehair(photo: np.ndarray, seg: "Segmentation", landmarks: np.ndarray,
                    head=again.head | seg.headwear)
 
 
+def piece_colours(photo: np.ndarray, seg: "Segmentation", part: Part, landmarks: np.ndarray,
+                  correction: light.Correction) -> dict[str, str]:
+    """Each piece's own colour (`#rrggbb` by its fill kind, `look.piece_kind`) of the ornament
+    `part` (the `headwear` part of fill kind `ornament`, in the photo's pixels) found in the
+    segmentation `seg` of the photo `photo` (h, w, 3 RGB) with `landmarks` (68, 2): the median
+    of the head-wear's pixels inside each piece's outline, off its rim, under the photo's light
+    `correction` as the other fills are (`colours.photo_colours`). A crown of red, pink, white
+    and yellow flowers is drawn so, not all in its median's red. Empty for a hat."""
+    if part.fill != ORNAMENT or seg.headwear is None:
+        return {}
+    frame = FaceFrame.of(landmarks)
+    lab = correction.lab(photo)
+    out = {}
+    for line in part.lines:
+        piece = inner(poly_mask(seg.headwear.shape, line.points) & seg.headwear, frame)
+        if piece.sum() >= 10:
+            out[piece_kind(line.name)] = lab_hex(np.median(lab[piece], axis=0))
+    return out
+
+
 def _past_photo(shape: tuple[int, int], landmarks: np.ndarray) -> bool:
     """Whether the person model's box round the face with `landmarks` (68, 2) reaches past a
     photo of `shape` (h, w): the model is shown two framings (`person.segment_person`)."""

@@ -27,12 +27,33 @@ FILL_ORDER = ("skin", "hair", "hair_shade", "headwear", "ornament", "beard", "be
 """Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part),
 `teeth` the opening above its `teeth` line (`mouth.teeth_shape`: nothing while it is shut); a
 hat (`headwear`) over the hair and the skin it covers, an ornament worn on the hair
-(`ornament`: a flower crown, a headband; each closed outline, in the head-wear's colour) over
-the hair alone; `beard` (a beard's or moustache's region, its closed outline) lies over the
-skin, under the lips; a `*_shade` is the strands drawn inside that fill (`SHADED`); `lens` is a
-glasses rim's inside, the skin faintly tinted (`tint`) or a sunglass's dark glass, and `frame`
-the glasses' lines (`FRAMED`)."""
+(`ornament`: a flower crown, a headband; each closed outline a piece of its own, `piece_kind`,
+in its own colour) over the hair alone; `beard` (a beard's or moustache's region, its closed
+outline) lies over the skin, under the lips; a `*_shade` is the strands drawn inside that fill
+(`SHADED`); `lens` is a glasses rim's inside, the skin faintly tinted (`tint`) or a sunglass's
+dark glass, and `frame` the glasses' lines (`FRAMED`)."""
 _RANK = {kind: i for i, kind in enumerate(FILL_ORDER)}
+ORNAMENT = "ornament"
+_PIECE = re.compile(r"ornament(_[0-9]+)?")
+"""An ornament's piece kinds: `ornament` (its first closed line, `outline`), `ornament_2` (its
+`outline_2`), ..."""
+
+
+def piece_kind(line: str) -> str:
+    """The fill kind of the ornament's piece that the closed line named `line` outlines
+    (`outline` -> `ornament`, `outline_3` -> `ornament_3`): each flower of a crown takes its own
+    colour (`meta["colours"]` under that kind, sampled from the photo), the head-wear's where it
+    has none."""
+    suffix = line[len("outline"):] if line.startswith("outline") else ""
+    return ORNAMENT + suffix if _PIECE.fullmatch(ORNAMENT + suffix) else ORNAMENT
+
+
+def base_kind(kind: str) -> str:
+    """The fill kind (`FILL_ORDER`) that the fill kind `kind` is painted as: an ornament's piece
+    (`ornament_2`) is an `ornament`; every other kind is itself."""
+    return ORNAMENT if _PIECE.fullmatch(kind) else kind
+
+
 SHADED = {"hair_strands": "hair", "beard": "beard", "moustache": "beard"}
 """Parts whose `strand_*` lines lie inside a fill (part name -> fill kind): where the theme
 fills, they are painted as that fill's `*_shade` (`shade`), not in ink, which on dark hair
@@ -90,8 +111,9 @@ class Theme:
         if kind == "frame":
             return (own or {}).get("frame", self.ink) if self.personal else \
                 self.fills.get("frame", self.ink)
-        if kind == "ornament":  # worn on the hair: the head-wear's colour
-            return self.fill("headwear", own)
+        if base_kind(kind) == ORNAMENT:  # worn on the hair: the piece's own colour, or the hat's
+            piece = (own or {}).get(kind) if self.personal else None
+            return piece or self.fill("headwear", own)
         if kind not in self.fills:
             return None
         return (own or {}).get(kind, self.fills[kind]) if self.personal else self.fills[kind]
@@ -148,7 +170,7 @@ def own_colours(cartoon: Cartoon) -> dict[str, str]:
     if not isinstance(given, Mapping):
         return {}
     return {k: v for k, v in given.items()
-            if k in FILL_ORDER and isinstance(v, str) and _HEX.fullmatch(v)}
+            if base_kind(k) in FILL_ORDER and isinstance(v, str) and _HEX.fullmatch(v)}
 
 
 def shade(colour: str) -> str:
@@ -262,7 +284,7 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
             owner.append(len(lines) - 1)
     if not ctrl:  # (lines painted as fills alone, the glasses', may still be drawn)
         empty = strokes([np.zeros((2, 2))], [0.0], [(0.0, 0.0)], [False])
-        alone = sorted(_shades(shaded, st, spacing), key=lambda f: _RANK[f[1]])
+        alone = sorted(_shades(shaded, st, spacing), key=lambda f: _RANK[base_kind(f[1])])
         return Drawing(empty, np.zeros(0, int), [], alone, own_colours(cartoon))
     period = 90.0 * face_unit(cartoon) if st.wobble else 90.0  # (only a wobble has a period)
     sk = strokes(ctrl, width, taper, closed, samples=None, spacing=spacing,
@@ -271,7 +293,8 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
     if fills:
         drawing.fills.extend(_fills(cartoon, drawing, teeth))
         drawing.fills.extend(_shades(shaded, st, spacing))
-        drawing.fills.sort(key=lambda f: _RANK[f[1]])  # stable: a kind keeps its parts' order
+        # stable: a kind keeps its parts' order (an ornament's pieces their lines')
+        drawing.fills.sort(key=lambda f: _RANK[base_kind(f[1])])
     return drawing
 
 
@@ -353,8 +376,10 @@ def _fills(cartoon: Cartoon, drawing: Drawing, teeth: dict[int, tuple[np.ndarray
                     if ln.name.startswith("ear") and not c]
         elif paths and part.fill == "hair":
             out += [(part.name, "hair", region) for region in hair[1]] if hair else []
-        elif part.fill in ("beard", "ornament"):  # each closed outline; the rest no border
+        elif part.fill == "beard":  # each closed outline; the rest no border
             out += [(part.name, part.fill, p) for _, p, c in paths if c]
+        elif part.fill == ORNAMENT:  # each closed outline a piece, in its own colour
+            out += [(part.name, piece_kind(ln.name), p) for ln, p, c in paths if c]
         elif paths:
             out.append((part.name, part.fill, _chain([(p, c) for _, p, c in paths])))
     return [f for f in out if len(f[2]) >= 3]

@@ -81,7 +81,7 @@ def test_a_painted_hat_is_headwear_and_the_hair_under_it_stays_hair(model, colou
     frame = FaceFrame.of(lm)
     seg = hair.segment(rgb, lm, model)
     assert seg.headwear is not None
-    f = hair._face_xy(frame, rgb.shape[:2])
+    f = hair.face_xy(frame, rgb.shape[:2])
     band = hair._band(frame, seg.head, hair.points_to_radii(seg.back), 40, 140)
     assert headwear.cue(cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).astype(float), band, seg.person,
                         frame, f) == cue
@@ -108,7 +108,7 @@ def test_the_hair_below_a_painted_hat_is_drawn_on_both_sides(model, pid, colour)
 
     rgb, lm, painted = painted_hat(pid, colour)
     frame = FaceFrame.of(lm)
-    f = hair._face_xy(frame, rgb.shape[:2])
+    f = hair.face_xy(frame, rgb.shape[:2])
     own = hair.segment(photo(pid), lm, model).hair & ~painted
     beside = own & (f[..., 1] > -0.65) & (f[..., 1] < 0.0) & (np.abs(f[..., 0]) > 0.9)
     cartoon = Cartoonizer(resolve_style(None))(rgb).cartoon
@@ -218,7 +218,7 @@ def test_a_brim_is_where_the_silhouette_sticks_out_above_the_eyes():
     lm = landmarks("B001239")
     frame = FaceFrame.of(lm)
     shape = photo("B001239").shape[:2]
-    f = hair._face_xy(frame, shape)
+    f = hair.face_xy(frame, shape)
     x, y = f[..., 0], f[..., 1]
     head = (x / 1.2) ** 2 + ((y + 0.2) / 2.0) ** 2 < 1
     brim = (np.abs(x) < 2.0) & (np.abs(y + 0.8) < 0.15)
@@ -254,7 +254,7 @@ def test_a_rim_is_a_low_clean_straight_edge_with_no_hair_below():
     1.1 iods up) is not."""
     lm = landmarks("B001239")
     frame = FaceFrame.of(lm)
-    f = hair._face_xy(frame, photo("B001239").shape[:2])
+    f = hair.face_xy(frame, photo("B001239").shape[:2])
     x, y = f[..., 0], f[..., 1]
     dome = (x / 1.3) ** 2 + ((y + 0.5) / 1.6) ** 2 < 1
     person = dome | ((np.abs(x) < 1.6) & (y < 1.5))
@@ -276,6 +276,7 @@ def test_a_flower_crown_leaves_the_hair_whole(model, pid):
     from pictoon.editor import ops
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.style import resolve_style
+    from pictoon.protocol import look
 
     rgb, lm, flowers = painted_crown(pid, model)
     frame = FaceFrame.of(lm)
@@ -285,12 +286,13 @@ def test_a_flower_crown_leaves_the_hair_whole(model, pid):
     cartoon = Cartoonizer(resolve_style(None))(rgb).cartoon
     assert (filled(cartoon, ("hair",)) & own).sum() > 0.8 * own.sum()
     assert "headwear" in cartoon.parts
-    worn = filled(cartoon, ("ornament",))
+    pieces = tuple(look.piece_kind(ln.name) for ln in cartoon.parts["headwear"].lines)
+    worn = filled(cartoon, pieces)
     assert (worn & flowers).sum() > 0.5 * flowers.sum() and (worn & own).sum() < 0.1 * own.sum()
     under = bare & flowers  # the hair the crown hides: hair under it too, no bald patch
     off = ops.set_part_on(cartoon, "headwear", False)
     assert (filled(off, ("hair",)) & under).sum() > 0.7 * under.sum()
-    assert not filled(off, ("ornament",)).any()
+    assert not filled(off, pieces).any()
 
 
 def test_an_ornament_fills_little_of_its_hull_and_a_hat_much():
@@ -299,7 +301,7 @@ def test_an_ornament_fills_little_of_its_hull_and_a_hat_much():
     same dome with a badge cut out are not."""
     lm = landmarks("B001239")
     frame = FaceFrame.of(lm)
-    f = hair._face_xy(frame, photo("B001239").shape[:2])
+    f = hair.face_xy(frame, photo("B001239").shape[:2])
     x, y = f[..., 0], f[..., 1]
     ang = np.deg2rad(np.linspace(20, 160, 9))
     discs = np.zeros(x.shape, bool)
@@ -355,7 +357,7 @@ def test_a_dark_jacket_under_grey_hair_is_not_hair(model):
     lm = default_detector().find(rgb).points
     seg = hair.segment(rgb, lm, model)
     frame = FaceFrame.of(lm)
-    f = hair._face_xy(frame, rgb.shape[:2])
+    f = hair.face_xy(frame, rgb.shape[:2])
     chin = hair.to_face(frame, lm[8])[1]
     assert (seg.hair & (f[..., 1] > chin + 0.3)).sum() < 0.05 * frame.iod ** 2
     assert (seg.hair & (f[..., 1] < -1.0)).sum() > frame.iod ** 2
@@ -370,7 +372,92 @@ def test_a_dark_jacket_beside_a_bearded_jaw_is_not_hair(model):
     rgb, lm = photo(pid), landmarks(pid)
     seg = hair.segment(rgb, lm, model)
     frame = FaceFrame.of(lm)
-    f = hair._face_xy(frame, rgb.shape[:2])
+    f = hair.face_xy(frame, rgb.shape[:2])
     jacket = (f[..., 1] > hair._cut(frame) + 0.4) & (f[..., 0] < -1.0)  # his side hair ends above
     assert (seg.hair & jacket).sum() < 0.1 * frame.iod ** 2
     assert (seg.hair & (f[..., 1] < 0.5) & (f[..., 0] < -1.0)).sum() > 0.5 * frame.iod ** 2
+
+
+def test_a_cap_over_hair_of_another_colour_is_a_cap():
+    """The cap cue on a drawn photo: a near-black crown over the forehead ending in a straight,
+    clean line 0.7 iods above the eyes, with grey hair below it at the temples, down to the eyes
+    (where a cap shows the wearer's hair: the hair mask's lower edge drops at +-0.9, so `rim`
+    fails) is a cap; the same with the temples' hair as dark as the crown (hair cut in a fringe)
+    or with a wavy edge is not."""
+    lm = landmarks("B001239")
+    frame = FaceFrame.of(lm)
+    f = hair.face_xy(frame, photo("B001239").shape[:2])
+    x, y = f[..., 0], f[..., 1]
+    dome = (x / 1.3) ** 2 + ((y + 0.5) / 1.6) ** 2 < 1
+    person = dome | ((np.abs(x) < 1.6) & (y < 1.5))
+    crown = dome & (y < -0.7)
+    temples = dome & (np.abs(x) > 0.75) & (y < 0.0)
+    lab = np.full(x.shape + (3,), 128.0)
+    lab[..., 0] = 170.0  # skin and backdrop, no matter here
+    lab[crown, 0] = 15.0
+    grey = lab.copy()
+    grey[temples & ~crown, 0] = 150.0
+    dark = lab.copy()
+    dark[temples & ~crown, 0] = 20.0
+    mask = crown | temples
+    assert not headwear._rim(mask, person, f)  # the edge drops at the temples
+    assert headwear._rim(mask, person, f, headwear.CAP_SPAN)
+    assert headwear._hair_below(grey, mask, f)
+    assert not headwear._hair_below(dark, mask, f)
+    wavy = (dome & (y < -0.7 + 0.12 * (np.round(x / 0.1) % 2))) | temples
+    assert not headwear._rim(wavy, person, f, headwear.CAP_SPAN)
+
+
+def test_each_piece_of_an_ornament_is_filled_in_its_own_colour(model):
+    """The tests' flower crown on H000067 (pink, yellow, white and red discs): the `colour`
+    theme fills each piece of the ornament in the photo's colour under it (the nearest of the
+    painted colours is the one the piece lies on, at least three of them told apart), where
+    one colour (the crown's median, red) filled them all; a theme of its own (`sepia`) paints
+    them all in its head-wear colour."""
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.style import resolve_style
+    from pictoon.protocol import look
+
+    rgb, lm, flowers = painted_crown("H000067", model)
+    cartoon = Cartoonizer(resolve_style(None))(rgb).cartoon
+    part = cartoon.parts["headwear"]
+    assert part.fill == look.ORNAMENT and len(part.lines) >= 5
+    drawing = look.resolve(cartoon)
+    palette = np.array(FLOWERS, float)
+    told = set()
+    for _, kind, poly in drawing.fills:
+        if look.base_kind(kind) != look.ORNAMENT:
+            continue
+        piece = np.zeros(rgb.shape[:2], np.uint8)
+        cv2.fillPoly(piece, [np.round(poly).astype(np.int32)], 1)
+        under = rgb[(piece > 0) & flowers].astype(float)
+        if len(under) < 20:
+            continue
+        want = np.argmin(np.linalg.norm(palette[:, None] - np.median(under, 0), axis=-1)[:, 0])
+        got = np.array(look.rgb(drawing.colour(look.theme("colour"), kind))) * 255
+        assert np.argmin(np.linalg.norm(palette - got, axis=1)) == want, (kind, got)
+        told.add(int(want))
+        assert drawing.colour(look.theme("sepia"), kind) == look.theme("sepia").fills["headwear"]
+    assert len(told) >= 3, told
+
+
+def test_an_ornaments_pieces_are_fill_kinds_of_their_own():
+    """`look.piece_kind` names each closed line's piece (`outline` -> `ornament`, `outline_3` ->
+    `ornament_3`); the fills come in `FILL_ORDER` as `ornament`s, each piece in its own colour
+    where the cartoon has one, else the head-wear's."""
+    from pictoon.protocol import look
+    from pictoon.protocol.cartoon import Cartoon, Line, Part
+
+    assert look.piece_kind("outline") == "ornament" and look.piece_kind("outline_3") == "ornament_3"
+    assert look.base_kind("ornament_3") == "ornament" and look.base_kind("hair") == "hair"
+    square = np.array([[0, 0], [10, 0], [10, 10], [0, 10]], float)
+    lines = [Line(name, square + dx, closed=True) for name, dx in (("outline", 0), ("outline_2", 20),
+                                                                     ("outline_3", 40))]
+    cartoon = Cartoon(80, 40, {"headwear": Part("headwear", lines, fill="ornament")},
+                      meta={"colours": {"headwear": "#112233", "ornament": "#ff0000",
+                                        "ornament_2": "#00ff00"}})
+    drawing = look.resolve(cartoon)
+    kinds = [kind for _, kind, _ in drawing.fills]
+    assert kinds == ["ornament", "ornament_2", "ornament_3"]
+    colour = look.theme("colour")
+    assert [drawing.colour(colour, k) for k in kinds] == ["#ff0000", "#00ff00", "#112233"]
