@@ -2,7 +2,7 @@
 
 The hair step (`hair.py`) takes the person above and around the face minus skin for hair, so a
 hat was hair: hair fill, hair strands, hair outline. Here the crown band (just inside the
-head's top contour, where a hat is surest) and the hair's lower edge are judged by six cues,
+head's top contour, where a hat is surest) and the hair's lower edge are judged by seven cues,
 each a property hair does not have:
 
 - *not a hair colour*: its chroma is beyond any natural hair's (a red, blue or green cap);
@@ -17,7 +17,10 @@ each a property hair does not have:
   texture is judged on the pixels the photo did not clip to white (clipped white hair is flat);
 - *a rim*: the lower edge sits low over the brows, straight and clean-cut, with no hair hanging
   beside the face below it (a beanie, a flat cap; a fringe cut straight shows wisps and long
-  hair).
+  hair);
+- *a cap*: such a rim across the brows alone, the wearer's hair showing below it at the temples
+  in another colour than the cloth above it (a dark uniform cap over grey hair; a fringe comes
+  down the temples in its own colour).
 
 Where one holds, the head-wear is the person's hair-mask pixels above the eyes whose colour is
 near that of the band's pixels the cue vouches for (beyond hair's chroma, or white; the whole
@@ -149,10 +152,10 @@ def _overhang(person: np.ndarray, f: np.ndarray) -> float:
 
 def cue(lab: np.ndarray, band: np.ndarray, person: np.ndarray, frame: FaceFrame,
         f: np.ndarray, hair: np.ndarray | None = None) -> str | None:
-    """Which cue (`colour`, `white`, `cloth`, `brim`, `edge`, `rim`) says the crown `band` (h, w
+    """Which cue (`colour`, `white`, `cloth`, `brim`, `edge`, `rim`, `cap`) says the crown `band` (h, w
     bool) of the photo `lab` (h, w, 3, 8-bit Lab) is head-wear, None when none does. `person`
     (h, w bool) is the person's silhouette, `f` (h, w, 2) each pixel's face-frame place, `hair`
-    (h, w bool; None: no `edge` or `rim` cue) the hair mask the hat was taken into."""
+    (h, w bool; None: no `edge`, `rim` or `cap` cue) the hair mask the hat was taken into."""
     if band.sum() < 10:
         return None
     mid = np.median(lab[band], axis=0)
