@@ -2,7 +2,7 @@
 
 The hair step (`hair.py`) takes the person above and around the face minus skin for hair, so a
 hat was hair: hair fill, hair strands, hair outline. Here the crown band (just inside the
-head's top contour, where a hat is surest) and the hair's lower edge are judged by six cues,
+head's top contour, where a hat is surest) and the hair's lower edge are judged by seven cues,
 each a property hair does not have:
 
 - *not a hair colour*: its chroma is beyond any natural hair's (a red, blue or green cap);
@@ -17,7 +17,10 @@ each a property hair does not have:
   texture is judged on the pixels the photo did not clip to white (clipped white hair is flat);
 - *a rim*: the lower edge sits low over the brows, straight and clean-cut, with no hair hanging
   beside the face below it (a beanie, a flat cap; a fringe cut straight shows wisps and long
-  hair).
+  hair);
+- *a cap*: such a rim across the brows alone, the wearer's hair showing below it at the temples
+  in another colour than the cloth above it (a dark uniform cap over grey hair; a fringe comes
+  down the temples in its own colour).
 
 Where one holds, the head-wear is the person's hair-mask pixels above the eyes whose colour is
 near that of the band's pixels the cue vouches for (beyond hair's chroma, or white; the whole
@@ -103,6 +106,13 @@ CLEAN = 0.04
 """Most fine wobble (iods RMS, every 0.03 iods about a parabola) of a hat's rim: on FS2K
 (development) the caps' and beanies' rims measured 0.010-0.039, low straight fringes 0.053 and
 more except one blunt fringe (0.023) over long hair."""
+CAP_SPAN = 0.7
+"""Half-width (iods) of the forehead's middle over which a cap's rim is judged (`cap` cue) where
+the wearer's hair shows below it at the temples (`_hair_below`): there the hair mask's lower
+edge drops at +-0.9, and the straight rim holds only across the brows."""
+TWO_TONE = 25.0
+"""Least Lab distance between the medians of the cloth just above a cap's rim and the hair below
+it at the temples (`_hair_below`): a dark cap over grey or blond hair."""
 HANG = 0.4
 """Most share of the person beside the face below the eyes that is hair, under a hat's rim: the
 FS2K caps and beanies measured 0.00-0.33 (a beanie's ear flaps), the low straight fringes 0.46
@@ -114,12 +124,12 @@ painted on calibration portraits filled 0.23-0.41, FS2K's red cap 0.62 (the one 
 `colour` cue finds; the other cues' hats, filled whole, 0.65-0.98), red caps painted on the
 same calibration portraits 0.70-0.99."""
 VIVID = 0.5
-"""Least share of the crown band that is colourful (`_vivid`) for its colourful pixels to be
+"""Least share of the crown band that is colourful (`vivid_pixels`) for its colourful pixels to be
 weighed as an ornament whatever cue found them: flat-painted flowers of many colours pass
 `cloth` with their medians' chroma under `HAT_CHROMA` (a half crown on a calibration portrait,
 development: 0.9); FS2K's hats found by the other cues show at most 0.04."""
 UNLIKE = 30.0
-"""Least Lab distance from the skin's median of an ornament's colourful pixels (`_vivid`)."""
+"""Least Lab distance from the skin's median of an ornament's colourful pixels (`vivid_pixels`)."""
 REACH = 3.0
 """A pixel is near the crown's colour within REACH standard deviations on each of the three
 Lab axes together (Mahalanobis distance squared below 3 REACH²)."""
@@ -142,10 +152,10 @@ def _overhang(person: np.ndarray, f: np.ndarray) -> float:
 
 def cue(lab: np.ndarray, band: np.ndarray, person: np.ndarray, frame: FaceFrame,
         f: np.ndarray, hair: np.ndarray | None = None) -> str | None:
-    """Which cue (`colour`, `white`, `cloth`, `brim`, `edge`, `rim`) says the crown `band` (h, w
+    """Which cue (`colour`, `white`, `cloth`, `brim`, `edge`, `rim`, `cap`) says the crown `band` (h, w
     bool) of the photo `lab` (h, w, 3, 8-bit Lab) is head-wear, None when none does. `person`
     (h, w bool) is the person's silhouette, `f` (h, w, 2) each pixel's face-frame place, `hair`
-    (h, w bool; None: no `edge` or `rim` cue) the hair mask the hat was taken into."""
+    (h, w bool; None: no `edge`, `rim` or `cap` cue) the hair mask the hat was taken into."""
     if band.sum() < 10:
         return None
     mid = np.median(lab[band], axis=0)
@@ -162,6 +172,8 @@ def cue(lab: np.ndarray, band: np.ndarray, person: np.ndarray, frame: FaceFrame,
         return "edge"
     if hair is not None and _rim(hair, person, f):
         return "rim"
+    if hair is not None and _rim(hair, person, f, CAP_SPAN) and _hair_below(lab, hair, f):
+        return "cap"
     return None
 
 
@@ -175,12 +187,13 @@ def _grain(grey: np.ndarray, band: np.ndarray, iod: float) -> float | None:
     return fine_texture(grey, seen, iod, GRAIN)
 
 
-def _lower_edge(hair: np.ndarray, f: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
+def _lower_edge(hair: np.ndarray, f: np.ndarray, step: float, span: float = 0.9
+                ) -> tuple[np.ndarray, np.ndarray]:
     """The hair mask `hair` (h, w bool)'s lower edge over the forehead, above the eyes: columns
-    (n,) every `step` iods from -0.9 to 0.9 and the edge's height (n,) in each (NaN: no hair
-    there); `f` (h, w, 2) is each pixel's face-frame place."""
+    (n,) every `step` iods from -`span` to `span` and the edge's height (n,) in each (NaN: no
+    hair there); `f` (h, w, 2) is each pixel's face-frame place."""
     x, y = f[..., 0], f[..., 1]
-    cols = np.arange(-0.9, 0.9 + step / 2, step)
+    cols = np.arange(-span, span + step / 2, step)
     low = np.full(len(cols), np.nan)
     for i, c in enumerate(cols):
         m = hair & (np.abs(x - c) < step / 2) & (y < 0.0)
@@ -212,23 +225,42 @@ def _edge(hair: np.ndarray, person: np.ndarray, f: np.ndarray) -> tuple[bool, bo
     return bool(np.abs(off).max() <= STRAIGHT), bool(bare)
 
 
-def _rim(hair: np.ndarray, person: np.ndarray, f: np.ndarray) -> bool:
-    """Whether the hair mask `hair` (h, w bool) ends over the forehead in a hat's rim: low (on
-    average below `LOW`), straight (within `LEVEL` of a line) and clean-cut (its fine wobble,
-    every 0.03 iods about a parabola, at most `CLEAN` RMS: a cap's visor arches, but smoothly),
-    with hardly any hair hanging beside the face below the eyes (at most `HANG` of the person
-    there, `person` (h, w bool)); `f` (h, w, 2) is each pixel's face-frame place. A fringe cut
-    straight across shows wisps at its ends and long hair below; a beanie or cap hides both."""
+def _rim(hair: np.ndarray, person: np.ndarray, f: np.ndarray, span: float = 0.9) -> bool:
+    """Whether the hair mask `hair` (h, w bool) ends over the forehead (`span` iods each side of
+    the middle) in a hat's rim: low (on average below `LOW`), straight (within `LEVEL` of a
+    line) and clean-cut (its fine wobble, every 0.03 iods about a parabola, at most `CLEAN` RMS:
+    a cap's visor arches, but smoothly), with hardly any hair hanging beside the face below the
+    eyes (at most `HANG` of the person there, `person` (h, w bool)); `f` (h, w, 2) is each
+    pixel's face-frame place. A fringe cut straight across shows wisps at its ends and long
+    hair below; a beanie or cap hides both."""
     x, y = f[..., 0], f[..., 1]
-    cols, low = _lower_edge(hair, f, 0.1)
+    cols, low = _lower_edge(hair, f, 0.1, span)
     off = _departure(cols, low, 1)
     if off is None or np.nanmean(low) < LOW or np.abs(off).max() > LEVEL:
         return False
-    fine = _departure(*_lower_edge(hair, f, 0.03), 2)
+    fine = _departure(*_lower_edge(hair, f, 0.03, span), 2)
     if fine is None or np.sqrt(np.mean(fine ** 2)) > CLEAN:
         return False
     win = person & (np.abs(x) > 0.9) & (np.abs(x) < 1.8) & (y > 0.2) & (y < 1.2)
     return bool((hair & win).sum() <= HANG * max(win.sum(), 1))
+
+
+def _hair_below(lab: np.ndarray, hair: np.ndarray, f: np.ndarray) -> bool:
+    """Whether the hair mask `hair` (h, w bool) of the photo `lab` (h, w, 3, 8-bit Lab) holds, at
+    the temples below its lower edge over the forehead's middle (`CAP_SPAN`), hair of a colour
+    unlike the cloth just above that edge (Lab distance over `TWO_TONE` between their medians):
+    a cap's rim with the wearer's own hair showing below it at the sides; `f` (h, w, 2) is each
+    pixel's face-frame place. Hair whose fringe ends in a straight line comes down the temples
+    in its own colour."""
+    x, y = f[..., 0], f[..., 1]
+    cols, low = _lower_edge(hair, f, 0.1, CAP_SPAN)
+    line = np.polyval(np.polyfit(cols[np.isfinite(low)], low[np.isfinite(low)], 1), x)
+    cloth = hair & (np.abs(x) < CAP_SPAN) & (y <= line) & (y > line - 0.3)
+    below = hair & (np.abs(x) > CAP_SPAN) & (np.abs(x) < 1.2) & (y > line + 0.1) & (y < 0.2)
+    if cloth.sum() < 10 or below.sum() < 10:
+        return False
+    return bool(np.linalg.norm(np.median(lab[cloth], axis=0) - np.median(lab[below], axis=0))
+                > TWO_TONE)
 
 
 def _hat_pixels(pix: np.ndarray, kind: str) -> np.ndarray:
@@ -241,7 +273,7 @@ def _hat_pixels(pix: np.ndarray, kind: str) -> np.ndarray:
         keep = np.hypot(pix[:, 1] - 128.0, pix[:, 2] - 128.0) >= HAT_CHROMA
     elif kind == "white":
         keep = pix[:, 0] >= WHITE
-    else:  # cloth, brim, edge, rim
+    else:  # cloth, brim, edge, rim, cap
         return pix
     return pix[keep] if keep.sum() >= 10 else pix
 
@@ -266,7 +298,7 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
     if below.sum() >= (0.2 * frame.iod) ** 2:
         near &= crown.loglik(lab) > Gauss(lab[below]).loglik(lab)
     room = hair if head is None else hair | (person & ~head & (y < PAST))
-    vivid = _vivid(lab, frame, person & (y < 0.0))
+    vivid = vivid_pixels(lab, frame, person & (y < 0.0))
     if kind == "colour" or (vivid & band).sum() >= VIVID * band.sum():
         # flowers, a wreath, a headband: the colourful pixels alone, where worn on the hair
         vivid = cv2.morphologyEx(vivid.astype(np.uint8), cv2.MORPH_OPEN,
@@ -292,7 +324,7 @@ def find(lab: np.ndarray, frame: FaceFrame, hair: np.ndarray, person: np.ndarray
     return fill_holes(mask | inside[cc]) & room
 
 
-def _vivid(lab: np.ndarray, frame: FaceFrame, where: np.ndarray) -> np.ndarray:
+def vivid_pixels(lab: np.ndarray, frame: FaceFrame, where: np.ndarray) -> np.ndarray:
     """The pixels of `where` (h, w bool) in the photo `lab` (h, w, 3, 8-bit Lab) beyond hair's
     chroma (`HAT_CHROMA`) and unlike the face's skin (Lab distance over `UNLIKE` from its
     median: a ruddy forehead is as colourful as a flower)."""
