@@ -30,6 +30,7 @@ from .shape_model import ShapeModel, default_shape_model
 from .style import Style
 
 if TYPE_CHECKING:
+    from .ears import EarFit
     from .neck import NeckFit
 
 T = TypeVar("T")
@@ -86,7 +87,11 @@ class Cartoonizer:
         # the mouth is this face's own lips (the style's are a mean's), as the photo shows it
         parts["mouth"], photo_mouth = teeth.photo_mouth(parts["mouth"], face.points,
                                                         teeth.read_mouth(photo, face.points))
-        hair, colours, neck_fit = hair_job.result()
+        hair, colours, neck_fit, ear_fits = hair_job.result()
+        if ear_fits is not None:  # the photo says which ears show, and their rims
+            from .ears import apply as apply_ears
+
+            parts["face"] = apply_ears(parts["face"], ear_fits)
         glasses, frame_colours = _glasses(photo, face.points, parts)
         neck = _neck(neck_fit, face.points, photo.shape[:2], parts, hair)
         parts = {**neck, **hair, **parts, **glasses}  # behind the face; over the eyes and brows
@@ -127,11 +132,14 @@ class Cartoonizer:
         return parts, parts_aligned, aligned, t_prime
 
     def _hair(self, photo: np.ndarray, landmarks: np.ndarray
-              ) -> tuple[dict[str, Part], dict[str, str], NeckFit | None]:
+              ) -> tuple[dict[str, Part], dict[str, str], NeckFit | None,
+                         dict[str, EarFit | None] | None]:
         """The hair's parts by name (`hair`, its `hair_strands`; none without a hair model or
-        hair), the photo's hair and skin colours for the cartoon's fills, and the neck's fit
-        from the person less the hair (None without a hair model: no person mask)."""
-        from . import hair, light, ornament
+        hair), the photo's hair and skin colours for the cartoon's fills, the neck's fit
+        from the person less the hair (None without a hair model: no person mask), and the
+        ears seen beside the jaw (`ears.fits`; None without a hair model: the matched ones
+        stay)."""
+        from . import ears, hair, light, ornament
         from .age_lines import age_part
         from .colours import photo_colours
         from .facial_hair import FILL, facial_hair_parts
@@ -157,11 +165,15 @@ class Cartoonizer:
         parts.update(beard)
         age = age_part(photo, landmarks, None if seg is None else seg.hair)
         parts.update({} if age is None else {age.name: age})
-        if parts and k < 1.0:
-            parts = line_template.warp_parts(parts, lambda q: (q + 0.5) / ratio - 0.5, 1.0 / k)
+        found = None if seg is None else ears.fits(seg, landmarks)
+        if k < 1.0:
+            back = lambda q: (q + 0.5) / ratio - 0.5  # noqa: E731
+            parts = line_template.warp_parts(parts, back, 1.0 / k) if parts else parts
+            found = None if found is None else ears.scaled(found, back)
         colours = photo_colours(photo, seg, landmarks, correction)
         fit = None if seg is None or seg.person is None else measure(seg.person & ~seg.hair, landmarks)
-        return parts, colours | ({FILL: beard_colour} if colours and beard_colour else {}), fit
+        return (parts, colours | ({FILL: beard_colour} if colours and beard_colour else {}), fit,
+                found)
 
 
 def _neck(fit: NeckFit | None, landmarks: np.ndarray, shape: tuple[int, int],

@@ -343,14 +343,16 @@ def _fills(cartoon: Cartoon, drawing: Drawing, teeth: dict[int, tuple[np.ndarray
             jaw = _chain(_longest_line(paths))
             top = hat if hat is not None else hidden
             head = _underside(top, jaw) if top is not None else None if hair is None else hair[0]
-            out.append((part.name, "skin", _dome(jaw) if head is None else _close_over(jaw, head)))
+            ears = _ear_rims(paths)
+            for outline in ([with_ears(jaw, ears)] if ears else []) + [jaw]:
+                out += [(part.name, "skin", p) for p in ([_dome(outline)] if head is None
+                        else [_close_over(outline, head), _close_over(outline, head, trim=True)])]
             if top is None and hair is not None and not _spans(hair[0], jaw, centre):
                 edge = _inner_edge(np.vstack(hair[1]), centre)  # the rim is one side only
                 out.append((part.name, "skin", _close_over(jaw, edge)))
             if hat is None and hidden is not None:  # switched off: the crown it hid, not a gap
                 out.append((part.name, "skin", _dome(jaw)))
-            out += [(part.name, "skin", p) for ln, p, c in paths  # an ear: closed by its chord
-                    if ln.name.startswith("ear") and not c]
+            out += [(part.name, "skin", ear_region(jaw, rim)) for rim in ears]
         elif paths and part.fill == "hair":
             out += [(part.name, "hair", region) for region in hair[1]] if hair else []
         elif part.fill in ("beard", "ornament"):  # each closed outline; the rest no border
@@ -443,6 +445,49 @@ def _ring(pieces: list[tuple[np.ndarray, bool]], centre: np.ndarray, rising: boo
     return np.vstack([s[1] for s in kept])
 
 
+def _ear_rims(paths) -> list[np.ndarray]:
+    """The rim of each drawn ear among (line, path, closed) triples: its line's first stroke (a
+    generated ear's second is the inner curl from the lobe)."""
+    rims: dict[int, np.ndarray] = {}
+    for ln, p, c in paths:
+        if ln.name.startswith("ear") and not c and id(ln) not in rims:
+            rims[id(ln)] = p
+    return list(rims.values())
+
+
+def _ear_ends(jaw: np.ndarray, rim: np.ndarray) -> tuple[np.ndarray, int, int]:
+    """The `rim` (n, 2) oriented from the end nearer the `jaw`'s (m, 2) end it hangs by to the
+    other, and the indices of the jaw's points nearest those two ends (top, lobe)."""
+    i, j = (int(np.argmin(np.hypot(*(jaw - end).T))) for end in (rim[0], rim[-1]))
+    near_start = min(i, j) < len(jaw) - 1 - max(i, j)  # hangs by the jaw's first end
+    if (i > j) == near_start:
+        rim, i, j = rim[::-1], j, i
+    return rim, i, j
+
+
+def with_ears(jaw: np.ndarray, rims: list[np.ndarray]) -> np.ndarray:
+    """The face's outline (k, 2): the `jaw` (m, 2) with each ear's rim (each (n, 2)) in place of
+    the jaw's stretch it stands beside, so a skin fill closed over the head takes the ears in,
+    and no paper shows between an ear, the face and the hair."""
+    first, last, start, end = [], [], 0, len(jaw)
+    for rim in rims:
+        rim, top, lobe = _ear_ends(jaw, rim)
+        if top < len(jaw) - 1 - top:  # the jaw's first end: the ear, then the jaw on
+            first, start = [rim], max(start, lobe)
+        else:
+            last, end = [rim[::-1]], min(end, lobe + 1)
+    return np.vstack([*first, jaw[start:end], *last]) if start < end else jaw
+
+
+def ear_region(jaw: np.ndarray, rim: np.ndarray) -> np.ndarray:
+    """An ear's skin (k, 2): its `rim` (n, 2) closed back along the `jaw` (m, 2) between the
+    jaw's points nearest its ends, not by its chord (which left paper between ear and face)."""
+    rim, top, lobe = _ear_ends(jaw, rim)
+    a, b = sorted((top, lobe))
+    stretch = jaw[a:b + 1]
+    return np.vstack([rim, stretch if lobe < top else stretch[::-1]])
+
+
 def _longest_line(paths) -> list[tuple[np.ndarray, bool]]:
     """The strokes of the longest line among (line, path, closed) triples: a part's outline
     (ears, folds and the like are details)."""
@@ -453,11 +498,30 @@ def _longest_line(paths) -> list[tuple[np.ndarray, bool]]:
     return [(p, c) for ln, p, c in paths if id(ln) == best]
 
 
-def _close_over(jaw: np.ndarray, head: np.ndarray) -> np.ndarray:
-    """The jaw closed over the top by the head's outline, so skin runs up under the hair."""
+def _close_over(jaw: np.ndarray, head: np.ndarray, trim: bool = False) -> np.ndarray:
+    """The jaw (m, 2) closed over the top by the head's outline (n, 2), so skin runs up under
+    the hair. With `trim`, each end of the outline that ends above the chin joins the jaw at
+    the jaw's point nearest it, not at the jaw's end: hair ending beside the cheek, outside
+    the jaw, closed to the jaw's top by a chord left paper between the jaw and the hair (the
+    untrimmed region stays too: an outline ending below the chin, hair over the shoulders,
+    would take in the backdrop beside the neck)."""
     if np.hypot(*(head[0] - jaw[-1])) > np.hypot(*(head[-1] - jaw[-1])):
         head = head[::-1]
-    return np.vstack([jaw, head])
+    if not trim:
+        return np.vstack([jaw, head])
+    a, b = jaw[0], jaw[-1]
+    n = np.array([-(b - a)[1], (b - a)[0]])
+    n = n / max(float(np.hypot(*n)), 1e-9)
+    depth = (jaw - a) @ n
+    if depth.mean() < 0:  # the chin's side of the ends' chord
+        n, depth = -n, -depth
+    chin, half = float(depth.max()), max(int(np.argmax(depth)), 1)
+    i = j = None
+    if float((head[-1] - a) @ n) < chin:
+        i = int(np.argmin(np.hypot(*(jaw[:half] - head[-1]).T)))
+    if float((head[0] - a) @ n) < chin:
+        j = half + int(np.argmin(np.hypot(*(jaw[half:] - head[0]).T)))
+    return np.vstack([jaw[i or 0:len(jaw) if j is None else j + 1], head])
 
 
 def _spans(rim: np.ndarray, jaw: np.ndarray, centre: np.ndarray, slack: float = 20.0) -> bool:
