@@ -62,27 +62,36 @@ class EarFit:
     lobe: float
 
 
-def runs(skin: np.ndarray, landmarks: np.ndarray, side: int) -> tuple[np.ndarray, np.ndarray]:
-    """Per row beside the jaw on `side` (-1, 1) of a face with `landmarks` (68, 2): the face-frame
-    height (k,) and how far skin runs out from the jaw (k,), inter-ocular distances, in the mask
-    `skin` (h, w) bool; a row whose first sample outside the jaw is not skin runs 0."""
+def beside(mask: np.ndarray, landmarks: np.ndarray, side: int, out: np.ndarray
+           ) -> tuple[np.ndarray, np.ndarray]:
+    """What `mask` (h, w) bool holds beside the jaw on `side` (-1, 1) of a face with `landmarks`
+    (68, 2): per row from `ABOVE` over the jaw's top landmark down to its fourth, `STEP` apart,
+    the face-frame height (k,), and the mask at each distance `out` (m,) from the jaw (inter-ocular
+    distances), (k, m); off the photo is False."""
     frame = FaceFrame.of(landmarks)
     jaw = to_face(frame, landmarks[list(JAW[side])])
     ys = np.arange(jaw[0, 1] - ABOVE, jaw[-1, 1] + 1e-9, STEP)
-    xs = _jaw_x(jaw, ys)
-    out = np.arange(STEP, REACH + 1e-9, STEP)
+    xs = jaw_x(jaw, ys)
     pts = np.stack([xs[:, None] + side * out[None], np.broadcast_to(ys[:, None], (len(ys), len(out)))],
                    axis=-1)
     px = np.round(to_photo(frame, pts)).astype(int)
-    h, w = skin.shape
+    h, w = mask.shape
     inside = (px[..., 0] >= 0) & (px[..., 0] < w) & (px[..., 1] >= 0) & (px[..., 1] < h)
     hit = np.zeros(inside.shape, bool)
-    hit[inside] = skin[px[inside][:, 1], px[inside][:, 0]]
+    hit[inside] = mask[px[inside][:, 1], px[inside][:, 0]]
+    return ys, hit
+
+
+def runs(skin: np.ndarray, landmarks: np.ndarray, side: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per row beside the jaw on `side` (-1, 1) of a face with `landmarks` (68, 2) (`beside`): the
+    face-frame height (k,) and how far skin runs out from the jaw (k,), inter-ocular distances, in
+    the mask `skin` (h, w) bool; a row whose first sample outside the jaw is not skin runs 0."""
+    ys, hit = beside(skin, landmarks, side, np.arange(STEP, REACH + 1e-9, STEP))
     run = np.argmin(np.concatenate([hit, np.zeros((len(ys), 1), bool)], axis=1), axis=1)
     return ys, run * STEP
 
 
-def _jaw_x(jaw: np.ndarray, ys: np.ndarray) -> np.ndarray:
+def jaw_x(jaw: np.ndarray, ys: np.ndarray) -> np.ndarray:
     """The jaw's face-frame x (k,) at heights `ys` (k,), from its points `jaw` (4, 2) top first;
     straight up from the top one above it."""
     order = np.argsort(jaw[:, 1])
@@ -122,7 +131,7 @@ def fit(skin: np.ndarray, landmarks: np.ndarray, side: int) -> EarFit | None:
 
     def at(t: float, share: float) -> np.ndarray:
         yy = y[0] + t * height
-        return np.array([_jaw_x(jaw, np.array([yy]))[0] + side * share * np.interp(yy, y, r), yy])
+        return np.array([jaw_x(jaw, np.array([yy]))[0] + side * share * np.interp(yy, y, r), yy])
 
     rim = [at(t, 1.0) for t in RIM]
     rim[-1] = at(1.0, 0.2)  # the lobe joins the jaw
