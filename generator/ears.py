@@ -167,10 +167,11 @@ def apply(face: Part, found: dict[str, EarFit | None]) -> Part:
     switched off, its points kept (the editor may switch it back on)."""
     lines = []
     for ln in face.lines:
+        ear = found.get(ln.name)
         if ln.name not in found:
             lines.append(ln)
-        elif found[ln.name] is None:
+        elif ear is None:
             lines.append(replace(ln, on=False))
         else:
-            lines.append(replace(ln, points=found[ln.name].points, on=True, splits=(len(RIM) - 1,)))
+            lines.append(replace(ln, points=ear.points, on=True, splits=(len(RIM) - 1,)))
     return replace(face, lines=lines)
