@@ -344,9 +344,9 @@ def _fills(cartoon: Cartoon, drawing: Drawing, teeth: dict[int, tuple[np.ndarray
             top = hat if hat is not None else hidden
             head = _underside(top, jaw) if top is not None else None if hair is None else hair[0]
             ears = _ear_rims(paths)
-            for outline in ([with_ears(jaw, ears)] if ears else []) + [jaw]:
-                out += [(part.name, "skin", p) for p in ([_dome(outline)] if head is None
-                        else [_close_over(outline, head), _close_over(outline, head, trim=True)])]
+            outline = with_ears(jaw, ears) if ears else jaw
+            out.append((part.name, "skin", _dome(outline) if head is None
+                        else _close_over(outline, head, trim=True)))
             if top is None and hair is not None and not _spans(hair[0], jaw, centre):
                 edge = _inner_edge(np.vstack(hair[1]), centre)  # the rim is one side only
                 out.append((part.name, "skin", _close_over(jaw, edge)))
@@ -502,9 +502,9 @@ def _close_over(jaw: np.ndarray, head: np.ndarray, trim: bool = False) -> np.nda
     """The jaw (m, 2) closed over the top by the head's outline (n, 2), so skin runs up under
     the hair. With `trim`, each end of the outline that ends above the chin joins the jaw at
     the jaw's point nearest it, not at the jaw's end: hair ending beside the cheek, outside
-    the jaw, closed to the jaw's top by a chord left paper between the jaw and the hair (the
-    untrimmed region stays too: an outline ending below the chin, hair over the shoulders,
-    would take in the backdrop beside the neck)."""
+    the jaw, closed to the jaw's top by a chord left paper between the jaw and the hair (an
+    outline ending below the chin, hair over the shoulders, still joins the jaw's end: the
+    nearest point would take in the backdrop beside the neck)."""
     if np.hypot(*(head[0] - jaw[-1])) > np.hypot(*(head[-1] - jaw[-1])):
         head = head[::-1]
     if not trim:

@@ -160,10 +160,11 @@ def test_fills_ignore_detail_lines_and_half_drawn_lips(sample):
     sample.parts["mouth"].line("upper_lip").on = False
     fills = resolve(sample, "ink").fills
     after = {kind: poly for _, kind, poly in fills[::-1]}  # the first of each kind
-    np.testing.assert_allclose(after["skin"], before["skin"])  # the ear is a detail
-    ear = catmull_rom(jaw[[14, 15, 16]] + [12, 0])  # ... with skin of its own
-    assert [kind for _, kind, _ in fills].count("skin") == 2
-    np.testing.assert_allclose(fills[1][2].mean(0), ear.mean(0), atol=1.0)
+    ear = catmull_rom(jaw[[14, 15, 16]] + [12, 0])  # a detail, not the outline, but the face's
+    gap = lambda poly: np.linalg.norm(ear[:, None] - poly[None], axis=-1).min(axis=1).max()  # noqa: E731
+    assert gap(after["skin"]) < 2.5 and len(after["skin"]) > len(before["skin"]) - 40  # skin
+    assert [kind for _, kind, _ in fills].count("skin") == 2  # takes it in, and its own skin
+    assert gap(fills[1][2]) < 2.5 and len(fills[1][2]) > len(ear)  # runs back along the jaw
     assert "lips" not in after  # no colour where the lip outline is not drawn
     assert "mouth" in after and "hair" in after
 
