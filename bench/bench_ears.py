@@ -8,10 +8,12 @@ once as drawn (the ears `generator/ears.py` reads from the photo) and once with 
 as matched on the expected sketch (the aligned frame's fit warped onto the photo, as cartoonize
 drew them before): everything else is the same cartoon.
 
-- **the artist's ear** (a proxy): the artist's thinned lines (`line_score.artist_lines`) beside
-  the jaw at ear height, in the band `BAND` out from the jaw and from `ears.ABOVE` above the
-  jaw's top landmark to its fourth, over at least `MIN_ROWS` of its rows. Long hair drawn as
-  strokes beside the face counts as an ear too, so agreement is a lower bound;
+- **the artist's ear** (a proxy, chosen by looking at drawings, nothing of ours fitted to it):
+  the artist's thinned lines (`line_score.artist_lines`) beside the jaw at ear height (from
+  `ears.ABOVE` above the jaw's top landmark to its fourth), in the band `BAND` out from the
+  jaw but not on rows where ink runs on further out (`BEYOND`: hair drawn beside the face),
+  over at least `MIN_ROWS` of those rows. A hair stroke curling close beside the jaw still
+  reads as an ear, and an ear's faint pencil may be missed;
 - **agreement**: the share of ears (two a photo) whose switch equals the artist's ear;
 - **F**: the artist benchmark's score (`bench/bench_artist.py`: line pixels within 0.06
   inter-ocular distances, inside the head above the chin), median and mean over the pairs.
@@ -37,10 +39,15 @@ from bench_artist import head_region  # noqa: E402
 from pictoon.generator.drawing_ink import drawing_ink  # noqa: E402
 from pictoon.generator.line_score import TOLERANCE, artist_lines, cartoon_lines, score  # noqa: E402
 
-BAND = (0.03, 0.3)
-"""Where beside the jaw (inter-ocular distances out from it) an artist's ear line is looked for."""
+BAND = (0.06, 0.3)
+"""Where beside the jaw (inter-ocular distances out from it) an artist's ear line is looked for:
+past the face's own outline, within an ear's reach."""
+BEYOND = (0.32, 0.55)
+"""Further out: a row with the artist's ink here too is hair drawn beside the face (its strokes
+run on past an ear's reach), not an ear."""
 MIN_ROWS = 0.2
-"""The least height (inter-ocular distances) of the band's rows holding the artist's ink."""
+"""The least height (inter-ocular distances) of the rows holding the artist's ink in `BAND` and
+none in `BEYOND`."""
 
 
 def artist_ear(art: np.ndarray, landmarks: np.ndarray, side: int) -> bool:
@@ -51,8 +58,9 @@ def artist_ear(art: np.ndarray, landmarks: np.ndarray, side: int) -> bool:
     from pictoon.generator import ears
 
     ink = cv2.dilate(art.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
-    _, hit = ears.beside(ink, landmarks, side, np.arange(BAND[0], BAND[1], ears.STEP))
-    return bool(hit.any(axis=1).sum() * ears.STEP >= MIN_ROWS)
+    _, near = ears.beside(ink, landmarks, side, np.arange(BAND[0], BAND[1], ears.STEP))
+    _, far = ears.beside(ink, landmarks, side, np.arange(BEYOND[0], BEYOND[1], ears.STEP))
+    return bool((near.any(axis=1) & ~far.any(axis=1)).sum() * ears.STEP >= MIN_ROWS)
 
 
 def matched_ears(cartoon, result, style):
