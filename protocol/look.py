@@ -350,6 +350,9 @@ def _fills(cartoon: Cartoon, drawing: Drawing, teeth: dict[int, tuple[np.ndarray
             if top is None and hair is not None and not _spans(hair[0], jaw, centre):
                 edge = _inner_edge(np.vstack(hair[1]), centre)  # the rim is one side only
                 out.append((part.name, "skin", _close_over(jaw, edge)))
+            elif top is None and hair is not None and hair[1]:  # up to the hair beside the cheeks
+                out += [(part.name, "skin", gap) for gap in
+                        _cheek_gaps(outline, _inner_edge(np.vstack(hair[1]), centre), centre)]
             if hat is None and hidden is not None:  # switched off: the crown it hid, not a gap
                 out.append((part.name, "skin", _dome(jaw)))
             out += [(part.name, "skin", ear_region(jaw, rim)) for rim in ears]
@@ -498,13 +501,44 @@ def _longest_line(paths) -> list[tuple[np.ndarray, bool]]:
     return [(p, c) for ln, p, c in paths if id(ln) == best]
 
 
+def _cheek_gaps(jaw: np.ndarray, edge: np.ndarray, centre: np.ndarray) -> list[np.ndarray]:
+    """The strips (each (k, 2)) between the `jaw` (m, 2) and the hair's inner `edge` (n, 2, in
+    `_angles` order round `centre`) below each of the jaw's ends, as far down as the hair keeps
+    within `TRIM_REACH` of the jaw: hair hugging the cheek, its inner edge outside the face's
+    outline, left paper between the two (the head's outline ends further out, and lower)."""
+    reach = TRIM_REACH * float(np.hypot(*(jaw[-1] - jaw[0])))
+    a, ends = _angles(edge, centre), _angles(jaw[[0, -1]], centre)
+    left = int(np.argmax(ends))  # the jaw's end on the image-left, at the larger angle
+    out = []
+    for end, below in ((0 if left == 0 else -1, a > ends.max()), (-1 if left == 0 else 0, a < ends.min())):
+        pts = edge[below][np.argsort(a[below])]
+        pts = pts if end == (0 if left == 0 else -1) else pts[::-1]  # downwards from the end
+        near = np.hypot(*(pts[:, None] - jaw[None]).T).min(axis=0) < reach if len(pts) else []
+        kept = pts[:int(np.argmin(np.r_[near, False]))]
+        if len(kept) < 2:
+            continue
+        k = int(np.argmin(np.hypot(*(jaw - kept[-1]).T)))
+        back = jaw[k::-1] if end == 0 else jaw[k:]  # up the jaw to the end the strip started at
+        out.append(np.vstack([jaw[end][None], kept, back]))
+    return out
+
+
+TRIM_REACH = 0.15
+"""How near (a share of the jaw's ends' distance) the head's outline must end to the jaw for the
+skin to join it there (`_close_over`)."""
+TRIM_DEPTH = 0.6
+"""How far down the jaw (a share of the chin's depth below its ends) that joint may lie."""
+
+
 def _close_over(jaw: np.ndarray, head: np.ndarray, trim: bool = False) -> np.ndarray:
     """The jaw (m, 2) closed over the top by the head's outline (n, 2), so skin runs up under
     the hair. With `trim`, each end of the outline that ends above the chin joins the jaw at
     the jaw's point nearest it, not at the jaw's end: hair ending beside the cheek, outside
-    the jaw, closed to the jaw's top by a chord left paper between the jaw and the hair (an
-    outline ending below the chin, hair over the shoulders, still joins the jaw's end: the
-    nearest point would take in the backdrop beside the neck)."""
+    the jaw, closed to the jaw's top by a chord left paper between the jaw and the hair. Only
+    where that point is near (`TRIM_REACH`) and high on the jaw (`TRIM_DEPTH`): an outline
+    ending below the chin or far from the jaw (hair over the shoulders, a curl beside the
+    chin) still joins the jaw's end, as the nearest point would take in the backdrop beside the
+    neck."""
     if np.hypot(*(head[0] - jaw[-1])) > np.hypot(*(head[-1] - jaw[-1])):
         head = head[::-1]
     if not trim:
@@ -516,12 +550,15 @@ def _close_over(jaw: np.ndarray, head: np.ndarray, trim: bool = False) -> np.nda
     if depth.mean() < 0:  # the chin's side of the ends' chord
         n, depth = -n, -depth
     chin, half = float(depth.max()), max(int(np.argmax(depth)), 1)
-    i = j = None
-    if float((head[-1] - a) @ n) < chin:
-        i = int(np.argmin(np.hypot(*(jaw[:half] - head[-1]).T)))
-    if float((head[0] - a) @ n) < chin:
-        j = half + int(np.argmin(np.hypot(*(jaw[half:] - head[0]).T)))
-    return np.vstack([jaw[i or 0:len(jaw) if j is None else j + 1], head])
+    reach = TRIM_REACH * float(np.hypot(*(b - a)))
+
+    def joint(end: np.ndarray, stretch: np.ndarray) -> int | None:
+        k = int(np.argmin(np.hypot(*(stretch - end).T)))
+        near = np.hypot(*(stretch[k] - end)) < reach and (stretch[k] - a) @ n < TRIM_DEPTH * chin
+        return k if near and float((end - a) @ n) < chin else None
+
+    i, j = joint(head[-1], jaw[:half]), joint(head[0], jaw[half:])
+    return np.vstack([jaw[i or 0:len(jaw) if j is None else half + j + 1], head])
 
 
 def _spans(rim: np.ndarray, jaw: np.ndarray, centre: np.ndarray, slack: float = 20.0) -> bool:

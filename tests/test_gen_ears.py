@@ -38,23 +38,28 @@ def cartoons():
     return {n: make(*load_photo(p)).cartoon for n, p in paths.items()}
 
 
-def paper_inside(image: np.ndarray, paper: str) -> np.ndarray:
-    """The paper-coloured pixels of `image` (h, w, 3) uint8 that fills enclose, (h, w) bool."""
+def seams(image: np.ndarray, paper: str) -> np.ndarray:
+    """The paper-coloured pixels of `image` (h, w, 3) uint8 that fills enclose in holes nowhere 7
+    pixels wide, (h, w) bool: seams between fills (a wider hole is backdrop the hair frames,
+    between a neck and the hair hanging beside it)."""
     is_paper = np.abs(image.astype(float) - 255 * np.array(hex_rgb(paper))).max(axis=2) < 12
-    return ndimage.binary_fill_holes(~is_paper) & is_paper
+    holes = ndimage.binary_fill_holes(~is_paper) & is_paper
+    label, _ = ndimage.label(holes)
+    wide = np.unique(label[ndimage.binary_opening(holes, structure=np.ones((7, 7), bool))])
+    return holes & ~np.isin(label, wide[wide > 0])
 
 
 @pytest.mark.parametrize("theme", ["colour", "sepia"])
-def test_no_paper_inside_the_head(cartoons, theme):
-    """At 600 px, no pixel the fills enclose shows the paper (the mouth left out: its teeth are
+def test_no_paper_seams_inside_the_head(cartoons, theme):
+    """At 600 px, no strip of paper between the fills (the mouth left out: its teeth are
     paper-white on purpose; the night theme's hair strands are shaded within a few levels of its
     paper, so they would read as paper here)."""
     from pictoon.render import render_image
 
     for name, cartoon in cartoons.items():
         shut = replace(cartoon, parts={k: p for k, p in cartoon.parts.items() if k != "mouth"})
-        seams = paper_inside(render_image(shut, 600, "ink", theme), named_theme(theme).paper)
-        assert seams.sum() == 0, f"{name}: {seams.sum()} paper pixels inside the head"
+        thin = seams(render_image(shut, 600, "ink", theme), named_theme(theme).paper)
+        assert thin.sum() == 0, f"{name}: {thin.sum()} pixels of paper seams inside the head"
 
 
 def test_a_visible_ear_is_drawn_as_an_ear(cartoons):

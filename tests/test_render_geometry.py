@@ -129,8 +129,9 @@ def test_wobble_is_smooth_small_and_the_same_every_time():
 def test_fill_regions_follow_the_parts(sample):
     drawing = resolve(sample, "ink")
     kinds = [kind for _, kind, _ in drawing.fills]
-    assert kinds == ["skin", "hair", "lips", "mouth"]
-    regions = {kind: poly for _, kind, poly in drawing.fills}
+    assert [k for i, k in enumerate(kinds) if not i or k != kinds[i - 1]] == ["skin", "hair", "lips", "mouth"]
+    assert kinds.count("skin") <= 3  # the face's, and a strip beside a cheek the hair hugs
+    regions = {kind: poly for _, kind, poly in drawing.fills[::-1]}  # the first of each kind
     jaw = sample.parts["face"].line("contour").points
     top = regions["skin"][:, 1].min()
     assert top < sample.landmarks[19, 1] - 40  # the cranium dome rises above the brows
@@ -163,8 +164,8 @@ def test_fills_ignore_detail_lines_and_half_drawn_lips(sample):
     ear = catmull_rom(jaw[[14, 15, 16]] + [12, 0])  # a detail, not the outline, but the face's
     gap = lambda poly: np.linalg.norm(ear[:, None] - poly[None], axis=-1).min(axis=1).max()  # noqa: E731
     assert gap(after["skin"]) < 2.5 and len(after["skin"]) > len(before["skin"]) - 40  # skin
-    assert [kind for _, kind, _ in fills].count("skin") == 2  # takes it in, and its own skin
-    assert gap(fills[1][2]) < 2.5 and len(fills[1][2]) > len(ear)  # runs back along the jaw
+    own = [poly for _, kind, poly in fills[1:] if kind == "skin" and gap(poly) < 2.5]
+    assert len(own) == 1 and len(own[0]) > len(ear)  # takes it in; its own skin along the jaw
     assert "lips" not in after  # no colour where the lip outline is not drawn
     assert "mouth" in after and "hair" in after
 
