@@ -85,6 +85,16 @@ CLOTHES = 25.0
 """Least Lab distance (8-bit units, lightness counted) of the shoulders' colour from the crown's
 for them to be taken as clothes: a dark jacket under grey or brown hair differs by 40 and
 more, while the shoulders of hair hanging over them are the hair's colour."""
+LOOSE = 0.3
+"""How far (iods) outside the person found the hair step takes the person from the framing cut
+to the photo (`_loose_person`): hair hanging beside the neck that the black-padded framing left
+out lies within it."""
+SIDE = 0.5
+"""Least distance (iods) from the face's midline of hair joined beside the neck (`_beside_neck`):
+what lies nearer is in front of the neck."""
+BRIDGE = 0.3
+"""Longest gap (iods, down the photo: hair falls plumb) bridged in hair hanging beside the cheeks and the
+neck (`_beside_neck`): an earring, strands over the jaw's outline."""
 SHADE = 12.0
 """Lightness counts 1/SHADE as much as colour in `contrast`: a bald crown's rim is shaded
 (up to 47 levels darker than the cheeks) but keeps the skin's hue."""
@@ -300,6 +310,7 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
     face = _face_region(frame, (h, w))
     person = _open(segment_person(rgb, head_box(landmarks), both) >= 0.5, frame) | face
     person = fill_holes(_keep_component(person, frame))
+    loose = _loose_person(rgb, landmarks, person, frame) if both else person
     upper = person & (_face_y(frame, (h, w)) < _cut(frame))
     measured = _ray_radii(upper, frame, model.mean)
     fitted = fit_back(model, measured)
@@ -310,7 +321,7 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
     skull = poly_mask((h, w), to_photo(frame, np.vstack([
         radii_to_points(np.maximum(radii + 0.1, 0.3)), [[-2.0, 3.0], [2.0, 3.0]]])))
     backdrop = _backdrop(lab, frame, person)
-    hair, bald = _hair_in_head(lab, frame, person, upper & skull, radii, backdrop)
+    hair, bald = _hair_in_head(lab, frame, person, upper & skull, radii, backdrop, loose)
     hat = None
     if not bald:  # a hat is told from the hair it was taken for; the hair keeps the rest
         hat = find_headwear(lab, frame, hair, person, _band(frame, upper & skull, radii, 40, 140),
@@ -326,6 +337,22 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
     return Segmentation(head, hair, back, bald, person, hat)
 
 
+def _loose_person(rgb: np.ndarray, landmarks: np.ndarray, person: np.ndarray, frame: FaceFrame
+                  ) -> np.ndarray:
+    """The `person` (h, w bool) widened by the model's framing cut to the photo
+    (`person.cut_framing`) within `LOOSE` iods of it: hair hanging beside the neck that the
+    black-padded framing left out, where only hair continuing the crown's is taken from it
+    (`_beside_neck`); the `person` itself where the photo holds the whole head-and-shoulders
+    box."""
+    from .person import cut_framing, head_box
+
+    prob = cut_framing(rgb, head_box(landmarks))
+    if prob is None:
+        return person
+    reach = cv2.dilate(person.astype(np.uint8), strands.disc(LOOSE * frame.iod)).astype(bool)
+    return person | (_open(prob >= 0.5, frame) & reach)
+
+
 def _cut(frame: FaceFrame) -> float:
     """Face-frame height of the jaw's middle: the head is outlined down to it (below come
     neck and clothes), the hair as far as it hangs."""
@@ -337,6 +364,12 @@ def contrast(a: np.ndarray, b: np.ndarray) -> float:
     distance in hue and chroma, lightness counting only 1/`SHADE` (shading changes it)."""
     d = np.asarray(a, np.float64) - np.asarray(b, np.float64)
     return float(np.hypot(d[0] / SHADE, np.hypot(d[1], d[2])))
+
+
+def _contrasts(lab: np.ndarray, colour: np.ndarray) -> np.ndarray:
+    """`contrast` (h, w) of each pixel of the photo `lab` (h, w, 3) from the Lab `colour` (3,)."""
+    d = lab - np.asarray(colour, np.float64)
+    return np.hypot(d[..., 0] / SHADE, np.hypot(d[..., 1], d[..., 2]))
 
 
 def _band(frame: FaceFrame, head: np.ndarray, radii: np.ndarray, lo: float, hi: float
@@ -360,7 +393,8 @@ def _is_hair(lab: np.ndarray, band: np.ndarray, skin: np.ndarray, backdrop: np.n
 
 
 def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: np.ndarray,
-                  radii: np.ndarray, backdrop: np.ndarray) -> tuple[np.ndarray, bool]:
+                  radii: np.ndarray, backdrop: np.ndarray, loose: np.ndarray | None = None
+                  ) -> tuple[np.ndarray, bool]:
     """Hair pixels of the person: nearer the crown band's colour than the skin's (below the
     jaw's middle also than the clothes' — the chest's and, where they differ from the crown's,
     the shoulders' — and never in front of the neck), the piece joined to the hair above the
@@ -372,7 +406,8 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     and even dark hair fell inside it. The backdrop no longer counts for the crown: the band
     lies inside the person mask, and dark hair on a dark backdrop read as bald. A bald crown
     keeps the hair round its sides (`_side_hair`) where both side bands read as hair (and
-    differ from the backdrop too)."""
+    differ from the backdrop too). Hair hanging beside the neck joins it through the band
+    beside the cheeks (`_beside_neck`, from the `loose` person, default `person`)."""
     shape = head.shape
     band = _band(frame, head, radii, 40, 140)
     skin_s = skin_sample(frame, shape) & head
@@ -402,14 +437,58 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     hair = person & ~face & ~neck & (near | (head & ~skinlike)) & (head | low)
     hair = _hanging(_open(hair, frame, 0.06), int(np.ceil(frame.lm[8, 1])))
     main = _keep_component(hair, frame)
-    near = _pieces_near(hair & ~main, main, frame)
-    if near.any():  # bridged to the hair by the person's pixels beside the face, one piece
-        hair = main | near | (_close(main | near, frame, NEAR) & person & ~face)
+    joined = _pieces_near(hair & ~main, main, frame)
+    if joined.any():  # bridged to the hair by the person's pixels beside the face, one piece
+        hair = main | joined | (_close(main | joined, frame, NEAR) & person & ~face)
         main = _keep_component(hair, frame)
-    hair = fill_holes(main)
+    strands_ok = _grainy(lab[..., 0], frame, cheek_sample(frame, shape) & head)
+    beside = (person if loose is None else loose) & ~face & ~neck & near & strands_ok & (
+        _backdrop_model(lab, frame, person).loglik(lab) < hair_ll) & (
+        _contrasts(lab, np.median(lab[band], axis=0)) < _contrasts(lab, skin))
+    hair = fill_holes(_beside_neck(main, beside, frame, f))
     if hair.sum() < (0.25 * frame.iod) ** 2:
         return np.zeros_like(head), True
     return hair, False
+
+
+def _grainy(grey: np.ndarray, frame: FaceFrame, skin: np.ndarray) -> np.ndarray:
+    """(h, w bool) where the photo `grey` (h, w; Lab's L) is no smoother nearby (within about
+    `BRIDGE` iods) than the `skin` sample (h, w bool) at the strands' scale (`headwear.GRAIN`,
+    `SIDE_GRAIN`): hair hanging in strands, not shaded skin of the neck or smooth cloth."""
+    hp = grey - cv2.GaussianBlur(grey, (0, 0), max(0.7, GRAIN * frame.iod))
+    local = np.sqrt(cv2.GaussianBlur(hp ** 2, (0, 0), max(1.0, 2 * GRAIN * frame.iod)))
+    if skin.sum() < 10:
+        return np.ones(grey.shape, bool)
+    return local >= SIDE_GRAIN * float(np.sqrt(np.median(hp[skin] ** 2)))
+
+
+def _backdrop_model(lab: np.ndarray, frame: FaceFrame, person: np.ndarray) -> Gauss:
+    """A colour model (`Gauss`) of the backdrop round the head: what is not the `person` (h, w
+    bool) above the mouth (the photo's top rows where the person fills the picture)."""
+    pix = lab[~person & (_face_y(frame, person.shape) < 1.0)]
+    if len(pix) < 20:
+        pix = lab[: max(2, int(0.05 * lab.shape[0]))].reshape(-1, 3)
+    return Gauss(pix[:: max(1, len(pix) // 20000)])
+
+
+def _beside_neck(main: np.ndarray, beside: np.ndarray, frame: FaceFrame, f: np.ndarray
+                 ) -> np.ndarray:
+    """The hair `main` (h, w bool) with the hair hanging from it beside the neck: the pixels of
+    `beside` (h, w bool: the person's, hair-coloured, strand-textured, outside the face and the
+    neck) at the sides of the face (outside `SIDE` iods of its midline, from the ears' tops down,
+    within `SHOULDERS` of it), whose gaps down the photo (hair falls plumb) up to `BRIDGE` iods
+    are bridged (a lock over an earring, strands over the jaw), the piece joined to `main` and
+    hanging from it (`_hanging`: no wider spread over the shoulders). `f` (h, w, 2) is each
+    pixel's face-frame place. A short crop ends above the ears, so clothes of its colour below
+    the jaw are never joined to it; long hair continues down through the cheeks' band."""
+    x, y = np.abs(f[..., 0]), f[..., 1]
+    side = beside & (x > SIDE) & (x < SHOULDERS) & (y > EARS)
+    if not side.any():
+        return main
+    line = np.ones((max(3, int(round(BRIDGE * frame.iod))), 1), np.uint8)  # hair falls plumb
+    grown = cv2.morphologyEx((side | main).astype(np.uint8), cv2.MORPH_CLOSE, line).astype(bool)
+    grown = _hanging(grown, int(np.ceil(frame.lm[8, 1])))
+    return main | _attached(grown, main)
 
 
 def _skin_sample(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, band: np.ndarray

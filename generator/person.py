@@ -78,6 +78,20 @@ def segment_person(rgb: np.ndarray, box: tuple[float, float, float, float],
     return out
 
 
+def cut_framing(rgb: np.ndarray, box: tuple[float, float, float, float]) -> np.ndarray | None:
+    """Probability of *person* (float32 (H, W), the size of `rgb` (H, W, 3)) from the model shown
+    `box` cut to the photo's frame alone; None where `box` lies inside the photo (the one framing
+    `segment_person` uses there). It keeps hair hanging beside the neck that the black-padded
+    framing misses (grid-lrwp9a's right lock), but takes a dark crowd filling a tight crop for
+    the person, so the hair step asks it only beside the person `segment_person` found."""
+    h, w = rgb.shape[:2]
+    x0, y0, x1, y1 = (int(round(v)) for v in box)
+    cut = (max(x0, 0), max(y0, 0), min(max(x1, x0 + 1), w), min(max(y1, y0 + 1), h))
+    if cut == (x0, y0, max(x1, x0 + 1), max(y1, y0 + 1)) or cut[2] <= cut[0] or cut[3] <= cut[1]:
+        return None
+    return _framed(rgb, cut)
+
+
 def _framed(rgb: np.ndarray, box: tuple[int, int, int, int]) -> np.ndarray:
     """The model's probability of *person* (float32, the size of `rgb` (H, W, 3)) on the integer
     `box` (x0, y0, x1, y1) squeezed to `SIZE`; black past the photo's border, 0 outside the box."""

@@ -399,14 +399,12 @@ def _hanging_beside(seg_hair: np.ndarray, lm: np.ndarray) -> tuple[float, float]
     return float(left), float(right)
 
 
-@pytest.mark.xfail(strict=True, reason="known defect (docs/generator.md, Everyday photos): the "
-                   "hair hanging beside the neck is a piece of its own, cut from the crown's hair "
-                   "by the face region over the cheek, and no cue tried tells it from dark clothes")
 @pytest.mark.parametrize("name", ["grid-brbk7n", "grid-lrwp9a"])
 def test_long_hair_beside_the_neck_is_kept_on_both_sides(trained, name):
     """Everyday photos (test set) of long hair hanging beside the neck on both sides
-    (`grid-lrwp9a`'s right and both sides of `grid-brbk7n` are lost): the hair mask should hang
-    past the chin on both sides, as on the long-haired portraits."""
+    (`grid-lrwp9a`'s right and both sides of `grid-brbk7n` were lost, cut from the crown's hair
+    over the cheeks): the hair mask hangs past the chin on both sides, as on the long-haired
+    portraits."""
     import everyday
     from pictoon.generator.landmarks import default_detector
 
@@ -415,3 +413,57 @@ def test_long_hair_beside_the_neck_is_kept_on_both_sides(trained, name):
     lm = default_detector().find(s.rgb).points
     left, right = _hanging_beside(hair.segment(s.rgb, lm, model).hair, lm)
     assert min(left, right) > 0.1, (left, right)
+
+
+@pytest.mark.parametrize("name", ["grid-lbax4n", "grid-sbia1a"])
+def test_short_hair_over_a_dark_collar_grows_no_hair_beside_the_neck(trained, name):
+    """The GRID men (everyday test photos: short dark hair, a dark top below the jaw): nothing
+    of the hair mask hangs past the chin beside the neck, though the clothes there are as dark as
+    the hair."""
+    import everyday
+    from pictoon.generator.landmarks import default_detector
+
+    model, _ = trained
+    s = everyday.sample(name)
+    lm = default_detector().find(s.rgb).points
+    assert max(_hanging_beside(hair.segment(s.rgb, lm, model).hair, lm)) < 0.02
+
+
+@pytest.mark.parametrize("pid", ["A000364", "A000357"])
+def test_dark_jackets_under_short_hair_are_not_hair(trained, pid):
+    """Short-haired men in dark jackets (training portraits): the jacket below the jaw, as dark
+    as the hair, is not joined to it beside the neck."""
+    model, _ = trained
+    rgb, lm = photo(pid), landmarks(pid)
+    assert max(_hanging_beside(hair.segment(rgb, lm, model).hair, lm)) < 0.02
+
+
+def _neck_scene():
+    """A synthetic face frame (landmarks of a real portrait) and its face-frame grid, with a
+    crown of hair down to the ears' tops (the hair joined so far) and, below the jaw beside
+    the neck, a block that is hair-coloured and textured (the `beside` candidates)."""
+    lm = landmarks("A000364")
+    frame = FaceFrame.of(lm)
+    f = hair._face_xy(frame, photo("A000364").shape[:2])
+    x, y = f[..., 0], f[..., 1]
+    crown = (np.hypot(x / 1.5, (y + 0.2) / 1.8) < 1) & (y < hair.EARS)
+    chin = hair.to_face(frame, lm[8])[1]
+    below = (np.abs(x) > 0.8) & (np.abs(x) < 1.4) & (y > chin) & (y < chin + 1.0)
+    return frame, f, crown, below, chin
+
+
+def test_hair_joins_beside_the_neck_only_through_the_band_beside_the_cheeks():
+    """`_beside_neck`'s cue is continuity: clothes of the hair's colour below the jaw are not
+    joined to a crown that ends at the ears; a lock hanging from the crown down beside the
+    cheeks is, across a gap shorter than `BRIDGE` (an earring), not across a longer one."""
+    frame, f, crown, below, chin = _neck_scene()
+    x, y = f[..., 0], f[..., 1]
+    out = hair._beside_neck(crown, crown | below, frame, f)
+    assert not (out & below).any()  # a dark jacket: no path up to the hair
+    lock = (np.abs(x) > 0.8) & (np.abs(x) < 1.1) & (y > hair.EARS - 0.2) & (y < chin + 1.0)
+    for gap, joined in ((0.5 * hair.BRIDGE, True), (2.0 * hair.BRIDGE, False)):
+        cut = (y > 0.3) & (y < 0.3 + gap)
+        out = hair._beside_neck(crown, crown | (lock & ~cut), frame, f)
+        assert (out & lock & (y > chin)).any() == joined, gap
+        # hanging from the lock, it spreads no wider over the shoulders than hair falls
+        assert not (out & below & (np.abs(x) > 1.25) & (y < chin + 0.1)).any()
