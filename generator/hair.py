@@ -8,7 +8,8 @@ person reaches past any head). A band just inside the crown gives a hair colour 
 the face (from the landmarks) a skin sample; unless the band's colour hardly differs from
 the skin's in hue and chroma (a bald crown, which may keep hair at both sides), the hair is
 the person outside the face nearer the band's colour than skin joined to the face, however
-far it hangs. Its jagged outline is simplified so small spurs go and large corners stay,
+far it hangs; a lock beside the neck that the face's outline cut from it over the cheeks is
+joined back where it continues down the band beside them (`_beside_neck`). Its jagged outline is simplified so small spurs go and large corners stay,
 and cut into `back` and `fringe`.
 
 Contours live in the *face frame*: origin at the eye midpoint, x along the eyes, y down, unit
@@ -95,6 +96,13 @@ what lies nearer is in front of the neck."""
 BRIDGE = 0.3
 """Longest gap (iods, down the photo: hair falls plumb) bridged in hair hanging beside the cheeks and the
 neck (`_beside_neck`): an earring, strands over the jaw's outline."""
+HANG = 0.3
+"""How far (iods) below the chin hair joined beside the neck must reach on its side of the face
+(`_beside_neck`): a collar met at the jaw is not hanging hair."""
+MARGIN = 0.07
+"""Width (iods) of the band outside the face's landmark outline that hair joined beside the neck
+(`_beside_neck`) leaves out: the jaw's landmarks lie inside its edge, and the skin between,
+shaded, read as blond hair from an earring down to a collar."""
 SHADE = 12.0
 """Lightness counts 1/SHADE as much as colour in `contrast`: a bald crown's rim is shaded
 (up to 47 levels darker than the cheeks) but keeps the skin's hue."""
@@ -442,10 +450,12 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
         hair = main | joined | (_close(main | joined, frame, NEAR) & person & ~face)
         main = _keep_component(hair, frame)
     strands_ok = _grainy(lab[..., 0], frame, cheek_sample(frame, shape) & head)
-    beside = (person if loose is None else loose) & ~face & ~neck & near & strands_ok & (
+    rim = cv2.dilate(face.astype(np.uint8), strands.disc(MARGIN * frame.iod)).astype(bool)
+    beside = (person if loose is None else loose) & ~rim & ~neck & near & strands_ok & (
         _backdrop_model(lab, frame, person).loglik(lab) < hair_ll) & (
         _contrasts(lab, np.median(lab[band], axis=0)) < _contrasts(lab, skin))
-    hair = fill_holes(_beside_neck(main, beside, frame, f))
+    hair = fill_holes(_beside_neck(main, beside, frame, f,
+                                   (person if loose is None else loose) & ~rim & ~neck))
     if hair.sum() < (0.25 * frame.iod) ** 2:
         return np.zeros_like(head), True
     return hair, False
@@ -471,8 +481,8 @@ def _backdrop_model(lab: np.ndarray, frame: FaceFrame, person: np.ndarray) -> Ga
     return Gauss(pix[:: max(1, len(pix) // 20000)])
 
 
-def _beside_neck(main: np.ndarray, beside: np.ndarray, frame: FaceFrame, f: np.ndarray
-                 ) -> np.ndarray:
+def _beside_neck(main: np.ndarray, beside: np.ndarray, frame: FaceFrame, f: np.ndarray,
+                 within: np.ndarray | None = None) -> np.ndarray:
     """The hair `main` (h, w bool) with the hair hanging from it beside the neck: the pixels of
     `beside` (h, w bool: the person's, hair-coloured, strand-textured, outside the face and the
     neck) at the sides of the face (outside `SIDE` iods of its midline, from the ears' tops down,
@@ -480,15 +490,29 @@ def _beside_neck(main: np.ndarray, beside: np.ndarray, frame: FaceFrame, f: np.n
     are bridged (a lock over an earring, strands over the jaw), the piece joined to `main` and
     hanging from it (`_hanging`: no wider spread over the shoulders). `f` (h, w, 2) is each
     pixel's face-frame place. A short crop ends above the ears, so clothes of its colour below
-    the jaw are never joined to it; long hair continues down through the cheeks' band."""
+    the jaw are never joined to it; long hair continues down through the cheeks' band. The lock
+    joined is closed over its strands' gaps (`NEAR`) within `within` (h, w bool; None: not), and
+    hangs from the hair there, on each side only where it hangs `HANG` past the chin."""
     x, y = np.abs(f[..., 0]), f[..., 1]
-    side = beside & (x > SIDE) & (x < SHOULDERS) & (y > EARS)
+    room = (x > SIDE) & (x < SHOULDERS) & (y > EARS)
+    side = beside & room
     if not side.any():
         return main
     line = np.ones((max(3, int(round(BRIDGE * frame.iod))), 1), np.uint8)  # hair falls plumb
-    grown = cv2.morphologyEx((side | main).astype(np.uint8), cv2.MORPH_CLOSE, line).astype(bool)
-    grown = _hanging(grown, int(np.ceil(frame.lm[8, 1])))
-    return main | _attached(grown, main)
+    grown = cv2.morphologyEx((side | main).astype(np.uint8), cv2.MORPH_CLOSE, line,
+                             borderType=cv2.BORDER_CONSTANT, borderValue=0).astype(bool)
+    grown &= room | main
+    top = int(np.ceil(frame.lm[8, 1]))
+    anchor = main if within is None else main & within
+    lock = _attached(_hanging(grown, top), anchor) & ~main
+    if within is not None and lock.any():  # the strands' gaps closed: the lock as a whole
+        lock = _hanging(main | (_close(lock, frame, NEAR) & within & room), top)
+        lock = _attached(lock, anchor) & ~main
+    chin = to_face(frame, frame.lm[8])[1]
+    for side in (f[..., 0] < 0, f[..., 0] >= 0):  # what hangs no lower is no lock (a collar)
+        if not (lock & side & (y > chin + HANG)).any():
+            lock &= ~side
+    return main | lock
 
 
 def _skin_sample(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, band: np.ndarray
