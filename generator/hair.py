@@ -9,8 +9,9 @@ the face (from the landmarks) a skin sample; unless the band's colour hardly dif
 the skin's in hue and chroma (a bald crown, which may keep hair at both sides), the hair is
 the person outside the face nearer the band's colour than skin joined to the face, however
 far it hangs; a lock beside the neck that the face's outline cut from it over the cheeks is
-joined back where it continues down the band beside them (`_beside_neck`). Its jagged outline is simplified so small spurs go and large corners stay,
-and cut into `back` and `fringe`.
+joined back where it continues down the band beside them (`_beside_neck`). Its jagged
+outline is simplified so small spurs go and large corners stay, and cut into `back` and
+`fringe`.
 
 Contours live in the *face frame*: origin at the eye midpoint, x along the eyes, y down, unit
 one inter-ocular distance; the back contour is a radius per fixed angle around `CENTRE`.
