@@ -7,7 +7,8 @@ step starts from a trained person mask: MediaPipe's general selfie-segmentation 
 RGB picture in [0, 1] and gives the probability of *person* per pixel; it was trained on
 head-and-shoulders selfies, so it is shown a crop of that framing round the face
 (`head_box`), squeezed to 256 x 256 as MediaPipe does, and its answer is stretched back; where
-that crop reaches past the photo, also the crop cut to the photo's frame (`segment_person`).
+that crop reaches past the photo, also the crop cut to the photo's frame (`segment_person`;
+that framing alone, `cut_framing`, widens the person for hair hanging beside the neck).
 """
 
 from __future__ import annotations
