@@ -7,7 +7,8 @@ step starts from a trained person mask: MediaPipe's general selfie-segmentation 
 RGB picture in [0, 1] and gives the probability of *person* per pixel; it was trained on
 head-and-shoulders selfies, so it is shown a crop of that framing round the face
 (`head_box`), squeezed to 256 x 256 as MediaPipe does, and its answer is stretched back; where
-that crop reaches past the photo, also the crop cut to the photo's frame (`segment_person`).
+that crop reaches past the photo, also the crop cut to the photo's frame (`segment_person`;
+that framing alone, `cut_framing`, widens the person for hair hanging beside the neck).
 """
 
 from __future__ import annotations
@@ -76,6 +77,20 @@ def segment_person(rgb: np.ndarray, box: tuple[float, float, float, float],
     if both and cut != (x0, y0, x1, y1) and cut[2] > cut[0] and cut[3] > cut[1]:
         out = np.minimum(out, _framed(rgb, cut))
     return out
+
+
+def cut_framing(rgb: np.ndarray, box: tuple[float, float, float, float]) -> np.ndarray | None:
+    """Probability of *person* (float32 (H, W), the size of `rgb` (H, W, 3)) from the model shown
+    `box` cut to the photo's frame alone; None where `box` lies inside the photo (the one framing
+    `segment_person` uses there). It keeps hair hanging beside the neck that the black-padded
+    framing misses (grid-lrwp9a's right lock), but takes a dark crowd filling a tight crop for
+    the person, so the hair step asks it only beside the person `segment_person` found."""
+    h, w = rgb.shape[:2]
+    x0, y0, x1, y1 = (int(round(v)) for v in box)
+    cut = (max(x0, 0), max(y0, 0), min(max(x1, x0 + 1), w), min(max(y1, y0 + 1), h))
+    if cut == (x0, y0, max(x1, x0 + 1), max(y1, y0 + 1)) or cut[2] <= cut[0] or cut[3] <= cut[1]:
+        return None
+    return _framed(rgb, cut)
 
 
 def _framed(rgb: np.ndarray, box: tuple[int, int, int, int]) -> np.ndarray:
