@@ -444,7 +444,7 @@ def _neck_scene():
     the neck, a block that is hair-coloured and textured (the `beside` candidates)."""
     lm = landmarks("A000364")
     frame = FaceFrame.of(lm)
-    f = hair._face_xy(frame, photo("A000364").shape[:2])
+    f = hair.face_xy(frame, photo("A000364").shape[:2])
     x, y = f[..., 0], f[..., 1]
     crown = (np.hypot(x / 1.5, (y + 0.2) / 1.8) < 1) & (y < hair.EARS)
     chin = hair.to_face(frame, lm[8])[1]
