@@ -3,6 +3,7 @@
     .venv/bin/python bench/bench_colours.py --set train [--seed 1]        # calibration
     .venv/bin/python bench/bench_colours.py --set test --seed 2 --sheet /tmp/colours.png
     .venv/bin/python bench/bench_colours.py --set everyday
+    .venv/bin/python bench/bench_colours.py --set fs2k --hues --against HEAD~1   # hair's hue
 
 Each portrait is seen under the everyday lights of `tests/photo_light.py` (dark, very dark and
 noisy, bright, very bright, tungsten, shade, fluorescent, two gammas, a dim tungsten room; the
@@ -15,13 +16,22 @@ shift is reported too (a good photo should keep its fills), and the skin across 
 variant of the everyday test photos with its real photo. `--sheet` draws photo | before | after
 (the original's cartoon in the `colour` theme with each fill) for the `--sheet-names` portraits
 under a few lights, or (`--set everyday`) for every everyday photo, its head cropped.
+
+`--hues` counts the photos whose hair lies past natural hair's hue (`colours.HUE_MOST`) and the
+dark fills of olive hue, and lists the fills that change. `--against REV` puts REV's
+`generator/colours.py` beside this tree's on the same segmentations and light (before | after),
+for `--hues` and `--looks`; `--set fs2k` (research use: figures only, nothing kept) is the FS2K
+photos, development like `train`.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import statistics
+import subprocess
 import sys
+import types
 from pathlib import Path
 
 import cv2
@@ -33,7 +43,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 from sheets import grid, write  # noqa: E402
 
 import photo_light  # noqa: E402  (tests/)
-from pictoon.generator import facial_hair, hair, light  # noqa: E402
+from pictoon.generator import colours, facial_hair, hair, light  # noqa: E402
 from pictoon.generator.colours import photo_colours  # noqa: E402
 from pictoon.generator.landmarks import default_detector  # noqa: E402
 from pictoon.generator.style import resolve_style  # noqa: E402
@@ -229,43 +239,38 @@ median colour, as a swatch beside the photo, matched the hair (bald crowns whose
 skin and a cap's mix of cloth and hair left out)."""
 
 
-def look_rows(which: str, fills: Fills) -> list[dict]:
-    """Per photo of `LOOKS[which]`: its hair's look (the picked band's median Lab), and the hair
-    fill before (the median, lifted) and after (`lit_strands` too)."""
-    from gen_fixtures import rgb
-    from pictoon.generator import colours
+def look_rows(which: str, fills: Fills, versions: dict[str, types.ModuleType]) -> list[dict]:
+    """Per photo of `LOOKS[which]`: its hair's look (the picked band's median Lab, of the mask
+    less its outline's mixed pixels, as the bands were picked) and each version's hair fill."""
     from pictoon.generator.line_template import FaceFrame
 
+    photos = dict(set_photos(which))
     rows = []
     for name, band in LOOKS[which].items():
-        if which == "everyday":
-            import everyday
-
-            photo = everyday.sample(name).rgb
-        else:
-            photo = rgb(name)
+        photo = photos[name]
         lm = fills.detector.find(photo).points
         seg = hair.segment(photo, lm, fills.model)
-        pix = light.measure(photo, lm).lab(photo)[colours.inner(seg.hair, FaceFrame.of(lm))]
+        correction = light.measure(photo, lm)
+        pix = correction.lab(photo)[colours.inner(seg.hair, FaceFrame.of(lm))]
         lum = pix[:, 0]
         lo, hi = np.percentile(lum, [band - 5, min(100, band + 5)])
         look = np.median(pix[(lum >= lo) & (lum <= hi)], axis=0)
-        median = np.median(pix, axis=0)
-        rows.append(dict(name=name, band=band, look=colours.lab_hex(look), median=float(median[0]),
-                         before=colours.lab_hex(colours.hair_tone(median)),
-                         after=colours.lab_hex(colours.hair_tone(median, colours.lit_strands(pix)))))
+        rows.append(dict(name=name, band=band, look=colours.lab_hex(look),
+                         median=float(np.median(lum)),
+                         **{k: m.photo_colours(photo, seg, lm, correction)["hair"]
+                            for k, m in versions.items()}))
     return rows
 
 
-def report_looks(rows: list[dict]) -> None:
-    """Each photo's hair fill against the look, before and after: Delta E 2000 and L difference."""
-    print(f"{'photo':12s} {'band':>4s} {'med L':>5s} {'look L':>6s}  {'before dE / dL':>15s}  "
-          f"{'after dE / dL':>15s}")
-    de: dict[str, list[float]] = {"before": [], "after": []}
+def report_looks(rows: list[dict], versions: list[str]) -> None:
+    """Each photo's hair fill against the look, per version: Delta E 2000 and L difference."""
+    print(f"{'photo':12s} {'band':>4s} {'med L':>5s} {'look L':>6s}  "
+          + "  ".join(f"{k + ' dE / dL':>15s}" for k in versions))
+    de: dict[str, list[float]] = {k: [] for k in versions}
     for r in rows:
         look = hex_lab(r["look"])
         cols = []
-        for when in ("before", "after"):
+        for when in versions:
             de[when].append(delta_e(r["look"], r[when]))
             cols.append(f"{de[when][-1]:6.1f} / {hex_lab(r[when])[0] - look[0]:+5.1f}")
         print(f"{r['name']:12s} {r['band']:4d} {r['median']:5.1f} {look[0]:6.1f}  "
@@ -273,21 +278,121 @@ def report_looks(rows: list[dict]) -> None:
     print(f"{'median dE':29s}" + "  ".join(f"{statistics.median(de[w]):15.1f}" for w in de))
 
 
+def colours_of(rev: str | None) -> types.ModuleType:
+    """`generator/colours.py` as it is at git revision `rev` (this tree's for None), loaded as a
+    module of the installed package beside today's (its relative imports are today's)."""
+    if rev is None:
+        return colours
+    text = subprocess.run(["git", "show", f"{rev}:generator/colours.py"], cwd=ROOT, check=True,
+                          capture_output=True, text=True).stdout
+    spec = importlib.util.spec_from_loader("pictoon.generator._colours_before", loader=None)
+    module = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
+    module.__package__ = "pictoon.generator"
+    exec(compile(text, f"{rev}:generator/colours.py", "exec"), module.__dict__)
+    return module
+
+
+def set_photos(which: str, limit: int = 0) -> list[tuple[str, np.ndarray]]:
+    """(name, RGB photo) of a set: the portraits of `train` or `test`, the `everyday` photos,
+    or the `fs2k` photos (read at run time, nothing kept)."""
+    if which == "everyday":
+        import everyday
+
+        got = [(n, everyday.sample(n).rgb) for n in everyday.names()]
+    elif which == "fs2k":
+        from fs2k import pairs
+        from PIL import Image
+
+        got = [(p.name, np.asarray(Image.open(p.photo).convert("RGB"))) for p in pairs()]
+    else:
+        from gen_fixtures import HELD_OUT, TRAIN, rgb
+
+        got = [(n, rgb(n)) for n in (TRAIN if which == "train" else HELD_OUT)]
+    return got[: limit or None]
+
+
+def hue_rows(which: str, fills: Fills, versions: dict[str, types.ModuleType],
+             limit: int = 0) -> list[dict]:
+    """Per photo with a hair fill: the photo's hair (the median Lab `photo_colours` samples) and
+    each version's fill (`#rrggbb`), on the same segmentation and light."""
+    from pictoon.generator.line_template import FaceFrame
+
+    rows = []
+    for name, photo in set_photos(which, limit):
+        try:
+            lm = fills.detector.find(photo).points
+        except Exception:  # the detector's refusals
+            continue
+        seg = hair.segment(photo, lm, fills.model)
+        correction = light.measure(photo, lm)
+        got = {k: m.photo_colours(photo, seg, lm, correction).get("hair")
+               for k, m in versions.items()}
+        if None in got.values():
+            continue
+        pix = correction.lab(photo)[colours.inner(seg.hair, FaceFrame.of(lm))]
+        rows.append(dict(name=name, photo=np.median(pix, axis=0), **got))
+    return rows
+
+
+def _hue(lab: np.ndarray) -> float:
+    return float(np.degrees(np.arctan2(lab[2], lab[1])))
+
+
+def _olive(fill: np.ndarray) -> bool:
+    """Whether a fill (Lab) is a dark hair's olive: under L 45, of clear colour (chroma 8 to
+    `DYED`), its hue past natural dark hair's greenest (`HUE_MOST`'s first, + 2: a hex code's
+    rounding)."""
+    return bool(fill[0] < 45 and 8 <= np.hypot(fill[1], fill[2]) < colours.DYED
+                and colours.HUE_MOST[0][1] + 2 < _hue(fill) <= 180)
+
+
+def report_hues(rows: list[dict], versions: list[str]) -> None:
+    """The photos whose hair lies past natural hair's hue (`HUE_MOST`), each version's olive
+    fills (`_olive`), and every changed fill (Delta E 2000 from the first version's)."""
+    (l0, h0), (l1, h1) = colours.HUE_MOST
+    past = [r["name"] for r in rows if np.hypot(*r["photo"][1:]) < colours.DYED
+            and np.interp(r["photo"][0], [l0, l1], [h0, h1]) < _hue(r["photo"]) <= 180]
+    print(f"{len(rows)} photos with a hair fill; their hair past natural hair's hue: {len(past)}")
+    for k in versions:
+        olive = [r["name"] for r in rows if _olive(hex_lab(r[k]))]
+        print(f"  {k:6s} olive fills: {len(olive)}  {' '.join(olive[:12])}")
+    changed = [r for r in rows if len({r[k] for k in versions}) > 1]
+    if len(versions) > 1:
+        de = [delta_e(r[versions[0]], r[versions[-1]]) for r in changed]
+        print(f"  fills changed: {len(changed)}, Delta E {versions[0]} -> {versions[-1]} median / p90 "
+              f"{_stats(de)}, most {max(de, default=0):.1f}")
+    for r in changed[:40]:
+        print(f"    {r['name']:15s} hair L {r['photo'][0]:5.1f} hue {_hue(r['photo']):4.0f}  "
+              + "  ".join(f"{k} {r[k]} (L {hex_lab(r[k])[0]:4.1f} hue {_hue(hex_lab(r[k])):4.0f})"
+                          for k in versions))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--set", choices=("train", "test", "everyday"), default="train")
+    ap.add_argument("--set", choices=("train", "test", "everyday", "fs2k"), default="train")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--limit", type=int, default=0, help="only the first N portraits")
     ap.add_argument("--sheet", help="write photo | before | after to this picture")
     ap.add_argument("--sheet-names", default="", help="comma-separated portraits for the sheet")
     ap.add_argument("--looks", action="store_true",
                     help="the hair fills of the set's light heads against how they look (LOOKS)")
+    ap.add_argument("--hues", action="store_true",
+                    help="the hair fills' hues against natural hair's (HUE_MOST)")
+    ap.add_argument("--against", help="a git revision whose colours.py is run beside this tree's")
     a = ap.parse_args()
     from gen_fixtures import HELD_OUT, TRAIN
 
     fills = Fills()
+    versions = {"after": colours}
+    if a.against:
+        versions = {"before": colours_of(a.against), **versions}
+    if a.hues:
+        report_hues(hue_rows(a.set, fills, versions, a.limit), list(versions))
+        return
+    if a.set == "fs2k":
+        sys.exit("--set fs2k is for --hues only")
     if a.looks:
-        report_looks(look_rows(a.set, fills))
+        report_looks(look_rows(a.set, fills, versions), list(versions))
         return
     if a.set == "everyday":
         rows = everyday_rows(fills)

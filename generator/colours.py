@@ -36,6 +36,15 @@ LIT_MOST = 12.0
 a bright backdrop or a scalp, its lit strands are theirs. On FS2K's web photos (development) the
 blond heads coming back to their look were lifted up to 10.9, the masks holding a white or
 beige backdrop, a hat's backdrop or a scalp 12.4-18.9."""
+HUE_MOST = ((35.0, 80.0), (60.0, 90.0))
+"""(L, hue) pairs: natural hair's hue (degrees in Lab a*, b*) is no greener than 80 up to L 35
+and 90 from L 60 (linear between). Hair of clear colour (chroma 8 and more) on the calibration
+portraits and FS2K (development) reaches 73-79 below L 35 (95th percentile), 83-93 between and
+90 above; a hue past it is the photo's light (a video camera's colour, a backdrop's spill), and
+dark hair at hue 95 is filled a khaki olive."""
+DYED = 40.0
+"""Lab chroma from which hair keeps whatever hue it has (dyed: no light makes that); natural hair
+on the calibration portraits and FS2K reaches about 35."""
 
 
 def lab_hex(lab: np.ndarray) -> str:
@@ -57,14 +66,29 @@ def hair_tone(lab: np.ndarray, lit: np.ndarray | None = None) -> np.ndarray:
     colour; light hair of little colour (grey, silver, white, which the photo's shading greys
     down) lighter still and kept grey. Light hair (its median past `LIT_FROM` in L) is never
     darker than its `lit` strands (`lit_strands`), up to `LIT_MOST` lighter: a blond head's
-    median is mostly its shaded strands, and the fill came out darker than the hair looks."""
-    lum, a, b = lab
+    median is mostly its shaded strands, and the fill came out darker than the hair looks. Its
+    hue is first brought within natural hair's (`natural`)."""
+    lum, a, b = natural(lab)
     grey = np.clip((12.0 - np.hypot(a, b)) / 6.0, 0, 1) * np.clip((lum - 40.0) / 15.0, 0, 1)
     light = (1 - grey) * (12.0 + 0.95 * lum) + grey * (18.0 + 1.1 * lum)
     if lit is not None:
         light += np.clip((lum - LIT_FROM) / LIT_SPAN, 0, 1) * min(LIT_MOST, max(0.0, lit[0] - light))
     rich = 1.3 - 0.6 * grey
     return np.array([np.clip(light, 18.0, 92.0), rich * a, rich * b])
+
+
+def natural(lab: np.ndarray) -> np.ndarray:
+    """The hair colour `lab` (3,) Lab with its hue turned back to natural hair's greenest at its
+    lightness (`HUE_MOST`) where it lies past it (its lightness and chroma kept; dyed hair, past
+    `DYED`, kept as it is): the hair as seen without the photo's light."""
+    lum, a, b = (float(v) for v in lab)
+    chroma, hue = float(np.hypot(a, b)), float(np.degrees(np.arctan2(b, a)))
+    (l0, h0), (l1, h1) = HUE_MOST
+    most = float(np.interp(lum, [l0, l1], [h0, h1]))
+    if chroma >= DYED or not most < hue <= 180.0:
+        return np.array([lum, a, b])
+    turn = np.radians(most)
+    return np.array([lum, chroma * np.cos(turn), chroma * np.sin(turn)])
 
 
 def lit_strands(lab: np.ndarray) -> np.ndarray:
