@@ -18,7 +18,8 @@ variant of the everyday test photos with its real photo. `--sheet` draws photo |
 under a few lights, or (`--set everyday`) for every everyday photo, its head cropped.
 
 `--hues` counts the photos whose hair lies past natural hair's hue (`colours.HUE_MOST`) and the
-dark fills of olive hue, and lists the fills that change. `--against REV` puts REV's
+dark fills of olive hue, and lists the fills that change (with `--sheet`: photo | each version's
+fills on its cartoon, for the changed photos or the `--sheet-names`). `--against REV` puts REV's
 `generator/colours.py` beside this tree's on the same segmentations and light (before | after),
 for `--hues` and `--looks`; `--set fs2k` (research use: figures only, nothing kept) is the FS2K
 photos, development like `train`.
@@ -367,6 +368,37 @@ def report_hues(rows: list[dict], versions: list[str]) -> None:
                           for k in versions))
 
 
+def hue_sheet(path: str, which: str, names: list[str], fills: Fills,
+              versions: dict[str, types.ModuleType]) -> None:
+    """photo | each version's fills on the photo's cartoon (`colour` theme), its head cropped, for
+    the photos `names` of the set `which` (never FS2K's: nothing of it is kept)."""
+    from dataclasses import replace
+
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.render import render_image
+
+    make, photos, cells = Cartoonizer(resolve_style(None)), dict(set_photos(which)), []
+    for name in names:
+        photo = photos[name]
+        cartoon = make(photo).cartoon
+        lm = cartoon.landmarks
+        seg = hair.segment(photo, lm, fills.model)
+        correction = light.measure(photo, lm)
+        cell = [photo]
+        for m in versions.values():
+            got = m.photo_colours(photo, seg, lm, correction)
+            c = replace(cartoon, meta={**cartoon.meta, "colours": {**cartoon.meta["colours"], **got}})
+            cell.append(cv2.resize(render_image(c, None, "ink", "colour"), photo.shape[1::-1]))
+        mid = lm[27:36].mean(0)
+        iod = float(np.linalg.norm(lm[36:42].mean(0) - lm[42:48].mean(0)))
+        pad, side = int(3 * iod), int(4.6 * iod)  # white past the photo's border: square crops
+        x0, y0 = (int(v - 2.3 * iod) + pad for v in mid)
+        crops = [cv2.copyMakeBorder(a, pad, pad, pad, pad, cv2.BORDER_CONSTANT, value=(255, 255, 255))
+                 [y0:y0 + side, x0:x0 + side] for a in cell]
+        cells.append(np.hstack([cv2.resize(a, (200, 200), interpolation=cv2.INTER_AREA) for a in crops]))
+    write(path, grid(cells, 2))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--set", choices=("train", "test", "everyday", "fs2k"), default="train")
@@ -387,7 +419,12 @@ def main() -> None:
     if a.against:
         versions = {"before": colours_of(a.against), **versions}
     if a.hues:
-        report_hues(hue_rows(a.set, fills, versions, a.limit), list(versions))
+        rows = hue_rows(a.set, fills, versions, a.limit)
+        report_hues(rows, list(versions))
+        if a.sheet and a.set != "fs2k":
+            names = a.sheet_names.split(",") if a.sheet_names else [
+                r["name"] for r in rows if len({r[k] for k in versions}) > 1]
+            hue_sheet(a.sheet, a.set, names, fills, versions)
         return
     if a.set == "fs2k":
         sys.exit("--set fs2k is for --hues only")

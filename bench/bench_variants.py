@@ -12,9 +12,11 @@ the reference. Each variant is a transform of the photo with a known affine map 
 variant's eye centres and mouth corners are compared with the reference's mapped through it
 (mean of the four, in reference inter-ocular distances), and its filled head above the mapped
 chin with the reference head mapped the same way (IoU). Per variant the table gives the
-cartoon rate, the refusals with their message, placement median / p90 and head IoU median /
-share >= 0.70; for two faces, which one was drawn and whether a note said so. `--against REV`
-runs the sweep on REV and on this tree in two child processes at once (`revisions.export`)
+cartoon rate, the refusals with their message, placement median / p90, head IoU median /
+share >= 0.70, and the share of the reference's hair the variant's cartoon still shows as hair
+(median, and how many keep under half: what is lost shows as skin, a greyscale photo's bald
+patches); for two faces, which one was drawn and whether a note said so. `--against REV` runs
+the sweep on REV and on this tree in two child processes at once (`revisions.export`)
 and prints both tables.
 """
 
@@ -54,11 +56,13 @@ class Made:
 
 @dataclass
 class Outcome:
-    """One variant of one photo: refused (`error`), or its placement error and head IoU."""
+    """One variant of one photo: refused (`error`), or its placement error, head IoU and the share
+    of the reference's hair it keeps (`hair_kept`)."""
 
     error: str = ""
     placement: float = float("nan")
     iou: float = float("nan")
+    hair: float = float("nan")
     notes: list[str] = field(default_factory=list)
     took_other: bool = False
 
@@ -275,6 +279,26 @@ def head_iou(cartoon, ref_head: np.ndarray, ref_lm: np.ndarray, made: Made) -> f
     return float((got & moved).sum() / max((got | moved).sum(), 1))
 
 
+def hair_shown(cartoon) -> np.ndarray:
+    """The cartoon's hair as it shows, (h, w) bool: its hair fills less its skin's (the face, the
+    neck and the patches a bald crown shows are skin)."""
+    from gen_b_fixtures import filled
+
+    return filled(cartoon, ("hair",)) & ~filled(cartoon, ("skin",))
+
+
+def hair_kept(cartoon, ref_hair: np.ndarray, made: Made) -> float:
+    """The share of the reference's hair (h, w) bool, mapped by `made`, that the variant cartoon
+    shows as hair too (what is lost shows as skin: bald patches; nan without reference hair)."""
+    import cv2
+
+    moved = cv2.warpAffine(ref_hair.astype(np.uint8), made.matrix, (cartoon.width, cartoon.height),
+                           flags=cv2.INTER_NEAREST, borderValue=0).astype(bool)
+    if moved.sum() < 20:
+        return float("nan")
+    return float((hair_shown(cartoon) & moved).sum() / moved.sum())
+
+
 def sweep(sets: list[str], names: list[str], limit: int, sheet: str | None) -> dict:
     """Every variant of every photo of `sets`: {variant: [Outcome...]}, and the refused originals."""
     from pictoon.generator.cartoonize import Cartoonizer
@@ -296,7 +320,7 @@ def sweep(sets: list[str], names: list[str], limit: int, sheet: str | None) -> d
                 refused.append(f"{path.name}: {e}")
                 continue
             ref_lm = ref.landmarks
-            ref_head = head(ref, ref_lm)
+            ref_head, ref_hair = head(ref, ref_lm), hair_shown(ref)
             o_rgb = load_photo(files[(i + 7) % len(files)])[0]
             try:
                 other = (o_rgb, make.detector.find(o_rgb).interocular)
@@ -320,6 +344,7 @@ def sweep(sets: list[str], names: list[str], limit: int, sheet: str | None) -> d
                 o.took_other = o.placement > 1.0
                 if not o.took_other:
                     o.iou = head_iou(c, ref_head, ref_lm, made)
+                    o.hair = hair_kept(c, ref_hair, made)
                 out[n].append(o)
                 if sheet and len(cells[n]) < 4:
                     cells[n].append(_cell(photo, scale, c, made, ref_lm, n, o))
@@ -361,7 +386,7 @@ def table(result: dict) -> str:
     rows = [f"{result['photos']} photos, {len(result['refused'])} refused as they are"
             + "".join(f"\n  refused: {r}" for r in result["refused"]),
             f"{'variant':14s} {'cartoons':>9s} {'place med':>9s} {'p90':>6s} {'IoU med':>8s}"
-            f" {'>=0.70':>6s}  notes / refusals"]
+            f" {'>=0.70':>6s} {'hair kept':>9s} {'<0.5':>5s}  notes / refusals"]
     for n, os_ in result["outcomes"].items():
         ok = [o for o in os_ if not o.error]
         pl = np.array([o.placement for o in ok if not o.took_other])
@@ -376,8 +401,10 @@ def table(result: dict) -> str:
         extra += [f"{k} x{v}" for k, v in why.most_common(3)]
         q = lambda a, p: f"{np.percentile(a, p):.3f}" if len(a) else "-"  # noqa: E731
         share = f"{(iou >= 0.7).mean():.0%}" if len(iou) else "-"
+        kept = np.array([o.hair for o in ok if not o.took_other and o.hair == o.hair])
+        lost = f"{(kept < 0.5).sum()}" if len(kept) else "-"
         rows.append(f"{n:14s} {len(ok):4d}/{len(os_):<4d} {q(pl, 50):>9s} {q(pl, 90):>6s} "
-                    f"{q(iou, 50):>8s} {share:>6s}  {'; '.join(extra)}")
+                    f"{q(iou, 50):>8s} {share:>6s} {q(kept, 50):>9s} {lost:>5s}  {'; '.join(extra)}")
     return "\n".join(rows)
 
 
