@@ -392,7 +392,7 @@ def hue_sheet(path: str, which: str, names: list[str], fills: Fills,
         mid = lm[27:36].mean(0)
         iod = float(np.linalg.norm(lm[36:42].mean(0) - lm[42:48].mean(0)))
         pad, side = int(3 * iod), int(4.6 * iod)  # white past the photo's border: square crops
-        x0, y0 = (int(v - 2.3 * iod) + pad for v in mid)
+        x0, y0 = int(mid[0] - 2.3 * iod) + pad, int(mid[1] - 2.9 * iod) + pad  # the crown in
         crops = [cv2.copyMakeBorder(a, pad, pad, pad, pad, cv2.BORDER_CONSTANT, value=(255, 255, 255))
                  [y0:y0 + side, x0:x0 + side] for a in cell]
         cells.append(np.hstack([cv2.resize(a, (200, 200), interpolation=cv2.INTER_AREA) for a in crops]))
