@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/bench_colours.py --set train [--seed 1]        # calibration
     .venv/bin/python bench/bench_colours.py --set test --seed 2 --sheet /tmp/colours.png
-    .venv/bin/python bench/bench_colours.py --set everyday
+    .venv/bin/python bench/bench_colours.py --set everyday [--colours-from REV]   # REV's colours.py
     .venv/bin/python bench/bench_colours.py --set fs2k --hues --against HEAD~1   # hair's hue
 
 Each portrait is seen under the everyday lights of `tests/photo_light.py` (dark, very dark and
@@ -45,7 +45,6 @@ from sheets import grid, write  # noqa: E402
 
 import photo_light  # noqa: E402  (tests/)
 from pictoon.generator import colours, facial_hair, hair, light  # noqa: E402
-from pictoon.generator.colours import photo_colours  # noqa: E402
 from pictoon.generator.landmarks import default_detector  # noqa: E402
 from pictoon.generator.style import resolve_style  # noqa: E402
 
@@ -70,8 +69,10 @@ def delta_e(a: str | None, b: str | None) -> float:
 class Fills:
     """The fills of photos by the cartoon's own steps, before and after the correction."""
 
-    def __init__(self) -> None:
+    def __init__(self, module: types.ModuleType = colours) -> None:
+        """`module`: the `colours` module whose `photo_colours` samples (`colours_of`)."""
         self.model, self.detector = resolve_style(None).hair_model, default_detector()
+        self.colours = module
 
     def __call__(self, rgb: np.ndarray) -> tuple[dict, dict] | None:
         """(before, after) fills of `rgb`, or None where no face is found."""
@@ -83,7 +84,7 @@ class Fills:
         found = facial_hair.find(rgb, lm)
         fills = []
         for correction in (NONE, light.measure(rgb, lm)):
-            got = photo_colours(rgb, seg, lm, correction)
+            got = self.colours.photo_colours(rgb, seg, lm, correction)
             beard = facial_hair.beard_colour(rgb, found, lm, correction)
             fills.append(got | ({"beard": beard} if got and beard else {}))
         return fills[0], fills[1]
@@ -411,10 +412,12 @@ def main() -> None:
     ap.add_argument("--hues", action="store_true",
                     help="the hair fills' hues against natural hair's (HUE_MOST)")
     ap.add_argument("--against", help="a git revision whose colours.py is run beside this tree's")
+    ap.add_argument("--colours-from", metavar="REV",
+                    help="the lights' table with REV's colours.py (run it and this tree's in turn)")
     a = ap.parse_args()
     from gen_fixtures import HELD_OUT, TRAIN
 
-    fills = Fills()
+    fills = Fills(colours_of(a.colours_from) if a.colours_from else colours)
     versions = {"after": colours}
     if a.against:
         versions = {"before": colours_of(a.against), **versions}
