@@ -280,11 +280,16 @@ def head_iou(cartoon, ref_head: np.ndarray, ref_lm: np.ndarray, made: Made) -> f
 
 
 def hair_shown(cartoon) -> np.ndarray:
-    """The cartoon's hair as it shows, (h, w) bool: its hair fills less its skin's (the face, the
-    neck and the patches a bald crown shows are skin)."""
-    from gen_b_fixtures import filled
+    """The cartoon's hair as it shows, (h, w) bool: the pixels whose topmost fill (the fills are
+    painted in order, the hair over the face) is the hair's or its strands'."""
+    import cv2
 
-    return filled(cartoon, ("hair",)) & ~filled(cartoon, ("skin",))
+    from pictoon.protocol.look import resolve
+
+    top = np.zeros((cartoon.height, cartoon.width), np.uint8)
+    for _, kind, poly in resolve(cartoon).fills:
+        cv2.fillPoly(top, [np.round(poly).astype(np.int32)], 2 if kind in ("hair", "hair_shade") else 1)
+    return top == 2
 
 
 def hair_kept(cartoon, ref_hair: np.ndarray, made: Made) -> float:
