@@ -36,15 +36,15 @@ LIT_MOST = 12.0
 a bright backdrop or a scalp, its lit strands are theirs. On FS2K's web photos (development) the
 blond heads coming back to their look were lifted up to 10.9, the masks holding a white or
 beige backdrop, a hat's backdrop or a scalp 12.4-18.9."""
-HUE_MOST = ((35.0, 80.0), (60.0, 90.0))
+HUE_MOST = ((35.0, 80.0), (40.0, 92.0))
 """(L, hue) pairs: natural hair's hue (degrees in Lab a*, b*) is no greener than 80 up to L 35
-and 90 from L 60 (linear between). Hair of clear colour (chroma 8 and more) on the calibration
-portraits and FS2K (development) reaches 73-79 below L 35 (95th percentile), 83-93 between and
-90 above; a hue past it is the photo's light (a video camera's colour, a backdrop's spill), and
-dark hair at hue 95 is filled a khaki olive."""
+and 92 from L 40 (linear between), chosen on the calibration portraits alone: their dark hair of
+clear colour (chroma 8 and more, L under 35) reaches 78-80 (90th percentile; the two past it,
+grey-brown, filled olive), their blond and grey heads (L 39-42) 91-92. A hue past it is the
+photo's light (a video camera's colour), and dark hair at hue 95 is filled a khaki olive."""
 DYED = 40.0
 """Lab chroma from which hair keeps whatever hue it has (dyed: no light makes that); natural hair
-on the calibration portraits and FS2K reaches about 35."""
+on the calibration portraits reaches 27 (95th percentile 22); 40 leaves a margin."""
 
 
 def lab_hex(lab: np.ndarray) -> str:
