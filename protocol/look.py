@@ -22,9 +22,10 @@ from .errors import PictoonError
 from .face import eye_centres, interocular
 from .geometry import Strokes, catmull_rom, signed_area, split_strokes, strokes
 
-FILL_ORDER = ("skin", "hair", "hair_shade", "headwear", "ornament", "beard", "beard_shade", "lips",
-              "mouth", "teeth", "lens", "frame")
-"""Painting order of fill kinds; `mouth` is the inside of an open mouth (from a `lips` part),
+FILL_ORDER = ("skin", "neck_line", "hair", "hair_shade", "headwear", "ornament", "beard", "beard_shade",
+              "lips", "mouth", "teeth", "lens", "frame")
+"""Painting order of fill kinds; `neck_line` is the neck's lines (`NECK_LINE`), `mouth` the inside
+of an open mouth (from a `lips` part),
 `teeth` the opening above its `teeth` line (`mouth.teeth_shape`: nothing while it is shut); a
 hat (`headwear`) over the hair and the skin it covers, an ornament worn on the hair
 (`ornament`: a flower crown, a headband; each closed outline a piece of its own, `piece_kind`,
@@ -64,6 +65,13 @@ rim's inside as `lens` (a rimless pair's open lens edge closed by its chord), th
 stroke as `frame`, in the frame's own colour (`meta["colours"]["frame"]`, sampled on the
 photo's rims; else the theme's ink), so a gold or tortoiseshell frame is not drawn black. Lines
 only, every line is ink, as before."""
+NECK_LINE = "neck_line"
+"""Where the theme fills, the `NECK` part's lines are painted as fills of this kind (their strokes'
+outlines, in the theme's ink) between the skin and the hair: hair hanging in front of the neck
+covers its lines there, as it covers its skin, while the neck's skin fill keeps the lines' whole
+paths (cut inside the hair's outline, the lines left paper under the chin: the fill runs between
+them). Lines only, they are ink lines, as before; painted as fills they take no wobble or
+texture (solid ink, as a glasses' frame)."""
 _HEX = re.compile(r"#[0-9a-fA-F]{6}")
 REFERENCE_EYES = 120.0
 """Inter-ocular distance (canvas units) at which stroke-look lengths (wobble, grain) are given."""
@@ -108,6 +116,8 @@ class Theme:
             if base is None or dark is None:
                 return None if base is None else tint(base)
             return dark if self.personal else dim(tint(base))
+        if kind == NECK_LINE:
+            return self.ink
         if kind == "frame":
             return (own or {}).get("frame", self.ink) if self.personal else \
                 self.fills.get("frame", self.ink)
@@ -266,6 +276,9 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
         if fills and part.fill == FRAMED:
             shaded.append((part.name, line, "frame"))
             continue
+        if fills and part.name == NECK:
+            shaded.append((part.name, line, NECK_LINE))
+            continue
         pieces = [s for s in (teeth[id(line)][1] if id(line) in teeth else
                               split_strokes(line.points, line.closed, line.splits)) if len(s) >= 2]
         if not pieces:
@@ -282,7 +295,7 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
             closed.append(line.closed)
             seed.append(h + i)
             owner.append(len(lines) - 1)
-    if not ctrl:  # (lines painted as fills alone, the glasses', may still be drawn)
+    if not ctrl:  # (lines painted as fills alone, the glasses' and the neck's, may still be drawn)
         empty = strokes([np.zeros((2, 2))], [0.0], [(0.0, 0.0)], [False])
         alone = sorted(_shades(shaded, st, spacing), key=lambda f: _RANK[base_kind(f[1])])
         return Drawing(empty, np.zeros(0, int), [], alone, own_colours(cartoon))
@@ -290,9 +303,9 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
     sk = strokes(ctrl, width, taper, closed, samples=None, spacing=spacing,
                  wobble=wobble, seed=seed, period=period)
     drawing = Drawing(sk, np.asarray(owner), lines, [], own_colours(cartoon))
-    if fills:
-        drawing.fills.extend(_fills(cartoon, drawing, teeth))
+    if fills:  # (the neck's skin, from its lines painted as fills, before the face's)
         drawing.fills.extend(_shades(shaded, st, spacing))
+        drawing.fills.extend(_fills(cartoon, drawing, teeth))
         # stable: a kind keeps its parts' order (an ornament's pieces their lines')
         drawing.fills.sort(key=lambda f: _RANK[base_kind(f[1])])
     return drawing
@@ -300,19 +313,23 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
 
 def _shades(shaded: list[tuple[str, Line, str]], st: StrokeLook, spacing: float
             ) -> list[tuple[str, str, np.ndarray]]:
-    """The (part, line, kind) triples `shaded` (strands inside a fill, glasses' lines) as
-    fills of their kind: each stroke's outline polygons, in the stroke look `st`'s width and
-    taper; and a glasses rim's (`FRAMED`) centre path, closed, as its `lens`."""
+    """The (part, line, kind) triples `shaded` (strands inside a fill, glasses' and the neck's
+    lines) as fills of their kind: each stroke's outline polygons, in the stroke look `st`'s
+    width and taper; a glasses rim's (`FRAMED`) centre path, closed, as its `lens`; and the
+    region between the neck's two lines' centre paths as its `skin` (`neck_fill`: a side
+    switched off leaves no region between)."""
     if not shaded:
         return []
     sk = strokes([ln.points for _, ln, _ in shaded], [ln.width * st.width for _, ln, _ in shaded],
                  [(min(1.0, ln.taper[0] * st.taper), min(1.0, ln.taper[1] * st.taper))
                   for _, ln, _ in shaded],
                  [ln.closed for _, ln, _ in shaded], samples=None, spacing=spacing)
-    lenses = [(part, FRAMED, sk.path[sk.start[k]:sk.start[k + 1]])
-              for k, (part, ln, kind) in enumerate(shaded)
+    centre = [sk.path[sk.start[k]:sk.start[k + 1]] for k in range(len(shaded))]
+    lenses = [(part, FRAMED, centre[k]) for k, (part, ln, kind) in enumerate(shaded)
               if kind == "frame" and ln.name.startswith("rim")]
-    return lenses + [(part, kind, poly) for (part, _, kind), polys
+    sides = [centre[k] for k, (_, _, kind) in enumerate(shaded) if kind == NECK_LINE]
+    neck = [(NECK, "skin", neck_fill(sides))] if len(sides) == 2 else []
+    return neck + lenses + [(part, kind, poly) for (part, _, kind), polys
                      in zip(shaded, sk.outline_polygons()) for poly in polys if len(poly) >= 3]
 
 
@@ -359,9 +376,8 @@ def _fills(cartoon: Cartoon, drawing: Drawing, teeth: dict[int, tuple[np.ndarray
                         else catmull_rom(part.lip[12:], closed=True, samples=8)))
             out += [(part.name, "teeth", teeth[id(ln)][0]) for ln in part.lines
                     if ln.on and id(ln) in teeth]
-        elif part.fill == "skin" and part.name == NECK:
-            if len(paths) == 2:  # (a side switched off leaves no region between)
-                out.append((part.name, "skin", neck_fill([p for _, p, _ in paths])))
+        elif part.name == NECK:  # (its lines, and so its skin, come as fills: `_shades`)
+            continue
         elif paths and part.fill == "skin":
             jaw = _chain(_longest_line(paths))
             top = hat if hat is not None else hidden
