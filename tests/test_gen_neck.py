@@ -15,7 +15,9 @@ from pictoon.generator import neck
 from pictoon.generator.hair import to_face, to_photo
 from pictoon.generator.line_template import FaceFrame
 from pictoon.protocol.cartoon import NECK, Cartoon, Line, Part, load
+from pictoon.protocol.geometry import catmull_rom
 from pictoon.protocol.look import neck_fill, resolve
+from pictoon.protocol.look import theme as theme_of
 
 from gen_b_fixtures import above_chin, backdrop_mask, cartoon_of, filled, iou, photo, portrait_lists
 
@@ -81,9 +83,10 @@ def test_switched_off_the_neck_is_neither_drawn_nor_filled():
     assert all(not ln.on for ln in off.parts[NECK].lines)
     drawn = resolve(off)
     assert NECK not in {name for name, _ in drawn.lines}
+    assert NECK not in {name for name, _ in resolve(off, fills=False).lines}
     assert NECK not in {name for name, _, _ in drawn.fills}
-    assert NECK in {name for name, _ in resolve(c).lines}
-    assert NECK in {name for name, _, _ in resolve(c).fills}
+    assert NECK in {name for name, _ in resolve(c, fills=False).lines}
+    assert {"skin", "neck_line"} <= {kind for name, kind, _ in resolve(c).fills if name == NECK}
     assert (filled(off) == filled(_without_neck(c))).all()
 
 
@@ -175,7 +178,7 @@ def test_a_real_necks_fill_is_one_simple_region_between_its_lines():
     from pictoon.protocol.geometry import signed_area
 
     c = _cartoon(SHORT)
-    (poly,) = [p for name, kind, p in resolve(c).fills if name == NECK]
+    (poly,) = [p for name, kind, p in resolve(c).fills if name == NECK and kind == "skin"]
     mask = np.zeros((c.height, c.width), np.uint8)
     cv2.fillPoly(mask, [np.round(poly).astype(np.int32)], 1)
     assert abs(signed_area(poly)) == pytest.approx(mask.sum(), rel=0.1)
@@ -219,3 +222,100 @@ def test_the_neck_hangs_from_the_jaw_an_edit_moves():
         before = _to_polyline(a.points[0], jaw_a)
         assert _to_polyline(b.points[0], jaw_b) < before + 0.05 * iod
         assert _to_polyline(a.points[0], jaw_b) > before + 0.1 * iod  # left behind
+
+
+EVERYDAY = ("grid-lrwp9a", "grid-brbk7n")
+"""Everyday frames (held out) whose long hair hangs beside the neck, over the ends of its lines."""
+
+
+@lru_cache(maxsize=2)
+def _everyday(name: str) -> Cartoon:
+    from everyday import DATA
+    from pictoon.generator.cartoonize import Cartoonizer
+    from pictoon.generator.photo import load_photo
+    from pictoon.generator.style import resolve_style
+
+    return Cartoonizer(resolve_style(None))(*load_photo(DATA / f"{name}.jpg")).cartoon
+
+
+def _widened(c: Cartoon, k: float = 1.4) -> Cartoon:
+    """`c` with its neck `k` times as wide about its middle, so its lines run far under the hair
+    hanging beside it (as an edit, or a wider neck, would put them)."""
+    part = c.parts[NECK]
+    middle = np.vstack([ln.points for ln in part.lines])[:, 0].mean()
+    lines = []
+    for ln in part.lines:
+        moved = ln.copy()
+        moved.points[:, 0] = middle + k * (moved.points[:, 0] - middle)
+        lines.append(moved)
+    return replace(c, parts={**c.parts, NECK: replace(part, lines=lines)})
+
+
+def _raster(polys, shape: tuple[int, int], scale: float) -> np.ndarray:
+    """The polygons `polys` (each (n, 2), canvas units) filled in a (h, w) bool mask of `shape`,
+    `scale` pixels a canvas unit."""
+    mask = np.zeros(shape, np.uint8)
+    for p in polys:
+        cv2.fillPoly(mask, [np.round(np.asarray(p) * scale * 8).astype(np.int32)], 1, shift=3)
+    return mask > 0
+
+
+def _shrunk(mask: np.ndarray, px: int) -> np.ndarray:
+    return cv2.erode(mask.astype(np.uint8), np.ones((2 * px + 1, 2 * px + 1), np.uint8)) > 0
+
+
+def _near(image: np.ndarray, colour: str, tol: float) -> np.ndarray:
+    from pictoon.protocol.look import rgb
+
+    return np.abs(image.astype(float) - 255 * np.array(rgb(colour))).max(axis=2) < tol
+
+
+@pytest.mark.parametrize("widen", [1.0, 1.4])
+@pytest.mark.parametrize("name", EVERYDAY)
+def test_hair_in_front_of_the_neck_covers_its_lines_and_its_skin_stays_whole(name, widen):
+    """At 600 px in colour: where the hair's fill lies over the neck's lines (away from every
+    other line), no ink; elsewhere the lines are drawn; and between the lines' whole paths no
+    paper (the lines cut inside the hair's outline once cut the fill too: paper under the chin).
+    Widened, the neck's lines run far under the hair, whatever the generator draws."""
+    from pictoon.render import render_image
+
+    c = _everyday(name) if widen == 1.0 else _widened(_everyday(name), widen)
+    image = render_image(c, 600, "ink", "colour")
+    shape, scale = image.shape[:2], image.shape[1] / c.width
+    plain, drawn = resolve(c, fills=False), resolve(c)  # lines only the neck's are strokes
+    neck_ink = _raster([p for i, (part, _) in enumerate(plain.lines) if part == NECK
+                        for p in plain.line_polygons(i)], shape, scale)
+    strokes = [p for i, (part, _) in enumerate(drawn.lines) if part != NECK for p in drawn.line_polygons(i)]
+    others = ~_shrunk(~_raster(strokes, shape, scale), 3)  # (3 px round every line stroked over)
+    hair = _raster([p for _, kind, p in drawn.fills if kind == "hair"], shape, scale)
+    ink = _near(image, theme_of("colour").ink, 40)
+    under = neck_ink & _shrunk(hair, 2) & ~others
+    assert under.sum() >= (15 if widen == 1.0 else 300), under.sum()  # (the test tests something)
+    assert (under & ink).sum() == 0, f"{(under & ink).sum()} px of neck ink over the hair"
+    bare = _shrunk(neck_ink, 1) & ~hair & ~others  # (the lines' cores: their edges are blended)
+    assert widen > 1.0 or (bare & ink).sum() >= 0.7 * bare.sum() > 0
+    sides = [catmull_rom(ln.points) for ln in c.parts[NECK].lines]
+    between = _shrunk(_raster([neck_fill(sides)], shape, scale), 2)
+    paper = between & _near(image, theme_of("colour").paper, 12)
+    assert between.sum() > 3000 and paper.sum() == 0, f"{paper.sum()} px of paper in the neck"
+
+
+def test_lines_only_the_neck_is_stroked_and_with_fills_painted_under_the_hair():
+    """Without fills the neck's lines are strokes of their own, as before; with fills they are
+    `neck_line` fills painted after the skin and before the hair, in the theme's ink, their
+    skin the region between their whole centre paths."""
+    from pictoon.protocol.look import FILL_ORDER, NECK_LINE
+
+    c = _widened(_everyday(EVERYDAY[0]))
+    assert NECK in {part for part, _ in resolve(c, fills=False).lines}
+    drawn = resolve(c)
+    assert NECK not in {part for part, _ in drawn.lines}
+    kinds = [kind for _, kind, _ in drawn.fills]
+    assert kinds.index(NECK_LINE) > max(i for i, k in enumerate(kinds) if k == "skin")
+    assert kinds.index(NECK_LINE) < kinds.index("hair")
+    assert FILL_ORDER.index("skin") < FILL_ORDER.index(NECK_LINE) < FILL_ORDER.index("hair")
+    assert drawn.colour(theme_of("colour"), NECK_LINE) == theme_of("colour").ink
+    (skin,) = [p for part, kind, p in drawn.fills if part == NECK and kind == "skin"]
+    for ln in c.parts[NECK].lines:  # the fill's outline passes through both lines' ends
+        for end in ln.points[[0, -1]]:
+            assert np.hypot(*(skin - end).T).min() < 1.0
