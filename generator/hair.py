@@ -502,7 +502,8 @@ def _beside_neck(main: np.ndarray, beside: np.ndarray, frame: FaceFrame, f: np.n
     line = np.ones((max(3, int(round(BRIDGE * frame.iod))), 1), np.uint8)  # hair falls plumb
     grown = cv2.morphologyEx((side | main).astype(np.uint8), cv2.MORPH_CLOSE, line,
                              borderType=cv2.BORDER_CONSTANT, borderValue=0).astype(bool)
-    grown &= room | main
+    grown = (grown | side | main) & (room | main)  # (past the border is no hair: the closing
+    # there also ate the lock's own last rows, so a lock to the photo's bottom stopped short)
     top = int(np.ceil(frame.lm[8, 1]))
     anchor = main if within is None else main & within
     lock = _attached(_hanging(grown, top), anchor) & ~main
