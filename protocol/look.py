@@ -374,8 +374,9 @@ def _fills(cartoon: Cartoon, drawing: Drawing, teeth: dict[int, tuple[np.ndarray
                 edge = _inner_edge(np.vstack(hair[1]), centre)  # the rim is one side only
                 out.append((part.name, "skin", _close_over(jaw, edge)))
             elif top is None and hair is not None and hair[1]:  # up to the hair beside the cheeks
-                out += [(part.name, "skin", gap) for gap in
-                        _cheek_gaps(outline, _inner_edge(np.vstack(hair[1]), centre), centre)]
+                points = np.vstack(hair[1])
+                out += [(part.name, "skin", gap) for gap in _cheek_gaps(
+                    outline, _inner_edge(points, centre), centre, _inner_edge(points, centre, CHEEK_STEP))]
             if hat is None and hidden is not None:  # switched off: the crown it hid, not a gap
                 out.append((part.name, "skin", _dome(jaw)))
             out += [(part.name, "skin", ear_region(jaw, rim)) for rim in ears]
@@ -526,11 +527,15 @@ def _longest_line(paths) -> list[tuple[np.ndarray, bool]]:
     return [(p, c) for ln, p, c in paths if id(ln) == best]
 
 
-def _cheek_gaps(jaw: np.ndarray, edge: np.ndarray, centre: np.ndarray) -> list[np.ndarray]:
+def _cheek_gaps(jaw: np.ndarray, edge: np.ndarray, centre: np.ndarray,
+                fine: np.ndarray | None = None) -> list[np.ndarray]:
     """The strips (each (k, 2)) between the `jaw` (m, 2) and the hair's inner `edge` (n, 2, in
     `_angles` order round `centre`) below each of the jaw's ends, as far down as the hair keeps
     within `TRIM_REACH` of the jaw: hair hugging the cheek, its inner edge outside the face's
-    outline, left paper between the two (the head's outline ends further out, and lower)."""
+    outline, left paper between the two (the head's outline ends further out, and lower). Between
+    the `edge`'s points the strip follows `fine` (a denser inner edge, (l, 2)) where given: chords
+    across a curl of the hair left slivers of paper under them (the reach is judged on `edge`:
+    on `fine` a curl's tip out of reach cut the strip short above the rest of the curl)."""
     reach = TRIM_REACH * float(np.hypot(*(jaw[-1] - jaw[0])))
     a, ends = _angles(edge, centre), _angles(jaw[[0, -1]], centre)
     left = int(np.argmax(ends))  # the jaw's end on the image-left, at the larger angle
@@ -542,12 +547,20 @@ def _cheek_gaps(jaw: np.ndarray, edge: np.ndarray, centre: np.ndarray) -> list[n
         kept = pts[:int(np.argmin(np.r_[near, False]))]
         if len(kept) < 2:
             continue
+        if fine is not None:
+            af, ak = _angles(fine, centre), _angles(kept[[0, -1]], centre)
+            run = fine[(af > ak.min()) & (af < ak.max())]
+            run = run[np.argsort(_angles(run, centre))]
+            kept = np.vstack([kept[:1], run if ak[1] > ak[0] else run[::-1], kept[-1:]])
         k = int(np.argmin(np.hypot(*(jaw - kept[-1]).T)))
         back = jaw[k::-1] if end == 0 else jaw[k:]  # up the jaw to the end the strip started at
         out.append(np.vstack([jaw[end][None], kept, back]))
     return out
 
 
+CHEEK_STEP = 1.0
+"""The sectors (degrees) the cheek strips follow the hair's inner edge in between its 3-degree
+points (`_cheek_gaps`)."""
 TRIM_REACH = 0.15
 """How near (a share of the jaw's ends' distance) the head's outline must end to the jaw for the
 skin to join it there (`_close_over`)."""
@@ -567,7 +580,7 @@ def _close_over(jaw: np.ndarray, head: np.ndarray, trim: bool = False) -> np.nda
     if np.hypot(*(head[0] - jaw[-1])) > np.hypot(*(head[-1] - jaw[-1])):
         head = head[::-1]
     if not trim:
-        return np.vstack([jaw, head])
+        return _joined(jaw, head)
     a, b = jaw[0], jaw[-1]
     n = np.array([-(b - a)[1], (b - a)[0]])
     n = n / max(float(np.hypot(*n)), 1e-9)
@@ -583,7 +596,37 @@ def _close_over(jaw: np.ndarray, head: np.ndarray, trim: bool = False) -> np.nda
         return k if near and float((end - a) @ n) < chin else None
 
     i, j = joint(head[-1], jaw[:half]), joint(head[0], jaw[half:])
-    return np.vstack([jaw[i or 0:len(jaw) if j is None else half + j + 1], head])
+    return _joined(jaw[i or 0:len(jaw) if j is None else half + j + 1], head)
+
+
+def _joined(jaw: np.ndarray, head: np.ndarray) -> np.ndarray:
+    """The polygon (k, 2) of the `jaw` (m, 2) then the `head` (n, 2), each cut where a chord
+    joining their ends would cross either (`_unhooked`), so it never crosses itself."""
+    head = _unhooked(head, jaw[0])
+    jaw = _unhooked(jaw[::-1], head[-1])[::-1]  # (past an ear's top, on the way to the lock)
+    head = _unhooked(head[::-1], jaw[-1])[::-1]
+    return np.vstack([_unhooked(jaw, head[0]), head])
+
+
+def _unhooked(head: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """The `head` outline (n, 2) cut where the chord closing it from its last point back to `end`
+    (2,) last crosses it, that point put in its place: long hair hanging beside the neck ends
+    below the jaw, and its chord up to the jaw's top cut through the lock's outer edge, the skin
+    filled outside the hair (a triangulator fills a polygon crossing itself arbitrarily). What
+    is left of the chord runs under the hair, and the skin stops at the lock's outline."""
+    if len(head) < 3:
+        return head
+    a, b = head[:-2], head[1:-1]  # (the last segment ends where the chord starts)
+    d, e = end - head[-1], b - a
+    den = d[0] * e[:, 1] - d[1] * e[:, 0]
+    w = a - head[-1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t, u = (w[:, 0] * e[:, 1] - w[:, 1] * e[:, 0]) / den, (w[:, 0] * d[1] - w[:, 1] * d[0]) / den
+    hit = np.nonzero((den != 0) & (t > 1e-9) & (t <= 1) & (u >= 0) & (u <= 1))[0]
+    if not len(hit):
+        return head
+    k = hit[np.argmax(t[hit])]
+    return np.vstack([head[:k + 1], head[-1] + t[k] * d])
 
 
 def _spans(rim: np.ndarray, jaw: np.ndarray, centre: np.ndarray, slack: float = 20.0) -> bool:

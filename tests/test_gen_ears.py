@@ -136,3 +136,31 @@ def test_ear_region_closes_along_the_jaw():
     assert img[120, 18] == 1  # between the rim and the jaw
     outline = with_ears(jaw, [rim])
     assert np.allclose(outline[0], rim[0]) and len(outline) < len(jaw) + len(rim)
+
+
+def crossings(polygon: np.ndarray) -> int:
+    """How many pairs of non-neighbouring edges of the closed `polygon` (n, 2) cross."""
+    a, b = polygon, np.roll(polygon, -1, axis=0)
+    d = b - a
+    w = a[None] - a[:, None]  # w[i, j] = a[j] - a[i]
+    den = d[:, None, 0] * d[None, :, 1] - d[:, None, 1] * d[None, :, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (w[..., 0] * d[None, :, 1] - w[..., 1] * d[None, :, 0]) / den
+        u = (w[..., 0] * d[:, None, 1] - w[..., 1] * d[:, None, 0]) / den
+    n = len(polygon)
+    i, j = np.triu_indices(n, 2)
+    keep = (j - i) % n != n - 1  # (the last edge and the first share a point)
+    hit = (den != 0) & (t > 0) & (t < 1) & (u > 0) & (u < 1)
+    return int(hit[i[keep], j[keep]].sum())
+
+
+def test_the_skin_closed_over_long_hair_does_not_cross_itself(cartoons):
+    """The face's skin closed over the head's outline is a simple polygon: grid-lrwp9a's left lock
+    hangs beside the neck below the jaw, and the chord from its end back up to the ear's top cut
+    through the lock's outer edge; the triangulator then filled a sliver of skin outside the hair
+    (against paper, past the lock's outline)."""
+    from pictoon.protocol.look import resolve
+
+    for name, cartoon in cartoons.items():
+        skin = [poly for part, kind, poly in resolve(cartoon).fills if part == "face" and kind == "skin"]
+        assert crossings(skin[0]) == 0, name
