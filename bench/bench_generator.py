@@ -2,6 +2,7 @@
 
     .venv/bin/python bench/bench_generator.py            # speed, training time, accuracy
     .venv/bin/python bench/bench_generator.py --sheet docs/img/generator_sheet.png
+    .venv/bin/python bench/bench_generator.py --pictures --sheet ... --steps ...   # make pictures
 
 Speed: cartoonize a 256 x 256 face photo with the shipped 41-pair style, landmarks included
 (target 1.0 s; the paper: 2 s on a 1.4 GHz Pentium IV), per stage; the non-parametric
@@ -414,6 +415,8 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sheet", type=Path, help="write the contact sheet of the held-out test set")
     ap.add_argument("--steps", type=Path, help="write the pipeline's steps for two test faces")
+    ap.add_argument("--pictures", action="store_true",
+                    help="with --sheet/--steps: only the pictures (no timings, no other sets)")
     ap.add_argument("--quick", action="store_true", help="speed only, on 10 faces")
     ap.add_argument("--head", action="store_true", help="head silhouette IoU and roll only")
     ap.add_argument("--fs2k", type=int, default=120, help="FS2K photos for --head")
@@ -443,6 +446,14 @@ def main() -> int:
         return 0
 
     held = SPLIT["test"]
+    if args.pictures:
+        _, _, results, *_ = evaluate(cartoonizer, held)
+        if args.steps:
+            steps_picture(results[:2], args.steps)
+        if args.sheet:
+            contact_sheet(results, args.sheet)
+        print(f"pictures of the {len(results)} held-out test faces: {args.steps} {args.sheet}")
+        return 0
     speed = bench_speed(cartoonizer, held[:10] if args.quick else held[:30])
     med = statistics.median(speed["total"])
     print(f"cartoonize 256x256 face: median {med:.3f} s, max {max(speed['total']):.3f} s over "

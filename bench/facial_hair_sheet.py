@@ -4,8 +4,8 @@
 
 Two columns of photo | cartoon in the `paper` theme | in the `colour` theme: the three held-out
 portraits with facial hair (H000324, C001049, C001061) and five calibration portraits (white,
-grey and dark beards, moustaches), each row cropped to the head (rows 15-250 of 275) and the
-whole scaled by 3/4.
+grey and dark beards, moustaches), each row cropped to the head (rows 0-250 of 275: the crown
+reaches the photo's top) and the whole scaled by 3/4.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from sheets import grid, write  # noqa: E402  (bench/, beside this script)
 
 PORTRAITS = ("H000324", "C001049", "C001061", "F000043", "L000553", "A000014", "E000179", "O000007")
 """In reading order; the first three are held out (`tests/test_gen_facial_hair.py`)."""
-ROWS = slice(15, 250)
+ROWS = slice(0, 250)
 """The rows of a 225 x 275 portrait each cell keeps: the head and the beard."""
 
 

@@ -31,5 +31,7 @@ def write(path: str | Path, rgb: np.ndarray, quality: int = 85, scale: float = 1
     if scale != 1.0:
         rgb = cv2.resize(rgb, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
     path = Path(path)
+    jpeg = path.suffix.lower() in (".jpg", ".jpeg")
     with atomic_path(path, path.suffix) as tmp:
-        cv2.imwrite(str(tmp), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, quality])
+        cv2.imwrite(str(tmp), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR),
+                    [cv2.IMWRITE_JPEG_QUALITY, quality] if jpeg else [])
