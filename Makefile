@@ -114,19 +114,17 @@ $(FS2K_STYLE): bench/fs2k.py generator/train.py generator/drawing_ink.py generat
 # under Xvfb); the live page's Chromium shots (serve-*.png: bench/obs_screenshots.py, frames of
 # live speech, so not deterministic, of the bundled sample); the plots that draw no cartoon
 # (lipsync-*.png: bench/bench_lipsync.py --figures and `pictoon lipsync --plot`; daemon_mic.png);
-# the editor window's screenshot (editor-window.png) and `pictoon animate`'s frames of the
-# sample (editor-animate.png), which have no script; the training drawings
-# (generator-drawings.png) and the default style's report (generator_style_report.png: `pictoon
-# train-style --report`, docs/generator.md), remade with the style, not with the generator.
+# the editor window's screenshot (editor-window.png, no script: the GUI under Xvfb); the
+# training drawings (generator-drawings.png: the committed drawings over their photos).
 PICTURES := build/pictures
 IMG := docs/img
 
 pictures: setup
 	@rm -rf $(PICTURES) && mkdir -p $(PICTURES)
-	@echo "== [1/12] everyday photos: sheet, README faces, steps"
+	@echo "== [1/14] everyday photos: sheet, README faces, steps"
 	$(PY) bench/everyday_sheet.py $(IMG)/everyday_sheet.jpg $(IMG)/everyday_faces.jpg \
 		--steps $(IMG)/everyday_steps.jpg --cartoons $(PICTURES)/everyday
-	@echo "== [2/12] templates on the sample and on a GRID frame's cartoon, caricatures"
+	@echo "== [2/14] templates on the sample and on a GRID frame's cartoon, caricatures"
 	$(VENV)/bin/pictoon templates --sheet $(IMG)/editor-templates.png
 	$(VENV)/bin/pictoon templates --sheet $(IMG)/everyday-templates.png \
 		--cartoon $(PICTURES)/everyday/grid-lrwp9a.toon.json
@@ -137,31 +135,36 @@ pictures: setup
 		--cartoon $(PICTURES)/C001067.toon.json --cell 220
 	$(PY) bench/png_palette.py $(IMG)/editor-templates.png $(IMG)/everyday-templates.png \
 		$(IMG)/everyday-caricature.png $(IMG)/editor-caricature.png
-	@echo "== [3/12] held-out contact sheet and pipeline steps"
+	@echo "== [3/14] held-out contact sheet and pipeline steps"
 	$(PY) bench/bench_generator.py --pictures --sheet $(IMG)/generator_sheet.png \
 		--steps $(IMG)/generator_steps.png
-	@echo "== [4/12] facial hair"
+	@echo "== [4/14] facial hair"
 	$(PY) bench/facial_hair_sheet.py $(IMG)/generator-facial-hair.jpg
-	@echo "== [5/12] glasses"
+	@echo "== [5/14] glasses"
 	$(PY) bench/glasses_sheet.py $(IMG)/generator-glasses.jpg
-	@echo "== [6/12] mouths and teeth"
+	@echo "== [6/14] mouths and teeth"
 	$(PY) bench/teeth_sheet.py $(IMG)/generator-teeth.jpg
-	@echo "== [7/12] head-wear"
+	@echo "== [7/14] head-wear"
 	$(PY) bench/headwear_sheet.py $(IMG)/generator-headwear.png
-	@echo "== [8/12] likeness: plot and faces"
+	@echo "== [8/14] likeness: plot and faces"
 	$(PY) bench/bench_likeness.py --set test everyday --plot $(IMG)/generator-likeness.png \
 		--sheet $(IMG)/generator-likeness-faces.jpg
-	@echo "== [9/12] colours: hair's hue, everyday light"
+	@echo "== [9/14] colours: hair's hue, everyday light"
 	$(PY) bench/bench_colours.py --set everyday --hues --against a6f576c --sheet $(IMG)/colours-hue.jpg \
 		--sheet-names grid-sbia1a,grid-brbk7n,grid-lrwp9a,sbia1a-busy
 	$(PY) bench/bench_colours.py --set test --seed 2 --limit 1 --sheet $(IMG)/colours-light.jpg \
 		--sheet-names C001067,A000361,B000461,D000388,B000711,C001061
-	@echo "== [10/12] hair strands"
+	@echo "== [10/14] hair strands"
 	$(PY) bench/strands_sheet.py $(IMG)/generator-strands.jpg
-	@echo "== [11/12] the life strip"
+	@echo "== [11/14] the life strip"
 	$(PY) tools/life_strip.py $(IMG)/life-strip.png
-	@echo "== [12/12] the renderer's stroke looks and themes, the mouth opening (the bundled sample)"
+	@echo "== [12/14] the renderer's stroke looks and themes, the mouth opening (the bundled sample)"
 	$(PY) bench/render_sheet.py $(IMG)/render-styles.png $(IMG)/render-mouth.png
+	@echo "== [13/14] pictoon animate's frames of the sample: a smile, then a surprise"
+	$(PY) bench/animate_strip.py $(IMG)/editor-animate.png
+	@echo "== [14/14] the default style's report (retrained into $(PICTURES): the shipped style stays)"
+	$(VENV)/bin/pictoon train-style --pairs generator/training/default --photos ../shared/data/portraits \
+		-o $(PICTURES)/default.style.npz --name default --report $(IMG)/generator_style_report.png
 	@echo "pictures: done"
 
 # Rhubarb Lip Sync, the baseline bench/rhubarb.py measures against: never a dependency of pictoon.
