@@ -30,7 +30,7 @@ help:
 	@echo "make templates - rewrite the predefined expression templates (tools/build_templates.py)"
 	@echo "make shape-model - refit the shape model on the portraits it lists (tools/fit_shape_model.py)"
 	@echo "make style-fs2k - train build/fs2k.style.npz on FS2K's training split (research use, git-ignored)"
-	@echo "make pictures - remake docs/img's cartoon and render pictures from today's generator (~5 min)"
+	@echo "make pictures - remake docs/img's cartoon and render pictures from today's generator (~6 min)"
 	@echo "make rhubarb - fetch Rhubarb Lip Sync 1.13.0 into .tools/rhubarb/ (benchmark baseline)"
 
 setup: system venv
@@ -109,7 +109,7 @@ $(FS2K_STYLE): bench/fs2k.py generator/train.py generator/drawing_ink.py generat
 # docs/img's pictures drawn from cartoons or renders, each by its own script with the arguments
 # the docs name, from the project's own data (tests/data/everyday, the bundled sample and demo)
 # and ../shared/data's portraits (what the tests read); never FS2K (research use: no pictures of
-# it in git). Deterministic: the same cartoons give the same pictures. About 5 minutes here.
+# it in git). Deterministic: the same cartoons give the same pictures. About 6 minutes here.
 # Not remade here: the OBS Studio screenshots (obs-*.png: bench/obs_studio.py needs OBS Studio
 # under Xvfb); the live page's Chromium shots (serve-*.png: bench/obs_screenshots.py, frames of
 # live speech, so not deterministic, of the bundled sample); the plots that draw no cartoon
