@@ -104,6 +104,17 @@ MARGIN = 0.07
 """Width (iods) of the band outside the face's landmark outline that hair joined beside the neck
 (`_beside_neck`) leaves out: the jaw's landmarks lie inside its edge, and the skin between,
 shaded, read as blond hair from an earring down to a collar."""
+GREY_CHROMA = 4.0
+"""Most chroma (Lab, 8-bit units: distance of a and b from neutral) of the skin's median colour
+for the photo to be read as colourless (a greyscale photo, about 0 after JPEG): there hue and
+chroma, which tell hair from a shaded bald crown in colour, are gone, and texture must tell them
+(`CROWN_GRAIN`). Colour skin measured 8.5 and up on the development photos."""
+CROWN_GRAIN = 1.3
+"""Least fine texture of a band (crown or side), in units of the cheeks' (`masks.fine_texture` at
+`headwear.GRAIN`), for it to read as hair in a colourless photo whatever its lightness: strands
+are grainier than skin. Chosen on greyscale copies of the development photos (the 41 training
+portraits, the 173 unreviewed ones, 40 FS2K photos): the 8 bald crowns measured 0.33-1.22, the
+crowns with hair that lightness alone took for bald mostly 1.3 and up."""
 SHADE = 12.0
 """Lightness counts 1/SHADE as much as colour in `contrast`: a bald crown's rim is shaded
 (up to 47 levels darker than the cheeks) but keeps the skin's hue."""
@@ -390,15 +401,36 @@ def _band(frame: FaceFrame, head: np.ndarray, radii: np.ndarray, lo: float, hi: 
     return poly_mask(head.shape, np.vstack([outer[up], inner[up][::-1]])) & head
 
 
-def _is_hair(lab: np.ndarray, band: np.ndarray, skin: np.ndarray, backdrop: np.ndarray | None
-             ) -> bool:
-    """Whether a band's median colour differs from the skin's and (unless None) the
-    backdrop's."""
+def _is_hair(lab: np.ndarray, band: np.ndarray, skin: np.ndarray, backdrop: np.ndarray | None,
+             grain: float = 0.0) -> bool:
+    """Whether a band (h, w bool) of the photo `lab` (h, w, 3) reads as hair: its median colour
+    differs from the `skin`'s (3,) and (unless None) the `backdrop`'s (3,); or, in a colourless
+    photo (`colourless`), it is `grain` (its fine texture in units of the cheeks') at least
+    `CROWN_GRAIN` and differs from the backdrop."""
     if band.sum() < 10:
         return False
     mid = np.median(lab[band], axis=0)
     others = [skin] if backdrop is None else [skin, backdrop]
-    return min(contrast(mid, c) for c in others) >= HAIR_CONTRAST
+    if min(contrast(mid, c) for c in others) >= HAIR_CONTRAST:
+        return True
+    return colourless(skin) and grain >= CROWN_GRAIN and (
+        backdrop is None or contrast(mid, backdrop) >= HAIR_CONTRAST)
+
+
+def colourless(skin: np.ndarray) -> bool:
+    """Whether the skin's median Lab colour `skin` (3,) has no chroma to speak of (under
+    `GREY_CHROMA`): a greyscale photo, where grey or white hair differs from the skin only in
+    lightness and texture."""
+    return bool(np.hypot(skin[1] - 128.0, skin[2] - 128.0) < GREY_CHROMA)
+
+
+def _grain(lab: np.ndarray, frame: FaceFrame, band: np.ndarray, cheeks: np.ndarray) -> float:
+    """The fine texture (`masks.fine_texture` at `headwear.GRAIN`) of `band` (h, w bool) in units of
+    the `cheeks`' (h, w bool) in the photo `lab` (h, w, 3): above 1 grainier than the skin."""
+    if band.sum() < 10 or cheeks.sum() < 10:
+        return 0.0
+    skin = fine_texture(lab[..., 0], cheeks, frame.iod, GRAIN)
+    return fine_texture(lab[..., 0], band, frame.iod, GRAIN) / max(skin, 1e-6)
 
 
 def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: np.ndarray,
@@ -423,7 +455,8 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     if band.sum() < 10 or skin_s.sum() < 10:
         return np.zeros_like(head), True
     skin = np.median(lab[skin_s], axis=0)
-    if not _is_hair(lab, band, skin, None):
+    grain = _grain(lab, frame, band, cheek_sample(frame, shape) & head) if colourless(skin) else 0.0
+    if not _is_hair(lab, band, skin, None, grain):
         return _side_hair(lab, frame, head, radii, skin_s, skin, backdrop), True
     hair_ll = Gauss(lab[band]).loglik(lab)
     near = hair_ll > Gauss(lab[_skin_sample(lab, frame, head, band)]).loglik(lab)
@@ -561,10 +594,10 @@ def _side_hair(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np.nd
     candidates = head & ~_face_region(frame, shape)
     bands = [_band(frame, candidates, radii, lo, hi) for lo, hi in SIDES]
     out = np.zeros(shape, bool)
-    if not all(_is_hair(lab, b, skin, backdrop) for b in bands):
+    grains = [_grain(lab, frame, b, skin_s) for b in bands]
+    if not all(_is_hair(lab, b, skin, backdrop, g) for b, g in zip(bands, grains)):
         return out
-    grain = fine_texture(lab[..., 0], skin_s, frame.iod, GRAIN)
-    if min(fine_texture(lab[..., 0], b, frame.iod, GRAIN) for b in bands) < SIDE_GRAIN * grain:
+    if min(grains) < SIDE_GRAIN:
         return out  # a shaded rim, as smooth as the skin
     skin_g = Gauss(lab[skin_s])
     ys, xs = np.mgrid[:shape[0], :shape[1]]
