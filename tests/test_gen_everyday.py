@@ -94,7 +94,7 @@ def test_the_expected_masks_are_what_the_documented_procedure_makes():
 @pytest.mark.parametrize("name", NAMES)
 def test_a_cartoon_with_the_photos_head_eyes_and_mouth(cartoons, measured, name, tmp_path):
     """The photo gives a cartoon that saves and loads, with the paper's parts and hair (under a
-    hat: the hat; Grace Hopper's grey hair below her cap is not found, `hair.py`'s side hair);
+    hat: the hat, and the hair below it);
     its filled head covers the expected head above the chin (IoU >= 0.70, the issue's bar for
     90 % of photos); each eye within 0.08 and each mouth corner within 0.1 inter-ocular
     distances of the reference landmarks', every lid and lip point inside their landmarks'
@@ -149,6 +149,29 @@ def test_no_hair_is_drawn_over_a_hat(cartoons, measured, name):
     band drawn as hair; now the `cap` cue, `headwear._hair_below`)."""
     m = measured[name]
     assert m.headwear and m.hair_on_hat is not None and m.hair_on_hat < 0.05, m
+
+
+@pytest.mark.parametrize("name", HATS)
+def test_the_grey_hair_below_a_cap_is_hair(cartoons, name):
+    """Grace Hopper's grey hair shows below her cap at both temples; it was read as skin (the
+    side bands the hair is sampled in lay under the cap, and the hair is hardly off her skin's
+    colour in this warm photo) and her cartoon had no hair. Now the `hair` fill covers each
+    temple: beside the eyes' outer corners (over 1.1 iods from the face's midline), from the
+    eyes' level down to the nose's tip, at least 0.03 iod² on each side (measured: 0.04 and more;
+    none before)."""
+    from gen_b_fixtures import filled
+
+    from pictoon.generator.hair import face_xy
+    from pictoon.generator.line_template import FaceFrame
+
+    s, cartoon = cartoons[name]
+    frame = FaceFrame.of(s.landmarks)
+    f = face_xy(frame, s.rgb.shape[:2])
+    fill = filled(cartoon, ("hair",))[: f.shape[0], : f.shape[1]]
+    nose = f[np.round(s.landmarks[33, 1]).astype(int), np.round(s.landmarks[33, 0]).astype(int), 1]
+    band = (f[..., 1] > 0) & (f[..., 1] < nose)
+    got = [(fill & band & side).sum() / frame.iod ** 2 for side in (f[..., 0] < -1.1, f[..., 0] > 1.1)]
+    assert min(got) >= 0.03, (name, got)
 
 
 @pytest.mark.parametrize("name", NAMES)

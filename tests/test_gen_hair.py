@@ -146,6 +146,29 @@ def test_light_hair_is_kept_and_bald_heads_stay_bald(trained, pid, bald):
     assert any(ln.name.startswith("fringe") for ln in part.lines) != bald, pid
 
 
+def _greyscale(rgb: np.ndarray) -> np.ndarray:
+    """`rgb` (h, w, 3) uint8 as a greyscale photo read as RGB (its luma in all three channels)."""
+    g = np.round(rgb @ np.array([0.299, 0.587, 0.114])).astype(np.uint8)
+    return np.repeat(g[..., None], 3, axis=2)
+
+
+@pytest.mark.parametrize("pid, bald", [
+    ("B000711", False), ("B001258", False), ("G000445", False),  # brown and grey, held out
+    ("H000324", True), ("S001184", True),  # bald, held out
+])
+def test_a_greyscale_copy_keeps_its_colour_versions_hair(trained, pid, bald):
+    """In a greyscale photo the hue and chroma that tell hair from a shaded bald crown are gone;
+    lightness alone (counted at 1/SHADE) read these crowns' brown and grey hair as bald and the
+    cartoon was bald. The texture cue (`CROWN_GRAIN`) holds: the copy is judged as its colour
+    version is and keeps at least 70 % of its hair, and a bald crown stays bald."""
+    model, _ = trained
+    rgb, lm = photo(pid), landmarks(pid)
+    colour, grey = (hair.segment(im, lm, model) for im in (rgb, _greyscale(rgb)))
+    assert colour.bald == grey.bald == bald, pid
+    if not bald:
+        assert (grey.hair & colour.hair).sum() >= 0.7 * colour.hair.sum(), pid
+
+
 def _hair_cartoon(pid: str, model):
     """A cartoon of one portrait's hair alone, with the photo's colours."""
     from pictoon.generator.colours import photo_colours
