@@ -110,7 +110,7 @@ for the photo to be read as colourless (a greyscale photo, about 0 after JPEG): 
 chroma, which tell hair from a shaded bald crown in colour, are gone, and texture must tell them
 (`CROWN_GRAIN`). Colour skin measured 8.5 and up on the development photos."""
 CROWN_GRAIN = 1.3
-"""Least fine texture of a band (crown or side), in units of the cheeks' (`masks.fine_texture` at
+"""Least fine texture of the crown band, in units of the cheeks' (`masks.fine_texture` at
 `headwear.GRAIN`), for it to read as hair in a colourless photo whatever its lightness: strands
 are grainier than skin. Chosen on greyscale copies of the development photos (the 41 training
 portraits, the 173 unreviewed ones, 40 FS2K photos): the 8 bald crowns measured 0.33-1.22, the
@@ -491,7 +491,8 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     rim = cv2.dilate(face.astype(np.uint8), strands.disc(MARGIN * frame.iod)).astype(bool)
     beside = (person if loose is None else loose) & ~rim & ~neck & near & strands_ok & (
         _backdrop_model(lab, frame, person).loglik(lab) < hair_ll) & (
-        _contrasts(lab, np.median(lab[band], axis=0)) < _contrasts(lab, skin))
+        _contrasts(lab, np.median(lab[band], axis=0)) < _contrasts(lab, skin)) & (
+        not colourless(skin))  # without colour a collar or the backdrop passes for a lock
     hair = fill_holes(_beside_neck(main, beside, frame, f,
                                    (person if loose is None else loose) & ~rim & ~neck))
     if hair.sum() < (0.25 * frame.iod) ** 2:
@@ -605,7 +606,7 @@ def _side_hair(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np.nd
     bands = [_band(frame, candidates, radii, lo, hi) for lo, hi in SIDES]
     out = np.zeros(shape, bool)
     grains = [_grain(lab, frame, b, skin_s) for b in bands]
-    reads = [_is_hair(lab, b, skin, backdrop, g) and g >= SIDE_GRAIN for b, g in zip(bands, grains)]
+    reads = [_is_hair(lab, b, skin, backdrop) and g >= SIDE_GRAIN for b, g in zip(bands, grains)]
     if not (any(reads) if under_hat else all(reads)):
         return out  # (a side band as smooth as the skin is a shaded rim)
     skin_g = Gauss(lab[skin_s])
