@@ -115,10 +115,6 @@ CROWN_GRAIN = 1.3
 are grainier than skin. Chosen on greyscale copies of the development photos (the 41 training
 portraits, the 173 unreviewed ones, 40 FS2K photos): the 8 bald crowns measured 0.33-1.22, the
 crowns with hair that lightness alone took for bald mostly 1.3 and up."""
-TEMPLE = 1.0
-"""Least distance (iods) from the face's midline of the hair found below a hat (`_side_hair`):
-beside the eyes' outer corners, the temples; nearer lies the forehead, whose wrinkles are as
-grainy as hair and whose skin the brim shades to the band's colour."""
 SHADE = 12.0
 """Lightness counts 1/SHADE as much as colour in `contrast`: a bald crown's rim is shaded
 (up to 47 levels darker than the cheeks) but keeps the skin's hue."""
@@ -355,8 +351,8 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
         skin_s = skin_sample(frame, (h, w)) & upper & skull  # as round a bald crown
         if skin_s.sum() >= 10:
             hair |= _side_hair(lab, frame, upper & skull & ~hat, radii, skin_s,
-                               np.median(lab[skin_s], axis=0), backdrop, under_hat=True)
-        hair = _open(hair & ~hat, frame, 0.06)  # no sliver of the hat's rim
+                               np.median(lab[skin_s], axis=0), backdrop)
+        hair &= ~hat
     head = (upper & skull) | hair | (False if hat is None else hat)
     return Segmentation(head, hair, back, bald, person, hat)
 
@@ -500,8 +496,7 @@ def _hair_in_head(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, head: n
     return hair, False
 
 
-def _grainy(grey: np.ndarray, frame: FaceFrame, skin: np.ndarray, least: float = SIDE_GRAIN
-            ) -> np.ndarray:
+def _grainy(grey: np.ndarray, frame: FaceFrame, skin: np.ndarray) -> np.ndarray:
     """(h, w bool) where the photo `grey` (h, w; Lab's L) is no smoother nearby (within about
     `BRIDGE` iods) than the `skin` sample (h, w bool) at the strands' scale (`headwear.GRAIN`,
     `SIDE_GRAIN`): hair hanging in strands, not shaded skin of the neck or smooth cloth."""
@@ -509,7 +504,7 @@ def _grainy(grey: np.ndarray, frame: FaceFrame, skin: np.ndarray, least: float =
     local = np.sqrt(cv2.GaussianBlur(hp ** 2, (0, 0), max(1.0, 2 * GRAIN * frame.iod)))
     if skin.sum() < 10:
         return np.ones(grey.shape, bool)
-    return local >= least * float(np.sqrt(np.median(hp[skin] ** 2)))
+    return local >= SIDE_GRAIN * float(np.sqrt(np.median(hp[skin] ** 2)))
 
 
 def _backdrop_model(lab: np.ndarray, frame: FaceFrame, person: np.ndarray) -> Gauss:
@@ -589,43 +584,34 @@ def _clothes(lab: np.ndarray, frame: FaceFrame, person: np.ndarray, f: np.ndarra
 
 
 def _side_hair(lab: np.ndarray, frame: FaceFrame, head: np.ndarray, radii: np.ndarray,
-               skin_s: np.ndarray, skin: np.ndarray, backdrop: np.ndarray, under_hat: bool = False
-               ) -> np.ndarray:
+               skin_s: np.ndarray, skin: np.ndarray, backdrop: np.ndarray) -> np.ndarray:
     """Hair round a bald crown: a patch at each side, each the pixels nearer its side band's
     colour than the skin's on that side of the head (within 20 degrees of straight up; the
     piece touching the band). None unless both bands read as hair: one dark band alone is
     the shaded rim of a bald head, and side hair grows on both sides; nor where either band is
     smoother than the skin (`SIDE_GRAIN`): a rim shaded on both sides (H000324's reddish
-    patches up the crown, S001184's temples under a cap). `under_hat`: one band reading as hair
-    is enough (a hat hides the other side's band, and there is no bare crown whose rim could be
-    shaded), its colour stands for the hair on both sides, and what is grainier than the skin
-    by `CROWN_GRAIN` is hair too (grey hair lit as the skin is, Hopper's, differs from it only
-    in texture)."""
+    patches up the crown, S001184's temples under a cap)."""
     shape = head.shape
     candidates = head & ~_face_region(frame, shape)
     bands = [_band(frame, candidates, radii, lo, hi) for lo, hi in SIDES]
     out = np.zeros(shape, bool)
     grains = [_grain(lab, frame, b, skin_s) for b in bands]
-    reads = [_is_hair(lab, b, skin, backdrop) and g >= SIDE_GRAIN for b, g in zip(bands, grains)]
-    if not (any(reads) if under_hat else all(reads)):
-        return out  # (a side band as smooth as the skin is a shaded rim)
+    if not all(_is_hair(lab, b, skin, backdrop) for b in bands):
+        return out
+    if min(grains) < SIDE_GRAIN:
+        return out  # a shaded rim, as smooth as the skin
     skin_g = Gauss(lab[skin_s])
     ys, xs = np.mgrid[:shape[0], :shape[1]]
     ang = np.degrees(angles_of(to_face(frame, np.stack([xs, ys], axis=-1))))
-    seen = np.any([b for b, r in zip(bands, reads) if r], axis=0)  # under a hat, one hair colour
-    if under_hat:  # hair below a hat shows at the temples, in its colour or its texture
-        candidates = candidates & (np.abs(face_xy(frame, shape)[..., 0]) > TEMPLE)
-    grainy = _grainy(lab[..., 0], frame, skin_s, CROWN_GRAIN) if under_hat else False
     for band, side in zip(bands, (ang < 70, ang > 110)):
-        near = (Gauss(lab[band if not under_hat else seen]).loglik(lab) > skin_g.loglik(lab)) | grainy
+        near = Gauss(lab[band]).loglik(lab) > skin_g.loglik(lab)
         patch = _open(candidates & side & near, frame)
         n, lab_cc = cv2.connectedComponents(patch.astype(np.uint8), connectivity=8)
         touching = np.bincount(lab_cc[band & patch], minlength=n)
         touching[0] = 0
         if touching.max() > 0:
             out |= fill_holes(lab_cc == int(np.argmax(touching)))
-    least = 0.0 if under_hat else (0.25 * frame.iod) ** 2  # under a hat `_under_hat` judges each piece
-    return out if out.sum() >= least else np.zeros(shape, bool)
+    return out if out.sum() >= (0.25 * frame.iod) ** 2 else np.zeros(shape, bool)
 
 
 def _open(mask: np.ndarray, frame: FaceFrame, size: float = 0.04) -> np.ndarray:

@@ -94,7 +94,7 @@ def test_the_expected_masks_are_what_the_documented_procedure_makes():
 @pytest.mark.parametrize("name", NAMES)
 def test_a_cartoon_with_the_photos_head_eyes_and_mouth(cartoons, measured, name, tmp_path):
     """The photo gives a cartoon that saves and loads, with the paper's parts and hair (under a
-    hat: the hat, and the hair below it);
+    hat: the hat; Grace Hopper's grey hair below her cap is not found, `hair.py`'s side hair);
     its filled head covers the expected head above the chin (IoU >= 0.70, the issue's bar for
     90 % of photos); each eye within 0.08 and each mouth corner within 0.1 inter-ocular
     distances of the reference landmarks', every lid and lip point inside their landmarks'
@@ -151,14 +151,18 @@ def test_no_hair_is_drawn_over_a_hat(cartoons, measured, name):
     assert m.headwear and m.hair_on_hat is not None and m.hair_on_hat < 0.05, m
 
 
+@pytest.mark.xfail(strict=True, reason="a known defect (docs/generator.md, Everyday photos): "
+                   "Hopper's grey hair below the cap is skin to the hair mask")
 @pytest.mark.parametrize("name", HATS)
 def test_the_grey_hair_below_a_cap_is_hair(cartoons, name):
-    """Grace Hopper's grey hair shows below her cap at both temples; it was read as skin (the
-    side bands the hair is sampled in lay under the cap, and the hair is hardly off her skin's
-    colour in this warm photo) and her cartoon had no hair. Now the `hair` fill covers each
-    temple: beside the eyes' outer corners (over 1.1 iods from the face's midline), from the
-    eyes' level down to the nose's tip, at least 0.03 iod² on each side (measured: 0.04 and more;
-    none before)."""
+    """Grace Hopper's grey hair shows below her cap at both temples; it is read as skin (the
+    side bands the hair is sampled in lie under the cap, and the hair is hardly off her skin's
+    colour in this warm photo) and her cartoon has no hair. The bar: the `hair` fill covers each
+    temple, beside the eyes' outer corners (over 1.1 iods from the face's midline), from the
+    eyes' level down to the nose's tip, at least 0.03 iod² on each side (0.0 today). A rule that
+    met it (one side band enough under a hat, texture at the temples) drew ears and shaded
+    temples under hats as hair on FS2K development photos, and was made looking at this test
+    photo: not kept."""
     from gen_b_fixtures import filled
 
     from pictoon.generator.hair import face_xy
