@@ -151,7 +151,7 @@ def test_no_hair_is_drawn_over_a_hat(cartoons, measured, name):
     assert m.headwear and m.hair_on_hat is not None and m.hair_on_hat < 0.05, m
 
 
-@pytest.mark.xfail(strict=True, reason="a known defect (docs/generator.md, Everyday photos): "
+@pytest.mark.xfail(strict=True, reason="a known defect (docs/generator.md, Grey hair and greyscale photos): "
                    "Hopper's grey hair below the cap is skin to the hair mask")
 @pytest.mark.parametrize("name", HATS)
 def test_the_grey_hair_below_a_cap_is_hair(cartoons, name):
