@@ -13,8 +13,10 @@ variant's eye centres and mouth corners are compared with the reference's mapped
 (mean of the four, in reference inter-ocular distances), and its filled head above the mapped
 chin with the reference head mapped the same way (IoU). Per variant the table gives the
 cartoon rate, the refusals with their message, placement median / p90 and head IoU median /
-share >= 0.70; for two faces, which one was drawn and whether a note said so. `--against REV`
-runs the sweep on REV and on this tree in two child processes at once (`revisions.export`)
+share >= 0.70, the hair kept (median share of the reference cartoon's hair fill the variant's
+covers, and how many keep under half: a bald head has the hair's silhouette, so the IoU misses
+hair lost); for two faces, which one was drawn and whether a note said so. `--against REV` runs
+the sweep on REV and on this tree in two child processes at once (`revisions.export`)
 and prints both tables.
 """
 
@@ -59,6 +61,7 @@ class Outcome:
     error: str = ""
     placement: float = float("nan")
     iou: float = float("nan")
+    hair: float = float("nan")
     notes: list[str] = field(default_factory=list)
     took_other: bool = False
 
@@ -258,11 +261,13 @@ def placement(lm: np.ndarray, ref: np.ndarray, made: Made) -> float:
     return float(np.hypot(*(pts(lm) - pts(want)).T).mean() / frame(want)[1])
 
 
-def head(cartoon, lm: np.ndarray) -> np.ndarray:
-    """The cartoon's filled head above the chin of `lm` (68, 2): (h, w) bool."""
+def head(cartoon, lm: np.ndarray, kinds: tuple[str, ...] = ("skin", "hair", "headwear")
+         ) -> np.ndarray:
+    """The cartoon's fills of `kinds` (its filled head; `("hair",)`: its hair) above the chin of
+    `lm` (68, 2): (h, w) bool."""
     from gen_b_fixtures import above_chin, filled
 
-    return filled(cartoon) & above_chin((cartoon.height, cartoon.width), lm)
+    return filled(cartoon, kinds) & above_chin((cartoon.height, cartoon.width), lm)
 
 
 def head_iou(cartoon, ref_head: np.ndarray, ref_lm: np.ndarray, made: Made) -> float:
@@ -273,6 +278,19 @@ def head_iou(cartoon, ref_head: np.ndarray, ref_lm: np.ndarray, made: Made) -> f
                            flags=cv2.INTER_NEAREST, borderValue=0).astype(bool)
     got = head(cartoon, mapped(ref_lm, made))
     return float((got & moved).sum() / max((got | moved).sum(), 1))
+
+
+def hair_kept(cartoon, ref_hair: np.ndarray, ref_lm: np.ndarray, made: Made) -> float:
+    """The share of the reference cartoon's hair fill above the chin (h, w) bool, mapped by `made`,
+    that the variant cartoon's hair fill covers (NaN where the reference has no hair): a bald
+    head has the hair's silhouette too, so the head IoU misses hair lost."""
+    import cv2
+
+    moved = cv2.warpAffine(ref_hair.astype(np.uint8), made.matrix, (cartoon.width, cartoon.height),
+                           flags=cv2.INTER_NEAREST, borderValue=0).astype(bool)
+    if not moved.any():
+        return float("nan")
+    return float((head(cartoon, mapped(ref_lm, made), ("hair",)) & moved).sum() / moved.sum())
 
 
 def sweep(sets: list[str], names: list[str], limit: int, sheet: str | None) -> dict:
@@ -297,6 +315,7 @@ def sweep(sets: list[str], names: list[str], limit: int, sheet: str | None) -> d
                 continue
             ref_lm = ref.landmarks
             ref_head = head(ref, ref_lm)
+            ref_hair = head(ref, ref_lm, ("hair",))
             o_rgb = load_photo(files[(i + 7) % len(files)])[0]
             try:
                 other = (o_rgb, make.detector.find(o_rgb).interocular)
@@ -320,6 +339,7 @@ def sweep(sets: list[str], names: list[str], limit: int, sheet: str | None) -> d
                 o.took_other = o.placement > 1.0
                 if not o.took_other:
                     o.iou = head_iou(c, ref_head, ref_lm, made)
+                    o.hair = hair_kept(c, ref_hair, ref_lm, made)
                 out[n].append(o)
                 if sheet and len(cells[n]) < 4:
                     cells[n].append(_cell(photo, scale, c, made, ref_lm, n, o))
@@ -361,7 +381,7 @@ def table(result: dict) -> str:
     rows = [f"{result['photos']} photos, {len(result['refused'])} refused as they are"
             + "".join(f"\n  refused: {r}" for r in result["refused"]),
             f"{'variant':14s} {'cartoons':>9s} {'place med':>9s} {'p90':>6s} {'IoU med':>8s}"
-            f" {'>=0.70':>6s}  notes / refusals"]
+            f" {'>=0.70':>6s} {'hair kept':>9s} {'<0.5':>5s}  notes / refusals"]
     for n, os_ in result["outcomes"].items():
         ok = [o for o in os_ if not o.error]
         pl = np.array([o.placement for o in ok if not o.took_other])
@@ -376,8 +396,10 @@ def table(result: dict) -> str:
         extra += [f"{k} x{v}" for k, v in why.most_common(3)]
         q = lambda a, p: f"{np.percentile(a, p):.3f}" if len(a) else "-"  # noqa: E731
         share = f"{(iou >= 0.7).mean():.0%}" if len(iou) else "-"
+        kept = np.array([o.hair for o in ok if not o.took_other and np.isfinite(o.hair)])
         rows.append(f"{n:14s} {len(ok):4d}/{len(os_):<4d} {q(pl, 50):>9s} {q(pl, 90):>6s} "
-                    f"{q(iou, 50):>8s} {share:>6s}  {'; '.join(extra)}")
+                    f"{q(iou, 50):>8s} {share:>6s} {q(kept, 50):>9s} {int((kept < 0.5).sum()):5d}"
+                    f"  {'; '.join(extra)}")
     return "\n".join(rows)
 
 
