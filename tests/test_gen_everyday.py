@@ -151,6 +151,33 @@ def test_no_hair_is_drawn_over_a_hat(cartoons, measured, name):
     assert m.headwear and m.hair_on_hat is not None and m.hair_on_hat < 0.05, m
 
 
+@pytest.mark.xfail(strict=True, reason="a known defect (docs/generator.md, Grey hair and greyscale photos): "
+                   "Hopper's grey hair below the cap is skin to the hair mask")
+@pytest.mark.parametrize("name", HATS)
+def test_the_grey_hair_below_a_cap_is_hair(cartoons, name):
+    """Grace Hopper's grey hair shows below her cap at both temples; it is read as skin (the
+    side bands the hair is sampled in lie under the cap, and the hair is hardly off her skin's
+    colour in this warm photo) and her cartoon has no hair. The bar: the `hair` fill covers each
+    temple, beside the eyes' outer corners (over 1.1 iods from the face's midline), from the
+    eyes' level down to the nose's tip, at least 0.03 iod² on each side (0.0 today). A rule that
+    met it (one side band enough under a hat, texture at the temples) drew ears and shaded
+    temples under hats as hair on FS2K development photos, and was made looking at this test
+    photo: not kept."""
+    from gen_b_fixtures import filled
+
+    from pictoon.generator.hair import face_xy
+    from pictoon.generator.line_template import FaceFrame
+
+    s, cartoon = cartoons[name]
+    frame = FaceFrame.of(s.landmarks)
+    f = face_xy(frame, s.rgb.shape[:2])
+    fill = filled(cartoon, ("hair",))[: f.shape[0], : f.shape[1]]
+    nose = f[np.round(s.landmarks[33, 1]).astype(int), np.round(s.landmarks[33, 0]).astype(int), 1]
+    band = (f[..., 1] > 0) & (f[..., 1] < nose)
+    got = [(fill & band & side).sum() / frame.iod ** 2 for side in (f[..., 0] < -1.1, f[..., 0] > 1.1)]
+    assert min(got) >= 0.03, (name, got)
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_the_forehead_and_eyes_are_filled_whatever_the_hairs_split(cartoons, name):
     """The cartoon's fills (skin, hair, hat) cover the face between the brows and the eyes (the
