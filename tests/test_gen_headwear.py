@@ -247,17 +247,22 @@ def test_white_hair_clipped_by_over_exposure_is_no_white_hat(model):
     assert (seg.hair & band).sum() > 0.8 * band.sum()
 
 
+def _drawn_head():
+    """A drawn head in B001239's face frame: each pixel's place `f` (h, w, 2) and its `x`, `y`
+    (h, w), the head's `dome` (hair over the crown) and the `person` (the dome and shoulders)."""
+    frame = FaceFrame.of(landmarks("B001239"))
+    f = hair.face_xy(frame, photo("B001239").shape[:2])
+    x, y = f[..., 0], f[..., 1]
+    dome = (x / 1.3) ** 2 + ((y + 0.5) / 1.6) ** 2 < 1
+    return f, x, y, dome, dome | ((np.abs(x) < 1.6) & (y < 1.5))
+
+
 def test_a_rim_is_a_low_clean_straight_edge_with_no_hair_below():
     """The rim cue on drawn masks: hair over the crown ending in a straight line 0.55 iods above
     the eyes (a beanie's rim) is a rim; the same edge with wisps (a fringe's ends, 0.12 iods
     every 0.1), with long hair hanging beside the face, or high on the forehead (a hairline
     1.1 iods up) is not."""
-    lm = landmarks("B001239")
-    frame = FaceFrame.of(lm)
-    f = hair.face_xy(frame, photo("B001239").shape[:2])
-    x, y = f[..., 0], f[..., 1]
-    dome = (x / 1.3) ** 2 + ((y + 0.5) / 1.6) ** 2 < 1
-    person = dome | ((np.abs(x) < 1.6) & (y < 1.5))
+    f, x, y, dome, person = _drawn_head()
     rim = dome & (y < -0.55)
     wisps = dome & (y < -0.55 + 0.12 * (np.round(x / 0.1) % 2))
     hanging = rim | ((np.abs(x) > 1.0) & (np.abs(x) < 1.5) & (y < 1.3) & person)
@@ -384,12 +389,7 @@ def test_a_cap_over_hair_of_another_colour_is_a_cap():
     (where a cap shows the wearer's hair: the hair mask's lower edge drops at +-0.9, so `rim`
     fails) is a cap; the same with the temples' hair as dark as the crown (hair cut in a fringe)
     or with a wavy edge is not."""
-    lm = landmarks("B001239")
-    frame = FaceFrame.of(lm)
-    f = hair.face_xy(frame, photo("B001239").shape[:2])
-    x, y = f[..., 0], f[..., 1]
-    dome = (x / 1.3) ** 2 + ((y + 0.5) / 1.6) ** 2 < 1
-    person = dome | ((np.abs(x) < 1.6) & (y < 1.5))
+    f, x, y, dome, person = _drawn_head()
     crown = dome & (y < -0.7)
     temples = dome & (np.abs(x) > 0.75) & (y < 0.0)
     lab = np.full(x.shape + (3,), 128.0)
