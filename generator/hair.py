@@ -321,16 +321,17 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
     (`headwear.find`) is taken out of it into `headwear`, and the hair showing below the hat is
     found as round a bald crown. `both` False: the person from the model's first framing
     alone (`person.segment_person`)."""
-    from .person import head_box, segment_person
+    from .person import framings, head_box, joint
 
     model = model or HairModel.untrained()
     frame = FaceFrame.of(landmarks)
     h, w = rgb.shape[:2]
     lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).astype(np.float64)
     face = _face_region(frame, (h, w))
-    person = _open(segment_person(rgb, head_box(landmarks), both) >= 0.5, frame) | face
+    padded, cut = framings(rgb, head_box(landmarks), both)
+    person = _open(joint(padded, cut) >= 0.5, frame) | face
     person = fill_holes(_keep_component(person, frame))
-    loose = _loose_person(rgb, landmarks, person, frame) if both else person
+    loose = person if cut is None else _loose_person(cut, person, frame)
     upper = person & (_face_y(frame, (h, w)) < _cut(frame))
     measured = _ray_radii(upper, frame, model.mean)
     fitted = fit_back(model, measured)
@@ -357,20 +358,13 @@ def segment(rgb: np.ndarray, landmarks: np.ndarray, model: "HairModel | None" = 
     return Segmentation(head, hair, back, bald, person, hat)
 
 
-def _loose_person(rgb: np.ndarray, landmarks: np.ndarray, person: np.ndarray, frame: FaceFrame
-                  ) -> np.ndarray:
-    """The `person` (h, w bool) widened by the model's framing cut to the photo
-    (`person.cut_framing`) within `LOOSE` iods of it: hair hanging beside the neck that the
-    black-padded framing left out, where only hair continuing the crown's is taken from it
-    (`_beside_neck`); the `person` itself where the photo holds the whole head-and-shoulders
-    box."""
-    from .person import cut_framing, head_box
-
-    prob = cut_framing(rgb, head_box(landmarks))
-    if prob is None:
-        return person
+def _loose_person(cut: np.ndarray, person: np.ndarray, frame: FaceFrame) -> np.ndarray:
+    """The `person` (h, w bool) widened by the model's framing cut to the photo (`cut`, (h, w)
+    probability: `person.framings`) within `LOOSE` iods of it: hair hanging beside the neck that
+    the black-padded framing left out, where only hair continuing the crown's is taken from it
+    (`_beside_neck`)."""
     reach = cv2.dilate(person.astype(np.uint8), strands.disc(LOOSE * frame.iod)).astype(bool)
-    return person | (_open(prob >= 0.5, frame) & reach)
+    return person | (_open(cut >= 0.5, frame) & reach)
 
 
 def _cut(frame: FaceFrame) -> float:

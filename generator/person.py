@@ -8,7 +8,8 @@ RGB picture in [0, 1] and gives the probability of *person* per pixel; it was tr
 head-and-shoulders selfies, so it is shown a crop of that framing round the face
 (`head_box`), squeezed to 256 x 256 as MediaPipe does, and its answer is stretched back; where
 that crop reaches past the photo, also the crop cut to the photo's frame (`segment_person`;
-that framing alone, `cut_framing`, widens the person for hair hanging beside the neck).
+that framing alone, from the same run (`framings`), widens the person for hair hanging beside
+the neck).
 """
 
 from __future__ import annotations
@@ -61,36 +62,37 @@ def segment_person(rgb: np.ndarray, box: tuple[float, float, float, float],
     `box` of the photo; the photo outside the box gets 0.
 
     Where the box reaches past the photo (a tight crop: the face fills it), the model is run on
-    two framings and a pixel is person only as far as both say so (the lower probability): the
-    box with black past the photo's border (as MediaPipe pads), and the box cut to the photo's
-    frame (only what the photo shows, squeezed as MediaPipe squeezes any picture). Each alone
-    takes a busy backdrop for the person where the other does not: black round a small photo
-    makes its whole rectangle read as the person, and a dark crowd filling a tight crop reads
-    as hair down to the shoulders. The cut framing also leaves out things worn atop the head
-    at the photo's top (a flower crown: `ornament.rehair`); `both` False: the first framing
-    alone."""
+    two framings (`framings`) and a pixel is person only as far as both say so (the lower
+    probability, `joint`). Each alone takes a busy backdrop for the person where the other does
+    not: black round a small photo makes its whole rectangle read as the person, and a dark
+    crowd filling a tight crop reads as hair down to the shoulders. The cut framing also leaves
+    out things worn atop the head at the photo's top (a flower crown: `ornament.rehair`); `both`
+    False: the first framing alone."""
+    return joint(*framings(rgb, box, both))
+
+
+def framings(rgb: np.ndarray, box: tuple[float, float, float, float], both: bool = True
+             ) -> tuple[np.ndarray, np.ndarray | None]:
+    """The model's probability of *person* (float32 (H, W) each, the size of `rgb` (H, W, 3)) on
+    `box` with black past the photo's border (as MediaPipe pads), and on the box cut to the
+    photo's frame (only what the photo shows, squeezed as MediaPipe squeezes any picture): None
+    where the box lies inside the photo (the two are one) or with `both` False. The hair step
+    takes the cut framing alone beside the person both found (hair hanging beside the neck that
+    the padded one misses: `hair._loose_person`)."""
     h, w = rgb.shape[:2]
     x0, y0, x1, y1 = (int(round(v)) for v in box)
     x1, y1 = max(x1, x0 + 1), max(y1, y0 + 1)
     cut = (max(x0, 0), max(y0, 0), min(x1, w), min(y1, h))
-    out = _framed(rgb, (x0, y0, x1, y1))
+    padded = _framed(rgb, (x0, y0, x1, y1))
     if both and cut != (x0, y0, x1, y1) and cut[2] > cut[0] and cut[3] > cut[1]:
-        out = np.minimum(out, _framed(rgb, cut))
-    return out
+        return padded, _framed(rgb, cut)
+    return padded, None
 
 
-def cut_framing(rgb: np.ndarray, box: tuple[float, float, float, float]) -> np.ndarray | None:
-    """Probability of *person* (float32 (H, W), the size of `rgb` (H, W, 3)) from the model shown
-    `box` cut to the photo's frame alone; None where `box` lies inside the photo (the one framing
-    `segment_person` uses there). It keeps hair hanging beside the neck that the black-padded
-    framing misses (grid-lrwp9a's right lock), but takes a dark crowd filling a tight crop for
-    the person, so the hair step asks it only beside the person `segment_person` found."""
-    h, w = rgb.shape[:2]
-    x0, y0, x1, y1 = (int(round(v)) for v in box)
-    cut = (max(x0, 0), max(y0, 0), min(max(x1, x0 + 1), w), min(max(y1, y0 + 1), h))
-    if cut == (x0, y0, max(x1, x0 + 1), max(y1, y0 + 1)) or cut[2] <= cut[0] or cut[3] <= cut[1]:
-        return None
-    return _framed(rgb, cut)
+def joint(padded: np.ndarray, cut: np.ndarray | None) -> np.ndarray:
+    """Person where both framings (`framings`) say so: the lower of their probabilities
+    (float32 (H, W)), the `padded` one alone where there is no `cut`."""
+    return padded if cut is None else np.minimum(padded, cut)
 
 
 def _framed(rgb: np.ndarray, box: tuple[int, int, int, int]) -> np.ndarray:

@@ -130,8 +130,8 @@ def test_the_drawing_procedure_reproduces_a_committed_drawing(monkeypatch):
     from gen_b_fixtures import TRAINING, landmarks, photo
     from pictoon.generator import person
 
-    padded = person.segment_person
-    monkeypatch.setattr(person, "segment_person", lambda rgb, box, both=True: padded(rgb, box, False))
+    padded = person.framings
+    monkeypatch.setattr(person, "framings", lambda rgb, box, both=True: padded(rgb, box, False))
 
     pid = "C000380"
     fixes = json.loads((TRAINING / "corrections.json").read_text()).get(pid, {})
