@@ -241,14 +241,18 @@ def _face_region(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
     return poly_mask(shape, np.vstack([lm[0:17], brows[::-1]]))
 
 
-def _backdrop(lab: np.ndarray, frame: FaceFrame, person: np.ndarray) -> np.ndarray:
-    """The backdrop's median colour: what is not the person, above the mouth (the photo's
-    top rows where the person fills the picture)."""
-    yf = _face_y(frame, person.shape)
-    pix = lab[~person & (yf < 1.0)]
+def _backdrop_pixels(lab: np.ndarray, frame: FaceFrame, person: np.ndarray) -> np.ndarray:
+    """The backdrop's colours (n, 3) in the photo `lab` (h, w, 3): what is not the `person` (h, w
+    bool) above the mouth (the photo's top rows where the person fills the picture)."""
+    pix = lab[~person & (_face_y(frame, person.shape) < 1.0)]
     if len(pix) < 20:
         pix = lab[: max(2, int(0.05 * lab.shape[0]))].reshape(-1, 3)
-    return np.median(pix, axis=0)
+    return pix
+
+
+def _backdrop(lab: np.ndarray, frame: FaceFrame, person: np.ndarray) -> np.ndarray:
+    """The backdrop's median colour (`_backdrop_pixels`)."""
+    return np.median(_backdrop_pixels(lab, frame, person), axis=0)
 
 
 def face_xy(frame: FaceFrame, shape: tuple[int, int]) -> np.ndarray:
@@ -502,11 +506,9 @@ def _grainy(grey: np.ndarray, frame: FaceFrame, skin: np.ndarray) -> np.ndarray:
 
 
 def _backdrop_model(lab: np.ndarray, frame: FaceFrame, person: np.ndarray) -> Gauss:
-    """A colour model (`Gauss`) of the backdrop round the head: what is not the `person` (h, w
-    bool) above the mouth (the photo's top rows where the person fills the picture)."""
-    pix = lab[~person & (_face_y(frame, person.shape) < 1.0)]
-    if len(pix) < 20:
-        pix = lab[: max(2, int(0.05 * lab.shape[0]))].reshape(-1, 3)
+    """A colour model (`Gauss`) of the backdrop round the head (`_backdrop_pixels`, every
+    pixel up to 20000 of them)."""
+    pix = _backdrop_pixels(lab, frame, person)
     return Gauss(pix[:: max(1, len(pix) // 20000)])
 
 
