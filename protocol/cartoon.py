@@ -8,6 +8,7 @@ them, so a lip frame from the daemon moves every mouth line at once.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -101,6 +102,15 @@ def follow_lips(points: np.ndarray, lip: np.ndarray, moved: np.ndarray,
     return (w @ (moved - lip)) / w.sum(axis=1, keepdims=True)
 
 
+@functools.lru_cache(maxsize=256)
+def _lip_index(indices: tuple[int, ...]) -> np.ndarray:
+    """`indices` as an index array, made once (every lip frame takes each lip line's points by
+    them; a list is converted to an array on each indexing)."""
+    out = np.array(indices, dtype=np.intp)
+    out.flags.writeable = False
+    return out
+
+
 @dataclass
 class Part:
     """A named group of lines; `lip` (20 x 2) is set on the mouth alone."""
@@ -118,8 +128,8 @@ class Part:
     def _sync_lip_lines(self) -> None:
         assert self.lip is not None
         for line in self.lines:
-            if line.lip_indices is not None:  # (indexing by a list makes a new array)
-                line.points = self.lip[list(line.lip_indices)]
+            if line.lip_indices is not None:  # (indexing makes a new array)
+                line.points = self.lip[_lip_index(line.lip_indices)]
 
     def with_lip(self, lip: np.ndarray) -> "Part":
         """A copy of this mouth with new lip control points, its lines following them: lip

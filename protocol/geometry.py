@@ -226,23 +226,21 @@ def strokes(controls: Sequence[np.ndarray], width: Sequence[float] | np.ndarray,
     hand-drawn pencil line, identical on every frame. `alpha` is the Catmull-Rom parameterisation
     (0.5: centripetal, no cusps)."""
     ctrl = [_points(c) for c in controls]
-    path, basis = _sample(ctrl, tuple([bool(c) and len(p) > 2 for c, p in zip(closed, ctrl)]),
-                          samples, spacing, alpha)
+    shut = tuple([bool(c) and len(p) > 2 for c, p in zip(closed, ctrl)])
+    path, basis = _sample(ctrl, shut, samples, spacing, alpha)
     rows, start = basis.rows, basis.start
-    cls = rows.closed
-    width = _per_stroke(width, cls.shape)
-    taper = np.asarray(taper, dtype=np.float64)
-    taper = _per_stroke(taper if taper.ndim == 2 else taper.reshape(-1, 2), (len(cls), 2))
+    n = len(ctrl)
     d_in, d_out, step = _directions(path, rows)
     arc, length = _arc(step, rows)
-    amp = _per_stroke(wobble, cls.shape)
-    if (amp > 0).any():
-        path = path + _normals(d_in, d_out) * _wave(arc, rows.sid, amp, seed, period)[:, None]
+    amp = _per_stroke(wobble, n)
+    if max(amp, default=0.0) > 0:
+        wave = _wave(arc, rows.sid, np.asarray(amp, dtype=np.float64), seed, period)
+        path = path + _normals(d_in, d_out) * wave[:, None]
         d_in, d_out, step = _directions(path, rows)
         arc, length = _arc(step, rows)
-    half = _half_widths(arc, length, width, taper, cls, rows.sid)
+    half = _half_widths(arc, length, _per_stroke(width, n), _pairs(taper, n), shut, rows.sid)
     sides, fold = _offset(path, half, d_in, d_out, step, rows)
-    return Strokes(path, half, sides[0], sides[1], arc, fold, start, cls, length, rows,
+    return Strokes(path, half, sides[0], sides[1], arc, fold, start, rows.closed, length, rows,
                    sides.reshape(-1, 2))
 
 
@@ -253,9 +251,8 @@ def taper_widths(path: np.ndarray, width: float, taper: tuple[float, float]) -> 
     `taper` gives, for the start and the end, the fraction of the stroke's length over which it
     thins; 0 leaves that end blunt (it still gets a round cap)."""
     s = arc_lengths(path)
-    return 2 * _half_widths(s, np.array([max(s[-1], 1e-9)]), np.array([float(width)]),
-                            np.asarray(taper, float).reshape(1, 2), np.zeros(1, bool),
-                            np.zeros(len(s), int))
+    return 2 * _half_widths(s, np.array([max(s[-1], 1e-9)]), [float(width)], [tuple(taper)],
+                            (False,), np.zeros(len(s), int))
 
 
 def ribbon(path: np.ndarray, widths: np.ndarray, closed: bool = False) -> Ribbon:
@@ -549,17 +546,17 @@ def _arc(step: np.ndarray, rows: _RowPlan) -> tuple[np.ndarray, np.ndarray]:
     return arc, arc[rows.last] + step[rows.first]
 
 
-def _half_widths(arc: np.ndarray, length: np.ndarray, width: np.ndarray, taper: np.ndarray,
-                 closed: np.ndarray, sid: np.ndarray) -> np.ndarray:
+def _half_widths(arc: np.ndarray, length: np.ndarray, width: Sequence[float],
+                 taper: Sequence[Sequence[float]], closed: Sequence[bool], sid: np.ndarray
+                 ) -> np.ndarray:
     """Half the width along each stroke: `width` / 2, easing down to MIN_TIP of it over each
-    tapered end (`taper` (S, 2) fractions of the length; a closed stroke has no ends)."""
+    tapered end (`taper` (start, end) fractions of the length; a closed stroke has no ends)."""
     # per stroke: where each end's distance starts (an untapered end infinitely far, so its
     # ease is 1), how far the taper reaches, half the width; then gathered for every sample.
     # The few strokes' numbers are Python floats (the same IEEE arithmetic as NumPy's, without
     # a call per step on arrays of a handful)
     table = []
-    for ln, w, (start, end), shut in zip(length.tolist(), width.tolist(), taper.tolist(),
-                                          closed.tolist()):
+    for ln, w, (start, end), shut in zip(length.tolist(), width, taper, closed):
         ln = max(ln, 1e-9)
         if shut:
             start = end = 0.0
@@ -624,10 +621,33 @@ def _points(points) -> np.ndarray:
     return np.asarray(points, dtype=np.float64).reshape(-1, 2)
 
 
-def _per_stroke(values, shape: tuple[int, ...]) -> np.ndarray:
-    """`values` as floats of `shape` (one per stroke), broadcast only when they are not."""
-    out = np.asarray(values, dtype=np.float64)
-    return out if out.shape == shape else np.broadcast_to(out, shape)
+def _per_stroke(values, n: int) -> list[float]:
+    """`values` (one number per stroke, or one for all) as `n` Python numbers: the few strokes'
+    numbers are worked in Python (`_half_widths`), so a list given stays a list."""
+    if isinstance(values, np.ndarray):
+        values = values.tolist()
+    if not isinstance(values, (list, tuple)):
+        return [float(values)] * n
+    if len(values) == 1 and n != 1:
+        return list(values) * n
+    if len(values) != n:
+        raise ValueError(f"{len(values)} values for {n} strokes")
+    return list(values)
+
+
+def _pairs(values, n: int) -> list[tuple[float, float]]:
+    """`values` (a (start, end) pair per stroke, or one pair for all) as `n` pairs."""
+    if isinstance(values, np.ndarray):
+        values = values.tolist()
+    values = list(values)
+    if len(values) == 2 and not isinstance(values[0], (list, tuple)):
+        values = [values]
+    pairs = [(float(a), float(b)) for a, b in values]
+    if len(pairs) == 1 and n != 1:
+        return pairs * n
+    if len(pairs) != n:
+        raise ValueError(f"{len(pairs)} tapers for {n} strokes")
+    return pairs
 
 
 def _positive(poly: np.ndarray) -> np.ndarray:

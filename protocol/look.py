@@ -8,6 +8,7 @@ parts that name a fill kind (`hair`, `skin`, `lips`) and are painted under all s
 
 from __future__ import annotations
 
+import functools
 import re
 import zlib
 from dataclasses import dataclass, field
@@ -266,9 +267,13 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
     st = stroke_look(look)
     lines, ctrl, width, wobble, taper, closed, seed, owner = [], [], [], [], [], [], [], []
     shaded: list[tuple[str, Line, str]] = []  # (part, line, fill kind) painted as fills
-    teeth = {id(ln): _teeth(part, ln) for part, ln in cartoon.lines() if ln.on and is_teeth(part, ln)}
+    teeth: dict[int, tuple[np.ndarray, list[np.ndarray]]] = {}  # by id of the teeth line
     for part, line in cartoon.lines():
-        if not line.on or len(line.points) < 2:
+        if not line.on:
+            continue
+        if is_teeth(part, line):
+            teeth[id(line)] = _teeth(part, line)
+        if len(line.points) < 2:
             continue
         if fills and part.name in SHADED and line.name.startswith("strand"):
             shaded.append((part.name, line, SHADED[part.name] + "_shade"))
@@ -286,7 +291,7 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
         lines.append((part.name, line))
         tp = (min(1.0, line.taper[0] * st.taper), min(1.0, line.taper[1] * st.taper))
         wander = 0.0 if line.lip_indices is not None else st.wobble * line.width * st.width
-        h = zlib.crc32(f"{part.name}/{line.name}".encode())
+        h = _seed(part.name, line.name)
         for i, s in enumerate(pieces):
             ctrl.append(s)
             width.append(line.width * st.width)
@@ -309,6 +314,13 @@ def resolve(cartoon: Cartoon, look: str | StrokeLook = "ink", spacing: float = 1
         # stable: a kind keeps its parts' order (an ornament's pieces their lines')
         drawing.fills.sort(key=lambda f: _RANK[base_kind(f[1])])
     return drawing
+
+
+@functools.lru_cache(maxsize=4096)
+def _seed(part: str, line: str) -> int:
+    """The wobble seed of a line: the same for the line on every frame and in every program
+    (CRC-32 of "part/line"); kept, as a talking mouth's lines ask 25 times a second."""
+    return zlib.crc32(f"{part}/{line}".encode())
 
 
 def _shades(shaded: list[tuple[str, Line, str]], st: StrokeLook, spacing: float

@@ -147,20 +147,25 @@ class _Reader:
     def __init__(self, data: bytes, what: str):
         self.data, self.pos, self.what = data, 0, what
 
-    def take(self, n: int) -> bytes:
-        if self.pos + n > len(self.data):
-            raise ProtocolError(f"truncated {self.what}: needs {self.pos + n} bytes, "
+    def skip(self, n: int) -> int:
+        """Move past the next `n` bytes; returns where they start."""
+        start = self.pos
+        if start + n > len(self.data):
+            raise ProtocolError(f"truncated {self.what}: needs {start + n} bytes, "
                                 f"has {len(self.data)}")
-        chunk = self.data[self.pos:self.pos + n]
-        self.pos += n
-        return chunk
+        self.pos = start + n
+        return start
+
+    def take(self, n: int) -> bytes:
+        start = self.skip(n)
+        return self.data[start:start + n]
 
     def byte(self) -> int:
         return self.take(1)[0]
 
     def floats(self, n: int) -> np.ndarray:
-        self.take(4 * n)  # bounds checked; the numbers are read in place, then copied once
-        return np.frombuffer(self.data, "<f4", n, self.pos - 4 * n).astype(np.float32)
+        """The next `n` float32 numbers, read in place and copied once."""
+        return np.frombuffer(self.data, "<f4", n, self.skip(4 * n)).astype(np.float32)
 
     def text(self) -> str:
         raw = self.take(self.byte())
@@ -210,7 +215,7 @@ def _decode_expression(msg: bytes) -> ExpressionCue:
 def _decode_lip(msg: bytes) -> LipFrame:
     r = _Reader(msg, "lip frame")
     _, _, _, _, stream_id, seq, t, t_wall, duration = _HEADER.unpack(r.take(_HEADER.size))
-    if not all(math.isfinite(v) for v in (t, t_wall, duration)):
+    if not (math.isfinite(t) and math.isfinite(t_wall) and math.isfinite(duration)):
         raise ProtocolError("lip frame: non-finite time field")
     model_id = r.text()
     n_points, n_scalars, n_weights, _ = r.take(4)
@@ -218,7 +223,11 @@ def _decode_lip(msg: bytes) -> LipFrame:
     names = _names(r, n_scalars)
     tail = r.floats(n_scalars + n_weights)  # the scalars' values, then the weights
     r.end()
-    _finite("lip frame", points, tail)
+    # float32 numbers summed in float64 cannot overflow: the sum is finite exactly when each
+    # number is (one reduction an array, where `_finite` takes two and a generator)
+    if not math.isfinite(np.add.reduce(points, None, np.float64)
+                         + np.add.reduce(tail, None, np.float64)):
+        raise ProtocolError("lip frame: a point, scalar or weight is not a finite number")
     return LipFrame(seq=seq, t=t, points=points, scalars=dict(zip(names, tail[:n_scalars].tolist())),
                     weights=tail[n_scalars:], t_wall=t_wall, duration=duration, model_id=model_id,
                     stream_id=stream_id)

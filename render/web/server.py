@@ -258,7 +258,7 @@ class WebServer:
         head = self._head_matrix()
         shown = {} if self._shown is None else self._shown.parts
         parts = ({n for n, part in cartoon.parts.items() if not _same_part(part, shown[n])}
-                 if set(cartoon.parts) == set(shown) else None)  # None: a part came or went
+                 if cartoon.parts.keys() == shown.keys() else None)  # None: a part came or went
         if parts == set() and head == self._head and info.get("seq") is None:
             return
         self._shown, self._head = cartoon, head
