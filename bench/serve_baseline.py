@@ -30,7 +30,7 @@ from websockets.asyncio.server import ServerConnection, broadcast, serve
 from pictoon.protocol.atomic import atomic_path
 from pictoon.protocol.client import LipSubscriber
 
-ACK_EVERY = 50  # as page.js
+ACK_EVERY = 100  # as page.js
 ACK_IDLE = 0.2  # seconds without a message before a page says what it took, as page.js
 
 

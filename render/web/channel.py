@@ -29,9 +29,9 @@ from .query import PageLook, spacing
 
 WRITE_LIMIT = 256 * 1024  # bytes queued for one page before it counts as slow
 # messages a page may have been sent and not yet said it took: two seconds of frames (50) past
-# the 50 a page takes between two acknowledgements (the page's ACK_EVERY), so a page is
-# skipped once it is two seconds behind at least, four at most
-MAX_IN_FLIGHT = 100
+# the 100 a page takes between two acknowledgements (the page's ACK_EVERY), so a page is
+# skipped once it is two seconds behind at least, six at most
+MAX_IN_FLIGHT = 150
 SEND_BUFFER = 128 * 1024  # the kernel's share per socket: a stalled page shows up soon
 MAX_KEPT = 512  # parts whose layers a look keeps, to send again when the very part comes back
 

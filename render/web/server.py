@@ -257,7 +257,8 @@ class WebServer:
         cartoon = self.pose.pose(now, target, move_head=False)
         head = self._head_matrix()
         shown = {} if self._shown is None else self._shown.parts
-        parts = ({n for n, part in cartoon.parts.items() if not _same_part(part, shown[n])}
+        parts = ({n for n, part in cartoon.parts.items()  # (most are the very same objects)
+                  if part is not shown[n] and not _same_part(part, shown[n])}
                  if cartoon.parts.keys() == shown.keys() else None)  # None: a part came or went
         if parts == set() and head == self._head and info.get("seq") is None:
             return

@@ -18,8 +18,8 @@
                  applied: [], drawn: [], bad: 0};
   window.pictoon = stats;
   let pending = [];  // frames taken since the last animation frame: [stream, seq, t_wall, t]
-  const ACK_EVERY = 50;  // messages between two {"got": n} (two seconds of frames: each wakes
-                         // the server, 20 pages a few tenths of a percent of a core), and ...
+  const ACK_EVERY = 100;  // messages between two {"got": n} (four seconds of frames: each
+                          // wakes the server, some 1 ms beside 20 busy pages), and ...
   const ACK_IDLE = 200;  // ... ms without a message: a page the server skips says it caught up
   let ws = null, retry = 250, resizeTimer = null, taken = 0, acked = 0, idleTimer = null;
 
