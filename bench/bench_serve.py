@@ -219,14 +219,23 @@ def whole_face(frames: list[LipFrame], size: int) -> float:
     return 1000 * cpu / len(frames)
 
 
+def client_script(site: Path | None = None) -> Path:
+    """The Python page clients (serve_baseline.py) of the tree installed at `site` by
+    `revisions.export` (this tree's for None): a revision's server is measured with clients
+    that acknowledge as its own page does (a server skips a page that acknowledges less often
+    than it expects, and would look cheaper for it)."""
+    theirs = None if site is None else site.parent / "src" / "bench" / "serve_baseline.py"
+    return theirs if theirs is not None and theirs.exists() else ROOT / "bench" / "serve_baseline.py"
+
+
 def python_pages(bind: str, seconds: float, cmd: list[str] | None = None,
-                 pages: int = 20) -> float:
+                 pages: int = 20, client: Path | None = None) -> float:
     """Server CPU (fraction of a core) of `pictoon serve` (or `cmd`) with `pages` Python
     WebSocket clients of a 160 px page on it (serve_baseline.py pages), the daemon's stream
     at `bind`."""
     with Server(connect=bind, cmd=cmd) as server:
         url = server.base.replace("http://", "ws://") + "ws?size=160"
-        clients = subprocess.Popen([sys.executable, str(ROOT / "bench" / "serve_baseline.py"),
+        clients = subprocess.Popen([sys.executable, str(client or client_script()),
                                     "pages", url, str(pages), str(seconds + 4)])
         time.sleep(3.0)
         cpu0, t0 = cpu_seconds(server.process.pid), time.monotonic()
@@ -236,35 +245,36 @@ def python_pages(bind: str, seconds: float, cmd: list[str] | None = None,
     return cpu
 
 
-def side_by_side(bind: str, seconds: float, cmds: list[list[str]], pages: int = 20
-                 ) -> list[float]:
+def side_by_side(bind: str, seconds: float, cmds: list[list[str]], pages: int = 20,
+                 clients: list[Path] | None = None) -> list[float]:
     """Server CPU (fraction of a core) of each of the servers `cmds`, all running at once on
     the daemon's stream at `bind`, each with its own `pages` Python clients of a 160 px page:
     measured over the same seconds, so the machine's load (shared, and moving by half from
     one minute to the next) weighs on each alike."""
     with ExitStack() as stack:
         servers = [stack.enter_context(Server(connect=bind, cmd=cmd)) for cmd in cmds]
-        clients = [subprocess.Popen([sys.executable, str(ROOT / "bench" / "serve_baseline.py"),
-                                     "pages", server.base.replace("http://", "ws://")
-                                     + "ws?size=160", str(pages), str(seconds + 4)])
-                   for server in servers]
+        scripts = clients or [client_script()] * len(servers)
+        pages_run = [subprocess.Popen([sys.executable, str(script), "pages",
+                                       server.base.replace("http://", "ws://") + "ws?size=160",
+                                       str(pages), str(seconds + 4)])
+                     for server, script in zip(servers, scripts)]
         time.sleep(3.0)
         cpu0, t0 = [cpu_seconds(s.process.pid) for s in servers], time.monotonic()
         time.sleep(seconds)
         spent = [cpu_seconds(s.process.pid) - c for s, c in zip(servers, cpu0)]
         wall = time.monotonic() - t0
-        for c in clients:
+        for c in pages_run:
             c.wait(30)
     return [c / wall for c in spent]
 
 
 def lagging(bind: str, seconds: float, cmd: list[str] | None, slow: bool, pages: int = 5,
-            delay: float = 0.06) -> dict:
+            delay: float = 0.06, client: Path | None = None) -> dict:
     """A page that cannot keep up beside `pages` that can: server CPU (fraction of a core) of
     `pictoon serve` (or `cmd`) with `pages` Python clients of a 160 px page and, if `slow`,
     one more of the same look that takes a message every `delay` seconds (serve_baseline.py
     slow: 1 / `delay` a second, under the stream's 25); what each client got (`Tally`)."""
-    base = [sys.executable, str(ROOT / "bench" / "serve_baseline.py")]
+    base = [sys.executable, str(client or client_script())]
     with tempfile.TemporaryDirectory() as tmp, Server(connect=bind, cmd=cmd) as server:
         url = server.base.replace("http://", "ws://") + "ws?size=160"
         out = Path(tmp)
@@ -301,7 +311,8 @@ def lagging_rounds(rev: str | None, rounds: int, seconds: float) -> None:
             for i in range(rounds):
                 cases = [(label, slow) for label in trees for slow in (True, False)]
                 for label, slow in cases if i % 2 == 0 else cases[::-1]:
-                    r = lagging(bind, seconds, serve_cmd(trees[label][1], bind), slow)
+                    r = lagging(bind, seconds, serve_cmd(trees[label][1], bind), slow,
+                                client=client_script(trees[label][1]))
                     runs.setdefault((label, slow), []).append(r)
                     print(f"   round {i + 1}, {label}, {'a lagging page' if slow else 'no lagging page'}"
                           f" (load {load()}): " + lag_line(r), flush=True)
@@ -357,7 +368,9 @@ def against(rev: str, rounds: int, seconds: float) -> None:
                 bare_cmd = [sys.executable, str(ROOT / "bench" / "serve_baseline.py"), "bare",
                             bind, str(free_port()), str(size)]
                 together = side_by_side(bind, seconds, [serve_cmd(trees[label][1], bind)
-                                                        for label in order] + [bare_cmd])
+                                                        for label in order] + [bare_cmd],
+                                        clients=[client_script(trees[label][1])
+                                                 for label in order] + [client_script()])
                 print(f"   round {i + 1}, side by side (load {load()}): 20 Python clients each, "
                       + ", ".join(f"{label} {100 * c:.1f} %" for label, c
                                   in zip([*order, "bare broadcast"], together)), flush=True)
@@ -365,7 +378,8 @@ def against(rev: str, rounds: int, seconds: float) -> None:
                     site = trees[label][1]
                     r: dict = {"load": load(), "together": together[order.index(label)],
                                "together_bare": together[-1]}
-                    r["clients"] = python_pages(bind, seconds, serve_cmd(site, bind))
+                    r["clients"] = python_pages(bind, seconds, serve_cmd(site, bind),
+                                                client=client_script(site))
                     with Server(connect=bind, cmd=serve_cmd(site, bind)) as server:
                         with Browser() as browser:
                             r["one"] = measure(browser, server, bind, 1, seconds)
@@ -491,7 +505,9 @@ def stages(bind: str, seconds: float, pages: int = 20) -> tuple[float, int, list
         server = WebServer(Pose(sample_cartoon(), life=make_life(None)), bind, LipMotion(0.3, 0.4),
                            port=0)
         with InProcess(server) as running:
-            clients = subprocess.Popen([sys.executable, str(ROOT / "bench" / "serve_baseline.py"),
+            import pictoon  # the tree this process serves (a revision's, under --against)
+            site = Path(pictoon.__file__).resolve().parent.parent
+            clients = subprocess.Popen([sys.executable, str(client_script(site)),
                                         "pages", running.ws("/ws", size="160"), str(pages),
                                         str(2 * seconds + 4)])
             time.sleep(2.0 + seconds)
