@@ -65,7 +65,7 @@ demo: setup
 # (cli/ is pictoon, protocol/ is pictoon.protocol, ...) with links to the folders.
 SHIPPED := protocol generator daemon render editor
 lint: setup
-	$(VENV)/bin/ruff check $(SHIPPED) cli tools
+	$(VENV)/bin/ruff check $(SHIPPED) cli tools bench
 	@rm -rf build/typecheck && mkdir -p build/typecheck/pictoon
 	@for f in cli/*.py cli/commands; do ln -s "$(CURDIR)/$$f" build/typecheck/pictoon/; done
 	@for d in $(SHIPPED); do ln -s "$(CURDIR)/$$d" build/typecheck/pictoon/$$d; done

@@ -40,7 +40,7 @@ def bench_templates() -> None:
     print(f"baseline: copying the cartoon {base * 1e3:.3f} ms")
     worst = 0.0
     for name, t in library().items():
-        dt = min(per_call(lambda: t.apply(c, 0.8), 50) for _ in range(3))
+        dt = min(per_call(lambda t=t: t.apply(c, 0.8), 50) for _ in range(3))
         worst = max(worst, dt)
         print(f"  apply {name:<10} {dt * 1e3:6.3f} ms  ({dt / base:5.1f} x copy)")
     print(f"template apply, worst: {worst * 1e3:.2f} ms (target <= 5 ms): "
@@ -48,11 +48,10 @@ def bench_templates() -> None:
 
 
 def bench_window(seconds: float = 4.0) -> None:
-    from xvfb import Xvfb
-
     from pictoon.editor.app import PANEL
     from pictoon.protocol.sample import sample_cartoon
     from pictoon.render import Renderer
+    from xvfb import Xvfb
 
     c = sample_cartoon()
     x = Xvfb().start()

@@ -35,6 +35,7 @@ described at `person_reference`. Pose: the test portraits rolled by up to 20 deg
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import statistics
 import sys
@@ -53,6 +54,7 @@ from gen_b_fixtures import above_chin, backdrop_mask, filled, iou  # noqa: E402
 def face_256(name: str) -> np.ndarray:
     """A 256 x 256 face photo: the portrait's upper square, scaled."""
     import cv2
+
     from pictoon.generator.photo import load_photo
     img, _ = load_photo(PORTRAITS / f"{name}.jpg")
     side = min(img.shape[:2])
@@ -124,16 +126,19 @@ def bench_training() -> tuple[float, int]:
     return time.perf_counter() - t, len(pairs)
 
 
+@functools.lru_cache(maxsize=1)
+def _five_point_model():
+    """dlib's 5-point model, loaded once."""
+    import dlib
+
+    from pictoon.generator.landmarks import model_path
+    return dlib.shape_predictor(str(model_path("shape_predictor_5_face_landmarks.dat")))
+
+
 def five_point_eyes(photo: np.ndarray, box) -> tuple[np.ndarray, np.ndarray]:
     """Eye centres from dlib's 5-point model (trained apart from the 68-point one)."""
     import dlib
-    from pictoon.generator.landmarks import model_path
-    global _P5
-    try:
-        _P5
-    except NameError:
-        _P5 = dlib.shape_predictor(str(model_path("shape_predictor_5_face_landmarks.dat")))
-    s = _P5(photo, dlib.rectangle(*(int(round(v)) for v in box)))
+    s = _five_point_model()(photo, dlib.rectangle(*(int(round(v)) for v in box)))
     q = np.array([(p.x, p.y) for p in s.parts()], float)
     eyes = sorted([q[0:2].mean(axis=0), q[2:4].mean(axis=0)], key=lambda e: e[0])
     return eyes[0], eyes[1]
@@ -143,6 +148,7 @@ def other_photos(tmp: Path) -> list[Path]:
     """Real photos that are not portraits: frames of the four GRID clips (ffmpeg) at 0.5, 1.5
     and 2.5 s, and scikit-image's astronaut."""
     import subprocess
+
     from PIL import Image
     from skimage import data
     out = []
@@ -329,6 +335,7 @@ def head_ious(cartoonizer, photos: list[tuple[str, np.ndarray]], backdrop: bool 
 def fs2k_photos(limit: int) -> list[tuple[str, np.ndarray]]:
     """FS2K photos flagged as turned less than 30 degrees, every k-th to `limit`."""
     import csv
+
     from pictoon.generator.photo import load_photo
     root = ROOT.parent / "shared" / "data" / "fs2k_train"
     rows = [r for r in csv.DictReader((root / "pairs.csv").open())
@@ -375,11 +382,12 @@ def contact_sheet(results, path: Path, columns: int = 3, height: int = 180) -> N
     """photo | expected sketch | cartoon (paper, colour) for every result, in `columns`
     columns."""
     from PIL import Image
+
     from pictoon.generator.report import contact_row
     from pictoon.protocol.atomic import atomic_path
     from pictoon.render.gl import render_image
     rows = []
-    for name, photo, r in results:
+    for _name, photo, r in results:
         paper, colour = (render_image(r.cartoon, None, "ink", t) for t in ("paper", "colour"))
         gap = np.full((paper.shape[0], max(2, paper.shape[1] // 50), 3), 255, np.uint8)
         rows.append(contact_row(photo, r.t_prime, np.hstack([paper, gap, colour]), height))
@@ -399,6 +407,7 @@ def contact_sheet(results, path: Path, columns: int = 3, height: int = 180) -> N
 
 def steps_picture(results, path: Path) -> None:
     from PIL import Image
+
     from pictoon.generator.report import pipeline_strip
     from pictoon.protocol.atomic import atomic_path
     from pictoon.render.gl import render_image

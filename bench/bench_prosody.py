@@ -39,8 +39,9 @@ class _NoProsody:
 
 def speech(rate: int) -> np.ndarray:
     """The four GRID clips, end to end, at `rate`."""
-    from prosody_fixtures import grid_clips
     from scipy.signal import resample_poly
+
+    from prosody_fixtures import grid_clips
 
     return np.concatenate([resample_poly(x, rate, r).astype(np.float32)
                            for _, x, r in grid_clips()])

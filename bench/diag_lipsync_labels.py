@@ -99,7 +99,7 @@ def main() -> int:
     args = p.parse_args()
     if shutil.which("festival") is None:
         print("diag_lipsync_labels: error: needs Festival and its voice "
-              f"(apt-get install festival festvox-us-slt-hts)", file=sys.stderr)
+              "(apt-get install festival festvox-us-slt-hts)", file=sys.stderr)
         return 2
     from pictoon.commands.train_lips import read_video
     from pictoon.daemon.articulation import Articulator

@@ -7,10 +7,11 @@ Every pair of glasses on the held-out portraits (`generator/training/glasses/lab
 test set, never used to choose a cut) and on Grace Hopper (matplotlib's photo, an everyday test
 photo) and the other everyday photos with glasses (a GRID speaker's video frame, a variant of
 each; cartoonized whole, then cut round the head), each as photo | cartoon in the `pencil`
-stroke look on paper | in the `colour` theme, three pairs to a row, grouped by the frame as drawn: thick, thin, rimless, then the pairs not
-found; each photo captioned with the frame the eye sees (labels.json's `frames`) and the one
-drawn. The first row is three calibration portraits (where the cuts were chosen), one of each
-kind side by side. Each cell is cropped to the face and the whole scaled by 3/4.
+stroke look on paper | in the `colour` theme, three pairs to a row, grouped by the frame as
+drawn: thick, thin, rimless, then the pairs not found; each photo captioned with the frame the
+eye sees (labels.json's `frames`) and the one drawn. The first row is three calibration
+portraits (where the cuts were chosen), one of each kind side by side. Each cell is cropped to
+the face and the whole scaled by 3/4.
 """
 
 from __future__ import annotations

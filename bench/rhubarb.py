@@ -90,12 +90,12 @@ def rhubarb_opening(audio: np.ndarray, rate: int, n_frames: int,
 def clips(s1_count: int):
     """(set, name, audio, rate, tracked opening) for the four GRID clips (tracked here with dlib,
     as bench_lipsync.grid does) and `s1_count` grid_s1 sentences spread over the corpus."""
+    from bench_lipsync import GRID
+
     from pictoon.commands.train_lips import read_video
     from pictoon.daemon.audio import read_audio
     from pictoon.daemon.lipspace import read_landmarks, tracked_opening
     from pictoon.generator.landmarks import LandmarkDetector
-
-    from bench_lipsync import GRID
 
     detector = LandmarkDetector(light=False, dlib_predictor=True)
     for path in sorted(GRID.glob("*.mpg")):
@@ -109,6 +109,7 @@ def clips(s1_count: int):
 
 def main() -> int:
     from bench_lipsync import log_rms, opening
+
     from pictoon.daemon.lipspace import lag0_r
     from pictoon.daemon.model import LipModel
 
