@@ -91,9 +91,12 @@ def encode_expression(cue: ExpressionCue) -> bytes:
     return TOPIC_EXPRESSION + bytes([VERSION]) + body
 
 
+_NOT_FINITE = "a point, scalar or weight is not a finite number"
+
+
 def _finite(what: str, *arrays: np.ndarray) -> None:
     if not all(np.isfinite(a).all() for a in arrays):
-        raise ProtocolError(f"{what}: a point, scalar or weight is not a finite number")
+        raise ProtocolError(f"{what}: {_NOT_FINITE}")
 
 
 def _no_constants(name: str):
@@ -227,7 +230,7 @@ def _decode_lip(msg: bytes) -> LipFrame:
     # number is (one reduction an array, where `_finite` takes two and a generator)
     if not math.isfinite(np.add.reduce(points, None, np.float64)
                          + np.add.reduce(tail, None, np.float64)):
-        raise ProtocolError("lip frame: a point, scalar or weight is not a finite number")
+        raise ProtocolError(f"lip frame: {_NOT_FINITE}")
     return LipFrame(seq=seq, t=t, points=points, scalars=dict(zip(names, tail[:n_scalars].tolist())),
                     weights=tail[n_scalars:], t_wall=t_wall, duration=duration, model_id=model_id,
                     stream_id=stream_id)
