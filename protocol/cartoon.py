@@ -79,7 +79,7 @@ opening is drawn (`mouth.teeth_shape`)."""
 NECK = "neck"
 """The part of this name (fill `skin`, lines `left` and `right`: the neck's sides from under
 the jaw down) is filled between its two lines and a sag across their lower ends
-(`look.neck_fill`); older documents have none."""
+(`regions.neck_fill`); older documents have none."""
 
 
 def is_teeth(part: "Part", line: "Line") -> bool:

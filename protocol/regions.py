@@ -136,7 +136,8 @@ def _hair_region(paths: Paths, centre: np.ndarray) -> tuple[np.ndarray, list[np.
     strokes from its span's top down to their end on that side: the hairline stops above the
     ear, and a patch wide at the temple cut at its angle left a wedge of skin in the hair.
     Hair given as closed lines, or without `back` strokes, is its lines chained end to end."""
-    outer = [(p, c) for ln, p, c in paths if ln.name.startswith("back") and not c]
+    outer: list[tuple[np.ndarray, bool]] = [(p, c) for ln, p, c in paths
+                                            if ln.name.startswith("back") and not c]
     if not outer or any(c for _, _, c in paths):
         whole = _chain([(p, c) for _, p, c in paths])
         return whole, [whole]
@@ -357,7 +358,7 @@ def _underside(hat: np.ndarray, jaw: np.ndarray) -> np.ndarray:
     return near
 
 
-def _covering(paths: Paths, need: set[int], allowed: set[int]) -> list[tuple[np.ndarray, bool]]:
+def _covering(paths, need: set[int], allowed: set[int]) -> list[tuple[np.ndarray, bool]]:
     """The drawn mouth lines that keep to the lip points `allowed`, if together they pass
     through every point in `need` (so they outline a region); else none."""
     mine = [(ln, p, c) for ln, p, c in paths if ln.lip_indices and set(ln.lip_indices) <= allowed]

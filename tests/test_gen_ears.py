@@ -122,7 +122,7 @@ def test_ears_follow_the_mask():
 def test_ear_region_closes_along_the_jaw():
     """An ear's fill runs back along the jaw between its ends, not across its chord, and the
     face's outline takes the ear in place of the jaw's stretch beside it."""
-    from pictoon.protocol.look import ear_region, with_ears
+    from pictoon.protocol.regions import ear_region, with_ears
 
     t = np.linspace(0, np.pi, 60)
     jaw = np.stack([100 - 80 * np.cos(t), 100 + 100 * np.sin(t)], axis=1)  # a U, left end first

@@ -16,8 +16,9 @@ from pictoon.generator.hair import to_face, to_photo
 from pictoon.generator.line_template import FaceFrame
 from pictoon.protocol.cartoon import NECK, Cartoon, Line, Part, load
 from pictoon.protocol.geometry import catmull_rom
-from pictoon.protocol.look import neck_fill, resolve
+from pictoon.protocol.look import resolve
 from pictoon.protocol.look import theme as theme_of
+from pictoon.protocol.regions import neck_fill
 
 from gen_b_fixtures import above_chin, backdrop_mask, cartoon_of, filled, iou, photo, portrait_lists
 
