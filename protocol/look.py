@@ -3,7 +3,8 @@ fills and strokes every drawing path paints (OpenGL and SVG alike, so both show 
 
 A stroke look's geometry (width, taper, wobble) is shared by every path; its shading (pencil grain,
 the brush texture) is the renderer's, and SVG shows such strokes as solid ink. Fills come from
-parts that name a fill kind (`hair`, `skin`, `lips`) and are painted under all strokes.
+parts that name a fill kind (`hair`, `skin`, `lips`) and are painted under all strokes; this
+says which part paints which kind, `regions` finds their polygons.
 """
 
 from __future__ import annotations
