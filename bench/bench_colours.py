@@ -44,7 +44,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 from sheets import grid, write  # noqa: E402
 
 import photo_light  # noqa: E402  (tests/)
-from pictoon.generator import colours, facial_hair, hair, light  # noqa: E402
+from pictoon.generator import colours, facial_hair, hair_mask, light  # noqa: E402
 from pictoon.generator.landmarks import default_detector  # noqa: E402
 from pictoon.generator.style import resolve_style  # noqa: E402
 
@@ -80,7 +80,7 @@ class Fills:
             lm = self.detector.find(rgb).points
         except Exception:  # the detector's refusals: counted as a lost photo
             return None
-        seg = hair.segment(rgb, lm, self.model)
+        seg = hair_mask.segment(rgb, lm, self.model)
         found = facial_hair.find(rgb, lm)
         fills = []
         for correction in (NONE, light.measure(rgb, lm)):
@@ -251,7 +251,7 @@ def look_rows(which: str, fills: Fills, versions: dict[str, types.ModuleType]) -
     for name, band in LOOKS[which].items():
         photo = photos[name]
         lm = fills.detector.find(photo).points
-        seg = hair.segment(photo, lm, fills.model)
+        seg = hair_mask.segment(photo, lm, fills.model)
         correction = light.measure(photo, lm)
         pix = correction.lab(photo)[colours.inner(seg.hair, FaceFrame.of(lm))]
         lum = pix[:, 0]
@@ -325,7 +325,7 @@ def hue_rows(which: str, fills: Fills, versions: dict[str, types.ModuleType],
             lm = fills.detector.find(photo).points
         except Exception:  # the detector's refusals
             continue
-        seg = hair.segment(photo, lm, fills.model)
+        seg = hair_mask.segment(photo, lm, fills.model)
         correction = light.measure(photo, lm)
         got = {k: m.photo_colours(photo, seg, lm, correction).get("hair")
                for k, m in versions.items()}
@@ -383,7 +383,7 @@ def hue_sheet(path: str, which: str, names: list[str], fills: Fills,
         photo = photos[name]
         cartoon = make(photo).cartoon
         lm = cartoon.landmarks
-        seg = hair.segment(photo, lm, fills.model)
+        seg = hair_mask.segment(photo, lm, fills.model)
         correction = light.measure(photo, lm)
         cell = [photo]
         for m in versions.values():

@@ -57,7 +57,7 @@ MEASURES = ("eye aspect ratio", "mouth width / face width", "upper lip thickness
 
 def _face(points: np.ndarray, lm: np.ndarray) -> np.ndarray:
     """Points in the face's axes (eyes level, one IOD a unit), from the photo's landmarks."""
-    from pictoon.generator.hair import to_face
+    from pictoon.generator.hair_model import to_face
     from pictoon.generator.line_template import FaceFrame
 
     return to_face(FaceFrame.of(lm), points)

@@ -84,7 +84,7 @@ def measure(photos: list[Path], sheet: str | None) -> None:
 
     from gen_b_fixtures import above_chin, filled, iou
     from pictoon.editor import ops
-    from pictoon.generator import hair, headwear
+    from pictoon.generator import hair_mask, headwear
     from pictoon.generator.cartoonize import Cartoonizer
     from pictoon.generator.photo import load_photo
     from pictoon.generator.style import resolve_style
@@ -92,14 +92,14 @@ def measure(photos: list[Path], sheet: str | None) -> None:
     from pictoon.render import render_image
 
     cues: list[str | None] = []
-    original = hair.find_headwear
+    original = hair_mask.find_headwear
 
-    def spy(*args):  # the cue that find() judged (its arguments as `hair.segment` passes them)
+    def spy(*args):  # the cue that find() judged (its arguments as `hair_mask.segment` passes them)
         lab, frame, hair_mask, person, band, f = args[:6]
         cues.append(headwear.cue(lab, band & hair_mask, person, frame, f, hair_mask))
         return original(*args)
 
-    hair.find_headwear = spy
+    hair_mask.find_headwear = spy
     cartoonize = Cartoonizer(resolve_style(None))
     model = cartoonize.style.hair_model
     rows, cells = [], []
@@ -111,7 +111,7 @@ def measure(photos: list[Path], sheet: str | None) -> None:
             print(f"{path.stem}: refused ({e})")
             continue
         cues.clear()
-        seg = hair.segment(rgb, r.face.points, model)
+        seg = hair_mask.segment(rgb, r.face.points, model)
         c = r.cartoon
         keep = above_chin(rgb.shape[:2], r.face.points)
         v = iou(filled(c) & keep, person_reference(rgb) & keep)
@@ -132,7 +132,7 @@ def measure(photos: list[Path], sheet: str | None) -> None:
                 render_image(off, None, "ink", "colour")[..., :3], masks)])
             cv2.putText(cell, f"{path.stem} {v:.2f}", (3, 14), 0, 0.45, (255, 0, 0), 1)
             cells.append(cv2.resize(cell, (880, 220)))
-    hair.find_headwear = original
+    hair_mask.find_headwear = original
     if rows:
         v = np.array([x[2] for x in rows])
         print(f"{len(rows)} cartoons: hat found {sum(x[0] for x in rows)}, drawn "

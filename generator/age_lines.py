@@ -24,7 +24,7 @@ import numpy as np
 from pictoon.protocol.cartoon import Line, Part
 
 from .gauss import gaussian_filter
-from .hair import to_face, to_photo
+from .hair_model import to_face, to_photo
 from .line_template import FaceFrame
 from .masks import face_crop, poly_mask
 from .strands import disc

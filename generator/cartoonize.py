@@ -139,7 +139,7 @@ class Cartoonizer:
         from the person less the hair (None without a hair model: no person mask), and the
         ears seen beside the jaw (`ears.fits`; None without a hair model: the matched ones
         stay)."""
-        from . import ears, hair, light, ornament
+        from . import ears, hair, hair_mask, light, ornament
         from .age_lines import age_part
         from .colours import photo_colours
         from .facial_hair import FILL, facial_hair_parts
@@ -155,7 +155,7 @@ class Cartoonizer:
             photo = cv2.resize(photo, size, interpolation=cv2.INTER_AREA)
             ratio = np.array([size[0] / w, size[1] / h])
             landmarks = (landmarks + 0.5) * ratio - 0.5  # pixel centres onto pixel centres
-        seg = None if model is None else hair.segment(photo, landmarks, model)
+        seg = None if model is None else hair_mask.segment(photo, landmarks, model)
         if seg is not None:  # the hair whole under a flower crown, a headband
             seg = ornament.rehair(photo, seg, landmarks, model)
         parts = ({} if seg is None

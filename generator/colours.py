@@ -16,7 +16,7 @@ import cv2
 import numpy as np
 
 from . import light
-from .hair import Segmentation
+from .hair_mask import Segmentation
 from .line_template import FaceFrame
 from .masks import skin_sample
 

@@ -21,7 +21,8 @@ import numpy as np
 
 from pictoon.protocol.cartoon import Part
 
-from .hair import Segmentation, to_face, to_photo
+from .hair_mask import Segmentation
+from .hair_model import to_face, to_photo
 from .line_template import FaceFrame
 
 SIDES = {"ear_left": -1, "ear_right": 1}

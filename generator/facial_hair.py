@@ -35,7 +35,7 @@ from pictoon.protocol.geometry import along, arc_lengths
 
 from . import light, strands
 from .colours import lab_hex
-from .hair import to_face
+from .hair_model import to_face
 from .line_template import FaceFrame
 from .masks import Gauss, fill_holes, poly_mask, simplify
 

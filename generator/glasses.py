@@ -33,7 +33,7 @@ from pictoon.protocol.cartoon import Line, Part
 
 from .age_lines import bridge_box, ridges
 from .glasses_look import KINDS, LOOK, FrameLook, LookParams, Profiles, measure, to_lab
-from .hair import to_face, to_photo
+from .hair_model import to_face, to_photo
 from .line_template import FaceFrame
 from .masks import FaceCrop, face_crop, poly_mask
 from .strands import disc

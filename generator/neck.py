@@ -21,7 +21,7 @@ import numpy as np
 
 from pictoon.protocol.cartoon import NECK, Line, Part
 
-from .hair import to_face, to_photo
+from .hair_model import to_face, to_photo
 from .line_template import FaceFrame
 
 NAME = NECK

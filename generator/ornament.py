@@ -2,7 +2,7 @@
 
 `headwear.find` keeps an ornament's own pixels only (`headwear.ornament`: the hair shows
 between its pieces, where a hat covers the crown), but the hair mask it was found in
-is already wrong: the crown band's colour that `hair.segment` took for the hair's was the
+is already wrong: the crown band's colour that `hair_mask.segment` took for the hair's was the
 flowers'. Here the photo is segmented again with the ornament painted out (OpenCV's Telea
 inpainting from the hair and backdrop round it), so the hair is found as it is without it; the
 ornament stays head-wear, drawn over that hair (`hair.outline_part` outlines hair and ornament
@@ -28,7 +28,7 @@ import numpy as np
 from pictoon.protocol.cartoon import Part
 from pictoon.protocol.look import ORNAMENT, piece_kind
 
-from . import hair, light, strands
+from . import hair_mask, hair_model, light, strands
 from .colours import inner, lab_hex
 from .headwear import UNLIKE, ornament, vivid_pixels
 from .line_template import FaceFrame
@@ -36,7 +36,8 @@ from .masks import poly_mask, skin_sample
 from .person import head_box
 
 if TYPE_CHECKING:
-    from .hair import HairModel, Segmentation
+    from .hair_mask import Segmentation
+    from .hair_model import HairModel
 
 CROWNED = 0.6
 """Least area (iods squared) of the colourful pixels above the brows (`_crowned`) for a tight
@@ -54,12 +55,12 @@ def worn_on_hair(seg: "Segmentation", landmarks: np.ndarray) -> bool:
     is an ornament (`headwear.ornament`)."""
     if seg.headwear is None or seg.person is None:
         return False
-    return ornament(seg.headwear, hair.face_xy(FaceFrame.of(landmarks), seg.head.shape))
+    return ornament(seg.headwear, hair_model.face_xy(FaceFrame.of(landmarks), seg.head.shape))
 
 
 def rehair(photo: np.ndarray, seg: "Segmentation", landmarks: np.ndarray,
            model: "HairModel | None") -> "Segmentation":
-    """`seg` (of the photo `photo` (h, w, 3) with `landmarks` (68, 2), by `hair.segment` with
+    """`seg` (of the photo `photo` (h, w, 3) with `landmarks` (68, 2), by `hair_mask.segment` with
     `model`) with the hair found again under an ornament, the ornament its head-wear; `seg`
     itself where there is no ornament."""
     both = True  # the person from both of the model's framings
@@ -67,7 +68,7 @@ def rehair(photo: np.ndarray, seg: "Segmentation", landmarks: np.ndarray,
         if (seg.person is None or not _past_photo(photo.shape[:2], landmarks)
                 or not _crowned(photo, seg, landmarks)):
             return seg
-        first = hair.segment(photo, landmarks, model, both=False)
+        first = hair_mask.segment(photo, landmarks, model, both=False)
         if not worn_on_hair(first, landmarks):
             return seg
         assert first.headwear is not None
@@ -76,7 +77,7 @@ def rehair(photo: np.ndarray, seg: "Segmentation", landmarks: np.ndarray,
     iod = FaceFrame.of(landmarks).iod
     out = cv2.dilate(seg.headwear.astype(np.uint8), strands.disc(PAINT_OUT * iod))
     # painted out, the ornament's place reads as backdrop to the cut framing as well
-    again = hair.segment(cv2.inpaint(photo, out, max(3.0, 0.1 * iod), cv2.INPAINT_TELEA),
+    again = hair_mask.segment(cv2.inpaint(photo, out, max(3.0, 0.1 * iod), cv2.INPAINT_TELEA),
                          landmarks, model, both)
     rim = out > 0  # the hair's colour is sampled from the photo: off the ornament's rim too
     return replace(again, hair=again.hair & ~rim, headwear=seg.headwear, person=seg.person,
@@ -118,7 +119,7 @@ def _crowned(photo: np.ndarray, seg: "Segmentation", landmarks: np.ndarray) -> b
     there (Lab distance over `headwear.UNLIKE` from its median) - a cheap test on the photo
     before segmenting it again."""
     frame = FaceFrame.of(landmarks)
-    f = hair.face_xy(frame, photo.shape[:2])
+    f = hair_model.face_xy(frame, photo.shape[:2])
     band = (f[..., 1] < -0.4) & (f[..., 1] > -3.0) & (np.abs(f[..., 0]) < 2.0)
     own = seg.hair & (f[..., 1] < -0.4)
     lab = _lab_of(photo, band | own | skin_sample(frame, band.shape))

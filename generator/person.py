@@ -78,7 +78,7 @@ def framings(rgb: np.ndarray, box: tuple[float, float, float, float], both: bool
     photo's frame (only what the photo shows, squeezed as MediaPipe squeezes any picture): None
     where the box lies inside the photo (the two are one) or with `both` False. The hair step
     takes the cut framing alone beside the person both found (hair hanging beside the neck that
-    the padded one misses: `hair._loose_person`)."""
+    the padded one misses: `hair_mask._loose_person`)."""
     h, w = rgb.shape[:2]
     x0, y0, x1, y1 = (int(round(v)) for v in box)
     x1, y1 = max(x1, x0 + 1), max(y1, y0 + 1)

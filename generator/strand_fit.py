@@ -32,7 +32,7 @@ import numpy as np
 from pictoon.protocol.cartoon import Part
 from pictoon.protocol.face import interocular
 
-from . import hair, strands
+from . import hair, hair_mask, hair_model, strands
 from .line_score import TOLERANCE, artist_ink, part_lines, score, thin
 from .line_template import FaceFrame
 
@@ -82,13 +82,13 @@ class Sample:
 
 
 def sample(photo: np.ndarray, landmarks: np.ndarray, ink: np.ndarray,
-           model: hair.HairModel | None, params: strands.StrandParams = strands.DEFAULT
+           model: hair_model.HairModel | None, params: strands.StrandParams = strands.DEFAULT
            ) -> Sample | None:
     """The pair of the RGB `photo` (H, W, 3) with face `landmarks` (68, 2) and its drawing's
     `ink` (H, W, in [0, 1]) readied for the search, its hair segmented with `model` as
     cartoonize does; None where cartoonize would draw no strands (no hair outline, a bald
     crown, hair too small)."""
-    seg = hair.segment(photo, landmarks, model)
+    seg = hair_mask.segment(photo, landmarks, model)
     outline = hair.outline_part(seg, landmarks)
     field = None if seg.bald or outline is None else strands.photo_field(photo, seg.hair,
                                                                           landmarks, params)

@@ -2,7 +2,7 @@
 
 It holds the mean shape of the training faces (the aligned frame), the aligned training
 photos and their rasterised drawings (the samples of the non-parametric sampler), the line
-template priors and the hair model (JSON, from `line_template.py` and `hair.py`), the stroke
+template priors and the hair model (JSON, from `line_template.py` and `hair_model.py`), the stroke
 look per line, and the hair strands' parameters (`strands.StrandParams`; a file without them,
 written before they were learnt, draws the hand-set ones). One numpy `.npz` (no pickles):
 arrays plus a JSON header with a schema name and version; `load_style` checks every piece and
@@ -45,7 +45,7 @@ class Style:
     photos: np.ndarray  # (N, SIZE, SIZE) uint8 aligned gray training photos
     drawings: np.ndarray  # (N, SIZE, SIZE) uint8 aligned ink of their drawings, 255 = line
     priors: dict[str, Any]  # line_template.TemplatePriors.to_dict()
-    hair: dict[str, Any] | None = None  # hair.HairModel.to_dict()
+    hair: dict[str, Any] | None = None  # hair_model.HairModel.to_dict()
     strokes: dict[str, dict[str, Any]] = field(default_factory=dict)
     """Stroke look per line key 'part.name': width in inter-ocular distances, taper, splits."""
     info: dict[str, Any] = field(default_factory=dict)  # training pairs, date, pictoon version
@@ -110,7 +110,7 @@ class Style:
         """The hair model, parsed once from `hair` (None for a style without one)."""
         if self.hair is None:
             return None
-        from .hair import HairModel
+        from .hair_model import HairModel
         return HairModel.from_dict(self.hair)
 
     @cached_property

@@ -176,9 +176,9 @@ def _fit_strands(pairs: list[ReadPair], hair_dict: dict | None,
     `strand_fit.MAX_PAIRS` of them, evenly spread) with the hair model `hair_dict`; None
     without raster drawings of hair that holds strands (vector drawings carry the
     generator's own strands: `strand_fit`'s docstring)."""
-    from . import hair
+    from . import hair_model
 
-    model = None if hair_dict is None else hair.HairModel.from_dict(hair_dict)
+    model = None if hair_dict is None else hair_model.HairModel.from_dict(hair_dict)
     raster = strand_fit.spread([p for p in pairs if p.raster is not None])
     samples = [strand_fit.sample(p.photo, p.landmarks, p.raster, model)
                for p in bar(raster, "reading hair strokes", len(raster))]
@@ -187,11 +187,11 @@ def _fit_strands(pairs: list[ReadPair], hair_dict: dict | None,
 
 
 def _hair_model(pairs: list[ReadPair]) -> dict | None:
-    from . import hair
+    from . import hair_model
 
     lms = [p.landmarks for p in pairs]
     parts = [None if p.parts is None else p.parts.get("hair") for p in pairs]
-    return hair.fit_hair_model(lms, parts).to_dict()
+    return hair_model.fit_hair_model(lms, parts).to_dict()
 
 
 def stroke_look(priors: line_template.TemplatePriors) -> dict[str, dict]:

@@ -8,7 +8,7 @@ import cv2
 import numpy as np
 
 from pictoon.generator import age_lines as al
-from pictoon.generator.hair import to_face, to_photo
+from pictoon.generator.hair_model import to_face, to_photo
 from pictoon.generator.line_template import FaceFrame
 
 from gen_b_fixtures import landmarks, photo

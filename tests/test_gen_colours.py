@@ -8,7 +8,7 @@ import pytest
 
 from gen_fixtures import rgb
 from photo_light import CASTS, Light
-from pictoon.generator import hair, light
+from pictoon.generator import hair_mask, light
 from pictoon.generator.colours import photo_colours
 from pictoon.generator.landmarks import default_detector
 from pictoon.generator.style import resolve_style
@@ -26,7 +26,7 @@ def colours():
 
     def of(photo: np.ndarray) -> dict[str, str]:
         lm = detector.find(photo).points
-        return photo_colours(photo, hair.segment(photo, lm, model), lm)
+        return photo_colours(photo, hair_mask.segment(photo, lm, model), lm)
     return of
 
 
@@ -74,7 +74,7 @@ def test_a_dark_skinned_portrait_is_not_lightened(colours):
     come out no more than 3 L lighter than that."""
     photo = rgb("C001067")
     seg_lm = default_detector().find(photo).points
-    seg = hair.segment(photo, seg_lm, resolve_style(None).hair_model)
+    seg = hair_mask.segment(photo, seg_lm, resolve_style(None).hair_model)
     as_is = _lab(photo_colours(photo, seg, seg_lm, light.Correction())["skin"])[0]
     assert abs(_lab(colours(photo)["skin"])[0] - as_is) < 2
     for lt in (DIM, TUNGSTEN):
@@ -88,7 +88,7 @@ def test_a_tinted_copys_skin_is_not_tinted(colours, name):
     of the original's."""
     photo, warm = rgb(name), TUNGSTEN.apply(rgb(name))
     lm = default_detector().find(warm).points
-    seg = hair.segment(warm, lm, resolve_style(None).hair_model)
+    seg = hair_mask.segment(warm, lm, resolve_style(None).hair_model)
     tinted = _lab(photo_colours(warm, seg, lm, light.Correction())["skin"])[2]
     original, corrected = _lab(colours(photo)["skin"]), _lab(colours(warm)["skin"])
     assert tinted - original[2] > 10  # the light does tint it
@@ -130,7 +130,7 @@ def _hair_pixels(photo: np.ndarray) -> np.ndarray:
     from pictoon.generator.line_template import FaceFrame
 
     lm = default_detector().find(photo).points
-    seg = hair.segment(photo, lm, resolve_style(None).hair_model)
+    seg = hair_mask.segment(photo, lm, resolve_style(None).hair_model)
     return light.measure(photo, lm).lab(photo)[inner(seg.hair, FaceFrame.of(lm))]
 
 
@@ -187,7 +187,7 @@ def test_the_hair_round_a_bald_crown_takes_no_lit_strands():
 
     photo = rgb("B000711")
     lm = default_detector().find(photo).points
-    seg = hair.segment(photo, lm, resolve_style(None).hair_model)
+    seg = hair_mask.segment(photo, lm, resolve_style(None).hair_model)
     assert not seg.bald
     pix = light.measure(photo, lm).lab(photo)[inner(seg.hair, FaceFrame.of(lm))]
     plain = lab_hex(hair_tone(np.median(pix, axis=0)))
@@ -220,6 +220,6 @@ def test_the_colour_theme_paints_the_cartoons_own_colours(sample):
 def test_the_skin_sample_is_one_public_helper():
     """The hair and the colours take the face's skin from one helper (`masks.skin_sample`) (the
     hair's own `_skin_sample`, a fringe left out for its colour model, is another sample)."""
-    from pictoon.generator import colours, hair, masks
+    from pictoon.generator import colours, hair_mask, masks
 
-    assert colours.skin_sample is masks.skin_sample is hair.skin_sample
+    assert colours.skin_sample is masks.skin_sample is hair_mask.skin_sample

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from everyday import sample
-from pictoon.generator import hair, light
+from pictoon.generator import hair_mask, light
 from pictoon.generator.colours import hair_tone, photo_colours
 from pictoon.generator.landmarks import default_detector
 from pictoon.generator.line_template import FaceFrame
@@ -31,11 +31,11 @@ def seen():
 
     def of(photo: np.ndarray):
         lm = detector.find(photo).points
-        return lm, hair.segment(photo, lm, model)
+        return lm, hair_mask.segment(photo, lm, model)
     return of
 
 
-def _core(photo: np.ndarray, lm: np.ndarray, seg: hair.Segmentation) -> np.ndarray:
+def _core(photo: np.ndarray, lm: np.ndarray, seg: hair_mask.Segmentation) -> np.ndarray:
     """A robust estimate of the photo's hair: the median Lab of its mask 0.3 inter-ocular
     distances and more inside the outline, in the 10-90 % lightness band."""
     dist = cv2.distanceTransform(np.pad(seg.hair, 1).astype(np.uint8), cv2.DIST_L2, 5)[1:-1, 1:-1]

@@ -14,7 +14,7 @@ import pytest
 from scipy import ndimage
 
 from pictoon.generator import ears
-from pictoon.generator.hair import to_face
+from pictoon.generator.hair_model import to_face
 from pictoon.generator.line_template import FaceFrame
 from pictoon.protocol.face import interocular
 from pictoon.protocol.look import rgb as hex_rgb

@@ -165,7 +165,7 @@ def test_the_grey_hair_below_a_cap_is_hair(cartoons, name):
     photo: not kept."""
     from gen_b_fixtures import filled
 
-    from pictoon.generator.hair import face_xy
+    from pictoon.generator.hair_model import face_xy
     from pictoon.generator.line_template import FaceFrame
 
     s, cartoon = cartoons[name]

@@ -9,7 +9,7 @@ import cv2
 import numpy as np
 import pytest
 
-from pictoon.generator import hair, masks
+from pictoon.generator import hair, hair_mask, hair_model, masks
 from pictoon.generator.line_template import FaceFrame
 from pictoon.protocol.geometry import arc_lengths
 
@@ -33,12 +33,12 @@ def test_simplification_drops_spurs_and_keeps_large_corners():
     rng = np.random.default_rng(0)
     pts = jagged_square(rng)
     iod = 40.0  # spurs shorter than 0.15 iod = 6 px go
-    out = hair.simplify(pts, iod)
+    out = masks.simplify(pts, iod)
     assert len(out) <= 8
     assert out[:, 1].min() > -1.5  # the spur's tip (y = -4) is gone
     for corner in ([0, 0], [60, 0]):  # both square corners are kept as control points
         assert np.min(np.hypot(*(out - corner).T)) < 2.0
-    splits = hair.corner_splits(out, hair.SPUR * iod)
+    splits = masks.corner_splits(out, masks.SPUR * iod)
     assert len(splits) == 2  # the outline is cut into three strokes at the two corners
     # a long, sharp corner is not a spur
     wedge = np.array([[0.0, 0], [20, -30], [40, 0]])
@@ -47,10 +47,10 @@ def test_simplification_drops_spurs_and_keeps_large_corners():
 
 
 def test_radii_round_trip_and_model_serialises():
-    model = hair.HairModel.untrained()
+    model = hair_model.HairModel.untrained()
     pts = model.contour()
-    assert np.allclose(hair.points_to_radii(pts), model.mean, atol=1e-6)
-    again = hair.HairModel.from_dict(json.loads(json.dumps(model.to_dict())))
+    assert np.allclose(hair_model.points_to_radii(pts), model.mean, atol=1e-6)
+    again = hair_model.HairModel.from_dict(json.loads(json.dumps(model.to_dict())))
     assert np.allclose(again.mean, model.mean)
 
 
@@ -58,7 +58,7 @@ def test_radii_round_trip_and_model_serialises():
 def trained():
     """The back-contour model from the training drawings, and the drawings themselves."""
     ds = drawings()
-    model = hair.fit_hair_model([d.landmarks for d in ds], [d.parts.get("hair") for d in ds])
+    model = hair_model.fit_hair_model([d.landmarks for d in ds], [d.parts.get("hair") for d in ds])
     return model, ds
 
 
@@ -72,17 +72,17 @@ def test_the_shape_model_learns_from_the_drawings(trained):
     # fitting noisy radii of one drawing stays near them
     d = next(d for d in ds if "hair" in d.parts)
     frame = FaceFrame.of(d.landmarks)
-    r = hair.points_to_radii(hair.to_face(frame, np.vstack(
+    r = hair_model.points_to_radii(hair_model.to_face(frame, np.vstack(
         [ln.points for ln in d.parts["hair"].lines if ln.name.startswith("back")])), np.nan)
     noisy = r + np.random.default_rng(1).normal(0, 0.05, r.shape)
-    fit = hair.fit_back(model, noisy)
+    fit = hair_model.fit_back(model, noisy)
     ok = np.isfinite(r)
     assert np.abs(fit[ok] - r[ok]).mean() < 0.1
 
 
 def _back_radii(part, lm) -> np.ndarray:
     pts = np.vstack([ln.points for ln in part.lines if ln.name.startswith("back")])
-    return hair.points_to_radii(hair.to_face(FaceFrame.of(lm), pts), np.nan)
+    return hair_model.points_to_radii(hair_model.to_face(FaceFrame.of(lm), pts), np.nan)
 
 
 @pytest.mark.parametrize("pid", ["B001231", "D000622", "C001053"])
@@ -90,7 +90,7 @@ def test_hair_outline_on_real_portraits_matches_the_drawing(trained, pid):
     """Leave-one-out: the model without this face, the outline against its drawing's."""
     model, ds = trained
     others = [d for d in ds if d.meta.get("photo") != f"{pid}.jpg"]
-    model = hair.fit_hair_model([d.landmarks for d in others],
+    model = hair_model.fit_hair_model([d.landmarks for d in others],
                                 [d.parts.get("hair") for d in others])
     drawing = next(d for d in ds if d.meta.get("photo") == f"{pid}.jpg")
     rgb, lm = photo(pid), landmarks(pid)
@@ -103,12 +103,12 @@ def test_hair_outline_on_real_portraits_matches_the_drawing(trained, pid):
     assert both.mean() > 0.6
     assert np.abs(got[both] - want[both]).mean() < 0.12  # inter-ocular distances
     h, w = rgb.shape[:2]
-    m = 1.5 * hair.WIDTH * FaceFrame.of(lm).iod + 1  # hair cut by the border closes past it
+    m = 1.5 * masks.WIDTH * FaceFrame.of(lm).iod + 1  # hair cut by the border closes past it
     for ln in part.lines:
         assert (ln.points >= -m).all() and (ln.points[:, 0] <= w + m).all()
         assert len(ln.points) <= 60  # simplified: few control points even for long curls
         at = arc_lengths(ln.points)
-        curl = hair.SPUR * FaceFrame.of(lm).iod  # no stub strokes between close corners
+        curl = masks.SPUR * FaceFrame.of(lm).iod  # no stub strokes between close corners
         assert all(at[b] - at[a] >= curl for a, b in zip(ln.splits, ln.splits[1:]))
 
 
@@ -120,7 +120,7 @@ def test_held_out_portraits_get_a_hair_outline_above_the_brows(trained):
         assert part is not None, pid
         back = part.line("back").points
         frame = FaceFrame.of(lm)
-        assert hair.to_face(frame, back)[:, 1].min() < -1.0, pid  # over the crown
+        assert hair_model.to_face(frame, back)[:, 1].min() < -1.0, pid  # over the crown
 
 
 @pytest.mark.parametrize("pid, bald", [
@@ -134,7 +134,7 @@ def test_light_hair_is_kept_and_bald_heads_stay_bald(trained, pid, bald):
     its rim shaded darker than the cheeks, is not."""
     model, _ = trained
     rgb, lm = photo(pid), landmarks(pid)
-    seg = hair.segment(rgb, lm, model)
+    seg = hair_mask.segment(rgb, lm, model)
     assert seg.bald == bald, pid
     frame = FaceFrame.of(lm)
     if not bald:  # a hair mask over the crown, above the brows
@@ -163,7 +163,7 @@ def test_a_greyscale_copy_keeps_its_colour_versions_hair(trained, pid, bald):
     version is and keeps at least 70 % of its hair, and a bald crown stays bald."""
     model, _ = trained
     rgb, lm = photo(pid), landmarks(pid)
-    colour, grey = (hair.segment(im, lm, model) for im in (rgb, _greyscale(rgb)))
+    colour, grey = (hair_mask.segment(im, lm, model) for im in (rgb, _greyscale(rgb)))
     assert colour.bald == grey.bald == bald, pid
     if not bald:
         assert (grey.hair & colour.hair).sum() >= 0.7 * colour.hair.sum(), pid
@@ -175,7 +175,7 @@ def _hair_cartoon(pid: str, model):
     from pictoon.protocol.cartoon import Cartoon
 
     rgb, lm = photo(pid), landmarks(pid)
-    seg = hair.segment(rgb, lm, model)
+    seg = hair_mask.segment(rgb, lm, model)
     part = hair.outline_part(seg, lm)
     assert part is not None
     h, w = rgb.shape[:2]
@@ -293,11 +293,11 @@ def test_long_hair_is_kept_whole_and_filled(trained, pid):
 
     model, _ = trained
     rgb, lm = photo(pid), landmarks(pid)
-    seg = hair.segment(rgb, lm, model)
+    seg = hair_mask.segment(rgb, lm, model)
     frame = FaceFrame.of(lm)
-    chin = hair.to_face(frame, lm[8])[1]
-    hang = seg.hair & (hair._face_y(frame, rgb.shape[:2]) > chin + 0.3)
-    xs = hair.to_face(frame, np.stack(np.nonzero(hang)[::-1], axis=1))[:, 0]
+    chin = hair_model.to_face(frame, lm[8])[1]
+    hang = seg.hair & (hair_mask._face_y(frame, rgb.shape[:2]) > chin + 0.3)
+    xs = hair_model.to_face(frame, np.stack(np.nonzero(hang)[::-1], axis=1))[:, 0]
     assert (xs < -0.5).sum() > 0.1 * frame.iod ** 2 and (xs > 0.5).sum() > 0.1 * frame.iod ** 2
     part = hair.outline_part(seg, lm)
     h, w = rgb.shape[:2]
@@ -322,10 +322,10 @@ def test_a_lock_beside_the_jaw_stays_with_the_hair(trained, light):
     model, _ = trained
     rgb = photo("B001228")
     lm = LandmarkDetector(light=light).find(rgb).points
-    seg = hair.segment(rgb, lm, model)
+    seg = hair_mask.segment(rgb, lm, model)
     frame = FaceFrame.of(lm)
-    hang = seg.hair & (hair._face_y(frame, rgb.shape[:2]) > hair.to_face(frame, lm[8])[1] + 0.3)
-    xs = hair.to_face(frame, np.stack(np.nonzero(hang)[::-1], axis=1))[:, 0]
+    hang = seg.hair & (hair_mask._face_y(frame, rgb.shape[:2]) > hair_model.to_face(frame, lm[8])[1] + 0.3)
+    xs = hair_model.to_face(frame, np.stack(np.nonzero(hang)[::-1], axis=1))[:, 0]
     assert (xs < -0.5).sum() > 0.1 * frame.iod ** 2 and (xs > 0.5).sum() > 0.1 * frame.iod ** 2
     h, w = rgb.shape[:2]
     cartoon = Cartoon(w, h, {"hair": hair.outline_part(seg, lm)}, landmarks=lm)
@@ -342,9 +342,9 @@ def test_bangs_are_drawn_as_bangs(trained):
         rgb, lm = photo(pid), landmarks(pid)
         frame = FaceFrame.of(lm)
         fringe = hair.hair_part(rgb, lm, model).line("fringe")
-        p = hair.to_face(frame, catmull_rom(fringe.points, closed=False, samples=8))
+        p = hair_model.to_face(frame, catmull_rom(fringe.points, closed=False, samples=8))
         middle = p[np.abs(p[:, 0]) < 0.3]
-        gap = hair.to_face(frame, lm[17:27])[:, 1].min() - middle[:, 1].max()
+        gap = hair_model.to_face(frame, lm[17:27])[:, 1].min() - middle[:, 1].max()
         assert (gap < 0.3) if bangs else (gap > 0.5), (pid, gap)
 
 
@@ -357,7 +357,7 @@ def test_hair_cut_by_the_photo_edge_still_fills_up_to_it(trained):
     rgb, lm = photo("D000197"), landmarks("D000197")
     top = int(lm[19, 1] - 1.3 * FaceFrame.of(lm).iod)
     crop, lm = np.ascontiguousarray(rgb[top:top + 190]), lm - [0, top]
-    seg = hair.segment(crop, lm, model)
+    seg = hair_mask.segment(crop, lm, model)
     assert seg.hair[0].sum() > 20  # the hair reaches the top edge
     part = hair.outline_part(seg, lm)
     h, w = crop.shape[:2]
@@ -390,9 +390,9 @@ def test_the_hair_round_a_bald_crown_is_filled_down_its_sides(pid):
     rgb = photo(pid)
     result = Cartoonizer(style)(rgb)
     lm = result.face.points
-    seg = hair.segment(rgb, lm, style.hair_model)
+    seg = hair_mask.segment(rgb, lm, style.hair_model)
     assert any(ln.name.startswith("side") for ln in result.cartoon.parts["hair"].lines)
-    f = hair.face_xy(FaceFrame.of(lm), rgb.shape[:2])
+    f = hair_model.face_xy(FaceFrame.of(lm), rgb.shape[:2])
     fill = filled(result.cartoon, ("hair",))
     for side in (-1, 1):
         ref = seg.hair & (np.sign(f[..., 0]) == side) & (f[..., 1] < hair.SIDE_HAIRLINE)
@@ -406,7 +406,7 @@ def test_a_bald_crowns_shaded_rim_is_no_side_hair(trained):
     calibration portraits R000587, W000215) is rougher than the skin and stays."""
     model, _ = trained
     for pid, sides in (("H000324", False), ("C001088", True), ("R000587", True), ("W000215", True)):
-        seg = hair.segment(photo(pid), landmarks(pid), model)
+        seg = hair_mask.segment(photo(pid), landmarks(pid), model)
         assert seg.bald and seg.hair.any() == sides, pid
 
 
@@ -416,8 +416,8 @@ def _hanging_beside(seg_hair: np.ndarray, lm: np.ndarray) -> tuple[float, float]
     `lm` (68, 2), beside the neck (0.5 iods or more from the midline), on the image's left and
     right."""
     frame = FaceFrame.of(lm)
-    f = hair.face_xy(frame, seg_hair.shape)
-    hang = seg_hair & (f[..., 1] > hair.to_face(frame, lm[8])[1] + 0.3)
+    f = hair_model.face_xy(frame, seg_hair.shape)
+    hang = seg_hair & (f[..., 1] > hair_model.to_face(frame, lm[8])[1] + 0.3)
     left, right = ((hang & (s * f[..., 0] > 0.5)).sum() / frame.iod ** 2 for s in (-1, 1))
     return float(left), float(right)
 
@@ -434,7 +434,7 @@ def test_long_hair_beside_the_neck_is_kept_on_both_sides(trained, name):
     model, _ = trained
     s = everyday.sample(name)
     lm = default_detector().find(s.rgb).points
-    left, right = _hanging_beside(hair.segment(s.rgb, lm, model).hair, lm)
+    left, right = _hanging_beside(hair_mask.segment(s.rgb, lm, model).hair, lm)
     assert min(left, right) > 0.1, (left, right)
 
 
@@ -449,7 +449,7 @@ def test_short_hair_over_a_dark_collar_grows_no_hair_beside_the_neck(trained, na
     model, _ = trained
     s = everyday.sample(name)
     lm = default_detector().find(s.rgb).points
-    assert max(_hanging_beside(hair.segment(s.rgb, lm, model).hair, lm)) < 0.02
+    assert max(_hanging_beside(hair_mask.segment(s.rgb, lm, model).hair, lm)) < 0.02
 
 
 @pytest.mark.parametrize("pid", ["A000364", "A000357"])
@@ -458,7 +458,7 @@ def test_dark_jackets_under_short_hair_are_not_hair(trained, pid):
     as the hair, is not joined to it beside the neck."""
     model, _ = trained
     rgb, lm = photo(pid), landmarks(pid)
-    assert max(_hanging_beside(hair.segment(rgb, lm, model).hair, lm)) < 0.02
+    assert max(_hanging_beside(hair_mask.segment(rgb, lm, model).hair, lm)) < 0.02
 
 
 def _neck_scene():
@@ -467,10 +467,10 @@ def _neck_scene():
     the neck, a block that is hair-coloured and textured (the `beside` candidates)."""
     lm = landmarks("A000364")
     frame = FaceFrame.of(lm)
-    f = hair.face_xy(frame, photo("A000364").shape[:2])
+    f = hair_model.face_xy(frame, photo("A000364").shape[:2])
     x, y = f[..., 0], f[..., 1]
-    crown = (np.hypot(x / 1.5, (y + 0.2) / 1.8) < 1) & (y < hair.EARS)
-    chin = hair.to_face(frame, lm[8])[1]
+    crown = (np.hypot(x / 1.5, (y + 0.2) / 1.8) < 1) & (y < hair_mask.EARS)
+    chin = hair_model.to_face(frame, lm[8])[1]
     below = (np.abs(x) > 0.8) & (np.abs(x) < 1.4) & (y > chin) & (y < chin + 1.0)
     return frame, f, crown, below, chin
 
@@ -481,12 +481,12 @@ def test_hair_joins_beside_the_neck_only_through_the_band_beside_the_cheeks():
     cheeks is, across a gap shorter than `BRIDGE` (an earring), not across a longer one."""
     frame, f, crown, below, chin = _neck_scene()
     x, y = f[..., 0], f[..., 1]
-    out = hair._beside_neck(crown, crown | below, frame, f)
+    out = hair_mask._beside_neck(crown, crown | below, frame, f)
     assert not (out & below).any()  # a dark jacket: no path up to the hair
-    lock = (np.abs(x) > 0.8) & (np.abs(x) < 1.1) & (y > hair.EARS - 0.2) & (y < chin + 1.0)
-    for gap, joined in ((0.5 * hair.BRIDGE, True), (2.0 * hair.BRIDGE, False)):
+    lock = (np.abs(x) > 0.8) & (np.abs(x) < 1.1) & (y > hair_mask.EARS - 0.2) & (y < chin + 1.0)
+    for gap, joined in ((0.5 * hair_mask.BRIDGE, True), (2.0 * hair_mask.BRIDGE, False)):
         cut = (y > 0.3) & (y < 0.3 + gap)
-        out = hair._beside_neck(crown, crown | (lock & ~cut), frame, f)
+        out = hair_mask._beside_neck(crown, crown | (lock & ~cut), frame, f)
         assert (out & lock & (y > chin)).any() == joined, gap
         # hanging from the lock, it spreads no wider over the shoulders than hair falls
         assert not (out & below & (np.abs(x) > 1.25) & (y < chin + 0.1)).any()

@@ -1,5 +1,5 @@
 """A fringe over the forehead is hair: the skin's colour sample leaves out a forehead strip that a
-fringe covers (`hair._skin_sample`), so the fringe is not taken for skin and the cartoon's hair
+fringe covers (`hair_mask._skin_sample`), so the fringe is not taken for skin and the cartoon's hair
 comes down over the forehead as the photo's does."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import cv2
 import numpy as np
 import pytest
 
-from pictoon.generator import hair, masks
+from pictoon.generator import hair, hair_mask, hair_model, masks
 from pictoon.generator.line_template import FaceFrame
 from pictoon.protocol.cartoon import Cartoon
 
@@ -22,11 +22,11 @@ FS2K = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "fs2k
 def _strip_dropped(rgb: np.ndarray, lm: np.ndarray) -> bool:
     """Whether the skin sample of the photo `rgb` with `landmarks` `lm` leaves out the forehead
     strip (within the segmented head, its crown band as `segment` takes it)."""
-    seg = hair.segment(rgb, lm)
+    seg = hair_mask.segment(rgb, lm)
     frame = FaceFrame.of(lm)
     lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).astype(np.float64)
-    band = hair._band(frame, seg.head, hair.points_to_radii(seg.back), 40, 140)
-    sample = hair._skin_sample(lab, frame, seg.head, band)
+    band = hair_mask._band(frame, seg.head, hair_model.points_to_radii(seg.back), 40, 140)
+    sample = hair_mask._skin_sample(lab, frame, seg.head, band)
     return not (sample & masks.forehead_sample(frame, rgb.shape[:2])).any()
 
 
@@ -50,7 +50,7 @@ def test_the_skin_sample_is_the_cheeks_and_the_forehead_strip():
 
 def _fringe_cover(rgb: np.ndarray, lm: np.ndarray) -> float:
     """Share of the forehead strip under the cartoon's hair fill."""
-    seg = hair.segment(rgb, lm)
+    seg = hair_mask.segment(rgb, lm)
     h, w = rgb.shape[:2]
     fill = filled(Cartoon(w, h, {"hair": hair.outline_part(seg, lm)}, landmarks=lm), ("hair",))
     strip = masks.forehead_sample(FaceFrame.of(lm), (h, w))

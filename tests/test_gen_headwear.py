@@ -10,7 +10,7 @@ import cv2
 import numpy as np
 import pytest
 
-from pictoon.generator import hair, headwear
+from pictoon.generator import hair, hair_mask, hair_model, headwear
 from pictoon.generator.line_template import FaceFrame
 
 from gen_b_fixtures import filled, iou, landmarks, photo, portrait_lists
@@ -32,8 +32,8 @@ def painted_hat(pid: str, colour: tuple[int, int, int], brim: float = 1.3
     rim = np.array([[-brim, -0.95], [brim, -0.95], [brim, -0.65], [-brim, -0.65]])
     mask = np.zeros(rgb.shape[:2], np.uint8)
     for poly in (dome, rim):
-        cv2.fillPoly(mask, [np.round(hair.to_photo(frame, poly)).astype(np.int32)], 1)
-    y = hair._face_y(frame, rgb.shape[:2])
+        cv2.fillPoly(mask, [np.round(hair_model.to_photo(frame, poly)).astype(np.int32)], 1)
+    y = hair_mask._face_y(frame, rgb.shape[:2])
     shade = np.clip(1.0 + 0.08 * (y + 1.4), 0.85, 1.1)[..., None]  # lit from above
     grain = np.random.default_rng(0).normal(0, 2.0, rgb.shape)
     hat = np.clip(np.array(colour, float) * shade + grain, 0, 255).astype(np.uint8)
@@ -52,10 +52,10 @@ def painted_crown(pid: str, model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     painted mask (h, w)."""
     rgb, lm = photo(pid).copy(), landmarks(pid)
     frame = FaceFrame.of(lm)
-    back = hair.points_to_radii(hair.segment(rgb, lm, model).back)
+    back = hair_model.points_to_radii(hair_mask.segment(rgb, lm, model).back)
     ang = np.deg2rad(np.linspace(25, 155, 9))
-    r = np.interp(ang, hair.ANGLES, back) - 0.03
-    at = hair.to_photo(frame, hair.CENTRE + r[:, None] * np.stack([np.cos(ang), -np.sin(ang)], 1))
+    r = np.interp(ang, hair_model.ANGLES, back) - 0.03
+    at = hair_model.to_photo(frame, hair_model.CENTRE + r[:, None] * np.stack([np.cos(ang), -np.sin(ang)], 1))
     mask = np.zeros(rgb.shape[:2], np.uint8)
     for i, p in enumerate(at):
         disc = np.zeros_like(mask)
@@ -79,10 +79,10 @@ def test_a_painted_hat_is_headwear_and_the_hair_under_it_stays_hair(model, colou
     at both sides and holds no pixel of the hat."""
     rgb, lm, painted = painted_hat("B001239", colour)
     frame = FaceFrame.of(lm)
-    seg = hair.segment(rgb, lm, model)
+    seg = hair_mask.segment(rgb, lm, model)
     assert seg.headwear is not None
-    f = hair.face_xy(frame, rgb.shape[:2])
-    band = hair._band(frame, seg.head, hair.points_to_radii(seg.back), 40, 140)
+    f = hair_model.face_xy(frame, rgb.shape[:2])
+    band = hair_mask._band(frame, seg.head, hair_model.points_to_radii(seg.back), 40, 140)
     assert headwear.cue(cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).astype(float), band, seg.person,
                         frame, f) == cue
     assert iou(seg.headwear, painted & seg.person) > 0.85
@@ -108,8 +108,8 @@ def test_the_hair_below_a_painted_hat_is_drawn_on_both_sides(model, pid, colour)
 
     rgb, lm, painted = painted_hat(pid, colour)
     frame = FaceFrame.of(lm)
-    f = hair.face_xy(frame, rgb.shape[:2])
-    own = hair.segment(photo(pid), lm, model).hair & ~painted
+    f = hair_model.face_xy(frame, rgb.shape[:2])
+    own = hair_mask.segment(photo(pid), lm, model).hair & ~painted
     beside = own & (f[..., 1] > -0.65) & (f[..., 1] < 0.0) & (np.abs(f[..., 0]) > 0.9)
     cartoon = Cartoonizer(resolve_style(None))(rgb).cartoon
     fill = filled(cartoon, ("hair",))
@@ -194,7 +194,7 @@ def test_a_hat_on_a_bald_head_leaves_no_bald_patches(model, pid):
     (R000587's own side hair); S001184's shaded temples, smoother than the skin, are no hair
     (they were drawn as two small patches)."""
     rgb, lm, painted = painted_hat(pid, RED)
-    seg = hair.segment(rgb, lm, model)
+    seg = hair_mask.segment(rgb, lm, model)
     assert not seg.bald and seg.headwear is not None
     assert iou(seg.headwear, painted & seg.person) > 0.9
     parts = hair.hair_parts(rgb, seg, lm)
@@ -205,7 +205,7 @@ def test_a_hat_on_a_bald_head_leaves_no_bald_patches(model, pid):
         inside = cv2.erode(painted.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
         for ln in parts["hair"].lines:
             p = np.round(ln.points).astype(int)
-            f = hair.to_face(frame, ln.points)
+            f = hair_model.to_face(frame, ln.points)
             assert not inside[np.clip(p[:, 1], 0, rgb.shape[0] - 1),
                               np.clip(p[:, 0], 0, rgb.shape[1] - 1)].any(), ln.name
             assert (np.abs(f[:, 0]) > 0.6).all() and (f[:, 1] > -1.2).all(), ln.name
@@ -218,7 +218,7 @@ def test_a_brim_is_where_the_silhouette_sticks_out_above_the_eyes():
     lm = landmarks("B001239")
     frame = FaceFrame.of(lm)
     shape = photo("B001239").shape[:2]
-    f = hair.face_xy(frame, shape)
+    f = hair_model.face_xy(frame, shape)
     x, y = f[..., 0], f[..., 1]
     head = (x / 1.2) ** 2 + ((y + 0.2) / 2.0) ** 2 < 1
     brim = (np.abs(x) < 2.0) & (np.abs(y + 0.8) < 0.15)
@@ -239,9 +239,9 @@ def test_white_hair_clipped_by_over_exposure_is_no_white_hat(model):
     rgb = photo_light.Light("very-bright", gain=2.3).apply(photo("D000388"))
     lm = landmarks("D000388")
     frame = FaceFrame.of(lm)
-    seg = hair.segment(rgb, lm, model)
+    seg = hair_mask.segment(rgb, lm, model)
     assert seg.headwear is None
-    band = hair._band(frame, seg.head, hair.points_to_radii(seg.back), 40, 140)
+    band = hair_mask._band(frame, seg.head, hair_model.points_to_radii(seg.back), 40, 140)
     lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).astype(float)
     assert (lab[band][:, 0] >= headwear.CLIP).mean() > 0.5  # the case: mostly clipped
     assert (seg.hair & band).sum() > 0.8 * band.sum()
@@ -251,7 +251,7 @@ def _drawn_head():
     """A drawn head in B001239's face frame: each pixel's place `f` (h, w, 2) and its `x`, `y`
     (h, w), the head's `dome` (hair over the crown) and the `person` (the dome and shoulders)."""
     frame = FaceFrame.of(landmarks("B001239"))
-    f = hair.face_xy(frame, photo("B001239").shape[:2])
+    f = hair_model.face_xy(frame, photo("B001239").shape[:2])
     x, y = f[..., 0], f[..., 1]
     dome = (x / 1.3) ** 2 + ((y + 0.5) / 1.6) ** 2 < 1
     return f, x, y, dome, dome | ((np.abs(x) < 1.6) & (y < 1.5))
@@ -285,9 +285,9 @@ def test_a_flower_crown_leaves_the_hair_whole(model, pid):
 
     rgb, lm, flowers = painted_crown(pid, model)
     frame = FaceFrame.of(lm)
-    bare = hair.segment(photo(pid), lm, model).hair
+    bare = hair_mask.segment(photo(pid), lm, model).hair
     own = bare & ~flowers
-    own &= hair._face_y(frame, rgb.shape[:2]) < -0.3
+    own &= hair_mask._face_y(frame, rgb.shape[:2]) < -0.3
     cartoon = Cartoonizer(resolve_style(None))(rgb).cartoon
     assert (filled(cartoon, ("hair",)) & own).sum() > 0.8 * own.sum()
     assert "headwear" in cartoon.parts
@@ -306,7 +306,7 @@ def test_an_ornament_fills_little_of_its_hull_and_a_hat_much():
     same dome with a badge cut out are not."""
     lm = landmarks("B001239")
     frame = FaceFrame.of(lm)
-    f = hair.face_xy(frame, photo("B001239").shape[:2])
+    f = hair_model.face_xy(frame, photo("B001239").shape[:2])
     x, y = f[..., 0], f[..., 1]
     ang = np.deg2rad(np.linspace(20, 160, 9))
     discs = np.zeros(x.shape, bool)
@@ -324,7 +324,7 @@ def test_portraits_without_hats_get_none(model):
     """The held-out portraits (short, long, white, blond and bald heads; none wears a hat): no
     head-wear, the hair as it was."""
     for pid in portrait_lists()["test"]:
-        seg = hair.segment(photo(pid), landmarks(pid), model)
+        seg = hair_mask.segment(photo(pid), landmarks(pid), model)
         assert seg.headwear is None, pid
 
 
@@ -340,10 +340,10 @@ def test_real_caps_are_headwear(model, name):
 
     rgb = load_photo(FS2K / f"{name}.jpg")[0]
     lm = default_detector().find(rgb).points
-    seg = hair.segment(rgb, lm, model)
+    seg = hair_mask.segment(rgb, lm, model)
     assert seg.headwear is not None
     frame = FaceFrame.of(lm)
-    y = hair._face_y(frame, rgb.shape[:2])
+    y = hair_mask._face_y(frame, rgb.shape[:2])
     assert (seg.headwear & (y < -1.0)).sum() > 0.5 * frame.iod ** 2
     assert not (seg.headwear & (y > 0.0)).any()
     parts = hair.hair_parts(rgb, seg, lm)
@@ -360,10 +360,10 @@ def test_a_dark_jacket_under_grey_hair_is_not_hair(model):
 
     rgb = load_photo(FS2K / "image0305.jpg")[0]
     lm = default_detector().find(rgb).points
-    seg = hair.segment(rgb, lm, model)
+    seg = hair_mask.segment(rgb, lm, model)
     frame = FaceFrame.of(lm)
-    f = hair.face_xy(frame, rgb.shape[:2])
-    chin = hair.to_face(frame, lm[8])[1]
+    f = hair_model.face_xy(frame, rgb.shape[:2])
+    chin = hair_model.to_face(frame, lm[8])[1]
     assert (seg.hair & (f[..., 1] > chin + 0.3)).sum() < 0.05 * frame.iod ** 2
     assert (seg.hair & (f[..., 1] < -1.0)).sum() > frame.iod ** 2
 
@@ -375,10 +375,10 @@ def test_a_dark_jacket_beside_a_bearded_jaw_is_not_hair(model):
     from the jaw's middle down; his grey side hair above stays."""
     pid = "A000014"
     rgb, lm = photo(pid), landmarks(pid)
-    seg = hair.segment(rgb, lm, model)
+    seg = hair_mask.segment(rgb, lm, model)
     frame = FaceFrame.of(lm)
-    f = hair.face_xy(frame, rgb.shape[:2])
-    jacket = (f[..., 1] > hair._cut(frame) + 0.4) & (f[..., 0] < -1.0)  # his side hair ends above
+    f = hair_model.face_xy(frame, rgb.shape[:2])
+    jacket = (f[..., 1] > hair_mask.jaw_cut(frame) + 0.4) & (f[..., 0] < -1.0)  # his side hair ends above
     assert (seg.hair & jacket).sum() < 0.1 * frame.iod ** 2
     assert (seg.hair & (f[..., 1] < 0.5) & (f[..., 0] < -1.0)).sum() > 0.5 * frame.iod ** 2
 

@@ -17,7 +17,7 @@ EYES = ("eye_left", "eye_right")
 
 def _aspect(part, lm) -> float:
     """Height / width of an eye part's upper and lower lids in the face's axes."""
-    from pictoon.generator.hair import to_face
+    from pictoon.generator.hair_model import to_face
     from pictoon.generator.line_template import FaceFrame
     from pictoon.protocol.geometry import catmull_rom
 

@@ -12,7 +12,7 @@ import pytest
 
 from pictoon.editor.ops import set_part_on
 from pictoon.generator import neck
-from pictoon.generator.hair import to_face, to_photo
+from pictoon.generator.hair_model import to_face, to_photo
 from pictoon.generator.line_template import FaceFrame
 from pictoon.protocol.cartoon import NECK, Cartoon, Line, Part, load
 from pictoon.protocol.geometry import catmull_rom

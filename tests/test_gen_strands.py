@@ -9,7 +9,7 @@ import json
 import numpy as np
 import pytest
 
-from pictoon.generator import hair, strands
+from pictoon.generator import hair, hair_mask, strands
 from pictoon.generator.line_template import FaceFrame
 
 from gen_b_fixtures import cartoon_of, landmarks, photo
@@ -86,7 +86,7 @@ def model():
 @pytest.mark.parametrize("pid", ["H000324", "S001184", "C001088"])  # bald; bald with side hair
 def test_a_bald_head_gets_no_strands(model, pid):
     rgb, lm = photo(pid), landmarks(pid)
-    parts = hair.hair_parts(rgb, hair.segment(rgb, lm, model), lm)
+    parts = hair.hair_parts(rgb, hair_mask.segment(rgb, lm, model), lm)
     assert "hair" in parts and strands.PART not in parts
 
 
@@ -100,7 +100,7 @@ def test_a_head_of_hair_gets_strands_inside_its_hair_and_off_the_face(cartoon, m
     part = cartoon.parts[strands.PART]
     assert part.fill is None and 3 <= len(part.lines) <= strands.DEFAULT.count
     rgb, lm = photo("K000367"), landmarks("K000367")
-    seg = hair.segment(rgb, lm, model)
+    seg = hair_mask.segment(rgb, lm, model)
     frame = FaceFrame.of(lm)
     face = strands.face_mask(frame, seg.hair.shape, 0.0)
     for ln in part.lines:
