@@ -1,6 +1,6 @@
 """Head-wear: a hat, cap or headscarf told from the hair it sits on, drawn as a part of its own.
 
-The hair step (`hair.py`) takes the person above and around the face minus skin for hair, so a
+The hair step (`hair_mask.py`) takes the person above and around the face minus skin for hair, so a
 hat was hair: hair fill, hair strands, hair outline. Here the crown band (just inside the
 head's top contour, where a hat is surest) and the hair's lower edge are judged by seven cues,
 each a property hair does not have:

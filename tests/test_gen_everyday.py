@@ -94,7 +94,7 @@ def test_the_expected_masks_are_what_the_documented_procedure_makes():
 @pytest.mark.parametrize("name", NAMES)
 def test_a_cartoon_with_the_photos_head_eyes_and_mouth(cartoons, measured, name, tmp_path):
     """The photo gives a cartoon that saves and loads, with the paper's parts and hair (under a
-    hat: the hat; Grace Hopper's grey hair below her cap is not found, `hair.py`'s side hair);
+    hat: the hat; Grace Hopper's grey hair below her cap is not found, `hair_mask.py`'s side hair);
     its filled head covers the expected head above the chin (IoU >= 0.70, the issue's bar for
     90 % of photos); each eye within 0.08 and each mouth corner within 0.1 inter-ocular
     distances of the reference landmarks', every lid and lip point inside their landmarks'

@@ -8,7 +8,7 @@ own evidence: the template starts on the photo's 68 landmarks; every line then m
 its own spread, to the curve that best follows a dark thin line ("valley": lids, creases,
 folds, nostrils, brows) or an edge (face contour, ears, iris); optional details (double
 eyelids, nasolabial folds, chin, ears) are drawn where that evidence stands out from the
-surrounding skin. The hair comes from `hair.py`'s segmentation. Every drawing was then looked
+surrounding skin. The hair comes from `hair_mask.py`'s segmentation. Every drawing was then looked
 at over its photo, and what the procedure got wrong is fixed by the per-photo corrections
 in `training/default/corrections.json` (switch a line, shift or replace its points).
 """
