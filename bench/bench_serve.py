@@ -38,7 +38,7 @@ import time
 from contextlib import ExitStack
 from dataclasses import replace
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -231,23 +231,15 @@ def client_script(site: Path | None = None) -> Path:
 def python_pages(bind: str, seconds: float, cmd: list[str] | None = None,
                  pages: int = 20, client: Path | None = None) -> float:
     """Server CPU (fraction of a core) of `pictoon serve` (or `cmd`) with `pages` Python
-    WebSocket clients of a 160 px page on it (serve_baseline.py pages), the daemon's stream
-    at `bind`."""
-    with Server(connect=bind, cmd=cmd) as server:
-        url = server.base.replace("http://", "ws://") + "ws?size=160"
-        clients = subprocess.Popen([sys.executable, str(client or client_script()),
-                                    "pages", url, str(pages), str(seconds + 4)])
-        time.sleep(3.0)
-        cpu0, t0 = cpu_seconds(server.process.pid), time.monotonic()
-        time.sleep(seconds)
-        cpu = (cpu_seconds(server.process.pid) - cpu0) / (time.monotonic() - t0)
-        clients.wait(30)
-    return cpu
+    WebSocket clients of a 160 px page on it (serve_baseline.py pages, or `client`), the
+    daemon's stream at `bind`: `side_by_side` of the one server."""
+    return side_by_side(bind, seconds, [cmd], pages, None if client is None else [client])[0]
 
 
-def side_by_side(bind: str, seconds: float, cmds: list[list[str]], pages: int = 20,
+def side_by_side(bind: str, seconds: float, cmds: Sequence[list[str] | None], pages: int = 20,
                  clients: list[Path] | None = None) -> list[float]:
-    """Server CPU (fraction of a core) of each of the servers `cmds`, all running at once on
+    """Server CPU (fraction of a core) of each of the servers `cmds` (None: this tree's
+    `pictoon serve`), all running at once on
     the daemon's stream at `bind`, each with its own `pages` Python clients of a 160 px page:
     measured over the same seconds, so the machine's load (shared, and moving by half from
     one minute to the next) weighs on each alike."""
