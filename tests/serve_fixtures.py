@@ -11,6 +11,7 @@ import tempfile
 import threading
 import uuid
 from pathlib import Path
+from typing import Callable
 
 from polling import wait_until  # noqa: F401  (the serve tests import it from here)
 from processes import terminate
@@ -30,6 +31,27 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+_URL = re.compile(r"pictoon serve: (http://\S+)")  # the line `pictoon serve` prints when it listens
+
+
+def follow_stderr(process: subprocess.Popen, ready_when: Callable[[str], bool]
+                  ) -> tuple[list[str], threading.Event]:
+    """The lines of `process`'s stderr (text), collected on a thread as they come, and an event
+    set at the first line `ready_when` accepts, or when the stream ends (the process died)."""
+    lines: list[str] = []
+    ready = threading.Event()
+
+    def read() -> None:
+        for line in process.stderr:
+            lines.append(line)
+            if ready_when(line):
+                ready.set()
+        ready.set()
+
+    threading.Thread(target=read, daemon=True).start()
+    return lines, ready
+
+
 class Server:
     """`pictoon serve` in a subprocess; `url` is the address it printed (token included).
     `cmd` runs another server in its place (a benchmark's baseline that prints the same
@@ -41,20 +63,10 @@ class Server:
         cmd = cmd or [str(BIN / "pictoon"), "serve", str(cartoon), "--connect", self.connect,
                       "--port", str(port), *args]
         self.process = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True)
-        self.lines: list[str] = []
-        self.url = ""
-        ready = threading.Event()
-
-        def read() -> None:
-            for line in self.process.stderr:
-                self.lines.append(line)
-                if not self.url and (m := re.search(r"pictoon serve: (http://\S+)", line)):
-                    self.url = m.group(1)
-                    ready.set()
-            ready.set()
-
-        threading.Thread(target=read, daemon=True).start()
-        if not ready.wait(timeout) or not self.url:
+        self.lines, ready = follow_stderr(self.process, lambda line: bool(_URL.search(line)))
+        ready.wait(timeout)
+        self.url = next((m.group(1) for m in map(_URL.search, self.lines) if m), "")
+        if not self.url:
             self.stop()
             raise RuntimeError("pictoon serve did not start:\n" + "".join(self.lines))
         self.base = self.url.split("?")[0]
@@ -127,17 +139,8 @@ class Daemon:
                                          *([] if waits else ["-q"]), *args],
                                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                         text=True)
-        self.lines: list[str] = []
-        ready = threading.Event()
-
-        def read() -> None:
-            for line in self.process.stderr:
-                self.lines.append(line)
-                if "waiting for a subscriber" in line:
-                    ready.set()
-            ready.set()
-
-        threading.Thread(target=read, daemon=True).start()
+        self.lines, ready = follow_stderr(self.process,
+                                          lambda line: "waiting for a subscriber" in line)
         if waits and not ready.wait(timeout):
             self.stop()
             raise RuntimeError("lipsyncd did not start:\n" + "".join(self.lines))
