@@ -24,6 +24,7 @@ from pictoon.protocol.cartoon import Part
 from .hair_mask import Segmentation
 from .hair_model import to_face, to_photo
 from .line_template import FaceFrame
+from .masks import flag_runs
 
 SIDES = {"ear_left": -1, "ear_right": 1}
 """The ear lines by name and their side: -1 the image-left (jaw landmarks 0-3), 1 the right."""
@@ -102,15 +103,8 @@ def jaw_x(jaw: np.ndarray, ys: np.ndarray) -> np.ndarray:
 def visible(ys: np.ndarray, run: np.ndarray) -> tuple[int, int] | None:
     """The rows (first, last index into `ys` (k,)) of the longest unbroken stretch whose skin
     `run` (k,) reaches `MIN_RUN`, if it spans `MIN_SPAN`; else None (the ear does not show)."""
-    ear = run >= MIN_RUN
-    best, start = None, None
-    for i, e in enumerate([*ear, False]):
-        if e and start is None:
-            start = i
-        elif not e and start is not None:
-            if best is None or i - 1 - start > best[1] - best[0]:
-                best = (start, i - 1)
-            start = None
+    rows = [(a - 1, b - 2) for a, b in flag_runs(np.r_[False, run >= MIN_RUN])]  # (first, last)
+    best = max(rows, key=lambda r: r[1] - r[0], default=None)  # (the first of the longest)
     if best is None or ys[best[1]] - ys[best[0]] < MIN_SPAN:
         return None
     return best

@@ -26,6 +26,7 @@ from .masks import (
     WIDTH,
     corner_splits,
     fill_holes,
+    flag_runs,
     outline,
     past_border,
     simplify,
@@ -41,27 +42,6 @@ UNDER_HAT = 0.3
 below a hat on one side of the face: hair between a brim and the ear shows there for less than
 an iod. A piece across the face needs an iod, as a whole head's `back` does (a visor's shadow
 over the brows is no fringe)."""
-
-
-def _runs(flags: np.ndarray) -> list[tuple[int, int]]:
-    """(start, end) index pairs of True runs of a cyclic flag array, end exclusive (may
-    exceed len for a run wrapping round)."""
-    n = len(flags)
-    if flags.all():
-        return [(0, n)]
-    start = int(np.argmin(flags))  # a False: runs do not wrap past it
-    rolled = np.roll(flags, -start)
-    out, i = [], 0
-    while i < n:
-        if rolled[i]:
-            j = i
-            while j < n and rolled[j]:
-                j += 1
-            out.append((start + i, start + j))
-            i = j
-        else:
-            i += 1
-    return out
 
 
 def _normals(c: np.ndarray, mask: np.ndarray) -> np.ndarray:
@@ -102,7 +82,7 @@ def _strokes(c: np.ndarray, flags: np.ndarray, name: str, frame: FaceFrame, widt
     """Lines along the flagged runs of a closed outline, simplified and split at corners:
     the longest, and any other as long as `MIN_EXTRA`."""
     out: list[Line] = []
-    runs = sorted(_runs(_smooth_flags(flags, max(2, int(0.08 * frame.iod)))),
+    runs = sorted(flag_runs(_smooth_flags(flags, max(2, int(0.08 * frame.iod)))),
                   key=lambda r: r[0] - r[1])
     for a, b in runs:
         if b - a < 0.5 * frame.iod:
@@ -142,7 +122,7 @@ def _hair_arcs(seg: Segmentation, frame: FaceFrame, least: float = 1.0) -> list[
     # the back's two ends sit level at both sides of the face (the skin fill closes over it)
     chin = to_face(frame, frame.lm[8])[1]
     outer = ~bottom & (edge | ~person[probe[:, 1], probe[:, 0]]) & (to_face(frame, c)[:, 1] < chin)
-    runs = [r for r in _runs(_smooth_flags(outer, max(2, int(0.15 * frame.iod))))
+    runs = [r for r in flag_runs(_smooth_flags(outer, max(2, int(0.15 * frame.iod))))
             if r[1] - r[0] < len(c)]
     if not runs:
         return []

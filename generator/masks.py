@@ -115,6 +115,28 @@ def past_border(c: np.ndarray, shape: tuple[int, int], iod: float) -> np.ndarray
     return np.stack([x, y], axis=1)
 
 
+def flag_runs(flags: np.ndarray) -> list[tuple[int, int]]:
+    """(start, end) index pairs of True runs of a cyclic flag array (n,) bool, end exclusive (may
+    exceed n for a run wrapping round); with a False put first, a plain array's runs, in order
+    (each index one more)."""
+    n = len(flags)
+    if flags.all():
+        return [(0, n)]
+    start = int(np.argmin(flags))  # a False: runs do not wrap past it
+    rolled = np.roll(flags, -start)
+    out, i = [], 0
+    while i < n:
+        if rolled[i]:
+            j = i
+            while j < n and rolled[j]:
+                j += 1
+            out.append((start + i, start + j))
+            i = j
+        else:
+            i += 1
+    return out
+
+
 def douglas_peucker(pts: np.ndarray, tol: float) -> np.ndarray:
     """The open polyline `pts` (n, 2) simplified within `tol` pixels, keeping both ends (OpenCV's
     `approxPolyDP`, which also drops a kept vertex that lies within `tol` of its neighbours'
